@@ -1,0 +1,1 @@
+"""Built-in mantra plugins, registered through the ``mantra.plugins`` entry points."""

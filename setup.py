@@ -1,0 +1,22 @@
+"""Package mapping: ``framework/`` installs as ``mantra``, ``plugins/`` as ``mantra.plugins``.
+
+Everything else lives in pyproject.toml. Listing the packages here (instead of
+``packages.find``) guarantees that no top-level ``framework`` or ``plugins`` package
+reaches site-packages.
+"""
+
+from setuptools import find_packages, setup
+
+packages = ["mantra", "mantra.plugins"]
+packages += ["mantra." + p for p in find_packages("framework")]
+packages += ["mantra.plugins." + p for p in find_packages("plugins")]
+
+DATA = ["*.urdf", "*.yaml", "*.yml", "*.json", "*.npz", "*.ply", "*.obj", "*.stl", "*.xacro",
+        "py.typed"]
+
+setup(
+    packages=packages,
+    package_dir={"mantra": "framework", "mantra.plugins": "plugins"},
+    package_data={p: DATA + ["*/*" + e[1:] for e in DATA] + ["*/*/*" + e[1:] for e in DATA]
+                  for p in packages},
+)
