@@ -1,0 +1,196 @@
+"""Damped least-squares differential inverse kinematics (thesis Alg. 4), batched over targets.
+
+Alg. 4 integrates ``theta_{t+1} = theta_t + J^+(theta_t) K e`` until ``||e|| < eps``. Two
+corrections to the thesis' pseudo-code: the loop condition must be ``||e|| >= eps and
+t <= T`` (the printed ``or t > T`` never terminates), and the pose error of an
+orientation is not ``x_d - x_e`` but the rotation vector of ``R_d R_e^T`` (the difference
+of quaternions/Euler angles is not a velocity). We use the damped pseudo-inverse
+``J^T (J J^T + lambda^2 I)^-1`` (eq. 4.28 with a damping term) so steps stay bounded near
+singularities, clip every step to the joint limits, and restart non-converged targets
+from random configurations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mantra.errors import KinematicsError
+from mantra.kinematics.tree import KinematicTree
+
+
+@dataclass
+class IKResult:
+    """Batched IK result.
+
+    Attributes
+    ----------
+    q : array of shape (B, n_joints)
+        Best configuration found per target (within joint limits).
+    success : bool array of shape (B,)
+        Position error < ``pos_tol`` and orientation error < ``rot_tol``.
+    position_error, rotation_error : arrays of shape (B,)
+        Metres and radians at ``q``.
+    iterations : int
+        DLS iterations run in total (all restarts).
+    """
+
+    q: np.ndarray
+    success: np.ndarray
+    position_error: np.ndarray
+    rotation_error: np.ndarray
+    iterations: int
+
+
+def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
+    """Unit quaternions ``(..., 4)`` ``[qx, qy, qz, qw]`` to rotation matrices ``(..., 3, 3)``."""
+    x, y, z, w = (quat[..., i] for i in range(4))
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def rotation_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """Rotation vector ``(B, 3)`` of ``R_d R^T`` (world-frame angular error)."""
+    E = R_d @ np.swapaxes(R, -1, -2)
+    cos = np.clip((np.trace(E, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
+    ang = np.arccos(cos)
+    v = np.stack([E[..., 2, 1] - E[..., 1, 2], E[..., 0, 2] - E[..., 2, 0],
+                  E[..., 1, 0] - E[..., 0, 1]], -1)
+    s = np.sin(ang)
+    small = s < 1e-6
+    scale = np.where(small, 0.5, ang / (2.0 * np.where(small, 1.0, s)))
+    w = v * scale[..., None]
+    # near pi: axis from the symmetric part
+    near_pi = (ang > np.pi - 1e-3)
+    if np.any(near_pi):
+        Ep = E[near_pi]
+        Bm = (Ep + np.swapaxes(Ep, -1, -2)) / 2.0 - np.eye(3) * ((np.trace(Ep, axis1=-2, axis2=-1)[:, None, None] - 1) / 2)
+        k = np.argmax(np.diagonal(Bm, axis1=-2, axis2=-1), axis=-1)
+        axis = Bm[np.arange(len(Bm)), k]
+        axis = axis / np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-12)
+        sign = np.sign(np.sum(axis * v[near_pi], -1, keepdims=True))
+        sign[sign == 0] = 1.0
+        w[near_pi] = axis * sign * ang[near_pi][:, None]
+    return w
+
+
+def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None, *,
+             tool: np.ndarray | None = None, max_iter: int = 200, damping: float = 0.05,
+             gain: float = 1.0, max_step: float = 0.3, pos_tol: float = 1e-3,
+             rot_tol: float = 1e-2, restarts: int = 3, position_only: bool = False,
+             rng: np.random.Generator | int | None = None) -> IKResult:
+    """Batched damped least-squares IK (Alg. 4) for the frame ``link @ tool``.
+
+    Parameters
+    ----------
+    tree : KinematicTree
+    link : str
+        Link whose frame (times ``tool``) must reach the targets.
+    targets : array-like of shape (B, 7) or (7,)
+        Desired poses ``[t, qx, qy, qz, qw]`` in the tree's root frame.
+    q0 : array-like of shape (B, n_joints) or (n_joints,), optional
+        Initial configurations (warm start); default: middle of the limits.
+    tool : array of shape (4, 4), optional
+        Fixed transform from ``link`` to the controlled frame (e.g. a hand mount).
+    max_iter : int
+        Iterations per attempt (``T`` of Alg. 4).
+    damping : float
+        ``lambda`` of the damped pseudo-inverse.
+    gain : float
+        ``K`` of Alg. 4 (a scalar gain on the pose error).
+    max_step : float
+        Largest joint step per iteration (rad or m), for stability far from the target.
+    pos_tol, rot_tol : float
+        Success thresholds (``epsilon`` of Alg. 4), metres and radians.
+    restarts : int
+        Extra attempts from random configurations for targets not reached.
+    position_only : bool
+        Ignore orientation (3-row Jacobian).
+
+    Returns
+    -------
+    IKResult
+    """
+    X = np.asarray(targets, dtype=float)
+    single = X.ndim == 1
+    X = np.atleast_2d(X)
+    if X.ndim != 2 or X.shape[1] != 7 or not np.all(np.isfinite(X)):
+        raise KinematicsError(f"IK targets must be finite poses of shape (B, 7); got shape "
+                              f"{np.shape(targets)}")
+    B, n = X.shape[0], tree.n_joints
+    lim = tree.joint_limits
+    lo = np.where(np.isfinite(lim[:, 0]), lim[:, 0], -np.pi)
+    hi = np.where(np.isfinite(lim[:, 1]), lim[:, 1], np.pi)
+    if q0 is None:
+        q = np.broadcast_to((lo + hi) / 2.0, (B, n)).copy()
+    else:
+        q, _ = tree.validate_q(q0)
+        q = np.broadcast_to(q, (B, n)).copy() if q.shape[0] == 1 else q.copy()
+        if q.shape[0] != B:
+            raise KinematicsError(f"q0 has {q.shape[0]} rows for {B} targets")
+        q = np.clip(q, lo, hi)
+    li = tree.link_index(link)
+    tool_p = np.zeros(3) if tool is None else np.asarray(tool, dtype=float)[:3, 3]
+    tool_R = np.eye(3) if tool is None else np.asarray(tool, dtype=float)[:3, :3]
+    p_d = X[:, :3]
+    qn = X[:, 3:] / np.linalg.norm(X[:, 3:], axis=1, keepdims=True)
+    R_d = quat_to_matrix(qn)
+    g = np.random.default_rng(rng)
+    rows = 3 if position_only else 6
+    eye = np.eye(rows) * damping ** 2
+
+    def errors(qb: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        T = tree.link_matrices(qb)
+        R = T[:, li, :3, :3] @ tool_R
+        p = T[:, li, :3, 3] + T[:, li, :3, :3] @ tool_p
+        return T, p, R
+
+    best_q = q.copy()
+    best_pe = np.full(B, np.inf)
+    best_re = np.full(B, np.inf)
+    total = 0
+    active = np.arange(B)
+    for attempt in range(restarts + 1):
+        if attempt > 0:
+            q = g.uniform(lo, hi, size=(len(active), n))
+        qa = q
+        pd, Rd = p_d[active], R_d[active]
+        run = np.ones(len(active), dtype=bool)
+        for _ in range(max_iter):
+            total += 1
+            T, p, R = errors(qa)
+            ep = pd - p
+            er = rotation_error(Rd, R)
+            pe, re = np.linalg.norm(ep, axis=1), np.linalg.norm(er, axis=1)
+            done = (pe < pos_tol) & ((re < rot_tol) | position_only)
+            run = ~done
+            if not run.any():
+                break
+            J = tree.jacobian_from_matrices(T[run], li, tool_p)[:, :rows]
+            e = np.concatenate([ep, er], 1)[run, :rows] * gain
+            # damped pseudo-inverse step: dq = J^T (J J^T + lambda^2 I)^-1 K e (Alg. 4 line 5)
+            JJt = J @ np.swapaxes(J, 1, 2) + eye
+            dq = np.einsum("bji,bj->bi", J, np.linalg.solve(JJt, e[..., None])[..., 0])
+            step = np.max(np.abs(dq), axis=1, keepdims=True)
+            dq = dq * np.minimum(1.0, max_step / np.maximum(step, 1e-12))
+            qa = qa.copy()
+            qa[run] = np.clip(qa[run] + dq, lo, hi)
+        T, p, R = errors(qa)
+        pe = np.linalg.norm(p_d[active] - p, axis=1)
+        re = np.linalg.norm(rotation_error(R_d[active], R), axis=1)
+        ok = (pe < pos_tol) & ((re < rot_tol) | position_only)
+        better = ok | ((pe + 0.1 * re) < (best_pe[active] + 0.1 * best_re[active]))
+        upd = active[better]
+        best_q[upd], best_pe[upd], best_re[upd] = qa[better], pe[better], re[better]
+        active = active[~ok]
+        if len(active) == 0:
+            break
+    success = (best_pe < pos_tol) & ((best_re < rot_tol) | position_only)
+    if single:
+        return IKResult(best_q[0], success[0], best_pe[0], best_re[0], total)
+    return IKResult(best_q, success, best_pe, best_re, total)

@@ -1,0 +1,79 @@
+"""pybullet forward kinematics of a URDF, used as the independent oracle (checks, benchmark).
+
+pybullet is imported inside the functions; the kernel never needs it. A URDF loaded with
+``useFixedBase=1`` at the identity has its root link frame at the world origin, and
+``getLinkState(..., computeForwardKinematics=1)`` entries 4 and 5
+(``worldLinkFramePosition/Orientation``) are the URDF link frames.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from mantra.errors import BackendError
+
+
+class PybulletFK:
+    """A URDF loaded in a private DIRECT pybullet client, mapped onto our joint/link names.
+
+    Parameters
+    ----------
+    urdf_path : str
+    joint_names, link_names : sequences of str
+        Our ordering; ``q`` columns follow ``joint_names`` and poses follow ``link_names``.
+    """
+
+    def __init__(self, urdf_path: str, joint_names: Sequence[str], link_names: Sequence[str]):
+        import pybullet as pb
+
+        self._pb = pb
+        self.client = pb.connect(pb.DIRECT)
+        try:
+            self.body = pb.loadURDF(urdf_path, [0, 0, 0], [0, 0, 0, 1], useFixedBase=1,
+                                    physicsClientId=self.client)
+        except pb.error as exc:
+            pb.disconnect(self.client)
+            raise BackendError(f"pybullet could not load {urdf_path}: {exc}") from None
+        jidx, lidx = {}, {}
+        base_name = pb.getBodyInfo(self.body, physicsClientId=self.client)[0].decode()
+        for i in range(pb.getNumJoints(self.body, physicsClientId=self.client)):
+            info = pb.getJointInfo(self.body, i, physicsClientId=self.client)
+            jidx[info[1].decode()] = i
+            lidx[info[12].decode()] = i
+        lidx[base_name] = -1
+        missing = [n for n in joint_names if n not in jidx] + [n for n in link_names if n not in lidx]
+        if missing:
+            self.close()
+            raise BackendError(f"pybullet's model of {urdf_path} lacks {missing}")
+        self.joint_ids = [jidx[n] for n in joint_names]
+        self.link_ids = [lidx[n] for n in link_names]
+
+    def link_poses(self, q: np.ndarray) -> np.ndarray:
+        """Poses ``(B, n_links, 7)`` of the links for joint vectors ``q (B, n_joints)``."""
+        pb, c, body = self._pb, self.client, self.body
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        out = np.empty((q.shape[0], len(self.link_ids), 7))
+        for b in range(q.shape[0]):
+            for jid, v in zip(self.joint_ids, q[b]):
+                pb.resetJointState(body, jid, float(v), physicsClientId=c)
+            for k, lid in enumerate(self.link_ids):
+                if lid < 0:
+                    out[b, k] = (0, 0, 0, 0, 0, 0, 1)
+                else:
+                    st = pb.getLinkState(body, lid, computeForwardKinematics=1,
+                                         physicsClientId=c)
+                    out[b, k, :3], out[b, k, 3:] = st[4], st[5]
+        return out
+
+    def close(self) -> None:
+        if self.client is not None:
+            self._pb.disconnect(self.client)
+            self.client = None
+
+    def __enter__(self) -> PybulletFK:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

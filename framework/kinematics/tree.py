@@ -1,0 +1,295 @@
+"""Batched forward kinematics and geometric Jacobians of a URDF kinematic tree (section 4.2.1).
+
+The tree is built once from a :class:`~mantra.kinematics.urdf.URDFModel`: every joint's
+fixed origin transform is precomputed, links are grouped by depth, and FK of a batch
+``q (B, n_joints)`` composes one vectorised ``(B, n_level, 4, 4)`` product per tree level
+(eq. 4.1-4.4: product of the joint transforms along the chain). Joint motion is a
+rotation about the joint axis (Rodrigues) or a translation along it. No coupling (mimic
+joints) is applied: every movable joint is an independent coordinate.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from mantra.errors import KinematicsError
+from mantra.kinematics.urdf import MOVABLE_TYPES, URDFModel
+
+
+def matrix_to_quaternion(R: np.ndarray) -> np.ndarray:
+    """Rotation matrices ``(..., 3, 3)`` to quaternions ``(..., 4)`` ``[qx, qy, qz, qw]``, qw >= 0.
+
+    Vectorised Shepperd method: pick, per matrix, the largest of ``(qw, qx, qy, qz)`` to
+    divide by, so no branch is ill-conditioned. Written out here (not through scipy)
+    because FK converts ``B x n_links`` matrices per call and scipy's per-object overhead
+    dominated the batch time.
+    """
+    m00, m01, m02 = R[..., 0, 0], R[..., 0, 1], R[..., 0, 2]
+    m10, m11, m12 = R[..., 1, 0], R[..., 1, 1], R[..., 1, 2]
+    m20, m21, m22 = R[..., 2, 0], R[..., 2, 1], R[..., 2, 2]
+    tr = m00 + m11 + m22
+    cand = np.stack([tr, m00, m11, m22], axis=-1)
+    k = np.argmax(cand, axis=-1)
+    q = np.empty(R.shape[:-2] + (4,))
+    # case qw largest
+    s = np.sqrt(np.maximum(1.0 + tr, 1e-300)) * 2.0
+    qw = np.stack([(m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s, 0.25 * s], -1)
+    s = np.sqrt(np.maximum(1.0 + m00 - m11 - m22, 1e-300)) * 2.0
+    qx = np.stack([0.25 * s, (m01 + m10) / s, (m02 + m20) / s, (m21 - m12) / s], -1)
+    s = np.sqrt(np.maximum(1.0 + m11 - m00 - m22, 1e-300)) * 2.0
+    qy = np.stack([(m01 + m10) / s, 0.25 * s, (m12 + m21) / s, (m02 - m20) / s], -1)
+    s = np.sqrt(np.maximum(1.0 + m22 - m00 - m11, 1e-300)) * 2.0
+    qz = np.stack([(m02 + m20) / s, (m12 + m21) / s, 0.25 * s, (m10 - m01) / s], -1)
+    q = np.where((k == 0)[..., None], qw, np.where((k == 1)[..., None], qx,
+                 np.where((k == 2)[..., None], qy, qz)))
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.where(q[..., 3:4] < 0, -q, q)
+
+
+def matrices_to_poses(T: np.ndarray) -> np.ndarray:
+    """Homogeneous transforms ``(..., 4, 4)`` to poses ``(..., 7)`` ``[t, qx, qy, qz, qw]``."""
+    return np.concatenate([T[..., :3, 3], matrix_to_quaternion(T[..., :3, :3])], axis=-1)
+
+
+class KinematicTree:
+    """Kinematic tree of a URDF model with batched FK and Jacobians.
+
+    Parameters
+    ----------
+    model : URDFModel
+        Parsed URDF (see :func:`mantra.kinematics.urdf.parse_urdf`).
+    end_link : str, optional
+        Keep only the chain from the root to this link (used for arms).
+
+    Attributes
+    ----------
+    link_names : list of str
+        Links in topological order (root first).
+    joint_names : list of str
+        Movable joints in FK order (the order of ``q``'s columns).
+    joint_limits : array of shape (n_joints, 2)
+        ``[lower, upper]``; continuous joints have ``[-inf, inf]``.
+    """
+
+    def __init__(self, model: URDFModel, end_link: str | None = None) -> None:
+        self.model = model
+        self.source = model.path or model.name
+        by_child = {j.child: j for j in model.joints}
+        children: dict[str, list] = {}
+        for j in model.joints:
+            children.setdefault(j.parent, []).append(j)
+        root = next(lk.name for lk in model.links if lk.name not in by_child)
+        keep: set[str] | None = None
+        if end_link is not None:
+            model.link(end_link)  # raises for unknown names
+            keep = {end_link}
+            cur = end_link
+            while cur in by_child:
+                cur = by_child[cur].parent
+                keep.add(cur)
+        order: list[str] = []
+        stack = [root]
+        while stack:  # depth-first, children in URDF declaration order
+            ln = stack.pop()
+            if keep is not None and ln not in keep:
+                continue
+            order.append(ln)
+            stack.extend(j.child for j in reversed(children.get(ln, [])))
+        self.root = root
+        self.link_names: list[str] = order
+        self._link_index = {n: i for i, n in enumerate(order)}
+        joints = [by_child[ln] for ln in order[1:]]
+        self.joints = joints
+        self.joint_names: list[str] = [j.name for j in joints if j.type in MOVABLE_TYPES]
+        self._joint_index = {n: i for i, n in enumerate(self.joint_names)}
+        nl, nj = len(order), len(self.joint_names)
+        self.joint_limits = np.array([[j.lower, j.upper] for j in joints
+                                      if j.type in MOVABLE_TYPES], dtype=float).reshape(nj, 2)
+        # per link (index >= 1): parent link index, fixed origin, axis, motion kind, q column
+        self._parent = np.full(nl, -1)
+        self._origin = np.tile(np.eye(4), (nl, 1, 1))
+        self._axis = np.zeros((nl, 3))
+        self._qcol = np.full(nl, -1)
+        self._kind = np.zeros(nl, dtype=int)  # 0 fixed, 1 revolute, 2 prismatic
+        depth = np.zeros(nl, dtype=int)
+        for k, j in enumerate(joints, start=1):
+            p = self._link_index[j.parent]
+            self._parent[k] = p
+            depth[k] = depth[p] + 1
+            self._origin[k] = j.origin
+            self._axis[k] = j.axis
+            if j.type in MOVABLE_TYPES:
+                self._qcol[k] = self._joint_index[j.name]
+                self._kind[k] = 2 if j.type == "prismatic" else 1
+        self._levels = [np.flatnonzero(depth == d) for d in range(1, int(depth.max()) + 1)]
+        self._rev = np.flatnonzero(self._kind == 1)
+        self._pri = np.flatnonzero(self._kind == 2)
+        # skew matrices of revolute axes for Rodrigues' formula, (n_rev, 3, 3)
+        a = self._axis[self._rev]
+        K = np.zeros((len(a), 3, 3))
+        K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -a[:, 2], a[:, 1], -a[:, 0]
+        K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = a[:, 2], -a[:, 1], a[:, 0]
+        self._K, self._K2 = K, K @ K
+        # ancestors: joint column c moves link l
+        anc = np.zeros((nl, nj), dtype=bool)
+        for k in range(1, nl):
+            anc[k] = anc[self._parent[k]]
+            if self._qcol[k] >= 0:
+                anc[k, self._qcol[k]] = True
+        self._ancestors = anc
+        self._joint_link = np.array([int(np.flatnonzero(self._qcol == c)[0]) for c in range(nj)],
+                                    dtype=int).reshape(nj)
+
+    # -- names ---------------------------------------------------------------------
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.joint_names)
+
+    @property
+    def n_links(self) -> int:
+        return len(self.link_names)
+
+    def link_index(self, name: str) -> int:
+        """Index of link ``name`` in :attr:`link_names`; KinematicsError if unknown."""
+        try:
+            return self._link_index[name]
+        except KeyError:
+            raise KinematicsError(
+                f"unknown link {name!r} in {self.source}; known links: "
+                f"{', '.join(self.link_names)}") from None
+
+    def joint_index(self, name: str) -> int:
+        """Column of joint ``name`` in ``q``; KinematicsError if unknown or not movable."""
+        try:
+            return self._joint_index[name]
+        except KeyError:
+            raise KinematicsError(
+                f"unknown movable joint {name!r} in {self.source}; movable joints: "
+                f"{', '.join(self.joint_names)}") from None
+
+    # -- validation ----------------------------------------------------------------
+
+    def validate_q(self, q: Any) -> tuple[np.ndarray, bool]:
+        """``q`` as a float array ``(B, n_joints)`` and whether a single vector came in."""
+        arr = np.asarray(q, dtype=float)
+        single = arr.ndim == 1
+        if single:
+            arr = arr[None, :]
+        n = self.n_joints
+        if arr.ndim != 2 or arr.shape[1] != n:
+            raise KinematicsError(
+                f"joint vector for {self.source} must have shape (B, {n}) or ({n},) -- one "
+                f"value per movable joint {self.joint_names}; got shape {np.shape(q)}")
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            b, c = np.argwhere(bad)[0]
+            raise KinematicsError(
+                f"joint vector for {self.source} contains NaN/inf: q[{b}, {c}] (joint "
+                f"{self.joint_names[c]!r}) = {arr[b, c]}; pass finite joint values")
+        return arr, single
+
+    # -- kinematics ----------------------------------------------------------------
+
+    def link_matrices(self, q: np.ndarray) -> np.ndarray:
+        """Link frames in the root frame as 4x4 matrices.
+
+        Parameters
+        ----------
+        q : array of shape (B, n_joints)
+            Validated joint values (see :meth:`validate_q`); this is the fast path.
+
+        Returns
+        -------
+        T : array of shape (B, n_links, 4, 4)
+        """
+        B = q.shape[0]
+        nl = self.n_links
+        local = np.broadcast_to(self._origin, (B, nl, 4, 4)).copy()
+        if len(self._rev):
+            th = q[:, self._qcol[self._rev]]  # (B, n_rev)
+            s, c = np.sin(th)[..., None, None], (1.0 - np.cos(th))[..., None, None]
+            Rm = np.eye(3) + s * self._K + c * self._K2  # Rodrigues, (B, n_rev, 3, 3)
+            local[:, self._rev, :3, :3] = self._origin[self._rev, :3, :3] @ Rm
+        if len(self._pri):
+            d = q[:, self._qcol[self._pri]][..., None] * self._axis[self._pri]  # (B, n_pri, 3)
+            # (index the translation column separately: mixing the array index with the
+            # integer 3 across a slice would move the batch axis)
+            sub = local[:, self._pri]
+            sub[..., :3, 3] += np.einsum("kij,bkj->bki", self._origin[self._pri, :3, :3], d)
+            local[:, self._pri] = sub
+        T = np.empty((B, nl, 4, 4))
+        T[:, 0] = np.eye(4)
+        for lv in self._levels:
+            T[:, lv] = T[:, self._parent[lv]] @ local[:, lv]
+        return T
+
+    def forward_kinematics(self, q: Any) -> np.ndarray:
+        """Poses of every link in the root frame.
+
+        Parameters
+        ----------
+        q : array-like of shape (B, n_joints) or (n_joints,)
+
+        Returns
+        -------
+        poses : array of shape (B, n_links, 7) (or (n_links, 7) for a single ``q``)
+            ``[tx, ty, tz, qx, qy, qz, qw]`` of each URDF link frame, in :attr:`link_names` order.
+        """
+        arr, single = self.validate_q(q)
+        out = matrices_to_poses(self.link_matrices(arr))
+        return out[0] if single else out
+
+    def jacobian(self, q: Any, link: str, point: Sequence[float] | None = None) -> np.ndarray:
+        """Geometric Jacobian of ``link`` (eq. 4.8): ``[v; w] = J q_dot`` in the root frame.
+
+        Parameters
+        ----------
+        q : array-like of shape (B, n_joints) or (n_joints,)
+        link : str
+        point : 3 floats, optional
+            Point in the link frame whose linear velocity is wanted (default: link origin).
+
+        Returns
+        -------
+        J : array of shape (B, 6, n_joints) (or (6, n_joints) for a single ``q``)
+        """
+        arr, single = self.validate_q(q)
+        J = self.jacobian_from_matrices(self.link_matrices(arr), self.link_index(link), point)
+        return J[0] if single else J
+
+    def jacobian_from_matrices(self, T: np.ndarray, li: int,
+                               point: Sequence[float] | None = None) -> np.ndarray:
+        """Jacobian ``(B, 6, n_joints)`` of link index ``li`` from link frames ``T`` (B, n_links, 4, 4)."""
+        B = T.shape[0]
+        p = T[:, li, :3, 3]
+        if point is not None:
+            p = p + T[:, li, :3, :3] @ np.asarray(point, dtype=float)
+        jl = self._joint_link  # link moved by each joint column
+        # revolute and prismatic joint axes are invariant under their own motion, so the
+        # child link frame gives the joint axis and origin in the root frame
+        Tj = T[:, jl]
+        z = np.einsum("bcij,cj->bci", Tj[..., :3, :3], self._axis[jl])  # (B, nj, 3)
+        o = Tj[..., :3, 3]
+        J = np.zeros((B, 6, self.n_joints))
+        rev = self._kind[jl] == 1
+        lin = np.where(rev[None, :, None], np.cross(z, p[:, None, :] - o), z)
+        ang = np.where(rev[None, :, None], z, 0.0)
+        mask = self._ancestors[li][None, :, None]
+        J[:, :3, :] = np.swapaxes(np.where(mask, lin, 0.0), 1, 2)
+        J[:, 3:, :] = np.swapaxes(np.where(mask, ang, 0.0), 1, 2)
+        return J
+
+    def clip_to_limits(self, q: np.ndarray) -> np.ndarray:
+        return np.clip(q, self.joint_limits[:, 0], self.joint_limits[:, 1])
+
+    def sample_configurations(self, n: int, rng: np.random.Generator | int | None = None,
+                              ) -> np.ndarray:
+        """``n`` uniform joint vectors ``(n, n_joints)`` inside the limits (continuous: [-pi, pi])."""
+        g = np.random.default_rng(rng)
+        lo = np.where(np.isfinite(self.joint_limits[:, 0]), self.joint_limits[:, 0], -np.pi)
+        hi = np.where(np.isfinite(self.joint_limits[:, 1]), self.joint_limits[:, 1], np.pi)
+        return g.uniform(lo, hi, size=(n, self.n_joints))
