@@ -119,10 +119,9 @@ class Arm:
 
     def wrist_pose(self, q: Any) -> np.ndarray:
         """Wrist (hand base) pose ``(B, 7)`` in the arm's base frame for ``q (B, n_joints)``."""
-        arr, single = self.tree.validate_q(q)
+        arr, _ = self.tree.validate_q(q)
         T = self.tree.link_matrices(arr)[:, self.tree.link_index(self.flange_link)] @ self.mount
-        out = matrices_to_poses(T)
-        return out[0] if single else out
+        return matrices_to_poses(T)
 
     def inverse_kinematics(self, wrist_poses: Any, q0: Any | None = None, **kwargs: Any) -> IKResult:
         """Batched DLS IK (Alg. 4) of the wrist frame; keywords go to :func:`solve_ik`."""

@@ -92,7 +92,7 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
     link : str
         Link whose frame (times ``tool``) must reach the targets.
     targets : array-like of shape (B, 7) or (7,)
-        Desired poses ``[t, qx, qy, qz, qw]`` in the tree's root frame.
+        Desired poses (a single pose is promoted to a batch of one) ``[t, qx, qy, qz, qw]`` in the tree's root frame.
     q0 : array-like of shape (B, n_joints) or (n_joints,), optional
         Initial configurations (warm start); default: middle of the limits.
     tool : array of shape (4, 4), optional
@@ -116,9 +116,7 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
     -------
     IKResult
     """
-    X = np.asarray(targets, dtype=float)
-    single = X.ndim == 1
-    X = np.atleast_2d(X)
+    X = np.atleast_2d(np.asarray(targets, dtype=float))
     if X.ndim != 2 or X.shape[1] != 7 or not np.all(np.isfinite(X)):
         raise KinematicsError(f"IK targets must be finite poses of shape (B, 7); got shape "
                               f"{np.shape(targets)}")
@@ -191,6 +189,4 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
         if len(active) == 0:
             break
     success = (best_pe < pos_tol) & ((best_re < rot_tol) | position_only)
-    if single:
-        return IKResult(best_q[0], success[0], best_pe[0], best_re[0], total)
     return IKResult(best_q, success, best_pe, best_re, total)

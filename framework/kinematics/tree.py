@@ -236,12 +236,11 @@ class KinematicTree:
 
         Returns
         -------
-        poses : array of shape (B, n_links, 7) (or (n_links, 7) for a single ``q``)
+        poses : array of shape (B, n_links, 7) (B = 1 for a single ``q``: it is promoted to a batch)
             ``[tx, ty, tz, qx, qy, qz, qw]`` of each URDF link frame, in :attr:`link_names` order.
         """
-        arr, single = self.validate_q(q)
-        out = matrices_to_poses(self.link_matrices(arr))
-        return out[0] if single else out
+        arr, _ = self.validate_q(q)
+        return matrices_to_poses(self.link_matrices(arr))
 
     def jacobian(self, q: Any, link: str, point: Sequence[float] | None = None) -> np.ndarray:
         """Geometric Jacobian of ``link`` (eq. 4.8): ``[v; w] = J q_dot`` in the root frame.
@@ -255,11 +254,10 @@ class KinematicTree:
 
         Returns
         -------
-        J : array of shape (B, 6, n_joints) (or (6, n_joints) for a single ``q``)
+        J : array of shape (B, 6, n_joints) (B = 1 for a single ``q``)
         """
-        arr, single = self.validate_q(q)
-        J = self.jacobian_from_matrices(self.link_matrices(arr), self.link_index(link), point)
-        return J[0] if single else J
+        arr, _ = self.validate_q(q)
+        return self.jacobian_from_matrices(self.link_matrices(arr), self.link_index(link), point)
 
     def jacobian_from_matrices(self, T: np.ndarray, li: int,
                                point: Sequence[float] | None = None) -> np.ndarray:

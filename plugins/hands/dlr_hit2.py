@@ -1,0 +1,46 @@
+"""DLR/HIT Hand II (thesis chapter 5): five identical fingers, 20 joints, 15 DoA.
+
+Each finger has abduction, proximal, middle and distal joints; the distal joint is
+coupled 1:1 to the middle joint (URDF mimic), so a finger has 3 DoA. Frames and dimension
+sources are in ``urdf/dlr_hit2.urdf``'s header: approach axis +z = palm normal, fingers
+along +y, flexion curls the fingers towards +z.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from mantra import hookimpl
+from mantra.interfaces.hand import URDFHand
+
+_FINGERS = ("index", "middle", "ring", "little", "thumb")
+
+
+class DLRHIT2Hand(URDFHand):
+    """DLR/HIT Hand II: 5 fingers x 4 joints (distal coupled to middle), 15 DoA."""
+
+    name: ClassVar[str] = "dlr_hit2"
+    urdf_file: ClassVar[str] = "urdf/dlr_hit2.urdf"
+    palm_link: ClassVar[str] = "palm"
+    contact_links: ClassVar[tuple[str, ...]] = ("palm",) + tuple(
+        f"{f}_{s}" for f in _FINGERS for s in ("proximal", "middle", "distal"))
+    doa_names: ClassVar[tuple[str, ...]] = tuple(
+        f"{f}_{d}" for f in _FINGERS for d in ("abduction", "proximal", "middle"))
+    # abduction a = 0.5 is the neutral (0 rad) position
+    open_configuration: ClassVar[dict[str, float]] = {f"{f}_abduction_joint": -0.26
+                                                      for f in _FINGERS}
+    synergies: ClassVar[dict[str, dict[str, float]]] = {
+        **{f"{f}_abduction": {f"{f}_abduction_joint": 0.52} for f in _FINGERS},
+        **{f"{f}_proximal": {f"{f}_proximal_joint": 1.57} for f in _FINGERS},
+        **{f"{f}_middle": {f"{f}_middle_joint": 1.57, f"{f}_distal_joint": 1.57}
+           for f in _FINGERS},
+    }
+    pregrasp_actuation: ClassVar[tuple[float, ...]] = tuple(
+        v for f in _FINGERS for v in (0.5, 0.15 if f == "thumb" else 0.0, 0.0))
+    grasp_actuation: ClassVar[tuple[float, ...]] = tuple(
+        v for f in _FINGERS for v in (0.5, 0.5, 0.5))
+
+
+@hookimpl
+def mantra_register(registry):
+    registry.add("hand", DLRHIT2Hand)

@@ -1,0 +1,44 @@
+"""Pisa/IIT SoftHand (thesis section 5.4): 19 joints actuated by one synergy (1 DoA).
+
+The single tendon drives the hand along its first postural synergy: ``a = 0`` open with
+the fingers spread, ``a = 1`` a power grasp. Frames and dimension sources are in
+``urdf/softhand.urdf``'s header: approach axis +z = palm normal, fingers along +y.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from mantra import hookimpl
+from mantra.interfaces.hand import URDFHand
+
+_LONG = ("index", "middle", "ring", "little")
+_SPREAD = {"index": 0.15, "middle": 0.0, "ring": -0.1, "little": -0.2}
+
+
+class SoftHand(URDFHand):
+    """Pisa/IIT SoftHand: 19 joints, one adaptive synergy (1 DoA)."""
+
+    name: ClassVar[str] = "softhand"
+    urdf_file: ClassVar[str] = "urdf/softhand.urdf"
+    palm_link: ClassVar[str] = "palm"
+    contact_links: ClassVar[tuple[str, ...]] = ("palm",) + tuple(
+        f"{f}_{s}" for f in _LONG for s in ("proximal", "middle", "distal")
+    ) + ("thumb_middle", "thumb_distal")
+    doa_names: ClassVar[tuple[str, ...]] = ("synergy",)
+    open_configuration: ClassVar[dict[str, float]] = {
+        f"{f}_abduction_joint": v for f, v in _SPREAD.items()}
+    synergies: ClassVar[dict[str, dict[str, float]]] = {"synergy": {
+        **{f"{f}_abduction_joint": -v for f, v in _SPREAD.items()},
+        **{f"{f}_proximal_joint": 1.3 for f in _LONG},
+        **{f"{f}_middle_joint": 1.5 for f in _LONG},
+        **{f"{f}_distal_joint": 1.1 for f in _LONG},
+        "thumb_abduction_joint": 0.9, "thumb_middle_joint": 0.8, "thumb_distal_joint": 0.9,
+    }}
+    pregrasp_actuation: ClassVar[tuple[float, ...]] = (0.0,)
+    grasp_actuation: ClassVar[tuple[float, ...]] = (1.0,)
+
+
+@hookimpl
+def mantra_register(registry):
+    registry.add("hand", SoftHand)

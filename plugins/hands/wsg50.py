@@ -1,0 +1,36 @@
+"""Schunk WSG 50-110 parallel-jaw gripper (the thesis' simulation hand, chapters 5-6).
+
+Two prismatic jaws driven by one DoA ("width"): ``a = 0`` fully open (110 mm),
+``a = 1`` closed. Frames and dimension sources are in ``urdf/wsg50.urdf``'s header: wrist
+frame = root link, approach axis +z, jaws closing along the wrist's x axis.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from mantra import hookimpl
+from mantra.interfaces.hand import URDFHand
+
+
+class WSG50Hand(URDFHand):
+    """Schunk WSG 50 parallel gripper: 2 prismatic jaws coupled 1:1, 1 DoA."""
+
+    name: ClassVar[str] = "wsg50"
+    urdf_file: ClassVar[str] = "urdf/wsg50.urdf"
+    palm_link: ClassVar[str] = "palm"
+    contact_links: ClassVar[tuple[str, ...]] = ("left_finger", "right_finger")
+    doa_names: ClassVar[tuple[str, ...]] = ("width",)
+    # jaw q: pad gap = 0.104 - 2 q; q = -0.003 open (110 mm) .. 0.052 closed
+    open_configuration: ClassVar[dict[str, float]] = {"left_finger_joint": -0.003,
+                                                      "right_finger_joint": -0.003}
+    synergies: ClassVar[dict[str, dict[str, float]]] = {
+        "width": {"left_finger_joint": 0.055, "right_finger_joint": 0.055},
+    }
+    pregrasp_actuation: ClassVar[tuple[float, ...]] = (0.0,)
+    grasp_actuation: ClassVar[tuple[float, ...]] = (1.0,)
+
+
+@hookimpl
+def mantra_register(registry):
+    registry.add("hand", WSG50Hand)
