@@ -12,7 +12,7 @@ from pydantic import BaseModel
 from mantra.component import Component
 from mantra.errors import ConfigError
 
-Check = Callable[[type], None]
+Check = Callable[[Any], None]
 
 _GENERIC: list[Check] = []
 _BY_KIND: dict[str, list[Check]] = {}
@@ -51,7 +51,7 @@ def all_checks(cls: type) -> list[Check]:
     return list(_GENERIC) + list(_BY_KIND.get(kind, []))
 
 
-def check_component(cls: type) -> None:
+def check_component(cls: Any) -> None:
     """Run every applicable check on ``cls``, skipping its declared known failures."""
     known = getattr(cls, "known_check_failures", {})
     for check in all_checks(cls):
@@ -59,7 +59,7 @@ def check_component(cls: type) -> None:
             check(cls)
 
 
-def parametrize_with_checks(components: Iterable[type]) -> Any:
+def parametrize_with_checks(components: Iterable[Any]) -> Any:
     """``pytest.mark.parametrize("component, check", ...)`` with one id per check.
 
     Known failures (``cls.known_check_failures``) are marked ``xfail(strict=True)`` with
@@ -85,7 +85,7 @@ def parametrize_with_checks(components: Iterable[type]) -> Any:
 
 
 @register_check()
-def check_has_identity(cls: type) -> None:
+def check_has_identity(cls: Any) -> None:
     """Declares a kind, a name and derives from Component."""
     assert issubclass(cls, Component), f"{cls} must derive from mantra.Component"
     assert isinstance(cls.kind, str) and cls.kind, f"{cls.__name__}.kind is empty"
@@ -93,27 +93,27 @@ def check_has_identity(cls: type) -> None:
 
 
 @register_check()
-def check_has_docstring(cls: type) -> None:
+def check_has_docstring(cls: Any) -> None:
     """The class documents itself."""
     doc = inspect.getdoc(cls)
     assert doc and doc != inspect.getdoc(Component), f"{cls.__name__} has no docstring"
 
 
 @register_check()
-def check_params_forbid_extra(cls: type) -> None:
+def check_params_forbid_extra(cls: Any) -> None:
     """``Params`` is a pydantic model rejecting unknown keys."""
     assert issubclass(cls.Params, BaseModel)
     assert cls.Params.model_config.get("extra") == "forbid", "Params must set extra='forbid'"
 
 
 @register_check()
-def check_constructible_from_defaults(cls: type) -> None:
+def check_constructible_from_defaults(cls: Any) -> None:
     """``cls()`` works: every parameter has a default."""
     cls()
 
 
 @register_check()
-def check_get_params_round_trip(cls: type) -> None:
+def check_get_params_round_trip(cls: Any) -> None:
     """``cls(**obj.get_params())`` gives the same parameters; they survive JSON."""
     obj = cls()
     p = obj.get_params()
@@ -125,7 +125,7 @@ def check_get_params_round_trip(cls: type) -> None:
 
 
 @register_check()
-def check_rejects_unknown_params(cls: type) -> None:
+def check_rejects_unknown_params(cls: Any) -> None:
     """An unknown keyword raises ConfigError naming it."""
     try:
         cls(definitely_not_a_parameter=1)

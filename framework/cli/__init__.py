@@ -1,0 +1,1 @@
+"""The ``mantra`` command line (typer)."""

@@ -1,0 +1,145 @@
+"""``mantra`` CLI entry point.
+
+Errors a user can cause (:class:`~mantra.errors.MantraError`) print as one line per
+problem on stderr and exit with status 2, without a traceback unless ``--debug``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from mantra.errors import MantraError
+
+app = typer.Typer(
+    name="mantra",
+    help="mantra: generative grasp synthesis, active vision and uncertainty-averse pushing.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+config_app = typer.Typer(help="Validate pipeline configs and print their schema.",
+                         no_args_is_help=True)
+app.add_typer(config_app, name="config")
+
+console = Console()
+err_console = Console(stderr=True)
+_state = {"debug": False}
+
+
+@app.callback()
+def _root(
+    debug: bool = typer.Option(False, "--debug", help="Show full tracebacks on errors."),
+) -> None:
+    _state["debug"] = debug or _state["debug"]
+
+
+@app.command("plugins")
+def plugins_cmd(as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
+    """List every loaded component: kind, name, distribution and version."""
+    from mantra import registry
+
+    rows = [
+        {"kind": k, "name": n, "distribution": s.distribution, "version": s.version,
+         "plugin": s.plugin, "class": f"{c.__module__}.{c.__qualname__}"}
+        for k, n, c, s in registry.items()
+    ]
+    failures = [str(f) for f in registry.failures]
+    if as_json:
+        print(json.dumps({"components": rows, "failures": failures}, indent=2))
+        return
+    table = Table(title="mantra plugins")
+    for col in ("kind", "name", "distribution", "version", "plugin"):
+        table.add_column(col)
+    for r in rows:
+        table.add_row(r["kind"], r["name"], r["distribution"], r["version"], r["plugin"])
+    console.print(table)
+    for f in failures:
+        err_console.print(f"[yellow]warning:[/yellow] {f}", highlight=False)
+
+
+@config_app.command("schema")
+def config_schema() -> None:
+    """Print the JSON Schema of pipeline configs."""
+    from mantra.config import dump_schema
+
+    print(dump_schema())
+
+
+@config_app.command("validate")
+def config_validate(path: str = typer.Argument(..., help="YAML pipeline file")) -> None:
+    """Validate a pipeline config (shape and component resolution)."""
+    from mantra.config import load_pipeline
+
+    cfg = load_pipeline(path if path.endswith((".yaml", ".yml", ".json")) else
+                        __import__("pathlib").Path(path))
+    console.print(f"[green]ok[/green]: {path} is a valid {cfg.pipeline!r} pipeline")
+
+
+@app.command("bench")
+def bench_cmd(
+    name: str | None = typer.Argument(None, help="benchmark name; omit to list them"),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    quick: bool = typer.Option(False, "--quick", help="Small sizes (smoke test)."),
+) -> None:
+    """Run a benchmark side by side with its peer and report ratios."""
+    from mantra import bench
+
+    if name is None:
+        for n in bench.available():
+            print(n)
+        return
+    result = bench.run(name, quick=quick)
+    if as_json:
+        print(json.dumps(result))
+        return
+    table = Table(title=f"bench {name}")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    for k, v in result["metrics"].items():
+        table.add_row(k, f"{v:.6g}" if isinstance(v, float) else str(v))
+    console.print(table)
+
+
+def _register_optional_commands() -> None:
+    """Command groups of the capabilities (added by their modules)."""
+    import importlib
+
+    for mod in ("mantra.cli.demo", "mantra.cli.grasp", "mantra.cli.campaign"):
+        try:
+            m = importlib.import_module(mod)
+        except ModuleNotFoundError as exc:
+            if exc.name == mod:
+                continue
+            raise
+        m.register(app)
+
+
+_register_optional_commands()
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console-script entry point."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if "--debug" in args or os.environ.get("MANTRA_DEBUG"):
+        _state["debug"] = True
+    try:
+        # standalone mode: typer/click handle usage errors themselves (exit status 2)
+        app(args=args, prog_name="mantra")
+    except MantraError as exc:
+        if _state["debug"]:
+            raise
+        lines = str(exc).splitlines() or [type(exc).__name__]
+        err_console.print(f"[red]error:[/red] {lines[0]}", highlight=False, soft_wrap=True)
+        for ln in lines[1:]:
+            err_console.print(ln, highlight=False, soft_wrap=True)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()

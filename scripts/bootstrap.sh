@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Set up everything mantra needs on a fresh Debian machine: system libraries, a virtual
+# environment in .venv and the package with all extras. Idempotent: re-running it is quick.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PY=${PYTHON:-python3}
+VENV=${VENV:-.venv}
+# open3d needs these at run time; pybullet/sapien need libgl/egl to import
+APT_PKGS="libusb-1.0-0 libgl1 libgomp1 libegl1"
+
+missing=""
+for p in $APT_PKGS; do
+  dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+  echo "[bootstrap] installing Debian packages:$missing"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $missing >/dev/null
+fi
+
+if [ ! -x "$VENV/bin/python" ]; then
+  echo "[bootstrap] creating virtual environment $VENV"
+  "$PY" -m venv "$VENV"
+fi
+
+stamp="$VENV/.mantra-installed"
+# reinstall when the dependency declarations change
+want=$(cat pyproject.toml setup.py constraints.txt | sha1sum | cut -d' ' -f1)
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+  echo "[bootstrap] installing mantra with extras [all] (torch pinned by constraints.txt)"
+  "$VENV/bin/python" -m pip install -q --upgrade pip setuptools wheel -c constraints.txt
+  "$VENV/bin/python" -m pip install -q -c constraints.txt -e ".[all]"
+  echo "$want" > "$stamp"
+fi

@@ -1,0 +1,47 @@
+"""Helpers for tests that need a fresh interpreter (plugin discovery, CLI)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_python(code: str, extra_path: list[str] | None = None, env: dict | None = None,
+               timeout: float = 120) -> subprocess.CompletedProcess:
+    e = dict(os.environ)
+    if extra_path:
+        e["PYTHONPATH"] = os.pathsep.join(extra_path + [e.get("PYTHONPATH", "")])
+    e.update(env or {})
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=e, timeout=timeout)
+
+
+def run_cli(*args: str, extra_path: list[str] | None = None, env: dict | None = None,
+            timeout: float = 300) -> subprocess.CompletedProcess:
+    code = "import sys; from mantra.cli.main import main; sys.argv[0]='mantra'; main()"
+    e = dict(os.environ)
+    if extra_path:
+        e["PYTHONPATH"] = os.pathsep.join(extra_path + [e.get("PYTHONPATH", "")])
+    e.update(env or {})
+    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True,
+                          text=True, env=e, timeout=timeout)
+
+
+def make_fake_distribution(root: Path, dist: str, version: str, entry_points: dict[str, str],
+                           modules: dict[str, str], requires: list[str] | None = None) -> None:
+    """Write an installed-looking distribution (dist-info + modules) under ``root``."""
+    root.mkdir(parents=True, exist_ok=True)
+    for mod, src in modules.items():
+        (root / f"{mod}.py").write_text(src)
+    di = root / f"{dist.replace('-', '_')}-{version}.dist-info"
+    di.mkdir()
+    meta = f"Metadata-Version: 2.1\nName: {dist}\nVersion: {version}\n"
+    for r in requires or []:
+        meta += f"Requires-Dist: {r}\n"
+    (di / "METADATA").write_text(meta)
+    eps = "[mantra.plugins]\n" + "".join(f"{k} = {v}\n" for k, v in entry_points.items())
+    (di / "entry_points.txt").write_text(eps)

@@ -1,0 +1,33 @@
+"""Every benchmark runs (quick sizes) and reports finite metrics. No timing assertions."""
+
+import math
+
+import pytest
+
+import mantra.bench
+
+# the metrics each issue requires, per benchmark
+REQUIRED = {
+    "density": ["gmm_score_1000_s", "sklearn_score_1000_s", "gmm_vs_sklearn_speedup",
+                "gmm_call_overhead_s", "kde_score_1000_s", "scipy_kde_score_1000_s",
+                "gmm_vs_kde_speedup", "features_307k_s", "open3d_normals_307k_s",
+                "features_vs_open3d_ratio", "gmm_model_bytes", "kde_model_bytes"],
+    "kinematics": ["fk_batch_per_config_s", "pybullet_fk_per_config_s", "fk_speedup",
+                   "ik_1000_s", "ik_success_rate"],
+    "grasp": ["gmm_total_s", "kde_total_s", "gmm_vs_kde_speedup", "candidates_per_s",
+              "gmm_query_density_s", "gmm_sampling_ranking_s", "gmm_optimisation_s",
+              "kde_query_density_s", "kde_sampling_ranking_s", "kde_optimisation_s"],
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", mantra.bench.available())
+def test_benchmark_runs_quick(name):
+    result = mantra.bench.run(name, quick=True)
+    assert result["bench"] == name
+    metrics = result["metrics"]
+    for key in REQUIRED.get(name, []):
+        assert key in metrics, f"benchmark {name} does not report {key}"
+    for k, v in metrics.items():
+        assert isinstance(v, (int, float)) and math.isfinite(v), (k, v)
+    assert "python" in result["environment"]
