@@ -1,0 +1,71 @@
+"""Reach-to-grasp trajectories: approach along the hand's approach axis, close, lift.
+
+The wrist frame's +z is the approach axis of every built-in hand (see
+:mod:`mantra.interfaces.hand`), so the pre-grasp wrist pose is the grasp pose moved back by
+``approach_distance`` along its own -z; the lift moves the grasped object up along the
+world +z (the frame ``wrist_pose`` is given in).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from mantra.errors import ValidationError
+from mantra.geometry import se3
+
+
+def reach_trajectory(wrist_pose: Any, q_pregrasp: Any, q_grasp: Any,
+                     approach_distance: float = 0.1, lift_height: float = 0.1, *,
+                     n_approach: int = 5, n_close: int = 3, n_lift: int = 3,
+                     ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Waypoints ``(wrist pose (7,), hand joints (n_joints,))`` of a reach-to-grasp motion.
+
+    1. pre-grasp: ``approach_distance`` back along the wrist's -z, hand at ``q_pregrasp``;
+    2. ``n_approach`` straight-line steps to ``wrist_pose`` (hand still open);
+    3. ``n_close`` steps closing the hand from ``q_pregrasp`` to ``q_grasp`` in place;
+    4. ``n_lift`` steps lifting the wrist by ``lift_height`` along the world +z.
+
+    Parameters
+    ----------
+    wrist_pose : array-like of shape (7,)
+        Grasp wrist pose ``[t, qx, qy, qz, qw]`` in the world (or arm base) frame.
+    q_pregrasp, q_grasp : array-like of shape (n_joints,)
+    approach_distance, lift_height : float, metres, >= 0
+
+    Returns
+    -------
+    list of (pose, q), length ``1 + n_approach + n_close + n_lift``
+    """
+    W = se3.validate_poses(np.asarray(wrist_pose, dtype=float), "wrist_pose")
+    if W.ndim != 1:
+        raise ValidationError(f"wrist_pose must be one pose of shape (7,); got {np.shape(wrist_pose)}")
+    q0, q1 = np.asarray(q_pregrasp, dtype=float), np.asarray(q_grasp, dtype=float)
+    if q0.ndim != 1 or q0.shape != q1.shape or not (np.all(np.isfinite(q0)) and np.all(np.isfinite(q1))):
+        raise ValidationError(f"q_pregrasp and q_grasp must be finite vectors of one length; "
+                              f"got shapes {q0.shape} and {q1.shape}")
+    for nm, v in (("approach_distance", approach_distance), ("lift_height", lift_height)):
+        if not np.isfinite(v) or v < 0:
+            raise ValidationError(f"The '{nm}' parameter must be >= 0. Got {v!r} instead.")
+    for nm, k in (("n_approach", n_approach), ("n_close", n_close), ("n_lift", n_lift)):
+        if k < 1:
+            raise ValidationError(f"The '{nm}' parameter must be >= 1. Got {k!r} instead.")
+    back = se3.compose(W, np.array([0.0, 0.0, -approach_distance, 0, 0, 0, 1]))
+    out: list[tuple[np.ndarray, np.ndarray]] = [(back, q0.copy())]
+    for s in np.linspace(0.0, 1.0, n_approach + 1)[1:]:
+        p = back.copy()
+        p[:3] = (1 - s) * back[:3] + s * W[:3]
+        out.append((p, q0.copy()))
+    for s in np.linspace(0.0, 1.0, n_close + 1)[1:]:
+        out.append((W.copy(), (1 - s) * q0 + s * q1))
+    for s in np.linspace(0.0, 1.0, n_lift + 1)[1:]:
+        p = W.copy()
+        p[2] += s * lift_height
+        out.append((p, q1.copy()))
+    return out
+
+
+def trajectory_arrays(traj: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """Stack a trajectory into wrist poses ``(n, 7)`` and joints ``(n, n_joints)``."""
+    return np.stack([p for p, _ in traj]), np.stack([q for _, q in traj])
