@@ -80,9 +80,9 @@ def rotation_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
 
 
 def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None, *,
-             tool: np.ndarray | None = None, max_iter: int = 200, damping: float = 0.05,
+             tool: np.ndarray | None = None, max_iter: int = 80, damping: float = 0.1,
              gain: float = 1.0, max_step: float = 0.3, pos_tol: float = 1e-3,
-             rot_tol: float = 1e-2, restarts: int = 3, position_only: bool = False,
+             rot_tol: float = 1e-2, restarts: int = 8, position_only: bool = False,
              rng: np.random.Generator | int | None = None) -> IKResult:
     """Batched damped least-squares IK (Alg. 4) for the frame ``link @ tool``.
 
@@ -100,7 +100,7 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
     max_iter : int
         Iterations per attempt (``T`` of Alg. 4).
     damping : float
-        ``lambda`` of the damped pseudo-inverse.
+        ``lambda`` of the damped pseudo-inverse (scaled by the error norm, capped at 1).
     gain : float
         ``K`` of Alg. 4 (a scalar gain on the pose error).
     max_step : float
@@ -140,7 +140,6 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
     R_d = quat_to_matrix(qn)
     g = np.random.default_rng(rng)
     rows = 3 if position_only else 6
-    eye = np.eye(rows) * damping ** 2
 
     def errors(qb: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         T = tree.link_matrices(qb)
@@ -172,7 +171,10 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
             J = tree.jacobian_from_matrices(T[run], li, tool_p)[:, :rows]
             e = np.concatenate([ep, er], 1)[run, :rows] * gain
             # damped pseudo-inverse step: dq = J^T (J J^T + lambda^2 I)^-1 K e (Alg. 4 line 5)
-            JJt = J @ np.swapaxes(J, 1, 2) + eye
+            # damping shrinks with the error (Levenberg-Marquardt style, Sugihara 2011): large
+            # far from the target for robustness, small near it so convergence stays fast
+            lam2 = damping ** 2 * np.minimum(1.0, np.sum(e * e, axis=1))[:, None, None] + 1e-9
+            JJt = J @ np.swapaxes(J, 1, 2) + lam2 * np.eye(rows)
             dq = np.einsum("bji,bj->bi", J, np.linalg.solve(JJt, e[..., None])[..., 0])
             step = np.max(np.abs(dq), axis=1, keepdims=True)
             dq = dq * np.minimum(1.0, max_step / np.maximum(step, 1e-12))

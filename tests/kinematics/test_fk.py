@@ -1,0 +1,81 @@
+"""FK/Jacobian maths: batch == loop (hypothesis), Jacobian == finite differences, pybullet."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mantra.kinematics import KinematicTree, matrix_to_quaternion, parse_urdf
+from mantra.kinematics.arm import Arm
+from mantra.kinematics.ik import quat_to_matrix
+
+ARM = Arm.from_pybullet_data("kuka_iiwa")
+TREE = ARM.tree
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(1, 12), st.integers(0, 2**31 - 1))
+def test_fk_batch_equals_loop(B, seed):
+    q = TREE.sample_configurations(B, seed)
+    batch = TREE.forward_kinematics(q)
+    loop = np.concatenate([TREE.forward_kinematics(qi) for qi in q])
+    assert batch.shape == (B, TREE.n_links, 7)
+    np.testing.assert_allclose(batch, loop, atol=1e-12)
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(
+    lambda v: np.linalg.norm(v) > 0.1))
+def test_quaternion_matrix_round_trip(v):
+    q = np.asarray(v) / np.linalg.norm(v)
+    back = matrix_to_quaternion(quat_to_matrix(q))
+    assert back[3] >= 0
+    # q and -q are one rotation (they differ only in sign when qw = 0)
+    assert min(np.abs(back - q).max(), np.abs(back + q).max()) < 1e-10
+
+
+def test_jacobian_matches_finite_differences():
+    q = TREE.sample_configurations(3, 1)
+    point = [0.01, -0.02, 0.05]
+    J = TREE.jacobian(q, "lbr_iiwa_link_7", point)
+    eps = 1e-6
+    li = TREE.link_index("lbr_iiwa_link_7")
+    for b in range(3):
+        for i in range(TREE.n_joints):
+            dq = np.zeros(TREE.n_joints)
+            dq[i] = eps
+            Tp, Tm = TREE.link_matrices(np.stack([q[b] + dq, q[b] - dq]))[:, li]
+            pp, pm = Tp[:3, :3] @ point + Tp[:3, 3], Tm[:3, :3] @ point + Tm[:3, 3]
+            np.testing.assert_allclose(J[b, :3, i], (pp - pm) / (2 * eps), atol=1e-7)
+            dR = (Tp[:3, :3] - Tm[:3, :3]) / (2 * eps) @ Tp[:3, :3].T
+            w = np.array([dR[2, 1], dR[0, 2], dR[1, 0]])
+            np.testing.assert_allclose(J[b, 3:, i], w, atol=1e-6)
+
+
+@pytest.mark.parametrize("name", ["kuka_iiwa", "panda"])
+def test_arm_fk_matches_pybullet(name):
+    from mantra.kinematics.pybullet_oracle import PybulletFK
+
+    arm = Arm.from_pybullet_data(name)
+    tree = KinematicTree(arm.model)  # the whole URDF (panda: fingers too)
+    q = tree.sample_configurations(20, 0)
+    with PybulletFK(arm.urdf_path, tree.joint_names, tree.link_names) as oracle:
+        ref = oracle.link_poses(q)
+    ours = tree.forward_kinematics(q)
+    assert np.abs(ours[..., :3] - ref[..., :3]).max() < 1e-6
+    dq = np.minimum(np.abs(ours[..., 3:] - ref[..., 3:]).max(-1),
+                    np.abs(ours[..., 3:] + ref[..., 3:]).max(-1))
+    assert dq.max() < 1e-6
+
+
+def test_arm_parses_even_without_meshes(tmp_path):
+    src = ARM.urdf_path
+    text = open(src).read().replace('filename="meshes/', 'filename="missing_meshes/')
+    p = tmp_path / "iiwa.urdf"
+    p.write_text(text)
+    arm = Arm(str(p), "lbr_iiwa_link_7")
+    assert arm.n_joints == 7
+    q = TREE.sample_configurations(4, 2)
+    np.testing.assert_allclose(arm.wrist_pose(q), ARM.wrist_pose(q), atol=1e-12)
+    with pytest.raises(Exception, match="not found"):
+        parse_urdf(p)

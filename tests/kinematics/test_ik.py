@@ -1,0 +1,88 @@
+"""Batched DLS IK (Alg. 4): golden targets from FK of random configurations are recovered."""
+
+import numpy as np
+import pytest
+
+from mantra.errors import KinematicsError
+from mantra.kinematics.arm import Arm, pose_to_matrix
+from mantra.kinematics.ik import quat_to_matrix, solve_ik
+from mantra.motion import reach_trajectory, trajectory_arrays
+
+
+@pytest.fixture(scope="module")
+def iiwa():
+    return Arm.from_pybullet_data("kuka_iiwa")
+
+
+def _pose_errors(arm, q, X):
+    W = arm.wrist_pose(q)
+    pe = np.linalg.norm(W[:, :3] - X[:, :3], axis=1)
+    R1, R2 = quat_to_matrix(W[:, 3:]), quat_to_matrix(X[:, 3:])
+    cos = (np.trace(R1 @ np.swapaxes(R2, 1, 2), axis1=1, axis2=2) - 1) / 2
+    return pe, np.arccos(np.clip(cos, -1, 1))
+
+
+@pytest.mark.parametrize("name", ["kuka_iiwa", "panda"])
+def test_golden_targets_recovered(name):
+    arm = Arm.from_pybullet_data(name)
+    q_true = arm.tree.sample_configurations(200, 7)
+    X = arm.wrist_pose(q_true)
+    res = arm.inverse_kinematics(X, rng=0)
+    assert res.success.mean() >= 0.95
+    pe, re = _pose_errors(arm, res.q, X)
+    assert np.all(pe[res.success] < 1e-3) and np.all(re[res.success] < 1e-2)
+    lim = arm.joint_limits
+    assert np.all(res.q >= lim[:, 0]) and np.all(res.q <= lim[:, 1])
+
+
+def test_warm_start_near_solution_converges_fast(iiwa):
+    q_true = iiwa.tree.sample_configurations(50, 3)
+    X = iiwa.wrist_pose(q_true)
+    res = iiwa.inverse_kinematics(X, q_true + 0.05, restarts=0, max_iter=30)
+    assert res.success.all()
+
+
+def test_unreachable_target_fails(iiwa):
+    X = np.array([[3.0, 0, 0.5, 0, 0, 0, 1]])
+    res = iiwa.inverse_kinematics(X, restarts=1, max_iter=50)
+    assert not res.success[0] and res.position_error[0] > 1.0
+
+
+def test_position_only(iiwa):
+    q_true = iiwa.tree.sample_configurations(20, 4)
+    X = iiwa.wrist_pose(q_true)
+    X[:, 3:] = [0, 0, 0, 1]  # orientation ignored
+    res = iiwa.inverse_kinematics(X, position_only=True, rng=0)
+    assert res.success.mean() >= 0.95
+
+
+def test_bad_targets_rejected(iiwa):
+    with pytest.raises(KinematicsError, match=r"\(B, 7\)"):
+        solve_ik(iiwa.tree, "lbr_iiwa_link_7", np.zeros((2, 6)))
+    with pytest.raises(KinematicsError, match="unknown link"):
+        solve_ik(iiwa.tree, "flange", np.zeros((1, 7)) + [0, 0, 0, 0, 0, 0, 1])
+
+
+def test_mount_transform_is_applied():
+    mount = np.array([0, 0, 0.1, 0, 0, 0.7071067811865476, 0.7071067811865476])
+    arm = Arm.from_pybullet_data("kuka_iiwa", mount=mount)
+    bare = Arm.from_pybullet_data("kuka_iiwa")
+    q = arm.tree.sample_configurations(5, 0)
+    T = np.stack([pose_to_matrix(p) for p in bare.wrist_pose(q)]) @ pose_to_matrix(mount)
+    np.testing.assert_allclose(arm.wrist_pose(q)[:, :3], T[:, :3, 3], atol=1e-12)
+    res = arm.inverse_kinematics(arm.wrist_pose(q), rng=0)
+    assert res.success.all()
+
+
+def test_reach_to_grasp_trajectory_reachability(iiwa):
+    q_grasp_arm = np.array([0.2, 0.6, 0.0, -1.2, 0.0, 0.9, 0.0])
+    wrist = iiwa.wrist_pose(q_grasp_arm)[0]
+    traj = reach_trajectory(wrist, [0.0], [1.0], approach_distance=0.1, lift_height=0.1)
+    poses, _ = trajectory_arrays(traj)
+    r = iiwa.trajectory_reachable(poses, q_grasp_arm + 0.1)
+    assert r.reachable and r.success.all() and r.max_joint_jump < 0.5
+    far = poses.copy()
+    far[:, 0] += 2.0  # out of the arm's reach
+    assert not iiwa.trajectory_reachable(far, max_iter=60, restarts=1).reachable
+    both = iiwa.trajectories_reachable(np.stack([poses, far]), max_iter=100, restarts=2)
+    assert both.tolist() == [True, False]
