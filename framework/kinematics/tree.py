@@ -49,6 +49,63 @@ def matrix_to_quaternion(R: np.ndarray) -> np.ndarray:
     return np.where(q[..., 3:4] < 0, -q, q)
 
 
+#: configurations per FK chunk (working set of a few hundred kB)
+_CHUNK = 1024
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of quaternions stored component-first ``(4, ...)`` ``[x, y, z, w]``."""
+    x1, y1, z1, w1 = a[0], a[1], a[2], a[3]
+    x2, y2, z2, w2 = b[0], b[1], b[2], b[3]
+    return np.stack([w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+                     w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2])
+
+
+def _quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rotate vectors ``v (3, ...)`` by unit quaternions ``q (4, ...)``: ``v + w t + q_v x t``."""
+    x, y, z, w = q[0], q[1], q[2], q[3]
+    tx = 2.0 * (y * v[2] - z * v[1])
+    ty = 2.0 * (z * v[0] - x * v[2])
+    tz = 2.0 * (x * v[1] - y * v[0])
+    return np.stack([v[0] + w * tx + y * tz - z * ty,
+                     v[1] + w * ty + z * tx - x * tz,
+                     v[2] + w * tz + x * ty - y * tx])
+
+
+def _soa_quaternion(R: np.ndarray) -> np.ndarray:
+    """Shepperd's method for matrices stored as ``R (3, 3, ...)``: quaternions ``(4, ...)``.
+
+    Same maths as :func:`matrix_to_quaternion`, on contiguous per-element arrays (the FK
+    hot path), computing each branch only where it is selected.
+    """
+    m00, m11, m22 = R[0, 0], R[1, 1], R[2, 2]
+    tr = m00 + m11 + m22
+    k = np.argmax(np.stack([tr, m00, m11, m22]), axis=0)
+    q = np.empty((4,) + tr.shape)
+    sel = k == 0
+    if sel.any():
+        s = np.sqrt(1.0 + tr[sel]) * 2.0
+        q[0][sel] = (R[2, 1][sel] - R[1, 2][sel]) / s
+        q[1][sel] = (R[0, 2][sel] - R[2, 0][sel]) / s
+        q[2][sel] = (R[1, 0][sel] - R[0, 1][sel]) / s
+        q[3][sel] = 0.25 * s
+    for axis in (1, 2, 3):
+        sel = k == axis
+        if not sel.any():
+            continue
+        i = axis - 1
+        j, l = (i + 1) % 3, (i + 2) % 3
+        s = np.sqrt(np.maximum(1.0 + R[i, i][sel] - R[j, j][sel] - R[l, l][sel], 1e-300)) * 2.0
+        q[i][sel] = 0.25 * s
+        q[j][sel] = (R[i, j][sel] + R[j, i][sel]) / s
+        q[l][sel] = (R[i, l][sel] + R[l, i][sel]) / s
+        q[3][sel] = (R[l, j][sel] - R[j, l][sel]) / s
+    q /= np.sqrt(np.sum(q * q, axis=0))
+    return np.where(q[3] < 0, -q, q)
+
+
 def matrices_to_poses(T: np.ndarray) -> np.ndarray:
     """Homogeneous transforms ``(..., 4, 4)`` to poses ``(..., 7)`` ``[t, qx, qy, qz, qw]``."""
     return np.concatenate([T[..., :3, 3], matrix_to_quaternion(T[..., :3, :3])], axis=-1)
@@ -90,14 +147,14 @@ class KinematicTree:
             while cur in by_child:
                 cur = by_child[cur].parent
                 keep.add(cur)
+        # breadth-first (children in URDF declaration order): each tree level is then a
+        # contiguous block of links, so FK writes slices instead of scattering
         order: list[str] = []
-        stack = [root]
-        while stack:  # depth-first, children in URDF declaration order
-            ln = stack.pop()
-            if keep is not None and ln not in keep:
-                continue
-            order.append(ln)
-            stack.extend(j.child for j in reversed(children.get(ln, [])))
+        frontier = [root]
+        while frontier:
+            frontier = [ln for ln in frontier if keep is None or ln in keep]
+            order.extend(frontier)
+            frontier = [j.child for ln in frontier for j in children.get(ln, [])]
         self.root = root
         self.link_names: list[str] = order
         self._link_index = {n: i for i, n in enumerate(order)}
@@ -125,6 +182,8 @@ class KinematicTree:
                 self._qcol[k] = self._joint_index[j.name]
                 self._kind[k] = 2 if j.type == "prismatic" else 1
         self._levels = [np.flatnonzero(depth == d) for d in range(1, int(depth.max()) + 1)]
+        self._slices = [slice(int(lv[0]), int(lv[-1]) + 1) for lv in self._levels]
+        assert all(lv[-1] - lv[0] + 1 == len(lv) for lv in self._levels)
         self._rev = np.flatnonzero(self._kind == 1)
         self._pri = np.flatnonzero(self._kind == 2)
         # skew matrices of revolute axes for Rodrigues' formula, (n_rev, 3, 3)
@@ -132,7 +191,19 @@ class KinematicTree:
         K = np.zeros((len(a), 3, 3))
         K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -a[:, 2], a[:, 1], -a[:, 0]
         K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = a[:, 2], -a[:, 1], a[:, 0]
-        self._K, self._K2 = K, K @ K
+        R0 = self._origin[:, :3, :3]
+        # structure-of-arrays constants (axes first, links next; see _fk_soa)
+        self._R0 = np.ascontiguousarray(R0.transpose(1, 2, 0))  # (3, 3, nl)
+        self._p0 = np.ascontiguousarray(self._origin[:, :3, 3].T)  # (3, nl)
+        self._RK = (R0[self._rev] @ K).transpose(1, 2, 0)  # (3, 3, n_rev)
+        self._RK2 = (R0[self._rev] @ K @ K).transpose(1, 2, 0)
+        self._u = np.einsum("kij,kj->ik", R0[self._pri], self._axis[self._pri])  # (3, n_pri)
+        # quaternion constants: q0 per link and q0 * [axis, 0] per revolute joint, so that
+        # q_local(th) = cos(th/2) q0 + sin(th/2) q0 [axis, 0]
+        q0 = matrix_to_quaternion(R0)  # (nl, 4)
+        self._q0 = np.ascontiguousarray(q0.T)  # (4, nl)
+        ax = np.concatenate([self._axis[self._rev], np.zeros((len(self._rev), 1))], 1)
+        self._q0a = _quat_mul(q0[self._rev].T, ax.T)  # (4, n_rev)
         # ancestors: joint column c moves link l
         anc = np.zeros((nl, nj), dtype=bool)
         for k in range(1, nl):
@@ -140,6 +211,19 @@ class KinematicTree:
             if self._qcol[k] >= 0:
                 anc[k, self._qcol[k]] = True
         self._ancestors = anc
+        # constant-pose links (no movable joint between them and the root): FK plan per level
+        static = np.zeros(nl, dtype=bool)
+        static[0] = True
+        for k in range(1, nl):
+            static[k] = static[self._parent[k]] and self._kind[k] == 0
+        self._static = static
+        self._Qs, self._ps = np.zeros((4, nl)), np.zeros((3, nl))
+        self._Qs[3] = 1.0  # identity everywhere, in particular at the root
+        self._plan = [(lv, sl, False, False) for lv, sl in zip(self._levels, self._slices)]
+        Qs, ps = self._fk_quat_soa(np.zeros((1, nj)))
+        self._Qs, self._ps = Qs[..., 0], ps[..., 0]
+        self._plan = [(lv, sl, bool(static[lv].all()), bool(static[self._parent[lv]].all()))
+                      for lv, sl in zip(self._levels, self._slices)]
         self._joint_link = np.array([int(np.flatnonzero(self._qcol == c)[0]) for c in range(nj)],
                                     dtype=int).reshape(nj)
 
@@ -194,6 +278,75 @@ class KinematicTree:
 
     # -- kinematics ----------------------------------------------------------------
 
+    def _fk_soa(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """FK in structure-of-arrays layout: ``R (3, 3, n_links, B)``, ``p (3, n_links, B)``.
+
+        The batch is the last (contiguous) axis, so every 3x3 product is nine
+        multiply-adds over long contiguous vectors instead of many tiny matmuls.
+        """
+        B = q.shape[0]
+        nl = self.n_links
+        # local transforms: fixed part broadcast, moving joints overwritten
+        Rl = np.empty((3, 3, nl, B))
+        Rl[...] = self._R0[:, :, :, None]
+        pl = np.empty((3, nl, B))
+        pl[...] = self._p0[:, :, None]
+        if len(self._rev):
+            th = q[:, self._qcol[self._rev]].T  # (n_rev, B)
+            s, c = np.sin(th), 1.0 - np.cos(th)
+            # R0 Rot(axis, th) = R0 + sin(th) R0 K + (1 - cos(th)) R0 K^2  (Rodrigues)
+            Rl[:, :, self._rev] = (self._R0[:, :, self._rev, None] + s * self._RK[..., None]
+                                   + c * self._RK2[..., None])
+        if len(self._pri):
+            d = q[:, self._qcol[self._pri]].T  # (n_pri, B)
+            pl[:, self._pri] += self._u[:, :, None] * d
+        R = np.empty((3, 3, nl, B))
+        p = np.empty((3, nl, B))
+        R[:, :, 0] = np.eye(3)[:, :, None]
+        p[:, 0] = 0.0
+        for lv in self._levels:
+            par = self._parent[lv]
+            Rp, pp = R[:, :, par], p[:, par]
+            Rc, pc = Rl[:, :, lv], pl[:, lv]
+            R[:, :, lv] = Rp[:, 0:1] * Rc[0:1] + Rp[:, 1:2] * Rc[1:2] + Rp[:, 2:3] * Rc[2:3]
+            p[:, lv] = pp + Rp[:, 0] * pc[0] + Rp[:, 1] * pc[1] + Rp[:, 2] * pc[2]
+        return R, p
+
+    def _fk_quat_soa(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """FK composing unit quaternions: ``Q (4, n_links, B)``, ``p (3, n_links, B)``.
+
+        Cheaper than matrices for pose output (no matrix-to-quaternion conversion); the
+        results agree with :meth:`link_matrices` to rounding.
+        """
+        B = q.shape[0]
+        nl = self.n_links
+        Ql = np.empty((4, nl, B))
+        Ql[...] = self._q0[:, :, None]
+        pl = np.empty((3, nl, B))
+        pl[...] = self._p0[:, :, None]
+        if len(self._rev):
+            half = 0.5 * q[:, self._qcol[self._rev]].T  # (n_rev, B)
+            Ql[:, self._rev] = (np.cos(half) * self._q0[:, self._rev, None]
+                                + np.sin(half) * self._q0a[:, :, None])
+        if len(self._pri):
+            pl[:, self._pri] += self._u[:, :, None] * q[:, self._qcol[self._pri]].T
+        Q = np.empty((4, nl, B))
+        p = np.empty((3, nl, B))
+        # links rigidly attached to the root have constant poses, computed once
+        Q[:, self._static] = self._Qs[:, self._static, None]
+        p[:, self._static] = self._ps[:, self._static, None]
+        for lv, sl, skip, const_parent in self._plan:
+            if skip:
+                continue
+            par = self._parent[lv]
+            if const_parent:
+                Qp, pp = self._Qs[:, par, None], self._ps[:, par, None]
+            else:
+                Qp, pp = Q[:, par], p[:, par]
+            Q[:, sl] = _quat_mul(Qp, Ql[:, sl])
+            p[:, sl] = pp + _quat_rotate(Qp, pl[:, sl])
+        return Q, p
+
     def link_matrices(self, q: np.ndarray) -> np.ndarray:
         """Link frames in the root frame as 4x4 matrices.
 
@@ -206,25 +359,12 @@ class KinematicTree:
         -------
         T : array of shape (B, n_links, 4, 4)
         """
+        R, p = self._fk_soa(q)
         B = q.shape[0]
-        nl = self.n_links
-        local = np.broadcast_to(self._origin, (B, nl, 4, 4)).copy()
-        if len(self._rev):
-            th = q[:, self._qcol[self._rev]]  # (B, n_rev)
-            s, c = np.sin(th)[..., None, None], (1.0 - np.cos(th))[..., None, None]
-            Rm = np.eye(3) + s * self._K + c * self._K2  # Rodrigues, (B, n_rev, 3, 3)
-            local[:, self._rev, :3, :3] = self._origin[self._rev, :3, :3] @ Rm
-        if len(self._pri):
-            d = q[:, self._qcol[self._pri]][..., None] * self._axis[self._pri]  # (B, n_pri, 3)
-            # (index the translation column separately: mixing the array index with the
-            # integer 3 across a slice would move the batch axis)
-            sub = local[:, self._pri]
-            sub[..., :3, 3] += np.einsum("kij,bkj->bki", self._origin[self._pri, :3, :3], d)
-            local[:, self._pri] = sub
-        T = np.empty((B, nl, 4, 4))
-        T[:, 0] = np.eye(4)
-        for lv in self._levels:
-            T[:, lv] = T[:, self._parent[lv]] @ local[:, lv]
+        T = np.zeros((B, self.n_links, 4, 4))
+        T[..., :3, :3] = R.transpose(3, 2, 0, 1)
+        T[..., :3, 3] = p.transpose(2, 1, 0)
+        T[..., 3, 3] = 1.0
         return T
 
     def forward_kinematics(self, q: Any) -> np.ndarray:
@@ -240,7 +380,15 @@ class KinematicTree:
             ``[tx, ty, tz, qx, qy, qz, qw]`` of each URDF link frame, in :attr:`link_names` order.
         """
         arr, _ = self.validate_q(q)
-        return matrices_to_poses(self.link_matrices(arr))
+        out = np.empty((arr.shape[0], self.n_links, 7))
+        # chunks keep the working set in cache (the computation is memory-bound)
+        for s in range(0, arr.shape[0], _CHUNK):
+            Q, p = self._fk_quat_soa(arr[s:s + _CHUNK])
+            # products of unit quaternions stay unit to rounding; only fix the sign
+            Q *= np.where(Q[3] < 0, -1.0, 1.0)  # canonical qw >= 0
+            out[s:s + _CHUNK, :, :3] = p.transpose(2, 1, 0)
+            out[s:s + _CHUNK, :, 3:] = Q.transpose(2, 1, 0)
+        return out
 
     def jacobian(self, q: Any, link: str, point: Sequence[float] | None = None) -> np.ndarray:
         """Geometric Jacobian of ``link`` (eq. 4.8): ``[v; w] = J q_dot`` in the root frame.

@@ -79,3 +79,13 @@ def test_arm_parses_even_without_meshes(tmp_path):
     np.testing.assert_allclose(arm.wrist_pose(q), ARM.wrist_pose(q), atol=1e-12)
     with pytest.raises(Exception, match="not found"):
         parse_urdf(p)
+
+
+def test_quaternion_and_matrix_paths_agree():
+    import mantra
+    from mantra.kinematics import matrices_to_poses
+
+    hand = mantra.registry.get("hand", "dlr_hit2")()
+    q = hand.sample_configurations(2100, 5)  # more than one FK chunk
+    np.testing.assert_allclose(hand.forward_kinematics(q),
+                               matrices_to_poses(hand.tree.link_matrices(q)), atol=1e-12)

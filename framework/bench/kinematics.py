@@ -1,0 +1,63 @@
+"""Kinematics benchmark: batched FK vs a pybullet loop; batched IK on the KUKA iiwa.
+
+Metrics
+-------
+fk_batch_per_config_s : float
+    Batched FK of all links of ``dlr_hit2`` for 10,000 configurations, per configuration.
+pybullet_fk_per_config_s : float
+    The same configurations through pybullet ``resetJointState`` + ``getLinkState``
+    (``computeForwardKinematics=1``) in a loop, per configuration.
+fk_speedup : float
+    ``pybullet_fk_per_config_s / fk_batch_per_config_s``.
+fk_max_abs_diff : float
+    Largest position difference between the two (metres), a correctness guard.
+ik_1000_s : float
+    Batched damped least-squares IK (Alg. 4) for 1,000 reachable iiwa wrist targets
+    (FK of random configurations), from the default start with random restarts.
+ik_success_rate : float
+    Fraction of those targets reached (1 mm, 0.01 rad).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mantra.bench import best_time
+
+
+def run(quick: bool = False) -> dict[str, float]:
+    import mantra
+    from mantra.kinematics.arm import Arm
+    from mantra.kinematics.pybullet_oracle import PybulletFK
+
+    hand = mantra.registry.get("hand", "dlr_hit2")()
+    n_fk = 500 if quick else 10_000
+    q = hand.sample_configurations(n_fk, np.random.default_rng(0))
+    hand.forward_kinematics(q[:10])  # build the tree outside the timing
+    t_batch = best_time(lambda: hand.forward_kinematics(q), repeat=2 if quick else 5)
+    with PybulletFK(hand.urdf_path, hand.joint_names, hand.link_names) as oracle:
+        n_pb = 50 if quick else n_fk
+        qp = q[:n_pb]
+        t_pb = best_time(lambda: oracle.link_poses(qp), repeat=1 if quick else 2)
+        ref = oracle.link_poses(qp[:50])
+    diff = float(np.abs(hand.forward_kinematics(qp[:50])[..., :3] - ref[..., :3]).max())
+    fk_batch = t_batch / n_fk
+    fk_pb = t_pb / n_pb
+
+    arm = Arm.from_pybullet_data("kuka_iiwa")
+    n_ik = 100 if quick else 1000
+    targets = arm.wrist_pose(arm.tree.sample_configurations(n_ik, np.random.default_rng(1)))
+    result = {}
+
+    def ik() -> None:
+        result["r"] = arm.inverse_kinematics(targets, rng=2)
+
+    t_ik = best_time(ik, repeat=1 if quick else 3)
+    return {
+        "fk_batch_per_config_s": fk_batch,
+        "pybullet_fk_per_config_s": fk_pb,
+        "fk_speedup": fk_pb / fk_batch,
+        "fk_max_abs_diff": diff,
+        "ik_1000_s": t_ik * (1000 / n_ik),
+        "ik_success_rate": float(result["r"].success.mean()),
+    }
