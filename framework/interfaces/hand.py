@@ -374,7 +374,7 @@ class URDFHand(BaseHand):
         areas = np.array([geometry_area(gm) for gm in geoms])
         counts = g.multinomial(n, areas / areas.sum())
         pts, nrm = [], []
-        for gm, c in zip(geoms, counts):
+        for gm, c in zip(geoms, counts, strict=False):
             if c:
                 p, d = sample_geometry_surface(gm, int(c), g)
                 pts.append(p)

@@ -7,7 +7,6 @@ or ``Arm.from_pybullet_data("panda")``; any URDF works through :meth:`Arm.from_u
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,7 +24,7 @@ PYBULLET_ARMS = {
 }
 
 
-def pose_to_matrix(pose: Sequence[float]) -> np.ndarray:
+def pose_to_matrix(pose: Any) -> np.ndarray:
     """One pose ``[t, qx, qy, qz, qw]`` to a 4x4 matrix."""
     p = np.asarray(pose, dtype=float)
     if p.shape != (7,) or not np.all(np.isfinite(p)):

@@ -56,7 +56,7 @@ class PybulletFK:
         q = np.atleast_2d(np.asarray(q, dtype=float))
         out = np.empty((q.shape[0], len(self.link_ids), 7))
         for b in range(q.shape[0]):
-            for jid, v in zip(self.joint_ids, q[b]):
+            for jid, v in zip(self.joint_ids, q[b], strict=False):
                 pb.resetJointState(body, jid, float(v), physicsClientId=c)
             for k, lid in enumerate(self.link_ids):
                 if lid < 0:

@@ -74,38 +74,6 @@ def _quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
                      v[2] + w * tz + x * ty - y * tx])
 
 
-def _soa_quaternion(R: np.ndarray) -> np.ndarray:
-    """Shepperd's method for matrices stored as ``R (3, 3, ...)``: quaternions ``(4, ...)``.
-
-    Same maths as :func:`matrix_to_quaternion`, on contiguous per-element arrays (the FK
-    hot path), computing each branch only where it is selected.
-    """
-    m00, m11, m22 = R[0, 0], R[1, 1], R[2, 2]
-    tr = m00 + m11 + m22
-    k = np.argmax(np.stack([tr, m00, m11, m22]), axis=0)
-    q = np.empty((4,) + tr.shape)
-    sel = k == 0
-    if sel.any():
-        s = np.sqrt(1.0 + tr[sel]) * 2.0
-        q[0][sel] = (R[2, 1][sel] - R[1, 2][sel]) / s
-        q[1][sel] = (R[0, 2][sel] - R[2, 0][sel]) / s
-        q[2][sel] = (R[1, 0][sel] - R[0, 1][sel]) / s
-        q[3][sel] = 0.25 * s
-    for axis in (1, 2, 3):
-        sel = k == axis
-        if not sel.any():
-            continue
-        i = axis - 1
-        j, l = (i + 1) % 3, (i + 2) % 3
-        s = np.sqrt(np.maximum(1.0 + R[i, i][sel] - R[j, j][sel] - R[l, l][sel], 1e-300)) * 2.0
-        q[i][sel] = 0.25 * s
-        q[j][sel] = (R[i, j][sel] + R[j, i][sel]) / s
-        q[l][sel] = (R[i, l][sel] + R[l, i][sel]) / s
-        q[3][sel] = (R[l, j][sel] - R[j, l][sel]) / s
-    q /= np.sqrt(np.sum(q * q, axis=0))
-    return np.where(q[3] < 0, -q, q)
-
-
 def matrices_to_poses(T: np.ndarray) -> np.ndarray:
     """Homogeneous transforms ``(..., 4, 4)`` to poses ``(..., 7)`` ``[t, qx, qy, qz, qw]``."""
     return np.concatenate([T[..., :3, 3], matrix_to_quaternion(T[..., :3, :3])], axis=-1)
@@ -219,11 +187,11 @@ class KinematicTree:
         self._static = static
         self._Qs, self._ps = np.zeros((4, nl)), np.zeros((3, nl))
         self._Qs[3] = 1.0  # identity everywhere, in particular at the root
-        self._plan = [(lv, sl, False, False) for lv, sl in zip(self._levels, self._slices)]
+        self._plan = [(lv, sl, False, False) for lv, sl in zip(self._levels, self._slices, strict=False)]
         Qs, ps = self._fk_quat_soa(np.zeros((1, nj)))
         self._Qs, self._ps = Qs[..., 0], ps[..., 0]
         self._plan = [(lv, sl, bool(static[lv].all()), bool(static[self._parent[lv]].all()))
-                      for lv, sl in zip(self._levels, self._slices)]
+                      for lv, sl in zip(self._levels, self._slices, strict=False)]
         self._joint_link = np.array([int(np.flatnonzero(self._qcol == c)[0]) for c in range(nj)],
                                     dtype=int).reshape(nj)
 

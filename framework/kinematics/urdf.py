@@ -308,7 +308,8 @@ def parse_urdf_string(text: str, path: str = "<string>", *,
             if lk not in seen:
                 raise KinematicsError(f"{where}: refers to undefined link {lk!r}")
         origin = _origin(el.find("origin"), where)
-        axis = _floats(el.find("axis").get("xyz") if el.find("axis") is not None else None,
+        axis_el = el.find("axis")
+        axis = _floats(axis_el.get("xyz") if axis_el is not None else None,
                        3, (1.0, 0.0, 0.0), f"{where} <axis xyz>")
         n = float(np.linalg.norm(axis))
         if jtype != "fixed" and n < 1e-12:
@@ -400,7 +401,7 @@ def write_urdf(model: URDFModel) -> str:
             attrs = {"effort": repr(j.effort), "velocity": repr(j.velocity)}
             if j.type in ("revolute", "prismatic"):
                 attrs.update(lower=repr(j.lower), upper=repr(j.upper))
-            ET.SubElement(je, "limit", **attrs)
+            ET.SubElement(je, "limit", attrib=attrs)
         if j.mimic_joint is not None:
             ET.SubElement(je, "mimic", joint=j.mimic_joint, multiplier=repr(j.mimic_multiplier),
                           offset=repr(j.mimic_offset))

@@ -9,7 +9,7 @@ from mantra.motion import rrt_connect, shortcut_path
 
 def _check_path(path, start, goal, is_free, res=0.005):
     assert np.allclose(path[0], start) and np.allclose(path[-1], goal)
-    for a, b in zip(path[:-1], path[1:]):
+    for a, b in zip(path[:-1], path[1:], strict=False):
         n = int(np.ceil(np.linalg.norm(b - a) / res)) + 1
         pts = a + np.linspace(0, 1, n)[:, None] * (b - a)
         assert is_free(pts).all(), "path crosses an obstacle"
