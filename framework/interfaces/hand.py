@@ -142,6 +142,23 @@ def _load_mesh(geom: Any) -> Any:
     return mesh
 
 
+def points_inside_geometry(geom: Any, points: np.ndarray, margin: float = 1e-9) -> np.ndarray:
+    """Whether link-frame ``points (n, 3)`` are strictly inside a primitive (meshes: False)."""
+    R, t = geom.origin[:3, :3], geom.origin[:3, 3]
+    p = (points - t) @ R  # into the element's frame
+    if geom.kind == "box":
+        return np.all(np.abs(p) < np.asarray(geom.size) / 2.0 - margin, axis=1)
+    if geom.kind == "sphere":
+        return np.linalg.norm(p, axis=1) < geom.radius - margin
+    if geom.kind == "cylinder":
+        return ((np.linalg.norm(p[:, :2], axis=1) < geom.radius - margin)
+                & (np.abs(p[:, 2]) < geom.length / 2.0 - margin))
+    if geom.kind == "capsule":
+        z = np.clip(p[:, 2], -geom.length / 2.0, geom.length / 2.0)
+        return np.linalg.norm(p - np.stack([0 * z, 0 * z, z], 1), axis=1) < geom.radius - margin
+    return np.zeros(len(points), dtype=bool)
+
+
 def sample_geometry_surface(geom: Any, n: int, g: np.random.Generator,
                             ) -> tuple[np.ndarray, np.ndarray]:
     """``n`` points and outward unit normals ``(n, 3)`` on a collision element, in the link frame."""
@@ -357,7 +374,9 @@ class URDFHand(BaseHand):
                             ) -> tuple[np.ndarray, np.ndarray]:
         """Points on a link's collision surface and their outward normals, in the link frame.
 
-        Samples are spread over the link's collision elements in proportion to area.
+        Samples are uniform over the surface of the union of the link's collision elements:
+        elements are sampled in proportion to area and points buried inside another element
+        of the same link are rejected.
 
         Returns
         -------
@@ -372,11 +391,29 @@ class URDFHand(BaseHand):
             raise KinematicsError(f"the number of surface samples must be >= 1; got {n}")
         g = np.random.default_rng(rng)
         areas = np.array([geometry_area(gm) for gm in geoms])
-        counts = g.multinomial(n, areas / areas.sum())
-        pts, nrm = [], []
-        for gm, c in zip(geoms, counts, strict=False):
-            if c:
+        pts: list[np.ndarray] = []
+        nrm: list[np.ndarray] = []
+        have = 0
+        for _ in range(50):
+            counts = g.multinomial(2 * (n - have) + 8, areas / areas.sum())
+            for k, (gm, c) in enumerate(zip(geoms, counts, strict=True)):
+                if not c:
+                    continue
                 p, d = sample_geometry_surface(gm, int(c), g)
-                pts.append(p)
-                nrm.append(d)
-        return np.concatenate(pts), np.concatenate(nrm)
+                # drop points buried inside another element of the same link (e.g. the
+                # half of a fingertip sphere inside its phalanx cylinder): not on the surface
+                keep = np.ones(len(p), dtype=bool)
+                for other_k, other in enumerate(geoms):
+                    if other_k != k:
+                        keep &= ~points_inside_geometry(other, p)
+                pts.append(p[keep])
+                nrm.append(d[keep])
+                have += int(keep.sum())
+            if have >= n:
+                break
+        P, N = np.concatenate(pts), np.concatenate(nrm)
+        if len(P) < n:
+            raise KinematicsError(f"could not sample the surface of link {link!r}: its collision "
+                                  f"elements are buried inside each other")
+        order = g.permutation(len(P))[:n]
+        return P[order], N[order]
