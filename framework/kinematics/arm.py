@@ -65,9 +65,13 @@ class Arm:
         Link at which the hand is mounted.
     mount : array of shape (4, 4) or pose (7,), optional
         Fixed transform flange -> hand base (wrist) frame. Default identity.
+    base : array of shape (4, 4) or pose (7,), optional
+        Pose of the arm's root link in the world; wrist poses and IK targets are in the
+        world frame. Default identity (world = arm base frame).
     """
 
-    def __init__(self, urdf_path: str, flange_link: str, mount: Any = None) -> None:
+    def __init__(self, urdf_path: str, flange_link: str, mount: Any = None,
+                 base: Any = None) -> None:
         # arm URDFs often reference meshes that are not shipped; drop those collision
         # elements with a warning instead of refusing the arm (kinematics does not need them)
         self.urdf_path = str(urdf_path)
@@ -75,13 +79,15 @@ class Arm:
         self.tree = KinematicTree(self.model, end_link=flange_link)
         self.flange_link = flange_link
         self.set_mount(mount)
+        self.set_base(base)
 
     @classmethod
-    def from_urdf(cls, urdf_path: str, flange_link: str, mount: Any = None) -> Arm:
-        return cls(urdf_path, flange_link, mount)
+    def from_urdf(cls, urdf_path: str, flange_link: str, mount: Any = None,
+                  base: Any = None) -> Arm:
+        return cls(urdf_path, flange_link, mount, base)
 
     @classmethod
-    def from_pybullet_data(cls, name: str, mount: Any = None) -> Arm:
+    def from_pybullet_data(cls, name: str, mount: Any = None, base: Any = None) -> Arm:
         """``"kuka_iiwa"`` or ``"panda"`` from the ``pybullet_data`` package."""
         if name not in PYBULLET_ARMS:
             raise KinematicsError(f"unknown pybullet_data arm {name!r}; available: "
@@ -92,17 +98,38 @@ class Arm:
             raise KinematicsError("Arm.from_pybullet_data needs pybullet_data: "
                                   "pip install 'mantra[sim]'") from None
         rel, flange = PYBULLET_ARMS[name]
-        return cls(os.path.join(pybullet_data.getDataPath(), rel), flange, mount)
+        return cls(os.path.join(pybullet_data.getDataPath(), rel), flange, mount, base)
+
+    @staticmethod
+    def _transform(value: Any, what: str) -> np.ndarray:
+        if value is None:
+            return np.eye(4)
+        m = np.asarray(value, dtype=float)
+        T = pose_to_matrix(m) if m.shape == (7,) else m
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise KinematicsError(f"{what} must be a 4x4 transform or a 7-pose; got shape {np.shape(value)}")
+        return T
 
     def set_mount(self, mount: Any) -> None:
         """Set the flange -> wrist transform (4x4 matrix or 7-pose; None for identity)."""
-        if mount is None:
-            self.mount = np.eye(4)
-        else:
-            m = np.asarray(mount, dtype=float)
-            self.mount = pose_to_matrix(m) if m.shape == (7,) else m
-            if self.mount.shape != (4, 4) or not np.all(np.isfinite(self.mount)):
-                raise KinematicsError(f"mount must be a 4x4 transform or a 7-pose; got {np.shape(mount)}")
+        self.mount = self._transform(mount, "mount")
+
+    def set_base(self, base: Any) -> None:
+        """Set the world pose of the arm's root link (4x4 matrix or 7-pose; None: identity)."""
+        self.base = self._transform(base, "base")
+        self._base_inv = np.linalg.inv(self.base)
+
+    def to_base_frame(self, poses: Any) -> np.ndarray:
+        """World poses ``(B, 7)`` expressed in the arm's root frame."""
+        P = np.atleast_2d(np.asarray(poses, dtype=float))
+        if P.ndim != 2 or P.shape[1] != 7 or not np.all(np.isfinite(P)):
+            raise KinematicsError(f"poses must be finite, of shape (B, 7); got shape {np.shape(poses)}")
+        if np.allclose(self.base, np.eye(4)):
+            return P
+        T = np.zeros((len(P), 4, 4))
+        T[:, :3, :3] = quat_to_matrix(P[:, 3:] / np.linalg.norm(P[:, 3:], axis=1, keepdims=True))
+        T[:, :3, 3], T[:, 3, 3] = P[:, :3], 1.0
+        return matrices_to_poses(self._base_inv @ T)
 
     @property
     def joint_names(self) -> list[str]:
@@ -117,14 +144,23 @@ class Arm:
         return self.tree.n_joints
 
     def wrist_pose(self, q: Any) -> np.ndarray:
-        """Wrist (hand base) pose ``(B, 7)`` in the arm's base frame for ``q (B, n_joints)``."""
+        """Wrist (hand base) pose ``(B, 7)`` in the world frame for ``q (B, n_joints)``."""
         arr, _ = self.tree.validate_q(q)
-        T = self.tree.link_matrices(arr)[:, self.tree.link_index(self.flange_link)] @ self.mount
+        T = self.base @ self.tree.link_matrices(arr)[:, self.tree.link_index(self.flange_link)] @ self.mount
         return matrices_to_poses(T)
 
     def inverse_kinematics(self, wrist_poses: Any, q0: Any | None = None, **kwargs: Any) -> IKResult:
-        """Batched DLS IK (Alg. 4) of the wrist frame; keywords go to :func:`solve_ik`."""
-        return solve_ik(self.tree, self.flange_link, wrist_poses, q0, tool=self.mount, **kwargs)
+        """Batched DLS IK (Alg. 4) of the wrist frame; keywords go to :func:`solve_ik`.
+
+        Parameters
+        ----------
+        wrist_poses : array-like of shape (B, 7) or (7,)
+            Wrist targets in the world frame.
+        q0 : array-like of shape (B, n_joints) or (n_joints,), optional
+            Warm start.
+        """
+        targets = self.to_base_frame(wrist_poses)
+        return solve_ik(self.tree, self.flange_link, targets, q0, tool=self.mount, **kwargs)
 
     def trajectory_reachable(self, waypoints: Any, q0: Any | None = None, *,
                              max_joint_jump: float = 0.5, **kwargs: Any) -> TrajectoryReachability:
@@ -138,7 +174,7 @@ class Arm:
         Parameters
         ----------
         waypoints : array-like of shape (n_waypoints, 7)
-            Wrist poses in the arm base frame.
+            Wrist poses in the world frame.
         """
         W = np.asarray(waypoints, dtype=float)
         if W.ndim != 2 or W.shape[1] != 7 or len(W) == 0:

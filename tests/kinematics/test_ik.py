@@ -86,3 +86,16 @@ def test_reach_to_grasp_trajectory_reachability(iiwa):
     assert not iiwa.trajectory_reachable(far, max_iter=60, restarts=1).reachable
     both = iiwa.trajectories_reachable(np.stack([poses, far]), max_iter=100, restarts=2)
     assert both.tolist() == [True, False]
+
+
+def test_arm_base_pose_in_the_world():
+    base = np.array([1.0, -0.5, 0.2, 0, 0, 0.3826834323650898, 0.9238795325112867])  # 45 deg yaw
+    arm = Arm.from_pybullet_data("kuka_iiwa", base=base)
+    bare = Arm.from_pybullet_data("kuka_iiwa")
+    q = arm.tree.sample_configurations(20, 9)
+    W, W0 = arm.wrist_pose(q), bare.wrist_pose(q)
+    Tb = pose_to_matrix(base)
+    np.testing.assert_allclose(W[:, :3], W0[:, :3] @ Tb[:3, :3].T + Tb[:3, 3], atol=1e-12)
+    np.testing.assert_allclose(arm.to_base_frame(W), W0, atol=1e-9)
+    res = arm.inverse_kinematics(W, rng=0)
+    assert res.success.mean() >= 0.9
