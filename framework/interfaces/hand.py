@@ -198,8 +198,9 @@ class URDFHand(BaseHand):
     - ``pregrasp_actuation`` / ``grasp_actuation``: DoA values in [0, 1] of the default
       pre-grasp and grasp configurations.
 
-    The synergy map is ``q = clip(q_open + S a, lower, upper)`` for ``a`` in ``[0, 1]^n_doa``
-    (eq. 5.7's hand configuration space, reduced to the actuated DoA).
+    The synergy map is ``q = clip(q_open + S a, lower, upper)`` for ``a`` in ``[0, 1]^n_doa``.
+    The default pre-grasp and grasp configurations are the two ends ``h_c^t``, ``h_c^f`` of
+    the hand configuration model of section 5.2.3.
     """
 
     urdf_file: ClassVar[str] = ""
@@ -293,6 +294,34 @@ class URDFHand(BaseHand):
         """Poses ``(B, len(links), 7)`` of the named links."""
         idx = [self.link_index(lk) for lk in links]
         return self.forward_kinematics(q)[:, idx]
+
+    def link_points_in_wrist(self, q: Any, link: str, points: Any, normals: Any = None,
+                             ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Map link-frame points (and normals) to the wrist frame for configurations ``q``.
+
+        Used e.g. for the finger-link normals ``F_tau`` of eq. 6.4 at the last time step
+        of a trajectory, or contact-model points.
+
+        Parameters
+        ----------
+        q : array-like of shape (B, n_joints) or (n_joints,)
+        link : str
+        points : array-like of shape (n, 3)
+        normals : array-like of shape (n, 3), optional
+
+        Returns
+        -------
+        points : array of shape (B, n, 3)
+        normals : array of shape (B, n, 3), or None
+        """
+        arr, _ = self.tree.validate_q(q)
+        T = self.tree.link_matrices(arr)[:, self.link_index(link)]
+        P = np.asarray(points, dtype=float).reshape(-1, 3)
+        out = P @ np.swapaxes(T[:, :3, :3], 1, 2) + T[:, None, :3, 3]
+        if normals is None:
+            return out, None
+        N = np.asarray(normals, dtype=float).reshape(-1, 3)
+        return out, N @ np.swapaxes(T[:, :3, :3], 1, 2)
 
     def jacobian(self, q: Any, link: str, point: Any = None) -> np.ndarray:
         """Geometric Jacobian ``(B, 6, n_joints)`` of ``link`` (rows: linear, angular)."""

@@ -35,3 +35,18 @@ def test_finger_actuation_is_independent():
     moved = hand.forward_kinematics(q)
     assert not np.allclose(base[0, tip1], moved[0, tip1])
     assert np.allclose(base[0, tip3], moved[0, tip3])
+
+
+def test_finger_link_normals_in_wrist_frame_face_each_other_half_closed():
+    hand = Hand()
+    q = hand.actuation_to_joints([0.4, 0.4, 0.4])
+    # inner face of a distal phalanx: local -x side (towards the thumb for finger 1)
+    p, n = hand.sample_link_surface("finger_1_distal", 200, 0)
+    inner = n[:, 0] < -0.99
+    pw, nw = hand.link_points_in_wrist(q, "finger_1_distal", p[inner], n[inner])
+    assert pw.shape == (1, int(inner.sum()), 3)
+    assert np.all(nw[0, :, 0] < 0)  # finger 1 sits at +x and its pad faces -x
+    p3, n3 = hand.sample_link_surface("finger_3_distal", 200, 0)
+    inner3 = n3[:, 0] < -0.99
+    _, nw3 = hand.link_points_in_wrist(q, "finger_3_distal", p3[inner3], n3[inner3])
+    assert np.all(nw3[0, :, 0] > 0)  # the thumb's pad faces +x: the pads oppose
