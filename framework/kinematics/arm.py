@@ -7,6 +7,7 @@ or ``Arm.from_pybullet_data("panda")``; any URDF works through :meth:`Arm.from_u
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -68,14 +69,23 @@ class Arm:
     base : array of shape (4, 4) or pose (7,), optional
         Pose of the arm's root link in the world; wrist poses and IK targets are in the
         world frame. Default identity (world = arm base frame).
+
+    Attributes
+    ----------
+    missing_meshes : list of str
+        One message per collision mesh of the URDF whose file was not found (dropped).
     """
 
     def __init__(self, urdf_path: str, flange_link: str, mount: Any = None,
                  base: Any = None) -> None:
         # arm URDFs often reference meshes that are not shipped; drop those collision
-        # elements with a warning instead of refusing the arm (kinematics does not need them)
+        # elements (listed in missing_meshes) instead of refusing the arm: IK and FK do not
+        # need them
         self.urdf_path = str(urdf_path)
-        self.model = parse_urdf(urdf_path, mesh_policy="ignore")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            self.model = parse_urdf(urdf_path, mesh_policy="warn")
+        self.missing_meshes = [str(w.message) for w in caught]
         self.tree = KinematicTree(self.model, end_link=flange_link)
         self.flange_link = flange_link
         self.set_mount(mount)

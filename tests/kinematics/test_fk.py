@@ -75,6 +75,8 @@ def test_arm_parses_even_without_meshes(tmp_path):
     p.write_text(text)
     arm = Arm(str(p), "lbr_iiwa_link_7")
     assert arm.n_joints == 7
+    assert len(arm.missing_meshes) == 8 and "missing_meshes/link_0.stl" in arm.missing_meshes[0]
+    assert ARM.missing_meshes == []
     q = TREE.sample_configurations(4, 2)
     np.testing.assert_allclose(arm.wrist_pose(q), ARM.wrist_pose(q), atol=1e-12)
     with pytest.raises(Exception, match="not found"):

@@ -39,3 +39,31 @@ def test_fingertips_lie_ahead_along_approach_axis():
     hand = Hand()
     _, left, _ = _gap(hand, hand.pregrasp_configuration())
     assert left[0, 2] > hand.palm_pose()[2] > 0
+
+
+def test_jaw_frames_match_pybullet_wsg50_sdf():
+    """Our jaw frames sit where pybullet_data's WSG 50 SDF puts its gripper links."""
+    import os
+
+    import pybullet as pb
+    import pybullet_data
+
+    hand = Hand()
+    ours = hand.forward_kinematics(np.zeros(hand.n_joints))[0]
+    cid = pb.connect(pb.DIRECT)
+    try:
+        body = pb.loadSDF(os.path.join(pybullet_data.getDataPath(),
+                                       "gripper/wsg50_one_motor_gripper_new_free_base.sdf"),
+                          physicsClientId=cid)[0]
+        links = {pb.getJointInfo(body, i, physicsClientId=cid)[12].decode(): i
+                 for i in range(pb.getNumJoints(body, physicsClientId=cid))}
+        base = np.array(pb.getLinkState(body, links["base_link"], physicsClientId=cid)[4])
+        for sdf_link, our_link in (("gripper_left", "left_finger"), ("gripper_right", "right_finger")):
+            st = pb.getLinkState(body, links[sdf_link], computeForwardKinematics=1,
+                                 physicsClientId=cid)
+            np.testing.assert_allclose(np.array(st[4]) - base, ours[hand.link_index(our_link), :3],
+                                       atol=1e-6)
+            q_sdf, q_ours = np.array(st[5]), ours[hand.link_index(our_link), 3:]
+            assert min(np.abs(q_sdf - q_ours).max(), np.abs(q_sdf + q_ours).max()) < 1e-5
+    finally:
+        pb.disconnect(cid)
