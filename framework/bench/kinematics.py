@@ -11,6 +11,9 @@ fk_speedup : float
     ``pybullet_fk_per_config_s / fk_batch_per_config_s``.
 fk_max_abs_diff : float
     Largest position difference between the two (metres), a correctness guard.
+pybullet_batched_fk_per_config_s, fk_speedup_vs_batched_pybullet : float
+    The same against pybullet's fastest per-configuration path (one
+    ``resetJointStatesMultiDof`` + one ``getLinkStates`` call), for a fair picture.
 ik_1000_s : float
     Batched damped least-squares IK (Alg. 4) for 1,000 reachable iiwa wrist targets
     (FK of random configurations), from the default start with random restarts.
@@ -23,6 +26,18 @@ from __future__ import annotations
 import numpy as np
 
 from mantra.bench import best_time
+
+
+def _pybullet_batched_loop(oracle, q: np.ndarray) -> None:
+    """pybullet's fastest per-configuration path: one resetJointStatesMultiDof + one getLinkStates."""
+    import pybullet as pb
+
+    ids = [lid for lid in oracle.link_ids if lid >= 0]
+    for row in q:
+        pb.resetJointStatesMultiDof(oracle.body, oracle.joint_ids, [[float(v)] for v in row],
+                                    physicsClientId=oracle.client)
+        pb.getLinkStates(oracle.body, ids, computeForwardKinematics=1,
+                         physicsClientId=oracle.client)
 
 
 def run(quick: bool = False) -> dict[str, float]:
@@ -40,6 +55,8 @@ def run(quick: bool = False) -> dict[str, float]:
         qp = q[:n_pb]
         t_pb = best_time(lambda: oracle.link_poses(qp), repeat=1 if quick else 2)
         ref = oracle.link_poses(qp[:50])
+        t_pb_batched = best_time(lambda: _pybullet_batched_loop(oracle, qp),
+                                 repeat=1 if quick else 2)
     diff = float(np.abs(hand.forward_kinematics(qp[:50])[..., :3] - ref[..., :3]).max())
     fk_batch = t_batch / n_fk
     fk_pb = t_pb / n_pb
@@ -58,6 +75,8 @@ def run(quick: bool = False) -> dict[str, float]:
         "pybullet_fk_per_config_s": fk_pb,
         "fk_speedup": fk_pb / fk_batch,
         "fk_max_abs_diff": diff,
+        "pybullet_batched_fk_per_config_s": t_pb_batched / n_pb,
+        "fk_speedup_vs_batched_pybullet": (t_pb_batched / n_pb) / fk_batch,
         "ik_1000_s": t_ik * (1000 / n_ik),
         "ik_success_rate": float(result["r"].success.mean()),
     }
