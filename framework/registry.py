@@ -25,18 +25,22 @@ KINDS: dict[str, str] = {
     "sensor": "mantra.interfaces.sensor:BaseSensor",
     "view_utility": "mantra.interfaces.view_utility:BaseViewUtility",
     "forward_model": "mantra.interfaces.forward_model:BaseForwardModel",
-    "backend": "mantra.interfaces.backend:BaseBackend",
+    # simulation backends and compute executors share the kind (DESIGN.md)
+    "backend": "mantra.interfaces.backend:BaseBackend|mantra.interfaces.executor:BaseExecutor",
 }
 
 _NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 
 
-def interface_of(kind: str) -> type:
-    """Return the base class every component of ``kind`` must derive from."""
+def interface_of(kind: str) -> tuple[type, ...]:
+    """Return the base classes a component of ``kind`` may derive from (one of them)."""
     import importlib
 
-    mod, _, attr = KINDS[kind].partition(":")
-    return getattr(importlib.import_module(mod), attr)
+    bases = []
+    for ref in KINDS[kind].split("|"):
+        mod, _, attr = ref.partition(":")
+        bases.append(getattr(importlib.import_module(mod), attr))
+    return tuple(bases)
 
 
 @dataclass(frozen=True)
@@ -112,11 +116,12 @@ class Registry:
             )
         if not isinstance(cls, type) or not issubclass(cls, Component):
             raise PluginError(f"{who}: {cls!r} must be a class deriving from mantra.Component")
-        base = interface_of(kind)
-        if not issubclass(cls, base):
+        bases = interface_of(kind)
+        if not issubclass(cls, bases):
+            names = " or ".join(f"{b.__module__}.{b.__qualname__}" for b in bases)
             raise PluginError(
                 f"{who}: {cls.__qualname__} is registered as a {kind} but does not derive "
-                f"from {base.__module__}.{base.__qualname__}"
+                f"from {names}"
             )
         if getattr(cls, "kind", None) != kind:
             raise PluginError(

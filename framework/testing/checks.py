@@ -25,11 +25,23 @@ _KIND_MODULES = {
     "sensor": "mantra.testing.sensor_checks",
     "forward_model": "mantra.testing.forward_model_checks",
     "view_utility": "mantra.testing.view_utility_checks",
+    "executor": "mantra.testing.executor_checks",
 }
 
 
+def check_group(cls: Any) -> str:
+    """The group of kind-specific checks for ``cls``: its kind, or ``executor`` for
+    compute executors (which share the ``backend`` kind with simulators)."""
+    from mantra.interfaces.executor import BaseExecutor
+
+    if isinstance(cls, type) and issubclass(cls, BaseExecutor):
+        return "executor"
+    return getattr(cls, "kind", "")
+
+
 def register_check(kind: str | None = None) -> Callable[[Check], Check]:
-    """Decorator adding a check for every component of ``kind`` (``None``: all kinds)."""
+    """Decorator adding a check for every component of ``kind`` (``None``: all kinds;
+    ``"executor"``: compute executors)."""
 
     def deco(fn: Check) -> Check:
         (_GENERIC if kind is None else _BY_KIND.setdefault(kind, [])).append(fn)
@@ -40,7 +52,7 @@ def register_check(kind: str | None = None) -> Callable[[Check], Check]:
 
 def all_checks(cls: type) -> list[Check]:
     """Generic checks followed by the checks registered for ``cls.kind``."""
-    kind = getattr(cls, "kind", "")
+    kind = check_group(cls)
     mod = _KIND_MODULES.get(kind)
     if mod is not None:
         try:

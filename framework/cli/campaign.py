@@ -1,0 +1,60 @@
+"""``mantra campaign run|resume|report``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+
+def _summary(s) -> str:  # type: ignore[no-untyped-def]
+    rate = f"{100.0 * s.successes / s.ran:.1f}%" if s.ran else "-"
+    return (f"ran {s.ran} trials ({s.done_before} already done, {s.total} in all), "
+            f"{s.failed} failed to run, success {rate}, {s.wall_s:.1f} s -> {s.store}")
+
+
+def register(app: typer.Typer) -> None:
+    camp = typer.Typer(help="Run, resume and report benchmark campaigns.", no_args_is_help=True)
+    app.add_typer(camp, name="campaign")
+
+    def _store(spec_path: str, store: str | None) -> Path:
+        return Path(store) if store else Path("runs") / (Path(spec_path).stem + ".sqlite")
+
+    @camp.command("run")
+    def run(spec: str = typer.Argument(..., help="campaign YAML"),
+            store: str | None = typer.Option(None, help="SQLite result store path"),
+            max_trials: int | None = typer.Option(None, help="stop after N new trials"),
+            workers: int | None = typer.Option(None, help="override executor workers"),
+            no_progress: bool = typer.Option(False, "--no-progress")) -> None:
+        """Start a campaign (fails if the store already has results: use resume)."""
+        _go(spec, store, False, max_trials, workers, no_progress)
+
+    @camp.command("resume")
+    def resume(spec: str = typer.Argument(..., help="campaign YAML"),
+               store: str | None = typer.Option(None, help="SQLite result store path"),
+               max_trials: int | None = typer.Option(None, help="stop after N new trials"),
+               workers: int | None = typer.Option(None, help="override executor workers"),
+               no_progress: bool = typer.Option(False, "--no-progress")) -> None:
+        """Continue an interrupted campaign: no trial lost or repeated."""
+        _go(spec, store, True, max_trials, workers, no_progress)
+
+    def _go(spec_path: str, store: str | None, resume: bool, max_trials: int | None,
+            workers: int | None, no_progress: bool) -> None:
+        from mantra.eval.campaign import load_campaign, run_campaign
+
+        spec = load_campaign(spec_path)
+        if workers is not None:
+            spec.executor.params["workers"] = workers
+        s = run_campaign(spec, _store(spec_path, store), resume=resume,
+                         progress=not no_progress, max_trials=max_trials)
+        typer.echo(_summary(s))
+
+    @camp.command("report")
+    def report(store: str = typer.Argument(..., help="SQLite result store"),
+               out: str | None = typer.Option(None, help="output folder")) -> None:
+        """Write report.md / report.html with plots from a result store."""
+        from mantra.eval.report import build_report
+
+        paths = build_report(store, out or str(Path(store).with_suffix("")) + "_report")
+        for k, p in paths.items():
+            typer.echo(f"{k}: {p}")

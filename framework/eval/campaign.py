@@ -1,0 +1,339 @@
+"""Campaigns: methods x conditions x objects x trials, declared in YAML.
+
+A campaign enumerates trial keys in a fixed order, skips those already in the result
+store, and runs the rest through an executor (``backend`` kind: ``local`` process pool or
+``ray``). Each trial's seed depends only on the campaign seed, the condition, the object
+and the trial index, so every method sees the same random draws (sensor noise...) for
+the same (condition, object, trial): a paired design, as the paired t-test assumes, and
+the same results whatever the executor or the order trials finish in.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import json
+import os
+import resource
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ValidationError as PydanticValidationError
+
+from mantra.component import format_pydantic_errors
+from mantra.config import ComponentSpec
+from mantra.errors import ConfigError, MantraError
+from mantra.eval.store import ResultStore
+
+#: trial functions shipped with mantra, by short name
+TRIALS: dict[str, str] = {
+    "grasp": "mantra.eval.grasp_trial:grasp_trial",
+}
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class MethodSpec(_Strict):
+    name: str
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+class ConditionSpec(_Strict):
+    name: str
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+class ExecutorSpec(ComponentSpec):
+    kind = "backend"  # type: ignore[assignment]
+
+
+class ObjectSet(_Strict):
+    """Objects from the object manifest (``mantra.objects``)."""
+
+    manifest: str = "default"
+    limit: int | None = Field(None, ge=1)
+    ids: list[str] | None = None
+
+
+class CampaignSpec(_Strict):
+    """A campaign file. See ``configs/campaign_*.yaml``."""
+
+    campaign: str
+    trial: str = Field(description="short name of a built-in trial or 'module:function'")
+    methods: list[MethodSpec] = Field(min_length=1)
+    conditions: list[ConditionSpec] = Field(
+        default_factory=lambda: [ConditionSpec(name="default")], min_length=1)
+    objects: list[str] | ObjectSet = Field(default_factory=ObjectSet)
+    trials: int = Field(1, ge=1)
+    seed: int = 0
+    executor: ExecutorSpec = Field(
+        default_factory=lambda: ExecutorSpec(name="local", params={}))
+    settings: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("methods", "conditions")
+    @classmethod
+    def _unique(cls, v: list[Any]) -> list[Any]:
+        names = [x.name for x in v]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"names must be unique; repeated: {', '.join(dup)}")
+        return v
+
+    @model_validator(mode="after")
+    def _trial_ref(self) -> CampaignSpec:
+        if self.trial not in TRIALS and ":" not in self.trial:
+            raise ValueError(
+                f"trial {self.trial!r} is neither a built-in trial "
+                f"({', '.join(sorted(TRIALS))}) nor a 'module:function' reference"
+            )
+        return self
+
+    def fingerprint(self) -> str:
+        """Hash of everything that changes results (the executor does not)."""
+        d = self.model_dump(mode="json", exclude={"executor"})
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class TrialKey:
+    method: str
+    condition: str
+    object: str
+    trial: int
+
+    @property
+    def id(self) -> str:
+        return f"{self.method}/{self.condition}/{self.object}/{self.trial}"
+
+
+@dataclass
+class TrialTask:
+    """What a trial function receives."""
+
+    key: TrialKey
+    seed: int
+    method: dict[str, Any]
+    condition: dict[str, Any]
+    settings: dict[str, Any]
+    campaign: str
+
+
+@dataclass
+class TrialResult:
+    key: TrialKey
+    seed: int
+    status: str
+    success: bool
+    metrics: dict[str, Any] = field(default_factory=dict)
+    error: str | None = None
+
+
+def load_campaign(source: Any) -> CampaignSpec:
+    """Load a campaign from a YAML path or a dict; one ConfigError lists all problems."""
+    where = None
+    if isinstance(source, (str, Path)) and not isinstance(source, dict):
+        p = Path(source)
+        if not p.is_file():
+            raise ConfigError(f"campaign file {str(p)!r} does not exist", source=str(p))
+        where = str(p)
+        try:
+            data = yaml.safe_load(p.read_text())
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"not valid YAML: {exc}", source=where) from None
+    else:
+        data = source
+    try:
+        spec = CampaignSpec.model_validate(data)
+    except PydanticValidationError as exc:
+        raise ConfigError(format_pydantic_errors(exc), source=where) from None
+    from mantra.interfaces.executor import BaseExecutor
+    from mantra.registry import registry
+
+    names = [n for n in registry.names("backend")
+             if issubclass(registry.get("backend", n), BaseExecutor)]
+    if spec.executor.name not in names:
+        raise ConfigError(
+            f"executor.name: unknown executor {spec.executor.name!r}; allowed: "
+            + ", ".join(repr(n) for n in names), source=where)
+    return spec
+
+
+def resolve_trial_fn(ref: str) -> Callable[[TrialTask], dict[str, Any]]:
+    target = TRIALS.get(ref, ref)
+    mod, _, fn = target.partition(":")
+    try:
+        return getattr(importlib.import_module(mod), fn)
+    except (ImportError, AttributeError) as exc:
+        raise ConfigError(f"trial: cannot import {target!r}: {exc}") from None
+
+
+def resolve_objects(spec: CampaignSpec) -> list[str]:
+    if isinstance(spec.objects, list):
+        if not spec.objects:
+            raise ConfigError("objects: the list is empty")
+        return list(spec.objects)
+    from mantra.objects import load_manifest
+
+    objs = [o.id for o in load_manifest(spec.objects.manifest)]
+    if spec.objects.ids is not None:
+        unknown = sorted(set(spec.objects.ids) - set(objs))
+        if unknown:
+            raise ConfigError(f"objects.ids: unknown object ids {unknown}")
+        objs = [o for o in objs if o in set(spec.objects.ids)]
+    if spec.objects.limit is not None:
+        objs = objs[: spec.objects.limit]
+    return objs
+
+
+def trial_seed(campaign_seed: int, key: TrialKey) -> int:
+    """Seed shared by all methods for one (condition, object, trial): paired draws."""
+    h = hashlib.sha256(f"{campaign_seed}|{key.condition}|{key.object}|{key.trial}".encode())
+    return int.from_bytes(h.digest()[:4], "little")
+
+
+def enumerate_tasks(spec: CampaignSpec) -> list[TrialTask]:
+    objects = resolve_objects(spec)
+    tasks = []
+    for c in spec.conditions:
+        for o in objects:
+            for t in range(spec.trials):
+                for m in spec.methods:
+                    key = TrialKey(m.name, c.name, o, t)
+                    tasks.append(TrialTask(key, trial_seed(spec.seed, key), dict(m.params),
+                                           dict(c.params), dict(spec.settings),
+                                           spec.campaign))
+    return tasks
+
+
+def execute_trial(payload: tuple[str, TrialTask]) -> TrialResult:
+    """Run one trial in a worker; never raises (a crash becomes a failed trial)."""
+    ref, task = payload
+    t0 = time.perf_counter()
+    try:
+        fn = resolve_trial_fn(ref)
+        out = fn(task)
+        success = bool(out.get("success", False))
+        metrics = dict(out.get("metrics", {}))
+        status, error = "ok", None
+    except MantraError as exc:
+        success, metrics, status = False, {}, "failed"
+        error = f"{type(exc).__name__}: {exc}"
+    except Exception as exc:  # a bug or an engine crash: record and go on
+        success, metrics, status = False, {}, "failed"
+        tb = traceback.format_exc(limit=3)
+        error = f"{type(exc).__name__}: {exc}\n{tb}"
+    metrics["trial_wall_s"] = time.perf_counter() - t0
+    # ru_maxrss is in KiB on Linux: peak resident memory of this worker so far
+    metrics["worker_peak_rss_bytes"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    metrics["worker_pid"] = os.getpid()
+    return TrialResult(task.key, task.seed, status, success, metrics, error)
+
+
+@dataclass
+class CampaignSummary:
+    total: int
+    done_before: int
+    ran: int
+    failed: int
+    successes: int
+    wall_s: float
+    store: str
+
+
+def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = False,
+                 progress: bool = True, max_trials: int | None = None) -> CampaignSummary:
+    """Run (or resume) a campaign, writing each result to the store as it ends.
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+    store_path : path of the SQLite result store
+    resume : continue a store that already holds results of this campaign
+    progress : show a rich progress bar
+    max_trials : stop after this many new trials (for profiling and tests)
+    """
+    from mantra.registry import registry
+
+    t0 = time.perf_counter()
+    store = ResultStore(store_path)
+    try:
+        fp = store.get_meta("fingerprint")
+        if fp is not None and fp != spec.fingerprint():
+            raise MantraError(
+                f"store {store_path} holds results of a different campaign spec "
+                f"({store.get_meta('campaign')!r}); use a new --store path"
+            )
+        if store.count() and not resume:
+            raise MantraError(
+                f"store {store_path} already has {store.count()} results; continue it with "
+                f"'mantra campaign resume' or choose a new --store path"
+            )
+        store.set_meta("fingerprint", spec.fingerprint())
+        store.set_meta("campaign", spec.campaign)
+        store.set_meta("spec", spec.model_dump(mode="json"))
+        tasks = enumerate_tasks(spec)
+        done = store.done_keys()
+        todo = [t for t in tasks if t.key.id not in done]
+        if max_trials is not None:
+            todo = todo[:max_trials]
+        executor = registry.create("backend", spec.executor.name, spec.executor.params)
+        n_fail = n_ok = n_succ = 0
+        bar = _Progress(len(tasks), len(tasks) - len(todo), progress)
+        try:
+            payloads = [(spec.trial, t) for t in todo]
+            for _payload, res in executor.imap_unordered(execute_trial, payloads):
+                store.add(res.key, res.seed, res.status, res.success, res.metrics, res.error)
+                n_fail += res.status == "failed"
+                n_ok += 1
+                n_succ += res.success
+                bar.advance(res.success)
+        finally:
+            executor.close()
+            bar.close()
+        return CampaignSummary(len(tasks), len(tasks) - len(todo), n_ok, n_fail, n_succ,
+                               time.perf_counter() - t0, str(store_path))
+    finally:
+        store.close()
+
+
+class _Progress:
+    """A rich progress bar: trials done, success so far, time left."""
+
+    def __init__(self, total: int, done: int, enabled: bool):
+        self.enabled = enabled
+        self.succ = 0
+        self.ran = 0
+        if not enabled:
+            return
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self.p = Progress(TextColumn("[bold]trials"), BarColumn(), MofNCompleteColumn(),
+                          TextColumn("success {task.fields[rate]}"), TimeElapsedColumn(),
+                          TextColumn("left"), TimeRemainingColumn())
+        self.p.start()
+        self.task = self.p.add_task("trials", total=total, completed=done, rate="-")
+
+    def advance(self, success: bool) -> None:
+        self.ran += 1
+        self.succ += bool(success)
+        if self.enabled:
+            self.p.update(self.task, advance=1, rate=f"{100.0 * self.succ / self.ran:.0f}%")
+
+    def close(self) -> None:
+        if self.enabled:
+            self.p.stop()

@@ -1,0 +1,205 @@
+"""Campaign reports: Markdown and HTML with PNG plots.
+
+- success rate per method and condition with 95% intervals (thesis Fig. 5.9);
+- runtime breakdown per method as a stacked bar (Fig. 5.11), from the trial metrics
+  named ``time_<stage>_s``;
+- two-tailed paired t-tests between methods within each condition;
+- per-object success tables and the failed trials with their reasons.
+"""
+
+from __future__ import annotations
+
+import html
+import itertools
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mantra.errors import MantraError
+from mantra.eval.stats import paired_ttest, summarise_rates
+from mantra.eval.store import ResultStore, TrialRecord
+
+
+def _group(records: list[TrialRecord]) -> dict[tuple[str, str], dict[str, list[bool]]]:
+    g: dict[tuple[str, str], dict[str, list[bool]]] = defaultdict(lambda: defaultdict(list))
+    for r in records:
+        g[(r.method, r.condition)][r.object].append(r.success)
+    return g
+
+
+def _ordered(values: list[str], preferred: list[str]) -> list[str]:
+    return [v for v in preferred if v in values] + sorted(v for v in values if v not in preferred)
+
+
+def build_report(store_path: str | Path, out_dir: str | Path) -> dict[str, Path]:
+    """Write ``report.md``, ``report.html`` and PNG figures into ``out_dir``.
+
+    Returns the paths written, by name.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    store_path = Path(store_path)
+    if not store_path.is_file():
+        raise MantraError(f"result store {store_path} does not exist; run a campaign first")
+    with ResultStore(store_path) as store:
+        records = store.records()
+        spec = store.get_meta("spec") or {}
+        name = store.get_meta("campaign") or store_path.stem
+        size = store.size_bytes()
+    if not records:
+        raise MantraError(f"result store {store_path} has no results yet")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    methods = _ordered(sorted({r.method for r in records}),
+                       [m["name"] for m in spec.get("methods", [])])
+    conditions = _ordered(sorted({r.condition for r in records}),
+                          [c["name"] for c in spec.get("conditions", [])])
+    groups = _group(records)
+    summaries = {k: summarise_rates(v) for k, v in groups.items()}
+
+    # -- Fig. 5.9: success rate per method and condition ------------------------
+    fig, ax = plt.subplots(figsize=(max(5, 1.6 * len(conditions) * len(methods)), 4))
+    width = 0.8 / max(1, len(methods))
+    x = np.arange(len(conditions))
+    for i, m in enumerate(methods):
+        means, lo, hi = [], [], []
+        for c in conditions:
+            s = summaries.get((m, c))
+            means.append(s.mean if s else np.nan)
+            lo.append(s.mean - s.ci[0] if s else 0)
+            hi.append(s.ci[1] - s.mean if s else 0)
+        ax.bar(x + (i - (len(methods) - 1) / 2) * width, np.array(means) * 100, width,
+               yerr=np.array([lo, hi]) * 100, capsize=3, label=m)
+    ax.set_xticks(x, conditions, rotation=15)
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(0, 105)
+    ax.set_title(f"{name}: grasp success (95% CI over objects)")
+    ax.legend()
+    fig.tight_layout()
+    f_success = out / "success_rate.png"
+    fig.savefig(f_success, dpi=120)
+    plt.close(fig)
+
+    # -- Fig. 5.11: runtime breakdown ----------------------------------------------
+    stages = sorted({k for r in records for k in r.metrics
+                     if k.startswith("time_") and k.endswith("_s")})
+    f_runtime = None
+    if stages:
+        fig, ax = plt.subplots(figsize=(max(4, 1.4 * len(methods)), 4))
+        bottom = np.zeros(len(methods))
+        for st in stages:
+            vals = np.array([np.nanmean([r.metrics.get(st, np.nan) for r in records
+                                         if r.method == m] or [np.nan]) for m in methods])
+            vals = np.nan_to_num(vals)
+            ax.bar(methods, vals, bottom=bottom, label=st[5:-2].replace("_", " "))
+            bottom += vals
+        ax.set_ylabel("mean time per trial (s)")
+        ax.set_title("runtime breakdown")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        f_runtime = out / "runtime_breakdown.png"
+        fig.savefig(f_runtime, dpi=120)
+        plt.close(fig)
+
+    # -- tables ----------------------------------------------------------------
+    md = [f"# Campaign report: {name}", ""]
+    n_failed = sum(r.status == "failed" for r in records)
+    md += [f"{len(records)} trials ({n_failed} failed to run), store {store_path.name} "
+           f"({size} bytes, {size / len(records):.0f} bytes per trial).", ""]
+    md += ["## Success rate (Fig. 5.9)", "", f"![success rate]({f_success.name})", ""]
+    md += ["| method | condition | success rate | 95% CI (objects) | objects | trials |",
+           "|---|---|---|---|---|---|"]
+    for m, c in itertools.product(methods, conditions):
+        s = summaries.get((m, c))
+        if s:
+            md.append(f"| {m} | {c} | {100 * s.mean:.1f}% | [{100 * s.ci[0]:.1f}, "
+                      f"{100 * s.ci[1]:.1f}] | {s.n_objects} | {s.n_trials} |")
+    md += ["", "## Paired t-tests (two-tailed, per-object success rates)", ""]
+    md += ["| condition | A | B | mean A-B | t | p | objects |", "|---|---|---|---|---|---|---|"]
+    tests: list[dict[str, Any]] = []
+    for c in conditions:
+        for a, b in itertools.combinations(methods, 2):
+            if (a, c) in groups and (b, c) in groups:
+                ra = {o: float(np.mean(v)) for o, v in groups[(a, c)].items()}
+                rb = {o: float(np.mean(v)) for o, v in groups[(b, c)].items()}
+                t = paired_ttest(ra, rb)
+                tests.append({"condition": c, "a": a, "b": b, "t": t})
+                md.append(f"| {c} | {a} | {b} | {100 * t.mean_difference:+.1f}% | "
+                          f"{t.statistic:.3f} | {t.p_value:.4f} | {t.n_pairs} |")
+    if f_runtime is not None:
+        md += ["", "## Runtime breakdown (Fig. 5.11)", "", f"![runtime]({f_runtime.name})", ""]
+        md += ["| method | " + " | ".join(s[5:-2] for s in stages) + " |",
+               "|---|" + "---|" * len(stages)]
+        for m in methods:
+            cells = []
+            for st in stages:
+                v = [r.metrics[st] for r in records if r.method == m and st in r.metrics]
+                cells.append(f"{np.mean(v):.3f} s" if v else "-")
+            md.append(f"| {m} | " + " | ".join(cells) + " |")
+    md += ["", "## Per object", ""]
+    cols = list(itertools.product(methods, conditions))
+    md += ["| object | " + " | ".join(f"{m}/{c}" for m, c in cols) + " |",
+           "|---|" + "---|" * len(cols)]
+    for o in sorted({r.object for r in records}):
+        cells = []
+        for k in cols:
+            v = groups.get(k, {}).get(o, [])
+            cells.append(f"{sum(v)}/{len(v)}" if v else "-")
+        md.append(f"| {o} | " + " | ".join(cells) + " |")
+    fails = [r for r in records if r.status == "failed"]
+    if fails:
+        md += ["", "## Trials that failed to run", "", "| trial | reason |", "|---|---|"]
+        for r in fails[:200]:
+            reason = (r.error or "").splitlines()[0].replace("|", "/")
+            md.append(f"| {r.key} | {reason} |")
+    peak = [r.metrics.get("worker_peak_rss_bytes") for r in records
+            if r.metrics.get("worker_peak_rss_bytes")]
+    if peak:
+        md += ["", f"Peak worker resident memory: {max(peak) / 2**20:.0f} MiB."]
+    f_md = out / "report.md"
+    f_md.write_text("\n".join(md) + "\n")
+    f_html = out / "report.html"
+    f_html.write_text(_markdown_to_html("\n".join(md), name))
+    paths = {"markdown": f_md, "html": f_html, "success_rate": f_success}
+    if f_runtime is not None:
+        paths["runtime_breakdown"] = f_runtime
+    return paths
+
+
+def _markdown_to_html(md: str, title: str) -> str:
+    """The small Markdown subset the report uses: headings, images, tables, paragraphs."""
+    body: list[str] = []
+    table: list[list[str]] = []
+
+    def flush() -> None:
+        if table:
+            head, rows = table[0], [r for r in table[2:]]
+            body.append("<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in head)
+                        + "</tr>" + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>"
+                                                              for c in r) + "</tr>"
+                                            for r in rows) + "</table>")
+            table.clear()
+
+    for line in md.splitlines():
+        if line.startswith("|"):
+            table.append([c.strip() for c in line.strip("|").split("|")])
+            continue
+        flush()
+        if line.startswith("#"):
+            level = len(line) - len(line.lstrip("#"))
+            body.append(f"<h{level}>{html.escape(line[level:].strip())}</h{level}>")
+        elif line.startswith("!["):
+            alt, src = line[2:].split("](")
+            body.append(f'<img alt="{html.escape(alt)}" src="{html.escape(src[:-1])}">')
+        elif line.strip():
+            body.append(f"<p>{html.escape(line)}</p>")
+    flush()
+    style = ("body{font-family:sans-serif;max-width:1000px;margin:auto}"
+             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}")
+    return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
+            f"</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n")
