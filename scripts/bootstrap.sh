@@ -30,7 +30,9 @@ stamp="$VENV/.mantra-installed"
 want=$(cat pyproject.toml setup.py constraints.txt | sha1sum | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "[bootstrap] installing mantra with extras [all] (torch pinned by constraints.txt)"
-  "$VENV/bin/python" -m pip install -q --upgrade pip setuptools wheel -c constraints.txt
-  "$VENV/bin/python" -m pip install -q -c constraints.txt -e ".[all]"
+  log="$VENV/pip-install.log"
+  { "$VENV/bin/python" -m pip install --upgrade pip setuptools wheel -c constraints.txt &&
+    "$VENV/bin/python" -m pip install -c constraints.txt -e ".[all]"; } > "$log" 2>&1 ||
+    { tail -n 40 "$log"; echo "[bootstrap] pip install failed; full log in $log"; exit 1; }
   echo "$want" > "$stamp"
 fi
