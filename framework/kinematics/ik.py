@@ -81,7 +81,8 @@ def rotation_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
 
 def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None, *,
              tool: np.ndarray | None = None, max_iter: int = 80, damping: float = 0.1,
-             gain: float = 1.0, max_step: float = 0.3, pos_tol: float = 1e-3,
+             gain: Any = 1.0, joint_weights: Any = None, max_step: float = 0.3,
+             pos_tol: float = 1e-3,
              rot_tol: float = 1e-2, restarts: int = 8, position_only: bool = False,
              rng: np.random.Generator | int | None = None) -> IKResult:
     """Batched damped least-squares IK (Alg. 4) for the frame ``link @ tool``.
@@ -101,8 +102,13 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
         Iterations per attempt (``T`` of Alg. 4).
     damping : float
         ``lambda`` of the damped pseudo-inverse (scaled by the error norm, capped at 1).
-    gain : float
-        ``K`` of Alg. 4 (a scalar gain on the pose error).
+    gain : float or array of shape (6,)
+        ``K`` of Alg. 4: a scalar, or the diagonal of ``K`` (position rows first, then
+        rotation rows).
+    joint_weights : array of shape (n_joints,), optional
+        Diagonal of the weighting matrix ``W`` of eq. 4.22: the weighted pseudo-inverse
+        ``W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1`` (eq. 4.28) moves heavily weighted joints
+        less. Default: identity (Moore-Penrose, as in Alg. 4).
     max_step : float
         Largest joint step per iteration (rad or m), for stability far from the target.
     pos_tol, rot_tol : float
@@ -132,6 +138,18 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
         if q.shape[0] != B:
             raise KinematicsError(f"q0 has {q.shape[0]} rows for {B} targets")
         q = np.clip(q, lo, hi)
+    K = np.broadcast_to(np.asarray(gain, dtype=float), (6,)) if np.ndim(gain) <= 1 else None
+    if K is None or not np.all(np.isfinite(K)) or np.any(K <= 0):
+        raise KinematicsError(f"The 'gain' parameter of IK must be > 0 (a scalar or 6 values). "
+                              f"Got {gain!r} instead.")
+    if joint_weights is None:
+        w_inv = np.ones(n)
+    else:
+        wj = np.asarray(joint_weights, dtype=float)
+        if wj.shape != (n,) or not np.all(np.isfinite(wj)) or np.any(wj <= 0):
+            raise KinematicsError(f"The 'joint_weights' parameter of IK must be {n} values > 0. "
+                                  f"Got {joint_weights!r} instead.")
+        w_inv = 1.0 / wj
     li = tree.link_index(link)
     tool_p = np.zeros(3) if tool is None else np.asarray(tool, dtype=float)[:3, 3]
     tool_R = np.eye(3) if tool is None else np.asarray(tool, dtype=float)[:3, :3]
@@ -169,13 +187,15 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
             if not run.any():
                 break
             J = tree.jacobian_from_matrices(T[run], li, tool_p)[:, :rows]
-            e = np.concatenate([ep, er], 1)[run, :rows] * gain
-            # damped pseudo-inverse step: dq = J^T (J J^T + lambda^2 I)^-1 K e (Alg. 4 line 5)
+            e = np.concatenate([ep, er], 1)[run, :rows] * K[:rows]
+            # damped weighted pseudo-inverse step (Alg. 4 line 5, eq. 4.28):
+            # dq = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1 K e
             # damping shrinks with the error (Levenberg-Marquardt style, Sugihara 2011): large
             # far from the target for robustness, small near it so convergence stays fast
             lam2 = damping ** 2 * np.minimum(1.0, np.sum(e * e, axis=1))[:, None, None] + 1e-9
-            JJt = J @ np.swapaxes(J, 1, 2) + lam2 * np.eye(rows)
-            dq = np.einsum("bji,bj->bi", J, np.linalg.solve(JJt, e[..., None])[..., 0])
+            JW = J * w_inv  # J W^-1
+            JJt = JW @ np.swapaxes(J, 1, 2) + lam2 * np.eye(rows)
+            dq = np.einsum("bji,bj->bi", JW, np.linalg.solve(JJt, e[..., None])[..., 0])
             step = np.max(np.abs(dq), axis=1, keepdims=True)
             dq = dq * np.minimum(1.0, max_step / np.maximum(step, 1e-12))
             qa = qa.copy()

@@ -99,3 +99,20 @@ def test_arm_base_pose_in_the_world():
     np.testing.assert_allclose(arm.to_base_frame(W), W0, atol=1e-9)
     res = arm.inverse_kinematics(W, rng=0)
     assert res.success.mean() >= 0.9
+
+
+def test_joint_weights_and_gain(iiwa):
+    q_true = iiwa.tree.sample_configurations(30, 11)
+    X = iiwa.wrist_pose(q_true)
+    q0 = np.clip(q_true + 0.1, iiwa.joint_limits[:, 0], iiwa.joint_limits[:, 1])
+    heavy = np.ones(7)
+    heavy[0] = 1e4  # joint 1 nearly frozen by the weighted pseudo-inverse (eq. 4.28)
+    one = iiwa.inverse_kinematics(X, q0, restarts=0, max_iter=1, joint_weights=heavy)
+    assert np.abs(one.q[:, 0] - q0[:, 0]).max() < 1e-3
+    assert np.abs(one.q[:, 1:] - q0[:, 1:]).max() > 1e-3
+    res = iiwa.inverse_kinematics(X, q0, gain=[1, 1, 1, 0.8, 0.8, 0.8], rng=0)
+    assert res.success.mean() >= 0.9
+    with pytest.raises(KinematicsError, match="'gain'"):
+        iiwa.inverse_kinematics(X, gain=-1.0)
+    with pytest.raises(KinematicsError, match="'joint_weights'"):
+        iiwa.inverse_kinematics(X, joint_weights=np.ones(3))
