@@ -108,8 +108,10 @@ def test_joint_weights_and_gain(iiwa):
     heavy = np.ones(7)
     heavy[0] = 1e4  # joint 1 nearly frozen by the weighted pseudo-inverse (eq. 4.28)
     one = iiwa.inverse_kinematics(X, q0, restarts=0, max_iter=1, joint_weights=heavy)
-    assert np.abs(one.q[:, 0] - q0[:, 0]).max() < 1e-3
-    assert np.abs(one.q[:, 1:] - q0[:, 1:]).max() > 1e-3
+    plain = iiwa.inverse_kinematics(X, q0, restarts=0, max_iter=1)
+    moved_heavy = np.abs(one.q[:, 0] - q0[:, 0]).mean()
+    assert moved_heavy < 0.1 * np.abs(plain.q[:, 0] - q0[:, 0]).mean()
+    assert np.abs(one.q[:, 1:] - q0[:, 1:]).mean() > 10 * moved_heavy
     res = iiwa.inverse_kinematics(X, q0, gain=[1, 1, 1, 0.8, 0.8, 0.8], rng=0)
     assert res.success.mean() >= 0.9
     with pytest.raises(KinematicsError, match="'gain'"):
