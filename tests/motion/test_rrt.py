@@ -57,3 +57,27 @@ def test_blocked_goal_and_bad_input():
     # goal enclosed by a ring: no path, None after max_iter
     ring = lambda q: ~(np.abs(np.linalg.norm(np.atleast_2d(q), axis=1) - 0.5) < 0.1)  # noqa: E731
     assert rrt_connect([1.5, 0.0], [0.0, 0.0], ring, [-2, -2], [2, 2], max_iter=200, rng=0) is None
+
+
+def test_iiwa_plans_around_a_workspace_obstacle():
+    from mantra.kinematics.arm import Arm
+
+    arm = Arm.from_pybullet_data("kuka_iiwa")
+    tree = arm.tree
+    base = np.array([0.0, 0.8, 0.0, -1.0, 0.0, 0.8, 0.0])
+    centre = tree.link_matrices(base[None])[0, -1, :3, 3]  # the wrist at joint 1 = 0
+    radius = 0.15
+
+    def is_free(q):
+        T = tree.link_matrices(np.atleast_2d(q))[:, :, :3, 3]  # (B, n_links, 3)
+        pts = np.concatenate([T, 0.5 * (T[:, 1:] + T[:, :-1])], axis=1)
+        return np.all(np.linalg.norm(pts - centre, axis=2) > radius + 0.04, axis=1)
+
+    start, goal = base.copy(), base.copy()
+    start[0], goal[0] = -1.0, 1.0
+    assert not is_free(np.linspace(start, goal, 50)).all()  # sweeping joint 1 hits it
+    lim = arm.joint_limits
+    path = rrt_connect(start, goal, is_free, lim[:, 0], lim[:, 1], step_size=0.2, rng=0)
+    assert path is not None
+    _check_path(path, start, goal, is_free, res=0.01)
+    assert np.all(path >= lim[:, 0]) and np.all(path <= lim[:, 1])
