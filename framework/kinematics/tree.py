@@ -1,10 +1,11 @@
 """Batched forward kinematics and geometric Jacobians of a URDF kinematic tree (section 4.2.1).
 
 The tree is built once from a :class:`~mantra.kinematics.urdf.URDFModel`: every joint's
-fixed origin transform is precomputed, links are grouped by depth, and FK of a batch
-``q (B, n_joints)`` composes one vectorised ``(B, n_level, 4, 4)`` product per tree level
-(eq. 4.1-4.4: product of the joint transforms along the chain). Joint motion is a
-rotation about the joint axis (Rodrigues) or a translation along it. No coupling (mimic
+fixed origin transform is precomputed, links are stored breadth-first so each tree level is
+a contiguous block, and FK of a batch ``q (B, n_joints)`` composes one vectorised product
+per tree level (the product of joint transforms along the chain, section 4.2.1), with
+rotations as unit quaternions. Joint motion is a rotation about the joint axis or a
+translation along it. No coupling (mimic
 joints) is applied: every movable joint is an independent coordinate.
 """
 
@@ -154,17 +155,9 @@ class KinematicTree:
         assert all(lv[-1] - lv[0] + 1 == len(lv) for lv in self._levels)
         self._rev = np.flatnonzero(self._kind == 1)
         self._pri = np.flatnonzero(self._kind == 2)
-        # skew matrices of revolute axes for Rodrigues' formula, (n_rev, 3, 3)
-        a = self._axis[self._rev]
-        K = np.zeros((len(a), 3, 3))
-        K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -a[:, 2], a[:, 1], -a[:, 0]
-        K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = a[:, 2], -a[:, 1], a[:, 0]
         R0 = self._origin[:, :3, :3]
-        # structure-of-arrays constants (axes first, links next; see _fk_soa)
-        self._R0 = np.ascontiguousarray(R0.transpose(1, 2, 0))  # (3, 3, nl)
+        # structure-of-arrays constants (components first, links next; see _fk_quat_soa)
         self._p0 = np.ascontiguousarray(self._origin[:, :3, 3].T)  # (3, nl)
-        self._RK = (R0[self._rev] @ K).transpose(1, 2, 0)  # (3, 3, n_rev)
-        self._RK2 = (R0[self._rev] @ K @ K).transpose(1, 2, 0)
         self._u = np.einsum("kij,kj->ik", R0[self._pri], self._axis[self._pri])  # (3, n_pri)
         # quaternion constants: q0 per link and q0 * [axis, 0] per revolute joint, so that
         # q_local(th) = cos(th/2) q0 + sin(th/2) q0 [axis, 0]
@@ -187,11 +180,11 @@ class KinematicTree:
         self._static = static
         self._Qs, self._ps = np.zeros((4, nl)), np.zeros((3, nl))
         self._Qs[3] = 1.0  # identity everywhere, in particular at the root
-        self._plan = [(lv, sl, False, False) for lv, sl in zip(self._levels, self._slices, strict=False)]
+        self._plan = [(lv, sl, False, False) for lv, sl in zip(self._levels, self._slices, strict=True)]
         Qs, ps = self._fk_quat_soa(np.zeros((1, nj)))
         self._Qs, self._ps = Qs[..., 0], ps[..., 0]
         self._plan = [(lv, sl, bool(static[lv].all()), bool(static[self._parent[lv]].all()))
-                      for lv, sl in zip(self._levels, self._slices, strict=False)]
+                      for lv, sl in zip(self._levels, self._slices, strict=True)]
         self._joint_link = np.array([int(np.flatnonzero(self._qcol == c)[0]) for c in range(nj)],
                                     dtype=int).reshape(nj)
 
@@ -246,45 +239,14 @@ class KinematicTree:
 
     # -- kinematics ----------------------------------------------------------------
 
-    def _fk_soa(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """FK in structure-of-arrays layout: ``R (3, 3, n_links, B)``, ``p (3, n_links, B)``.
-
-        The batch is the last (contiguous) axis, so every 3x3 product is nine
-        multiply-adds over long contiguous vectors instead of many tiny matmuls.
-        """
-        B = q.shape[0]
-        nl = self.n_links
-        # local transforms: fixed part broadcast, moving joints overwritten
-        Rl = np.empty((3, 3, nl, B))
-        Rl[...] = self._R0[:, :, :, None]
-        pl = np.empty((3, nl, B))
-        pl[...] = self._p0[:, :, None]
-        if len(self._rev):
-            th = q[:, self._qcol[self._rev]].T  # (n_rev, B)
-            s, c = np.sin(th), 1.0 - np.cos(th)
-            # R0 Rot(axis, th) = R0 + sin(th) R0 K + (1 - cos(th)) R0 K^2  (Rodrigues)
-            Rl[:, :, self._rev] = (self._R0[:, :, self._rev, None] + s * self._RK[..., None]
-                                   + c * self._RK2[..., None])
-        if len(self._pri):
-            d = q[:, self._qcol[self._pri]].T  # (n_pri, B)
-            pl[:, self._pri] += self._u[:, :, None] * d
-        R = np.empty((3, 3, nl, B))
-        p = np.empty((3, nl, B))
-        R[:, :, 0] = np.eye(3)[:, :, None]
-        p[:, 0] = 0.0
-        for lv in self._levels:
-            par = self._parent[lv]
-            Rp, pp = R[:, :, par], p[:, par]
-            Rc, pc = Rl[:, :, lv], pl[:, lv]
-            R[:, :, lv] = Rp[:, 0:1] * Rc[0:1] + Rp[:, 1:2] * Rc[1:2] + Rp[:, 2:3] * Rc[2:3]
-            p[:, lv] = pp + Rp[:, 0] * pc[0] + Rp[:, 1] * pc[1] + Rp[:, 2] * pc[2]
-        return R, p
-
     def _fk_quat_soa(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """FK composing unit quaternions: ``Q (4, n_links, B)``, ``p (3, n_links, B)``.
 
-        Cheaper than matrices for pose output (no matrix-to-quaternion conversion); the
-        results agree with :meth:`link_matrices` to rounding.
+        Structure-of-arrays layout with the batch last (contiguous): each quaternion
+        product is sixteen multiply-adds over long vectors instead of many tiny matmuls,
+        and quaternions are cheaper than matrices for pose output. Child link ``c`` of
+        parent ``p`` through joint origin ``(t0, q0)`` and motion ``th``:
+        ``Q_c = Q_p q0 q_axis(th)``, ``p_c = p_p + Q_p (t0 + R0 axis d)``.
         """
         B = q.shape[0]
         nl = self.n_links
@@ -327,10 +289,18 @@ class KinematicTree:
         -------
         T : array of shape (B, n_links, 4, 4)
         """
-        R, p = self._fk_soa(q)
-        B = q.shape[0]
-        T = np.zeros((B, self.n_links, 4, 4))
-        T[..., :3, :3] = R.transpose(3, 2, 0, 1)
+        Q, p = self._fk_quat_soa(q)
+        x, y, z, w = Q
+        T = np.zeros((q.shape[0], self.n_links, 4, 4))
+        T[..., 0, 0] = (1 - 2 * (y * y + z * z)).T
+        T[..., 0, 1] = (2 * (x * y - z * w)).T
+        T[..., 0, 2] = (2 * (x * z + y * w)).T
+        T[..., 1, 0] = (2 * (x * y + z * w)).T
+        T[..., 1, 1] = (1 - 2 * (x * x + z * z)).T
+        T[..., 1, 2] = (2 * (y * z - x * w)).T
+        T[..., 2, 0] = (2 * (x * z - y * w)).T
+        T[..., 2, 1] = (2 * (y * z + x * w)).T
+        T[..., 2, 2] = (1 - 2 * (x * x + y * y)).T
         T[..., :3, 3] = p.transpose(2, 1, 0)
         T[..., 3, 3] = 1.0
         return T

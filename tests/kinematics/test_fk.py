@@ -83,7 +83,7 @@ def test_arm_parses_even_without_meshes(tmp_path):
         parse_urdf(p)
 
 
-def test_quaternion_and_matrix_paths_agree():
+def test_link_matrices_agree_with_poses_across_chunks():
     import mantra
     from mantra.kinematics import matrices_to_poses
 
