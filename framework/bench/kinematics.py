@@ -6,7 +6,8 @@ fk_batch_per_config_s : float
     Batched FK of all links of ``dlr_hit2`` for 10,000 configurations, per configuration.
 pybullet_fk_per_config_s : float
     The same configurations through pybullet ``resetJointState`` + ``getLinkState``
-    (``computeForwardKinematics=1``) in a loop, per configuration.
+    (``computeForwardKinematics=1``) in a loop, per configuration (all 10,000, in five
+    slices interleaved with our timings).
 fk_speedup : float
     ``pybullet_fk_per_config_s / fk_batch_per_config_s``.
 fk_max_abs_diff : float
@@ -49,17 +50,21 @@ def run(quick: bool = False) -> dict[str, float]:
     n_fk = 500 if quick else 10_000
     q = hand.sample_configurations(n_fk, np.random.default_rng(0))
     hand.forward_kinematics(q[:10])  # build the tree outside the timing
-    t_batch = best_time(lambda: hand.forward_kinematics(q), repeat=2 if quick else 5)
+    # interleaved rounds: both sides see the same machine load (shared 2-core machines);
+    # each round times our FK on all configurations and pybullet on a fresh slice of them
+    rounds = 1 if quick else 5
+    per_round = 50 if quick else n_fk // rounds
+    t_batch = t_pb = t_pb_batched = float("inf")
     with PybulletFK(hand.urdf_path, hand.joint_names, hand.link_names) as oracle:
-        n_pb = 50 if quick else n_fk
-        qp = q[:n_pb]
-        t_pb = best_time(lambda: oracle.link_poses(qp), repeat=1 if quick else 2)
-        ref = oracle.link_poses(qp[:50])
-        t_pb_batched = best_time(lambda: _pybullet_batched_loop(oracle, qp),
-                                 repeat=1 if quick else 2)
-    diff = float(np.abs(hand.forward_kinematics(qp[:50])[..., :3] - ref[..., :3]).max())
-    fk_batch = t_batch / n_fk
-    fk_pb = t_pb / n_pb
+        for r in range(rounds):
+            qp = q[r * per_round:(r + 1) * per_round]
+            t_batch = min(t_batch, best_time(lambda: hand.forward_kinematics(q), repeat=2) / n_fk)
+            t_pb = min(t_pb, best_time(lambda qp=qp: oracle.link_poses(qp), repeat=1) / len(qp))
+            t_pb_batched = min(t_pb_batched, best_time(
+                lambda qp=qp: _pybullet_batched_loop(oracle, qp), repeat=1) / len(qp))
+        ref = oracle.link_poses(q[:50])
+    diff = float(np.abs(hand.forward_kinematics(q[:50])[..., :3] - ref[..., :3]).max())
+    fk_batch, fk_pb = t_batch, t_pb
 
     arm = Arm.from_pybullet_data("kuka_iiwa")
     n_ik = 100 if quick else 1000
@@ -75,8 +80,8 @@ def run(quick: bool = False) -> dict[str, float]:
         "pybullet_fk_per_config_s": fk_pb,
         "fk_speedup": fk_pb / fk_batch,
         "fk_max_abs_diff": diff,
-        "pybullet_batched_fk_per_config_s": t_pb_batched / n_pb,
-        "fk_speedup_vs_batched_pybullet": (t_pb_batched / n_pb) / fk_batch,
+        "pybullet_batched_fk_per_config_s": t_pb_batched,
+        "fk_speedup_vs_batched_pybullet": t_pb_batched / fk_batch,
         "ik_1000_s": t_ik * (1000 / n_ik),
         "ik_success_rate": float(result["r"].success.mean()),
     }

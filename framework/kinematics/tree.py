@@ -50,29 +50,35 @@ def matrix_to_quaternion(R: np.ndarray) -> np.ndarray:
     return np.where(q[..., 3:4] < 0, -q, q)
 
 
-#: configurations per FK chunk (working set of a few hundred kB)
-_CHUNK = 1024
+#: configurations per FK chunk (keeps the working set of a level within the caches)
+_CHUNK = 512
 
 
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def _quat_mul(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """Hamilton product of quaternions stored component-first ``(4, ...)`` ``[x, y, z, w]``."""
     x1, y1, z1, w1 = a[0], a[1], a[2], a[3]
     x2, y2, z2, w2 = b[0], b[1], b[2], b[3]
-    return np.stack([w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-                     w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2])
+    if out is None:
+        out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[0] = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+    out[1] = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+    out[2] = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+    out[3] = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+    return out
 
 
-def _quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+def _quat_rotate(q: np.ndarray, v: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """Rotate vectors ``v (3, ...)`` by unit quaternions ``q (4, ...)``: ``v + w t + q_v x t``."""
     x, y, z, w = q[0], q[1], q[2], q[3]
     tx = 2.0 * (y * v[2] - z * v[1])
     ty = 2.0 * (z * v[0] - x * v[2])
     tz = 2.0 * (x * v[1] - y * v[0])
-    return np.stack([v[0] + w * tx + y * tz - z * ty,
-                     v[1] + w * ty + z * tx - x * tz,
-                     v[2] + w * tz + x * ty - y * tx])
+    if out is None:
+        out = np.empty((3,) + np.broadcast_shapes(q.shape[1:], v.shape[1:]))
+    out[0] = v[0] + w * tx + y * tz - z * ty
+    out[1] = v[1] + w * ty + z * tx - x * tz
+    out[2] = v[2] + w * tz + x * ty - y * tx
+    return out
 
 
 def matrices_to_poses(T: np.ndarray) -> np.ndarray:
@@ -180,11 +186,20 @@ class KinematicTree:
         self._static = static
         self._Qs, self._ps = np.zeros((4, nl)), np.zeros((3, nl))
         self._Qs[3] = 1.0  # identity everywhere, in particular at the root
-        self._plan = [(lv, sl, False, False) for lv, sl in zip(self._levels, self._slices, strict=True)]
+        # first a plain plan (no cached links) to compute the constant poses themselves
+        self._plan: list[tuple[Any, slice, bool, bool]] = [
+            (self._parent[lv], sl, False, False)
+            for lv, sl in zip(self._levels, self._slices, strict=True)]
         Qs, ps = self._fk_quat_soa(np.zeros((1, nj)))
         self._Qs, self._ps = Qs[..., 0], ps[..., 0]
-        self._plan = [(lv, sl, bool(static[lv].all()), bool(static[self._parent[lv]].all()))
-                      for lv, sl in zip(self._levels, self._slices, strict=True)]
+        plan: list[tuple[Any, slice, bool, bool]] = []
+        for lv, sl in zip(self._levels, self._slices, strict=True):
+            par = self._parent[lv]
+            # parents forming a contiguous run (finger chains) are read as a view, not a copy
+            contiguous = bool(np.all(np.diff(par) == 1))
+            par_ix = slice(int(par[0]), int(par[-1]) + 1) if contiguous else par
+            plan.append((par_ix, sl, bool(static[lv].all()), bool(static[par].all())))
+        self._plan = plan
         self._joint_link = np.array([int(np.flatnonzero(self._qcol == c)[0]) for c in range(nj)],
                                     dtype=int).reshape(nj)
 
@@ -265,16 +280,16 @@ class KinematicTree:
         # links rigidly attached to the root have constant poses, computed once
         Q[:, self._static] = self._Qs[:, self._static, None]
         p[:, self._static] = self._ps[:, self._static, None]
-        for lv, sl, skip, const_parent in self._plan:
+        for par, sl, skip, const_parent in self._plan:
             if skip:
                 continue
-            par = self._parent[lv]
             if const_parent:
                 Qp, pp = self._Qs[:, par, None], self._ps[:, par, None]
             else:
                 Qp, pp = Q[:, par], p[:, par]
-            Q[:, sl] = _quat_mul(Qp, Ql[:, sl])
-            p[:, sl] = pp + _quat_rotate(Qp, pl[:, sl])
+            _quat_mul(Qp, Ql[:, sl], out=Q[:, sl])
+            _quat_rotate(Qp, pl[:, sl], out=p[:, sl])
+            p[:, sl] += pp
         return Q, p
 
     def link_matrices(self, q: np.ndarray) -> np.ndarray:
