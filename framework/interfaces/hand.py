@@ -180,7 +180,7 @@ def sample_geometry_surface(geom: Any, n: int, g: np.random.Generator,
 
 # -- the URDF template ----------------------------------------------------------------
 
-_MODEL_CACHE: dict[str, Any] = {}
+_MODEL_CACHE: dict[tuple[str, tuple[tuple[str, str], ...]], Any] = {}
 
 
 class URDFHand(BaseHand):
@@ -189,6 +189,7 @@ class URDFHand(BaseHand):
     Subclasses set:
 
     - ``urdf_file``: path of the URDF (absolute, or relative to the subclass' module);
+    - ``package_dirs`` (optional): ``{package: directory}`` for ``package://`` mesh URIs;
     - ``palm_link``: link rigidly attached to the base at the palm centre;
     - ``contact_links``: links that can touch an object (fingertips, phalanges, palm);
     - ``doa_names``: names of the actuated degrees of actuation (DoA);
@@ -204,6 +205,7 @@ class URDFHand(BaseHand):
     """
 
     urdf_file: ClassVar[str] = ""
+    package_dirs: ClassVar[dict[str, str]] = {}
     palm_link: ClassVar[str] = ""
     contact_links: ClassVar[tuple[str, ...]] = ()
     doa_names: ClassVar[tuple[str, ...]] = ()
@@ -230,9 +232,10 @@ class URDFHand(BaseHand):
         from mantra.kinematics.urdf import parse_urdf
 
         path = self.urdf_path
-        if path not in _MODEL_CACHE:
-            _MODEL_CACHE[path] = parse_urdf(path)
-        return _MODEL_CACHE[path]
+        key = (path, tuple(sorted(self.package_dirs.items())))
+        if key not in _MODEL_CACHE:
+            _MODEL_CACHE[key] = parse_urdf(path, package_dirs=dict(self.package_dirs) or None)
+        return _MODEL_CACHE[key]
 
     @cached_property
     def tree(self) -> Any:

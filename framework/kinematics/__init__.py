@@ -3,6 +3,8 @@
 Numpy only at import time; pybullet/pybullet_data/trimesh are imported lazily where needed.
 """
 
+from mantra.kinematics.arm import Arm, TrajectoryReachability
+from mantra.kinematics.ik import IKResult, solve_ik
 from mantra.kinematics.tree import KinematicTree, matrices_to_poses, matrix_to_quaternion
 from mantra.kinematics.urdf import (
     Geometry,
@@ -16,7 +18,7 @@ from mantra.kinematics.urdf import (
 )
 
 __all__ = [
-    "Geometry", "Joint", "KinematicTree", "Link", "URDFModel", "matrices_to_poses",
-    "matrix_to_quaternion", "parse_urdf", "parse_urdf_string", "resolve_package_uri",
-    "write_urdf",
+    "Arm", "Geometry", "IKResult", "Joint", "KinematicTree", "Link", "TrajectoryReachability",
+    "URDFModel", "matrices_to_poses", "matrix_to_quaternion", "parse_urdf", "parse_urdf_string",
+    "resolve_package_uri", "solve_ik", "write_urdf",
 ]

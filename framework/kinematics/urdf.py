@@ -375,7 +375,11 @@ def _origin_el(parent: ET.Element, T: np.ndarray) -> None:
 
 
 def write_urdf(model: URDFModel) -> str:
-    """URDF XML text of ``model`` (collision geometry, joints, limits, mimic)."""
+    """URDF XML text of ``model``: links with their collision geometry, joints, limits, mimic.
+
+    Only what :func:`parse_urdf` keeps is written: inertial and visual elements are not
+    part of the model (mesh paths are written as absolute paths).
+    """
     robot = ET.Element("robot", name=model.name)
     for lk in model.links:
         le = ET.SubElement(robot, "link", name=lk.name)
