@@ -20,6 +20,9 @@ import numpy as np
 from mantra.errors import KinematicsError
 from mantra.kinematics.tree import KinematicTree
 
+#: random restarts tried per failed target in one batch
+_SEEDS_PER_BATCH = 4
+
 
 @dataclass
 class IKResult:
@@ -34,7 +37,7 @@ class IKResult:
     position_error, rotation_error : arrays of shape (B,)
         Metres and radians at ``q``.
     iterations : int
-        DLS iterations run in total (all restarts).
+        DLS iterations run in total (first attempt plus the restart batches).
     """
 
     q: np.ndarray
@@ -83,7 +86,7 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
              tool: np.ndarray | None = None, max_iter: int = 80, damping: float = 0.1,
              gain: Any = 1.0, joint_weights: Any = None, max_step: float = 0.3,
              pos_tol: float = 1e-3,
-             rot_tol: float = 1e-2, restarts: int = 8, position_only: bool = False,
+             rot_tol: float = 1e-2, restarts: int = 16, position_only: bool = False,
              rng: np.random.Generator | int | None = None) -> IKResult:
     """Batched damped least-squares IK (Alg. 4) for the frame ``link @ tool``.
 
@@ -114,7 +117,8 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
     pos_tol, rot_tol : float
         Success thresholds (``epsilon`` of Alg. 4), metres and radians.
     restarts : int
-        Extra attempts from random configurations for targets not reached.
+        Random initial configurations tried, at most, for each target not reached from
+        ``q0`` (in batches of a few seeds per target).
     position_only : bool
         Ignore orientation (3-row Jacobian).
 
@@ -169,25 +173,24 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
     best_pe = np.full(B, np.inf)
     best_re = np.full(B, np.inf)
     total = 0
-    active = np.arange(B)
-    for attempt in range(restarts + 1):
-        if attempt > 0:
-            q = g.uniform(lo, hi, size=(len(active), n))
-        qa = q
-        pd, Rd = p_d[active], R_d[active]
-        run = np.ones(len(active), dtype=bool)
+
+    def run_round(tgt: np.ndarray, qa: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Iterate Alg. 4 on rows ``qa`` aiming at targets ``tgt``; converged rows freeze."""
+        nonlocal total
+        pd, Rd = p_d[tgt], R_d[tgt]
+        live = np.arange(len(tgt))
         for _ in range(max_iter):
             total += 1
-            T, p, R = errors(qa)
-            ep = pd - p
-            er = rotation_error(Rd, R)
+            T, p, R = errors(qa[live])
+            ep = pd[live] - p
+            er = rotation_error(Rd[live], R)
             pe, re = np.linalg.norm(ep, axis=1), np.linalg.norm(er, axis=1)
-            done = (pe < pos_tol) & ((re < rot_tol) | position_only)
-            run = ~done
+            run = ~((pe < pos_tol) & ((re < rot_tol) | position_only))
             if not run.any():
                 break
-            J = tree.jacobian_from_matrices(T[run], li, tool_p)[:, :rows]
-            e = np.concatenate([ep, er], 1)[run, :rows] * K[:rows]
+            live, T, ep, er = live[run], T[run], ep[run], er[run]
+            J = tree.jacobian_from_matrices(T, li, tool_p)[:, :rows]
+            e = np.concatenate([ep, er], 1)[:, :rows] * K[:rows]
             # damped weighted pseudo-inverse step (Alg. 4 line 5, eq. 4.28):
             # dq = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1 K e
             # damping shrinks with the error (Levenberg-Marquardt style, Sugihara 2011): large
@@ -198,17 +201,36 @@ def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None
             dq = np.einsum("bji,bj->bi", JW, np.linalg.solve(JJt, e[..., None])[..., 0])
             step = np.max(np.abs(dq), axis=1, keepdims=True)
             dq = dq * np.minimum(1.0, max_step / np.maximum(step, 1e-12))
-            qa = qa.copy()
-            qa[run] = np.clip(qa[run] + dq, lo, hi)
+            qa[live] = np.clip(qa[live] + dq, lo, hi)
         T, p, R = errors(qa)
-        pe = np.linalg.norm(p_d[active] - p, axis=1)
-        re = np.linalg.norm(rotation_error(R_d[active], R), axis=1)
+        pe = np.linalg.norm(pd - p, axis=1)
+        re = np.linalg.norm(rotation_error(Rd, R), axis=1)
+        return qa, pe, re
+
+    def keep_best(tgt: np.ndarray, qa: np.ndarray, pe: np.ndarray, re: np.ndarray) -> None:
         ok = (pe < pos_tol) & ((re < rot_tol) | position_only)
-        better = ok | ((pe + 0.1 * re) < (best_pe[active] + 0.1 * best_re[active]))
-        upd = active[better]
-        best_q[upd], best_pe[upd], best_re[upd] = qa[better], pe[better], re[better]
-        active = active[~ok]
-        if len(active) == 0:
+        score = np.where(ok, -1.0, pe + 0.1 * re)
+        order = np.lexsort((score, tgt))  # by target, best row first
+        first = order[np.r_[True, tgt[order][1:] != tgt[order][:-1]]]
+        t = tgt[first]
+        better = score[first] < np.where(
+            (best_pe[t] < pos_tol) & ((best_re[t] < rot_tol) | position_only), -1.0,
+            best_pe[t] + 0.1 * best_re[t])
+        rows_, t = first[better], t[better]
+        best_q[t], best_pe[t], best_re[t] = qa[rows_], pe[rows_], re[rows_]
+
+    # attempt 1 from q0; then random restarts of the still-failed targets, a few seeds per
+    # target per batch (most targets need one or two; hard ones get up to ``restarts``)
+    tgt = np.arange(B)
+    keep_best(tgt, *run_round(tgt, q.copy()))
+    seeds_left = restarts
+    while seeds_left > 0:
+        failed = np.flatnonzero(~((best_pe < pos_tol) & ((best_re < rot_tol) | position_only)))
+        if len(failed) == 0:
             break
+        k = min(seeds_left, _SEEDS_PER_BATCH)
+        seeds_left -= k
+        tgt = np.repeat(failed, k)
+        keep_best(tgt, *run_round(tgt, g.uniform(lo, hi, size=(len(tgt), n))))
     success = (best_pe < pos_tol) & ((best_re < rot_tol) | position_only)
     return IKResult(best_q, success, best_pe, best_re, total)
