@@ -20,6 +20,9 @@ ik_1000_s : float
     (FK of random configurations), from the default start with random restarts.
 ik_success_rate : float
     Fraction of those targets reached (1 mm, 0.01 rad).
+pybullet_ik_1000_s, pybullet_ik_success_rate : float
+    The peer: pybullet's ``calculateInverseKinematics`` for the same targets, one target
+    at a time (up to 20 calls each, see :func:`_pybullet_ik`), same success test.
 """
 
 from __future__ import annotations
@@ -39,6 +42,48 @@ def _pybullet_batched_loop(oracle, q: np.ndarray) -> None:
                                     physicsClientId=oracle.client)
         pb.getLinkStates(oracle.body, ids, computeForwardKinematics=1,
                          physicsClientId=oracle.client)
+
+
+def _pybullet_ik(arm, targets: np.ndarray) -> tuple[float, float]:
+    """pybullet's IK per target: (seconds, success rate).
+
+    One ``calculateInverseKinematics`` call rarely converges (about 30% here), so the peer
+    is the usual pattern: up to 20 calls, writing each solution back into the joints, until
+    the link is within tolerance (checked with ``getLinkState``). pybullet ignores joint
+    limits outside its null-space mode (which converges far worse), so a solution outside
+    the limits counts as a failure.
+    """
+    import time
+
+    import pybullet as pb
+
+    from mantra.kinematics.ik import quat_to_matrix, rotation_error
+    from mantra.kinematics.pybullet_oracle import PybulletFK
+
+    with PybulletFK(arm.urdf_path, arm.joint_names, [arm.flange_link]) as oracle:
+        ee, c, body = oracle.link_ids[0], oracle.client, oracle.body
+        sols = np.empty((len(targets), arm.n_joints))
+        t0 = time.perf_counter()
+        for i, x in enumerate(targets):
+            pos, orn = x[:3].tolist(), x[3:].tolist()
+            for jid in oracle.joint_ids:
+                pb.resetJointState(body, jid, 0.0, physicsClientId=c)
+            for _ in range(20):
+                sol = pb.calculateInverseKinematics(body, ee, pos, orn, maxNumIterations=100,
+                                                    residualThreshold=1e-6, physicsClientId=c)
+                for jid, v in zip(oracle.joint_ids, sol, strict=False):
+                    pb.resetJointState(body, jid, v, physicsClientId=c)
+                st = pb.getLinkState(body, ee, computeForwardKinematics=1, physicsClientId=c)
+                if np.linalg.norm(np.subtract(st[4], pos)) < 1e-4:
+                    break
+            sols[i] = sol[: arm.n_joints]
+        elapsed = time.perf_counter() - t0
+    W = arm.wrist_pose(sols)
+    pe = np.linalg.norm(W[:, :3] - targets[:, :3], axis=1)
+    re = np.linalg.norm(rotation_error(quat_to_matrix(targets[:, 3:]), quat_to_matrix(W[:, 3:])), axis=1)
+    lim = arm.joint_limits
+    inside = np.all((sols >= lim[:, 0]) & (sols <= lim[:, 1]), axis=1)
+    return elapsed, float(np.mean((pe < 1e-3) & (re < 1e-2) & inside))
 
 
 def run(quick: bool = False) -> dict[str, float]:
@@ -75,6 +120,7 @@ def run(quick: bool = False) -> dict[str, float]:
         result["r"] = arm.inverse_kinematics(targets, rng=2)
 
     t_ik = best_time(ik, repeat=1 if quick else 3)
+    t_pb_ik, pb_ik_rate = _pybullet_ik(arm, targets)
     return {
         "fk_batch_per_config_s": fk_batch,
         "pybullet_fk_per_config_s": fk_pb,
@@ -84,4 +130,6 @@ def run(quick: bool = False) -> dict[str, float]:
         "fk_speedup_vs_batched_pybullet": t_pb_batched / fk_batch,
         "ik_1000_s": t_ik * (1000 / n_ik),
         "ik_success_rate": float(result["r"].success.mean()),
+        "pybullet_ik_1000_s": t_pb_ik * (1000 / n_ik),
+        "pybullet_ik_success_rate": pb_ik_rate,
     }
