@@ -2,24 +2,46 @@
 
 A data point is ``x = (p, q, r)``: position ``p`` (3), unit quaternion ``q`` as
 ``[qx, qy, qz, qw]`` (4) and feature vector ``r`` (n), so ``X`` has shape ``(N, 7 + n)``.
-A density may also be purely Euclidean (``pose=False``): then ``X`` is ``(N, d)``.
+
+Two layouts, chosen explicitly by the ``pose`` parameter of every density (never guessed
+from the width of ``X``, which is ambiguous):
+
+* ``pose=True`` (default): columns ``0:3`` position, ``3:7`` quaternion, ``7:`` features.
+  ``q`` and ``-q`` are the same rotation; every density is invariant to that sign.
+* ``pose=False``: all ``d`` columns are Euclidean (e.g. the marginal over features).
+
+Measure convention (so that ``gmm`` and ``kde`` log-densities are comparable): Lebesgue
+measure on the Euclidean coordinates times, for the rotation, the surface measure of the
+unit-quaternion hemisphere ``S^3 / {q ~ -q}`` (the Haar measure of SO(3), total volume
+``pi^2``). A Gaussian in the tangent coordinates ``w = log(q)`` (eq. 5.2) is converted to
+that measure by the Jacobian of the half-angle exp map, ``dS = (sin|w| / |w|)^2 dw``.
 """
 
 from __future__ import annotations
 
+import json
 from abc import abstractmethod
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
 from mantra.component import Component
+from mantra.errors import ModelFileError, NotFittedError, ValidationError
+
+#: version of the on-disk layout written by :func:`save_npz`
+SCHEMA_VERSION = 1
+
+#: volume of SO(3) = unit-quaternion hemisphere under the surface measure (2 pi^2 / 2)
+SO3_VOLUME = float(np.pi**2)
 
 
 class BaseDensity(Component):
     """Base of ``density`` components (sklearn-style estimators).
 
     ``fit`` returns ``self``; learned attributes end in ``_``; any use before ``fit``
-    raises :class:`mantra.errors.NotFittedError`.
+    raises :class:`mantra.errors.NotFittedError`. Fitted densities expose ``n_features_``
+    (columns after the pose, or all columns for ``pose=False``) and ``pose_`` (bool).
     """
 
     kind: ClassVar[str] = "density"
@@ -56,3 +78,196 @@ class BaseDensity(Component):
     @abstractmethod
     def load(cls, path: Any) -> BaseDensity:
         """Load a model written by :meth:`save`; never executes code from the file."""
+
+    # -- shared helpers ---------------------------------------------------------------
+
+    def _check_fitted(self) -> None:
+        if not getattr(self, "fitted_", False):
+            raise NotFittedError(
+                f"this {self.kind} {self.name!r} is not fitted yet; call fit(X) first"
+            )
+
+    @property
+    def n_columns_(self) -> int:
+        """Width ``d`` of the data rows the fitted density accepts."""
+        self._check_fitted()
+        return (7 if self.pose_ else 0) + self.n_features_  # type: ignore[attr-defined]
+
+
+def param_error(density: str, name: str, constraint: str, got: Any) -> ValidationError:
+    """The sklearn-style parameter message, as a :class:`ValidationError`."""
+    return ValidationError(
+        f"The {name!r} parameter of density {density!r} must be {constraint}. Got {got!r} instead."
+    )
+
+
+def as_rng(rng: Any) -> np.random.Generator:
+    """``None``, an int seed or a Generator -> a Generator."""
+    if isinstance(rng, np.random.Generator):
+        return rng
+    return np.random.default_rng(rng)
+
+
+def check_data(X: Any, *, pose: bool, n_features: int | None = None,
+               what: str = "X", min_rows: int = 1) -> np.ndarray:
+    """Validate density data; returns a float64 C-contiguous ``(n, d)`` copy-or-view.
+
+    Quaternions (``pose=True``) are normalised; zero quaternions, NaN/inf and wrong widths
+    raise :class:`ValidationError` saying what came in.
+    """
+    a = np.asarray(X, dtype=np.float64)
+    if a.ndim == 1 and n_features is not None:
+        a = a[None, :]
+    if a.ndim != 2:
+        raise ValidationError(f"{what} must be a 2-D array of shape (n, d); got shape {a.shape}")
+    n, d = a.shape
+    if n < min_rows:
+        raise ValidationError(f"{what} needs at least {min_rows} rows; got {n}")
+    if pose and d < 7:
+        raise ValidationError(
+            f"{what} has {d} columns but a pose density (pose=True) needs 7 + n_features "
+            "columns [tx, ty, tz, qx, qy, qz, qw, r...]; pass pose=False for Euclidean data"
+        )
+    if n_features is not None:
+        want = (7 if pose else 0) + n_features
+        if d != want:
+            raise ValidationError(
+                f"{what} has {d} columns; this density was fitted on {want} "
+                f"({'7 pose + ' if pose else ''}{n_features} feature columns)"
+            )
+    if not np.all(np.isfinite(a)):
+        raise ValidationError(f"{what} contains NaN or infinite values")
+    if pose:
+        qn = np.sqrt(np.einsum("ij,ij->i", a[:, 3:7], a[:, 3:7]))
+        if np.any(qn < 1e-9):
+            raise ValidationError(f"{what} contains a zero quaternion (columns 3:7)")
+        if not np.allclose(qn, 1.0, atol=1e-12):
+            a = a.copy()
+            a[:, 3:7] /= qn[:, None]
+    return np.ascontiguousarray(a)
+
+
+def check_weights(sample_weight: Any, n: int) -> np.ndarray:
+    """Normalised non-negative weights ``(n,)`` summing to one (uniform for ``None``)."""
+    if sample_weight is None:
+        return np.full(n, 1.0 / n)
+    w = np.asarray(sample_weight, dtype=np.float64)
+    if w.shape != (n,):
+        raise ValidationError(f"sample_weight must have shape ({n},); got {w.shape}")
+    if not np.all(np.isfinite(w)) or np.any(w < 0) or w.sum() <= 0:
+        raise ValidationError("sample_weight must be finite, >= 0 and not all zero")
+    return w / w.sum()
+
+
+# -- rotation charts (numpy only: no scipy Rotation on the hot paths) -------------------
+
+
+def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of ``[x, y, z, w]`` quaternions, broadcasting ``(..., 4)``."""
+    ax, ay, az, aw = np.moveaxis(a, -1, 0)
+    bx, by, bz, bw = np.moveaxis(b, -1, 0)
+    return np.stack([
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    ], axis=-1)
+
+
+def quat_conjugate(q: np.ndarray) -> np.ndarray:
+    """Inverse of unit quaternions ``(..., 4)``."""
+    out = np.array(q, dtype=float, copy=True)
+    out[..., :3] *= -1.0
+    return out
+
+
+def left_multiplication_matrix(q0: np.ndarray) -> np.ndarray:
+    """``M`` with ``M @ q == q0^-1 * q`` for every quaternion ``q`` (a 4x4 matrix)."""
+    eye = np.eye(4)
+    return quat_multiply(quat_conjugate(q0)[None, :], eye).T
+
+
+def chart_log(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Half-angle log map (eq. 5.2) of ``(n, 4)`` quaternions and ``log sinc^2`` Jacobian.
+
+    ``q`` and ``-q`` map to the same ``w`` (the representative with ``qw >= 0``), so
+    ``|w| <= pi/2``. Returns ``w`` ``(n, 3)`` and ``2 log(sin|w| / |w|)`` ``(n,)``, the log
+    of ``dS/dw`` used to turn a tangent-space density into one on the hemisphere.
+    """
+    s = np.where(q[:, 3] < 0, -1.0, 1.0)
+    v = q[:, :3] * s[:, None]
+    qw = np.abs(q[:, 3])
+    nv = np.sqrt(np.einsum("ij,ij->i", v, v))
+    half = np.arctan2(nv, qw)  # |w| in [0, pi/2]
+    # |w| / |v| -> 1 as |v| -> 0 (avoid 0/0); sin|w| = |v| on the unit sphere
+    scale = np.where(nv > 1e-12, half / np.maximum(nv, 1e-300), 1.0)
+    w = v * scale[:, None]
+    log_jac = np.where(nv > 1e-12, 2.0 * np.log(np.maximum(nv, 1e-300) / np.maximum(half, 1e-300)),
+                       0.0)
+    return w, log_jac
+
+
+def chart_exp(w: np.ndarray) -> np.ndarray:
+    """Half-angle exp map (eq. 5.3 corrected, ``[sin|w| w/|w|, cos|w|]``): ``(n,3)->(n,4)``."""
+    th = np.sqrt(np.einsum("ij,ij->i", w, w))
+    k = np.where(th > 1e-12, np.sin(th) / np.maximum(th, 1e-300), 1.0)
+    q = np.concatenate([w * k[:, None], np.cos(th)[:, None]], axis=1)
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    return q
+
+
+def mean_rotation(q: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray:
+    """Sign-invariant (chordal L2) mean of quaternions ``(n, 4)``: top eigenvector of
+    ``sum w q q^T``; returned with ``qw >= 0``."""
+    w = np.full(len(q), 1.0 / len(q)) if weights is None else weights
+    M = (q * w[:, None]).T @ q
+    _, vecs = np.linalg.eigh(M)
+    m = vecs[:, -1]
+    return m if m[3] >= 0 else -m
+
+
+# -- model files ------------------------------------------------------------------------
+
+
+def save_npz(path: Any, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> Path:
+    """Write ``arrays`` and JSON ``meta`` (with ``schema_version``) to ``path`` (.npz)."""
+    p = Path(path)
+    if p.suffix != ".npz":
+        p = p.with_suffix(p.suffix + ".npz") if p.suffix else p.with_suffix(".npz")
+    full = dict(meta, schema_version=SCHEMA_VERSION)
+    payload = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in arrays.items()}
+    payload["__meta__"] = np.frombuffer(json.dumps(full).encode("utf-8"), dtype=np.uint8)
+    with open(p, "wb") as fh:
+        np.savez(fh, **payload)
+    return p
+
+
+def load_npz(path: Any, density: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Read a file written by :func:`save_npz`; :class:`ModelFileError` if unusable."""
+    p = Path(path)
+    if not p.exists() and p.with_suffix(".npz").exists():
+        p = p.with_suffix(".npz")
+    if not p.is_file():
+        raise ModelFileError(f"model file {str(p)!r} does not exist")
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        meta = json.loads(bytes(arrays.pop("__meta__").astype(np.uint8)).decode("utf-8"))
+    except ModelFileError:
+        raise
+    except Exception as exc:  # zipfile/ValueError/KeyError/JSON errors: all "corrupt"
+        raise ModelFileError(
+            f"model file {str(p)!r} is not a valid mantra density file ({type(exc).__name__}: "
+            f"{exc}); re-save the model with density.save(path)"
+        ) from None
+    if not isinstance(meta, dict) or meta.get("schema_version") != SCHEMA_VERSION:
+        got = meta.get("schema_version") if isinstance(meta, dict) else None
+        raise ModelFileError(
+            f"model file {str(p)!r} has schema version {got!r}; this mantra reads version "
+            f"{SCHEMA_VERSION}"
+        )
+    if meta.get("density") != density:
+        raise ModelFileError(
+            f"model file {str(p)!r} holds a {meta.get('density')!r} density, not {density!r}"
+        )
+    return arrays, meta

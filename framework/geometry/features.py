@@ -1,0 +1,201 @@
+"""The object model O(v, r) (thesis section 5.2.1, Fig. 5.1).
+
+Every point of a cloud gets an outward normal, principal curvatures ``(k1, k2)`` with
+``k1 >= k2 >= 0`` and the first principal direction, and hence a frame ``v = (p, q)``:
+``z`` = normal, ``x`` = first principal direction, ``y = z x x`` (right-handed).
+
+Curvatures follow PCL's ``PrincipalCurvaturesEstimation`` (the estimator of Kopicki et
+al. 2015 used by the thesis): PCA of the neighbours' normals projected on the tangent
+plane, within a radius (1 cm by default); the eigenvectors give the principal directions.
+PCL reports the raw eigenvalues of that covariance, which depend on the neighbourhood
+size (~ k^2 rho^2 / 4 for a disk of radius rho); we divide each eigenvalue by the variance
+of the neighbours' tangent positions along the same direction and take the square root,
+which turns it into a curvature in 1/m (a sphere of radius R gives ~1/R, a plane 0) for
+any sampling density or radius.
+
+Neighbours come from a uniform voxel grid of cell size = radius (27-cell stencil), and
+both passes (normals, then curvatures) are numba-compiled loops; numba is imported
+lazily (``pip install mantra[vision]``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from mantra.errors import BackendError, ValidationError
+
+_KERNELS: dict[str, Any] = {}
+
+
+def _numba_kernels() -> dict[str, Any]:
+    """Compile (once, cached on disk) and return the numba kernels."""
+    if _KERNELS:
+        return _KERNELS
+    try:
+        import numba
+    except ImportError:  # pragma: no cover - depends on the environment
+        raise BackendError(
+            "object-model features need numba; install it with: pip install 'mantra[vision]'"
+        ) from None
+    from mantra.geometry import _feature_kernels as fk
+
+    _KERNELS.update(fk.compile_kernels(numba))
+    return _KERNELS
+
+
+def build_grid(points: np.ndarray, cell: float) -> tuple[np.ndarray, ...]:
+    """Voxel grid of ``points`` ``(N, 3)`` with cubic cells of side ``cell``.
+
+    Returns ``order`` (point indices sorted by cell), ``keys`` (sorted unique cell keys),
+    ``starts`` (``len(keys) + 1`` offsets into ``order``), the integer cell coordinates
+    ``(N, 3)`` and the grid extents ``(3,)``. Cell lookup is by binary search on ``keys``.
+    """
+    lo = points.min(axis=0)
+    ijk = np.floor((points - lo) / cell).astype(np.int64)
+    ext = ijk.max(axis=0) + 3  # one spare cell each side for the stencil
+    ijk += 1
+    key = ijk[:, 0] + ext[0] * (ijk[:, 1] + ext[1] * ijk[:, 2])
+    order = np.argsort(key, kind="stable")
+    sk = key[order]
+    keys, starts = np.unique(sk, return_index=True)
+    starts = np.append(starts, len(sk)).astype(np.int64)
+    return order.astype(np.int64), keys, starts, ijk, ext.astype(np.int64)
+
+
+def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
+                      viewpoint: Any = None) -> dict[str, np.ndarray]:
+    """Normals, principal curvatures and directions of a cloud (see module doc).
+
+    Parameters
+    ----------
+    points : array-like of shape (N, 3)
+    radius : float, default 0.01
+        Neighbourhood radius (metres).
+    normals : array-like of shape (N, 3), optional
+        Known normals (re-oriented, not re-estimated).
+    viewpoint : array-like of shape (3,), optional
+        Orient normals towards it (a camera); default: away from the centroid.
+
+    Returns
+    -------
+    dict with ``normals`` (N, 3), ``curvatures`` (N, 2), ``directions`` (N, 3),
+    ``frames`` (N, 7) and ``n_neighbours`` (N,).
+    """
+    P = validate_cloud(points, min_points=3)
+    if not (np.isfinite(radius) and radius > 0):
+        raise ValidationError(f"radius must be a positive number (metres); got {radius!r}")
+    N = P.shape[0]
+    k = _numba_kernels()
+    order, keys, starts, ijk, ext = build_grid(P, float(radius))
+    if normals is None:
+        nrm = np.empty((N, 3))
+        counts = np.empty(N, dtype=np.int64)
+        k["normals"](P, order, keys, starts, ijk, ext, float(radius), nrm, counts)
+        if np.median(counts) < 5:
+            raise ValidationError(
+                f"radius={radius} m is too small for this cloud: the median point has "
+                f"{int(np.median(counts))} neighbours (need >= 5); increase radius or use a "
+                "denser cloud"
+            )
+    else:
+        nrm = np.array(normals, dtype=np.float64)
+        if nrm.shape != P.shape or not np.all(np.isfinite(nrm)):
+            raise ValidationError(
+                f"normals must be a finite array of shape {P.shape}; got {np.shape(normals)}"
+            )
+        ln = np.linalg.norm(nrm, axis=1, keepdims=True)
+        if np.any(ln < 1e-12):
+            raise ValidationError("normals contain zero vectors")
+        nrm /= ln
+        counts = np.zeros(N, dtype=np.int64)
+    # orientation: towards the viewpoint, else away from the centroid ("outward")
+    if viewpoint is not None:
+        vp = np.asarray(viewpoint, dtype=float).reshape(3)
+        flip = np.einsum("ij,ij->i", nrm, vp[None, :] - P) < 0
+    else:
+        flip = np.einsum("ij,ij->i", nrm, P - P.mean(axis=0)) < 0
+    nrm[flip] *= -1.0
+    curv = np.empty((N, 2))
+    dirs = np.empty((N, 3))
+    frames = np.empty((N, 7))
+    counts2 = np.empty(N, dtype=np.int64)
+    k["curvatures"](P, nrm, order, keys, starts, ijk, ext, float(radius), curv, dirs, frames,
+                    counts2)
+    return {"normals": nrm, "curvatures": curv, "directions": dirs, "frames": frames,
+            "n_neighbours": counts2 if normals is not None else counts}
+
+
+def validate_cloud(points: Any, min_points: int = 1, what: str = "points") -> np.ndarray:
+    """A float64 C-contiguous ``(N, 3)`` finite cloud with ``N >= min_points``."""
+    P = np.asarray(points, dtype=np.float64)
+    if P.ndim != 2 or P.shape[1] != 3:
+        raise ValidationError(f"{what} must have shape (N, 3); got shape {P.shape}")
+    if P.shape[0] == 0:
+        raise ValidationError(f"{what} is an empty point cloud")
+    if P.shape[0] < min_points:
+        raise ValidationError(f"{what} has {P.shape[0]} points; need at least {min_points}")
+    if not np.all(np.isfinite(P)):
+        bad = int(np.sum(~np.all(np.isfinite(P), axis=1)))
+        raise ValidationError(f"{what} has {bad} points with NaN or infinite coordinates")
+    return np.ascontiguousarray(P)
+
+
+class ObjectModel:
+    """O(v, r): a cloud of feature frames ``v`` (N, 7) with features ``r = (k1, k2)``.
+
+    Build with :meth:`from_points`. Attributes: ``points`` (N, 3), ``normals`` (N, 3)
+    (outward), ``curvatures`` (N, 2) ``k1 >= k2``, ``directions`` (N, 3) first principal
+    direction, ``frames`` (N, 7) poses ``[p, q]``.
+    """
+
+    def __init__(self, points: np.ndarray, normals: np.ndarray, curvatures: np.ndarray,
+                 directions: np.ndarray, frames: np.ndarray, radius: float) -> None:
+        self.points = points
+        self.normals = normals
+        self.curvatures = curvatures
+        self.directions = directions
+        self.frames = frames
+        self.radius = radius
+
+    @classmethod
+    def from_points(cls, points: Any, radius: float = 0.01, normals: Any = None,
+                    viewpoint: Any = None) -> ObjectModel:
+        """Compute the object model of a cloud ``(N, 3)`` (see :func:`estimate_features`)."""
+        f = estimate_features(points, radius=radius, normals=normals, viewpoint=viewpoint)
+        P = validate_cloud(points)
+        return cls(P, f["normals"], f["curvatures"], f["directions"], f["frames"], radius)
+
+    def __len__(self) -> int:
+        return self.points.shape[0]
+
+    @property
+    def features(self) -> np.ndarray:
+        """``r = [k1, k2]`` of every point, shape ``(N, 2)``."""
+        return self.curvatures
+
+    def sample(self, n: int, rng: Any = None, weights: Any = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """Draw ``(v, r) ~ O`` with replacement, uniformly or with ``weights`` ``(N,)``.
+
+        Returns
+        -------
+        poses : array of shape (n, 7)
+        features : array of shape (n, 2)
+        """
+        g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        N = len(self)
+        p = None
+        if weights is not None:
+            w = np.asarray(weights, dtype=float)
+            if w.shape != (N,) or not np.all(np.isfinite(w)) or np.any(w < 0) or w.sum() <= 0:
+                raise ValidationError(
+                    f"weights must be finite, >= 0, not all zero, of shape ({N},); got "
+                    f"shape {w.shape}"
+                )
+            p = w / w.sum()
+        if int(n) < 1:
+            raise ValidationError(f"n must be >= 1; got {n!r}")
+        idx = g.choice(N, size=int(n), p=p)
+        return self.frames[idx].copy(), self.curvatures[idx].copy()

@@ -1,0 +1,500 @@
+"""Gaussian mixture density on SE(3) x R^n fitted by EM (thesis Alg. 1, eq. 5.4-5.9).
+
+Rotations are handled in tangent coordinates (eq. 5.2-5.3): every quaternion is first
+expressed relative to one chart rotation ``chart_`` (the sign-invariant mean rotation of
+the training data) and mapped by the half-angle log map, ``w = log(chart^-1 q)`` with
+the ``qw >= 0`` representative, so ``q`` and ``-q`` give the same ``w`` and one rotation
+never becomes two modes. The chart is centred on the data, so the only discontinuity of
+the log map (rotations at 180 degrees from the centre) lies as far from the data as
+possible. A per-component chart would move that discontinuity further still but makes
+scoring cost one log map per (query, component) instead of one per query; with
+contact-model data (rotations spread over far less than 180 degrees) the global chart is
+exact for all practical purposes, and it keeps ``score_samples`` a single matmul.
+
+Log-densities are with respect to Lebesgue measure on positions/features and the Haar
+measure on rotations (see :mod:`mantra.interfaces.density`): the Gaussian density in
+``w`` is divided by the Jacobian ``(sin|w|/|w|)^2`` of the exp map. The Gaussian mass
+beyond ``|w| = pi/2`` (negligible unless a component spans ~180 degrees) is not
+renormalised.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+from pydantic import Field
+
+from mantra import Params, hookimpl
+from mantra.errors import ConvergenceWarning, ValidationError
+from mantra.interfaces.density import (
+    BaseDensity,
+    as_rng,
+    chart_exp,
+    chart_log,
+    check_data,
+    check_weights,
+    left_multiplication_matrix,
+    load_npz,
+    mean_rotation,
+    param_error,
+    quat_multiply,
+    save_npz,
+)
+
+_LOG_2PI = math.log(2.0 * math.pi)
+
+
+class GMMDensity(BaseDensity):
+    """Gaussian mixture on SE(3) x R^n (or R^d with ``pose=False``), fitted by EM.
+
+    Parameters
+    ----------
+    n_components : int, default 1
+        Number ``K`` of Gaussians (eq. 5.4).
+    pose : bool, default True
+        ``X`` columns are ``[p (3), q (4), r (n)]``; ``False``: all columns Euclidean.
+    reg_covar : float, default 1e-6
+        Added to the diagonal of every covariance (keeps them positive definite).
+    max_iter : int, default 100
+        EM iterations per initialisation (Alg. 1, step 10).
+    tol : float, default 1e-4
+        Stop when the mean log-likelihood improves by less than this.
+    n_init : int, default 1
+        Number of k-means++ initialisations; the best final likelihood is kept.
+    random_state : int or None, default None
+        Seed of the initialisation.
+
+    Attributes
+    ----------
+    weights_ : array of shape (K,)
+    means_ : array of shape (K, D)
+        In tangent coordinates ``(p, w, r)``, ``D = 6 + n`` (``d`` if ``pose=False``).
+    covariances_ : array of shape (K, D, D)
+    chart_ : array of shape (4,)
+        Rotation at which the tangent coordinates are taken (identity if ``pose=False``).
+    converged_, n_iter_, lower_bound_ : EM diagnostics of the kept run.
+    """
+
+    name: ClassVar[str] = "gmm"
+
+    class Params(Params):
+        n_components: int = Field(1, ge=1)
+        pose: bool = True
+        reg_covar: float = Field(1e-6, ge=0)
+        max_iter: int = Field(100, ge=1)
+        tol: float = Field(1e-4, ge=0)
+        n_init: int = Field(1, ge=1)
+        init: Literal["kmeans++", "random"] = "kmeans++"
+        random_state: int | None = None
+
+    # -- construction from parameters -------------------------------------------------
+
+    @classmethod
+    def from_parameters(cls, weights: Any, means: Any, covariances: Any, *, pose: bool,
+                        n_features: int, chart: Any = None, **params: Any) -> GMMDensity:
+        """A fitted mixture with given parameters (tangent coordinates; see class doc).
+
+        Parameters
+        ----------
+        weights : array of shape (K,)
+        means : array of shape (K, D)
+        covariances : array of shape (K, D, D)
+        pose : bool
+        n_features : int
+        chart : array of shape (4,), optional
+            Tangent-chart rotation (default identity).
+        """
+        obj = cls(n_components=len(np.atleast_1d(weights)), pose=pose, **params)
+        obj._set_state(np.asarray(weights, float), np.asarray(means, float),
+                       np.asarray(covariances, float), pose, n_features,
+                       np.array([0.0, 0, 0, 1]) if chart is None else np.asarray(chart, float))
+        return obj
+
+    def _set_state(self, weights, means, covs, pose, n_features, chart) -> None:
+        K = weights.shape[0]
+        D = (6 if pose else 0) + n_features
+        if means.shape != (K, D) or covs.shape != (K, D, D):
+            raise ValidationError(
+                f"GMM parameters need means (K, D)=({K}, {D}) and covariances (K, D, D); got "
+                f"{means.shape} and {covs.shape}"
+            )
+        if not (np.all(np.isfinite(weights)) and np.all(np.isfinite(means))
+                and np.all(np.isfinite(covs))) or np.any(weights < 0) or weights.sum() <= 0:
+            raise ValidationError("GMM weights/means/covariances must be finite, weights >= 0")
+        self.weights_ = weights / weights.sum()
+        self.means_ = means
+        self.covariances_ = 0.5 * (covs + np.swapaxes(covs, 1, 2))
+        self.pose_ = bool(pose)
+        self.n_features_ = int(n_features)
+        self.chart_ = chart / np.linalg.norm(chart)
+        self._precompute()
+        self.fitted_ = True
+
+    def _precompute(self) -> None:
+        """Cholesky factors of the precisions stacked for one-matmul scoring."""
+        K, D = self.means_.shape
+        try:
+            chol = np.linalg.cholesky(self.covariances_)  # Sigma = L L^T
+        except np.linalg.LinAlgError:
+            raise ValidationError(
+                "a GMM covariance is not positive definite; increase reg_covar"
+            ) from None
+        # y = (x - mu) @ U with U = L^-T gives |y|^2 = mahalanobis^2
+        eye = np.broadcast_to(np.eye(D), (K, D, D))
+        U = np.swapaxes(np.linalg.solve(chol, eye), 1, 2)  # (K, D, D) = L^-T
+        self._prec_chol = U
+        log_det_U = -np.sum(np.log(np.diagonal(chol, axis1=1, axis2=2)), axis=1)
+        with np.errstate(divide="ignore"):
+            self._log_const = np.log(self.weights_) + log_det_U - 0.5 * D * _LOG_2PI
+        self._W = np.ascontiguousarray(np.transpose(U, (1, 0, 2)).reshape(D, K * D))
+        self._b = np.einsum("kd,kde->ke", self.means_, U).reshape(K * D)
+        self._block = np.kron(np.eye(K), np.ones((D, 1)))  # (K*D, K) sums squares per k
+        self._chart_M = left_multiplication_matrix(self.chart_).T  # q @ M = chart^-1 q
+        self._dim = D
+        self._precompute_fast()
+
+    # -- tangent coordinates ----------------------------------------------------------
+
+    def _tangent(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """``(n, d)`` data -> ``(n, D)`` tangent coordinates and log-Jacobian ``(n,)``."""
+        if not self.pose_:
+            return X, None
+        w, log_jac = chart_log(X[:, 3:7] @ self._chart_M)
+        T = np.empty((X.shape[0], self._dim))
+        T[:, :3] = X[:, :3]
+        T[:, 3:6] = w
+        T[:, 6:] = X[:, 7:]
+        return T, log_jac
+
+    def _from_tangent(self, T: np.ndarray) -> np.ndarray:
+        if not self.pose_:
+            return T
+        q = quat_multiply(self.chart_[None, :], chart_exp(T[:, 3:6]))
+        return np.concatenate([T[:, :3], q, T[:, 6:]], axis=1)
+
+    # -- scoring (hot path) -----------------------------------------------------------
+
+    def _log_prob_components(self, T: np.ndarray) -> np.ndarray:
+        """``log w_k + log N(t | mu_k, Sigma_k)``, shape ``(n, K)``: one matmul."""
+        Z = T @ self._W
+        Z -= self._b
+        Z *= Z
+        L = Z @ self._block
+        L *= -0.5
+        L += self._log_const
+        return L
+
+    def _precompute_fast(self) -> None:
+        """Coefficients of the quadratic-feature form used by :meth:`score_samples`.
+
+        With ``t1 = [t - c, 1]`` (``c`` the centre of the means, for precision) and
+        ``phi = t1_i t1_j`` for ``i <= j``, every ``log w_k + log N(t | mu_k, Sigma_k)`` is
+        linear in ``phi``: ``L = A @ phi`` with ``A`` of shape ``(K, (D+1)(D+2)/2)``. One
+        matmul scores all components, and the ``(K, n)`` layout makes the logsumexp
+        reductions run over contiguous rows.
+        """
+        K, D = self.means_.shape
+        c = self.means_.mean(axis=0)
+        Lam = np.linalg.inv(self.covariances_)
+        Lam = 0.5 * (Lam + np.swapaxes(Lam, 1, 2))
+        mu = self.means_ - c
+        iu, ju = np.triu_indices(D + 1)
+        A = np.empty((K, iu.size))
+        Lmu = np.einsum("kij,kj->ki", Lam, mu)
+        sign, logdet = np.linalg.slogdet(self.covariances_)
+        with np.errstate(divide="ignore"):
+            const = (np.log(self.weights_) - 0.5 * D * _LOG_2PI - 0.5 * logdet
+                     - 0.5 * np.einsum("ki,ki->k", mu, Lmu))
+        for col, (i, j) in enumerate(zip(iu, ju, strict=True)):
+            if j == D and i == D:
+                A[:, col] = const
+            elif j == D:
+                A[:, col] = Lmu[:, i]
+            elif i == j:
+                A[:, col] = -0.5 * Lam[:, i, i]
+            else:
+                A[:, col] = -Lam[:, i, j]
+        self._A = np.ascontiguousarray(A)
+        self._iu, self._ju = iu, ju
+        self._centre = c[:, None]
+        self._width = (7 if self.pose_ else 0) + self.n_features_
+        self._chart_MT = np.ascontiguousarray(left_multiplication_matrix(self.chart_))
+
+    def score_samples(self, X: Any) -> np.ndarray:
+        """Log-density of each row of ``X``.
+
+        Parameters
+        ----------
+        X : array-like of shape (n, 7 + n_features) (or (n, d) for ``pose=False``)
+
+        Returns
+        -------
+        log_density : array of shape (n,)
+        """
+        if not getattr(self, "fitted_", False):
+            self._check_fitted()
+        a = X if type(X) is np.ndarray and X.dtype == np.float64 else np.asarray(X, np.float64)
+        if a.ndim != 2 or a.shape[1] != self._width:
+            a = check_data(a, pose=self.pose_, n_features=self.n_features_)  # raises or fixes
+        out = self._score_fast(a)
+        if not np.isfinite(out.sum()):  # NaN/inf/zero-quaternion input: say what is wrong
+            check_data(a, pose=self.pose_, n_features=self.n_features_)
+        return out
+
+    def _score_fast(self, a: np.ndarray) -> np.ndarray:
+        n = a.shape[0]
+        D = self._dim
+        T1 = np.empty((D + 1, n))
+        T1[D] = 1.0
+        if self.pose_:
+            qr = self._chart_MT @ a[:, 3:7].T  # (4, n): chart^-1 q
+            x, y, z, w = qr
+            nv = np.sqrt(x * x + y * y + z * z)
+            half = np.arctan2(nv, np.abs(w))  # |log q| in [0, pi/2], sign-invariant
+            f = np.copysign(half / (nv + 1e-300), w)
+            T1[0:3] = a[:, 0:3].T
+            T1[3:6] = qr[0:3] * f
+            T1[6:D] = a[:, 7:].T
+        else:
+            T1[:D] = a.T
+        T1[:D] -= self._centre
+        L = self._A @ (T1[self._iu] * T1[self._ju])  # (K, n)
+        m = L.max(axis=0)
+        L -= m
+        np.exp(L, out=L)
+        s = L.sum(axis=0)
+        if self.pose_:
+            # Jacobian of the exp map: density per unit Haar measure = N(w) / sinc^2(|w|),
+            # sinc(|w|) = sin|w| / |w| = (nv / |q|) / half; a zero quaternion gives NaN.
+            r = (np.sqrt(nv * nv + w * w) * half + 1e-300) / (nv + 1e-300)
+            s *= r * r
+            s[np.abs(w) + nv == 0.0] = np.nan
+        out = np.log(s)
+        out += m
+        return out
+
+    # -- EM (Alg. 1) ------------------------------------------------------------------
+
+    def fit(self, X: Any, sample_weight: Any = None) -> GMMDensity:
+        """Fit by EM in tangent coordinates (Alg. 1), best of ``n_init`` runs.
+
+        Parameters
+        ----------
+        X : array-like of shape (n, 7 + n_features) or (n, d) for ``pose=False``
+        sample_weight : array-like of shape (n,), optional
+        """
+        P = self.params
+        X = check_data(X, pose=P.pose)
+        n = X.shape[0]
+        K = P.n_components
+        if n < K:
+            raise param_error("gmm", "n_components", f"<= the number of samples ({n})", K)
+        w = check_weights(sample_weight, n)
+        n_features = X.shape[1] - (7 if P.pose else 0)
+        chart = mean_rotation(X[:, 3:7], w) if P.pose else np.array([0.0, 0, 0, 1])
+        self.chart_ = chart
+        self.pose_ = P.pose
+        self._dim = (6 if P.pose else 0) + n_features
+        self._chart_M = left_multiplication_matrix(chart).T
+        T, _ = self._tangent(X)
+        rng = np.random.default_rng(P.random_state)
+        best = None
+        for _ in range(P.n_init):
+            run = self._em(T, w, rng)
+            if best is None or run[3] > best[3]:
+                best = run
+        assert best is not None
+        weights, means, covs, lb, converged, n_iter = best
+        if not converged:
+            warnings.warn(
+                f"density 'gmm': EM did not converge in max_iter={P.max_iter} iterations "
+                f"(tol={P.tol}); increase max_iter, tol, or check for degenerate data",
+                ConvergenceWarning, stacklevel=2,
+            )
+        self._set_state(weights, means, covs, P.pose, n_features, chart)
+        self.converged_, self.n_iter_, self.lower_bound_ = converged, n_iter, lb
+        return self
+
+    def _init_resp(self, T: np.ndarray, w: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Hard responsibilities ``(n, K)`` from k-means++ seeding + Lloyd steps."""
+        n, K = T.shape[0], self.params.n_components
+        scale = np.sqrt(np.maximum(np.average((T - np.average(T, 0, w)) ** 2, 0, w), 1e-300))
+        Z = T / scale
+        if self.params.init == "random":
+            centres = Z[rng.choice(n, K, replace=False, p=w)]
+        else:  # k-means++ (Arthur & Vassilvitskii 2007), weighted by sample_weight
+            centres = np.empty((K, Z.shape[1]))
+            centres[0] = Z[rng.choice(n, p=w)]
+            d2 = np.sum((Z - centres[0]) ** 2, axis=1)
+            for k in range(1, K):
+                p = w * d2
+                s = p.sum()
+                idx = rng.choice(n, p=p / s) if s > 0 else rng.choice(n, p=w)
+                centres[k] = Z[idx]
+                d2 = np.minimum(d2, np.sum((Z - centres[k]) ** 2, axis=1))
+        for _ in range(10):
+            D2 = (Z**2).sum(1)[:, None] - 2 * Z @ centres.T + (centres**2).sum(1)[None, :]
+            lab = np.argmin(D2, axis=1)
+            for k in range(K):
+                m = lab == k
+                if np.any(m) and w[m].sum() > 0:
+                    centres[k] = np.average(Z[m], axis=0, weights=w[m])
+        resp = np.zeros((n, K))
+        resp[np.arange(n), lab] = 1.0
+        return resp
+
+    def _m_step(self, T, w, resp):
+        D = T.shape[1]
+        R = resp * w[:, None]
+        Nk = R.sum(axis=0) + 10 * np.finfo(float).eps
+        means = (R.T @ T) / Nk[:, None]
+        covs = np.empty((len(Nk), D, D))
+        for k in range(len(Nk)):
+            diff = T - means[k]
+            covs[k] = (R[:, k, None] * diff).T @ diff / Nk[k]
+            covs[k].flat[:: D + 1] += self.params.reg_covar
+        return Nk / Nk.sum(), means, covs
+
+    def _em(self, T, w, rng):
+        P = self.params
+        weights, means, covs = self._m_step(T, w, self._init_resp(T, w, rng))
+        prev = -np.inf
+        converged = False
+        lb = -np.inf
+        n_iter = 0
+        for n_iter in range(1, P.max_iter + 1):  # noqa: B007 (n_iter is reported)
+            # E-step (Alg. 1, step 4): responsibilities gamma_jk
+            self._set_state(weights, means, covs, False, T.shape[1], np.array([0.0, 0, 0, 1]))
+            L = self._log_prob_components(T)
+            m = L.max(axis=1, keepdims=True)
+            lse = m[:, 0] + np.log(np.exp(L - m).sum(axis=1))
+            resp = np.exp(L - lse[:, None])
+            lb = float(np.dot(w, lse))  # step 9: (weighted mean) log-likelihood
+            # M-step (steps 5-8, eq. 3.17, 3.18, 3.25)
+            weights, means, covs = self._m_step(T, w, resp)
+            if abs(lb - prev) < P.tol:
+                converged = True
+                break
+            prev = lb
+        self.fitted_ = False
+        return weights, means, covs, lb, converged, n_iter
+
+    # -- sampling ---------------------------------------------------------------------
+
+    def sample(self, n: int, rng: Any = None) -> np.ndarray:
+        """Draw ``n`` samples ``(n, d)``; quaternions are unit (``qw >= 0`` not enforced)."""
+        self._check_fitted()
+        if int(n) < 1:
+            raise param_error("gmm", "n", ">= 1", n)
+        g = as_rng(rng)
+        K, D = self.means_.shape
+        comp = g.choice(K, size=int(n), p=self.weights_)
+        eps = g.standard_normal((int(n), D))
+        chol = np.linalg.cholesky(self.covariances_)
+        T = self.means_[comp] + np.einsum("nij,nj->ni", chol[comp], eps)
+        return self._from_tangent(T)
+
+    # -- conditioning and marginalisation ---------------------------------------------
+
+    def condition(self, r: Any) -> GMMDensity:
+        """Density of poses given feature ``r``: eq. 5.6-5.7 (corrected).
+
+        The conditional of each component is the textbook one (Bishop 2006, eq. 2.81-2.82):
+        ``mu_u|r = mu_u + S_ur S_rr^-1 (r - mu_r)`` and
+        ``S_u|r = S_uu - S_ur S_rr^-1 S_ru``. Eq. 5.6a as printed uses ``Sigma_uu Lambda_ur``
+        where the precision form needs ``Lambda_uu^-1 Lambda_ur`` (= ``-S_ur S_rr^-1``), and
+        eq. 5.6b keeps ``Sigma_uu``, which ignores what ``r`` tells about ``u``. The mixing
+        weights are Bayes' rule ``pi_j = w_j N(r|mu_r^j, S_rr^j) / sum_k w_k N(r|...)``;
+        eq. 5.6d drops ``w_k`` from the denominator so its ``pi_j`` do not sum to one.
+
+        Parameters
+        ----------
+        r : array-like of shape (n_features,)
+
+        Returns
+        -------
+        GMMDensity over poses (``pose=True``, ``n_features=0``), same chart.
+        """
+        self._check_fitted()
+        if not self.pose_ or self.n_features_ == 0:
+            raise ValidationError(
+                "condition(r) needs a pose density with features (pose=True, X of width 7 + n "
+                f"with n > 0); this one has pose={self.pose_}, n_features={self.n_features_}"
+            )
+        r = np.asarray(r, dtype=float).reshape(-1)
+        if r.shape != (self.n_features_,) or not np.all(np.isfinite(r)):
+            raise ValidationError(
+                f"r must be a finite vector of {self.n_features_} features; got {np.shape(r)}"
+            )
+        u, f = slice(0, 6), slice(6, self._dim)
+        S = self.covariances_
+        Suu, Sur, Srr = S[:, u, u], S[:, u, f], S[:, f, f]
+        diff = r[None, :] - self.means_[:, f]  # (K, n)
+        gain = np.swapaxes(np.linalg.solve(Srr, np.swapaxes(Sur, 1, 2)), 1, 2)  # S_ur S_rr^-1
+        means = self.means_[:, u] + np.einsum("kij,kj->ki", gain, diff)
+        covs = Suu - gain @ np.swapaxes(Sur, 1, 2)
+        # pi_j, computed in logs (eq. 5.6d corrected)
+        chol = np.linalg.cholesky(Srr)
+        z = np.linalg.solve(chol, diff[:, :, None])[:, :, 0]
+        logn = (-0.5 * np.sum(z**2, axis=1) - np.sum(np.log(np.diagonal(chol, 0, 1, 2)), axis=1)
+                - 0.5 * self.n_features_ * _LOG_2PI)
+        with np.errstate(divide="ignore"):
+            lp = np.log(self.weights_) + logn
+        pi = np.exp(lp - lp.max())
+        return GMMDensity.from_parameters(pi, means, covs, pose=True, n_features=0,
+                                          chart=self.chart_, **self._child_params())
+
+    def marginal(self) -> GMMDensity:
+        """Density of the features, the pose integrated out (eq. 5.8-5.9): ``pose=False``."""
+        self._check_fitted()
+        if not self.pose_ or self.n_features_ == 0:
+            raise ValidationError(
+                "marginal() needs a pose density with features (pose=True, n_features > 0); "
+                f"this one has pose={self.pose_}, n_features={self.n_features_}"
+            )
+        f = slice(6, self._dim)
+        return GMMDensity.from_parameters(self.weights_, self.means_[:, f],
+                                          self.covariances_[:, f, f], pose=False,
+                                          n_features=self.n_features_,
+                                          **self._child_params())
+
+    def _child_params(self) -> dict[str, Any]:
+        p = self.get_params()
+        p.pop("n_components")
+        p.pop("pose")
+        return p
+
+    # -- persistence ------------------------------------------------------------------
+
+    def save(self, path: Any) -> None:
+        """Write parameters to ``path`` (.npz + JSON metadata, schema-versioned, no pickle)."""
+        self._check_fitted()
+        save_npz(path, {"weights": self.weights_, "means": self.means_,
+                        "covariances": self.covariances_, "chart": self.chart_},
+                 {"density": self.name, "params": self.params.model_dump(mode="json"),
+                  "pose": self.pose_, "n_features": self.n_features_})
+
+    @classmethod
+    def load(cls, path: Any) -> GMMDensity:
+        """Read a model written by :meth:`save` (``ModelFileError`` if corrupt)."""
+        from mantra.errors import ModelFileError
+
+        arrays, meta = load_npz(path, cls.name)
+        try:
+            params = dict(meta["params"])
+            params.pop("n_components", None)
+            params.pop("pose", None)
+            return cls.from_parameters(arrays["weights"], arrays["means"],
+                                       arrays["covariances"], pose=bool(meta["pose"]),
+                                       n_features=int(meta["n_features"]),
+                                       chart=arrays["chart"], **params)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ModelFileError(f"model file {str(path)!r} is inconsistent: {exc}") from None
+
+
+@hookimpl
+def mantra_register(registry):
+    registry.add("density", GMMDensity)
