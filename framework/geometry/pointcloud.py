@@ -1,0 +1,180 @@
+"""Point clouds in: loading (``.ply``/``.pcd`` via open3d, ``.npz``) and preprocessing.
+
+Preprocessing steps are free functions on ``(N, 3)`` arrays (numpy only): crop to a box,
+remove the table plane (RANSAC), voxel down-sample, statistical outlier removal. Each
+checks its input and raises :class:`mantra.errors.ValidationError` saying what was wrong.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mantra.errors import BackendError, ValidationError
+from mantra.geometry.features import validate_cloud
+
+
+def load_point_cloud(path: Any) -> tuple[np.ndarray, np.ndarray | None]:
+    """Read a cloud file.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.npz`` with key ``points`` ``(N, 3)`` and optional ``normals`` ``(N, 3)``
+        (loaded without pickle), or ``.ply`` / ``.pcd`` (needs open3d).
+
+    Returns
+    -------
+    points : array of shape (N, 3)
+    normals : array of shape (N, 3) or None
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ValidationError(f"point-cloud file {str(p)!r} does not exist")
+    ext = p.suffix.lower()
+    if ext == ".npz":
+        try:
+            with np.load(p, allow_pickle=False) as z:
+                if "points" not in z.files:
+                    raise ValidationError(
+                        f"{str(p)!r} has no 'points' array (keys: {sorted(z.files)}); save the "
+                        "cloud with np.savez(path, points=P, normals=N)"
+                    )
+                pts = np.asarray(z["points"], dtype=np.float64)
+                nrm = np.asarray(z["normals"], dtype=np.float64) if "normals" in z.files else None
+        except ValidationError:
+            raise
+        except Exception as exc:
+            raise ValidationError(f"cannot read {str(p)!r} as .npz: {exc}") from None
+    elif ext in (".ply", ".pcd"):
+        try:
+            import open3d as o3d
+        except ImportError:
+            raise BackendError(
+                f"reading {ext} files needs open3d; install it with: pip install 'mantra[vision]'"
+            ) from None
+        pc = o3d.io.read_point_cloud(str(p))
+        pts = np.asarray(pc.points, dtype=np.float64)
+        nrm = np.asarray(pc.normals, dtype=np.float64) if pc.has_normals() else None
+    else:
+        raise ValidationError(
+            f"unsupported point-cloud format {ext!r} for {str(p)!r}; use .ply, .pcd or .npz"
+        )
+    pts = validate_cloud(pts, what=f"points of {p.name}")
+    if nrm is not None:
+        if nrm.shape != pts.shape or not np.all(np.isfinite(nrm)):
+            raise ValidationError(
+                f"normals of {p.name} must be finite with shape {pts.shape}; got {nrm.shape}"
+            )
+    return pts, nrm
+
+
+def save_point_cloud_npz(path: Any, points: np.ndarray, normals: np.ndarray | None = None) -> None:
+    """Write ``points`` (and ``normals``) to an ``.npz`` readable by :func:`load_point_cloud`."""
+    P = validate_cloud(points)
+    arrays = {"points": P}
+    if normals is not None:
+        arrays["normals"] = np.asarray(normals, dtype=np.float64)
+    np.savez(Path(path), **arrays)
+
+
+def crop_box(points: Any, lower: Any, upper: Any) -> np.ndarray:
+    """Indices ``(M,)`` of points inside the axis-aligned box ``[lower, upper]`` (3 each)."""
+    P = validate_cloud(points)
+    lo = np.asarray(lower, dtype=float).reshape(-1)
+    hi = np.asarray(upper, dtype=float).reshape(-1)
+    if lo.shape != (3,) or hi.shape != (3,) or np.any(lo > hi):
+        raise ValidationError(f"crop box needs lower <= upper, 3 values each; got {lo}, {hi}")
+    return np.flatnonzero(np.all((P >= lo) & (P <= hi), axis=1))
+
+
+def fit_plane_ransac(points: Any, threshold: float = 0.005, n_iter: int = 200,
+                     rng: Any = None) -> tuple[np.ndarray, np.ndarray]:
+    """Dominant plane by RANSAC, refined by least squares on its inliers.
+
+    Returns
+    -------
+    plane : array of shape (4,)
+        ``(a, b, c, d)`` with unit normal ``(a, b, c)``: ``a x + b y + c z + d = 0``.
+    inliers : array of int, indices of points within ``threshold`` of the plane.
+    """
+    P = validate_cloud(points, min_points=3)
+    if threshold <= 0:
+        raise ValidationError(f"threshold must be > 0; got {threshold}")
+    g = np.random.default_rng(rng)
+    best_n, best = -1, None
+    tri = g.integers(0, len(P), size=(n_iter, 3))
+    a, b, c = P[tri[:, 0]], P[tri[:, 1]], P[tri[:, 2]]
+    nrm = np.cross(b - a, c - a)
+    ln = np.linalg.norm(nrm, axis=1)
+    ok = ln > 1e-12
+    nrm, a = nrm[ok] / ln[ok, None], a[ok]
+    if len(nrm) == 0:
+        raise ValidationError("cannot fit a plane: the points are (nearly) collinear")
+    # evaluate hypotheses in chunks: distances (n_hyp, N)
+    for s in range(0, len(nrm), 32):
+        d = np.abs(nrm[s:s + 32] @ P.T - np.einsum("ij,ij->i", nrm[s:s + 32], a[s:s + 32])[:, None])
+        counts = (d < threshold).sum(axis=1)
+        k = int(np.argmax(counts))
+        if counts[k] > best_n:
+            best_n, best = int(counts[k]), (nrm[s + k], a[s + k])
+    assert best is not None
+    n0, p0 = best
+    inl = np.flatnonzero(np.abs((P - p0) @ n0) < threshold)
+    c0 = P[inl].mean(axis=0)
+    _, _, vt = np.linalg.svd(P[inl] - c0, full_matrices=False)
+    n1 = vt[-1]
+    inl = np.flatnonzero(np.abs((P - c0) @ n1) < threshold)
+    return np.append(n1, -n1 @ c0), inl
+
+
+def remove_plane(points: Any, threshold: float = 0.005, n_iter: int = 200,
+                 rng: Any = None) -> np.ndarray:
+    """Indices of the points *off* the dominant plane (the table) found by RANSAC."""
+    P = validate_cloud(points, min_points=3)
+    _, inl = fit_plane_ransac(P, threshold=threshold, n_iter=n_iter, rng=rng)
+    keep = np.ones(len(P), dtype=bool)
+    keep[inl] = False
+    return np.flatnonzero(keep)
+
+
+def voxel_downsample(points: Any, voxel: float, normals: Any = None
+                     ) -> tuple[np.ndarray, np.ndarray | None]:
+    """Centroid of the points in each occupied cubic voxel of side ``voxel``.
+
+    Returns the down-sampled points ``(M, 3)`` and, if given, averaged re-normalised
+    normals ``(M, 3)``.
+    """
+    P = validate_cloud(points)
+    if not voxel > 0:
+        raise ValidationError(f"voxel size must be > 0; got {voxel!r}")
+    ijk = np.floor((P - P.min(axis=0)) / voxel).astype(np.int64)
+    _, inv, cnt = np.unique(ijk, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.reshape(-1)
+    out = np.zeros((len(cnt), 3))
+    np.add.at(out, inv, P)
+    out /= cnt[:, None]
+    nout = None
+    if normals is not None:
+        Nn = np.asarray(normals, dtype=float)
+        if Nn.shape != P.shape:
+            raise ValidationError(f"normals must have shape {P.shape}; got {Nn.shape}")
+        nout = np.zeros_like(out)
+        np.add.at(nout, inv, Nn)
+        nout /= np.maximum(np.linalg.norm(nout, axis=1, keepdims=True), 1e-12)
+    return out, nout
+
+
+def remove_statistical_outliers(points: Any, k: int = 20, std_ratio: float = 2.0) -> np.ndarray:
+    """Indices of inliers: mean distance to the ``k`` nearest neighbours within
+    ``mean + std_ratio * std`` of all points' (PCL's StatisticalOutlierRemoval)."""
+    from scipy.spatial import cKDTree
+
+    P = validate_cloud(points, min_points=k + 1)
+    if k < 1 or std_ratio <= 0:
+        raise ValidationError(f"need k >= 1 and std_ratio > 0; got k={k}, std_ratio={std_ratio}")
+    d, _ = cKDTree(P).query(P, k=k + 1)
+    md = d[:, 1:].mean(axis=1)
+    return np.flatnonzero(md <= md.mean() + std_ratio * md.std())

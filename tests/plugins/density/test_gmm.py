@@ -1,0 +1,155 @@
+"""Tests of the ``gmm`` density: conformance suite plus quality and oracle checks."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import mantra
+from mantra.errors import ConvergenceWarning, ValidationError
+from mantra.interfaces.density import chart_exp, quat_multiply
+from mantra.plugins.models.gmm import GMMDensity
+from mantra.testing import parametrize_with_checks
+from mantra.testing.density_checks import synthetic_contacts
+
+
+@parametrize_with_checks([GMMDensity])
+def test_conformance(component, check):
+    check(component)
+
+
+def test_registered():
+    assert mantra.registry.get("density", "gmm") is GMMDensity
+
+
+def bimodal(n, seed):
+    return synthetic_contacts(n, seed)
+
+
+def test_recovers_modes_of_bimodal_mixture():
+    g = GMMDensity(n_components=2, random_state=0, n_init=2).fit(bimodal(600, 1))
+    order = np.argsort(g.means_[:, 0])
+    np.testing.assert_allclose(g.weights_[order], [0.5, 0.5], atol=0.02)
+    np.testing.assert_allclose(g.means_[order, :3], [[0, 0, 0], [0.05, 0.02, 0]], atol=3e-3)
+    np.testing.assert_allclose(g.means_[order, 6:], [[10, 2], [25, 20]], atol=0.4)
+    # mean rotations, mapped back through the chart, are the true cluster rotations
+    q = quat_multiply(g.chart_[None], chart_exp(g.means_[order, 3:6]))
+    true = chart_exp(np.array([[0.1, 0.0, 0.2], [0.0, 0.3, -0.1]]))
+    assert np.all(np.abs(np.sum(q * true, axis=1)) > np.cos(0.03))
+
+
+def test_two_components_beat_one_on_held_out_bimodal_data():
+    train, test = bimodal(400, 2), bimodal(400, 3)
+    k1 = GMMDensity(n_components=1).fit(train).score(test)
+    k2 = GMMDensity(n_components=2, random_state=0).fit(train).score(test)
+    assert k2 > k1 + 0.5
+
+
+def test_sign_flipped_quaternions_do_not_split_a_mode():
+    X = bimodal(400, 4)
+    X = X[X[:, 0] < 0.025]  # one cluster only, with random quaternion signs
+    g = GMMDensity(n_components=2, random_state=0).fit(X)
+    # both components describe the same rotation cluster: no antipodal twin
+    q = quat_multiply(g.chart_[None], chart_exp(g.means_[:, 3:6]))
+    assert abs(np.dot(q[0], q[1])) > np.cos(0.1)
+
+
+@pytest.mark.parametrize("d", [1, 2])
+def test_euclidean_matches_sklearn_with_same_parameters(d):
+    from sklearn.mixture import GaussianMixture
+
+    rng = np.random.default_rng(d)
+    X = np.concatenate([rng.normal(-2, 0.5, (200, d)), rng.normal(1, 1.0, (300, d))])
+    sk = GaussianMixture(2, random_state=0).fit(X)
+    g = GMMDensity.from_parameters(sk.weights_, sk.means_, sk.covariances_, pose=False,
+                                   n_features=d)
+    Q = rng.normal(0, 2, (50, d))
+    np.testing.assert_allclose(g.score_samples(Q), sk.score_samples(Q), rtol=1e-10, atol=1e-10)
+    # and our EM reaches sklearn's optimum on this data
+    ours = GMMDensity(n_components=2, pose=False, random_state=0, tol=1e-8).fit(X)
+    assert abs(ours.score(X) - sk.score(X)) < 1e-3
+
+
+def test_pose_scores_are_tangent_gaussian_minus_jacobian():
+    from sklearn.mixture import GaussianMixture
+
+    X = bimodal(300, 5)
+    g = GMMDensity(n_components=3, random_state=0).fit(X)
+    sk = GaussianMixture(3)
+    sk.weights_, sk.means_, sk.covariances_ = g.weights_, g.means_, g.covariances_
+    sk.precisions_cholesky_ = g._prec_chol
+    T, log_jac = g._tangent(X)
+    np.testing.assert_allclose(g.score_samples(X), sk.score_samples(T) - log_jac, atol=1e-9)
+
+
+def test_condition_uses_textbook_formula():
+    # one component, 1 pose dim coupled to the feature: conditional mean/cov by hand
+    rng = np.random.default_rng(0)
+    X = bimodal(500, 6)
+    g = GMMDensity(n_components=1).fit(X)
+    S = g.covariances_[0]
+    r = np.array([14.0, 5.0])
+    c = g.condition(r)
+    gain = S[:6, 6:] @ np.linalg.inv(S[6:, 6:])
+    np.testing.assert_allclose(c.means_[0], g.means_[0, :6] + gain @ (r - g.means_[0, 6:]))
+    np.testing.assert_allclose(c.covariances_[0], S[:6, :6] - gain @ S[6:, :6], atol=1e-12)
+    assert rng is not None
+
+
+def test_condition_weights_are_bayes_posterior():
+    g = GMMDensity(n_components=2, random_state=0).fit(bimodal(400, 7))
+    r = np.array([17.0, 10.0])
+    c = g.condition(r)
+    m = g.marginal()
+    comp = [GMMDensity.from_parameters([1.0], m.means_[k:k + 1], m.covariances_[k:k + 1],
+                                       pose=False, n_features=2) for k in range(2)]
+    lik = np.array([np.exp(cm.score_samples(r[None])[0]) for cm in comp]) * g.weights_
+    np.testing.assert_allclose(c.weights_, lik / lik.sum(), rtol=1e-9)
+    assert abs(c.weights_.sum() - 1) < 1e-12
+
+
+def test_convergence_warning_and_param_errors():
+    X = bimodal(200, 8)
+    with pytest.warns(ConvergenceWarning, match="max_iter"):
+        GMMDensity(n_components=3, max_iter=1, tol=0.0, random_state=0).fit(X)
+    with pytest.raises(ValidationError, match="n_components"):
+        GMMDensity(n_components=500).fit(X)
+    with pytest.raises(mantra.ConfigError):
+        GMMDensity(reg_covar=-1.0)
+
+
+def test_model_size_independent_of_training_set(tmp_path):
+    sizes = []
+    for n in (500, 5000):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            g = GMMDensity(n_components=5, random_state=0).fit(bimodal(n, 9))
+        p = tmp_path / f"g{n}.npz"
+        g.save(p)
+        sizes.append(p.stat().st_size)
+    assert sizes[0] == sizes[1] and sizes[0] < 8000
+
+
+def test_marginal_and_condition_need_features():
+    g = GMMDensity(n_components=1).fit(bimodal(100, 10)[:, :7])
+    with pytest.raises(ValidationError):
+        g.marginal()
+    with pytest.raises(ValidationError):
+        g.condition([1.0])
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(-3, 3), st.floats(-3, 3), st.floats(-3, 3), st.floats(0.0, 1.5))
+def test_score_invariant_to_quaternion_sign_and_scale(x, y, z, ang):
+    g = GMMDensity(n_components=2, random_state=0).fit(bimodal(200, 11))
+    axis = np.array([x, y, z]) + 1e-3
+    q = chart_exp((ang * axis / np.linalg.norm(axis))[None])[0]
+    row = np.concatenate([[0.01, 0.0, 0.0], q, [12.0, 3.0]])[None]
+    a = g.score_samples(row)
+    row2 = row.copy()
+    row2[0, 3:7] *= -2.5  # same rotation, other sign, not normalised
+    np.testing.assert_allclose(g.score_samples(row2), a, atol=1e-9)
