@@ -55,7 +55,7 @@ def load_point_cloud(path: Any) -> tuple[np.ndarray, np.ndarray | None]:
             raise BackendError(
                 f"reading {ext} files needs open3d; install it with: pip install 'mantra[vision]'"
             ) from None
-        pc = o3d.io.read_point_cloud(str(p))
+        pc = o3d.io.read_point_cloud(str(p))  # type: ignore[arg-type]
         pts = np.asarray(pc.points, dtype=np.float64)
         nrm = np.asarray(pc.normals, dtype=np.float64) if pc.has_normals() else None
     else:

@@ -235,7 +235,8 @@ def save_npz(path: Any, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> 
     if p.suffix != ".npz":
         p = p.with_suffix(p.suffix + ".npz") if p.suffix else p.with_suffix(".npz")
     full = dict(meta, schema_version=SCHEMA_VERSION)
-    payload = {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in arrays.items()}
+    payload: dict[str, Any] = {k: np.ascontiguousarray(v, dtype=np.float64)
+                               for k, v in arrays.items()}
     payload["__meta__"] = np.frombuffer(json.dumps(full).encode("utf-8"), dtype=np.uint8)
     with open(p, "wb") as fh:
         np.savez(fh, **payload)

@@ -37,7 +37,7 @@ def synthetic_contacts(n: int = 200, seed: int = 0) -> np.ndarray:
     return X
 
 
-def _make(cls: type, **extra: Any) -> Any:
+def _make(cls: Any, **extra: Any) -> Any:
     fields = getattr(cls.Params, "model_fields", {})
     kw = {"random_state": 0} if "random_state" in fields else {}
     kw.update({k: v for k, v in extra.items() if k in fields})
@@ -51,7 +51,7 @@ def _fitted(cls: type, X: np.ndarray | None = None, **extra: Any) -> Any:
         return _make(cls, **extra).fit(X)
 
 
-def _raises(exc: type, fn, what: str) -> None:
+def _raises(exc: type[BaseException], fn, what: str) -> None:
     try:
         fn()
     except exc:

@@ -57,8 +57,9 @@ def test_vmf_kernel_normalised_on_so3():
     # integrate the antipodal kernel over the hemisphere in geodesic polar coordinates:
     # the kernel depends on the angle t from mu only; dS = 4 pi sin^2 t dt, t in [0, pi/2]
     for kappa in (0.5, 5.0, 80.0):
-        f = lambda t, k=kappa: np.exp(log_vmf_antipodal(np.array([np.cos(t)]), k))[0] \
-            * 4 * np.pi * np.sin(t) ** 2
+        def f(t, k=kappa):
+            return np.exp(log_vmf_antipodal(np.array([np.cos(t)]), k))[0] \
+                    * 4 * np.pi * np.sin(t) ** 2
         val, _ = integrate.quad(f, 0, np.pi / 2, points=[0.05])
         assert abs(val - 1) < 1e-6, (kappa, val)
     assert abs(ive(1, 3.0)) > 0
