@@ -45,6 +45,7 @@ from mantra.interfaces.density import (
 )
 
 _LOG_2PI = math.log(2.0 * math.pi)
+_SMALL_BATCH = 4  # rows scored by the per-row path (fixed numpy overhead dominates)
 
 
 class GMMDensity(BaseDensity):
@@ -222,6 +223,12 @@ class GMMDensity(BaseDensity):
         self._centre = c[:, None]
         self._width = (7 if self.pose_ else 0) + self.n_features_
         self._chart_MT = np.ascontiguousarray(left_multiplication_matrix(self.chart_))
+        # small-batch path: full (D+1)^2 coefficient matrix on the outer product t1 t1^T
+        Af = np.zeros((K, D + 1, D + 1))
+        Af[:, iu, ju] = A
+        self._A_full_T = np.ascontiguousarray(Af.reshape(K, -1).T)
+        self._centre_list = [float(x) for x in c]
+        self._chart_rows = [[float(x) for x in row] for row in self._chart_MT]
 
     def score_samples(self, X: Any) -> np.ndarray:
         """Log-density of each row of ``X``.
@@ -239,9 +246,43 @@ class GMMDensity(BaseDensity):
         a = X if type(X) is np.ndarray and X.dtype == np.float64 else np.asarray(X, np.float64)
         if a.ndim != 2 or a.shape[1] != self._width:
             a = check_data(a, pose=self.pose_, n_features=self.n_features_)  # raises or fixes
-        out = self._score_fast(a)
+        out = self._score_rows(a) if a.shape[0] <= _SMALL_BATCH else self._score_fast(a)
         if not np.isfinite(out.sum()):  # NaN/inf/zero-quaternion input: say what is wrong
             check_data(a, pose=self.pose_, n_features=self.n_features_)
+        return out
+
+    def _score_rows(self, a: np.ndarray) -> np.ndarray:
+        """Few rows: tangent map in Python floats, one (D+1)^2 x K matvec per row.
+
+        Same formulas as :meth:`_score_fast` (kept equal by the B=1 == B=N check); it
+        avoids ~30 numpy calls whose fixed cost dominates for one or two queries.
+        """
+        out = np.empty(a.shape[0])
+        c = self._centre_list
+        D = self._dim
+        for i, row in enumerate(a.tolist()):
+            if self.pose_:
+                q = row[3:7]
+                m0, m1, m2, m3 = self._chart_rows
+                x = m0[0] * q[0] + m0[1] * q[1] + m0[2] * q[2] + m0[3] * q[3]
+                y = m1[0] * q[0] + m1[1] * q[1] + m1[2] * q[2] + m1[3] * q[3]
+                z = m2[0] * q[0] + m2[1] * q[1] + m2[2] * q[2] + m2[3] * q[3]
+                w = m3[0] * q[0] + m3[1] * q[1] + m3[2] * q[2] + m3[3] * q[3]
+                nv = math.sqrt(x * x + y * y + z * z)
+                half = math.atan2(nv, abs(w))
+                f = math.copysign(half / (nv + 1e-300), w)
+                t = row[0:3] + [x * f, y * f, z * f] + row[7:]
+                r = math.hypot(nv, w) * (half + 1e-300) / (nv + 1e-300)
+            else:
+                t = row
+                r = 1.0
+            t1 = np.array([t[j] - c[j] for j in range(D)] + [1.0])
+            L = np.outer(t1, t1).ravel() @ self._A_full_T
+            m = L.max()
+            if not math.isfinite(m) or r == 0.0:
+                out[i] = np.nan
+                continue
+            out[i] = math.log(float(np.exp(L - m).sum()) * r * r) + m
         return out
 
     def _score_fast(self, a: np.ndarray) -> np.ndarray:
@@ -269,9 +310,9 @@ class GMMDensity(BaseDensity):
         if self.pose_:
             # Jacobian of the exp map: density per unit Haar measure = N(w) / sinc^2(|w|),
             # sinc(|w|) = sin|w| / |w| = (nv / |q|) / half; a zero quaternion gives NaN.
-            r = (np.sqrt(nv * nv + w * w) * half + 1e-300) / (nv + 1e-300)
+            # a zero quaternion gives r = 0 -> -inf -> caught by the finiteness check
+            r = np.hypot(nv, w) * (half + 1e-300) / (nv + 1e-300)
             s *= r * r
-            s[np.abs(w) + nv == 0.0] = np.nan
         out = np.log(s)
         out += m
         return out

@@ -161,6 +161,7 @@ class KDEDensity(BaseDensity):
         self._log_w = np.log(np.maximum(self.weights_, 1e-300))
         self._log_w[self.weights_ <= 0] = -np.inf
         self.fitted_ = True
+        self._prepare()
 
     @classmethod
     def from_kernels(cls, data: Any, weights: Any, *, pose: bool, n_features: int,
@@ -189,29 +190,65 @@ class KDEDensity(BaseDensity):
         np.maximum(D2, 0.0, out=D2)
         return -0.5 * D2 / sigma**2 - d * math.log(sigma) - 0.5 * d * _LOG_2PI
 
-    def _log_kernels(self, Xq: np.ndarray) -> np.ndarray:
-        """``log w_j + log K(x | x_j)`` for a block of queries, ``(n, N)``."""
+    def _prepare(self) -> None:
+        """Scaled kernel centres for the fused scoring of :meth:`score_samples`."""
         C = self.data_
         if self.pose_:
-            L = self._gauss_block(Xq[:, :3], C[:, :3], self.position_bandwidth_)
-            L += log_vmf_antipodal(Xq[:, 3:7] @ C[:, 3:7].T, self.rotation_concentration_)
-            if self.n_features_:
-                L += self._gauss_block(Xq[:, 7:], C[:, 7:], self.feature_bandwidth_)
+            E = np.concatenate([C[:, :3] / self.position_bandwidth_,
+                                C[:, 7:] / self.feature_bandwidth_], axis=1)
+            const = (-3 * math.log(self.position_bandwidth_)
+                     - self.n_features_ * math.log(self.feature_bandwidth_)
+                     - 0.5 * (3 + self.n_features_) * _LOG_2PI)
+            kappa = self.rotation_concentration_
+            if kappa > 0:
+                const += math.log(kappa) - math.log(4 * math.pi**2) - math.log(ive(1, kappa))
+                const -= kappa
+            else:
+                const -= math.log(math.pi**2)
+            self._Cq_T = np.ascontiguousarray(C[:, 3:7].T)
         else:
-            L = self._gauss_block(Xq, C, self.feature_bandwidth_)
-        L += self._log_w
-        return L
+            E = C / self.feature_bandwidth_
+            const = (-C.shape[1] * math.log(self.feature_bandwidth_)
+                     - 0.5 * C.shape[1] * _LOG_2PI)
+        self._E_T = np.ascontiguousarray(E.T)
+        self._bias = self._log_w - 0.5 * np.einsum("ij,ij->i", E, E) + const
 
     def score_samples(self, X: Any) -> np.ndarray:
-        """Log-density of each row of ``X`` ``(n, d)``; returns ``(n,)``."""
+        """Log-density of each row of ``X`` ``(n, d)``; returns ``(n,)``.
+
+        Fused form: ``log sum_j exp(log w_j - |e - e_j|^2 / 2 + kappa |q.q_j|)
+        (1 + exp(-2 kappa |q.q_j|))`` + constants, with ``e`` the bandwidth-scaled
+        Euclidean coordinates (one matmul for positions and features together).
+        """
         self._check_fitted()
         X = check_data(X, pose=self.pose_, n_features=self.n_features_)
+        if not hasattr(self, "_E_T"):
+            self._prepare()
+        if self.pose_:
+            Eq = np.concatenate([X[:, :3] / self.position_bandwidth_,
+                                 X[:, 7:] / self.feature_bandwidth_], axis=1)
+        else:
+            Eq = X / self.feature_bandwidth_
+        kappa = self.rotation_concentration_
         out = np.empty(X.shape[0])
         for s in range(0, X.shape[0], _CHUNK):
-            L = self._log_kernels(X[s:s + _CHUNK])
+            e = Eq[s:s + _CHUNK]
+            L = e @ self._E_T
+            L += self._bias
+            if self.pose_ and kappa > 0:
+                A = X[s:s + _CHUNK, 3:7] @ self._Cq_T
+                np.abs(A, out=A)
+                L += kappa * A
             m = L.max(axis=1)
             m[~np.isfinite(m)] = 0.0
-            out[s:s + _CHUNK] = m + np.log(np.exp(L - m[:, None]).sum(axis=1))
+            L -= m[:, None]
+            np.exp(L, out=L)
+            if self.pose_ and kappa > 0:
+                A *= -2.0 * kappa
+                np.exp(A, out=A)
+                A += 1.0
+                L *= A
+            out[s:s + _CHUNK] = m + np.log(L.sum(axis=1)) - 0.5 * np.einsum("ij,ij->i", e, e)
         return out
 
     # -- sampling ---------------------------------------------------------------------
