@@ -98,7 +98,8 @@ def run(quick: bool = False) -> dict[str, float]:
     X = _contact_data(2000, 2, rng)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        gmm = GMMDensity(n_components=20, max_iter=30, random_state=0).fit(X)
+        gmm = GMMDensity(n_components=20, max_iter=30, random_state=0,
+                         rotation_chart="global").fit(X)
     Q = _contact_data(1000, 2, rng)
     sk = GaussianMixture(n_components=20, covariance_type="full")
     sk.weights_, sk.means_, sk.covariances_ = gmm.weights_, gmm.means_, gmm.covariances_
@@ -110,7 +111,6 @@ def run(quick: bool = False) -> dict[str, float]:
     out["gmm_vs_sklearn_speedup"] = out["sklearn_score_1000_s"] / out["gmm_score_1000_s"]
     q1 = Q[:1].copy()
     out["gmm_call_overhead_s"] = best_time(lambda: gmm.score_samples(q1), rep, 200)
-    out["sklearn_call_overhead_s"] = best_time(lambda: sk.score_samples(T[:1]), rep, 50)
 
     # -- kde (2000 kernels) vs scipy gaussian_kde on 1000 queries --------------------
     kde = KDEDensity().fit(X)

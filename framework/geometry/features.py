@@ -199,3 +199,13 @@ class ObjectModel:
             raise ValidationError(f"n must be >= 1; got {n!r}")
         idx = g.choice(N, size=int(n), p=p)
         return self.frames[idx].copy(), self.curvatures[idx].copy()
+
+
+def object_model_from_file(path: Any, radius: float = 0.01, viewpoint: Any = None
+                           ) -> ObjectModel:
+    """Load a cloud (``.ply``/``.pcd``/``.npz``) and build its :class:`ObjectModel`;
+    normals stored in the file are re-oriented and used, not re-estimated."""
+    from mantra.geometry.pointcloud import load_point_cloud
+
+    points, normals = load_point_cloud(path)
+    return ObjectModel.from_points(points, radius=radius, normals=normals, viewpoint=viewpoint)

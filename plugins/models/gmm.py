@@ -1,15 +1,21 @@
 """Gaussian mixture density on SE(3) x R^n fitted by EM (thesis Alg. 1, eq. 5.4-5.9).
 
-Rotations are handled in tangent coordinates (eq. 5.2-5.3): every quaternion is first
-expressed relative to one chart rotation ``chart_`` (the sign-invariant mean rotation of
-the training data) and mapped by the half-angle log map, ``w = log(chart^-1 q)`` with
-the ``qw >= 0`` representative, so ``q`` and ``-q`` give the same ``w`` and one rotation
-never becomes two modes. The chart is centred on the data, so the only discontinuity of
-the log map (rotations at 180 degrees from the centre) lies as far from the data as
-possible. A per-component chart would move that discontinuity further still but makes
-scoring cost one log map per (query, component) instead of one per query; with
-contact-model data (rotations spread over far less than 180 degrees) the global chart is
-exact for all practical purposes, and it keeps ``score_samples`` a single matmul.
+Rotations are handled in tangent coordinates (eq. 5.2-5.3): a quaternion is expressed
+relative to a chart rotation ``c`` and mapped by the half-angle log map,
+``w = log(c^-1 q)`` with the ``qw >= 0`` representative, so ``q`` and ``-q`` give the
+same ``w`` and one rotation never becomes two modes. The log map is discontinuous only
+at rotations 180 degrees from ``c``, so where the chart sits matters:
+
+* global chart (one ``c`` = the data's sign-invariant mean rotation): scoring is a single
+  matmul for all components; exact while the data stay well inside 180 degrees of the
+  mean (contact models: rotations relative to the feature frame are concentrated);
+* per-component charts (``c_k`` = the component's mean rotation, re-centred at every EM
+  step, the tangent space where a Gaussian on SO(3) is best approximated): needed for
+  rotations spread over all of SO(3), e.g. the query densities of eq. 5.15; scoring then
+  does one log map per (query, component).
+
+``rotation_chart="auto"`` picks the global chart when all training rotations lie within
+90 degrees of the mean, else per-component charts.
 
 Log-densities are with respect to Lebesgue measure on positions/features and the Haar
 measure on rotations (see :mod:`mantra.interfaces.density`): the Gaussian density in
@@ -26,6 +32,7 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
+from scipy.linalg import solve_triangular
 
 from mantra import Params, hookimpl
 from mantra.errors import ConvergenceWarning, ValidationError
@@ -48,6 +55,14 @@ _LOG_2PI = math.log(2.0 * math.pi)
 _SMALL_BATCH = 4  # rows scored by the per-row path (fixed numpy overhead dominates)
 
 
+def _rotation_matrices(q: np.ndarray) -> np.ndarray:
+    """Flattened rotation matrices ``(n, 9)`` of quaternions ``(n, 4)`` (sign-invariant)."""
+    x, y, z, w = q.T
+    return np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
+                     2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                     2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=1)
+
+
 class GMMDensity(BaseDensity):
     """Gaussian mixture on SE(3) x R^n (or R^d with ``pose=False``), fitted by EM.
 
@@ -65,6 +80,14 @@ class GMMDensity(BaseDensity):
         Stop when the mean log-likelihood improves by less than this.
     n_init : int, default 1
         Number of k-means++ initialisations; the best final likelihood is kept.
+    rotation_chart : {"auto", "global", "component"}, default "auto"
+        Where rotations are mapped to tangent coordinates. ``"global"``: one chart at the
+        data's mean rotation (scoring is one matmul; exact while the data stay well away
+        from 180 degrees from that mean). ``"component"``: each component has its own
+        chart at its mean rotation, re-centred at every EM step (correct for rotations
+        spread over all of SO(3), e.g. query densities over an object's surface; scoring
+        does one log map per query and component). ``"auto"``: ``"global"`` if every
+        training rotation is within 90 degrees of the mean rotation, else ``"component"``.
     random_state : int or None, default None
         Seed of the initialisation.
 
@@ -74,8 +97,11 @@ class GMMDensity(BaseDensity):
     means_ : array of shape (K, D)
         In tangent coordinates ``(p, w, r)``, ``D = 6 + n`` (``d`` if ``pose=False``).
     covariances_ : array of shape (K, D, D)
+    charts_ : array of shape (K, 4)
+        Rotation at which each component's tangent coordinates are taken (all equal to
+        ``chart_`` for a global chart; identity if ``pose=False``).
     chart_ : array of shape (4,)
-        Rotation at which the tangent coordinates are taken (identity if ``pose=False``).
+        The global chart (the data's mean rotation).
     converged_, n_iter_, lower_bound_ : EM diagnostics of the kept run.
     """
 
@@ -89,13 +115,15 @@ class GMMDensity(BaseDensity):
         tol: float = Field(1e-4, ge=0)
         n_init: int = Field(1, ge=1)
         init: Literal["kmeans++", "random"] = "kmeans++"
+        rotation_chart: Literal["auto", "global", "component"] = "auto"
         random_state: int | None = None
 
     # -- construction from parameters -------------------------------------------------
 
     @classmethod
     def from_parameters(cls, weights: Any, means: Any, covariances: Any, *, pose: bool,
-                        n_features: int, chart: Any = None, **params: Any) -> GMMDensity:
+                        n_features: int, chart: Any = None, charts: Any = None,
+                        **params: Any) -> GMMDensity:
         """A fitted mixture with given parameters (tangent coordinates; see class doc).
 
         Parameters
@@ -106,15 +134,21 @@ class GMMDensity(BaseDensity):
         pose : bool
         n_features : int
         chart : array of shape (4,), optional
-            Tangent-chart rotation (default identity).
+            One tangent-chart rotation for all components (default identity).
+        charts : array of shape (K, 4), optional
+            One chart per component (overrides ``chart``).
         """
-        obj = cls(n_components=len(np.atleast_1d(weights)), pose=pose, **params)
+        K = len(np.atleast_1d(weights))
+        obj = cls(n_components=K, pose=pose, **params)
+        if charts is None:
+            c = np.array([0.0, 0, 0, 1]) if chart is None else np.asarray(chart, float)
+            charts = np.tile(c.reshape(1, 4), (K, 1))
         obj._set_state(np.asarray(weights, float), np.asarray(means, float),
                        np.asarray(covariances, float), pose, n_features,
-                       np.array([0.0, 0, 0, 1]) if chart is None else np.asarray(chart, float))
+                       np.asarray(charts, float))
         return obj
 
-    def _set_state(self, weights, means, covs, pose, n_features, chart) -> None:
+    def _set_state(self, weights, means, covs, pose, n_features, charts) -> None:
         K = weights.shape[0]
         D = (6 if pose else 0) + n_features
         if means.shape != (K, D) or covs.shape != (K, D, D):
@@ -130,7 +164,12 @@ class GMMDensity(BaseDensity):
         self.covariances_ = 0.5 * (covs + np.swapaxes(covs, 1, 2))
         self.pose_ = bool(pose)
         self.n_features_ = int(n_features)
-        self.chart_ = chart / np.linalg.norm(chart)
+        if charts.shape != (K, 4) or not np.all(np.isfinite(charts)):
+            raise ValidationError(f"GMM charts must be a finite (K, 4)=({K}, 4) array; got "
+                                  f"{charts.shape}")
+        self.charts_ = charts / np.linalg.norm(charts, axis=1, keepdims=True)
+        self.chart_ = self.charts_[0]
+        self._global = bool(np.all(self.charts_ == self.charts_[0]))
         self._precompute()
         self.fitted_ = True
 
@@ -150,10 +189,10 @@ class GMMDensity(BaseDensity):
         log_det_U = -np.sum(np.log(np.diagonal(chol, axis1=1, axis2=2)), axis=1)
         with np.errstate(divide="ignore"):
             self._log_const = np.log(self.weights_) + log_det_U - 0.5 * D * _LOG_2PI
-        self._W = np.ascontiguousarray(np.transpose(U, (1, 0, 2)).reshape(D, K * D))
-        self._b = np.einsum("kd,kde->ke", self.means_, U).reshape(K * D)
-        self._block = np.kron(np.eye(K), np.ones((D, 1)))  # (K*D, K) sums squares per k
         self._chart_M = left_multiplication_matrix(self.chart_).T  # q @ M = chart^-1 q
+        # (4, 4K): q @ M gives chart_k^-1 q for every component at once
+        self._charts_M = np.concatenate(
+            [left_multiplication_matrix(c).T for c in self.charts_], axis=1)
         self._dim = D
         self._precompute_fast()
 
@@ -170,23 +209,26 @@ class GMMDensity(BaseDensity):
         T[:, 6:] = X[:, 7:]
         return T, log_jac
 
-    def _from_tangent(self, T: np.ndarray) -> np.ndarray:
+    def _tangent_components(self, X: np.ndarray, charts_M: np.ndarray
+                            ) -> tuple[np.ndarray, np.ndarray]:
+        """Tangent coordinates in every component's chart: ``(K, n, D)`` and ``(K, n)``."""
+        n = X.shape[0]
+        K = charts_M.shape[1] // 4
+        qr = (X[:, 3:7] @ charts_M).reshape(n, K, 4).transpose(1, 0, 2).reshape(K * n, 4)
+        w, log_jac = chart_log(qr)
+        T = np.empty((K, n, self._dim))
+        T[:, :, :3] = X[:, :3]
+        T[:, :, 3:6] = w.reshape(K, n, 3)
+        T[:, :, 6:] = X[:, 7:]
+        return T, log_jac.reshape(K, n)
+
+    def _from_tangent(self, T: np.ndarray, comp: np.ndarray) -> np.ndarray:
         if not self.pose_:
             return T
-        q = quat_multiply(self.chart_[None, :], chart_exp(T[:, 3:6]))
+        q = quat_multiply(self.charts_[comp], chart_exp(T[:, 3:6]))
         return np.concatenate([T[:, :3], q, T[:, 6:]], axis=1)
 
     # -- scoring (hot path) -----------------------------------------------------------
-
-    def _log_prob_components(self, T: np.ndarray) -> np.ndarray:
-        """``log w_k + log N(t | mu_k, Sigma_k)``, shape ``(n, K)``: one matmul."""
-        Z = T @ self._W
-        Z -= self._b
-        Z *= Z
-        L = Z @ self._block
-        L *= -0.5
-        L += self._log_const
-        return L
 
     def _precompute_fast(self) -> None:
         """Coefficients of the quadratic-feature form used by :meth:`score_samples`.
@@ -246,10 +288,21 @@ class GMMDensity(BaseDensity):
         a = X if type(X) is np.ndarray and X.dtype == np.float64 else np.asarray(X, np.float64)
         if a.ndim != 2 or a.shape[1] != self._width:
             a = check_data(a, pose=self.pose_, n_features=self.n_features_)  # raises or fixes
+        if self.pose_ and not self._global:
+            return self._score_components(check_data(a, pose=True, n_features=self.n_features_))
         out = self._score_rows(a) if a.shape[0] <= _SMALL_BATCH else self._score_fast(a)
         if not np.isfinite(out.sum()):  # NaN/inf/zero-quaternion input: say what is wrong
             check_data(a, pose=self.pose_, n_features=self.n_features_)
         return out
+
+    def _score_components(self, a: np.ndarray) -> np.ndarray:
+        """Per-component charts: one log map per (component, query), batched matmuls."""
+        T, log_jac = self._tangent_components(a, self._charts_M)  # (K, n, D), (K, n)
+        T -= self.means_[:, None, :]
+        Y = np.matmul(T, self._prec_chol)
+        L = self._log_const[:, None] - 0.5 * np.einsum("knd,knd->kn", Y, Y) - log_jac
+        m = L.max(axis=0)
+        return m + np.log(np.exp(L - m).sum(axis=0))
 
     def _score_rows(self, a: np.ndarray) -> np.ndarray:
         """Few rows: tangent map in Python floats, one (D+1)^2 x K matvec per row.
@@ -341,21 +394,25 @@ class GMMDensity(BaseDensity):
         self._dim = (6 if P.pose else 0) + n_features
         self._chart_M = left_multiplication_matrix(chart).T
         T, _ = self._tangent(X)
+        component = False
+        if P.pose and P.rotation_chart != "global":
+            spread = float(np.max(np.linalg.norm(T[:, 3:6], axis=1)))  # half-angles
+            component = P.rotation_chart == "component" or spread > np.pi / 4
         rng = np.random.default_rng(P.random_state)
         best = None
         for _ in range(P.n_init):
-            run = self._em(T, w, rng)
-            if best is None or run[3] > best[3]:
+            run = self._em(X, T, w, rng, component)
+            if best is None or run[4] > best[4]:
                 best = run
         assert best is not None
-        weights, means, covs, lb, converged, n_iter = best
+        weights, means, covs, charts, lb, converged, n_iter = best
         if not converged:
             warnings.warn(
                 f"density 'gmm': EM did not converge in max_iter={P.max_iter} iterations "
                 f"(tol={P.tol}); increase max_iter, tol, or check for degenerate data",
                 ConvergenceWarning, stacklevel=2,
             )
-        self._set_state(weights, means, covs, P.pose, n_features, chart)
+        self._set_state(weights, means, covs, P.pose, n_features, charts)
         self.converged_, self.n_iter_, self.lower_bound_ = converged, n_iter, lb
         return self
 
@@ -388,40 +445,93 @@ class GMMDensity(BaseDensity):
         return resp
 
     def _m_step(self, T, w, resp):
-        D = T.shape[1]
+        """Alg. 1 steps 5-8 (eq. 3.17, 3.18, 3.25); ``T`` is ``(n, D)`` or ``(K, n, D)``."""
+        D = T.shape[-1]
         R = resp * w[:, None]
         Nk = R.sum(axis=0) + 10 * np.finfo(float).eps
-        means = (R.T @ T) / Nk[:, None]
-        covs = np.empty((len(Nk), D, D))
-        for k in range(len(Nk)):
-            diff = T - means[k]
+        K = len(Nk)
+        means = np.empty((K, D))
+        covs = np.empty((K, D, D))
+        for k in range(K):
+            Tk = T if T.ndim == 2 else T[k]
+            means[k] = R[:, k] @ Tk / Nk[k]
+            diff = Tk - means[k]
             covs[k] = (R[:, k, None] * diff).T @ diff / Nk[k]
             covs[k].flat[:: D + 1] += self.params.reg_covar
         return Nk / Nk.sum(), means, covs
 
-    def _em(self, T, w, rng):
+    @staticmethod
+    def _recentre(charts: np.ndarray, means: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Move each chart to its component's mean rotation; that mean becomes 0."""
+        charts = quat_multiply(charts, chart_exp(means[:, 3:6]))
+        charts[charts[:, 3] < 0] *= -1.0
+        means = means.copy()
+        means[:, 3:6] = 0.0
+        return charts, means
+
+    @staticmethod
+    def _log_gauss(T: np.ndarray, mean: np.ndarray, cov: np.ndarray) -> np.ndarray:
+        try:
+            L = np.linalg.cholesky(cov)
+        except np.linalg.LinAlgError:
+            raise ValidationError(
+                "a GMM covariance became singular during EM; increase reg_covar or reduce "
+                "n_components"
+            ) from None
+        z = solve_triangular(L, (T - mean).T, lower=True)
+        return (-0.5 * np.einsum("ij,ij->j", z, z) - np.log(np.diagonal(L)).sum()
+                - 0.5 * T.shape[-1] * _LOG_2PI)
+
+    def _em(self, X, T0, w, rng, component: bool):
+        """EM (Alg. 1) in the global chart, or with per-component charts re-centred at
+        each M-step (the E-step then includes each chart's exp-map Jacobian, so all
+        components are densities w.r.t. the same measure)."""
         P = self.params
-        weights, means, covs = self._m_step(T, w, self._init_resp(T, w, rng))
-        prev = -np.inf
-        converged = False
-        lb = -np.inf
-        n_iter = 0
+        if not component:
+            weights, means, covs = self._m_step(T0, w, self._init_resp(T0, w, rng))
+            charts = np.tile(self.chart_, (len(weights), 1))
+        else:
+            # seed on a sign-invariant, cut-free embedding of the rotation (its matrix),
+            # then start each chart at its cluster's mean rotation
+            F = np.concatenate([T0[:, :3], _rotation_matrices(X[:, 3:7]), T0[:, 6:]], axis=1)
+            resp = self._init_resp(F, w, rng)
+            charts = np.stack([mean_rotation(X[:, 3:7], (resp[:, k] * w) / max(
+                float(resp[:, k] @ w), 1e-300)) for k in range(resp.shape[1])])
+            M = np.concatenate([left_multiplication_matrix(c).T for c in charts], axis=1)
+            weights, means, covs = self._m_step(self._tangent_components(X, M)[0], w, resp)
+            charts, means = self._recentre(charts, means)
+        K = len(weights)
+        prev, lb, converged, n_iter = -np.inf, -np.inf, False, 0
+        T, log_jac = T0, np.zeros((K, X.shape[0]))
+        resp = None
         for n_iter in range(1, P.max_iter + 1):  # noqa: B007 (n_iter is reported)
+            if component:
+                M = np.concatenate([left_multiplication_matrix(c).T for c in charts], axis=1)
+                T, log_jac = self._tangent_components(X, M)
             # E-step (Alg. 1, step 4): responsibilities gamma_jk
-            self._set_state(weights, means, covs, False, T.shape[1], np.array([0.0, 0, 0, 1]))
-            L = self._log_prob_components(T)
+            with np.errstate(divide="ignore"):
+                L = np.stack([np.log(weights[k]) + self._log_gauss(
+                    T if T.ndim == 2 else T[k], means[k], covs[k]) - log_jac[k]
+                    for k in range(K)], axis=1)
             m = L.max(axis=1, keepdims=True)
             lse = m[:, 0] + np.log(np.exp(L - m).sum(axis=1))
             resp = np.exp(L - lse[:, None])
             lb = float(np.dot(w, lse))  # step 9: (weighted mean) log-likelihood
-            # M-step (steps 5-8, eq. 3.17, 3.18, 3.25)
+            # M-step (steps 5-8)
             weights, means, covs = self._m_step(T, w, resp)
+            if component:
+                charts, means = self._recentre(charts, means)
             if abs(lb - prev) < P.tol:
                 converged = True
                 break
             prev = lb
+        if component and resp is not None:  # covariances in the final charts
+            M = np.concatenate([left_multiplication_matrix(c).T for c in charts], axis=1)
+            T, _ = self._tangent_components(X, M)
+            weights, means, covs = self._m_step(T, w, resp)
+            charts, means = self._recentre(charts, means)
         self.fitted_ = False
-        return weights, means, covs, lb, converged, n_iter
+        return weights, means, covs, charts, lb, converged, n_iter
 
     # -- sampling ---------------------------------------------------------------------
 
@@ -436,7 +546,7 @@ class GMMDensity(BaseDensity):
         eps = g.standard_normal((int(n), D))
         chol = np.linalg.cholesky(self.covariances_)
         T = self.means_[comp] + np.einsum("nij,nj->ni", chol[comp], eps)
-        return self._from_tangent(T)
+        return self._from_tangent(T, comp)
 
     # -- conditioning and marginalisation ---------------------------------------------
 
@@ -486,7 +596,7 @@ class GMMDensity(BaseDensity):
             lp = np.log(self.weights_) + logn
         pi = np.exp(lp - lp.max())
         return GMMDensity.from_parameters(pi, means, covs, pose=True, n_features=0,
-                                          chart=self.chart_, **self._child_params())
+                                          charts=self.charts_, **self._child_params())
 
     def marginal(self) -> GMMDensity:
         """Density of the features, the pose integrated out (eq. 5.8-5.9): ``pose=False``."""
@@ -514,7 +624,7 @@ class GMMDensity(BaseDensity):
         """Write parameters to ``path`` (.npz + JSON metadata, schema-versioned, no pickle)."""
         self._check_fitted()
         save_npz(path, {"weights": self.weights_, "means": self.means_,
-                        "covariances": self.covariances_, "chart": self.chart_},
+                        "covariances": self.covariances_, "charts": self.charts_},
                  {"density": self.name, "params": self.params.model_dump(mode="json"),
                   "pose": self.pose_, "n_features": self.n_features_})
 
@@ -531,7 +641,7 @@ class GMMDensity(BaseDensity):
             return cls.from_parameters(arrays["weights"], arrays["means"],
                                        arrays["covariances"], pose=bool(meta["pose"]),
                                        n_features=int(meta["n_features"]),
-                                       chart=arrays["chart"], **params)
+                                       charts=arrays["charts"], **params)
         except (KeyError, TypeError, ValueError) as exc:
             raise ModelFileError(f"model file {str(path)!r} is inconsistent: {exc}") from None
 

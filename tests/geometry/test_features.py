@@ -114,3 +114,12 @@ def test_features_are_rigid_motion_invariant(angle, x, y, z):
     b = ObjectModel.from_points(Rm.apply(P) + [x, y, z], radius=0.015)
     np.testing.assert_allclose(b.curvatures, a.curvatures, rtol=1e-5, atol=1e-5)
     np.testing.assert_allclose(b.normals, Rm.apply(a.normals), atol=1e-6)
+
+
+def test_object_model_from_npz_file(tmp_path):
+    from mantra.geometry.features import object_model_from_file
+
+    P = sphere(5000, 0.05)
+    np.savez(tmp_path / "s.npz", points=P)
+    om = object_model_from_file(tmp_path / "s.npz", radius=0.015)
+    np.testing.assert_allclose(np.median(om.curvatures, 0), [20, 20], rtol=0.1)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from typing import Literal
 
 import numpy as np
 import pytest
@@ -153,3 +154,64 @@ def test_score_invariant_to_quaternion_sign_and_scale(x, y, z, ang):
     row2 = row.copy()
     row2[0, 3:7] *= -2.5  # same rotation, other sign, not normalised
     np.testing.assert_allclose(g.score_samples(row2), a, atol=1e-9)
+
+
+class ComponentChartGMM(GMMDensity):
+    """gmm with per-component rotation charts by default (runs the suite on that path)."""
+
+    name = "gmm_component_chart"
+
+    class Params(GMMDensity.Params):
+        rotation_chart: Literal["auto", "global", "component"] = "component"
+
+
+@parametrize_with_checks([ComponentChartGMM])
+def test_conformance_component_charts(component, check):
+    check(component)
+
+
+def spread_rotations(n, seed):
+    """Four tight clusters rotated 0, 90, 180, 270 degrees about z (all of SO(3)'s z-circle)."""
+    g = np.random.default_rng(seed)
+    lab = np.arange(n) % 4
+    ang = lab * np.pi / 2
+    base = np.c_[np.zeros((n, 2)), np.sin(ang / 2), np.cos(ang / 2)]
+    q = quat_multiply(base, chart_exp(0.05 * g.standard_normal((n, 3))))
+    q[g.random(n) < 0.5] *= -1
+    p = 0.01 * g.standard_normal((n, 3)) + lab[:, None] * np.array([0.02, 0, 0])
+    return np.c_[p, q], lab
+
+
+def test_auto_chart_switches_to_components_for_spread_rotations():
+    X, _ = spread_rotations(400, 0)
+    g = GMMDensity(n_components=4, random_state=0).fit(X)
+    assert not g._global
+    tight = GMMDensity(n_components=2, random_state=0).fit(bimodal(200, 1))
+    assert tight._global
+
+
+def test_component_charts_recover_modes_all_around_so3():
+    X, lab = spread_rotations(800, 1)
+    g = GMMDensity(n_components=4, rotation_chart="component", random_state=0, n_init=3).fit(X)
+    np.testing.assert_allclose(np.sort(g.weights_), 0.25, atol=0.02)
+    ang = np.arange(4) * np.pi / 2
+    true = np.c_[np.zeros((4, 2)), np.sin(ang / 2), np.cos(ang / 2)]
+    got = quat_multiply(g.charts_, chart_exp(g.means_[:, 3:6]))
+    dots = np.abs(got @ true.T)  # each true mode matched by one component
+    assert np.all(dots.max(axis=0) > np.cos(0.05))
+    S = g.sample(2000, 0)
+    assert np.allclose(np.linalg.norm(S[:, 3:7], axis=1), 1)
+
+
+def test_mode_at_the_global_cut_is_not_split_by_component_charts():
+    # 2/3 of the rotations at 0 deg, 1/3 at 180 deg about z: the global chart sits at the
+    # big cluster, so the small one straddles the log map's cut (|w| = pi/2)
+    X, lab = spread_rotations(1200, 3)
+    X = X[(lab == 0) | (lab == 2)]
+    X = np.concatenate([X, spread_rotations(1200, 4)[0][::4]])  # extra 0-deg rows
+    X = X[np.random.default_rng(5).permutation(len(X))]
+    train, test = X[::2], X[1::2]
+    comp = GMMDensity(n_components=2, rotation_chart="component", random_state=0).fit(train)
+    glob = GMMDensity(n_components=2, rotation_chart="global", random_state=0).fit(train)
+    assert comp.score(test) > glob.score(test) + 1.0
+    assert GMMDensity(n_components=2, random_state=0).fit(train)._global is False
