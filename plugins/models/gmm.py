@@ -260,14 +260,20 @@ class GMMDensity(BaseDensity):
                 A[:, col] = -0.5 * Lam[:, i, i]
             else:
                 A[:, col] = -Lam[:, i, j]
+        # every L_k <= const_k (the quadratic form is >= 0): shifting all by the largest
+        # const makes exp() overflow-free without a per-query max pass
+        finite = const[np.isfinite(const)]
+        self._shift = float(finite.max()) if finite.size else 0.0
         self._A = np.ascontiguousarray(A)
+        self._A[:, -1] -= self._shift
         self._iu, self._ju = iu, ju
         self._centre = c[:, None]
         self._width = (7 if self.pose_ else 0) + self.n_features_
         self._chart_MT = np.ascontiguousarray(left_multiplication_matrix(self.chart_))
         # small-batch path: full (D+1)^2 coefficient matrix on the outer product t1 t1^T
         Af = np.zeros((K, D + 1, D + 1))
-        Af[:, iu, ju] = A
+        Af[:, iu, ju] = self._A
+        Af[:, D, D] += self._shift
         self._A_full_T = np.ascontiguousarray(Af.reshape(K, -1).T)
         self._centre_list = [float(x) for x in c]
         self._chart_rows = [[float(x) for x in row] for row in self._chart_MT]
@@ -355,11 +361,20 @@ class GMMDensity(BaseDensity):
         else:
             T1[:D] = a.T
         T1[:D] -= self._centre
-        L = self._A @ (T1[self._iu] * T1[self._ju])  # (K, n)
-        m = L.max(axis=0)
-        L -= m
+        phi = np.take(T1, self._iu, axis=0)
+        phi *= np.take(T1, self._ju, axis=0)
+        L = self._A @ phi  # (K, n), shifted by -self._shift
         np.exp(L, out=L)
         s = L.sum(axis=0)
+        m = None
+        if s.min() < 1e-300:  # far queries underflowed: redo those with a per-query max
+            far = np.flatnonzero(s < 1e-300)
+            Lf = self._A @ phi[:, far]
+            mf = Lf.max(axis=0)
+            mf[~np.isfinite(mf)] = 0.0
+            s[far] = np.exp(Lf - mf).sum(axis=0)
+            m = np.zeros(a.shape[0])
+            m[far] = mf
         if self.pose_:
             # Jacobian of the exp map: density per unit Haar measure = N(w) / sinc^2(|w|),
             # sinc(|w|) = sin|w| / |w| = (nv / |q|) / half; a zero quaternion gives NaN.
@@ -367,7 +382,9 @@ class GMMDensity(BaseDensity):
             r = np.hypot(nv, w) * (half + 1e-300) / (nv + 1e-300)
             s *= r * r
         out = np.log(s)
-        out += m
+        out += self._shift
+        if m is not None:
+            out += m
         return out
 
     # -- EM (Alg. 1) ------------------------------------------------------------------

@@ -68,8 +68,9 @@ def test_euclidean_matches_sklearn_with_same_parameters(d):
     sk = GaussianMixture(2, random_state=0).fit(X)
     g = GMMDensity.from_parameters(sk.weights_, sk.means_, sk.covariances_, pose=False,
                                    n_features=d)
-    Q = rng.normal(0, 2, (50, d))
+    Q = np.concatenate([rng.normal(0, 2, (50, d)), [[40.0] * d, [-300.0] * d]])  # + far
     np.testing.assert_allclose(g.score_samples(Q), sk.score_samples(Q), rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(g.score_samples(Q[-2:]), sk.score_samples(Q[-2:]), rtol=1e-10)
     # and our EM reaches sklearn's optimum on this data
     ours = GMMDensity(n_components=2, pose=False, random_state=0, tol=1e-8).fit(X)
     assert abs(ours.score(X) - sk.score(X)) < 1e-3
