@@ -410,7 +410,8 @@ class GMMDensity(BaseDensity):
         self.pose_ = P.pose
         self._dim = (6 if P.pose else 0) + n_features
         self._chart_M = left_multiplication_matrix(chart).T
-        T, _ = self._tangent(X)
+        T, log_jac0 = self._tangent(X)
+        self._log_jac0 = log_jac0
         component = False
         if P.pose and P.rotation_chart != "global":
             spread = float(np.max(np.linalg.norm(T[:, 3:6], axis=1)))  # half-angles
@@ -519,7 +520,10 @@ class GMMDensity(BaseDensity):
             charts, means = self._recentre(charts, means)
         K = len(weights)
         prev, lb, converged, n_iter = -np.inf, -np.inf, False, 0
-        T, log_jac = T0, np.zeros((K, X.shape[0]))
+        T = T0
+        lj0 = getattr(self, "_log_jac0", None)  # global chart: the same Jacobian for all k
+        log_jac = np.zeros((K, X.shape[0])) if lj0 is None else np.broadcast_to(
+            lj0, (K, len(lj0)))
         resp = None
         for n_iter in range(1, P.max_iter + 1):  # noqa: B007 (n_iter is reported)
             if component:

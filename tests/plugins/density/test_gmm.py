@@ -89,8 +89,7 @@ def test_pose_scores_are_tangent_gaussian_minus_jacobian():
 
 
 def test_condition_uses_textbook_formula():
-    # one component, 1 pose dim coupled to the feature: conditional mean/cov by hand
-    rng = np.random.default_rng(0)
+    # one component: conditional mean/cov by the textbook formulas (Bishop 2.81-2.82)
     X = bimodal(500, 6)
     g = GMMDensity(n_components=1).fit(X)
     S = g.covariances_[0]
@@ -99,7 +98,8 @@ def test_condition_uses_textbook_formula():
     gain = S[:6, 6:] @ np.linalg.inv(S[6:, 6:])
     np.testing.assert_allclose(c.means_[0], g.means_[0, :6] + gain @ (r - g.means_[0, 6:]))
     np.testing.assert_allclose(c.covariances_[0], S[:6, :6] - gain @ S[6:, :6], atol=1e-12)
-    assert rng is not None
+    # eq. 5.6b as printed (Sigma_u|r = Sigma_uu) would be wrong here: u and r are coupled
+    assert not np.allclose(c.covariances_[0], S[:6, :6], rtol=1e-3)
 
 
 def test_condition_weights_are_bayes_posterior():

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import integrate
 from scipy.special import ive
 
@@ -119,3 +121,21 @@ def test_model_file_is_pickle_free(tmp_path):
     k.save(tmp_path / "k.npz")
     with np.load(tmp_path / "k.npz", allow_pickle=False) as z:
         assert z["data"].shape == (500, 9)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.floats(0.0, 3.0), st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1))
+def test_kde_invariant_to_quaternion_sign_and_scale(ang, x, y, z):
+    k = KDEDensity().fit(synthetic_contacts(100, 6))
+    axis = np.array([x, y, z + 1e-3])
+    q = chart_exp((ang / 2 * axis / np.linalg.norm(axis))[None])[0]
+    row = np.concatenate([[0.01, 0.0, 0.0], q, [12.0, 3.0]])[None]
+    other = row.copy()
+    other[0, 3:7] *= -3.0
+    np.testing.assert_allclose(k.score_samples(other), k.score_samples(row), atol=1e-9)
+
+
+def test_fitted_gmm_lower_bound_is_the_mean_log_likelihood():
+    X = synthetic_contacts(300, 7)
+    g = GMMDensity(n_components=2, random_state=0, tol=1e-10, max_iter=500).fit(X)
+    assert abs(g.lower_bound_ - g.score(X)) < 1e-6
