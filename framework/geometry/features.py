@@ -171,6 +171,12 @@ class ObjectModel:
         return self.points.shape[0]
 
     @property
+    def principal_directions(self) -> np.ndarray:
+        """First and second principal directions ``(N, 2, 3)`` (frame x and y axes)."""
+        second = np.cross(self.normals, self.directions)
+        return np.stack([self.directions, second], axis=1)
+
+    @property
     def features(self) -> np.ndarray:
         """``r = [k1, k2]`` of every point, shape ``(N, 2)``."""
         return self.curvatures

@@ -178,3 +178,29 @@ def remove_statistical_outliers(points: Any, k: int = 20, std_ratio: float = 2.0
     d, _ = cKDTree(P).query(P, k=k + 1)
     md = d[:, 1:].mean(axis=1)
     return np.flatnonzero(md <= md.mean() + std_ratio * md.std())
+
+
+def preprocess_cloud(points: Any, *, box: tuple[Any, Any] | None = None,
+                     remove_table: bool = False, table_threshold: float = 0.005,
+                     voxel: float | None = None, outlier_k: int | None = 20,
+                     outlier_std: float = 2.0, rng: Any = 0) -> np.ndarray:
+    """The usual chain: crop to ``box=(lower, upper)``, drop the table plane (RANSAC),
+    voxel down-sample, remove statistical outliers. Returns the cleaned ``(M, 3)`` cloud;
+    a step that would leave nothing raises :class:`ValidationError` naming the step."""
+    P = validate_cloud(points)
+
+    def nonempty(Q: np.ndarray, step: str) -> np.ndarray:
+        if len(Q) == 0:
+            raise ValidationError(f"preprocessing step {step!r} removed every point")
+        return Q
+
+    if box is not None:
+        P = nonempty(P[crop_box(P, box[0], box[1])], "crop box")
+    if remove_table:
+        P = nonempty(P[remove_plane(P, threshold=table_threshold, rng=rng)], "remove table")
+    if voxel is not None:
+        P = voxel_downsample(P, voxel)[0]
+    if outlier_k is not None and len(P) > outlier_k:
+        P = nonempty(P[remove_statistical_outliers(P, k=outlier_k, std_ratio=outlier_std)],
+                     "outlier removal")
+    return P

@@ -65,6 +65,7 @@ def test_frames_are_right_handed_unit_and_match_fields():
     np.testing.assert_allclose(M[:, :, 2], om.normals, atol=1e-9)
     np.testing.assert_allclose(M[:, :, 0], om.directions, atol=1e-9)
     np.testing.assert_allclose(om.frames[:, :3], om.points)
+    np.testing.assert_allclose(om.principal_directions[:, 1], M[:, :, 1], atol=1e-9)
     assert om.features.shape == (len(om), 2)
 
 

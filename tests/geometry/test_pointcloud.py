@@ -10,6 +10,7 @@ from mantra.geometry.pointcloud import (
     crop_box,
     fit_plane_ransac,
     load_point_cloud,
+    preprocess_cloud,
     remove_plane,
     remove_statistical_outliers,
     save_point_cloud_npz,
@@ -96,3 +97,12 @@ def test_statistical_outliers_removed():
     P = np.concatenate([g.normal(0, 0.01, (500, 3)), [[1.0, 1.0, 1.0], [-1.0, 0.5, 2.0]]])
     keep = remove_statistical_outliers(P, k=10, std_ratio=2.0)
     assert 500 not in keep and 501 not in keep and len(keep) > 450
+
+
+def test_preprocess_chain():
+    table, ball = scene(3)
+    P = np.concatenate([table, ball, [[5.0, 5.0, 5.0]]])
+    Q = preprocess_cloud(P, box=([-1, -1, -0.1], [1, 1, 1]), remove_table=True, voxel=0.005)
+    assert np.all(Q[:, 2] > 0.03) and len(Q) > 500  # the ball, down-sampled
+    with pytest.raises(ValidationError, match="crop box"):
+        preprocess_cloud(P, box=([10, 10, 10], [11, 11, 11]))

@@ -216,3 +216,24 @@ def test_mode_at_the_global_cut_is_not_split_by_component_charts():
     glob = GMMDensity(n_components=2, rotation_chart="global", random_state=0).fit(train)
     assert comp.score(test) > glob.score(test) + 1.0
     assert GMMDensity(n_components=2, random_state=0).fit(train)._global is False
+
+
+def test_wrong_schema_version_is_a_model_file_error(tmp_path):
+    import json
+
+    from mantra.errors import ModelFileError
+
+    g = GMMDensity(n_components=1).fit(bimodal(50, 12))
+    g.save(tmp_path / "g.npz")
+    with np.load(tmp_path / "g.npz", allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = json.loads(bytes(arrays["__meta__"]).decode())
+    meta["schema_version"] = 999
+    arrays["__meta__"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    np.savez(tmp_path / "bad.npz", **arrays)
+    with pytest.raises(ModelFileError, match="schema version"):
+        GMMDensity.load(tmp_path / "bad.npz")
+    from mantra.plugins.models.kde import KDEDensity
+
+    with pytest.raises(ModelFileError, match="not 'kde'"):
+        KDEDensity.load(tmp_path / "g.npz")
