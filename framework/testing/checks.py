@@ -12,7 +12,7 @@ from pydantic import BaseModel
 from mantra.component import Component
 from mantra.errors import ConfigError
 
-Check = Callable[[type], None]
+Check = Callable[[Any], None]
 
 _GENERIC: list[Check] = []
 _BY_KIND: dict[str, list[Check]] = {}
@@ -25,11 +25,23 @@ _KIND_MODULES = {
     "sensor": "mantra.testing.sensor_checks",
     "forward_model": "mantra.testing.forward_model_checks",
     "view_utility": "mantra.testing.view_utility_checks",
+    "executor": "mantra.testing.executor_checks",
 }
 
 
+def check_group(cls: Any) -> str:
+    """The group of kind-specific checks for ``cls``: its kind, or ``executor`` for
+    compute executors (which share the ``backend`` kind with simulators)."""
+    from mantra.interfaces.executor import BaseExecutor
+
+    if isinstance(cls, type) and issubclass(cls, BaseExecutor):
+        return "executor"
+    return getattr(cls, "kind", "")
+
+
 def register_check(kind: str | None = None) -> Callable[[Check], Check]:
-    """Decorator adding a check for every component of ``kind`` (``None``: all kinds)."""
+    """Decorator adding a check for every component of ``kind`` (``None``: all kinds;
+    ``"executor"``: compute executors)."""
 
     def deco(fn: Check) -> Check:
         (_GENERIC if kind is None else _BY_KIND.setdefault(kind, [])).append(fn)
@@ -40,7 +52,7 @@ def register_check(kind: str | None = None) -> Callable[[Check], Check]:
 
 def all_checks(cls: type) -> list[Check]:
     """Generic checks followed by the checks registered for ``cls.kind``."""
-    kind = getattr(cls, "kind", "")
+    kind = check_group(cls)
     mod = _KIND_MODULES.get(kind)
     if mod is not None:
         try:
@@ -51,7 +63,7 @@ def all_checks(cls: type) -> list[Check]:
     return list(_GENERIC) + list(_BY_KIND.get(kind, []))
 
 
-def check_component(cls: type) -> None:
+def check_component(cls: Any) -> None:
     """Run every applicable check on ``cls``, skipping its declared known failures."""
     known = getattr(cls, "known_check_failures", {})
     for check in all_checks(cls):
@@ -59,7 +71,7 @@ def check_component(cls: type) -> None:
             check(cls)
 
 
-def parametrize_with_checks(components: Iterable[type]) -> Any:
+def parametrize_with_checks(components: Iterable[Any]) -> Any:
     """``pytest.mark.parametrize("component, check", ...)`` with one id per check.
 
     Known failures (``cls.known_check_failures``) are marked ``xfail(strict=True)`` with
@@ -85,7 +97,7 @@ def parametrize_with_checks(components: Iterable[type]) -> Any:
 
 
 @register_check()
-def check_has_identity(cls: type) -> None:
+def check_has_identity(cls: Any) -> None:
     """Declares a kind, a name and derives from Component."""
     assert issubclass(cls, Component), f"{cls} must derive from mantra.Component"
     assert isinstance(cls.kind, str) and cls.kind, f"{cls.__name__}.kind is empty"
@@ -93,27 +105,27 @@ def check_has_identity(cls: type) -> None:
 
 
 @register_check()
-def check_has_docstring(cls: type) -> None:
+def check_has_docstring(cls: Any) -> None:
     """The class documents itself."""
     doc = inspect.getdoc(cls)
     assert doc and doc != inspect.getdoc(Component), f"{cls.__name__} has no docstring"
 
 
 @register_check()
-def check_params_forbid_extra(cls: type) -> None:
+def check_params_forbid_extra(cls: Any) -> None:
     """``Params`` is a pydantic model rejecting unknown keys."""
     assert issubclass(cls.Params, BaseModel)
     assert cls.Params.model_config.get("extra") == "forbid", "Params must set extra='forbid'"
 
 
 @register_check()
-def check_constructible_from_defaults(cls: type) -> None:
+def check_constructible_from_defaults(cls: Any) -> None:
     """``cls()`` works: every parameter has a default."""
     cls()
 
 
 @register_check()
-def check_get_params_round_trip(cls: type) -> None:
+def check_get_params_round_trip(cls: Any) -> None:
     """``cls(**obj.get_params())`` gives the same parameters; they survive JSON."""
     obj = cls()
     p = obj.get_params()
@@ -125,7 +137,7 @@ def check_get_params_round_trip(cls: type) -> None:
 
 
 @register_check()
-def check_rejects_unknown_params(cls: type) -> None:
+def check_rejects_unknown_params(cls: Any) -> None:
     """An unknown keyword raises ConfigError naming it."""
     try:
         cls(definitely_not_a_parameter=1)
