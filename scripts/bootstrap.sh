@@ -30,6 +30,7 @@ stamp="$VENV/.mantra-installed"
 want=$(cat pyproject.toml setup.py constraints.txt | sha1sum | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "[bootstrap] installing mantra with extras [all] (torch pinned by constraints.txt)"
+  rm -rf ./*.egg-info  # a stale one in the source root hides newly added entry points
   log="$VENV/pip-install.log"
   { "$VENV/bin/python" -m pip install --upgrade pip setuptools wheel -c constraints.txt &&
     "$VENV/bin/python" -m pip install -c constraints.txt -e ".[all]"; } > "$log" 2>&1 ||
