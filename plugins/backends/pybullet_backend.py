@@ -1,0 +1,447 @@
+"""PyBullet simulation backend (DIRECT mode, no GUI), the engine of thesis section 5.6.
+
+The hand root is a free body held by a JOINT_FIXED constraint to a moving world frame
+(its kinematic target); finger joints use POSITION_CONTROL with the URDF effort as the
+maximum force and the URDF velocity as the maximum speed. Poses returned are URDF link
+frames (pybullet reports a base's centre-of-mass frame; the inertial offset is undone).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+import pybullet as pb
+from pydantic import Field
+
+from mantra import Params, hookimpl
+from mantra.errors import BackendError, ValidationError
+from mantra.geometry.se3 import compose, inverse
+from mantra.geometry.urdf_geometry import (
+    cylinder_mesh,
+    hull_inertia,
+    link_meshes,
+    mesh_object_urdf,
+    read_urdf_geometry,
+    table_mesh,
+    transform_mesh,
+)
+from mantra.interfaces.backend import BaseBackend, HandHandle, ObjectSpec, finite_pose
+
+
+@dataclass
+class _Body:
+    """What the backend remembers of a body: its meshes and the COM offset."""
+
+    meshes: dict[int, tuple[np.ndarray, np.ndarray]]  # link index (-1 base) -> mesh in link frame
+    com_in_link: np.ndarray  # pose (7,) of the base inertial frame in the base link frame
+
+
+@dataclass
+class PybulletState:
+    """Snapshot: pybullet's in-memory state id plus what the backend drives."""
+
+    engine_state: int
+    bodies: tuple[int, ...]
+    arrays: dict[str, np.ndarray]
+    hand_target: np.ndarray | None
+    q_target: np.ndarray | None
+    n_steps: int
+
+
+class PybulletBackend(BaseBackend):
+    """PyBullet physics in DIRECT mode.
+
+    Parameters
+    ----------
+    timestep : float, default 1/240
+        Fixed simulation step (s).
+    solver_iterations : int, default 100
+    gravity : float, default -9.81
+    hand_max_force : float, default 300.0
+        Force (N) of the constraint pulling the hand root to its target.
+    default_effort : float, default 50.0
+        Joint force/torque limit used when the URDF gives none.
+    table_half_extent : float, default 0.5
+        Half side (m) of the square table; its top is ``z = 0``.
+    """
+
+    name: ClassVar[str] = "pybullet"
+
+    class Params(Params):
+        timestep: float = Field(1.0 / 240.0, gt=0, le=0.05)
+        solver_iterations: int = Field(100, ge=1)
+        gravity: float = -9.81
+        hand_max_force: float = Field(300.0, gt=0)
+        default_effort: float = Field(50.0, gt=0)
+        table_half_extent: float = Field(0.5, gt=0)
+
+    def __init__(self, **params: Any) -> None:
+        super().__init__(**params)
+        self.timestep = self.params.timestep
+        self._cid: int | None = None
+        self._bodies: dict[int, _Body] = {}
+        self._objects: list[int] = []
+        self._table = -1
+        self._hand: HandHandle | None = None
+        self._hand_joint_idx: list[int] = []
+        self._hand_constraint = -1
+        self._hand_target: np.ndarray | None = None
+        self._q_target: np.ndarray | None = None
+        self._vel_limits = np.zeros(0)
+        self._pushers: dict[int, int] = {}
+        self._n_steps = 0
+        self._saved: list[int] = []
+
+    # -- engine lifetime ------------------------------------------------------------
+
+    @property
+    def client(self) -> int:
+        if self._cid is None:
+            self._cid = pb.connect(pb.DIRECT)
+            self.reset()
+        return self._cid
+
+    def close(self) -> None:
+        if self._cid is not None:
+            pb.disconnect(self._cid)
+            self._cid = None
+
+    def __del__(self) -> None:
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown
+            pass
+
+    def reset(self) -> None:
+        c = self.client if self._cid is not None else None
+        if c is None:
+            self._cid = pb.connect(pb.DIRECT)
+            c = self._cid
+        pb.resetSimulation(physicsClientId=c)
+        pb.setGravity(0, 0, self.params.gravity, physicsClientId=c)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=self.params.timestep, numSolverIterations=self.params.solver_iterations,
+            deterministicOverlappingPairs=1, physicsClientId=c,
+        )
+        self._bodies.clear()
+        self._objects = []
+        self._hand = None
+        self._hand_constraint = -1
+        self._hand_target = self._q_target = None
+        self._pushers.clear()
+        self._n_steps = 0
+        self._saved = []
+        h = self.params.table_half_extent
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[h, h, 0.025], physicsClientId=c)
+        self._table = pb.createMultiBody(0, col, -1, [0, 0, -0.025], physicsClientId=c)
+        pb.changeDynamics(self._table, -1, lateralFriction=1.0, physicsClientId=c)
+        self._bodies[self._table] = _Body({-1: table_mesh(h)}, np.array([0, 0, 0.0, 0, 0, 0, 1]))
+
+    # -- properties -----------------------------------------------------------------
+
+    @property
+    def table_id(self) -> int:
+        _ = self.client
+        return self._table
+
+    @property
+    def hand(self) -> HandHandle | None:
+        return self._hand
+
+    @property
+    def object_ids(self) -> list[int]:
+        return list(self._objects)
+
+    # -- loading --------------------------------------------------------------------
+
+    def _com_in_link(self, body: int) -> np.ndarray:
+        info = pb.getDynamicsInfo(body, -1, physicsClientId=self.client)
+        return np.r_[info[3], info[4]]
+
+    def _load_urdf(self, path: Path, pose: np.ndarray, scale: float, fixed: bool = False) -> int:
+        try:
+            body = pb.loadURDF(
+                str(path), pose[:3].tolist(), pose[3:].tolist(), useFixedBase=fixed,
+                globalScaling=scale, flags=pb.URDF_USE_INERTIA_FROM_FILE,
+                physicsClientId=self.client,
+            )
+        except pb.error as exc:
+            raise BackendError(f"pybullet could not load {str(path)!r}: {exc}") from None
+        return body
+
+    def load_object(self, spec: ObjectSpec) -> int:
+        path = Path(spec.path)
+        if spec.kind == "mesh":
+            if not path.is_file():
+                raise BackendError(
+                    f"object {spec.id!r}: mesh file {str(path)!r} does not exist; "
+                    "fix 'path' in its ObjectSpec/manifest entry"
+                )
+            path = mesh_object_urdf(path)
+        geom = read_urdf_geometry(path, spec.scale)
+        if not geom.has_collision():
+            raise BackendError(
+                f"object {spec.id!r} ({spec.path!r}) has no collision geometry; add a "
+                "<collision> element to its URDF"
+            )
+        if len(geom.links) != 1:
+            raise BackendError(
+                f"object {spec.id!r} must be a single rigid link; {spec.path!r} has "
+                f"{len(geom.links)} links"
+            )
+        pose = finite_pose(spec.pose, f"pose of object {spec.id!r}")
+        meshes = link_meshes(geom)
+        body = self._load_urdf(path, np.array([0, 0, 0.0, 0, 0, 0, 1]), spec.scale)
+        Vc = np.concatenate([m[0] for m in link_meshes(geom, collision=True).values()])
+        com, inertia = hull_inertia(Vc, spec.mass)
+        pb.changeDynamics(body, -1, mass=spec.mass, lateralFriction=spec.friction,
+                          localInertiaDiagonal=inertia.tolist(), spinningFriction=0.001,
+                          rollingFriction=0.0, physicsClientId=self.client)
+        self._bodies[body] = _Body({-1: meshes[geom.root]}, self._com_in_link(body))
+        self._objects.append(body)
+        self.set_object_pose(body, pose)
+        return body
+
+    def load_hand(self, urdf_path: str, base_pose: Any,
+                  joint_names: list[str] | None = None) -> HandHandle:
+        geom = read_urdf_geometry(urdf_path)
+        if not geom.has_collision():
+            raise BackendError(f"hand {urdf_path!r} has no collision geometry")
+        pose = finite_pose(base_pose, "hand base_pose")
+        if self._hand is not None:
+            self._remove_body(self._hand.body)
+        c = self.client
+        body = self._load_urdf(Path(urdf_path), pose, 1.0)
+        names = {pb.getJointInfo(body, j, physicsClientId=c)[1].decode(): j
+                 for j in range(pb.getNumJoints(body, physicsClientId=c))}
+        movable = [j.name for j in geom.movable_joints]
+        order = list(joint_names) if joint_names is not None else movable
+        unknown = [n for n in order if n not in names or n not in movable]
+        if unknown:
+            raise BackendError(
+                f"hand {urdf_path!r} has no movable joints {unknown}; movable joints: {movable}"
+            )
+        info = {j.name: j for j in geom.movable_joints}
+        self._hand_joint_idx = [names[n] for n in order]
+        eff = np.array([info[n].effort if math.isfinite(info[n].effort) and info[n].effort > 0
+                        else self.params.default_effort for n in order])
+        self._vel_limits = np.array([info[n].velocity if math.isfinite(info[n].velocity)
+                                     and info[n].velocity > 0 else 0.0 for n in order])
+        link_index = {pb.getJointInfo(body, j, physicsClientId=c)[12].decode(): j
+                      for j in range(pb.getNumJoints(body, physicsClientId=c))}
+        link_index[geom.root] = -1
+        meshes = {link_index[k]: v for k, v in link_meshes(geom).items()}
+        self._bodies[body] = _Body(meshes, self._com_in_link(body))
+        for j in range(pb.getNumJoints(body, physicsClientId=c)):  # no default velocity motors
+            pb.setJointMotorControl2(body, j, pb.VELOCITY_CONTROL, force=0, physicsClientId=c)
+            pb.changeDynamics(body, j, lateralFriction=1.0, physicsClientId=c)
+        self._hand = HandHandle(
+            body, tuple(order), np.array([info[n].lower for n in order]),
+            np.array([info[n].upper for n in order]), eff,
+        )
+        link_in_com = inverse(self._bodies[body].com_in_link)
+        self._hand_constraint = pb.createConstraint(
+            body, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], link_in_com[:3].tolist(),
+            pose[:3].tolist(), link_in_com[3:].tolist(), pose[3:].tolist(), physicsClientId=c,
+        )
+        self._hand_target = pose
+        self.set_hand_configuration(np.clip(np.zeros(len(order)), self._hand.lower,
+                                            self._hand.upper))
+        self.set_hand_target(pose, self._q_target)
+        return self._hand
+
+    # -- hand -----------------------------------------------------------------------
+
+    def _need_hand(self) -> HandHandle:
+        if self._hand is None:
+            raise BackendError("no hand loaded: call load_hand(urdf_path, base_pose) first")
+        return self._hand
+
+    def _q(self, q: Any) -> np.ndarray:
+        h = self._need_hand()
+        a = np.asarray(q, dtype=float).reshape(-1)
+        if a.shape != (len(h.joint_names),) or not np.all(np.isfinite(a)):
+            raise ValidationError(
+                f"hand configuration must be {len(h.joint_names)} finite values "
+                f"({list(h.joint_names)}); got {np.asarray(q).tolist()}"
+            )
+        return a
+
+    def set_hand_configuration(self, q: Any) -> None:
+        h = self._need_hand()
+        a = self._q(q)
+        for j, v in zip(self._hand_joint_idx, a):
+            pb.resetJointState(h.body, j, float(v), 0.0, physicsClientId=self.client)
+        self._apply_q_target(a)
+
+    def _apply_q_target(self, q: np.ndarray) -> None:
+        h = self._need_hand()
+        c = self.client
+        for k, j in enumerate(self._hand_joint_idx):
+            kw = {"maxVelocity": float(self._vel_limits[k])} if self._vel_limits[k] > 0 else {}
+            pb.setJointMotorControl2(h.body, j, pb.POSITION_CONTROL, targetPosition=float(q[k]),
+                                     force=float(h.effort[k]), physicsClientId=c, **kw)
+        self._q_target = q.copy()
+
+    def set_hand_pose(self, pose: Any) -> None:
+        h = self._need_hand()
+        p = finite_pose(pose, "hand pose")
+        self._reset_base(h.body, p)
+        self._move_constraint(self._hand_constraint, p, self.params.hand_max_force)
+        self._hand_target = p
+
+    def set_hand_target(self, pose: Any, q: Any) -> None:
+        self._need_hand()
+        p = finite_pose(pose, "hand target pose")
+        self._move_constraint(self._hand_constraint, p, self.params.hand_max_force)
+        self._hand_target = p
+        if q is not None:
+            self._apply_q_target(self._q(q))
+
+    def _move_constraint(self, cid: int, p: np.ndarray, force: float) -> None:
+        pb.changeConstraint(cid, p[:3].tolist(), p[3:].tolist(), maxForce=force,
+                            physicsClientId=self.client)
+
+    def get_hand_pose(self) -> np.ndarray:
+        return self._link_pose(self._need_hand().body, -1)
+
+    def get_hand_configuration(self) -> np.ndarray:
+        h = self._need_hand()
+        return np.array([pb.getJointState(h.body, j, physicsClientId=self.client)[0]
+                         for j in self._hand_joint_idx])
+
+    # -- objects --------------------------------------------------------------------
+
+    def _link_pose(self, body: int, link: int) -> np.ndarray:
+        c = self.client
+        if link == -1:
+            pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+            return compose(np.r_[pos, orn], inverse(self._bodies[body].com_in_link))
+        st = pb.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=c)
+        return np.r_[st[4], st[5]]
+
+    def _reset_base(self, body: int, p: np.ndarray) -> None:
+        com = compose(p, self._bodies[body].com_in_link)
+        c = self.client
+        pb.resetBasePositionAndOrientation(body, com[:3].tolist(), com[3:].tolist(),
+                                          physicsClientId=c)
+        pb.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=c)
+
+    def get_object_pose(self, object_id: int) -> np.ndarray:
+        if object_id not in self._bodies:
+            raise BackendError(f"no body with id {object_id}; loaded objects: {self._objects}")
+        return self._link_pose(object_id, -1)
+
+    def set_object_pose(self, object_id: int, pose: Any) -> None:
+        if object_id not in self._objects:
+            raise BackendError(f"no object with id {object_id}; loaded objects: {self._objects}")
+        self._reset_base(object_id, finite_pose(pose, "object pose"))
+
+    def contacts(self, body_a: int, body_b: int | None = None) -> np.ndarray:
+        kw = {} if body_b is None else {"bodyB": body_b}
+        pts = pb.getContactPoints(bodyA=body_a, physicsClientId=self.client, **kw)
+        if not pts:
+            return np.zeros((0, 5))
+        return np.array([[*p[5], max(0.0, -p[8]), p[9]] for p in pts])
+
+    def scene_meshes(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        _ = self.client
+        out = []
+        for body, rec in self._bodies.items():
+            for link, (V, F) in rec.meshes.items():
+                out.append(transform_mesh(self._link_pose(body, link), V, F))
+        return out
+
+    # -- stepping and state ---------------------------------------------------------
+
+    def step(self, n: int = 1) -> None:
+        c = self.client
+        for _ in range(int(n)):
+            pb.stepSimulation(physicsClientId=c)
+        self._n_steps += int(n)
+        for body in self._objects + ([self._hand.body] if self._hand else []):
+            pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+            if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(orn))):
+                raise BackendError(
+                    f"simulation exploded (NaN state of body {body}) after step "
+                    f"{self._n_steps}; reduce the timestep or check masses/penetrations"
+                )
+
+    def _arrays(self) -> dict[str, np.ndarray]:
+        c = self.client
+        out = {}
+        for body in sorted(self._bodies):
+            pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+            lin, ang = pb.getBaseVelocity(body, physicsClientId=c)
+            js = [pb.getJointState(body, j, physicsClientId=c)[:2]
+                  for j in range(pb.getNumJoints(body, physicsClientId=c))]
+            out[f"body{body}"] = np.array([*pos, *orn, *lin, *ang, *np.ravel(js)])
+        return out
+
+    def get_state(self) -> PybulletState:
+        sid = pb.saveState(physicsClientId=self.client)
+        self._saved.append(sid)
+        return PybulletState(
+            sid, tuple(sorted(self._bodies)), self._arrays(),
+            None if self._hand_target is None else self._hand_target.copy(),
+            None if self._q_target is None else self._q_target.copy(), self._n_steps,
+        )
+
+    def set_state(self, state: PybulletState) -> None:
+        if not isinstance(state, PybulletState):
+            raise BackendError(f"set_state needs a state from get_state(); got {type(state)}")
+        if state.bodies != tuple(sorted(self._bodies)) or state.engine_state not in self._saved:
+            raise BackendError(
+                "set_state: the snapshot was taken with other bodies in the scene (or before "
+                "a reset); load the same objects and hand, then take a new snapshot"
+            )
+        pb.restoreState(stateId=state.engine_state, physicsClientId=self.client)
+        if self._hand is not None and state.hand_target is not None:
+            self._move_constraint(self._hand_constraint, state.hand_target,
+                                  self.params.hand_max_force)
+            self._hand_target = state.hand_target.copy()
+            if state.q_target is not None:
+                self._apply_q_target(state.q_target)
+        self._n_steps = state.n_steps
+
+    # -- pusher ---------------------------------------------------------------------
+
+    def _load_pusher(self, radius: float, height: float, pose: np.ndarray) -> int:
+        c = self.client
+        col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=radius, height=height,
+                                      physicsClientId=c)
+        body = pb.createMultiBody(1.0, col, -1, pose[:3].tolist(), pose[3:].tolist(),
+                                  physicsClientId=c)
+        pb.changeDynamics(body, -1, lateralFriction=0.3, physicsClientId=c)
+        cid = pb.createConstraint(body, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
+                                  pose[:3].tolist(), physicsClientId=c)
+        pb.changeConstraint(cid, pose[:3].tolist(), maxForce=500.0, physicsClientId=c)
+        self._pushers[body] = cid
+        self._bodies[body] = _Body({-1: cylinder_mesh(radius, height)},
+                                   np.array([0, 0, 0.0, 0, 0, 0, 1]))
+        return body
+
+    def _move_pusher(self, pusher: int, pose: np.ndarray) -> None:
+        pb.changeConstraint(self._pushers[pusher], pose[:3].tolist(), pose[3:].tolist(),
+                            maxForce=500.0, physicsClientId=self.client)
+
+    def _remove_body(self, body: int) -> None:
+        c = self.client
+        if body in self._pushers:
+            pb.removeConstraint(self._pushers.pop(body), physicsClientId=c)
+        if self._hand is not None and body == self._hand.body:
+            pb.removeConstraint(self._hand_constraint, physicsClientId=c)
+            self._hand = None
+            self._hand_target = self._q_target = None
+        pb.removeBody(body, physicsClientId=c)
+        self._bodies.pop(body, None)
+        self._saved = []  # snapshots no longer match the scene
+
+
+@hookimpl
+def mantra_register(registry):
+    registry.add("backend", PybulletBackend)
