@@ -44,6 +44,7 @@ class LinkGeometry:
     visuals: list[Shape] = field(default_factory=list)
     collisions: list[Shape] = field(default_factory=list)
     mass: float = 0.0
+    com: tuple[float, float, float] = (0.0, 0.0, 0.0)  # inertial origin (scaled)
 
 
 @dataclass(frozen=True)
@@ -169,6 +170,10 @@ def read_urdf_geometry(path: str | Path, scale: float = 1.0) -> UrdfGeometry:
                 lk.collisions.append(s)
         m = el.find("inertial/mass")
         lk.mass = float(m.get("value", 0)) if m is not None else 0.0
+        io = el.find("inertial/origin")
+        if io is not None:
+            c = _floats(io.get("xyz"), 3)
+            lk.com = (c[0] * scale, c[1] * scale, c[2] * scale)
         links[lk.name] = lk
     joints = []
     children = set()
@@ -314,6 +319,37 @@ def mesh_object_urdf(mesh_path: str | Path, cache_dir: str | Path | None = None)
         f"    <visual>{geom}</visual>\n    <collision>{geom}</collision>\n  </link>\n</robot>\n"
     )
     if not out.is_file() or out.read_text() != text:
+        tmp = out.with_suffix(f".tmp{os.getpid()}")
+        tmp.write_text(text)
+        tmp.replace(out)
+    return out
+
+
+def collision_only_urdf(path: str | Path, cache_dir: str | Path | None = None) -> Path:
+    """A copy of the URDF at ``path`` without ``<visual>`` elements and with absolute
+    mesh paths, written into the cache.
+
+    For engines whose URDF loader needs a rendering device to build visuals (SAPIEN
+    without Vulkan); mantra renders depth from its own meshes, so nothing is lost.
+    """
+    import hashlib
+    import os
+
+    src = Path(path).resolve()
+    read_urdf_geometry(src)  # clear errors for a missing file or missing meshes
+    root = ET.parse(src).getroot()
+    for link in root.findall("link"):
+        for v in link.findall("visual"):
+            link.remove(v)
+        for m in link.iter("mesh"):
+            m.set("filename", _resolve_mesh(m.get("filename", ""), src.parent))
+    text = ET.tostring(root, encoding="unicode")
+    base = Path(cache_dir or os.environ.get("MANTRA_CACHE", Path.home() / ".cache" / "mantra"))
+    out_dir = base / "collision_urdfs"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    key = hashlib.sha1((str(src) + text).encode()).hexdigest()[:12]
+    out = out_dir / f"{src.stem}_{key}.urdf"
+    if not out.is_file():
         tmp = out.with_suffix(f".tmp{os.getpid()}")
         tmp.write_text(text)
         tmp.replace(out)

@@ -291,7 +291,7 @@ class BaseBackend(Component):
         if self.hand is not None and not np.all(np.isfinite(self.get_hand_pose())):
             raise BackendError(f"simulation exploded during {what}: the hand pose is NaN")
 
-    def _drive(self, poses: list[Pose] | np.ndarray, q_from: np.ndarray, q_to: np.ndarray,
+    def _follow(self, poses: list[Pose] | np.ndarray, q_from: np.ndarray, q_to: np.ndarray,
                duration: float, track: dict[str, float], every: int = 8) -> None:
         """Move the targets along ``poses`` (one per step) and ``q`` linearly."""
         n = max(1, int(math.ceil(duration / self.timestep)))
@@ -376,19 +376,19 @@ class BaseBackend(Component):
         self._track_penetration(track)
         for i in range(1, len(P)):  # reach
             poses, dur = self._segment(P[i - 1], P[i], reach_speed, 1.0)
-            self._drive(poses, Q[i - 1], Q[i], dur, track)
+            self._follow(poses, Q[i - 1], Q[i], dur, track)
         self._check_finite("the reach")
         wrist = P[-1]
-        self._drive([wrist], Q[-1], qc, close_s * 0.5, track)  # close ...
-        self._drive([wrist], qc, qc, close_s * 0.5, track)  # ... and settle the grip
+        self._follow([wrist], Q[-1], qc, close_s * 0.5, track)  # close ...
+        self._follow([wrist], qc, qc, close_s * 0.5, track)  # ... and settle the grip
         self._check_finite("closing")
         n_closed = len(self.contacts(h.body, object_id))
         rel_closed = compose(inverse(self.get_hand_pose()), self.get_object_pose(object_id))
         up = wrist.copy()
         up[2] += lift_height
         poses, dur = self._segment(wrist, up, lift_speed, 1.0)
-        self._drive(poses, qc, qc, dur, track)  # lift
-        self._drive([up], qc, qc, hold_s, track, every=16)  # hold
+        self._follow(poses, qc, qc, dur, track)  # lift
+        self._follow([up], qc, qc, hold_s, track, every=16)  # hold
         self._check_finite("the lift")
         obj = self.get_object_pose(object_id)
         n_end = len(self.contacts(h.body, object_id))
