@@ -223,6 +223,18 @@ def shape_mesh(shape: Shape) -> tuple[np.ndarray, np.ndarray]:
     return V, np.asarray(m.faces, dtype=np.int64)
 
 
+def obj_part_count(filename: str) -> int:
+    """Number of ``o`` groups of a Wavefront ``.obj`` (1 for other formats).
+
+    PyBullet collides each group of an ``.obj`` as its own convex hull (V-HACD
+    decompositions are stored this way); other engines need to be told.
+    """
+    if not filename.lower().endswith(".obj"):
+        return 1
+    with open(filename, errors="replace") as f:
+        return max(1, sum(1 for line in f if line.startswith("o ")))
+
+
 _MESH_CACHE: dict[str, object] = {}
 
 

@@ -53,6 +53,10 @@ class ObjectSpec(BaseModel):
         always placed here (thesis 5.6.1: same initial pose for every trial).
     shape : str
         Free-form tag (``box``, ``cylinder``, ``sphere``, ``convex``, ``nonconvex``...).
+    source : str
+        Where the geometry comes from (``primitive``, ``pybullet_data``, ``file``).
+    extents : list of 3 floats, optional
+        Axis-aligned size (m) at ``scale`` (informative).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -65,6 +69,7 @@ class ObjectSpec(BaseModel):
     pose: list[float] = Field(default_factory=lambda: [0.0, 0, 0, 0, 0, 0, 1])
     shape: str = ""
     source: str = ""
+    extents: list[float] | None = None
 
     @field_validator("pose")
     @classmethod

@@ -28,6 +28,7 @@ from mantra.geometry.urdf_geometry import (
     hull_inertia,
     link_meshes,
     mesh_object_urdf,
+    obj_part_count,
     read_urdf_geometry,
     table_mesh,
     transform_mesh,
@@ -222,6 +223,9 @@ class SapienBackend(BaseBackend):
 
                 b.add_cylinder_collision(pose=_to_sapien(compose(p, _X_TO_Z)), radius=s.radius,
                                          half_length=s.length / 2, material=mat)
+            elif obj_part_count(s.filename) > 1:  # one convex hull per part, as pybullet
+                b.add_multiple_convex_collisions_from_file(
+                    filename=s.filename, pose=_to_sapien(p), scale=list(s.scale), material=mat)
             else:
                 b.add_convex_collision_from_file(filename=s.filename, pose=_to_sapien(p),
                                                  scale=list(s.scale), material=mat)
