@@ -137,9 +137,12 @@ class PybulletBackend(BaseBackend):
         self._saved = []
         h = self.params.table_half_extent
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[h, h, 0.025], physicsClientId=c)
-        self._table = pb.createMultiBody(0, col, -1, [0, 0, -0.025], physicsClientId=c)
+        vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[h, h, 0.025], physicsClientId=c)
+        self._table = pb.createMultiBody(0, col, vis, [0, 0, -0.025], physicsClientId=c)
         pb.changeDynamics(self._table, -1, lateralFriction=1.0, physicsClientId=c)
-        self._bodies[self._table] = _Body({-1: table_mesh(h)}, np.array([0, 0, 0.0, 0, 0, 0, 1]))
+        V, F = table_mesh(h)  # top at z = 0 in the world; the body origin is 2.5 cm lower
+        self._bodies[self._table] = _Body({-1: (V + [0.0, 0.0, 0.025], F)},
+                                          np.array([0, 0, 0.0, 0, 0, 0, 1]))
 
     # -- properties -----------------------------------------------------------------
 

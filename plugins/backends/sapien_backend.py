@@ -36,7 +36,7 @@ from mantra.geometry.urdf_geometry import (
 from mantra.interfaces.backend import BaseBackend, HandHandle, ObjectSpec, finite_pose
 
 # SAPIEN cylinders lie along x; URDF cylinders along z: rotate +90 deg about y
-_X_TO_Z = np.array([0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)])
+_X_TO_Z = np.array([0.0, 0.0, 0.0, 0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)])
 
 
 def _to_sapien(p: np.ndarray) -> sapien.Pose:
