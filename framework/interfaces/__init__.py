@@ -4,7 +4,7 @@ Each module defines the ``Base<Kind>`` class every registered component of that 
 derives from. The registry enforces it at registration.
 """
 
-from mantra.interfaces.backend import BaseBackend
+from mantra.interfaces.backend import BaseBackend, SimulationBackend
 from mantra.interfaces.density import BaseDensity
 from mantra.interfaces.expert import BaseExpert
 from mantra.interfaces.forward_model import BaseForwardModel
@@ -20,4 +20,5 @@ __all__ = [
     "BaseHand",
     "BaseSensor",
     "BaseViewUtility",
+    "SimulationBackend",
 ]

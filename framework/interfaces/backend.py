@@ -87,7 +87,7 @@ class ObjectSpec(BaseModel):
 
 @dataclass
 class GraspOutcome:
-    """Result of :meth:`BaseBackend.execute_grasp`.
+    """Result of :meth:`SimulationBackend.execute_grasp`.
 
     Attributes
     ----------
@@ -127,7 +127,7 @@ class GraspOutcome:
 
 @dataclass(frozen=True)
 class HandHandle:
-    """What :meth:`BaseBackend.load_hand` returns: engine body id and joint order."""
+    """What :meth:`SimulationBackend.load_hand` returns: engine body id and joint order."""
 
     body: int
     joint_names: tuple[str, ...]
@@ -186,22 +186,13 @@ def _interp_pose(a: Pose, b: Pose, s: float) -> Pose:
 
 
 class BaseBackend(Component):
-    """Base of ``backend`` components (physics simulation).
-
-    Engine plugins implement the abstract methods; grasp execution and pushing are
-    template methods built on them. Constructing a backend is cheap; the engine starts
-    on first use (or :meth:`reset`).
-    """
+    """Base of ``backend`` components (simulation engines and compute executors)."""
 
     kind: ClassVar[str] = "backend"
-    #: simulation step (s); plugins set it from their params
-    timestep: float = 1.0 / 240.0
-
-    # -- engine primitives ----------------------------------------------------------
 
     @abstractmethod
     def reset(self) -> None:
-        """Empty the scene, leaving only the table (top at ``z = 0``)."""
+        """Return to an empty state (for a simulator: only the table, top at ``z = 0``)."""
 
     @abstractmethod
     def step(self, n: int = 1) -> None:
@@ -216,10 +207,26 @@ class BaseBackend(Component):
 
     @abstractmethod
     def set_state(self, state: Any) -> None:
-        """Restore a snapshot taken by :meth:`get_state`."""
+        """Restore a snapshot taken by :meth:`get_state`.
+
+        For simulators, a restored snapshot determines the future: the same actions
+        after ``set_state(s)`` give bit-identical states every time.
+        """
 
     def close(self) -> None:
         """Release the engine."""
+
+
+class SimulationBackend(BaseBackend):
+    """Base of physics-simulation backends (``pybullet``, ``sapien``).
+
+    Engine plugins implement the abstract methods; grasp execution and pushing are
+    template methods built on them. Constructing a backend is cheap; the engine starts
+    on first use (or :meth:`reset`).
+    """
+
+    #: simulation step (s); plugins set it from their params
+    timestep: float = 1.0 / 240.0
 
     @abstractmethod
     def load_object(self, spec: ObjectSpec) -> int:

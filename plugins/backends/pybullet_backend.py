@@ -29,7 +29,7 @@ from mantra.geometry.urdf_geometry import (
     table_mesh,
     transform_mesh,
 )
-from mantra.interfaces.backend import BaseBackend, HandHandle, ObjectSpec, finite_pose
+from mantra.interfaces.backend import HandHandle, ObjectSpec, SimulationBackend, finite_pose
 
 
 @dataclass
@@ -52,7 +52,7 @@ class PybulletState:
     n_steps: int
 
 
-class PybulletBackend(BaseBackend):
+class PybulletBackend(SimulationBackend):
     """PyBullet physics in DIRECT mode.
 
     Parameters

@@ -33,7 +33,7 @@ from mantra.geometry.urdf_geometry import (
     table_mesh,
     transform_mesh,
 )
-from mantra.interfaces.backend import BaseBackend, HandHandle, ObjectSpec, finite_pose
+from mantra.interfaces.backend import HandHandle, ObjectSpec, SimulationBackend, finite_pose
 
 # SAPIEN cylinders lie along x; URDF cylinders along z: rotate +90 deg about y
 _X_TO_Z = np.array([0.0, 0.0, 0.0, 0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)])
@@ -74,7 +74,7 @@ class SapienState:
     n_steps: int
 
 
-class SapienBackend(BaseBackend):
+class SapienBackend(SimulationBackend):
     """SAPIEN 3 (PhysX 5, CPU) physics.
 
     Parameters
