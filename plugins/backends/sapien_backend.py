@@ -12,12 +12,16 @@ snapshots use PhysX's own ``pack``/``unpack`` (exact).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
-import sapien
+
+with warnings.catch_warnings():  # headless: SAPIEN falls back to its own libvulkan, unused
+    warnings.filterwarnings("ignore", message="Failed to find system libvulkan")
+    import sapien
 from pydantic import Field
 
 from mantra import Params, hookimpl

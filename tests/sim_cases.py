@@ -1,0 +1,79 @@
+"""Shared simulation test cases, run against every physics backend.
+
+The gripper is the test fixture ``tests/fixtures/two_finger_gripper.urdf`` (root link =
+wrist, approach axis +z, q = [left, right] opening of each finger).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mantra.objects import get_object
+
+GRIPPER = str(Path(__file__).parent / "fixtures" / "two_finger_gripper.urdf")
+DOWN = [1.0, 0.0, 0.0, 0.0]  # wrist z axis pointing down: a top grasp
+OPEN, CLOSED = [0.045, 0.045], [0.0, 0.0]
+
+
+def box_scene(cls):
+    b = cls()
+    b.reset()
+    oid = b.load_object(get_object("box_050_050_050"))
+    b.load_hand(GRIPPER, [0, 0, 0.3, *DOWN])
+    return b, oid
+
+
+def top_grasp(x: float = 0.0, y: float = 0.0, wrist_z: float = 0.1):
+    """Reach from 15 cm above down to ``wrist_z`` (fingertips 1 cm above the table)."""
+    return [([x, y, wrist_z + 0.15, *DOWN], OPEN), ([x, y, wrist_z, *DOWN], OPEN)]
+
+
+def check_box_grasp_lifts(cls):
+    b, oid = box_scene(cls)
+    z0 = b.get_object_pose(oid)[2]
+    out = b.execute_grasp(top_grasp(), CLOSED)
+    assert out.success, out
+    assert out.reason == ""
+    assert 0.15 < out.lift_height_achieved < 0.25
+    assert b.get_object_pose(oid)[2] > z0 + 0.15
+    assert out.n_contacts_closed > 0 and out.n_contacts_end > 0
+    assert out.slip < 0.01
+    assert 0.0 <= out.max_penetration < 0.01
+    assert out.sim_time_s > 2.0  # at least the 2 s hold
+    return out
+
+
+def check_empty_grasp_fails(cls):
+    b, oid = box_scene(cls)
+    out = b.execute_grasp(top_grasp(x=0.2), CLOSED)  # 20 cm beside the box
+    assert not out.success
+    assert out.n_contacts_closed == 0
+    assert "did not touch" in out.reason
+    assert abs(out.lift_height_achieved) < 0.005
+    return out
+
+
+def check_push_moves_box(cls):
+    b = cls()
+    b.reset()
+    oid = b.load_object(get_object("box_050_050_050"))
+    p0 = b.get_object_pose(oid)
+    traj = b.push(oid, [1, 0, 0], [-0.025, 0, 0.02], distance=0.05, speed=0.1)
+    assert traj.ndim == 2 and traj.shape[1] == 7 and len(traj) > 10
+    moved = traj[-1, :3] - p0[:3]
+    assert 0.02 < moved[0] < 0.08, moved  # pushed forward, by about the push distance
+    assert abs(moved[1]) < 0.02
+    assert len(b.scene_meshes()) == 2  # the pusher is gone again: table + box
+
+
+def check_scene_meshes(cls):
+    b, oid = box_scene(cls)
+    meshes = b.scene_meshes()
+    assert len(meshes) == 1 + 1 + 3  # table, box, palm + 2 fingers
+    V_box = meshes[1][0]
+    np.testing.assert_allclose(V_box.min(0), [-0.025, -0.025, 0.0], atol=2e-3)
+    np.testing.assert_allclose(V_box.max(0), [0.025, 0.025, 0.05], atol=2e-3)
+    table_top = meshes[0][0][:, 2].max()
+    assert abs(table_top) < 1e-9
