@@ -106,6 +106,10 @@ class DepthCamera(BaseSensor):
         The margin is 5 sigma_d, so noisy table points are removed too.
     renderer : {"raycast", "pybullet"}, default "raycast"
         ``pybullet`` uses ``getCameraImage`` with the TINY renderer (pybullet backend only).
+    workspace_center, workspace_radius : [x, y] and float, default [0, 0] and 0.25
+        Point clouds keep points within this horizontal distance (m) of the centre
+        (``None``: no crop). Far table points seen at grazing angles move up by the
+        depth gradient times the lateral shift, so table removal alone leaves them.
     """
 
     name: ClassVar[str] = "depth_camera"
@@ -130,6 +134,8 @@ class DepthCamera(BaseSensor):
         table_height: float = 0.0
         table_margin: float = Field(0.005, ge=0)
         renderer: Literal["raycast", "pybullet"] = "raycast"
+        workspace_center: list[float] = Field(default_factory=lambda: [0.0, 0.0])
+        workspace_radius: float | None = Field(0.25, gt=0)
 
         @field_validator("pose")
         @classmethod
@@ -274,8 +280,12 @@ class DepthCamera(BaseSensor):
         return transform_points(self._pose(pose), pts)
 
     def _filter(self, pts: np.ndarray) -> np.ndarray:
-        if self.params.remove_table and len(pts):
-            pts = pts[pts[:, 2] >= self.params.table_height + self.params.table_margin]
+        p = self.params
+        if p.remove_table and len(pts):
+            pts = pts[pts[:, 2] >= p.table_height + p.table_margin]
+        if p.workspace_radius is not None and len(pts):
+            c = np.asarray(p.workspace_center, dtype=float)[:2]
+            pts = pts[np.linalg.norm(pts[:, :2] - c, axis=1) <= p.workspace_radius]
         return pts
 
     def capture_depth(self, source: Any, pose: Any = None, rng: Any = None) -> DepthImage:
