@@ -172,8 +172,8 @@ def read_urdf_geometry(path: str | Path, scale: float = 1.0) -> UrdfGeometry:
         lk.mass = float(m.get("value", 0)) if m is not None else 0.0
         io = el.find("inertial/origin")
         if io is not None:
-            c = _floats(io.get("xyz"), 3)
-            lk.com = (c[0] * scale, c[1] * scale, c[2] * scale)
+            xyz = _floats(io.get("xyz"), 3)
+            lk.com = (xyz[0] * scale, xyz[1] * scale, xyz[2] * scale)
         links[lk.name] = lk
     joints = []
     children = set()
@@ -282,8 +282,8 @@ def hull_inertia(V: np.ndarray, mass: float) -> tuple[np.ndarray, np.ndarray]:
     if hull.volume <= 1e-12:
         raise BackendError("object geometry has zero volume; cannot compute its inertia")
     hull.density = mass / hull.volume
-    I = np.asarray(hull.moment_inertia)
-    return np.asarray(hull.center_mass, dtype=float), np.clip(np.diag(I), 1e-9, None)
+    inertia = np.asarray(hull.moment_inertia)
+    return np.asarray(hull.center_mass, dtype=float), np.clip(np.diag(inertia), 1e-9, None)
 
 
 def transform_mesh(pose: np.ndarray, V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -318,7 +318,7 @@ def mesh_object_urdf(mesh_path: str | Path, cache_dir: str | Path | None = None)
     mesh = Path(mesh_path).resolve()
     if not mesh.is_file():
         raise BackendError(f"mesh file {str(mesh)!r} does not exist")
-    base = Path(cache_dir or os.environ.get("MANTRA_CACHE", Path.home() / ".cache" / "mantra"))
+    base = Path(cache_dir or os.environ.get("MANTRA_CACHE") or Path.home() / ".cache" / "mantra")
     out_dir = base / "mesh_urdfs"
     out_dir.mkdir(parents=True, exist_ok=True)
     key = hashlib.sha1(str(mesh).encode()).hexdigest()[:12]
@@ -338,8 +338,8 @@ def mesh_object_urdf(mesh_path: str | Path, cache_dir: str | Path | None = None)
 
 
 def collision_only_urdf(path: str | Path, cache_dir: str | Path | None = None) -> Path:
-    """A copy of the URDF at ``path`` without ``<visual>`` elements and with absolute
-    mesh paths, written into the cache.
+    """A copy of the URDF at ``path`` without ``<visual>`` and ``<mimic>`` elements and
+    with absolute mesh paths, written into the cache.
 
     For engines whose URDF loader needs a rendering device to build visuals (SAPIEN
     without Vulkan); mantra renders depth from its own meshes, so nothing is lost.
@@ -353,10 +353,16 @@ def collision_only_urdf(path: str | Path, cache_dir: str | Path | None = None) -
     for link in root.findall("link"):
         for v in link.findall("visual"):
             link.remove(v)
+    # mantra drives every joint explicitly (q has no hidden coupling, like pybullet,
+    # which ignores <mimic>); SAPIEN turns mimic tags into constraints that fight the
+    # joint drives and blow up (DLR/HIT II), so they are dropped
+    for joint in root.findall("joint"):
+        for m in joint.findall("mimic"):
+            joint.remove(m)
         for m in link.iter("mesh"):
             m.set("filename", _resolve_mesh(m.get("filename", ""), src.parent))
     text = ET.tostring(root, encoding="unicode")
-    base = Path(cache_dir or os.environ.get("MANTRA_CACHE", Path.home() / ".cache" / "mantra"))
+    base = Path(cache_dir or os.environ.get("MANTRA_CACHE") or Path.home() / ".cache" / "mantra")
     out_dir = base / "collision_urdfs"
     out_dir.mkdir(parents=True, exist_ok=True)
     key = hashlib.sha1((str(src) + text).encode()).hexdigest()[:12]

@@ -149,6 +149,15 @@ def finite_pose(pose: Any, what: str = "pose") -> Pose:
     return a
 
 
+def hand_source(hand: Any, joint_names: list[str] | None) -> tuple[str, list[str] | None]:
+    """``(urdf_path, joint_names)`` from a URDF path or a hand component (anything with
+    ``urdf_path`` and ``joint_names``, e.g. ``registry.get("hand", "wsg50")()``)."""
+    if hasattr(hand, "urdf_path"):
+        names = joint_names if joint_names is not None else list(hand.joint_names)
+        return str(hand.urdf_path), names
+    return str(hand), joint_names
+
+
 def _as_waypoints(trajectory: Any, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
     """``[(pose (7,), q (n,)), ...]`` or ``(poses (W, 7), qs (W, n))`` -> two arrays."""
     from mantra.geometry.se3 import validate_poses
@@ -234,11 +243,12 @@ class SimulationBackend(BaseBackend):
         collision geometry -> :class:`BackendError`."""
 
     @abstractmethod
-    def load_hand(self, urdf_path: str, base_pose: Any,
+    def load_hand(self, urdf_path: Any, base_pose: Any,
                   joint_names: list[str] | None = None) -> HandHandle:
         """Add the free-floating hand (replacing any previous one) with its root at
         ``base_pose``; ``joint_names`` fixes the order of ``q`` (default: URDF order of
-        the movable joints)."""
+        the movable joints). ``urdf_path`` may also be a hand component: its
+        ``urdf_path`` and ``joint_names`` are used."""
 
     @abstractmethod
     def set_hand_configuration(self, q: Any) -> None:

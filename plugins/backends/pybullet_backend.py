@@ -29,7 +29,13 @@ from mantra.geometry.urdf_geometry import (
     table_mesh,
     transform_mesh,
 )
-from mantra.interfaces.backend import HandHandle, ObjectSpec, SimulationBackend, finite_pose
+from mantra.interfaces.backend import (
+    HandHandle,
+    ObjectSpec,
+    SimulationBackend,
+    finite_pose,
+    hand_source,
+)
 
 
 @dataclass
@@ -209,8 +215,9 @@ class PybulletBackend(SimulationBackend):
         self.set_object_pose(body, pose)
         return body
 
-    def load_hand(self, urdf_path: str, base_pose: Any,
+    def load_hand(self, urdf_path: Any, base_pose: Any,
                   joint_names: list[str] | None = None) -> HandHandle:
+        urdf_path, joint_names = hand_source(urdf_path, joint_names)
         geom = read_urdf_geometry(urdf_path)
         if not geom.has_collision():
             raise BackendError(f"hand {urdf_path!r} has no collision geometry")
@@ -277,7 +284,7 @@ class PybulletBackend(SimulationBackend):
     def set_hand_configuration(self, q: Any) -> None:
         h = self._need_hand()
         a = self._q(q)
-        for j, v in zip(self._hand_joint_idx, a):
+        for j, v in zip(self._hand_joint_idx, a, strict=True):
             pb.resetJointState(h.body, j, float(v), 0.0, physicsClientId=self.client)
         self._apply_q_target(a)
 

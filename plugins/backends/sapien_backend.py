@@ -37,7 +37,13 @@ from mantra.geometry.urdf_geometry import (
     table_mesh,
     transform_mesh,
 )
-from mantra.interfaces.backend import HandHandle, ObjectSpec, SimulationBackend, finite_pose
+from mantra.interfaces.backend import (
+    HandHandle,
+    ObjectSpec,
+    SimulationBackend,
+    finite_pose,
+    hand_source,
+)
 
 # SAPIEN cylinders lie along x; URDF cylinders along z: rotate +90 deg about y
 _X_TO_Z = np.array([0.0, 0.0, 0.0, 0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)])
@@ -246,8 +252,9 @@ class SapienBackend(SimulationBackend):
         self._objects.append(bid)
         return bid
 
-    def load_hand(self, urdf_path: str, base_pose: Any,
+    def load_hand(self, urdf_path: Any, base_pose: Any,
                   joint_names: list[str] | None = None) -> HandHandle:
+        urdf_path, joint_names = hand_source(urdf_path, joint_names)
         geom = read_urdf_geometry(urdf_path)
         if not geom.has_collision():
             raise BackendError(f"hand {urdf_path!r} has no collision geometry")
@@ -277,7 +284,7 @@ class SapienBackend(SimulationBackend):
                         else self.params.default_effort for n in order])
         k = self.params.joint_stiffness
         self._joints = [active[n] for n in order]
-        for j, n, e in zip(self._joints, order, eff):
+        for j, n, e in zip(self._joints, order, eff, strict=True):
             j.set_drive_property(k, 0.1 * k ** 0.5 * 4, float(e), "force")
             if math.isfinite(info[n].velocity) and info[n].velocity > 0:
                 j.set_max_velocity(float(info[n].velocity))
@@ -333,7 +340,7 @@ class SapienBackend(SimulationBackend):
         full = np.asarray(self._articulation.get_qpos(), dtype=float).copy()
         active = self._articulation.get_active_joints()
         index = {j.name: i for i, j in enumerate(active)}
-        for j, v in zip(self._joints, q):
+        for j, v in zip(self._joints, q, strict=True):
             full[index[j.name]] = v
         return full
 
@@ -344,7 +351,7 @@ class SapienBackend(SimulationBackend):
         self._apply_q_target(a)
 
     def _apply_q_target(self, q: np.ndarray) -> None:
-        for j, v in zip(self._joints, q):
+        for j, v in zip(self._joints, q, strict=True):
             j.set_drive_target(float(v))
         self._q_target = q.copy()
 

@@ -5,7 +5,6 @@ import pytest
 
 pytest.importorskip("sapien")
 
-import pybullet as pb  # noqa: E402
 import sim_cases  # noqa: E402
 
 import mantra  # noqa: E402
