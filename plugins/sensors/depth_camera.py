@@ -159,11 +159,17 @@ class DepthCamera(BaseSensor):
         return finite_pose(self.params.pose if pose is None else pose, "camera pose")
 
     def _rays_cam(self) -> np.ndarray:
-        """Ray directions in the camera frame with unit z (so ray t = depth z)."""
-        p, K = self.params, self.K
-        u, v = np.meshgrid(np.arange(p.width), np.arange(p.height))
-        return np.stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1],
-                         np.ones_like(u, dtype=float)], axis=-1)
+        """Ray directions ``(h, w, 3)`` in the camera frame with unit z (so the ray
+        parameter t is the depth z); computed once (params are frozen)."""
+        rays = getattr(self, "_rays_cache", None)
+        if rays is None:
+            p, K = self.params, self.K
+            u, v = np.meshgrid(np.arange(p.width), np.arange(p.height))
+            rays = np.stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1],
+                             np.ones_like(u, dtype=float)], axis=-1)
+            rays.setflags(write=False)
+            self._rays_cache = rays
+        return rays
 
     # -- rendering ------------------------------------------------------------------
 
@@ -194,10 +200,12 @@ class DepthCamera(BaseSensor):
                 f"the camera at {np.round(T[:3], 4).tolist()} is inside an object of the "
                 "scene; move it outside (e.g. further from the object)"
             )
-        R = Rotation.from_quat(T[3:]).as_matrix()
-        d = self._rays_cam() @ R.T
-        rays = np.concatenate([np.broadcast_to(T[:3], d.shape), d], axis=-1)
-        hit = scene.cast_rays(o3d.core.Tensor(rays.astype(np.float32)))
+        R = Rotation.from_quat(T[3:]).as_matrix().astype(np.float32)
+        d = self._rays_cam().astype(np.float32) @ R.T
+        rays = np.empty(d.shape[:2] + (6,), dtype=np.float32)
+        rays[..., :3] = T[:3]
+        rays[..., 3:] = d
+        hit = scene.cast_rays(o3d.core.Tensor(rays))
         z = hit["t_hit"].numpy().astype(float)
         return self._clip(z)
 
