@@ -14,8 +14,11 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
-import pybullet as pb
 from pydantic import Field
+
+from mantra.plugins.backends.quiet_import import import_pybullet
+
+pb = import_pybullet()
 
 from mantra import Params, hookimpl
 from mantra.errors import BackendError, ValidationError

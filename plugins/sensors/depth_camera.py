@@ -214,7 +214,9 @@ class DepthCamera(BaseSensor):
         return z
 
     def _render_pybullet(self, source: Any, T: np.ndarray) -> np.ndarray:
-        import pybullet as pb
+        from mantra.plugins.backends.quiet_import import import_pybullet
+
+        pb = import_pybullet()
         from scipy.spatial.transform import Rotation
 
         client = getattr(source, "client", None)
