@@ -77,3 +77,23 @@ def check_scene_meshes(cls):
     np.testing.assert_allclose(V_box.max(0), [0.025, 0.025, 0.05], atol=2e-3)
     table_top = meshes[0][0][:, 2].max()
     assert abs(table_top) < 1e-9
+
+
+def check_mesh_object_loads(cls):
+    """An ObjectSpec naming a mesh file (no URDF) loads with its mass and friction."""
+    import pybullet_data
+
+    from mantra.interfaces.backend import ObjectSpec
+
+    path = Path(pybullet_data.getDataPath()) / "cube.obj"  # a 1 m cube, scaled to 4 cm
+    spec = ObjectSpec(id="cube_mesh", path=str(path), scale=0.04, mass=0.05, friction=0.7,
+                      pose=[0.0, 0.0, 0.021, 0, 0, 0, 1])
+    assert spec.kind == "mesh"
+    b = cls()
+    b.reset()
+    oid = b.load_object(spec)
+    b.step(120)
+    p = b.get_object_pose(oid)
+    assert abs(p[2] - 0.02) < 2e-3, p  # resting on the table (pybullet: +1 mm margin)
+    V = b.scene_meshes()[1][0]
+    np.testing.assert_allclose(V.max(0) - V.min(0), [0.04, 0.04, 0.04], atol=1e-3)

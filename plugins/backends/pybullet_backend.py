@@ -16,10 +16,6 @@ from typing import Any, ClassVar
 import numpy as np
 from pydantic import Field
 
-from mantra.plugins.backends.quiet_import import import_pybullet
-
-pb = import_pybullet()
-
 from mantra import Params, hookimpl
 from mantra.errors import BackendError, ValidationError
 from mantra.geometry.se3 import compose, inverse
@@ -39,6 +35,9 @@ from mantra.interfaces.backend import (
     finite_pose,
     hand_source,
 )
+from mantra.plugins.backends.quiet_import import import_pybullet
+
+pb = import_pybullet()
 
 
 @dataclass

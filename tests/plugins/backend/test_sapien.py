@@ -65,3 +65,7 @@ def test_hand_follows_target():
     b.step(240)
     np.testing.assert_allclose(b.get_hand_pose()[:3], target[:3], atol=2e-3)
     np.testing.assert_allclose(b.get_hand_configuration(), [0.02, 0.02], atol=2e-3)
+
+
+def test_mesh_object_loads():
+    sim_cases.check_mesh_object_loads(Sapien)
