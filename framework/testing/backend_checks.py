@@ -134,3 +134,25 @@ def check_backend_missing_file_error(cls: type) -> None:
                 raise AssertionError(f"loading {path.name} did not raise BackendError")
     assert b.object_ids == []
     b.close()
+
+
+@register_check("backend")
+def check_backend_reset_forgets_history(cls: type) -> None:
+    """After ``reset()`` a backend behaves like a fresh one (campaign workers reuse one
+    backend for many trials; results must not depend on which trials came before)."""
+    if not _sim(cls):
+        return
+    b, oid = _scene(cls)
+    _actions(b, oid)
+    fresh = _snapshot(b, oid)
+    b.close()
+    b2, oid2 = _scene(cls)
+    b2.step(123)  # some unrelated history ...
+    b2.reset()  # ... forgotten
+    from mantra.objects import get_object
+
+    spec = get_object(_BOX)
+    oid2 = b2.load_object(spec.model_copy(update={"pose": [0.01, 0.0, 0.08, 0.1, 0.2, 0.0, 1.0]}))
+    _actions(b2, oid2)
+    assert np.array_equal(_snapshot(b2, oid2), fresh), "results depend on history before reset()"
+    b2.close()

@@ -129,6 +129,11 @@ class PybulletBackend(SimulationBackend):
         if c is None:
             self._cid = pb.connect(pb.DIRECT)
             c = self._cid
+        for sid in self._saved:  # free the snapshots of the old scene
+            try:
+                pb.removeState(sid, physicsClientId=c)
+            except pb.error:
+                pass
         pb.resetSimulation(physicsClientId=c)
         pb.setGravity(0, 0, self.params.gravity, physicsClientId=c)
         pb.setPhysicsEngineParameter(
