@@ -97,3 +97,19 @@ def check_mesh_object_loads(cls):
     assert abs(p[2] - 0.02) < 2e-3, p  # resting on the table (pybullet: +1 mm margin)
     V = b.scene_meshes()[1][0]
     np.testing.assert_allclose(V.max(0) - V.min(0), [0.04, 0.04, 0.04], atol=1e-3)
+
+
+class _HandLike:
+    """Stands in for a hand component: only ``urdf_path`` and ``joint_names`` are used."""
+
+    urdf_path = GRIPPER
+    joint_names = ["right_finger_joint", "left_finger_joint"]
+
+
+def check_load_hand_from_component(cls):
+    b = cls()
+    b.reset()
+    h = b.load_hand(_HandLike(), [0, 0, 0.3, *DOWN])
+    assert h.joint_names == ("right_finger_joint", "left_finger_joint")
+    np.testing.assert_allclose(h.effort, [40.0, 40.0])
+    np.testing.assert_allclose(h.upper, [0.05, 0.05])

@@ -70,3 +70,7 @@ def test_hand_follows_target():
 
 def test_mesh_object_loads():
     sim_cases.check_mesh_object_loads(Pybullet)
+
+
+def test_load_hand_from_component():
+    sim_cases.check_load_hand_from_component(Pybullet)
