@@ -133,3 +133,22 @@ def test_backend_scene_and_pybullet_renderer_agree():
     assert both.sum() > 1000
     assert (np.isfinite(z_ray) == np.isfinite(z_pb)).mean() > 0.98
     assert np.median(np.abs(z_ray - z_pb)[both]) < 0.003
+
+
+@pytest.mark.sim
+def test_both_backends_render_the_same_scene():
+    pytest.importorskip("pybullet")
+    pytest.importorskip("sapien")
+    from mantra.objects import get_object
+
+    pose = thesis_views([0, 0, 0.04])[1]
+    cam = DepthCamera(width=160, height=120, fx=130, fy=130, noise=False)
+    depths = []
+    for name in ("pybullet", "sapien"):
+        b = mantra.registry.get("backend", name)()
+        b.reset()
+        b.load_object(get_object("mug"))
+        depths.append(cam.render_depth(b, pose))
+    a, c = depths
+    np.testing.assert_array_equal(np.isfinite(a), np.isfinite(c))
+    np.testing.assert_allclose(a[np.isfinite(a)], c[np.isfinite(c)], atol=1e-5)
