@@ -39,6 +39,9 @@ def check_box_grasp_lifts(cls):
     assert 0.15 < out.lift_height_achieved < 0.25
     assert b.get_object_pose(oid)[2] > z0 + 0.15
     assert out.n_contacts_closed > 0 and out.n_contacts_end > 0
+    assert len(out.contacts_end) == out.n_contacts_end
+    assert all(c[4] >= 0 for c in out.contacts_end)
+    assert set(out.to_dict()) >= {"success", "slip", "max_penetration", "reason"}
     assert out.slip < 0.01
     assert 0.0 <= out.max_penetration < 0.01
     assert out.sim_time_s > 2.0  # at least the 2 s hold

@@ -106,6 +106,9 @@ class GraspOutcome:
         Why a grasp failed (``""`` on success).
     sim_time_s, wall_time_s : float
         Simulated and wall-clock duration of the execution.
+    final_object_pose : list of 7 floats
+    contacts_end : list of [x, y, z, penetration, normal force]
+        Hand-object contact points at the end of the hold (world frame).
     """
 
     success: bool
@@ -118,6 +121,7 @@ class GraspOutcome:
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0
     final_object_pose: list[float] = field(default_factory=list)
+    contacts_end: list[list[float]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         from dataclasses import asdict
@@ -413,7 +417,8 @@ class SimulationBackend(BaseBackend):
         self._follow([up], qc, qc, hold_s, track, every=16)  # hold
         self._check_finite("the lift")
         obj = self.get_object_pose(object_id)
-        n_end = len(self.contacts(h.body, object_id))
+        c_end = self.contacts(h.body, object_id)
+        n_end = len(c_end)
         rel_end = compose(inverse(self.get_hand_pose()), obj)
         lifted = float(obj[2]) - z0
         slip = float(np.linalg.norm(rel_end[:3] - rel_closed[:3]))
@@ -431,6 +436,7 @@ class SimulationBackend(BaseBackend):
             n_contacts_end=n_end, slip=slip, max_penetration=track["max_penetration"],
             reason=reason, sim_time_s=n_steps * self.timestep,
             wall_time_s=time.perf_counter() - t0, final_object_pose=[float(x) for x in obj],
+            contacts_end=[[float(x) for x in row] for row in c_end],
         )
 
     @abstractmethod
