@@ -223,7 +223,9 @@ class BaseBackend(Component):
         """Restore a snapshot taken by :meth:`get_state`.
 
         For simulators, a restored snapshot determines the future: the same actions
-        after ``set_state(s)`` give bit-identical states every time.
+        after ``set_state(s)`` give bit-identical states every time. They may differ
+        slightly (~1e-6 m in PyBullet, ~1e-5 m in SAPIEN) from a run that never
+        restored, because engine solver caches are not part of a snapshot.
         """
 
     def close(self) -> None:

@@ -54,7 +54,6 @@ class PybulletState:
 
     engine_state: int
     bodies: tuple[int, ...]
-    arrays: dict[str, np.ndarray]
     hand_target: np.ndarray | None
     q_target: np.ndarray | None
     n_steps: int
@@ -388,22 +387,11 @@ class PybulletBackend(SimulationBackend):
                     f"{self._n_steps}; reduce the timestep or check masses/penetrations"
                 )
 
-    def _arrays(self) -> dict[str, np.ndarray]:
-        c = self.client
-        out = {}
-        for body in sorted(self._bodies):
-            pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-            lin, ang = pb.getBaseVelocity(body, physicsClientId=c)
-            js = [pb.getJointState(body, j, physicsClientId=c)[:2]
-                  for j in range(pb.getNumJoints(body, physicsClientId=c))]
-            out[f"body{body}"] = np.array([*pos, *orn, *lin, *ang, *np.ravel(js)])
-        return out
-
     def get_state(self) -> PybulletState:
         sid = pb.saveState(physicsClientId=self.client)
         self._saved.append(sid)
         return PybulletState(
-            sid, tuple(sorted(self._bodies)), self._arrays(),
+            sid, tuple(sorted(self._bodies)),
             None if self._hand_target is None else self._hand_target.copy(),
             None if self._q_target is None else self._q_target.copy(), self._n_steps,
         )
