@@ -116,3 +116,16 @@ def check_load_hand_from_component(cls):
     assert h.joint_names == ("right_finger_joint", "left_finger_joint")
     np.testing.assert_allclose(h.effort, [40.0, 40.0])
     np.testing.assert_allclose(h.upper, [0.05, 0.05])
+
+
+def check_grasp_trial(cls):
+    from mantra.interfaces.backend import ObjectSpec
+
+    b = cls()
+    ok = b.grasp_trial(get_object("box_050_050_050"), GRIPPER, top_grasp(), CLOSED)
+    assert ok.success and not ok.error, ok
+    again = b.grasp_trial(get_object("box_050_050_050"), GRIPPER, top_grasp(), CLOSED)
+    assert again.final_object_pose == ok.final_object_pose  # trials are reproducible
+    bad = b.grasp_trial(ObjectSpec(id="gone", path="/no/such/object.urdf"), GRIPPER,
+                        top_grasp(), CLOSED)
+    assert not bad.success and bad.error and "does not exist" in bad.reason

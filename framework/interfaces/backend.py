@@ -109,6 +109,9 @@ class GraspOutcome:
     final_object_pose : list of 7 floats
     contacts_end : list of [x, y, z, penetration, normal force]
         Hand-object contact points at the end of the hold (world frame).
+    error : bool
+        The trial could not run (bad object file, exploding simulation...); ``reason``
+        holds the error message (see :meth:`SimulationBackend.grasp_trial`).
     """
 
     success: bool
@@ -122,6 +125,7 @@ class GraspOutcome:
     wall_time_s: float = 0.0
     final_object_pose: list[float] = field(default_factory=list)
     contacts_end: list[list[float]] = field(default_factory=list)
+    error: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         from dataclasses import asdict
@@ -440,6 +444,35 @@ class SimulationBackend(BaseBackend):
             wall_time_s=time.perf_counter() - t0, final_object_pose=[float(x) for x in obj],
             contacts_end=[[float(x) for x in row] for row in c_end],
         )
+
+    def grasp_trial(self, spec: ObjectSpec, hand: Any, trajectory: Any, q_close: Any,
+                    **kwargs: Any) -> GraspOutcome:
+        """One campaign trial: empty the scene, place ``spec`` at its rest pose, load
+        ``hand`` (URDF path or hand component) at the first waypoint and
+        :meth:`execute_grasp`.
+
+        A :class:`BackendError` (missing or collision-less object file, exploding
+        simulation) does not propagate: it becomes a failed outcome with
+        ``error=True`` and the message as ``reason``, so a campaign records the trial
+        and goes on. Invalid arguments (``ValidationError``) still raise.
+        """
+        t0 = time.perf_counter()
+        try:
+            self.reset()
+            self.load_object(spec)
+            names = None
+            if hasattr(hand, "joint_names"):
+                names = list(hand.joint_names)
+            P, _ = _as_waypoints(trajectory, len(names) if names is not None else
+                                 np.asarray(q_close).reshape(-1).shape[0])
+            self.load_hand(hand, P[0], names)
+            return self.execute_grasp(trajectory, q_close, **kwargs)
+        except BackendError as exc:
+            return GraspOutcome(
+                success=False, lift_height_achieved=0.0, n_contacts_closed=0,
+                n_contacts_end=0, slip=0.0, max_penetration=0.0, reason=str(exc),
+                wall_time_s=time.perf_counter() - t0, error=True,
+            )
 
     @abstractmethod
     def _load_pusher(self, radius: float, height: float, pose: Pose) -> int:

@@ -74,3 +74,7 @@ def test_mesh_object_loads():
 
 def test_load_hand_from_component():
     sim_cases.check_load_hand_from_component(Pybullet)
+
+
+def test_grasp_trial():
+    sim_cases.check_grasp_trial(Pybullet)

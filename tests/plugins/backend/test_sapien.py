@@ -73,3 +73,7 @@ def test_mesh_object_loads():
 
 def test_load_hand_from_component():
     sim_cases.check_load_hand_from_component(Sapien)
+
+
+def test_grasp_trial():
+    sim_cases.check_grasp_trial(Sapien)
