@@ -81,3 +81,15 @@ def test_rest_poses_are_stable(backend, object_id):
     p = b.get_object_pose(oid)
     assert np.linalg.norm(p[:3] - np.asarray(s.pose[:3])) < 0.003, (object_id, p, s.pose)
     b.close()
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_generated_manifest_reproduces_the_shipped_one(tmp_path):
+    pytest.importorskip("pybullet")
+    from mantra.objects import generate_manifest
+
+    out = generate_manifest(tmp_path / "manifest.yaml")
+    fresh = yaml.safe_load(out.read_text())
+    shipped = yaml.safe_load((objects_dir() / "manifest.yaml").read_text())
+    assert fresh == shipped

@@ -65,6 +65,9 @@ def test_lateral_noise_matches_sigma_p():
     dz = (cam.add_noise(z, rng=1) - z)[:, 5:-5] / a  # away from the clipped borders
     assert abs(dz.mean()) < 0.02
     assert dz.std() == pytest.approx(1.0, rel=0.03)
+    zv = 0.5 + a * np.arange(150)[:, None] * np.ones((1, 200))  # and along v
+    dv = (cam.add_noise(zv, rng=2) - zv)[5:-5, :] / a
+    assert dv.std() == pytest.approx(1.0, rel=0.03)
 
 
 def test_noise_is_seeded():
