@@ -56,7 +56,8 @@ class ExecutorSpec(ComponentSpec):
 
 
 class ObjectSet(_Strict):
-    """Objects from the object manifest (``mantra.objects``)."""
+    """Objects from the object manifest (``mantra.objects``); ``default`` is the built-in
+    set of the thesis protocol."""
 
     manifest: str = "default"
     limit: int | None = Field(None, ge=1)
@@ -182,7 +183,8 @@ def resolve_objects(spec: CampaignSpec) -> list[str]:
         return list(spec.objects)
     from mantra.objects import load_manifest
 
-    objs = [o.id for o in load_manifest(spec.objects.manifest)]
+    manifest = None if spec.objects.manifest == "default" else spec.objects.manifest
+    objs = [o.id for o in load_manifest(manifest)]
     if spec.objects.ids is not None:
         unknown = sorted(set(spec.objects.ids) - set(objs))
         if unknown:
