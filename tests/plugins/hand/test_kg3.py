@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 import mantra
 from mantra.testing import parametrize_with_checks
@@ -50,3 +51,20 @@ def test_finger_link_normals_in_wrist_frame_face_each_other_half_closed():
     inner3 = n3[:, 0] < -0.99
     _, nw3 = hand.link_points_in_wrist(q, "finger_3_distal", p3[inner3], n3[inner3])
     assert np.all(nw3[0, :, 0] > 0)  # the thumb's pad faces +x: the pads oppose
+
+
+@pytest.mark.sim
+def test_three_finger_top_grasp_of_a_box_lifts_it_in_pybullet():
+    from mantra.motion import reach_trajectory
+    from mantra.objects import get_object
+
+    hand = Hand()
+    wrist = np.array([0.0, 0.0, 0.17, 1.0, 0.0, 0.0, 0.0])  # palm 4 cm above the box
+    q_close = hand.actuation_to_joints([0.6, 0.6, 0.6])[0]
+    traj = reach_trajectory(wrist, hand.pregrasp_configuration(), q_close, approach_distance=0.1)
+    backend = mantra.registry.get("backend", "pybullet")()
+    try:
+        out = backend.grasp_trial(get_object("box_050_050_050"), hand, traj[:6], q_close)
+    finally:
+        backend.close()
+    assert out.success, out.reason

@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 import mantra
 from mantra.testing import parametrize_with_checks
@@ -67,3 +68,23 @@ def test_jaw_frames_match_pybullet_wsg50_sdf():
             assert min(np.abs(q_sdf - q_ours).max(), np.abs(q_sdf + q_ours).max()) < 1e-5
     finally:
         pb.disconnect(cid)
+
+
+@pytest.mark.sim
+def test_top_grasp_of_a_box_lifts_it_in_pybullet():
+    from mantra.motion import reach_trajectory
+    from mantra.objects import get_object
+
+    hand = Hand()
+    # wrist +z (approach) pointing down; finger pads end 1 cm above the table
+    wrist = np.array([0.0, 0.0, 0.1635, 1.0, 0.0, 0.0, 0.0])
+    traj = reach_trajectory(wrist, hand.pregrasp_configuration(), hand.grasp_configuration(),
+                            approach_distance=0.1)
+    backend = mantra.registry.get("backend", "pybullet")()
+    try:
+        out = backend.grasp_trial(get_object("box_050_050_050"), hand, traj[:6],
+                                  hand.grasp_configuration())
+    finally:
+        backend.close()
+    assert out.success, out.reason
+    assert out.slip < 0.01 and out.max_penetration < 0.01
