@@ -19,7 +19,7 @@ from mantra.geometry import se3
 def reach_trajectory(wrist_pose: Any, q_pregrasp: Any, q_grasp: Any,
                      approach_distance: float = 0.1, lift_height: float = 0.1, *,
                      n_approach: int = 5, n_close: int = 3, n_lift: int = 3,
-                     ) -> list[tuple[np.ndarray, np.ndarray]]:
+                     reach_only: bool = False) -> list[tuple[np.ndarray, np.ndarray]]:
     """Waypoints ``(wrist pose (7,), hand joints (n_joints,))`` of a reach-to-grasp motion.
 
     1. pre-grasp: ``approach_distance`` back along the wrist's -z, hand at ``q_pregrasp``;
@@ -33,10 +33,14 @@ def reach_trajectory(wrist_pose: Any, q_pregrasp: Any, q_grasp: Any,
         Grasp wrist pose ``[t, qx, qy, qz, qw]`` in the world (or arm base) frame.
     q_pregrasp, q_grasp : array-like of shape (n_joints,)
     approach_distance, lift_height : float, metres, >= 0
+    reach_only : bool, default False
+        Return only stages 1-2 (what a simulation backend's ``execute_grasp`` takes: it
+        closes the hand and lifts by itself).
 
     Returns
     -------
-    list of (pose, q), length ``1 + n_approach + n_close + n_lift``
+    list of (pose, q), length ``1 + n_approach + n_close + n_lift`` (``1 + n_approach``
+    with ``reach_only``)
     """
     W = se3.validate_poses(np.asarray(wrist_pose, dtype=float), "wrist_pose")
     if W.ndim != 1:
@@ -57,6 +61,8 @@ def reach_trajectory(wrist_pose: Any, q_pregrasp: Any, q_grasp: Any,
         p = back.copy()
         p[:3] = (1 - s) * back[:3] + s * W[:3]
         out.append((p, q0.copy()))
+    if reach_only:
+        return out
     for s in np.linspace(0.0, 1.0, n_close + 1)[1:]:
         out.append((W.copy(), (1 - s) * q0 + s * q1))
     for s in np.linspace(0.0, 1.0, n_lift + 1)[1:]:

@@ -61,10 +61,10 @@ def test_three_finger_top_grasp_of_a_box_lifts_it_in_pybullet():
     hand = Hand()
     wrist = np.array([0.0, 0.0, 0.17, 1.0, 0.0, 0.0, 0.0])  # palm 4 cm above the box
     q_close = hand.actuation_to_joints([0.6, 0.6, 0.6])[0]
-    traj = reach_trajectory(wrist, hand.pregrasp_configuration(), q_close, approach_distance=0.1)
+    traj = reach_trajectory(wrist, hand.pregrasp_configuration(), q_close, approach_distance=0.1, reach_only=True)
     backend = mantra.registry.get("backend", "pybullet")()
     try:
-        out = backend.grasp_trial(get_object("box_050_050_050"), hand, traj[:6], q_close)
+        out = backend.grasp_trial(get_object("box_050_050_050"), hand, traj, q_close)
     finally:
         backend.close()
     assert out.success, out.reason

@@ -79,10 +79,10 @@ def test_top_grasp_of_a_box_lifts_it_in_pybullet():
     # wrist +z (approach) pointing down; finger pads end 1 cm above the table
     wrist = np.array([0.0, 0.0, 0.1635, 1.0, 0.0, 0.0, 0.0])
     traj = reach_trajectory(wrist, hand.pregrasp_configuration(), hand.grasp_configuration(),
-                            approach_distance=0.1)
+                            approach_distance=0.1, reach_only=True)
     backend = mantra.registry.get("backend", "pybullet")()
     try:
-        out = backend.grasp_trial(get_object("box_050_050_050"), hand, traj[:6],
+        out = backend.grasp_trial(get_object("box_050_050_050"), hand, traj,
                                   hand.grasp_configuration())
     finally:
         backend.close()
