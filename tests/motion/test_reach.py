@@ -26,7 +26,7 @@ def test_waypoints_of_a_wsg50_grasp():
     assert np.all(np.diff(poses[:6, 2]) < 0) and np.all(np.diff(poses[8:, 2]) > 0)
     reach = reach_trajectory(wrist, hand.pregrasp_configuration(), hand.grasp_configuration(),
                              approach_distance=0.1, reach_only=True)
-    assert len(reach) == 6 and all(np.allclose(a[0], b[0]) for a, b in zip(reach, traj[:6]))
+    assert len(reach) == 6 and all(np.allclose(a[0], b[0]) for a, b in zip(reach, traj[:6], strict=True))
 
 
 def test_bad_input():
