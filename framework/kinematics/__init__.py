@@ -1,6 +1,18 @@
 """Kinematics kernel (thesis chapter 4): URDF parsing, batched FK/Jacobians, IK, arms.
 
 Numpy only at import time; pybullet/pybullet_data/trimesh are imported lazily where needed.
+
+Example::
+
+    from mantra.kinematics import Arm, KinematicTree, parse_urdf
+
+    tree = KinematicTree(parse_urdf("hand.urdf"))      # KinematicsError on a bad file
+    poses = tree.forward_kinematics(q)                 # (B, n_joints) -> (B, n_links, 7)
+    J = tree.jacobian(q, "index_distal")               # (B, 6, n_joints)
+
+    arm = Arm.from_pybullet_data("kuka_iiwa", mount=flange_to_wrist)
+    res = arm.inverse_kinematics(wrist_poses)          # batched Alg. 4: res.q, res.success
+    ok = arm.trajectories_reachable(trajectories)      # (B, n_waypoints, 7) -> (B,) bool
 """
 
 from mantra.kinematics.arm import Arm, TrajectoryReachability
