@@ -91,3 +91,29 @@ def test_link_matrices_agree_with_poses_across_chunks():
     q = hand.sample_configurations(2100, 5)  # more than one FK chunk
     np.testing.assert_allclose(hand.forward_kinematics(q),
                                matrices_to_poses(hand.tree.link_matrices(q)), atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["wsg50", "kg3", "dlr_hit2", "softhand"])
+def test_hand_fk_matches_yourdfpy(name):
+    """A second independent oracle: yourdfpy's FK of the same URDF.
+
+    yourdfpy drives mimic joints from their master, so the configurations come from the
+    synergy map (which honours the mimic relations).
+    """
+    import mantra
+    from mantra.kinematics.tree import matrices_to_poses
+
+    yourdfpy = pytest.importorskip("yourdfpy")
+    hand = mantra.registry.get("hand", name)()
+    robot = yourdfpy.URDF.load(hand.urdf_path, load_meshes=False, build_scene_graph=True)
+    q = hand.actuation_to_joints(np.random.default_rng(0).uniform(size=(5, hand.n_actuated)))
+    ours = hand.forward_kinematics(q)
+    for b in range(len(q)):
+        robot.update_cfg(dict(zip(hand.joint_names, q[b], strict=True)))
+        T = np.stack([robot.get_transform(frame_to=lk, frame_from=hand.base_link)
+                      for lk in hand.link_names])
+        ref = matrices_to_poses(T)
+        np.testing.assert_allclose(ours[b, :, :3], ref[:, :3], atol=1e-9)
+        d = np.minimum(np.abs(ours[b, :, 3:] - ref[:, 3:]).max(-1),
+                       np.abs(ours[b, :, 3:] + ref[:, 3:]).max(-1))
+        assert d.max() < 1e-9
