@@ -11,12 +11,14 @@ Frame conventions shared by all built-in hands (each URDF header restates them):
 
 - the **wrist frame** is the URDF root link frame (the hand base); FK returns every link
   in it;
-- the **approach axis** is +z of the wrist frame (the hand moves along +z towards the
-  object; fingers extend towards +z);
+- the **approach axis** is +z of the wrist frame: the hand moves along +z towards the
+  object (grippers: the fingers point along +z; anthropomorphic hands: +z is the palm
+  normal and the fingers extend along +y);
 - the **palm frame** (:meth:`URDFHand.palm_pose`) is a link rigidly attached to the base,
   at the centre of the palm surface with the same axes as the wrist frame;
-- fingers close towards the palm's z axis; for parallel grippers the closing direction is
-  the +-x axis of the wrist frame (see each URDF header).
+- closing: parallel jaws move along the wrist's x axis (``wsg50``); the KG-3's fingers
+  close towards the z axis; anthropomorphic fingers curl towards +z, in front of the palm
+  (see each URDF header).
 """
 
 from __future__ import annotations
