@@ -118,3 +118,16 @@ def test_joint_weights_and_gain(iiwa):
         iiwa.inverse_kinematics(X, gain=-1.0)
     with pytest.raises(KinematicsError, match="'joint_weights'"):
         iiwa.inverse_kinematics(X, joint_weights=np.ones(3))
+
+
+def test_arm_errors(iiwa):
+    with pytest.raises(KinematicsError, match="available: kuka_iiwa, panda"):
+        Arm.from_pybullet_data("ur5")
+    with pytest.raises(KinematicsError, match="unknown link 'flange'"):
+        Arm(iiwa.urdf_path, "flange")
+    with pytest.raises(KinematicsError, match="mount"):
+        Arm.from_pybullet_data("kuka_iiwa", mount=np.eye(3))
+    with pytest.raises(KinematicsError, match="waypoints"):
+        iiwa.trajectory_reachable(np.zeros((3, 6)))
+    with pytest.raises(KinematicsError, match="NaN"):
+        iiwa.wrist_pose(np.full(7, np.nan))
