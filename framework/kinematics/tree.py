@@ -203,6 +203,14 @@ class KinematicTree:
         self._joint_link = np.array([int(np.flatnonzero(self._qcol == c)[0]) for c in range(nj)],
                                     dtype=int).reshape(nj)
 
+    @classmethod
+    def from_urdf(cls, path: str, end_link: str | None = None, **parse_kwargs: Any,
+                  ) -> KinematicTree:
+        """Parse ``path`` (see :func:`~mantra.kinematics.urdf.parse_urdf`) and build the tree."""
+        from mantra.kinematics.urdf import parse_urdf
+
+        return cls(parse_urdf(path, **parse_kwargs), end_link=end_link)
+
     # -- names ---------------------------------------------------------------------
 
     @property

@@ -32,7 +32,7 @@ def write(tmp_path, text, name="robot.urdf"):
 
 
 def test_good_urdf_parses(tmp_path):
-    tree = KinematicTree(parse_urdf(write(tmp_path, urdf())))
+    tree = KinematicTree.from_urdf(str(write(tmp_path, urdf())))
     assert tree.joint_names == ["j1", "j2"] and tree.link_names == ["base", "l1", "l2"]
     assert np.allclose(tree.joint_limits, [[-1, 1], [0, 0.1]])
 
