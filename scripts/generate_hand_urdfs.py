@@ -45,9 +45,16 @@ class U:
                f'<robot name="{self.name}">\n' + "\n".join(self.parts) + "\n</robot>\n")
         open(OUT + self.name + ".urdf", "w").write(txt)
 
-def box(size, center, rpy=(0, 0, 0)): return ("box", center, rpy, {"size": f(size)})
-def cyl(r, l, center, rpy=(0, 0, 0)): return ("cylinder", center, rpy, {"radius": r, "length": l})
-def sph(r, center): return ("sphere", center, (0, 0, 0), {"radius": r})
+def box(size, center, rpy=(0, 0, 0)):
+    return ("box", center, rpy, {"size": f(size)})
+
+
+def cyl(r, length, center, rpy=(0, 0, 0)):
+    return ("cylinder", center, rpy, {"radius": r, "length": length})
+
+
+def sph(r, center):
+    return ("sphere", center, (0, 0, 0), {"radius": r})
 
 # ---------------------------------------------------------------- WSG 50
 u = U("wsg50", """
@@ -113,9 +120,11 @@ u.write()
 def finger_frame(direction, twist):
     """Finger base rotation: local z along ``direction``, local -x towards the palm normal (+z),
     then rotated by ``twist`` about the finger direction (thumb opposition)."""
-    z = np.asarray(direction, float); z /= np.linalg.norm(z)
+    z = np.asarray(direction, float)
+    z /= np.linalg.norm(z)
     n = np.array([0, 0, 1.0])
-    x = -(n - z * (n @ z)); x /= np.linalg.norm(x)
+    x = -(n - z * (n @ z))
+    x /= np.linalg.norm(x)
     y = np.cross(z, x)
     R = np.stack([x, y, z], 1)
     c, s = math.cos(twist), math.sin(twist)
@@ -133,7 +142,6 @@ def hand(u, fingers, palm_size, r_phalanx, coupled_dip):
         pos = tuple(np.asarray(pos) - off)
         rpy = matrix_to_rpy(R)
         parent = "palm"
-        names = ["abduction", "proximal", "middle", "distal"][: len(lengths) + (1 if abd else 0)]
         if abd:
             u.link(f"{fn}_knuckle", [sph(r_phalanx * 1.05, (0, 0, 0))])
             u.joint(f"{fn}_abduction_joint", "revolute", parent, f"{fn}_knuckle", xyz=pos,
@@ -141,8 +149,8 @@ def hand(u, fingers, palm_size, r_phalanx, coupled_dip):
             parent, xyz, rpyj, lims = f"{fn}_knuckle", (0, 0, 0), (0, 0, 0), lims[1:]
         else:
             xyz, rpyj = pos, rpy
-        segs = ["proximal", "middle", "distal"][-len(lengths):] if len(lengths) < 3 else ["proximal", "middle", "distal"]
-        for k, (seg, L) in enumerate(zip(segs, lengths)):
+        segs = ["proximal", "middle", "distal"][-len(lengths):]
+        for k, (seg, L) in enumerate(zip(segs, lengths, strict=True)):
             r = r_phalanx * (1.0 - 0.1 * k)
             u.link(f"{fn}_{seg}", [cyl(r, L - r, (0, 0, (L - r) / 2)), sph(r, (0, 0, L - r))]
                    if seg == segs[-1] else [cyl(r, L, (0, 0, L / 2))])
@@ -176,7 +184,7 @@ modelled as a 96 x 26 x 110 mm box. Values are rounded; not verified against CAD
 """ + FRAMES)
 lim4 = [(-0.26, 0.26), (0.0, 1.57), (0.0, 1.57), (0.0, 1.57)]
 fingers = []
-for i, (fn, x) in enumerate((("index", 0.034), ("middle", 0.0), ("ring", -0.034))):
+for fn, x in (("index", 0.034), ("middle", 0.0), ("ring", -0.034)):
     fingers.append((fn, (x, 0.11, -0.013), (0, 1, 0), 0.0, (0.055, 0.03, 0.025), lim4, True))
 fingers.append(("little", (-0.06, 0.095, -0.013), (-0.2, 1, 0), 0.0, (0.055, 0.03, 0.025), lim4, True))
 fingers.append(("thumb", (0.055, 0.03, -0.013), (1, 0.6, 0), -0.9, (0.055, 0.03, 0.025), lim4, True))
