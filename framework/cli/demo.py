@@ -1,0 +1,65 @@
+"""``mantra demo``: the main demonstration, end to end, on embedded defaults.
+
+Learn the WSG 50 grasp from the bundled box demonstration, sense a novel object with the
+four simulated depth cameras (noise model on), synthesise grasps (200 candidates, the
+best refined by simulated annealing), execute the best one in PyBullet, and write a
+picture of the contact models and the grasps.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import typer
+
+DEFAULT_OBJECT = "cylinder_030_090"
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("demo")
+    def demo(
+        as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+        object_id: str = typer.Option(DEFAULT_OBJECT, "--object",
+                                      help="object id from the object manifest"),
+        density: str = typer.Option("gmm", help="density of the contact models: gmm or kde"),
+        seed: int = typer.Option(0, help="random seed (noise and synthesis)"),
+        out: str = typer.Option("runs/demo", help="folder for the picture"),
+        no_noise: bool = typer.Option(False, "--no-noise", help="noise-free depth cameras"),
+    ) -> None:
+        """Learn a grasp, sense a novel object, synthesise and execute in simulation."""
+        from rich.console import Console
+
+        from mantra.eval.grasp_trial import run_grasp_trial
+
+        console = Console(stderr=as_json)
+        t0 = time.perf_counter()
+        Path(out).mkdir(parents=True, exist_ok=True)
+        picture = Path(out) / f"demo_{object_id}_{density}.png"
+        with console.status(f"learning from the WSG 50 box demonstration, grasping "
+                            f"{object_id!r} ..."):
+            res = run_grasp_trial(object_id, density=density, noise=not no_noise,
+                                  optimise=True, seed=seed, picture=picture)
+        total = time.perf_counter() - t0
+        syn = sum(res.timings.get(f"time_{k}", 0.0) for k in
+                  ("query_density_s", "sampling_ranking_s", "optimisation_s"))
+        if as_json:
+            print(json.dumps({"success": res.success, "synthesis_s": syn, "total_s": total,
+                              "picture": str(res.picture) if res.picture else None,
+                              "object": object_id, "density": density,
+                              "reason": res.reason, "timings": res.timings}))
+            return
+        verdict = "[green]SUCCESS[/green]" if res.success else f"[red]FAILED[/red] ({res.reason})"
+        console.print(f"grasp of {object_id!r} with {density}: {verdict}")
+        console.print(f"  cloud: {res.n_points} points from 4 cameras; "
+                      f"{res.n_grasps} ranked grasps")
+        if res.best is not None:
+            b = res.best
+            console.print(f"  best grasp: log L = {b.log_value:.2f}, wrist at "
+                          f"[{', '.join(f'{x:.3f}' for x in b.wrist_pose[:3])}]")
+        for k, v in res.timings.items():
+            console.print(f"  {k[5:-2].replace('_', ' '):<18} {v:7.3f} s")
+        console.print(f"  synthesis total    {syn:7.3f} s;  demo total {total:.1f} s")
+        if res.picture:
+            console.print(f"  picture: {res.picture}")

@@ -1,0 +1,217 @@
+"""The grasping trial of the thesis protocol (sections 5.5-5.6, Fig. 5.9 and 5.11).
+
+One trial: learn the grasp model from a demonstration (cached per process: learning is
+offline and not part of the protocol's timings), put a novel object on the table, sense
+it with the 4 fixed depth cameras (with or without the noise model of eq. 5.26), build
+the object model O(v, r), synthesise grasps (200 candidates; the best refined by 100
+simulated-annealing iterations, or none without optimisation), execute the best one in
+the physics engine (reach, close, lift 20 cm, hold 2 s) and report success with a
+runtime breakdown.
+
+The campaign calls :func:`grasp_trial`; ``mantra demo`` calls :func:`run_grasp_trial`.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mantra.errors import ValidationError
+
+#: settings of the thesis protocol; a campaign's ``settings:`` overrides them
+DEFAULTS: dict[str, Any] = {
+    "hand": "wsg50",
+    "demonstration": "wsg50_box",
+    "backend": "pybullet",
+    "n_candidates": 200,
+    "n_iterations": 100,
+    "n_results": 10,
+    "lift_height": 0.2,
+    "hold_s": 2.0,
+    "camera_distance": 0.5,
+    "camera_height": 0.35,
+    "n_views": 4,
+    "feature_radius": 0.01,
+    "table_height": 0.0,
+}
+
+
+@dataclass
+class TrialOutcome:
+    success: bool
+    reason: str
+    timings: dict[str, float]
+    n_points: int
+    n_grasps: int
+    best: Any = None
+    execution: dict[str, Any] = field(default_factory=dict)
+    picture: str | None = None
+
+
+def _demo_path(demo: str) -> str:
+    from mantra.grasp import bundled_demo, bundled_demos
+
+    if Path(demo).suffix in (".yaml", ".yml", ".json") and Path(demo).is_file():
+        return str(demo)
+    names = bundled_demos()
+    if demo not in names:
+        raise ValidationError(
+            f"demonstration {demo!r} is neither a file nor a bundled demonstration; "
+            f"bundled: {', '.join(sorted(names))}"
+        )
+    return str(bundled_demo(demo))
+
+
+@functools.lru_cache(maxsize=8)
+def _learnt(demo: str, density: str, params_json: str) -> Any:
+    from mantra.grasp import learn
+
+    return learn(_demo_path(demo), density=density,
+                 density_params=json.loads(params_json) or None)
+
+
+def learnt_model(demo: str, density: str, density_params: dict[str, Any] | None = None) -> Any:
+    """The grasp model of ``demo`` with ``density``, learnt once per process."""
+    return _learnt(demo, density, json.dumps(density_params or {}, sort_keys=True))
+
+
+def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
+                 distance: float, height: float, n_views: int) -> np.ndarray:
+    """Stitched point cloud ``(N, 3)`` of the scene from ``n_views`` cameras around the
+    object, table removed (thesis 5.6.1)."""
+    from mantra import registry
+    from mantra.plugins.sensors.depth_camera import thesis_views
+
+    center = np.asarray(backend.get_object_pose(object_id), dtype=float)[:3]
+    cam = registry.create("sensor", "depth_camera",
+                          {"noise": bool(noise), "workspace_center": center.tolist()})
+    views = thesis_views(center, distance=distance, height=height, n_views=n_views)
+    return np.asarray(cam.observe(backend, rng, poses=views).points, dtype=float)
+
+
+def run_grasp_trial(object_id: str, *, density: str = "gmm",
+                    density_params: dict[str, Any] | None = None, noise: bool = True,
+                    optimise: bool = True, seed: int = 0, picture: str | Path | None = None,
+                    **settings: Any) -> TrialOutcome:
+    """Sense, synthesise and execute one grasp of object ``object_id``.
+
+    Parameters
+    ----------
+    object_id : str
+        An id of the object manifest (``mantra.objects``).
+    density : str
+        Density plugin of the contact and query models (``gmm`` or ``kde``).
+    noise : bool
+        Apply the depth-camera noise model (eq. 5.26).
+    optimise : bool
+        Refine the candidates by simulated annealing (Alg. 7) or only rank them.
+    seed : int
+        Drives the sensor noise and the synthesis; same seed, same trial.
+    picture : path, optional
+        Write a PNG of the contact likelihoods and the top grasps.
+    **settings
+        Overrides of :data:`DEFAULTS`.
+    """
+    from mantra import registry
+    from mantra.grasp import as_object_model, synthesize
+    from mantra.objects import get_object
+
+    unknown = sorted(set(settings) - set(DEFAULTS))
+    if unknown:
+        raise ValidationError(f"unknown grasp-trial settings {unknown}; allowed: "
+                              f"{', '.join(sorted(DEFAULTS))}")
+    s = {**DEFAULTS, **settings}
+    rng = np.random.default_rng(seed)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    model = learnt_model(s["demonstration"], density, density_params)
+    timings["learning_s"] = time.perf_counter() - t0
+    hand = registry.create("hand", s["hand"], {})
+    spec = get_object(object_id)
+
+    backend = registry.create("backend", s["backend"], {})
+    try:
+        t = time.perf_counter()
+        backend.reset()
+        oid = backend.load_object(spec)
+        cloud = sense_object(backend, oid, noise=noise, rng=rng,
+                             distance=s["camera_distance"], height=s["camera_height"],
+                             n_views=s["n_views"])
+        timings["sensing_s"] = time.perf_counter() - t
+        if len(cloud) < 50:
+            return TrialOutcome(False, f"the cameras saw only {len(cloud)} object points",
+                                _stage_times(timings), len(cloud), 0)
+        t = time.perf_counter()
+        om = as_object_model(cloud, radius=s["feature_radius"])
+        timings["object_model_s"] = time.perf_counter() - t
+        experts = ["contact_query", "hand_configuration",
+                   {"name": "collision", "params": {"table_height": s["table_height"]}}]
+        config = {"n_candidates": s["n_candidates"],
+                  "n_iterations": s["n_iterations"] if optimise else 0,
+                  "n_results": s["n_results"], "lift_height": 0.1}
+        syn: dict[str, float] = {}
+        grasps = synthesize(model, om, hand, experts, config=config, rng=rng, timings=syn)
+        timings.update(syn)
+        if not grasps:
+            return TrialOutcome(False, "every candidate grasp was rejected",
+                                _stage_times(timings), len(cloud), 0)
+        best = grasps[0]
+        traj = (best.trajectory[:2], np.stack([best.pregrasp_joints, best.pregrasp_joints]))
+        t = time.perf_counter()
+        out = backend.grasp_trial(spec, hand, traj, hand.grasp_configuration(),
+                                  lift_height=s["lift_height"], hold_s=s["hold_s"])
+        timings["execution_s"] = time.perf_counter() - t
+    finally:
+        backend.close()
+    pic = None
+    if picture is not None:
+        from mantra.grasp import plot_grasps
+
+        pic = str(plot_grasps(picture, om, model, grasps, hand))
+    return TrialOutcome(bool(out.success), out.reason, _stage_times(timings), len(cloud),
+                        len(grasps), best, out.to_dict(), pic)
+
+
+def _stage_times(t: dict[str, float]) -> dict[str, float]:
+    return {f"time_{k}": float(v) for k, v in t.items() if k != "learning_s"}
+
+
+def grasp_trial(task: Any) -> dict[str, Any]:
+    """Campaign trial function: method params choose the density (``density``,
+    ``density_params``), condition params ``noise`` and ``optimise``; the campaign's
+    settings override :data:`DEFAULTS`."""
+    m, c = task.method, task.condition
+    unknown_m = sorted(set(m) - {"density", "density_params"})
+    unknown_c = sorted(set(c) - {"noise", "optimise"})
+    if unknown_m or unknown_c:
+        raise ValidationError(
+            f"grasp trial: unknown method params {unknown_m} / condition params {unknown_c}; "
+            "methods take density, density_params; conditions take noise, optimise")
+    res = run_grasp_trial(task.key.object, density=m.get("density", "gmm"),
+                          density_params=m.get("density_params"),
+                          noise=bool(c.get("noise", True)),
+                          optimise=bool(c.get("optimise", True)), seed=task.seed,
+                          **task.settings)
+    ex = res.execution
+    metrics: dict[str, Any] = dict(res.timings)
+    metrics.update({"n_points": res.n_points, "n_grasps": res.n_grasps})
+    if res.best is not None:
+        metrics["best_log_value"] = float(res.best.log_value)
+        metrics["wrist_pose"] = [float(x) for x in res.best.wrist_pose]
+    for k in ("lift_height_achieved", "slip", "max_penetration", "n_contacts_closed",
+              "n_contacts_end"):
+        if k in ex:
+            metrics[k] = float(ex[k])
+    metrics["reason"] = res.reason
+    if ex.get("error"):  # the engine failed (missing file, NaN state): not a grasp result
+        raise_backend = ex.get("reason", "backend error")
+        from mantra.errors import BackendError
+
+        raise BackendError(raise_backend)
+    return {"success": res.success, "metrics": metrics}
