@@ -1,140 +1,73 @@
-"""Read the geometry and joint limits of a URDF file, engine-independently.
+"""Link geometry and joint limits of a URDF file, engine-independently.
 
 The simulation backends use this to check a file before an engine sees it (missing
 file, missing mesh, no collision geometry: clear errors instead of an engine crash) and
 to build triangle meshes of every link for the depth camera (``scene_meshes``), so both
-engines render exactly the same surfaces. Only the subset of URDF that describes
-geometry, inertia and joint limits is read; ``package://`` paths are resolved relative
-to the URDF's folder and its parents.
+engines render exactly the same surfaces. The file is parsed by the one URDF parser,
+:func:`mantra.kinematics.urdf.parse_urdf` (with its visual elements and ``package://``
+resolution); this module scales that model and turns its shapes into triangle meshes.
 """
 
 from __future__ import annotations
 
-import math
+import dataclasses
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeAlias
 
 import numpy as np
 
-from mantra.errors import BackendError
+from mantra.errors import BackendError, KinematicsError
+from mantra.kinematics.urdf import Geometry, Joint, Link, parse_urdf, resolve_package_uri
 
-
-@dataclass(frozen=True)
-class Shape:
-    """One ``<visual>`` or ``<collision>`` element.
-
-    ``kind`` is ``box`` (``size``), ``cylinder`` (``radius``, ``length``), ``sphere``
-    (``radius``) or ``mesh`` (``filename``, ``scale``); ``origin`` is the 4x4 pose of
-    the shape in its link frame.
-    """
-
-    kind: str
-    origin: np.ndarray
-    size: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    radius: float = 0.0
-    length: float = 0.0
-    filename: str = ""
-    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
-
-
-@dataclass
-class LinkGeometry:
-    name: str
-    visuals: list[Shape] = field(default_factory=list)
-    collisions: list[Shape] = field(default_factory=list)
-    mass: float = 0.0
-    com: tuple[float, float, float] = (0.0, 0.0, 0.0)  # inertial origin (scaled)
-
-
-@dataclass(frozen=True)
-class JointInfo:
-    name: str
-    type: str
-    parent: str
-    child: str
-    lower: float
-    upper: float
-    effort: float
-    velocity: float
+#: one ``<visual>`` or ``<collision>`` element (the kinematics parser's :class:`Geometry`)
+Shape: TypeAlias = Geometry
+#: a link with its visual/collision shapes, mass and centre of mass
+LinkGeometry: TypeAlias = Link
+#: a joint with its limits
+JointInfo: TypeAlias = Joint
 
 
 @dataclass
 class UrdfGeometry:
-    """Links (in file order), movable joints (in file order) and the root link."""
+    """Links (by name, in file order), joints (in file order) and the root link."""
 
     path: Path
-    links: dict[str, LinkGeometry]
-    joints: list[JointInfo]
+    links: dict[str, Link]
+    joints: list[Joint]
     root: str
 
     @property
-    def movable_joints(self) -> list[JointInfo]:
+    def movable_joints(self) -> list[Joint]:
         return [j for j in self.joints if j.type in ("revolute", "prismatic", "continuous")]
 
     def has_collision(self) -> bool:
         return any(lk.collisions for lk in self.links.values())
 
 
-def _floats(text: str | None, n: int, default: float = 0.0) -> tuple[float, ...]:
-    if not text:
-        return (default,) * n
-    vals = [float(x) for x in text.split()]
-    if len(vals) == 1 and n > 1:
-        vals = vals * n
-    if len(vals) != n:
-        raise ValueError(f"expected {n} numbers, got {text!r}")
-    return tuple(vals)
+def _scaled_shape(g: Geometry, s: float) -> Geometry:
+    origin = g.origin.copy()
+    origin[:3, 3] *= s
+    return dataclasses.replace(
+        g, origin=origin, size=(g.size[0] * s, g.size[1] * s, g.size[2] * s),
+        radius=g.radius * s, length=g.length * s,
+        scale=(g.scale[0] * s, g.scale[1] * s, g.scale[2] * s))
 
 
-def _origin(el: ET.Element | None) -> np.ndarray:
-    from scipy.spatial.transform import Rotation
-
-    T = np.eye(4)
-    if el is None:
-        return T
-    T[:3, 3] = _floats(el.get("xyz"), 3)
-    T[:3, :3] = Rotation.from_euler("xyz", _floats(el.get("rpy"), 3)).as_matrix()
-    return T
+def _scaled_link(lk: Link, s: float) -> Link:
+    return dataclasses.replace(
+        lk, collisions=[_scaled_shape(g, s) for g in lk.collisions],
+        visuals=[_scaled_shape(g, s) for g in lk.visuals],
+        com=(lk.com[0] * s, lk.com[1] * s, lk.com[2] * s))
 
 
-def _resolve_mesh(filename: str, urdf_dir: Path) -> str:
-    name = filename
-    if name.startswith("file://"):
-        name = name[len("file://"):]
-    if name.startswith("package://"):
-        rel = name[len("package://"):]
-        # package://<pkg>/<rest>: try <rest> and <pkg>/<rest> relative to the URDF and parents
-        parts = Path(rel).parts
-        for base in [urdf_dir, *urdf_dir.parents][:4]:
-            for cand in (base / Path(*parts[1:]) if len(parts) > 1 else None, base / rel):
-                if cand is not None and cand.is_file():
-                    return str(cand)
-        return str(urdf_dir / rel)
-    p = Path(name)
-    return str(p if p.is_absolute() else urdf_dir / p)
-
-
-def _shape(el: ET.Element, urdf_dir: Path, scale: float) -> Shape | None:
-    geom = el.find("geometry")
-    if geom is None or len(geom) == 0:
-        return None
-    g = geom[0]
-    T = _origin(el.find("origin"))
-    T[:3, 3] *= scale
-    if g.tag == "box":
-        sx, sy, sz = _floats(g.get("size"), 3)
-        return Shape("box", T, size=(sx * scale, sy * scale, sz * scale))
-    if g.tag == "cylinder":
-        return Shape("cylinder", T, radius=float(g.get("radius", 0)) * scale,
-                     length=float(g.get("length", 0)) * scale)
-    if g.tag == "sphere":
-        return Shape("sphere", T, radius=float(g.get("radius", 0)) * scale)
-    if g.tag == "mesh":
-        fname = _resolve_mesh(g.get("filename", ""), urdf_dir)
-        s = _floats(g.get("scale"), 3, 1.0)
-        return Shape("mesh", T, filename=fname, scale=(s[0] * scale, s[1] * scale, s[2] * scale))
-    return None
+def _scaled_joint(j: Joint, s: float) -> Joint:
+    origin = j.origin.copy()
+    origin[:3, 3] *= s
+    if j.type == "prismatic":
+        return dataclasses.replace(j, origin=origin, lower=j.lower * s, upper=j.upper * s)
+    return dataclasses.replace(j, origin=origin)
 
 
 def read_urdf_geometry(path: str | Path, scale: float = 1.0) -> UrdfGeometry:
@@ -143,7 +76,7 @@ def read_urdf_geometry(path: str | Path, scale: float = 1.0) -> UrdfGeometry:
     Raises
     ------
     BackendError
-        If the file does not exist, is not a URDF, or a mesh it names is missing.
+        If the file does not exist, is not a valid URDF, or a mesh it names is missing.
     """
     p = Path(path)
     if not p.is_file():
@@ -152,60 +85,15 @@ def read_urdf_geometry(path: str | Path, scale: float = 1.0) -> UrdfGeometry:
             f"or mesh file (relative paths are taken from the current directory)"
         )
     try:
-        root = ET.parse(p).getroot()
-    except ET.ParseError as exc:
-        raise BackendError(f"{str(p)!r} is not a valid URDF (XML error: {exc})") from None
-    if root.tag != "robot":
-        raise BackendError(f"{str(p)!r} is not a URDF: root element is <{root.tag}>, not <robot>")
-    links: dict[str, LinkGeometry] = {}
-    for el in root.findall("link"):
-        lk = LinkGeometry(el.get("name", ""))
-        for v in el.findall("visual"):
-            s = _shape(v, p.parent, scale)
-            if s is not None:
-                lk.visuals.append(s)
-        for c in el.findall("collision"):
-            s = _shape(c, p.parent, scale)
-            if s is not None:
-                lk.collisions.append(s)
-        m = el.find("inertial/mass")
-        lk.mass = float(m.get("value", 0)) if m is not None else 0.0
-        io = el.find("inertial/origin")
-        if io is not None:
-            xyz = _floats(io.get("xyz"), 3)
-            lk.com = (xyz[0] * scale, xyz[1] * scale, xyz[2] * scale)
-        links[lk.name] = lk
-    joints = []
-    children = set()
-    for el in root.findall("joint"):
-        lim = el.find("limit")
-        jtype = el.get("type", "fixed")
-        lo, hi = (-math.inf, math.inf) if jtype == "continuous" else (0.0, 0.0)
-        effort, vel = math.inf, math.inf
-        if lim is not None:
-            if jtype != "continuous":
-                lo, hi = float(lim.get("lower", 0)), float(lim.get("upper", 0))
-            effort = float(lim.get("effort", math.inf))
-            vel = float(lim.get("velocity", math.inf))
-        if jtype == "prismatic":
-            lo, hi = lo * scale, hi * scale
-        parent = el.find("parent").get("link", "")  # type: ignore[union-attr]
-        child = el.find("child").get("link", "")  # type: ignore[union-attr]
-        children.add(child)
-        joints.append(JointInfo(el.get("name", ""), jtype, parent, child, lo, hi, effort, vel))
-    roots = [n for n in links if n not in children]
-    if len(roots) != 1:
-        raise BackendError(f"{str(p)!r} must have exactly one root link; found {roots}")
-    for lk in links.values():
-        for s in lk.visuals + lk.collisions:
-            if s.kind == "mesh" and not Path(s.filename).is_file():
-                raise BackendError(
-                    f"mesh {s.filename!r} named by link {lk.name!r} of {str(p)!r} does not exist"
-                )
-    return UrdfGeometry(p, links, joints, roots[0])
+        model = parse_urdf(p, visuals=True)
+    except KinematicsError as exc:
+        raise BackendError(f"{str(p)!r} is not a valid URDF: {exc}") from None
+    links = {lk.name: _scaled_link(lk, scale) for lk in model.links}
+    joints = [_scaled_joint(j, scale) for j in model.joints]
+    return UrdfGeometry(p, links, joints, model.root)
 
 
-def shape_mesh(shape: Shape) -> tuple[np.ndarray, np.ndarray]:
+def shape_mesh(shape: Geometry) -> tuple[np.ndarray, np.ndarray]:
     """Triangle mesh of ``shape`` in its link frame: vertices (V, 3), triangles (F, 3)."""
     import trimesh
 
@@ -215,6 +103,8 @@ def shape_mesh(shape: Shape) -> tuple[np.ndarray, np.ndarray]:
         m = trimesh.creation.cylinder(radius=shape.radius, height=shape.length, sections=32)
     elif shape.kind == "sphere":
         m = trimesh.creation.icosphere(subdivisions=3, radius=shape.radius)
+    elif shape.kind == "capsule":  # length between the two hemisphere centres, along z
+        m = trimesh.creation.capsule(height=shape.length, radius=shape.radius)
     else:
         m = _load_mesh_file(shape.filename)
         m = m.copy()
@@ -359,8 +249,8 @@ def collision_only_urdf(path: str | Path, cache_dir: str | Path | None = None) -
     for joint in root.findall("joint"):
         for m in joint.findall("mimic"):
             joint.remove(m)
-        for m in link.iter("mesh"):
-            m.set("filename", _resolve_mesh(m.get("filename", ""), src.parent))
+    for m in root.iter("mesh"):
+        m.set("filename", resolve_package_uri(m.get("filename", ""), src.parent))
     text = ET.tostring(root, encoding="unicode")
     base = Path(cache_dir or os.environ.get("MANTRA_CACHE") or Path.home() / ".cache" / "mantra")
     out_dir = base / "collision_urdfs"

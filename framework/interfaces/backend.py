@@ -246,6 +246,9 @@ class SimulationBackend(BaseBackend):
 
     #: simulation step (s); plugins set it from their params
     timestep: float = 1.0 / 240.0
+    #: the hand root's current kinematic target and the number of steps taken
+    _hand_target: Pose | None = None
+    _n_steps: int = 0
 
     @abstractmethod
     def load_object(self, spec: ObjectSpec) -> int:
@@ -267,11 +270,6 @@ class SimulationBackend(BaseBackend):
     @abstractmethod
     def set_hand_pose(self, pose: Any) -> None:
         """Teleport the hand root to ``pose`` (and move its kinematic target there)."""
-
-    @abstractmethod
-    def set_hand_target(self, pose: Any, q: Any) -> None:
-        """Move the hand root's kinematic target to ``pose`` and the joint position
-        targets to ``q``; the hand gets there by stepping."""
 
     @abstractmethod
     def get_hand_pose(self) -> Pose:
@@ -313,6 +311,116 @@ class SimulationBackend(BaseBackend):
     @abstractmethod
     def object_ids(self) -> list[int]:
         """Ids of the loaded objects, in load order."""
+
+    # -- engine-independent parts of loading and driving ------------------------------
+
+    def _object_geometry(self, spec: ObjectSpec) -> tuple[Path, Any, Pose]:
+        """``(urdf_path, geometry, pose)`` of an object, checked before an engine sees it.
+
+        A mesh object is wrapped in a one-link URDF first; the geometry is a
+        :class:`mantra.geometry.urdf_geometry.UrdfGeometry` scaled by ``spec.scale``.
+        """
+        from mantra.geometry.urdf_geometry import mesh_object_urdf, read_urdf_geometry
+
+        path = Path(spec.path)
+        if spec.kind == "mesh":
+            if not path.is_file():
+                raise BackendError(
+                    f"object {spec.id!r}: mesh file {str(path)!r} does not exist; "
+                    "fix 'path' in its ObjectSpec/manifest entry"
+                )
+            path = mesh_object_urdf(path)
+        geom = read_urdf_geometry(path, spec.scale)
+        if not geom.has_collision():
+            raise BackendError(
+                f"object {spec.id!r} ({spec.path!r}) has no collision geometry; add a "
+                "<collision> element to its URDF"
+            )
+        if len(geom.links) != 1:
+            raise BackendError(
+                f"object {spec.id!r} must be a single rigid link; {spec.path!r} has "
+                f"{len(geom.links)} links"
+            )
+        return path, geom, finite_pose(spec.pose, f"pose of object {spec.id!r}")
+
+    def _hand_geometry(self, urdf_path: Any, base_pose: Any, joint_names: list[str] | None
+                       ) -> tuple[str, list[str] | None, Any, Pose]:
+        """``(urdf_path, joint_names, geometry, base_pose)`` of a hand to load (a URDF
+        path or a hand component, see :func:`hand_source`), checked."""
+        from mantra.geometry.urdf_geometry import read_urdf_geometry
+
+        urdf_path, joint_names = hand_source(urdf_path, joint_names)
+        geom = read_urdf_geometry(urdf_path)
+        if not geom.has_collision():
+            raise BackendError(f"hand {urdf_path!r} has no collision geometry")
+        return urdf_path, joint_names, geom, finite_pose(base_pose, "hand base_pose")
+
+    @staticmethod
+    def _hand_joints(geom: Any, urdf_path: str, joint_names: list[str] | None,
+                     available: Any, default_effort: float
+                     ) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Joint order of a hand and its URDF limits in that order.
+
+        ``available`` holds the names the engine can drive. Returns ``(order, lower,
+        upper, effort, velocity)``: effort is ``default_effort`` where the URDF gives no
+        positive finite one, velocity is 0 where it gives no positive finite one.
+        """
+        movable = [j.name for j in geom.movable_joints]
+        order = list(joint_names) if joint_names is not None else movable
+        unknown = [n for n in order if n not in available]
+        if unknown:
+            raise BackendError(
+                f"hand {urdf_path!r} has no movable joints {unknown}; movable joints: {movable}"
+            )
+        info = {j.name: j for j in geom.movable_joints}
+        effort = np.array([info[n].effort if math.isfinite(info[n].effort) and info[n].effort > 0
+                           else default_effort for n in order])
+        velocity = np.array([info[n].velocity if math.isfinite(info[n].velocity)
+                             and info[n].velocity > 0 else 0.0 for n in order])
+        return (order, np.array([info[n].lower for n in order]),
+                np.array([info[n].upper for n in order]), effort, velocity)
+
+    def _need_hand(self) -> HandHandle:
+        if self.hand is None:
+            raise BackendError("no hand loaded: call load_hand(urdf_path, base_pose) first")
+        return self.hand
+
+    def _q(self, q: Any) -> np.ndarray:
+        """``q`` as a finite array of one value per hand joint, else ValidationError."""
+        h = self._need_hand()
+        a = np.asarray(q, dtype=float).reshape(-1)
+        if a.shape != (len(h.joint_names),) or not np.all(np.isfinite(a)):
+            raise ValidationError(
+                f"hand configuration must be {len(h.joint_names)} finite values "
+                f"({list(h.joint_names)}); got {np.asarray(q).tolist()}"
+            )
+        return a
+
+    def set_hand_target(self, pose: Any, q: Any) -> None:
+        """Move the hand root's kinematic target to ``pose`` and the joint position
+        targets to ``q`` (``None``: keep them); the hand gets there by stepping."""
+        self._need_hand()
+        p = finite_pose(pose, "hand target pose")
+        self._drive_hand_to(p)
+        self._hand_target = p
+        if q is not None:
+            self._apply_q_target(self._q(q))
+
+    @abstractmethod
+    def _drive_hand_to(self, pose: Pose) -> None:
+        """Move the kinematic target the hand root is driven towards to ``pose``."""
+
+    @abstractmethod
+    def _apply_q_target(self, q: np.ndarray) -> None:
+        """Set the joint position targets of the hand to ``q`` (one per joint)."""
+
+    def _check_step(self, body: int, pose: Pose) -> None:
+        """Raise if ``pose`` of ``body`` after a step is not finite."""
+        if not np.all(np.isfinite(pose)):
+            raise BackendError(
+                f"simulation exploded (NaN state of body {body}) after step "
+                f"{self._n_steps}; reduce the timestep or check masses/penetrations"
+            )
 
     # -- template methods -----------------------------------------------------------
 

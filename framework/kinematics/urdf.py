@@ -1,7 +1,8 @@
 """URDF parsing and writing as free functions (xml.etree; no yourdfpy needed).
 
-:func:`parse_urdf` reads links, joints (origins, axes, limits, mimic) and collision
-geometry (box, cylinder, sphere, capsule, mesh) into a plain :class:`URDFModel`;
+:func:`parse_urdf` reads links, joints (origins, axes, limits, mimic), collision
+geometry (box, cylinder, sphere, capsule, mesh), the inertial mass and centre of mass and,
+on request (``visuals=True``), visual geometry into a plain :class:`URDFModel`;
 :class:`mantra.kinematics.tree.KinematicTree` is built from it. :func:`write_urdf` writes a
 model back out (used for the round-trip conformance check). Every problem is a
 :class:`~mantra.errors.KinematicsError` naming the file, the element and the fix.
@@ -27,7 +28,7 @@ JOINT_TYPES = MOVABLE_TYPES + ("fixed",)
 
 @dataclass
 class Geometry:
-    """One collision element of a link, in the link frame.
+    """One collision (or visual) element of a link, in the link frame.
 
     ``kind`` is ``box`` (``size`` = 3 edge lengths), ``cylinder``/``capsule``
     (``radius``, ``length`` along the element's z), ``sphere`` (``radius``) or ``mesh``
@@ -45,8 +46,15 @@ class Geometry:
 
 @dataclass
 class Link:
+    """A URDF link: collision elements, visual elements (only read with
+    ``parse_urdf(..., visuals=True)``), inertial ``mass`` and ``com`` (the inertial
+    origin's xyz in the link frame)."""
+
     name: str
     collisions: list[Geometry] = field(default_factory=list)
+    visuals: list[Geometry] = field(default_factory=list)
+    mass: float = 0.0
+    com: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass
@@ -77,6 +85,12 @@ class URDFModel:
     joints: list[Joint]
     path: str = ""
     header: str = ""
+
+    @property
+    def root(self) -> str:
+        """Name of the root link (the parser checks there is exactly one)."""
+        children = {j.child for j in self.joints}
+        return next(lk.name for lk in self.links if lk.name not in children)
 
     def link(self, name: str) -> Link:
         for lk in self.links:
@@ -159,13 +173,16 @@ def resolve_package_uri(uri: str, base_dir: str | os.PathLike[str],
     return str(p if p.is_absolute() else (base / p).resolve())
 
 
-def _floats(text: str | None, n: int, default: tuple[float, ...], where: str) -> np.ndarray:
+def _floats(text: str | None, n: int, default: tuple[float, ...], where: str,
+            broadcast: bool = False) -> np.ndarray:
     if text is None:
         return np.array(default, dtype=float)
     try:
         vals = np.array([float(v) for v in text.split()], dtype=float)
     except ValueError:
         raise KinematicsError(f"{where}: expected {n} numbers, got {text!r}") from None
+    if broadcast and vals.shape == (1,):  # e.g. a uniform mesh scale="0.001"
+        vals = np.repeat(vals, n)
     if vals.shape != (n,) or not np.all(np.isfinite(vals)):
         raise KinematicsError(f"{where}: expected {n} finite numbers, got {text!r}")
     return vals
@@ -199,7 +216,7 @@ def _geometry(col: ET.Element, where: str, base_dir: Path, package_dirs: dict[st
     origin = _origin(col.find("origin"), where)
     geom = col.find("geometry")
     if geom is None or len(geom) == 0:
-        raise KinematicsError(f"{where}: <collision> without a <geometry> child; add a "
+        raise KinematicsError(f"{where}: <{col.tag}> without a <geometry> child; add a "
                               f"<box>, <cylinder>, <sphere> or <mesh>")
     g = geom[0]
     if g.tag == "box":
@@ -223,7 +240,8 @@ def _geometry(col: ET.Element, where: str, base_dir: Path, package_dirs: dict[st
         if not fn:
             raise KinematicsError(f"{where}: <mesh> without a filename attribute")
         path = resolve_package_uri(fn, base_dir, package_dirs)
-        scale = _floats(g.get("scale"), 3, (1.0, 1.0, 1.0), f"{where} <mesh scale>")
+        scale = _floats(g.get("scale"), 3, (1.0, 1.0, 1.0), f"{where} <mesh scale>",
+                        broadcast=True)
         if not os.path.exists(path):
             msg = (f"{where}: mesh file {fn!r} not found (looked for {path}); install the "
                    f"meshes, pass package_dirs for package:// URIs, or parse with "
@@ -231,7 +249,7 @@ def _geometry(col: ET.Element, where: str, base_dir: Path, package_dirs: dict[st
             if mesh_policy == "error":
                 raise KinematicsError(msg)
             if mesh_policy == "warn":
-                warnings.warn(msg + " -- dropping this collision element", stacklevel=4)
+                warnings.warn(msg + f" -- dropping this {col.tag} element", stacklevel=4)
             return None
         return Geometry("mesh", origin, filename=path,
                         scale=(float(scale[0]), float(scale[1]), float(scale[2])))
@@ -241,13 +259,16 @@ def _geometry(col: ET.Element, where: str, base_dir: Path, package_dirs: dict[st
 
 def parse_urdf_string(text: str, path: str = "<string>", *,
                       package_dirs: dict[str, str] | None = None,
-                      mesh_policy: str = "error") -> URDFModel:
+                      mesh_policy: str = "error", visuals: bool = False) -> URDFModel:
     """Parse URDF XML text; ``path`` is used for messages and relative mesh paths.
 
     Parameters
     ----------
     mesh_policy : {"error", "warn", "ignore"}, default "error"
-        What to do with a collision mesh whose file does not exist.
+        What to do with a collision (or visual) mesh whose file does not exist.
+    visuals : bool, default False
+        Also read the ``<visual>`` elements into :attr:`Link.visuals` (the kinematic
+        model does not need them; renderers do).
     """
     if mesh_policy not in ("error", "warn", "ignore"):
         raise KinematicsError(f"mesh_policy must be 'error', 'warn' or 'ignore'; got {mesh_policy!r}")
@@ -276,13 +297,24 @@ def parse_urdf_string(text: str, path: str = "<string>", *,
         if name in seen:
             raise KinematicsError(f"malformed URDF {path}: duplicate link {name!r}")
         seen.add(name)
-        cols = []
-        for i, col in enumerate(el.findall("collision")):
-            g = _geometry(col, f"URDF {path}, link {name!r}, collision {i}", base_dir,
-                          package_dirs, mesh_policy)
-            if g is not None:
-                cols.append(g)
-        links.append(Link(name, cols))
+        link = Link(name)
+        for tag, out in (("collision", link.collisions), ("visual", link.visuals)):
+            if tag == "visual" and not visuals:
+                continue
+            for i, col in enumerate(el.findall(tag)):
+                g = _geometry(col, f"URDF {path}, link {name!r}, {tag} {i}", base_dir,
+                              package_dirs, mesh_policy)
+                if g is not None:
+                    out.append(g)
+        mass = el.find("inertial/mass")
+        if mass is not None:
+            link.mass = _attr_float(mass, "value", f"URDF {path}, link {name!r} <mass>", 0.0)
+        io = el.find("inertial/origin")
+        if io is not None:
+            xyz = _floats(io.get("xyz"), 3, (0.0, 0.0, 0.0),
+                          f"URDF {path}, link {name!r} <inertial origin xyz>")
+            link.com = (float(xyz[0]), float(xyz[1]), float(xyz[2]))
+        links.append(link)
     if not links:
         raise KinematicsError(f"malformed URDF {path}: no <link> elements")
 
@@ -354,13 +386,13 @@ def parse_urdf_string(text: str, path: str = "<string>", *,
 
 
 def parse_urdf(path: str | os.PathLike[str], *, package_dirs: dict[str, str] | None = None,
-               mesh_policy: str = "error") -> URDFModel:
+               mesh_policy: str = "error", visuals: bool = False) -> URDFModel:
     """Parse the URDF file at ``path`` (see :func:`parse_urdf_string`)."""
     p = Path(path)
     if not p.is_file():
         raise KinematicsError(f"URDF file {str(p)!r} does not exist")
     return parse_urdf_string(p.read_text(), str(p.resolve()), package_dirs=package_dirs,
-                             mesh_policy=mesh_policy)
+                             mesh_policy=mesh_policy, visuals=visuals)
 
 
 # -- writing -------------------------------------------------------------------------
@@ -377,24 +409,30 @@ def _origin_el(parent: ET.Element, T: np.ndarray) -> None:
 def write_urdf(model: URDFModel) -> str:
     """URDF XML text of ``model``: links with their collision geometry, joints, limits, mimic.
 
-    Only what :func:`parse_urdf` keeps is written: inertial and visual elements are not
-    part of the model (mesh paths are written as absolute paths).
+    Only what :func:`parse_urdf` keeps is written: the inertial mass and centre of mass
+    (no inertia tensor), visual elements if they were read, and mesh paths as absolute
+    paths.
     """
     robot = ET.Element("robot", name=model.name)
     for lk in model.links:
         le = ET.SubElement(robot, "link", name=lk.name)
-        for g in lk.collisions:
-            ce = ET.SubElement(le, "collision")
-            _origin_el(ce, g.origin)
-            ge = ET.SubElement(ce, "geometry")
-            if g.kind == "box":
-                ET.SubElement(ge, "box", size=_fmt(g.size))
-            elif g.kind in ("cylinder", "capsule"):
-                ET.SubElement(ge, g.kind, radius=repr(g.radius), length=repr(g.length))
-            elif g.kind == "sphere":
-                ET.SubElement(ge, "sphere", radius=repr(g.radius))
-            else:
-                ET.SubElement(ge, "mesh", filename=g.filename, scale=_fmt(g.scale))
+        if lk.mass or any(lk.com):
+            ie = ET.SubElement(le, "inertial")
+            ET.SubElement(ie, "origin", xyz=_fmt(lk.com))
+            ET.SubElement(ie, "mass", value=repr(lk.mass))
+        for tag, elements in (("visual", lk.visuals), ("collision", lk.collisions)):
+            for g in elements:
+                ce = ET.SubElement(le, tag)
+                _origin_el(ce, g.origin)
+                ge = ET.SubElement(ce, "geometry")
+                if g.kind == "box":
+                    ET.SubElement(ge, "box", size=_fmt(g.size))
+                elif g.kind in ("cylinder", "capsule"):
+                    ET.SubElement(ge, g.kind, radius=repr(g.radius), length=repr(g.length))
+                elif g.kind == "sphere":
+                    ET.SubElement(ge, "sphere", radius=repr(g.radius))
+                else:
+                    ET.SubElement(ge, "mesh", filename=g.filename, scale=_fmt(g.scale))
     for j in model.joints:
         je = ET.SubElement(robot, "joint", name=j.name, type=j.type)
         ET.SubElement(je, "parent", link=j.parent)

@@ -8,7 +8,6 @@ frames (pybullet reports a base's centre-of-mass frame; the inertial offset is u
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
@@ -17,14 +16,12 @@ import numpy as np
 from pydantic import Field
 
 from mantra import Params, hookimpl
-from mantra.errors import BackendError, ValidationError
+from mantra.errors import BackendError
 from mantra.geometry.se3 import compose, inverse
 from mantra.geometry.urdf_geometry import (
     cylinder_mesh,
     hull_inertia,
     link_meshes,
-    mesh_object_urdf,
-    read_urdf_geometry,
     table_mesh,
     transform_mesh,
 )
@@ -33,7 +30,6 @@ from mantra.interfaces.backend import (
     ObjectSpec,
     SimulationBackend,
     finite_pose,
-    hand_source,
 )
 from mantra.plugins.backends.quiet_import import import_pybullet
 
@@ -189,26 +185,7 @@ class PybulletBackend(SimulationBackend):
         return body
 
     def load_object(self, spec: ObjectSpec) -> int:
-        path = Path(spec.path)
-        if spec.kind == "mesh":
-            if not path.is_file():
-                raise BackendError(
-                    f"object {spec.id!r}: mesh file {str(path)!r} does not exist; "
-                    "fix 'path' in its ObjectSpec/manifest entry"
-                )
-            path = mesh_object_urdf(path)
-        geom = read_urdf_geometry(path, spec.scale)
-        if not geom.has_collision():
-            raise BackendError(
-                f"object {spec.id!r} ({spec.path!r}) has no collision geometry; add a "
-                "<collision> element to its URDF"
-            )
-        if len(geom.links) != 1:
-            raise BackendError(
-                f"object {spec.id!r} must be a single rigid link; {spec.path!r} has "
-                f"{len(geom.links)} links"
-            )
-        pose = finite_pose(spec.pose, f"pose of object {spec.id!r}")
+        path, geom, pose = self._object_geometry(spec)
         meshes = link_meshes(geom)
         body = self._load_urdf(path, np.array([0, 0, 0.0, 0, 0, 0, 1]), spec.scale)
         Vc = np.concatenate([m[0] for m in link_meshes(geom, collision=True).values()])
@@ -223,30 +200,18 @@ class PybulletBackend(SimulationBackend):
 
     def load_hand(self, urdf_path: Any, base_pose: Any,
                   joint_names: list[str] | None = None) -> HandHandle:
-        urdf_path, joint_names = hand_source(urdf_path, joint_names)
-        geom = read_urdf_geometry(urdf_path)
-        if not geom.has_collision():
-            raise BackendError(f"hand {urdf_path!r} has no collision geometry")
-        pose = finite_pose(base_pose, "hand base_pose")
+        urdf_path, joint_names, geom, pose = self._hand_geometry(urdf_path, base_pose,
+                                                                 joint_names)
         if self._hand is not None:
             self._remove_body(self._hand.body)
         c = self.client
         body = self._load_urdf(Path(urdf_path), pose, 1.0)
         names = {pb.getJointInfo(body, j, physicsClientId=c)[1].decode(): j
                  for j in range(pb.getNumJoints(body, physicsClientId=c))}
-        movable = [j.name for j in geom.movable_joints]
-        order = list(joint_names) if joint_names is not None else movable
-        unknown = [n for n in order if n not in names or n not in movable]
-        if unknown:
-            raise BackendError(
-                f"hand {urdf_path!r} has no movable joints {unknown}; movable joints: {movable}"
-            )
-        info = {j.name: j for j in geom.movable_joints}
+        movable = {j.name for j in geom.movable_joints}
+        order, lower, upper, eff, self._vel_limits = self._hand_joints(
+            geom, urdf_path, joint_names, movable & set(names), self.params.default_effort)
         self._hand_joint_idx = [names[n] for n in order]
-        eff = np.array([info[n].effort if math.isfinite(info[n].effort) and info[n].effort > 0
-                        else self.params.default_effort for n in order])
-        self._vel_limits = np.array([info[n].velocity if math.isfinite(info[n].velocity)
-                                     and info[n].velocity > 0 else 0.0 for n in order])
         link_index = {pb.getJointInfo(body, j, physicsClientId=c)[12].decode(): j
                       for j in range(pb.getNumJoints(body, physicsClientId=c))}
         link_index[geom.root] = -1
@@ -255,10 +220,7 @@ class PybulletBackend(SimulationBackend):
         for j in range(pb.getNumJoints(body, physicsClientId=c)):  # no default velocity motors
             pb.setJointMotorControl2(body, j, pb.VELOCITY_CONTROL, force=0, physicsClientId=c)
             pb.changeDynamics(body, j, lateralFriction=1.0, physicsClientId=c)
-        self._hand = HandHandle(
-            body, tuple(order), np.array([info[n].lower for n in order]),
-            np.array([info[n].upper for n in order]), eff,
-        )
+        self._hand = HandHandle(body, tuple(order), lower, upper, eff)
         link_in_com = inverse(self._bodies[body].com_in_link)
         self._hand_constraint = pb.createConstraint(
             body, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], link_in_com[:3].tolist(),
@@ -271,21 +233,6 @@ class PybulletBackend(SimulationBackend):
         return self._hand
 
     # -- hand -----------------------------------------------------------------------
-
-    def _need_hand(self) -> HandHandle:
-        if self._hand is None:
-            raise BackendError("no hand loaded: call load_hand(urdf_path, base_pose) first")
-        return self._hand
-
-    def _q(self, q: Any) -> np.ndarray:
-        h = self._need_hand()
-        a = np.asarray(q, dtype=float).reshape(-1)
-        if a.shape != (len(h.joint_names),) or not np.all(np.isfinite(a)):
-            raise ValidationError(
-                f"hand configuration must be {len(h.joint_names)} finite values "
-                f"({list(h.joint_names)}); got {np.asarray(q).tolist()}"
-            )
-        return a
 
     def set_hand_configuration(self, q: Any) -> None:
         h = self._need_hand()
@@ -310,13 +257,8 @@ class PybulletBackend(SimulationBackend):
         self._move_constraint(self._hand_constraint, p, self.params.hand_max_force)
         self._hand_target = p
 
-    def set_hand_target(self, pose: Any, q: Any) -> None:
-        self._need_hand()
-        p = finite_pose(pose, "hand target pose")
-        self._move_constraint(self._hand_constraint, p, self.params.hand_max_force)
-        self._hand_target = p
-        if q is not None:
-            self._apply_q_target(self._q(q))
+    def _drive_hand_to(self, pose: np.ndarray) -> None:
+        self._move_constraint(self._hand_constraint, pose, self.params.hand_max_force)
 
     def _move_constraint(self, cid: int, p: np.ndarray, force: float) -> None:
         pb.changeConstraint(cid, p[:3].tolist(), p[3:].tolist(), maxForce=force,
@@ -381,11 +323,7 @@ class PybulletBackend(SimulationBackend):
         self._n_steps += int(n)
         for body in self._objects + ([self._hand.body] if self._hand else []):
             pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-            if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(orn))):
-                raise BackendError(
-                    f"simulation exploded (NaN state of body {body}) after step "
-                    f"{self._n_steps}; reduce the timestep or check masses/penetrations"
-                )
+            self._check_step(body, np.r_[pos, orn])
 
     def get_state(self) -> PybulletState:
         sid = pb.saveState(physicsClientId=self.client)
@@ -406,8 +344,7 @@ class PybulletBackend(SimulationBackend):
             )
         pb.restoreState(stateId=state.engine_state, physicsClientId=self.client)
         if self._hand is not None and state.hand_target is not None:
-            self._move_constraint(self._hand_constraint, state.hand_target,
-                                  self.params.hand_max_force)
+            self._drive_hand_to(state.hand_target)
             self._hand_target = state.hand_target.copy()
             if state.q_target is not None:
                 self._apply_q_target(state.q_target)

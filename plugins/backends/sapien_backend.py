@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -25,15 +24,13 @@ with warnings.catch_warnings():  # headless: SAPIEN falls back to its own libvul
 from pydantic import Field
 
 from mantra import Params, hookimpl
-from mantra.errors import BackendError, ValidationError
+from mantra.errors import BackendError
 from mantra.geometry.urdf_geometry import (
     collision_only_urdf,
     cylinder_mesh,
     hull_inertia,
     link_meshes,
-    mesh_object_urdf,
     obj_part_count,
-    read_urdf_geometry,
     table_mesh,
     transform_mesh,
 )
@@ -42,7 +39,6 @@ from mantra.interfaces.backend import (
     ObjectSpec,
     SimulationBackend,
     finite_pose,
-    hand_source,
 )
 
 # SAPIEN cylinders lie along x; URDF cylinders along z: rotate +90 deg about y
@@ -197,26 +193,7 @@ class SapienBackend(SimulationBackend):
     # -- loading --------------------------------------------------------------------
 
     def load_object(self, spec: ObjectSpec) -> int:
-        path = Path(spec.path)
-        if spec.kind == "mesh":
-            if not path.is_file():
-                raise BackendError(
-                    f"object {spec.id!r}: mesh file {str(path)!r} does not exist; "
-                    "fix 'path' in its ObjectSpec/manifest entry"
-                )
-            path = mesh_object_urdf(path)
-        geom = read_urdf_geometry(path, spec.scale)
-        if not geom.has_collision():
-            raise BackendError(
-                f"object {spec.id!r} ({spec.path!r}) has no collision geometry; add a "
-                "<collision> element to its URDF"
-            )
-        if len(geom.links) != 1:
-            raise BackendError(
-                f"object {spec.id!r} must be a single rigid link; {spec.path!r} has "
-                f"{len(geom.links)} links"
-            )
-        pose = finite_pose(spec.pose, f"pose of object {spec.id!r}")
+        _, geom, pose = self._object_geometry(spec)
         link = geom.links[geom.root]
         scene = self.scene
         b = scene.create_actor_builder()
@@ -254,11 +231,8 @@ class SapienBackend(SimulationBackend):
 
     def load_hand(self, urdf_path: Any, base_pose: Any,
                   joint_names: list[str] | None = None) -> HandHandle:
-        urdf_path, joint_names = hand_source(urdf_path, joint_names)
-        geom = read_urdf_geometry(urdf_path)
-        if not geom.has_collision():
-            raise BackendError(f"hand {urdf_path!r} has no collision geometry")
-        pose = finite_pose(base_pose, "hand base_pose")
+        urdf_path, joint_names, geom, pose = self._hand_geometry(urdf_path, base_pose,
+                                                                 joint_names)
         if self._hand is not None:
             self._remove_body(self._hand.body)
         scene = self.scene
@@ -271,23 +245,15 @@ class SapienBackend(SimulationBackend):
         art.set_root_pose(_to_sapien(pose))
         art.set_solver_position_iterations(self.params.solver_position_iterations)
         art.set_sleep_threshold(0.0)
-        movable = [j.name for j in geom.movable_joints]
-        order = list(joint_names) if joint_names is not None else movable
         active = {j.name: j for j in art.get_active_joints()}
-        unknown = [n for n in order if n not in active]
-        if unknown:
-            raise BackendError(
-                f"hand {urdf_path!r} has no movable joints {unknown}; movable joints: {movable}"
-            )
-        info = {j.name: j for j in geom.movable_joints}
-        eff = np.array([info[n].effort if math.isfinite(info[n].effort) and info[n].effort > 0
-                        else self.params.default_effort for n in order])
+        order, lower, upper, eff, vel = self._hand_joints(
+            geom, urdf_path, joint_names, active, self.params.default_effort)
         k = self.params.joint_stiffness
         self._joints = [active[n] for n in order]
-        for j, n, e in zip(self._joints, order, eff, strict=True):
+        for j, e, v in zip(self._joints, eff, vel, strict=True):
             j.set_drive_property(k, 0.1 * k ** 0.5 * 4, float(e), "force")
-            if math.isfinite(info[n].velocity) and info[n].velocity > 0:
-                j.set_max_velocity(float(info[n].velocity))
+            if v > 0:
+                j.set_max_velocity(float(v))
         for j in art.get_active_joints():  # joints left out of q are held where they are
             if j.name not in order:
                 j.set_drive_property(k, 0.4 * k ** 0.5, self.params.default_effort, "force")
@@ -310,31 +276,13 @@ class SapienBackend(SimulationBackend):
         for ax in ("x", "y", "z"):
             getattr(self._drive, f"set_drive_property_{ax}")(ks, d, f, "force")
         self._drive.set_drive_property_slerp(ks / 40.0, d / 40.0, f / 10.0, "force")
-        self._hand = HandHandle(
-            bid, tuple(order), np.array([info[n].lower for n in order]),
-            np.array([info[n].upper for n in order]), eff,
-        )
+        self._hand = HandHandle(bid, tuple(order), lower, upper, eff)
         self.set_hand_pose(pose)
         self.set_hand_configuration(np.clip(np.zeros(len(order)), self._hand.lower,
                                             self._hand.upper))
         return self._hand
 
     # -- hand -----------------------------------------------------------------------
-
-    def _need_hand(self) -> HandHandle:
-        if self._hand is None:
-            raise BackendError("no hand loaded: call load_hand(urdf_path, base_pose) first")
-        return self._hand
-
-    def _q(self, q: Any) -> np.ndarray:
-        h = self._need_hand()
-        a = np.asarray(q, dtype=float).reshape(-1)
-        if a.shape != (len(h.joint_names),) or not np.all(np.isfinite(a)):
-            raise ValidationError(
-                f"hand configuration must be {len(h.joint_names)} finite values "
-                f"({list(h.joint_names)}); got {np.asarray(q).tolist()}"
-            )
-        return a
 
     def _full_qpos(self, q: np.ndarray) -> np.ndarray:
         full = np.asarray(self._articulation.get_qpos(), dtype=float).copy()
@@ -365,13 +313,8 @@ class SapienBackend(SimulationBackend):
         self._drive.set_drive_target(_to_sapien(p))
         self._hand_target = p
 
-    def set_hand_target(self, pose: Any, q: Any) -> None:
-        self._need_hand()
-        p = finite_pose(pose, "hand target pose")
-        self._drive.set_drive_target(_to_sapien(p))
-        self._hand_target = p
-        if q is not None:
-            self._apply_q_target(self._q(q))
+    def _drive_hand_to(self, pose: np.ndarray) -> None:
+        self._drive.set_drive_target(_to_sapien(pose))
 
     def get_hand_pose(self) -> np.ndarray:
         self._need_hand()
@@ -441,12 +384,7 @@ class SapienBackend(SimulationBackend):
             scene.step()
         self._n_steps += int(n)
         for bid in self._objects + ([self._hand.body] if self._hand else []):
-            p = _from_sapien(self._bodies[bid].entities[0].get_pose())
-            if not np.all(np.isfinite(p)):
-                raise BackendError(
-                    f"simulation exploded (NaN state of body {bid}) after step "
-                    f"{self._n_steps}; reduce the timestep or check masses/penetrations"
-                )
+            self._check_step(bid, _from_sapien(self._bodies[bid].entities[0].get_pose()))
 
     def get_state(self) -> SapienState:
         return SapienState(
@@ -479,7 +417,7 @@ class SapienBackend(SimulationBackend):
                 self._load_pusher(*args)
         self.scene.physx_system.unpack(state.packed)
         if self._hand is not None and state.hand_target is not None:
-            self._drive.set_drive_target(_to_sapien(state.hand_target))
+            self._drive_hand_to(state.hand_target)
             self._hand_target = state.hand_target.copy()
             if state.q_target is not None:
                 self._apply_q_target(state.q_target)
