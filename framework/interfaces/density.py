@@ -87,6 +87,24 @@ class BaseDensity(Component):
                 f"this {self.kind} {self.name!r} is not fitted yet; call fit(X) first"
             )
 
+    def _require_features(self, what: str) -> None:
+        """Raise unless this fitted density is over poses with features (for
+        ``condition``/``marginal``, eq. 5.6-5.9)."""
+        if not self.pose_ or self.n_features_ == 0:  # type: ignore[attr-defined]
+            raise ValidationError(
+                f"{what} needs a pose density with features (pose=True, n_features > 0); "
+                f"this one has pose={self.pose_}, "  # type: ignore[attr-defined]
+                f"n_features={self.n_features_}"  # type: ignore[attr-defined]
+            )
+
+    def _feature_vector(self, r: Any) -> np.ndarray:
+        """``r`` as a finite ``(n_features,)`` vector to condition on, else ValidationError."""
+        n = self.n_features_  # type: ignore[attr-defined]
+        a = np.asarray(r, dtype=float).reshape(-1)
+        if a.shape != (n,) or not np.all(np.isfinite(a)):
+            raise ValidationError(f"r must be a finite vector of {n} features; got {np.shape(a)}")
+        return a
+
     @property
     def n_columns_(self) -> int:
         """Width ``d`` of the data rows the fitted density accepts."""
@@ -145,6 +163,15 @@ def check_data(X: Any, *, pose: bool, n_features: int | None = None,
             a = a.copy()
             a[:, 3:7] /= qn[:, None]
     return np.ascontiguousarray(a)
+
+
+def check_fit_data(X: Any, sample_weight: Any, *, pose: bool
+                   ) -> tuple[np.ndarray, np.ndarray, int]:
+    """``(X (n, d), weights (n,), n_features)`` of the data given to ``fit``, validated
+    by :func:`check_data` and :func:`check_weights`."""
+    X = check_data(X, pose=pose)
+    w = check_weights(sample_weight, X.shape[0])
+    return X, w, X.shape[1] - (7 if pose else 0)
 
 
 def check_weights(sample_weight: Any, n: int) -> np.ndarray:

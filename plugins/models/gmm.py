@@ -42,7 +42,7 @@ from mantra.interfaces.density import (
     chart_exp,
     chart_log,
     check_data,
-    check_weights,
+    check_fit_data,
     left_multiplication_matrix,
     load_npz,
     mean_rotation,
@@ -398,13 +398,11 @@ class GMMDensity(BaseDensity):
         sample_weight : array-like of shape (n,), optional
         """
         P = self.params
-        X = check_data(X, pose=P.pose)
+        X, w, n_features = check_fit_data(X, sample_weight, pose=P.pose)
         n = X.shape[0]
         K = P.n_components
         if n < K:
             raise param_error("gmm", "n_components", f"<= the number of samples ({n})", K)
-        w = check_weights(sample_weight, n)
-        n_features = X.shape[1] - (7 if P.pose else 0)
         chart = mean_rotation(X[:, 3:7], w) if P.pose else np.array([0.0, 0, 0, 1])
         self.chart_ = chart
         self.pose_ = P.pose
@@ -591,16 +589,8 @@ class GMMDensity(BaseDensity):
         GMMDensity over poses (``pose=True``, ``n_features=0``), same chart.
         """
         self._check_fitted()
-        if not self.pose_ or self.n_features_ == 0:
-            raise ValidationError(
-                "condition(r) needs a pose density with features (pose=True, X of width 7 + n "
-                f"with n > 0); this one has pose={self.pose_}, n_features={self.n_features_}"
-            )
-        r = np.asarray(r, dtype=float).reshape(-1)
-        if r.shape != (self.n_features_,) or not np.all(np.isfinite(r)):
-            raise ValidationError(
-                f"r must be a finite vector of {self.n_features_} features; got {np.shape(r)}"
-            )
+        self._require_features("condition(r)")
+        r = self._feature_vector(r)
         u, f = slice(0, 6), slice(6, self._dim)
         S = self.covariances_
         Suu, Sur, Srr = S[:, u, u], S[:, u, f], S[:, f, f]
@@ -622,11 +612,7 @@ class GMMDensity(BaseDensity):
     def marginal(self) -> GMMDensity:
         """Density of the features, the pose integrated out (eq. 5.8-5.9): ``pose=False``."""
         self._check_fitted()
-        if not self.pose_ or self.n_features_ == 0:
-            raise ValidationError(
-                "marginal() needs a pose density with features (pose=True, n_features > 0); "
-                f"this one has pose={self.pose_}, n_features={self.n_features_}"
-            )
+        self._require_features("marginal()")
         f = slice(6, self._dim)
         return GMMDensity.from_parameters(self.weights_, self.means_[:, f],
                                           self.covariances_[:, f, f], pose=False,

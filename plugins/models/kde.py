@@ -24,11 +24,12 @@ from pydantic import Field
 from scipy.special import ive
 
 from mantra import Params, hookimpl
-from mantra.errors import ModelFileError, ValidationError
+from mantra.errors import ModelFileError
 from mantra.interfaces.density import (
     BaseDensity,
     as_rng,
     check_data,
+    check_fit_data,
     check_weights,
     load_npz,
     mean_rotation,
@@ -119,9 +120,7 @@ class KDEDensity(BaseDensity):
         sample_weight : array-like of shape (n,), optional
         """
         P = self.params
-        X = check_data(X, pose=P.pose)
-        w = check_weights(sample_weight, X.shape[0])
-        n_features = X.shape[1] - (7 if P.pose else 0)
+        X, w, n_features = check_fit_data(X, sample_weight, pose=P.pose)
         D = (6 if P.pose else 0) + n_features
         n_eff = 1.0 / float(np.sum(w**2))
         if P.bandwidth_rule == "scott":
@@ -274,13 +273,6 @@ class KDEDensity(BaseDensity):
 
     # -- conditioning and marginalisation ---------------------------------------------
 
-    def _require_features(self, what: str) -> None:
-        if not self.pose_ or self.n_features_ == 0:
-            raise ValidationError(
-                f"{what} needs a pose density with features (pose=True, n_features > 0); "
-                f"this one has pose={self.pose_}, n_features={self.n_features_}"
-            )
-
     def condition(self, r: Any) -> KDEDensity:
         """Poses given feature ``r``: kernels re-weighted by ``w_j N(r | r_j, sigma_r^2)``.
 
@@ -290,11 +282,7 @@ class KDEDensity(BaseDensity):
         """
         self._check_fitted()
         self._require_features("condition(r)")
-        r = np.asarray(r, dtype=float).reshape(-1)
-        if r.shape != (self.n_features_,) or not np.all(np.isfinite(r)):
-            raise ValidationError(
-                f"r must be a finite vector of {self.n_features_} features; got {np.shape(r)}"
-            )
+        r = self._feature_vector(r)
         lw = self._log_w + self._gauss_block(r[None, :], self.data_[:, 7:],
                                              self.feature_bandwidth_)[0]
         w = np.exp(lw - lw.max())
