@@ -9,7 +9,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from mantra.errors import BackendError, ValidationError
 from mantra.objects import get_object
 
 GRIPPER = str(Path(__file__).parent / "fixtures" / "two_finger_gripper.urdf")
@@ -129,3 +131,48 @@ def check_grasp_trial(cls):
     bad = b.grasp_trial(ObjectSpec(id="gone", path="/no/such/object.urdf"), GRIPPER,
                         top_grasp(), CLOSED)
     assert not bad.success and bad.error and "does not exist" in bad.reason
+
+
+def check_hand_errors(cls):
+    b, _ = box_scene(cls)
+    with pytest.raises(BackendError, match="no movable joints"):
+        b.load_hand(GRIPPER, [0, 0, 0.3, 0, 0, 0, 1], joint_names=["nope"])
+    b.load_hand(GRIPPER, [0, 0, 0.3, 0, 0, 0, 1],
+                joint_names=["right_finger_joint", "left_finger_joint"])
+    b.set_hand_configuration([0.01, 0.03])
+    np.testing.assert_allclose(b.get_hand_configuration(), [0.01, 0.03], atol=1e-9)
+    with pytest.raises(ValidationError):
+        b.set_hand_configuration([0.01])
+    with pytest.raises(ValidationError):
+        b.set_hand_target([0, 0, np.nan, 0, 0, 0, 1], [0.0, 0.0])
+
+
+def check_hand_follows_target(cls):
+    b, _ = box_scene(cls)
+    target = np.array([0.1, -0.05, 0.25, *DOWN])
+    b.set_hand_target(target, [0.02, 0.02])
+    b.step(240)
+    np.testing.assert_allclose(b.get_hand_pose()[:3], target[:3], atol=2e-3)
+    np.testing.assert_allclose(b.get_hand_configuration(), [0.02, 0.02], atol=2e-3)
+
+
+def check_exploding_simulation_is_a_backend_error(cls, corrupt):
+    """``corrupt(backend, object_id)`` puts a NaN into the engine state behind the
+    backend's back, as a blow-up would; the next step must say so."""
+    b, oid = box_scene(cls)
+    corrupt(b, oid)
+    with pytest.raises(BackendError, match="exploded"):
+        b.step(1)
+
+
+#: the cases every physics backend runs: ``check(cls)`` each
+CASES = [check_box_grasp_lifts, check_empty_grasp_fails, check_push_moves_box,
+         check_scene_meshes, check_hand_errors, check_hand_follows_target,
+         check_mesh_object_loads, check_load_hand_from_component, check_grasp_trial]
+
+
+def parametrize_cases(test):
+    """``@parametrize_cases def test_case(case): case(Backend)``: one test per case,
+    named after it (``test_case[box_grasp_lifts]``...)."""
+    return pytest.mark.parametrize(
+        "case", CASES, ids=[c.__name__.removeprefix("check_") for c in CASES])(test)
