@@ -25,7 +25,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from mantra.component import Component
+from mantra.component import Component, Params
 from mantra.errors import BackendError, ValidationError
 
 Pose = np.ndarray  # (7,) [tx, ty, tz, qx, qy, qz, qw]
@@ -236,6 +236,17 @@ class BaseBackend(Component):
         """Release the engine."""
 
 
+class SimulationParams(Params):
+    """Parameters every physics backend has (plugins subclass this for their ``Params``
+    and document the fields in their own docstring)."""
+
+    timestep: float = Field(1.0 / 240.0, gt=0, le=0.05)
+    gravity: float = -9.81
+    hand_max_force: float = Field(300.0, gt=0)
+    default_effort: float = Field(50.0, gt=0)
+    table_half_extent: float = Field(0.5, gt=0)
+
+
 class SimulationBackend(BaseBackend):
     """Base of physics-simulation backends (``pybullet``, ``sapien``).
 
@@ -246,9 +257,18 @@ class SimulationBackend(BaseBackend):
 
     #: simulation step (s); plugins set it from their params
     timestep: float = 1.0 / 240.0
-    #: the hand root's current kinematic target and the number of steps taken
+    #: what the plugins keep of the scene: the hand, the object ids (load order), the
+    #: hand root's kinematic target, the joint targets and the number of steps taken
+    _hand: HandHandle | None = None
+    _objects: list[int]
     _hand_target: Pose | None = None
+    _q_target: np.ndarray | None = None
     _n_steps: int = 0
+
+    def __init__(self, **params: Any) -> None:
+        super().__init__(**params)
+        self.timestep = float(getattr(self.params, "timestep", self.timestep))
+        self._objects = []
 
     @abstractmethod
     def load_object(self, spec: ObjectSpec) -> int:
@@ -303,14 +323,14 @@ class SimulationBackend(BaseBackend):
         """Body id of the table."""
 
     @property
-    @abstractmethod
     def hand(self) -> HandHandle | None:
         """The loaded hand, or ``None``."""
+        return self._hand
 
     @property
-    @abstractmethod
     def object_ids(self) -> list[int]:
         """Ids of the loaded objects, in load order."""
+        return list(self._objects)
 
     # -- engine-independent parts of loading and driving ------------------------------
 
@@ -413,6 +433,26 @@ class SimulationBackend(BaseBackend):
     @abstractmethod
     def _apply_q_target(self, q: np.ndarray) -> None:
         """Set the joint position targets of the hand to ``q`` (one per joint)."""
+
+    def _dynamic_bodies(self) -> list[int]:
+        """Ids of the bodies that move by themselves: the objects and the hand."""
+        return self._objects + ([self._hand.body] if self._hand else [])
+
+    def _target_copies(self) -> tuple[Pose | None, np.ndarray | None]:
+        """Copies of the hand target and joint targets, for a state snapshot."""
+        return (None if self._hand_target is None else self._hand_target.copy(),
+                None if self._q_target is None else self._q_target.copy())
+
+    def _restore_targets(self, hand_target: Pose | None, q_target: np.ndarray | None,
+                         n_steps: int) -> None:
+        """Drive the hand to the targets of a snapshot again (after the engine state
+        was restored) and restore the step count."""
+        if self._hand is not None and hand_target is not None:
+            self._drive_hand_to(hand_target)
+            self._hand_target = hand_target.copy()
+            if q_target is not None:
+                self._apply_q_target(q_target)
+        self._n_steps = n_steps
 
     def _check_step(self, body: int, pose: Pose) -> None:
         """Raise if ``pose`` of ``body`` after a step is not finite."""

@@ -15,7 +15,7 @@ from typing import Any, ClassVar
 import numpy as np
 from pydantic import Field
 
-from mantra import Params, hookimpl
+from mantra import hookimpl
 from mantra.errors import BackendError
 from mantra.geometry.se3 import compose, inverse
 from mantra.geometry.urdf_geometry import (
@@ -29,6 +29,7 @@ from mantra.interfaces.backend import (
     HandHandle,
     ObjectSpec,
     SimulationBackend,
+    SimulationParams,
     finite_pose,
 )
 from mantra.plugins.backends.quiet_import import import_pybullet
@@ -74,20 +75,13 @@ class PybulletBackend(SimulationBackend):
 
     name: ClassVar[str] = "pybullet"
 
-    class Params(Params):
-        timestep: float = Field(1.0 / 240.0, gt=0, le=0.05)
+    class Params(SimulationParams):
         solver_iterations: int = Field(100, ge=1)
-        gravity: float = -9.81
-        hand_max_force: float = Field(300.0, gt=0)
-        default_effort: float = Field(50.0, gt=0)
-        table_half_extent: float = Field(0.5, gt=0)
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
-        self.timestep = self.params.timestep
         self._cid: int | None = None
         self._bodies: dict[int, _Body] = {}
-        self._objects: list[int] = []
         self._table = -1
         self._hand: HandHandle | None = None
         self._hand_joint_idx: list[int] = []
@@ -159,13 +153,6 @@ class PybulletBackend(SimulationBackend):
         _ = self.client
         return self._table
 
-    @property
-    def hand(self) -> HandHandle | None:
-        return self._hand
-
-    @property
-    def object_ids(self) -> list[int]:
-        return list(self._objects)
 
     # -- loading --------------------------------------------------------------------
 
@@ -321,18 +308,15 @@ class PybulletBackend(SimulationBackend):
         for _ in range(int(n)):
             pb.stepSimulation(physicsClientId=c)
         self._n_steps += int(n)
-        for body in self._objects + ([self._hand.body] if self._hand else []):
+        for body in self._dynamic_bodies():
             pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
             self._check_step(body, np.r_[pos, orn])
 
     def get_state(self) -> PybulletState:
         sid = pb.saveState(physicsClientId=self.client)
         self._saved.append(sid)
-        return PybulletState(
-            sid, tuple(sorted(self._bodies)),
-            None if self._hand_target is None else self._hand_target.copy(),
-            None if self._q_target is None else self._q_target.copy(), self._n_steps,
-        )
+        return PybulletState(sid, tuple(sorted(self._bodies)), *self._target_copies(),
+                             self._n_steps)
 
     def set_state(self, state: PybulletState) -> None:
         if not isinstance(state, PybulletState):
@@ -343,12 +327,7 @@ class PybulletBackend(SimulationBackend):
                 "a reset); load the same objects and hand, then take a new snapshot"
             )
         pb.restoreState(stateId=state.engine_state, physicsClientId=self.client)
-        if self._hand is not None and state.hand_target is not None:
-            self._drive_hand_to(state.hand_target)
-            self._hand_target = state.hand_target.copy()
-            if state.q_target is not None:
-                self._apply_q_target(state.q_target)
-        self._n_steps = state.n_steps
+        self._restore_targets(state.hand_target, state.q_target, state.n_steps)
 
     # -- pusher ---------------------------------------------------------------------
 

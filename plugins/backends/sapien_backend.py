@@ -23,7 +23,7 @@ with warnings.catch_warnings():  # headless: SAPIEN falls back to its own libvul
     import sapien
 from pydantic import Field
 
-from mantra import Params, hookimpl
+from mantra import hookimpl
 from mantra.errors import BackendError
 from mantra.geometry.urdf_geometry import (
     collision_only_urdf,
@@ -38,6 +38,7 @@ from mantra.interfaces.backend import (
     HandHandle,
     ObjectSpec,
     SimulationBackend,
+    SimulationParams,
     finite_pose,
 )
 
@@ -101,23 +102,16 @@ class SapienBackend(SimulationBackend):
 
     name: ClassVar[str] = "sapien"
 
-    class Params(Params):
-        timestep: float = Field(1.0 / 240.0, gt=0, le=0.05)
+    class Params(SimulationParams):
         solver_position_iterations: int = Field(30, ge=1)
-        gravity: float = -9.81
-        hand_max_force: float = Field(300.0, gt=0)
         hand_stiffness: float = Field(20000.0, gt=0)
         joint_stiffness: float = Field(2000.0, gt=0)
-        default_effort: float = Field(50.0, gt=0)
-        table_half_extent: float = Field(0.5, gt=0)
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
-        self.timestep = self.params.timestep
         self._scene: Any = None
         self._bodies: dict[int, _Body] = {}
         self._next_id = 0
-        self._objects: list[int] = []
         self._table = -1
         self._hand: HandHandle | None = None
         self._articulation: Any = None
@@ -182,13 +176,6 @@ class SapienBackend(SimulationBackend):
         _ = self.scene
         return self._table
 
-    @property
-    def hand(self) -> HandHandle | None:
-        return self._hand
-
-    @property
-    def object_ids(self) -> list[int]:
-        return list(self._objects)
 
     # -- loading --------------------------------------------------------------------
 
@@ -383,15 +370,13 @@ class SapienBackend(SimulationBackend):
                 self._bodies[bid].components[0].set_kinematic_target(_to_sapien(target))
             scene.step()
         self._n_steps += int(n)
-        for bid in self._objects + ([self._hand.body] if self._hand else []):
+        for bid in self._dynamic_bodies():
             self._check_step(bid, _from_sapien(self._bodies[bid].entities[0].get_pose()))
 
     def get_state(self) -> SapienState:
         return SapienState(
             self.scene.physx_system.pack(), tuple(sorted(self._bodies)),
-            None if self._hand_target is None else self._hand_target.copy(),
-            None if self._q_target is None else self._q_target.copy(),
-            {k: v.copy() for k, v in self._pushers.items()}, self._n_steps,
+            *self._target_copies(), {k: v.copy() for k, v in self._pushers.items()}, self._n_steps,
         )
 
     def set_state(self, state: SapienState) -> None:
@@ -416,13 +401,8 @@ class SapienBackend(SimulationBackend):
             else:
                 self._load_pusher(*args)
         self.scene.physx_system.unpack(state.packed)
-        if self._hand is not None and state.hand_target is not None:
-            self._drive_hand_to(state.hand_target)
-            self._hand_target = state.hand_target.copy()
-            if state.q_target is not None:
-                self._apply_q_target(state.q_target)
         self._pushers = {k: v.copy() for k, v in state.pusher_targets.items()}
-        self._n_steps = state.n_steps
+        self._restore_targets(state.hand_target, state.q_target, state.n_steps)
 
     # -- pusher ---------------------------------------------------------------------
 
