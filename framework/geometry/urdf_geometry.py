@@ -52,7 +52,7 @@ def _scaled_shape(g: Geometry, s: float) -> Geometry:
     return dataclasses.replace(
         g, origin=origin, size=(g.size[0] * s, g.size[1] * s, g.size[2] * s),
         radius=g.radius * s, length=g.length * s,
-        scale=(g.scale[0] * s, g.scale[1] * s, g.scale[2] * s))
+        scale=(g.scale[0] * s, g.scale[1] * s, g.scale[2] * s) if g.kind == "mesh" else g.scale)
 
 
 def _scaled_link(lk: Link, s: float) -> Link:
