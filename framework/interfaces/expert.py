@@ -14,6 +14,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from mantra.component import Component
+from mantra.errors import ValidationError
 
 
 @dataclass
@@ -37,6 +38,43 @@ class GraspBatch:
     def __len__(self) -> int:
         return int(self.wrist_poses.shape[0])
 
+    def world_link_poses(self, hand: Any) -> np.ndarray:
+        """``fk(h)`` (eq. 5.16), ``(B, n_links, 7)``; computed once and cached."""
+        if self.link_poses is None:
+            from mantra.grasp.hand_surface import world_link_poses
+
+            self.link_poses = world_link_poses(hand, self.wrist_poses, self.joints)
+        return self.link_poses
+
+    def subset(self, index: Any) -> GraspBatch:
+        """The grasps selected by ``index`` (a mask or integer array)."""
+        lp = None if self.link_poses is None else self.link_poses[index]
+        return GraspBatch(self.wrist_poses[index], self.joints[index], lp)
+
+
+def validate_grasps(grasps: GraspBatch, n_joints: int | None = None,
+                    what: str = "grasps") -> tuple[np.ndarray, np.ndarray]:
+    """Check a batch; return ``(wrist_poses (B, 7), joints (B, n_joints))`` as float arrays.
+
+    Raises :class:`ValidationError` for wrong shapes, NaN/inf or zero quaternions, so no
+    expert ever scores a NaN grasp.
+    """
+    W = np.asarray(grasps.wrist_poses, dtype=float)
+    Q = np.asarray(grasps.joints, dtype=float)
+    if W.ndim != 2 or W.shape[1] != 7:
+        raise ValidationError(f"{what}: wrist_poses must have shape (B, 7); got {W.shape}")
+    if Q.ndim != 2 or Q.shape[0] != W.shape[0]:
+        raise ValidationError(f"{what}: joints must have shape (B, n_joints) with "
+                              f"B = {W.shape[0]}; got {Q.shape}")
+    if n_joints is not None and Q.shape[1] != n_joints:
+        raise ValidationError(f"{what}: joints have {Q.shape[1]} columns; the hand has "
+                              f"{n_joints} joints")
+    if not (np.all(np.isfinite(W)) and np.all(np.isfinite(Q))):
+        raise ValidationError(f"{what} contain NaN or infinite values (wrist poses or joints)")
+    if np.any(np.linalg.norm(W[:, 3:], axis=1) < 1e-9):
+        raise ValidationError(f"{what}: a wrist pose has a zero quaternion")
+    return W, Q
+
 
 @dataclass
 class ExpertContext:
@@ -45,6 +83,21 @@ class ExpertContext:
     hand: Any = None
     object_model: Any = None
     extras: dict[str, Any] = field(default_factory=dict)
+    #: :class:`mantra.grasp.query_density.QueryModel` (query densities + grasp model)
+    query: Any = None
+
+    @property
+    def grasp_model(self) -> Any:
+        """The :class:`~mantra.grasp.contact_model.GraspModel` being synthesised from."""
+        return None if self.query is None else self.query.grasp_model
+
+    def require(self, what: str, expert: str) -> Any:
+        """``hand``, ``object_model`` or ``query``, or a clear error if it is missing."""
+        val = getattr(self, what)
+        if val is None:
+            raise ValidationError(f"expert {expert!r} needs context.{what}; build the "
+                                  "ExpertContext with it (mantra.grasp.synthesis does)")
+        return val
 
 
 class BaseExpert(Component):

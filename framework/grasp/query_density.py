@@ -1,0 +1,118 @@
+"""Contact query densities ``Q_i(s)`` for a new object (thesis Alg. 6, eq. 5.15).
+
+For each link with a contact model: sample ``(v, r) ~ O``, then ``u ~ M_i(u | r)`` with
+weight ``M_i(r)``, and ``s = v o u`` is a candidate world pose of the link. The weighted
+samples are fitted by the same density plugin as the contact model: a GMM with ``K_Q``
+kernels (eq. 5.15, ``K_Q = 5`` in section 5.6.1) or a KDE (one kernel per sample, as in
+Kopicki et al. 2015).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from mantra.errors import ValidationError
+from mantra.geometry import se3
+from mantra.grasp.contact_model import GraspModel, make_density
+
+#: query-density parameters per density when none are given
+DEFAULT_QUERY_PARAMS: dict[str, dict[str, Any]] = {
+    "gmm": {"n_components": 5, "reg_covar": 1e-6, "max_iter": 50},
+    "kde": {},
+}
+
+
+@dataclass
+class QueryModel:
+    """The query densities ``Q_g = {Q_i}`` of one grasp model on one object.
+
+    Attributes
+    ----------
+    grasp_model : GraspModel
+    densities : dict of str -> BaseDensity
+        ``Q_i`` over world link poses ``(n, 7)`` (pose density, no features).
+    samples : dict of str -> array of shape (n, 7)
+        The weighted samples of Alg. 6 each ``Q_i`` was fitted on.
+    weights : dict of str -> array of shape (n,)
+        Their normalised weights ``M_i(r)``.
+    """
+
+    grasp_model: GraspModel
+    densities: dict[str, Any]
+    samples: dict[str, np.ndarray] = field(default_factory=dict)
+    weights: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def links(self) -> list[str]:
+        return list(self.densities)
+
+
+def sample_link_poses(contact_model: Any, object_model: Any, n: int,
+                      rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Alg. 6: ``n`` weighted link poses ``s = v o u`` on the object.
+
+    Returns
+    -------
+    poses : array of shape (n, 7)
+    weights : array of shape (n,)
+        ``M_i(r)`` normalised to sum to one.
+    """
+    V, R = object_model.sample(n, rng)  # (v, r) ~ O, line 7
+    log_w = contact_model.feature_log_likelihood(R)  # w = M_i(r), line 9
+    U = np.empty((n, 7))
+    # line 8: u ~ M_i(u | r). condition(r) takes one feature vector; features repeat
+    # often (flat faces give identical curvatures), so condition once per distinct row.
+    uniq, inv = np.unique(np.round(R, 9), axis=0, return_inverse=True)
+    inv = np.asarray(inv).reshape(-1)
+    for k in range(len(uniq)):
+        rows = np.nonzero(inv == k)[0]
+        U[rows] = contact_model.conditional(R[rows[0]]).sample(len(rows), rng)[:, :7]
+    S = se3.compose(V, U)  # line 10
+    lw = np.where(np.isfinite(log_w), log_w, -np.inf)
+    if not np.any(np.isfinite(lw)):
+        w = np.full(n, 1.0 / n)
+    else:
+        w = np.exp(lw - np.max(lw))
+        w /= w.sum()
+    return S, w
+
+
+def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: int = 500,
+                        rng: Any = None, params: dict[str, Any] | None = None) -> QueryModel:
+    """Fit ``Q_i`` for every contact model of ``grasp_model`` on ``object_model`` (eq. 5.15).
+
+    Parameters
+    ----------
+    grasp_model : GraspModel
+    object_model : ObjectModel
+    n_samples : int, default 500
+        ``N_Q``: samples of Alg. 6 per link.
+    rng : Generator or int, optional
+    params : dict, optional
+        Parameters of the query density plugin (default ``{"n_components": 5}`` for gmm).
+    """
+    if n_samples < 10:
+        raise ValidationError(f"n_samples must be >= 10 to fit a query density; got {n_samples}")
+    g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    name = grasp_model.density
+    p = dict(DEFAULT_QUERY_PARAMS.get(name, {}) if params is None else params)
+    dens, samples, weights = {}, {}, {}
+    for ln, cm in grasp_model.contact_models.items():
+        S, w = sample_link_poses(cm, object_model, n_samples, g)
+        q = dict(p)
+        if "random_state" in _param_names(name) and "random_state" not in q:
+            q["random_state"] = int(g.integers(2**31 - 1))
+        # drop samples of negligible weight: they carry no mass but cost kernels (KDE)
+        keep = w > 1e-8 * w.max()
+        dens[ln] = make_density(name, q).fit(S[keep], sample_weight=w[keep])
+        samples[ln], weights[ln] = S[keep], w[keep] / w[keep].sum()
+    return QueryModel(grasp_model, dens, samples, weights)
+
+
+def _param_names(density: str) -> set[str]:
+    from mantra import registry
+
+    return set(registry.get("density", density).Params.model_fields)
