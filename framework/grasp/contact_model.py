@@ -100,7 +100,8 @@ class HandConfigurationModel:
     so ``gamma > 0`` moves towards the pre-grasp and ``gamma < 0`` extrapolates past the
     grasp (closing further). Eq. 5.14 as printed writes ``(1 - gamma) h_g^t + gamma h_e^t``,
     mixing up its symbols; we follow Kopicki et al. 2015, centring the kernels on the grasp
-    configuration. Weights ``w = exp(-alpha ||h(gamma) - h^f||)`` favour the grasp; kernels
+    configuration. Weights ``w = exp(-alpha ||h(gamma) - h^f|| / ||h^t - h^f||)`` favour the
+    grasp (``alpha`` per unit of ``gamma``, independent of the joint units); kernels
     are axis-aligned Gaussians with a per-joint width ``bandwidth_fraction`` times the
     joint's range (so prismatic and revolute joints are treated alike). Centres are clipped
     to the joint limits.
@@ -139,7 +140,10 @@ class HandConfigurationModel:
         H = (1 - gam)[:, None] * self.grasp + gam[:, None] * self.pregrasp
         lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
         self.centres_ = np.clip(H, lo, hi)
-        logw = -self.alpha * np.linalg.norm(H - self.grasp, axis=1)  # eq. 5.14 weights
+        # eq. 5.14 weights; the norm is divided by ||h^t - h^f|| so that alpha is per unit of
+        # gamma and does not depend on the joints' units (metres, radians)
+        span = max(float(np.linalg.norm(self.pregrasp - self.grasp)), 1e-9)
+        logw = -self.alpha * np.linalg.norm(H - self.grasp, axis=1) / span
         self.log_weights_ = logw - np.logaddexp.reduce(logw)
         rng_ = np.maximum(hi - lo, 1e-6)
         self.sigma_ = np.maximum(self.bandwidth_fraction * rng_, 1e-6)

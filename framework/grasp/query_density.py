@@ -20,7 +20,7 @@ from mantra.grasp.contact_model import GraspModel, make_density
 
 #: query-density parameters per density when none are given
 DEFAULT_QUERY_PARAMS: dict[str, dict[str, Any]] = {
-    "gmm": {"n_components": 5, "reg_covar": 1e-6, "max_iter": 50},
+    "gmm": {"n_components": 15, "reg_covar": 1e-6, "max_iter": 50},
     "kde": {},
 }
 
@@ -51,8 +51,13 @@ class QueryModel:
 
 
 def sample_link_poses(contact_model: Any, object_model: Any, n: int,
-                      rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+                      rng: np.random.Generator, feature_resolution: float = 0.25
+                      ) -> tuple[np.ndarray, np.ndarray]:
     """Alg. 6: ``n`` weighted link poses ``s = v o u`` on the object.
+
+    ``feature_resolution`` (in standard deviations of the sampled features) is the grid on
+    which features are grouped before conditioning (see the code); 0 conditions on each
+    sample's own feature.
 
     Returns
     -------
@@ -63,13 +68,24 @@ def sample_link_poses(contact_model: Any, object_model: Any, n: int,
     V, R = object_model.sample(n, rng)  # (v, r) ~ O, line 7
     log_w = contact_model.feature_log_likelihood(R)  # w = M_i(r), line 9
     U = np.empty((n, 7))
-    # line 8: u ~ M_i(u | r). condition(r) takes one feature vector; features repeat
-    # often (flat faces give identical curvatures), so condition once per distinct row.
-    uniq, inv = np.unique(np.round(R, 9), axis=0, return_inverse=True)
+    # line 8: u ~ M_i(u | r). condition(r) takes one feature vector and costs far more than
+    # a sample, so features are grouped on a grid of `feature_resolution` standard
+    # deviations and each group is conditioned once, on its mean feature. The conditional
+    # varies smoothly with r, so at a quarter of a standard deviation this changes samples by
+    # much less than the spread of M_i(u | r) itself.
+    if feature_resolution > 0:
+        scale = np.std(R, axis=0) * feature_resolution
+        scale = np.where(scale > 1e-12, scale, 1.0)
+        keys = np.floor(R / scale).astype(np.int64)
+    else:
+        keys = R
+    _, inv = np.unique(keys, axis=0, return_inverse=True)
     inv = np.asarray(inv).reshape(-1)
-    for k in range(len(uniq)):
-        rows = np.nonzero(inv == k)[0]
-        U[rows] = contact_model.conditional(R[rows[0]]).sample(len(rows), rng)[:, :7]
+    order = np.argsort(inv, kind="stable")
+    bounds = np.flatnonzero(np.diff(inv[order])) + 1
+    for rows in np.split(order, bounds):
+        r_mean = R[rows].mean(axis=0)
+        U[rows] = contact_model.conditional(r_mean).sample(len(rows), rng)[:, :7]
     S = se3.compose(V, U)  # line 10
     lw = np.where(np.isfinite(log_w), log_w, -np.inf)
     if not np.any(np.isfinite(lw)):
@@ -81,7 +97,8 @@ def sample_link_poses(contact_model: Any, object_model: Any, n: int,
 
 
 def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: int = 500,
-                        rng: Any = None, params: dict[str, Any] | None = None) -> QueryModel:
+                        rng: Any = None, params: dict[str, Any] | None = None,
+                        feature_resolution: float = 0.25) -> QueryModel:
     """Fit ``Q_i`` for every contact model of ``grasp_model`` on ``object_model`` (eq. 5.15).
 
     Parameters
@@ -93,6 +110,8 @@ def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: i
     rng : Generator or int, optional
     params : dict, optional
         Parameters of the query density plugin (default ``{"n_components": 5}`` for gmm).
+    feature_resolution : float, default 0.25
+        See :func:`sample_link_poses`.
     """
     if n_samples < 10:
         raise ValidationError(f"n_samples must be >= 10 to fit a query density; got {n_samples}")
@@ -101,7 +120,7 @@ def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: i
     p = dict(DEFAULT_QUERY_PARAMS.get(name, {}) if params is None else params)
     dens, samples, weights = {}, {}, {}
     for ln, cm in grasp_model.contact_models.items():
-        S, w = sample_link_poses(cm, object_model, n_samples, g)
+        S, w = sample_link_poses(cm, object_model, n_samples, g, feature_resolution)
         q = dict(p)
         if "random_state" in _param_names(name) and "random_state" not in q:
             q["random_state"] = int(g.integers(2**31 - 1))

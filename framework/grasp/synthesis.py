@@ -1,0 +1,506 @@
+"""Grasp synthesis: product of experts (eq. 5.21), offline Alg. 7 and online Alg. 8.
+
+``L(h) = W(h) C(h) prod_i Q_i(fk_i(h)) prod_k E_k(h)`` is evaluated in logs as the sum of
+the experts' log-values; hard experts return ``-inf`` to reject. Offline synthesis samples
+``N`` candidates, keeps the top ``p%`` at the selection steps and improves them by
+simulated annealing (section 5.6: 100 iterations, initial temperature 1.0 decaying
+linearly), vectorised over the candidates. Online synthesis keeps a fixed-size priority
+queue fed by fresh samples every round and returns the grasp that stayed on top for 10
+rounds, rebuilding the object model only when the cloud changes by >= 50 points.
+
+Several grasp models (one per demonstration / grasp type) can be synthesised from at once:
+candidates of every model are ranked together by their total log-value (the thesis
+handles one demonstration; the log-values of different models are comparable because all
+are sums of log-densities of the same quantities, world link poses and joints).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import Field
+
+from mantra.component import Params
+from mantra.errors import ValidationError
+from mantra.geometry import se3
+from mantra.grasp.contact_model import GraspModel, as_object_model
+from mantra.grasp.query_density import QueryModel, fit_query_densities
+from mantra.grasp.sampling import sample_grasps
+from mantra.grasp.trajectory import WAYPOINTS, reach_trajectory
+from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch
+
+#: experts of eq. 5.19 used when none are given
+DEFAULT_EXPERTS = ("contact_query", "hand_configuration", "collision")
+
+
+class SynthesisConfig(Params):
+    """Parameters of offline (Alg. 7) and online (Alg. 8) synthesis (section 5.6 defaults)."""
+
+    n_candidates: int = Field(200, ge=1, description="N: grasps sampled before optimisation")
+    n_query_samples: int = Field(500, ge=10, description="N_Q: Alg. 6 samples per link")
+    query_density_params: dict[str, Any] | None = Field(
+        None, description="params of the query density (default K_Q=5 for gmm)")
+    feature_radius: float = Field(0.01, gt=0, description="curvature radius (m), sec. 5.6.1")
+    feature_resolution: float = Field(0.25, ge=0)
+    keep_fraction: float = Field(0.05, gt=0, le=1, description="p: kept at selection steps")
+    selection_steps: list[int] = Field(default_factory=lambda: [0])
+    n_iterations: int = Field(100, ge=0, description="K: simulated-annealing iterations")
+    initial_temperature: float = Field(1.0, gt=0)
+    position_step: float = Field(0.004, gt=0, description="SA wrist step (m)")
+    rotation_step: float = Field(0.04, gt=0, description="SA wrist step (rad)")
+    joint_step: float = Field(0.02, gt=0, description="SA joint step (fraction of range)")
+    n_results: int = Field(10, ge=1)
+    approach_axis: list[float] = Field(default_factory=lambda: [0.0, 0.0, 1.0])
+    pregrasp_distance: float = Field(0.1, ge=0)
+    lift_height: float = Field(0.1, ge=0)
+    # online synthesis (Alg. 8)
+    queue_size: int = Field(50, ge=1, description="S: priority-queue size")
+    samples_per_link: int = Field(20, ge=1, description="K_Q: samples per link per round")
+    stable_rounds: int = Field(10, ge=1, description="rounds on top before returning")
+    refresh_points: int = Field(50, ge=1, description="cloud change that rebuilds O")
+    max_rounds: int = Field(1000, ge=1)
+
+
+@dataclass
+class Grasp:
+    """One synthesised grasp.
+
+    Attributes
+    ----------
+    wrist_pose : array of shape (7,)
+    joints : array of shape (n_joints,)
+    log_value : float
+        ``log L(h)`` of eq. 5.21.
+    expert_log_values : dict of str -> float
+    trajectory : array of shape (3, 7)
+        Wrist waypoints pre-grasp, grasp, lift.
+    pregrasp_joints : array of shape (n_joints,)
+    hand : str
+    model_index : int
+        Which grasp model (demonstration) produced it.
+    """
+
+    wrist_pose: np.ndarray
+    joints: np.ndarray
+    log_value: float
+    expert_log_values: dict[str, float]
+    trajectory: np.ndarray
+    pregrasp_joints: np.ndarray
+    hand: str
+    model_index: int = 0
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        def num(x: float) -> float | str:
+            return float(x) if np.isfinite(x) else ("-inf" if x < 0 else "inf")
+
+        return {
+            "hand": self.hand, "model_index": self.model_index,
+            "wrist_pose": [float(x) for x in self.wrist_pose],
+            "joints": [float(x) for x in self.joints],
+            "pregrasp_joints": [float(x) for x in self.pregrasp_joints],
+            "log_value": num(self.log_value),
+            "expert_log_values": {k: num(v) for k, v in self.expert_log_values.items()},
+            "trajectory": {n: [float(x) for x in w] for n, w in zip(WAYPOINTS, self.trajectory)},
+            **({"meta": self.meta} if self.meta else {}),
+        }
+
+
+def save_grasps(path: str | Path, grasps: Sequence[Grasp], meta: dict[str, Any] | None = None
+                ) -> Path:
+    """Write ranked grasps as JSON (``{"schema_version", "grasps": [...], ...meta}``)."""
+    p = Path(path)
+    doc = {"schema_version": 1, **(meta or {}),
+           "grasps": [dict(rank=i, **g.to_dict()) for i, g in enumerate(grasps)]}
+    p.write_text(json.dumps(doc, indent=2))
+    return p
+
+
+# -- experts --------------------------------------------------------------------------
+
+
+def build_experts(spec: Any = None) -> list[BaseExpert]:
+    """Expert instances from instances, names, ``{"name", "params"}`` or ``(name, params)``."""
+    from mantra import registry
+
+    items = list(DEFAULT_EXPERTS) if spec is None else list(spec)
+    out: list[BaseExpert] = []
+    for it in items:
+        if isinstance(it, BaseExpert):
+            out.append(it)
+        elif isinstance(it, str):
+            out.append(registry.create("expert", it, {}))
+        elif isinstance(it, dict) and "name" in it:
+            out.append(registry.create("expert", it["name"], dict(it.get("params") or {})))
+        elif isinstance(it, tuple) and len(it) == 2:
+            out.append(registry.create("expert", it[0], dict(it[1] or {})))
+        else:
+            raise ValidationError(f"cannot build an expert from {it!r}; give a name, an "
+                                  "expert instance or {'name': ..., 'params': {...}}")
+    if not out:
+        raise ValidationError("at least one expert is needed to score grasps")
+    return out
+
+
+class ProductOfExperts:
+    """``log L(h) = sum_k log E_k(h)`` (eq. 5.21) with every expert's log-value kept."""
+
+    def __init__(self, experts: Any = None) -> None:
+        self.experts = build_experts(experts)
+        names: list[str] = []
+        for e in self.experts:
+            base, k = e.name, 1
+            while (e.name if k == 1 else f"{base}#{k}") in names:
+                k += 1
+            names.append(base if k == 1 else f"{base}#{k}")
+        self.names = names
+        self.n_evaluated = 0
+
+    def evaluate(self, grasps: GraspBatch, context: ExpertContext
+                 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Total log-value ``(B,)`` and per-expert log-values ``{name: (B,)}``.
+
+        Soft experts run first; hard experts only on grasps not yet rejected (the others
+        get ``-inf`` from them too, which is what a rejection means), so an expensive hard
+        constraint (IK) costs nothing for hopeless grasps.
+        """
+        B = len(grasps)
+        total = np.zeros(B)
+        per: dict[str, np.ndarray] = {}
+        order = sorted(range(len(self.experts)), key=lambda i: self.experts[i].hard)
+        for i in order:
+            e, nm = self.experts[i], self.names[i]
+            if e.hard:
+                alive = np.isfinite(total)
+                v = np.full(B, -np.inf)
+                if np.any(alive):
+                    v[alive] = e.log_value(grasps.subset(alive), context)
+            else:
+                v = np.asarray(e.log_value(grasps, context), dtype=float)
+            if v.shape != (B,):
+                raise ValidationError(f"expert {nm!r} returned shape {v.shape}; expected ({B},)")
+            per[nm] = v
+            total = total + v
+        total = np.where(np.isnan(total), -np.inf, total)
+        self.n_evaluated += B
+        return total, per
+
+
+# -- simulated annealing and Alg. 7 ----------------------------------------------------
+
+
+def perturb(grasps: GraspBatch, hand: Any, scale: float, config: SynthesisConfig,
+            rng: np.random.Generator) -> GraspBatch:
+    """Random neighbours: wrist moved in SE(3) (world frame), joints moved and clipped."""
+    B = len(grasps)
+    W = grasps.wrist_poses.copy()
+    W[:, :3] += rng.standard_normal((B, 3)) * config.position_step * scale
+    rot = se3.exp_map(0.5 * rng.standard_normal((B, 3)) * config.rotation_step * scale)
+    dR = np.concatenate([np.zeros((B, 3)), rot], axis=1)
+    # rotate about the wrist position: left-multiply the orientation only
+    W = np.concatenate([W[:, :3], se3.compose(dR, np.concatenate(
+        [np.zeros((B, 3)), W[:, 3:]], axis=1))[:, 3:]], axis=1)
+    lim = np.asarray(hand.joint_limits, dtype=float)
+    span = np.maximum(lim[:, 1] - lim[:, 0], 1e-9)
+    Q = grasps.joints + rng.standard_normal(grasps.joints.shape) * config.joint_step * span * scale
+    return GraspBatch(W, np.clip(Q, lim[:, 0], lim[:, 1]))
+
+
+@dataclass
+class ScoredGrasps:
+    """A batch with its total and per-expert log-values."""
+
+    grasps: GraspBatch
+    values: np.ndarray
+    per_expert: dict[str, np.ndarray]
+
+    def subset(self, idx: Any) -> ScoredGrasps:
+        return ScoredGrasps(self.grasps.subset(idx), self.values[idx],
+                            {k: v[idx] for k, v in self.per_expert.items()})
+
+    def ranked(self) -> ScoredGrasps:
+        return self.subset(np.argsort(-self.values, kind="stable"))
+
+
+def simulated_annealing(start: ScoredGrasps, poe: ProductOfExperts, context: ExpertContext,
+                        config: SynthesisConfig, rng: np.random.Generator,
+                        n_iterations: int | None = None,
+                        selection_steps: Sequence[int] = ()) -> ScoredGrasps:
+    """Vectorised simulated annealing on ``log L`` (eq. 5.21), one chain per grasp.
+
+    The temperature decays linearly from ``initial_temperature`` (section 5.6); step sizes
+    shrink with it (down to 10%). A proposal is accepted with probability
+    ``min(1, exp((L' - L) / T))``. At each iteration listed in ``selection_steps`` the chains
+    are ranked and only the top ``keep_fraction`` continue (Alg. 7 lines 16-18). The best
+    state each chain visited is returned.
+    """
+    hand = context.hand
+    K = config.n_iterations if n_iterations is None else n_iterations
+    cur, best = start, start
+    T0 = config.initial_temperature
+    for k in range(K):
+        if k in selection_steps:
+            keep = max(1, int(round(config.keep_fraction * len(best.values))))
+            order = np.argsort(-best.values, kind="stable")[:keep]
+            cur, best = cur.subset(order), best.subset(order)
+        T = T0 * (1.0 - k / K)  # linear decay; > 0 for k < K
+        prop = perturb(cur.grasps, hand, 0.1 + 0.9 * T / T0, config, rng)
+        v, per = poe.evaluate(prop, context)
+        with np.errstate(over="ignore", invalid="ignore"):
+            d = np.where(np.isfinite(v), v - cur.values, -np.inf)
+            d = np.where(np.isnan(d), np.inf, d)  # from -inf to finite: always accept
+            acc = (d >= 0) | (rng.random(len(v)) < np.exp(np.minimum(d, 0) / T))
+        acc &= np.isfinite(v)
+        if np.any(acc):
+            new = ScoredGrasps(GraspBatch(prop.wrist_poses, prop.joints), v, per)
+            cur = _merge(cur, new, acc)
+        better = cur.values > best.values
+        if np.any(better):
+            best = _merge(best, cur, better)
+    if K in selection_steps:
+        keep = max(1, int(round(config.keep_fraction * len(best.values))))
+        best = best.ranked().subset(np.arange(keep))
+    return best
+
+
+def _merge(a: ScoredGrasps, b: ScoredGrasps, mask: np.ndarray) -> ScoredGrasps:
+    m = mask[:, None]
+    g = GraspBatch(np.where(m, b.grasps.wrist_poses, a.grasps.wrist_poses),
+                   np.where(m, b.grasps.joints, a.grasps.joints))
+    return ScoredGrasps(g, np.where(mask, b.values, a.values),
+                        {k: np.where(mask, b.per_expert[k], a.per_expert[k]) for k in a.per_expert})
+
+
+def offline_synthesis(query: QueryModel, poe: ProductOfExperts, context: ExpertContext,
+                      config: SynthesisConfig, rng: np.random.Generator,
+                      timings: dict[str, float] | None = None) -> ScoredGrasps:
+    """Alg. 7: sample ``N`` candidates, select the top ``p%`` and anneal; ranked output."""
+    t0 = time.perf_counter()
+    H = sample_grasps(query, context.hand, config.n_candidates, rng)  # lines 8-14
+    v, per = poe.evaluate(H, context)
+    scored = ScoredGrasps(GraspBatch(H.wrist_poses, H.joints), v, per)
+    steps = sorted(set(config.selection_steps))
+    if 0 in steps:  # the selection at k = 0 is the ranking of the samples (Fig. 5.11)
+        keep = max(1, int(round(config.keep_fraction * len(v))))
+        scored = scored.ranked().subset(np.arange(keep))
+        steps = [s for s in steps if s != 0]
+    t1 = time.perf_counter()
+    out = simulated_annealing(scored, poe, context, config, rng, selection_steps=steps)
+    t2 = time.perf_counter()
+    if timings is not None:
+        timings["sampling_ranking_s"] = timings.get("sampling_ranking_s", 0.0) + t1 - t0
+        timings["optimisation_s"] = timings.get("optimisation_s", 0.0) + t2 - t1
+    return out.ranked()
+
+
+def to_grasps(scored: ScoredGrasps, query: QueryModel, hand: Any, config: SynthesisConfig,
+              model_index: int = 0) -> list[Grasp]:
+    """Turn a ranked batch into :class:`Grasp` records with reach trajectories."""
+    traj = reach_trajectory(scored.grasps.wrist_poses, config.approach_axis,
+                            config.pregrasp_distance, config.lift_height)
+    pre = query.grasp_model.hand_configuration.pregrasp
+    return [Grasp(scored.grasps.wrist_poses[i].copy(), scored.grasps.joints[i].copy(),
+                  float(scored.values[i]),
+                  {k: float(v[i]) for k, v in scored.per_expert.items()},
+                  traj[i], pre.copy(), str(hand.name), model_index)
+            for i in range(len(scored.values))]
+
+
+def _prepare(models: Any, hand: Any) -> tuple[list[GraspModel], Any]:
+    from mantra import registry
+
+    ms = [models] if isinstance(models, GraspModel) else list(models)
+    if not ms:
+        raise ValidationError("synthesize needs at least one GraspModel")
+    hands = {m.hand for m in ms}
+    if len(hands) != 1:
+        raise ValidationError(f"all grasp models must be learnt with the same hand; got {hands}")
+    if hand is None or isinstance(hand, str):
+        hand = registry.create("hand", hand or ms[0].hand, {})
+    if hand.name != ms[0].hand:
+        raise ValidationError(f"the grasp models were learnt with hand {ms[0].hand!r}, "
+                              f"not {hand.name!r}")
+    return ms, hand
+
+
+def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, experts: Any = None,
+               config: SynthesisConfig | dict[str, Any] | None = None, rng: Any = None,
+               timings: dict[str, float] | None = None) -> list[Grasp]:
+    """Offline grasp synthesis (Alg. 7) for one object from one or several grasp models.
+
+    Parameters
+    ----------
+    models : GraspModel or sequence of GraspModel
+    cloud_or_object_model : array of shape (N, 3), (points, normals) or ObjectModel
+    hand : BaseHand or str, optional
+        Default: the models' hand from the registry.
+    experts : sequence, optional
+        Expert instances/names/specs (default: contact_query, hand_configuration, collision).
+    config : SynthesisConfig or dict, optional
+    rng : Generator or int, optional
+        Same seed -> same grasps.
+    timings : dict, optional
+        Filled with ``query_density_s``, ``sampling_ranking_s``, ``optimisation_s``.
+
+    Returns
+    -------
+    list of Grasp, best first, at most ``config.n_results``.
+    """
+    cfg = config if isinstance(config, SynthesisConfig) else SynthesisConfig(**(config or {}))
+    g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    ms, hand = _prepare(models, hand)
+    om = as_object_model(cloud_or_object_model, radius=cfg.feature_radius)
+    poe = ProductOfExperts(experts)
+    out: list[Grasp] = []
+    for mi, m in enumerate(ms):
+        t0 = time.perf_counter()
+        query = fit_query_densities(m, om, cfg.n_query_samples, g, cfg.query_density_params,
+                                    cfg.feature_resolution)
+        if timings is not None:
+            timings["query_density_s"] = timings.get("query_density_s", 0.0) + (
+                time.perf_counter() - t0)
+        ctx = ExpertContext(hand=hand, object_model=om, query=query)
+        scored = offline_synthesis(query, poe, ctx, cfg, g, timings)
+        out.extend(to_grasps(scored, query, hand, cfg, mi))
+    if timings is not None:
+        timings["n_evaluated"] = float(poe.n_evaluated)
+    out.sort(key=lambda gr: -gr.log_value if np.isfinite(gr.log_value) else np.inf)
+    return out[: cfg.n_results]
+
+
+# -- Alg. 8 ------------------------------------------------------------------------------
+
+
+class OnlineSynthesizer:
+    """Simultaneous grasp generation and optimisation (Alg. 8) over a stream of clouds.
+
+    Call :meth:`step` with each new cloud (or :meth:`run` with an iterable of clouds). Every
+    round, for each grasp model and each of its links, ``samples_per_link`` grasps anchored
+    on that link are sampled, scored by eq. 5.21 and pushed into a priority queue of size
+    ``queue_size``. The object model (and the query densities) are rebuilt only when the
+    number of points changed by at least ``refresh_points`` since the last rebuild; the
+    queue is then re-scored on the new object. A grasp is returned once the same grasp
+    stayed on top of the queue for ``stable_rounds`` consecutive rounds.
+    """
+
+    def __init__(self, models: Any, hand: Any = None, experts: Any = None,
+                 config: SynthesisConfig | dict[str, Any] | None = None, rng: Any = None) -> None:
+        self.config = config if isinstance(config, SynthesisConfig) else SynthesisConfig(
+            **(config or {}))
+        self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        self.models, self.hand = _prepare(models, hand)
+        self.poe = ProductOfExperts(experts)
+        self.object_model: Any = None
+        self.queries: list[QueryModel] = []
+        self._n_points = -1
+        self.n_refreshes = 0
+        self.rounds = 0
+        # queue: ids, model index, scored batch per model kept merged in arrays
+        self._ids = np.zeros(0, dtype=np.int64)
+        self._model = np.zeros(0, dtype=np.int64)
+        self._queue: ScoredGrasps | None = None
+        self._next_id = 0
+        self._top_id = -1
+        self.top_count = 0
+
+    def _refresh(self, cloud: Any) -> None:
+        cfg = self.config
+        self.object_model = as_object_model(cloud, radius=cfg.feature_radius)
+        self._n_points = len(self.object_model.points)
+        self.queries = [fit_query_densities(m, self.object_model, cfg.n_query_samples, self.rng,
+                                            cfg.query_density_params, cfg.feature_resolution)
+                        for m in self.models]
+        self.n_refreshes += 1
+        if self._queue is not None and len(self._ids):  # re-score the kept grasps
+            vals = np.empty(len(self._ids))
+            per = {k: np.empty(len(self._ids)) for k in self._queue.per_expert}
+            for mi, q in enumerate(self.queries):
+                sel = np.nonzero(self._model == mi)[0]
+                if len(sel):
+                    v, p = self.poe.evaluate(self._queue.grasps.subset(sel), self._context(mi))
+                    vals[sel] = v
+                    for k in per:
+                        per[k][sel] = p[k]
+            self._queue = ScoredGrasps(self._queue.grasps, vals, per)
+
+    def _context(self, mi: int) -> ExpertContext:
+        return ExpertContext(hand=self.hand, object_model=self.object_model, query=self.queries[mi])
+
+    def step(self, cloud: Any) -> Grasp | None:
+        """One round of Alg. 8 (lines 10-19); returns the grasp once it has converged."""
+        cfg = self.config
+        pts = cloud.points if hasattr(cloud, "points") else (
+            cloud[0] if isinstance(cloud, tuple) else cloud)
+        n = len(np.asarray(pts))
+        if self.object_model is None or abs(n - self._n_points) >= cfg.refresh_points:
+            self._refresh(cloud)  # line 11, only on a sufficient change
+        batches, ids, models = [], [], []
+        for mi, q in enumerate(self.queries):
+            ctx = self._context(mi)
+            for ln in q.links:  # lines 10-17
+                H = sample_grasps(q, self.hand, cfg.samples_per_link, self.rng, link=ln)
+                v, per = self.poe.evaluate(H, ctx)
+                batches.append(ScoredGrasps(GraspBatch(H.wrist_poses, H.joints), v, per))
+                ids.append(self._next_id + np.arange(len(v)))
+                self._next_id += len(v)
+                models.append(np.full(len(v), mi))
+        if self._queue is not None:
+            batches.insert(0, self._queue)
+            ids.insert(0, self._ids)
+            models.insert(0, self._model)
+        allb = _concat(batches)
+        all_ids, all_models = np.concatenate(ids), np.concatenate(models)
+        order = np.argsort(-allb.values, kind="stable")[: cfg.queue_size]
+        self._queue, self._ids, self._model = allb.subset(order), all_ids[order], all_models[order]
+        self.rounds += 1
+        top = int(self._ids[0])  # line 19
+        self.top_count = self.top_count + 1 if top == self._top_id else 1
+        self._top_id = top
+        if self.top_count >= cfg.stable_rounds and np.isfinite(self._queue.values[0]):
+            return self.best()
+        return None
+
+    def best(self) -> Grasp:
+        """The grasp currently on top of the queue."""
+        if self._queue is None:
+            raise ValidationError("no round has run yet; call step(cloud) first")
+        mi = int(self._model[0])
+        return to_grasps(self._queue.subset(np.arange(1)), self.queries[mi], self.hand,
+                         self.config, mi)[0]
+
+    def run(self, clouds: Iterable[Any]) -> Grasp | None:
+        """Feed clouds until a grasp converges (line 20) or ``max_rounds``; the stream is
+        re-used when it ends early (a static scene: pass ``[cloud]``)."""
+        last = None
+        it = iter(clouds)
+        for _ in range(self.config.max_rounds):
+            try:
+                last = next(it)
+            except StopIteration:
+                if last is None:
+                    raise ValidationError("the cloud stream is empty") from None
+            out = self.step(last)
+            if out is not None:
+                return out
+        return None
+
+
+def _concat(batches: list[ScoredGrasps]) -> ScoredGrasps:
+    g = GraspBatch(np.concatenate([b.grasps.wrist_poses for b in batches]),
+                   np.concatenate([b.grasps.joints for b in batches]))
+    keys = batches[0].per_expert.keys()
+    return ScoredGrasps(g, np.concatenate([b.values for b in batches]),
+                        {k: np.concatenate([b.per_expert[k] for b in batches]) for k in keys})
+
+
+def synthesize_online(models: Any, clouds: Iterable[Any], hand: Any = None, experts: Any = None,
+                      config: SynthesisConfig | dict[str, Any] | None = None,
+                      rng: Any = None) -> Grasp | None:
+    """Alg. 8 on a stream of clouds: the converged grasp, or ``None`` after ``max_rounds``."""
+    return OnlineSynthesizer(models, hand, experts, config, rng).run(clouds)

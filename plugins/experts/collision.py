@@ -1,0 +1,91 @@
+"""Collision expert (Kopicki et al. 2015; thesis eq. 5.19): ``W(h) = exp(-k * depth)``.
+
+Every hand link is represented by points sampled on its collision geometry. For each such
+point the nearest object point is found with a KD-tree; if the point lies behind the
+object surface there (``(x - p) . n < 0`` with ``n`` the outward normal) by ``delta``, it
+penetrates by ``delta``. The expert's log-value is ``-k * sum_links max_depth(link)``:
+collisions are penalised exponentially by the degree of penetration of any link, softly,
+so optimisation can push a hand out of the object. Optionally a support plane (table)
+``z = table_height`` is penetrated by points below it.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+from pydantic import Field
+
+from mantra import Params, hookimpl
+from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
+
+
+class CollisionExpert(BaseExpert):
+    """Soft expert penalising penetration of the object cloud (and table) by any link.
+
+    Parameters
+    ----------
+    penalty : float, default 2000.0
+        ``k`` in 1/m: a 1 mm penetration costs ``-2`` in log-value.
+    n_per_link : int, default 48
+        Surface samples per link.
+    band : float, default 0.04
+        Points farther than this (m) from every object point are not tested (the normal of
+        a distant point says nothing about inside/outside).
+    table_height : float or None, default None
+        Height of a support plane under the object; ``None`` for no plane.
+    """
+
+    name: ClassVar[str] = "collision"
+    hard: ClassVar[bool] = False
+
+    class Params(Params):
+        penalty: float = Field(2000.0, gt=0)
+        n_per_link: int = Field(48, ge=1)
+        band: float = Field(0.04, gt=0)
+        table_height: float | None = None
+
+    def __init__(self, **params: Any) -> None:
+        super().__init__(**params)
+        self._tree_key: Any = None
+        self._tree: Any = None
+
+    def _cloud(self, object_model: Any) -> tuple[Any, np.ndarray, np.ndarray]:
+        from scipy.spatial import cKDTree
+
+        P = np.asarray(object_model.points, dtype=float)
+        key = (id(object_model), P.shape, float(P.sum()))
+        if self._tree_key != key:
+            self._tree, self._tree_key = cKDTree(P), key
+        return self._tree, P, np.asarray(object_model.normals, dtype=float)
+
+    def penetration(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
+        """Deepest penetration (m) of each surface link, ``(B, n_surface_links)``."""
+        from mantra.grasp.hand_surface import link_surface
+
+        hand = context.require("hand", self.name)
+        obj = context.require("object_model", self.name)
+        validate_grasps(grasps, len(hand.joint_names))
+        surf = link_surface(hand, None, n_per_link=self.params.n_per_link)
+        X = surf.world_points(grasps.world_link_poses(hand))  # (B, M, 3)
+        B, M = X.shape[:2]
+        tree, P, N = self._cloud(obj)
+        d, idx = tree.query(X.reshape(-1, 3), k=1, distance_upper_bound=self.params.band)
+        hit = np.isfinite(d)
+        depth = np.zeros(B * M)
+        j = idx[hit]
+        depth[hit] = np.maximum(
+            0.0, -np.einsum("ij,ij->i", X.reshape(-1, 3)[hit] - P[j], N[j]))
+        depth = depth.reshape(B, M)
+        if self.params.table_height is not None:
+            depth = np.maximum(depth, np.maximum(0.0, self.params.table_height - X[..., 2]))
+        starts = np.flatnonzero(np.r_[True, np.diff(surf.owner) != 0])
+        return np.maximum.reduceat(depth, starts, axis=1)
+
+    def log_value(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
+        return -self.params.penalty * self.penetration(grasps, context).sum(axis=1)
+
+
+@hookimpl
+def mantra_register(registry):
+    registry.add("expert", CollisionExpert)
