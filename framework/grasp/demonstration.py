@@ -31,6 +31,21 @@ from mantra.geometry import se3
 SCHEMA_VERSION = 1
 #: fewest waypoints a demonstration may have (section 5.5)
 MIN_WAYPOINTS = 3
+#: directory of the demonstrations shipped with mantra (package data)
+DEMO_DIR = Path(__file__).resolve().parent / "demos"
+
+
+def bundled_demos() -> list[str]:
+    """Names of the bundled demonstrations (``wsg50_box``, ``kg3_cylinder``, ...)."""
+    return sorted(p.stem for p in DEMO_DIR.glob("*.yaml"))
+
+
+def bundled_demo(name: str) -> Path:
+    """Path of a bundled demonstration file by name."""
+    p = DEMO_DIR / f"{name}.yaml"
+    if not p.is_file():
+        raise ModelFileError(f"no bundled demonstration {name!r}; available: {bundled_demos()}")
+    return p
 
 
 @dataclass
@@ -98,14 +113,14 @@ class Demonstration:
             "hand": self.hand,
             "object_cloud": cloud_name,
             "waypoints": [
-                {"wrist_pose": [float(x) for x in w],
-                 "joints": {n: float(v) for n, v in zip(self.joint_names, q)}}
+                {"wrist_pose": [round(float(x), 9) for x in w],
+                 "joints": {n: round(float(v), 9) for n, v in zip(self.joint_names, q)}}
                 for w, q in zip(self.wrist_poses, self.joints)
             ],
         }
         doc.update({k: v for k, v in self.meta.items() if k not in doc})
         text = json.dumps(doc, indent=2) if p.suffix == ".json" else yaml.safe_dump(
-            doc, sort_keys=False)
+            doc, sort_keys=False, default_flow_style=None)
         p.write_text(text)
         return p
 

@@ -3,8 +3,13 @@
 For each link with a contact model: sample ``(v, r) ~ O``, then ``u ~ M_i(u | r)`` with
 weight ``M_i(r)``, and ``s = v o u`` is a candidate world pose of the link. The weighted
 samples are fitted by the same density plugin as the contact model: a GMM with ``K_Q``
-kernels (eq. 5.15, ``K_Q = 5`` in section 5.6.1) or a KDE (one kernel per sample, as in
-Kopicki et al. 2015).
+kernels (eq. 5.15) or a KDE (one kernel per sample, as in Kopicki et al. 2015).
+
+Section 5.6.1 uses ``K_Q = 5``. Our default is 15: the link poses of Alg. 6 lie on a
+2-D surface (offset object surface) in 6-D, and five Gaussians spread over a whole box
+penalise a finger 1 cm off the surface by less than 0.1 nat, so optimised grasps keep a
+finger far from the object; with 15 the best grasps touch within ~2 mm at a scoring cost
+that stays small (pass ``{"n_components": 5}`` for the thesis setting).
 """
 
 from __future__ import annotations

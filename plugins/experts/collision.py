@@ -3,7 +3,10 @@
 Every hand link is represented by points sampled on its collision geometry. For each such
 point the nearest object point is found with a KD-tree; if the point lies behind the
 object surface there (``(x - p) . n < 0`` with ``n`` the outward normal) by ``delta``, it
-penetrates by ``delta``. The expert's log-value is ``-k * sum_links max_depth(link)``:
+penetrates by ``delta`` -- provided the offset ``x - p`` is mostly along the normal (its
+tangential part below twice the cloud's point spacing): near an edge, a point outside one
+face can have its nearest neighbour on the other face, behind whose tangent plane it lies
+without being inside. The expert's log-value is ``-k * sum_links max_depth(link)``:
 collisions are penalised exponentially by the degree of penetration of any link, softly,
 so optimisation can push a hand out of the object. Optionally a support plane (table)
 ``z = table_height`` is penetrated by points below it.
@@ -49,6 +52,7 @@ class CollisionExpert(BaseExpert):
         super().__init__(**params)
         self._tree_key: Any = None
         self._tree: Any = None
+        self._spacing = 0.0
 
     def _cloud(self, object_model: Any) -> tuple[Any, np.ndarray, np.ndarray]:
         from scipy.spatial import cKDTree
@@ -57,6 +61,8 @@ class CollisionExpert(BaseExpert):
         key = (id(object_model), P.shape, float(P.sum()))
         if self._tree_key != key:
             self._tree, self._tree_key = cKDTree(P), key
+            nn = self._tree.query(P[:: max(1, len(P) // 500)], k=2)[0][:, 1]
+            self._spacing = float(np.median(nn))
         return self._tree, P, np.asarray(object_model.normals, dtype=float)
 
     def penetration(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
@@ -74,8 +80,10 @@ class CollisionExpert(BaseExpert):
         hit = np.isfinite(d)
         depth = np.zeros(B * M)
         j = idx[hit]
-        depth[hit] = np.maximum(
-            0.0, -np.einsum("ij,ij->i", X.reshape(-1, 3)[hit] - P[j], N[j]))
+        off = X.reshape(-1, 3)[hit] - P[j]
+        along = np.einsum("ij,ij->i", off, N[j])
+        tangential = np.linalg.norm(off - along[:, None] * N[j], axis=1)
+        depth[hit] = np.where(tangential <= 2.0 * self._spacing, np.maximum(0.0, -along), 0.0)
         depth = depth.reshape(B, M)
         if self.params.table_height is not None:
             depth = np.maximum(depth, np.maximum(0.0, self.params.table_height - X[..., 2]))
