@@ -15,7 +15,7 @@ def test_penalises_penetration_exponentially_in_depth():
     g, ctx = expert_fixture()
     base = g.wrist_poses[0].copy()  # the demonstrated grasp: touching, not penetrating
     W = np.repeat(base[None], 4, axis=0)
-    W[:, 2] -= np.array([0.0, 0.06, 0.07, 0.08])  # push the palm down into the box top
+    W[:, 2] -= np.array([0.0, 0.06, 0.065, 0.07])  # push the palm down into the box top
     Q = np.repeat(g.joints[:1], 4, axis=0)
     e = CollisionExpert()
     v = e.log_value(GraspBatch(W, Q), ctx)
