@@ -15,9 +15,9 @@ def test_penalises_penetration_exponentially_in_depth():
     g, ctx = expert_fixture()
     base = g.wrist_poses[0].copy()  # the demonstrated grasp: touching, not penetrating
     W = np.repeat(base[None], 4, axis=0)
-    W[:, 2] -= np.array([0.0, 0.06, 0.065, 0.07])  # push the palm down into the box top
+    W[:, 2] -= np.array([0.0, 0.055, 0.06, 0.065])  # push the palm down into the box top
     Q = np.repeat(g.joints[:1], 4, axis=0)
-    e = CollisionExpert()
+    e = CollisionExpert(n_per_link=400)
     v = e.log_value(GraspBatch(W, Q), ctx)
     assert v[0] > -2.0  # demonstrated grasp: closed to contact, < 1 mm deep
     assert v[1] < v[0] and v[2] < v[1] and v[3] < v[2]
