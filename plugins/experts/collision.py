@@ -53,6 +53,7 @@ class CollisionExpert(BaseExpert):
         self._tree_key: Any = None
         self._tree: Any = None
         self._spacing = 0.0
+        self._lo = self._hi = np.zeros(3)
 
     def _cloud(self, object_model: Any) -> tuple[Any, np.ndarray, np.ndarray]:
         from scipy.spatial import cKDTree
@@ -63,6 +64,7 @@ class CollisionExpert(BaseExpert):
             self._tree, self._tree_key = cKDTree(P), key
             nn = self._tree.query(P[:: max(1, len(P) // 500)], k=2)[0][:, 1]
             self._spacing = float(np.median(nn))
+            self._lo, self._hi = P.min(axis=0), P.max(axis=0)
         return self._tree, P, np.asarray(object_model.normals, dtype=float)
 
     def penetration(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
@@ -76,14 +78,21 @@ class CollisionExpert(BaseExpert):
         X = surf.world_points(grasps.world_link_poses(hand))  # (B, M, 3)
         B, M = X.shape[:2]
         tree, P, N = self._cloud(obj)
-        d, idx = tree.query(X.reshape(-1, 3), k=1, distance_upper_bound=self.params.band)
-        hit = np.isfinite(d)
+        flat = X.reshape(-1, 3)
         depth = np.zeros(B * M)
-        j = idx[hit]
-        off = X.reshape(-1, 3)[hit] - P[j]
-        along = np.einsum("ij,ij->i", off, N[j])
-        tangential = np.linalg.norm(off - along[:, None] * N[j], axis=1)
-        depth[hit] = np.where(tangential <= 2.0 * self._spacing, np.maximum(0.0, -along), 0.0)
+        # only points inside the cloud's bounding box can be inside the object
+        m = 2.0 * self._spacing
+        inside = np.all((flat >= self._lo - m) & (flat <= self._hi + m), axis=1)
+        cand = np.nonzero(inside)[0]
+        if len(cand):
+            d, j = tree.query(flat[cand], k=1, distance_upper_bound=self.params.band)
+            hit = np.isfinite(d)
+            cand, j = cand[hit], j[hit]
+            off = flat[cand] - P[j]
+            along = np.einsum("ij,ij->i", off, N[j])
+            tangential = np.linalg.norm(off - along[:, None] * N[j], axis=1)
+            depth[cand] = np.where(tangential <= 2.0 * self._spacing, np.maximum(0.0, -along),
+                                   0.0)
         depth = depth.reshape(B, M)
         if self.params.table_height is not None:
             depth = np.maximum(depth, np.maximum(0.0, self.params.table_height - X[..., 2]))

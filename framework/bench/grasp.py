@@ -1,0 +1,77 @@
+"""Benchmark ``grasp``: the runtime protocol of thesis Fig. 5.11, GMM vs KDE side by side.
+
+The WSG 50 box demonstration is learnt with each density; on one novel object (a
+cylinder, not seen in the demonstration) each method estimates its query densities
+(Alg. 6, eq. 5.15), samples and ranks 200 grasps, and optimises the top 10 with 100
+iterations of simulated annealing (Alg. 7, section 5.6), with the experts of eq. 5.19
+(contact query, hand configuration, collision). Both run in the same process on the same
+object model; the object model itself (curvature features) is built once, outside the
+timings, as in the thesis' breakdown.
+
+``candidates_per_s`` is the GMM pipeline's scoring throughput: product-of-experts
+evaluations (200 candidates + 10 x 100 annealing proposals) per second of sampling,
+ranking and optimisation.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from mantra.bench import best_time
+
+
+def _run_once(model, om, hand, cfg, seed):
+    from mantra.grasp.synthesis import synthesize
+
+    t: dict[str, float] = {}
+    t0 = time.perf_counter()
+    synthesize(model, om, hand, None, cfg, np.random.default_rng(seed), timings=t)
+    t["total_s"] = time.perf_counter() - t0
+    return t
+
+
+def run(quick: bool = False) -> dict[str, float]:
+    from mantra import registry
+    from mantra.grasp.contact_model import as_object_model, learn
+    from mantra.grasp.demonstration import bundled_demo
+    from mantra.grasp.primitives import cylinder_cloud
+    from mantra.grasp.synthesis import SynthesisConfig
+
+    demo = bundled_demo("wsg50_box")
+    hand = registry.create("hand", "wsg50", {})
+    P, N = cylinder_cloud(0.03, 0.15, n=3000, rng=7)
+    om = as_object_model(P, normals=N)
+    n, iters = (50, 10) if quick else (200, 100)
+    cfg = SynthesisConfig(n_candidates=n, keep_fraction=10 / 200, n_iterations=iters)
+    repeat = 1 if quick else 3
+    out: dict[str, float] = {}
+    for name in ("gmm", "kde"):
+        model = learn(demo, name)
+        _run_once(model, om, hand, cfg, 0)  # warm-up (caches, first-call costs)
+        runs = [_run_once(model, om, hand, cfg, k) for k in range(repeat)]
+        best = min(runs, key=lambda r: r["total_s"])
+        out[f"{name}_total_s"] = best["total_s"]
+        out[f"{name}_query_density_s"] = best["query_density_s"]
+        out[f"{name}_sampling_ranking_s"] = best["sampling_ranking_s"]
+        out[f"{name}_optimisation_s"] = best["optimisation_s"]
+        if name == "gmm":
+            out["candidates_per_s"] = best["n_evaluated"] / (
+                best["sampling_ranking_s"] + best["optimisation_s"])
+    out["gmm_vs_kde_speedup"] = out["kde_total_s"] / out["gmm_total_s"]
+    # raw batched scoring throughput of the GMM product of experts (one batch of 2000)
+    from mantra.grasp.query_density import fit_query_densities
+    from mantra.grasp.sampling import sample_grasps
+    from mantra.grasp.synthesis import ProductOfExperts
+    from mantra.interfaces.expert import ExpertContext, GraspBatch
+
+    model = learn(demo, "gmm")
+    q = fit_query_densities(model, om, 500, 0)
+    ctx = ExpertContext(hand=hand, object_model=om, query=q)
+    H = sample_grasps(q, hand, 500 if quick else 2000, 0)
+    poe = ProductOfExperts()
+    t = best_time(lambda: poe.evaluate(GraspBatch(H.wrist_poses, H.joints), ctx),
+                  repeat=repeat)
+    out["batch_candidates_per_s"] = len(H) / t
+    return out
