@@ -350,7 +350,8 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
 
     Returns
     -------
-    list of Grasp, best first, at most ``config.n_results``.
+    list of Grasp, best first, at most ``config.n_results``; grasps rejected by a hard
+    expert are left out (the list is empty when every candidate was rejected).
     """
     cfg = config if isinstance(config, SynthesisConfig) else SynthesisConfig(**(config or {}))
     g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
@@ -370,7 +371,9 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
         out.extend(to_grasps(scored, query, hand, cfg, mi))
     if timings is not None:
         timings["n_evaluated"] = float(poe.n_evaluated)
-    out.sort(key=lambda gr: -gr.log_value if np.isfinite(gr.log_value) else np.inf)
+    # grasps a hard expert rejected (log L = -inf) are not grasps: drop them
+    out = [gr for gr in out if np.isfinite(gr.log_value)]
+    out.sort(key=lambda gr: -gr.log_value)
     return out[: cfg.n_results]
 
 

@@ -1,0 +1,35 @@
+import numpy as np
+import pytest
+
+import mantra
+from mantra.grasp import bundled_demo, learn
+
+
+@pytest.fixture(scope="session")
+def wsg50():
+    return mantra.registry.create("hand", "wsg50", {})
+
+
+@pytest.fixture(scope="session")
+def wsg_model_gmm():
+    return learn(bundled_demo("wsg50_box"), "gmm")
+
+
+@pytest.fixture(scope="session")
+def wsg_model_kde():
+    return learn(bundled_demo("wsg50_box"), "kde")
+
+
+def min_distances(hand, grasp, points, links):
+    """Closest distance (m) of each link's surface to the cloud at a grasp."""
+    from scipy.spatial import cKDTree
+
+    from mantra.grasp.hand_surface import world_link_surfaces
+
+    tree = cKDTree(points)
+    surf = world_link_surfaces(hand, grasp.wrist_pose, grasp.joints, links=links)
+    return {ln: float(tree.query(p)[0].min()) for ln, p in surf.items()}
+
+
+def rng(seed=0):
+    return np.random.default_rng(seed)
