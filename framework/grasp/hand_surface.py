@@ -119,3 +119,126 @@ def world_link_surfaces(hand: Any, wrist_pose: np.ndarray, joints: np.ndarray,
     world = surf.world_points(poses)[0]
     return {ln: world[surf.owner == k] for k, ln in enumerate(surf.links)
             if np.any(surf.owner == k)}
+
+
+#: primitive kinds handled exactly by :func:`primitive_penetration`
+_KINDS = {"box": 0, "cylinder": 1, "sphere": 2, "capsule": 3}
+
+
+@dataclass(frozen=True)
+class LinkPrimitives:
+    """Box/cylinder/sphere/capsule collision elements of a set of links.
+
+    Attributes
+    ----------
+    links : tuple of str
+    link_index : int array (G,)
+        Index into ``hand.link_names``.
+    owner : int array (G,)
+        Index into ``links``.
+    kind : int array (G,)
+        0 box, 1 cylinder, 2 sphere, 3 capsule.
+    origin : array (G, 4, 4)
+        Element frame in its link frame.
+    extent : array (G, 3)
+        Box half sizes; cylinder/capsule ``(radius, half length, 0)``; sphere ``(r, 0, 0)``.
+    bound : array (G,)
+        Radius of a sphere about the element's centre containing it.
+    """
+
+    links: tuple[str, ...]
+    link_index: np.ndarray
+    owner: np.ndarray
+    kind: np.ndarray
+    origin: np.ndarray
+    extent: np.ndarray
+    bound: np.ndarray
+
+
+def link_primitives(hand: Any, links: list[str] | tuple[str, ...] | None = None) -> LinkPrimitives:
+    """The primitive collision elements of ``links`` (meshes are left out)."""
+    links = tuple(links if links is not None else surface_links(hand))
+    key = ("primitives", links) + _hand_key(hand)
+    if key not in _CACHE:
+        names = list(hand.link_names)
+        rows = []
+        for k, ln in enumerate(links):
+            for gm in hand.collision_geometry(ln):
+                if gm.kind not in _KINDS:
+                    continue
+                if gm.kind == "box":
+                    ext = np.asarray(gm.size, dtype=float) / 2
+                    bound = float(np.linalg.norm(ext))
+                elif gm.kind == "sphere":
+                    ext = np.array([gm.radius, 0.0, 0.0])
+                    bound = float(gm.radius)
+                else:
+                    ext = np.array([gm.radius, gm.length / 2, 0.0])
+                    bound = float(np.hypot(gm.radius, gm.length / 2) + (
+                        gm.radius if gm.kind == "capsule" else 0.0))
+                rows.append((names.index(ln), k, _KINDS[gm.kind], np.asarray(gm.origin, float),
+                             ext, bound))
+        if rows:
+            li, own, kd, org, ext, bd = zip(*rows)
+            prim = LinkPrimitives(links, np.array(li), np.array(own), np.array(kd),
+                                  np.stack(org), np.stack(ext), np.array(bd))
+        else:
+            prim = LinkPrimitives(links, np.zeros(0, int), np.zeros(0, int), np.zeros(0, int),
+                                  np.zeros((0, 4, 4)), np.zeros((0, 3)), np.zeros(0))
+        _CACHE[key] = prim
+    return _CACHE[key]
+
+
+def primitive_penetration(prims: LinkPrimitives, link_poses: np.ndarray, tree: Any,
+                          points: np.ndarray) -> np.ndarray:
+    """Deepest object point inside each link's primitives, ``(B, len(prims.links))`` (m).
+
+    The depth of a point inside an element is its distance to the element's surface.
+
+    Parameters
+    ----------
+    link_poses : array (B, n_links, 7)
+        World poses of all links.
+    tree : scipy.spatial.cKDTree
+        Over ``points`` (N, 3), the object cloud.
+    """
+    B = link_poses.shape[0]
+    out = np.zeros((B, len(prims.links)))
+    G = len(prims.kind)
+    if G == 0:
+        return out
+    T = se3.to_matrix(link_poses[:, prims.link_index].reshape(-1, 7)).reshape(B, G, 4, 4)
+    T = T @ prims.origin[None]  # element frames in the world
+    centres = T[..., :3, 3].reshape(-1, 3)
+    lists = tree.query_ball_point(centres, np.tile(prims.bound, B), return_sorted=False)
+    counts = np.fromiter((len(x) for x in lists), dtype=np.int64, count=len(lists))
+    if counts.sum() == 0:
+        return out
+    pair = np.repeat(np.arange(B * G), counts)  # (b * G + g) of every candidate point
+    idx = np.fromiter((i for x in lists for i in x), dtype=np.int64, count=int(counts.sum()))
+    Tf = T.reshape(-1, 4, 4)[pair]
+    local = np.einsum("nji,nj->ni", Tf[:, :3, :3], points[idx] - Tf[:, :3, 3])
+    g = pair % G
+    kind, ext = prims.kind[g], prims.extent[g]
+    a = np.abs(local)
+    depth = np.full(len(idx), -1.0)
+    box = kind == 0
+    depth[box] = np.min(ext[box] - a[box], axis=1)
+    cyl = kind == 1
+    r = np.hypot(local[:, 0], local[:, 1])
+    depth[cyl] = np.minimum(ext[cyl, 0] - r[cyl], ext[cyl, 1] - a[cyl, 2])
+    sph = kind == 2
+    depth[sph] = ext[sph, 0] - np.linalg.norm(local[sph], axis=1)
+    cap = kind == 3
+    zc = np.clip(local[cap, 2], -ext[cap, 1], ext[cap, 1])
+    depth[cap] = ext[cap, 0] - np.linalg.norm(local[cap] - np.stack(
+        [np.zeros_like(zc), np.zeros_like(zc), zc], axis=1), axis=1)
+    depth = np.maximum(depth, 0.0)
+    per_elem = np.zeros(B * G)
+    np.maximum.at(per_elem, pair, depth)
+    per_elem = per_elem.reshape(B, G)
+    for k in range(len(prims.links)):
+        m = prims.owner == k
+        if np.any(m):
+            out[:, k] = per_elem[:, m].max(axis=1)
+    return out

@@ -25,7 +25,7 @@ from mantra.grasp.contact_model import GraspModel, make_density
 
 #: query-density parameters per density when none are given
 DEFAULT_QUERY_PARAMS: dict[str, dict[str, Any]] = {
-    "gmm": {"n_components": 15, "reg_covar": 1e-6, "max_iter": 50},
+    "gmm": {"n_components": 30, "reg_covar": 1e-6, "max_iter": 100},
     "kde": {},
 }
 

@@ -4,7 +4,8 @@
 the experts' log-values; hard experts return ``-inf`` to reject. Offline synthesis samples
 ``N`` candidates, keeps the top ``p%`` at the selection steps and improves them by
 simulated annealing (section 5.6: 100 iterations, initial temperature 1.0 decaying
-linearly), vectorised over the candidates. Online synthesis keeps a fixed-size priority
+linearly), vectorised over the candidates; the final grasps are then closed onto the
+object (:mod:`mantra.grasp.contact_closure`, beyond the thesis). Online synthesis keeps a fixed-size priority
 queue fed by fresh samples every round and returns the grasp that stayed on top for 10
 rounds, rebuilding the object model only when the cloud changes by >= 50 points.
 
@@ -59,6 +60,8 @@ class SynthesisConfig(Params):
     approach_axis: list[float] = Field(default_factory=lambda: [0.0, 0.0, 1.0])
     pregrasp_distance: float = Field(0.1, ge=0)
     lift_height: float = Field(0.1, ge=0)
+    close_to_contact: bool = Field(True, description="close the final grasps until contact")
+    contact_tolerance: float = Field(5e-4, gt=0, description="penetration counted as contact")
     # online synthesis (Alg. 8)
     queue_size: int = Field(50, ge=1, description="S: priority-queue size")
     samples_per_link: int = Field(20, ge=1, description="K_Q: samples per link per round")
@@ -292,11 +295,29 @@ def offline_synthesis(query: QueryModel, poe: ProductOfExperts, context: ExpertC
         steps = [s for s in steps if s != 0]
     t1 = time.perf_counter()
     out = simulated_annealing(scored, poe, context, config, rng, selection_steps=steps)
+    if config.close_to_contact:
+        out = _close(out, poe, context, config)
     t2 = time.perf_counter()
     if timings is not None:
         timings["sampling_ranking_s"] = timings.get("sampling_ranking_s", 0.0) + t1 - t0
         timings["optimisation_s"] = timings.get("optimisation_s", 0.0) + t2 - t1
     return out.ranked()
+
+
+def _close(scored: ScoredGrasps, poe: ProductOfExperts, context: ExpertContext,
+           config: SynthesisConfig) -> ScoredGrasps:
+    """Close the grasps onto the object and score them again (see contact_closure)."""
+    from mantra.grasp.contact_closure import close_to_contact
+
+    ok = np.isfinite(scored.values)
+    if not np.any(ok):
+        return scored
+    closed = close_to_contact(scored.grasps.subset(ok), context, config.contact_tolerance)
+    v, per = poe.evaluate(closed, context)
+    done = ScoredGrasps(closed, v, per)
+    if np.all(ok):
+        return done
+    return _concat([done, scored.subset(~ok)])
 
 
 def to_grasps(scored: ScoredGrasps, query: QueryModel, hand: Any, config: SynthesisConfig,
@@ -474,8 +495,10 @@ class OnlineSynthesizer:
         if self._queue is None:
             raise ValidationError("no round has run yet; call step(cloud) first")
         mi = int(self._model[0])
-        return to_grasps(self._queue.subset(np.arange(1)), self.queries[mi], self.hand,
-                         self.config, mi)[0]
+        top = self._queue.subset(np.arange(1))
+        if self.config.close_to_contact:
+            top = _close(top, self.poe, self._context(mi), self.config)
+        return to_grasps(top, self.queries[mi], self.hand, self.config, mi)[0]
 
     def run(self, clouds: Iterable[Any]) -> Grasp | None:
         """Feed clouds until a grasp converges (line 20) or ``max_rounds``; the stream is

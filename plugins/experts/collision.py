@@ -1,6 +1,10 @@
 """Collision expert (Kopicki et al. 2015; thesis eq. 5.19): ``W(h) = exp(-k * depth)``.
 
-Every hand link is represented by points sampled on its collision geometry. For each such
+Two complementary tests, the deeper one counting per link. (1) Object points inside a
+link's collision primitives (boxes, cylinders, spheres, capsules of the URDF), at the
+distance to the primitive's surface: exact where the cloud is, found through a KD-tree
+ball query around each primitive. (2) Link points inside the object: every link is also
+represented by points sampled on its collision geometry (meshes included); for each such
 point the nearest object point is found with a KD-tree; if the point lies behind the
 object surface there (``(x - p) . n < 0`` with ``n`` the outward normal) by ``delta``, it
 penetrates by ``delta`` -- provided the offset ``x - p`` is mostly along the normal (its
@@ -28,8 +32,8 @@ class CollisionExpert(BaseExpert):
 
     Parameters
     ----------
-    penalty : float, default 2000.0
-        ``k`` in 1/m: a 1 mm penetration costs ``-2`` in log-value.
+    penalty : float, default 5000.0
+        ``k`` in 1/m: a 1 mm penetration costs ``-5`` in log-value.
     n_per_link : int, default 48
         Surface samples per link.
     band : float, default 0.04
@@ -43,7 +47,7 @@ class CollisionExpert(BaseExpert):
     hard: ClassVar[bool] = False
 
     class Params(Params):
-        penalty: float = Field(2000.0, gt=0)
+        penalty: float = Field(5000.0, gt=0)
         n_per_link: int = Field(48, ge=1)
         band: float = Field(0.04, gt=0)
         table_height: float | None = None
@@ -68,8 +72,12 @@ class CollisionExpert(BaseExpert):
         return self._tree, P, np.asarray(object_model.normals, dtype=float)
 
     def penetration(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
-        """Deepest penetration (m) of each surface link, ``(B, n_surface_links)``."""
-        from mantra.grasp.hand_surface import link_surface
+        """Deepest penetration (m) of each link with geometry, ``(B, n_links_with_geometry)``."""
+        from mantra.grasp.hand_surface import (
+            link_primitives,
+            link_surface,
+            primitive_penetration,
+        )
 
         hand = context.require("hand", self.name)
         obj = context.require("object_model", self.name)
@@ -97,7 +105,13 @@ class CollisionExpert(BaseExpert):
         if self.params.table_height is not None:
             depth = np.maximum(depth, np.maximum(0.0, self.params.table_height - X[..., 2]))
         starts = np.flatnonzero(np.r_[True, np.diff(surf.owner) != 0])
-        return np.maximum.reduceat(depth, starts, axis=1)
+        per_link = np.maximum.reduceat(depth, starts, axis=1)  # links of surf.links order
+        prims = link_primitives(hand, surf.links)
+        inside = primitive_penetration(prims, grasps.world_link_poses(hand), tree, P)
+        present = np.unique(surf.owner)  # reduceat rows follow the links that have samples
+        out = inside.copy()
+        out[:, present] = np.maximum(out[:, present], per_link)
+        return out
 
     def log_value(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
         return -self.params.penalty * self.penetration(grasps, context).sum(axis=1)
