@@ -1,4 +1,3 @@
-import numpy as np
 import pytest
 
 import mantra
@@ -20,7 +19,12 @@ def wsg_model_kde():
     return learn(bundled_demo("wsg50_box"), "kde")
 
 
-def min_distances(hand, grasp, points, links):
+@pytest.fixture
+def min_distances():
+    return _min_distances
+
+
+def _min_distances(hand, grasp, points, links):
     """Closest distance (m) of each link's surface to the cloud at a grasp."""
     from scipy.spatial import cKDTree
 
@@ -29,7 +33,3 @@ def min_distances(hand, grasp, points, links):
     tree = cKDTree(points)
     surf = world_link_surfaces(hand, grasp.wrist_pose, grasp.joints, links=links)
     return {ln: float(tree.query(p)[0].min()) for ln, p in surf.items()}
-
-
-def rng(seed=0):
-    return np.random.default_rng(seed)

@@ -1,0 +1,139 @@
+import json
+
+import numpy as np
+import pytest
+
+import mantra
+from mantra.errors import ValidationError
+from mantra.grasp import (
+    OnlineSynthesizer,
+    ProductOfExperts,
+    SynthesisConfig,
+    as_object_model,
+    bundled_demo,
+    learn,
+    save_grasps,
+    synthesize,
+)
+from mantra.grasp.primitives import box_cloud, cylinder_cloud, sphere_cloud
+from mantra.interfaces.expert import ExpertContext, GraspBatch
+
+SHAPES = {
+    "box": lambda: box_cloud((0.06, 0.05, 0.10), rng=3),
+    "cylinder": lambda: cylinder_cloud(0.03, 0.12, rng=4),
+    "sphere": lambda: sphere_cloud(0.035, rng=5),
+}
+
+
+@pytest.fixture(scope="module")
+def objects():
+    return {k: as_object_model(*f()[:1], normals=f()[1]) for k, f in SHAPES.items()}
+
+
+@pytest.mark.parametrize("shape", list(SHAPES))
+def test_best_grasp_touches_without_penetrating(shape, objects, wsg50, wsg_model_gmm,
+                                                 min_distances):
+    om = objects[shape]
+    grasps = synthesize(wsg_model_gmm, om, wsg50, rng=0)
+    assert 1 <= len(grasps) <= 10
+    vals = [g.log_value for g in grasps]
+    assert vals == sorted(vals, reverse=True)
+    best = grasps[0]
+    d = min_distances(wsg50, best, om.points, wsg_model_gmm.links)
+    assert max(d.values()) < 0.004, d  # every contacting link within a few mm
+    col = mantra.registry.create("expert", "collision", {"n_per_link": 300})
+    ctx = ExpertContext(hand=wsg50, object_model=om)
+    pen = col.penetration(GraspBatch(best.wrist_pose[None], best.joints[None]), ctx)
+    assert pen.max() < 0.002, pen  # no penetration beyond sampling resolution
+    assert set(best.expert_log_values) == {"contact_query", "hand_configuration", "collision"}
+    assert np.isclose(sum(best.expert_log_values.values()), best.log_value)
+
+
+def test_same_seed_same_grasps(objects, wsg50, wsg_model_gmm):
+    cfg = {"n_candidates": 60, "n_iterations": 15, "keep_fraction": 0.1}
+    a = synthesize(wsg_model_gmm, objects["box"], wsg50, config=cfg, rng=7)
+    b = synthesize(wsg_model_gmm, objects["box"], wsg50, config=cfg, rng=7)
+    c = synthesize(wsg_model_gmm, objects["box"], wsg50, config=cfg, rng=8)
+    assert [g.to_dict() for g in a] == [g.to_dict() for g in b]
+    assert not np.allclose(a[0].wrist_pose, c[0].wrist_pose)
+
+
+def test_hard_expert_rejects_everything_out_of_reach(objects, wsg50, wsg_model_gmm):
+    pytest.importorskip("pybullet_data")
+    cfg = {"n_candidates": 40, "n_iterations": 3, "keep_fraction": 0.1}
+    far = {"name": "kinematic_feasibility", "params": {"base_pose": [20.0, 0, 0, 0, 0, 0, 1]}}
+    experts = ["contact_query", "hand_configuration", "collision", far]
+    assert synthesize(wsg_model_gmm, objects["box"], wsg50, experts, cfg, rng=0) == []
+    near = dict(far, params={"base_pose": [-0.55, 0, 0, 0, 0, 0, 1]})
+    got = synthesize(wsg_model_gmm, objects["box"], wsg50,
+                     ["contact_query", "hand_configuration", "collision", near], cfg, rng=0)
+    assert got and all(g.expert_log_values["kinematic_feasibility"] == 0.0 for g in got)
+
+
+def test_product_of_experts_runs_hard_experts_last_on_survivors(objects, wsg50, wsg_model_gmm):
+    from mantra.grasp import fit_query_densities, sample_grasps
+
+    q = fit_query_densities(wsg_model_gmm, objects["box"], 100, 0)
+    ctx = ExpertContext(hand=wsg50, object_model=objects["box"], query=q)
+    H = sample_grasps(q, wsg50, 12, 0)
+    poe = ProductOfExperts(["collision", "axis_alignment", "collision"])
+    total, per = poe.evaluate(H, ctx)
+    assert list(per) == ["collision", "axis_alignment", "collision#2"]
+    np.testing.assert_allclose(total, sum(per.values()))
+    with pytest.raises(ValidationError, match="cannot build an expert"):
+        ProductOfExperts([3])
+
+
+def test_several_models_ranked_together(objects, wsg50, wsg_model_gmm, wsg_model_kde):
+    cfg = {"n_candidates": 40, "n_iterations": 10, "keep_fraction": 0.25, "n_results": 20}
+    got = synthesize([wsg_model_gmm, wsg_model_kde], objects["cylinder"], wsg50, config=cfg,
+                     rng=0)
+    assert {g.model_index for g in got} == {0, 1}
+    assert [g.log_value for g in got] == sorted((g.log_value for g in got), reverse=True)
+    kg3 = learn(bundled_demo("kg3_cylinder"), "gmm")
+    with pytest.raises(ValidationError, match="same hand"):
+        synthesize([wsg_model_gmm, kg3], objects["cylinder"])
+
+
+def test_output_json_and_trajectory(tmp_path, objects, wsg50, wsg_model_gmm):
+    cfg = SynthesisConfig(n_candidates=30, n_iterations=5, keep_fraction=0.2)
+    got = synthesize(wsg_model_gmm, objects["sphere"], "wsg50", config=cfg, rng=1)
+    g = got[0]
+    assert g.trajectory.shape == (3, 7)
+    np.testing.assert_allclose(g.trajectory[1], g.wrist_pose)
+    assert g.trajectory[2, 2] == pytest.approx(g.wrist_pose[2] + cfg.lift_height)
+    # the pre-grasp is retreated against the approach axis (hand +z)
+    from mantra.geometry import se3
+
+    back = se3.transform_points(se3.inverse(g.wrist_pose), g.trajectory[0, :3])
+    np.testing.assert_allclose(back, [0, 0, -cfg.pregrasp_distance], atol=1e-9)
+    p = save_grasps(tmp_path / "grasps.json", got, {"object": "sphere"})
+    doc = json.loads(p.read_text())
+    assert doc["object"] == "sphere" and len(doc["grasps"]) == len(got)
+    assert set(doc["grasps"][0]["trajectory"]) == {"pregrasp", "grasp", "lift"}
+    assert doc["grasps"][0]["expert_log_values"]["collision"] <= 0
+
+
+def test_png(tmp_path, objects, wsg50, wsg_model_gmm):
+    pytest.importorskip("matplotlib")
+    from mantra.grasp import plot_grasps
+
+    cfg = {"n_candidates": 30, "n_iterations": 3, "keep_fraction": 0.2}
+    got = synthesize(wsg_model_gmm, objects["box"], wsg50, config=cfg, rng=0)
+    p = plot_grasps(tmp_path / "g.png", objects["box"], wsg_model_gmm, got, wsg50)
+    assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000
+
+
+def test_online_synthesis_converges_and_refreshes_only_on_change(objects, wsg50,
+                                                                 wsg_model_gmm):
+    P, N = SHAPES["box"]()
+    cfg = {"n_query_samples": 100, "samples_per_link": 10, "queue_size": 20}
+    online = OnlineSynthesizer(wsg_model_gmm, wsg50, config=cfg, rng=0)
+    got = online.run(iter([(P, N)] * 3))  # a static scene, the stream re-used when it ends
+    assert got is not None and online.rounds >= 10 and online.top_count >= 10
+    assert online.n_refreshes == 1
+    online.step((P[:-10], N[:-10]))  # 10 points fewer: same object model
+    assert online.n_refreshes == 1
+    online.step((P[:-60], N[:-60]))  # 60 points fewer: rebuilt
+    assert online.n_refreshes == 2
+    assert np.isfinite(online.best().log_value)
