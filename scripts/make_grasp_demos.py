@@ -10,9 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 import mantra
+import numpy as np
 from mantra.grasp.demo_builder import top_down_demonstration
 from mantra.grasp.demonstration import load_demonstration
 from mantra.grasp.primitives import box_cloud, cylinder_cloud, sphere_cloud

@@ -20,7 +20,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
 from mantra.errors import ModelFileError, ValidationError
 from mantra.geometry import se3
 
@@ -119,11 +118,11 @@ class HandConfigurationModel:
     def __init__(self, pregrasp: np.ndarray, grasp: np.ndarray, joint_limits: np.ndarray,
                  beta: float = 0.5, alpha: float = 2.0, bandwidth_fraction: float = 0.03,
                  n_kernels: int = 21) -> None:
-        for name, v, lo in (("beta", beta, 0.0), ("alpha", alpha, -1e-300),
-                            ("bandwidth_fraction", bandwidth_fraction, 0.0)):
-            if not (np.isfinite(v) and v > lo):
+        for name, v, bound in (("beta", beta, 0.0), ("alpha", alpha, -1e-300),
+                               ("bandwidth_fraction", bandwidth_fraction, 0.0)):
+            if not (np.isfinite(v) and v > bound):
                 raise ValidationError(f"The {name!r} parameter of the hand configuration "
-                                      f"model must be > {max(lo, 0)}. Got {v!r} instead.")
+                                      f"model must be > {max(bound, 0)}. Got {v!r} instead.")
         if n_kernels < 1:
             raise ValidationError(f"The 'n_kernels' parameter of the hand configuration model "
                                   f"must be >= 1. Got {n_kernels!r} instead.")
@@ -233,7 +232,7 @@ class GraspModel:
                 "hand_configuration": hc.to_dict(), "meta": self.meta}
         arrays["__meta__"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
         with open(p, "wb") as fh:
-            np.savez(fh, **arrays)
+            np.savez(fh, **arrays)  # type: ignore[arg-type]
         return p
 
     @classmethod
@@ -292,9 +291,8 @@ def contact_data(hand: Any, object_model: Any, wrist_pose: np.ndarray, joints: n
     dict link -> (X (n, 7 + n_features), weights (n,), distances (n,))
         ``X = [u, r]``, ``u = v^-1 o s_i`` (eq. 5.11).
     """
-    from scipy.spatial import cKDTree
-
     from mantra.grasp.hand_surface import link_surface, world_link_poses
+    from scipy.spatial import cKDTree
 
     links = list(hand.contact_links)
     surf = link_surface(hand, links, n_per_link=n_surface)

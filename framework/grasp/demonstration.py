@@ -24,7 +24,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
 from mantra.errors import ModelFileError, ValidationError
 from mantra.geometry import se3
 
@@ -107,15 +106,15 @@ class Demonstration:
         arrays = {"points": np.asarray(self.points, dtype=float)}
         if self.normals is not None:
             arrays["normals"] = np.asarray(self.normals, dtype=float)
-        np.savez(p.parent / cloud_name, **arrays)
+        np.savez(p.parent / cloud_name, **arrays)  # type: ignore[arg-type]
         doc = {
             "schema_version": SCHEMA_VERSION,
             "hand": self.hand,
             "object_cloud": cloud_name,
             "waypoints": [
                 {"wrist_pose": [round(float(x), 9) for x in w],
-                 "joints": {n: round(float(v), 9) for n, v in zip(self.joint_names, q)}}
-                for w, q in zip(self.wrist_poses, self.joints)
+                 "joints": {n: round(float(v), 9) for n, v in zip(self.joint_names, q, strict=True)}}
+                for w, q in zip(self.wrist_poses, self.joints, strict=True)
             ],
         }
         doc.update({k: v for k, v in self.meta.items() if k not in doc})
@@ -339,9 +338,8 @@ def validate_demonstration(demo: Demonstration, hand: Any,
         raise ValidationError(
             f"{where}, waypoint {i}: joint {names[j]!r} = {demo.joints[i, j]:.6g} is outside "
             f"its limits [{lim[j, 0]:.6g}, {lim[j, 1]:.6g}]; fix the joint value or the hand")
-    from scipy.spatial import cKDTree
-
     from mantra.grasp.hand_surface import world_link_surfaces
+    from scipy.spatial import cKDTree
 
     surf = world_link_surfaces(hand, demo.grasp_wrist_pose, demo.grasp_joints)
     tree = cKDTree(demo.points)

@@ -11,7 +11,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-
 from mantra.errors import KinematicsError
 from mantra.geometry import se3
 
@@ -179,7 +178,7 @@ def link_primitives(hand: Any, links: list[str] | tuple[str, ...] | None = None)
                 rows.append((names.index(ln), k, _KINDS[gm.kind], np.asarray(gm.origin, float),
                              ext, bound))
         if rows:
-            li, own, kd, org, ext, bd = zip(*rows)
+            li, own, kd, org, ext, bd = zip(*rows, strict=True)
             prim = LinkPrimitives(links, np.array(li), np.array(own), np.array(kd),
                                   np.stack(org), np.stack(ext), np.array(bd))
         else:

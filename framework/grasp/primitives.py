@@ -10,7 +10,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-
 from mantra.errors import ValidationError
 
 
@@ -35,7 +34,7 @@ def box_cloud(size: Any = (0.05, 0.07, 0.12), n: int = 3000, rng: Any = 0,
     areas = np.array([np.prod(np.delete(s, a)) for a, _ in faces])
     counts = g.multinomial(n, areas / areas.sum())
     pts, nrm = [], []
-    for (a, sgn), c in zip(faces, counts):
+    for (a, sgn), c in zip(faces, counts, strict=True):
         p = (g.random((c, 3)) - 0.5) * s
         p[:, a] = sgn * s[a] / 2
         d = np.zeros((c, 3))

@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-
 from mantra.errors import ValidationError
 from mantra.geometry import se3
 from mantra.grasp.contact_model import GraspModel, make_density

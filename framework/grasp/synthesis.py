@@ -25,8 +25,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import Field
-
 from mantra.component import Params
 from mantra.errors import ValidationError
 from mantra.geometry import se3
@@ -35,6 +33,7 @@ from mantra.grasp.query_density import QueryModel, fit_query_densities
 from mantra.grasp.sampling import sample_grasps
 from mantra.grasp.trajectory import WAYPOINTS, reach_trajectory
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch
+from pydantic import Field
 
 #: experts of eq. 5.19 used when none are given
 DEFAULT_EXPERTS = ("contact_query", "hand_configuration", "collision")
@@ -110,7 +109,7 @@ class Grasp:
             "pregrasp_joints": [float(x) for x in self.pregrasp_joints],
             "log_value": num(self.log_value),
             "expert_log_values": {k: num(v) for k, v in self.expert_log_values.items()},
-            "trajectory": {n: [float(x) for x in w] for n, w in zip(WAYPOINTS, self.trajectory)},
+            "trajectory": {n: [float(x) for x in w] for n, w in zip(WAYPOINTS, self.trajectory, strict=True)},
             **({"meta": self.meta} if self.meta else {}),
         }
 
@@ -444,7 +443,7 @@ class OnlineSynthesizer:
         if self._queue is not None and len(self._ids):  # re-score the kept grasps
             vals = np.empty(len(self._ids))
             per = {k: np.empty(len(self._ids)) for k in self._queue.per_expert}
-            for mi, q in enumerate(self.queries):
+            for mi in range(len(self.queries)):
                 sel = np.nonzero(self._model == mi)[0]
                 if len(sel):
                     v, p = self.poe.evaluate(self._queue.grasps.subset(sel), self._context(mi))

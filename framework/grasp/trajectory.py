@@ -9,7 +9,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-
 from mantra.geometry import se3
 
 #: names of the waypoints returned by :func:`reach_trajectory`

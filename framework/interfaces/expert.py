@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
-
 from mantra.component import Component
 from mantra.errors import ValidationError
 

@@ -11,7 +11,6 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-
 from mantra.errors import ValidationError
 from mantra.testing.checks import register_check
 
@@ -65,7 +64,7 @@ def check_expert_value_range(cls: type) -> None:
     """Soft experts: finite log-values; hard experts: only 0 (accept) or -inf (reject)."""
     v = _values(cls)
     assert not np.any(np.isnan(v)), f"{cls.__name__} returned NaN"
-    if cls.hard:
+    if getattr(cls, "hard", False):
         ok = (v == 0.0) | (v == -np.inf)
         assert np.all(ok), f"hard expert {cls.__name__} returned {v[~ok]} (only 0 or -inf)"
     else:

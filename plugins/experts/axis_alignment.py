@@ -11,12 +11,11 @@ from __future__ import annotations
 from typing import ClassVar
 
 import numpy as np
-from pydantic import Field, field_validator
-from scipy.spatial.transform import Rotation
-
 from mantra import Params, hookimpl
 from mantra.errors import ValidationError
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch
+from pydantic import Field, field_validator
+from scipy.spatial.transform import Rotation
 
 
 def _unit3(v: list[float], what: str) -> list[float]:

@@ -1,6 +1,5 @@
-import pytest
-
 import mantra
+import pytest
 from mantra.grasp import bundled_demo, learn
 
 
@@ -26,9 +25,8 @@ def min_distances():
 
 def _min_distances(hand, grasp, points, links):
     """Closest distance (m) of each link's surface to the cloud at a grasp."""
-    from scipy.spatial import cKDTree
-
     from mantra.grasp.hand_surface import world_link_surfaces
+    from scipy.spatial import cKDTree
 
     tree = cKDTree(points)
     surf = world_link_surfaces(hand, grasp.wrist_pose, grasp.joints, links=links)

@@ -1,9 +1,8 @@
 import json
 
+import mantra
 import numpy as np
 import pytest
-
-import mantra
 from mantra.errors import ValidationError
 from mantra.grasp import (
     OnlineSynthesizer,

@@ -1,5 +1,4 @@
 import numpy as np
-
 from mantra.interfaces.expert import GraspBatch
 from mantra.plugins.experts.collision import CollisionExpert
 from mantra.testing import parametrize_with_checks

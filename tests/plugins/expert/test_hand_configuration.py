@@ -1,5 +1,4 @@
 import numpy as np
-
 from mantra.interfaces.expert import GraspBatch
 from mantra.plugins.experts.hand_configuration import HandConfigurationExpert
 from mantra.testing import parametrize_with_checks
