@@ -1,10 +1,11 @@
 """Batched forward kinematics and geometric Jacobians of a URDF kinematic tree (section 4.2.1).
 
 The tree is built once from a :class:`~mantra.kinematics.urdf.URDFModel`: every joint's
-fixed origin transform is precomputed, links are grouped by depth, and FK of a batch
-``q (B, n_joints)`` composes one vectorised ``(B, n_level, 4, 4)`` product per tree level
-(eq. 4.1-4.4: product of the joint transforms along the chain). Joint motion is a
-rotation about the joint axis (Rodrigues) or a translation along it. No coupling (mimic
+fixed origin transform is precomputed, links are stored breadth-first so each tree level is
+a contiguous block, and FK of a batch ``q (B, n_joints)`` composes one vectorised product
+per tree level (the product of joint transforms along the chain, section 4.2.1), with
+rotations as unit quaternions. Joint motion is a rotation about the joint axis or a
+translation along it. No coupling (mimic
 joints) is applied: every movable joint is an independent coordinate.
 """
 
@@ -49,6 +50,37 @@ def matrix_to_quaternion(R: np.ndarray) -> np.ndarray:
     return np.where(q[..., 3:4] < 0, -q, q)
 
 
+#: configurations per FK chunk (keeps the working set of a level within the caches)
+_CHUNK = 512
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Hamilton product of quaternions stored component-first ``(4, ...)`` ``[x, y, z, w]``."""
+    x1, y1, z1, w1 = a[0], a[1], a[2], a[3]
+    x2, y2, z2, w2 = b[0], b[1], b[2], b[3]
+    if out is None:
+        out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[0] = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+    out[1] = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+    out[2] = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+    out[3] = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+    return out
+
+
+def _quat_rotate(q: np.ndarray, v: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Rotate vectors ``v (3, ...)`` by unit quaternions ``q (4, ...)``: ``v + w t + q_v x t``."""
+    x, y, z, w = q[0], q[1], q[2], q[3]
+    tx = 2.0 * (y * v[2] - z * v[1])
+    ty = 2.0 * (z * v[0] - x * v[2])
+    tz = 2.0 * (x * v[1] - y * v[0])
+    if out is None:
+        out = np.empty((3,) + np.broadcast_shapes(q.shape[1:], v.shape[1:]))
+    out[0] = v[0] + w * tx + y * tz - z * ty
+    out[1] = v[1] + w * ty + z * tx - x * tz
+    out[2] = v[2] + w * tz + x * ty - y * tx
+    return out
+
+
 def matrices_to_poses(T: np.ndarray) -> np.ndarray:
     """Homogeneous transforms ``(..., 4, 4)`` to poses ``(..., 7)`` ``[t, qx, qy, qz, qw]``."""
     return np.concatenate([T[..., :3, 3], matrix_to_quaternion(T[..., :3, :3])], axis=-1)
@@ -90,14 +122,14 @@ class KinematicTree:
             while cur in by_child:
                 cur = by_child[cur].parent
                 keep.add(cur)
+        # breadth-first (children in URDF declaration order): each tree level is then a
+        # contiguous block of links, so FK writes slices instead of scattering
         order: list[str] = []
-        stack = [root]
-        while stack:  # depth-first, children in URDF declaration order
-            ln = stack.pop()
-            if keep is not None and ln not in keep:
-                continue
-            order.append(ln)
-            stack.extend(j.child for j in reversed(children.get(ln, [])))
+        frontier = [root]
+        while frontier:
+            frontier = [ln for ln in frontier if keep is None or ln in keep]
+            order.extend(frontier)
+            frontier = [j.child for ln in frontier for j in children.get(ln, [])]
         self.root = root
         self.link_names: list[str] = order
         self._link_index = {n: i for i, n in enumerate(order)}
@@ -125,14 +157,20 @@ class KinematicTree:
                 self._qcol[k] = self._joint_index[j.name]
                 self._kind[k] = 2 if j.type == "prismatic" else 1
         self._levels = [np.flatnonzero(depth == d) for d in range(1, int(depth.max()) + 1)]
+        self._slices = [slice(int(lv[0]), int(lv[-1]) + 1) for lv in self._levels]
+        assert all(lv[-1] - lv[0] + 1 == len(lv) for lv in self._levels)
         self._rev = np.flatnonzero(self._kind == 1)
         self._pri = np.flatnonzero(self._kind == 2)
-        # skew matrices of revolute axes for Rodrigues' formula, (n_rev, 3, 3)
-        a = self._axis[self._rev]
-        K = np.zeros((len(a), 3, 3))
-        K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -a[:, 2], a[:, 1], -a[:, 0]
-        K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = a[:, 2], -a[:, 1], a[:, 0]
-        self._K, self._K2 = K, K @ K
+        R0 = self._origin[:, :3, :3]
+        # structure-of-arrays constants (components first, links next; see _fk_quat_soa)
+        self._p0 = np.ascontiguousarray(self._origin[:, :3, 3].T)  # (3, nl)
+        self._u = np.einsum("kij,kj->ik", R0[self._pri], self._axis[self._pri])  # (3, n_pri)
+        # quaternion constants: q0 per link and q0 * [axis, 0] per revolute joint, so that
+        # q_local(th) = cos(th/2) q0 + sin(th/2) q0 [axis, 0]
+        q0 = matrix_to_quaternion(R0)  # (nl, 4)
+        self._q0 = np.ascontiguousarray(q0.T)  # (4, nl)
+        ax = np.concatenate([self._axis[self._rev], np.zeros((len(self._rev), 1))], 1)
+        self._q0a = _quat_mul(q0[self._rev].T, ax.T)  # (4, n_rev)
         # ancestors: joint column c moves link l
         anc = np.zeros((nl, nj), dtype=bool)
         for k in range(1, nl):
@@ -140,6 +178,28 @@ class KinematicTree:
             if self._qcol[k] >= 0:
                 anc[k, self._qcol[k]] = True
         self._ancestors = anc
+        # constant-pose links (no movable joint between them and the root): FK plan per level
+        static = np.zeros(nl, dtype=bool)
+        static[0] = True
+        for k in range(1, nl):
+            static[k] = static[self._parent[k]] and self._kind[k] == 0
+        self._static = static
+        self._Qs, self._ps = np.zeros((4, nl)), np.zeros((3, nl))
+        self._Qs[3] = 1.0  # identity everywhere, in particular at the root
+        # first a plain plan (no cached links) to compute the constant poses themselves
+        self._plan: list[tuple[Any, slice, bool, bool]] = [
+            (self._parent[lv], sl, False, False)
+            for lv, sl in zip(self._levels, self._slices, strict=True)]
+        Qs, ps = self._fk_quat_soa(np.zeros((1, nj)))
+        self._Qs, self._ps = Qs[..., 0], ps[..., 0]
+        plan: list[tuple[Any, slice, bool, bool]] = []
+        for lv, sl in zip(self._levels, self._slices, strict=True):
+            par = self._parent[lv]
+            # parents forming a contiguous run (finger chains) are read as a view, not a copy
+            contiguous = bool(np.all(np.diff(par) == 1))
+            par_ix = slice(int(par[0]), int(par[-1]) + 1) if contiguous else par
+            plan.append((par_ix, sl, bool(static[lv].all()), bool(static[par].all())))
+        self._plan = plan
         self._joint_link = np.array([int(np.flatnonzero(self._qcol == c)[0]) for c in range(nj)],
                                     dtype=int).reshape(nj)
 
@@ -194,6 +254,44 @@ class KinematicTree:
 
     # -- kinematics ----------------------------------------------------------------
 
+    def _fk_quat_soa(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """FK composing unit quaternions: ``Q (4, n_links, B)``, ``p (3, n_links, B)``.
+
+        Structure-of-arrays layout with the batch last (contiguous): each quaternion
+        product is sixteen multiply-adds over long vectors instead of many tiny matmuls,
+        and quaternions are cheaper than matrices for pose output. Child link ``c`` of
+        parent ``p`` through joint origin ``(t0, q0)`` and motion ``th``:
+        ``Q_c = Q_p q0 q_axis(th)``, ``p_c = p_p + Q_p (t0 + R0 axis d)``.
+        """
+        B = q.shape[0]
+        nl = self.n_links
+        Ql = np.empty((4, nl, B))
+        Ql[...] = self._q0[:, :, None]
+        pl = np.empty((3, nl, B))
+        pl[...] = self._p0[:, :, None]
+        if len(self._rev):
+            half = 0.5 * q[:, self._qcol[self._rev]].T  # (n_rev, B)
+            Ql[:, self._rev] = (np.cos(half) * self._q0[:, self._rev, None]
+                                + np.sin(half) * self._q0a[:, :, None])
+        if len(self._pri):
+            pl[:, self._pri] += self._u[:, :, None] * q[:, self._qcol[self._pri]].T
+        Q = np.empty((4, nl, B))
+        p = np.empty((3, nl, B))
+        # links rigidly attached to the root have constant poses, computed once
+        Q[:, self._static] = self._Qs[:, self._static, None]
+        p[:, self._static] = self._ps[:, self._static, None]
+        for par, sl, skip, const_parent in self._plan:
+            if skip:
+                continue
+            if const_parent:
+                Qp, pp = self._Qs[:, par, None], self._ps[:, par, None]
+            else:
+                Qp, pp = Q[:, par], p[:, par]
+            _quat_mul(Qp, Ql[:, sl], out=Q[:, sl])
+            _quat_rotate(Qp, pl[:, sl], out=p[:, sl])
+            p[:, sl] += pp
+        return Q, p
+
     def link_matrices(self, q: np.ndarray) -> np.ndarray:
         """Link frames in the root frame as 4x4 matrices.
 
@@ -206,25 +304,20 @@ class KinematicTree:
         -------
         T : array of shape (B, n_links, 4, 4)
         """
-        B = q.shape[0]
-        nl = self.n_links
-        local = np.broadcast_to(self._origin, (B, nl, 4, 4)).copy()
-        if len(self._rev):
-            th = q[:, self._qcol[self._rev]]  # (B, n_rev)
-            s, c = np.sin(th)[..., None, None], (1.0 - np.cos(th))[..., None, None]
-            Rm = np.eye(3) + s * self._K + c * self._K2  # Rodrigues, (B, n_rev, 3, 3)
-            local[:, self._rev, :3, :3] = self._origin[self._rev, :3, :3] @ Rm
-        if len(self._pri):
-            d = q[:, self._qcol[self._pri]][..., None] * self._axis[self._pri]  # (B, n_pri, 3)
-            # (index the translation column separately: mixing the array index with the
-            # integer 3 across a slice would move the batch axis)
-            sub = local[:, self._pri]
-            sub[..., :3, 3] += np.einsum("kij,bkj->bki", self._origin[self._pri, :3, :3], d)
-            local[:, self._pri] = sub
-        T = np.empty((B, nl, 4, 4))
-        T[:, 0] = np.eye(4)
-        for lv in self._levels:
-            T[:, lv] = T[:, self._parent[lv]] @ local[:, lv]
+        Q, p = self._fk_quat_soa(q)
+        x, y, z, w = Q
+        T = np.zeros((q.shape[0], self.n_links, 4, 4))
+        T[..., 0, 0] = (1 - 2 * (y * y + z * z)).T
+        T[..., 0, 1] = (2 * (x * y - z * w)).T
+        T[..., 0, 2] = (2 * (x * z + y * w)).T
+        T[..., 1, 0] = (2 * (x * y + z * w)).T
+        T[..., 1, 1] = (1 - 2 * (x * x + z * z)).T
+        T[..., 1, 2] = (2 * (y * z - x * w)).T
+        T[..., 2, 0] = (2 * (x * z - y * w)).T
+        T[..., 2, 1] = (2 * (y * z + x * w)).T
+        T[..., 2, 2] = (1 - 2 * (x * x + y * y)).T
+        T[..., :3, 3] = p.transpose(2, 1, 0)
+        T[..., 3, 3] = 1.0
         return T
 
     def forward_kinematics(self, q: Any) -> np.ndarray:
@@ -240,7 +333,15 @@ class KinematicTree:
             ``[tx, ty, tz, qx, qy, qz, qw]`` of each URDF link frame, in :attr:`link_names` order.
         """
         arr, _ = self.validate_q(q)
-        return matrices_to_poses(self.link_matrices(arr))
+        out = np.empty((arr.shape[0], self.n_links, 7))
+        # chunks keep the working set in cache (the computation is memory-bound)
+        for s in range(0, arr.shape[0], _CHUNK):
+            Q, p = self._fk_quat_soa(arr[s:s + _CHUNK])
+            # products of unit quaternions stay unit to rounding; only fix the sign
+            Q *= np.where(Q[3] < 0, -1.0, 1.0)  # canonical qw >= 0
+            out[s:s + _CHUNK, :, :3] = p.transpose(2, 1, 0)
+            out[s:s + _CHUNK, :, 3:] = Q.transpose(2, 1, 0)
+        return out
 
     def jacobian(self, q: Any, link: str, point: Sequence[float] | None = None) -> np.ndarray:
         """Geometric Jacobian of ``link`` (eq. 4.8): ``[v; w] = J q_dot`` in the root frame.

@@ -1,0 +1,87 @@
+"""Kinematics benchmark: batched FK vs a pybullet loop; batched IK on the KUKA iiwa.
+
+Metrics
+-------
+fk_batch_per_config_s : float
+    Batched FK of all links of ``dlr_hit2`` for 10,000 configurations, per configuration.
+pybullet_fk_per_config_s : float
+    The same configurations through pybullet ``resetJointState`` + ``getLinkState``
+    (``computeForwardKinematics=1``) in a loop, per configuration (all 10,000, in five
+    slices interleaved with our timings).
+fk_speedup : float
+    ``pybullet_fk_per_config_s / fk_batch_per_config_s``.
+fk_max_abs_diff : float
+    Largest position difference between the two (metres), a correctness guard.
+pybullet_batched_fk_per_config_s, fk_speedup_vs_batched_pybullet : float
+    The same against pybullet's fastest per-configuration path (one
+    ``resetJointStatesMultiDof`` + one ``getLinkStates`` call), for a fair picture.
+ik_1000_s : float
+    Batched damped least-squares IK (Alg. 4) for 1,000 reachable iiwa wrist targets
+    (FK of random configurations), from the default start with random restarts.
+ik_success_rate : float
+    Fraction of those targets reached (1 mm, 0.01 rad).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mantra.bench import best_time
+
+
+def _pybullet_batched_loop(oracle, q: np.ndarray) -> None:
+    """pybullet's fastest per-configuration path: one resetJointStatesMultiDof + one getLinkStates."""
+    import pybullet as pb
+
+    ids = [lid for lid in oracle.link_ids if lid >= 0]
+    for row in q:
+        pb.resetJointStatesMultiDof(oracle.body, oracle.joint_ids, [[float(v)] for v in row],
+                                    physicsClientId=oracle.client)
+        pb.getLinkStates(oracle.body, ids, computeForwardKinematics=1,
+                         physicsClientId=oracle.client)
+
+
+def run(quick: bool = False) -> dict[str, float]:
+    import mantra
+    from mantra.kinematics.arm import Arm
+    from mantra.kinematics.pybullet_oracle import PybulletFK
+
+    hand = mantra.registry.get("hand", "dlr_hit2")()
+    n_fk = 500 if quick else 10_000
+    q = hand.sample_configurations(n_fk, np.random.default_rng(0))
+    hand.forward_kinematics(q[:10])  # build the tree outside the timing
+    # interleaved rounds: both sides see the same machine load (shared 2-core machines);
+    # each round times our FK on all configurations and pybullet on a fresh slice of them
+    rounds = 1 if quick else 5
+    per_round = 50 if quick else n_fk // rounds
+    t_batch = t_pb = t_pb_batched = float("inf")
+    with PybulletFK(hand.urdf_path, hand.joint_names, hand.link_names) as oracle:
+        for r in range(rounds):
+            qp = q[r * per_round:(r + 1) * per_round]
+            t_batch = min(t_batch, best_time(lambda: hand.forward_kinematics(q), repeat=2) / n_fk)
+            t_pb = min(t_pb, best_time(lambda qp=qp: oracle.link_poses(qp), repeat=1) / len(qp))
+            t_pb_batched = min(t_pb_batched, best_time(
+                lambda qp=qp: _pybullet_batched_loop(oracle, qp), repeat=1) / len(qp))
+        ref = oracle.link_poses(q[:50])
+    diff = float(np.abs(hand.forward_kinematics(q[:50])[..., :3] - ref[..., :3]).max())
+    fk_batch, fk_pb = t_batch, t_pb
+
+    arm = Arm.from_pybullet_data("kuka_iiwa")
+    n_ik = 100 if quick else 1000
+    targets = arm.wrist_pose(arm.tree.sample_configurations(n_ik, np.random.default_rng(1)))
+    result = {}
+
+    def ik() -> None:
+        result["r"] = arm.inverse_kinematics(targets, rng=2)
+
+    t_ik = best_time(ik, repeat=1 if quick else 3)
+    return {
+        "fk_batch_per_config_s": fk_batch,
+        "pybullet_fk_per_config_s": fk_pb,
+        "fk_speedup": fk_pb / fk_batch,
+        "fk_max_abs_diff": diff,
+        "pybullet_batched_fk_per_config_s": t_pb_batched,
+        "fk_speedup_vs_batched_pybullet": t_pb_batched / fk_batch,
+        "ik_1000_s": t_ik * (1000 / n_ik),
+        "ik_success_rate": float(result["r"].success.mean()),
+    }
