@@ -10,8 +10,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import mantra
 import numpy as np
+
+import mantra
 from mantra.grasp.demo_builder import top_down_demonstration
 from mantra.grasp.demonstration import load_demonstration
 from mantra.grasp.primitives import box_cloud, cylinder_cloud, sphere_cloud

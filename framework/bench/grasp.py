@@ -18,6 +18,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+
 from mantra.bench import best_time
 
 

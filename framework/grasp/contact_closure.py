@@ -15,6 +15,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+
 from mantra.interfaces.expert import ExpertContext, GraspBatch
 
 

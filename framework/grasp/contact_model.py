@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from mantra.errors import ModelFileError, ValidationError
 from mantra.geometry import se3
 
@@ -291,8 +292,9 @@ def contact_data(hand: Any, object_model: Any, wrist_pose: np.ndarray, joints: n
     dict link -> (X (n, 7 + n_features), weights (n,), distances (n,))
         ``X = [u, r]``, ``u = v^-1 o s_i`` (eq. 5.11).
     """
-    from mantra.grasp.hand_surface import link_surface, world_link_poses
     from scipy.spatial import cKDTree
+
+    from mantra.grasp.hand_surface import link_surface, world_link_poses
 
     links = list(hand.contact_links)
     surf = link_surface(hand, links, n_per_link=n_surface)

@@ -14,9 +14,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
+
 from mantra.grasp.demonstration import Demonstration
 from mantra.interfaces.expert import ExpertContext, GraspBatch
-from scipy.spatial.transform import Rotation
 
 
 class _Cloud:

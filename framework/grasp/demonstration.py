@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from mantra.errors import ModelFileError, ValidationError
 from mantra.geometry import se3
 
@@ -338,8 +339,9 @@ def validate_demonstration(demo: Demonstration, hand: Any,
         raise ValidationError(
             f"{where}, waypoint {i}: joint {names[j]!r} = {demo.joints[i, j]:.6g} is outside "
             f"its limits [{lim[j, 0]:.6g}, {lim[j, 1]:.6g}]; fix the joint value or the hand")
-    from mantra.grasp.hand_surface import world_link_surfaces
     from scipy.spatial import cKDTree
+
+    from mantra.grasp.hand_surface import world_link_surfaces
 
     surf = world_link_surfaces(hand, demo.grasp_wrist_pose, demo.grasp_joints)
     tree = cKDTree(demo.points)

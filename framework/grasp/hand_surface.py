@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
 from mantra.errors import KinematicsError
 from mantra.geometry import se3
 

@@ -31,6 +31,7 @@ def plot_grasps(path: str | Path, object_model: Any, grasp_model: Any, grasps: l
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
+
     from mantra.grasp.hand_surface import link_surface, world_link_poses
 
     P = np.asarray(object_model.points, dtype=float)

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
 from mantra.errors import ValidationError
 from mantra.geometry import se3
 from mantra.grasp.contact_model import GraspModel, make_density

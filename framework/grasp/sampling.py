@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+
 from mantra.errors import ValidationError
 from mantra.geometry import se3
 from mantra.grasp.query_density import QueryModel

@@ -25,6 +25,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pydantic import Field
+
 from mantra.component import Params
 from mantra.errors import ValidationError
 from mantra.geometry import se3
@@ -33,7 +35,6 @@ from mantra.grasp.query_density import QueryModel, fit_query_densities
 from mantra.grasp.sampling import sample_grasps
 from mantra.grasp.trajectory import WAYPOINTS, reach_trajectory
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch
-from pydantic import Field
 
 #: experts of eq. 5.19 used when none are given
 DEFAULT_EXPERTS = ("contact_query", "hand_configuration", "collision")

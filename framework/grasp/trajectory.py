@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+
 from mantra.geometry import se3
 
 #: names of the waypoints returned by :func:`reach_trajectory`

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
+
 from mantra.component import Component
 from mantra.errors import ValidationError
 

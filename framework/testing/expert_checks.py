@@ -11,6 +11,7 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
+
 from mantra.errors import ValidationError
 from mantra.testing.checks import register_check
 

@@ -11,11 +11,11 @@ from __future__ import annotations
 from typing import ClassVar
 
 import numpy as np
-from mantra import Params, hookimpl
-from mantra.errors import ValidationError
-from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch
 from pydantic import Field, field_validator
 from scipy.spatial.transform import Rotation
+
+from mantra import Params, hookimpl
+from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
 
 
 def _unit3(v: list[float], what: str) -> list[float]:
@@ -53,11 +53,7 @@ class AxisAlignmentExpert(BaseExpert):
             return _unit3(v, "axis")
 
     def log_value(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
-        W = np.asarray(grasps.wrist_poses, dtype=float)
-        if W.ndim != 2 or W.shape[1] != 7 or not np.all(np.isfinite(W)):
-            raise ValidationError(
-                f"wrist_poses must be a finite array of shape (B, 7); got {W.shape}"
-            )
+        W, _ = validate_grasps(grasps)  # shapes, NaN/inf in wrist poses or joints
         world_axes = Rotation.from_quat(W[:, 3:]).apply(np.asarray(self.params.hand_axis))
         cos = np.clip(world_axes @ np.asarray(self.params.axis), -1.0, 1.0)
         return self.params.concentration * (cos - 1.0)

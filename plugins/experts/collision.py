@@ -8,9 +8,10 @@ represented by points sampled on its collision geometry (meshes included); for e
 point the nearest object point is found with a KD-tree; if the point lies behind the
 object surface there (``(x - p) . n < 0`` with ``n`` the outward normal) by ``delta``, it
 penetrates by ``delta`` -- provided the offset ``x - p`` is mostly along the normal (its
-tangential part below twice the cloud's point spacing): near an edge, a point outside one
-face can have its nearest neighbour on the other face, behind whose tangent plane it lies
-without being inside. The expert's log-value is ``-k * sum_links max_depth(link)``:
+tangential part below twice the cloud's point spacing) and it also lies behind the tangent
+planes of its other nearest object points: near an edge, a point outside one face can
+have its nearest neighbour on the other face, behind whose tangent plane it lies without
+being inside; the depth is the smallest of those plane distances. The expert's log-value is ``-k * sum_links max_depth(link)``:
 collisions are penalised exponentially by the degree of penetration of any link, softly,
 so optimisation can push a hand out of the object. Optionally a support plane (table)
 ``z = table_height`` is penetrated by points below it.
@@ -21,9 +22,10 @@ from __future__ import annotations
 from typing import Any, ClassVar
 
 import numpy as np
+from pydantic import Field
+
 from mantra import Params, hookimpl
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
-from pydantic import Field
 
 
 class CollisionExpert(BaseExpert):
@@ -38,6 +40,9 @@ class CollisionExpert(BaseExpert):
     band : float, default 0.04
         Points farther than this (m) from every object point are not tested (the normal of
         a distant point says nothing about inside/outside).
+    n_neighbours : int, default 4
+        A link point is inside only if it is behind the tangent planes of all its
+        ``n_neighbours`` nearest object points (one neighbour misjudges points near edges).
     table_height : float or None, default None
         Height of a support plane under the object; ``None`` for no plane.
     """
@@ -49,6 +54,7 @@ class CollisionExpert(BaseExpert):
         penalty: float = Field(5000.0, gt=0)
         n_per_link: int = Field(48, ge=1)
         band: float = Field(0.04, gt=0)
+        n_neighbours: int = Field(4, ge=1)
         table_height: float | None = None
 
     def __init__(self, **params: Any) -> None:
@@ -92,14 +98,18 @@ class CollisionExpert(BaseExpert):
         inside = np.all((flat >= self._lo - m) & (flat <= self._hi + m), axis=1)
         cand = np.nonzero(inside)[0]
         if len(cand):
-            d, j = tree.query(flat[cand], k=1, distance_upper_bound=self.params.band)
-            hit = np.isfinite(d)
-            cand, j = cand[hit], j[hit]
-            off = flat[cand] - P[j]
-            along = np.einsum("ij,ij->i", off, N[j])
-            tangential = np.linalg.norm(off - along[:, None] * N[j], axis=1)
-            depth[cand] = np.where(tangential <= 2.0 * self._spacing, np.maximum(0.0, -along),
-                                   0.0)
+            k = self.params.n_neighbours
+            d, j = tree.query(flat[cand], k=k, distance_upper_bound=self.params.band)
+            d, j = d.reshape(len(cand), k), j.reshape(len(cand), k)
+            valid = np.isfinite(d)
+            jj = np.where(valid, j, 0)
+            off = flat[cand][:, None, :] - P[jj]  # (C, k, 3)
+            along = np.einsum("ckj,ckj->ck", off, N[jj])
+            tangential = np.linalg.norm(off - along[..., None] * N[jj], axis=2)
+            # behind every neighbour's tangent plane, and near the nearest one's normal line
+            behind = np.where(valid, -along, np.inf).min(axis=1)
+            ok = valid[:, 0] & (tangential[:, 0] <= 2.0 * self._spacing) & np.isfinite(behind)
+            depth[cand] = np.where(ok, np.maximum(0.0, behind), 0.0)
         depth = depth.reshape(B, M)
         if self.params.table_height is not None:
             depth = np.maximum(depth, np.maximum(0.0, self.params.table_height - X[..., 2]))

@@ -10,9 +10,10 @@ from __future__ import annotations
 from typing import ClassVar
 
 import numpy as np
+from pydantic import Field
+
 from mantra import Params, hookimpl
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
-from pydantic import Field
 
 
 class ContactQueryExpert(BaseExpert):

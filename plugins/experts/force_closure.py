@@ -18,9 +18,10 @@ from __future__ import annotations
 from typing import ClassVar
 
 import numpy as np
+from pydantic import Field
+
 from mantra import Params, hookimpl
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
-from pydantic import Field
 
 
 def friction_cone_wrenches(points: np.ndarray, inward_normals: np.ndarray, centre: np.ndarray,
@@ -100,8 +101,9 @@ class ForceClosureExpert(BaseExpert):
 
     def epsilon(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
         """The epsilon metric of each grasp, ``(B,)`` (>= 0)."""
-        from mantra.grasp.hand_surface import link_surface
         from scipy.spatial import cKDTree
+
+        from mantra.grasp.hand_surface import link_surface
 
         hand = context.require("hand", self.name)
         obj = context.require("object_model", self.name)

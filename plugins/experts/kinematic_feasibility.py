@@ -11,10 +11,11 @@ from __future__ import annotations
 from typing import Any, ClassVar, Literal
 
 import numpy as np
+from pydantic import Field
+
 from mantra import Params, hookimpl
 from mantra.geometry import se3
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
-from pydantic import Field
 
 
 class KinematicFeasibilityExpert(BaseExpert):

@@ -1,5 +1,6 @@
-import mantra
 import pytest
+
+import mantra
 from mantra.grasp import bundled_demo, learn
 
 
@@ -25,8 +26,9 @@ def min_distances():
 
 def _min_distances(hand, grasp, points, links):
     """Closest distance (m) of each link's surface to the cloud at a grasp."""
-    from mantra.grasp.hand_surface import world_link_surfaces
     from scipy.spatial import cKDTree
+
+    from mantra.grasp.hand_surface import world_link_surfaces
 
     tree = cKDTree(points)
     surf = world_link_surfaces(hand, grasp.wrist_pose, grasp.joints, links=links)

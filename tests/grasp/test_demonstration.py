@@ -1,10 +1,11 @@
 import json
 import shutil
 
-import mantra
 import numpy as np
 import pytest
 import yaml
+
+import mantra
 from mantra.errors import ModelFileError, ValidationError
 from mantra.grasp import bundled_demo, bundled_demos, load_demonstration
 

@@ -1,6 +1,7 @@
-import mantra
 import numpy as np
 import pytest
+
+import mantra
 from mantra.errors import ValidationError
 from mantra.geometry import se3
 from mantra.grasp import (

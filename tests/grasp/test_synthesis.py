@@ -1,8 +1,9 @@
 import json
 
-import mantra
 import numpy as np
 import pytest
+
+import mantra
 from mantra.errors import ValidationError
 from mantra.grasp import (
     OnlineSynthesizer,

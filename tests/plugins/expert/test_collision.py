@@ -1,4 +1,5 @@
 import numpy as np
+
 from mantra.interfaces.expert import GraspBatch
 from mantra.plugins.experts.collision import CollisionExpert
 from mantra.testing import parametrize_with_checks
@@ -18,7 +19,7 @@ def test_penalises_penetration_exponentially_in_depth():
     Q = np.repeat(g.joints[:1], 4, axis=0)
     e = CollisionExpert(n_per_link=400)
     v = e.log_value(GraspBatch(W, Q), ctx)
-    assert v[0] > -2.0  # demonstrated grasp: closed to contact, < 1 mm deep
+    assert v[0] > -e.params.penalty * 0.001  # demonstrated grasp: closed to contact, < 1 mm
     assert v[1] < v[0] and v[2] < v[1] and v[3] < v[2]
     depth = e.penetration(GraspBatch(W, Q), ctx).sum(axis=1)
     np.testing.assert_allclose(v, -e.params.penalty * depth)

@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+
 from mantra.errors import ValidationError
 from mantra.interfaces.expert import ExpertContext, GraspBatch
 from mantra.plugins.experts.contact_query import ContactQueryExpert

@@ -1,4 +1,5 @@
 import numpy as np
+
 from mantra.interfaces.expert import GraspBatch
 from mantra.plugins.experts.force_closure import (
     ForceClosureExpert,

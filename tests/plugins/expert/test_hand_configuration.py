@@ -1,4 +1,5 @@
 import numpy as np
+
 from mantra.interfaces.expert import GraspBatch
 from mantra.plugins.experts.hand_configuration import HandConfigurationExpert
 from mantra.testing import parametrize_with_checks

@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+
 from mantra.interfaces.expert import GraspBatch
 from mantra.plugins.experts.kinematic_feasibility import KinematicFeasibilityExpert
 from mantra.testing import parametrize_with_checks
