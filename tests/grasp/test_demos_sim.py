@@ -1,0 +1,56 @@
+"""The bundled demonstrations lift their object in simulation (pybullet backend)."""
+
+import numpy as np
+import pytest
+
+import mantra
+from mantra.grasp import bundled_demo, load_demonstration
+
+pytest.importorskip("pybullet")
+
+URDF = """<?xml version="1.0"?>
+<robot name="obj"><link name="base">
+<inertial><mass value="0.1"/>
+<inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>
+<visual><geometry>{g}</geometry></visual><collision><geometry>{g}</geometry></collision>
+</link></robot>"""
+
+# the primitive each bundled cloud was sampled from (scripts/make_grasp_demos.py)
+OBJECTS = {
+    "wsg50_box": ('<box size="0.05 0.07 0.12"/>', 0.06),
+    "kg3_cylinder": ('<cylinder radius="0.035" length="0.12"/>', 0.06),
+    "dlr_hit2_sphere": ('<sphere radius="0.04"/>', 0.04),
+}
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("name", [
+    "wsg50_box",
+    "kg3_cylinder",
+    pytest.param("dlr_hit2_sphere", marks=pytest.mark.xfail(
+        strict=True, reason="the kinematically closed DLR/HIT II power grasp does not hold "
+        "the sphere in pybullet (fingers make too few contacts); needs a demonstration "
+        "tuned in simulation")),
+])
+def test_bundled_demo_lifts_its_object(name, tmp_path):
+    from mantra.interfaces.backend import ObjectSpec
+
+    demo = load_demonstration(bundled_demo(name))
+    hand = mantra.registry.create("hand", demo.hand, {})
+    geom, z = OBJECTS[name]
+    path = tmp_path / f"{name}.urdf"
+    path.write_text(URDF.format(g=geom))
+    spec = ObjectSpec(id=name, path=str(path), pose=[0, 0, z, 0, 0, 0, 1], mass=0.1,
+                      friction=1.0)
+    lim = hand.joint_limits
+    # squeeze: close past the demonstrated contact configuration (within the limits)
+    q_close = np.clip(demo.joints[-1] + 0.5 * (demo.joints[-1] - demo.joints[0]),
+                      lim[:, 0], lim[:, 1])
+    backend = mantra.registry.create("backend", "pybullet", {})
+    try:
+        out = backend.grasp_trial(spec, hand, (demo.wrist_poses[:-1], demo.joints[:-1]),
+                                  q_close, lift_height=0.1)
+    finally:
+        backend.close()
+    assert out.success, out.reason
+    assert out.lift_height_achieved > 0.05
