@@ -54,3 +54,27 @@ def test_bundled_demo_lifts_its_object(name, tmp_path):
         backend.close()
     assert out.success, out.reason
     assert out.lift_height_achieved > 0.05
+
+
+@pytest.mark.sim
+def test_synthesised_wsg50_grasp_lifts_a_novel_box(tmp_path, wsg_model_gmm, wsg50):
+    from mantra.grasp import as_object_model, synthesize
+    from mantra.grasp.primitives import box_cloud
+    from mantra.interfaces.backend import ObjectSpec
+
+    P, N = box_cloud((0.06, 0.05, 0.10), rng=3)
+    experts = ["contact_query", "hand_configuration",
+               {"name": "collision", "params": {"table_height": 0.0}}]
+    best = synthesize(wsg_model_gmm, as_object_model(P, normals=N), wsg50, experts, rng=0)[0]
+    path = tmp_path / "box.urdf"
+    path.write_text(URDF.format(g='<box size="0.06 0.05 0.10"/>'))
+    spec = ObjectSpec(id="box", path=str(path), pose=[0, 0, 0.05, 0, 0, 0, 1], mass=0.1,
+                      friction=1.0)
+    traj = (best.trajectory[:2], np.stack([best.pregrasp_joints, best.pregrasp_joints]))
+    backend = mantra.registry.create("backend", "pybullet", {})
+    try:
+        out = backend.grasp_trial(spec, wsg50, traj, wsg50.grasp_configuration(),
+                                  lift_height=0.1)
+    finally:
+        backend.close()
+    assert out.success, out.reason
