@@ -103,7 +103,8 @@ def sample_link_poses(contact_model: Any, object_model: Any, n: int,
 
 def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: int = 500,
                         rng: Any = None, params: dict[str, Any] | None = None,
-                        feature_resolution: float = 0.25) -> QueryModel:
+                        feature_resolution: float = 0.25, density: str | None = None
+                        ) -> QueryModel:
     """Fit ``Q_i`` for every contact model of ``grasp_model`` on ``object_model`` (eq. 5.15).
 
     Parameters
@@ -117,11 +118,13 @@ def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: i
         Parameters of the query density plugin (default ``{"n_components": 5}`` for gmm).
     feature_resolution : float, default 0.25
         See :func:`sample_link_poses`.
+    density : str, optional
+        Density plugin of the query densities; default: the contact models' density.
     """
     if n_samples < 10:
         raise ValidationError(f"n_samples must be >= 10 to fit a query density; got {n_samples}")
     g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
-    name = grasp_model.density
+    name = density or grasp_model.density
     p = dict(DEFAULT_QUERY_PARAMS.get(name, {}) if params is None else params)
     dens, samples, weights = {}, {}, {}
     for ln, cm in grasp_model.contact_models.items():

@@ -45,14 +45,17 @@ class SynthesisConfig(Params):
 
     n_candidates: int = Field(200, ge=1, description="N: grasps sampled before optimisation")
     n_query_samples: int = Field(500, ge=10, description="N_Q: Alg. 6 samples per link")
+    query_density: str | None = Field(
+        None, description="density plugin of Q_i (default: that of the contact models)")
     query_density_params: dict[str, Any] | None = Field(
-        None, description="params of the query density (default K_Q=5 for gmm)")
+        None, description="params of the query density (default K_Q=30 for gmm)")
     feature_radius: float = Field(0.01, gt=0, description="curvature radius (m), sec. 5.6.1")
     feature_resolution: float = Field(0.25, ge=0)
     keep_fraction: float = Field(0.05, gt=0, le=1, description="p: kept at selection steps")
     selection_steps: list[int] = Field(default_factory=lambda: [0])
     n_iterations: int = Field(100, ge=0, description="K: simulated-annealing iterations")
     initial_temperature: float = Field(1.0, gt=0)
+    final_temperature: float = Field(0.0, ge=0, description="linear decay target")
     position_step: float = Field(0.004, gt=0, description="SA wrist step (m)")
     rotation_step: float = Field(0.04, gt=0, description="SA wrist step (rad)")
     joint_step: float = Field(0.02, gt=0, description="SA joint step (fraction of range)")
@@ -68,6 +71,34 @@ class SynthesisConfig(Params):
     stable_rounds: int = Field(10, ge=1, description="rounds on top before returning")
     refresh_points: int = Field(50, ge=1, description="cloud change that rebuilds O")
     max_rounds: int = Field(1000, ge=1)
+
+
+def config_from_settings(settings: Any, query_density: Any = None) -> SynthesisConfig:
+    """A :class:`SynthesisConfig` from the pipeline config's ``synthesis`` section.
+
+    ``settings`` has the fields of ``mantra.config.SynthesisSettings`` (``n_candidates``,
+    ``selection_steps`` (a count), ``keep_fraction``, ``n_optimised``,
+    ``annealing_iterations``, ``initial_temperature``, ``final_temperature``,
+    ``query_samples``); ``query_density`` is the pipeline's ``query_density`` spec (with
+    ``name`` and ``params``) or ``None``. The first selection happens right after
+    sampling and keeps ``n_optimised`` candidates; further selection steps are spread
+    evenly over the annealing and keep ``keep_fraction`` each time.
+    """
+    s = settings.model_dump() if hasattr(settings, "model_dump") else dict(settings)
+    n, K = int(s.get("n_candidates", 200)), int(s.get("annealing_iterations", 100))
+    n_sel = int(s.get("selection_steps", 1))
+    n_opt = int(s.get("n_optimised", max(1, round(s.get("keep_fraction", 0.05) * n))))
+    steps = [0] + [int(round(K * i / n_sel)) for i in range(1, n_sel)]
+    kw: dict[str, Any] = dict(
+        n_candidates=n, n_iterations=K, selection_steps=steps,
+        keep_fraction=min(1.0, n_opt / n) if n_sel <= 1 else float(s.get("keep_fraction", 0.05)),
+        initial_temperature=float(s.get("initial_temperature", 1.0)),
+        final_temperature=float(s.get("final_temperature", 0.0)),
+        n_query_samples=int(s.get("query_samples", 500)), n_results=n_opt)
+    if query_density is not None:
+        kw["query_density"] = query_density.name
+        kw["query_density_params"] = dict(getattr(query_density, "params", None) or {}) or None
+    return SynthesisConfig(**kw)
 
 
 @dataclass
@@ -129,10 +160,12 @@ def save_grasps(path: str | Path, grasps: Sequence[Grasp], meta: dict[str, Any] 
 
 
 def build_experts(spec: Any = None) -> list[BaseExpert]:
-    """Expert instances from instances, names, ``{"name", "params"}`` or ``(name, params)``."""
+    """Expert instances from instances, names, ``{"name", "params"}``, ``(name, params)`` or
+    spec objects with ``name`` and ``params`` attributes; ``None`` or an empty list gives
+    the experts of eq. 5.19 (:data:`DEFAULT_EXPERTS`)."""
     from mantra import registry
 
-    items = list(DEFAULT_EXPERTS) if spec is None else list(spec)
+    items = list(spec) if spec else list(DEFAULT_EXPERTS)
     out: list[BaseExpert] = []
     for it in items:
         if isinstance(it, BaseExpert):
@@ -143,11 +176,11 @@ def build_experts(spec: Any = None) -> list[BaseExpert]:
             out.append(registry.create("expert", it["name"], dict(it.get("params") or {})))
         elif isinstance(it, tuple) and len(it) == 2:
             out.append(registry.create("expert", it[0], dict(it[1] or {})))
+        elif isinstance(getattr(it, "name", None), str) and hasattr(it, "params"):
+            out.append(registry.create("expert", it.name, dict(it.params or {})))
         else:
             raise ValidationError(f"cannot build an expert from {it!r}; give a name, an "
                                   "expert instance or {'name': ..., 'params': {...}}")
-    if not out:
-        raise ValidationError("at least one expert is needed to score grasps")
     return out
 
 
@@ -237,8 +270,8 @@ def simulated_annealing(start: ScoredGrasps, poe: ProductOfExperts, context: Exp
                         selection_steps: Sequence[int] = ()) -> ScoredGrasps:
     """Vectorised simulated annealing on ``log L`` (eq. 5.21), one chain per grasp.
 
-    The temperature decays linearly from ``initial_temperature`` (section 5.6); step sizes
-    shrink with it (down to 10%). A proposal is accepted with probability
+    The temperature decays linearly from ``initial_temperature`` to ``final_temperature``
+    (section 5.6); step sizes shrink with it (down to 10%). A proposal is accepted with probability
     ``min(1, exp((L' - L) / T))``. At each iteration listed in ``selection_steps`` the chains
     are ranked and only the top ``keep_fraction`` continue (Alg. 7 lines 16-18). The best
     state each chain visited is returned.
@@ -252,7 +285,8 @@ def simulated_annealing(start: ScoredGrasps, poe: ProductOfExperts, context: Exp
             keep = max(1, int(round(config.keep_fraction * len(best.values))))
             order = np.argsort(-best.values, kind="stable")[:keep]
             cur, best = cur.subset(order), best.subset(order)
-        T = T0 * (1.0 - k / K)  # linear decay; > 0 for k < K
+        # linear decay (section 5.6) from T0 towards the final temperature
+        T = max(T0 + (config.final_temperature - T0) * k / K, 1e-6 * T0)
         prop = perturb(cur.grasps, hand, 0.1 + 0.9 * T / T0, config, rng)
         v, per = poe.evaluate(prop, context)
         with np.errstate(over="ignore", invalid="ignore"):
@@ -383,7 +417,7 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
     for mi, m in enumerate(ms):
         t0 = time.perf_counter()
         query = fit_query_densities(m, om, cfg.n_query_samples, g, cfg.query_density_params,
-                                    cfg.feature_resolution)
+                                    cfg.feature_resolution, cfg.query_density)
         if timings is not None:
             timings["query_density_s"] = timings.get("query_density_s", 0.0) + (
                 time.perf_counter() - t0)
@@ -438,7 +472,8 @@ class OnlineSynthesizer:
         self.object_model = as_object_model(cloud, radius=cfg.feature_radius)
         self._n_points = len(self.object_model.points)
         self.queries = [fit_query_densities(m, self.object_model, cfg.n_query_samples, self.rng,
-                                            cfg.query_density_params, cfg.feature_resolution)
+                                            cfg.query_density_params, cfg.feature_resolution,
+                                            cfg.query_density)
                         for m in self.models]
         self.n_refreshes += 1
         if self._queue is not None and len(self._ids):  # re-score the kept grasps

@@ -137,3 +137,19 @@ def test_online_synthesis_converges_and_refreshes_only_on_change(objects, wsg50,
     online.step((P[:-60], N[:-60]))  # 60 points fewer: rebuilt
     assert online.n_refreshes == 2
     assert np.isfinite(online.best().log_value)
+
+
+def test_config_from_pipeline_settings():
+    from mantra.config import DensitySpec, ExpertSpec, SynthesisSettings
+    from mantra.grasp.synthesis import build_experts, config_from_settings
+
+    cfg = config_from_settings(SynthesisSettings(), DensitySpec(name="kde"))
+    assert (cfg.n_candidates, cfg.n_iterations, cfg.n_results) == (200, 100, 10)
+    assert cfg.selection_steps == [0] and cfg.keep_fraction == pytest.approx(10 / 200)
+    assert cfg.query_density == "kde" and cfg.n_query_samples == 1000
+    cfg3 = config_from_settings(SynthesisSettings(selection_steps=3, annealing_iterations=90))
+    assert cfg3.selection_steps == [0, 30, 60]
+    ex = build_experts([ExpertSpec(name="collision", params={"penalty": 10.0})])
+    assert ex[0].name == "collision" and ex[0].params.penalty == 10.0
+    assert [e.name for e in build_experts([])] == ["contact_query", "hand_configuration",
+                                                   "collision"]
