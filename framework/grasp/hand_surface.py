@@ -210,32 +210,39 @@ def primitive_penetration(prims: LinkPrimitives, link_poses: np.ndarray, tree: A
     T = se3.to_matrix(link_poses[:, prims.link_index].reshape(-1, 7)).reshape(B, G, 4, 4)
     T = T @ prims.origin[None]  # element frames in the world
     centres = T[..., :3, 3].reshape(-1, 3)
-    lists = tree.query_ball_point(centres, np.tile(prims.bound, B), return_sorted=False)
-    counts = np.fromiter((len(x) for x in lists), dtype=np.int64, count=len(lists))
-    if counts.sum() == 0:
+    # early out: elements whose world bounding box misses the cloud's cannot contain points
+    half = np.where(prims.kind[:, None] == 0, prims.extent,
+                    np.where(prims.kind[:, None] == 2, prims.extent[:, :1],
+                             np.stack([prims.extent[:, 0], prims.extent[:, 0],
+                                       prims.extent[:, 1] + np.where(
+                                           prims.kind == 3, prims.extent[:, 0], 0.0)], 1)))
+    reach = np.einsum("bgij,gj->bgi", np.abs(T[..., :3, :3]), half).reshape(-1, 3)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    live = np.nonzero(np.all((centres + reach >= lo) & (centres - reach <= hi), axis=1))[0]
+    if len(live) == 0:
         return out
-    pair = np.repeat(np.arange(B * G), counts)  # (b * G + g) of every candidate point
-    idx = np.fromiter((i for x in lists for i in x), dtype=np.int64, count=int(counts.sum()))
-    Tf = T.reshape(-1, 4, 4)[pair]
-    local = np.einsum("nji,nj->ni", Tf[:, :3, :3], points[idx] - Tf[:, :3, 3])
-    g = pair % G
-    kind, ext = prims.kind[g], prims.extent[g]
-    a = np.abs(local)
-    depth = np.full(len(idx), -1.0)
-    box = kind == 0
-    depth[box] = np.min(ext[box] - a[box], axis=1)
-    cyl = kind == 1
-    r = np.hypot(local[:, 0], local[:, 1])
-    depth[cyl] = np.minimum(ext[cyl, 0] - r[cyl], ext[cyl, 1] - a[cyl, 2])
-    sph = kind == 2
-    depth[sph] = ext[sph, 0] - np.linalg.norm(local[sph], axis=1)
-    cap = kind == 3
-    zc = np.clip(local[cap, 2], -ext[cap, 1], ext[cap, 1])
-    depth[cap] = ext[cap, 0] - np.linalg.norm(local[cap] - np.stack(
-        [np.zeros_like(zc), np.zeros_like(zc), zc], axis=1), axis=1)
-    depth = np.maximum(depth, 0.0)
+    lists = tree.query_ball_point(centres[live], np.tile(prims.bound, B)[live],
+                                  return_sorted=False)
+    Rt = np.swapaxes(T[..., :3, :3].reshape(-1, 3, 3), 1, 2)  # world -> element rotation
     per_elem = np.zeros(B * G)
-    np.maximum.at(per_elem, pair, depth)
+    # one small product per element that has points near it (few dozen per batch): faster
+    # than gathering a rotation per candidate point
+    for e, lst in zip(live, lists, strict=True):
+        if not lst:
+            continue
+        g = e % G
+        x = (points[lst] - centres[e]) @ Rt[e].T
+        ext, code = prims.extent[g], prims.kind[g]
+        if code == 0:  # box
+            d = np.min(ext - np.abs(x), axis=1)
+        elif code == 1:  # cylinder along z
+            d = np.minimum(ext[0] - np.hypot(x[:, 0], x[:, 1]), ext[1] - np.abs(x[:, 2]))
+        elif code == 2:  # sphere
+            d = ext[0] - np.sqrt(np.einsum("ij,ij->i", x, x))
+        else:  # capsule: distance to the axis segment
+            zc = np.clip(x[:, 2], -ext[1], ext[1])
+            d = ext[0] - np.sqrt(x[:, 0] ** 2 + x[:, 1] ** 2 + (x[:, 2] - zc) ** 2)
+        per_elem[e] = max(float(d.max()), 0.0)
     per_elem = per_elem.reshape(B, G)
     for k in range(len(prims.links)):
         m = prims.owner == k
