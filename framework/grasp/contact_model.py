@@ -29,7 +29,10 @@ SCHEMA_VERSION = 1
 #: parameters of the contact density when none are given (thesis 5.6.1: K = 2 for GMMs)
 DEFAULT_DENSITY_PARAMS: dict[str, dict[str, Any]] = {
     "gmm": {"n_components": 2, "random_state": 0, "reg_covar": 1e-6},
-    "kde": {},
+    # fixed narrow kernels as in Kopicki et al. 2015 (5 mm, kappa = 400 ~ 0.1 rad): the
+    # rule-of-thumb bandwidths of a few hundred 6-D samples are centimetres wide and put
+    # the best grasps' fingers 1-2 cm off the surface
+    "kde": {"position_bandwidth": 0.005, "rotation_concentration": 400.0},
 }
 
 

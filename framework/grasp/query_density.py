@@ -25,8 +25,11 @@ from mantra.grasp.contact_model import GraspModel, make_density
 
 #: query-density parameters per density when none are given
 DEFAULT_QUERY_PARAMS: dict[str, dict[str, Any]] = {
-    "gmm": {"n_components": 30, "reg_covar": 1e-6, "max_iter": 100},
-    "kde": {},
+    "gmm": {"n_components": 15, "reg_covar": 1e-6, "max_iter": 60},
+    # fixed narrow kernels as in Kopicki et al. 2015 (5 mm, kappa = 400 ~ 0.1 rad): the
+    # rule-of-thumb bandwidths of a few hundred 6-D samples are centimetres wide and put
+    # the best grasps' fingers 1-2 cm off the surface
+    "kde": {"position_bandwidth": 0.005, "rotation_concentration": 400.0},
 }
 
 

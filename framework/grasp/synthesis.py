@@ -44,11 +44,11 @@ class SynthesisConfig(Params):
     """Parameters of offline (Alg. 7) and online (Alg. 8) synthesis (section 5.6 defaults)."""
 
     n_candidates: int = Field(200, ge=1, description="N: grasps sampled before optimisation")
-    n_query_samples: int = Field(500, ge=10, description="N_Q: Alg. 6 samples per link")
+    n_query_samples: int = Field(300, ge=10, description="N_Q: Alg. 6 samples per link")
     query_density: str | None = Field(
         None, description="density plugin of Q_i (default: that of the contact models)")
     query_density_params: dict[str, Any] | None = Field(
-        None, description="params of the query density (default K_Q=30 for gmm)")
+        None, description="params of the query density (default K_Q=15 for gmm)")
     feature_radius: float = Field(0.01, gt=0, description="curvature radius (m), sec. 5.6.1")
     feature_resolution: float = Field(0.25, ge=0)
     keep_fraction: float = Field(0.05, gt=0, le=1, description="p: kept at selection steps")

@@ -26,7 +26,9 @@ def test_sums_the_links_query_densities():
     v = ContactQueryExpert().log_value(batch, ctx)
     poses = batch.world_link_poses(ctx.hand)
     names = ctx.hand.link_names
-    manual = sum(d.score_samples(poses[:, names.index(ln)]) for ln, d in ctx.query.densities.items())
+    floor = ContactQueryExpert().params.floor
+    manual = sum(np.maximum(d.score_samples(poses[:, names.index(ln)]), floor)
+                 for ln, d in ctx.query.densities.items())
     np.testing.assert_allclose(v, manual)
 
 
