@@ -29,6 +29,10 @@ def main() -> None:
         # contact models see both flat faces and edges (Fig. 5.2)
         ("wsg50_box", "wsg50", box_cloud((0.05, 0.07, 0.12), n=3000, rng=0),
          dict(height=0.12 + 0.1535 - 0.03)),
+        # a second WSG 50 grasp type on the same box: across its wide (7 cm) side, fingertips
+        # deeper, for synthesis from several demonstrations
+        ("wsg50_box_wide", "wsg50", box_cloud((0.05, 0.07, 0.12), n=3000, rng=0),
+         dict(height=0.12 + 0.1535 - 0.05, yaw=float(np.pi / 2))),
         ("kg3_cylinder", "kg3", cylinder_cloud(0.035, 0.12, n=3000, rng=1), {}),
         ("dlr_hit2_sphere", "dlr_hit2", sphere_cloud(0.04, n=3000, rng=2),
          dict(centre_xy=(0.0, 0.09), closed_actuation=dlr_closed)),

@@ -18,6 +18,7 @@ URDF = """<?xml version="1.0"?>
 # the primitive each bundled cloud was sampled from (scripts/make_grasp_demos.py)
 OBJECTS = {
     "wsg50_box": ('<box size="0.05 0.07 0.12"/>', 0.06),
+    "wsg50_box_wide": ('<box size="0.05 0.07 0.12"/>', 0.06),
     "kg3_cylinder": ('<cylinder radius="0.035" length="0.12"/>', 0.06),
     "dlr_hit2_sphere": ('<sphere radius="0.04"/>', 0.04),
 }
@@ -26,6 +27,7 @@ OBJECTS = {
 @pytest.mark.sim
 @pytest.mark.parametrize("name", [
     "wsg50_box",
+    "wsg50_box_wide",
     "kg3_cylinder",
     pytest.param("dlr_hit2_sphere", marks=pytest.mark.xfail(
         strict=True, reason="the kinematically closed DLR/HIT II power grasp does not hold "

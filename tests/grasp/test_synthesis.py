@@ -85,10 +85,11 @@ def test_product_of_experts_runs_hard_experts_last_on_survivors(objects, wsg50, 
 
 
 def test_several_models_ranked_together(objects, wsg50, wsg_model_gmm, wsg_model_kde):
-    cfg = {"n_candidates": 40, "n_iterations": 10, "keep_fraction": 0.25, "n_results": 20}
-    got = synthesize([wsg_model_gmm, wsg_model_kde], objects["cylinder"], wsg50, config=cfg,
+    cfg = {"n_candidates": 40, "n_iterations": 10, "keep_fraction": 0.25, "n_results": 30}
+    wide = learn(bundled_demo("wsg50_box_wide"), "gmm")
+    got = synthesize([wsg_model_gmm, wide, wsg_model_kde], objects["box"], wsg50, config=cfg,
                      rng=0)
-    assert {g.model_index for g in got} == {0, 1}
+    assert {g.model_index for g in got} == {0, 1, 2}
     assert [g.log_value for g in got] == sorted((g.log_value for g in got), reverse=True)
     kg3 = learn(bundled_demo("kg3_cylinder"), "gmm")
     with pytest.raises(ValidationError, match="same hand"):
@@ -153,3 +154,17 @@ def test_config_from_pipeline_settings():
     assert ex[0].name == "collision" and ex[0].params.penalty == 10.0
     assert [e.name for e in build_experts([])] == ["contact_query", "hand_configuration",
                                                    "collision"]
+
+
+@pytest.mark.parametrize("name", ["grasp_wsg50_box", "grasp_multi_demo"])
+def test_bundled_configs_validate(name):
+    from pathlib import Path
+
+    from mantra.grasp.synthesis import build_experts, config_from_settings
+
+    root = Path(__file__).resolve().parents[2]
+    p = mantra.load_pipeline(root / "configs" / f"{name}.yaml")
+    assert config_from_settings(p.synthesis, p.query_density).n_candidates == 200
+    assert build_experts(p.experts)
+    for d in p.demonstrations:
+        assert (root / d).is_file()

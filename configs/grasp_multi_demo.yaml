@@ -1,0 +1,15 @@
+# Several demonstrations (grasp types) synthesised together and ranked by one score;
+# beyond the thesis, which learns from a single demonstration. KDE contact models as in
+# Kopicki et al. 2015, with a hard reachability constraint for a KUKA iiwa.
+pipeline: grasp
+settings: {seed: 1}
+hand: {name: wsg50}
+density: {name: kde}
+experts:
+  - {name: contact_query}
+  - {name: hand_configuration}
+  - {name: collision, params: {table_height: 0.0}}
+  - {name: force_closure}
+  - {name: kinematic_feasibility, params: {arm: kuka_iiwa, base_pose: [-0.55, 0, 0, 0, 0, 0, 1]}}
+synthesis: {n_candidates: 200, n_optimised: 10, annealing_iterations: 100}
+demonstrations: [framework/grasp/demos/wsg50_box.yaml, framework/grasp/demos/wsg50_box_wide.yaml]

@@ -1,0 +1,22 @@
+# Learn the bundled WSG 50 box demonstration and synthesise grasps (thesis 5.6.1 setup):
+# GMM contact models with K = 2, product of experts of eq. 5.19, Alg. 7 with the
+# defaults of section 5.6 (200 candidates, top 10 annealed for 100 iterations).
+pipeline: grasp
+settings: {seed: 0, output_dir: runs/grasp_wsg50_box}
+hand: {name: wsg50}
+density: {name: gmm, params: {n_components: 2, random_state: 0}}
+query_density: {name: gmm, params: {n_components: 15, max_iter: 60}}
+experts:
+  - {name: contact_query}
+  - {name: hand_configuration}
+  - {name: collision, params: {table_height: 0.0}}
+synthesis:
+  n_candidates: 200
+  selection_steps: 1
+  keep_fraction: 0.05
+  n_optimised: 10
+  annealing_iterations: 100
+  initial_temperature: 1.0
+  final_temperature: 0.0
+  query_samples: 300
+demonstrations: [framework/grasp/demos/wsg50_box.yaml]
