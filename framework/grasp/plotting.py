@@ -2,7 +2,8 @@
 
 :func:`plot_grasps` draws, side by side, the object cloud coloured by each contact link's
 feature likelihood ``M_i(r)`` (the link's affinity for the surface, thesis Fig. 5.2) and
-the cloud with the top grasps drawn as their hand links' surface points.
+the cloud with the top grasps drawn as their contact links' surface points (and the wrist
+position).
 """
 
 from __future__ import annotations
@@ -46,7 +47,8 @@ def plot_grasps(path: str | Path, object_model: Any, grasp_model: Any, grasps: l
         ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
         ll = grasp_model.contact_models[ln].feature_log_likelihood(F[sel])
         ll = np.where(np.isfinite(ll), ll, np.nan)
-        lo, hi = np.nanpercentile(ll, 2), np.nanpercentile(ll, 98)
+        hi = np.nanpercentile(ll, 99)
+        lo = max(np.nanpercentile(ll, 1), hi - 30.0)  # the last 30 nats show the structure
         sc = ax.scatter(P[sel, 0], P[sel, 1], P[sel, 2], c=np.clip(ll, lo, hi), cmap="viridis",
                         s=3, linewidths=0)
         fig.colorbar(sc, ax=ax, shrink=0.6, label="log M_i(r)")
@@ -56,7 +58,7 @@ def plot_grasps(path: str | Path, object_model: Any, grasp_model: Any, grasps: l
     ax.scatter(P[sel, 0], P[sel, 1], P[sel, 2], c="0.7", s=2, linewidths=0)
     top = grasps[:n_top]
     if top:
-        surf = link_surface(hand, None, n_per_link=150)
+        surf = link_surface(hand, list(hand.contact_links), n_per_link=150)
         W = np.stack([g.wrist_pose for g in top])
         Q = np.stack([g.joints for g in top])
         pts = surf.world_points(world_link_poses(hand, W, Q))
@@ -64,6 +66,7 @@ def plot_grasps(path: str | Path, object_model: Any, grasp_model: Any, grasps: l
         for i, g in enumerate(top):
             ax.scatter(pts[i, :, 0], pts[i, :, 1], pts[i, :, 2], s=2, color=colours[i],
                        label=f"#{i} log L = {g.log_value:.1f}")
+            ax.scatter(*g.wrist_pose[:3], s=30, marker="^", color=colours[i])
         ax.legend(fontsize=7, loc="upper left")
         _equal_axes(ax, np.concatenate([P, pts.reshape(-1, 3)]))
     ax.set_title(f"top {len(top)} grasps ({hand.name})", fontsize=9)
