@@ -37,13 +37,20 @@ DEFAULT_DENSITY_PARAMS: dict[str, dict[str, Any]] = {
 
 
 def as_object_model(cloud: Any, radius: float = 0.01, normals: Any = None) -> Any:
-    """An :class:`~mantra.geometry.features.ObjectModel` from a cloud ``(N, 3)`` (or itself).
+    """An :class:`~mantra.geometry.features.ObjectModel` from a cloud (or itself).
 
-    Anything with ``frames`` and ``features`` attributes is returned unchanged.
+    ``cloud`` is an array ``(N, 3)``, a tuple ``(points, normals)``, a cloud file path
+    (``.npz``/``.ply``/``.pcd``, see :func:`mantra.grasp.demonstration.load_cloud`) or an
+    object model (anything with ``frames`` and ``features``, returned unchanged).
     """
     if hasattr(cloud, "frames") and hasattr(cloud, "features"):
         return cloud
     from mantra.geometry.features import ObjectModel
+
+    if isinstance(cloud, (str, Path)):
+        from mantra.grasp.demonstration import load_cloud
+
+        cloud = load_cloud(cloud)
 
     if isinstance(cloud, tuple):
         cloud, normals = cloud[0], (cloud[1] if len(cloud) > 1 else normals)

@@ -168,3 +168,11 @@ def test_bundled_configs_validate(name):
     assert build_experts(p.experts)
     for d in p.demonstrations:
         assert (root / d).is_file()
+
+
+def test_synthesize_from_a_cloud_file(tmp_path, wsg50, wsg_model_gmm):
+    P, N = SHAPES["cylinder"]()
+    np.savez(tmp_path / "cyl.npz", points=P, normals=N)
+    got = synthesize(wsg_model_gmm, tmp_path / "cyl.npz", wsg50,
+                     config={"n_candidates": 30, "n_iterations": 3, "keep_fraction": 0.2})
+    assert got and np.isfinite(got[0].log_value)
