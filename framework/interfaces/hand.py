@@ -11,12 +11,14 @@ Frame conventions shared by all built-in hands (each URDF header restates them):
 
 - the **wrist frame** is the URDF root link frame (the hand base); FK returns every link
   in it;
-- the **approach axis** is +z of the wrist frame (the hand moves along +z towards the
-  object; fingers extend towards +z);
+- the **approach axis** is +z of the wrist frame: the hand moves along +z towards the
+  object (grippers: the fingers point along +z; anthropomorphic hands: +z is the palm
+  normal and the fingers extend along +y);
 - the **palm frame** (:meth:`URDFHand.palm_pose`) is a link rigidly attached to the base,
   at the centre of the palm surface with the same axes as the wrist frame;
-- fingers close towards the palm's z axis; for parallel grippers the closing direction is
-  the +-x axis of the wrist frame (see each URDF header).
+- closing: parallel jaws move along the wrist's x axis (``wsg50``); the KG-3's fingers
+  close towards the z axis; anthropomorphic fingers curl towards +z, in front of the palm
+  (see each URDF header).
 """
 
 from __future__ import annotations
@@ -180,7 +182,7 @@ def sample_geometry_surface(geom: Any, n: int, g: np.random.Generator,
 
 # -- the URDF template ----------------------------------------------------------------
 
-_MODEL_CACHE: dict[str, Any] = {}
+_MODEL_CACHE: dict[tuple[str, tuple[tuple[str, str], ...]], Any] = {}
 
 
 class URDFHand(BaseHand):
@@ -189,6 +191,7 @@ class URDFHand(BaseHand):
     Subclasses set:
 
     - ``urdf_file``: path of the URDF (absolute, or relative to the subclass' module);
+    - ``package_dirs`` (optional): ``{package: directory}`` for ``package://`` mesh URIs;
     - ``palm_link``: link rigidly attached to the base at the palm centre;
     - ``contact_links``: links that can touch an object (fingertips, phalanges, palm);
     - ``doa_names``: names of the actuated degrees of actuation (DoA);
@@ -204,6 +207,7 @@ class URDFHand(BaseHand):
     """
 
     urdf_file: ClassVar[str] = ""
+    package_dirs: ClassVar[dict[str, str]] = {}
     palm_link: ClassVar[str] = ""
     contact_links: ClassVar[tuple[str, ...]] = ()
     doa_names: ClassVar[tuple[str, ...]] = ()
@@ -230,9 +234,10 @@ class URDFHand(BaseHand):
         from mantra.kinematics.urdf import parse_urdf
 
         path = self.urdf_path
-        if path not in _MODEL_CACHE:
-            _MODEL_CACHE[path] = parse_urdf(path)
-        return _MODEL_CACHE[path]
+        key = (path, tuple(sorted(self.package_dirs.items())))
+        if key not in _MODEL_CACHE:
+            _MODEL_CACHE[key] = parse_urdf(path, package_dirs=dict(self.package_dirs) or None)
+        return _MODEL_CACHE[key]
 
     @cached_property
     def tree(self) -> Any:
