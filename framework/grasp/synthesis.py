@@ -130,6 +130,21 @@ class Grasp:
     model_index: int = 0
     meta: dict[str, Any] = field(default_factory=dict)
 
+    def execution_waypoints(self, approach_distance: float | None = None,
+                            lift_height: float | None = None, reach_only: bool = False
+                            ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Dense ``(wrist pose, joints)`` waypoints of the reach-grasp-lift motion, from
+        :func:`mantra.motion.reach.reach_trajectory` (``reach_only=True`` is what a
+        simulation backend's ``execute_grasp`` takes). Distances default to those of
+        :attr:`trajectory`."""
+        from mantra.motion.reach import reach_trajectory as dense_reach
+
+        d = float(np.linalg.norm(self.trajectory[1, :3] - self.trajectory[0, :3]))
+        h = float(self.trajectory[2, 2] - self.trajectory[1, 2])
+        return dense_reach(self.wrist_pose, self.pregrasp_joints, self.joints,
+                           d if approach_distance is None else approach_distance,
+                           h if lift_height is None else lift_height, reach_only=reach_only)
+
     def to_dict(self) -> dict[str, Any]:
         def num(x: float) -> float | str:
             return float(x) if np.isfinite(x) else ("-inf" if x < 0 else "inf")

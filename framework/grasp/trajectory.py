@@ -2,6 +2,10 @@
 
 A synthesised grasp is executed as a wrist trajectory: from a pre-grasp pose retreated
 along the hand's approach axis, to the grasp, then lifted along the world ``z`` axis.
+This is the batched three-waypoint form used to score reachability of many grasps at once;
+:func:`mantra.motion.reach.reach_trajectory` gives the dense single-grasp motion for
+execution (:meth:`mantra.grasp.synthesis.Grasp.execution_waypoints`), with the same
+conventions.
 """
 
 from __future__ import annotations

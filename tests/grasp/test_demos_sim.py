@@ -72,7 +72,9 @@ def test_synthesised_wsg50_grasp_lifts_a_novel_box(tmp_path, wsg_model_gmm, wsg5
     path.write_text(URDF.format(g='<box size="0.06 0.05 0.10"/>'))
     spec = ObjectSpec(id="box", path=str(path), pose=[0, 0, 0.05, 0, 0, 0, 1], mass=0.1,
                       friction=1.0)
-    traj = (best.trajectory[:2], np.stack([best.pregrasp_joints, best.pregrasp_joints]))
+    wps = best.execution_waypoints(reach_only=True)
+    traj = (np.stack([w for w, _ in wps]), np.stack([q for _, q in wps]))
+    np.testing.assert_allclose(traj[0][0], best.trajectory[0], atol=1e-9)
     backend = mantra.registry.create("backend", "pybullet", {})
     try:
         out = backend.grasp_trial(spec, wsg50, traj, wsg50.grasp_configuration(),
