@@ -190,7 +190,8 @@ def link_primitives(hand: Any, links: list[str] | tuple[str, ...] | None = None)
 
 
 def primitive_penetration(prims: LinkPrimitives, link_poses: np.ndarray, tree: Any,
-                          points: np.ndarray) -> np.ndarray:
+                          points: np.ndarray, bounds: tuple[np.ndarray, np.ndarray] | None = None
+                          ) -> np.ndarray:
     """Deepest object point inside each link's primitives, ``(B, len(prims.links))`` (m).
 
     The depth of a point inside an element is its distance to the element's surface.
@@ -201,6 +202,8 @@ def primitive_penetration(prims: LinkPrimitives, link_poses: np.ndarray, tree: A
         World poses of all links.
     tree : scipy.spatial.cKDTree
         Over ``points`` (N, 3), the object cloud.
+    bounds : (lo (3,), hi (3,)), optional
+        The cloud's bounding box, if known (saves recomputing it).
     """
     B = link_poses.shape[0]
     out = np.zeros((B, len(prims.links)))
@@ -217,7 +220,7 @@ def primitive_penetration(prims: LinkPrimitives, link_poses: np.ndarray, tree: A
                                        prims.extent[:, 1] + np.where(
                                            prims.kind == 3, prims.extent[:, 0], 0.0)], 1)))
     reach = np.einsum("bgij,gj->bgi", np.abs(T[..., :3, :3]), half).reshape(-1, 3)
-    lo, hi = points.min(axis=0), points.max(axis=0)
+    lo, hi = bounds if bounds is not None else (points.min(axis=0), points.max(axis=0))
     live = np.nonzero(np.all((centres + reach >= lo) & (centres - reach <= hi), axis=1))[0]
     if len(live) == 0:
         return out

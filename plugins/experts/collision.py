@@ -19,7 +19,7 @@ so optimisation can push a hand out of the object. Optionally a support plane (t
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
@@ -43,6 +43,9 @@ class CollisionExpert(BaseExpert):
     n_neighbours : int, default 4
         A link point is inside only if it is behind the tangent planes of all its
         ``n_neighbours`` nearest object points (one neighbour misjudges points near edges).
+    primitive_links : {"contact", "all", "none"}, default "contact"
+        Links tested by the exact primitive test (1): the contact links, whose
+        penetration decides contact, by default; the others by surface samples only.
     table_height : float or None, default None
         Height of a support plane under the object; ``None`` for no plane.
     """
@@ -55,6 +58,7 @@ class CollisionExpert(BaseExpert):
         n_per_link: int = Field(48, ge=1)
         band: float = Field(0.04, gt=0)
         n_neighbours: int = Field(4, ge=1)
+        primitive_links: Literal["contact", "all", "none"] = "contact"
         table_height: float | None = None
 
     def __init__(self, **params: Any) -> None:
@@ -115,11 +119,17 @@ class CollisionExpert(BaseExpert):
             depth = np.maximum(depth, np.maximum(0.0, self.params.table_height - X[..., 2]))
         starts = np.flatnonzero(np.r_[True, np.diff(surf.owner) != 0])
         per_link = np.maximum.reduceat(depth, starts, axis=1)  # links of surf.links order
-        prims = link_primitives(hand, surf.links)
-        inside = primitive_penetration(prims, grasps.world_link_poses(hand), tree, P)
         present = np.unique(surf.owner)  # reduceat rows follow the links that have samples
-        out = inside.copy()
-        out[:, present] = np.maximum(out[:, present], per_link)
+        out = np.zeros((B, len(surf.links)))
+        out[:, present] = per_link
+        if self.params.primitive_links != "none":
+            names = (surf.links if self.params.primitive_links == "all" else
+                     tuple(ln for ln in surf.links if ln in set(hand.contact_links)))
+            prims = link_primitives(hand, names)
+            inside = primitive_penetration(prims, grasps.world_link_poses(hand), tree, P,
+                                           (self._lo, self._hi))
+            cols = [surf.links.index(ln) for ln in prims.links]
+            out[:, cols] = np.maximum(out[:, cols], inside)
         return out
 
     def log_value(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
