@@ -8,6 +8,7 @@ on them is deterministic, and moved to the world by batched forward kinematics.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -60,10 +61,15 @@ class LinkSurface:
 
     def world_points(self, link_poses: np.ndarray) -> np.ndarray:
         """Samples in the world for link poses ``(B, n_links, 7)``: ``(B, M, 3)``."""
-        P = np.asarray(link_poses, dtype=float)[:, self.link_index]  # (B, M, 7)
-        B, M = P.shape[:2]
-        R = se3.to_matrix(P.reshape(-1, 7))[:, :3, :3].reshape(B, M, 3, 3)
-        return np.einsum("bmij,mj->bmi", R, self.points) + P[..., :3]
+        LP = np.asarray(link_poses, dtype=float)
+        B, L = LP.shape[:2]
+        used = np.unique(self.link_index)  # rotation matrices per link, not per sample
+        R = se3.to_matrix(LP[:, used].reshape(-1, 7))[:, :3, :3].reshape(B, len(used), 3, 3)
+        out = np.empty((B, len(self.points), 3))
+        for u, li in enumerate(used):
+            m = self.link_index == li
+            out[:, m] = self.points[m] @ np.swapaxes(R[:, u], 1, 2) + LP[:, li, None, :3]
+        return out
 
 
 def link_surface(hand: Any, links: list[str] | tuple[str, ...] | None = None,
@@ -189,6 +195,32 @@ def link_primitives(hand: Any, links: list[str] | tuple[str, ...] | None = None)
     return _CACHE[key]
 
 
+def _element_depth(x: np.ndarray, prims: LinkPrimitives, g: Any) -> np.ndarray:
+    """Signed depth (> 0 inside) of points ``x`` (n, 3), in element frames, in element(s)
+    ``g`` (one index, or one per point)."""
+    ext, code = prims.extent[g], prims.kind[g]
+    if np.ndim(g) == 0:
+        ext, code = np.broadcast_to(ext, x.shape), np.full(len(x), int(code))
+    d = np.empty(len(x))
+    for c in np.unique(code):
+        m = code == c
+        xm, em = (x, ext) if m.all() else (x[m], ext[m])
+        if c == 0:  # box
+            v = np.min(em - np.abs(xm), axis=1)
+        elif c == 1:  # cylinder along z
+            v = np.minimum(em[:, 0] - np.hypot(xm[:, 0], xm[:, 1]), em[:, 1] - np.abs(xm[:, 2]))
+        elif c == 2:  # sphere
+            v = em[:, 0] - np.sqrt(np.einsum("ij,ij->i", xm, xm))
+        else:  # capsule: distance to the axis segment
+            zc = np.clip(xm[:, 2], -em[:, 1], em[:, 1])
+            v = em[:, 0] - np.sqrt(xm[:, 0] ** 2 + xm[:, 1] ** 2 + (xm[:, 2] - zc) ** 2)
+        if m.all():
+            d = v
+        else:
+            d[m] = v
+    return d
+
+
 def primitive_penetration(prims: LinkPrimitives, link_poses: np.ndarray, tree: Any,
                           points: np.ndarray, bounds: tuple[np.ndarray, np.ndarray] | None = None
                           ) -> np.ndarray:
@@ -228,24 +260,25 @@ def primitive_penetration(prims: LinkPrimitives, link_poses: np.ndarray, tree: A
                                   return_sorted=False)
     Rt = np.swapaxes(T[..., :3, :3].reshape(-1, 3, 3), 1, 2)  # world -> element rotation
     per_elem = np.zeros(B * G)
-    # one small product per element that has points near it (few dozen per batch): faster
-    # than gathering a rotation per candidate point
-    for e, lst in zip(live, lists, strict=True):
-        if not lst:
-            continue
-        g = e % G
-        x = (points[lst] - centres[e]) @ Rt[e].T
-        ext, code = prims.extent[g], prims.kind[g]
-        if code == 0:  # box
-            d = np.min(ext - np.abs(x), axis=1)
-        elif code == 1:  # cylinder along z
-            d = np.minimum(ext[0] - np.hypot(x[:, 0], x[:, 1]), ext[1] - np.abs(x[:, 2]))
-        elif code == 2:  # sphere
-            d = ext[0] - np.sqrt(np.einsum("ij,ij->i", x, x))
-        else:  # capsule: distance to the axis segment
-            zc = np.clip(x[:, 2], -ext[1], ext[1])
-            d = ext[0] - np.sqrt(x[:, 0] ** 2 + x[:, 1] ** 2 + (x[:, 2] - zc) ** 2)
-        per_elem[e] = max(float(d.max()), 0.0)
+    if len(live) <= 64:
+        # few elements (annealing batches): one small product per element is faster than
+        # gathering a rotation per candidate point
+        for e, lst in zip(live, lists, strict=True):
+            if lst:
+                x = (points[lst] - centres[e]) @ Rt[e].T
+                per_elem[e] = max(float(_element_depth(x, prims, e % G).max()), 0.0)
+    else:
+        # many elements (ranking large batches): one vectorised pass over all pairs
+        counts = np.fromiter(map(len, lists), dtype=np.int64, count=len(lists))
+        if counts.sum():
+            idx = np.fromiter(chain.from_iterable(lists), dtype=np.int64,
+                              count=int(counts.sum()))
+            pair = np.repeat(live, counts)
+            x = np.einsum("nij,nj->ni", Rt[pair], points[idx] - centres[pair])
+            depth = _element_depth(x, prims, pair % G)
+            nz = counts > 0
+            starts = np.concatenate([[0], np.cumsum(counts)[:-1]])[nz]
+            per_elem[live[nz]] = np.maximum(np.maximum.reduceat(depth, starts), 0.0)
     per_elem = per_elem.reshape(B, G)
     for k in range(len(prims.links)):
         m = prims.owner == k

@@ -1,6 +1,12 @@
 """Collision expert (Kopicki et al. 2015; thesis eq. 5.19): ``W(h) = exp(-k * depth)``.
 
-Two complementary tests, the deeper one counting per link. (1) Object points inside a
+Every hand link is represented by points sampled on its collision geometry (meshes
+included). With ``method="sdf"`` (default) the depth of each such point inside the object
+is read from a penetration-depth grid of the cloud built once per object
+(:mod:`mantra.grasp.object_sdf`: the distance behind the tangent planes of the nearest
+cloud points, trilinearly interpolated), which makes scoring a batch a few array lookups.
+With ``method="points"`` two KD-tree tests are used instead, the deeper one counting per
+link. (1) Object points inside a
 link's collision primitives (boxes, cylinders, spheres, capsules of the URDF), at the
 distance to the primitive's surface: exact where the cloud is, found through a KD-tree
 ball query around each primitive. (2) Link points inside the object: every link is also
@@ -35,8 +41,12 @@ class CollisionExpert(BaseExpert):
     ----------
     penalty : float, default 5000.0
         ``k`` in 1/m: a 1 mm penetration costs ``-5`` in log-value.
-    n_per_link : int, default 48
+    method : {"sdf", "points"}, default "sdf"
+        Depth-grid lookups, or per-query KD-tree tests (slower, no grid).
+    n_per_link : int, default 256
         Surface samples per link.
+    resolution : float, default 0.003
+        Cell size (m) of the depth grid (``method="sdf"``).
     band : float, default 0.04
         Points farther than this (m) from every object point are not tested (the normal of
         a distant point says nothing about inside/outside).
@@ -44,8 +54,8 @@ class CollisionExpert(BaseExpert):
         A link point is inside only if it is behind the tangent planes of all its
         ``n_neighbours`` nearest object points (one neighbour misjudges points near edges).
     primitive_links : {"contact", "all", "none"}, default "contact"
-        Links tested by the exact primitive test (1): the contact links, whose
-        penetration decides contact, by default; the others by surface samples only.
+        Links also tested by the exact primitive test (1) with ``method="points"``: the
+        contact links, whose penetration decides contact, by default.
     table_height : float or None, default None
         Height of a support plane under the object; ``None`` for no plane.
     """
@@ -55,7 +65,9 @@ class CollisionExpert(BaseExpert):
 
     class Params(Params):
         penalty: float = Field(5000.0, gt=0)
-        n_per_link: int = Field(48, ge=1)
+        method: Literal["sdf", "points"] = "sdf"
+        n_per_link: int = Field(256, ge=1)
+        resolution: float = Field(0.003, gt=0)
         band: float = Field(0.04, gt=0)
         n_neighbours: int = Field(4, ge=1)
         primitive_links: Literal["contact", "all", "none"] = "contact"
@@ -67,6 +79,7 @@ class CollisionExpert(BaseExpert):
         self._tree: Any = None
         self._spacing = 0.0
         self._lo = self._hi = np.zeros(3)
+        self._grid: Any = None
 
     def _cloud(self, object_model: Any) -> tuple[Any, np.ndarray, np.ndarray]:
         from scipy.spatial import cKDTree
@@ -78,6 +91,7 @@ class CollisionExpert(BaseExpert):
             nn = self._tree.query(P[:: max(1, len(P) // 500)], k=2)[0][:, 1]
             self._spacing = float(np.median(nn))
             self._lo, self._hi = P.min(axis=0), P.max(axis=0)
+            self._grid = None
         return self._tree, P, np.asarray(object_model.normals, dtype=float)
 
     def penetration(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
@@ -95,6 +109,19 @@ class CollisionExpert(BaseExpert):
         X = surf.world_points(grasps.world_link_poses(hand))  # (B, M, 3)
         B, M = X.shape[:2]
         tree, P, N = self._cloud(obj)
+        if self.params.method == "sdf":
+            if self._grid is None:
+                from mantra.grasp.object_sdf import depth_grid
+
+                self._grid = depth_grid(P, N, tree, self.params.resolution,
+                                        self.params.n_neighbours)
+            depth = self._grid.depth(X)  # (B, M)
+            if self.params.table_height is not None:
+                depth = np.maximum(depth, np.maximum(0.0, self.params.table_height - X[..., 2]))
+            starts = np.flatnonzero(np.r_[True, np.diff(surf.owner) != 0])
+            out = np.zeros((B, len(surf.links)))
+            out[:, np.unique(surf.owner)] = np.maximum.reduceat(depth, starts, axis=1)
+            return out
         flat = X.reshape(-1, 3)
         depth = np.zeros(B * M)
         # only points inside the cloud's bounding box can be inside the object
