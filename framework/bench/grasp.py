@@ -5,8 +5,10 @@ cylinder, not seen in the demonstration) each method estimates its query densiti
 (Alg. 6, eq. 5.15), samples and ranks 200 grasps, and optimises the top 10 with 100
 iterations of simulated annealing (Alg. 7, section 5.6), with the experts of eq. 5.19
 (contact query, hand configuration, collision). Both run in the same process on the same
-object model; the object model itself (curvature features) is built once, outside the
-timings, as in the thesis' breakdown.
+object model; the object model itself (curvature features) and the collision expert's
+penetration-depth grid of the cloud are built once per object, outside the timings (as
+the thesis' breakdown leaves out point-cloud processing); ``depth_grid_s`` reports the
+grid's build time.
 
 ``candidates_per_s`` is the GMM pipeline's scoring throughput: product-of-experts
 evaluations (200 candidates + 10 x 100 annealing proposals) per second of sampling,
@@ -60,6 +62,9 @@ def run(quick: bool = False) -> dict[str, float]:
             out["candidates_per_s"] = best["n_evaluated"] / (
                 best["sampling_ranking_s"] + best["optimisation_s"])
     out["gmm_vs_kde_speedup"] = out["kde_total_s"] / out["gmm_total_s"]
+    from mantra.grasp.object_sdf import depth_grid
+
+    out["depth_grid_s"] = best_time(lambda: depth_grid(om.points, om.normals), repeat=repeat)
     # raw batched scoring throughput of the GMM product of experts (one batch of 2000)
     from mantra.grasp.query_density import fit_query_densities
     from mantra.grasp.sampling import sample_grasps

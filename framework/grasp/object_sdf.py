@@ -86,3 +86,19 @@ def depth_grid(points: np.ndarray, normals: np.ndarray, tree: Any = None,
     along = np.einsum("ckj,ckj->ck", C[:, None, :] - P[j], N[j])
     D = (-along).min(axis=1)
     return DepthGrid(lo, res, D.reshape(tuple(n)))
+
+
+_GRIDS: dict[tuple[Any, ...], DepthGrid] = {}
+
+
+def cached_depth_grid(points: np.ndarray, normals: np.ndarray, tree: Any = None,
+                      resolution: float = 0.003, n_neighbours: int = 4) -> DepthGrid:
+    """:func:`depth_grid`, memoised on the cloud's content (a few recent clouds)."""
+    P = np.ascontiguousarray(points, dtype=float)
+    key = (P.shape, hash(P.tobytes()), hash(np.ascontiguousarray(normals, float).tobytes()),
+           float(resolution), int(n_neighbours))
+    if key not in _GRIDS:
+        if len(_GRIDS) >= 8:
+            _GRIDS.pop(next(iter(_GRIDS)))
+        _GRIDS[key] = depth_grid(P, normals, tree, resolution, n_neighbours)
+    return _GRIDS[key]

@@ -361,7 +361,9 @@ def _close(scored: ScoredGrasps, poe: ProductOfExperts, context: ExpertContext,
     ok = np.isfinite(scored.values)
     if not np.any(ok):
         return scored
-    closed = close_to_contact(scored.grasps.subset(ok), context, config.contact_tolerance)
+    col = next((e for e in poe.experts if e.name == "collision"), None)
+    closed = close_to_contact(scored.grasps.subset(ok), context, config.contact_tolerance,
+                              collision=col)
     v, per = poe.evaluate(closed, context)
     done = ScoredGrasps(closed, v, per)
     if np.all(ok):

@@ -111,10 +111,10 @@ class CollisionExpert(BaseExpert):
         tree, P, N = self._cloud(obj)
         if self.params.method == "sdf":
             if self._grid is None:
-                from mantra.grasp.object_sdf import depth_grid
+                from mantra.grasp.object_sdf import cached_depth_grid
 
-                self._grid = depth_grid(P, N, tree, self.params.resolution,
-                                        self.params.n_neighbours)
+                self._grid = cached_depth_grid(P, N, tree, self.params.resolution,
+                                               self.params.n_neighbours)
             depth = self._grid.depth(X)  # (B, M)
             if self.params.table_height is not None:
                 depth = np.maximum(depth, np.maximum(0.0, self.params.table_height - X[..., 2]))

@@ -40,3 +40,13 @@ def test_far_grasps_and_table():
     # the second far grasp is 4 m below the table
     v = CollisionExpert(table_height=0.0).log_value(far, ctx)
     assert v[0] == 0.0 and v[1] < -1000
+
+
+def test_grid_and_point_methods_agree():
+    g, ctx = expert_fixture()
+    W = np.repeat(g.wrist_poses[:1], 3, axis=0)
+    Q = np.stack([g.joints[0], g.joints[0] + 0.003, g.joints[0] + 0.006])  # 3, 6 mm deeper
+    a = CollisionExpert(n_per_link=300).penetration(GraspBatch(W, Q), ctx)
+    b = CollisionExpert(method="points", n_per_link=300).penetration(GraspBatch(W, Q), ctx)
+    np.testing.assert_allclose(a, b, atol=0.0015)
+    assert np.all(np.diff(a[:, 1]) > 0.002)  # the left finger goes deeper
