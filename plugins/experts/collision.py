@@ -4,23 +4,22 @@ Every hand link is represented by points sampled on its collision geometry (mesh
 included). With ``method="sdf"`` (default) the depth of each such point inside the object
 is read from a penetration-depth grid of the cloud built once per object
 (:mod:`mantra.grasp.object_sdf`: the distance behind the tangent planes of the nearest
-cloud points, trilinearly interpolated), which makes scoring a batch a few array lookups.
+cloud points, trilinearly interpolated), so scoring a batch is a few array lookups.
+
 With ``method="points"`` two KD-tree tests are used instead, the deeper one counting per
-link. (1) Object points inside a
-link's collision primitives (boxes, cylinders, spheres, capsules of the URDF), at the
-distance to the primitive's surface: exact where the cloud is, found through a KD-tree
-ball query around each primitive. (2) Link points inside the object: every link is also
-represented by points sampled on its collision geometry (meshes included); for each such
-point the nearest object point is found with a KD-tree; if the point lies behind the
-object surface there (``(x - p) . n < 0`` with ``n`` the outward normal) by ``delta``, it
-penetrates by ``delta`` -- provided the offset ``x - p`` is mostly along the normal (its
-tangential part below twice the cloud's point spacing) and it also lies behind the tangent
-planes of its other nearest object points: near an edge, a point outside one face can
-have its nearest neighbour on the other face, behind whose tangent plane it lies without
-being inside; the depth is the smallest of those plane distances. The expert's log-value is ``-k * sum_links max_depth(link)``:
-collisions are penalised exponentially by the degree of penetration of any link, softly,
-so optimisation can push a hand out of the object. Optionally a support plane (table)
-``z = table_height`` is penetrated by points below it.
+link: (1) object points inside the collision primitives (boxes, cylinders, spheres,
+capsules) of the ``primitive_links``, at their distance to the primitive's surface, found
+by a ball query around each primitive; (2) link surface points behind the tangent plane
+of their nearest object point (``(x - p) . n < 0``, ``n`` the outward normal), provided
+the offset is mostly along that normal (tangential part below twice the cloud spacing)
+and the point is also behind the planes of its other nearest object points -- near an
+edge, a point outside one face can have its nearest neighbour on the other face -- the
+depth being the smallest of those plane distances.
+
+The log-value is ``-k * sum_links max_depth(link)``: collisions are penalised
+exponentially by the degree of penetration of any link, softly, so optimisation can push
+a hand out of the object. Optionally a support plane (table) ``z = table_height`` is
+penetrated by points below it.
 """
 
 from __future__ import annotations
