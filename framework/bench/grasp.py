@@ -12,7 +12,9 @@ grid's build time.
 
 ``candidates_per_s`` is the GMM pipeline's scoring throughput: product-of-experts
 evaluations (200 candidates + 10 x 100 annealing proposals) per second of sampling,
-ranking and optimisation.
+ranking and optimisation. ``batch_candidates_per_s`` scores one batch of 2000 candidates;
+``gmm_vs_kde_contact_query_speedup`` times the query densities alone (the contact-query
+expert of eq. 5.17 on that batch), where the number of kernels makes the difference.
 """
 
 from __future__ import annotations
@@ -72,11 +74,19 @@ def run(quick: bool = False) -> dict[str, float]:
     from mantra.interfaces.expert import ExpertContext, GraspBatch
 
     model = learn(demo, "gmm")
-    q = fit_query_densities(model, om, 500, 0)
+    q = fit_query_densities(model, om, 300, 0)
     ctx = ExpertContext(hand=hand, object_model=om, query=q)
     H = sample_grasps(q, hand, 500 if quick else 2000, 0)
     poe = ProductOfExperts()
     t = best_time(lambda: poe.evaluate(GraspBatch(H.wrist_poses, H.joints), ctx),
                   repeat=repeat)
     out["batch_candidates_per_s"] = len(H) / t
+    # the densities alone: contact-query expert (eq. 5.17) on the same batch, GMM vs KDE
+    cq = registry.create("expert", "contact_query", {})
+    batch = GraspBatch(H.wrist_poses, H.joints, H.link_poses)
+    t_gmm = best_time(lambda: cq.log_value(batch, ctx), repeat=repeat)
+    qk = fit_query_densities(learn(demo, "kde"), om, 300, 0)
+    ctx_k = ExpertContext(hand=hand, object_model=om, query=qk)
+    t_kde = best_time(lambda: cq.log_value(batch, ctx_k), repeat=repeat)
+    out["gmm_vs_kde_contact_query_speedup"] = t_kde / t_gmm
     return out
