@@ -104,7 +104,7 @@ def sample_link_poses(contact_model: Any, object_model: Any, n: int,
     return S, w
 
 
-def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: int = 500,
+def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: int = 300,
                         rng: Any = None, params: dict[str, Any] | None = None,
                         feature_resolution: float = 0.25, density: str | None = None
                         ) -> QueryModel:
@@ -114,7 +114,7 @@ def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: i
     ----------
     grasp_model : GraspModel
     object_model : ObjectModel
-    n_samples : int, default 500
+    n_samples : int, default 300
         ``N_Q``: samples of Alg. 6 per link.
     rng : Generator or int, optional
     params : dict, optional
