@@ -1,0 +1,148 @@
+"""Contact query densities ``Q_i(s)`` for a new object (thesis Alg. 6, eq. 5.15).
+
+For each link with a contact model: sample ``(v, r) ~ O``, then ``u ~ M_i(u | r)`` with
+weight ``M_i(r)``, and ``s = v o u`` is a candidate world pose of the link. The weighted
+samples are fitted by the same density plugin as the contact model: a GMM with ``K_Q``
+kernels (eq. 5.15) or a KDE (one kernel per sample, as in Kopicki et al. 2015).
+
+Section 5.6.1 uses ``K_Q = 5``. Our default is 15: the link poses of Alg. 6 lie on a
+2-D surface (offset object surface) in 6-D, and five Gaussians spread over a whole box
+penalise a finger 1 cm off the surface by less than 0.1 nat, so optimised grasps keep a
+finger far from the object; with 15 the best grasps touch within ~2 mm at a scoring cost
+that stays small (pass ``{"n_components": 5}`` for the thesis setting).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from mantra.errors import ValidationError
+from mantra.geometry import se3
+from mantra.grasp.contact_model import GraspModel, make_density
+
+#: query-density parameters per density when none are given
+DEFAULT_QUERY_PARAMS: dict[str, dict[str, Any]] = {
+    "gmm": {"n_components": 15, "reg_covar": 1e-6, "max_iter": 60},
+    # fixed narrow kernels as in Kopicki et al. 2015 (5 mm, kappa = 400 ~ 0.1 rad): the
+    # rule-of-thumb bandwidths of a few hundred 6-D samples are centimetres wide and put
+    # the best grasps' fingers 1-2 cm off the surface
+    "kde": {"position_bandwidth": 0.005, "rotation_concentration": 400.0},
+}
+
+
+@dataclass
+class QueryModel:
+    """The query densities ``Q_g = {Q_i}`` of one grasp model on one object.
+
+    Attributes
+    ----------
+    grasp_model : GraspModel
+    densities : dict of str -> BaseDensity
+        ``Q_i`` over world link poses ``(n, 7)`` (pose density, no features).
+    samples : dict of str -> array of shape (n, 7)
+        The weighted samples of Alg. 6 each ``Q_i`` was fitted on.
+    weights : dict of str -> array of shape (n,)
+        Their normalised weights ``M_i(r)``.
+    """
+
+    grasp_model: GraspModel
+    densities: dict[str, Any]
+    samples: dict[str, np.ndarray] = field(default_factory=dict)
+    weights: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def links(self) -> list[str]:
+        return list(self.densities)
+
+
+def sample_link_poses(contact_model: Any, object_model: Any, n: int,
+                      rng: np.random.Generator, feature_resolution: float = 0.25
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Alg. 6: ``n`` weighted link poses ``s = v o u`` on the object.
+
+    ``feature_resolution`` (in standard deviations of the sampled features) is the grid on
+    which features are grouped before conditioning (see the code); 0 conditions on each
+    sample's own feature.
+
+    Returns
+    -------
+    poses : array of shape (n, 7)
+    weights : array of shape (n,)
+        ``M_i(r)`` normalised to sum to one.
+    """
+    V, R = object_model.sample(n, rng)  # (v, r) ~ O, line 7
+    log_w = contact_model.feature_log_likelihood(R)  # w = M_i(r), line 9
+    U = np.empty((n, 7))
+    # line 8: u ~ M_i(u | r). condition(r) takes one feature vector and costs far more than
+    # a sample, so features are grouped on a grid of `feature_resolution` standard
+    # deviations and each group is conditioned once, on its mean feature. The conditional
+    # varies smoothly with r, so at a quarter of a standard deviation this changes samples by
+    # much less than the spread of M_i(u | r) itself.
+    if feature_resolution > 0:
+        scale = np.std(R, axis=0) * feature_resolution
+        scale = np.where(scale > 1e-12, scale, 1.0)
+        keys = np.floor(R / scale).astype(np.int64)
+    else:
+        keys = R
+    _, inv = np.unique(keys, axis=0, return_inverse=True)
+    inv = np.asarray(inv).reshape(-1)
+    order = np.argsort(inv, kind="stable")
+    bounds = np.flatnonzero(np.diff(inv[order])) + 1
+    for rows in np.split(order, bounds):
+        r_mean = R[rows].mean(axis=0)
+        U[rows] = contact_model.conditional(r_mean).sample(len(rows), rng)[:, :7]
+    S = se3.compose(V, U)  # line 10
+    lw = np.where(np.isfinite(log_w), log_w, -np.inf)
+    if not np.any(np.isfinite(lw)):
+        w = np.full(n, 1.0 / n)
+    else:
+        w = np.exp(lw - np.max(lw))
+        w /= w.sum()
+    return S, w
+
+
+def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: int = 300,
+                        rng: Any = None, params: dict[str, Any] | None = None,
+                        feature_resolution: float = 0.25, density: str | None = None
+                        ) -> QueryModel:
+    """Fit ``Q_i`` for every contact model of ``grasp_model`` on ``object_model`` (eq. 5.15).
+
+    Parameters
+    ----------
+    grasp_model : GraspModel
+    object_model : ObjectModel
+    n_samples : int, default 300
+        ``N_Q``: samples of Alg. 6 per link.
+    rng : Generator or int, optional
+    params : dict, optional
+        Parameters of the query density plugin (default ``{"n_components": 5}`` for gmm).
+    feature_resolution : float, default 0.25
+        See :func:`sample_link_poses`.
+    density : str, optional
+        Density plugin of the query densities; default: the contact models' density.
+    """
+    if n_samples < 10:
+        raise ValidationError(f"n_samples must be >= 10 to fit a query density; got {n_samples}")
+    g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    name = density or grasp_model.density
+    p = dict(DEFAULT_QUERY_PARAMS.get(name, {}) if params is None else params)
+    dens, samples, weights = {}, {}, {}
+    for ln, cm in grasp_model.contact_models.items():
+        S, w = sample_link_poses(cm, object_model, n_samples, g, feature_resolution)
+        q = dict(p)
+        if "random_state" in _param_names(name) and "random_state" not in q:
+            q["random_state"] = int(g.integers(2**31 - 1))
+        # drop samples of negligible weight: they carry no mass but cost kernels (KDE)
+        keep = w > 1e-8 * w.max()
+        dens[ln] = make_density(name, q).fit(S[keep], sample_weight=w[keep])
+        samples[ln], weights[ln] = S[keep], w[keep] / w[keep].sum()
+    return QueryModel(grasp_model, dens, samples, weights)
+
+
+def _param_names(density: str) -> set[str]:
+    from mantra import registry
+
+    return set(registry.get("density", density).Params.model_fields)
