@@ -84,15 +84,24 @@ def learnt_model(demo: str, density: str, density_params: dict[str, Any] | None 
 def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
                  distance: float, height: float, n_views: int) -> np.ndarray:
     """Stitched point cloud ``(N, 3)`` of the scene from ``n_views`` cameras around the
-    object, table removed (thesis 5.6.1)."""
+    object, table removed (thesis 5.6.1), statistical outliers removed.
+
+    With the lateral noise of eq. 5.26, table points seen at grazing angles are lifted
+    above the table-removal margin and survive as a sparse halo around the object; the
+    outlier filter (PCL's StatisticalOutlierRemoval) takes them out.
+    """
     from mantra import registry
+    from mantra.geometry.pointcloud import remove_statistical_outliers
     from mantra.plugins.sensors.depth_camera import thesis_views
 
     center = np.asarray(backend.get_object_pose(object_id), dtype=float)[:3]
     cam = registry.create("sensor", "depth_camera",
                           {"noise": bool(noise), "workspace_center": center.tolist()})
     views = thesis_views(center, distance=distance, height=height, n_views=n_views)
-    return np.asarray(cam.observe(backend, rng, poses=views).points, dtype=float)
+    P = np.asarray(cam.observe(backend, rng, poses=views).points, dtype=float)
+    if len(P) > 50:
+        P = P[remove_statistical_outliers(P, k=20, std_ratio=2.0)]
+    return P
 
 
 def run_grasp_trial(object_id: str, *, density: str = "gmm",
@@ -179,7 +188,10 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
 
 
 def _stage_times(t: dict[str, float]) -> dict[str, float]:
-    return {f"time_{k}": float(v) for k, v in t.items() if k != "learning_s"}
+    """Stage timings ``time_<stage>_s`` (the report's runtime breakdown); learning is
+    offline and not a stage; counts keep their own names."""
+    return {(f"time_{k}" if k.endswith("_s") else k): float(v) for k, v in t.items()
+            if k != "learning_s"}
 
 
 def grasp_trial(task: Any) -> dict[str, Any]:

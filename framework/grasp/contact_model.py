@@ -336,11 +336,20 @@ def learn_grasp_model(demo: Any, hand: Any, density: str = "gmm",
                       object_model: Any = None, contact_distance: float = 0.01,
                       weight_lambda: float = 2.0e4, min_contact_points: int = 10,
                       feature_radius: float = 0.01, beta: float = 0.5, alpha: float = 2.0,
-                      bandwidth_fraction: float = 0.03) -> GraspModel:
+                      bandwidth_fraction: float = 0.03,
+                      feature_noise: float = 3.0) -> GraspModel:
     """Learn contact models (eq. 5.10-5.13) and ``C(h_c)`` (eq. 5.14) from a demonstration.
 
     Links with fewer than ``min_contact_points`` object points within ``contact_distance``
     get no contact model. Raises :class:`ValidationError` when no link touches the object.
+
+    ``feature_noise`` (1/m) is the standard deviation of the curvature estimates of a
+    sensed cloud: each contact density is convolved with it in feature space
+    (``BaseDensity.convolve_features``). Beyond the thesis: without it, a demonstration on a
+    clean cloud (flat faces have k2 = 0 exactly) yields M_i(r) so narrow that every point
+    of a noisy test cloud (measured k2 of 1-3 1/m on flat and cylindrical faces with the
+    eq. 5.26 noise) gets a likelihood of exp(-1e5) and Alg. 6's weights collapse onto one
+    sample.
     """
     om = object_model if object_model is not None else as_object_model(
         demo.points, radius=feature_radius, normals=demo.normals)
@@ -353,6 +362,8 @@ def learn_grasp_model(demo: Any, hand: Any, density: str = "gmm",
         if len(X) < min_contact_points:
             continue
         dens = make_density(density, params).fit(X, sample_weight=w)
+        if feature_noise > 0:
+            dens = dens.convolve_features(feature_noise)
         cms[ln] = ContactModel(ln, dens, int(len(X)), float(w.sum()))
     if not cms:
         counts = {ln: len(v[0]) for ln, v in data.items()}
@@ -365,7 +376,8 @@ def learn_grasp_model(demo: Any, hand: Any, density: str = "gmm",
                                 beta=beta, alpha=alpha, bandwidth_fraction=bandwidth_fraction)
     meta = {"demonstration": str(getattr(demo, "source", "")),
             "contact_distance": contact_distance, "weight_lambda": weight_lambda,
-            "min_contact_points": min_contact_points, "feature_radius": feature_radius}
+            "min_contact_points": min_contact_points, "feature_radius": feature_radius,
+            "feature_noise": feature_noise}
     return GraspModel(hand=str(hand.name), density=density, density_params=params,
                       contact_models=cms, hand_configuration=hc,
                       joint_names=list(hand.joint_names), meta=meta)

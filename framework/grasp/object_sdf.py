@@ -55,7 +55,7 @@ class DepthGrid:
 
 def depth_grid(points: np.ndarray, normals: np.ndarray, tree: Any = None,
                resolution: float = 0.003, n_neighbours: int = 4,
-               max_cells: int = 300_000) -> DepthGrid:
+               max_cells: int = 300_000, max_distance: float = 0.06) -> DepthGrid:
     """Sample ``D`` (see module doc) on a grid over the cloud's bounding box.
 
     Parameters
@@ -67,6 +67,11 @@ def depth_grid(points: np.ndarray, normals: np.ndarray, tree: Any = None,
     resolution : float, default 0.003
         Cell size (m); coarsened so that the grid has at most ``max_cells`` cells.
     n_neighbours : int, default 4
+    max_distance : float, default 0.06
+        Cells farther than this from every cloud point are outside (``D = -max_distance``).
+        Bounding the neighbour search keeps it fast when the box holds stray points far
+        from the object (a kd-tree query far from the data visits many nodes); it must
+        exceed the deepest interior point of the objects (half their width).
     """
     from scipy.spatial import cKDTree
 
@@ -81,10 +86,13 @@ def depth_grid(points: np.ndarray, normals: np.ndarray, tree: Any = None,
     axes = [lo[a] + res * np.arange(n[a]) for a in range(3)]
     C = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     k = max(1, int(n_neighbours))
-    _, j = tree.query(C, k=k)
+    _, j = tree.query(C, k=k, distance_upper_bound=max_distance)
     j = j.reshape(len(C), k)
-    along = np.einsum("ckj,ckj->ck", C[:, None, :] - P[j], N[j])
-    D = (-along).min(axis=1)
+    found = j < len(P)  # missing neighbours come back as index len(P)
+    jj = np.where(found, j, 0)
+    along = np.einsum("ckj,ckj->ck", C[:, None, :] - P[jj], N[jj])
+    D = np.where(found, -along, np.inf).min(axis=1)
+    D[~found.any(axis=1)] = -max_distance
     return DepthGrid(lo, res, D.reshape(tuple(n)))
 
 

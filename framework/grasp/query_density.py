@@ -59,8 +59,8 @@ class QueryModel:
 
 
 def sample_link_poses(contact_model: Any, object_model: Any, n: int,
-                      rng: np.random.Generator, feature_resolution: float = 0.25
-                      ) -> tuple[np.ndarray, np.ndarray]:
+                      rng: np.random.Generator, feature_resolution: float = 0.25,
+                      min_ess_fraction: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
     """Alg. 6: ``n`` weighted link poses ``s = v o u`` on the object.
 
     ``feature_resolution`` (in standard deviations of the sampled features) is the grid on
@@ -71,7 +71,8 @@ def sample_link_poses(contact_model: Any, object_model: Any, n: int,
     -------
     poses : array of shape (n, 7)
     weights : array of shape (n,)
-        ``M_i(r)`` normalised to sum to one.
+        ``M_i(r)`` normalised to sum to one, tempered if their effective sample size is
+        below ``min_ess_fraction * n`` (see :func:`tempered_weights`).
     """
     V, R = object_model.sample(n, rng)  # (v, r) ~ O, line 7
     log_w = contact_model.feature_log_likelihood(R)  # w = M_i(r), line 9
@@ -95,13 +96,44 @@ def sample_link_poses(contact_model: Any, object_model: Any, n: int,
         r_mean = R[rows].mean(axis=0)
         U[rows] = contact_model.conditional(r_mean).sample(len(rows), rng)[:, :7]
     S = se3.compose(V, U)  # line 10
+    return S, tempered_weights(log_w, min_ess_fraction)
+
+
+def tempered_weights(log_w: np.ndarray, min_ess_fraction: float = 0.1) -> np.ndarray:
+    """Normalised weights ``w^tau`` with the largest ``tau`` in (0, 1] whose effective
+    sample size ``(sum w)^2 / sum w^2`` is at least ``min_ess_fraction * n``.
+
+    Beyond the thesis: when the object's features are unlike the demonstration's, the
+    weights of Alg. 6 (line 9) can put all their mass on a handful of samples, and the
+    query density is then fitted to one point. Tempering (as in sequential Monte Carlo)
+    keeps the ranking of the samples and flattens the weights just enough; with
+    well-matched features ``tau = 1`` and the weights are Alg. 6's own.
+    """
     lw = np.where(np.isfinite(log_w), log_w, -np.inf)
+    n = lw.shape[0]
     if not np.any(np.isfinite(lw)):
-        w = np.full(n, 1.0 / n)
-    else:
-        w = np.exp(lw - np.max(lw))
-        w /= w.sum()
-    return S, w
+        return np.full(n, 1.0 / n)
+    lw = lw - np.max(lw)
+
+    def weights(tau: float) -> np.ndarray:
+        w = np.exp(tau * lw)
+        return w / w.sum()
+
+    def ess(w: np.ndarray) -> float:
+        return float(1.0 / np.sum(w * w))
+
+    target = min_ess_fraction * n
+    w = weights(1.0)
+    if ess(w) >= target:
+        return w
+    lo, hi = 0.0, 1.0  # ess(lo) = n >= target > ess(hi)
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if ess(weights(mid)) >= target:
+            lo = mid
+        else:
+            hi = mid
+    return weights(lo)
 
 
 def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: int = 300,

@@ -70,6 +70,28 @@ class BaseDensity(Component):
     def marginal(self) -> BaseDensity:
         """Density of the feature part, the pose integrated out (eq. 5.8-5.9)."""
 
+
+    def convolve_features(self, sigma: float) -> BaseDensity:
+        """The density of ``(pose, r + e)`` with ``e ~ N(0, sigma^2 I)``.
+
+        Models features observed with measurement noise of standard deviation ``sigma``
+        (curvatures of a sensed cloud are noisy; a demonstration on a perfect cloud would
+        otherwise give a contact model whose feature density is a spike). Densities that
+        cannot represent the convolution exactly raise :class:`ValidationError`.
+        """
+        raise ValidationError(
+            f"density {self.name!r} does not support convolve_features(); use a density "
+            "that does (gmm, kde) or set the contact model's feature_noise to 0"
+        )
+
+    def _check_sigma(self, sigma: float) -> float:
+        s = float(sigma)
+        if not np.isfinite(s) or s < 0:
+            raise ValidationError(f"feature noise sigma must be finite and >= 0; got {sigma!r}")
+        self._check_fitted()
+        self._require_features("convolve_features()")
+        return s
+
     @abstractmethod
     def save(self, path: Any) -> None:
         """Save to ``.npz`` (arrays) with JSON metadata and a schema version; no pickle."""

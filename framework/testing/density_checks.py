@@ -244,3 +244,21 @@ def check_density_save_load_round_trip(cls: type) -> None:
         np.savez(os.path.join(tmp, "other.npz"), a=np.zeros(3))
         _raises(ModelFileError, lambda: type(d).load(os.path.join(tmp, "other.npz")),
                 "load of an unrelated .npz")
+
+
+@register_check("density")
+def check_density_convolve_features(cls: type) -> None:
+    """``convolve_features(s)`` adds ``s^2`` to the feature variance and leaves the pose
+    marginal alone (checked on samples), and ``s = 0`` changes nothing."""
+    X = synthetic_contacts()
+    d = _fitted(cls, X)
+    g = np.random.default_rng(5)
+    base = d.sample(20000, g)
+    s = 3.0
+    wide = d.convolve_features(s).sample(20000, g)
+    dv = wide[:, 7:].var(axis=0) - base[:, 7:].var(axis=0)
+    assert np.allclose(dv, s * s, rtol=0.25), f"feature variance grew by {dv}, not {s * s}"
+    assert np.allclose(wide[:, :3].std(0), base[:, :3].std(0), rtol=0.1)
+    same = d.convolve_features(0.0)
+    assert np.allclose(same.score_samples(X[:20]), d.score_samples(X[:20]), atol=1e-9)
+    _raises(ValidationError, lambda: d.convolve_features(-1.0), "negative sigma")

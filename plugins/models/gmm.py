@@ -619,6 +619,17 @@ class GMMDensity(BaseDensity):
                                           n_features=self.n_features_,
                                           **self._child_params())
 
+    def convolve_features(self, sigma: float) -> GMMDensity:
+        """Features observed with N(0, sigma^2 I) noise: each component's feature block of
+        the covariance grows by ``sigma^2 I`` (a Gaussian convolved with a Gaussian)."""
+        s = self._check_sigma(sigma)
+        covs = self.covariances_.copy()
+        f = np.arange(self._dim - self.n_features_, self._dim)
+        covs[:, f, f] += s * s
+        return GMMDensity.from_parameters(self.weights_, self.means_, covs, pose=self.pose_,
+                                          n_features=self.n_features_, charts=self.charts_,
+                                          **self._child_params())
+
     def _child_params(self) -> dict[str, Any]:
         p = self.get_params()
         p.pop("n_components")

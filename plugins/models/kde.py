@@ -303,6 +303,16 @@ class KDEDensity(BaseDensity):
                                  rotation_concentration=self.rotation_concentration_,
                                  **self._child_params())
 
+    def convolve_features(self, sigma: float) -> KDEDensity:
+        """Features observed with N(0, sigma^2 I) noise: the Gaussian feature kernels widen
+        to ``sqrt(h^2 + sigma^2)``."""
+        s = self._check_sigma(sigma)
+        return KDEDensity.from_kernels(
+            self.data_, self.weights_, pose=self.pose_, n_features=self.n_features_,
+            position_bandwidth=self.position_bandwidth_,
+            feature_bandwidth=float(np.hypot(self.feature_bandwidth_, s)),
+            rotation_concentration=self.rotation_concentration_, **self._child_params())
+
     def _child_params(self) -> dict[str, Any]:
         return {"bandwidth_rule": self.params.bandwidth_rule}
 
