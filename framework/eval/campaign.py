@@ -125,6 +125,8 @@ class TrialTask:
     condition: dict[str, Any]
     settings: dict[str, Any]
     campaign: str
+    #: the object manifest the object id refers to (None: the built-in one)
+    manifest: str | None = None
 
 
 @dataclass
@@ -203,6 +205,9 @@ def trial_seed(campaign_seed: int, key: TrialKey) -> int:
 
 def enumerate_tasks(spec: CampaignSpec) -> list[TrialTask]:
     objects = resolve_objects(spec)
+    manifest = None
+    if isinstance(spec.objects, ObjectSet) and spec.objects.manifest != "default":
+        manifest = str(Path(spec.objects.manifest).resolve())
     tasks = []
     for c in spec.conditions:
         for o in objects:
@@ -211,7 +216,7 @@ def enumerate_tasks(spec: CampaignSpec) -> list[TrialTask]:
                     key = TrialKey(m.name, c.name, o, t)
                     tasks.append(TrialTask(key, trial_seed(spec.seed, key), dict(m.params),
                                            dict(c.params), dict(spec.settings),
-                                           spec.campaign))
+                                           spec.campaign, manifest))
     return tasks
 
 

@@ -107,7 +107,7 @@ def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
 def run_grasp_trial(object_id: str, *, density: str = "gmm",
                     density_params: dict[str, Any] | None = None, noise: bool = True,
                     optimise: bool = True, seed: int = 0, picture: str | Path | None = None,
-                    **settings: Any) -> TrialOutcome:
+                    manifest: str | None = None, **settings: Any) -> TrialOutcome:
     """Sense, synthesise and execute one grasp of object ``object_id``.
 
     Parameters
@@ -124,6 +124,8 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
         Drives the sensor noise and the synthesis; same seed, same trial.
     picture : path, optional
         Write a PNG of the contact likelihoods and the top grasps.
+    manifest : path, optional
+        Object manifest of ``object_id`` (default: the built-in object set).
     **settings
         Overrides of :data:`DEFAULTS`.
     """
@@ -142,7 +144,7 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
     model = learnt_model(s["demonstration"], density, density_params)
     timings["learning_s"] = time.perf_counter() - t0
     hand = registry.create("hand", s["hand"], {})
-    spec = get_object(object_id)
+    spec = get_object(object_id, manifest)
 
     backend = registry.create("backend", s["backend"], {})
     try:
@@ -209,7 +211,7 @@ def grasp_trial(task: Any) -> dict[str, Any]:
                           density_params=m.get("density_params"),
                           noise=bool(c.get("noise", True)),
                           optimise=bool(c.get("optimise", True)), seed=task.seed,
-                          **task.settings)
+                          manifest=getattr(task, "manifest", None), **task.settings)
     ex = res.execution
     metrics: dict[str, Any] = dict(res.timings)
     metrics.update({"n_points": res.n_points, "n_grasps": res.n_grasps})

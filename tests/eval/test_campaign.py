@@ -167,3 +167,19 @@ def test_stats_against_references():
     assert t.p_value == pytest.approx(ref.pvalue) and t.n_pairs == 12
     same = paired_ttest({"x": 1.0, "y": 0.5}, {"x": 1.0, "y": 0.5})
     assert same.p_value == 1.0
+
+
+def test_store_grows_linearly(tmp_path):
+    from mantra.eval.campaign import TrialKey
+
+    sizes = []
+    for n in (500, 1000, 2000):
+        with ResultStore(tmp_path / f"s{n}.sqlite") as s:
+            for i in range(n):
+                s.add(TrialKey("gmm", "noise_opt", f"obj_{i % 60:03d}", i // 60), i, "ok",
+                      i % 3 == 0, {"time_sensing_s": 0.5, "n_points": 17000 + i,
+                                   "wrist_pose": [0.1] * 7})
+            sizes.append(s.size_bytes())
+    r1, r2 = sizes[1] / sizes[0], sizes[2] / sizes[1]
+    assert 1.7 < r1 < 2.3 and 1.7 < r2 < 2.3, sizes
+    assert sizes[2] / 2000 < 1024  # well under a kilobyte per trial
