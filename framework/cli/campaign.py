@@ -49,6 +49,25 @@ def register(app: typer.Typer) -> None:
                          progress=not no_progress, max_trials=max_trials)
         typer.echo(_summary(s))
 
+    @camp.command("compare")
+    def compare(store_a: str = typer.Argument(..., help="first result store"),
+                store_b: str = typer.Argument(..., help="second result store"),
+                as_json: bool = typer.Option(False, "--json")) -> None:
+        """Trial-by-trial agreement of two stores (e.g. the same campaign in two engines)."""
+        import json
+
+        from mantra.eval.report import compare_stores
+
+        c = compare_stores(store_a, store_b)
+        if as_json:
+            typer.echo(json.dumps(c))
+            return
+        typer.echo(f"{c['trials']} shared trials; the two agree on {100 * c['agreement']:.1f}% "
+                   f"(both succeed {c['both_success']}, both fail {c['both_failed']}, only A "
+                   f"{c['only_a_success']}, only B {c['only_b_success']}); success A "
+                   f"{100 * c['success_rate_a']:.1f}%, B {100 * c['success_rate_b']:.1f}%; "
+                   f"identical grasps {c['same_grasp']}")
+
     @camp.command("report")
     def report(store: str = typer.Argument(..., help="SQLite result store"),
                out: str | None = typer.Option(None, help="output folder")) -> None:

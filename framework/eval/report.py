@@ -203,3 +203,35 @@ def _markdown_to_html(md: str, title: str) -> str:
              "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
             f"</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n")
+
+
+def compare_stores(a: str | Path, b: str | Path) -> dict[str, Any]:
+    """Trial-by-trial agreement of two result stores on the trials they share.
+
+    Used to compare physics engines: the same campaign (same seeds, hence the same
+    sensed clouds and synthesised grasps) executed by two backends. ``same_grasp`` counts
+    the shared trials whose executed wrist pose is identical in both stores.
+    """
+    recs = []
+    for p in (a, b):
+        if not Path(p).is_file():
+            raise MantraError(f"result store {p} does not exist")
+        with ResultStore(p) as s:
+            recs.append({r.key: r for r in s.records() if r.status == "ok"})
+    common = sorted(set(recs[0]) & set(recs[1]))
+    if not common:
+        raise MantraError(f"stores {a} and {b} share no successfully run trials")
+    both = only_a = only_b = neither = same_grasp = 0
+    for k in common:
+        ra, rb = recs[0][k], recs[1][k]
+        both += ra.success and rb.success
+        only_a += ra.success and not rb.success
+        only_b += rb.success and not ra.success
+        neither += not ra.success and not rb.success
+        wa, wb = ra.metrics.get("wrist_pose"), rb.metrics.get("wrist_pose")
+        same_grasp += wa is not None and wa == wb
+    n = len(common)
+    return {"trials": n, "agreement": (both + neither) / n, "both_success": both,
+            "only_a_success": only_a, "only_b_success": only_b, "both_failed": neither,
+            "success_rate_a": (both + only_a) / n, "success_rate_b": (both + only_b) / n,
+            "same_grasp": same_grasp}

@@ -183,3 +183,22 @@ def test_store_grows_linearly(tmp_path):
     r1, r2 = sizes[1] / sizes[0], sizes[2] / sizes[1]
     assert 1.7 < r1 < 2.3 and 1.7 < r2 < 2.3, sizes
     assert sizes[2] / 2000 < 1024  # well under a kilobyte per trial
+
+
+def test_compare_stores(tmp_path):
+    from mantra.eval.report import compare_stores
+
+    a = load_campaign(spec_dict(executor={"name": "local", "params": {"workers": 0}}))
+    b = load_campaign(spec_dict(methods=[{"name": "a", "params": {"p": 0.8}},
+                                         {"name": "b", "params": {"p": 0.6}}],
+                                executor={"name": "local", "params": {"workers": 0}}))
+    run_campaign(a, tmp_path / "a.sqlite", progress=False)
+    run_campaign(b, tmp_path / "b.sqlite", progress=False)
+    c = compare_stores(tmp_path / "a.sqlite", tmp_path / "b.sqlite")
+    assert c["trials"] == 20  # the crashed trials are left out
+    ra, rb = _rows(tmp_path / "a.sqlite"), _rows(tmp_path / "b.sqlite")
+    agree = sum(ra[k].success == rb[k].success for k in ra if ra[k].status == "ok")
+    assert c["agreement"] == pytest.approx(agree / 20)
+    assert c["only_a_success"] == 0  # p grew from 0.3 to 0.6 with the same draws
+    with pytest.raises(MantraError, match="does not exist"):
+        compare_stores(tmp_path / "a.sqlite", tmp_path / "zzz.sqlite")
