@@ -4,8 +4,8 @@ import json
 
 import numpy as np
 import pytest
-from helpers import run_cli
 
+from helpers import run_cli
 from mantra.geometry.pointcloud import save_point_cloud_npz
 from mantra.grasp.primitives import box_cloud
 

@@ -9,14 +9,14 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 import typer
 
 from mantra.errors import ValidationError
 
 
-def _config(path: Optional[str]) -> Any:
+def _config(path: str | None) -> Any:
     if path is None:
         return None
     from mantra.config import load_pipeline
@@ -52,8 +52,8 @@ def register(app: typer.Typer) -> None:
     def learn(
         demo: str = typer.Argument(..., help="demonstration YAML/JSON, or a bundled name"),
         out: str = typer.Option("model.npz", "-o", "--out", help="model file to write"),
-        density: Optional[str] = typer.Option(None, help="gmm or kde (default: config, gmm)"),
-        config: Optional[str] = typer.Option(None, help="grasp pipeline YAML"),
+        density: str | None = typer.Option(None, help="gmm or kde (default: config, gmm)"),
+        config: str | None = typer.Option(None, help="grasp pipeline YAML"),
     ) -> None:
         """Learn contact models and the hand-configuration model (eq. 5.10-5.14)."""
         from mantra.grasp import learn as learn_model
@@ -73,14 +73,14 @@ def register(app: typer.Typer) -> None:
     def synthesize(
         models: list[str] = typer.Option(..., "--model", "-m",
                                          help="model file (repeat for several demonstrations)"),
-        cloud: Optional[str] = typer.Option(None, help="object cloud (.ply/.pcd/.npz)"),
-        sense: Optional[str] = typer.Option(
+        cloud: str | None = typer.Option(None, help="object cloud (.ply/.pcd/.npz)"),
+        sense: str | None = typer.Option(
             None, help="instead of --cloud: sense this manifest object with the simulated "
                        "cameras"),
-        config: Optional[str] = typer.Option(None, help="grasp pipeline YAML"),
+        config: str | None = typer.Option(None, help="grasp pipeline YAML"),
         out: str = typer.Option("grasps.json", "-o", "--out", help="ranked grasps (JSON)"),
-        picture: Optional[str] = typer.Option(None, help="PNG of contact models and grasps"),
-        seed: Optional[int] = typer.Option(None, help="random seed (default: config, 0)"),
+        picture: str | None = typer.Option(None, help="PNG of contact models and grasps"),
+        seed: int | None = typer.Option(None, help="random seed (default: config, 0)"),
         no_noise: bool = typer.Option(False, "--no-noise", help="with --sense: no noise"),
     ) -> None:
         """Synthesise ranked grasps on a new object (Alg. 6-7, eq. 5.21)."""

@@ -4,8 +4,8 @@ import json
 
 import pytest
 import yaml
-from helpers import ROOT, run_cli
 
+from helpers import ROOT, run_cli
 from mantra.eval import ResultStore, load_campaign, run_campaign
 
 pytestmark = pytest.mark.sim
