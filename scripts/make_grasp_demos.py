@@ -1,29 +1,46 @@
 """Regenerate the bundled grasp demonstrations in framework/grasp/demos/.
 
-    python scripts/make_grasp_demos.py
+    python scripts/make_grasp_demos.py            # all of them
+    python scripts/make_grasp_demos.py NAME ...   # only these (e.g. softhand_cylinder)
 
 Each demonstration is built kinematically by mantra.grasp.demo_builder (the hand is
-lowered onto a primitive object and closed until contact) and validated on reload.
+moved onto a primitive object along its approach axis and closed until contact) and
+validated on reload; tests/grasp/test_demos_sim.py checks that each lifts its object in
+pybullet.
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 import mantra
-from mantra.grasp.demo_builder import top_down_demonstration
+from mantra.grasp.demo_builder import approach_demonstration, top_down_demonstration
 from mantra.grasp.demonstration import load_demonstration
-from mantra.grasp.primitives import box_cloud, cylinder_cloud, sphere_cloud
+from mantra.grasp.primitives import box_cloud, cylinder_cloud
 
 OUT = Path(__file__).resolve().parents[1] / "framework" / "grasp" / "demos"
 
 
-def main() -> None:
+def side_wrist(x: float, y: float, z: float) -> np.ndarray:
+    """Wrist pose of a side grasp: the palm faces world +x (approach axis +z of the wrist
+    frame along world +x), the thumb side (wrist +x) up, the fingers (wrist +y) along
+    world -y; the wrist is at ``(x, y, z)``."""
+    axes = np.stack([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]], axis=1)  # x, y, z
+    return np.r_[x, y, z, Rotation.from_matrix(axes).as_quat()]
+
+
+def main(names: list[str]) -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     dlr = mantra.registry.create("hand", "dlr_hit2", {})
-    dlr_closed = np.array([0.5 if "abduction" in d else 1.0 for d in dlr.doa_names])
+    # DLR/HIT II wrap grasp: index, middle, ring and little close (abduction neutral), the
+    # thumb stays at its pre-grasp (it flexes across the palm, along the cylinder's axis,
+    # and would push the cylinder out of the wrap)
+    dlr_closed = np.array([a if d.startswith("thumb") else (0.5 if "abduction" in d else 1.0)
+                           for d, a in zip(dlr.doa_names, dlr.pregrasp_actuation, strict=True)])
     specs = [
         # thesis 5.6.1: a WSG 50 top grasp on a box; the pads straddle the top edges, so the
         # contact models see both flat faces and edges (Fig. 5.2)
@@ -34,16 +51,33 @@ def main() -> None:
         ("wsg50_box_wide", "wsg50", box_cloud((0.05, 0.07, 0.12), n=3000, rng=0),
          dict(height=0.12 + 0.1535 - 0.05, yaw=float(np.pi / 2))),
         ("kg3_cylinder", "kg3", cylinder_cloud(0.035, 0.12, n=3000, rng=1), {}),
-        ("dlr_hit2_sphere", "dlr_hit2", sphere_cloud(0.04, n=3000, rng=2),
-         dict(centre_xy=(0.0, 0.09), closed_actuation=dlr_closed)),
+        # power (wrap) grasp from the side of a standing 6 cm cylinder: the palm touches it
+        # and four fingers wrap around it, pre-shaped 0.2 short of contact so the closing
+        # motion is short (a top-down grasp of a sphere slipped out in pybullet)
+        ("dlr_hit2_cylinder", "dlr_hit2", cylinder_cloud(0.03, 0.14, n=3000, rng=2),
+         dict(wrist=side_wrist(-0.035, 0.075, 0.09), closed_actuation=dlr_closed,
+              preshape_margin=0.2)),
+        # SoftHand power grasp from the side of a standing 5 cm cylinder; the one-tendon
+        # synergy closes adaptively (links stop on contact, the rest wraps on)
+        ("softhand_cylinder", "softhand", cylinder_cloud(0.025, 0.12, n=3000, rng=3),
+         dict(wrist=side_wrist(-0.028, 0.065, 0.075), adaptive=True, preshape_margin=0.2)),
     ]
+    unknown = set(names) - {s[0] for s in specs}
+    if unknown:
+        raise SystemExit(f"unknown demonstration(s) {sorted(unknown)}; "
+                         f"known: {[s[0] for s in specs]}")
     for stem, hand_name, (P, N), kw in specs:
+        if names and stem not in names:
+            continue
         hand = mantra.registry.create("hand", hand_name, {})
-        demo = top_down_demonstration(hand, P, N, **kw)
+        if "wrist" in kw:
+            demo = approach_demonstration(hand, P, N, **kw)
+        else:
+            demo = top_down_demonstration(hand, P, N, **kw)
         path = demo.save(OUT / f"{stem}.yaml")
         load_demonstration(path)  # validates
         print(f"wrote {path}")
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])

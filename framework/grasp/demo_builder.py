@@ -226,7 +226,8 @@ def approach_demonstration(hand: Any, points: np.ndarray, normals: np.ndarray, w
         q_grasp = hand.actuation_to_joints(close_hand(hand, wrist, points, normals, a_open,
                                                       a_closed))[0]
     pre = wrist.copy()
-    pre[:3] -= retreat * Rotation.from_quat(wrist[3:]).apply([0.0, 0.0, 1.0])
+    axis = np.round(Rotation.from_quat(wrist[3:]).apply([0.0, 0.0, 1.0]), 12)  # approach
+    pre[:3] -= retreat * axis
     return Demonstration(hand=hand.name, points=np.asarray(points, float),
                          normals=np.asarray(normals, float),
                          wrist_poses=np.stack([pre, wrist, wrist]),

@@ -27,7 +27,9 @@ def _edit(path, fn):
 
 def test_bundled_demos_cover_the_hands_and_validate():
     names = bundled_demos()
-    assert {"wsg50_box", "kg3_cylinder", "dlr_hit2_sphere"} <= set(names)
+    assert {"wsg50_box", "kg3_cylinder", "dlr_hit2_cylinder", "softhand_cylinder"} <= set(names)
+    hands = {load_demonstration(bundled_demo(n)).hand for n in names}
+    assert {"wsg50", "kg3", "dlr_hit2", "softhand"} <= hands  # every built-in hand (issue 5)
     for n in names:
         d = load_demonstration(bundled_demo(n))
         hand = mantra.registry.create("hand", d.hand, {})

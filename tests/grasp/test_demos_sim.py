@@ -20,20 +20,19 @@ OBJECTS = {
     "wsg50_box": ('<box size="0.05 0.07 0.12"/>', 0.06),
     "wsg50_box_wide": ('<box size="0.05 0.07 0.12"/>', 0.06),
     "kg3_cylinder": ('<cylinder radius="0.035" length="0.12"/>', 0.06),
-    "dlr_hit2_sphere": ('<sphere radius="0.04"/>', 0.04),
+    "dlr_hit2_cylinder": ('<cylinder radius="0.03" length="0.14"/>', 0.07),
+    "softhand_cylinder": ('<cylinder radius="0.025" length="0.12"/>', 0.06),
 }
 
 
+def test_every_bundled_demo_has_a_lift_check():
+    from mantra.grasp import bundled_demos
+
+    assert set(bundled_demos()) == set(OBJECTS)
+
+
 @pytest.mark.sim
-@pytest.mark.parametrize("name", [
-    "wsg50_box",
-    "wsg50_box_wide",
-    "kg3_cylinder",
-    pytest.param("dlr_hit2_sphere", marks=pytest.mark.xfail(
-        strict=True, reason="the kinematically closed DLR/HIT II power grasp does not hold "
-        "the sphere in pybullet (fingers make too few contacts); needs a demonstration "
-        "tuned in simulation")),
-])
+@pytest.mark.parametrize("name", sorted(OBJECTS))
 def test_bundled_demo_lifts_its_object(name, tmp_path):
     from mantra.interfaces.backend import ObjectSpec
 

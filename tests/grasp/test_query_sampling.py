@@ -67,7 +67,7 @@ def test_sampled_grasps_put_the_anchor_link_on_its_query_sample(demo_object, wsg
         sample_grasps(q, wsg50, 3, 0, link="base_link")
 
 
-@pytest.mark.parametrize("demo", ["kg3_cylinder", "dlr_hit2_sphere"])
+@pytest.mark.parametrize("demo", ["kg3_cylinder", "dlr_hit2_cylinder"])
 def test_other_hands_synthesise_on_their_demo_object(demo):
     d = load_demonstration(bundled_demo(demo))
     hand = mantra.registry.create("hand", d.hand, {})
