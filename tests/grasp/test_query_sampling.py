@@ -67,11 +67,12 @@ def test_sampled_grasps_put_the_anchor_link_on_its_query_sample(demo_object, wsg
         sample_grasps(q, wsg50, 3, 0, link="base_link")
 
 
-@pytest.mark.parametrize("demo", ["kg3_cylinder", "dlr_hit2_cylinder"])
+@pytest.mark.parametrize("demo", ["kg3_cylinder", "dlr_hit2_cylinder", "softhand_cylinder"])
 def test_other_hands_synthesise_on_their_demo_object(demo):
     d = load_demonstration(bundled_demo(demo))
     hand = mantra.registry.create("hand", d.hand, {})
     m = learn(bundled_demo(demo), "gmm")
+    assert len(m.contact_models) >= 2  # the grasp touches the object with several links
     om = as_object_model(d.points, normals=d.normals)
     cfg = {"n_candidates": 60, "n_iterations": 20, "keep_fraction": 0.1, "n_query_samples": 150}
     got = synthesize(m, om, hand, config=cfg, rng=0)
