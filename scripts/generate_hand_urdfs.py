@@ -200,6 +200,9 @@ Dimension sources (approximate): Catalano et al., "Adaptive synergies for the de
 control of the Pisa/IIT SoftHand", IJRR 33(5), 2014 (human-sized hand) and average adult
 hand proportions for the phalanx lengths (index 45/25/20 mm, middle 48/29/21, ring 44/27/20,
 little 36/20/18, thumb 40/32 mm); palm modelled as an 84 x 24 x 95 mm box.
+The thumb is mounted in opposition (as on the SoftHand): its base is at the thenar end of
+the palm (x = 27 mm, y = 0), it points radially out and 32 deg out of the palm plane, and
+its flexion sweeps its pad in front of the palm towards the fingers.
 """ + FRAMES)
 flex = [(-0.35, 0.35), (0.0, 1.6), (0.0, 1.75), (0.0, 1.4)]
 fingers = [
@@ -207,7 +210,13 @@ fingers = [
     ("middle", (0.009, 0.097, -0.012), (0, 1, 0), 0.0, (0.048, 0.029, 0.021), flex, True),
     ("ring", (-0.011, 0.094, -0.012), (-0.08, 1, 0), 0.0, (0.044, 0.027, 0.02), flex, True),
     ("little", (-0.031, 0.088, -0.012), (-0.16, 1, 0), 0.0, (0.036, 0.02, 0.018), flex, True),
-    ("thumb", (0.04, 0.02, -0.012), (1, 0.7, 0), -0.9, (0.04, 0.032), [(-0.2, 1.2), (0, 1.3), (0, 1.4)], True),
+    # the thumb in opposition: its base at the thenar end of the palm, pointing radially
+    # out and 32 deg out of the palm plane (palmar abduction), twisted so that the synergy
+    # sweeps its pad in front of the palm against the fingers (pad towards +y, the
+    # fingers, and -z, the palm). The earlier thumb (in the palm plane, pointing along
+    # (1, 0.7, 0)) swept across the palm with its pad facing -x, so it pushed objects
+    # sideways instead of opposing the fingers.
+    ("thumb", (0.027, 0.0, -0.012), (1, 0.083, 0.63), -0.82, (0.04, 0.032), [(-0.2, 1.2), (0, 1.3), (0, 1.4)], True),
 ]
 hand(u, fingers, (0.084, 0.024, 0.095), 0.009, False)
 u.write()

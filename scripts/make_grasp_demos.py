@@ -61,6 +61,11 @@ def main(names: list[str]) -> None:
         # synergy closes adaptively (links stop on contact, the rest wraps on)
         ("softhand_cylinder", "softhand", cylinder_cloud(0.025, 0.12, n=3000, rng=3),
          dict(wrist=side_wrist(-0.028, 0.065, 0.075), adaptive=True, preshape_margin=0.2)),
+        # SoftHand top power grasp of a 5 x 5 x 10 cm box: fingers on one side, the
+        # opposed thumb on the other
+        ("softhand_box", "softhand", box_cloud((0.05, 0.05, 0.10), n=3000, rng=4),
+         dict(wrist=np.r_[-0.01, 0.06, 0.12, 1.0, 0.0, 0.0, 0.0], adaptive=True,
+              preshape_margin=0.2)),
     ]
     unknown = set(names) - {s[0] for s in specs}
     if unknown:

@@ -22,6 +22,7 @@ OBJECTS = {
     "kg3_cylinder": ('<cylinder radius="0.035" length="0.12"/>', 0.06),
     "dlr_hit2_cylinder": ('<cylinder radius="0.03" length="0.14"/>', 0.07),
     "softhand_cylinder": ('<cylinder radius="0.025" length="0.12"/>', 0.06),
+    "softhand_box": ('<box size="0.05 0.05 0.10"/>', 0.05),
 }
 
 

@@ -20,9 +20,9 @@ waypoints:
     little_distal_joint: 0.528}
 - wrist_pose: [-0.028, 0.065, 0.075, 0.707106781, 0.0, 0.707106781, 0.0]
   joints: {index_abduction_joint: 0.03042, middle_abduction_joint: 0.0, ring_abduction_joint: -0.02236,
-    little_abduction_joint: -0.06344, thumb_abduction_joint: 0.69876, index_proximal_joint: 1.03636,
+    little_abduction_joint: -0.06344, thumb_abduction_joint: 0.9, index_proximal_joint: 1.03636,
     middle_proximal_joint: 1.0634, ring_proximal_joint: 1.00932, little_proximal_joint: 0.88764,
-    thumb_middle_joint: 0.62112, index_middle_joint: 1.1958, middle_middle_joint: 1.227,
-    ring_middle_joint: 1.1646, little_middle_joint: 1.0242, thumb_distal_joint: 0.69876,
+    thumb_middle_joint: 0.8, index_middle_joint: 1.1958, middle_middle_joint: 1.227,
+    ring_middle_joint: 1.1646, little_middle_joint: 1.0242, thumb_distal_joint: 0.9,
     index_distal_joint: 0.87692, middle_distal_joint: 0.8998, ring_distal_joint: 0.85404,
     little_distal_joint: 0.75108}

@@ -8,6 +8,9 @@ Dimension sources (approximate): Catalano et al., "Adaptive synergies for the de
 control of the Pisa/IIT SoftHand", IJRR 33(5), 2014 (human-sized hand) and average adult
 hand proportions for the phalanx lengths (index 45/25/20 mm, middle 48/29/21, ring 44/27/20,
 little 36/20/18, thumb 40/32 mm); palm modelled as an 84 x 24 x 95 mm box.
+The thumb is mounted in opposition (as on the SoftHand): its base is at the thenar end of
+the palm (x = 27 mm, y = 0), it points radially out and 32 deg out of the palm plane, and
+its flexion sweeps its pad in front of the palm towards the fingers.
 
 Frames: root link "base" = wrist frame. Approach axis = +z = the palm normal (the palm faces
 +z, the hand approaches an object along +z). The fingers extend along +y from the palm's
@@ -272,7 +275,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
   <joint name="thumb_abduction_joint" type="revolute">
     <parent link="palm"/>
     <child link="thumb_knuckle"/>
-    <origin xyz="0.04 -0.0275 -0.012" rpy="-1.5708 0.670796 -0.96007"/>
+    <origin xyz="0.027 -0.0475 -0.012" rpy="-0.861268 0.61601 -1.02743"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.2" upper="1.2" effort="10" velocity="2"/>
   </joint>
