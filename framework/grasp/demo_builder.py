@@ -1,12 +1,16 @@
 """Building grasp demonstrations kinematically (for the bundled demos and tests).
 
-A demonstration needs a hand posture touching the object. :func:`top_down_demonstration`
-lowers the open hand along its approach axis onto an object cloud until it is
-``clearance`` above it (or to a given height), then closes each degree of actuation (DoA)
-from the pre-grasp to the grasp actuation, one at a time, stopping each just before any
-link penetrates the cloud: the kinematic analogue of closing a real hand until contact.
-The waypoints are the pre-grasp (retreated), the approach (open hand at the grasp pose)
-and the grasp.
+A demonstration needs a hand posture touching the object. :func:`approach_demonstration`
+places the hand at a given wrist pose (pre-shaped, optionally just short of contact) and
+closes it: :func:`close_hand` closes each degree of actuation (DoA) from the pre-grasp to
+the grasp actuation, one at a time, stopping each just before any link penetrates the
+cloud (the kinematic analogue of closing a real hand until contact);
+:func:`adaptive_close` instead stops only the joints that move a touching link, the
+analogue of an adaptive synergy (needed by one-DoA hands such as the SoftHand).
+:func:`top_down_demonstration` lowers the hand from above onto an object standing on the
+table until it is ``clearance`` above it (or to a given height). The waypoints are the
+pre-grasp (retreated along the approach axis), the approach (pre-shaped hand at the grasp
+pose) and the grasp.
 """
 
 from __future__ import annotations
