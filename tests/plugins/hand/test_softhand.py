@@ -33,3 +33,16 @@ def test_open_hand_is_spread_and_grasp_is_not():
     q_open, q_grasp = hand.pregrasp_configuration(), hand.grasp_configuration()
     assert q_open[i] > 0 > q_open[lt]
     assert np.isclose(q_grasp[i], 0.0) and np.isclose(q_grasp[lt], 0.0)
+
+
+def test_thumb_opposes_the_fingers():
+    """Closing, the thumb's pad faces the fingers (+y) in front of the palm (+z): it does not
+    sweep across the palm with its pad sideways (the defect of the first model)."""
+    from scipy.spatial.transform import Rotation
+
+    hand = Hand()
+    a = np.linspace(0.5, 1.0, 6)[:, None]
+    P = hand.link_poses(hand.actuation_to_joints(a), ["thumb_distal", "thumb_tip"])
+    pad = -Rotation.from_quat(P[:, 0, 3:]).apply([1.0, 0.0, 0.0])  # flexion side, link -x
+    assert np.all(pad[:, 1] > 0.3)
+    assert np.all(P[:, 1, 2] > 0.02)  # the tip is in front of the palm
