@@ -59,7 +59,10 @@ def register(app: typer.Typer) -> None:
             console.print(f"  best grasp: log L = {b.log_value:.2f}, wrist at "
                           f"[{', '.join(f'{x:.3f}' for x in b.wrist_pose[:3])}]")
         for k, v in res.timings.items():
-            console.print(f"  {k[5:-2].replace('_', ' '):<18} {v:7.3f} s")
+            if k.startswith("time_"):
+                console.print(f"  {k[5:-2].replace('_', ' '):<18} {v:7.3f} s")
+        if "n_evaluated" in res.timings:
+            console.print(f"  grasps scored      {int(res.timings['n_evaluated']):7d}")
         console.print(f"  synthesis total    {syn:7.3f} s;  demo total {total:.1f} s")
         if res.picture:
             console.print(f"  picture: {res.picture}")
