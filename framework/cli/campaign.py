@@ -66,7 +66,8 @@ def register(app: typer.Typer) -> None:
                    f"(both succeed {c['both_success']}, both fail {c['both_failed']}, only A "
                    f"{c['only_a_success']}, only B {c['only_b_success']}); success A "
                    f"{100 * c['success_rate_a']:.1f}%, B {100 * c['success_rate_b']:.1f}%; "
-                   f"identical grasps {c['same_grasp']}")
+                   f"the same grasp executed in {c['same_grasp']} trials, agreeing on "
+                   f"{100 * c['agreement_same_grasp']:.1f}% of them")
 
     @camp.command("report")
     def report(store: str = typer.Argument(..., help="SQLite result store"),

@@ -205,13 +205,18 @@ def _markdown_to_html(md: str, title: str) -> str:
             f"</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n")
 
 
-def compare_stores(a: str | Path, b: str | Path) -> dict[str, Any]:
+def compare_stores(a: str | Path, b: str | Path, pos_tol: float = 1e-3,
+                   rot_tol: float = 1e-2) -> dict[str, Any]:
     """Trial-by-trial agreement of two result stores on the trials they share.
 
     Used to compare physics engines: the same campaign (same seeds, hence the same
     sensed clouds and synthesised grasps) executed by two backends. ``same_grasp`` counts
-    the shared trials whose executed wrist pose is identical in both stores.
+    the shared trials whose executed wrist poses agree within ``pos_tol`` (m) and
+    ``rot_tol`` (rad); engines read object poses back at different precisions, so the
+    sensed clouds, and the grasps, can differ in the last digits.
     """
+    from mantra.geometry.se3 import quat_angle
+
     recs = []
     for p in (a, b):
         if not Path(p).is_file():
@@ -221,7 +226,7 @@ def compare_stores(a: str | Path, b: str | Path) -> dict[str, Any]:
     common = sorted(set(recs[0]) & set(recs[1]))
     if not common:
         raise MantraError(f"stores {a} and {b} share no successfully run trials")
-    both = only_a = only_b = neither = same_grasp = 0
+    both = only_a = only_b = neither = same_grasp = agree_same = 0
     for k in common:
         ra, rb = recs[0][k], recs[1][k]
         both += ra.success and rb.success
@@ -229,9 +234,15 @@ def compare_stores(a: str | Path, b: str | Path) -> dict[str, Any]:
         only_b += rb.success and not ra.success
         neither += not ra.success and not rb.success
         wa, wb = ra.metrics.get("wrist_pose"), rb.metrics.get("wrist_pose")
-        same_grasp += wa is not None and wa == wb
+        if wa is not None and wb is not None:
+            pa, pb = np.asarray(wa, float), np.asarray(wb, float)
+            same = bool(np.linalg.norm(pa[:3] - pb[:3]) <= pos_tol
+                        and quat_angle(pa[3:], pb[3:]) <= rot_tol)
+            same_grasp += same
+            agree_same += same and ra.success == rb.success
     n = len(common)
     return {"trials": n, "agreement": (both + neither) / n, "both_success": both,
             "only_a_success": only_a, "only_b_success": only_b, "both_failed": neither,
             "success_rate_a": (both + only_a) / n, "success_rate_b": (both + only_b) / n,
-            "same_grasp": same_grasp}
+            "same_grasp": same_grasp,
+            "agreement_same_grasp": agree_same / same_grasp if same_grasp else float("nan")}
