@@ -23,11 +23,13 @@ from mantra.registry import Registry
 from mantra.registry import registry as global_registry
 
 
-class _Strict(BaseModel):
+class StrictModel(BaseModel):
+    """Base of config models: unknown keys are errors."""
+
     model_config = ConfigDict(extra="forbid")
 
 
-class ComponentSpec(_Strict):
+class ComponentSpec(StrictModel):
     """A component chosen by name, with its parameters."""
 
     kind: ClassVar[str] = ""
@@ -63,7 +65,7 @@ class ViewUtilitySpec(ComponentSpec):
     kind: ClassVar[str] = "view_utility"
 
 
-class Settings(_Strict):
+class Settings(StrictModel):
     """Settings shared by every pipeline."""
 
     seed: int = 0
@@ -71,7 +73,7 @@ class Settings(_Strict):
     output_dir: str = "runs"
 
 
-class SynthesisSettings(_Strict):
+class SynthesisSettings(StrictModel):
     """Offline grasp synthesis (Alg. 7) with the defaults of thesis section 5.6."""
 
     n_candidates: int = Field(200, ge=1, description="grasps generated before selection")
@@ -84,7 +86,7 @@ class SynthesisSettings(_Strict):
     query_samples: int = Field(1000, ge=10, description="samples per query density Q_i")
 
 
-class GraspPipeline(_Strict):
+class GraspPipeline(StrictModel):
     """Learn from a demonstration, synthesise grasps on a new object (chapter 5)."""
 
     pipeline: Literal["grasp"]
@@ -254,7 +256,7 @@ def _resolve_partial(data: dict[str, Any], registry: Registry | None) -> list[st
     return problems
 
 
-class _Holder(_Strict):
+class _Holder(StrictModel):
     spec: ComponentSpec
 
 

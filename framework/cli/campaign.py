@@ -20,23 +20,19 @@ def register(app: typer.Typer) -> None:
     def _store(spec_path: str, store: str | None) -> Path:
         return Path(store) if store else Path("runs") / (Path(spec_path).stem + ".sqlite")
 
-    @camp.command("run")
-    def run(spec: str = typer.Argument(..., help="campaign YAML"),
-            store: str | None = typer.Option(None, help="SQLite result store path"),
-            max_trials: int | None = typer.Option(None, help="stop after N new trials"),
-            workers: int | None = typer.Option(None, help="override executor workers"),
-            no_progress: bool = typer.Option(False, "--no-progress")) -> None:
-        """Start a campaign (fails if the store already has results: use resume)."""
-        _go(spec, store, False, max_trials, workers, no_progress)
+    def _command(resume: bool, doc: str) -> None:
+        def cmd(spec: str = typer.Argument(..., help="campaign YAML"),
+                store: str | None = typer.Option(None, help="SQLite result store path"),
+                max_trials: int | None = typer.Option(None, help="stop after N new trials"),
+                workers: int | None = typer.Option(None, help="override executor workers"),
+                no_progress: bool = typer.Option(False, "--no-progress")) -> None:
+            _go(spec, store, resume, max_trials, workers, no_progress)
 
-    @camp.command("resume")
-    def resume(spec: str = typer.Argument(..., help="campaign YAML"),
-               store: str | None = typer.Option(None, help="SQLite result store path"),
-               max_trials: int | None = typer.Option(None, help="stop after N new trials"),
-               workers: int | None = typer.Option(None, help="override executor workers"),
-               no_progress: bool = typer.Option(False, "--no-progress")) -> None:
-        """Continue an interrupted campaign: no trial lost or repeated."""
-        _go(spec, store, True, max_trials, workers, no_progress)
+        cmd.__doc__ = doc
+        camp.command("resume" if resume else "run")(cmd)
+
+    _command(False, "Start a campaign (fails if the store already has results: use resume).")
+    _command(True, "Continue an interrupted campaign: no trial lost or repeated.")
 
     def _go(spec_path: str, store: str | None, resume: bool, max_trials: int | None,
             workers: int | None, no_progress: bool) -> None:

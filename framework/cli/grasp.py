@@ -26,12 +26,12 @@ def _config(path: str | None) -> Any:
 
 def _demo(ref: str, base: Path | None = None) -> str:
     """A demonstration file, relative to ``base`` (the config's folder) or a bundled name."""
-    from mantra.eval.grasp_trial import _demo_path
+    from mantra.eval.grasp_trial import demo_path
 
     p = Path(ref)
     if not p.is_absolute() and base is not None and (base / p).is_file():
         return str(base / p)
-    return _demo_path(ref)
+    return demo_path(ref)
 
 
 def register(app: typer.Typer) -> None:

@@ -74,10 +74,11 @@ def config_schema() -> None:
 @config_app.command("validate")
 def config_validate(path: str = typer.Argument(..., help="YAML pipeline file")) -> None:
     """Validate a pipeline config (shape and component resolution)."""
+    from pathlib import Path
+
     from mantra.config import load_pipeline
 
-    cfg = load_pipeline(path if path.endswith((".yaml", ".yml", ".json")) else
-                        __import__("pathlib").Path(path))
+    cfg = load_pipeline(Path(path))
     console.print(f"[green]ok[/green]: {path} is a valid {cfg.pipeline!r} pipeline")
 
 

@@ -23,11 +23,11 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 from pydantic import ValidationError as PydanticValidationError
 
 from mantra.component import format_pydantic_errors
-from mantra.config import ComponentSpec
+from mantra.config import ComponentSpec, StrictModel
 from mantra.errors import ConfigError, MantraError
 from mantra.eval.store import ResultStore
 
@@ -37,16 +37,12 @@ TRIALS: dict[str, str] = {
 }
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class MethodSpec(_Strict):
+class MethodSpec(StrictModel):
     name: str
     params: dict[str, Any] = Field(default_factory=dict)
 
 
-class ConditionSpec(_Strict):
+class ConditionSpec(StrictModel):
     name: str
     params: dict[str, Any] = Field(default_factory=dict)
 
@@ -55,7 +51,7 @@ class ExecutorSpec(ComponentSpec):
     kind = "backend"  # type: ignore[assignment]
 
 
-class ObjectSet(_Strict):
+class ObjectSet(StrictModel):
     """Objects from the object manifest (``mantra.objects``); ``default`` is the built-in
     set of the thesis protocol."""
 
@@ -64,7 +60,7 @@ class ObjectSet(_Strict):
     ids: list[str] | None = None
 
 
-class CampaignSpec(_Strict):
+class CampaignSpec(StrictModel):
     """A campaign file. See ``configs/campaign_*.yaml``."""
 
     campaign: str
@@ -142,7 +138,7 @@ class TrialResult:
 def load_campaign(source: Any) -> CampaignSpec:
     """Load a campaign from a YAML path or a dict; one ConfigError lists all problems."""
     where = None
-    if isinstance(source, (str, Path)) and not isinstance(source, dict):
+    if isinstance(source, (str, Path)):
         p = Path(source)
         if not p.is_file():
             raise ConfigError(f"campaign file {str(p)!r} does not exist", source=str(p))

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from mantra.errors import ValidationError
+from mantra.errors import BackendError, ValidationError
 
 #: settings of the thesis protocol; a campaign's ``settings:`` overrides them
 DEFAULTS: dict[str, Any] = {
@@ -54,7 +54,8 @@ class TrialOutcome:
     picture: str | None = None
 
 
-def _demo_path(demo: str) -> str:
+def demo_path(demo: str) -> str:
+    """A demonstration file: ``demo`` itself if it is one, else a bundled demo's path."""
     from mantra.grasp import bundled_demo, bundled_demos
 
     if Path(demo).suffix in (".yaml", ".yml", ".json") and Path(demo).is_file():
@@ -72,7 +73,7 @@ def _demo_path(demo: str) -> str:
 def _learnt(demo: str, density: str, params_json: str) -> Any:
     from mantra.grasp import learn
 
-    return learn(_demo_path(demo), density=density,
+    return learn(demo_path(demo), density=density,
                  density_params=json.loads(params_json) or None)
 
 
@@ -224,8 +225,5 @@ def grasp_trial(task: Any) -> dict[str, Any]:
             metrics[k] = float(ex[k])
     metrics["reason"] = res.reason
     if ex.get("error"):  # the engine failed (missing file, NaN state): not a grasp result
-        raise_backend = ex.get("reason", "backend error")
-        from mantra.errors import BackendError
-
-        raise BackendError(raise_backend)
+        raise BackendError(ex.get("reason", "backend error"))
     return {"success": res.success, "metrics": metrics}

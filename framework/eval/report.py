@@ -178,7 +178,7 @@ def _markdown_to_html(md: str, title: str) -> str:
 
     def flush() -> None:
         if table:
-            head, rows = table[0], [r for r in table[2:]]
+            head, rows = table[0], table[2:]
             body.append("<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in head)
                         + "</tr>" + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>"
                                                               for c in r) + "</tr>"
