@@ -25,15 +25,22 @@ if [ ! -x "$VENV/bin/python" ]; then
   "$PY" -m venv "$VENV"
 fi
 
+# gpytorch (GP forward model), pytorch-mppi (the MPPI benchmark peer) and their own
+# dependencies, which declare an unpinned torch
+NODEPS_PKGS="gpytorch==1.15.2 linear-operator==0.6.1 jaxtyping wadler-lindig pytorch-mppi==0.9.1 arm-pytorch-utilities pytorch-seed"
+
 stamp="$VENV/.mantra-installed"
 # reinstall when the dependency declarations change
-want=$(cat pyproject.toml setup.py constraints.txt | sha1sum | cut -d' ' -f1)
+want=$( (cat pyproject.toml setup.py constraints.txt; echo "$NODEPS_PKGS") | sha1sum | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "[bootstrap] installing mantra with extras [all] (torch pinned by constraints.txt)"
   rm -rf ./*.egg-info  # a stale one in the source root hides newly added entry points
   log="$VENV/pip-install.log"
   { "$VENV/bin/python" -m pip install --upgrade pip setuptools wheel -c constraints.txt &&
-    "$VENV/bin/python" -m pip install -c constraints.txt -e ".[all]"; } > "$log" 2>&1 ||
+    "$VENV/bin/python" -m pip install -c constraints.txt -e ".[all]" &&
+    # requirements of these would replace the pinned CPU torch: install without them
+    # (their own dependencies are listed here or come with .[all])
+    "$VENV/bin/python" -m pip install --no-deps -c constraints.txt $NODEPS_PKGS; } > "$log" 2>&1 ||
     { tail -n 40 "$log"; echo "[bootstrap] pip install failed; full log in $log"; exit 1; }
   echo "$want" > "$stamp"
 fi
