@@ -40,7 +40,8 @@ def run(quick: bool = False) -> dict[str, float]:
     import mantra
     from mantra.bench import best_time
     from mantra.objects import get_object
-    from mantra.plugins.sensors.depth_camera import DepthCamera, thesis_views
+    from mantra.plugins.sensors.depth_camera import DepthCamera
+    from mantra.vision.camera import thesis_views
 
     down = [1.0, 0.0, 0.0, 0.0]
     traj = [([0, 0, 0.25, *down], [0.045, 0.045]), ([0, 0, 0.1, *down], [0.045, 0.045])]

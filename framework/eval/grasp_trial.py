@@ -93,7 +93,7 @@ def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
     """
     from mantra import registry
     from mantra.geometry.pointcloud import remove_statistical_outliers
-    from mantra.plugins.sensors.depth_camera import thesis_views
+    from mantra.vision.camera import thesis_views
 
     center = np.asarray(backend.get_object_pose(object_id), dtype=float)[:3]
     cam = registry.create("sensor", "depth_camera",

@@ -10,7 +10,7 @@ from mantra.errors import ValidationError  # noqa: E402
 from mantra.testing import parametrize_with_checks  # noqa: E402
 
 DepthCamera = mantra.registry.get("sensor", "depth_camera")
-from mantra.plugins.sensors.depth_camera import look_at, thesis_views  # noqa: E402
+from mantra.vision.camera import look_at, thesis_views  # noqa: E402
 
 
 def plane(z=0.0, half=3.0):

@@ -1,0 +1,1 @@
+"""Interactive 3-D viewer in the browser (viser)."""

@@ -1,0 +1,1 @@
+"""Built-in view utilities (kind ``view_utility``, thesis chapter 6)."""
