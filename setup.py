@@ -17,6 +17,7 @@ DATA = ["*.urdf", "*.yaml", "*.yml", "*.json", "*.npz", "*.ply", "*.obj", "*.stl
 setup(
     packages=packages,
     package_dir={"mantra": "framework", "mantra.plugins": "plugins"},
-    package_data={p: DATA + ["*/*" + e[1:] for e in DATA] + ["*/*/*" + e[1:] for e in DATA]
+    # up to three folders deep: mantra/data/objects/primitives/*.urdf is kernel data
+    package_data={p: DATA + [d + e for d in ("*/", "*/*/", "*/*/*/") for e in DATA]
                   for p in packages},
 )

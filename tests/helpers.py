@@ -45,3 +45,13 @@ def make_fake_distribution(root: Path, dist: str, version: str, entry_points: di
     (di / "METADATA").write_text(meta)
     eps = "[mantra.plugins]\n" + "".join(f"{k} = {v}\n" for k, v in entry_points.items())
     (di / "entry_points.txt").write_text(eps)
+
+
+def load_script(name: str):
+    """Import ``scripts/<name>.py`` as a module (scripts are not a package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod

@@ -87,8 +87,9 @@ def test_rest_poses_are_stable(backend, object_id):
 @pytest.mark.slow
 def test_generated_manifest_reproduces_the_shipped_one(tmp_path):
     pytest.importorskip("pybullet")
-    from mantra.objects import generate_manifest
+    from helpers import load_script
 
+    generate_manifest = load_script("generate_object_manifest").generate_manifest
     out = generate_manifest(tmp_path / "manifest.yaml")
     fresh = yaml.safe_load(out.read_text())
     shipped = yaml.safe_load((objects_dir() / "manifest.yaml").read_text())

@@ -13,8 +13,13 @@ import tempfile
 import warnings
 
 import numpy as np
+from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
+from scipy.stats import gaussian_kde
 
+from mantra import registry
 from mantra.bench import best_time
+from mantra.geometry.features import estimate_features
 
 
 def depth_image_cloud(width: int = 640, height: int = 480, fov_deg: float = 60.0
@@ -40,8 +45,6 @@ def depth_image_cloud(width: int = 640, height: int = 480, fov_deg: float = 60.0
 
 def scipy_features(points: np.ndarray, radius: float) -> np.ndarray:
     """Peer: normals + PCL-style curvature with cKDTree ball queries and batched eigh."""
-    from scipy.spatial import cKDTree
-
     tree = cKDTree(points)
     nb = tree.query_ball_point(points, radius, workers=1)
     counts = np.fromiter((len(x) for x in nb), dtype=np.int64, count=len(nb))
@@ -66,8 +69,6 @@ def scipy_features(points: np.ndarray, radius: float) -> np.ndarray:
 
 
 def _contact_data(n: int, n_features: int, rng: np.random.Generator) -> np.ndarray:
-    from scipy.spatial.transform import Rotation
-
     p = rng.normal(0.0, 0.02, (n, 3))
     q = Rotation.from_rotvec(rng.normal(0.0, 0.3, (n, 3))).as_quat()
     r = rng.normal(10.0, 3.0, (n, n_features))
@@ -83,13 +84,10 @@ def _file_bytes(model) -> int:
 
 def run(quick: bool = False) -> dict[str, float]:
     """Measure; ``quick`` shrinks the clouds/sets (to prove the benchmark runs)."""
-    from scipy.stats import gaussian_kde
-    from sklearn.mixture import GaussianMixture
+    from sklearn.mixture import GaussianMixture  # the peer; scikit-learn is an extra
 
-    from mantra.geometry.features import estimate_features
-    from mantra.plugins.models.gmm import GMMDensity
-    from mantra.plugins.models.kde import KDEDensity
-
+    GMMDensity = registry.get("density", "gmm")
+    KDEDensity = registry.get("density", "kde")
     rng = np.random.default_rng(0)
     rep = 3 if quick else 7
     out: dict[str, float] = {}

@@ -2,7 +2,7 @@
 
 Metrics (seconds unless named otherwise):
 
-- ``pybullet_grasp_s``, ``sapien_grasp_s``: one :meth:`execute_grasp` (reach, close,
+- ``pybullet_grasp_s``, ``sapien_grasp_s``: one :func:`mantra.grasp.execution.execute_grasp` (reach, close,
   lift 20 cm, hold 2 s = 4.35 s simulated) of the fixture-free 5 cm box with a built-in
   two-jaw gripper made on the fly, and their ratio ``sapien_vs_pybullet_grasp``;
 - ``restore_pybullet_s``, ``restore_sapien_s``: one ``set_state`` (per trial);
@@ -15,6 +15,11 @@ from __future__ import annotations
 
 import tempfile
 from pathlib import Path
+
+from mantra import registry
+from mantra.bench import best_time
+from mantra.objects import get_object
+from mantra.vision.camera import thesis_views
 
 _GRIPPER = """<robot name="bench_gripper">
   <link name="palm"><inertial><mass value="0.3"/>
@@ -37,12 +42,7 @@ _GRIPPER = """<robot name="bench_gripper">
 
 
 def run(quick: bool = False) -> dict[str, float]:
-    import mantra
-    from mantra.bench import best_time
-    from mantra.objects import get_object
-    from mantra.plugins.sensors.depth_camera import DepthCamera
-    from mantra.vision.camera import thesis_views
-
+    DepthCamera = registry.get("sensor", "depth_camera")
     down = [1.0, 0.0, 0.0, 0.0]
     traj = [([0, 0, 0.25, *down], [0.045, 0.045]), ([0, 0, 0.1, *down], [0.045, 0.045])]
     repeat = 1 if quick else 3
@@ -51,7 +51,7 @@ def run(quick: bool = False) -> dict[str, float]:
         urdf = Path(d) / "bench_gripper.urdf"
         urdf.write_text(_GRIPPER)
         for name in ("pybullet", "sapien"):
-            b = mantra.registry.get("backend", name)()
+            b = registry.get("backend", name)()
             b.reset()
             b.load_object(get_object("box_050_050_050"))
             b.load_hand(str(urdf), [0, 0, 0.3, *down])

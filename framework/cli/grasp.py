@@ -99,8 +99,8 @@ def register(app: typer.Typer) -> None:
 
             P, N = load_point_cloud(cloud)
         else:
-            from mantra.eval.grasp_trial import sense_object
             from mantra.objects import get_object
+            from mantra.vision.sensing import sense_object
 
             backend = registry.create("backend", "pybullet", {})
             try:

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import BackendError, ValidationError
+from mantra.vision.sensing import sense_object
 
 #: settings of the thesis protocol; a campaign's ``settings:`` overrides them
 DEFAULTS: dict[str, Any] = {
@@ -80,29 +81,6 @@ def _learnt(demo: str, density: str, params_json: str) -> Any:
 def learnt_model(demo: str, density: str, density_params: dict[str, Any] | None = None) -> Any:
     """The grasp model of ``demo`` with ``density``, learnt once per process."""
     return _learnt(demo, density, json.dumps(density_params or {}, sort_keys=True))
-
-
-def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
-                 distance: float, height: float, n_views: int) -> np.ndarray:
-    """Stitched point cloud ``(N, 3)`` of the scene from ``n_views`` cameras around the
-    object, table removed (thesis 5.6.1), statistical outliers removed.
-
-    With the lateral noise of eq. 5.26, table points seen at grazing angles are lifted
-    above the table-removal margin and survive as a sparse halo around the object; the
-    outlier filter (PCL's StatisticalOutlierRemoval) takes them out.
-    """
-    from mantra import registry
-    from mantra.geometry.pointcloud import remove_statistical_outliers
-    from mantra.vision.camera import thesis_views
-
-    center = np.asarray(backend.get_object_pose(object_id), dtype=float)[:3]
-    cam = registry.create("sensor", "depth_camera",
-                          {"noise": bool(noise), "workspace_center": center.tolist()})
-    views = thesis_views(center, distance=distance, height=height, n_views=n_views)
-    P = np.asarray(cam.observe(backend, rng, poses=views).points, dtype=float)
-    if len(P) > 50:
-        P = P[remove_statistical_outliers(P, k=20, std_ratio=2.0)]
-    return P
 
 
 def run_grasp_trial(object_id: str, *, density: str = "gmm",

@@ -317,6 +317,31 @@ class SimulationBackend(BaseBackend):
         """Every body's visual meshes in the world frame: ``[(V (n, 3), F (m, 3)), ...]``
         (the table first)."""
 
+    def render_depth(self, K: np.ndarray, width: int, height: int, pose: Any, near: float,
+                     far: float) -> np.ndarray:
+        """Depth image from the engine's own renderer (a hook for sensors; optional).
+
+        Parameters
+        ----------
+        K : array of shape (3, 3)
+            Pinhole intrinsics (px).
+        width, height : int
+            Image size (px).
+        pose : array of shape (7,)
+            Camera-to-world pose, OpenCV camera frame (z along the line of sight).
+        near, far : float
+            Clipping planes (m).
+
+        Returns
+        -------
+        array of shape (height, width)
+            Depth along the optical axis (m), NaN where nothing was hit.
+        """
+        raise BackendError(
+            f"backend {self.name!r} has no renderer of its own; render its scene_meshes() "
+            "instead (the depth camera's 'raycast' renderer)"
+        )
+
     @property
     @abstractmethod
     def table_id(self) -> int:

@@ -14,6 +14,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 from pydantic import Field
+from scipy.spatial.transform import Rotation
 
 from mantra import hookimpl
 from mantra.errors import BackendError
@@ -300,6 +301,31 @@ class PybulletBackend(SimulationBackend):
             for link, (V, F) in rec.meshes.items():
                 out.append(transform_mesh(self._link_pose(body, link), V, F))
         return out
+
+    def render_depth(self, K: np.ndarray, width: int, height: int, pose: Any, near: float,
+                     far: float) -> np.ndarray:
+        """Depth image with PyBullet's TINY renderer (see the interface's docstring)."""
+        T = finite_pose(pose, "camera pose")
+        R = Rotation.from_quat(T[3:]).as_matrix()
+        # OpenGL view matrix: camera looks along -z with y up (OpenCV y, z flipped)
+        Rgl = R @ np.diag([1.0, -1.0, -1.0])
+        view = np.eye(4)
+        view[:3, :3] = Rgl.T
+        view[:3, 3] = -Rgl.T @ T[:3]
+        n, f, w, h = near, far, width, height
+        proj = np.array([
+            [2 * K[0, 0] / w, 0, 1 - 2 * (K[0, 2] + 0.5) / w, 0],
+            [0, 2 * K[1, 1] / h, 2 * (K[1, 2] + 0.5) / h - 1, 0],
+            [0, 0, -(f + n) / (f - n), -2 * f * n / (f - n)],
+            [0, 0, -1, 0],
+        ])
+        img = pb.getCameraImage(w, h, viewMatrix=view.T.ravel().tolist(),
+                                projectionMatrix=proj.T.ravel().tolist(),
+                                renderer=pb.ER_TINY_RENDERER, physicsClientId=self.client)
+        buf = np.asarray(img[3], dtype=float).reshape(h, w)
+        z = f * n / (f - (f - n) * buf)
+        z[buf >= 1.0] = np.nan
+        return z
 
     # -- stepping and state ---------------------------------------------------------
 

@@ -3,7 +3,7 @@
 Depth is rendered by ray casting the scene's triangle meshes with
 ``open3d.t.geometry.RaycastingScene``: any backend works through its ``scene_meshes()``
 (or a plain list of ``(vertices, triangles)``). PyBullet's TINY renderer is an option
-for the ``pybullet`` backend. Noise (Johns et al. 2016, eq. 5.26)::
+for the ``pybullet`` backend, through the backend's public ``render_depth`` hook. Noise (Johns et al. 2016, eq. 5.26)::
 
     z~(u, v) = z(u + N(0, sigma_p^2), v + N(0, sigma_p^2)) + N(0, sigma_d^2)
 
@@ -23,9 +23,11 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, field_validator
+from scipy.spatial.transform import Rotation
 
 from mantra import Params, hookimpl
 from mantra.errors import ValidationError
+from mantra.geometry.se3 import transform_points
 from mantra.interfaces.backend import finite_pose
 from mantra.interfaces.sensor import BaseSensor, DepthImage, PointCloud
 from mantra.vision.camera import look_at, thesis_views  # noqa: F401  (re-exported)
@@ -151,7 +153,6 @@ class DepthCamera(BaseSensor):
         if self.params.renderer == "pybullet":
             return self._render_pybullet(source, T)
         import open3d as o3d
-        from scipy.spatial.transform import Rotation
 
         meshes = _meshes_of(source)
         scene = o3d.t.geometry.RaycastingScene()
@@ -180,35 +181,13 @@ class DepthCamera(BaseSensor):
         return z
 
     def _render_pybullet(self, source: Any, T: np.ndarray) -> np.ndarray:
-        from mantra.plugins.backends.quiet_import import import_pybullet
-
-        pb = import_pybullet()
-        from scipy.spatial.transform import Rotation
-
-        client = getattr(source, "client", None)
-        if client is None or getattr(source, "name", "") != "pybullet":
+        """Depth from the engine's own renderer (the backend's public ``render_depth``
+        hook; PyBullet's TINY renderer)."""
+        if getattr(source, "name", "") != "pybullet" or not hasattr(source, "render_depth"):
             raise ValidationError("renderer 'pybullet' needs the pybullet backend as source")
-        p, K = self.params, self.K
-        R = Rotation.from_quat(T[3:]).as_matrix()
-        # OpenGL view matrix: camera looks along -z with y up (OpenCV y, z flipped)
-        Rgl = R @ np.diag([1.0, -1.0, -1.0])
-        view = np.eye(4)
-        view[:3, :3] = Rgl.T
-        view[:3, 3] = -Rgl.T @ T[:3]
-        n, f, w, h = p.near, p.far, p.width, p.height
-        proj = np.array([
-            [2 * K[0, 0] / w, 0, 1 - 2 * (K[0, 2] + 0.5) / w, 0],
-            [0, 2 * K[1, 1] / h, 2 * (K[1, 2] + 0.5) / h - 1, 0],
-            [0, 0, -(f + n) / (f - n), -2 * f * n / (f - n)],
-            [0, 0, -1, 0],
-        ])
-        img = pb.getCameraImage(w, h, viewMatrix=view.T.ravel().tolist(),
-                                projectionMatrix=proj.T.ravel().tolist(),
-                                renderer=pb.ER_TINY_RENDERER, physicsClientId=client)
-        buf = np.asarray(img[3], dtype=float).reshape(h, w)
-        z = f * n / (f - (f - n) * buf)
-        z[buf >= 1.0] = np.nan
-        return self._clip(z)
+        p = self.params
+        z = source.render_depth(self.K, p.width, p.height, T, p.near, p.far)
+        return self._clip(np.asarray(z, dtype=float))
 
     # -- noise (eq. 5.26) -----------------------------------------------------------
 
@@ -244,8 +223,6 @@ class DepthCamera(BaseSensor):
 
     def back_project(self, depth: np.ndarray, pose: Any = None) -> np.ndarray:
         """World points ``(n, 3)`` of the valid pixels of ``depth`` ``(h, w)``."""
-        from mantra.geometry.se3 import transform_points
-
         z = np.asarray(depth, dtype=float)
         if z.shape != (self.params.height, self.params.width):
             raise ValidationError(
