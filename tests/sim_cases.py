@@ -11,7 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mantra.control.push import push
 from mantra.errors import BackendError, ValidationError
+from mantra.grasp.execution import execute_grasp, grasp_trial
 from mantra.objects import get_object
 
 GRIPPER = str(Path(__file__).parent / "fixtures" / "two_finger_gripper.urdf")
@@ -35,7 +37,7 @@ def top_grasp(x: float = 0.0, y: float = 0.0, wrist_z: float = 0.1):
 def check_box_grasp_lifts(cls):
     b, oid = box_scene(cls)
     z0 = b.get_object_pose(oid)[2]
-    out = b.execute_grasp(top_grasp(), CLOSED)
+    out = execute_grasp(b, top_grasp(), CLOSED)
     assert out.success, out
     assert out.reason == ""
     assert 0.15 < out.lift_height_achieved < 0.25
@@ -52,7 +54,7 @@ def check_box_grasp_lifts(cls):
 
 def check_empty_grasp_fails(cls):
     b, oid = box_scene(cls)
-    out = b.execute_grasp(top_grasp(x=0.2), CLOSED)  # 20 cm beside the box
+    out = execute_grasp(b, top_grasp(x=0.2), CLOSED)  # 20 cm beside the box
     assert not out.success
     assert out.n_contacts_closed == 0
     assert "did not touch" in out.reason
@@ -65,7 +67,7 @@ def check_push_moves_box(cls):
     b.reset()
     oid = b.load_object(get_object("box_050_050_050"))
     p0 = b.get_object_pose(oid)
-    traj = b.push(oid, [1, 0, 0], [-0.025, 0, 0.02], distance=0.05, speed=0.1)
+    traj = push(b, oid, [1, 0, 0], [-0.025, 0, 0.02], distance=0.05, speed=0.1)
     assert traj.ndim == 2 and traj.shape[1] == 7 and len(traj) > 10
     moved = traj[-1, :3] - p0[:3]
     assert 0.02 < moved[0] < 0.08, moved  # pushed forward, by about the push distance
@@ -124,11 +126,11 @@ def check_grasp_trial(cls):
     from mantra.interfaces.backend import ObjectSpec
 
     b = cls()
-    ok = b.grasp_trial(get_object("box_050_050_050"), GRIPPER, top_grasp(), CLOSED)
+    ok = grasp_trial(b, get_object("box_050_050_050"), GRIPPER, top_grasp(), CLOSED)
     assert ok.success and not ok.error, ok
-    again = b.grasp_trial(get_object("box_050_050_050"), GRIPPER, top_grasp(), CLOSED)
+    again = grasp_trial(b, get_object("box_050_050_050"), GRIPPER, top_grasp(), CLOSED)
     assert again.final_object_pose == ok.final_object_pose  # trials are reproducible
-    bad = b.grasp_trial(ObjectSpec(id="gone", path="/no/such/object.urdf"), GRIPPER,
+    bad = grasp_trial(b, ObjectSpec(id="gone", path="/no/such/object.urdf"), GRIPPER,
                         top_grasp(), CLOSED)
     assert not bad.success and bad.error and "does not exist" in bad.reason
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from mantra import registry
 from mantra.bench import best_time
+from mantra.grasp.execution import execute_grasp
 from mantra.objects import get_object
 from mantra.vision.camera import thesis_views
 
@@ -59,7 +60,7 @@ def run(quick: bool = False) -> dict[str, float]:
 
             def grasp(b=b, s=s):
                 b.set_state(s)
-                if not b.execute_grasp(traj, [0.0, 0.0]).success:
+                if not execute_grasp(b, traj, [0.0, 0.0]).success:
                     raise RuntimeError(f"benchmark grasp failed in {b.name}")
 
             out[f"{name}_grasp_s"] = best_time(grasp, repeat=repeat)

@@ -144,6 +144,7 @@ def register(app: typer.Typer) -> None:
         import numpy as np
 
         from mantra import registry
+        from mantra.grasp.execution import grasp_trial
         from mantra.objects import get_object
 
         try:
@@ -162,8 +163,8 @@ def register(app: typer.Typer) -> None:
         hand = registry.create("hand", hand_name, {})
         sim = registry.create("backend", backend, {})
         try:
-            out = sim.grasp_trial(get_object(object_id), hand, (traj, np.stack([pre, pre])),
-                                  hand.grasp_configuration(), lift_height=lift_height)
+            out = grasp_trial(sim, get_object(object_id), hand, (traj, np.stack([pre, pre])),
+                              hand.grasp_configuration(), lift_height=lift_height)
         finally:
             sim.close()
         verdict = "SUCCESS" if out.success else f"FAILED ({out.reason})"

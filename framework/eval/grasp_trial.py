@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import BackendError, ValidationError
+from mantra.grasp.execution import grasp_trial as execute_trial
 from mantra.vision.sensing import sense_object
 
 #: settings of the thesis protocol; a campaign's ``settings:`` overrides them
@@ -154,8 +155,8 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
         best = grasps[0]
         traj = (best.trajectory[:2], np.stack([best.pregrasp_joints, best.pregrasp_joints]))
         t = time.perf_counter()
-        out = backend.grasp_trial(spec, hand, traj, hand.grasp_configuration(),
-                                  lift_height=s["lift_height"], hold_s=s["hold_s"])
+        out = execute_trial(backend, spec, hand, traj, hand.grasp_configuration(),
+                            lift_height=s["lift_height"], hold_s=s["hold_s"])
         timings["execution_s"] = time.perf_counter() - t
     finally:
         backend.close()

@@ -7,18 +7,19 @@ driven by a stiff 6-DoF constraint towards a kinematic target, so it follows a w
 trajectory while still being stopped by contacts; its joints are position-controlled
 with the effort and velocity limits of its URDF.
 
-Grasp execution (thesis section 5.6) is implemented once here, on top of a few engine
-primitives each plugin provides, so both engines run exactly the same protocol:
-reach along the waypoints, close the fingers, lift ``lift_height`` (20 cm) and hold
-``hold_s`` (2 s); success means the object rose with the hand and still touches it.
+This module holds the engine interface only: its primitives (load, drive the hand,
+step, snapshots, read poses and contacts, render, and the per-step pusher of
+:meth:`SimulationBackend.place_pusher` / :meth:`~SimulationBackend.move_pusher`) and its
+data types. Grasp execution (thesis section 5.6) is built on them in
+:mod:`mantra.grasp.execution`, pushing in :mod:`mantra.control.push`, so both engines run
+exactly the same protocols.
 """
 
 from __future__ import annotations
 
 import math
-import time
 from abc import abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
@@ -85,54 +86,6 @@ class ObjectSpec(BaseModel):
         return "urdf" if Path(self.path).suffix.lower() == ".urdf" else "mesh"
 
 
-@dataclass
-class GraspOutcome:
-    """Result of :meth:`SimulationBackend.execute_grasp`.
-
-    Attributes
-    ----------
-    success : bool
-        Object lifted (``lift_height_achieved >= 0.5 * lift_height``) and in contact
-        with the hand at the end of the hold.
-    lift_height_achieved : float
-        Rise of the object's origin (m) between the start and the end of the hold.
-    n_contacts_closed, n_contacts_end : int
-        Hand-object contact points after closing and at the end of the hold.
-    slip : float
-        Translation (m) of the object in the hand frame from closing to the end.
-    max_penetration : float
-        Deepest hand-object or hand-table interpenetration seen (m, >= 0).
-    reason : str
-        Why a grasp failed (``""`` on success).
-    sim_time_s, wall_time_s : float
-        Simulated and wall-clock duration of the execution.
-    final_object_pose : list of 7 floats
-    contacts_end : list of [x, y, z, penetration, normal force]
-        Hand-object contact points at the end of the hold (world frame).
-    error : bool
-        The trial could not run (bad object file, exploding simulation...); ``reason``
-        holds the error message (see :meth:`SimulationBackend.grasp_trial`).
-    """
-
-    success: bool
-    lift_height_achieved: float
-    n_contacts_closed: int
-    n_contacts_end: int
-    slip: float
-    max_penetration: float
-    reason: str = ""
-    sim_time_s: float = 0.0
-    wall_time_s: float = 0.0
-    final_object_pose: list[float] = field(default_factory=list)
-    contacts_end: list[list[float]] = field(default_factory=list)
-    error: bool = False
-
-    def to_dict(self) -> dict[str, Any]:
-        from dataclasses import asdict
-
-        return asdict(self)
-
-
 @dataclass(frozen=True)
 class HandHandle:
     """What :meth:`SimulationBackend.load_hand` returns: engine body id and joint order."""
@@ -164,42 +117,6 @@ def hand_source(hand: Any, joint_names: list[str] | None) -> tuple[str, list[str
         names = joint_names if joint_names is not None else list(hand.joint_names)
         return str(hand.urdf_path), names
     return str(hand), joint_names
-
-
-def _as_waypoints(trajectory: Any, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
-    """``[(pose (7,), q (n,)), ...]`` or ``(poses (W, 7), qs (W, n))`` -> two arrays."""
-    from mantra.geometry.se3 import validate_poses
-
-    if isinstance(trajectory, tuple) and len(trajectory) == 2 and np.ndim(trajectory[0]) == 2:
-        poses, qs = trajectory
-    else:
-        try:
-            poses = [w[0] for w in trajectory]
-            qs = [w[1] for w in trajectory]
-        except (TypeError, IndexError):
-            raise ValidationError(
-                "trajectory must be a list of (wrist pose (7,), q (n_joints,)) waypoints "
-                "or a tuple (poses (W, 7), qs (W, n_joints))"
-            ) from None
-    P = validate_poses(np.asarray(poses, dtype=float).reshape(-1, 7), "trajectory wrist poses")
-    Q = np.asarray(qs, dtype=float)
-    if Q.ndim == 1 and n_joints == 0:
-        Q = Q.reshape(-1, 0)
-    if Q.ndim != 2 or Q.shape != (len(P), n_joints) or not np.all(np.isfinite(Q)):
-        raise ValidationError(
-            f"trajectory joint vectors must be finite with shape ({len(P)}, {n_joints}) "
-            f"(one per waypoint, in hand.joint_names order); got {Q.shape}"
-        )
-    if len(P) < 1:
-        raise ValidationError("trajectory needs at least one waypoint")
-    return P, Q
-
-
-def _interp_pose(a: Pose, b: Pose, s: float) -> Pose:
-    from scipy.spatial.transform import Rotation, Slerp
-
-    r = Slerp([0.0, 1.0], Rotation.from_quat([a[3:], b[3:]]))([s])
-    return np.concatenate([(1 - s) * a[:3] + s * b[:3], r.as_quat()[0]])
 
 
 class BaseBackend(Component):
@@ -250,8 +167,9 @@ class SimulationParams(Params):
 class SimulationBackend(BaseBackend):
     """Base of physics-simulation backends (``pybullet``, ``sapien``).
 
-    Engine plugins implement the abstract methods; grasp execution and pushing are
-    template methods built on them. Constructing a backend is cheap; the engine starts
+    Engine plugins implement the abstract methods; grasp execution
+    (:mod:`mantra.grasp.execution`) and pushing (:mod:`mantra.control.push`) are
+    functions built on them. Constructing a backend is cheap; the engine starts
     on first use (or :meth:`reset`).
     """
 
@@ -487,219 +405,49 @@ class SimulationBackend(BaseBackend):
                 f"{self._n_steps}; reduce the timestep or check masses/penetrations"
             )
 
-    # -- template methods -----------------------------------------------------------
+    @property
+    def n_steps(self) -> int:
+        """Simulation steps taken since the last :meth:`reset` (restored by
+        :meth:`set_state`)."""
+        return self._n_steps
 
-    def _check_finite(self, what: str) -> None:
-        for oid in self.object_ids:
-            if not np.all(np.isfinite(self.get_object_pose(oid))):
-                raise BackendError(f"simulation exploded during {what}: object {oid} pose is NaN")
-        if self.hand is not None and not np.all(np.isfinite(self.get_hand_pose())):
-            raise BackendError(f"simulation exploded during {what}: the hand pose is NaN")
+    # -- the pusher (thesis chapter 7): per-step primitives for closed-loop control ----
 
-    def _follow(self, poses: list[Pose] | np.ndarray, q_from: np.ndarray, q_to: np.ndarray,
-               duration: float, track: dict[str, float], every: int = 8) -> None:
-        """Move the targets along ``poses`` (one per step) and ``q`` linearly."""
-        n = max(1, int(math.ceil(duration / self.timestep)))
-        P = np.asarray(poses, dtype=float)
-        for k in range(n):
-            s = (k + 1) / n
-            pose = P[min(len(P) - 1, int(round(s * (len(P) - 1))))]
-            self.set_hand_target(pose, (1 - s) * q_from + s * q_to)
-            self.step(1)
-            if k % every == every - 1 or k == n - 1:
-                self._track_penetration(track)
+    @abstractmethod
+    def place_pusher(self, pose: Any, radius: float = 0.01, height: float = 0.04) -> int:
+        """Add a pusher: a kinematically driven vertical cylinder (axis along world z,
+        ``radius`` and ``height`` in m) centred at ``pose`` ``(7,)``; returns its body
+        id. It collides with the objects (friction 0.3) and moves only when driven by
+        :meth:`move_pusher`. Bad pose or sizes -> :class:`ValidationError`."""
 
-    def _track_penetration(self, track: dict[str, float]) -> None:
-        h = self.hand
-        if h is None:
-            return
-        c = self.contacts(h.body)
-        if len(c):
-            track["max_penetration"] = max(track["max_penetration"], float(c[:, 3].max()))
+    @abstractmethod
+    def move_pusher(self, pusher: int, pose: Any) -> None:
+        """One control step: move the pusher's kinematic target to ``pose`` ``(7,)``
+        and advance the simulation by one time step (the pusher pushes whatever is in
+        its way). Unknown pusher -> :class:`BackendError`; NaN pose ->
+        :class:`ValidationError` (nothing reaches the engine)."""
 
-    def _segment(self, a: Pose, b: Pose, speed: float, ang_speed: float) -> tuple[list[Pose], float]:
-        from mantra.geometry.se3 import quat_angle
+    @abstractmethod
+    def get_pusher_pose(self, pusher: int) -> Pose:
+        """Actual pose ``(7,)`` of the pusher (it may lag its target by a step)."""
 
-        dist = float(np.linalg.norm(b[:3] - a[:3]))
-        ang = float(quat_angle(a[3:], b[3:]))
-        duration = max(dist / speed, ang / ang_speed, self.timestep)
-        n = max(2, int(math.ceil(duration / self.timestep)) + 1)
-        return [_interp_pose(a, b, s) for s in np.linspace(0.0, 1.0, n)], duration
+    @abstractmethod
+    def remove_pusher(self, pusher: int) -> None:
+        """Take the pusher out of the scene (snapshots taken with it no longer apply)."""
 
-    def execute_grasp(self, trajectory: Any, q_close: Any, lift_height: float = 0.2,
-                      hold_s: float = 2.0, object_id: int | None = None,
-                      reach_speed: float = 0.2, close_s: float = 0.6,
-                      lift_speed: float = 0.2) -> GraspOutcome:
-        """Execute a grasp: reach, close, lift and hold (thesis section 5.6).
-
-        Parameters
-        ----------
-        trajectory : list of (pose (7,), q (n_joints,)) or (poses (W, 7), qs (W, n_joints))
-            Reach waypoints of the hand root (wrist) in the world frame and the joint
-            vector at each; the hand is placed at the first and driven through the rest
-            at ``reach_speed`` m/s (1 rad/s in rotation).
-        q_close : array of shape (n_joints,)
-            Joint targets of the closed hand; the fingers are driven there with position
-            control and the URDF effort limits for ``close_s`` seconds (they stop on
-            the object).
-        lift_height : float, default 0.2
-            The wrist rises this much (m) at ``lift_speed``, then holds ``hold_s`` s.
-        object_id : int, optional
-            Object to lift (default: the only loaded object).
-
-        Returns
-        -------
-        GraspOutcome
-        """
-        t0 = time.perf_counter()
-        h = self.hand
-        if h is None:
-            raise BackendError("execute_grasp needs a hand: call load_hand(urdf_path, pose) first")
-        if object_id is None:
-            if len(self.object_ids) != 1:
-                raise BackendError(
-                    f"execute_grasp needs object_id when {len(self.object_ids)} objects "
-                    "are loaded"
-                )
-            object_id = self.object_ids[0]
-        n = len(h.joint_names)
-        P, Q = _as_waypoints(trajectory, n)
-        qc = np.asarray(q_close, dtype=float).reshape(-1)
-        if qc.shape != (n,) or not np.all(np.isfinite(qc)):
-            raise ValidationError(f"q_close must be {n} finite joint values; got shape {qc.shape}")
-        if not (lift_height > 0 and hold_s >= 0):
+    @staticmethod
+    def _pusher_args(pose: Any, radius: float, height: float) -> Pose:
+        """``pose`` checked (finite, unit quaternion) and the sizes checked > 0."""
+        p = finite_pose(pose, "pusher pose")
+        if not (math.isfinite(radius) and radius > 0 and math.isfinite(height) and height > 0):
             raise ValidationError(
-                f"lift_height must be > 0 and hold_s >= 0; got {lift_height}, {hold_s}"
+                f"pusher radius and height must be finite and > 0; got {radius}, {height}"
             )
-        from mantra.geometry.se3 import compose, inverse
+        return p
 
-        track = {"max_penetration": 0.0}
-        steps0 = getattr(self, "_n_steps", 0)
-        z0 = float(self.get_object_pose(object_id)[2])
-        self.set_hand_pose(P[0])
-        self.set_hand_configuration(Q[0])
-        self._track_penetration(track)
-        for i in range(1, len(P)):  # reach
-            poses, dur = self._segment(P[i - 1], P[i], reach_speed, 1.0)
-            self._follow(poses, Q[i - 1], Q[i], dur, track)
-        self._check_finite("the reach")
-        wrist = P[-1]
-        self._follow([wrist], Q[-1], qc, close_s * 0.5, track)  # close ...
-        self._follow([wrist], qc, qc, close_s * 0.5, track)  # ... and settle the grip
-        self._check_finite("closing")
-        n_closed = len(self.contacts(h.body, object_id))
-        rel_closed = compose(inverse(self.get_hand_pose()), self.get_object_pose(object_id))
-        up = wrist.copy()
-        up[2] += lift_height
-        poses, dur = self._segment(wrist, up, lift_speed, 1.0)
-        self._follow(poses, qc, qc, dur, track)  # lift
-        self._follow([up], qc, qc, hold_s, track, every=16)  # hold
-        self._check_finite("the lift")
-        obj = self.get_object_pose(object_id)
-        c_end = self.contacts(h.body, object_id)
-        n_end = len(c_end)
-        rel_end = compose(inverse(self.get_hand_pose()), obj)
-        lifted = float(obj[2]) - z0
-        slip = float(np.linalg.norm(rel_end[:3] - rel_closed[:3]))
-        if n_closed == 0:
-            reason = "the hand did not touch the object after closing"
-        elif n_end == 0:
-            reason = "the object fell out of the hand"
-        elif lifted < 0.5 * lift_height:
-            reason = f"the object rose only {lifted:.3f} m of {lift_height:.3f} m"
-        else:
-            reason = ""
-        n_steps = getattr(self, "_n_steps", 0) - steps0
-        return GraspOutcome(
-            success=reason == "", lift_height_achieved=lifted, n_contacts_closed=n_closed,
-            n_contacts_end=n_end, slip=slip, max_penetration=track["max_penetration"],
-            reason=reason, sim_time_s=n_steps * self.timestep,
-            wall_time_s=time.perf_counter() - t0, final_object_pose=[float(x) for x in obj],
-            contacts_end=[[float(x) for x in row] for row in c_end],
-        )
-
-    def grasp_trial(self, spec: ObjectSpec, hand: Any, trajectory: Any, q_close: Any,
-                    **kwargs: Any) -> GraspOutcome:
-        """One campaign trial: empty the scene, place ``spec`` at its rest pose, load
-        ``hand`` (URDF path or hand component) at the first waypoint and
-        :meth:`execute_grasp`.
-
-        A :class:`BackendError` (missing or collision-less object file, exploding
-        simulation) does not propagate: it becomes a failed outcome with
-        ``error=True`` and the message as ``reason``, so a campaign records the trial
-        and goes on. Invalid arguments (``ValidationError``) still raise.
-        """
-        t0 = time.perf_counter()
-        try:
-            self.reset()
-            self.load_object(spec)
-            names = None
-            if hasattr(hand, "joint_names"):
-                names = list(hand.joint_names)
-            P, _ = _as_waypoints(trajectory, len(names) if names is not None else
-                                 np.asarray(q_close).reshape(-1).shape[0])
-            self.load_hand(hand, P[0], names)
-            return self.execute_grasp(trajectory, q_close, **kwargs)
-        except BackendError as exc:
-            return GraspOutcome(
-                success=False, lift_height_achieved=0.0, n_contacts_closed=0,
-                n_contacts_end=0, slip=0.0, max_penetration=0.0, reason=str(exc),
-                wall_time_s=time.perf_counter() - t0, error=True,
+    def _need_pusher(self, pusher: int, pushers: Any) -> None:
+        if pusher not in pushers:
+            raise BackendError(
+                f"no pusher with id {pusher}; pushers in the scene: {sorted(pushers)} "
+                "(place one with place_pusher(pose))"
             )
-
-    @abstractmethod
-    def _load_pusher(self, radius: float, height: float, pose: Pose) -> int:
-        """Add a kinematically driven vertical cylinder (the pusher); returns its id."""
-
-    @abstractmethod
-    def _move_pusher(self, pusher: int, pose: Pose) -> None:
-        """Move the pusher's kinematic target to ``pose``."""
-
-    @abstractmethod
-    def _remove_body(self, body: int) -> None:
-        """Remove a body (used for the pusher)."""
-
-    def push(self, object_id: int, direction: Any, contact_point: Any, distance: float = 0.1,
-             speed: float = 0.05, pusher_radius: float = 0.01, approach: float = 0.03,
-             record_every: int = 4) -> np.ndarray:
-        """Planar push of ``object_id`` on the table (thesis chapter 7).
-
-        A vertical cylinder (the pusher, radius ``pusher_radius``) starts ``approach`` m
-        behind ``contact_point`` (world frame; its height sets the pusher's) along
-        ``-direction`` and moves in a straight line along ``direction`` (projected on
-        the table plane) for ``approach + distance`` m at ``speed`` m/s, then the pusher
-        is removed.
-
-        Returns
-        -------
-        array of shape (T, 7)
-            Object poses, every ``record_every`` steps from the start of the push.
-        """
-        d = np.asarray(direction, dtype=float).reshape(-1)[:3].copy()
-        c = np.asarray(contact_point, dtype=float).reshape(-1)
-        if d.shape != (3,) or c.shape != (3,) or not np.all(np.isfinite(np.r_[d, c])):
-            raise ValidationError("push direction and contact_point must be finite 3-vectors")
-        d[2] = 0.0
-        if np.linalg.norm(d) < 1e-9:
-            raise ValidationError("push direction must have a non-zero horizontal part")
-        if not (distance > 0 and speed > 0 and pusher_radius > 0):
-            raise ValidationError("push distance, speed and pusher_radius must be > 0")
-        d /= np.linalg.norm(d)
-        height = max(2.0 * c[2], 0.02)
-        start = np.r_[c[:2] - (approach + pusher_radius) * d[:2], height / 2 + 1e-3, 0, 0, 0, 1]
-        pusher = self._load_pusher(pusher_radius, height, start)
-        total = approach + distance
-        n = max(1, int(math.ceil(total / speed / self.timestep)))
-        traj = [self.get_object_pose(object_id)]
-        try:
-            for k in range(n):
-                p = start.copy()
-                p[:2] += (k + 1) / n * total * d[:2]
-                self._move_pusher(pusher, p)
-                self.step(1)
-                if (k + 1) % record_every == 0:
-                    traj.append(self.get_object_pose(object_id))
-        finally:
-            self._remove_body(pusher)
-        traj.append(self.get_object_pose(object_id))
-        return np.asarray(traj)

@@ -31,10 +31,10 @@ def test_quick_profile_runs_and_reports(tmp_path):
 
 
 def test_bad_objects_are_recorded_as_failed_trials(tmp_path):
-    src = yaml.safe_load((ROOT / "plugins" / "backends" / "objects" / "manifest.yaml")
+    src = yaml.safe_load((ROOT / "framework" / "data" / "objects" / "manifest.yaml")
                          .read_text())
     good = next(o for o in src["objects"] if o["id"] == "box_050_050_050")
-    good["path"] = str(ROOT / "plugins" / "backends" / "objects" /
+    good["path"] = str(ROOT / "framework" / "data" / "objects" /
                        good["path"].split(":", 1)[1])
     geomless = tmp_path / "nogeom.urdf"
     geomless.write_text('<robot name="g"><link name="base"><inertial><mass value="0.1"/>'

@@ -5,6 +5,7 @@ import pytest
 
 import mantra
 from mantra.grasp import bundled_demo, load_demonstration
+from mantra.grasp.execution import grasp_trial
 
 pytest.importorskip("pybullet")
 
@@ -50,7 +51,7 @@ def test_bundled_demo_lifts_its_object(name, tmp_path):
                       lim[:, 0], lim[:, 1])
     backend = mantra.registry.create("backend", "pybullet", {})
     try:
-        out = backend.grasp_trial(spec, hand, (demo.wrist_poses[:-1], demo.joints[:-1]),
+        out = grasp_trial(backend, spec, hand, (demo.wrist_poses[:-1], demo.joints[:-1]),
                                   q_close, lift_height=0.1)
     finally:
         backend.close()
@@ -77,7 +78,7 @@ def test_synthesised_wsg50_grasp_lifts_a_novel_box(tmp_path, wsg_model_gmm, wsg5
     np.testing.assert_allclose(traj[0][0], best.trajectory[0], atol=1e-9)
     backend = mantra.registry.create("backend", "pybullet", {})
     try:
-        out = backend.grasp_trial(spec, wsg50, traj, wsg50.grasp_configuration(),
+        out = grasp_trial(backend, spec, wsg50, traj, wsg50.grasp_configuration(),
                                   lift_height=0.1)
     finally:
         backend.close()

@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 import mantra
+from mantra.grasp.execution import grasp_trial
 from mantra.testing import parametrize_with_checks
 
 Hand = mantra.registry.get("hand", "kg3")
@@ -64,7 +65,7 @@ def test_three_finger_top_grasp_of_a_box_lifts_it_in_pybullet():
     traj = reach_trajectory(wrist, hand.pregrasp_configuration(), q_close, approach_distance=0.1, reach_only=True)
     backend = mantra.registry.get("backend", "pybullet")()
     try:
-        out = backend.grasp_trial(get_object("box_050_050_050"), hand, traj, q_close)
+        out = grasp_trial(backend, get_object("box_050_050_050"), hand, traj, q_close)
     finally:
         backend.close()
     assert out.success, out.reason

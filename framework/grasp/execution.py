@@ -1,0 +1,283 @@
+"""Grasp execution in simulation (thesis section 5.6), over the backend's engine primitives.
+
+Both engines (``pybullet``, ``sapien``) run exactly this protocol, built on the
+primitives of :class:`mantra.interfaces.backend.SimulationBackend` (place and drive the
+hand, step, read poses and contacts): reach along the waypoints, close the fingers, lift
+``lift_height`` (20 cm) and hold ``hold_s`` (2 s); success means the object rose with the
+hand and still touches it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from mantra.errors import BackendError, ValidationError
+from mantra.geometry.se3 import compose, inverse, quat_angle, validate_poses
+from mantra.interfaces.backend import ObjectSpec, SimulationBackend
+
+Pose = np.ndarray  # (7,) [tx, ty, tz, qx, qy, qz, qw]
+
+
+@dataclass
+class GraspOutcome:
+    """Result of :func:`execute_grasp`.
+
+    Attributes
+    ----------
+    success : bool
+        Object lifted (``lift_height_achieved >= 0.5 * lift_height``) and in contact
+        with the hand at the end of the hold.
+    lift_height_achieved : float
+        Rise of the object's origin (m) between the start and the end of the hold.
+    n_contacts_closed, n_contacts_end : int
+        Hand-object contact points after closing and at the end of the hold.
+    slip : float
+        Translation (m) of the object in the hand frame from closing to the end.
+    max_penetration : float
+        Deepest hand-object or hand-table interpenetration seen (m, >= 0).
+    reason : str
+        Why a grasp failed (``""`` on success).
+    sim_time_s, wall_time_s : float
+        Simulated and wall-clock duration of the execution.
+    final_object_pose : list of 7 floats
+    contacts_end : list of [x, y, z, penetration, normal force]
+        Hand-object contact points at the end of the hold (world frame).
+    error : bool
+        The trial could not run (bad object file, exploding simulation...); ``reason``
+        holds the error message (see :func:`grasp_trial`).
+    """
+
+    success: bool
+    lift_height_achieved: float
+    n_contacts_closed: int
+    n_contacts_end: int
+    slip: float
+    max_penetration: float
+    reason: str = ""
+    sim_time_s: float = 0.0
+    wall_time_s: float = 0.0
+    final_object_pose: list[float] = field(default_factory=list)
+    contacts_end: list[list[float]] = field(default_factory=list)
+    error: bool = False
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def as_waypoints(trajectory: Any, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
+    """Reach waypoints as two arrays.
+
+    Parameters
+    ----------
+    trajectory : list of (pose (7,), q (n_joints,)) or (poses (W, 7), qs (W, n_joints))
+    n_joints : int
+
+    Returns
+    -------
+    poses : array of shape (W, 7)
+    qs : array of shape (W, n_joints)
+    """
+    if isinstance(trajectory, tuple) and len(trajectory) == 2 and np.ndim(trajectory[0]) == 2:
+        poses, qs = trajectory
+    else:
+        try:
+            poses = [w[0] for w in trajectory]
+            qs = [w[1] for w in trajectory]
+        except (TypeError, IndexError):
+            raise ValidationError(
+                "trajectory must be a list of (wrist pose (7,), q (n_joints,)) waypoints "
+                "or a tuple (poses (W, 7), qs (W, n_joints))"
+            ) from None
+    P = validate_poses(np.asarray(poses, dtype=float).reshape(-1, 7), "trajectory wrist poses")
+    Q = np.asarray(qs, dtype=float)
+    if Q.ndim == 1 and n_joints == 0:
+        Q = Q.reshape(-1, 0)
+    if Q.ndim != 2 or Q.shape != (len(P), n_joints) or not np.all(np.isfinite(Q)):
+        raise ValidationError(
+            f"trajectory joint vectors must be finite with shape ({len(P)}, {n_joints}) "
+            f"(one per waypoint, in hand.joint_names order); got {Q.shape}"
+        )
+    if len(P) < 1:
+        raise ValidationError("trajectory needs at least one waypoint")
+    return P, Q
+
+
+def interpolate_pose(a: Pose, b: Pose, s: float) -> Pose:
+    """Pose ``(7,)`` a fraction ``s`` of the way from ``a`` to ``b`` (linear in
+    translation, slerp in rotation)."""
+    r = Slerp([0.0, 1.0], Rotation.from_quat([a[3:], b[3:]]))([s])
+    return np.concatenate([(1 - s) * a[:3] + s * b[:3], r.as_quat()[0]])
+
+
+def segment(a: Pose, b: Pose, speed: float, ang_speed: float, timestep: float
+            ) -> tuple[list[Pose], float]:
+    """Poses from ``a`` to ``b``, one per ``timestep``, at ``speed`` m/s and
+    ``ang_speed`` rad/s (whichever is slower), and the duration (s)."""
+    dist = float(np.linalg.norm(b[:3] - a[:3]))
+    ang = float(quat_angle(a[3:], b[3:]))
+    duration = max(dist / speed, ang / ang_speed, timestep)
+    n = max(2, int(math.ceil(duration / timestep)) + 1)
+    return [interpolate_pose(a, b, s) for s in np.linspace(0.0, 1.0, n)], duration
+
+
+def _track_penetration(backend: SimulationBackend, track: dict[str, float]) -> None:
+    h = backend.hand
+    if h is None:
+        return
+    c = backend.contacts(h.body)
+    if len(c):
+        track["max_penetration"] = max(track["max_penetration"], float(c[:, 3].max()))
+
+
+def follow(backend: SimulationBackend, poses: list[Pose] | np.ndarray, q_from: np.ndarray,
+           q_to: np.ndarray, duration: float, track: dict[str, float], every: int = 8) -> None:
+    """Move the hand targets along ``poses`` (one per step, for ``duration`` s) and the
+    joint targets linearly from ``q_from`` to ``q_to``; the deepest hand penetration is
+    kept in ``track["max_penetration"]`` (checked every ``every`` steps)."""
+    n = max(1, int(math.ceil(duration / backend.timestep)))
+    P = np.asarray(poses, dtype=float)
+    for k in range(n):
+        s = (k + 1) / n
+        pose = P[min(len(P) - 1, int(round(s * (len(P) - 1))))]
+        backend.set_hand_target(pose, (1 - s) * q_from + s * q_to)
+        backend.step(1)
+        if k % every == every - 1 or k == n - 1:
+            _track_penetration(backend, track)
+
+
+def _check_finite(backend: SimulationBackend, what: str) -> None:
+    for oid in backend.object_ids:
+        if not np.all(np.isfinite(backend.get_object_pose(oid))):
+            raise BackendError(f"simulation exploded during {what}: object {oid} pose is NaN")
+    if backend.hand is not None and not np.all(np.isfinite(backend.get_hand_pose())):
+        raise BackendError(f"simulation exploded during {what}: the hand pose is NaN")
+
+
+def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
+                  lift_height: float = 0.2, hold_s: float = 2.0, object_id: int | None = None,
+                  reach_speed: float = 0.2, close_s: float = 0.6,
+                  lift_speed: float = 0.2) -> GraspOutcome:
+    """Execute a grasp: reach, close, lift and hold (thesis section 5.6).
+
+    Parameters
+    ----------
+    backend : SimulationBackend
+        A scene with a hand loaded (:meth:`~SimulationBackend.load_hand`).
+    trajectory : list of (pose (7,), q (n_joints,)) or (poses (W, 7), qs (W, n_joints))
+        Reach waypoints of the hand root (wrist) in the world frame and the joint
+        vector at each; the hand is placed at the first and driven through the rest
+        at ``reach_speed`` m/s (1 rad/s in rotation).
+    q_close : array of shape (n_joints,)
+        Joint targets of the closed hand; the fingers are driven there with position
+        control and the URDF effort limits for ``close_s`` seconds (they stop on
+        the object).
+    lift_height : float, default 0.2
+        The wrist rises this much (m) at ``lift_speed``, then holds ``hold_s`` s.
+    object_id : int, optional
+        Object to lift (default: the only loaded object).
+
+    Returns
+    -------
+    GraspOutcome
+    """
+    t0 = time.perf_counter()
+    h = backend.hand
+    if h is None:
+        raise BackendError("execute_grasp needs a hand: call load_hand(urdf_path, pose) first")
+    if object_id is None:
+        if len(backend.object_ids) != 1:
+            raise BackendError(
+                f"execute_grasp needs object_id when {len(backend.object_ids)} objects "
+                "are loaded"
+            )
+        object_id = backend.object_ids[0]
+    n = len(h.joint_names)
+    P, Q = as_waypoints(trajectory, n)
+    qc = np.asarray(q_close, dtype=float).reshape(-1)
+    if qc.shape != (n,) or not np.all(np.isfinite(qc)):
+        raise ValidationError(f"q_close must be {n} finite joint values; got shape {qc.shape}")
+    if not (lift_height > 0 and hold_s >= 0):
+        raise ValidationError(
+            f"lift_height must be > 0 and hold_s >= 0; got {lift_height}, {hold_s}"
+        )
+    dt = backend.timestep
+    track = {"max_penetration": 0.0}
+    steps0 = backend.n_steps
+    z0 = float(backend.get_object_pose(object_id)[2])
+    backend.set_hand_pose(P[0])
+    backend.set_hand_configuration(Q[0])
+    _track_penetration(backend, track)
+    for i in range(1, len(P)):  # reach
+        poses, dur = segment(P[i - 1], P[i], reach_speed, 1.0, dt)
+        follow(backend, poses, Q[i - 1], Q[i], dur, track)
+    _check_finite(backend, "the reach")
+    wrist = P[-1]
+    follow(backend, [wrist], Q[-1], qc, close_s * 0.5, track)  # close ...
+    follow(backend, [wrist], qc, qc, close_s * 0.5, track)  # ... and settle the grip
+    _check_finite(backend, "closing")
+    n_closed = len(backend.contacts(h.body, object_id))
+    rel_closed = compose(inverse(backend.get_hand_pose()), backend.get_object_pose(object_id))
+    up = wrist.copy()
+    up[2] += lift_height
+    poses, dur = segment(wrist, up, lift_speed, 1.0, dt)
+    follow(backend, poses, qc, qc, dur, track)  # lift
+    follow(backend, [up], qc, qc, hold_s, track, every=16)  # hold
+    _check_finite(backend, "the lift")
+    obj = backend.get_object_pose(object_id)
+    c_end = backend.contacts(h.body, object_id)
+    n_end = len(c_end)
+    rel_end = compose(inverse(backend.get_hand_pose()), obj)
+    lifted = float(obj[2]) - z0
+    slip = float(np.linalg.norm(rel_end[:3] - rel_closed[:3]))
+    if n_closed == 0:
+        reason = "the hand did not touch the object after closing"
+    elif n_end == 0:
+        reason = "the object fell out of the hand"
+    elif lifted < 0.5 * lift_height:
+        reason = f"the object rose only {lifted:.3f} m of {lift_height:.3f} m"
+    else:
+        reason = ""
+    n_steps = backend.n_steps - steps0
+    return GraspOutcome(
+        success=reason == "", lift_height_achieved=lifted, n_contacts_closed=n_closed,
+        n_contacts_end=n_end, slip=slip, max_penetration=track["max_penetration"],
+        reason=reason, sim_time_s=n_steps * dt,
+        wall_time_s=time.perf_counter() - t0, final_object_pose=[float(x) for x in obj],
+        contacts_end=[[float(x) for x in row] for row in c_end],
+    )
+
+
+def grasp_trial(backend: SimulationBackend, spec: ObjectSpec, hand: Any, trajectory: Any,
+                q_close: Any, **kwargs: Any) -> GraspOutcome:
+    """One campaign trial: empty the scene, place ``spec`` at its rest pose, load
+    ``hand`` (URDF path or hand component) at the first waypoint and
+    :func:`execute_grasp` (``kwargs`` go there).
+
+    A :class:`BackendError` (missing or collision-less object file, exploding
+    simulation) does not propagate: it becomes a failed outcome with
+    ``error=True`` and the message as ``reason``, so a campaign records the trial
+    and goes on. Invalid arguments (``ValidationError``) still raise.
+    """
+    t0 = time.perf_counter()
+    try:
+        backend.reset()
+        backend.load_object(spec)
+        names = None
+        if hasattr(hand, "joint_names"):
+            names = list(hand.joint_names)
+        P, _ = as_waypoints(trajectory, len(names) if names is not None else
+                            np.asarray(q_close).reshape(-1).shape[0])
+        backend.load_hand(hand, P[0], names)
+        return execute_grasp(backend, trajectory, q_close, **kwargs)
+    except BackendError as exc:
+        return GraspOutcome(
+            success=False, lift_height_achieved=0.0, n_contacts_closed=0,
+            n_contacts_end=0, slip=0.0, max_penetration=0.0, reason=str(exc),
+            wall_time_s=time.perf_counter() - t0, error=True,
+        )
