@@ -18,9 +18,9 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 import mantra
+from mantra.geometry.primitives import box_cloud, cylinder_cloud
 from mantra.grasp.demo_builder import approach_demonstration, top_down_demonstration
 from mantra.grasp.demonstration import load_demonstration
-from mantra.grasp.primitives import box_cloud, cylinder_cloud
 
 OUT = Path(__file__).resolve().parents[1] / "framework" / "grasp" / "demos"
 

@@ -7,7 +7,7 @@ import pytest
 
 from helpers import run_cli
 from mantra.geometry.pointcloud import save_point_cloud_npz
-from mantra.grasp.primitives import box_cloud
+from mantra.geometry.primitives import box_cloud
 
 
 @pytest.fixture(scope="module")

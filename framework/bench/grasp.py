@@ -38,9 +38,9 @@ def _run_once(model, om, hand, cfg, seed):
 
 def run(quick: bool = False) -> dict[str, float]:
     from mantra import registry
+    from mantra.geometry.primitives import cylinder_cloud
     from mantra.grasp.contact_model import as_object_model, learn
     from mantra.grasp.demonstration import bundled_demo
-    from mantra.grasp.primitives import cylinder_cloud
     from mantra.grasp.synthesis import SynthesisConfig
 
     demo = bundled_demo("wsg50_box")
@@ -64,7 +64,7 @@ def run(quick: bool = False) -> dict[str, float]:
             out["candidates_per_s"] = best["n_evaluated"] / (
                 best["sampling_ranking_s"] + best["optimisation_s"])
     out["gmm_vs_kde_speedup"] = out["kde_total_s"] / out["gmm_total_s"]
-    from mantra.grasp.object_sdf import depth_grid
+    from mantra.geometry.object_sdf import depth_grid
 
     out["depth_grid_s"] = best_time(lambda: depth_grid(om.points, om.normals), repeat=repeat)
     # raw batched scoring throughput of the GMM product of experts (one batch of 2000)

@@ -48,7 +48,7 @@ def close_to_contact(grasps: GraspBatch, context: ExpertContext, tolerance: floa
     GraspBatch with the same wrist poses and closed joints.
     """
     from mantra import registry
-    from mantra.grasp.hand_surface import surface_links
+    from mantra.geometry.hand_surface import surface_links
 
     hand = context.hand
     hc = context.query.grasp_model.hand_configuration

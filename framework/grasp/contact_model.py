@@ -304,7 +304,7 @@ def contact_data(hand: Any, object_model: Any, wrist_pose: np.ndarray, joints: n
     """
     from scipy.spatial import cKDTree
 
-    from mantra.grasp.hand_surface import link_surface, world_link_poses
+    from mantra.geometry.hand_surface import link_surface, world_link_poses
 
     links = list(hand.contact_links)
     surf = link_surface(hand, links, n_per_link=n_surface)

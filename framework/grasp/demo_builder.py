@@ -98,7 +98,7 @@ def adaptive_close(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np
     collision = registry.create("expert", "collision", {"n_per_link": 96})
     cloud = _Cloud(np.asarray(points, float), np.asarray(normals, float))
     ctx = ExpertContext(hand=hand, object_model=cloud)
-    from mantra.grasp.hand_surface import link_surface
+    from mantra.geometry.hand_surface import link_surface
 
     links = link_surface(hand, None, n_per_link=96).links
     moves = _ancestor_joints(hand)

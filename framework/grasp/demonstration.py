@@ -341,7 +341,7 @@ def validate_demonstration(demo: Demonstration, hand: Any,
             f"its limits [{lim[j, 0]:.6g}, {lim[j, 1]:.6g}]; fix the joint value or the hand")
     from scipy.spatial import cKDTree
 
-    from mantra.grasp.hand_surface import world_link_surfaces
+    from mantra.geometry.hand_surface import world_link_surfaces
 
     surf = world_link_surfaces(hand, demo.grasp_wrist_pose, demo.grasp_joints)
     tree = cKDTree(demo.points)

@@ -33,7 +33,7 @@ def plot_grasps(path: str | Path, object_model: Any, grasp_model: Any, grasps: l
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from mantra.grasp.hand_surface import link_surface, world_link_poses
+    from mantra.geometry.hand_surface import link_surface, world_link_poses
 
     P = np.asarray(object_model.points, dtype=float)
     F = np.asarray(object_model.features, dtype=float)

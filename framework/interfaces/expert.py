@@ -41,7 +41,7 @@ class GraspBatch:
     def world_link_poses(self, hand: Any) -> np.ndarray:
         """``fk(h)`` (eq. 5.16), ``(B, n_links, 7)``; computed once and cached."""
         if self.link_poses is None:
-            from mantra.grasp.hand_surface import world_link_poses
+            from mantra.geometry.hand_surface import world_link_poses
 
             self.link_poses = world_link_poses(hand, self.wrist_poses, self.joints)
         return self.link_poses

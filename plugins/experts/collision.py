@@ -3,7 +3,7 @@
 Every hand link is represented by points sampled on its collision geometry (meshes
 included). With ``method="sdf"`` (default) the depth of each such point inside the object
 is read from a penetration-depth grid of the cloud built once per object
-(:mod:`mantra.grasp.object_sdf`: the distance behind the tangent planes of the nearest
+(:mod:`mantra.geometry.object_sdf`: the distance behind the tangent planes of the nearest
 cloud points, trilinearly interpolated), so scoring a batch is a few array lookups.
 
 With ``method="points"`` two KD-tree tests are used instead, the deeper one counting per
@@ -95,7 +95,7 @@ class CollisionExpert(BaseExpert):
 
     def penetration(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
         """Deepest penetration (m) of each link with geometry, ``(B, n_links_with_geometry)``."""
-        from mantra.grasp.hand_surface import (
+        from mantra.geometry.hand_surface import (
             link_primitives,
             link_surface,
             primitive_penetration,
@@ -110,7 +110,7 @@ class CollisionExpert(BaseExpert):
         tree, P, N = self._cloud(obj)
         if self.params.method == "sdf":
             if self._grid is None:
-                from mantra.grasp.object_sdf import cached_depth_grid
+                from mantra.geometry.object_sdf import cached_depth_grid
 
                 self._grid = cached_depth_grid(P, N, tree, self.params.resolution,
                                                self.params.n_neighbours)

@@ -103,7 +103,7 @@ class ForceClosureExpert(BaseExpert):
         """The epsilon metric of each grasp, ``(B,)`` (>= 0)."""
         from scipy.spatial import cKDTree
 
-        from mantra.grasp.hand_surface import link_surface
+        from mantra.geometry.hand_surface import link_surface
 
         hand = context.require("hand", self.name)
         obj = context.require("object_model", self.name)

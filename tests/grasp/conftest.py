@@ -28,7 +28,7 @@ def _min_distances(hand, grasp, points, links):
     """Closest distance (m) of each link's surface to the cloud at a grasp."""
     from scipy.spatial import cKDTree
 
-    from mantra.grasp.hand_surface import world_link_surfaces
+    from mantra.geometry.hand_surface import world_link_surfaces
 
     tree = cKDTree(points)
     surf = world_link_surfaces(hand, grasp.wrist_pose, grasp.joints, links=links)

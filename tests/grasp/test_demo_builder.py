@@ -5,14 +5,14 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import mantra
+from mantra.geometry.hand_surface import link_surface
+from mantra.geometry.primitives import box_cloud, cylinder_cloud
 from mantra.grasp.demo_builder import (
     adaptive_close,
     approach_demonstration,
     close_hand,
     top_down_demonstration,
 )
-from mantra.grasp.hand_surface import link_surface
-from mantra.grasp.primitives import box_cloud, cylinder_cloud
 from mantra.interfaces.expert import ExpertContext, GraspBatch
 
 

@@ -60,8 +60,8 @@ def test_bundled_demo_lifts_its_object(name, tmp_path):
 
 @pytest.mark.sim
 def test_synthesised_wsg50_grasp_lifts_a_novel_box(tmp_path, wsg_model_gmm, wsg50):
+    from mantra.geometry.primitives import box_cloud
     from mantra.grasp import as_object_model, synthesize
-    from mantra.grasp.primitives import box_cloud
     from mantra.interfaces.backend import ObjectSpec
 
     P, N = box_cloud((0.06, 0.05, 0.10), rng=3)

@@ -5,6 +5,7 @@ import pytest
 
 import mantra
 from mantra.errors import ValidationError
+from mantra.geometry.primitives import box_cloud, cylinder_cloud, sphere_cloud
 from mantra.grasp import (
     OnlineSynthesizer,
     ProductOfExperts,
@@ -15,7 +16,6 @@ from mantra.grasp import (
     save_grasps,
     synthesize,
 )
-from mantra.grasp.primitives import box_cloud, cylinder_cloud, sphere_cloud
 from mantra.interfaces.expert import ExpertContext, GraspBatch
 
 SHAPES = {

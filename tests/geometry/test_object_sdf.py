@@ -2,8 +2,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mantra.grasp.object_sdf import cached_depth_grid, depth_grid
-from mantra.grasp.primitives import box_cloud, sphere_cloud
+from mantra.geometry.object_sdf import cached_depth_grid, depth_grid
+from mantra.geometry.primitives import box_cloud, sphere_cloud
 
 BOX = box_cloud((0.06, 0.08, 0.10), n=4000, rng=0)
 GRID = depth_grid(*BOX)
