@@ -57,7 +57,7 @@ def _pybullet_ik(arm, targets: np.ndarray) -> tuple[float, float]:
 
     import pybullet as pb
 
-    from mantra.kinematics.ik import quat_to_matrix, rotation_error
+    from mantra.geometry.so3 import quat_to_matrix, rotation_error
     from mantra.kinematics.pybullet_oracle import PybulletFK
 
     with PybulletFK(arm.urdf_path, arm.joint_names, [arm.flange_link]) as oracle:

@@ -2,7 +2,9 @@
 
 Every function takes batch-first arrays ``(N, 7)`` and also accepts a single pose
 ``(7,)``, returning the same rank it was given (the forgiving API over the batched one).
-Rotations go through :class:`scipy.spatial.transform.Rotation`.
+Rotations go through :class:`scipy.spatial.transform.Rotation`; the vectorised quaternion
+kernels of the hot paths (products, matrices, tangent charts) are in
+:mod:`mantra.geometry.so3`, and the log/exp maps here are its forgiving front end.
 
 The quaternion log/exp maps of eq. 5.2-5.3 use the *half-angle* convention: for a
 rotation of angle ``theta`` about unit axis ``n``, ``log(q) = (theta / 2) n``. Eq. 5.3 as
@@ -18,6 +20,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from mantra.errors import ValidationError
+from mantra.geometry.so3 import chart_exp, chart_log, matrix_to_quaternion
 
 
 def _promote(x: np.ndarray, width: int, what: str) -> tuple[np.ndarray, bool]:
@@ -122,22 +125,21 @@ def transform_points(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 
 def log_map(q: np.ndarray) -> np.ndarray:
-    """Quaternion log map, eq. 5.2 (half-angle): ``(N, 4) -> (N, 3)``, ``|w| <= pi/2``."""
+    """Quaternion log map, eq. 5.2 (half-angle): ``(N, 4) -> (N, 3)``, ``|w| <= pi/2``.
+
+    The forgiving front end of :func:`mantra.geometry.so3.chart_log` (accepts one
+    quaternion, normalises).
+    """
     Q, s = _promote(q, 4, "quaternions")
-    w = 0.5 * Rotation.from_quat(Q).as_rotvec()  # as_rotvec picks the angle in [0, pi]
+    w, _ = chart_log(Q / np.linalg.norm(Q, axis=1, keepdims=True))
     return w[0] if s else w
 
 
 def exp_map(w: np.ndarray) -> np.ndarray:
     """Quaternion exp map, eq. 5.3 (corrected): ``(N, 3) -> (N, 4)`` unit, ``qw >= 0``
-    for ``|w| <= pi/2``."""
+    for ``|w| <= pi/2``. The forgiving front end of :func:`mantra.geometry.so3.chart_exp`."""
     W, s = _promote(w, 3, "tangent vectors")
-    theta = np.linalg.norm(W, axis=1, keepdims=True)
-    axis = np.divide(W, theta, out=np.zeros_like(W), where=theta > 1e-12)
-    # sin(|w|) w / |w| -> w as |w| -> 0; use the series for tiny angles
-    vec = np.where(theta > 1e-8, np.sin(theta) * axis, W)
-    q = np.concatenate([vec, np.cos(theta)], axis=1)
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    q = chart_exp(W)
     return q[0] if s else q
 
 
@@ -172,6 +174,14 @@ def from_matrix(T: np.ndarray) -> np.ndarray:
         raise ValidationError(f"matrices must have shape (N, 4, 4) or (4, 4); got {np.shape(T)}")
     out = np.concatenate([M[:, :3, 3], Rotation.from_matrix(M[:, :3, :3]).as_quat()], axis=1)
     return out[0] if single else out
+
+
+def matrices_to_poses(T: np.ndarray) -> np.ndarray:
+    """Homogeneous transforms ``(..., 4, 4)`` to poses ``(..., 7)`` with ``qw >= 0``.
+
+    The numpy fast path (no scipy objects) used on FK batches; any leading shape.
+    """
+    return np.concatenate([T[..., :3, 3], matrix_to_quaternion(T[..., :3, :3])], axis=-1)
 
 
 def random_poses(n: int, rng: np.random.Generator | int | None = None,

@@ -17,7 +17,7 @@ Example::
 
 from mantra.kinematics.arm import Arm, TrajectoryReachability
 from mantra.kinematics.ik import IKResult, solve_ik
-from mantra.kinematics.tree import KinematicTree, matrices_to_poses, matrix_to_quaternion
+from mantra.kinematics.tree import KinematicTree
 from mantra.kinematics.urdf import (
     Geometry,
     Joint,
@@ -31,6 +31,6 @@ from mantra.kinematics.urdf import (
 
 __all__ = [
     "Arm", "Geometry", "IKResult", "Joint", "KinematicTree", "Link", "TrajectoryReachability",
-    "URDFModel", "matrices_to_poses", "matrix_to_quaternion", "parse_urdf", "parse_urdf_string",
+    "URDFModel", "parse_urdf", "parse_urdf_string",
     "resolve_package_uri", "solve_ik", "write_urdf",
 ]

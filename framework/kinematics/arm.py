@@ -14,8 +14,10 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import KinematicsError
-from mantra.kinematics.ik import IKResult, quat_to_matrix, solve_ik
-from mantra.kinematics.tree import KinematicTree, matrices_to_poses
+from mantra.geometry.se3 import matrices_to_poses
+from mantra.geometry.so3 import quat_to_matrix
+from mantra.kinematics.ik import IKResult, solve_ik
+from mantra.kinematics.tree import KinematicTree
 from mantra.kinematics.urdf import parse_urdf
 
 #: arms shipped with pybullet_data: (relative URDF path, flange link)

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import KinematicsError
+from mantra.geometry.so3 import quat_to_matrix, rotation_error
 from mantra.kinematics.tree import KinematicTree
 
 #: random restarts tried per failed target in one batch
@@ -45,41 +46,6 @@ class IKResult:
     position_error: np.ndarray
     rotation_error: np.ndarray
     iterations: int
-
-
-def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
-    """Unit quaternions ``(..., 4)`` ``[qx, qy, qz, qw]`` to rotation matrices ``(..., 3, 3)``."""
-    x, y, z, w = (quat[..., i] for i in range(4))
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
-
-
-def rotation_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """Rotation vector ``(B, 3)`` of ``R_d R^T`` (world-frame angular error)."""
-    E = R_d @ np.swapaxes(R, -1, -2)
-    cos = np.clip((np.trace(E, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
-    ang = np.arccos(cos)
-    v = np.stack([E[..., 2, 1] - E[..., 1, 2], E[..., 0, 2] - E[..., 2, 0],
-                  E[..., 1, 0] - E[..., 0, 1]], -1)
-    s = np.sin(ang)
-    small = s < 1e-6
-    scale = np.where(small, 0.5, ang / (2.0 * np.where(small, 1.0, s)))
-    w = v * scale[..., None]
-    # near pi: axis from the symmetric part
-    near_pi = (ang > np.pi - 1e-3)
-    if np.any(near_pi):
-        Ep = E[near_pi]
-        Bm = (Ep + np.swapaxes(Ep, -1, -2)) / 2.0 - np.eye(3) * ((np.trace(Ep, axis1=-2, axis2=-1)[:, None, None] - 1) / 2)
-        k = np.argmax(np.diagonal(Bm, axis1=-2, axis2=-1), axis=-1)
-        axis = Bm[np.arange(len(Bm)), k]
-        axis = axis / np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-12)
-        sign = np.sign(np.sum(axis * v[near_pi], -1, keepdims=True))
-        sign[sign == 0] = 1.0
-        w[near_pi] = axis * sign * ang[near_pi][:, None]
-    return w
 
 
 def solve_ik(tree: KinematicTree, link: str, targets: Any, q0: Any | None = None, *,

@@ -17,73 +17,16 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import KinematicsError
+from mantra.geometry.so3 import (
+    matrix_to_quaternion,
+    quat_multiply_soa,
+    quat_rotate_soa,
+    quat_to_matrix,
+)
 from mantra.kinematics.urdf import MOVABLE_TYPES, URDFModel
-
-
-def matrix_to_quaternion(R: np.ndarray) -> np.ndarray:
-    """Rotation matrices ``(..., 3, 3)`` to quaternions ``(..., 4)`` ``[qx, qy, qz, qw]``, qw >= 0.
-
-    Vectorised Shepperd method: pick, per matrix, the largest of ``(qw, qx, qy, qz)`` to
-    divide by, so no branch is ill-conditioned. Written out here (not through scipy)
-    because FK converts ``B x n_links`` matrices per call and scipy's per-object overhead
-    dominated the batch time.
-    """
-    m00, m01, m02 = R[..., 0, 0], R[..., 0, 1], R[..., 0, 2]
-    m10, m11, m12 = R[..., 1, 0], R[..., 1, 1], R[..., 1, 2]
-    m20, m21, m22 = R[..., 2, 0], R[..., 2, 1], R[..., 2, 2]
-    tr = m00 + m11 + m22
-    cand = np.stack([tr, m00, m11, m22], axis=-1)
-    k = np.argmax(cand, axis=-1)
-    q = np.empty(R.shape[:-2] + (4,))
-    # case qw largest
-    s = np.sqrt(np.maximum(1.0 + tr, 1e-300)) * 2.0
-    qw = np.stack([(m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s, 0.25 * s], -1)
-    s = np.sqrt(np.maximum(1.0 + m00 - m11 - m22, 1e-300)) * 2.0
-    qx = np.stack([0.25 * s, (m01 + m10) / s, (m02 + m20) / s, (m21 - m12) / s], -1)
-    s = np.sqrt(np.maximum(1.0 + m11 - m00 - m22, 1e-300)) * 2.0
-    qy = np.stack([(m01 + m10) / s, 0.25 * s, (m12 + m21) / s, (m02 - m20) / s], -1)
-    s = np.sqrt(np.maximum(1.0 + m22 - m00 - m11, 1e-300)) * 2.0
-    qz = np.stack([(m02 + m20) / s, (m12 + m21) / s, 0.25 * s, (m10 - m01) / s], -1)
-    q = np.where((k == 0)[..., None], qw, np.where((k == 1)[..., None], qx,
-                 np.where((k == 2)[..., None], qy, qz)))
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    return np.where(q[..., 3:4] < 0, -q, q)
-
 
 #: configurations per FK chunk (keeps the working set of a level within the caches)
 _CHUNK = 512
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """Hamilton product of quaternions stored component-first ``(4, ...)`` ``[x, y, z, w]``."""
-    x1, y1, z1, w1 = a[0], a[1], a[2], a[3]
-    x2, y2, z2, w2 = b[0], b[1], b[2], b[3]
-    if out is None:
-        out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[0] = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
-    out[1] = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
-    out[2] = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
-    out[3] = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
-    return out
-
-
-def _quat_rotate(q: np.ndarray, v: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """Rotate vectors ``v (3, ...)`` by unit quaternions ``q (4, ...)``: ``v + w t + q_v x t``."""
-    x, y, z, w = q[0], q[1], q[2], q[3]
-    tx = 2.0 * (y * v[2] - z * v[1])
-    ty = 2.0 * (z * v[0] - x * v[2])
-    tz = 2.0 * (x * v[1] - y * v[0])
-    if out is None:
-        out = np.empty((3,) + np.broadcast_shapes(q.shape[1:], v.shape[1:]))
-    out[0] = v[0] + w * tx + y * tz - z * ty
-    out[1] = v[1] + w * ty + z * tx - x * tz
-    out[2] = v[2] + w * tz + x * ty - y * tx
-    return out
-
-
-def matrices_to_poses(T: np.ndarray) -> np.ndarray:
-    """Homogeneous transforms ``(..., 4, 4)`` to poses ``(..., 7)`` ``[t, qx, qy, qz, qw]``."""
-    return np.concatenate([T[..., :3, 3], matrix_to_quaternion(T[..., :3, :3])], axis=-1)
 
 
 class KinematicTree:
@@ -170,7 +113,7 @@ class KinematicTree:
         q0 = matrix_to_quaternion(R0)  # (nl, 4)
         self._q0 = np.ascontiguousarray(q0.T)  # (4, nl)
         ax = np.concatenate([self._axis[self._rev], np.zeros((len(self._rev), 1))], 1)
-        self._q0a = _quat_mul(q0[self._rev].T, ax.T)  # (4, n_rev)
+        self._q0a = quat_multiply_soa(q0[self._rev].T, ax.T)  # (4, n_rev)
         # ancestors: joint column c moves link l
         anc = np.zeros((nl, nj), dtype=bool)
         for k in range(1, nl):
@@ -295,8 +238,8 @@ class KinematicTree:
                 Qp, pp = self._Qs[:, par, None], self._ps[:, par, None]
             else:
                 Qp, pp = Q[:, par], p[:, par]
-            _quat_mul(Qp, Ql[:, sl], out=Q[:, sl])
-            _quat_rotate(Qp, pl[:, sl], out=p[:, sl])
+            quat_multiply_soa(Qp, Ql[:, sl], out=Q[:, sl])
+            quat_rotate_soa(Qp, pl[:, sl], out=p[:, sl])
             p[:, sl] += pp
         return Q, p
 
@@ -313,17 +256,8 @@ class KinematicTree:
         T : array of shape (B, n_links, 4, 4)
         """
         Q, p = self._fk_quat_soa(q)
-        x, y, z, w = Q
         T = np.zeros((q.shape[0], self.n_links, 4, 4))
-        T[..., 0, 0] = (1 - 2 * (y * y + z * z)).T
-        T[..., 0, 1] = (2 * (x * y - z * w)).T
-        T[..., 0, 2] = (2 * (x * z + y * w)).T
-        T[..., 1, 0] = (2 * (x * y + z * w)).T
-        T[..., 1, 1] = (1 - 2 * (x * x + z * z)).T
-        T[..., 1, 2] = (2 * (y * z - x * w)).T
-        T[..., 2, 0] = (2 * (x * z - y * w)).T
-        T[..., 2, 1] = (2 * (y * z + x * w)).T
-        T[..., 2, 2] = (1 - 2 * (x * x + y * y)).T
+        quat_to_matrix(Q.transpose(2, 1, 0), out=T[..., :3, :3])
         T[..., :3, 3] = p.transpose(2, 1, 0)
         T[..., 3, 3] = 1.0
         return T

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import ModelFileError, NotFittedError, ValidationError
-from mantra.interfaces.density import chart_exp, chart_log, quat_conjugate, quat_multiply
+from mantra.geometry.so3 import chart_exp, chart_log, mean_rotation, quat_conjugate, quat_multiply
 from mantra.testing.checks import register_check
 
 
@@ -71,8 +71,6 @@ class _Proposal:
         E = np.concatenate([X[:, :3], X[:, 7:]], axis=1) if pose else X
         self.mu, self.sd = E.mean(0), widen * E.std(0) + 1e-9
         if pose:
-            from mantra.interfaces.density import mean_rotation
-
             self.q0 = mean_rotation(X[:, 3:7])
             w, _ = chart_log(quat_multiply(quat_conjugate(self.q0)[None], X[:, 3:7]))
             self.sw = widen * np.sqrt(np.mean(w**2)) + 1e-6

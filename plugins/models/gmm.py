@@ -36,18 +36,20 @@ from scipy.linalg import solve_triangular
 
 from mantra import Params, hookimpl
 from mantra.errors import ConvergenceWarning, ValidationError
+from mantra.geometry.so3 import (
+    chart_exp,
+    chart_log,
+    left_multiplication_matrix,
+    mean_rotation,
+    quat_multiply,
+)
 from mantra.interfaces.density import (
     BaseDensity,
     as_rng,
-    chart_exp,
-    chart_log,
     check_data,
     check_fit_data,
-    left_multiplication_matrix,
     load_npz,
-    mean_rotation,
     param_error,
-    quat_multiply,
     save_npz,
 )
 

@@ -25,6 +25,7 @@ from scipy.special import ive
 
 from mantra import Params, hookimpl
 from mantra.errors import ModelFileError
+from mantra.geometry.so3 import mean_rotation, quat_multiply
 from mantra.interfaces.density import (
     BaseDensity,
     as_rng,
@@ -32,9 +33,7 @@ from mantra.interfaces.density import (
     check_fit_data,
     check_weights,
     load_npz,
-    mean_rotation,
     param_error,
-    quat_multiply,
     save_npz,
 )
 

@@ -5,9 +5,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mantra.kinematics import KinematicTree, matrix_to_quaternion, parse_urdf
+from mantra.geometry.se3 import matrices_to_poses
+from mantra.geometry.so3 import matrix_to_quaternion, quat_to_matrix
+from mantra.kinematics import KinematicTree, parse_urdf
 from mantra.kinematics.arm import Arm
-from mantra.kinematics.ik import quat_to_matrix
 
 ARM = Arm.from_pybullet_data("kuka_iiwa")
 TREE = ARM.tree
@@ -85,7 +86,6 @@ def test_arm_parses_even_without_meshes(tmp_path):
 
 def test_link_matrices_agree_with_poses_across_chunks():
     import mantra
-    from mantra.kinematics import matrices_to_poses
 
     hand = mantra.registry.get("hand", "dlr_hit2")()
     q = hand.sample_configurations(2100, 5)  # more than one FK chunk
@@ -101,7 +101,6 @@ def test_hand_fk_matches_yourdfpy(name):
     synergy map (which honours the mimic relations).
     """
     import mantra
-    from mantra.kinematics.tree import matrices_to_poses
 
     yourdfpy = pytest.importorskip("yourdfpy")
     hand = mantra.registry.get("hand", name)()

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from mantra.errors import KinematicsError
+from mantra.geometry.so3 import quat_to_matrix
 from mantra.kinematics.arm import Arm, pose_to_matrix
-from mantra.kinematics.ik import quat_to_matrix, solve_ik
+from mantra.kinematics.ik import solve_ik
 from mantra.motion import reach_trajectory, trajectory_arrays
 
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import mantra
 from mantra.errors import ConvergenceWarning, ValidationError
-from mantra.interfaces.density import chart_exp, quat_multiply
+from mantra.geometry.so3 import chart_exp, quat_multiply
 from mantra.plugins.models.gmm import GMMDensity
 from mantra.testing import parametrize_with_checks
 from mantra.testing.density_checks import synthetic_contacts

@@ -10,7 +10,7 @@ from scipy import integrate
 from scipy.special import ive
 
 import mantra
-from mantra.interfaces.density import chart_exp
+from mantra.geometry.so3 import chart_exp
 from mantra.plugins.models.gmm import GMMDensity
 from mantra.plugins.models.kde import KDEDensity, log_vmf_antipodal, sample_vmf_s3
 from mantra.testing import parametrize_with_checks
