@@ -11,5 +11,6 @@ experts:
   - {name: collision, params: {table_height: 0.0}}
   - {name: force_closure}
   - {name: kinematic_feasibility, params: {arm: kuka_iiwa, base_pose: [-0.55, 0, 0, 0, 0, 0, 1]}}
-synthesis: {n_candidates: 200, n_optimised: 10, annealing_iterations: 100}
+# n_query_samples: 1000 is what this config has always used (the old pipeline default)
+synthesis: {n_candidates: 200, n_results: 10, n_iterations: 100, n_query_samples: 1000}
 demonstrations: [framework/grasp/demos/wsg50_box.yaml, framework/grasp/demos/wsg50_box_wide.yaml]

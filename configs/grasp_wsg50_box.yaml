@@ -10,13 +10,14 @@ experts:
   - {name: contact_query}
   - {name: hand_configuration}
   - {name: collision, params: {table_height: 0.0}}
+# the fields of mantra.grasp.synthesis.SynthesisConfig (`mantra config schema`)
 synthesis:
   n_candidates: 200
-  selection_steps: 1
-  keep_fraction: 0.05
-  n_optimised: 10
-  annealing_iterations: 100
+  selection_steps: [0]
+  keep_fraction: 0.05   # the top 10 of 200 are annealed
+  n_results: 10
+  n_iterations: 100
   initial_temperature: 1.0
   final_temperature: 0.0
-  query_samples: 300
+  n_query_samples: 300
 demonstrations: [framework/grasp/demos/wsg50_box.yaml]

@@ -1,5 +1,10 @@
 """Pipeline configuration: pydantic models, YAML loading, two-phase validation.
 
+This module holds the machinery and the shared pieces (component specs, ``settings``);
+each capability owns its pipeline model and registers it (:func:`register_pipeline`, or
+the ``mantra.pipelines`` entry-point group): ``pipeline: grasp`` is
+:class:`mantra.grasp.pipeline.GraspPipeline`.
+
 Phase 1 (shape) validates the document against the pipeline model (``extra="forbid"``
 everywhere). Phase 2 (resolution) looks up every component name in the registry and
 validates its ``params`` against the component's ``Params``. All problems of both phases
@@ -9,9 +14,10 @@ naming the field (``density.params.n_components``) and what is allowed.
 
 from __future__ import annotations
 
+import importlib.metadata
 import json
 from pathlib import Path
-from typing import Annotated, Any, ClassVar, Literal, Union
+from typing import Annotated, Any, ClassVar, Union
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, TypeAdapter
@@ -19,6 +25,7 @@ from pydantic import ValidationError as PydanticValidationError
 
 from mantra.component import format_pydantic_errors
 from mantra.errors import ConfigError
+from mantra.plugin_manager import load_plugins
 from mantra.registry import Registry
 from mantra.registry import registry as global_registry
 
@@ -73,32 +80,11 @@ class Settings(StrictModel):
     output_dir: str = "runs"
 
 
-class SynthesisSettings(StrictModel):
-    """Offline grasp synthesis (Alg. 7) with the defaults of thesis section 5.6."""
+class PipelineModel(StrictModel):
+    """Base of pipeline config models: a ``pipeline:`` tag (a ``Literal`` in the
+    subclass), the shared ``settings`` and the registry its components resolve in."""
 
-    n_candidates: int = Field(200, ge=1, description="grasps generated before selection")
-    selection_steps: int = Field(1, ge=0)
-    keep_fraction: float = Field(0.05, gt=0, le=1, description="top p of each selection step")
-    n_optimised: int = Field(10, ge=1, description="best candidates refined by annealing")
-    annealing_iterations: int = Field(100, ge=0)
-    initial_temperature: float = Field(1.0, gt=0)
-    final_temperature: float = Field(0.0, ge=0, description="linear decay target")
-    query_samples: int = Field(1000, ge=10, description="samples per query density Q_i")
-
-
-class GraspPipeline(StrictModel):
-    """Learn from a demonstration, synthesise grasps on a new object (chapter 5)."""
-
-    pipeline: Literal["grasp"]
     settings: Settings = Field(default_factory=lambda: Settings())
-    hand: HandSpec
-    density: DensitySpec = Field(default_factory=lambda: DensitySpec(name="gmm"))
-    query_density: DensitySpec | None = Field(
-        None, description="density of the query densities Q_i; default: same as density"
-    )
-    experts: list[ExpertSpec] = Field(default_factory=list)
-    synthesis: SynthesisSettings = Field(default_factory=lambda: SynthesisSettings())
-    demonstrations: list[str] = Field(default_factory=list)
 
     _registry: Registry = PrivateAttr(default=None)  # type: ignore[assignment]
 
@@ -107,14 +93,87 @@ class GraspPipeline(StrictModel):
         return self._registry or global_registry
 
 
-Pipeline = Annotated[Union[GraspPipeline], Field(discriminator="pipeline")]
-_ADAPTER: TypeAdapter[Any] = TypeAdapter(Pipeline)
-PIPELINES = ("grasp",)
+#: pipeline name -> pydantic model of its config (see :func:`register_pipeline`)
+_PIPELINES: dict[str, type[PipelineModel]] = {}
+#: entry-point group through which capabilities declare their pipeline models
+#: (``grasp = "mantra.grasp.pipeline:GraspPipeline"``), as plugins declare components
+PIPELINE_GROUP = "mantra.pipelines"
+_discovered = False
+
+
+def register_pipeline(name: str, model: type[PipelineModel], override: bool = False) -> None:
+    """Make ``pipeline: <name>`` configs validate against ``model``.
+
+    Each capability owns its pipeline model (grasp's is
+    :class:`mantra.grasp.pipeline.GraspPipeline`) and declares it in the
+    ``mantra.pipelines`` entry-point group, or registers it with this function.
+
+    Parameters
+    ----------
+    name : str
+        The value of the config's ``pipeline:`` key.
+    model : subclass of PipelineModel
+        With a field ``pipeline: Literal[name]``.
+    override : bool, default False
+        Replace a model registered under the same name.
+
+    Raises
+    ------
+    ConfigError
+        ``model`` does not fit, or ``name`` is taken and ``override`` is False.
+    """
+    if not (isinstance(model, type) and issubclass(model, PipelineModel)
+            and "pipeline" in model.model_fields):
+        raise ConfigError(
+            f"pipeline {name!r}: {model!r} must subclass mantra.config.PipelineModel and "
+            "have a 'pipeline' field"
+        )
+    fields = model.model_fields
+    if name not in getattr(fields["pipeline"].annotation, "__args__", ()):
+        raise ConfigError(
+            f"pipeline {name!r}: {model.__name__}.pipeline must be Literal[{name!r}]; got "
+            f"{fields['pipeline'].annotation}"
+        )
+    old = _PIPELINES.get(name)
+    if old is not None and old is not model and not override:
+        raise ConfigError(
+            f"pipeline {name!r} is already registered ({old.__module__}.{old.__name__}); "
+            "pass override=True to replace it"
+        )
+    _PIPELINES[name] = model
+
+
+def pipelines() -> dict[str, type[PipelineModel]]:
+    """Registered pipeline models by name (entry points are read on first use)."""
+    global _discovered
+    if not _discovered:
+        _discovered = True
+        for ep in importlib.metadata.entry_points(group=PIPELINE_GROUP):
+            if ep.name in _PIPELINES:
+                continue
+            try:
+                model = ep.load()
+            except Exception as exc:
+                dist = ep.dist.metadata["Name"] if ep.dist else "?"
+                raise ConfigError(
+                    f"pipeline {ep.name!r} ({ep.value}, distribution {dist}) failed to "
+                    f"import: {type(exc).__name__}: {exc}"
+                ) from exc
+            register_pipeline(ep.name, model)
+    return dict(_PIPELINES)
+
+
+def _adapter() -> TypeAdapter[Any]:
+    models = tuple(pipelines().values())
+    if not models:
+        raise ConfigError(f"no pipeline is registered (entry-point group {PIPELINE_GROUP!r} "
+                          "is empty); reinstall mantra")
+    return TypeAdapter(Annotated[Union[models], Field(discriminator="pipeline")])  # type: ignore[valid-type,arg-type]
 
 
 def pipeline_schema() -> dict[str, Any]:
     """JSON Schema of every pipeline config."""
-    return _ADAPTER.json_schema()
+    return _adapter().json_schema()
 
 
 def _read_source(source: Any) -> tuple[dict[str, Any], str | None]:
@@ -198,12 +257,13 @@ def load_pipeline(source: Any, registry: Registry | None = None) -> Any:
     """
     data, where = _read_source(source)
     kind = data.get("pipeline")
-    if kind not in PIPELINES:
-        allowed = ", ".join(repr(p) for p in PIPELINES)
+    models = pipelines()
+    if kind not in models:
+        allowed = ", ".join(repr(p) for p in sorted(models))
         raise ConfigError(f"pipeline: unknown pipeline {kind!r}; allowed: {allowed}",
                           source=where)
     try:
-        model = _ADAPTER.validate_python(data)
+        model = _adapter().validate_python(data)
     except PydanticValidationError as exc:
         problems = [ln.replace(f"{kind}.", "", 1) if ln.startswith(f"{kind}.") else ln
                     for ln in format_pydantic_errors(exc)]
@@ -213,8 +273,6 @@ def load_pipeline(source: Any, registry: Registry | None = None) -> Any:
     reg = registry
     if reg is None:
         if model.settings.disabled_plugins:
-            from mantra.plugin_manager import load_plugins
-
             reg = Registry(autoload=False)
             load_plugins(reg, disabled=model.settings.disabled_plugins, force=True)
         else:
@@ -229,7 +287,7 @@ def load_pipeline(source: Any, registry: Registry | None = None) -> Any:
 def _resolve_partial(data: dict[str, Any], registry: Registry | None) -> list[str]:
     """Resolve the component specs that are shaped correctly, for a complete report."""
     reg = registry or global_registry
-    cls = {"grasp": GraspPipeline}[data["pipeline"]]
+    cls = pipelines()[data["pipeline"]]
     problems = []
     for fname, field in cls.model_fields.items():
         ann = field.annotation

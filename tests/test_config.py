@@ -4,8 +4,9 @@ import pytest
 
 import mantra
 from helpers import run_cli
-from mantra.config import GraspPipeline, pipeline_schema
+from mantra.config import pipeline_schema
 from mantra.errors import ConfigError
+from mantra.grasp.pipeline import GraspPipeline
 
 GOOD = """
 pipeline: grasp

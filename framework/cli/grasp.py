@@ -87,7 +87,6 @@ def register(app: typer.Typer) -> None:
         from mantra import registry
         from mantra.grasp import GraspModel, as_object_model, save_grasps
         from mantra.grasp import synthesize as run_synthesis
-        from mantra.grasp.synthesis import config_from_settings
 
         if (cloud is None) == (sense is None):
             raise ValidationError("give exactly one of --cloud FILE or --sense OBJECT_ID")
@@ -111,7 +110,7 @@ def register(app: typer.Typer) -> None:
             finally:
                 backend.close()
         om = as_object_model(P, normals=N)
-        syn = config_from_settings(cfg.synthesis, cfg.query_density) if cfg else None
+        syn = cfg.synthesis_config() if cfg else None
         experts = list(cfg.experts) if cfg else None
         hand = registry.create("hand", cfg.hand.name, cfg.hand.params) if cfg else None
         timings: dict[str, float] = {}

@@ -21,27 +21,55 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pydantic import ValidationError as PydanticValidationError
 
+from mantra import registry
+from mantra.component import format_pydantic_errors
 from mantra.errors import BackendError, ValidationError
+from mantra.grasp import (
+    as_object_model,
+    bundled_demo,
+    bundled_demos,
+    learn,
+    plot_grasps,
+    synthesize,
+)
 from mantra.grasp.execution import grasp_trial as execute_trial
+from mantra.grasp.synthesis import SynthesisConfig
+from mantra.objects import get_object
 from mantra.vision.sensing import sense_object
 
-#: settings of the thesis protocol; a campaign's ``settings:`` overrides them
+#: settings of the trial itself (scene, sensing, execution) in the thesis protocol; a
+#: campaign's ``settings:`` overrides them. ``lift_height`` is the lift executed in the
+#: simulator (20 cm, section 5.6), not the synthesised trajectory's lift waypoint.
 DEFAULTS: dict[str, Any] = {
     "hand": "wsg50",
     "demonstration": "wsg50_box",
     "backend": "pybullet",
-    "n_candidates": 200,
-    "n_iterations": 100,
-    "n_results": 10,
     "lift_height": 0.2,
     "hold_s": 2.0,
     "camera_distance": 0.5,
     "camera_height": 0.35,
     "n_views": 4,
-    "feature_radius": 0.01,
     "table_height": 0.0,
 }
+
+#: synthesis parameters a campaign's ``settings:`` may also set: the fields of
+#: :class:`mantra.grasp.synthesis.SynthesisConfig` (with its defaults: 200 candidates,
+#: 100 annealing iterations, 10 results...), except the names the trial uses itself
+SYNTHESIS_SETTINGS: tuple[str, ...] = tuple(
+    f for f in SynthesisConfig.model_fields if f not in DEFAULTS)
+
+
+def synthesis_config(settings: dict[str, Any], optimise: bool = True) -> SynthesisConfig:
+    """The :class:`SynthesisConfig` of a trial: the synthesis fields of ``settings``
+    over the model's defaults; ``optimise=False`` sets ``n_iterations`` to 0."""
+    try:
+        cfg = SynthesisConfig(**{k: v for k, v in settings.items() if k in SYNTHESIS_SETTINGS})
+    except PydanticValidationError as exc:
+        raise ValidationError("invalid grasp-trial synthesis settings: "
+                              + "; ".join(format_pydantic_errors(exc))) from None
+    return cfg if optimise else cfg.model_copy(update={"n_iterations": 0})
 
 
 @dataclass
@@ -58,8 +86,6 @@ class TrialOutcome:
 
 def demo_path(demo: str) -> str:
     """A demonstration file: ``demo`` itself if it is one, else a bundled demo's path."""
-    from mantra.grasp import bundled_demo, bundled_demos
-
     if Path(demo).suffix in (".yaml", ".yml", ".json") and Path(demo).is_file():
         return str(demo)
     names = bundled_demos()
@@ -73,8 +99,6 @@ def demo_path(demo: str) -> str:
 
 @functools.lru_cache(maxsize=8)
 def _learnt(demo: str, density: str, params_json: str) -> Any:
-    from mantra.grasp import learn
-
     return learn(demo_path(demo), density=density,
                  density_params=json.loads(params_json) or None)
 
@@ -107,17 +131,15 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
     manifest : path, optional
         Object manifest of ``object_id`` (default: the built-in object set).
     **settings
-        Overrides of :data:`DEFAULTS`.
+        Overrides of :data:`DEFAULTS` and of the synthesis parameters
+        (:data:`SYNTHESIS_SETTINGS`, the fields of :class:`SynthesisConfig`).
     """
-    from mantra import registry
-    from mantra.grasp import as_object_model, synthesize
-    from mantra.objects import get_object
-
-    unknown = sorted(set(settings) - set(DEFAULTS))
+    unknown = sorted(set(settings) - set(DEFAULTS) - set(SYNTHESIS_SETTINGS))
     if unknown:
         raise ValidationError(f"unknown grasp-trial settings {unknown}; allowed: "
-                              f"{', '.join(sorted(DEFAULTS))}")
-    s = {**DEFAULTS, **settings}
+                              f"{', '.join(sorted(DEFAULTS) + sorted(SYNTHESIS_SETTINGS))}")
+    s = {**DEFAULTS, **{k: v for k, v in settings.items() if k in DEFAULTS}}
+    config = synthesis_config(settings, optimise)
     rng = np.random.default_rng(seed)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -139,13 +161,10 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
             return TrialOutcome(False, f"the cameras saw only {len(cloud)} object points",
                                 _stage_times(timings), len(cloud), 0)
         t = time.perf_counter()
-        om = as_object_model(cloud, radius=s["feature_radius"])
+        om = as_object_model(cloud, radius=config.feature_radius)
         timings["object_model_s"] = time.perf_counter() - t
         experts = ["contact_query", "hand_configuration",
                    {"name": "collision", "params": {"table_height": s["table_height"]}}]
-        config = {"n_candidates": s["n_candidates"],
-                  "n_iterations": s["n_iterations"] if optimise else 0,
-                  "n_results": s["n_results"], "lift_height": 0.1}
         syn: dict[str, float] = {}
         grasps = synthesize(model, om, hand, experts, config=config, rng=rng, timings=syn)
         timings.update(syn)
@@ -162,8 +181,6 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
         backend.close()
     pic = None
     if picture is not None:
-        from mantra.grasp import plot_grasps
-
         pic = str(plot_grasps(picture, om, model, grasps, hand))
     return TrialOutcome(bool(out.success), out.reason, _stage_times(timings), len(cloud),
                         len(grasps), best, out.to_dict(), pic)

@@ -41,7 +41,55 @@ DEFAULT_EXPERTS = ("contact_query", "hand_configuration", "collision")
 
 
 class SynthesisConfig(Params):
-    """Parameters of offline (Alg. 7) and online (Alg. 8) synthesis (section 5.6 defaults)."""
+    """Parameters of offline (Alg. 7) and online (Alg. 8) grasp synthesis: the one set.
+
+    The same model is the ``synthesis:`` section of a grasp pipeline config
+    (:class:`mantra.grasp.pipeline.GraspPipeline`), the ``config`` of :func:`synthesize`
+    and the synthesis part of a campaign grasp trial's ``settings``
+    (:mod:`mantra.eval.grasp_trial`). Every field has one default, that of thesis
+    section 5.6 where the thesis gives one.
+
+    Parameters
+    ----------
+    n_candidates : int, default 200
+        N: grasps sampled before selection and optimisation (section 5.6).
+    n_query_samples : int, default 300
+        N_Q: samples drawn per link to fit each query density Q_i (Alg. 6).
+    query_density : str, optional
+        Density plugin of the Q_i (default: that of the contact models).
+    query_density_params : dict, optional
+        Its params (default: K_Q = 15 components for ``gmm``).
+    feature_radius : float, default 0.01
+        Neighbourhood radius (m) of the curvature features (section 5.6.1).
+    feature_resolution : float, default 0.25
+        Resolution of the feature grid of the query densities.
+    keep_fraction : float, default 0.05
+        p: fraction of the chains kept at each selection step (Alg. 7 lines 16-18);
+        with 200 candidates the top 10 are annealed.
+    selection_steps : list of int, default [0]
+        Annealing iterations at which the chains are ranked and cut to the top p
+        (0: right after sampling).
+    n_iterations : int, default 100
+        K: simulated-annealing iterations (0: rank the candidates only).
+    initial_temperature, final_temperature : float, default 1.0 and 0.0
+        Linear temperature decay of the annealing.
+    position_step, rotation_step, joint_step : float, default 0.004, 0.04, 0.02
+        Annealing proposal steps: wrist (m, rad) and joints (fraction of their range).
+    n_results : int, default 10
+        Grasps returned, best first.
+    approach_axis : list of 3 floats, default [0, 0, 1]
+        Approach direction in the wrist frame (pre-grasp waypoint).
+    pregrasp_distance, lift_height : float, default 0.1 and 0.1
+        Pre-grasp back-off and lift (m) of the grasp's reach trajectory.
+    close_to_contact : bool, default True
+        Close the final grasps until contact (beyond the thesis).
+    contact_tolerance : float, default 5e-4
+        Penetration (m) counted as contact.
+    queue_size, samples_per_link, stable_rounds, refresh_points, max_rounds : int
+        Online synthesis (Alg. 8): queue size S (50), K_Q samples per link per round
+        (20), rounds on top before returning (10), cloud change that rebuilds the
+        object model (50 points), round limit (1000).
+    """
 
     n_candidates: int = Field(200, ge=1, description="N: grasps sampled before optimisation")
     n_query_samples: int = Field(300, ge=10, description="N_Q: Alg. 6 samples per link")
@@ -52,14 +100,15 @@ class SynthesisConfig(Params):
     feature_radius: float = Field(0.01, gt=0, description="curvature radius (m), sec. 5.6.1")
     feature_resolution: float = Field(0.25, ge=0)
     keep_fraction: float = Field(0.05, gt=0, le=1, description="p: kept at selection steps")
-    selection_steps: list[int] = Field(default_factory=lambda: [0])
+    selection_steps: list[int] = Field(default_factory=lambda: [0],
+                                       description="iterations with a selection step")
     n_iterations: int = Field(100, ge=0, description="K: simulated-annealing iterations")
     initial_temperature: float = Field(1.0, gt=0)
     final_temperature: float = Field(0.0, ge=0, description="linear decay target")
     position_step: float = Field(0.004, gt=0, description="SA wrist step (m)")
     rotation_step: float = Field(0.04, gt=0, description="SA wrist step (rad)")
     joint_step: float = Field(0.02, gt=0, description="SA joint step (fraction of range)")
-    n_results: int = Field(10, ge=1)
+    n_results: int = Field(10, ge=1, description="grasps returned, best first")
     approach_axis: list[float] = Field(default_factory=lambda: [0.0, 0.0, 1.0])
     pregrasp_distance: float = Field(0.1, ge=0)
     lift_height: float = Field(0.1, ge=0)
@@ -71,34 +120,6 @@ class SynthesisConfig(Params):
     stable_rounds: int = Field(10, ge=1, description="rounds on top before returning")
     refresh_points: int = Field(50, ge=1, description="cloud change that rebuilds O")
     max_rounds: int = Field(1000, ge=1)
-
-
-def config_from_settings(settings: Any, query_density: Any = None) -> SynthesisConfig:
-    """A :class:`SynthesisConfig` from the pipeline config's ``synthesis`` section.
-
-    ``settings`` has the fields of ``mantra.config.SynthesisSettings`` (``n_candidates``,
-    ``selection_steps`` (a count), ``keep_fraction``, ``n_optimised``,
-    ``annealing_iterations``, ``initial_temperature``, ``final_temperature``,
-    ``query_samples``); ``query_density`` is the pipeline's ``query_density`` spec (with
-    ``name`` and ``params``) or ``None``. The first selection happens right after
-    sampling and keeps ``n_optimised`` candidates; further selection steps are spread
-    evenly over the annealing and keep ``keep_fraction`` each time.
-    """
-    s = settings.model_dump() if hasattr(settings, "model_dump") else dict(settings)
-    n, K = int(s.get("n_candidates", 200)), int(s.get("annealing_iterations", 100))
-    n_sel = int(s.get("selection_steps", 1))
-    n_opt = int(s.get("n_optimised", max(1, round(s.get("keep_fraction", 0.05) * n))))
-    steps = [0] + [int(round(K * i / n_sel)) for i in range(1, n_sel)]
-    kw: dict[str, Any] = dict(
-        n_candidates=n, n_iterations=K, selection_steps=steps,
-        keep_fraction=min(1.0, n_opt / n) if n_sel <= 1 else float(s.get("keep_fraction", 0.05)),
-        initial_temperature=float(s.get("initial_temperature", 1.0)),
-        final_temperature=float(s.get("final_temperature", 0.0)),
-        n_query_samples=int(s.get("query_samples", 500)), n_results=n_opt)
-    if query_density is not None:
-        kw["query_density"] = query_density.name
-        kw["query_density_params"] = dict(getattr(query_density, "params", None) or {}) or None
-    return SynthesisConfig(**kw)
 
 
 @dataclass

@@ -141,15 +141,23 @@ def test_online_synthesis_converges_and_refreshes_only_on_change(objects, wsg50,
 
 
 def test_config_from_pipeline_settings():
-    from mantra.config import DensitySpec, ExpertSpec, SynthesisSettings
-    from mantra.grasp.synthesis import build_experts, config_from_settings
+    from mantra.config import DensitySpec, ExpertSpec
+    from mantra.grasp.pipeline import GraspPipeline
+    from mantra.grasp.synthesis import build_experts
 
-    cfg = config_from_settings(SynthesisSettings(), DensitySpec(name="kde"))
+    p = GraspPipeline(pipeline="grasp", hand={"name": "wsg50"},
+                      query_density=DensitySpec(name="kde"))
+    cfg = p.synthesis_config()
     assert (cfg.n_candidates, cfg.n_iterations, cfg.n_results) == (200, 100, 10)
     assert cfg.selection_steps == [0] and cfg.keep_fraction == pytest.approx(10 / 200)
-    assert cfg.query_density == "kde" and cfg.n_query_samples == 1000
-    cfg3 = config_from_settings(SynthesisSettings(selection_steps=3, annealing_iterations=90))
-    assert cfg3.selection_steps == [0, 30, 60]
+    assert cfg.query_density == "kde" and cfg.n_query_samples == 300
+    cfg3 = GraspPipeline(pipeline="grasp", hand={"name": "wsg50"},
+                         synthesis={"selection_steps": [0, 30, 60], "n_iterations": 90}
+                         ).synthesis_config()
+    assert cfg3.selection_steps == [0, 30, 60] and cfg3.query_density is None
+    with pytest.raises(ValueError, match="top-level 'query_density"):
+        GraspPipeline(pipeline="grasp", hand={"name": "wsg50"},
+                      synthesis={"query_density": "kde"})
     ex = build_experts([ExpertSpec(name="collision", params={"penalty": 10.0})])
     assert ex[0].name == "collision" and ex[0].params.penalty == 10.0
     assert [e.name for e in build_experts([])] == ["contact_query", "hand_configuration",
@@ -160,11 +168,11 @@ def test_config_from_pipeline_settings():
 def test_bundled_configs_validate(name):
     from pathlib import Path
 
-    from mantra.grasp.synthesis import build_experts, config_from_settings
+    from mantra.grasp.synthesis import build_experts
 
     root = Path(__file__).resolve().parents[2]
     p = mantra.load_pipeline(root / "configs" / f"{name}.yaml")
-    assert config_from_settings(p.synthesis, p.query_density).n_candidates == 200
+    assert p.synthesis_config().n_candidates == 200
     assert build_experts(p.experts)
     for d in p.demonstrations:
         assert (root / d).is_file()

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 import mantra
 from mantra.errors import ConvergenceWarning, ValidationError
 from mantra.geometry.so3 import chart_exp, quat_multiply
-from mantra.plugins.models.gmm import GMMDensity
+from mantra.plugins.densities.gmm import GMMDensity
 from mantra.testing import parametrize_with_checks
 from mantra.testing.density_checks import synthetic_contacts
 
@@ -233,7 +233,7 @@ def test_wrong_schema_version_is_a_model_file_error(tmp_path):
     np.savez(tmp_path / "bad.npz", **arrays)
     with pytest.raises(ModelFileError, match="schema version"):
         GMMDensity.load(tmp_path / "bad.npz")
-    from mantra.plugins.models.kde import KDEDensity
+    from mantra.plugins.densities.kde import KDEDensity
 
     with pytest.raises(ModelFileError, match="not 'kde'"):
         KDEDensity.load(tmp_path / "g.npz")

@@ -11,8 +11,8 @@ from scipy.special import ive
 
 import mantra
 from mantra.geometry.so3 import chart_exp
-from mantra.plugins.models.gmm import GMMDensity
-from mantra.plugins.models.kde import KDEDensity, log_vmf_antipodal, sample_vmf_s3
+from mantra.plugins.densities.gmm import GMMDensity
+from mantra.plugins.densities.kde import KDEDensity, log_vmf_antipodal, sample_vmf_s3
 from mantra.testing import parametrize_with_checks
 from mantra.testing.density_checks import synthetic_contacts
 
