@@ -30,3 +30,19 @@ def test_benchmark_is_tested(name):
 
 def test_no_plugin_failed_to_load():
     assert mantra.registry.failures == [], [str(f) for f in mantra.registry.failures]
+
+
+def _check_groups():
+    from mantra.testing.checks import check_group
+
+    return sorted({check_group(c) for _k, _n, c, _s in mantra.registry.items()})
+
+
+@pytest.mark.parametrize("group", _check_groups())
+def test_every_kind_with_a_component_has_its_checks_module(group):
+    """A kind (or the executor group) with a registered component has kind-specific
+    conformance checks; kinds with no component yet are not required to."""
+    from mantra.testing.checks import _BY_KIND, kind_checks_module
+
+    kind_checks_module(group)  # raises naming the missing module
+    assert _BY_KIND.get(group), f"mantra.testing has no checks registered for {group!r}"

@@ -10,13 +10,15 @@ from typing import Any
 from pydantic import BaseModel
 
 from mantra.component import Component
-from mantra.errors import ConfigError
+from mantra.errors import ConfigError, MantraError
+from mantra.interfaces.executor import BaseExecutor
 
 Check = Callable[[Any], None]
 
 _GENERIC: list[Check] = []
 _BY_KIND: dict[str, list[Check]] = {}
-#: modules holding kind-specific checks, imported on first use (they may need numpy only)
+#: modules holding kind-specific checks, imported on first use (they may need numpy only);
+#: a kind with a registered component must have its module (see :func:`kind_checks_module`)
 _KIND_MODULES = {
     "density": "mantra.testing.density_checks",
     "hand": "mantra.testing.hand_checks",
@@ -32,8 +34,6 @@ _KIND_MODULES = {
 def check_group(cls: Any) -> str:
     """The group of kind-specific checks for ``cls``: its kind, or ``executor`` for
     compute executors (which share the ``backend`` kind with simulators)."""
-    from mantra.interfaces.executor import BaseExecutor
-
     if isinstance(cls, type) and issubclass(cls, BaseExecutor):
         return "executor"
     return getattr(cls, "kind", "")
@@ -50,16 +50,42 @@ def register_check(kind: str | None = None) -> Callable[[Check], Check]:
     return deco
 
 
+def kind_checks_module(group: str) -> str:
+    """Import the module of kind-specific checks of ``group`` (a kind, or ``executor``)
+    and return its name.
+
+    Raises
+    ------
+    MantraError
+        The group has no checks module, or the module is missing: a component of a kind
+        without kind-specific checks would otherwise pass on the generic checks alone.
+    """
+    mod = _KIND_MODULES.get(group)
+    if mod is None:
+        raise MantraError(
+            f"no conformance checks for components of kind {group!r}; known kinds: "
+            f"{', '.join(sorted(_KIND_MODULES))}"
+        )
+    try:
+        importlib.import_module(mod)
+    except ModuleNotFoundError as exc:
+        if exc.name != mod:
+            raise
+        raise MantraError(
+            f"kind {group!r} has a registered component but its conformance checks module "
+            f"{mod} does not exist; write it (one @register_check({group!r}) function per "
+            "check, see mantra.testing.density_checks)"
+        ) from None
+    return mod
+
+
 def all_checks(cls: type) -> list[Check]:
-    """Generic checks followed by the checks registered for ``cls.kind``."""
+    """Generic checks followed by the checks registered for ``cls.kind``.
+
+    Raises :class:`MantraError` if the kind's checks module is missing
+    (:func:`kind_checks_module`)."""
     kind = check_group(cls)
-    mod = _KIND_MODULES.get(kind)
-    if mod is not None:
-        try:
-            importlib.import_module(mod)
-        except ModuleNotFoundError as exc:
-            if exc.name != mod:
-                raise
+    kind_checks_module(kind)
     return list(_GENERIC) + list(_BY_KIND.get(kind, []))
 
 
