@@ -231,7 +231,7 @@ def generate_manifest(out: str | Path | None = None, drift_tol: float = 0.002) -
     import yaml
 
     from mantra.geometry.se3 import identity
-    from mantra.geometry.urdf_geometry import link_meshes, obj_part_count, read_urdf_geometry
+    from mantra.kinematics.urdf_geometry import link_meshes, obj_part_count, read_urdf_geometry
 
     odir = objects_dir()
     (odir / "primitives").mkdir(parents=True, exist_ok=True)

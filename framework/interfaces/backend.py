@@ -338,9 +338,9 @@ class SimulationBackend(BaseBackend):
         """``(urdf_path, geometry, pose)`` of an object, checked before an engine sees it.
 
         A mesh object is wrapped in a one-link URDF first; the geometry is a
-        :class:`mantra.geometry.urdf_geometry.UrdfGeometry` scaled by ``spec.scale``.
+        :class:`mantra.kinematics.urdf_geometry.UrdfGeometry` scaled by ``spec.scale``.
         """
-        from mantra.geometry.urdf_geometry import mesh_object_urdf, read_urdf_geometry
+        from mantra.kinematics.urdf_geometry import mesh_object_urdf, read_urdf_geometry
 
         path = Path(spec.path)
         if spec.kind == "mesh":
@@ -367,7 +367,7 @@ class SimulationBackend(BaseBackend):
                        ) -> tuple[str, list[str] | None, Any, Pose]:
         """``(urdf_path, joint_names, geometry, base_pose)`` of a hand to load (a URDF
         path or a hand component, see :func:`hand_source`), checked."""
-        from mantra.geometry.urdf_geometry import read_urdf_geometry
+        from mantra.kinematics.urdf_geometry import read_urdf_geometry
 
         urdf_path, joint_names = hand_source(urdf_path, joint_names)
         geom = read_urdf_geometry(urdf_path)

@@ -18,19 +18,19 @@ from pydantic import Field
 from mantra import hookimpl
 from mantra.errors import BackendError
 from mantra.geometry.se3 import compose, inverse
-from mantra.geometry.urdf_geometry import (
-    cylinder_mesh,
-    hull_inertia,
-    link_meshes,
-    table_mesh,
-    transform_mesh,
-)
 from mantra.interfaces.backend import (
     HandHandle,
     ObjectSpec,
     SimulationBackend,
     SimulationParams,
     finite_pose,
+)
+from mantra.kinematics.urdf_geometry import (
+    cylinder_mesh,
+    hull_inertia,
+    link_meshes,
+    table_mesh,
+    transform_mesh,
 )
 from mantra.plugins.backends.quiet_import import import_pybullet
 

@@ -25,7 +25,14 @@ from pydantic import Field
 
 from mantra import hookimpl
 from mantra.errors import BackendError
-from mantra.geometry.urdf_geometry import (
+from mantra.interfaces.backend import (
+    HandHandle,
+    ObjectSpec,
+    SimulationBackend,
+    SimulationParams,
+    finite_pose,
+)
+from mantra.kinematics.urdf_geometry import (
     collision_only_urdf,
     cylinder_mesh,
     hull_inertia,
@@ -33,13 +40,6 @@ from mantra.geometry.urdf_geometry import (
     obj_part_count,
     table_mesh,
     transform_mesh,
-)
-from mantra.interfaces.backend import (
-    HandHandle,
-    ObjectSpec,
-    SimulationBackend,
-    SimulationParams,
-    finite_pose,
 )
 
 # SAPIEN cylinders lie along x; URDF cylinders along z: rotate +90 deg about y

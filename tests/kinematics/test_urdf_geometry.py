@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from mantra.errors import BackendError
-from mantra.geometry.urdf_geometry import link_meshes, read_urdf_geometry, shape_mesh
 from mantra.kinematics.urdf import Geometry, parse_urdf, parse_urdf_string, write_urdf
+from mantra.kinematics.urdf_geometry import link_meshes, read_urdf_geometry, shape_mesh
 
 CUBE_OBJ = """o cube
 v 0 0 0

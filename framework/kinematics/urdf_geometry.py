@@ -19,6 +19,7 @@ from typing import TypeAlias
 import numpy as np
 
 from mantra.errors import BackendError, KinematicsError
+from mantra.geometry.se3 import transform_points
 from mantra.kinematics.urdf import Geometry, Joint, Link, parse_urdf, resolve_package_uri
 
 #: one ``<visual>`` or ``<collision>`` element (the kinematics parser's :class:`Geometry`)
@@ -178,8 +179,6 @@ def hull_inertia(V: np.ndarray, mass: float) -> tuple[np.ndarray, np.ndarray]:
 
 def transform_mesh(pose: np.ndarray, V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Mesh ``(V, F)`` moved by ``pose`` (7,)."""
-    from mantra.geometry.se3 import transform_points
-
     return transform_points(np.asarray(pose, dtype=float), V), F
 
 
