@@ -15,6 +15,7 @@ import numpy as np
 
 from mantra.component import Component
 from mantra.errors import ValidationError
+from mantra.geometry.hand_surface import world_link_poses
 
 
 @dataclass
@@ -41,8 +42,6 @@ class GraspBatch:
     def world_link_poses(self, hand: Any) -> np.ndarray:
         """``fk(h)`` (eq. 5.16), ``(B, n_links, 7)``; computed once and cached."""
         if self.link_poses is None:
-            from mantra.geometry.hand_surface import world_link_poses
-
             self.link_poses = world_link_poses(hand, self.wrist_poses, self.joints)
         return self.link_poses
 

@@ -23,7 +23,7 @@ Frame conventions shared by all built-in hands (each URDF header restates them):
 
 from __future__ import annotations
 
-import math
+import sys
 from abc import abstractmethod
 from functools import cached_property
 from pathlib import Path
@@ -33,6 +33,9 @@ import numpy as np
 
 from mantra.component import Component
 from mantra.errors import KinematicsError
+from mantra.kinematics.link_surface import sample_union_surface
+from mantra.kinematics.tree import KinematicTree
+from mantra.kinematics.urdf import parse_urdf
 
 
 class BaseHand(Component):
@@ -69,115 +72,6 @@ class BaseHand(Component):
     @abstractmethod
     def forward_kinematics(self, q: Any) -> np.ndarray:
         """Link poses for joint vectors ``q`` ``(B, n_joints)``: ``(B, n_links, 7)``."""
-
-
-# -- surface sampling of collision primitives ------------------------------------------
-
-
-def _sample_box(size: np.ndarray, n: int, g: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    hx, hy, hz = size / 2.0
-    areas = np.array([hy * hz, hy * hz, hx * hz, hx * hz, hx * hy, hx * hy])
-    face = g.choice(6, size=n, p=areas / areas.sum())
-    u = g.uniform(-1.0, 1.0, size=(n, 3)) * size / 2.0
-    axis = face // 2
-    sign = np.where(face % 2 == 0, 1.0, -1.0)
-    u[np.arange(n), axis] = sign * size[axis] / 2.0
-    nrm = np.zeros((n, 3))
-    nrm[np.arange(n), axis] = sign
-    return u, nrm
-
-
-def _sample_sphere(r: float, n: int, g: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    d = g.normal(size=(n, 3))
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    return d * r, d
-
-
-def _sample_cylinder(r: float, length: float, n: int, g: np.random.Generator,
-                     capsule: bool) -> tuple[np.ndarray, np.ndarray]:
-    side = 2 * math.pi * r * length
-    ends = 4 * math.pi * r * r if capsule else 2 * math.pi * r * r
-    on_side = g.uniform(size=n) < side / (side + ends)
-    pts, nrm = np.empty((n, 3)), np.empty((n, 3))
-    k = int(on_side.sum())
-    th = g.uniform(0, 2 * math.pi, size=k)
-    nrm[on_side] = np.stack([np.cos(th), np.sin(th), np.zeros(k)], 1)
-    pts[on_side] = nrm[on_side] * r
-    pts[on_side, 2] = g.uniform(-length / 2, length / 2, size=k)
-    m = n - k
-    if capsule:  # two hemispheres
-        p, d = _sample_sphere(r, m, g)
-        p[:, 2] += np.where(d[:, 2] >= 0, length / 2, -length / 2)
-        pts[~on_side], nrm[~on_side] = p, d
-    else:  # two flat caps, uniform on the disc
-        rad = r * np.sqrt(g.uniform(size=m))
-        th = g.uniform(0, 2 * math.pi, size=m)
-        top = g.uniform(size=m) < 0.5
-        pts[~on_side] = np.stack([rad * np.cos(th), rad * np.sin(th),
-                                  np.where(top, length / 2, -length / 2)], 1)
-        nrm[~on_side] = np.stack([np.zeros(m), np.zeros(m), np.where(top, 1.0, -1.0)], 1)
-    return pts, nrm
-
-
-def geometry_area(geom: Any) -> float:
-    """Surface area of a collision element (meshes: through trimesh)."""
-    if geom.kind == "box":
-        x, y, z = geom.size
-        return 2 * (x * y + y * z + x * z)
-    if geom.kind == "sphere":
-        return 4 * math.pi * geom.radius ** 2
-    if geom.kind == "cylinder":
-        return 2 * math.pi * geom.radius * (geom.length + geom.radius)
-    if geom.kind == "capsule":
-        return 2 * math.pi * geom.radius * geom.length + 4 * math.pi * geom.radius ** 2
-    return float(_load_mesh(geom).area)
-
-
-def _load_mesh(geom: Any) -> Any:
-    try:
-        import trimesh
-    except ModuleNotFoundError:
-        raise KinematicsError("sampling a mesh collision element needs trimesh: "
-                              "pip install 'mantra[sim]'") from None
-    mesh = trimesh.load(geom.filename, force="mesh")
-    mesh.apply_scale(np.asarray(geom.scale))
-    return mesh
-
-
-def points_inside_geometry(geom: Any, points: np.ndarray, margin: float = 1e-9) -> np.ndarray:
-    """Whether link-frame ``points (n, 3)`` are strictly inside a primitive (meshes: False)."""
-    R, t = geom.origin[:3, :3], geom.origin[:3, 3]
-    p = (points - t) @ R  # into the element's frame
-    if geom.kind == "box":
-        return np.all(np.abs(p) < np.asarray(geom.size) / 2.0 - margin, axis=1)
-    if geom.kind == "sphere":
-        return np.linalg.norm(p, axis=1) < geom.radius - margin
-    if geom.kind == "cylinder":
-        return ((np.linalg.norm(p[:, :2], axis=1) < geom.radius - margin)
-                & (np.abs(p[:, 2]) < geom.length / 2.0 - margin))
-    if geom.kind == "capsule":
-        z = np.clip(p[:, 2], -geom.length / 2.0, geom.length / 2.0)
-        return np.linalg.norm(p - np.stack([0 * z, 0 * z, z], 1), axis=1) < geom.radius - margin
-    return np.zeros(len(points), dtype=bool)
-
-
-def sample_geometry_surface(geom: Any, n: int, g: np.random.Generator,
-                            ) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` points and outward unit normals ``(n, 3)`` on a collision element, in the link frame."""
-    if geom.kind == "box":
-        p, d = _sample_box(np.asarray(geom.size, dtype=float), n, g)
-    elif geom.kind == "sphere":
-        p, d = _sample_sphere(geom.radius, n, g)
-    elif geom.kind in ("cylinder", "capsule"):
-        p, d = _sample_cylinder(geom.radius, geom.length, n, g, geom.kind == "capsule")
-    else:
-        import trimesh
-
-        mesh = _load_mesh(geom)
-        p, face = trimesh.sample.sample_surface(mesh, n, seed=int(g.integers(2 ** 31)))
-        d = mesh.face_normals[face]
-    R, t = geom.origin[:3, :3], geom.origin[:3, 3]
-    return p @ R.T + t, d @ R.T
 
 
 # -- the URDF template ----------------------------------------------------------------
@@ -222,8 +116,6 @@ class URDFHand(BaseHand):
     def urdf_path(self) -> str:
         p = Path(self.urdf_file)
         if not p.is_absolute():
-            import sys
-
             mod = sys.modules[type(self).__module__]
             p = Path(mod.__file__ or ".").parent / p
         return str(p)
@@ -231,8 +123,6 @@ class URDFHand(BaseHand):
     @cached_property
     def model(self) -> Any:
         """The parsed :class:`~mantra.kinematics.urdf.URDFModel` (cached per file)."""
-        from mantra.kinematics.urdf import parse_urdf
-
         path = self.urdf_path
         key = (path, tuple(sorted(self.package_dirs.items())))
         if key not in _MODEL_CACHE:
@@ -242,8 +132,6 @@ class URDFHand(BaseHand):
     @cached_property
     def tree(self) -> Any:
         """The :class:`~mantra.kinematics.tree.KinematicTree` of the hand."""
-        from mantra.kinematics.tree import KinematicTree
-
         return KinematicTree(self.model)
 
     @property
@@ -423,31 +311,4 @@ class URDFHand(BaseHand):
                 f"have some: {[lk.name for lk in self.model.links if lk.collisions]}")
         if n < 1:
             raise KinematicsError(f"the number of surface samples must be >= 1; got {n}")
-        g = np.random.default_rng(rng)
-        areas = np.array([geometry_area(gm) for gm in geoms])
-        pts: list[np.ndarray] = []
-        nrm: list[np.ndarray] = []
-        have = 0
-        for _ in range(50):
-            counts = g.multinomial(2 * (n - have) + 8, areas / areas.sum())
-            for k, (gm, c) in enumerate(zip(geoms, counts, strict=True)):
-                if not c:
-                    continue
-                p, d = sample_geometry_surface(gm, int(c), g)
-                # drop points buried inside another element of the same link (e.g. the
-                # half of a fingertip sphere inside its phalanx cylinder): not on the surface
-                keep = np.ones(len(p), dtype=bool)
-                for other_k, other in enumerate(geoms):
-                    if other_k != k:
-                        keep &= ~points_inside_geometry(other, p)
-                pts.append(p[keep])
-                nrm.append(d[keep])
-                have += int(keep.sum())
-            if have >= n:
-                break
-        P, N = np.concatenate(pts), np.concatenate(nrm)
-        if len(P) < n:
-            raise KinematicsError(f"could not sample the surface of link {link!r}: its collision "
-                                  f"elements are buried inside each other")
-        order = g.permutation(len(P))[:n]
-        return P[order], N[order]
+        return sample_union_surface(geoms, n, np.random.default_rng(rng), f"link {link!r}")

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import mantra
-from mantra.interfaces.hand import points_inside_geometry, sample_geometry_surface
 from mantra.kinematics import Geometry
+from mantra.kinematics.link_surface import points_inside_geometry, sample_geometry_surface
 from mantra.kinematics.urdf import origin_matrix
 
 ORIGIN = origin_matrix(np.array([0.1, -0.2, 0.3]), np.array([0.3, -0.5, 1.0]))
