@@ -21,8 +21,8 @@ import yaml
 
 import mantra
 from mantra.geometry.se3 import identity
-from mantra.geometry.urdf_geometry import link_meshes, obj_part_count, read_urdf_geometry
 from mantra.interfaces.backend import ObjectSpec
+from mantra.kinematics.urdf_geometry import link_meshes, obj_part_count, read_urdf_geometry
 from mantra.objects import MANIFEST_VERSION, clear_manifest_cache, objects_dir, resolve_path
 
 #: generated primitives: (id, shape, dimensions in m) -- boxes (x, y, z), cylinders
