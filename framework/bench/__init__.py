@@ -23,9 +23,7 @@ from mantra.errors import UnknownComponentError
 
 def available() -> list[str]:
     """Names of the benchmarks shipped in ``mantra.bench``."""
-    import mantra.bench as pkg
-
-    return sorted(m.name for m in pkgutil.iter_modules(pkg.__path__) if not m.name.startswith("_"))
+    return sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
 
 
 def environment() -> dict[str, Any]:

@@ -23,12 +23,19 @@ import time
 
 import numpy as np
 
+from mantra import registry
 from mantra.bench import best_time
+from mantra.geometry.object_sdf import depth_grid
+from mantra.geometry.primitives import cylinder_cloud
+from mantra.grasp.contact_model import as_object_model, learn
+from mantra.grasp.demonstration import bundled_demo
+from mantra.grasp.query_density import fit_query_densities
+from mantra.grasp.sampling import sample_grasps
+from mantra.grasp.synthesis import ProductOfExperts, SynthesisConfig, synthesize
+from mantra.interfaces.expert import ExpertContext, GraspBatch
 
 
 def _run_once(model, om, hand, cfg, seed):
-    from mantra.grasp.synthesis import synthesize
-
     t: dict[str, float] = {}
     t0 = time.perf_counter()
     synthesize(model, om, hand, None, cfg, np.random.default_rng(seed), timings=t)
@@ -37,12 +44,6 @@ def _run_once(model, om, hand, cfg, seed):
 
 
 def run(quick: bool = False) -> dict[str, float]:
-    from mantra import registry
-    from mantra.geometry.primitives import cylinder_cloud
-    from mantra.grasp.contact_model import as_object_model, learn
-    from mantra.grasp.demonstration import bundled_demo
-    from mantra.grasp.synthesis import SynthesisConfig
-
     demo = bundled_demo("wsg50_box")
     hand = registry.create("hand", "wsg50", {})
     P, N = cylinder_cloud(0.03, 0.15, n=3000, rng=7)
@@ -64,14 +65,9 @@ def run(quick: bool = False) -> dict[str, float]:
             out["candidates_per_s"] = best["n_evaluated"] / (
                 best["sampling_ranking_s"] + best["optimisation_s"])
     out["gmm_vs_kde_speedup"] = out["kde_total_s"] / out["gmm_total_s"]
-    from mantra.geometry.object_sdf import depth_grid
 
     out["depth_grid_s"] = best_time(lambda: depth_grid(om.points, om.normals), repeat=repeat)
     # raw batched scoring throughput of the GMM product of experts (one batch of 2000)
-    from mantra.grasp.query_density import fit_query_densities
-    from mantra.grasp.sampling import sample_grasps
-    from mantra.grasp.synthesis import ProductOfExperts
-    from mantra.interfaces.expert import ExpertContext, GraspBatch
 
     model = learn(demo, "gmm")
     q = fit_query_densities(model, om, 300, 0)

@@ -27,9 +27,15 @@ pybullet_ik_1000_s, pybullet_ik_success_rate : float
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
+import mantra
 from mantra.bench import best_time
+from mantra.geometry.so3 import quat_to_matrix, rotation_error
+from mantra.kinematics.arm import Arm
+from mantra.kinematics.pybullet_oracle import PybulletFK
 
 
 def _pybullet_batched_loop(oracle, q: np.ndarray) -> None:
@@ -53,12 +59,8 @@ def _pybullet_ik(arm, targets: np.ndarray) -> tuple[float, float]:
     limits outside its null-space mode (which converges far worse), so a solution outside
     the limits counts as a failure.
     """
-    import time
-
     import pybullet as pb
 
-    from mantra.geometry.so3 import quat_to_matrix, rotation_error
-    from mantra.kinematics.pybullet_oracle import PybulletFK
 
     with PybulletFK(arm.urdf_path, arm.joint_names, [arm.flange_link]) as oracle:
         ee, c, body = oracle.link_ids[0], oracle.client, oracle.body
@@ -87,10 +89,6 @@ def _pybullet_ik(arm, targets: np.ndarray) -> tuple[float, float]:
 
 
 def run(quick: bool = False) -> dict[str, float]:
-    import mantra
-    from mantra.kinematics.arm import Arm
-    from mantra.kinematics.pybullet_oracle import PybulletFK
-
     hand = mantra.registry.get("hand", "dlr_hit2")()
     n_fk = 500 if quick else 10_000
     q = hand.sample_configurations(n_fk, np.random.default_rng(0))

@@ -13,6 +13,9 @@ import time
 from pathlib import Path
 
 import typer
+from rich.console import Console
+
+from mantra.eval.grasp_trial import run_grasp_trial
 
 DEFAULT_OBJECT = "cylinder_030_090"
 
@@ -29,10 +32,6 @@ def register(app: typer.Typer) -> None:
         no_noise: bool = typer.Option(False, "--no-noise", help="noise-free depth cameras"),
     ) -> None:
         """Learn a grasp, sense a novel object, synthesise and execute in simulation."""
-        from rich.console import Console
-
-        from mantra.eval.grasp_trial import run_grasp_trial
-
         console = Console(stderr=as_json)
         t0 = time.perf_counter()
         Path(out).mkdir(parents=True, exist_ok=True)

@@ -6,14 +6,18 @@ problem on stderr and exit with status 2, without a traceback unless ``--debug``
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import sys
+from pathlib import Path
 
 import typer
 from rich.console import Console
 from rich.table import Table
 
+from mantra import bench, registry
+from mantra.config import dump_schema, load_pipeline
 from mantra.errors import MantraError
 
 app = typer.Typer(
@@ -42,8 +46,6 @@ def _root(
 @app.command("plugins")
 def plugins_cmd(as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
     """List every loaded component: kind, name, distribution and version."""
-    from mantra import registry
-
     rows = [
         {"kind": k, "name": n, "distribution": s.distribution, "version": s.version,
          "plugin": s.plugin, "class": f"{c.__module__}.{c.__qualname__}"}
@@ -66,18 +68,12 @@ def plugins_cmd(as_json: bool = typer.Option(False, "--json", help="Print JSON."
 @config_app.command("schema")
 def config_schema() -> None:
     """Print the JSON Schema of pipeline configs."""
-    from mantra.config import dump_schema
-
     print(dump_schema())
 
 
 @config_app.command("validate")
 def config_validate(path: str = typer.Argument(..., help="YAML pipeline file")) -> None:
     """Validate a pipeline config (shape and component resolution)."""
-    from pathlib import Path
-
-    from mantra.config import load_pipeline
-
     cfg = load_pipeline(Path(path))
     console.print(f"[green]ok[/green]: {path} is a valid {cfg.pipeline!r} pipeline")
 
@@ -89,8 +85,6 @@ def bench_cmd(
     quick: bool = typer.Option(False, "--quick", help="Small sizes (smoke test)."),
 ) -> None:
     """Run a benchmark side by side with its peer and report ratios."""
-    from mantra import bench
-
     if name is None:
         for n in bench.available():
             print(n)
@@ -109,8 +103,6 @@ def bench_cmd(
 
 def _register_optional_commands() -> None:
     """Command groups of the capabilities (added by their modules)."""
-    import importlib
-
     for mod in ("mantra.cli.demo", "mantra.cli.grasp", "mantra.cli.campaign"):
         try:
             m = importlib.import_module(mod)

@@ -25,11 +25,22 @@ from typing import Any
 import yaml
 from pydantic import Field, field_validator, model_validator
 from pydantic import ValidationError as PydanticValidationError
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 
 from mantra.component import format_pydantic_errors
 from mantra.config import ComponentSpec, StrictModel
 from mantra.errors import ConfigError, MantraError
 from mantra.eval.store import ResultStore
+from mantra.interfaces.executor import BaseExecutor
+from mantra.objects import load_manifest
+from mantra.registry import registry
 
 #: trial functions shipped with mantra, by short name
 TRIALS: dict[str, str] = {
@@ -153,8 +164,6 @@ def load_campaign(source: Any) -> CampaignSpec:
         spec = CampaignSpec.model_validate(data)
     except PydanticValidationError as exc:
         raise ConfigError(format_pydantic_errors(exc), source=where) from None
-    from mantra.interfaces.executor import BaseExecutor
-    from mantra.registry import registry
 
     names = [n for n in registry.names("backend")
              if issubclass(registry.get("backend", n), BaseExecutor)]
@@ -179,7 +188,6 @@ def resolve_objects(spec: CampaignSpec) -> list[str]:
         if not spec.objects:
             raise ConfigError("objects: the list is empty")
         return list(spec.objects)
-    from mantra.objects import load_manifest
 
     manifest = None if spec.objects.manifest == "default" else spec.objects.manifest
     objs = [o.id for o in load_manifest(manifest)]
@@ -263,8 +271,6 @@ def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = F
     progress : show a rich progress bar
     max_trials : stop after this many new trials (for profiling and tests)
     """
-    from mantra.registry import registry
-
     t0 = time.perf_counter()
     store = ResultStore(store_path)
     try:
@@ -316,14 +322,6 @@ class _Progress:
         self.ran = 0
         if not enabled:
             return
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
 
         self.p = Progress(TextColumn("[bold]trials"), BarColumn(), MofNCompleteColumn(),
                           TextColumn("success {task.fields[rate]}"), TimeElapsedColumn(),

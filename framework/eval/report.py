@@ -20,6 +20,7 @@ import numpy as np
 from mantra.errors import MantraError
 from mantra.eval.stats import paired_ttest, summarise_rates
 from mantra.eval.store import ResultStore, TrialRecord
+from mantra.geometry.se3 import quat_angle
 
 
 def _group(records: list[TrialRecord]) -> dict[tuple[str, str], dict[str, list[bool]]]:
@@ -215,8 +216,6 @@ def compare_stores(a: str | Path, b: str | Path, pos_tol: float = 1e-3,
     ``rot_tol`` (rad); engines read object poses back at different precisions, so the
     sensed clouds, and the grasps, can differ in the last digits.
     """
-    from mantra.geometry.se3 import quat_angle
-
     recs = []
     for p in (a, b):
         if not Path(p).is_file():

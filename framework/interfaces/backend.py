@@ -28,6 +28,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from mantra.component import Component, Params
 from mantra.errors import BackendError, ValidationError
+from mantra.kinematics.urdf_geometry import mesh_object_urdf, read_urdf_geometry
 
 Pose = np.ndarray  # (7,) [tx, ty, tz, qx, qy, qz, qw]
 
@@ -283,8 +284,6 @@ class SimulationBackend(BaseBackend):
         A mesh object is wrapped in a one-link URDF first; the geometry is a
         :class:`mantra.kinematics.urdf_geometry.UrdfGeometry` scaled by ``spec.scale``.
         """
-        from mantra.kinematics.urdf_geometry import mesh_object_urdf, read_urdf_geometry
-
         path = Path(spec.path)
         if spec.kind == "mesh":
             if not path.is_file():
@@ -310,8 +309,6 @@ class SimulationBackend(BaseBackend):
                        ) -> tuple[str, list[str] | None, Any, Pose]:
         """``(urdf_path, joint_names, geometry, base_pose)`` of a hand to load (a URDF
         path or a hand component, see :func:`hand_source`), checked."""
-        from mantra.kinematics.urdf_geometry import read_urdf_geometry
-
         urdf_path, joint_names = hand_source(urdf_path, joint_names)
         geom = read_urdf_geometry(urdf_path)
         if not geom.has_collision():

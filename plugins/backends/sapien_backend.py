@@ -18,6 +18,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from mantra.geometry.se3 import compose, from_matrix
+
 with warnings.catch_warnings():  # headless: SAPIEN falls back to its own libvulkan, unused
     warnings.filterwarnings("ignore", message="Failed to find system libvulkan")
     import sapien
@@ -57,8 +59,6 @@ def _from_sapien(pose: sapien.Pose) -> np.ndarray:
 
 
 def _matrix_pose(T: np.ndarray) -> np.ndarray:
-    from mantra.geometry.se3 import from_matrix
-
     return from_matrix(T)
 
 
@@ -193,7 +193,6 @@ class SapienBackend(SimulationBackend):
             elif s.kind == "sphere":
                 b.add_sphere_collision(pose=_to_sapien(p), radius=s.radius, material=mat)
             elif s.kind == "cylinder":
-                from mantra.geometry.se3 import compose
 
                 b.add_cylinder_collision(pose=_to_sapien(compose(p, _X_TO_Z)), radius=s.radius,
                                          half_length=s.length / 2, material=mat)
@@ -407,8 +406,6 @@ class SapienBackend(SimulationBackend):
     # -- pusher ---------------------------------------------------------------------
 
     def _load_pusher(self, radius: float, height: float, pose: np.ndarray) -> int:
-        from mantra.geometry.se3 import compose
-
         b = self.scene.create_actor_builder()
         b.add_cylinder_collision(pose=_to_sapien(compose(np.r_[0, 0, 0, 0, 0, 0, 1.0], _X_TO_Z)),
                                  radius=radius, half_length=height / 2,

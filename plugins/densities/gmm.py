@@ -35,7 +35,7 @@ from pydantic import Field
 from scipy.linalg import solve_triangular
 
 from mantra import Params, hookimpl
-from mantra.errors import ConvergenceWarning, ValidationError
+from mantra.errors import ConvergenceWarning, ModelFileError, ValidationError
 from mantra.geometry.so3 import (
     chart_exp,
     chart_log,
@@ -651,8 +651,6 @@ class GMMDensity(BaseDensity):
     @classmethod
     def load(cls, path: Any) -> GMMDensity:
         """Read a model written by :meth:`save` (``ModelFileError`` if corrupt)."""
-        from mantra.errors import ModelFileError
-
         arrays, meta = load_npz(path, cls.name)
         try:
             params = dict(meta["params"])
