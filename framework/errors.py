@@ -74,6 +74,15 @@ class ModelFileError(MantraError, ValueError):
     """A saved model file is missing, corrupt or of an unsupported schema version."""
 
 
+class CloudFileError(ValidationError, ModelFileError):
+    """A point-cloud file is missing, unreadable, or holds no usable ``points``.
+
+    Both a :class:`ValidationError` (a file given to mantra with the wrong contents) and a
+    :class:`ModelFileError` (a saved file a model or demonstration refers to is missing
+    or corrupt), so every reader of clouds raises the same class for the same fault.
+    """
+
+
 class KinematicsError(MantraError, ValueError):
     """A hand/arm model or a joint vector is invalid (malformed URDF, wrong length, NaN)."""
 

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import BackendError, ValidationError
+from mantra.geometry.pointcloud import load_point_cloud, validate_cloud
 
 _KERNELS: dict[str, Any] = {}
 
@@ -127,21 +128,6 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
             "n_neighbours": counts2 if normals is not None else counts}
 
 
-def validate_cloud(points: Any, min_points: int = 1, what: str = "points") -> np.ndarray:
-    """A float64 C-contiguous ``(N, 3)`` finite cloud with ``N >= min_points``."""
-    P = np.asarray(points, dtype=np.float64)
-    if P.ndim != 2 or P.shape[1] != 3:
-        raise ValidationError(f"{what} must have shape (N, 3); got shape {P.shape}")
-    if P.shape[0] == 0:
-        raise ValidationError(f"{what} is an empty point cloud")
-    if P.shape[0] < min_points:
-        raise ValidationError(f"{what} has {P.shape[0]} points; need at least {min_points}")
-    if not np.all(np.isfinite(P)):
-        bad = int(np.sum(~np.all(np.isfinite(P), axis=1)))
-        raise ValidationError(f"{what} has {bad} points with NaN or infinite coordinates")
-    return np.ascontiguousarray(P)
-
-
 class ObjectModel:
     """O(v, r): a cloud of feature frames ``v`` (N, 7) with features ``r = (k1, k2)``.
 
@@ -211,7 +197,5 @@ def object_model_from_file(path: Any, radius: float = 0.01, viewpoint: Any = Non
                            ) -> ObjectModel:
     """Load a cloud (``.ply``/``.pcd``/``.npz``) and build its :class:`ObjectModel`;
     normals stored in the file are re-oriented and used, not re-estimated."""
-    from mantra.geometry.pointcloud import load_point_cloud
-
     points, normals = load_point_cloud(path)
     return ObjectModel.from_points(points, radius=radius, normals=normals, viewpoint=viewpoint)

@@ -1,8 +1,13 @@
-"""Point clouds in: loading (``.ply``/``.pcd`` via open3d, ``.npz``) and preprocessing.
+"""Point clouds: the one validator, the one file loader (``.ply``/``.pcd``/``.npz``), and
+preprocessing.
 
-Preprocessing steps are free functions on ``(N, 3)`` arrays (numpy only): crop to a box,
-remove the table plane (RANSAC), voxel down-sample, statistical outlier removal. Each
-checks its input and raises :class:`mantra.errors.ValidationError` saying what was wrong.
+Every cloud that enters mantra goes through :func:`validate_cloud` (arrays) or
+:func:`load_point_cloud` (files): the same fault raises the same error everywhere (a bad
+file: :class:`~mantra.errors.CloudFileError`; bad coordinates:
+:class:`~mantra.errors.ValidationError`). Preprocessing steps are free functions on
+``(N, 3)`` arrays (numpy only): crop to a box, remove the table plane (RANSAC), voxel
+down-sample, statistical outlier removal. Each checks its input and raises
+:class:`mantra.errors.ValidationError` saying what was wrong.
 """
 
 from __future__ import annotations
@@ -11,12 +16,27 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.spatial import cKDTree
 
-from mantra.errors import BackendError, ValidationError
-from mantra.geometry.features import validate_cloud
+from mantra.errors import BackendError, CloudFileError, ValidationError
 
 
-def load_point_cloud(path: Any) -> tuple[np.ndarray, np.ndarray | None]:
+def validate_cloud(points: Any, min_points: int = 1, what: str = "points") -> np.ndarray:
+    """A float64 C-contiguous ``(N, 3)`` finite cloud with ``N >= min_points``."""
+    P = np.asarray(points, dtype=np.float64)
+    if P.ndim != 2 or P.shape[1] != 3:
+        raise ValidationError(f"{what} must have shape (N, 3); got shape {P.shape}")
+    if P.shape[0] == 0:
+        raise ValidationError(f"{what} is an empty point cloud")
+    if P.shape[0] < min_points:
+        raise ValidationError(f"{what} has {P.shape[0]} points; need at least {min_points}")
+    if not np.all(np.isfinite(P)):
+        bad = int(np.sum(~np.all(np.isfinite(P), axis=1)))
+        raise ValidationError(f"{what} has {bad} points with NaN or infinite coordinates")
+    return np.ascontiguousarray(P)
+
+
+def load_point_cloud(path: Any, hint: str = "") -> tuple[np.ndarray, np.ndarray | None]:
     """Read a cloud file.
 
     Parameters
@@ -24,30 +44,40 @@ def load_point_cloud(path: Any) -> tuple[np.ndarray, np.ndarray | None]:
     path : str or Path
         ``.npz`` with key ``points`` ``(N, 3)`` and optional ``normals`` ``(N, 3)``
         (loaded without pickle), or ``.ply`` / ``.pcd`` (needs open3d).
+    hint : str
+        Appended to the message when the file does not exist (e.g. how the caller
+        resolved the path).
 
     Returns
     -------
     points : array of shape (N, 3)
     normals : array of shape (N, 3) or None
+
+    Raises
+    ------
+    CloudFileError
+        Missing or unreadable file, unsupported format, no ``points`` array.
+    ValidationError
+        Points empty, not ``(N, 3)`` or not finite; normals not matching.
     """
     p = Path(path)
     if not p.is_file():
-        raise ValidationError(f"point-cloud file {str(p)!r} does not exist")
+        raise CloudFileError(f"point-cloud file {str(p)!r} does not exist{hint}")
     ext = p.suffix.lower()
     if ext == ".npz":
         try:
             with np.load(p, allow_pickle=False) as z:
                 if "points" not in z.files:
-                    raise ValidationError(
+                    raise CloudFileError(
                         f"{str(p)!r} has no 'points' array (keys: {sorted(z.files)}); save the "
                         "cloud with np.savez(path, points=P, normals=N)"
                     )
                 pts = np.asarray(z["points"], dtype=np.float64)
                 nrm = np.asarray(z["normals"], dtype=np.float64) if "normals" in z.files else None
-        except ValidationError:
+        except CloudFileError:
             raise
         except Exception as exc:
-            raise ValidationError(f"cannot read {str(p)!r} as .npz: {exc}") from None
+            raise CloudFileError(f"cannot read {str(p)!r} as .npz: {exc}") from None
     elif ext in (".ply", ".pcd"):
         try:
             import open3d as o3d
@@ -59,7 +89,7 @@ def load_point_cloud(path: Any) -> tuple[np.ndarray, np.ndarray | None]:
         pts = np.asarray(pc.points, dtype=np.float64)
         nrm = np.asarray(pc.normals, dtype=np.float64) if pc.has_normals() else None
     else:
-        raise ValidationError(
+        raise CloudFileError(
             f"unsupported point-cloud format {ext!r} for {str(p)!r}; use .ply, .pcd or .npz"
         )
     pts = validate_cloud(pts, what=f"points of {p.name}")
@@ -74,7 +104,7 @@ def load_point_cloud(path: Any) -> tuple[np.ndarray, np.ndarray | None]:
 def save_point_cloud_npz(path: Any, points: np.ndarray, normals: np.ndarray | None = None) -> None:
     """Write ``points`` (and ``normals``) to an ``.npz`` readable by :func:`load_point_cloud`."""
     P = validate_cloud(points)
-    arrays = {"points": P}
+    arrays: dict[str, Any] = {"points": P}
     if normals is not None:
         arrays["normals"] = np.asarray(normals, dtype=np.float64)
     np.savez(Path(path), **arrays)
@@ -170,8 +200,6 @@ def voxel_downsample(points: Any, voxel: float, normals: Any = None
 def remove_statistical_outliers(points: Any, k: int = 20, std_ratio: float = 2.0) -> np.ndarray:
     """Indices of inliers: mean distance to the ``k`` nearest neighbours within
     ``mean + std_ratio * std`` of all points' (PCL's StatisticalOutlierRemoval)."""
-    from scipy.spatial import cKDTree
-
     P = validate_cloud(points, min_points=k + 1)
     if k < 1 or std_ratio <= 0:
         raise ValidationError(f"need k >= 1 and std_ratio > 0; got k={k}, std_ratio={std_ratio}")

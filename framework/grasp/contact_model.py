@@ -23,6 +23,7 @@ import numpy as np
 
 from mantra.errors import ModelFileError, ValidationError
 from mantra.geometry import se3
+from mantra.geometry.pointcloud import load_point_cloud
 
 SCHEMA_VERSION = 1
 
@@ -40,7 +41,7 @@ def as_object_model(cloud: Any, radius: float = 0.01, normals: Any = None) -> An
     """An :class:`~mantra.geometry.features.ObjectModel` from a cloud (or itself).
 
     ``cloud`` is an array ``(N, 3)``, a tuple ``(points, normals)``, a cloud file path
-    (``.npz``/``.ply``/``.pcd``, see :func:`mantra.grasp.demonstration.load_cloud`) or an
+    (``.npz``/``.ply``/``.pcd``, see :func:`mantra.geometry.pointcloud.load_point_cloud`) or an
     object model (anything with ``frames`` and ``features``, returned unchanged).
     """
     if hasattr(cloud, "frames") and hasattr(cloud, "features"):
@@ -48,9 +49,7 @@ def as_object_model(cloud: Any, radius: float = 0.01, normals: Any = None) -> An
     from mantra.geometry.features import ObjectModel
 
     if isinstance(cloud, (str, Path)):
-        from mantra.grasp.demonstration import load_cloud
-
-        cloud = load_cloud(cloud)
+        cloud = load_point_cloud(cloud)
 
     if isinstance(cloud, tuple):
         cloud, normals = cloud[0], (cloud[1] if len(cloud) > 1 else normals)

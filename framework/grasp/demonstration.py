@@ -12,8 +12,8 @@ and joint configuration) ending at the grasp. The first waypoint is the pre-gras
         joints: {finger_joint: 0.05}   # by joint name, or a list in hand.joint_names order
       - ...
 
-The cloud file is anything :func:`load_cloud` reads (``.npz`` with ``points`` and
-optionally ``normals``; ``.ply``/``.pcd`` through the point-cloud loader).
+The cloud file is anything :func:`mantra.geometry.pointcloud.load_point_cloud` reads
+(``.npz`` with ``points`` and optionally ``normals``; ``.ply``/``.pcd`` through open3d).
 """
 
 from __future__ import annotations
@@ -27,8 +27,12 @@ import numpy as np
 
 from mantra.errors import ModelFileError, ValidationError
 from mantra.geometry import se3
+from mantra.geometry.pointcloud import load_point_cloud
 
 SCHEMA_VERSION = 1
+#: how a demonstration resolves its cloud path (said when the file is missing)
+CLOUD_PATH_HINT = ("; the demonstration's 'object_cloud' path is resolved relative to the "
+                   "demonstration file")
 #: fewest waypoints a demonstration may have (section 5.5)
 MIN_WAYPOINTS = 3
 #: directory of the demonstrations shipped with mantra (package data)
@@ -125,62 +129,6 @@ class Demonstration:
         return p
 
 
-def load_cloud(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
-    """Read an object cloud: ``(points (N, 3), normals (N, 3) or None)``.
-
-    ``.npz`` files hold ``points`` (and optionally ``normals``); other formats go through
-    :mod:`mantra.geometry.pointcloud` when it is available.
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise ModelFileError(
-            f"object cloud file {str(p)!r} does not exist; the demonstration's "
-            "'object_cloud' path is resolved relative to the demonstration file"
-        )
-    if p.suffix == ".npz":
-        try:
-            with np.load(p, allow_pickle=False) as z:
-                if "points" not in z.files:
-                    raise ModelFileError(
-                        f"cloud file {str(p)!r} has no 'points' array (it has {z.files}); "
-                        "save it with np.savez(path, points=..., normals=...)")
-                pts = np.asarray(z["points"], dtype=float)
-                nrm = np.asarray(z["normals"], dtype=float) if "normals" in z.files else None
-        except ModelFileError:
-            raise
-        except Exception as exc:
-            raise ModelFileError(f"cloud file {str(p)!r} is not a readable .npz ({exc})") from None
-    else:
-        try:
-            from mantra.geometry import pointcloud
-        except ImportError:
-            raise ModelFileError(
-                f"cannot read {str(p)!r}: only .npz clouds are readable without "
-                "mantra.geometry.pointcloud") from None
-        loaded = pointcloud.load_point_cloud(p)
-        pts, nrm = _cloud_arrays(loaded)
-    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) == 0 or not np.all(np.isfinite(pts)):
-        raise ValidationError(
-            f"cloud {str(p)!r} must hold finite points of shape (N, 3), N > 0; got {pts.shape}")
-    if nrm is not None and nrm.shape != pts.shape:
-        raise ValidationError(
-            f"cloud {str(p)!r}: normals of shape {nrm.shape} do not match points {pts.shape}")
-    return pts, nrm
-
-
-def _cloud_arrays(loaded: Any) -> tuple[np.ndarray, np.ndarray | None]:
-    """Points and normals from whatever the point-cloud loader returned."""
-    if isinstance(loaded, tuple):
-        pts = np.asarray(loaded[0], dtype=float)
-        nrm = None if len(loaded) < 2 or loaded[1] is None else np.asarray(loaded[1], float)
-        return pts, nrm
-    if isinstance(loaded, np.ndarray):
-        return np.asarray(loaded, dtype=float), None
-    pts = np.asarray(loaded.points, dtype=float)
-    nrm = getattr(loaded, "normals", None)
-    return pts, (None if nrm is None else np.asarray(nrm, dtype=float))
-
-
 def _joint_row(raw: Any, joint_names: list[str] | None, where: str) -> tuple[np.ndarray, list[str]]:
     if isinstance(raw, dict):
         names = [str(k) for k in raw]
@@ -253,7 +201,7 @@ def parse_demonstration(doc: dict[str, Any], base_dir: str | Path = ".",
             raise ValidationError(f"{w_where}: joint values must be finite; got {row.tolist()}")
         rows.append(row)
     cloud_path = (Path(base_dir) / str(doc["object_cloud"])).resolve()
-    points, normals = load_cloud(cloud_path)
+    points, normals = load_point_cloud(cloud_path, hint=CLOUD_PATH_HINT)
     extra = {k: v for k, v in doc.items()
              if k not in ("schema_version", "hand", "object_cloud", "waypoints")}
     return Demonstration(hand=str(doc["hand"]), points=points, normals=normals,

@@ -106,3 +106,28 @@ def test_preprocess_chain():
     assert np.all(Q[:, 2] > 0.03) and len(Q) > 500  # the ball, down-sampled
     with pytest.raises(ValidationError, match="crop box"):
         preprocess_cloud(P, box=([10, 10, 10], [11, 11, 11]))
+
+
+@pytest.mark.parametrize("fault", ["missing", "nokey", "junk", "nan"])
+def test_every_cloud_reader_raises_the_same_error_for_the_same_fault(tmp_path, fault):
+    from mantra.geometry.features import object_model_from_file
+    from mantra.grasp.contact_model import as_object_model
+
+    path = tmp_path / f"{fault}.npz"
+    if fault == "nokey":
+        np.savez(path, xyz=np.zeros((3, 3)))
+    elif fault == "junk":
+        path.write_bytes(b"garbage")
+    elif fault == "nan":
+        np.savez(path, points=np.array([[0.0, np.nan, 0.0]]))
+    seen = set()
+    for read in (load_point_cloud, object_model_from_file, as_object_model):
+        with pytest.raises(ValidationError) as info:
+            read(path)
+        seen.add((type(info.value), str(info.value)))
+    assert len(seen) == 1, seen
+    if fault != "nan":
+        from mantra.errors import CloudFileError, ModelFileError
+
+        (cls, _), = seen
+        assert issubclass(cls, CloudFileError) and issubclass(cls, ModelFileError)
