@@ -33,8 +33,8 @@ from mantra.geometry import se3
 from mantra.grasp.contact_model import GraspModel, as_object_model
 from mantra.grasp.query_density import QueryModel, fit_query_densities
 from mantra.grasp.sampling import sample_grasps
-from mantra.grasp.trajectory import WAYPOINTS, reach_trajectory
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch
+from mantra.motion.reach import WAYPOINTS, reach_trajectory, reach_waypoints
 
 #: experts of eq. 5.19 used when none are given
 DEFAULT_EXPERTS = ("contact_query", "hand_configuration", "collision")
@@ -137,11 +137,9 @@ class Grasp:
         :func:`mantra.motion.reach.reach_trajectory` (``reach_only=True`` is what a
         simulation backend's ``execute_grasp`` takes). Distances default to those of
         :attr:`trajectory`."""
-        from mantra.motion.reach import reach_trajectory as dense_reach
-
         d = float(np.linalg.norm(self.trajectory[1, :3] - self.trajectory[0, :3]))
         h = float(self.trajectory[2, 2] - self.trajectory[1, 2])
-        return dense_reach(self.wrist_pose, self.pregrasp_joints, self.joints,
+        return reach_trajectory(self.wrist_pose, self.pregrasp_joints, self.joints,
                            d if approach_distance is None else approach_distance,
                            h if lift_height is None else lift_height, reach_only=reach_only)
 
@@ -374,8 +372,8 @@ def _close(scored: ScoredGrasps, poe: ProductOfExperts, context: ExpertContext,
 def to_grasps(scored: ScoredGrasps, query: QueryModel, hand: Any, config: SynthesisConfig,
               model_index: int = 0) -> list[Grasp]:
     """Turn a ranked batch into :class:`Grasp` records with reach trajectories."""
-    traj = reach_trajectory(scored.grasps.wrist_poses, config.approach_axis,
-                            config.pregrasp_distance, config.lift_height)
+    traj = reach_waypoints(scored.grasps.wrist_poses, config.approach_axis,
+                           config.pregrasp_distance, config.lift_height)
     pre = query.grasp_model.hand_configuration.pregrasp
     return [Grasp(scored.grasps.wrist_poses[i].copy(), scored.grasps.joints[i].copy(),
                   float(scored.values[i]),

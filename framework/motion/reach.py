@@ -4,6 +4,12 @@ The wrist frame's +z is the approach axis of every built-in hand (see
 :mod:`mantra.interfaces.hand`), so the pre-grasp wrist pose is the grasp pose moved back by
 ``approach_distance`` along its own -z; the lift moves the grasped object up along the
 world +z (the frame ``wrist_pose`` is given in).
+
+Two forms, one geometry (thesis section 5.5, "Modularity"): :func:`reach_waypoints`, the
+batched three key wrist poses (pre-grasp, grasp, lift) used to score the reachability of
+many grasps at once and stored with every synthesised grasp; :func:`reach_trajectory`, the
+dense single-grasp motion with hand joints for execution
+(:meth:`mantra.grasp.synthesis.Grasp.execution_waypoints`), interpolated between them.
 """
 
 from __future__ import annotations
@@ -14,6 +20,39 @@ import numpy as np
 
 from mantra.errors import ValidationError
 from mantra.geometry import se3
+
+#: names of the waypoints returned by :func:`reach_waypoints`
+WAYPOINTS = ("pregrasp", "grasp", "lift")
+
+
+def reach_waypoints(wrist_poses: Any, approach_axis: Any = (0.0, 0.0, 1.0),
+                    pregrasp_distance: float = 0.1, lift_height: float = 0.1) -> np.ndarray:
+    """Wrist waypoints ``(B, 3, 7)``: pre-grasp, grasp, lift (see :data:`WAYPOINTS`).
+
+    Parameters
+    ----------
+    wrist_poses : array of shape (B, 7) or (7,)
+        Grasp wrist poses (world). A single pose gives ``(3, 7)``.
+    approach_axis : 3 floats, default (0, 0, 1)
+        Direction, in the wrist frame, in which the hand moves onto the object.
+    pregrasp_distance : float, default 0.1
+        Retreat (m) of the pre-grasp pose against the approach axis.
+    lift_height : float, default 0.1
+        Lift (m) along world +z after closing.
+    """
+    W, single = np.asarray(wrist_poses, dtype=float), False
+    if W.ndim == 1:
+        W, single = W[None], True
+    W = se3.validate_poses(W, "wrist_poses")
+    a = np.asarray(approach_axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    R = se3.to_matrix(W)[:, :3, :3]
+    pre = W.copy()
+    pre[:, :3] -= pregrasp_distance * (R @ a)
+    lift = W.copy()
+    lift[:, 2] += lift_height
+    out = np.stack([pre, W, lift], axis=1)
+    return out[0] if single else out
 
 
 def reach_trajectory(wrist_pose: Any, q_pregrasp: Any, q_grasp: Any,
@@ -55,7 +94,7 @@ def reach_trajectory(wrist_pose: Any, q_pregrasp: Any, q_grasp: Any,
     for nm, k in (("n_approach", n_approach), ("n_close", n_close), ("n_lift", n_lift)):
         if k < 1:
             raise ValidationError(f"The '{nm}' parameter must be >= 1. Got {k!r} instead.")
-    back = se3.compose(W, np.array([0.0, 0.0, -approach_distance, 0, 0, 0, 1]))
+    back = reach_waypoints(W, (0.0, 0.0, 1.0), approach_distance, lift_height)[0]
     out: list[tuple[np.ndarray, np.ndarray]] = [(back, q0.copy())]
     for s in np.linspace(0.0, 1.0, n_approach + 1)[1:]:
         p = back.copy()

@@ -1,7 +1,7 @@
 """Kinematic feasibility expert (thesis section 5.2.4.3): a hard reachability constraint.
 
 A grasp is accepted (log-value 0) when the arm carrying the hand reaches every waypoint
-of its reach trajectory (pre-grasp, grasp, lift; :mod:`mantra.grasp.trajectory`) by
+of its reach trajectory (pre-grasp, grasp, lift; :func:`mantra.motion.reach.reach_waypoints`) by
 inverse kinematics on one continuous IK branch, and rejected (``-inf``) otherwise; in the
 product of experts (eq. 5.21) this is rejection sampling.
 """
@@ -16,6 +16,7 @@ from pydantic import Field
 from mantra import Params, hookimpl
 from mantra.geometry import se3
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
+from mantra.motion.reach import reach_waypoints
 
 
 class KinematicFeasibilityExpert(BaseExpert):
@@ -73,11 +74,9 @@ class KinematicFeasibilityExpert(BaseExpert):
 
     def reachable(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
         """Bool ``(B,)``: every waypoint of each grasp's reach trajectory is reachable."""
-        from mantra.grasp.trajectory import reach_trajectory
-
         W, _ = validate_grasps(grasps)
         p = self.params
-        traj = reach_trajectory(W, p.approach_axis, p.pregrasp_distance, p.lift_height)
+        traj = reach_waypoints(W, p.approach_axis, p.pregrasp_distance, p.lift_height)
         B, n_wp = traj.shape[:2]
         base_inv = se3.inverse(np.asarray(p.base_pose, dtype=float))
         local = se3.compose(base_inv, traj.reshape(-1, 7)).reshape(B, n_wp, 7)
