@@ -110,3 +110,13 @@ def test_cli_schema():
     r = run_cli("config", "schema")
     assert r.returncode == 0, r.stderr
     assert "pipeline" in json.loads(r.stdout)["discriminator"]["propertyName"]
+
+
+def test_renamed_synthesis_fields_say_what_replaced_them():
+    doc = {"pipeline": "grasp", "hand": {"name": "wsg50"},
+           "synthesis": {"query_samples": 1000, "annealing_iterations": 50}}
+    with pytest.raises(ConfigError) as ei:
+        mantra.load_pipeline(doc)
+    msg = str(ei.value)
+    assert "'query_samples' is now n_query_samples" in msg
+    assert "'annealing_iterations' is now n_iterations" in msg

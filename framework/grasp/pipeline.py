@@ -7,12 +7,19 @@ so the config machinery never imports the grasp package.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import Field, model_validator
 
 from mantra.config import DensitySpec, ExpertSpec, HandSpec, PipelineModel
 from mantra.grasp.synthesis import SynthesisConfig
+
+#: fields of the former pipeline-only synthesis settings and what replaced them
+RENAMED_SYNTHESIS_FIELDS = {
+    "query_samples": "n_query_samples",
+    "annealing_iterations": "n_iterations",
+    "n_optimised": "keep_fraction (= n_optimised / n_candidates) and n_results",
+}
 
 
 class GraspPipeline(PipelineModel):
@@ -33,6 +40,19 @@ class GraspPipeline(PipelineModel):
     experts: list[ExpertSpec] = Field(default_factory=list)
     synthesis: SynthesisConfig = Field(default_factory=lambda: SynthesisConfig())
     demonstrations: list[str] = Field(default_factory=list)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _renamed_fields(cls, data: Any) -> Any:
+        syn = data.get("synthesis") if isinstance(data, dict) else None
+        old = [k for k in syn if k in RENAMED_SYNTHESIS_FIELDS] if isinstance(syn, dict) else []
+        if old:
+            raise ValueError(
+                "synthesis: " + "; ".join(f"{k!r} is now {RENAMED_SYNTHESIS_FIELDS[k]}"
+                                          for k in old)
+                + " (the fields of mantra.grasp.synthesis.SynthesisConfig)"
+            )
+        return data
 
     @model_validator(mode="after")
     def _one_query_density(self) -> GraspPipeline:

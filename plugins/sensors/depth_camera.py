@@ -30,7 +30,7 @@ from mantra.errors import ValidationError
 from mantra.geometry.se3 import transform_points
 from mantra.interfaces.backend import finite_pose
 from mantra.interfaces.sensor import BaseSensor, DepthImage, PointCloud
-from mantra.vision.camera import look_at, thesis_views  # noqa: F401  (re-exported)
+from mantra.vision.camera import look_at
 
 Mesh = tuple[np.ndarray, np.ndarray]
 
