@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from mantra import registry
+from mantra.geometry.hand_surface import surface_links
 from mantra.interfaces.expert import ExpertContext, GraspBatch
 
 
@@ -47,8 +49,6 @@ def close_to_contact(grasps: GraspBatch, context: ExpertContext, tolerance: floa
     -------
     GraspBatch with the same wrist poses and closed joints.
     """
-    from mantra import registry
-    from mantra.geometry.hand_surface import surface_links
 
     hand = context.hand
     hc = context.query.grasp_model.hand_configuration

@@ -21,9 +21,13 @@ from typing import Any
 
 import numpy as np
 
+from mantra import registry
 from mantra.errors import ModelFileError, ValidationError
 from mantra.geometry import se3
+from mantra.geometry.features import ObjectModel
+from mantra.geometry.hand_surface import link_surface, world_link_poses
 from mantra.geometry.pointcloud import load_point_cloud
+from mantra.grasp.demonstration import load_demonstration, read_demonstration_hand
 
 SCHEMA_VERSION = 1
 
@@ -46,7 +50,6 @@ def as_object_model(cloud: Any, radius: float = 0.01, normals: Any = None) -> An
     """
     if hasattr(cloud, "frames") and hasattr(cloud, "features"):
         return cloud
-    from mantra.geometry.features import ObjectModel
 
     if isinstance(cloud, (str, Path)):
         cloud = load_point_cloud(cloud)
@@ -59,7 +62,6 @@ def as_object_model(cloud: Any, radius: float = 0.01, normals: Any = None) -> An
 
 def make_density(name: str, params: dict[str, Any] | None) -> Any:
     """A fresh ``density`` component ``name`` with ``params`` (defaults per density)."""
-    from mantra import registry
 
     p = dict(DEFAULT_DENSITY_PARAMS.get(name, {}) if params is None else params)
     return registry.create("density", name, p)
@@ -248,7 +250,6 @@ class GraspModel:
     @classmethod
     def load(cls, path: str | Path) -> GraspModel:
         """Read a file written by :meth:`save` (never executes code from it)."""
-        from mantra import registry
 
         p = Path(path)
         if not p.is_file():
@@ -302,8 +303,6 @@ def contact_data(hand: Any, object_model: Any, wrist_pose: np.ndarray, joints: n
         ``X = [u, r]``, ``u = v^-1 o s_i`` (eq. 5.11).
     """
     from scipy.spatial import cKDTree
-
-    from mantra.geometry.hand_surface import link_surface, world_link_poses
 
     links = list(hand.contact_links)
     surf = link_surface(hand, links, n_per_link=n_surface)
@@ -396,8 +395,6 @@ def learn(demo_path: str | Path, density: str = "gmm",
     **kwargs
         Passed to :func:`learn_grasp_model` (``contact_distance``, ``beta``, ...).
     """
-    from mantra import registry
-    from mantra.grasp.demonstration import load_demonstration, read_demonstration_hand
 
     hand = registry.create("hand", read_demonstration_hand(demo_path), {})
     demo = load_demonstration(demo_path, hand=hand, validate=True)

@@ -20,6 +20,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from mantra import registry
+from mantra.geometry.hand_surface import link_surface
 from mantra.grasp.demonstration import Demonstration
 from mantra.interfaces.expert import ExpertContext, GraspBatch
 
@@ -40,7 +42,6 @@ def close_hand(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np.nda
                steps: int = 101) -> np.ndarray:
     """Actuation ``(n_doa,)`` closing every DoA from ``a_open`` towards ``a_closed`` until
     a link would penetrate the cloud by more than ``tolerance`` (m)."""
-    from mantra import registry
 
     collision = registry.create("expert", "collision", {"n_per_link": 96})
     cloud = _Cloud(np.asarray(points, float), np.asarray(normals, float))
@@ -93,12 +94,10 @@ def adaptive_close(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np
     contact, the other fingers) go on closing. :func:`close_hand` instead stops a whole DoA
     at its first contact, which leaves a one-DoA hand touching with a single link.
     """
-    from mantra import registry
 
     collision = registry.create("expert", "collision", {"n_per_link": 96})
     cloud = _Cloud(np.asarray(points, float), np.asarray(normals, float))
     ctx = ExpertContext(hand=hand, object_model=cloud)
-    from mantra.geometry.hand_surface import link_surface
 
     links = link_surface(hand, None, n_per_link=96).links
     moves = _ancestor_joints(hand)
@@ -151,7 +150,6 @@ def top_down_demonstration(hand: Any, points: np.ndarray, normals: np.ndarray,
         closing from here. A pre-shape close to the object keeps the closing motion short,
         as a human demonstrator pre-shapes the hand before touching.
     """
-    from mantra import registry
 
     collision = registry.create("expert", "collision", {"n_per_link": 96})
     cloud = _Cloud(np.asarray(points, float), np.asarray(normals, float))

@@ -25,8 +25,10 @@ from typing import Any
 
 import numpy as np
 
+from mantra import registry
 from mantra.errors import ModelFileError, ValidationError
 from mantra.geometry import se3
+from mantra.geometry.hand_surface import world_link_surfaces
 from mantra.geometry.pointcloud import load_point_cloud
 
 SCHEMA_VERSION = 1
@@ -250,8 +252,6 @@ def load_demonstration(path: str | Path, hand: Any = None, validate: bool = True
     p = Path(path)
     doc = _read_document(p)
     if hand is None and validate and isinstance(doc, dict) and "hand" in doc:
-        from mantra import registry
-
         hand = registry.create("hand", str(doc["hand"]), {})
     demo = parse_demonstration(doc, p.parent, hand=hand, source=str(p))
     if validate:
@@ -288,8 +288,6 @@ def validate_demonstration(demo: Demonstration, hand: Any,
             f"{where}, waypoint {i}: joint {names[j]!r} = {demo.joints[i, j]:.6g} is outside "
             f"its limits [{lim[j, 0]:.6g}, {lim[j, 1]:.6g}]; fix the joint value or the hand")
     from scipy.spatial import cKDTree
-
-    from mantra.geometry.hand_surface import world_link_surfaces
 
     surf = world_link_surfaces(hand, demo.grasp_wrist_pose, demo.grasp_joints)
     tree = cKDTree(demo.points)

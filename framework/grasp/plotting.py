@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from mantra.geometry.hand_surface import link_surface, world_link_poses
+
 
 def plot_grasps(path: str | Path, object_model: Any, grasp_model: Any, grasps: list[Any],
                 hand: Any, n_top: int = 3, max_points: int = 2500, dpi: int = 110) -> Path:
@@ -32,8 +34,6 @@ def plot_grasps(path: str | Path, object_model: Any, grasp_model: Any, grasps: l
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
-
-    from mantra.geometry.hand_surface import link_surface, world_link_poses
 
     P = np.asarray(object_model.points, dtype=float)
     F = np.asarray(object_model.features, dtype=float)

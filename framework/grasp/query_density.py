@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from mantra import registry
 from mantra.errors import ValidationError
 from mantra.geometry import se3
 from mantra.grasp.contact_model import GraspModel, make_density
@@ -175,6 +176,4 @@ def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: i
 
 
 def _param_names(density: str) -> set[str]:
-    from mantra import registry
-
     return set(registry.get("density", density).Params.model_fields)

@@ -27,9 +27,11 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
+from mantra import registry
 from mantra.component import Params
 from mantra.errors import ValidationError
 from mantra.geometry import se3
+from mantra.grasp.contact_closure import close_to_contact
 from mantra.grasp.contact_model import GraspModel, as_object_model
 from mantra.grasp.query_density import QueryModel, fit_query_densities
 from mantra.grasp.sampling import sample_grasps
@@ -176,7 +178,6 @@ def build_experts(spec: Any = None) -> list[BaseExpert]:
     """Expert instances from instances, names, ``{"name", "params"}``, ``(name, params)`` or
     spec objects with ``name`` and ``params`` attributes; ``None`` or an empty list gives
     the experts of eq. 5.19 (:data:`DEFAULT_EXPERTS`)."""
-    from mantra import registry
 
     items = list(spec) if spec else list(DEFAULT_EXPERTS)
     out: list[BaseExpert] = []
@@ -354,7 +355,6 @@ def offline_synthesis(query: QueryModel, poe: ProductOfExperts, context: ExpertC
 def _close(scored: ScoredGrasps, poe: ProductOfExperts, context: ExpertContext,
            config: SynthesisConfig) -> ScoredGrasps:
     """Close the grasps onto the object and score them again (see contact_closure)."""
-    from mantra.grasp.contact_closure import close_to_contact
 
     ok = np.isfinite(scored.values)
     if not np.any(ok):
@@ -383,8 +383,6 @@ def to_grasps(scored: ScoredGrasps, query: QueryModel, hand: Any, config: Synthe
 
 
 def _prepare(models: Any, hand: Any) -> tuple[list[GraspModel], Any]:
-    from mantra import registry
-
     ms = [models] if isinstance(models, GraspModel) else list(models)
     if not ms:
         raise ValidationError("synthesize needs at least one GraspModel")

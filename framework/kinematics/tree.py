@@ -23,7 +23,7 @@ from mantra.geometry.so3 import (
     quat_rotate_soa,
     quat_to_matrix,
 )
-from mantra.kinematics.urdf import MOVABLE_TYPES, URDFModel
+from mantra.kinematics.urdf import MOVABLE_TYPES, URDFModel, parse_urdf
 
 #: configurations per FK chunk (keeps the working set of a level within the caches)
 _CHUNK = 512
@@ -150,7 +150,6 @@ class KinematicTree:
     def from_urdf(cls, path: str, end_link: str | None = None, **parse_kwargs: Any,
                   ) -> KinematicTree:
         """Parse ``path`` (see :func:`~mantra.kinematics.urdf.parse_urdf`) and build the tree."""
-        from mantra.kinematics.urdf import parse_urdf
 
         return cls(parse_urdf(path, **parse_kwargs), end_link=end_link)
 

@@ -12,19 +12,19 @@ from typing import Any
 
 import numpy as np
 
+from mantra import registry
 from mantra.errors import ValidationError
+from mantra.grasp.contact_model import as_object_model, learn
+from mantra.grasp.demonstration import bundled_demo, load_demonstration
+from mantra.grasp.query_density import fit_query_densities
+from mantra.grasp.sampling import sample_grasps
+from mantra.interfaces.expert import ExpertContext, GraspBatch
 from mantra.testing.checks import register_check
 
 
 @lru_cache(maxsize=1)
 def expert_fixture() -> tuple[Any, Any]:
     """``(GraspBatch, ExpertContext)`` shared by the expert checks (built once)."""
-    from mantra import registry
-    from mantra.grasp.contact_model import as_object_model, learn
-    from mantra.grasp.demonstration import bundled_demo, load_demonstration
-    from mantra.grasp.query_density import fit_query_densities
-    from mantra.grasp.sampling import sample_grasps
-    from mantra.interfaces.expert import ExpertContext, GraspBatch
 
     path = bundled_demo("wsg50_box")
     model = learn(path, "gmm")
@@ -40,8 +40,6 @@ def expert_fixture() -> tuple[Any, Any]:
 
 
 def _fresh_batch() -> Any:
-    from mantra.interfaces.expert import GraspBatch
-
     g, _ = expert_fixture()
     return GraspBatch(g.wrist_poses.copy(), g.joints.copy())
 
@@ -76,7 +74,6 @@ def check_expert_value_range(cls: type) -> None:
 @register_check("expert")
 def check_expert_batch_consistency(cls: type) -> None:
     """Scoring grasps one at a time gives the values of scoring them in one batch."""
-    from mantra.interfaces.expert import GraspBatch
 
     g = _fresh_batch()
     whole = _values(cls, g)
@@ -96,7 +93,6 @@ def check_expert_deterministic(cls: type) -> None:
 @register_check("expert")
 def check_expert_rejects_nan(cls: type) -> None:
     """A NaN wrist pose or joint raises ValidationError instead of being scored."""
-    from mantra.interfaces.expert import GraspBatch
 
     _, ctx = expert_fixture()
     for which in ("wrist", "joints"):

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from mantra.errors import KinematicsError
+from mantra.kinematics import KinematicTree, parse_urdf_string, write_urdf
+from mantra.kinematics.pybullet_oracle import PybulletFK
 from mantra.testing.checks import register_check
 
 _RNG_SEED = 20190101
@@ -45,7 +47,6 @@ def check_hand_names(cls: type) -> None:
 @register_check("hand")
 def check_hand_fk_matches_pybullet(cls: type) -> None:
     """FK of every link equals pybullet's for the same URDF to 1e-6 at random configurations."""
-    from mantra.kinematics.pybullet_oracle import PybulletFK
 
     hand = cls()
     q = _random_q(hand, 25)
@@ -156,7 +157,6 @@ def check_hand_contact_surfaces(cls: type) -> None:
 @register_check("hand")
 def check_hand_urdf_round_trip(cls: type) -> None:
     """Writing the parsed model back to URDF and re-parsing it gives the same FK and limits."""
-    from mantra.kinematics import KinematicTree, parse_urdf_string, write_urdf
 
     hand = cls()
     text = write_urdf(hand.model)

@@ -30,6 +30,12 @@ import numpy as np
 from pydantic import Field
 
 from mantra import Params, hookimpl
+from mantra.geometry.hand_surface import (
+    link_primitives,
+    link_surface,
+    primitive_penetration,
+)
+from mantra.geometry.object_sdf import cached_depth_grid
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
 
 
@@ -95,11 +101,6 @@ class CollisionExpert(BaseExpert):
 
     def penetration(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
         """Deepest penetration (m) of each link with geometry, ``(B, n_links_with_geometry)``."""
-        from mantra.geometry.hand_surface import (
-            link_primitives,
-            link_surface,
-            primitive_penetration,
-        )
 
         hand = context.require("hand", self.name)
         obj = context.require("object_model", self.name)
@@ -110,8 +111,6 @@ class CollisionExpert(BaseExpert):
         tree, P, N = self._cloud(obj)
         if self.params.method == "sdf":
             if self._grid is None:
-                from mantra.geometry.object_sdf import cached_depth_grid
-
                 self._grid = cached_depth_grid(P, N, tree, self.params.resolution,
                                                self.params.n_neighbours)
             depth = self._grid.depth(X)  # (B, M)

@@ -21,6 +21,7 @@ import numpy as np
 from pydantic import Field
 
 from mantra import Params, hookimpl
+from mantra.geometry.hand_surface import link_surface
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
 
 
@@ -102,8 +103,6 @@ class ForceClosureExpert(BaseExpert):
     def epsilon(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
         """The epsilon metric of each grasp, ``(B,)`` (>= 0)."""
         from scipy.spatial import cKDTree
-
-        from mantra.geometry.hand_surface import link_surface
 
         hand = context.require("hand", self.name)
         obj = context.require("object_model", self.name)

@@ -16,6 +16,7 @@ from pydantic import Field
 from mantra import Params, hookimpl
 from mantra.geometry import se3
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
+from mantra.kinematics.arm import Arm
 from mantra.motion.reach import reach_waypoints
 
 
@@ -67,8 +68,6 @@ class KinematicFeasibilityExpert(BaseExpert):
     @property
     def arm(self) -> Any:
         if self._arm is None:
-            from mantra.kinematics.arm import Arm
-
             self._arm = Arm.from_pybullet_data(self.params.arm, mount=np.asarray(self.params.mount))
         return self._arm
 
