@@ -1,5 +1,9 @@
 """Kinematics kernel (thesis chapter 4): URDF parsing, batched FK/Jacobians, IK, arms.
 
+Imports only kinematics, geometry (its SO(3)/SE(3) maths), errors and component. Besides
+the tree, IK and arms: :mod:`~mantra.kinematics.urdf_geometry` (link meshes for engines and
+cameras) and :mod:`~mantra.kinematics.link_surface` (surface samples of collision elements).
+
 Numpy only at import time; pybullet/pybullet_data/trimesh are imported lazily where needed.
 
 Example::
