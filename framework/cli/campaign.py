@@ -1,4 +1,8 @@
-"""``mantra campaign run|resume|report``."""
+"""``mantra campaign run|resume|report``.
+
+The eval stack is imported inside the commands (scipy.stats etc., ~1-2 s): every
+``mantra`` invocation, ``--help`` included, imports this module.
+"""
 
 from __future__ import annotations
 
@@ -6,9 +10,6 @@ import json
 from pathlib import Path
 
 import typer
-
-from mantra.eval.campaign import load_campaign, run_campaign
-from mantra.eval.report import build_report, compare_stores
 
 
 def _summary(s) -> str:  # type: ignore[no-untyped-def]
@@ -40,6 +41,8 @@ def register(app: typer.Typer) -> None:
 
     def _go(spec_path: str, store: str | None, resume: bool, max_trials: int | None,
             workers: int | None, no_progress: bool) -> None:
+        from mantra.eval.campaign import load_campaign, run_campaign
+
         spec = load_campaign(spec_path)
         if workers is not None:
             spec.executor.params["workers"] = workers
@@ -52,6 +55,8 @@ def register(app: typer.Typer) -> None:
                 store_b: str = typer.Argument(..., help="second result store"),
                 as_json: bool = typer.Option(False, "--json")) -> None:
         """Trial-by-trial agreement of two stores (e.g. the same campaign in two engines)."""
+        from mantra.eval.report import compare_stores
+
         c = compare_stores(store_a, store_b)
         if as_json:
             typer.echo(json.dumps(c))
@@ -67,6 +72,8 @@ def register(app: typer.Typer) -> None:
     def report(store: str = typer.Argument(..., help="SQLite result store"),
                out: str | None = typer.Option(None, help="output folder")) -> None:
         """Write report.md / report.html with plots from a result store."""
+        from mantra.eval.report import build_report
+
         paths = build_report(store, out or str(Path(store).with_suffix("")) + "_report")
         for k, p in paths.items():
             typer.echo(f"{k}: {p}")

@@ -4,6 +4,9 @@ Learn the WSG 50 grasp from the bundled box demonstration, sense a novel object 
 four simulated depth cameras (noise model on), synthesise grasps (200 candidates, the
 best refined by simulated annealing), execute the best one in PyBullet, and write a
 picture of the contact models and the grasps.
+
+The eval stack is imported inside the commands (scipy.stats etc., ~1-2 s): every
+``mantra`` invocation, ``--help`` included, imports this module.
 """
 
 from __future__ import annotations
@@ -14,8 +17,6 @@ from pathlib import Path
 
 import typer
 from rich.console import Console
-
-from mantra.eval.grasp_trial import run_grasp_trial
 
 DEFAULT_OBJECT = "cylinder_030_090"
 
@@ -32,6 +33,8 @@ def register(app: typer.Typer) -> None:
         no_noise: bool = typer.Option(False, "--no-noise", help="noise-free depth cameras"),
     ) -> None:
         """Learn a grasp, sense a novel object, synthesise and execute in simulation."""
+        from mantra.eval.grasp_trial import run_grasp_trial
+
         console = Console(stderr=as_json)
         t0 = time.perf_counter()
         Path(out).mkdir(parents=True, exist_ok=True)

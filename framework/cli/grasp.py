@@ -2,6 +2,10 @@
 
 Pipelines come from a YAML config (``configs/grasp_*.yaml``, validated by
 ``mantra.load_pipeline``); every option has a default so the commands also run without.
+
+The capability stacks (grasp, eval, objects, sensing) are imported inside the commands:
+they pull in scipy.spatial and scipy.stats (~1-2 s), and every ``mantra`` invocation,
+``--help`` included, imports this module.
 """
 
 from __future__ import annotations
@@ -17,33 +21,18 @@ import typer
 from mantra import registry
 from mantra.config import load_pipeline
 from mantra.errors import ValidationError
-from mantra.eval.grasp_trial import demo_path
-from mantra.geometry.pointcloud import load_point_cloud
-from mantra.grasp import (
-    GraspModel,
-    as_object_model,
-    bundled_demo,
-    bundled_demos,
-    plot_grasps,
-    save_grasps,
-)
-from mantra.grasp import learn as learn_model
-from mantra.grasp import synthesize as run_synthesis
-from mantra.grasp.demonstration import read_demonstration_hand
-from mantra.grasp.execution import grasp_trial
-from mantra.objects import get_object
-from mantra.vision.sensing import sense_object
 
 
 def _config(path: str | None) -> Any:
     if path is None:
         return None
-
     return load_pipeline(Path(path))
 
 
 def _demo(ref: str, base: Path | None = None) -> str:
     """A demonstration file, relative to ``base`` (the config's folder) or a bundled name."""
+    from mantra.eval.grasp_trial import demo_path
+
     p = Path(ref)
     if not p.is_absolute() and base is not None and (base / p).is_file():
         return str(base / p)
@@ -58,6 +47,9 @@ def register(app: typer.Typer) -> None:
     @grasp.command("demos")
     def demos() -> None:
         """List the bundled demonstrations."""
+        from mantra.grasp import bundled_demo, bundled_demos
+        from mantra.grasp.demonstration import read_demonstration_hand
+
         for name in sorted(bundled_demos()):
             typer.echo(f"{name:<20} hand {read_demonstration_hand(bundled_demo(name))}")
 
@@ -69,6 +61,8 @@ def register(app: typer.Typer) -> None:
         config: str | None = typer.Option(None, help="grasp pipeline YAML"),
     ) -> None:
         """Learn contact models and the hand-configuration model (eq. 5.10-5.14)."""
+        from mantra.grasp import learn as learn_model
+
         cfg = _config(config)
         name = density or (cfg.density.name if cfg else "gmm")
         params = cfg.density.params if cfg and cfg.density.name == name else None
@@ -95,15 +89,21 @@ def register(app: typer.Typer) -> None:
         no_noise: bool = typer.Option(False, "--no-noise", help="with --sense: no noise"),
     ) -> None:
         """Synthesise ranked grasps on a new object (Alg. 6-7, eq. 5.21)."""
+        from mantra.grasp import GraspModel, as_object_model, save_grasps
+        from mantra.grasp import synthesize as run_synthesis
+
         if (cloud is None) == (sense is None):
             raise ValidationError("give exactly one of --cloud FILE or --sense OBJECT_ID")
         cfg = _config(config)
         gms = [GraspModel.load(m) for m in models]
         rng_seed = seed if seed is not None else (cfg.settings.seed if cfg else 0)
         if cloud is not None:
+            from mantra.geometry.pointcloud import load_point_cloud
 
             P, N = load_point_cloud(cloud)
         else:
+            from mantra.objects import get_object
+            from mantra.vision.sensing import sense_object
 
             backend = registry.create("backend", "pybullet", {})
             try:
@@ -130,6 +130,7 @@ def register(app: typer.Typer) -> None:
                        f"[{', '.join(f'{x:.3f}' for x in g.wrist_pose[:3])}]  "
                        f"(demonstration {g.model_index})")
         if picture and grasps:
+            from mantra.grasp import plot_grasps
 
             hand_obj = hand or registry.create("hand", gms[0].hand, {})
             typer.echo(f"picture: {plot_grasps(picture, om, gms[0], grasps, hand_obj)}")
@@ -143,6 +144,9 @@ def register(app: typer.Typer) -> None:
         lift_height: float = typer.Option(0.2, help="lift (m) after closing"),
     ) -> None:
         """Execute a synthesised grasp in simulation: reach, close, lift, hold 2 s."""
+        from mantra.grasp.execution import grasp_trial
+        from mantra.objects import get_object
+
         try:
             doc = json.loads(Path(grasps_file).read_text())
             g = doc["grasps"][rank]
