@@ -412,10 +412,11 @@ class SimulationBackend(BaseBackend):
 
     @abstractmethod
     def place_pusher(self, pose: Any, radius: float = 0.01, height: float = 0.04) -> int:
-        """Add a pusher: a kinematically driven vertical cylinder (axis along world z,
-        ``radius`` and ``height`` in m) centred at ``pose`` ``(7,)``; returns its body
-        id. It collides with the objects (friction 0.3) and moves only when driven by
-        :meth:`move_pusher`. Bad pose or sizes -> :class:`ValidationError`."""
+        """Add a pusher: a kinematically driven cylinder (``radius`` and ``height`` in m)
+        centred at ``pose`` ``(7,)``, its axis along the pose's z (identity quaternion:
+        vertical); returns its body id. It collides with the objects (friction 0.3) and
+        moves only when driven by :meth:`move_pusher`. Several pushers may coexist.
+        Bad pose or sizes -> :class:`ValidationError`."""
 
     @abstractmethod
     def move_pusher(self, pusher: int, pose: Any) -> None:
