@@ -84,3 +84,11 @@ class MantraWarning(UserWarning):
 
 class ConvergenceWarning(MantraWarning):
     """An iterative fit stopped before converging."""
+
+
+class SensorError(MantraError, RuntimeError):
+    """A sensor or its stream failed: disconnected, timed out, or sent unreadable data."""
+
+
+class SensorWarning(MantraWarning):
+    """A sensor reading is suspect (out of range, stuck, dropped samples)."""
