@@ -93,7 +93,7 @@ class _SavedEstimator:
         obj = cls(**meta.get("params", {}))
         for a in cls.fitted_attrs:
             if a == "channels_":
-                obj.channels_ = tuple(meta.get("channels", []))
+                setattr(obj, a, tuple(meta.get("channels", [])))
             else:
                 setattr(obj, a, arrays[a])
         return obj

@@ -213,8 +213,8 @@ def softhand_joint_map(joint_names: list[str], joint_limits: np.ndarray,
     lim = np.asarray(joint_limits, dtype=float)
     rows: dict[str, list[str]] = {}
     for f in FINGERS:
-        flex = _THUMB_FLEXION if f == "thumb" else _FLEXION
-        rows[f] = [f"{f}_abduction_joint"] + [f"{f}_{s}_joint" for s in flex]
+        segs = _THUMB_FLEXION if f == "thumb" else _FLEXION
+        rows[f] = [f"{f}_abduction_joint"] + [f"{f}_{s}_joint" for s in segs]
     wanted = [j for js in rows.values() for j in js]
     missing = [j for j in wanted if j not in index]
     if missing or len(joint_names) != len(wanted):
