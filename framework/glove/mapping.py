@@ -182,7 +182,7 @@ def raw_angle(V: np.ndarray, v_min: float, v_max: float, angle_range: float = 90
     """
     V = check_readings(np.asarray(V, dtype=float).reshape(-1, 1), 1, "bench readings")
     z = normalise(V, np.array([v_min]), np.array([v_max]), tolerance=tolerance,
-                  on_out_of_range=on_out_of_range, names=("finger",), clip=clip)
+                  on_out_of_range=on_out_of_range, names=("bench finger",), clip=clip)
     return z[:, 0] * angle_range
 
 
