@@ -29,7 +29,7 @@ from mantra.glove.mapping import raw_angle
 from mantra.glove.stats import bland_altman, error_by_range, repeatability_icc
 
 #: the thesis' Table 5.1 (degrees), for the report's comparison column
-THESIS_TABLE_5_1 = {
+THESIS_TABLE_5_1: dict[str, Any] = {
     "raw": {"bias": -1.85, "sd": 2.45, "loa_low": -6.75, "loa_high": 3.05},
     "calibrated": {"bias": 0.31, "sd": 2.54, "loa_low": -4.67, "loa_high": 5.30},
     "icc": 0.986,
@@ -205,7 +205,7 @@ def report_markdown(result: dict[str, Any]) -> str:
              "MAE | ICC (95% CI) |", "|---|---|---|---|---|---|"]
     for key, label in _LABELS.items():
         a, icc = result[key]["agreement"], result[key]["icc"]
-        icc_s = (f"{icc['icc']:.4f} ({icc['ci95'][0]:.3f}-{icc['ci95'][1]:.3f})"
+        icc_s = (f"{icc['icc']:.4f} ({icc['ci95'][0]:.4f}-{icc['ci95'][1]:.4f})"
                  if icc.get("icc") is not None else "n/a")
         lines.append(f"| {label} | {a['bias']:.2f} | {a['sd']:.2f} | {a['loa_low']:.2f} to "
                      f"{a['loa_high']:.2f} | {a['mae']:.2f} | {icc_s} |")

@@ -20,6 +20,8 @@ from mantra.errors import BackendError
 
 _GREY = [0.62, 0.62, 0.66, 1.0]
 _ORANGE = [0.95, 0.45, 0.05, 1.0]
+_GREY_RGB = (0.62, 0.62, 0.66)
+_ORANGE_RGB = (0.95, 0.45, 0.05)
 
 
 class HandRenderer:
@@ -144,8 +146,8 @@ def plot_hand_feedback(path: str | Path, hand: Any, q_true: np.ndarray, q_est: n
     err = np.degrees(np.abs(qe - qt)).max(1)
     for j in range(k):
         axes[2, j].set_xlabel(f"max joint error {err[j]:.1f} deg", fontsize=8)
-    fig.legend(handles=[Patch(color=_GREY[:3], label="ground truth (simulation)"),
-                        Patch(color=_ORANGE[:3], label="glove-estimated (eq. 5.22-5.23)")],
+    fig.legend(handles=[  # type: ignore[call-overload]Patch(color=_GREY_RGB, label="ground truth (simulation)"),
+                        Patch(color=_ORANGE_RGB, label="glove-estimated (eq. 5.22-5.23)")],
                loc="lower center", ncol=2, fontsize=9, frameon=False)
     fig.suptitle("SoftHand state from the data-glove, open to closed (cf. thesis Fig. 5.8)",
                  fontsize=11)
