@@ -146,9 +146,9 @@ def plot_hand_feedback(path: str | Path, hand: Any, q_true: np.ndarray, q_est: n
     err = np.degrees(np.abs(qe - qt)).max(1)
     for j in range(k):
         axes[2, j].set_xlabel(f"max joint error {err[j]:.1f} deg", fontsize=8)
-    fig.legend(handles=[  # type: ignore[call-overload]Patch(color=_GREY_RGB, label="ground truth (simulation)"),
-                        Patch(color=_ORANGE_RGB, label="glove-estimated (eq. 5.22-5.23)")],
-               loc="lower center", ncol=2, fontsize=9, frameon=False)
+    handles = [Patch(color=_GREY_RGB, label="ground truth (simulation)"),
+               Patch(color=_ORANGE_RGB, label="glove-estimated (eq. 5.22-5.23)")]
+    fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=9, frameon=False)
     fig.suptitle("SoftHand state from the data-glove, open to closed (cf. thesis Fig. 5.8)",
                  fontsize=11)
     fig.tight_layout(rect=(0, 0.04, 1, 0.96))
