@@ -14,6 +14,7 @@ several degrees, so the report always gives the limits of agreement beside it.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -157,7 +158,9 @@ def repeatability_icc(estimate: Any, truth: Any, flexion: Any, bin_deg: float = 
     means = means[means["target"].isin(keep)]
     if len(keep) < 3:
         raise ValidationError("too few angle bins visited by every flexion for an ICC")
-    tab = pg.intraclass_corr(data=means, targets="target", raters="rep", ratings="est")
+    with warnings.catch_warnings():  # pingouin's own pandas deprecations are not ours
+        warnings.filterwarnings("ignore", module="pingouin")
+        tab = pg.intraclass_corr(data=means, targets="target", raters="rep", ratings="est")
     legacy = {"ICC(1,1)": "ICC1", "ICC(A,1)": "ICC2", "ICC(C,1)": "ICC3",
               "ICC(1,k)": "ICC1k", "ICC(A,k)": "ICC2k", "ICC(C,k)": "ICC3k"}
     row = tab[tab["Type"].isin([icc_type, legacy.get(icc_type, icc_type)])]

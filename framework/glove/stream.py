@@ -126,7 +126,8 @@ class SerialSource(StreamSource):
     Parameters
     ----------
     port : str
-        e.g. ``/dev/ttyUSB0`` or ``COM3``.
+        e.g. ``/dev/ttyUSB0`` or ``COM3``, or a pyserial URL (``loop://``,
+        ``socket://host:port``, ``rfc2217://...``).
     baudrate : int, default 115200
     timeout : float, default 0.5
         Seconds without a line after which the glove counts as disconnected.
@@ -142,7 +143,7 @@ class SerialSource(StreamSource):
         self.port, self.timeout, self.channels = port, float(timeout), tuple(channels)
         self._serial_mod = serial
         try:
-            self._ser = serial.Serial(port, baudrate=baudrate, timeout=timeout)
+            self._ser = serial.serial_for_url(port, baudrate=baudrate, timeout=timeout)
         except (serial.SerialException, OSError, ValueError) as exc:
             raise SensorError(f"cannot open serial port {port!r}: {exc}. Check the glove's "
                               f"receiver is plugged in and the port name") from None
@@ -156,6 +157,10 @@ class SerialSource(StreamSource):
             raise SensorError(f"glove on {self.port!r}: no data for {self.timeout:g} s "
                               f"(disconnected or powered off?)")
         return parse_line(line, len(self.channels), f"serial {self.port}")
+
+    def write(self, data: bytes) -> None:
+        """Send bytes to the port (e.g. a start command; the tests loop lines back)."""
+        self._ser.write(data)
 
     def close(self) -> None:
         self._ser.close()

@@ -191,7 +191,12 @@ class SoftHandGlove(BaseSensor):
         elif isinstance(source, GloveSample):
             sample = source
         elif isinstance(source, (list, tuple, np.ndarray)):
-            sample = GloveSample(seq=-1, t=float("nan"), voltages=np.asarray(source, float))
+            v = np.asarray(source, dtype=float)
+            if v.shape != (len(FINGERS),):
+                raise ValidationError(
+                    f"softhand_glove observes one sample: {len(FINGERS)} voltages (pinky to "
+                    f"thumb); got shape {v.shape}. Use joint_angles(V) for a batch")
+            sample = GloveSample(seq=-1, t=float("nan"), voltages=v)
         else:
             raise ValidationError(
                 f"softhand_glove observes a glove stream (mantra.glove.stream.StreamSource), "
