@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import csv
 import socket
+import time
 import warnings
 from abc import ABC, abstractmethod
 from collections.abc import Iterator
@@ -97,6 +98,20 @@ class StreamSource(ABC):
     """A source of glove samples; a context manager and an iterator."""
 
     channels: tuple[str, ...] = FINGERS
+    #: replays only: deliver each sample at its timestamp (100 Hz for a glove recording)
+    realtime: bool = False
+    _t0: float | None = None
+
+    def _pace(self, t: float) -> None:
+        """Sleep until sample time ``t`` (s) relative to the first sample, when realtime."""
+        if not self.realtime:
+            return
+        now = time.monotonic()
+        if self._t0 is None:
+            self._t0 = now - t
+        wait = self._t0 + t - now
+        if wait > 0:
+            time.sleep(wait)
 
     @abstractmethod
     def read(self) -> GloveSample:
@@ -223,6 +238,8 @@ class CSVSource(StreamSource):
         Voltage columns, in order (a bench recording: ``("voltage",)``).
     truth_columns : tuple of str, default ()
         Optional ground-truth columns (e.g. ``("angle",)``), returned in ``truth``.
+    realtime : bool, default False
+        Deliver samples at their recorded timestamps (as the glove would, 100 Hz).
 
     Raises
     ------
@@ -231,8 +248,9 @@ class CSVSource(StreamSource):
     """
 
     def __init__(self, path: str | Path, channels: tuple[str, ...] = FINGERS,
-                 truth_columns: tuple[str, ...] = ()) -> None:
+                 truth_columns: tuple[str, ...] = (), realtime: bool = False) -> None:
         self.path, self.channels = Path(path), tuple(channels)
+        self.realtime = bool(realtime)
         if not self.path.is_file():
             raise ValidationError(f"glove recording {str(self.path)!r} does not exist")
         with open(self.path, newline="") as fh:
@@ -279,6 +297,7 @@ class CSVSource(StreamSource):
         self._i += 1
         c = len(self.channels)
         truth = r[2 + c:] if self._n_truth else None
+        self._pace(float(r[0]))
         return GloveSample(seq=int(r[1]), t=float(r[0]), voltages=r[2:2 + c].copy(), truth=truth)
 
 
@@ -293,10 +312,14 @@ class ArraySource(StreamSource):
     end : {"stop", "disconnect"}, default "stop"
         At the end: ``StopIteration`` (a finite replay) or :class:`SensorError` (a live
         stream that went away).
+    realtime : bool, default False
+        Deliver samples at their timestamps.
     """
 
     def __init__(self, t: Any, seq: Any, voltages: Any, truth: Any = None,
-                 channels: tuple[str, ...] = FINGERS, end: str = "stop") -> None:
+                 channels: tuple[str, ...] = FINGERS, end: str = "stop",
+                 realtime: bool = False) -> None:
+        self.realtime = bool(realtime)
         self.t = np.asarray(t, dtype=float)
         self.seq = np.asarray(seq, dtype=int)
         self.voltages = np.asarray(voltages, dtype=float).reshape(len(self.t), -1)
@@ -320,6 +343,7 @@ class ArraySource(StreamSource):
                                   f"(disconnected)")
             raise StopIteration
         self._i += 1
+        self._pace(float(self.t[i]))
         return GloveSample(seq=int(self.seq[i]), t=float(self.t[i]),
                            voltages=self.voltages[i].copy(),
                            truth=None if self.truth is None else self.truth[i].copy())

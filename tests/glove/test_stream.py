@@ -141,3 +141,22 @@ def test_bench_source_streams_the_whole_run_at_100_hz():
         mon.check(s)
         n += 1
     assert n == 6864 and mon.n_dropped == 0
+
+
+def test_realtime_replay_paces_samples_by_their_timestamps(monkeypatch):
+    import mantra.glove.stream as stream_mod
+
+    clock = {"now": 100.0}
+    waits = []
+
+    def sleep(dt):
+        waits.append(dt)
+        clock["now"] += dt
+
+    monkeypatch.setattr(stream_mod.time, "monotonic", lambda: clock["now"])
+    monkeypatch.setattr(stream_mod.time, "sleep", sleep)
+    src = ArraySource(np.arange(6) / 100, np.arange(6), np.ones((6, 5)), realtime=True)
+    for _ in range(6):
+        src.read()
+    assert np.allclose(waits, 0.01)  # the first sample at once, then one per 10 ms
+    assert clock["now"] == pytest.approx(100.05)
