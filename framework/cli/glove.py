@@ -23,6 +23,7 @@ from mantra.errors import ValidationError
 
 
 def _read_pose(src: Any, n: int) -> np.ndarray:
+    src.flush()  # readings queued while the hand moved belong to no pose
     return np.stack([src.read().voltages for _ in range(n)])
 
 
@@ -56,6 +57,8 @@ def register(app: typer.Typer) -> None:
         udp: str | None = typer.Option(None, help="live glove on UDP HOST:PORT"),
         serial: str | None = typer.Option(None, help="live glove on a serial port"),
         samples: int = typer.Option(100, min=2, help="readings per pose (live glove)"),
+        timeout: float = typer.Option(2.0, min=0.01, help="seconds of silence that count "
+                                                           "as a disconnected live glove"),
     ) -> None:
         """Two-pose calibration: per-finger voltages of the fully open and closed hand."""
         from mantra.glove.calibration import TwoPoseCalibration
@@ -85,9 +88,9 @@ def register(app: typer.Typer) -> None:
                 host, _, port = udp.rpartition(":")
                 if not port.isdigit():
                     raise ValidationError(f"--udp must be HOST:PORT; got {udp!r}")
-                live: Any = UDPSource(host or "127.0.0.1", int(port))
+                live: Any = UDPSource(host or "127.0.0.1", int(port), timeout=timeout)
             else:
-                live = SerialSource(str(serial))
+                live = SerialSource(str(serial), timeout=timeout)
             with live:
                 typer.prompt("Open the hand fully and press Enter", default="",
                              show_default=False)

@@ -121,6 +121,11 @@ class StreamSource(ABC):
     def close(self) -> None:  # noqa: B027 - sources without a handle have nothing to close
         """Release the port/socket/file."""
 
+    def flush(self) -> int:
+        """Discard samples already queued (live sources), e.g. before a calibration pose,
+        so stale readings of the previous pose are not taken; returns how many."""
+        return 0
+
     def __enter__(self) -> StreamSource:
         return self
 
@@ -173,6 +178,11 @@ class SerialSource(StreamSource):
                               f"(disconnected or powered off?)")
         return parse_line(line, len(self.channels), f"serial {self.port}")
 
+    def flush(self) -> int:
+        n = int(getattr(self._ser, "in_waiting", 0) or 0)
+        self._ser.reset_input_buffer()
+        return n
+
     def write(self, data: bytes) -> None:
         """Send bytes to the port (e.g. a start command; the tests loop lines back)."""
         self._ser.write(data)
@@ -223,6 +233,19 @@ class UDPSource(StreamSource):
         except OSError as exc:
             raise SensorError(f"glove udp stream failed: {exc}") from None
         return parse_line(data, len(self.channels), "udp")
+
+    def flush(self) -> int:
+        n = 0
+        self._sock.setblocking(False)
+        try:
+            while True:
+                self._sock.recvfrom(4096)
+                n += 1
+        except (BlockingIOError, OSError):
+            pass
+        finally:
+            self._sock.settimeout(self.timeout)
+        return n
 
     def close(self) -> None:
         self._sock.close()

@@ -160,3 +160,19 @@ def test_realtime_replay_paces_samples_by_their_timestamps(monkeypatch):
         src.read()
     assert np.allclose(waits, 0.01)  # the first sample at once, then one per 10 ms
     assert clock["now"] == pytest.approx(100.05)
+
+
+def test_udp_flush_discards_stale_samples():
+    with UDPSource("127.0.0.1", 0, timeout=0.2) as src:
+        tx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            for i in range(3):
+                tx.sendto(format_line(sample(i)).encode(), src.address)
+            import time
+
+            time.sleep(0.05)  # let loopback deliver (not a timing assertion)
+            assert src.flush() == 3
+            tx.sendto(format_line(sample(9)).encode(), src.address)
+        finally:
+            tx.close()
+        assert src.read().seq == 9
