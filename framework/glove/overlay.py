@@ -38,7 +38,7 @@ class HandRenderer:
     """
 
     def __init__(self, urdf_path: str, joint_names: Sequence[str], width: int = 360,
-                 height: int = 360, eye: Sequence[float] = (0.15, -0.11, 0.17),
+                 height: int = 360, eye: Sequence[float] = (0.17, -0.13, 0.19),
                  target: Sequence[float] = (0.0, 0.07, 0.02)) -> None:
         try:
             import pybullet as pb
@@ -107,7 +107,8 @@ class HandRenderer:
 
 
 def plot_hand_feedback(path: str | Path, hand: Any, q_true: np.ndarray, q_est: np.ndarray,
-                       labels: Sequence[str] | None = None, dpi: int = 110) -> Path:
+                       labels: Sequence[str] | None = None, dpi: int = 110,
+                       estimate_label: str = "glove-estimated (eq. 5.22-5.23)") -> Path:
     """Write Fig. 5.8's overlay: one column per frame, truth / estimate / overlay rows.
 
     Parameters
@@ -119,6 +120,8 @@ def plot_hand_feedback(path: str | Path, hand: Any, q_true: np.ndarray, q_est: n
         Ground-truth and glove-estimated configurations of the ``k`` frames.
     labels : list of k str, optional
         Column titles.
+    estimate_label : str
+        Legend entry of the estimate.
     """
     import matplotlib
 
@@ -147,7 +150,7 @@ def plot_hand_feedback(path: str | Path, hand: Any, q_true: np.ndarray, q_est: n
     for j in range(k):
         axes[2, j].set_xlabel(f"max joint error {err[j]:.1f} deg", fontsize=8)
     handles = [Patch(color=_GREY_RGB, label="ground truth (simulation)"),
-               Patch(color=_ORANGE_RGB, label="glove-estimated (eq. 5.22-5.23)")]
+               Patch(color=_ORANGE_RGB, label=estimate_label)]
     fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=9, frameon=False)
     fig.suptitle("SoftHand state from the data-glove, open to closed (cf. thesis Fig. 5.8)",
                  fontsize=11)
@@ -185,7 +188,10 @@ def hand_feedback(path: str | Path, seed: int | None = 0, targets: str = "limits
     level = q_true[closing].sum(1) / q_true[closing].sum(1).max()
     pick = [int(closing[np.argmin(np.abs(level - s))]) for s in np.linspace(0, 1, n_frames)]
     labels = [f"t = {obs[i].t:.2f} s, closure {abs(100 * level[i]):.0f}%" for i in pick]
-    p = plot_hand_feedback(path, sensor.hand, q_true[pick], q_est[pick], labels)
+    what = ("eq. 5.22-5.23, joint limits" if targets == "limits"
+            else "eq. 5.22-5.23 form, synergy open/closed targets")
+    p = plot_hand_feedback(path, sensor.hand, q_true[pick], q_est[pick], labels,
+                           estimate_label=f"glove-estimated ({what})")
     worst = int(np.argmax(np.abs(err).max(0)))
     return {"n": len(obs), "targets": targets, "rmse_deg": float(np.sqrt((err ** 2).mean())),
             "max_abs_deg": float(np.abs(err).max()),
