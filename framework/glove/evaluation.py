@@ -225,8 +225,24 @@ def report_markdown(result: dict[str, Any]) -> str:
         lines.append(f"| {r['low']:g}-{r['high']:g} | {r['n']} | {r['bias']:.2f} | "
                      f"{r['sd']:.2f} | {r['mae']:.2f} | {c2['bias']:.2f} | {c2['sd']:.2f} | "
                      f"{c2['mae']:.2f} |")
+    lines.append("")
+    for key, name in (("raw", "raw"), ("calibrated", "calibrated")):
+        ser = result.get("series")
+        if ser is None:
+            continue
+        tr, d = ser["truth"], ser[key] - ser["truth"]
+        hi = tr > 80.0
+        if hi.any() and (~hi).any():
+            a_hi, a_lo = float(np.abs(d[hi]).mean()), float(np.abs(d[~hi]).mean())
+            lines.append(f"- {name}: mean |error| above 80 deg {a_hi:.2f} vs {a_lo:.2f} at or "
+                         f"below ({'larger' if a_hi > a_lo else 'not larger'} above 80 deg; "
+                         f"the thesis saw larger errors there).")
     raw_a, cal_a = result["raw"]["agreement"], result["calibrated_held_out"]["agreement"]
-    lines += ["", f"Calibration (held out) vs raw: |bias| {abs(cal_a['bias']):.2f} vs "
+    lines += ["", "In-sample least squares (the thesis row) has zero mean residual by "
+              "construction, so its bias is 0; the thesis' 0.31 suggests its line was not scored "
+              "on exactly its own fit data. The leave-one-flexion-out row scores each flexion "
+              "with a line fitted on the others.", "",
+              f"Calibration (held out) vs raw: |bias| {abs(cal_a['bias']):.2f} vs "
               f"{abs(raw_a['bias']):.2f} deg; widest limit of agreement "
               f"{cal_a['max_abs_loa']:.2f} vs {raw_a['max_abs_loa']:.2f} deg.", ""]
     return "\n".join(lines)
