@@ -101,18 +101,19 @@ def bench_data_from_csv(path: str | Path, v_min: float | None = None,
     """
     from mantra.glove.stream import CSVSource
 
-    src = CSVSource(path, channels=("voltage",), truth_columns=("angle",))
+    try:
+        with open(path) as fh:
+            header = [h.strip() for h in fh.readline().split(",")]
+    except OSError as exc:
+        raise ValidationError(f"cannot read glove recording {str(path)!r}: {exc}") from None
+    truth_cols = ("angle", "flexion") if "flexion" in header else ("angle",)
+    src = CSVSource(path, channels=("voltage",), truth_columns=truth_cols)
     angle, voltage, t = src.column("angle"), src.column("voltage"), src.column("t")
     if len(angle) < 20:
         raise ValidationError(f"glove recording {str(path)!r} has {len(angle)} rows; an "
                               f"evaluation needs a whole recording (>= 20 rows)")
-    with open(path) as fh:
-        header = [h.strip() for h in fh.readline().split(",")]
-    if "flexion" in header:
-        flex = np.loadtxt(path, delimiter=",", skiprows=1,
-                          usecols=header.index("flexion"), ndmin=1).astype(int)
-    else:
-        flex = flexions_from_angle(angle)
+    flex = (src.column("flexion").astype(int) if "flexion" in truth_cols
+            else flexions_from_angle(angle))
     lo, hi = angle.min(), angle.max()
     if v_min is None or v_max is None:
         v_min = float(voltage[angle <= lo + 1e-9].mean()) if v_min is None else v_min

@@ -128,3 +128,20 @@ def test_joint_map_needs_the_softhand():
     wsg = mantra.registry.get("hand", "wsg50")()
     with pytest.raises(KinematicsError, match="softhand"):
         softhand_joint_map(wsg.joint_names, wsg.joint_limits)
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=50, deadline=None)
+@given(vo=st.floats(0.1, 4.0), span=st.floats(0.05, 1.0), frac=st.floats(0.0, 1.0),
+       flip=st.booleans())
+def test_normalise_inverts_the_linear_map(vo, span, frac, flip):
+    v_open, v_closed = (vo + span, vo) if flip else (vo, vo + span)
+    V = np.full((1, 5), v_open + frac * (v_closed - v_open))
+    z = normalise(V, np.full(5, v_open), np.full(5, v_closed))
+    assert np.allclose(z, frac, atol=1e-9)
+    q = q_of(z)[0]
+    lo, hi = HAND.joint_limits.T
+    assert np.all(q >= lo - 1e-9) and np.all(q <= hi + 1e-9)
