@@ -4,6 +4,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import mantra
 from mantra.errors import KinematicsError, ValidationError
@@ -128,10 +130,6 @@ def test_joint_map_needs_the_softhand():
     wsg = mantra.registry.get("hand", "wsg50")()
     with pytest.raises(KinematicsError, match="softhand"):
         softhand_joint_map(wsg.joint_names, wsg.joint_limits)
-
-
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
 
 
 @settings(max_examples=50, deadline=None)
