@@ -53,7 +53,15 @@ def _source(cls: type) -> Any:
 def _arrays(obs: Any) -> dict[str, np.ndarray]:
     """The numeric arrays of an observation, by name."""
     if isinstance(obs, (PointCloud, DepthImage)) or dataclasses.is_dataclass(obs):
-        return {f.name: np.asarray(getattr(obs, f.name)) for f in dataclasses.fields(obs)}
+        out = {}
+        for f in dataclasses.fields(obs):
+            v = getattr(obs, f.name)
+            if v is None or isinstance(v, str):
+                continue
+            a = np.asarray(v)
+            if a.dtype.kind in "biuf":  # names, labels and flags are not measurements
+                out[f.name] = a
+        return out
     if isinstance(obs, np.ndarray):
         return {"observation": obs}
     raise AssertionError(
@@ -117,11 +125,11 @@ def check_sensor_points_finite_and_in_the_scene(cls: type) -> None:
 @register_check("sensor")
 def check_sensor_deterministic_under_seed(cls: type) -> None:
     """The same seed gives the same observation (an int seed and a Generator seeded
-    alike too), so noisy trials are reproducible."""
-    sensor, src = cls(), _source(cls)
-    a = _arrays(sensor.observe(src, 3))
-    b = _arrays(sensor.observe(src, 3))
-    c = _arrays(cls().observe(src, np.random.default_rng(3)))
+    alike too), so noisy trials are reproducible. Each observation gets a fresh source:
+    a stream source advances when it is read (and a stream sensor keeps stream state)."""
+    a = _arrays(cls().observe(_source(cls), 3))
+    b = _arrays(cls().observe(_source(cls), 3))
+    c = _arrays(cls().observe(_source(cls), np.random.default_rng(3)))
     for name in a:
         assert np.array_equal(a[name], b[name], equal_nan=True), (
             f"{name} differs between two observations with seed 3")
