@@ -74,6 +74,10 @@ class ModelFileError(MantraError, ValueError):
     """A saved model file is missing, corrupt or of an unsupported schema version."""
 
 
+class PredictionError(MantraError, RuntimeError):
+    """A fitted model produced an invalid prediction (NaN, infinite, non-positive variance)."""
+
+
 class KinematicsError(MantraError, ValueError):
     """A hand/arm model or a joint vector is invalid (malformed URDF, wrong length, NaN)."""
 

@@ -1,0 +1,62 @@
+"""``emdn``: an ensemble of M mixture density networks (thesis eq. 3.48-3.50, 7.4-7.6).
+
+Trained as Alg. 3 (Lakshminarayanan et al. 2017): every member starts from its own random
+(uniform) weights and sees its own mini-batch order; each step adds adversarial inputs
+``h' = h + eps * sign(dL/dh)`` and minimises ``L(h) + L(h')``. The members are trained
+batched, all M in one network with stacked weights (``batched=True``, the default);
+``batched=False`` trains them one after the other from the same initial weights, the
+reference the ``forward_models`` benchmark compares against.
+
+The prediction is the Gaussian approximation of the uniform mixture of members: mean
+eq. 3.49 and variance eq. 3.50, which holds both the members' own (aleatoric,
+heteroscedastic) variances and their disagreement (meta-uncertainty away from the data).
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+from pydantic import Field
+
+from mantra import hookimpl
+from mantra.plugins.forward_models.mixture_network import MixtureNetworkModel
+
+
+class EMDNForwardModel(MixtureNetworkModel):
+    """Ensemble of MDNs trained with adversarial examples (Alg. 3); state-change model.
+
+    Parameters
+    ----------
+    n_members : int, default 5
+        Ensemble size M (the thesis used 10).
+    n_components : int, default 1
+        Gaussian components K per member (the thesis used 1 for pushing).
+    hidden : list of int, default [50, 50]
+        Hidden tanh layer widths of every member.
+    epochs, batch_size, learning_rate : training schedule (Adam).
+    adversarial_eps : float, default 0.01
+        Alg. 3's epsilon, in standardised input units (inputs have unit variance).
+    min_variance : float, default 1e-4
+        Floor of component variances, in standardised target units.
+    batched : bool, default True
+        Train all members at once (vectorised over the ensemble) or one by one.
+    device : str, default "auto"
+        Training device: CUDA when present, else CPU.
+    random_state : int or None, default 0
+        Seed of initial weights and mini-batch orders.
+    """
+
+    name: ClassVar[str] = "emdn"
+
+    check_params: ClassVar[dict[str, Any]] = {"n_members": 3, "hidden": [16], "epochs": 3}
+
+    class Params(MixtureNetworkModel.Params):
+        n_members: int = Field(5, ge=1, description="ensemble size M")
+        adversarial_eps: float = Field(0.01, ge=0, description="Alg. 3 epsilon, standardised "
+                                       "input units")
+        batched: bool = Field(True, description="train members batched (else one by one)")
+
+
+@hookimpl
+def mantra_register(registry):
+    registry.add("forward_model", EMDNForwardModel)

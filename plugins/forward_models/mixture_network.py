@@ -1,0 +1,356 @@
+"""Mixture density networks, batched over ensemble members (thesis eq. 3.31-3.37, Alg. 3).
+
+Shared by the ``mdn`` (one member) and ``emdn`` (M members) plugins; not a plugin itself.
+
+:class:`EnsembleMDN` holds the weights of M independent MLPs stacked along a leading
+member axis, ``W_l`` of shape ``(M, n_in, n_out)``, and evaluates all members in one
+``torch.baddbmm`` per layer. The loss is the sum of the members' mean NLLs, so each
+member's gradient is exactly its own, and Adam (element-wise) then updates every member as
+if it were trained alone: batched training equals M independent trainings, done at once.
+Each member also draws its own mini-batch order.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+import numpy as np
+from pydantic import Field, field_validator
+
+from mantra import Params
+from mantra.interfaces.forward_model import BaseForwardModel, TransitionDataset, param_error
+
+_LOG_2PI = math.log(2.0 * math.pi)
+
+
+def resolve_device(spec: str) -> Any:
+    """``"auto"`` -> CUDA when available, else CPU; anything else -> ``torch.device(spec)``."""
+    import torch
+
+    if spec == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(spec)
+
+
+def _ensemble_mdn_class() -> type:
+    """Build the torch module class on first use (torch is imported lazily)."""
+    import torch
+    from torch import nn
+
+    class EnsembleMDN(nn.Module):
+        """M Gaussian-mixture MLPs ``h (d_in) -> {pi_k, mu_k, var_k}`` (eq. 3.31-3.36).
+
+        Parameters
+        ----------
+        n_members, d_in, d_out : int
+            Ensemble size M, input width and output dimension d.
+        hidden : tuple of int
+            Hidden layer widths (tanh units, section 7.2.1).
+        n_components : int
+            Mixture components K per member.
+        min_variance : float
+            Floor added to every component variance (numerical safety of the NLL).
+        generator : torch.Generator
+            Source of the random (uniform, Alg. 3 line 2) initial weights of every member.
+        """
+
+        def __init__(self, n_members: int, d_in: int, d_out: int, hidden: tuple[int, ...],
+                     n_components: int, min_variance: float, generator: Any) -> None:
+            super().__init__()
+            self.M, self.d, self.K, self.min_variance = n_members, d_out, n_components, \
+                min_variance
+            widths = [d_in, *hidden, n_components * (1 + 2 * d_out)]
+            self.weights = nn.ParameterList()
+            self.biases = nn.ParameterList()
+            for a, b in zip(widths[:-1], widths[1:], strict=True):
+                bound = 1.0 / math.sqrt(a)  # uniform init, as torch.nn.Linear does
+                w = (torch.rand(n_members, a, b, generator=generator) * 2 - 1) * bound
+                c = (torch.rand(n_members, 1, b, generator=generator) * 2 - 1) * bound
+                self.weights.append(nn.Parameter(w))
+                self.biases.append(nn.Parameter(c))
+
+        def forward(self, h: Any) -> tuple[Any, Any, Any]:
+            """``h (M, B, d_in)`` or ``(B, d_in)`` -> log-weights ``(M, B, K)``, means and
+            variances ``(M, B, K, d)``."""
+            z = h
+            last = len(self.weights) - 1
+            for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
+                z = torch.matmul(z, w) + b if z.dim() == 2 else torch.baddbmm(b, z, w)
+                if i < last:
+                    z = torch.tanh(z)
+            M, B = z.shape[0], z.shape[1]
+            K, d = self.K, self.d
+            log_pi = torch.log_softmax(z[..., :K], dim=-1)  # eq. 3.34
+            mu = z[..., K:K + K * d].reshape(M, B, K, d)  # eq. 3.36
+            # softplus + floor instead of exp (eq. 3.35): also positive, but does not
+            # overflow for large activations, which exp does under adversarial inputs
+            var = nn.functional.softplus(z[..., K + K * d:]).reshape(M, B, K, d) \
+                + self.min_variance
+            return log_pi, mu, var
+
+        def nll(self, h: Any, y: Any) -> Any:
+            """Mean negative log-likelihood of ``y (M, B, d)`` per member ``(M,)``.
+
+            eq. 3.37 as printed sums the likelihoods; the MLE objective it names is the
+            negative log of the mixture likelihood, which is what this computes.
+            """
+            log_pi, mu, var = self(h)
+            ll = -0.5 * (((y[:, :, None, :] - mu) ** 2) / var + torch.log(var)
+                         + _LOG_2PI).sum(-1)
+            return -torch.logsumexp(log_pi + ll, dim=-1).mean(-1)
+
+        def moments(self, h: Any) -> tuple[Any, Any]:
+            """Per-member mixture mean and variance ``(M, B, d)`` (law of total variance)."""
+            log_pi, mu, var = self(h)
+            pi = log_pi.exp()[..., None]
+            mean = (pi * mu).sum(2)
+            second = (pi * (var + mu * mu)).sum(2)
+            return mean, torch.clamp(second - mean * mean, min=0.0)
+
+    return EnsembleMDN
+
+
+_CLASS_CACHE: dict[str, type] = {}
+
+
+def ensemble_mdn(**kw: Any) -> Any:
+    """An ``EnsembleMDN`` module (see :func:`_ensemble_mdn_class`)."""
+    if "cls" not in _CLASS_CACHE:
+        _CLASS_CACHE["cls"] = _ensemble_mdn_class()
+    return _CLASS_CACHE["cls"](**kw)
+
+
+def train_members(net: Any, H: Any, Y: Any, *, epochs: int, batch_size: int, lr: float,
+                  eps: float, generator: Any) -> list[float]:
+    """Alg. 3 for all members of ``net`` at once; returns the mean loss of each epoch.
+
+    Each step draws, for every member, a mini-batch (its own permutation of the data),
+    makes adversarial inputs ``h' = h + eps * sign(dL/dh)`` (line 5) and minimises
+    ``L(h) + L(h')`` (line 6). With ``eps = 0`` it is plain NLL training (an MDN).
+
+    Parameters
+    ----------
+    H : tensor of shape (n, d_in)
+    Y : tensor of shape (n, d)
+        Standardised inputs and targets, on the network's device.
+    """
+    import torch
+
+    n, M = H.shape[0], net.M
+    bs = min(batch_size, n)
+    steps = max(1, math.ceil(n / bs))
+    opt = torch.optim.Adam(net.parameters(), lr=lr)
+    history = []
+    for _ in range(epochs):
+        perm = torch.stack([torch.randperm(n, generator=generator) for _ in range(M)])
+        perm = perm.to(H.device)
+        total = 0.0
+        for s in range(steps):
+            idx = perm[:, s * bs:(s + 1) * bs]  # (M, b)
+            h, y = H[idx], Y[idx]  # (M, b, d_in), (M, b, d)
+            if eps > 0:
+                h_req = h.detach().requires_grad_(True)
+                g, = torch.autograd.grad(net.nll(h_req, y).sum(), h_req)
+                h_adv = (h + eps * g.sign()).detach()  # Alg. 3 line 5
+                loss = (net.nll(h, y) + net.nll(h_adv, y)).sum()  # Alg. 3 line 6
+            else:
+                loss = net.nll(h, y).sum()
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            total += float(loss.detach()) / M
+        history.append(total / steps)
+    return history
+
+
+class MixtureNetworkModel(BaseForwardModel):
+    """Common implementation of ``mdn`` and ``emdn`` (an MDN is a one-member ensemble).
+
+    Inputs ``h = [x, u]`` and targets (state changes) are standardised with the training
+    mean and standard deviation; predictions are mapped back. The prediction of the
+    ensemble is the Gaussian approximation of the uniform mixture of members
+    (eq. 3.49-3.50 / 7.5-7.6), each member's moments given by the law of total variance
+    over its own K components.
+    """
+
+    schema_version: ClassVar[int] = 1
+
+    class Params(Params):
+        n_components: int = Field(1, ge=1, description="mixture components K per member")
+        hidden: list[int] = Field(default_factory=lambda: [50, 50])
+        epochs: int = Field(100, ge=1)
+        batch_size: int = Field(32, ge=1)
+        learning_rate: float = Field(1e-3, gt=0)
+        adversarial_eps: float = Field(0.01, ge=0, description="Alg. 3 epsilon, standardised "
+                                       "input units")
+        min_variance: float = Field(1e-4, gt=0, description="variance floor, standardised "
+                                    "target units")
+        device: str = Field("auto", description="'auto' (CUDA if present), 'cpu', 'cuda:0'")
+        random_state: int | None = 0
+
+        @field_validator("hidden")
+        @classmethod
+        def _positive(cls, v: list[int]) -> list[int]:
+            if not v or any(int(w) < 1 for w in v):
+                raise ValueError("hidden must list at least one layer width, each >= 1")
+            return [int(w) for w in v]
+
+    # -- fitting ----------------------------------------------------------------------
+
+    def _n_members(self) -> int:
+        return int(getattr(self.params, "n_members", 1))
+
+    def _batched(self) -> bool:
+        return bool(getattr(self.params, "batched", True))
+
+    def _new_net(self, generator: Any, n_members: int | None = None) -> Any:
+        p = self.params
+        return ensemble_mdn(
+            n_members=self._n_members() if n_members is None else n_members,
+            d_in=self.dx_ + self.du_, d_out=self.dx_, hidden=tuple(p.hidden),  # type: ignore[attr-defined]
+            n_components=p.n_components, min_variance=p.min_variance,  # type: ignore[attr-defined]
+            generator=generator)
+
+    def _fit(self, dataset: TransitionDataset) -> None:
+        import torch
+
+        p: Any = self.params
+        try:
+            device = resolve_device(p.device)
+        except RuntimeError as exc:
+            raise param_error(self.name, "device", "'auto', 'cpu' or a torch device", p.device) \
+                from exc
+        seed = p.random_state if p.random_state is not None else \
+            int(np.random.SeedSequence().entropy % (2**63))
+        gen = torch.Generator().manual_seed(int(seed))
+        H, Y = dataset.inputs, dataset.delta
+        self.h_mean_, self.h_std_ = H.mean(0), _safe_std(H)
+        self.y_mean_, self.y_std_ = Y.mean(0), _safe_std(Y)
+        Hs = torch.as_tensor((H - self.h_mean_) / self.h_std_, dtype=torch.float32, device=device)
+        Ys = torch.as_tensor((Y - self.y_mean_) / self.y_std_, dtype=torch.float32, device=device)
+        net = self._new_net(gen).to(device)
+        kw = dict(epochs=p.epochs, batch_size=p.batch_size, lr=p.learning_rate,
+                  eps=p.adversarial_eps, generator=gen)
+        if self._batched() or net.M == 1:
+            self.loss_curve_ = train_members(net, Hs, Ys, **kw)
+        else:  # one member after the other (the benchmark's reference)
+            curves = []
+            for m in range(net.M):
+                one = self._new_net(gen, n_members=1).to(device)
+                with torch.no_grad():
+                    for dst, src in zip(one.parameters(), net.parameters(), strict=True):
+                        dst.copy_(src[m:m + 1])  # same initial weights as batched
+                curves.append(train_members(one, Hs, Ys, **kw))
+                with torch.no_grad():
+                    for dst, src in zip(net.parameters(), one.parameters(), strict=True):
+                        dst[m:m + 1].copy_(src)
+            self.loss_curve_ = list(np.mean(curves, axis=0))
+        net.eval()
+        self.net_ = net
+        self._device_nets: dict[Any, Any] = {}
+
+    # -- prediction -------------------------------------------------------------------
+
+    def _net_on(self, device: Any) -> tuple[Any, Any, Any, Any, Any]:
+        """The network and standardisation tensors on ``device`` (cached per device)."""
+        import torch
+
+        cache = getattr(self, "_device_nets", None)
+        if cache is None:
+            cache = self._device_nets = {}
+        if device not in cache:
+            net = self.net_ if next(self.net_.parameters()).device == device else \
+                self._copy_net_to(device)
+            f = dict(dtype=torch.float32, device=device)
+            cache[device] = (net, torch.as_tensor(self.h_mean_, **f),
+                             torch.as_tensor(self.h_std_, **f),
+                             torch.as_tensor(self.y_mean_, **f), torch.as_tensor(self.y_std_, **f))
+        return cache[device]
+
+    def _copy_net_to(self, device: Any) -> Any:
+        import copy
+
+        return copy.deepcopy(self.net_).to(device)
+
+    def _predict_torch(self, x: Any, u: Any) -> tuple[Any, Any]:
+        import torch
+
+        net, hm, hs, ym, ys = self._net_on(x.device)
+        with torch.no_grad():
+            h = (torch.cat([x, u], dim=-1).to(torch.float32) - hm) / hs
+            mu_m, var_m = net.moments(h)  # (M, B, d)
+            mean = mu_m.mean(0)  # eq. 3.49 / 7.5
+            var = (var_m + mu_m * mu_m).mean(0) - mean * mean  # eq. 3.50 / 7.6
+            # every component variance is >= min_variance, so is the exact eq. 3.50; the
+            # clamp only undoes float32 cancellation
+            var = torch.clamp(var, min=self.params.min_variance)  # type: ignore[attr-defined]
+            return mean * ys + ym, var * ys * ys
+
+    def score_samples(self, dataset: Any) -> np.ndarray:
+        """Log-density ``(n,)`` of each observed state change under the full predictive
+        mixture (uniform over members, eq. 3.48, each a K-component mixture, eq. 3.31)."""
+        import torch
+
+        from mantra.interfaces.forward_model import as_dataset
+
+        self._check_fitted()
+        ds = as_dataset(dataset)
+        self._check_shapes(ds.X.shape, ds.U.shape)
+        net, hm, hs, ym, ys = self._net_on(next(self.net_.parameters()).device)
+        with torch.no_grad():
+            h = (torch.as_tensor(ds.inputs, dtype=torch.float32, device=hm.device) - hm) / hs
+            y = (torch.as_tensor(ds.delta, dtype=torch.float32, device=hm.device) - ym) / ys
+            log_pi, mu, var = net(h)  # (M, B, K), (M, B, K, d)
+            ll = -0.5 * (((y[None, :, None, :] - mu) ** 2) / var + torch.log(var)
+                         + _LOG_2PI).sum(-1)
+            per_member = torch.logsumexp(log_pi + ll, dim=-1)  # (M, B)
+            out = torch.logsumexp(per_member, dim=0) - math.log(net.M)
+        # change of variables from standardised to original target units
+        return out.double().cpu().numpy() - float(np.sum(np.log(self.y_std_)))
+
+    def member_moments(self, x: Any, u: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Each member's predictive mean and variance ``(M, B, dx)`` (numpy, for plots)."""
+        import torch
+
+        self._check_fitted()
+        X = np.atleast_2d(np.asarray(x, dtype=np.float64))
+        U = np.atleast_2d(np.asarray(u, dtype=np.float64))
+        self._check_shapes(X.shape, U.shape)
+        net, hm, hs, _, _ = self._net_on(next(self.net_.parameters()).device)
+        with torch.no_grad():
+            h = torch.as_tensor(np.concatenate([X, U], 1), dtype=torch.float32,
+                                device=hm.device)
+            mu, var = net.moments((h - hm) / hs)
+        mu_n, var_n = mu.cpu().double().numpy(), var.cpu().double().numpy()
+        return mu_n * self.y_std_ + self.y_mean_, var_n * self.y_std_**2
+
+    # -- files ------------------------------------------------------------------------
+
+    def _get_state(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        arrays = {"h_mean": self.h_mean_, "h_std": self.h_std_, "y_mean": self.y_mean_,
+                  "y_std": self.y_std_}
+        for k, v in self.net_.state_dict().items():
+            arrays[f"net.{k}"] = v.detach().cpu().numpy()
+        return arrays, {"n_members": int(self.net_.M),
+                        "loss_curve": [float(v) for v in self.loss_curve_]}
+
+    def _set_state(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
+        import torch
+
+        self.h_mean_, self.h_std_ = arrays["h_mean"], arrays["h_std"]
+        self.y_mean_, self.y_std_ = arrays["y_mean"], arrays["y_std"]
+        net = self._new_net(torch.Generator().manual_seed(0), n_members=int(meta["n_members"]))
+        state = {k[4:]: torch.from_numpy(np.array(v)) for k, v in arrays.items()
+                 if k.startswith("net.")}
+        net.load_state_dict(state, strict=True)
+        net.eval()
+        self.net_ = net.to(resolve_device(self.params.device))  # type: ignore[attr-defined]
+        self.loss_curve_ = list(meta.get("loss_curve", []))
+        self._device_nets = {}
+
+
+def _safe_std(a: np.ndarray) -> np.ndarray:
+    """Column standard deviations, 1 where a column is constant (nothing to scale)."""
+    s = a.std(0)
+    return np.where(s > 1e-12, s, 1.0)

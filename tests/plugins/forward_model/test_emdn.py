@@ -1,0 +1,58 @@
+"""Tests of the ``emdn`` forward model: conformance suite plus meta-uncertainty checks."""
+
+import numpy as np
+import pytest
+
+import mantra
+from mantra.interfaces.forward_model import TransitionDataset
+from mantra.plugins.forward_models.emdn import EMDNForwardModel
+from mantra.testing import parametrize_with_checks
+
+
+@parametrize_with_checks([EMDNForwardModel])
+def test_conformance(component, check):
+    check(component)
+
+
+def test_registered():
+    assert mantra.registry.get("forward_model", "emdn") is EMDNForwardModel
+
+
+def sine(n=200, seed=0):
+    g = np.random.default_rng(seed)
+    X = g.uniform(-1, 1, (n, 1))
+    U = g.uniform(-1, 1, (n, 1))
+    return TransitionDataset(X, U, X + np.sin(2 * X) + 0.05 * g.standard_normal((n, 1)))
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    return EMDNForwardModel(n_members=5, hidden=[32], epochs=40, learning_rate=3e-3,
+                            random_state=0).fit(sine())
+
+
+def test_variance_grows_away_from_the_data(fitted):
+    near = fitted.predict(np.linspace(-0.9, 0.9, 20)[:, None], np.zeros((20, 1)))[1].mean()
+    far = fitted.predict(np.array([[3.0], [-3.0], [5.0]]), np.zeros((3, 1)))[1].min()
+    assert far > 10 * near, (near, far)
+
+
+def test_ensemble_moments_are_the_uniform_mixture_of_members(fitted):
+    x, u = np.array([[0.3], [2.5]]), np.array([[0.0], [0.5]])
+    mu, var = fitted.member_moments(x, u)  # (M, B, d)
+    mean, v = fitted.predict(x, u)
+    np.testing.assert_allclose(mean, mu.mean(0), rtol=1e-5, atol=1e-6)  # eq. 3.49
+    np.testing.assert_allclose(v, (var + mu**2).mean(0) - mu.mean(0) ** 2, rtol=1e-3)  # 3.50
+
+
+def test_members_differ_and_sequential_training_agrees(fitted):
+    mu, _ = fitted.member_moments(np.array([[4.0]]), np.array([[0.0]]))
+    assert np.ptp(mu[:, 0, 0]) > 0.05, "members must start from different random weights"
+    seq = EMDNForwardModel(n_members=5, hidden=[32], epochs=40, learning_rate=3e-3,
+                           random_state=0, batched=False).fit(sine())
+    X = np.linspace(-0.9, 0.9, 30)[:, None]
+    a = fitted.predict(X, np.zeros((30, 1)))[0]
+    b = seq.predict(X, np.zeros((30, 1)))[0]
+    truth = np.sin(2 * X)
+    # both fit the data equally well (different mini-batch draws, same initial weights)
+    assert np.sqrt(np.mean((a - truth) ** 2)) < 0.1 and np.sqrt(np.mean((b - truth) ** 2)) < 0.1
