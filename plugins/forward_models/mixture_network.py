@@ -225,8 +225,8 @@ class MixtureNetworkModel(BaseForwardModel):
             int(np.random.SeedSequence().entropy % (2**63))
         gen = torch.Generator().manual_seed(int(seed))
         H, Y = dataset.inputs, dataset.delta
-        self.h_mean_, self.h_std_ = H.mean(0), _safe_std(H)
-        self.y_mean_, self.y_std_ = Y.mean(0), _safe_std(Y)
+        self.h_mean_, self.h_std_ = H.mean(0), safe_std(H)
+        self.y_mean_, self.y_std_ = Y.mean(0), safe_std(Y)
         Hs = torch.as_tensor((H - self.h_mean_) / self.h_std_, dtype=torch.float32, device=device)
         Ys = torch.as_tensor((Y - self.y_mean_) / self.y_std_, dtype=torch.float32, device=device)
         net = self._new_net(gen).to(device)
@@ -350,7 +350,7 @@ class MixtureNetworkModel(BaseForwardModel):
         self._device_nets = {}
 
 
-def _safe_std(a: np.ndarray) -> np.ndarray:
+def safe_std(a: np.ndarray) -> np.ndarray:
     """Column standard deviations, 1 where a column is constant (nothing to scale)."""
     s = a.std(0)
     return np.where(s > 1e-12, s, 1.0)
