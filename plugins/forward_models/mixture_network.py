@@ -13,7 +13,7 @@ Each member also draws its own mini-batch order.
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, field_validator
@@ -56,15 +56,19 @@ def _ensemble_mdn_class() -> type:
         """
 
         def __init__(self, n_members: int, d_in: int, d_out: int, hidden: tuple[int, ...],
-                     n_components: int, min_variance: float, generator: Any) -> None:
+                     n_components: int, min_variance: float, generator: Any,
+                     init_scale: float = 1.0, activation: str = "tanh") -> None:
             super().__init__()
+            self.act = torch.tanh if activation == "tanh" else torch.relu
             self.M, self.d, self.K, self.min_variance = n_members, d_out, n_components, \
                 min_variance
             widths = [d_in, *hidden, n_components * (1 + 2 * d_out)]
             self.weights = nn.ParameterList()
             self.biases = nn.ParameterList()
-            for a, b in zip(widths[:-1], widths[1:], strict=True):
-                bound = 1.0 / math.sqrt(a)  # uniform init, as torch.nn.Linear does
+            for i, (a, b) in enumerate(zip(widths[:-1], widths[1:], strict=True)):
+                # uniform init as torch.nn.Linear; init_scale widens the first layer, which
+                # places and sharpens the tanh features (more diverse members)
+                bound = (init_scale if i == 0 else 1.0) / math.sqrt(a)
                 w = (torch.rand(n_members, a, b, generator=generator) * 2 - 1) * bound
                 c = (torch.rand(n_members, 1, b, generator=generator) * 2 - 1) * bound
                 self.weights.append(nn.Parameter(w))
@@ -78,7 +82,7 @@ def _ensemble_mdn_class() -> type:
             for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
                 z = torch.matmul(z, w) + b if z.dim() == 2 else torch.baddbmm(b, z, w)
                 if i < last:
-                    z = torch.tanh(z)
+                    z = self.act(z)
             M, B = z.shape[0], z.shape[1]
             K, d = self.K, self.d
             log_pi = torch.log_softmax(z[..., :K], dim=-1)  # eq. 3.34
@@ -186,6 +190,9 @@ class MixtureNetworkModel(BaseForwardModel):
                                        "input units")
         min_variance: float = Field(1e-4, gt=0, description="variance floor, standardised "
                                     "target units")
+        activation: Literal["tanh", "relu"] = Field("tanh", description="hidden units")
+        init_scale: float = Field(1.0, gt=0, description="bound of the uniform initial "
+                                  "first-layer weights, times 1/sqrt(fan_in)")
         device: str = Field("auto", description="'auto' (CUDA if present), 'cpu', 'cuda:0'")
         random_state: int | None = 0
 
@@ -210,7 +217,8 @@ class MixtureNetworkModel(BaseForwardModel):
             n_members=self._n_members() if n_members is None else n_members,
             d_in=self.dx_ + self.du_, d_out=self.dx_, hidden=tuple(p.hidden),  # type: ignore[attr-defined]
             n_components=p.n_components, min_variance=p.min_variance,  # type: ignore[attr-defined]
-            generator=generator)
+            generator=generator, init_scale=p.init_scale,  # type: ignore[attr-defined]
+            activation=p.activation)  # type: ignore[attr-defined]
 
     def _fit(self, dataset: TransitionDataset) -> None:
         import torch
