@@ -44,11 +44,15 @@ def environment() -> dict[str, Any]:
 
 
 def run(name: str, quick: bool = False) -> dict[str, Any]:
-    """Run benchmark ``name``; returns ``{"bench", "metrics", "environment"}``."""
+    """Run benchmark ``name``; returns ``{"bench", "metrics", "environment"}``.
+
+    ``-`` and ``_`` are the same in names (``forward-models`` runs ``forward_models``).
+    """
     names = available()
-    if name not in names:
+    module = name.replace("-", "_")
+    if module not in names:
         raise UnknownComponentError("benchmark", name, names)
-    mod = importlib.import_module(f"mantra.bench.{name}")
+    mod = importlib.import_module(f"mantra.bench.{module}")
     metrics = mod.run(quick=quick)
     return {"bench": name, "metrics": metrics, "environment": environment()}
 

@@ -3,7 +3,8 @@
 One independent GP per state dimension (a gpytorch batch GP with batch shape ``(dx,)``:
 its own constant mean, squared-exponential kernel (eq. 3.39, one lengthscale per input
 with ``ard=True``), output scale and noise level). Hyperparameters maximise the exact
-log marginal likelihood (Alg. 2 line 7, summed over outputs) with L-BFGS (or Adam).
+log marginal likelihood (Alg. 2 line 7) of each output, with scipy's L-BFGS-B on gpytorch's
+raw parameters (gradients by autograd; or Adam).
 Prediction is Alg. 2's Cholesky solve (gpytorch's exact inference; the Cholesky size limit
 is raised so that no iterative solver approximates it).
 
@@ -82,6 +83,50 @@ def _new_gp(train_x: Any, train_y: Any, d_in: int, d_out: int, kernel: str, ard:
     return model.to(train_x), lik.to(train_x)
 
 
+def _lbfgsb(model: Any, loss_fn: Any, max_iter: int) -> None:
+    """Minimise ``loss_fn()`` over the model's raw parameters with scipy's L-BFGS-B
+    (as scikit-learn does), raw values bounded to ``[-20, 1e4]`` except the mean, and a
+    failed Cholesky treated as a very bad point (torch's L-BFGS line search can step
+    into NaN parameters instead)."""
+    import torch
+    from scipy.optimize import minimize
+
+    params = [q for q in model.parameters() if q.requires_grad]
+    names = [n for n, q in model.named_parameters() if q.requires_grad]
+    sizes = [q.numel() for q in params]
+    bounds = []
+    for n, k in zip(names, sizes, strict=True):
+        bounds += [(None, None) if "mean_module" in n else (-20.0, 1e4)] * k
+
+    def assign(theta: np.ndarray) -> None:
+        with torch.no_grad():
+            i = 0
+            for q, k in zip(params, sizes, strict=True):
+                q.copy_(torch.as_tensor(theta[i:i + k], dtype=q.dtype).view_as(q))
+                i += k
+
+    def fg(theta: np.ndarray) -> tuple[float, np.ndarray]:
+        assign(theta)
+        for q in params:
+            q.grad = None
+        try:
+            loss = loss_fn()
+            loss.backward()
+        except Exception:  # noqa: BLE001 - NaN/not-PD Cholesky: reject this point
+            return 1e10, np.zeros_like(theta)
+        g = np.concatenate([(q.grad if q.grad is not None else torch.zeros_like(q))
+                            .detach().cpu().numpy().ravel() for q in params])
+        val = float(loss.detach())
+        if not np.isfinite(val) or not np.all(np.isfinite(g)):
+            return 1e10, np.zeros_like(theta)
+        return val, g
+
+    x0 = np.concatenate([q.detach().cpu().numpy().ravel() for q in params])
+    res = minimize(fg, x0, jac=True, method="L-BFGS-B", bounds=bounds,
+                   options={"maxiter": max_iter})
+    assign(res.x)
+
+
 class GPForwardModel(BaseForwardModel):
     """Exact GP regression of the state change, one GP per state dimension (Alg. 2).
 
@@ -99,6 +144,8 @@ class GPForwardModel(BaseForwardModel):
         Adam step size (L-BFGS uses a strong-Wolfe line search).
     noise_floor : float, default 1e-6
         Lower bound of each noise variance (standardised units).
+    initial_noise : float, default 0.01
+        Noise variance the optimisation starts from (standardised units).
     max_cholesky_size : int, default 10000
         Training-set size up to which inference is an exact Cholesky solve.
     device : str, default "auto"
@@ -115,6 +162,8 @@ class GPForwardModel(BaseForwardModel):
         max_iter: int = Field(100, ge=1)
         learning_rate: float = Field(0.1, gt=0)
         noise_floor: float = Field(1e-6, gt=0)
+        initial_noise: float = Field(0.01, gt=0, description="starting noise variance, "
+                                     "standardised units")
         max_cholesky_size: int = Field(10000, ge=1)
         device: str = "auto"
 
@@ -139,39 +188,57 @@ class GPForwardModel(BaseForwardModel):
         d_in, d_out = tx.shape[1], ty.shape[0]
         tx_b = tx.expand(d_out, *tx.shape)
         model, lik = _new_gp(tx_b, ty, d_in, d_out, p.kernel, p.ard, p.noise_floor)
+        # each output's hyperparameters are optimised on their own (as independent GPs
+        # are): one L-BFGS over all outputs couples their line searches, and on small data
+        # one output then stalls in a zero-noise optimum. The fitted values are copied
+        # into the batch model, which predicts all outputs at once.
+        lml = 0.0
+        with gpytorch.settings.max_cholesky_size(p.max_cholesky_size):
+            for j in range(d_out):
+                one, one_lik = _new_gp(tx[None], ty[j:j + 1], d_in, 1, p.kernel, p.ard,
+                                       p.noise_floor)
+                lml += self._optimise(one, one_lik, tx[None], ty[j:j + 1])
+                with torch.no_grad():
+                    src = dict(one.named_parameters())
+                    for name, par in model.named_parameters():
+                        par[j:j + 1].copy_(src[name])
+        self.log_marginal_likelihood_ = lml
+        model.eval()
+        lik.eval()
+        self.model_, self.likelihood_ = model, lik
+        self.train_x_, self.train_y_ = tx, ty
+
+    def _optimise(self, model: Any, lik: Any, tx: Any, ty: Any) -> float:
+        """Maximise the exact log marginal likelihood (Alg. 2 line 7) of a one-output
+        batch GP in place; returns it (summed over the n points)."""
+        import torch
+
+        gpytorch = _gpytorch()
+        p = self.params
+        # start from unit lengthscales and output scale (the data are standardised) and a
+        # noise of initial_noise, not gpytorch's defaults (0.69 each)
+        model.covar_module.base_kernel.lengthscale = torch.ones_like(
+            model.covar_module.base_kernel.lengthscale)
+        model.covar_module.outputscale = torch.ones_like(model.covar_module.outputscale)
+        lik.noise = torch.full_like(lik.noise, max(p.initial_noise, 2 * p.noise_floor))
         model.train()
         lik.train()
         mll = gpytorch.mlls.ExactMarginalLogLikelihood(lik, model)
 
         def neg_mll() -> Any:
-            # the sum over outputs of each GP's mean log marginal likelihood (Alg. 2 l. 7)
-            return -mll(model(tx_b), ty).sum()
+            return -mll(model(tx), ty).sum()
 
-        with gpytorch.settings.max_cholesky_size(p.max_cholesky_size):
-            if p.optimizer == "lbfgs":
-                opt = torch.optim.LBFGS(model.parameters(), lr=1.0, max_iter=p.max_iter,
-                                        line_search_fn="strong_wolfe")
-
-                def closure() -> Any:
-                    opt.zero_grad()
-                    loss = neg_mll()
-                    loss.backward()
-                    return loss
-
-                opt.step(closure)
-            else:
-                opt = torch.optim.Adam(model.parameters(), lr=p.learning_rate)
-                for _ in range(p.max_iter):
-                    opt.zero_grad()
-                    loss = neg_mll()
-                    loss.backward()
-                    opt.step()
-            with torch.no_grad():
-                self.log_marginal_likelihood_ = float(-neg_mll()) * ty.shape[1]
-        model.eval()
-        lik.eval()
-        self.model_, self.likelihood_ = model, lik
-        self.train_x_, self.train_y_ = tx, ty
+        if p.optimizer == "lbfgs":
+            _lbfgsb(model, neg_mll, p.max_iter)
+        else:
+            opt = torch.optim.Adam(model.parameters(), lr=p.learning_rate)
+            for _ in range(p.max_iter):
+                opt.zero_grad()
+                loss = neg_mll()
+                loss.backward()
+                opt.step()
+        with torch.no_grad():
+            return float(-neg_mll()) * ty.shape[-1]
 
     # -- prediction -------------------------------------------------------------------
 
