@@ -33,6 +33,11 @@ the true noise sd, ``|h|``, has the same mean inside and in the flanks: a model 
 the noise exactly has ``sd_ratio_gap = 1``, and a ratio above 1 is uncertainty added by
 the missing data. (The thesis does not give the interval of Fig. 3.8.)
 
+Where this differs from the thesis' setup: the GP's hyperparameters maximise the marginal
+likelihood (the thesis fixed the bandwidth s = 30 and noise 1.0), the networks train for
+150 epochs of batch 32 (the thesis: 40 epochs, batch size not given), and the bands are
++- 2 sd (the thesis drew +- 3 sd).
+
 Figures (mean +- 2 sd over the data, per model, like Fig. 3.7, 3.9 and 3.11):
 ``toy_full_data_mean_2sd.png`` and ``toy_lesioned_mean_2sd.png``.
 """
