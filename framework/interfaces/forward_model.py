@@ -18,7 +18,8 @@ Two call levels (as in pytorch_kinematics / pytorch_mppi):
   batch ``(B, dx)``; returns the input's type (and, for torch, its device and dtype).
 * :meth:`BaseForwardModel.predict_tensor` is the fast path for controllers: ``(B, dx)`` and
   ``(B, du)`` torch tensors in, tensors out on the same device, no numpy round trip for
-  torch-native models, and the finiteness checks can be turned off.
+  torch-native models, and the finiteness checks can be turned off;
+  :meth:`BaseForwardModel.next_state_tensor` adds the change to the state.
 
 Model files are ``.npz`` archives of plain arrays plus JSON metadata (model type, schema
 versions, parameters); they are read with ``allow_pickle=False`` and never execute code.
@@ -374,6 +375,20 @@ class BaseForwardModel(Component):
                                           x.detach().cpu().double().numpy(),
                                           u.detach().cpu().double().numpy())
         return mean, var
+
+    def next_state_tensor(self, x: Any, u: Any, *, check_finite: bool = True
+                          ) -> tuple[Any, Any]:
+        """``x + mean`` (angle columns wrapped to ``[-pi, pi)``) and the variance of the
+        change, for ``(B, dx)``/``(B, du)`` tensors: a ``dynamics(state, action)`` for
+        sampling controllers."""
+        mean, var = self.predict_tensor(x, u, check_finite=check_finite)
+        nxt = x + mean
+        if self.angle_dims_:
+            import math
+
+            cols = list(self.angle_dims_)
+            nxt[:, cols] = (nxt[:, cols] + math.pi) % (2 * math.pi) - math.pi
+        return nxt, var
 
     def _predict_numpy(self, X: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(B, dx)`` mean and variance for float64 arrays; default: via ``_predict_torch``."""
