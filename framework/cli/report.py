@@ -41,6 +41,8 @@ def register(app: typer.Typer) -> None:
             for model, m in rows.items():
                 table.add_row(set_name, model, *(f"{m[c]:.3f}" if c in m else "-" for c in cols))
         console = Console()
+        if console.width < 112:  # pipes and narrow terminals: keep the columns readable
+            console = Console(width=112)
         console.print(table)
         for f in result["files"]:
             console.print(f"wrote {f}", highlight=False)
