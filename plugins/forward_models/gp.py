@@ -5,8 +5,10 @@ its own constant mean, squared-exponential kernel (eq. 3.39, one lengthscale per
 with ``ard=True``), output scale and noise level). Hyperparameters maximise the exact
 log marginal likelihood (Alg. 2 line 7) of each output, with scipy's L-BFGS-B on gpytorch's
 raw parameters (gradients by autograd; or Adam).
-Prediction is Alg. 2's Cholesky solve (gpytorch's exact inference; the Cholesky size limit
-is raised so that no iterative solver approximates it).
+Prediction is Alg. 2: the Cholesky factor of ``K + sigma_n^2 I`` and ``alpha`` are computed
+once per fitted model from gpytorch's kernel and hyperparameters, then every query costs
+one kernel evaluation and one triangular solve (the tests check it against gpytorch's own
+exact posterior; the Cholesky size limit is raised so that training is exact too).
 
 Inputs ``h = [x, u]`` and targets (state changes) are standardised with the training
 statistics. The predictive variance is that of an observed state change: the posterior
@@ -206,6 +208,7 @@ class GPForwardModel(BaseForwardModel):
         model.eval()
         lik.eval()
         self.model_, self.likelihood_ = model, lik
+        self._chol = None
         self.train_x_, self.train_y_ = tx, ty
 
     def _optimise(self, model: Any, lik: Any, tx: Any, ty: Any) -> float:
@@ -242,10 +245,29 @@ class GPForwardModel(BaseForwardModel):
 
     # -- prediction -------------------------------------------------------------------
 
+    def _factorise(self) -> None:
+        """Alg. 2 lines 2-3, once per fitted model: ``L = cholesky(K + sigma_n^2 I)`` and
+        ``alpha = L^T \\ (L \\ (y - m))`` for every output, with gpytorch's kernel and
+        fitted hyperparameters (gpytorch's own exact prediction re-factorises on every
+        call, ~40 ms for n = 1000; a controller calls predict hundreds of times)."""
+        import torch
+
+        with torch.no_grad():
+            tx = self.train_x_.expand(self.dx_, *self.train_x_.shape)
+            K = self.model_.covar_module(tx).to_dense()  # (dx, n, n)
+            noise = self.likelihood_.noise  # (dx, 1)
+            K = K + noise[:, :, None] * torch.eye(K.shape[-1], dtype=K.dtype, device=K.device)
+            L, info = torch.linalg.cholesky_ex(K)
+            if bool((info > 0).any()):  # not PD in float64: the same jitter gpytorch adds
+                K = K + 1e-8 * torch.eye(K.shape[-1], dtype=K.dtype, device=K.device)
+                L = torch.linalg.cholesky(K)
+            mean0 = self.model_.mean_module(tx)  # (dx, n)
+            alpha = torch.cholesky_solve((self.train_y_ - mean0)[..., None], L)  # (dx, n, 1)
+        self._chol, self._alpha = L, alpha
+
     def _predict_torch(self, x: Any, u: Any) -> tuple[Any, Any]:
         import torch
 
-        gpytorch = _gpytorch()
         dev = self.train_x_.device
         hm = torch.as_tensor(self.h_mean_, dtype=torch.float64, device=dev)
         hs = torch.as_tensor(self.h_std_, dtype=torch.float64, device=dev)
@@ -255,11 +277,34 @@ class GPForwardModel(BaseForwardModel):
         if h.shape[0] == 0:
             z = torch.zeros(0, self.dx_, dtype=torch.float64, device=x.device)
             return z, z.clone()
+        if getattr(self, "_chol", None) is None:
+            self._factorise()
+        with torch.no_grad():
+            hb = h.expand(self.dx_, *h.shape)
+            tx = self.train_x_.expand(self.dx_, *self.train_x_.shape)
+            Ks = self.model_.covar_module(hb, tx).to_dense()  # (dx, B, n): k_*
+            mean = self.model_.mean_module(hb) + (Ks @ self._alpha)[..., 0]  # eq. 3.45
+            v = torch.linalg.solve_triangular(self._chol, Ks.transpose(-1, -2), upper=False)
+            kss = self.model_.covar_module(hb, diag=True)  # (dx, B): k(x_*, x_*)
+            latent = torch.clamp(kss - (v * v).sum(-2), min=0.0)  # eq. 3.46 (Alg. 2 l. 6)
+            var = latent + self.likelihood_.noise  # + sigma_n^2: an observed change
+        return (mean.T * ys + ym).to(x.device), (var.T * ys * ys).to(x.device)
+
+    def predict_gpytorch(self, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The same prediction through gpytorch's own exact posterior (the reference the
+        tests compare :meth:`predict` with); numpy ``(B, dx)`` in and out."""
+        import torch
+
+        gpytorch = _gpytorch()
+        self._check_fitted()
+        dev = self.train_x_.device
+        H = (np.concatenate([np.atleast_2d(x), np.atleast_2d(u)], 1) - self.h_mean_) / self.h_std_
+        h = torch.as_tensor(H, dtype=torch.float64, device=dev)
         with torch.no_grad(), gpytorch.settings.max_cholesky_size(
                 self.params.max_cholesky_size):
-            post = self.likelihood_(self.model_(h.expand(self.dx_, *h.shape)))  # eq. 3.45-3.46
-            mean, var = post.mean.T, post.variance.T  # (B, dx)
-        return (mean * ys + ym).to(x.device), (var * ys * ys).to(x.device)
+            post = self.likelihood_(self.model_(h.expand(self.dx_, *h.shape)))
+            mean, var = post.mean.T.cpu().numpy(), post.variance.T.cpu().numpy()
+        return mean * self.y_std_ + self.y_mean_, var * self.y_std_**2
 
     def hyperparameters(self) -> dict[str, list[Any]]:
         """Fitted hyperparameters per output, in standardised units."""
@@ -303,6 +348,7 @@ class GPForwardModel(BaseForwardModel):
         model.eval()
         lik.eval()
         self.model_, self.likelihood_ = model, lik
+        self._chol = None
         self.train_x_, self.train_y_ = tx, ty
         self.log_marginal_likelihood_ = float(meta["log_marginal_likelihood"])
 

@@ -51,3 +51,13 @@ def test_posterior_variance_grows_away_from_the_data_and_noise_is_homoscedastic(
     _, v_out = g.predict(np.array([[8.0]]), np.zeros((1, 1)))
     assert v_out[0, 0] > 10 * v_in.max()
     assert v_in.max() / v_in.min() < 1.5  # inside the data: ~ the one noise level
+
+
+def test_cached_alg2_prediction_equals_gpytorch_posterior():
+    ds = sine(120, 2)
+    g = GPForwardModel(max_iter=30).fit(ds)
+    Q = np.column_stack([np.linspace(-4, 4, 40), np.linspace(-1, 1, 40)])
+    m, v = g.predict(Q[:, :1], Q[:, 1:])
+    mr, vr = g.predict_gpytorch(Q[:, :1], Q[:, 1:])
+    np.testing.assert_allclose(m, mr, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(v, vr, rtol=1e-5, atol=1e-10)
