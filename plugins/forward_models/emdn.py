@@ -38,6 +38,10 @@ class EMDNForwardModel(MixtureNetworkModel):
         Alg. 3's epsilon, in standardised input units (inputs have unit variance).
     min_variance : float, default 1e-4
         Floor of component variances, in standardised target units.
+    activation : {"tanh", "relu"}, default "tanh"
+        Hidden units (tanh as in section 7.2.1).
+    init_scale : float, default 1.0
+        Bound of the uniform initial first-layer weights, times ``1/sqrt(fan_in)``.
     batched : bool, default True
         Train all members at once (vectorised over the ensemble) or one by one.
     device : str, default "auto"

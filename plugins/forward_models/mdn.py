@@ -33,6 +33,10 @@ class MDNForwardModel(MixtureNetworkModel):
         Adversarial-training epsilon (Alg. 3, line 5); 0 trains on the NLL alone.
     min_variance : float, default 1e-4
         Floor of component variances, in standardised target units.
+    activation : {"tanh", "relu"}, default "tanh"
+        Hidden units (tanh as in section 7.2.1).
+    init_scale : float, default 1.0
+        Bound of the uniform initial first-layer weights, times ``1/sqrt(fan_in)``.
     device : str, default "auto"
         Training device: CUDA when present, else CPU.
     random_state : int or None, default 0
