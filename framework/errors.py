@@ -83,6 +83,10 @@ class CloudFileError(ValidationError, ModelFileError):
     """
 
 
+class PredictionError(MantraError, RuntimeError):
+    """A fitted model produced an invalid prediction (NaN, infinite, non-positive variance)."""
+
+
 class KinematicsError(MantraError, ValueError):
     """A hand/arm model or a joint vector is invalid (malformed URDF, wrong length, NaN)."""
 

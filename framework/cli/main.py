@@ -103,7 +103,8 @@ def bench_cmd(
 
 def _register_optional_commands() -> None:
     """Command groups of the capabilities (added by their modules)."""
-    for mod in ("mantra.cli.demo", "mantra.cli.grasp", "mantra.cli.campaign", "mantra.cli.glove"):
+    for mod in ("mantra.cli.demo", "mantra.cli.grasp", "mantra.cli.campaign", "mantra.cli.glove",
+                "mantra.cli.report"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:
