@@ -1,0 +1,374 @@
+"""Uncertainty-averse MPPI with exploration decay (thesis Alg. 14, eq. 7.7-7.12).
+
+Per control decision the controller refines a window of ``T`` controls with ``L + 1``
+path-integral iterations (``for l = 0 to L`` in Alg. 14; ``L`` is the number of *decay
+steps*, so ``L = 0`` in Experiment 3 means one iteration without decay). Each iteration
+samples ``N`` perturbed control sequences, rolls them through the forward model's mean
+(eq. 7.5), scores them with eq. 7.11-7.12 including ``gamma * sigma`` from the predicted
+variance (eq. 7.6), and moves the window by the exponentially weighted perturbation
+(eq. 7.8-7.9). The perturbation scale ``eta`` starts at ``eta_init`` and decays
+geometrically (``eta <- 0.99 eta``, eq. 7.10). Then the first control is executed and
+the window shifted (receding horizon, warm start).
+
+Everything is vectorised over the ``N`` samples in torch; with a torch forward model the
+whole decision runs without numpy round trips. A numpy dynamics is supported too
+(``dynamics_arrays="numpy"``). Two modes: reach a goal (eq. 7.11-7.12) or track a
+reference trajectory of waypoints (e.g. from Alg. 15, :mod:`mantra.control.trajectory_optimiser`).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from mantra.component import Params
+from mantra.control.dynamics import (
+    Dynamics,
+    ForwardModelError,
+    offending_row,
+    report_bad_prediction,
+)
+from mantra.errors import ConfigError, ValidationError
+
+
+class MPPIParams(Params):
+    """Parameters of :class:`MPPI` (thesis names in brackets; defaults: Experiment 2)."""
+
+    n_samples: int = Field(150, ge=1, description="N, sampled control sequences")
+    horizon: int = Field(2, ge=1, description="T, controls in the window")
+    decay_steps: int = Field(20, ge=0, description="L, decay steps: L + 1 iterations per decision")
+    decay_rate: float = Field(0.99, gt=0.0, le=1.0, description="eta <- decay_rate * eta (Alg. 14)")
+    eta_init: float = Field(1.0, gt=0.0, description="eta_init (eq. 7.10)")
+    rho: float = Field(1.0, gt=0.0, description="rho, exploration constant (eq. 7.10)")
+    dt: float = Field(0.05, gt=0.0, description="Delta t (eq. 7.10)")
+    noise_scale: list[float] | None = Field(
+        None, description="per-control-dimension multiplier of the eq. 7.10 std (ours; 1 = thesis)")
+    temperature: float = Field(1.0, gt=0.0, description="lambda (eq. 7.8)")
+    h: float | None = Field(
+        None, gt=0.0,
+        description="if set, PI2-style weights exp(-h (S - min S) / (max S - min S)) "
+                    "instead of exp(-S / lambda); the thesis' experiments give h, not lambda")
+    Q: list[float] | list[list[float]] = Field(
+        default_factory=lambda: [1.5, 1.5, 0.01], description="state gain: diagonal or matrix")
+    R: list[float] | list[list[float]] | None = Field(None, description="control gain; None = 0")
+    gamma: float = Field(0.0, ge=0.0, description="uncertainty penalty gamma (eq. 7.11)")
+    u_min: list[float] | None = None
+    u_max: list[float] | None = None
+    u_init: list[float] | None = Field(None, description="value new controls start at; None = 0")
+    wrap_dims: list[int] = Field(
+        default_factory=list, description="state dimensions that are angles (errors wrapped to [-pi, pi))")
+    dynamics_arrays: Literal["torch", "numpy"] = "torch"
+    dtype: Literal["float32", "float64"] = "float32"
+    seed: int = 0
+
+    @model_validator(mode="after")
+    def _bounds(self) -> MPPIParams:
+        if (self.u_min is None) != (self.u_max is None):
+            raise ValueError("give both u_min and u_max, or neither")
+        if self.u_min is not None and self.u_max is not None:
+            if len(self.u_min) != len(self.u_max):
+                raise ValueError(f"u_min has {len(self.u_min)} entries, u_max {len(self.u_max)}")
+            if any(lo > hi for lo, hi in zip(self.u_min, self.u_max, strict=True)):
+                raise ValueError(f"u_min {self.u_min} must be <= u_max {self.u_max}")
+        return self
+
+
+def _gain(value: Any, dim: int, what: str) -> np.ndarray:
+    a = np.asarray(value, dtype=float)
+    if a.ndim == 1:
+        a = np.diag(a)
+    if a.shape != (dim, dim) or not np.all(np.isfinite(a)):
+        raise ConfigError(
+            f"MPPI {what} must be a {dim}-vector (diagonal) or a {dim}x{dim} finite matrix "
+            f"matching the {'state' if what == 'Q' else 'control'} dimension; got shape "
+            f"{np.asarray(value).shape}")
+    return a
+
+
+class MPPI:
+    """Model predictive path integral controller with exploration decay (Alg. 14).
+
+    Parameters
+    ----------
+    dynamics : callable
+        ``dynamics(x (B, dx), u (B, du)) -> (mean (B, dx), var (B, dx))``, e.g.
+        :func:`mantra.control.dynamics.forward_model_dynamics` of a fitted forward model.
+    state_dim, control_dim : int
+        ``dx`` and ``du``.
+    params : MPPIParams, optional
+        All settings; or pass them as keywords (``MPPI(f, 3, 3, n_samples=150)``).
+
+    Attributes
+    ----------
+    U : tensor of shape (T, du)
+        The current control window (warm start of the next decision).
+    rollouts_ : ndarray of shape (N, T + 1, dx)
+        Predicted states of the last iteration's samples (for plots, Fig. 7.5).
+    etas_ : list of float
+        ``eta`` used by each iteration of the last decision (the decay schedule).
+    noise_std_ : list of float
+        Empirical std of the unbounded perturbations per iteration of the last decision.
+    """
+
+    def __init__(self, dynamics: Dynamics, state_dim: int, control_dim: int,
+                 params: MPPIParams | None = None, **kwargs: Any) -> None:
+        import torch
+
+        if params is None:
+            from pydantic import ValidationError as PydanticValidationError
+
+            from mantra.component import format_pydantic_errors
+
+            try:
+                params = MPPIParams(**kwargs)
+            except PydanticValidationError as exc:
+                raise ConfigError(format_pydantic_errors(exc, "mppi")) from None
+        elif kwargs:
+            raise ConfigError(f"MPPI takes params= or keywords, not both (got {sorted(kwargs)})")
+        if not callable(dynamics):
+            raise ConfigError(f"MPPI dynamics must be callable; got {type(dynamics).__name__}")
+        self.params = p = params
+        self.dynamics = dynamics
+        self.dx, self.du = int(state_dim), int(control_dim)
+        self._torch = torch
+        self.dtype = torch.float32 if p.dtype == "float32" else torch.float64
+        t = self._tensor
+        self.Q = t(_gain(p.Q, self.dx, "Q"))
+        self.R = t(_gain(p.R, self.du, "R")) if p.R is not None else None
+        for name, v in (("u_min", p.u_min), ("u_max", p.u_max), ("u_init", p.u_init),
+                        ("noise_scale", p.noise_scale)):
+            if v is not None and len(v) != self.du:
+                raise ConfigError(f"MPPI {name} has {len(v)} entries; the control dimension is {self.du}")
+        bad_wrap = [d for d in p.wrap_dims if not 0 <= d < self.dx]
+        if bad_wrap:
+            raise ConfigError(f"MPPI wrap_dims {bad_wrap} out of range for state dimension {self.dx}")
+        self.u_min = t(p.u_min) if p.u_min is not None else None
+        self.u_max = t(p.u_max) if p.u_max is not None else None
+        self.u_init = t(p.u_init) if p.u_init is not None else torch.zeros(self.du, dtype=self.dtype)
+        if self.u_min is not None and self.u_max is not None:
+            self.u_init = torch.clamp(self.u_init, self.u_min, self.u_max)
+        # eq. 7.10: delta u = eta * eps / (sqrt(rho) sqrt(dt)), optionally scaled per dimension
+        scale = t(p.noise_scale) if p.noise_scale is not None else torch.ones(self.du, dtype=self.dtype)
+        self.noise_base = scale / float(np.sqrt(p.rho * p.dt))
+        self.gamma = float(p.gamma)
+        self._wrap = torch.tensor(sorted(set(p.wrap_dims)), dtype=torch.long)
+        self.goal: Any = None
+        self.reference: Any = None
+        self.reference_index = 0
+        self.reset()
+
+    # ------------------------------------------------------------------ set-up
+    def _tensor(self, a: Any) -> Any:
+        return self._torch.as_tensor(np.asarray(a, dtype=float), dtype=self.dtype)
+
+    def _state(self, x: Any, what: str) -> Any:
+        torch = self._torch
+        xt = x.to(self.dtype) if torch.is_tensor(x) else self._tensor(x)
+        if xt.shape != (self.dx,):
+            raise ValidationError(f"MPPI {what} must have shape ({self.dx},); got {tuple(xt.shape)}")
+        if not bool(torch.isfinite(xt).all()):
+            raise ValidationError(f"MPPI {what} must be finite; got {xt.numpy()}")
+        return xt
+
+    def reset(self) -> None:
+        """Fresh seeded noise stream and a control window of ``u_init``."""
+        torch = self._torch
+        self.generator = torch.Generator().manual_seed(int(self.params.seed))
+        self.U = self.u_init.repeat(self.params.horizon, 1)
+        self.reference_index = 0
+        self.rollouts_: np.ndarray | None = None
+        self.etas_: list[float] = []
+        self.noise_std_: list[float] = []
+
+    def set_goal(self, goal: Any) -> None:
+        """Reach ``goal`` (shape ``(dx,)``): the cost of eq. 7.11-7.12."""
+        self.goal = self._state(goal, "goal")
+        self.reference = None
+
+    def set_reference(self, waypoints: Any) -> None:
+        """Track ``waypoints`` of shape ``(K, dx)`` (e.g. Alg. 15's output; Experiment 4).
+
+        At a decision from state ``x`` the progress index ``k`` moves to the waypoint
+        nearest to ``x`` at or after the previous ``k``; the state predicted ``t`` steps
+        ahead is then scored against waypoint ``min(k + t, K - 1)`` with the same ``Q``.
+        The last waypoint is the goal.
+        """
+        torch = self._torch
+        w = waypoints.to(self.dtype) if torch.is_tensor(waypoints) else self._tensor(waypoints)
+        if w.ndim != 2 or w.shape[1] != self.dx or w.shape[0] < 1:
+            raise ValidationError(f"MPPI reference must have shape (K, {self.dx}); got {tuple(w.shape)}")
+        if not bool(torch.isfinite(w).all()):
+            raise ValidationError("MPPI reference waypoints must be finite")
+        self.reference = w
+        self.goal = w[-1]
+        self.reference_index = 0
+
+    # ------------------------------------------------------------------ costs
+    def state_error(self, x: Any, target: Any) -> Any:
+        """``x - target`` with angle dimensions (``wrap_dims``) wrapped to [-pi, pi)."""
+        e = x - target
+        if self._wrap.numel():
+            ew = e[..., self._wrap]
+            e = e.clone()
+            e[..., self._wrap] = self._torch.remainder(ew + np.pi, 2 * np.pi) - np.pi
+        return e
+
+    def goal_cost(self, x: Any, target: Any | None = None) -> float:
+        """``(x - g)^T Q (x - g)`` (eq. 7.12) of one state against the goal (or ``target``)."""
+        xt = self._state(x, "state")
+        g = self.goal if target is None else self._state(target, "target")
+        if g is None:
+            raise ValidationError("MPPI has no goal: call set_goal(goal) or set_reference(waypoints)")
+        e = self.state_error(xt, g)
+        return float(e @ self.Q @ e)
+
+    def _targets(self, x0: Any) -> Any:
+        """Targets of the predicted states ``x_0 .. x_T``, shape ``(T + 1, dx)``."""
+        T = self.params.horizon
+        if self.reference is None:
+            return self.goal.expand(T + 1, self.dx)
+        torch = self._torch
+        ref = self.reference
+        k = self.reference_index
+        d = self.state_error(x0.expand(ref.shape[0] - k, self.dx), ref[k:]).norm(dim=1)
+        self.reference_index = k = k + int(torch.argmin(d))
+        idx = torch.clamp(torch.arange(T + 1) + k, max=ref.shape[0] - 1)
+        return ref[idx]
+
+    def _call_dynamics(self, x: Any, u: Any, where: str) -> tuple[Any, Any]:
+        torch = self._torch
+        if self.params.dynamics_arrays == "numpy":
+            mean, var = self.dynamics(x.numpy(), u.numpy())
+            mean = torch.as_tensor(np.asarray(mean), dtype=self.dtype)
+            var = torch.as_tensor(np.asarray(var), dtype=self.dtype)
+        else:
+            mean, var = self.dynamics(x, u)
+            if not torch.is_tensor(mean):
+                mean = torch.as_tensor(np.asarray(mean), dtype=self.dtype)
+            if not torch.is_tensor(var):
+                var = torch.as_tensor(np.asarray(var), dtype=self.dtype)
+            mean, var = mean.to(self.dtype), var.to(self.dtype)
+        name = getattr(self.dynamics, "__name__", type(self.dynamics).__name__)
+        if mean.shape != x.shape or var.shape != x.shape:
+            raise ForwardModelError(
+                f"forward model {name!r} returned mean {tuple(mean.shape)} and var "
+                f"{tuple(var.shape)} for a batch of states {tuple(x.shape)}; both must be "
+                f"{tuple(x.shape)} (B, dx)")
+        ok = torch.isfinite(mean).all() & torch.isfinite(var).all() & (var >= 0).all()
+        if not bool(ok):
+            m, v = mean.detach().numpy(), var.detach().numpy()
+            row = offending_row(m, v)
+            raise report_bad_prediction(name, x.detach().numpy(), u.detach().numpy(), m, v, row, where)
+        return mean, var
+
+    def rollout_costs(self, x0: Any, V: Any, targets: Any) -> tuple[Any, Any]:
+        """Cost ``S`` (eq. 7.7) of control sequences ``V`` ``(N, T, du)`` from ``x0``.
+
+        ``S = sum_{t<T} [gamma sigma_t + e_t^T Q e_t + v_t^T R v_t] + e_T^T Q e_T`` with
+        ``e_t = x_t - target_t`` and ``sigma_t = sqrt(sum_d var_d(x_t, v_t))`` the
+        predicted std of the transition taken at step t. (Alg. 14's listing pairs
+        ``sigma_0 = sigma(x_0, 0)`` with ``x_0`` and never scores the last transition's
+        sigma; ``sigma(x_0, 0)`` is the same for every sample and cancels in eq. 7.8, so we
+        score the uncertainty of every sampled action instead.)
+
+        Returns
+        -------
+        S : tensor of shape (N,)
+        states : tensor of shape (N, T + 1, dx)
+        """
+        torch = self._torch
+        N, T, _ = V.shape
+        x = x0.expand(N, self.dx)
+        states = [x]
+        S = torch.zeros(N, dtype=self.dtype)
+        for t in range(T):
+            v = V[:, t]
+            mean, var = self._call_dynamics(x, v, f" at horizon step {t}")
+            e = self.state_error(x, targets[t])
+            S = S + ((e @ self.Q) * e).sum(1)  # eq. 7.11, state term
+            if self.gamma:
+                S = S + self.gamma * torch.sqrt(var.sum(1))  # eq. 7.11, gamma * sigma
+            if self.R is not None:
+                S = S + ((v @ self.R) * v).sum(1)  # eq. 7.11, control term
+            x = mean  # eq. 7.5: roll out the predictive mean
+            states.append(x)
+        e = self.state_error(x, targets[T])
+        S = S + ((e @ self.Q) * e).sum(1)  # eq. 7.12, terminal cost
+        return S, torch.stack(states, 1)
+
+    def _weights(self, S: Any) -> Any:
+        torch = self._torch
+        S = torch.where(torch.isfinite(S), S, torch.full_like(S, float("inf")))
+        smin = S.min()
+        if not bool(torch.isfinite(smin)):
+            raise ForwardModelError(
+                "every sampled trajectory has an infinite cost; the forward model's predictions "
+                "overflow the cost (scale the state, lower Q/gamma, or bound the controls)")
+        z = S - smin
+        if self.params.h is not None:
+            # PI2-style normalisation (Theodorou et al. 2010): costs mapped to [0, 1], then h
+            span = z[torch.isfinite(z)].max()
+            z = self.params.h * z / span if float(span) > 0 else z * 0
+        else:
+            z = z / self.params.temperature  # eq. 7.8
+        w = torch.exp(-z)
+        return w / w.sum()
+
+    # ------------------------------------------------------------------ control
+    def optimise(self, x: Any) -> Any:
+        """Refine the window ``U`` from state ``x`` with ``L + 1`` iterations (Alg. 14's
+        ``for l = 0 to L``); returns ``U`` ``(T, du)`` (a tensor). Does not shift."""
+        torch = self._torch
+        p = self.params
+        if self.goal is None:
+            raise ValidationError("MPPI has no goal: call set_goal(goal) or set_reference(waypoints)")
+        x0 = self._state(x, "state")
+        targets = self._targets(x0)
+        eta = p.eta_init
+        self.etas_, self.noise_std_ = [], []
+        U = self.U
+        for _ in range(p.decay_steps + 1):
+            eps = torch.randn(p.n_samples, p.horizon, self.du, generator=self.generator,
+                              dtype=self.dtype)
+            dU = eta * eps * self.noise_base  # eq. 7.10
+            V = U + dU
+            if self.u_min is not None:
+                V = torch.clamp(V, self.u_min, self.u_max)
+            S, states = self.rollout_costs(x0, V, targets)
+            w = self._weights(S)  # eq. 7.8
+            # eq. 7.9 with the bounded perturbation V - U, so U stays a convex combination
+            # of bounded controls (within bounds, never NaN)
+            U = U + torch.einsum("n,ntd->td", w, V - U)
+            self.etas_.append(eta)
+            self.noise_std_.append(float((dU / self.noise_base).std()))
+            eta *= p.decay_rate  # exploration decay
+        if not bool(torch.isfinite(U).all()):
+            raise ForwardModelError(f"MPPI produced non-finite controls {U.numpy()} from state {x0.numpy()}")
+        self.U = U
+        self.rollouts_ = states.detach().numpy()
+        return U
+
+    def shift(self) -> None:
+        """Receding horizon: drop the executed control, append ``u_init`` (warm start)."""
+        self.U = self._torch.cat([self.U[1:], self.u_init[None]], 0)
+
+    def command_tensor(self, x: Any) -> Any:
+        """Fast path: optimise from ``x``, return the first control as a tensor ``(du,)``,
+        shift the window."""
+        U = self.optimise(x)
+        u0 = U[0].clone()
+        self.shift()
+        return u0
+
+    def command(self, x: Any) -> np.ndarray:
+        """The control ``(du,)`` to execute in state ``x`` ``(dx,)`` (numpy in, numpy out)."""
+        return self.command_tensor(x).numpy().astype(float)
+
+    def predict(self, x: Any, u: Any) -> tuple[np.ndarray, float]:
+        """Predicted next state ``(dx,)`` and scalar std ``sqrt(sum var)`` of one action."""
+        xt = self._state(x, "state")[None]
+        ut = self._tensor(u).reshape(1, self.du)
+        mean, var = self._call_dynamics(xt, ut, "")
+        return mean[0].numpy().astype(float), float(self._torch.sqrt(var[0].sum()))
