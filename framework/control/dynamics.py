@@ -2,9 +2,10 @@
 
 A dynamics is ``dynamics(x, u) -> (mean, var)`` with ``x`` of shape ``(B, dx)``, ``u`` of
 shape ``(B, du)`` and ``mean``, ``var`` of shape ``(B, dx)``: the predictive mean and the
-per-dimension predictive variance of the next state (thesis eq. 7.5-7.6). It follows
+per-dimension predictive variance of the **next state** (thesis eq. 7.5-7.6). It follows
 pytorch_mppi's convention (a plain batched function), so any forward model plugs in:
-:func:`forward_model_dynamics` adapts a ``BaseForwardModel``'s ``predict``.
+:func:`forward_model_dynamics` adapts a ``BaseForwardModel``, whose ``predict`` gives the
+*state change* (mantra's forward-model convention), by adding the state.
 """
 
 from __future__ import annotations
@@ -14,42 +15,69 @@ from typing import Any
 
 import numpy as np
 
-from mantra.errors import MantraError
+from mantra.errors import MantraError, PredictionError
 
 #: ``dynamics(x (B, dx), u (B, du)) -> (mean (B, dx), var (B, dx))``
 Dynamics = Callable[[Any, Any], tuple[Any, Any]]
 
+#: a dynamics returned non-finite or mis-shaped predictions
+ForwardModelError = PredictionError
 
-class ForwardModelError(MantraError, RuntimeError):
-    """A forward model (dynamics) returned non-finite or mis-shaped predictions."""
+
+def _wrap(a: Any) -> Any:
+    return (a + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def forward_model_dynamics(model: Any) -> Dynamics:
-    """Adapt a fitted forward model to the dynamics contract.
+    """Adapt a fitted forward model (``BaseForwardModel``) to the dynamics contract.
+
+    The model predicts the state change ``delta`` (mean and variance, each ``(B, dx)``);
+    the dynamics returns ``x + mean`` (angle dimensions ``model.angle_dims_`` wrapped to
+    ``[-pi, pi)``) and the same variance. Torch tensors go through the model's
+    ``predict_tensor`` fast path (no numpy round trip, no second finiteness check: the
+    controller checks the outputs itself and names the offending input); numpy arrays
+    through ``predict``.
 
     Parameters
     ----------
     model : BaseForwardModel
-        Anything with ``predict(X (B, dx), U (B, du)) -> (mean (B, dx), var (B, dx))``.
-        Torch tensors go in and come out unchanged when the model takes torch (the fast
-        path, no numpy round trip); numpy arrays likewise.
+        A fitted forward model.
 
     Returns
     -------
     callable
-        ``dynamics(x, u) -> (mean, var)``.
+        ``dynamics(x, u) -> (mean, var)`` of the next state.
     """
     predict = getattr(model, "predict", None)
     if not callable(predict):
         raise MantraError(
-            f"forward_model_dynamics needs an object with a predict(X, U) method; got "
-            f"{type(model).__name__}. Pass a fitted forward_model component "
-            f"(mantra.registry.get('forward_model', NAME)) or a plain dynamics callable.")
+            f"forward_model_dynamics needs a fitted forward model with predict(X, U); got "
+            f"{type(model).__name__}. Pass mantra.registry.get('forward_model', NAME)(...).fit(data),"
+            f" or give the controller a plain dynamics callable instead.")
+    fast = getattr(model, "predict_tensor", None)
+    angles = list(getattr(model, "angle_dims_", ()) or ())
+    masks: dict[Any, Any] = {}
 
     def dynamics(x: Any, u: Any) -> tuple[Any, Any]:
-        return predict(x, u)
+        if fast is not None and type(x).__module__.startswith("torch"):
+            import torch
 
-    dynamics.__name__ = f"{type(model).__name__}.predict"
+            mean, var = fast(x, u, check_finite=False)
+            nxt = x + mean
+            if angles:
+                key = (x.shape[1], x.device)
+                if key not in masks:
+                    masks[key] = torch.zeros(x.shape[1], dtype=torch.bool, device=x.device)
+                    masks[key][angles] = True
+                nxt = torch.where(masks[key], _wrap(nxt), nxt)
+            return nxt, var
+        mean, var = predict(x, u)
+        nxt = np.array(x, dtype=float) + mean
+        if angles:
+            nxt[:, angles] = _wrap(nxt[:, angles])
+        return nxt, var
+
+    dynamics.__name__ = f"{getattr(model, 'name', '') or type(model).__name__}"
     return dynamics
 
 
@@ -62,9 +90,9 @@ def offending_row(mean: np.ndarray, var: np.ndarray) -> int:
 
 
 def report_bad_prediction(name: str, x: np.ndarray, u: np.ndarray, mean: np.ndarray,
-                          var: np.ndarray, row: int, where: str = "") -> ForwardModelError:
+                          var: np.ndarray, row: int, where: str = "") -> PredictionError:
     """Build the error naming the input ``(x[row], u[row])`` whose prediction is bad."""
-    return ForwardModelError(
+    return PredictionError(
         f"forward model {name!r} returned a non-finite prediction{where} for input "
         f"x={np.array2string(x[row], precision=4)}, u={np.array2string(u[row], precision=4)} "
         f"(batch row {row}): mean={np.array2string(mean[row], precision=4)}, "

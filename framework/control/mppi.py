@@ -153,7 +153,12 @@ class MPPI:
         scale = t(p.noise_scale) if p.noise_scale is not None else torch.ones(self.du, dtype=self.dtype)
         self.noise_base = scale / float(np.sqrt(p.rho * p.dt))
         self.gamma = float(p.gamma)
-        self._wrap = torch.tensor(sorted(set(p.wrap_dims)), dtype=torch.long)
+        self._wrap = torch.zeros(self.dx, dtype=torch.bool)
+        self._wrap[sorted(set(p.wrap_dims))] = True
+        self._any_wrap = bool(p.wrap_dims)
+        # a diagonal Q costs (e * e) @ q instead of a matrix product (same value)
+        qd = torch.diagonal(self.Q)
+        self._q_diag = qd if bool(torch.equal(self.Q, torch.diag(qd))) else None
         self.goal: Any = None
         self.reference: Any = None
         self.reference_index = 0
@@ -209,11 +214,15 @@ class MPPI:
     def state_error(self, x: Any, target: Any) -> Any:
         """``x - target`` with angle dimensions (``wrap_dims``) wrapped to [-pi, pi)."""
         e = x - target
-        if self._wrap.numel():
-            ew = e[..., self._wrap]
-            e = e.clone()
-            e[..., self._wrap] = self._torch.remainder(ew + np.pi, 2 * np.pi) - np.pi
+        if self._any_wrap:
+            e = self._torch.where(self._wrap, self._torch.remainder(e + np.pi, 2 * np.pi) - np.pi, e)
         return e
+
+    def _quadratic(self, e: Any) -> Any:
+        """``e^T Q e`` per row of ``e`` ``(B, dx)``."""
+        if self._q_diag is not None:
+            return (e * e) @ self._q_diag
+        return ((e @ self.Q) * e).sum(-1)
 
     def goal_cost(self, x: Any, target: Any | None = None) -> float:
         """``(x - g)^T Q (x - g)`` (eq. 7.12) of one state against the goal (or ``target``)."""
@@ -221,8 +230,7 @@ class MPPI:
         g = self.goal if target is None else self._state(target, "target")
         if g is None:
             raise ValidationError("MPPI has no goal: call set_goal(goal) or set_reference(waypoints)")
-        e = self.state_error(xt, g)
-        return float(e @ self.Q @ e)
+        return float(self._quadratic(self.state_error(xt, g)[None])[0])
 
     def _targets(self, x0: Any) -> Any:
         """Targets of the predicted states ``x_0 .. x_T``, shape ``(T + 1, dx)``."""
@@ -237,7 +245,7 @@ class MPPI:
         idx = torch.clamp(torch.arange(T + 1) + k, max=ref.shape[0] - 1)
         return ref[idx]
 
-    def _call_dynamics(self, x: Any, u: Any, where: str) -> tuple[Any, Any]:
+    def _call_dynamics(self, x: Any, u: Any) -> tuple[Any, Any]:
         torch = self._torch
         if self.params.dynamics_arrays == "numpy":
             mean, var = self.dynamics(x.numpy(), u.numpy())
@@ -249,58 +257,85 @@ class MPPI:
                 mean = torch.as_tensor(np.asarray(mean), dtype=self.dtype)
             if not torch.is_tensor(var):
                 var = torch.as_tensor(np.asarray(var), dtype=self.dtype)
-            mean, var = mean.to(self.dtype), var.to(self.dtype)
-        name = getattr(self.dynamics, "__name__", type(self.dynamics).__name__)
+            if mean.dtype != self.dtype:
+                mean = mean.to(self.dtype)
+            if var.dtype != self.dtype:
+                var = var.to(self.dtype)
         if mean.shape != x.shape or var.shape != x.shape:
             raise ForwardModelError(
-                f"forward model {name!r} returned mean {tuple(mean.shape)} and var "
-                f"{tuple(var.shape)} for a batch of states {tuple(x.shape)}; both must be "
+                f"forward model {self._dynamics_name()!r} returned mean {tuple(mean.shape)} and "
+                f"var {tuple(var.shape)} for a batch of states {tuple(x.shape)}; both must be "
                 f"{tuple(x.shape)} (B, dx)")
-        ok = torch.isfinite(mean).all() & torch.isfinite(var).all() & (var >= 0).all()
-        if not bool(ok):
+        return mean, var
+
+    def _dynamics_name(self) -> str:
+        return str(getattr(self.dynamics, "__name__", type(self.dynamics).__name__))
+
+    def _check_predictions(self, calls: list[tuple[Any, Any, Any, Any]]) -> None:
+        """Raise naming the first input ``(x, u)`` whose prediction is NaN/inf or has a
+        negative variance. ``calls`` holds ``(x, u, mean, var)`` of each horizon step.
+
+        Fast path: one reduction over everything (a NaN or inf anywhere makes the sum
+        non-finite); only on an alarm are rows inspected (a sum that merely overflows
+        finds no bad row and passes)."""
+        torch = self._torch
+        total = sum(m.sum() + v.sum() for _, _, m, v in calls)
+        vmin = min(float(v.min()) for _, _, _, v in calls)
+        if bool(torch.isfinite(total)) and vmin >= 0:
+            return
+        for t, (x, u, mean, var) in enumerate(calls):
             m, v = mean.detach().numpy(), var.detach().numpy()
             row = offending_row(m, v)
-            raise report_bad_prediction(name, x.detach().numpy(), u.detach().numpy(), m, v, row, where)
-        return mean, var
+            if row >= 0:
+                raise report_bad_prediction(self._dynamics_name(), x.detach().numpy(),
+                                            u.detach().numpy(), m, v, row,
+                                            f" at horizon step {t}")
 
     def rollout_costs(self, x0: Any, V: Any, targets: Any) -> tuple[Any, Any]:
         """Cost ``S`` (eq. 7.7) of control sequences ``V`` ``(N, T, du)`` from ``x0``.
 
-        ``S = sum_{t<T} [gamma sigma_t + e_t^T Q e_t + v_t^T R v_t] + e_T^T Q e_T`` with
+        ``S = sum_{t<T} [gamma sigma_t + e_t^T Q e_t + v_t^T R v_t] + e_T^T Q e_T`` (the
+        ``t = 0`` state term is left out: equal for all samples, it cancels in eq. 7.8) with
         ``e_t = x_t - target_t`` and ``sigma_t = sqrt(sum_d var_d(x_t, v_t))`` the
         predicted std of the transition taken at step t. (Alg. 14's listing pairs
         ``sigma_0 = sigma(x_0, 0)`` with ``x_0`` and never scores the last transition's
         sigma; ``sigma(x_0, 0)`` is the same for every sample and cancels in eq. 7.8, so we
         score the uncertainty of every sampled action instead.)
 
+        Raises :class:`~mantra.errors.PredictionError` naming the input when the model
+        predicts NaN/inf or a negative variance.
+
         Returns
         -------
         S : tensor of shape (N,)
-        states : tensor of shape (N, T + 1, dx)
+        states : list of T + 1 tensors of shape (N, dx)
         """
         torch = self._torch
         N, T, _ = V.shape
         x = x0.expand(N, self.dx)
         states = [x]
+        calls = []
         S = torch.zeros(N, dtype=self.dtype)
         for t in range(T):
             v = V[:, t]
-            mean, var = self._call_dynamics(x, v, f" at horizon step {t}")
-            e = self.state_error(x, targets[t])
-            S = S + ((e @ self.Q) * e).sum(1)  # eq. 7.11, state term
+            mean, var = self._call_dynamics(x, v)
+            calls.append((x, v, mean, var))
+            if t:  # eq. 7.11, state term (x_0's is the same for every sample: cancels in eq. 7.8)
+                S = S + self._quadratic(self.state_error(x, targets[t]))
             if self.gamma:
                 S = S + self.gamma * torch.sqrt(var.sum(1))  # eq. 7.11, gamma * sigma
             if self.R is not None:
                 S = S + ((v @ self.R) * v).sum(1)  # eq. 7.11, control term
             x = mean  # eq. 7.5: roll out the predictive mean
             states.append(x)
-        e = self.state_error(x, targets[T])
-        S = S + ((e @ self.Q) * e).sum(1)  # eq. 7.12, terminal cost
-        return S, torch.stack(states, 1)
+        self._check_predictions(calls)
+        S = S + self._quadratic(self.state_error(x, targets[T]))  # eq. 7.12, terminal cost
+        return S, states
 
     def _weights(self, S: Any) -> Any:
         torch = self._torch
-        S = torch.where(torch.isfinite(S), S, torch.full_like(S, float("inf")))
+        inf = float("inf")
+        S = torch.nan_to_num(S, nan=inf, posinf=inf)
         smin = S.min()
         if not bool(torch.isfinite(smin)):
             raise ForwardModelError(
@@ -327,7 +362,7 @@ class MPPI:
         x0 = self._state(x, "state")
         targets = self._targets(x0)
         eta = p.eta_init
-        self.etas_, self.noise_std_ = [], []
+        self.etas_, stds = [], []
         U = self.U
         for _ in range(p.decay_steps + 1):
             eps = torch.randn(p.n_samples, p.horizon, self.du, generator=self.generator,
@@ -340,14 +375,16 @@ class MPPI:
             w = self._weights(S)  # eq. 7.8
             # eq. 7.9 with the bounded perturbation V - U, so U stays a convex combination
             # of bounded controls (within bounds, never NaN)
-            U = U + torch.einsum("n,ntd->td", w, V - U)
+            U = U + torch.tensordot(w, V - U, dims=1)
             self.etas_.append(eta)
-            self.noise_std_.append(float((dU / self.noise_base).std()))
+            stds.append(eps.std())
             eta *= p.decay_rate  # exploration decay
         if not bool(torch.isfinite(U).all()):
             raise ForwardModelError(f"MPPI produced non-finite controls {U.numpy()} from state {x0.numpy()}")
         self.U = U
-        self.rollouts_ = states.detach().numpy()
+        self.rollouts_ = torch.stack(states, 1).detach().numpy()
+        # std of the unbounded perturbations in units of 1/sqrt(rho dt): eta * std(eps)
+        self.noise_std_ = [e * float(sd) for e, sd in zip(self.etas_, stds, strict=True)]
         return U
 
     def shift(self) -> None:
@@ -370,5 +407,6 @@ class MPPI:
         """Predicted next state ``(dx,)`` and scalar std ``sqrt(sum var)`` of one action."""
         xt = self._state(x, "state")[None]
         ut = self._tensor(u).reshape(1, self.du)
-        mean, var = self._call_dynamics(xt, ut, "")
+        mean, var = self._call_dynamics(xt, ut)
+        self._check_predictions([(xt, ut, mean, var)])
         return mean[0].numpy().astype(float), float(self._torch.sqrt(var[0].sum()))

@@ -100,11 +100,13 @@ def push(x: np.ndarray, u: np.ndarray, params: PlanarPushParams,
 
 
 class PlanarPushModel:
-    """The analytic push model as a world (``step``) and as a forward model (``predict``).
+    """The analytic push model as a world (``step``) and as a dynamics (``dynamics``).
 
-    ``predict`` returns the mean and variance of ``n_rollouts`` perturbed pushes (contact
-    location and limit surface spread), like the ``physics`` forward model does with a
-    physics engine; with zero noise the variance is zero.
+    ``dynamics`` returns the mean and variance of the *next state* over ``n_rollouts``
+    perturbed pushes (contact location and limit surface spread), like the ``physics``
+    forward model does with a physics engine; with zero noise the variance is zero. (It
+    is the controllers' dynamics contract, :mod:`mantra.control.dynamics`, not a
+    ``forward_model`` component, whose ``predict`` gives state changes.)
     """
 
     def __init__(self, **params: Any) -> None:
@@ -121,7 +123,8 @@ class PlanarPushModel:
             raise ValidationError("planar push states and actions must be finite (got NaN/inf)")
         return x, u
 
-    def _perturbations(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+    def perturbations(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``n`` draws of (limit-surface scale, contact shift) from the world's noise."""
         p = self.params
         c_scale = np.exp(p.c_noise * self.rng.standard_normal(n)) if p.c_noise else np.ones(n)
         a_shift = p.contact_noise * self.rng.standard_normal(n) if p.contact_noise else np.zeros(n)
@@ -130,10 +133,10 @@ class PlanarPushModel:
     def step(self, x: Any, u: Any) -> np.ndarray:
         """One (noisy) push of one box: ``x`` ``(3,)``, ``u`` ``(3,)`` -> next state ``(3,)``."""
         xb, ub = self._check(x, u)
-        c_scale, a_shift = self._perturbations(1)
+        c_scale, a_shift = self.perturbations(1)
         return push(xb, ub, self.params, c_scale, a_shift)[0]
 
-    def predict(self, x: Any, u: Any) -> tuple[np.ndarray, np.ndarray]:
+    def dynamics(self, x: Any, u: Any) -> tuple[np.ndarray, np.ndarray]:
         """Mean and variance ``(B, 3)`` of the next state over perturbed rollouts."""
         xb, ub = self._check(x, u)
         p = self.params
@@ -141,7 +144,7 @@ class PlanarPushModel:
             nxt = push(xb, ub, p)
             return nxt, np.zeros_like(nxt)
         B, R = xb.shape[0], p.n_rollouts
-        c_scale, a_shift = self._perturbations(B * R)
+        c_scale, a_shift = self.perturbations(B * R)
         nxt = push(np.repeat(xb, R, 0), np.repeat(ub, R, 0), p, c_scale, a_shift).reshape(B, R, 3)
         mean = nxt.mean(1)
         dth = np.remainder(nxt[:, :, 2] - mean[:, None, 2] + np.pi, 2 * np.pi) - np.pi

@@ -18,7 +18,7 @@ from mantra.errors import ValidationError
 
 def _controller(**kw):
     world = PlanarPushModel(push_length=0.04, through_centre=True)
-    c = MPPI(world.predict, 3, 3, dynamics_arrays="numpy", n_samples=64, horizon=2,
+    c = MPPI(world.dynamics, 3, 3, dynamics_arrays="numpy", n_samples=64, horizon=2,
              decay_steps=3, u_min=[-1, -1, 0.5], u_max=[1, 1, 0.5], Q=[1.5, 1.5, 0.01],
              wrap_dims=[2], temperature=0.001, **kw)
     return c, world
@@ -55,7 +55,7 @@ def test_bad_world_and_inputs():
 
 
 def test_heat_map_finds_the_region_and_grid_interpolates():
-    base = PlanarPushModel(through_centre=True).predict
+    base = PlanarPushModel(through_centre=True).dynamics
     dyn = with_uncertainty_region(base, (0.2, -0.1), 0.05, 1e-2)
     actions = np.random.default_rng(0).uniform([-1, -1, 0], [1, 1, 1], (8, 3))
     xs, ys, H = uncertainty_heat_map(dyn, (0, 0.4), (-0.2, 0.2), 21, actions)

@@ -207,13 +207,16 @@ def test_tracking_mode_follows_waypoints():
     assert c.reference_index >= len(ref) - 2
 
 
-def test_forward_model_adapter():
-    class Model:
+def test_forward_model_adapter_adds_the_predicted_change_and_wraps_angles():
+    class Model:  # predicts the state change, as forward_model components do
+        angle_dims_ = (1,)
+
         def predict(self, X, U):
-            return X + U, X * 0
+            return U, X * 0 + 0.5
 
     f = forward_model_dynamics(Model())
-    m, v = f(np.ones((2, 2)), np.ones((2, 2)))
-    np.testing.assert_array_equal(m, 2 * np.ones((2, 2)))
+    m, v = f(np.ones((2, 2)), np.array([[1.0, 3.0], [0.0, 0.0]]))
+    np.testing.assert_allclose(m, [[2.0, 4.0 - 2 * np.pi], [1.0, 1.0]])
+    np.testing.assert_array_equal(v, 0.5)
     with pytest.raises(MantraError, match="predict"):
         forward_model_dynamics(object())

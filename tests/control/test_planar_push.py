@@ -31,15 +31,15 @@ def test_push_length_scales_with_direction_norm():
 
 def test_predict_variance_from_perturbed_rollouts():
     x, u = np.zeros((4, 3)), np.tile([1.0, 0.2, 0.3], (4, 1))
-    mean, var = PlanarPushModel().predict(x, u)
+    mean, var = PlanarPushModel().dynamics(x, u)
     assert mean.shape == var.shape == (4, 3) and np.all(var == 0)
-    mean, var = PlanarPushModel(contact_noise=0.2, c_noise=0.2, n_rollouts=64).predict(x, u)
+    mean, var = PlanarPushModel(contact_noise=0.2, c_noise=0.2, n_rollouts=64).dynamics(x, u)
     assert np.all(var > 0) and np.isfinite(mean).all()
 
 
 def test_bad_input():
     m = PlanarPushModel()
     with pytest.raises(ValidationError, match=r"\(B, 3\)"):
-        m.predict(np.zeros((2, 3)), np.zeros((3, 3)))
+        m.dynamics(np.zeros((2, 3)), np.zeros((3, 3)))
     with pytest.raises(ValidationError, match="finite"):
         m.step([0, np.nan, 0], [1, 0, 0.5])
