@@ -17,6 +17,8 @@ REQUIRED = {
     "grasp": ["gmm_total_s", "kde_total_s", "gmm_vs_kde_speedup", "candidates_per_s",
               "gmm_query_density_s", "gmm_sampling_ranking_s", "gmm_optimisation_s",
               "kde_query_density_s", "kde_sampling_ranking_s", "kde_optimisation_s"],
+    "mppi": ["decision_s", "pytorch_mppi_decision_s", "mppi_speedup", "gp_decision_s",
+             "emdn_vs_gp_speedup", "model_calls_per_decision_s"],
     "sim": ["pybullet_grasp_s", "sapien_grasp_s", "sapien_vs_pybullet_grasp",
             "restore_pybullet_s", "restore_sapien_s", "depth_raycast_640x480_s",
             "depth_tiny_640x480_s", "tiny_vs_raycast", "stitch_4_views_s"],

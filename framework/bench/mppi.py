@@ -148,8 +148,9 @@ def run(quick: bool = False) -> dict[str, float]:
     if "gp" in mantra.registry.names("forward_model"):
         gp = _fit("gp", random_pushes(200 if quick else 1000, seed=1))
         gp_ctrl = _ours(gp)
+        # a GP decision takes seconds: best-of-2 for both sides of this ratio
         gp_s, decision_s2 = _interleaved_best(
-            [lambda: gp_ctrl.command_tensor(x0_t), lambda: ours.command_tensor(x0_t)], repeat)
+            [lambda: gp_ctrl.command_tensor(x0_t), lambda: ours.command_tensor(x0_t)], 2)
         metrics["gp_decision_s"] = gp_s
         metrics["emdn_vs_gp_speedup"] = gp_s / decision_s2
         metrics["gp_training_pushes"] = float(200 if quick else 1000)

@@ -53,12 +53,13 @@ def lesion(data: TransitionDataset, centre: Sequence[float], radius: float) -> T
 
 
 def uniform_box_pushes(n: int, world: PlanarPushModel, box: tuple[float, float, float, float],
-                       seed: int = 0) -> TransitionDataset:
+                       seed: int = 0, theta: float | None = None) -> TransitionDataset:
     """``n`` independent pushes from poses uniform over ``box = (x_min, x_max, y_min, y_max)``
-    with uniform orientation (even coverage, for heat maps and lesion studies)."""
+    with uniform orientation, or all at orientation ``theta`` (even coverage, for heat
+    maps and lesion studies)."""
     rng = np.random.default_rng(seed)
-    X = np.stack([rng.uniform(box[0], box[1], n), rng.uniform(box[2], box[3], n),
-                  rng.uniform(-np.pi, np.pi, n)], 1)
+    th = rng.uniform(-np.pi, np.pi, n) if theta is None else np.full(n, float(theta))
+    X = np.stack([rng.uniform(box[0], box[1], n), rng.uniform(box[2], box[3], n), th], 1)
     U = rng.uniform([-1, -1, 0], [1, 1, 1], (n, 3))
     c_scale, a_shift = world.perturbations(n)
     Xn = push(X, U, world.params, c_scale, a_shift)

@@ -1,0 +1,193 @@
+"""Experiments 3 and 4 of chapter 7 without a backend.
+
+The world is the analytic planar quasi-static push model with the box pushed through its
+centre (:class:`~mantra.control.planar_push.PlanarPushModel`, ``through_centre=True``:
+"in simulation the box is pushed at its CoR, thus it will not rotate", Fig. 7.5), not a
+physics backend. The controller's forward model is one of
+
+* ``"synthetic"``: the world's own dynamics plus a known high-variance disc
+  (:func:`~mantra.control.uncertainty_map.with_uncertainty_region`), or
+* ``"emdn"``: an E-MDN trained on pushes of that world from a *lesioned* data set (no
+  data inside the disc, Fig. 7.4), whose predicted uncertainty rises there by itself.
+
+Experiment 3 (:func:`uncertainty_averse_experiment`): MPPI (Alg. 14) from start to goal
+with ``gamma = 0`` and with ``gamma > 0`` (penalised for the first ``gamma_pushes``
+pushes, then 0, as the thesis did); the disc lies on the straight line between them.
+Experiment 4 (:func:`tracking_experiment`): Alg. 15 optimises way-points over the heat
+map within box bounds and a forbidden disc, then MPPI with ``gamma = 0`` tracks them.
+
+The MPPI settings here are ours (N = 64, T = 4, L = 2, lambda = 0.01, rho = dt = 1, control
+bounds [-1, 1]^2 and a = 0.5), not Experiment 3's (N = 10, L = 0, h = 2, rho = 2): with
+those the box wanders before it heads for the goal. gamma is given relative to the heat
+map: ``gamma = gamma_rel / (max H - min H)``, so one setting serves both models.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from mantra.control.closed_loop import ClosedLoopResult, run_closed_loop
+from mantra.control.dynamics import Dynamics, forward_model_dynamics
+from mantra.control.mppi import MPPI
+from mantra.control.planar_push import PlanarPushModel
+from mantra.control.trajectory_optimiser import StateConstraints, optimise_trajectory, path_length
+from mantra.control.uncertainty_map import (
+    GridUncertainty,
+    uncertainty_heat_map,
+    with_uncertainty_region,
+)
+from mantra.errors import ValidationError
+
+START = np.array([0.0, 0.0, 0.0])
+GOAL = np.array([0.6, 0.0, 0.0])
+REGION = (0.3, 0.0)
+REGION_RADIUS = 0.08
+XLIM, YLIM = (-0.1, 0.7), (-0.3, 0.3)
+Model = Literal["synthetic", "emdn"]
+
+
+def push_world(seed: int = 0) -> PlanarPushModel:
+    """The stand-in world: 3 cm pushes through the box centre."""
+    return PlanarPushModel(push_length=0.03, through_centre=True, seed=seed)
+
+
+def controller_dynamics(model: Model, world: PlanarPushModel, seed: int = 0
+                        ) -> tuple[Dynamics, Literal["torch", "numpy"]]:
+    """The forward model the controller plans with (see the module docstring), and the
+    array type it takes natively (both also take numpy, as the heat maps need)."""
+    if model == "synthetic":
+        return with_uncertainty_region(world.dynamics, REGION, REGION_RADIUS, 0.01), "numpy"
+    if model == "emdn":
+        import mantra
+        from mantra.control.push_data import lesion, uniform_box_pushes
+
+        data = uniform_box_pushes(1500, world, (XLIM[0] - 0.05, XLIM[1] + 0.05,
+                                                YLIM[0] - 0.05, YLIM[1] + 0.05),
+                                  seed=seed, theta=0.0)
+        data = lesion(data, REGION, 0.1)
+        emdn = mantra.registry.get("forward_model", "emdn")(
+            n_members=5, hidden=[32, 32], epochs=60, learning_rate=3e-3, random_state=seed,
+            device="cpu").fit(data)
+        return forward_model_dynamics(emdn), "torch"
+    raise ValidationError(f"experiment model must be 'synthetic' or 'emdn'; got {model!r}")
+
+
+def _mppi(dynamics: Dynamics, arrays: Literal["torch", "numpy"], gamma: float, seed: int) -> MPPI:
+    return MPPI(dynamics, 3, 3, n_samples=64, horizon=4, decay_steps=2, Q=[1.0, 1.0, 0.0],
+                gamma=gamma, u_min=[-1.0, -1.0, 0.5], u_max=[1.0, 1.0, 0.5], rho=1.0, dt=1.0,
+                temperature=0.01, wrap_dims=[2], dynamics_arrays=arrays, dtype="float64",
+                seed=seed)
+
+
+def heat_map(dynamics: Dynamics, resolution: int = 41, seed: int = 0
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fig. 7.4's map: mean predicted std over 16 random centre pushes per box position."""
+    rng = np.random.default_rng(seed)
+    d = rng.uniform(-1.0, 1.0, (16, 2))
+    actions = np.concatenate([d, np.full((16, 1), 0.5)], 1)
+    return uncertainty_heat_map(dynamics, XLIM, YLIM, resolution, actions)
+
+
+def _run_report(r: ClosedLoopResult) -> dict[str, float]:
+    out = r.summary()
+    out["max_abs_y"] = float(np.abs(r.states[:, 1]).max())
+    out["min_distance_to_region"] = float(
+        np.hypot(r.states[:, 0] - REGION[0], r.states[:, 1] - REGION[1]).min())
+    out["path_length"] = path_length(r.states)
+    return out
+
+
+def uncertainty_averse_experiment(model: Model = "synthetic", *, gamma_rel: float = 0.3,
+                                  gamma_pushes: int = 40, max_steps: int = 150,
+                                  seed: int = 0, out_dir: str | Path | None = None
+                                  ) -> dict[str, Any]:
+    """Experiment 3: gamma = 0 goes straight through the uncertain disc, gamma > 0 around.
+
+    Returns
+    -------
+    dict
+        ``{"model", "gamma", "gamma_0": {...}, "gamma_pos": {...}, "figure"}`` with, per
+        run, pushes, initial/final cost, mean predicted sigma along the path, whether the
+        goal was reached (within 2 cm), the largest |y| and the closest approach to the
+        disc's centre.
+    """
+    world = push_world(seed)
+    dyn, arrays = controller_dynamics(model, world, seed)
+    heat = heat_map(dyn, seed=seed)
+    gamma = gamma_rel / max(float(heat[2].max() - heat[2].min()), 1e-12)
+    runs: dict[str, ClosedLoopResult] = {}
+    for label, g in (("gamma = 0", 0.0), (f"gamma = {gamma:.3g}", gamma)):
+        c = _mppi(dyn, arrays, g, seed)
+        runs[label] = run_closed_loop(
+            c, world.step, START, GOAL, max_steps=max_steps, tol=0.02, tol_dims=[0, 1],
+            gamma_schedule=(lambda k, g=g: g if k < gamma_pushes else 0.0), record_rollouts=True)
+    (l0, r0), (l1, r1) = runs.items()
+    result: dict[str, Any] = {"model": model, "gamma": gamma, "gamma_pushes": gamma_pushes,
+                              "gamma_0": _run_report(r0), "gamma_pos": _run_report(r1)}
+    if out_dir is not None:
+        from mantra.control.plots import plot_push_paths
+
+        result["figure"] = str(plot_push_paths(
+            Path(out_dir) / f"experiment3_{model}.png", heat, runs, goal=GOAL,
+            half_extents=world.params.half_extents, rollouts_every=10,
+            title=f"Experiment 3 (Alg. 14), {model} forward model, analytic push world"))
+    return result
+
+
+def tracking_experiment(model: Model = "synthetic", *, max_steps: int = 150, seed: int = 0,
+                        out_dir: str | Path | None = None) -> dict[str, Any]:
+    """Experiment 4: Alg. 15 way-points over the heat map, then MPPI (gamma = 0) tracks them.
+
+    The constraints are the box ``|y| <= 0.2`` and a forbidden disc below the uncertain
+    region, so the optimiser has to pass above it.
+
+    Returns
+    -------
+    dict
+        ``{"model", "waypoint_sigma_mean", "straight_sigma_mean", "constraints_satisfied",
+        "tracking": {...}, "straight": {...}, "max_tracking_error", "figure"}``.
+    """
+    world = push_world(seed)
+    dyn, arrays = controller_dynamics(model, world, seed)
+    heat = heat_map(dyn, seed=seed)
+    grid = GridUncertainty(*heat)
+    cons = StateConstraints(x_min=[XLIM[0], -0.2, -np.pi], x_max=[XLIM[1], 0.2, np.pi],
+                            forbidden_discs=[(0.3, -0.12, 0.06)])
+    opt = optimise_trajectory(START, GOAL, grid, cons, beta=1.0, n_waypoints=25,
+                              noise_std=[0.02, 0.02, 0.0], max_iters=300, seed=seed)
+    c = _mppi(dyn, arrays, 0.0, seed)
+    c.set_reference(opt.states)
+    tracked = run_closed_loop(c, world.step, START, None, max_steps=max_steps, tol=0.02,
+                              tol_dims=[0, 1], record_rollouts=True)
+    straight = run_closed_loop(_mppi(dyn, arrays, 0.0, seed), world.step, START, GOAL,
+                               max_steps=max_steps, tol=0.02, tol_dims=[0, 1])
+    # distance of every executed position to the way-point polyline (sampled densely)
+    s = np.linspace(0, 1, 20)[:, None, None]
+    dense = ((1 - s) * opt.states[None, :-1, :2] + s * opt.states[None, 1:, :2]).reshape(-1, 2)
+    err = np.linalg.norm(tracked.states[:, None, :2] - dense[None], axis=2).min(1)
+    result: dict[str, Any] = {
+        "model": model,
+        "waypoint_sigma_mean": float(grid(opt.states).mean()),
+        "straight_sigma_mean": float(grid(opt.initial_states).mean()),
+        "constraints_satisfied": bool(cons.satisfied(opt.states).all()),
+        "optimiser_iterations": int(len(opt.costs) - 1),
+        "tracking": _run_report(tracked), "straight": _run_report(straight),
+        "max_tracking_error": float(err.max()),
+    }
+    if out_dir is not None:
+        from mantra.control.plots import plot_push_paths, plot_trajectory_optimisation
+
+        out = Path(out_dir)
+        result["figure"] = str(plot_push_paths(
+            out / f"experiment4_{model}.png", heat,
+            {"MPPI tracking Alg. 15 way-points": tracked, "MPPI straight to the goal": straight},
+            goal=GOAL, half_extents=world.params.half_extents, waypoints=opt.states,
+            rollouts_every=10,
+            title=f"Experiment 4 (Alg. 15 then Alg. 14), {model} forward model, analytic push world"))
+        result["optimiser_figure"] = str(plot_trajectory_optimisation(
+            out / f"experiment4_{model}_alg15.png", heat, opt.initial_states, opt.states,
+            cons.forbidden_discs, (XLIM[0], XLIM[1], -0.2, 0.2)))
+    return result

@@ -1,0 +1,136 @@
+"""Pictures of pushing over the predicted uncertainty (like thesis Fig. 7.5 and 7.6).
+
+:func:`plot_push_paths` draws an uncertainty heat map (Fig. 7.4's Monte Carlo estimate),
+one or more executed box paths with sub-sampled box outlines and circles whose radius is
+the predicted std at that push, the start and goal boxes, optionally the way-points of
+Alg. 15 (red dots) and the controller's sampled rollouts of some decisions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _box_outline(pose: np.ndarray, half: tuple[float, float]) -> np.ndarray:
+    hx, hy = half
+    c = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]])
+    th = pose[2] if len(pose) > 2 else 0.0
+    R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    return c @ R.T + pose[:2]
+
+
+def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarray],
+                    runs: Mapping[str, Any], *, goal: np.ndarray,
+                    half_extents: tuple[float, float] = (0.05, 0.05),
+                    waypoints: np.ndarray | None = None, title: str = "",
+                    box_every: int = 8, rollouts_every: int = 0,
+                    sigma_scale: float | None = None) -> Path:
+    """Write a PNG of push paths over an uncertainty heat map.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output ``.png``.
+    heat : (xs (nx,), ys (ny,), H (ny, nx))
+        Heat map of the mean predicted std over actions
+        (:func:`mantra.control.uncertainty_map.uncertainty_heat_map`).
+    runs : mapping of label to ClosedLoopResult
+        One panel per run, side by side (e.g. gamma = 0 and gamma > 0).
+    goal : array of shape (dx,)
+    waypoints : array of shape (K, dx), optional
+        Alg. 15's way-points, drawn as red dots in every panel.
+    box_every : int
+        Draw every ``box_every``-th box pose as a dashed outline.
+    rollouts_every : int
+        If > 0, draw the sampled predicted trajectories of every ``rollouts_every``-th
+        decision (needs runs recorded with ``record_rollouts=True``).
+    sigma_scale : float, optional
+        Circle radius per unit of predicted std (default: the largest circle is a box
+        half-width).
+
+    Returns
+    -------
+    Path
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    xs, ys, H = heat
+    n = max(1, len(runs))
+    fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 4.6), squeeze=False)
+    all_sig = np.concatenate([np.asarray(r.predicted_sigma) for r in runs.values()] or [np.zeros(1)])
+    scale = sigma_scale or (half_extents[0] / max(float(all_sig.max()), 1e-12))
+    for ax, (label, r) in zip(axes[0], runs.items(), strict=False):
+        im = ax.imshow(H, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]), cmap="viridis",
+                       aspect="equal", interpolation="bilinear")
+        S = np.asarray(r.states)
+        if rollouts_every and r.rollouts:
+            for k in range(0, len(r.rollouts), rollouts_every):
+                for traj in r.rollouts[k][:, :, :2]:
+                    ax.plot(traj[:, 0], traj[:, 1], lw=0.4, alpha=0.35)
+        for k in range(0, len(S), max(1, box_every)):
+            o = _box_outline(S[k], half_extents)
+            ax.plot(o[:, 0], o[:, 1], "k--", lw=0.7)
+            if k < len(r.predicted_sigma):
+                ax.add_patch(plt.Circle((S[k, 0], S[k, 1]), scale * r.predicted_sigma[k],
+                                        fill=False, color="orange", lw=0.8))
+        ax.plot(S[:, 0], S[:, 1], "w-", lw=1.6)
+        for pose in (S[0], np.asarray(goal, dtype=float)):
+            o = _box_outline(pose, half_extents)
+            ax.fill(o[:, 0], o[:, 1], color="0.6", alpha=0.8, ec="k")
+        if waypoints is not None:
+            ax.plot(waypoints[:, 0], waypoints[:, 1], "r.", ms=6)
+        status = "reached" if r.reached else "not reached"
+        ax.set_title(f"{label}\n{r.n_pushes} pushes, {status}, mean sigma {r.mean_sigma:.3g}",
+                     fontsize=9)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_xlim(xs[0], xs[-1])
+        ax.set_ylim(ys[0], ys[-1])
+        fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def plot_trajectory_optimisation(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarray],
+                                 initial: np.ndarray, optimised: np.ndarray,
+                                 forbidden_discs: Sequence[tuple[float, float, float]] = (),
+                                 bounds: tuple[float, float, float, float] | None = None) -> Path:
+    """Write a PNG of Alg. 15: the initial straight path and the optimised way-points over
+    the heat map, with forbidden discs (hatched) and the box bounds (dashed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    xs, ys, H = heat
+    fig, ax = plt.subplots(figsize=(5.5, 4.6))
+    im = ax.imshow(H, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]), cmap="viridis",
+                   aspect="equal")
+    ax.plot(initial[:, 0], initial[:, 1], "w--", lw=1, label="initial path")
+    ax.plot(optimised[:, 0], optimised[:, 1], "r.-", lw=1, ms=5, label="Alg. 15 way-points")
+    for cx, cy, r in forbidden_discs:
+        ax.add_patch(plt.Circle((cx, cy), r, fill=False, hatch="//", color="w"))
+    if bounds is not None:
+        x0, x1, y0, y1 = bounds
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], "w:", lw=1)
+    ax.legend(fontsize=8, loc="upper right")
+    fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std")
+    fig.tight_layout()
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
