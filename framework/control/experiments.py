@@ -8,7 +8,11 @@ physics backend. The controller's forward model is one of
 * ``"synthetic"``: the world's own dynamics plus a known high-variance disc
   (:func:`~mantra.control.uncertainty_map.with_uncertainty_region`), or
 * ``"emdn"``: an E-MDN trained on pushes of that world from a *lesioned* data set (no
-  data inside the disc, Fig. 7.4), whose predicted uncertainty rises there by itself.
+  data inside the disc, Fig. 7.4). Measured finding: in this world a push's outcome does
+  not depend on where the box is, so the ensemble members agree across the hole and its
+  predicted std there is no higher than elsewhere (the heat map varies by ~1 %); gamma > 0
+  then only follows that flat field. It is kept to be run on pose-dependent push data
+  (backend pushes), not as a demonstration of Experiment 3.
 
 Experiment 3 (:func:`uncertainty_averse_experiment`): MPPI (Alg. 14) from start to goal
 with ``gamma = 0`` and with ``gamma > 0`` (penalised for the first ``gamma_pushes``
