@@ -33,6 +33,8 @@ def register(app: typer.Typer) -> None:
                                                     "(trained on lesioned pushes)"),
         out: str = typer.Option("push_results", "-o", "--out", help="folder for the pictures"),
         seed: int = typer.Option(0, help="seed of data, training and controller noise"),
+        trials: int = typer.Option(1, help="Experiment 3: trials with seeds seed, seed+1, ..."),
+        profile: str = typer.Option("ours", help="Experiment 3's MPPI settings: ours or thesis"),
         as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
     ) -> None:
         """Run Experiment 3 (gamma = 0 vs gamma > 0) or 4 (Alg. 15, then MPPI tracking)."""
@@ -44,9 +46,17 @@ def register(app: typer.Typer) -> None:
         if model not in MODELS:
             raise ValidationError(f"unknown experiment model {model!r}; choose one of "
                                   f"{', '.join(MODELS)}")
-        run: Any = ex.uncertainty_averse_experiment if name == "uncertainty-averse" \
-            else ex.tracking_experiment
-        result = run(model, seed=seed, out_dir=Path(out))
+        if profile not in ("ours", "thesis"):
+            raise ValidationError(f"unknown MPPI profile {profile!r}; choose ours or thesis")
+        if trials < 1:
+            raise ValidationError(f"--trials must be >= 1; got {trials}")
+        result: dict[str, Any]
+        if name == "uncertainty-averse":
+            result = ex.uncertainty_averse_experiment(model, profile=profile,  # type: ignore[arg-type]
+                                                      seed=seed, n_trials=trials,
+                                                      out_dir=Path(out))
+        else:
+            result = ex.tracking_experiment(model, seed=seed, out_dir=Path(out))  # type: ignore[arg-type]
         if as_json:
             print(json.dumps(result, indent=2))
             return

@@ -49,8 +49,9 @@ START = np.array([0.0, 0.0, 0.0])
 GOAL = np.array([0.6, 0.0, 0.0])
 REGION = (0.3, 0.0)
 REGION_RADIUS = 0.08
-XLIM, YLIM = (-0.1, 0.7), (-0.3, 0.3)
+XLIM, YLIM = (-0.2, 0.8), (-0.5, 0.5)
 Model = Literal["synthetic", "emdn"]
+Profile = Literal["ours", "thesis"]
 
 
 def push_world(seed: int = 0) -> PlanarPushModel:
@@ -79,11 +80,16 @@ def controller_dynamics(model: Model, world: PlanarPushModel, seed: int = 0
     raise ValidationError(f"experiment model must be 'synthetic' or 'emdn'; got {model!r}")
 
 
-def _mppi(dynamics: Dynamics, arrays: Literal["torch", "numpy"], gamma: float, seed: int) -> MPPI:
+def _mppi(dynamics: Dynamics, arrays: Literal["torch", "numpy"], gamma: float, seed: int,
+          profile: Profile = "ours") -> MPPI:
+    common: dict[str, Any] = dict(gamma=gamma, u_min=[-1.0, -1.0, 0.5], u_max=[1.0, 1.0, 0.5],
+                                  wrap_dims=[2], dynamics_arrays=arrays, dtype="float64",
+                                  seed=seed)
+    if profile == "thesis":  # Experiment 3 (Fig. 7.5 caption)
+        return MPPI(dynamics, 3, 3, n_samples=10, horizon=2, decay_steps=0, Q=[0.5, 0.5, 0.5],
+                    h=2.0, rho=2.0, dt=0.05, **common)
     return MPPI(dynamics, 3, 3, n_samples=64, horizon=4, decay_steps=2, Q=[1.0, 1.0, 0.0],
-                gamma=gamma, u_min=[-1.0, -1.0, 0.5], u_max=[1.0, 1.0, 0.5], rho=1.0, dt=1.0,
-                temperature=0.01, wrap_dims=[2], dynamics_arrays=arrays, dtype="float64",
-                seed=seed)
+                rho=1.0, dt=1.0, temperature=0.01, **common)
 
 
 def heat_map(dynamics: Dynamics, resolution: int = 41, seed: int = 0
@@ -104,40 +110,85 @@ def _run_report(r: ClosedLoopResult) -> dict[str, float]:
     return out
 
 
-def uncertainty_averse_experiment(model: Model = "synthetic", *, gamma_rel: float = 0.3,
-                                  gamma_pushes: int = 40, max_steps: int = 150,
-                                  seed: int = 0, out_dir: str | Path | None = None
-                                  ) -> dict[str, Any]:
+def _aggregate(reports: list[dict[str, float]]) -> dict[str, float]:
+    """Mean of every metric over trials, plus its min and max (``reached`` becomes the
+    fraction of trials that reached the goal)."""
+    out: dict[str, float] = {}
+    for k in reports[0]:
+        v = np.array([r[k] for r in reports], dtype=float)
+        out[k] = float(v.mean())
+        if len(v) > 1 and k != "reached":
+            out[f"{k}_min"], out[f"{k}_max"] = float(v.min()), float(v.max())
+    return out
+
+
+def uncertainty_averse_experiment(model: Model = "synthetic", *, profile: Profile = "ours",
+                                  gamma: float | None = None, gamma_rel: float = 0.3,
+                                  gamma_pushes: int | None = None, max_steps: int | None = None,
+                                  seed: int = 0, n_trials: int = 1,
+                                  out_dir: str | Path | None = None) -> dict[str, Any]:
     """Experiment 3: gamma = 0 goes straight through the uncertain disc, gamma > 0 around.
+
+    Parameters
+    ----------
+    profile : "ours" or "thesis"
+        MPPI settings: ours (module docstring; gamma from ``gamma_rel``, penalised for 40
+        pushes, at most 150) or Experiment 3's (N = 10, T = 2, L = 0, h = 2, rho = 2,
+        dt = 0.05, Q = diag(0.5, 0.5, 0.5), gamma = 115 for 150 pushes, at most 300).
+    gamma : float, optional
+        Absolute uncertainty penalty (overrides the profile's).
+    seed, n_trials : int
+        Trials use seeds ``seed .. seed + n_trials - 1`` (world noise stream, model
+        training, controller noise); the picture shows the first.
 
     Returns
     -------
     dict
-        ``{"model", "gamma", "gamma_0": {...}, "gamma_pos": {...}, "figure"}`` with, per
-        run, pushes, initial/final cost, mean predicted sigma along the path, whether the
-        goal was reached (within 2 cm), the largest |y| and the closest approach to the
-        disc's centre.
+        ``{"model", "profile", "gamma", "gamma_pushes", "n_trials", "gamma_0": {...},
+        "gamma_pos": {...}, "figure"}``; per condition the mean (and min/max) over trials of
+        pushes, initial/final cost, mean predicted sigma along the path, reached (fraction,
+        within 2 cm), the largest |y| and the closest approach to the disc's centre.
     """
-    world = push_world(seed)
-    dyn, arrays = controller_dynamics(model, world, seed)
-    heat = heat_map(dyn, seed=seed)
-    gamma = gamma_rel / max(float(heat[2].max() - heat[2].min()), 1e-12)
-    runs: dict[str, ClosedLoopResult] = {}
-    for label, g in (("gamma = 0", 0.0), (f"gamma = {gamma:.3g}", gamma)):
-        c = _mppi(dyn, arrays, g, seed)
-        runs[label] = run_closed_loop(
-            c, world.step, START, GOAL, max_steps=max_steps, tol=0.02, tol_dims=[0, 1],
-            gamma_schedule=(lambda k, g=g: g if k < gamma_pushes else 0.0), record_rollouts=True)
-    (l0, r0), (l1, r1) = runs.items()
-    result: dict[str, Any] = {"model": model, "gamma": gamma, "gamma_pushes": gamma_pushes,
-                              "gamma_0": _run_report(r0), "gamma_pos": _run_report(r1)}
+    thesis = profile == "thesis"
+    pushes = gamma_pushes if gamma_pushes is not None else (150 if thesis else 40)
+    steps = max_steps if max_steps is not None else (300 if thesis else 150)
+    reports: dict[str, list[dict[str, float]]] = {"gamma_0": [], "gamma_pos": []}
+    first: dict[str, ClosedLoopResult] = {}
+    heat0: Any = None
+    g_used = 0.0
+    for trial in range(n_trials):
+        s = seed + trial
+        world = push_world(s)
+        dyn, arrays = controller_dynamics(model, world, s)
+        heat = heat_map(dyn, seed=s)
+        if gamma is not None:
+            g_used = float(gamma)
+        elif thesis:
+            g_used = 115.0
+        else:
+            g_used = gamma_rel / max(float(heat[2].max() - heat[2].min()), 1e-12)
+        for key, g in (("gamma_0", 0.0), ("gamma_pos", g_used)):
+            c = _mppi(dyn, arrays, g, s, profile)
+            r = run_closed_loop(
+                c, world.step, START, GOAL, max_steps=steps, tol=0.02, tol_dims=[0, 1],
+                gamma_schedule=(lambda k, g=g: g if k < pushes else 0.0),
+                record_rollouts=trial == 0)
+            reports[key].append(_run_report(r))
+            if trial == 0:
+                first["gamma = 0" if key == "gamma_0" else f"gamma = {g:.3g}"] = r
+                heat0 = heat
+    result: dict[str, Any] = {"model": model, "profile": profile, "gamma": g_used,
+                              "gamma_pushes": pushes, "n_trials": n_trials,
+                              "gamma_0": _aggregate(reports["gamma_0"]),
+                              "gamma_pos": _aggregate(reports["gamma_pos"])}
     if out_dir is not None:
         from mantra.control.plots import plot_push_paths
 
         result["figure"] = str(plot_push_paths(
-            Path(out_dir) / f"experiment3_{model}.png", heat, runs, goal=GOAL,
-            half_extents=world.params.half_extents, rollouts_every=10,
-            title=f"Experiment 3 (Alg. 14), {model} forward model, analytic push world"))
+            Path(out_dir) / f"experiment3_{model}_{profile}.png", heat0, first, goal=GOAL,
+            half_extents=push_world().params.half_extents, rollouts_every=10,
+            title=f"Experiment 3 (Alg. 14), {model} forward model, {profile} MPPI settings, "
+                  f"analytic push world (seed {seed})"))
     return result
 
 

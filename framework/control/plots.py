@@ -91,8 +91,10 @@ def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.nda
                      fontsize=9)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
-        ax.set_xlim(xs[0], xs[-1])
-        ax.set_ylim(ys[0], ys[-1])
+        # the heat map's extent, grown to show the whole path (outside it: no map)
+        m = 1.5 * max(half_extents)
+        ax.set_xlim(min(xs[0], S[:, 0].min() - m), max(xs[-1], S[:, 0].max() + m))
+        ax.set_ylim(min(ys[0], S[:, 1].min() - m), max(ys[-1], S[:, 1].max() + m))
         fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std")
     if title:
         fig.suptitle(title, fontsize=10)

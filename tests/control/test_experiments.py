@@ -15,7 +15,7 @@ def test_experiment3_synthetic(tmp_path):
     assert straight["max_abs_y"] < 0.04
     assert averse["min_distance_to_region"] > 0.08
     assert averse["mean_sigma"] < 0.5 * straight["mean_sigma"]
-    assert (tmp_path / "experiment3_synthetic.png").stat().st_size > 10_000
+    assert (tmp_path / "experiment3_synthetic_ours.png").stat().st_size > 10_000
 
 
 @pytest.mark.slow
