@@ -129,6 +129,8 @@ def plot_trajectory_optimisation(path: str | Path, heat: tuple[np.ndarray, np.nd
         x0, x1, y0, y1 = bounds
         ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], "w:", lw=1)
     ax.legend(fontsize=8, loc="upper right")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std")
     fig.tight_layout()
     out = Path(path)

@@ -16,7 +16,7 @@ def world_and_model():
     world = PlanarPushModel(push_length=0.03, through_centre=True)
     data = uniform_box_pushes(300, world, (-0.1, 0.5, -0.2, 0.2), seed=0, theta=0.0)
     model = mantra.registry.get("forward_model", "emdn")(
-        n_members=3, hidden=[32], epochs=20, learning_rate=3e-3, random_state=0,
+        n_members=3, hidden=[24], epochs=12, learning_rate=3e-3, random_state=0,
         device="cpu").fit(data)
     return world, model
 
