@@ -220,3 +220,20 @@ def test_forward_model_adapter_adds_the_predicted_change_and_wraps_angles():
     np.testing.assert_array_equal(v, 0.5)
     with pytest.raises(MantraError, match="predict"):
         forward_model_dynamics(object())
+
+
+def test_receding_horizon_shifts_the_window_and_appends_u_init():
+    c = MPPI(point_mass, 2, 2, n_samples=32, horizon=4, decay_steps=1, Q=[1, 1],
+             u_init=[0.25, -0.5], u_min=[-1, -1], u_max=[1, 1])
+    c.set_goal([1.0, 1.0])
+    np.testing.assert_array_equal(c.U.numpy(), np.tile([0.25, -0.5], (4, 1)))
+    U = c.optimise(np.zeros(2)).clone()
+    c.shift()
+    np.testing.assert_array_equal(c.U[:-1].numpy(), U[1:].numpy())
+    np.testing.assert_array_equal(c.U[-1].numpy(), [0.25, -0.5])
+    # command = optimise + execute U[0] + shift; the next decision starts from the shifted window
+    c.reset()
+    U = c.optimise(np.zeros(2)).clone()
+    c.reset()
+    np.testing.assert_array_equal(c.command(np.zeros(2)), U[0].numpy())
+    np.testing.assert_array_equal(c.U[:-1].numpy(), U[1:].numpy())
