@@ -20,6 +20,8 @@ REQUIRED = {
     "forward_models": ["ensemble_batched_train_s", "ensemble_sequential_train_s",
                        "ensemble_train_speedup", "gp_nll", "sklearn_gp_nll", "gp_fit_s",
                        "sklearn_gp_fit_s"],
+    "mppi": ["decision_s", "pytorch_mppi_decision_s", "mppi_speedup", "gp_decision_s",
+             "emdn_vs_gp_speedup", "model_calls_per_decision_s"],
     "sim": ["pybullet_grasp_s", "sapien_grasp_s", "sapien_vs_pybullet_grasp",
             "restore_pybullet_s", "restore_sapien_s", "depth_raycast_640x480_s",
             "depth_tiny_640x480_s", "tiny_vs_raycast", "stitch_4_views_s"],
