@@ -3,7 +3,8 @@
 Learn the WSG 50 grasp from the bundled box demonstration, sense a novel object with the
 four simulated depth cameras (noise model on), synthesise grasps (200 candidates, the
 best refined by simulated annealing), execute the best one in PyBullet, and write a
-picture of the contact models and the grasps.
+picture of the contact models and the grasps, and the same scene as a 3-D page that opens
+offline in a browser (:mod:`mantra.viz`).
 """
 
 from __future__ import annotations
@@ -25,8 +26,10 @@ def register(app: typer.Typer) -> None:
                                       help="object id from the object manifest"),
         density: str = typer.Option("gmm", help="density of the contact models: gmm or kde"),
         seed: int = typer.Option(0, help="random seed (noise and synthesis)"),
-        out: str = typer.Option("runs/demo", help="folder for the picture"),
+        out: str = typer.Option("runs/demo", help="folder for the picture and the 3-D page"),
         no_noise: bool = typer.Option(False, "--no-noise", help="noise-free depth cameras"),
+        no_page: bool = typer.Option(False, "--no-page",
+                                     help="do not write the 3-D scene page (mantra[viz])"),
     ) -> None:
         """Learn a grasp, sense a novel object, synthesise and execute in simulation."""
         from rich.console import Console
@@ -37,16 +40,21 @@ def register(app: typer.Typer) -> None:
         t0 = time.perf_counter()
         Path(out).mkdir(parents=True, exist_ok=True)
         picture = Path(out) / f"demo_{object_id}_{density}.png"
+        import importlib.util
+
+        has_viz = importlib.util.find_spec("viser") is not None
+        page = None if no_page or not has_viz else picture.with_suffix(".html")
         with console.status(f"learning from the WSG 50 box demonstration, grasping "
                             f"{object_id!r} ..."):
             res = run_grasp_trial(object_id, density=density, noise=not no_noise,
-                                  optimise=True, seed=seed, picture=picture)
+                                  optimise=True, seed=seed, picture=picture, page=page)
         total = time.perf_counter() - t0
         syn = sum(res.timings.get(f"time_{k}", 0.0) for k in
                   ("query_density_s", "sampling_ranking_s", "optimisation_s"))
         if as_json:
             print(json.dumps({"success": res.success, "synthesis_s": syn, "total_s": total,
                               "picture": str(res.picture) if res.picture else None,
+                              "page": res.page,
                               "object": object_id, "density": density,
                               "reason": res.reason, "timings": res.timings}))
             return
@@ -66,3 +74,7 @@ def register(app: typer.Typer) -> None:
         console.print(f"  synthesis total    {syn:7.3f} s;  demo total {total:.1f} s")
         if res.picture:
             console.print(f"  picture: {res.picture}")
+        if res.page:
+            console.print(f"  3-D page (opens offline): {res.page}")
+        elif not no_page:
+            console.print("  3-D page: not written (needs viser: pip install 'mantra[viz]')")

@@ -111,7 +111,7 @@ def _register_optional_commands() -> None:
     """Command groups of the capabilities (added by their modules)."""
     import importlib
 
-    for mod in ("mantra.cli.demo", "mantra.cli.grasp", "mantra.cli.campaign"):
+    for mod in ("mantra.cli.demo", "mantra.cli.grasp", "mantra.cli.campaign", "mantra.cli.view"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:

@@ -52,6 +52,9 @@ class TrialOutcome:
     best: Any = None
     execution: dict[str, Any] = field(default_factory=dict)
     picture: str | None = None
+    #: the executed wrist trajectory (pre-grasp, grasp) and hand configurations
+    executed: dict[str, Any] = field(default_factory=dict)
+    page: str | None = None
 
 
 def demo_path(demo: str) -> str:
@@ -108,7 +111,8 @@ def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
 def run_grasp_trial(object_id: str, *, density: str = "gmm",
                     density_params: dict[str, Any] | None = None, noise: bool = True,
                     optimise: bool = True, seed: int = 0, picture: str | Path | None = None,
-                    manifest: str | None = None, **settings: Any) -> TrialOutcome:
+                    manifest: str | None = None, page: str | Path | None = None,
+                    **settings: Any) -> TrialOutcome:
     """Sense, synthesise and execute one grasp of object ``object_id``.
 
     Parameters
@@ -127,6 +131,10 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
         Write a PNG of the contact likelihoods and the top grasps.
     manifest : path, optional
         Object manifest of ``object_id`` (default: the built-in object set).
+    page : path, optional
+        Write the trial as a 3-D scene page that opens offline (:mod:`mantra.viz`): the
+        sensed object model, the contact likelihoods on it, the top grasps, the executed
+        grasp and its outcome.
     **settings
         Overrides of :data:`DEFAULTS`.
     """
@@ -181,13 +189,54 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
         timings["execution_s"] = time.perf_counter() - t
     finally:
         backend.close()
+    executed = {"pregrasp_pose": [float(x) for x in traj[0][0]],
+                "wrist_pose": [float(x) for x in traj[0][1]],
+                "pregrasp_joints": [float(x) for x in best.pregrasp_joints],
+                "grasp_joints": [float(x) for x in hand.grasp_configuration()]}
     pic = None
     if picture is not None:
         from mantra.grasp import plot_grasps
 
         pic = str(plot_grasps(picture, om, model, grasps, hand))
-    return TrialOutcome(bool(out.success), out.reason, _stage_times(timings), len(cloud),
-                        len(grasps), best, out.to_dict(), pic)
+    res = TrialOutcome(bool(out.success), out.reason, _stage_times(timings), len(cloud),
+                       len(grasps), best, out.to_dict(), pic, executed)
+    if page is not None:
+        res.page = str(write_trial_page(page, res, om, model, grasps, hand, spec))
+    return res
+
+
+def write_trial_page(path: str | Path, res: TrialOutcome, object_model: Any, model: Any,
+                     grasps: list[Any], hand: Any, spec: Any = None,
+                     shared_client: str | Path | None = None, note: str = "") -> Path:
+    """The 3-D scene page of one trial (see ``run_grasp_trial(page=...)``)."""
+    from mantra.viz import Scene, scenes
+
+    scene = Scene(port=0, title=f"trial: {spec.id if spec is not None else 'object'}")
+    try:
+        scenes.add_object(scene, object_model, "object", label="sensed object cloud")
+        if model is not None:
+            scenes.add_contact_likelihood(scene, model, object_model)
+            scene.set_visible("contact_likelihood", False)
+        if spec is not None:
+            from mantra.geometry import se3
+            from mantra.viz.files import load_mesh
+
+            V, F = load_mesh(spec.path, spec.scale)
+            scenes.add_object_mesh(scene, V, F, se3.validate_poses(np.asarray(spec.pose)),
+                                   visible=False)
+        if grasps:
+            scenes.add_grasps(scene, grasps, hand)
+            scene.set_visible("grasps", False)
+        ex = {**res.execution, "success": res.success, "reason": res.reason}
+        if res.executed:
+            scenes.add_trial(scene, hand, ex, wrist_pose=res.executed["wrist_pose"],
+                             grasp_joints=res.executed["grasp_joints"],
+                             pregrasp_pose=res.executed.get("pregrasp_pose"),
+                             pregrasp_joints=res.executed.get("pregrasp_joints"), note=note)
+        scene.fit_camera()
+        return scene.export_html(path, shared_client)
+    finally:
+        scene.close()
 
 
 def _stage_times(t: dict[str, float]) -> dict[str, float]:
@@ -219,6 +268,11 @@ def grasp_trial(task: Any) -> dict[str, Any]:
     if res.best is not None:
         metrics["best_log_value"] = float(res.best.log_value)
         metrics["wrist_pose"] = [float(x) for x in res.best.wrist_pose]
+    # what was executed, for the trial's 3-D page: pre-grasp wrist pose and hand
+    # configuration, and the commanded closing configuration
+    for k in ("pregrasp_pose", "pregrasp_joints", "grasp_joints"):
+        if k in res.executed:
+            metrics[k] = res.executed[k]
     for k in ("lift_height_achieved", "slip", "max_penetration", "n_contacts_closed",
               "n_contacts_end"):
         if k in ex:

@@ -6,7 +6,8 @@ Public entry points (used by the CLI ``mantra grasp learn|synthesize``)::
     model = learn("demo.yaml", density="gmm")            # contact models + C(h_c)
     model.save("model.npz"); model = GraspModel.load("model.npz")
     grasps = synthesize([model], cloud, hand="wsg50", rng=0)   # ranked Grasp list
-    save_grasps("grasps.json", grasps); plot_grasps("grasps.png", ...)
+    save_grasps("grasps.json", grasps); grasps, meta = load_grasps("grasps.json")
+    plot_grasps("grasps.png", ...)
 
 Modules: :mod:`~mantra.grasp.demonstration` (file format, validation),
 :mod:`~mantra.grasp.contact_model` (eq. 5.10-5.14), :mod:`~mantra.grasp.query_density`
@@ -36,6 +37,7 @@ from mantra.grasp.synthesis import (
     OnlineSynthesizer,
     ProductOfExperts,
     SynthesisConfig,
+    load_grasps,
     save_grasps,
     synthesize,
     synthesize_online,
@@ -54,6 +56,6 @@ __all__ = [
     "ContactModel", "Demonstration", "Grasp", "GraspModel", "HandConfigurationModel",
     "OnlineSynthesizer", "ProductOfExperts", "QueryModel", "SynthesisConfig",
     "as_object_model", "bundled_demo", "bundled_demos", "fit_query_densities", "learn",
-    "learn_grasp_model", "load_demonstration", "plot_grasps", "sample_grasps", "save_grasps",
+    "learn_grasp_model", "load_demonstration", "load_grasps", "plot_grasps", "sample_grasps", "save_grasps",
     "synthesize", "synthesize_online", "validate_demonstration",
 ]

@@ -171,6 +171,40 @@ def save_grasps(path: str | Path, grasps: Sequence[Grasp], meta: dict[str, Any] 
     return p
 
 
+def load_grasps(path: str | Path) -> tuple[list[Grasp], dict[str, Any]]:
+    """Read a file written by :func:`save_grasps`.
+
+    Returns
+    -------
+    grasps : list of Grasp, best first
+    meta : dict
+        Everything else the file holds (``models``, ``cloud``, ``seed``, ``timings`` ...).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ValidationError(f"grasps file {str(p)!r} does not exist; write one with "
+                              "'mantra grasp synthesize'")
+
+    def num(x: Any) -> float:
+        return float(x)  # "inf"/"-inf" strings (to_dict) parse as floats too
+
+    try:
+        doc = json.loads(p.read_text())
+        grasps = [Grasp(np.asarray(g["wrist_pose"], float), np.asarray(g["joints"], float),
+                        num(g["log_value"]),
+                        {k: num(v) for k, v in g.get("expert_log_values", {}).items()},
+                        np.array([g["trajectory"][n] for n in WAYPOINTS], float),
+                        np.asarray(g["pregrasp_joints"], float), str(g["hand"]),
+                        int(g.get("model_index", 0)), dict(g.get("meta", {})))
+                  for g in doc["grasps"]]
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError, ValueError) as exc:
+        raise ValidationError(
+            f"{str(p)!r} is not a grasps file ({type(exc).__name__}: {exc}); write one with "
+            "'mantra grasp synthesize'") from None
+    meta = {k: v for k, v in doc.items() if k != "grasps"}
+    return grasps, meta
+
+
 # -- experts --------------------------------------------------------------------------
 
 

@@ -1,0 +1,227 @@
+"""Layers of mantra's own data: object models, grasp models, ranked grasps, trials.
+
+Each ``add_*`` function draws one kind of data into a :class:`~mantra.viz.layers.Scene`
+as toggleable layers, and, on a live server, adds the GUI controls that go with it (a
+slider over the grasp ranking, the expert values of the selected grasp, the link whose
+contact likelihood is shown). Exported pages keep every layer and group; the GUI is not
+part of a static page, so what a control shows is also in the scene (labels, groups).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from mantra.viz.layers import Layer, Scene
+
+#: display budget of a cloud (points drawn; the data are never decimated)
+MAX_POINTS = 6000
+GRASP_COLOURS = [(230, 60, 40), (240, 150, 30), (200, 200, 40), (90, 180, 90),
+                 (60, 150, 220), (150, 90, 210), (220, 90, 170), (120, 120, 120)]
+
+
+def add_object(scene: Scene, object_model: Any, name: str = "object", *,
+               label: str | None = None, max_points: int = MAX_POINTS,
+               normal_length: float = 0.006) -> Layer:
+    """The object model O(v, r) (section 5.2.1): points coloured by the principal
+    curvature k1 (group ``k1``), by k2 (``k2``, hidden) or plain (``plain``, hidden), and
+    the normals as short segments (``normals``, hidden).
+
+    Parameters
+    ----------
+    object_model : ObjectModel
+        ``points`` (N, 3), ``normals`` (N, 3), ``curvatures`` (N, 2).
+    """
+    P = np.asarray(object_model.points, dtype=float)
+    N = np.asarray(object_model.normals, dtype=float)
+    K = np.asarray(object_model.curvatures, dtype=float)
+    lay = scene.layer(name, label or f"{name} ({len(P)} points)")
+    groups = {"k1": lay.group("k1"), "k2": lay.group("k2", visible=False),
+              "plain": lay.group("plain", visible=False)}
+    groups["k1"].points("points", P, values=K[:, 0], max_points=max_points)
+    groups["k2"].points("points", P, values=K[:, 1], max_points=max_points)
+    groups["plain"].points("points", P, (90, 90, 90), max_points=max_points)
+    # normals start hidden: drawn over the points they hide the curvature colours
+    lay.group("normals", visible=False).normals("segments", P, N, length=normal_length,
+                                                max_points=max_points // 2)
+    with scene.gui_folder(f"{name}: colour"):
+        dd = scene.server.gui.add_dropdown("colour by", ("k1", "k2", "plain"),
+                                           initial_value="k1")
+
+    def show(value: str) -> None:
+        for k, g in groups.items():
+            g.visible = k == value
+
+    scene.on(dd, show)
+    return lay
+
+
+def contact_log_likelihood(grasp_model: Any, object_model: Any) -> dict[str, np.ndarray]:
+    """``log M_i(r)`` (eq. 5.13) of every point's features ``r``, per contact link:
+    ``{link: (N,)}``."""
+    F = np.asarray(object_model.features, dtype=float)
+    return {ln: np.asarray(cm.feature_log_likelihood(F), dtype=float)
+            for ln, cm in grasp_model.contact_models.items()}
+
+
+def add_grasp_model(scene: Scene, grasp_model: Any, demonstration: Any = None,
+                    hand: Any = None, *, max_points: int = MAX_POINTS) -> None:
+    """A learnt grasp model in 3-D (the thesis' Fig. 5.2 view): the demonstration cloud,
+    the demonstrated hand at each waypoint and, per contact link, the cloud coloured by
+    ``log M_i(r)`` (layer ``contact_likelihood``, one group per link, the first shown).
+
+    Parameters
+    ----------
+    grasp_model : GraspModel
+    demonstration : Demonstration, optional
+        Its cloud and waypoints (a model file keeps only the path of its demonstration).
+    hand : BaseHand, optional
+        Default: the registered hand the model was learnt for.
+    """
+    from mantra import registry
+    from mantra.grasp import as_object_model
+
+    hand = hand or registry.create("hand", grasp_model.hand, {})
+    if demonstration is None:
+        lay = scene.layer("grasp_model", "grasp model")
+        lay.label("note", f"grasp model for {grasp_model.hand}: the demonstration file is "
+                  "not available, so there is no cloud to show", np.zeros(3))
+        return
+    radius = float(grasp_model.meta.get("feature_radius", 0.01))
+    om = as_object_model(demonstration.points, radius=radius, normals=demonstration.normals)
+    add_object(scene, om, "demonstration_cloud", label="demonstration cloud",
+               max_points=max_points)
+    demo = scene.layer("demonstration", f"demonstrated hand ({len(demonstration.joints)} "
+                                        "waypoints)")
+    n = len(demonstration.joints)
+    for i, (W, q) in enumerate(zip(demonstration.wrist_poses, demonstration.joints,
+                                   strict=True)):
+        last = i == n - 1
+        demo.hand(f"waypoint_{i:02d}", hand, W, q, color=(90, 150, 230) if last else
+                  (150, 170, 200), opacity=None if last else 0.25 + 0.4 * i / max(n - 1, 1))
+    if n > 1:
+        demo.polyline("wrist_path", np.asarray(demonstration.wrist_poses)[:, :3])
+    add_contact_likelihood(scene, grasp_model, om, max_points=max_points)
+    scene.set_visible("demonstration_cloud", False)
+
+
+def add_contact_likelihood(scene: Scene, grasp_model: Any, object_model: Any, *,
+                           max_points: int = MAX_POINTS) -> Layer:
+    """Layer ``contact_likelihood``: the cloud coloured by each contact link's
+    ``log M_i(r)`` (eq. 5.13), one group per link (the first shown), the colour range
+    the top 30 nats below the 99th percentile (as :func:`~mantra.grasp.plot_grasps`)."""
+    ll = contact_log_likelihood(grasp_model, object_model)
+    P = np.asarray(object_model.points, dtype=float)
+    cl = scene.layer("contact_likelihood", "contact likelihood log M_i(r)")
+    links = list(ll)
+    for k, (ln, v) in enumerate(ll.items()):
+        finite = v[np.isfinite(v)]
+        hi = float(np.percentile(finite, 99)) if len(finite) else 0.0
+        lo = max(float(np.percentile(finite, 1)), hi - 30.0) if len(finite) else -1.0
+        g = cl.group(ln, visible=k == 0)
+        g.points("points", P, values=v, value_range=(lo, hi), max_points=max_points)
+        g.label("range", f"log M({ln}): {lo:.1f} (dark) .. {hi:.1f} (yellow)", P.max(axis=0))
+    if links:
+        with scene.gui_folder("contact likelihood"):
+            dd = scene.server.gui.add_dropdown("link", tuple(links), initial_value=links[0])
+
+        def show(value: str) -> None:
+            for ln, g in cl.children.items():
+                g.visible = ln == value
+
+        scene.on(dd, show)
+    return cl
+
+
+def _grasp_text(rank: int, g: Any) -> str:
+    lines = [f"#{rank}  log L = {g.log_value:.2f}  (demonstration {g.model_index})"]
+    lines += [f"{k}: {v:.2f}" for k, v in g.expert_log_values.items()]
+    return "\n".join(lines)
+
+
+def add_grasps(scene: Scene, grasps: list[Any], hand: Any, *, top_k: int = 5,
+               collision: bool = False) -> Layer:
+    """The top ``top_k`` ranked grasps (layer ``grasps``, group ``rank_NN`` each): the
+    hand at the pre-grasp (translucent) and the grasp configuration, the reach trajectory
+    of the wrist, and a label with ``log L`` and every expert's log value (eq. 5.21).
+
+    On a live server a slider selects the grasp of the ranking (only the best one is
+    shown at first) and a text panel lists its expert values.
+    """
+    lay = scene.layer("grasps", f"grasps (top {min(top_k, len(grasps))} of {len(grasps)})")
+    top = grasps[:top_k]
+    for r, g in enumerate(top):
+        col = GRASP_COLOURS[r % len(GRASP_COLOURS)]
+        grp = lay.group(f"rank_{r:02d}", visible=r == 0)
+        grp.hand("pregrasp", hand, g.trajectory[0], g.pregrasp_joints, color=col,
+                 opacity=0.3, collision=collision)
+        grp.hand("grasp", hand, g.wrist_pose, g.joints, color=col, collision=collision)
+        reach = np.stack([w for w, _q in g.execution_waypoints()])[:, :3]
+        grp.polyline("reach", reach, col)
+        grp.frame("wrist", g.wrist_pose, axes_length=0.02, axes_radius=0.0015)
+        grp.label("values", _grasp_text(r, g), reach[0])
+    if not top:
+        return lay
+    with scene.gui_folder("grasp ranking"):
+        slider = scene.server.gui.add_slider("rank", min=0, max=max(len(top) - 1, 1), step=1,
+                                             initial_value=0, disabled=len(top) == 1)
+        show_all = scene.server.gui.add_checkbox("show all top grasps", initial_value=False)
+        text = scene.server.gui.add_markdown(_markdown(0, top[0]))
+
+    def refresh(_: Any = None) -> None:
+        r = int(slider.value)
+        for k, grp in enumerate(lay.children.values()):
+            grp.visible = bool(show_all.value) or k == r
+        text.content = _markdown(r, top[min(r, len(top) - 1)])
+
+    scene.on(slider, refresh)
+    scene.on(show_all, refresh)
+    return lay
+
+
+def _markdown(rank: int, g: Any) -> str:
+    rows = "\n".join(f"| {k} | {v:.3f} |" for k, v in g.expert_log_values.items())
+    return (f"**grasp #{rank}**: log L = {g.log_value:.3f}\n\n| expert | log value |\n"
+            f"|---|---|\n{rows}\n\nwrist [{', '.join(f'{x:.3f}' for x in g.wrist_pose[:3])}]")
+
+
+def add_object_mesh(scene: Scene, vertices: Any, faces: Any, pose: Any = None, *,
+                    name: str = "object_mesh", visible: bool = True) -> Layer:
+    """The ground-truth object mesh (e.g. a manifest object at its rest pose)."""
+    lay = scene.layer(name, "object mesh (ground truth)", visible=visible)
+    lay.mesh("mesh", vertices, faces, (200, 190, 170), pose=pose, opacity=0.6)
+    return lay
+
+
+def add_trial(scene: Scene, hand: Any, outcome: dict[str, Any], *, wrist_pose: Any,
+              grasp_joints: Any, pregrasp_pose: Any = None, pregrasp_joints: Any = None,
+              note: str = "") -> Layer:
+    """An executed grasp and its outcome (layer ``trial``): the hand at the executed
+    pre-grasp and grasp, the approach, and a label with success, reason, lift and slip.
+
+    Parameters
+    ----------
+    outcome : dict
+        ``success`` (bool) and, when known, ``reason``, ``lift_height_achieved`` (m),
+        ``slip`` (m), ``n_contacts_end``.
+    """
+    ok = bool(outcome.get("success"))
+    col = (60, 180, 80) if ok else (220, 60, 50)
+    lay = scene.layer("trial", "executed grasp and outcome")
+    lay.hand("grasp", hand, wrist_pose, grasp_joints, color=col)
+    if pregrasp_pose is not None and pregrasp_joints is not None:
+        lay.hand("pregrasp", hand, pregrasp_pose, pregrasp_joints, color=col, opacity=0.3)
+        lay.polyline("approach", np.stack([np.asarray(pregrasp_pose)[:3],
+                                           np.asarray(wrist_pose)[:3]]), col)
+    lines = ["SUCCESS" if ok else f"FAILED: {outcome.get('reason') or 'no reason recorded'}"]
+    for key, what in (("lift_height_achieved", "lift"), ("slip", "slip")):
+        if outcome.get(key) is not None:
+            lines.append(f"{what} {float(outcome[key]) * 1000:.1f} mm")
+    if outcome.get("n_contacts_end") is not None:
+        lines.append(f"{int(outcome['n_contacts_end'])} contacts at the end")
+    if note:
+        lines.append(note)
+    lay.label("outcome", "\n".join(lines), np.asarray(wrist_pose, float)[:3] + [0, 0, 0.03])
+    scene.server.gui.add_markdown("**outcome**: " + "; ".join(lines))
+    return lay
