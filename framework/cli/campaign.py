@@ -67,10 +67,15 @@ def register(app: typer.Typer) -> None:
 
     @camp.command("report")
     def report(store: str = typer.Argument(..., help="SQLite result store"),
-               out: str | None = typer.Option(None, help="output folder")) -> None:
+               out: str | None = typer.Option(None, help="output folder"),
+               trial_pages: bool = typer.Option(
+                   False, "--trial-pages", help="also export a 3-D page of each object's "
+                   "first trial and link it from the per-object table (senses each object "
+                   "again: 1-2 s per object; needs mantra[viz])")) -> None:
         """Write report.md / report.html with plots from a result store."""
         from mantra.eval.report import build_report
 
-        paths = build_report(store, out or str(Path(store).with_suffix("")) + "_report")
+        paths = build_report(store, out or str(Path(store).with_suffix("")) + "_report",
+                             trial_pages=trial_pages)
         for k, p in paths.items():
             typer.echo(f"{k}: {p}")

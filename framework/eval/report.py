@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import html
 import itertools
+import re
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -33,8 +34,14 @@ def _ordered(values: list[str], preferred: list[str]) -> list[str]:
     return [v for v in preferred if v in values] + sorted(v for v in values if v not in preferred)
 
 
-def build_report(store_path: str | Path, out_dir: str | Path) -> dict[str, Path]:
+def build_report(store_path: str | Path, out_dir: str | Path, *,
+                 trial_pages: bool = False) -> dict[str, Path]:
     """Write ``report.md``, ``report.html`` and PNG figures into ``out_dir``.
+
+    With ``trial_pages``, also export one 3-D page per object (its first trial, see
+    :mod:`mantra.eval.trial_scene`) into ``out_dir/trials/``, sharing one copy of the
+    viewer client, and link each per-object row to it. Each page senses the object again
+    in the trial's engine (1-2 s per object).
 
     Returns the paths written, by name.
     """
@@ -145,12 +152,14 @@ def build_report(store_path: str | Path, out_dir: str | Path) -> dict[str, Path]
     cols = list(itertools.product(methods, conditions))
     md += ["| object | " + " | ".join(f"{m}/{c}" for m, c in cols) + " |",
            "|---|" + "---|" * len(cols)]
+    pages = _trial_pages(store_path, records, out) if trial_pages else {}
     for o in sorted({r.object for r in records}):
         cells = []
         for k in cols:
             v = groups.get(k, {}).get(o, [])
             cells.append(f"{sum(v)}/{len(v)}" if v else "-")
-        md.append(f"| {o} | " + " | ".join(cells) + " |")
+        name_cell = f"[{o}]({pages[o].relative_to(out).as_posix()})" if o in pages else o
+        md.append(f"| {name_cell} | " + " | ".join(cells) + " |")
     fails = [r for r in records if r.status == "failed"]
     if fails:
         md += ["", "## Trials that failed to run", "", "| trial | reason |", "|---|---|"]
@@ -166,9 +175,38 @@ def build_report(store_path: str | Path, out_dir: str | Path) -> dict[str, Path]
     f_html = out / "report.html"
     f_html.write_text(_markdown_to_html("\n".join(md), name))
     paths = {"markdown": f_md, "html": f_html, "success_rate": f_success}
+    if pages:
+        paths["trial_pages"] = out / "trials"
     if f_runtime is not None:
         paths["runtime_breakdown"] = f_runtime
     return paths
+
+
+def _trial_pages(store_path: Path, records: list[TrialRecord], out: Path) -> dict[str, Path]:
+    """One exported 3-D page per object: its first trial (``trials/<object>.html``)."""
+    from mantra.eval.trial_scene import write_store_trial_page
+
+    first: dict[str, TrialRecord] = {}
+    for r in records:  # ordered by method, condition, object, trial
+        first.setdefault(r.object, r)
+    folder = out / "trials"
+    folder.mkdir(parents=True, exist_ok=True)
+    client = folder / "viser-client.js"
+    client.unlink(missing_ok=True)  # the installed viser's client, written afresh
+    return {o: write_store_trial_page(store_path, folder / f"{o}.html", r.key,
+                                      shared_client=client)
+            for o, r in sorted(first.items())}
+
+
+_LINK = re.compile(r"^\[(?P<text>[^\]]*)\]\((?P<href>[^)]*)\)$")
+
+
+def _cell(text: str) -> str:
+    m = _LINK.match(text)
+    if m:
+        return (f'<a href="{html.escape(m.group("href"))}">'
+                f"{html.escape(m.group('text'))}</a>")
+    return html.escape(text)
 
 
 def _markdown_to_html(md: str, title: str) -> str:
@@ -179,10 +217,11 @@ def _markdown_to_html(md: str, title: str) -> str:
     def flush() -> None:
         if table:
             head, rows = table[0], table[2:]
-            body.append("<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in head)
-                        + "</tr>" + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>"
-                                                              for c in r) + "</tr>"
-                                            for r in rows) + "</table>")
+            # a wide table scrolls in its own box instead of widening the page
+            body.append('<div class="table"><table><tr>'
+                        + "".join(f"<th>{html.escape(c)}</th>" for c in head) + "</tr>"
+                        + "".join("<tr>" + "".join(f"<td>{_cell(c)}</td>" for c in r)
+                                  + "</tr>" for r in rows) + "</table></div>")
             table.clear()
 
     for line in md.splitlines():
@@ -199,8 +238,11 @@ def _markdown_to_html(md: str, title: str) -> str:
         elif line.strip():
             body.append(f"<p>{html.escape(line)}</p>")
     flush()
-    style = ("body{font-family:sans-serif;max-width:1000px;margin:auto}"
-             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}")
+    style = ("body{font-family:sans-serif;max-width:1000px;margin:auto;padding:0 1em}"
+             "img{max-width:100%;height:auto}"
+             ".table{max-width:100%;overflow-x:auto}"
+             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;"
+             "white-space:nowrap}")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
             f"</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n")
 
