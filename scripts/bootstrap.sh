@@ -20,6 +20,14 @@ if [ -n "$missing" ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $missing >/dev/null
 fi
 
+# the browser tests (pytest -m browser) open exported 3-D pages in headless Chromium
+if [ ! -x /usr/bin/chromium ]; then
+  echo "[bootstrap] installing Debian package: chromium (for the browser tests)"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium >/dev/null
+fi
+
 if [ ! -x "$VENV/bin/python" ]; then
   echo "[bootstrap] creating virtual environment $VENV"
   "$PY" -m venv "$VENV"

@@ -51,6 +51,10 @@ class Browser:
         self.console: list[str] = []
         self.call("Page.enable", session=True)
         self.call("Runtime.enable", session=True)
+        self.resize(width, height)
+
+    def resize(self, width: int, height: int) -> None:
+        """Set the page's viewport (CSS pixels)."""
         self.call("Emulation.setDeviceMetricsOverride",
                   {"width": width, "height": height, "deviceScaleFactor": 1,
                    "mobile": False}, session=True)

@@ -1,0 +1,166 @@
+"""Exported pages in a real browser: headless Chromium (Debian package) over DevTools.
+
+The pages are opened from ``file://`` with networking off, so they must carry everything
+they need. Screenshots go to ``test-artifacts/`` (kept by CI, ignored by git).
+"""
+
+import io
+import time
+
+import numpy as np
+import pytest
+
+from chromium import SCENE_TREE_JS, Browser, chromium_available
+from helpers import ROOT
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not chromium_available(), reason="needs /usr/bin/chromium "
+                       "(scripts/bootstrap.sh installs it)"),
+]
+ARTIFACTS = ROOT / "test-artifacts"
+LOADED = "!!document.querySelector('[aria-label=\"Show scene tree\"]')"
+#: JavaScript: drop viser's toasts ("software WebGL") so they do not count as content
+NO_TOASTS = ("document.querySelectorAll('[class*=\"Notification\"]')"
+             ".forEach((e) => e.remove()); true")
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with Browser(width=1300, height=850) as b:
+        yield b
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+
+
+def _canvas_content(a: np.ndarray) -> tuple[float, float]:
+    """Fraction of pixels that differ from the background (the most common colour) and
+    the grey-level standard deviation of a screenshot ``(h, w, 3)``."""
+    flat = a.reshape(-1, 3)
+    colours, counts = np.unique(flat, axis=0, return_counts=True)
+    bg = colours[np.argmax(counts)]
+    differs = np.abs(flat - bg).sum(axis=1) > 30
+    return float(differs.mean()), float(flat.mean(axis=1).std())
+
+
+def _open_scene(browser, page, shot):
+    """Open an exported page, wait until its scene is drawn and settled (the client fades
+    the scene in: two screenshots in a row agree), save the screenshot; returns (fraction
+    of non-background pixels, grey-level std) and the scene-tree node names."""
+    browser.resize(960, 640)  # SwiftShader draws (and screenshots) a small page faster
+    browser.open(page.as_uri())
+    browser.wait_for(LOADED, timeout=90)
+    shot.parent.mkdir(parents=True, exist_ok=True)
+    prev = None
+    for _ in range(60):
+        browser.evaluate(NO_TOASTS)
+        browser.screenshot(shot)
+        a = _pixels(shot.read_bytes())
+        if prev is not None and np.abs(a - prev).mean() < 0.2 and _canvas_content(a)[0] > 0.01:
+            break
+        prev = a
+        time.sleep(0.5)
+    frac, std = _canvas_content(a)
+    names = browser.evaluate(SCENE_TREE_JS)
+    browser.screenshot(shot.with_name(shot.stem + "_scene_tree.png"))
+    return frac, std, set(names)
+
+
+def _demo_scene():
+    """The bundled WSG 50 box demonstration: the object model of its cloud and the hand at
+    the demonstrated grasp (the content of the demo's page, without physics)."""
+    import mantra
+    from mantra.grasp import as_object_model, bundled_demo, load_demonstration
+    from mantra.viz import Scene, scenes
+
+    hand = mantra.registry.create("hand", "wsg50", {})
+    demo = load_demonstration(bundled_demo("wsg50_box"), hand=hand)
+    scene = Scene(port=0, title="browser test")
+    scenes.add_object(scene, as_object_model(demo.points, normals=demo.normals), "object")
+    scene.layer("hand").hand("grasp", hand, demo.grasp_wrist_pose, demo.grasp_joints)
+    scene.fit_camera()
+    return scene, hand
+
+
+@pytest.mark.slow
+def test_exported_scene_renders_offline_with_hand_and_object(browser, tmp_path):
+    scene, hand = _demo_scene()
+    try:
+        page = scene.export_html(tmp_path / "demo_scene.html")
+    finally:
+        scene.close()
+    assert page.stat().st_size < 10e6
+    frac, std, names = _open_scene(browser, page, ARTIFACTS / "viewer_demo_scene.png")
+    assert frac > 0.01 and std > 10.0, f"blank canvas ({frac:.4f} non-background, std {std})"
+    assert "Embedded data loaded" in " ".join(browser.console)
+    # the scene the page deserialised holds the object cloud and every hand link mesh
+    assert {"/object", "/object/k1/points", "/hand/grasp"} <= names, sorted(names)
+    links = {n.rsplit("/", 1)[1] for n in names if n.startswith("/hand/grasp/")}
+    assert {"left_finger", "right_finger"} <= links <= set(hand.link_names)
+
+
+@pytest.mark.slow
+def test_page_with_a_shared_client_renders(browser, tmp_path):
+    from mantra.viz import Scene
+
+    scene = Scene(port=0)
+    try:
+        P = np.random.default_rng(0).normal(size=(2000, 3)) * [0.03, 0.03, 0.05]
+        scene.layer("object").points("cloud", P, values=P[:, 2], point_size=0.004)
+        scene.layer("views").cameras("views", np.array([[0.2, 0, 0.1, 0, 0, 0, 1],
+                                                        [0, 0.2, 0.1, 0, 0, 0, 1]], float))
+        scene.fit_camera()
+        page = scene.export_html(tmp_path / "trial.html", tmp_path / "viser-client.js")
+    finally:
+        scene.close()
+    frac, _std, names = _open_scene(browser, page, ARTIFACTS / "viewer_shared_client.png")
+    assert frac > 0.01
+    assert {"/object/cloud", "/views/views/view_01", "/views/views/view_02"} <= names
+
+
+def _wide_store(path):
+    """A store with 2 methods x 4 conditions (an 8-column per-object table), as the
+    thesis' Fig. 5.9 campaign."""
+    from mantra.eval import ResultStore
+    from mantra.eval.campaign import TrialKey
+
+    rng = np.random.default_rng(0)
+    with ResultStore(path) as st:
+        st.set_meta("campaign", "thesis_fig5_9")
+        for m in ("gmm", "kde"):
+            for c in ("noise_opt", "noise_no_opt", "clean_opt", "clean_no_opt"):
+                for o in ("box_020_080_060", "cylinder_030_090", "sphere_040", "duck_vhacd"):
+                    for t in range(3):
+                        st.add(TrialKey(m, c, o, t), t, "ok", bool(rng.random() < 0.7),
+                               {"time_sensing_s": 1.5, "time_optimisation_s": 0.4})
+
+
+def test_campaign_report_fits_a_laptop_screen(browser, tmp_path):
+    from mantra.eval.report import build_report
+
+    _wide_store(tmp_path / "s.sqlite")
+    paths = build_report(tmp_path / "s.sqlite", tmp_path / "rep")
+    browser.resize(1300, 850)
+    browser.open(paths["html"].as_uri())
+    browser.wait_for("document.readyState === 'complete' && "
+                     "[...document.images].every((i) => i.complete && i.naturalWidth > 0)")
+    m = browser.evaluate("""(() => {
+        const d = document.documentElement;
+        const imgs = [...document.images].map((i) => [i.getBoundingClientRect().right,
+                                                     i.naturalWidth]);
+        const tables = [...document.querySelectorAll('table')].map(
+            (t) => t.parentElement.getBoundingClientRect().right);
+        return {scroll: d.scrollWidth, client: d.clientWidth, inner: window.innerWidth,
+                imgs, tables};
+    })()""")
+    ARTIFACTS.mkdir(exist_ok=True)
+    browser.screenshot(ARTIFACTS / "report_1300px.png")
+    assert m["inner"] == 1300  # (clientWidth is less by the vertical scroll bar)
+    assert m["scroll"] <= m["client"], f"the page scrolls sideways: {m}"
+    assert any(w > 1000 for _r, w in m["imgs"]), "the Fig. 5.9 plot should be wider than the page"
+    assert all(r <= m["client"] for r, _w in m["imgs"]), f"an image is cut off: {m['imgs']}"
+    assert all(r <= m["client"] for r in m["tables"]), f"a table runs off the page: {m}"
