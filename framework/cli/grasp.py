@@ -6,7 +6,6 @@ Pipelines come from a YAML config (``configs/grasp_*.yaml``, validated by
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 from typing import Any
@@ -144,21 +143,15 @@ def register(app: typer.Typer) -> None:
         import numpy as np
 
         from mantra import registry
+        from mantra.grasp import load_grasps
         from mantra.objects import get_object
 
-        try:
-            doc = json.loads(Path(grasps_file).read_text())
-            g = doc["grasps"][rank]
-            traj = np.array([g["trajectory"]["pregrasp"], g["trajectory"]["grasp"]], float)
-            pre = np.asarray(g["pregrasp_joints"], float)
-            hand_name = g["hand"]
-        except FileNotFoundError:
-            raise ValidationError(f"grasps file {grasps_file!r} does not exist") from None
-        except (json.JSONDecodeError, KeyError, IndexError, TypeError, ValueError) as exc:
-            raise ValidationError(
-                f"{grasps_file} is not a grasps file with a grasp of rank {rank} "
-                f"({type(exc).__name__}: {exc}); write one with 'mantra grasp synthesize'"
-            ) from None
+        grasps, _meta = load_grasps(grasps_file)
+        if not 0 <= rank < len(grasps):
+            raise ValidationError(f"{grasps_file} has {len(grasps)} grasps; --rank must be in "
+                                  f"0..{len(grasps) - 1}, got {rank}")
+        g = grasps[rank]
+        traj, pre, hand_name = g.trajectory[:2], g.pregrasp_joints, g.hand
         hand = registry.create("hand", hand_name, {})
         sim = registry.create("backend", backend, {})
         try:

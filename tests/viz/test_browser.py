@@ -9,8 +9,8 @@ import time
 
 import numpy as np
 import pytest
-
 from chromium import SCENE_TREE_JS, Browser, chromium_available
+
 from helpers import ROOT
 
 pytestmark = [
