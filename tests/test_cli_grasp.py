@@ -1,6 +1,7 @@
 """The grasp commands and the demo, end to end through the CLI."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -76,3 +77,8 @@ def test_demo_json(tmp_path):
     assert isinstance(doc["success"], bool)
     assert 0 < doc["synthesis_s"] < doc["total_s"]
     assert doc["picture"] and (tmp_path / doc["picture"].split("/")[-1]).is_file()
+    # the 3-D page of the same grasp, beside the picture, small enough to share
+    page = Path(doc["page"])
+    assert page.parent == Path(doc["picture"]).parent and page.suffix == ".html"
+    assert page.stat().st_size < 10e6
+    assert "window.__VISER_EMBED_DATA__" in page.read_text()

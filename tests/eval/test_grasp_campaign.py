@@ -24,6 +24,9 @@ def test_quick_profile_runs_and_reports(tmp_path):
         assert {"time_sensing_s", "time_query_density_s", "time_sampling_ranking_s",
                 "time_optimisation_s", "time_execution_s"} <= set(x.metrics)
         assert x.metrics["worker_peak_rss_bytes"] < 2 * 2**30
+        # what was executed, for the trial's 3-D page
+        assert len(x.metrics["pregrasp_pose"]) == 7 and len(x.metrics["grasp_joints"]) == 2
+        assert len(x.metrics["pregrasp_joints"]) == 2
     r = run_cli("campaign", "report", str(store), "--out", str(tmp_path / "rep"))
     assert r.returncode == 0, r.stderr
     md = (tmp_path / "rep" / "report.md").read_text()
