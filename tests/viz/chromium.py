@@ -49,8 +49,10 @@ class Browser:
         self.session = self.call("Target.attachToTarget",
                                  {"targetId": target, "flatten": True})["sessionId"]
         self.console: list[str] = []
+        self.requests: list[str] = []
         self.call("Page.enable", session=True)
         self.call("Runtime.enable", session=True)
+        self.call("Network.enable", session=True)
         self.resize(width, height)
 
     def resize(self, width: int, height: int) -> None:
@@ -84,6 +86,8 @@ class Browser:
             if left <= 0:
                 raise TimeoutError(f"no answer to {method} in {timeout} s")
             reply = json.loads(self.ws.recv(timeout=left))
+            if reply.get("method") == "Network.requestWillBeSent":
+                self.requests.append(reply["params"]["request"]["url"])
             if reply.get("method") == "Runtime.consoleAPICalled":
                 args = reply["params"].get("args", [])
                 self.console.append(" ".join(str(a.get("value", "")) for a in args))
@@ -91,6 +95,12 @@ class Browser:
                 if "error" in reply:
                     raise RuntimeError(f"{method}: {reply['error']}")
                 return dict(reply.get("result", {}))
+
+    def offline(self, offline: bool = True) -> None:
+        """Cut the page off the network (a page that needs it then fails to load)."""
+        self.call("Network.emulateNetworkConditions",
+                  {"offline": offline, "latency": 0, "downloadThroughput": -1,
+                   "uploadThroughput": -1}, session=True)
 
     def open(self, url: str) -> None:
         self.call("Page.navigate", {"url": url}, session=True)

@@ -52,6 +52,8 @@ def _open_scene(browser, page, shot):
     the scene in: two screenshots in a row agree), save the screenshot; returns (fraction
     of non-background pixels, grey-level std) and the scene-tree node names."""
     browser.resize(960, 640)  # SwiftShader draws (and screenshots) a small page faster
+    browser.offline(True)
+    browser.requests.clear()
     browser.open(page.as_uri())
     browser.wait_for(LOADED, timeout=90)
     shot.parent.mkdir(parents=True, exist_ok=True)
@@ -67,6 +69,10 @@ def _open_scene(browser, page, shot):
     frac, std = _canvas_content(a)
     names = browser.evaluate(SCENE_TREE_JS)
     browser.screenshot(shot.with_name(shot.stem + "_scene_tree.png"))
+    browser.offline(False)
+    # everything came from the page itself (and the shared client next to it)
+    remote = [u for u in browser.requests if not u.startswith(("file:", "data:", "blob:"))]
+    assert not remote, f"the page reached for the network: {remote}"
     return frac, std, set(names)
 
 
