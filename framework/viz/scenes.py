@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from mantra.errors import ValidationError
 from mantra.viz.layers import Layer, Scene
 
 #: display budget of a cloud (points drawn; the data are never decimated)
@@ -224,4 +225,58 @@ def add_trial(scene: Scene, hand: Any, outcome: dict[str, Any], *, wrist_pose: A
         lines.append(note)
     lay.label("outcome", "\n".join(lines), np.asarray(wrist_pose, float)[:3] + [0, 0, 0.03])
     scene.server.gui.add_markdown("**outcome**: " + "; ".join(lines))
+    return lay
+
+
+# -- layers of the next capabilities (active vision, pushing) ---------------------------
+
+def add_occupancy(scene: Scene, occupied: Any, unknown: Any = None, *, voxel_size: float,
+                  name: str = "occupancy") -> Layer:
+    """An occupancy map (chapter 6): occupied voxel centres ``(n, 3)`` as opaque cubes
+    (group ``occupied``) and unknown ones ``(m, 3)`` as faint cubes (``unknown``)."""
+    lay = scene.layer(name, f"occupancy map ({voxel_size * 1000:.0f} mm voxels)")
+    occ = np.asarray(occupied, dtype=float).reshape(-1, 3)
+    if len(occ):
+        lay.group("occupied").voxels("cells", occ, voxel_size, (200, 80, 60))
+    if unknown is not None and len(np.asarray(unknown).reshape(-1, 3)):
+        lay.group("unknown").voxels("cells", unknown, voxel_size, (150, 150, 170),
+                                    opacity=0.15)
+    return lay
+
+
+def add_views(scene: Scene, chosen: Any, candidates: Any = None, *, name: str = "views",
+              fov: float = 1.0, scale: float = 0.04) -> Layer:
+    """The view sphere (chapter 6): candidate camera poses ``(m, 7)`` as small grey
+    frustums (group ``candidates``, hidden) and the chosen views ``(n, 7)`` numbered in
+    the order they were taken, joined by the camera path (group ``chosen``)."""
+    lay = scene.layer(name, "views (chosen, in order)")
+    if candidates is not None and len(np.asarray(candidates).reshape(-1, 7)):
+        lay.group("candidates", visible=False).cameras(
+            "cameras", candidates, fov=fov, scale=scale * 0.6, color=(160, 160, 160),
+            numbered=False)
+    lay.group("chosen").cameras("cameras", chosen, fov=fov, scale=scale)
+    return lay
+
+
+def add_push(scene: Scene, mean: Any, std: Any, *, name: str = "push",
+             n_sigma: float = 2.0, z: float = 0.0, target: Any = None,
+             color: Any = (220, 120, 0)) -> Layer:
+    """A predicted push trajectory (chapter 7): the mean object positions ``(T, 2)`` (on
+    the table, at height ``z``) or ``(T, 3)`` as a polyline and a tube of radius
+    ``n_sigma`` times the predicted standard deviation ``(T,)`` (or the largest of
+    ``(T, d)``) around it; an optional ``target`` position."""
+    M = np.asarray(mean, dtype=float)
+    if M.ndim != 2 or M.shape[1] not in (2, 3):
+        raise ValidationError(f"push mean must have shape (T, 2) or (T, 3); got {M.shape}")
+    if M.shape[1] == 2:
+        M = np.concatenate([M, np.full((len(M), 1), z)], axis=1)
+    S = np.asarray(std, dtype=float)
+    r = n_sigma * (S.max(axis=1) if S.ndim == 2 else S.reshape(-1))
+    lay = scene.layer(name, f"push trajectory (+-{n_sigma:g} sigma)")
+    lay.polyline("mean", M, color)
+    lay.tube("uncertainty", M, np.maximum(r, 1e-4), color, opacity=0.25)
+    if target is not None:
+        t = np.asarray(target, dtype=float).reshape(-1)
+        t3 = np.append(t, z) if len(t) == 2 else t
+        lay.frame("target", np.concatenate([t3, [0, 0, 0, 1.0]]), axes_length=0.03)
     return lay

@@ -170,3 +170,53 @@ def test_campaign_report_fits_a_laptop_screen(browser, tmp_path):
     assert any(w > 1000 for _r, w in m["imgs"]), "the Fig. 5.9 plot should be wider than the page"
     assert all(r <= m["client"] for r, _w in m["imgs"]), f"an image is cut off: {m['imgs']}"
     assert all(r <= m["client"] for r in m["tables"]), f"a table runs off the page: {m}"
+
+
+def _click_checkbox(browser, label):
+    return browser.evaluate(f"""(() => {{
+        const box = [...document.querySelectorAll('input[type=checkbox]')].find((i) =>
+            document.querySelector(`label[for="${{i.id}}"]`)?.innerText === {label!r});
+        if (!box) return false;
+        box.click();
+        return true;
+    }})()""")
+
+
+def _until(predicate, timeout=20.0):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if predicate():
+            return True
+        time.sleep(0.1)
+    return False
+
+
+@pytest.mark.slow
+def test_live_viewer_gui_toggles_layers_and_walks_the_ranking(browser, tmp_path):
+    """``mantra.viz.show`` serves the scene; the browser's GUI drives it."""
+    import mantra
+    from mantra.grasp import Grasp
+    from mantra.viz import show
+
+    hand = mantra.registry.create("hand", "wsg50", {})
+    W = np.array([[0, 0, 0.2, 1.0, 0, 0, 0], [0.05, 0, 0.2, 1.0, 0, 0, 0]])
+    grasps = [Grasp(w, hand.grasp_configuration(), v, {"contact_query": v},
+                    np.stack([w + [0, 0, 0.1, 0, 0, 0, 0], w, w + [0, 0, 0.1, 0, 0, 0, 0]]),
+                    hand.pregrasp_configuration(), "wsg50") for w, v in zip(W, [3.0, 1.0], strict=True)]
+    cloud = np.random.default_rng(0).normal(size=(800, 3)) * 0.02
+    scene = show(grasps=grasps, cloud=cloud, port=0)
+    try:
+        browser.resize(1100, 700)
+        browser.open(scene.url)
+        browser.wait_for("!!document.body && document.body.innerText.includes('grasp #0')")
+        assert _until(lambda: len(scene.server.get_clients()) == 1)
+        ranks = scene.layers["grasps"].children
+        assert ranks["rank_00"].visible and not ranks["rank_01"].visible
+        assert _click_checkbox(browser, "show all top grasps")
+        assert _until(lambda: ranks["rank_01"].visible), "the checkbox did not reach the server"
+        label = next(k for k in scene._checkboxes if k == "grasps")
+        assert _click_checkbox(browser, scene._checkboxes[label].label)
+        assert _until(lambda: not scene.layers["grasps"].visible)
+        browser.screenshot(ARTIFACTS / "viewer_live_gui.png")
+    finally:
+        scene.close()

@@ -137,3 +137,39 @@ def test_a_taken_port_is_an_error_not_another_port():
         port = s.getsockname()[1]
         with pytest.raises(BackendError, match=f"127.0.0.1:{port}.*--port"):
             Scene(port=port)
+
+
+def test_layers_of_the_next_capabilities(scene):
+    from mantra.viz import scenes
+
+    occ = scenes.add_occupancy(scene, np.zeros((4, 3)) + np.arange(4)[:, None] * 0.01,
+                               np.ones((2, 3)) * 0.05, voxel_size=0.01)
+    assert occ.children["occupied"].nodes["cells"].batched_positions.shape == (4, 3)
+    assert occ.children["unknown"].nodes["cells"].batched_positions.shape == (2, 3)
+    poses = np.array([[0.3, 0, 0.2, 0, 0, 0, 1], [0, 0.3, 0.2, 0, 0, 0, 1]], float)
+    views = scenes.add_views(scene, poses, candidates=np.tile(poses, (3, 1)))
+    chosen = views.children["chosen"].children["cameras"]
+    assert chosen.nodes["view_01_label"].text == "1" and "view_02" in chosen.nodes
+    assert not views.children["candidates"].visible
+    push = scenes.add_push(scene, np.array([[0, 0], [0.05, 0.01], [0.1, 0.03]]),
+                           np.array([0.001, 0.004, 0.01]), z=0.02, target=[0.12, 0.03])
+    tube = push.nodes["uncertainty"]
+    ring = tube.vertices.reshape(3, 12, 3)
+    np.testing.assert_allclose(np.linalg.norm(ring[2] - [0.1, 0.03, 0.02], axis=1), 0.02,
+                               rtol=1e-5)  # 2 sigma
+    with pytest.raises(ValidationError):
+        scenes.add_push(scene, np.zeros((3, 4)), np.zeros(3))
+
+
+def test_show_returns_the_served_scene(tmp_path):
+    import mantra.viz
+
+    P = np.random.default_rng(0).normal(size=(2000, 3)) * 0.02
+    scene = mantra.viz.show(cloud=P, port=0)
+    try:
+        assert scene.url.startswith("http://127.0.0.1:") and scene.server.get_port() > 0
+        assert "object" in scene.layers
+        page = scene.export_html(tmp_path / "p.html")
+        assert page.stat().st_size > 500_000
+    finally:
+        scene.close()
