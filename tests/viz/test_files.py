@@ -112,3 +112,32 @@ def test_cli_view_exports_a_page_and_rejects_bad_input(tmp_path, wsg_model_file)
             assert r.returncode == 2, (args, r.stdout, r.stderr)
             assert msg in r.stderr and "Traceback" not in r.stderr, r.stderr
             assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_cli_view_serves_until_interrupted(tmp_path):
+    import os
+    import re
+    import signal
+    import subprocess
+    import sys
+    import urllib.request
+
+    code = "import sys; from mantra.cli.main import main; sys.argv[0]='mantra'; main()"
+    p = subprocess.Popen([sys.executable, "-c", code, "view", str(CLOUD), "--port", "0"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    try:
+        url = None
+        for _ in range(20):
+            line = p.stdout.readline()
+            m = re.search(r"viewer: (http://\S+)", line)
+            if m:
+                url = m.group(1)
+                break
+        assert url, p.stderr.read() if p.poll() is not None else "no URL printed"
+        page = urllib.request.urlopen(url, timeout=20).read().decode()
+        assert "<div id=\"root\">" in page  # viser's client
+    finally:
+        p.send_signal(signal.SIGINT)
+        p.wait(timeout=30)
+    assert p.returncode == 0, p.stderr.read()
