@@ -136,23 +136,25 @@ def show_file(scene: Scene, path: str | Path, kind: str | None = None, *,
     p = Path(path)
     kind = kind or detect_kind(p)
     if kind == "cloud":
-        scenes.add_object(scene, load_object_model(p), "object", label=f"object {p.name}")
+        scenes.add_object(scene, load_object_model(p), free_name(scene, "object"),
+                          label=f"object {p.name}")
     elif kind == "mesh":
         V, F = load_mesh(p)
-        scenes.add_object_mesh(scene, V, F)
+        scenes.add_object_mesh(scene, V, F, name=free_name(scene, "object_mesh"))
     elif kind == "grasp_model":
         from mantra.grasp import GraspModel
 
         gm = GraspModel.load(p)
         hand = hand_for(gm.hand, f"grasp model {p.name}")
-        scenes.add_grasp_model(scene, gm, _model_demonstration(gm, hand), hand)
+        scenes.add_grasp_model(scene, gm, _model_demonstration(gm, hand), hand,
+                               prefix=_free_prefix(scene))
     elif kind == "demonstration":
         from mantra.grasp import learn
 
         demo_model = learn(p)
         hand = hand_for(demo_model.hand, f"demonstration {p.name}")
         scenes.add_grasp_model(scene, demo_model, _model_demonstration(demo_model, hand),
-                               hand)
+                               hand, prefix=_free_prefix(scene))
     elif kind == "grasps":
         from mantra.grasp import load_grasps
 
@@ -164,10 +166,28 @@ def show_file(scene: Scene, path: str | Path, kind: str | None = None, *,
         if isinstance(cloud, str) and Path(cloud).is_file() and "object" not in scene.layers:
             scenes.add_object(scene, load_object_model(cloud), "object",
                               label=f"object {Path(cloud).name}")
-        scenes.add_grasps(scene, grasps, hand, top_k=top_k)
+        scenes.add_grasps(scene, grasps, hand, top_k=top_k, name=free_name(scene, "grasps"))
     else:
         raise ValidationError(f"kind {kind!r} is drawn by mantra.eval.trial_scene, not here")
     return kind
+
+
+def free_name(scene: Scene, base: str) -> str:
+    """``base``, or ``base_2``, ``base_3`` ... if the scene has that layer already (several
+    files of one kind side by side)."""
+    name, k = base, 1
+    while name in scene.layers:
+        k += 1
+        name = f"{base}_{k}"
+    return name
+
+
+def _free_prefix(scene: Scene) -> str:
+    k = 1
+    while f"{'' if k == 1 else f'm{k}_'}contact_likelihood" in scene.layers or \
+            f"{'' if k == 1 else f'm{k}_'}grasp_model" in scene.layers:
+        k += 1
+    return "" if k == 1 else f"m{k}_"
 
 
 def _model_demonstration(gm: Any, hand: Any) -> Any:

@@ -67,7 +67,7 @@ def contact_log_likelihood(grasp_model: Any, object_model: Any) -> dict[str, np.
 
 
 def add_grasp_model(scene: Scene, grasp_model: Any, demonstration: Any = None,
-                    hand: Any = None, *, max_points: int = MAX_POINTS) -> None:
+                    hand: Any = None, *, max_points: int = MAX_POINTS, prefix: str = "") -> None:
     """A learnt grasp model in 3-D (the thesis' Fig. 5.2 view): the demonstration cloud,
     the demonstrated hand at each waypoint and, per contact link, the cloud coloured by
     ``log M_i(r)`` (layer ``contact_likelihood``, one group per link, the first shown).
@@ -79,21 +79,23 @@ def add_grasp_model(scene: Scene, grasp_model: Any, demonstration: Any = None,
         Its cloud and waypoints (a model file keeps only the path of its demonstration).
     hand : BaseHand, optional
         Default: the registered hand the model was learnt for.
+    prefix : str
+        Put before the layer names (to show several models side by side).
     """
     from mantra import registry
     from mantra.grasp import as_object_model
 
     hand = hand or registry.create("hand", grasp_model.hand, {})
     if demonstration is None:
-        lay = scene.layer("grasp_model", "grasp model")
+        lay = scene.layer(f"{prefix}grasp_model", "grasp model")
         lay.label("note", f"grasp model for {grasp_model.hand}: the demonstration file is "
                   "not available, so there is no cloud to show", np.zeros(3))
         return
     radius = float(grasp_model.meta.get("feature_radius", 0.01))
     om = as_object_model(demonstration.points, radius=radius, normals=demonstration.normals)
-    add_object(scene, om, "demonstration_cloud", label="demonstration cloud",
+    add_object(scene, om, f"{prefix}demonstration_cloud", label="demonstration cloud",
                max_points=max_points)
-    demo = scene.layer("demonstration", f"demonstrated hand ({len(demonstration.joints)} "
+    demo = scene.layer(f"{prefix}demonstration", f"demonstrated hand ({len(demonstration.joints)} "
                                         "waypoints)")
     n = len(demonstration.joints)
     for i, (W, q) in enumerate(zip(demonstration.wrist_poses, demonstration.joints,
@@ -103,18 +105,20 @@ def add_grasp_model(scene: Scene, grasp_model: Any, demonstration: Any = None,
                   (150, 170, 200), opacity=None if last else 0.25 + 0.4 * i / max(n - 1, 1))
     if n > 1:
         demo.polyline("wrist_path", np.asarray(demonstration.wrist_poses)[:, :3])
-    add_contact_likelihood(scene, grasp_model, om, max_points=max_points)
-    scene.set_visible("demonstration_cloud", False)
+    add_contact_likelihood(scene, grasp_model, om, max_points=max_points,
+                           name=f"{prefix}contact_likelihood")
+    scene.set_visible(f"{prefix}demonstration_cloud", False)
 
 
 def add_contact_likelihood(scene: Scene, grasp_model: Any, object_model: Any, *,
-                           max_points: int = MAX_POINTS) -> Layer:
+                           max_points: int = MAX_POINTS,
+                           name: str = "contact_likelihood") -> Layer:
     """Layer ``contact_likelihood``: the cloud coloured by each contact link's
     ``log M_i(r)`` (eq. 5.13), one group per link (the first shown), the colour range
     the top 30 nats below the 99th percentile (as :func:`~mantra.grasp.plot_grasps`)."""
     ll = contact_log_likelihood(grasp_model, object_model)
     P = np.asarray(object_model.points, dtype=float)
-    cl = scene.layer("contact_likelihood", "contact likelihood log M_i(r)")
+    cl = scene.layer(name, "contact likelihood log M_i(r)")
     links = list(ll)
     for k, (ln, v) in enumerate(ll.items()):
         finite = v[np.isfinite(v)]
@@ -124,7 +128,7 @@ def add_contact_likelihood(scene: Scene, grasp_model: Any, object_model: Any, *,
         g.points("points", P, values=v, value_range=(lo, hi), max_points=max_points)
         g.label("range", f"log M({ln}): {lo:.1f} (dark) .. {hi:.1f} (yellow)", P.max(axis=0))
     if links:
-        with scene.gui_folder("contact likelihood"):
+        with scene.gui_folder(name.replace("_", " ")):
             dd = scene.server.gui.add_dropdown("link", tuple(links), initial_value=links[0])
 
         def show(value: str) -> None:
@@ -142,7 +146,7 @@ def _grasp_text(rank: int, g: Any) -> str:
 
 
 def add_grasps(scene: Scene, grasps: list[Any], hand: Any, *, top_k: int = 5,
-               collision: bool = False) -> Layer:
+               collision: bool = False, name: str = "grasps") -> Layer:
     """The top ``top_k`` ranked grasps (layer ``grasps``, group ``rank_NN`` each): the
     hand at the pre-grasp (translucent) and the grasp configuration, the reach trajectory
     of the wrist, and a label with ``log L`` and every expert's log value (eq. 5.21).
@@ -150,7 +154,7 @@ def add_grasps(scene: Scene, grasps: list[Any], hand: Any, *, top_k: int = 5,
     On a live server a slider selects the grasp of the ranking (only the best one is
     shown at first) and a text panel lists its expert values.
     """
-    lay = scene.layer("grasps", f"grasps (top {min(top_k, len(grasps))} of {len(grasps)})")
+    lay = scene.layer(name, f"{name} (top {min(top_k, len(grasps))} of {len(grasps)})")
     top = grasps[:top_k]
     for r, g in enumerate(top):
         col = GRASP_COLOURS[r % len(GRASP_COLOURS)]
@@ -164,7 +168,7 @@ def add_grasps(scene: Scene, grasps: list[Any], hand: Any, *, top_k: int = 5,
         grp.label("values", _grasp_text(r, g), reach[0])
     if not top:
         return lay
-    with scene.gui_folder("grasp ranking"):
+    with scene.gui_folder(f"{name}: ranking"):
         slider = scene.server.gui.add_slider("rank", min=0, max=max(len(top) - 1, 1), step=1,
                                              initial_value=0, disabled=len(top) == 1)
         show_all = scene.server.gui.add_checkbox("show all top grasps", initial_value=False)

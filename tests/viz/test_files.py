@@ -141,3 +141,19 @@ def test_cli_view_serves_until_interrupted(tmp_path):
         p.send_signal(signal.SIGINT)
         p.wait(timeout=30)
     assert p.returncode == 0, p.stderr.read()
+
+
+def test_files_of_one_kind_side_by_side(tmp_path, wsg_model_file):
+    from mantra.viz import Scene
+    from mantra.viz.files import show_file
+
+    g = save_grasps(tmp_path / "g.json", [_grasp()], {"cloud": str(CLOUD)})
+    scene = Scene(port=0)
+    try:
+        for f in (g, g, CLOUD, wsg_model_file, wsg_model_file):
+            show_file(scene, f)
+        assert {"object", "object_2", "grasps", "grasps_2", "contact_likelihood",
+                "m2_contact_likelihood", "demonstration", "m2_demonstration"} \
+            <= set(scene.layers)
+    finally:
+        scene.close()
