@@ -219,7 +219,9 @@ def _markdown_to_html(md: str, title: str) -> str:
             head, rows = table[0], table[2:]
             # a wide table scrolls in its own box instead of widening the page
             body.append('<div class="table"><table><tr>'
-                        + "".join(f"<th>{html.escape(c)}</th>" for c in head) + "</tr>"
+                        # headers such as "gmm/noise_opt" may break after the slash
+                        + "".join(f"<th>{html.escape(c).replace('/', '/<wbr>')}</th>"
+                                  for c in head) + "</tr>"
                         + "".join("<tr>" + "".join(f"<td>{_cell(c)}</td>" for c in r)
                                   + "</tr>" for r in rows) + "</table></div>")
             table.clear()
@@ -241,8 +243,8 @@ def _markdown_to_html(md: str, title: str) -> str:
     style = ("body{font-family:sans-serif;max-width:1000px;margin:auto;padding:0 1em}"
              "img{max-width:100%;height:auto}"
              ".table{max-width:100%;overflow-x:auto}"
-             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;"
-             "white-space:nowrap}")
+             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}"
+             "td{white-space:nowrap}")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
             f"</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n")
 

@@ -162,8 +162,10 @@ def test_campaign_report_fits_a_laptop_screen(browser, tmp_path):
                                                      i.naturalWidth]);
         const tables = [...document.querySelectorAll('table')].map(
             (t) => t.parentElement.getBoundingClientRect().right);
+        const fits = [...document.querySelectorAll('table')].map(
+            (t) => t.parentElement.scrollWidth <= t.parentElement.clientWidth);
         return {scroll: d.scrollWidth, client: d.clientWidth, inner: window.innerWidth,
-                imgs, tables};
+                imgs, tables, fits};
     })()""")
     ARTIFACTS.mkdir(exist_ok=True)
     browser.screenshot(ARTIFACTS / "report_1300px.png")
@@ -172,6 +174,8 @@ def test_campaign_report_fits_a_laptop_screen(browser, tmp_path):
     assert any(w > 1000 for _r, w in m["imgs"]), "the Fig. 5.9 plot should be wider than the page"
     assert all(r <= m["client"] for r, _w in m["imgs"]), f"an image is cut off: {m['imgs']}"
     assert all(r <= m["client"] for r in m["tables"]), f"a table runs off the page: {m}"
+    # the 8-column per-object table fits without scrolling (headers break after '/')
+    assert all(m["fits"]), f"a table needs its scroll bar at 1300 px: {m}"
 
 
 def _click_checkbox(browser, label):
