@@ -29,6 +29,10 @@ def register(app: typer.Typer) -> None:
         host: str = typer.Option("127.0.0.1", help="address to serve on"),
         port: int = typer.Option(8080, help="port to serve on (0: any free port)"),
         top_k: int = typer.Option(5, "--top-k", help="grasps of a ranking to draw"),
+        playback: float = typer.Option(
+            1.5, help="with --export: the page shows the grasps of a ranking in turn, this "
+                      "many seconds each; its playback bar scrubs through them (0: a static "
+                      "page showing the best grasp)"),
     ) -> None:
         """Show files as toggleable 3-D layers in the browser."""
         from mantra.viz import Scene
@@ -57,7 +61,7 @@ def register(app: typer.Typer) -> None:
                     typer.echo(f"{f}: {kind}")
             scene.fit_camera()
             if export:
-                p = scene.export_html(export)
+                p = scene.export_html(export, step_s=playback or None)
                 typer.echo(f"page: {p} ({p.stat().st_size / 1e6:.1f} MB; opens offline)")
                 return
             typer.echo(f"viewer: {scene.url}  (Ctrl-C to stop)")

@@ -13,6 +13,7 @@ from __future__ import annotations
 import base64
 import json
 import re
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -33,10 +34,20 @@ def _client_html() -> str:
     return p.read_text()
 
 
-def _serialized(server: Any) -> str:
+def serialized_scene(server: Any, steps: Sequence[tuple[str, Callable[[], None]]] = (),
+                     step_s: float = 0.0) -> bytes:
+    """viser's recording of the scene: the current state, then each step's changes
+    ``step_s`` seconds apart (a static scene without steps)."""
     # as_html() clears stale recordings the same way before serializing
     server._websock_server._record_handles.clear()
-    return base64.b64encode(server.get_scene_serializer().serialize()).decode("ascii")
+    ser = server.get_scene_serializer()
+    for _label, apply in steps:
+        apply()
+        ser.insert_sleep(step_s)
+    data = ser.serialize()
+    if steps:
+        steps[0][1]()  # the live scene goes back to the first step
+    return bytes(data)
 
 
 def client_script() -> str:
@@ -49,13 +60,15 @@ def client_script() -> str:
     return m.group("body").replace(_DATASET, f"const d={data};", 1)
 
 
-def write_page(server: Any, path: str | Path, shared_client: str | Path | None = None
+def write_page(server: Any, path: str | Path, shared_client: str | Path | None = None, *,
+               steps: Sequence[tuple[str, Callable[[], None]]] = (), step_s: float = 0.0
                ) -> Path:
     """Write the scene of ``server`` to ``path`` (see :meth:`Scene.export_html`)."""
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     html = _client_html()
-    inject = (f'<script>window.__VISER_EMBED_DATA__="{_serialized(server)}";'
+    data = base64.b64encode(serialized_scene(server, steps, step_s)).decode("ascii")
+    inject = (f'<script>window.__VISER_EMBED_DATA__="{data}";'
               "window.__VISER_EMBED_CONFIG__={darkMode:false};</script>")
     if shared_client is not None:
         js = Path(shared_client)

@@ -347,6 +347,9 @@ class Scene:
         self._hi = np.full(3, -np.inf)
         self._gui_layers: Any = None
         self._checkboxes: dict[str, Any] = {}
+        #: steps an exported page plays in turn (its playback bar is then a slider over
+        #: them): (label, function that sets the scene to that step)
+        self.timeline: list[tuple[str, Callable[[], None]]] = []
         server.scene.set_up_direction("+z")
         server.gui.add_markdown(f"**{title}**")
 
@@ -412,7 +415,12 @@ class Scene:
         self.server.initial_camera.position = tuple(c + 1.1 * r * np.array([1.0, -1.1, 0.8]))
         self.server.initial_camera.near = 0.002
 
-    def export_html(self, path: str | Path, shared_client: str | Path | None = None) -> Path:
+    def add_step(self, label: str, apply: Callable[[], None]) -> None:
+        """Add a step to the exported page's timeline (e.g. one grasp of a ranking)."""
+        self.timeline.append((label, apply))
+
+    def export_html(self, path: str | Path, shared_client: str | Path | None = None, *,
+                    step_s: float | None = None) -> Path:
         """Write the scene as a page that opens offline, with no server.
 
         The page holds the serialized scene (viser's scene serializer: every scene node,
@@ -421,10 +429,18 @@ class Scene:
         loads it with a relative ``<script src>`` (for many pages side by side, such as a
         report's trial pages). Hidden layers stay hidden; toggle them in the page's
         scene-tree panel (top-right button).
+
+        With ``step_s`` and a :attr:`timeline`, the page plays the steps in turn,
+        ``step_s`` seconds each, looping; its playback bar (pause with the space bar)
+        scrubs through them: the static page's stand-in for the GUI's ranking slider.
         """
         from mantra.viz.export import write_page
 
-        return write_page(self.server, path, shared_client)
+        steps = self.timeline if step_s else []
+        if step_s is not None and step_s < 0:
+            raise ValidationError(f"step_s must be >= 0 seconds; got {step_s}")
+        return write_page(self.server, path, shared_client, steps=steps,
+                          step_s=float(step_s or 0.0))
 
     def close(self) -> None:
         with contextlib.redirect_stdout(io.StringIO()):  # and "Server stopped"

@@ -4,7 +4,9 @@ Each ``add_*`` function draws one kind of data into a :class:`~mantra.viz.layers
 as toggleable layers, and, on a live server, adds the GUI controls that go with it (a
 slider over the grasp ranking, the expert values of the selected grasp, the link whose
 contact likelihood is shown). Exported pages keep every layer and group; the GUI is not
-part of a static page, so what a control shows is also in the scene (labels, groups).
+part of a static page, so what a control shows is also in the scene (labels, groups), and
+a ranking becomes the page's timeline (``Scene.export_html(step_s=...)``: one grasp after
+the other, scrubbed with the playback bar).
 """
 
 from __future__ import annotations
@@ -152,7 +154,8 @@ def add_grasps(scene: Scene, grasps: list[Any], hand: Any, *, top_k: int = 5,
     of the wrist, and a label with ``log L`` and every expert's log value (eq. 5.21).
 
     On a live server a slider selects the grasp of the ranking (only the best one is
-    shown at first) and a text panel lists its expert values.
+    shown at first) and a text panel lists its expert values; each grasp is also a step
+    of the scene's timeline, which an exported page can play.
     """
     lay = scene.layer(name, f"{name} (top {min(top_k, len(grasps))} of {len(grasps)})")
     top = grasps[:top_k]
@@ -168,6 +171,12 @@ def add_grasps(scene: Scene, grasps: list[Any], hand: Any, *, top_k: int = 5,
         grp.label("values", _grasp_text(r, g), reach[0])
     if not top:
         return lay
+    for r in range(len(top)):  # an exported page can step through the ranking
+        def only(r: int = r) -> None:
+            for k, grp in enumerate(lay.children.values()):
+                grp.visible = k == r
+
+        scene.add_step(f"{name} #{r}", only)
     with scene.gui_folder(f"{name}: ranking"):
         slider = scene.server.gui.add_slider("rank", min=0, max=max(len(top) - 1, 1), step=1,
                                              initial_value=0, disabled=len(top) == 1)

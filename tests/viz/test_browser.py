@@ -110,7 +110,7 @@ def test_exported_scene_renders_offline_with_hand_and_object(browser, tmp_path):
 
 
 @pytest.mark.slow
-def test_page_with_a_shared_client_renders(browser, tmp_path):
+def test_page_with_a_shared_client_and_a_timeline_plays(browser, tmp_path):
     from mantra.viz import Scene
 
     scene = Scene(port=0)
@@ -119,8 +119,12 @@ def test_page_with_a_shared_client_renders(browser, tmp_path):
         scene.layer("object").points("cloud", P, values=P[:, 2], point_size=0.004)
         scene.layer("views").cameras("views", np.array([[0.2, 0, 0.1, 0, 0, 0, 1],
                                                         [0, 0.2, 0.1, 0, 0, 0, 1]], float))
+        views = scene.layers["views"]
+        scene.add_step("cloud", lambda: setattr(views, "visible", False))
+        scene.add_step("views", lambda: setattr(views, "visible", True))
         scene.fit_camera()
-        page = scene.export_html(tmp_path / "trial.html", tmp_path / "viser-client.js")
+        page = scene.export_html(tmp_path / "trial.html", tmp_path / "viser-client.js",
+                                 step_s=1.0)
     finally:
         scene.close()
     # (the first test waits for the drawing; here the page loading its client is the point)
@@ -128,6 +132,10 @@ def test_page_with_a_shared_client_renders(browser, tmp_path):
                                      settle=False)
     assert "Embedded data loaded" in " ".join(browser.console)
     assert {"/object/cloud", "/views/views/view_01", "/views/views/view_02"} <= names
+    # with a timeline the page plays it: the playback bar's clock runs
+    clock = "document.querySelector('.mantine-NumberInput-input')?.value"
+    t0 = browser.evaluate(clock)
+    assert browser.wait_for(f"{clock} !== {t0!r} && {clock}", timeout=30)
 
 
 def _wide_store(path):

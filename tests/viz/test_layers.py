@@ -173,3 +173,41 @@ def test_show_returns_the_served_scene(tmp_path):
         assert page.stat().st_size > 500_000
     finally:
         scene.close()
+
+
+def _recording(data: bytes) -> dict:
+    """Decode viser's recording format (infra.StateSerializer.serialize)."""
+    import msgspec
+    import zstandard
+
+    inner_size = int.from_bytes(data[:8], "little")
+    inner = zstandard.ZstdDecompressor().decompress(data[8:], max_output_size=inner_size)
+    n = int.from_bytes(inner[:8], "little")
+    return msgspec.msgpack.decode(inner[8:8 + n])
+
+
+def test_an_exported_ranking_plays_one_grasp_after_another(scene):
+    from mantra.viz.export import serialized_scene
+
+    lay = scene.layer("grasps")
+    groups = [lay.group(f"rank_{r:02d}", visible=r == 0) for r in range(3)]
+    for r, g in enumerate(groups):
+        g.points("p", np.full((1, 3), float(r)))
+
+        def only(r=r):
+            for k, gg in enumerate(groups):
+                gg.visible = k == r
+
+        scene.add_step(f"#{r}", only)
+    rec = _recording(serialized_scene(scene.server, scene.timeline, 1.5))
+    assert rec["durationSeconds"] == pytest.approx(4.5)
+    shown = {}
+    for t, msg in rec["messages"]:
+        if msg["type"] == "SetSceneNodeVisibilityMessage" and msg["visible"]:
+            shown.setdefault(msg["name"], t)
+    # rank 1 appears after the first step, rank 2 after the second
+    assert shown["/grasps/rank_01"] == pytest.approx(1.5)
+    assert shown["/grasps/rank_02"] == pytest.approx(3.0)
+    assert groups[0].visible and not groups[2].visible  # the live scene is back at step 0
+    static = _recording(serialized_scene(scene.server))
+    assert static["durationSeconds"] == 0.0
