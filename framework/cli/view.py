@@ -29,6 +29,8 @@ def register(app: typer.Typer) -> None:
         host: str = typer.Option("127.0.0.1", help="address to serve on"),
         port: int = typer.Option(8080, help="port to serve on (0: any free port)"),
         top_k: int = typer.Option(5, "--top-k", help="grasps of a ranking to draw"),
+        collision: bool = typer.Option(False, "--collision", help="draw hands with their "
+                                       "URDF collision geometry (default: visual)"),
         playback: float = typer.Option(
             1.5, help="with --export: the page shows the grasps of a ranking in turn, this "
                       "many seconds each; its playback bar scrubs through them (0: a static "
@@ -57,7 +59,7 @@ def register(app: typer.Typer) -> None:
                     add_store_trial(scene, rec, spec)
                     typer.echo(f"{f}: trial {rec.key}")
                 else:
-                    show_file(scene, f, kind, top_k=top_k)
+                    show_file(scene, f, kind, top_k=top_k, collision=collision)
                     typer.echo(f"{f}: {kind}")
             scene.fit_camera()
             if export:

@@ -128,7 +128,7 @@ def load_object_model(path: str | Path) -> Any:
 
 
 def show_file(scene: Scene, path: str | Path, kind: str | None = None, *,
-              top_k: int = 5) -> str:
+              top_k: int = 5, collision: bool = False) -> str:
     """Draw ``path`` into ``scene``; returns its kind. Stores: see
     :func:`mantra.eval.trial_scene.add_store_trial`."""
     from mantra.viz import scenes
@@ -147,14 +147,14 @@ def show_file(scene: Scene, path: str | Path, kind: str | None = None, *,
         gm = GraspModel.load(p)
         hand = hand_for(gm.hand, f"grasp model {p.name}")
         scenes.add_grasp_model(scene, gm, _model_demonstration(gm, hand), hand,
-                               prefix=_free_prefix(scene))
+                               prefix=_free_prefix(scene), collision=collision)
     elif kind == "demonstration":
         from mantra.grasp import learn
 
         demo_model = learn(p)
         hand = hand_for(demo_model.hand, f"demonstration {p.name}")
         scenes.add_grasp_model(scene, demo_model, _model_demonstration(demo_model, hand),
-                               hand, prefix=_free_prefix(scene))
+                               hand, prefix=_free_prefix(scene), collision=collision)
     elif kind == "grasps":
         from mantra.grasp import load_grasps
 
@@ -166,7 +166,8 @@ def show_file(scene: Scene, path: str | Path, kind: str | None = None, *,
         if isinstance(cloud, str) and Path(cloud).is_file() and "object" not in scene.layers:
             scenes.add_object(scene, load_object_model(cloud), "object",
                               label=f"object {Path(cloud).name}")
-        scenes.add_grasps(scene, grasps, hand, top_k=top_k, name=free_name(scene, "grasps"))
+        scenes.add_grasps(scene, grasps, hand, top_k=top_k, name=free_name(scene, "grasps"),
+                          collision=collision)
     else:
         raise ValidationError(f"kind {kind!r} is drawn by mantra.eval.trial_scene, not here")
     return kind

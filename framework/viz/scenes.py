@@ -69,7 +69,8 @@ def contact_log_likelihood(grasp_model: Any, object_model: Any) -> dict[str, np.
 
 
 def add_grasp_model(scene: Scene, grasp_model: Any, demonstration: Any = None,
-                    hand: Any = None, *, max_points: int = MAX_POINTS, prefix: str = "") -> None:
+                    hand: Any = None, *, max_points: int = MAX_POINTS, prefix: str = "",
+                    collision: bool = False) -> None:
     """A learnt grasp model in 3-D (the thesis' Fig. 5.2 view): the demonstration cloud,
     the demonstrated hand at each waypoint and, per contact link, the cloud coloured by
     ``log M_i(r)`` (layer ``contact_likelihood``, one group per link, the first shown).
@@ -83,6 +84,8 @@ def add_grasp_model(scene: Scene, grasp_model: Any, demonstration: Any = None,
         Default: the registered hand the model was learnt for.
     prefix : str
         Put before the layer names (to show several models side by side).
+    collision : bool
+        Draw the hand's collision geometry instead of its visual geometry.
     """
     from mantra import registry
     from mantra.grasp import as_object_model
@@ -104,7 +107,8 @@ def add_grasp_model(scene: Scene, grasp_model: Any, demonstration: Any = None,
                                    strict=True)):
         last = i == n - 1
         demo.hand(f"waypoint_{i:02d}", hand, W, q, color=(90, 150, 230) if last else
-                  (150, 170, 200), opacity=None if last else 0.25 + 0.4 * i / max(n - 1, 1))
+                  (150, 170, 200), opacity=None if last else 0.25 + 0.4 * i / max(n - 1, 1),
+                  collision=collision)
     if n > 1:
         demo.polyline("wrist_path", np.asarray(demonstration.wrist_poses)[:, :3])
     add_contact_likelihood(scene, grasp_model, om, max_points=max_points,

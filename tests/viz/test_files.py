@@ -89,7 +89,7 @@ def wsg_model_file(tmp_path_factory):
 def test_cli_view_exports_a_page_and_rejects_bad_input(tmp_path, wsg_model_file):
     g = save_grasps(tmp_path / "g.json", [_grasp(), _grasp(value=0.5)], {"cloud": str(CLOUD)})
     page = tmp_path / "scene.html"
-    r = run_cli("view", str(g), str(wsg_model_file), "--export", str(page))
+    r = run_cli("view", str(g), str(wsg_model_file), "--export", str(page), "--collision")
     assert r.returncode == 0, r.stderr
     assert "g.json: grasps" in r.stdout and "grasp_model" in r.stdout
     assert page.is_file() and page.stat().st_size < 10e6
