@@ -66,8 +66,8 @@ def register(app: typer.Typer) -> None:
                 p = scene.export_html(export, step_s=playback or None)
                 typer.echo(f"page: {p} ({p.stat().st_size / 1e6:.1f} MB; opens offline)")
                 return
-            typer.echo(f"viewer: {scene.url}  (Ctrl-C to stop)")
-            try:
+            try:  # (the URL inside: a Ctrl-C right after it is still a clean stop)
+                typer.echo(f"viewer: {scene.url}  (Ctrl-C to stop)")
                 while True:
                     time.sleep(1.0)
             except KeyboardInterrupt:
