@@ -234,3 +234,20 @@ def test_live_viewer_gui_toggles_layers_and_walks_the_ranking(browser, tmp_path)
         browser.screenshot(ARTIFACTS / "viewer_live_gui.png")
     finally:
         scene.close()
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_the_demo_page_shows_the_executed_grasp_on_the_sensed_object(browser, tmp_path):
+    """The page ``mantra demo`` writes (same writer, fewer candidates)."""
+    from mantra.eval.grasp_trial import run_grasp_trial
+
+    res = run_grasp_trial("cylinder_030_090", seed=0, page=tmp_path / "demo.html",
+                          n_candidates=50, n_iterations=10, hold_s=0.5)
+    page = tmp_path / "demo.html"
+    assert res.page == str(page) and page.stat().st_size < 10e6
+    frac, std, names = _open_scene(browser, page, ARTIFACTS / "viewer_demo_page.png")
+    assert frac > 0.01 and std > 10.0
+    assert {"/object/k1/points", "/trial/grasp", "/trial/outcome", "/grasps/rank_00",
+            "/contact_likelihood/left_finger/points"} <= names, sorted(names)
+    assert {"/trial/grasp/left_finger", "/trial/grasp/right_finger"} <= names
