@@ -1,7 +1,7 @@
 """Conformance checks for ``view_utility`` components (registered for kind ``view_utility``).
 
 Each check builds a small synthetic scene (:func:`synthetic_scene`): a 6 cm box on a
-table seen by one depth camera from the front, integrated into an occupancy map at
+table seen by two depth-camera views of its front half, integrated into an occupancy map at
 5 mm, the 34-view set around it, and a context with a region, planned contacts and a
 swept trajectory, so every utility finds what it requires.
 """
@@ -56,20 +56,27 @@ def _scene(voxel_size: float) -> tuple[Any, ...]:
                             near=0.05, far=1.5)
     center = np.array([0.0, 0.0, 0.03])
     front = look_at([0.45, 0.0, 0.25], center)
-    m = OccupancyMap(voxel_size).insert_cloud(box_scan(front, intr, stride=1), front[:3],
-                                              max_range=1.5)
+    m = OccupancyMap(voxel_size)
+    scans = []
+    for az in (-0.4, 0.4):  # two views of the front half, 23 degrees either side
+        pose = look_at([0.45 * np.cos(az), 0.45 * np.sin(az), 0.25], center)
+        scans.append(box_scan(pose, intr, stride=1))
+        m.insert_cloud(scans[-1], pose[:3], max_range=1.5)
+    scan = np.concatenate(scans)
     views = ViewSet.thesis(center, intrinsics=intr)
-    region = np.array([[-0.04, -0.04, 0.0], [0.04, 0.04, 0.065]])
+    obj = scan[scan[:, 2] > 0.002]  # Lambda_object: the bounding box of the object cloud
+    region = np.stack([obj.min(axis=0), obj.max(axis=0)])
     grasp = GraspContacts(points=np.array([[0.03, 0.0, 0.03], [-0.03, 0.0, 0.03]]),
                           normals=np.array([[1.0, 0, 0], [-1.0, 0, 0]]),
                           weights=np.array([0.5, 0.5]),
                           link_normals=np.array([[-1.0, 0, 0], [1.0, 0, 0]]))
-    traj = np.linspace([0.036, 0.0, 0.2], [0.036, 0.0, 0.01], 40)
+    traj = np.linspace([0.025, 0.0, 0.2], [0.025, 0.0, 0.01], 40)
     return m, views, region, grasp, traj, front
 
 
 def synthetic_scene(voxel_size: float = 0.005) -> tuple[ViewContext, np.ndarray]:
-    """``(context, views (34, 7))`` of the synthetic half-observed box scene."""
+    """``(context, views (34, 7))`` of the synthetic half-observed box scene; its region is the
+    bounding box of the object points, as in section 6.1.3."""
     m, views, region, grasp, traj, front = _scene(voxel_size)
     ctx = ViewContext(occupancy=m, intrinsics=views.intrinsics, region=region, grasp=grasp,
                       trajectory=traj, views_taken=front[None])

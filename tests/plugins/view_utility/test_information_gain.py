@@ -52,8 +52,10 @@ def test_single_ray_gain_is_the_entropy_formula():
 
 
 def test_unknown_side_of_a_half_observed_box_scores_highest():
+    # the box was seen twice from its front half: its front surface and the free space
+    # in front are known, its back is unknown
     ctx, views = synthetic_scene()
-    s = InformationGain().score(views, ctx)
+    s = InformationGain(stride=2).score(views, ctx)
     front = ctx.views_taken[0, :3]
     facing = (views[:, :2] / np.linalg.norm(views[:, :2], axis=1, keepdims=True)) @ (
         front[:2] / np.linalg.norm(front[:2]))
