@@ -115,7 +115,10 @@ class OccupancyMap:
     def __init__(self, voxel_size: float = DEFAULT_VOXEL_SIZE, *, prob_hit: float = 0.7,
                  prob_miss: float = 0.4, clamp_min: float = 0.1192, clamp_max: float = 0.971,
                  occupancy_threshold: float = 0.5) -> None:
-        vs = float(voxel_size) if np.isscalar(voxel_size) else float("nan")
+        try:
+            vs = float(voxel_size)
+        except (TypeError, ValueError):
+            vs = float("nan")
         if not (math.isfinite(vs) and vs > 0):
             raise ValidationError(
                 f"the occupancy map's voxel_size must be a finite number > 0 (m); got "
