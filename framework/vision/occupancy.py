@@ -372,10 +372,13 @@ class OccupancyMap:
             D, the number of visible voxels.
         """
         self._require_data("compute the information gain of views")
-        O = as_points(origins, "the view origins")
+        orig = as_points(origins, "the view origins")
         D = np.asarray(directions, dtype=float)
-        if D.ndim != 3 or D.shape[0] != len(O) or D.shape[2] != 3:
-            raise ValidationError(f"directions must have shape (V={len(O)}, R, 3); got {D.shape}")
+        if D.ndim != 3 or D.shape[0] != len(orig) or D.shape[2] != 3:
+            raise ValidationError(f"directions must have shape (V={len(orig)}, R, 3); got "
+                                  f"{D.shape}")
+        if not np.isfinite(D).all():
+            raise ValidationError("ray directions contain NaN or inf")
         B = np.asarray(region, dtype=float)
         if B.shape != (2, 3) or not np.isfinite(B).all() or np.any(B[1] <= B[0]):
             raise ValidationError(f"region must be [min, max] corners (2, 3) with min < max; "
@@ -394,7 +397,7 @@ class OccupancyMap:
             keys = np.unique(k.pack_voxels(ijk))
         return k.information_gain_views(
             self._tab_keys, self._tab_vals, self._logodds, self.voxel_size,
-            np.ascontiguousarray(O), np.ascontiguousarray(D), B[0].copy(), B[1].copy(),
+            np.ascontiguousarray(orig), np.ascontiguousarray(D), B[0].copy(), B[1].copy(),
             float(max_range), keys, self.l_hit, self.l_miss, self.l_min, self.l_max, self.l_occ)
 
     # -- files ---------------------------------------------------------------------

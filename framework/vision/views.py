@@ -51,11 +51,12 @@ def _inside_meshes(points: np.ndarray, meshes: Sequence[tuple[np.ndarray, np.nda
                    ) -> np.ndarray:
     import open3d as o3d
 
+    tensor: Any = o3d.core.Tensor
     scene = o3d.t.geometry.RaycastingScene()
     for V, F in meshes:
-        scene.add_triangles(o3d.core.Tensor(np.asarray(V, dtype=np.float32)),
-                            o3d.core.Tensor(np.asarray(F, dtype=np.uint32)))
-    occ = scene.compute_occupancy(o3d.core.Tensor(points.astype(np.float32)), nsamples=5)
+        scene.add_triangles(tensor(np.asarray(V, dtype=np.float32)),
+                            tensor(np.asarray(F, dtype=np.uint32)))
+    occ = scene.compute_occupancy(tensor(points.astype(np.float32)), nsamples=5)
     return occ.numpy() > 0.5
 
 
@@ -93,7 +94,7 @@ class ViewSet:
                   for i in range(len(radii))]
         eyes = [hemisphere_positions(m, r, center, min_elevation, max_elevation,
                                      phase=0.5 * GOLDEN_ANGLE * i)
-                for i, (m, r) in enumerate(zip(counts, radii))]
+                for i, (m, r) in enumerate(zip(counts, radii, strict=True))]
         E = np.concatenate(eyes)
         return cls(np.stack([look_at(e, center) for e in E]), intrinsics, center)
 
