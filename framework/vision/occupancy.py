@@ -400,6 +400,42 @@ class OccupancyMap:
             np.ascontiguousarray(orig), np.ascontiguousarray(D), B[0].copy(), B[1].copy(),
             float(max_range), keys, self.l_hit, self.l_miss, self.l_min, self.l_max, self.l_occ)
 
+    def collision_probability(self, points: Any) -> tuple[float, float]:
+        """Probability that the hand collides along a trajectory (eq. 6.15-6.16).
+
+        Parameters
+        ----------
+        points : array-like of shape (K, 3)
+            Points the hand sweeps (e.g. its link surface samples at every step of the
+            reach); the voxels containing them are Lambda_c, each counted once.
+
+        Returns
+        -------
+        p_collision : float
+            ``1 - prod (1 - p_s)`` over Lambda_c; unknown voxels count with the prior 0.5.
+        kappa : float
+            ``sum ln(1 - p_s)`` (eq. 6.16), so ``p_collision = 1 - exp(kappa)``.
+
+        Raises
+        ------
+        ValidationError
+            If a point lies outside the observed extent of the map (the trajectory
+            leaves the map).
+        """
+        P = as_points(points, "the trajectory points")
+        B = self.bounds()
+        out = np.any((P < B[0]) | (P > B[1]), axis=1)
+        if out.any():
+            raise ValidationError(
+                f"the trajectory leaves the occupancy map: {int(out.sum())} of {len(P)} points "
+                f"(first {np.round(P[np.argmax(out)], 4).tolist()}) are outside the observed "
+                f"extent {np.round(B, 4).tolist()}; observe the reach path first or shorten it"
+            )
+        ijk = np.unique(self.voxel_key(P), axis=0)
+        p = self.probability((ijk + 0.5) * self.voxel_size)
+        kappa = float(np.sum(np.log1p(-p)))
+        return float(-np.expm1(kappa)), kappa
+
     # -- files ---------------------------------------------------------------------
 
     def _meta(self) -> dict[str, Any]:

@@ -60,6 +60,16 @@ def _inside_meshes(points: np.ndarray, meshes: Sequence[tuple[np.ndarray, np.nda
     return occ.numpy() > 0.5
 
 
+def view_rays(views: Any, intrinsics: CameraIntrinsics, stride: int = 1) -> np.ndarray:
+    """World-frame unit ray directions ``(V, R, 3)`` of the cameras at ``views``
+    ``(V, 7)`` through every ``stride``-th pixel of ``intrinsics``."""
+    from scipy.spatial.transform import Rotation
+
+    X = validate_views(views)
+    return np.einsum("vij,rj->vri", Rotation.from_quat(X[:, 3:]).as_matrix(),
+                     intrinsics.ray_directions(stride))
+
+
 class ViewSet:
     """The candidate camera poses Xi, pointing at a workspace centre.
 

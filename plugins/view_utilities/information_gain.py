@@ -8,24 +8,22 @@ occlude what lies behind them (the modified frustum culling of Fig. 6.5). Each v
 voxel s_d contributes the expected entropy reduction of an imaginary measurement
 (eq. 6.12) ``I = H(s_d) - sum_o' p(o') H(s_d | o')``, with ``p(occupied) = p(free) = 1/2``
 (eq. 6.11) and the map's own inverse sensor model and clamping (eq. 6.8-6.10); the
-utility is the mean over the D visible voxels (eq. 6.13). With ``voxels="trajectory"``
-only the visible voxels containing a point of ``context.trajectory`` (the voxels the
-hand sweeps, Lambda_c) count: the selection rule of safety exploration (eq. 6.17).
+utility is the mean over the D visible voxels (eq. 6.13). The ``safety`` utility
+applies the same rule to the voxels the hand sweeps (eq. 6.17).
 
 All candidate views are scored in one numba call.
 """
 
 from __future__ import annotations
 
-from typing import ClassVar, Literal
+from typing import ClassVar
 
 import numpy as np
 from pydantic import Field
-from scipy.spatial.transform import Rotation
 
 from mantra import Params, hookimpl
-from mantra.errors import ValidationError
 from mantra.interfaces.view_utility import BaseViewUtility, ViewContext
+from mantra.vision.views import view_rays
 
 
 class InformationGain(BaseViewUtility):
@@ -39,9 +37,6 @@ class InformationGain(BaseViewUtility):
         Grow the region of interest by this much (m) on every side.
     max_range : float, optional
         Ray length (m); default the camera's ``far``.
-    voxels : {"region", "trajectory"}, default "region"
-        Which visible voxels count: all of Lambda_object (eq. 6.13-6.14) or only those
-        the hand sweeps along ``context.trajectory`` (eq. 6.17).
     """
 
     name: ClassVar[str] = "information_gain"
@@ -51,7 +46,6 @@ class InformationGain(BaseViewUtility):
         stride: int = Field(8, ge=1, le=1024)
         margin: float = Field(0.0, ge=0)
         max_range: float | None = Field(None, gt=0)
-        voxels: Literal["region", "trajectory"] = "region"
 
     def region(self, context: ViewContext) -> np.ndarray:
         """The box ``(2, 3)`` of voxels taking part: ``context.region`` or the map's
@@ -62,17 +56,11 @@ class InformationGain(BaseViewUtility):
 
     def visible(self, views: np.ndarray, context: ViewContext) -> tuple[np.ndarray, np.ndarray]:
         """``(gain_sum (V,), n_visible (V,))`` of the views ``(V, 7)``."""
-        if self.params.voxels == "trajectory" and context.trajectory is None:
-            raise ValidationError("information_gain with voxels='trajectory' needs "
-                                  "context.trajectory (points the hand sweeps); it is None")
         intr = context.intrinsics
-        d_cam = intr.ray_directions(self.params.stride)
-        R = Rotation.from_quat(views[:, 3:]).as_matrix()
-        dirs = np.einsum("vij,rj->vri", R, d_cam)
         far = intr.far if self.params.max_range is None else self.params.max_range
         return context.occupancy.visible_information(
-            views[:, :3], dirs, self.region(context), max_range=far,
-            interest=context.trajectory if self.params.voxels == "trajectory" else None)
+            views[:, :3], view_rays(views, intr, self.params.stride), self.region(context),
+            max_range=far)
 
     def _score(self, views: np.ndarray, context: ViewContext) -> np.ndarray:
         gain, count = self.visible(views, context)

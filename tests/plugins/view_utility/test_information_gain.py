@@ -9,7 +9,6 @@ import pytest
 pytest.importorskip("numba")
 
 import mantra  # noqa: E402
-from mantra.errors import ValidationError  # noqa: E402
 from mantra.interfaces.view_utility import ViewContext  # noqa: E402
 from mantra.testing import parametrize_with_checks  # noqa: E402
 from mantra.testing.view_utility_checks import synthetic_scene  # noqa: E402
@@ -72,17 +71,6 @@ def test_region_outside_the_map_is_all_unknown():
     # every visible voxel is unknown: the mean gain is I(p = 0.5) wherever the box is seen
     m = ctx.occupancy
     assert np.all((s == 0.0) | np.isclose(s, _I(0.0, m)))
-
-
-def test_trajectory_restricts_the_counted_voxels():
-    ctx, views = synthetic_scene()
-    gain_tr, n_tr = InformationGain(voxels="trajectory").visible(views, ctx)
-    gain_box, n_box = InformationGain().visible(views, ctx)
-    assert np.all(n_tr <= n_box) and 0 < n_tr.sum() < n_box.sum()
-    from dataclasses import replace
-
-    with pytest.raises(ValidationError, match="trajectory"):
-        InformationGain(voxels="trajectory").score(views, replace(ctx, trajectory=None))
 
 
 def test_look_at_view_centre_matches_region():
