@@ -8,7 +8,9 @@ points). Both maps get the same points, origin and ``max_range`` (1 m) at 2.5 mm
 Metrics:
 
 - ``insert_s``, ``octomap_insert_s``, ``insert_speedup``: integrating the scan into an
-  empty map (best of k for both; numba compiled before timing);
+  empty map (wall time, best of k for both; numba compiled before timing), and
+  ``insert_cpu_speedup`` the same ratio in process CPU time (best of the same runs),
+  which a machine shared with other jobs disturbs less;
 - ``label_agreement``: fraction of voxels of the workspace box (30 x 30 x 25 cm around
   the object) with the same free / occupied / unknown label in both maps, and
   ``label_agreement_known`` over the voxels known to either map (the stricter figure);
@@ -26,6 +28,7 @@ Metrics:
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import numpy as np
@@ -124,6 +127,17 @@ def _octomap_scores(tree: Any, origins: np.ndarray, dirs: np.ndarray, box: np.nd
     return out
 
 
+def _best(fn: Any, repeat: int) -> tuple[float, float]:
+    """Best-of-``repeat`` wall and CPU time of ``fn()`` (seconds)."""
+    wall, cpu = float("inf"), float("inf")
+    for _ in range(repeat):
+        w, c = time.perf_counter(), time.process_time()
+        fn()
+        wall = min(wall, time.perf_counter() - w)
+        cpu = min(cpu, time.process_time() - c)
+    return wall, cpu
+
+
 def run(quick: bool = False) -> dict[str, float]:
     import octomap
     from scipy.spatial.transform import Rotation
@@ -149,9 +163,10 @@ def run(quick: bool = False) -> dict[str, float]:
         t.insertPointCloud(P, o, maxrange=MAX_RANGE)
         return t
 
-    out["insert_s"] = best_time(ours, repeat=repeat)
-    out["octomap_insert_s"] = best_time(peer, repeat=repeat)
+    out["insert_s"], cpu_ours = _best(ours, repeat)
+    out["octomap_insert_s"], cpu_peer = _best(peer, repeat)
     out["insert_speedup"] = out["octomap_insert_s"] / out["insert_s"]
+    out["insert_cpu_speedup"] = cpu_peer / cpu_ours
     m, tree = ours(), peer()
     out["map_bytes"] = float(m.nbytes)
     out["octomap_map_bytes"] = float(tree.memoryUsage())

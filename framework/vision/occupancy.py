@@ -291,8 +291,10 @@ class OccupancyMap:
         self._require_data("query log-odds")
         P = as_points(points, "the query points")
         self._check_range(P, "the query points")
-        return _kernels().query_logodds(self._tab_keys, self._tab_vals, self._logodds,
-                                        np.ascontiguousarray(P), self.voxel_size).astype(float)
+        # coordinates rounded to float32 as at insertion (and in OctoMap's point3d)
+        P = np.ascontiguousarray(P.astype(np.float32).astype(np.float64))
+        return _kernels().query_logodds(self._tab_keys, self._tab_vals, self._logodds, P,
+                                        self.voxel_size).astype(float)
 
     def probability(self, points: Any, unknown: float = 0.5) -> np.ndarray:
         """Occupancy probability ``(N,)`` (eq. 6.10); ``unknown`` where never observed."""
