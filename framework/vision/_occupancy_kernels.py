@@ -141,8 +141,8 @@ def insert_scan(tab_keys, tab_vals, blk_keys, logodds, scratch, n_blocks, points
     ``points`` ``(N, 3)`` float32 and ``origin`` ``(3,)`` float32. Every voxel a ray passes
     (origin voxel included, end voxel excluded) is free, the end voxel of a ray shorter
     than ``max_range`` (< 0: no limit) occupied; a longer ray is free up to
-    ``max_range`` and has no hit. ``scratch`` (uint8 per voxel, zero at the start of a
-    scan) makes every voxel update once per scan, occupied first (OctoMap's key sets:
+    ``max_range`` and has no hit. ``scratch`` (one bit per voxel, 64 bytes per block,
+    zero at the start of a scan) makes every voxel update once per scan, occupied first (OctoMap's key sets:
     occupied wins over free).
 
     Returns ``(done, pass, ray, n_blocks)``: when the block arrays fill up the kernel
@@ -172,8 +172,8 @@ def insert_scan(tab_keys, tab_vals, blk_keys, logodds, scratch, n_blocks, points
             if s < 0:
                 return False, 0, p, n_blocks
             li = _local(i, j, k)
-            if scratch[s, li] == 0:
-                scratch[s, li] = 2
+            if (scratch[s, li >> 3] >> (li & 7)) & 1 == 0:
+                scratch[s, li >> 3] |= np.uint8(1 << (li & 7))
                 _update(logodds, s, li, lh, lo, hi)
         start_ray = 0
     # pass 2: free space along the rays (OctoMap's computeRayKeys, scalar DDA)
@@ -226,8 +226,8 @@ def insert_scan(tab_keys, tab_vals, blk_keys, logodds, scratch, n_blocks, points
         if s < 0:
             return False, 1, p, n_blocks
         li = _local(ci, cj, ck)
-        if scratch[s, li] == 0:  # the origin voxel is free
-            scratch[s, li] = 1
+        if (scratch[s, li >> 3] >> (li & 7)) & 1 == 0:  # the origin voxel is free
+            scratch[s, li >> 3] |= np.uint8(1 << (li & 7))
             _update(logodds, s, li, lm, lo, hi)
         while True:
             if ti < tj:
@@ -265,8 +265,8 @@ def insert_scan(tab_keys, tab_vals, blk_keys, logodds, scratch, n_blocks, points
                     cache_keys[c] = bkey
                     cache_slots[c] = s
             li = _local(ci, cj, ck)
-            if scratch[s, li] == 0:
-                scratch[s, li] = 1
+            if (scratch[s, li >> 3] >> (li & 7)) & 1 == 0:
+                scratch[s, li >> 3] |= np.uint8(1 << (li & 7))
                 _update(logodds, s, li, lm, lo, hi)
     return True, 2, n, n_blocks
 

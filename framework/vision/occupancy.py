@@ -218,7 +218,7 @@ class OccupancyMap:
         o32 = o.astype(np.float32)
         if len(self._blk_keys) == 0:
             self._grow(1024)
-        scratch = np.zeros(self._logodds.shape, np.uint8)
+        scratch = np.zeros((len(self._logodds), 64), np.uint8)
         stage, ray = 0, 0
         while True:
             done, stage, ray, self._n = k.insert_scan(
@@ -248,7 +248,7 @@ class OccupancyMap:
             while size < 2 * capacity:
                 size *= 2
             self._tab_keys, self._tab_vals = _kernels().build_table(keys, n, size)
-        out = np.zeros((capacity, 512), np.uint8)
+        out = np.zeros((capacity, 64), np.uint8)
         if scratch is not None:
             out[:n] = scratch[:n]
         return out
