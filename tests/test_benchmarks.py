@@ -20,7 +20,8 @@ REQUIRED = {
     "sim": ["pybullet_grasp_s", "sapien_grasp_s", "sapien_vs_pybullet_grasp",
             "restore_pybullet_s", "restore_sapien_s", "depth_raycast_640x480_s",
             "depth_tiny_640x480_s", "tiny_vs_raycast", "stitch_4_views_s"],
-    "occupancy": ["insert_s", "octomap_insert_s", "insert_speedup", "label_agreement",
+    "occupancy": ["insert_s", "octomap_insert_s", "insert_speedup", "insert_cpu_speedup",
+                  "label_agreement", "label_agreement_known", "ig_max_abs_diff",
                   "map_bytes", "octomap_map_bytes", "score_100_views_s",
                   "octomap_score_100_views_s", "ig_speedup"],
 }
