@@ -181,8 +181,8 @@ def insert_scan(tab_keys, tab_vals, blk_keys, logodds, scratch, n_blocks, points
     j0 = int(math.floor(inv * np.float64(oy)))
     k0 = int(math.floor(inv * np.float64(oz)))
     big = 1.0e308
-    cache_keys = np.full(64, -1, np.int64)
-    cache_slots = np.zeros(64, np.int64)
+    cache_keys = np.full(4096, -1, np.int64)
+    cache_slots = np.zeros(4096, np.int64)
     for p in range(start_ray, n):
         dx = points[p, 0] - ox
         dy = points[p, 1] - oy
@@ -252,9 +252,9 @@ def insert_scan(tab_keys, tab_vals, blk_keys, logodds, scratch, n_blocks, points
             nkey = pack_block(bi, bj, bk)
             if nkey != bkey:
                 bkey = nkey
-                # neighbouring rays cross the same blocks: a 64-entry direct-mapped cache
-                # in front of the hash table
-                c = ((bi & 3) << 4) | ((bj & 3) << 2) | (bk & 3)
+                # neighbouring rays cross the same blocks: a direct-mapped cache of
+                # 16^3 blocks in front of the hash table
+                c = ((bi & 15) << 8) | ((bj & 15) << 4) | (bk & 15)
                 if cache_keys[c] == bkey:
                     s = cache_slots[c]
                 else:

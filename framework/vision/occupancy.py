@@ -216,8 +216,11 @@ class OccupancyMap:
         k = _kernels()
         P32 = np.ascontiguousarray(P, dtype=np.float32)
         o32 = o.astype(np.float32)
-        if len(self._blk_keys) == 0:
-            self._grow(1024)
+        # room for about one new block per 16 rays (a 640x480 scan at 0.5-1 m creates
+        # ~1 per 20); the kernel asks for more when needed, the spare is given back below
+        need = self._n + max(1024, len(P32) // 16)
+        if len(self._blk_keys) < need:
+            self._grow(need)
         scratch = np.zeros((len(self._logodds), 64), np.uint8)
         stage, ray = 0, 0
         while True:
