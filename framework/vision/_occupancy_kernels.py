@@ -3,8 +3,9 @@
 Storage: voxels live in dense 8^3 blocks (``logodds[slot, 512]`` float32, NaN = never
 observed); a block's integer coordinates are packed into one int64 key and found through
 an open-addressing hash table (``tab_keys`` int64, -1 = empty; ``tab_vals`` int32 slot),
-linear probing, kept at most half full. Kernels that may create blocks grow the arrays
-themselves and return them.
+linear probing, kept at most half full, with a direct-mapped cache of recent blocks in
+front of it during insertion. The insertion kernel never reallocates: when the block
+arrays are full it returns where it stopped, the caller grows them and resumes.
 
 The ray traversal is OctoMap's ``computeRayKeys`` (Amanatides-Woo 3-D DDA) step by step,
 including its float32 arithmetic on directions and its stopping rule, so both maps
