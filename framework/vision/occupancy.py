@@ -231,7 +231,7 @@ class OccupancyMap:
             if done:
                 break
             scratch = self._grow(2 * len(self._blk_keys), scratch)
-        if len(self._blk_keys) > 1.25 * self._n + 64:  # give back the spare capacity
+        if len(self._blk_keys) > 1.05 * self._n + 16:  # give back the spare capacity
             self._blk_keys = self._blk_keys[: self._n].copy()
             self._logodds = self._logodds[: self._n].copy()
         self.n_scans += 1
