@@ -30,7 +30,7 @@ def test_discovered_and_listed(installed):
     rows = json.loads(r.stdout)["components"]
     (row,) = [x for x in rows if x["name"] == "min_height"]
     assert row["kind"] == "expert"
-    assert row["distribution"] == "mantra-example-plugin" and row["version"] == "0.1.0"
+    assert row["distribution"] == "mantra-example-plugin" and row["version"] == "0.2.0"
     # and it is absent without the package
     r = run_cli("plugins", "--json")
     assert "min_height" not in r.stdout

@@ -19,6 +19,33 @@ import typer
 from rich.console import Console
 
 DEFAULT_OBJECT = "cylinder_030_090"
+DEFAULT_DEMO = "wsg50_box"
+
+
+def _hand_and_demo(hand: str | None, demo: str) -> tuple[str, str]:
+    """The hand and demonstration of ``mantra demo``: each defaults from the other."""
+    from mantra.errors import ValidationError
+    from mantra.eval.grasp_trial import demo_path
+    from mantra.grasp import bundled_demo, bundled_demos
+    from mantra.grasp.demonstration import read_demonstration_hand
+
+    if not demo:
+        if hand is None or hand == "wsg50":
+            demo = DEFAULT_DEMO
+        else:
+            mine = [n for n in bundled_demos()
+                    if read_demonstration_hand(bundled_demo(n)) == hand]
+            if not mine:
+                raise ValidationError(
+                    f"no demonstration for hand {hand!r} in 'mantra grasp demos'; record one "
+                    f"with 'mantra grasp record --hand {hand} --object OBJECT -o demo.yaml' "
+                    f"and pass --demo demo.yaml")
+            demo = mine[0]
+    demo_hand = read_demonstration_hand(demo_path(demo))
+    if hand is not None and hand != demo_hand:
+        raise ValidationError(f"demonstration {demo!r} is of hand {demo_hand!r}, not {hand!r}; "
+                              f"give a demonstration of {hand!r} (see 'mantra grasp demos')")
+    return demo_hand, demo
 
 
 def register(app: typer.Typer) -> None:
@@ -31,18 +58,26 @@ def register(app: typer.Typer) -> None:
         seed: int = typer.Option(0, help="random seed (noise and synthesis)"),
         out: str = typer.Option("runs/demo", help="folder for the picture"),
         no_noise: bool = typer.Option(False, "--no-noise", help="noise-free depth cameras"),
+        hand: str | None = typer.Option(
+            None, help="hand plugin (default: the demonstration's hand)"),
+        demo_name: str = typer.Option(
+            "", "--demo", help="demonstration: a name from 'mantra grasp demos' (plugins' "
+                               "included) or a YAML file (default: wsg50_box, or the first "
+                               "demonstration of --hand)"),
     ) -> None:
         """Learn a grasp, sense a novel object, synthesise and execute in simulation."""
         from mantra.eval.grasp_trial import run_grasp_trial
 
+        hand, demo_ref = _hand_and_demo(hand, demo_name)
         console = Console(stderr=as_json)
         t0 = time.perf_counter()
         Path(out).mkdir(parents=True, exist_ok=True)
         picture = Path(out) / f"demo_{object_id}_{density}.png"
-        with console.status(f"learning from the WSG 50 box demonstration, grasping "
+        with console.status(f"learning {hand!r} from demonstration {demo_ref!r}, grasping "
                             f"{object_id!r} ..."):
             res = run_grasp_trial(object_id, density=density, noise=not no_noise,
-                                  optimise=True, seed=seed, picture=picture)
+                                  optimise=True, seed=seed, picture=picture, hand=hand,
+                                  demonstration=demo_ref)
         total = time.perf_counter() - t0
         syn = sum(res.timings.get(f"time_{k}", 0.0) for k in
                   ("query_density_s", "sampling_ranking_s", "optimisation_s"))

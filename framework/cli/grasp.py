@@ -39,24 +39,59 @@ def _demo(ref: str, base: Path | None = None) -> str:
     return demo_path(ref)
 
 
+def with_table_plane(experts: list[Any], table_height: float | None,
+                     override: bool = False) -> list[Any]:
+    """Expert specs ``[{"name", "params"}]`` (default: those of eq. 5.19) whose collision
+    expert keeps the hand above the table plane ``z = table_height``.
+
+    A config's own ``table_height`` is kept unless ``override`` (the user gave
+    ``--table-height``); ``table_height=None`` leaves the specs as they are.
+    """
+    from mantra.grasp.synthesis import DEFAULT_EXPERTS
+
+    specs: list[dict[str, Any]] = []
+    for e in experts or list(DEFAULT_EXPERTS):
+        if isinstance(e, str):
+            specs.append({"name": e, "params": {}})
+        elif isinstance(e, dict):
+            specs.append({"name": e["name"], "params": dict(e.get("params") or {})})
+        else:
+            specs.append({"name": e.name, "params": dict(e.params or {})})
+    if table_height is not None:
+        for sp in specs:
+            if sp["name"] == "collision" and (override or sp["params"].get("table_height")
+                                              is None):
+                sp["params"]["table_height"] = float(table_height)
+    return specs
+
+
 def register(app: typer.Typer) -> None:
     grasp = typer.Typer(help="Learn grasps from demonstrations and synthesise new ones.",
                         no_args_is_help=True)
     app.add_typer(grasp, name="grasp")
+    from mantra.cli import record
+
+    record.register(grasp)
 
     @grasp.command("demos")
     def demos() -> None:
-        """List the bundled demonstrations."""
+        """List the demonstrations shipped with mantra and with installed plugins."""
         from mantra.grasp import bundled_demo, bundled_demos
-        from mantra.grasp.demonstration import read_demonstration_hand
+        from mantra.grasp.demonstration import plugin_demos, read_demonstration_hand
 
+        shipped = plugin_demos()
         for name in sorted(bundled_demos()):
-            typer.echo(f"{name:<20} hand {read_demonstration_hand(bundled_demo(name))}")
+            origin = f"  (plugin: {shipped[name]})" if name in shipped else ""
+            typer.echo(f"{name:<24} hand {read_demonstration_hand(bundled_demo(name))}{origin}")
 
     @grasp.command("learn")
     def learn(
-        demo: str = typer.Argument(..., help="demonstration YAML/JSON, or a bundled name"),
-        out: str = typer.Option("model.npz", "-o", "--out", help="model file to write"),
+        demo: str | None = typer.Argument(
+            None, help="demonstration YAML/JSON, or a bundled/plugin name (default: the "
+                       "config's 'demonstrations')"),
+        out: str = typer.Option("model.npz", "-o", "--out",
+                                help="model file to write (several demonstrations: "
+                                     "OUT_STEM_<demo>.npz each)"),
         density: str | None = typer.Option(None, help="gmm or kde (default: config, gmm)"),
         config: str | None = typer.Option(None, help="grasp pipeline YAML"),
     ) -> None:
@@ -64,15 +99,28 @@ def register(app: typer.Typer) -> None:
         from mantra.grasp import learn as learn_model
 
         cfg = _config(config)
+        base = Path(config).parent if config else None
+        if demo is not None:
+            demos = [demo]
+        elif cfg is not None and cfg.demonstrations:
+            demos = list(cfg.demonstrations)
+        else:
+            raise ValidationError(
+                "no demonstration: give one (a YAML file or a name from 'mantra grasp demos')"
+                + (f", or list them under 'demonstrations:' in {config}" if config else
+                   ", or --config with a 'demonstrations:' list"))
         name = density or (cfg.density.name if cfg else "gmm")
         params = cfg.density.params if cfg and cfg.density.name == name else None
-        t0 = time.perf_counter()
-        model = learn_model(_demo(demo, Path(config).parent if config else None),
-                            density=name, density_params=params or None)
-        path = model.save(out)
-        links = ", ".join(f"{k} ({v.n_points} pts)" for k, v in model.contact_models.items())
-        typer.echo(f"learnt {name} contact models for {links} in "
-                   f"{time.perf_counter() - t0:.2f} s -> {path} ({path.stat().st_size} bytes)")
+        for ref in demos:
+            target = Path(out)
+            if len(demos) > 1:
+                target = target.with_name(f"{target.stem}_{Path(ref).stem}{target.suffix}")
+            t0 = time.perf_counter()
+            model = learn_model(_demo(ref, base), density=name, density_params=params or None)
+            path = model.save(target)
+            links = ", ".join(f"{k} ({v.n_points} pts)" for k, v in model.contact_models.items())
+            typer.echo(f"learnt {name} contact models for {links} in "
+                       f"{time.perf_counter() - t0:.2f} s -> {path} ({path.stat().st_size} bytes)")
 
     @grasp.command("synthesize")
     def synthesize(
@@ -87,6 +135,10 @@ def register(app: typer.Typer) -> None:
         picture: str | None = typer.Option(None, help="PNG of contact models and grasps"),
         seed: int | None = typer.Option(None, help="random seed (default: config, 0)"),
         no_noise: bool = typer.Option(False, "--no-noise", help="with --sense: no noise"),
+        table_height: float | None = typer.Option(
+            None, "--table-height",
+            help="height (m) of the table plane the collision expert keeps the hand above "
+                 "(default: 0.0 with --sense, the simulated table; none with --cloud)"),
     ) -> None:
         """Synthesise ranked grasps on a new object (Alg. 6-7, eq. 5.21)."""
         from mantra.grasp import GraspModel, as_object_model, save_grasps
@@ -115,7 +167,12 @@ def register(app: typer.Typer) -> None:
                 backend.close()
         om = as_object_model(P, normals=N)
         syn = cfg.synthesis_config() if cfg else None
-        experts = list(cfg.experts) if cfg else None
+        table = table_height if table_height is not None else (0.0 if sense else None)
+        experts = with_table_plane(list(cfg.experts) if cfg else [], table,
+                                   override=table_height is not None)
+        if table is None:
+            typer.echo("note: no table plane in the collision expert; if the object stands "
+                       "on a table, pass --table-height Z")
         hand = registry.create("hand", cfg.hand.name, cfg.hand.params) if cfg else None
         timings: dict[str, float] = {}
         t0 = time.perf_counter()

@@ -41,17 +41,55 @@ MIN_WAYPOINTS = 3
 DEMO_DIR = Path(__file__).resolve().parent / "demos"
 
 
+#: entry-point group of demonstrations shipped by plugin packages: ``NAME = "module:ATTR"``
+#: where ``module.ATTR`` is the path (str or Path) of the demonstration's YAML file
+DEMO_ENTRY_POINT_GROUP = "mantra.demonstrations"
+
+
+def plugin_demos() -> dict[str, Path]:
+    """Demonstrations shipped by installed plugin packages, ``{name: YAML path}``.
+
+    A package declares each under the ``mantra.demonstrations`` entry-point group::
+
+        [project.entry-points."mantra.demonstrations"]
+        panda_like_box = "mantra_example_plugin.demos:PANDA_LIKE_BOX"
+
+    with ``PANDA_LIKE_BOX = Path(__file__).parent / "demos" / "panda_like_box.yaml"``
+    (the YAML and its cloud declared as package data).
+    """
+    from importlib.metadata import entry_points
+
+    out: dict[str, Path] = {}
+    for ep in entry_points(group=DEMO_ENTRY_POINT_GROUP):
+        try:
+            value = ep.load()
+        except Exception as exc:  # a broken plugin must not hide the others
+            raise ModelFileError(f"demonstration entry point {ep.name!r} = {ep.value!r} "
+                                 f"cannot be loaded: {type(exc).__name__}: {exc}") from None
+        out[ep.name] = Path(str(value))
+    return out
+
+
 def bundled_demos() -> list[str]:
-    """Names of the bundled demonstrations (``wsg50_box``, ``kg3_cylinder``, ...)."""
-    return sorted(p.stem for p in DEMO_DIR.glob("*.yaml"))
+    """Names of the demonstrations shipped with mantra (``wsg50_box``, ``kg3_cylinder``,
+    ...) and by installed plugins (:func:`plugin_demos`)."""
+    return sorted({p.stem for p in DEMO_DIR.glob("*.yaml")} | set(plugin_demos()))
 
 
 def bundled_demo(name: str) -> Path:
-    """Path of a bundled demonstration file by name."""
+    """Path of a bundled or plugin-shipped demonstration file by name."""
     p = DEMO_DIR / f"{name}.yaml"
-    if not p.is_file():
-        raise ModelFileError(f"no bundled demonstration {name!r}; available: {bundled_demos()}")
-    return p
+    if p.is_file():
+        return p
+    shipped = plugin_demos()
+    if name in shipped:
+        if not shipped[name].is_file():
+            raise ModelFileError(
+                f"plugin demonstration {name!r} points at {shipped[name]}, which does not "
+                f"exist; the plugin package must declare its demonstration YAML and cloud as "
+                f"package data")
+        return shipped[name]
+    raise ModelFileError(f"no bundled demonstration {name!r}; available: {bundled_demos()}")
 
 
 @dataclass

@@ -76,6 +76,37 @@ class BaseHand(Component):
 
 # -- the URDF template ----------------------------------------------------------------
 
+
+def resolve_declared_path(cls: type, attr: str) -> Path:
+    """The path in class attribute ``attr`` of ``cls``, relative ones resolved against the
+    folder of the module that declared the attribute.
+
+    Raises
+    ------
+    KinematicsError
+        The attribute is empty, or it is relative and the declaring module has no file
+        (a class defined in ``__main__`` of ``python -c``, a notebook or a REPL).
+    """
+    owner = next((c for c in cls.__mro__ if attr in vars(c)), cls)
+    value = str(getattr(cls, attr, "") or "")
+    if not value:
+        raise KinematicsError(
+            f"hand class {cls.__qualname__!r} sets no {attr}; set it to the URDF's path, "
+            f"absolute or relative to the module that defines the class")
+    p = Path(value)
+    if p.is_absolute():
+        return p
+    mod = sys.modules.get(owner.__module__)
+    file = getattr(mod, "__file__", None) if mod is not None else None
+    if not file:
+        raise KinematicsError(
+            f"cannot resolve the relative {attr} {value!r} of hand class "
+            f"{owner.__qualname__!r}: it is defined in module {owner.__module__!r}, which has "
+            f"no file (a notebook, a REPL or 'python -c'); give an absolute path, e.g. "
+            f"{attr} = str(Path('{value}').resolve())")
+    return Path(file).resolve().parent / p
+
+
 _MODEL_CACHE: dict[tuple[str, tuple[tuple[str, str], ...]], Any] = {}
 
 
@@ -114,11 +145,14 @@ class URDFHand(BaseHand):
 
     @property
     def urdf_path(self) -> str:
-        p = Path(self.urdf_file)
-        if not p.is_absolute():
-            mod = sys.modules[type(self).__module__]
-            p = Path(mod.__file__ or ".").parent / p
-        return str(p)
+        """Absolute path of the URDF.
+
+        A relative ``urdf_file`` is resolved against the folder of the module of the class
+        that *declared* it (the first class in the MRO whose own ``__dict__`` sets
+        ``urdf_file``), so a subclass defined elsewhere (a notebook, ``python -c``, another
+        package) that only changes e.g. ``grasp_actuation`` keeps its parent's URDF.
+        """
+        return str(resolve_declared_path(type(self), "urdf_file"))
 
     @cached_property
     def model(self) -> Any:

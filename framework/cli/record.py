@@ -1,0 +1,106 @@
+"""``mantra grasp record``: build a demonstration for any installed hand.
+
+The object is a manifest object (sensed with the four simulated depth cameras, noise off)
+or a cloud file; the hand approaches from the top or the side, pre-shaped, and closes
+until contact (:mod:`mantra.grasp.recording`); with a manifest object the demonstration is
+replayed in simulation and written only if it lifts the object (``--no-check`` skips it).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+
+from mantra import registry
+from mantra.errors import ValidationError
+
+
+def register(grasp: typer.Typer) -> None:
+    @grasp.command("record")
+    def record(
+        hand_name: str = typer.Option(..., "--hand", help="hand plugin (see 'mantra plugins')"),
+        object_id: str | None = typer.Option(
+            None, "--object", help="manifest object to grasp (see 'mantra objects list')"),
+        cloud: str | None = typer.Option(
+            None, help="instead of --object: the object's cloud (.ply/.pcd/.npz, world frame, "
+                       "the object standing on z = 0); no simulation check"),
+        out: str = typer.Option("demo.yaml", "-o", "--out",
+                                help="demonstration YAML to write (its cloud: <stem>_cloud.npz)"),
+        approach: str = typer.Option("top", help="top (down along -z) or side (along +x)"),
+        yaw: float = typer.Option(0.0, help="rotation (deg) of the hand about the approach axis"),
+        depth: float = typer.Option(0.03, help="how far (m) the fingertips go past the "
+                                               "object's first surface"),
+        height: float | None = typer.Option(None, help="side approach: wrist height (m); "
+                                                       "default: the object's mid-height"),
+        preshape_margin: float | None = typer.Option(
+            None, help="pre-shape the fingers this much actuation short of contact"),
+        adaptive: bool = typer.Option(False, help="adaptive closing (links stop on contact)"),
+        no_check: bool = typer.Option(False, "--no-check",
+                                      help="do not check in simulation that it lifts"),
+        backend: str = typer.Option("pybullet", help="physics backend of the check"),
+        n_points: int = typer.Option(3000, help="keep at most this many cloud points "
+                                                "(random subset) in the demonstration"),
+    ) -> None:
+        """Record a demonstration: approach, pre-shape, close until contact, check the lift."""
+        from mantra.grasp.recording import demonstration_lifts, record_demonstration
+
+        if (cloud is None) == (object_id is None):
+            raise ValidationError("give exactly one of --object OBJECT_ID or --cloud FILE")
+        hand = registry.create("hand", hand_name, {})
+        spec = None
+        if object_id is not None:
+            from mantra.objects import get_object
+            from mantra.vision.sensing import sense_object
+
+            spec = get_object(object_id)
+            sim = registry.create("backend", backend, {})
+            try:
+                sim.reset()
+                oid = sim.load_object(spec)
+                P = sense_object(sim, oid, noise=False, rng=0, distance=0.5, height=0.35,
+                                 n_views=4)
+            finally:
+                sim.close()
+            N = None
+        else:
+            from mantra.geometry.pointcloud import load_point_cloud
+
+            P, N = load_point_cloud(cloud)
+        if N is None:
+            from mantra.grasp import as_object_model
+
+            N = as_object_model(P).normals
+        if n_points < 10:
+            raise ValidationError(f"--n-points must be >= 10; got {n_points}")
+        if len(P) > n_points:
+            import numpy as np
+
+            keep = np.sort(np.random.default_rng(0).choice(len(P), n_points, replace=False))
+            P, N = P[keep], N[keep]
+        demo = record_demonstration(hand, P, N, approach=approach, yaw=math.radians(yaw),
+                                    depth=depth, height=height,
+                                    preshape_margin=preshape_margin, adaptive=adaptive)
+        w = demo.wrist_poses[-1]
+        typer.echo(f"{hand_name}: grasp wrist at [{', '.join(f'{x:.4f}' for x in w[:3])}], "
+                   f"{len(P)} cloud points")
+        if spec is not None and not no_check:
+            sim = registry.create("backend", backend, {})
+            try:
+                res = demonstration_lifts(sim, spec, hand, demo)
+            finally:
+                sim.close()
+            if not res.success:
+                raise ValidationError(
+                    f"the recorded grasp of {object_id!r} does not lift it in {backend} "
+                    f"({res.reason}); not written. Try another --approach, --yaw or --depth "
+                    f"(now {approach}, {yaw:g} deg, {depth:g} m), or --no-check")
+            typer.echo(f"simulation check: lifted {res.lift_height_achieved:.3f} m, "
+                       f"{res.n_contacts_end} contacts at the end")
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        path = demo.save(out)
+        from mantra.grasp.demonstration import load_demonstration
+
+        load_demonstration(path)  # validates what was written
+        typer.echo(f"wrote {path} and {path.parent / (path.stem + '_cloud.npz')}")

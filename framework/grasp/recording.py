@@ -1,0 +1,153 @@
+"""Recording a grasp demonstration for any hand (``mantra grasp record``).
+
+A demonstration (thesis section 5.5) is a hand trajectory ending in a grasp of an object
+cloud. :func:`record_demonstration` builds one kinematically for any installed hand: the
+wrist pose follows from the approach direction and the hand's own geometry (forward
+kinematics of its contact links, not hand-computed offsets), and the fingers pre-shape and
+close until contact with :func:`mantra.grasp.demo_builder.approach_demonstration`.
+:func:`demonstration_lifts` replays the demonstration in simulation (reach, close, lift,
+hold) to check that it lifts the object.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from mantra import registry
+from mantra.errors import ValidationError
+from mantra.grasp.demo_builder import approach_demonstration
+from mantra.grasp.demonstration import Demonstration
+from mantra.interfaces.expert import ExpertContext, GraspBatch
+
+#: approach directions: the world direction the hand moves along (its +z axis) and the
+#: world direction of the wrist's x axis (for grippers: the closing axis)
+APPROACHES: dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]] = {
+    "top": ((0.0, 0.0, -1.0), (1.0, 0.0, 0.0)),
+    "side": ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+}
+
+
+def approach_rotation(approach: str, yaw: float = 0.0) -> np.ndarray:
+    """Wrist orientation (quaternion ``(4,)``, xyzw) approaching along ``approach``
+    (:data:`APPROACHES`), turned by ``yaw`` (rad) about the approach axis."""
+    if approach not in APPROACHES:
+        raise ValidationError(f"unknown approach {approach!r}; allowed: {', '.join(APPROACHES)}")
+    z, x = (np.asarray(v, float) for v in APPROACHES[approach])
+    R = np.stack([x, np.cross(z, x), z], axis=1)  # columns: the wrist's x, y, z in the world
+    return (Rotation.from_matrix(R) * Rotation.from_euler("z", yaw)).as_quat()
+
+
+def finger_reach(hand: Any, actuation: Any, n_per_link: int = 256) -> float:
+    """How far (m) the contact links reach along the approach axis (+z of the wrist) with
+    the hand at ``actuation``: the largest wrist-frame z of their collision surfaces (FK)."""
+    q = hand.actuation_to_joints(np.asarray(actuation, float))
+    reach = -np.inf
+    for link in hand.contact_links:
+        p, _ = hand.sample_link_surface(link, n_per_link, np.random.default_rng(0))
+        pw, _ = hand.link_points_in_wrist(q, link, p)
+        reach = max(reach, float(pw[0, :, 2].max()))
+    return reach
+
+
+def _free_depth(hand: Any, points: np.ndarray, normals: np.ndarray, rot: np.ndarray,
+                centre: np.ndarray, d: np.ndarray, s_grid: np.ndarray, q: np.ndarray) -> float:
+    """Deepest advance ``s`` along ``d`` (in ``s_grid``, increasing) at which the hand in
+    configuration ``q`` does not penetrate the cloud, starting from the first (free) value."""
+
+    class _Cloud:
+        def __init__(self) -> None:
+            self.points, self.normals = points, normals
+
+    collision = registry.create("expert", "collision", {"n_per_link": 96})
+    W = np.array([[*(centre + s * d), *rot] for s in s_grid])
+    pen = collision.penetration(GraspBatch(W, np.repeat(q[None], len(W), axis=0)),
+                                ExpertContext(hand=hand, object_model=_Cloud())).max(axis=1)
+    bad = np.nonzero(pen > 0)[0]
+    return float(s_grid[-1] if len(bad) == 0 else s_grid[max(int(bad[0]) - 1, 0)])
+
+
+def record_demonstration(hand: Any, points: Any, normals: Any, *, approach: str = "top",
+                         yaw: float = 0.0, depth: float = 0.03, height: float | None = None,
+                         table_height: float | None = 0.0, table_clearance: float = 0.005,
+                         retreat: float = 0.1, preshape_margin: float | None = None,
+                         adaptive: bool = False) -> Demonstration:
+    """A demonstration of ``hand`` grasping the cloud from ``approach``.
+
+    The wrist goes through the cloud's centre (``approach="side"``: at ``height``, default
+    the cloud's mid-height) and advances along the approach axis until its fingertips are
+    ``depth`` m beyond the first point of the object they meet, computed from the hand's
+    forward kinematics at the pre-grasp actuation (:func:`finger_reach`); it stops earlier
+    if the open hand would penetrate the cloud, and its fingertips stay ``table_clearance``
+    above the table. The hand then closes until contact
+    (:func:`~mantra.grasp.demo_builder.approach_demonstration`).
+
+    Parameters
+    ----------
+    hand : URDFHand
+    points, normals : arrays of shape (N, 3)
+        Object cloud in the world frame (the object standing on the table ``z = 0``).
+    approach : {"top", "side"}
+        Top: down along world -z, wrist x along world x. Side: along world +x, wrist x
+        along world y (a parallel gripper closes horizontally).
+    yaw : float
+        Rotation (rad) of the hand about the approach axis.
+    depth : float
+        How far (m) the fingertips go past the object's first surface.
+    height : float, optional
+        Side approach: world z of the wrist (default: the cloud's mid-height).
+    table_height : float or None
+        The table plane; ``None``: no table.
+    retreat, preshape_margin, adaptive
+        As in :func:`~mantra.grasp.demo_builder.approach_demonstration`.
+
+    Returns
+    -------
+    Demonstration
+    """
+    P = np.asarray(points, float)
+    N = np.asarray(normals, float)
+    if P.ndim != 2 or P.shape[1] != 3 or len(P) < 10 or N.shape != P.shape:
+        raise ValidationError(f"record_demonstration needs points and normals of shape (N, 3), "
+                              f"N >= 10; got {P.shape} and {N.shape}")
+    if not depth >= 0:
+        raise ValidationError(f"depth must be >= 0 (m); got {depth}")
+    rot = approach_rotation(approach, yaw)
+    d = np.asarray(APPROACHES[approach][0], float)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    centre = 0.5 * (lo + hi)
+    if approach == "side" and height is not None:
+        centre[2] = float(height)
+    centre -= d * float(centre @ d)  # the line through the centre, along d
+    a_open = np.asarray(hand.pregrasp_actuation or (0.0,) * hand.n_actuated, float)
+    reach = finger_reach(hand, a_open)
+    entry = float((P @ d).min())  # first object point met along d
+    s_target = entry - reach + depth  # wrist advance: fingertips `depth` past the entry
+    if table_height is not None and d[2] < 0:  # fingertips above the table
+        s_target = min(s_target, -(table_height + table_clearance + reach))
+    span = float(np.linalg.norm(hi - lo))
+    s_grid = np.linspace(entry - reach - span - 0.2, s_target, 601)
+    s_free = _free_depth(hand, P, N, rot, centre, d, s_grid, hand.actuation_to_joints(a_open)[0])
+    wrist = np.r_[centre + min(s_target, s_free) * d, rot]
+    demo = approach_demonstration(hand, P, N, wrist, retreat=retreat, open_actuation=a_open,
+                                  adaptive=adaptive, preshape_margin=preshape_margin)
+    demo.source = f"<mantra grasp record: {hand.name}, {approach} approach>"
+    return demo
+
+
+def demonstration_lifts(backend: Any, spec: Any, hand: Any, demo: Demonstration,
+                        lift_height: float = 0.2, hold_s: float = 2.0) -> Any:
+    """Replay ``demo`` on object ``spec`` in ``backend``: reach along its waypoints, close
+    to its grasp joints, lift ``lift_height`` and hold ``hold_s``.
+
+    Returns
+    -------
+    mantra.grasp.execution.GraspOutcome
+    """
+    from mantra.grasp.execution import grasp_trial
+
+    traj = (np.asarray(demo.wrist_poses[:-1], float), np.asarray(demo.joints[:-1], float))
+    return grasp_trial(backend, spec, hand, traj, np.asarray(demo.joints[-1], float),
+                       lift_height=lift_height, hold_s=hold_s)
