@@ -55,12 +55,15 @@ def plugins_cmd(as_json: bool = typer.Option(False, "--json", help="Print JSON."
     if as_json:
         print(json.dumps({"components": rows, "failures": failures}, indent=2))
         return
+    cols = ("kind", "name", "distribution", "version", "plugin")
     table = Table(title="mantra plugins")
-    for col in ("kind", "name", "distribution", "version", "plugin"):
-        table.add_column(col)
+    for col in cols:
+        table.add_column(col, no_wrap=True)
     for r in rows:
-        table.add_row(r["kind"], r["name"], r["distribution"], r["version"], r["plugin"])
-    console.print(table)
+        table.add_row(*(r[c] for c in cols))
+    # never cut a name at the terminal's (or a pipe's 80-column) width: widen to fit
+    need = sum(max([len(c), *(len(str(r[c])) for r in rows)]) + 3 for c in cols) + 1
+    Console(width=max(console.width, need)).print(table)
     for f in failures:
         err_console.print(f"[yellow]warning:[/yellow] {f}", highlight=False)
 
@@ -103,7 +106,8 @@ def bench_cmd(
 
 def _register_optional_commands() -> None:
     """Command groups of the capabilities (added by their modules)."""
-    for mod in ("mantra.cli.demo", "mantra.cli.grasp", "mantra.cli.campaign"):
+    for mod in ("mantra.cli.demo", "mantra.cli.grasp", "mantra.cli.campaign", "mantra.cli.hand",
+                "mantra.cli.objects"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:

@@ -171,3 +171,142 @@ def check_hand_urdf_round_trip(cls: type) -> None:
     geo2 = {lk.name: [(g.kind, g.size, g.radius, g.length) for g in lk.collisions]
             for lk in again.model.links}
     assert geo == geo2, "collision geometry changed in the URDF round trip"
+
+
+# -- conventions synthesis relies on ----------------------------------------------------
+# A hand can pass every check above and still never grasp: the approach axis, the palm
+# frame and the closing direction are conventions (docs/writing-a-hand.md), not URDF
+# validity. These checks say, in plain language, which one a hand breaks.
+
+#: how far (m) a contact surface may lie behind the palm plane and still count as in front
+_PALM_TOL = 0.01
+
+
+def _contact_points(hand, q: np.ndarray) -> dict[str, np.ndarray]:
+    """Surface samples ``(128, 3)`` of every contact link in the wrist frame at ``q``."""
+    out = {}
+    for link in hand.contact_links:
+        p, _ = hand.sample_link_surface(link, 128, np.random.default_rng(_RNG_SEED))
+        out[link] = hand.link_points_in_wrist(q, link, p)[0][0]
+    return out
+
+
+def _fixed_to_base(hand, link: str) -> bool:
+    return not hand.tree._ancestors[hand.link_index(link)].any()
+
+
+@register_check("hand")
+def check_hand_palm_frame(cls: type) -> None:
+    """The palm link is fixed to the base, has the wrist frame's axes and is not behind it."""
+    hand = cls()
+    assert hand.palm_link in hand.link_names, (
+        f"palm_link {hand.palm_link!r} is not a link of the URDF (links: {hand.link_names})")
+    assert _fixed_to_base(hand, hand.palm_link), (
+        f"palm_link {hand.palm_link!r} moves with the joints; it must be a link fixed to the "
+        f"base (add a fixed joint from {hand.base_link!r})")
+    pp = hand.palm_pose()
+    assert _quat_close(pp[3:], np.array([0.0, 0.0, 0.0, 1.0])) < 1e-6, (
+        f"the palm frame {hand.palm_link!r} is rotated with respect to the wrist frame "
+        f"(quaternion {np.round(pp[3:], 4).tolist()}); give its fixed joint rpy=\"0 0 0\" so "
+        f"its z axis is the approach axis")
+    assert pp[2] >= -1e-9, (
+        f"the palm {hand.palm_link!r} is behind the wrist (z = {pp[2]:.4f} m); the approach "
+        f"axis is +z of the wrist frame, so the palm centre must have z >= 0")
+
+
+@register_check("hand")
+def check_hand_approach_axis(cls: type) -> None:
+    """The fingers are in front of the palm along +z (the approach axis), open and closed."""
+    hand = cls()
+    z_palm = float(hand.palm_pose()[2])
+    for label, q in (("pre-grasp", hand.pregrasp_configuration()),
+                     ("grasp", hand.grasp_configuration())):
+        pts = _contact_points(hand, q)
+        behind = [lk for lk, p in pts.items() if p[:, 2].max() < z_palm - _PALM_TOL]
+        assert not behind, (
+            f"in the {label} configuration the contact links {behind} are entirely behind the "
+            f"palm (wrist z < {z_palm - _PALM_TOL:.3f} m): the approach axis must be +z of the "
+            f"wrist frame, with the fingers on the +z side (is the URDF's base frame flipped?)")
+        c = np.concatenate(list(pts.values())).mean(axis=0)
+        # a flat open hand has its fingers in the palm plane: only the closed hand must wrap
+        # the space in front of the palm
+        assert label == "pre-grasp" or c[2] >= z_palm - _PALM_TOL, (
+            f"in the {label} configuration the contact surfaces' centre is behind the palm "
+            f"(z = {c[2]:.3f} m < palm z = {z_palm:.3f} m): objects are grasped in front of the "
+            f"palm, along +z of the wrist frame")
+
+
+@register_check("hand")
+def check_hand_closing_direction(cls: type) -> None:
+    """Going from the pre-grasp to the grasp configuration brings the contact links together."""
+    hand = cls()
+    moving = [lk for lk in hand.contact_links if not _fixed_to_base(hand, lk)]
+    assert moving, (f"every contact link {list(hand.contact_links)} is fixed to the base: "
+                    f"list the finger links that touch the object in contact_links")
+
+    def spread(q: np.ndarray) -> float:
+        pts = _contact_points(hand, q)
+        m = np.array([pts[lk].mean(axis=0) for lk in hand.contact_links])
+        return float(np.mean(np.linalg.norm(m - m.mean(axis=0), axis=1)))
+
+    s_open = spread(hand.pregrasp_configuration())
+    s_closed = spread(hand.grasp_configuration())
+    assert s_closed < 0.95 * s_open, (
+        f"closing does not bring the contact links together (their spread goes from "
+        f"{s_open * 1000:.1f} mm pre-grasp to {s_closed * 1000:.1f} mm closed): check the signs "
+        f"of the synergies (actuation 0 = open, 1 = closed), open_configuration and "
+        f"pregrasp_actuation/grasp_actuation")
+
+
+@register_check("hand")
+def check_hand_contact_links_reachable(cls: type) -> None:
+    """Every contact link is fixed to the base or moved by a DoA; every DoA moves a contact link."""
+    hand = cls()
+    m = hand.n_actuated
+    base_q = hand.actuation_to_joints(np.zeros(m))[0]
+    ref = _contact_points(hand, base_q)
+    moved_by: dict[str, list[str]] = {lk: [] for lk in hand.contact_links}
+    for k, doa in enumerate(hand.doa_names):
+        a = np.zeros(m)
+        a[k] = 1.0
+        pts = _contact_points(hand, hand.actuation_to_joints(a)[0])
+        movers = [lk for lk in hand.contact_links
+                  if np.abs(pts[lk] - ref[lk]).max() > 1e-3]
+        assert movers, (f"DoA {doa!r} moves no contact link (by more than 1 mm): its synergy "
+                        f"{hand.synergies.get(doa, {})} names no joint of the contact links, or "
+                        f"the joints sit at their limits")
+        for lk in movers:
+            moved_by[lk].append(doa)
+    stuck = [lk for lk, doas in moved_by.items() if not doas and not _fixed_to_base(hand, lk)]
+    assert not stuck, (f"contact links {stuck} are moved by joints but by no DoA: the hand can "
+                       f"never close them onto an object; add their joints to a synergy")
+
+
+def check_hand_lifts_box(cls: type, object_id: str = "box_050_050_050",
+                         backend: str = "pybullet") -> str:
+    """Simulation check (optional, not in the default suite: needs a physics engine):
+    a demonstration recorded from the top (:func:`mantra.grasp.recording.record_demonstration`)
+    on a manifest box lifts it 20 cm and holds it 2 s. Returns a one-line summary.
+    """
+    from mantra import registry
+    from mantra.grasp import as_object_model
+    from mantra.grasp.recording import demonstration_lifts, record_demonstration
+    from mantra.objects import get_object
+    from mantra.vision.sensing import sense_object
+
+    hand = cls()
+    spec = get_object(object_id)
+    sim = registry.create("backend", backend, {})
+    try:
+        sim.reset()
+        oid = sim.load_object(spec)
+        P = sense_object(sim, oid, noise=False, rng=0, distance=0.5, height=0.35, n_views=4)
+        demo = record_demonstration(hand, P, as_object_model(P).normals, approach="top")
+        out = demonstration_lifts(sim, spec, hand, demo)
+    finally:
+        sim.close()
+    assert out.success, (
+        f"a top grasp of {object_id} recorded for this hand does not lift it in {backend}: "
+        f"{out.reason} (contacts after closing: {out.n_contacts_closed})")
+    return (f"a top grasp of {object_id} lifts it {out.lift_height_achieved:.3f} m "
+            f"({out.n_contacts_end} contacts at the end)")

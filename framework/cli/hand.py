@@ -1,0 +1,56 @@
+"""``mantra hand check NAME``: is an installed hand set up so that it can grasp?
+
+Runs the hand conformance suite (:mod:`mantra.testing.hand_checks`: URDF, FK, limits,
+surfaces and the conventions synthesis relies on: palm frame, approach axis, closing
+direction, reachable contact links) and, unless ``--no-sim``, the simulation check (a top
+grasp recorded for the hand lifts a box). One line per check; problems in plain language.
+Exit status 1 when a check fails.
+"""
+
+from __future__ import annotations
+
+import typer
+
+from mantra import registry
+
+
+def register(app: typer.Typer) -> None:
+    hand_app = typer.Typer(help="Inspect and check hand plugins.", no_args_is_help=True)
+    app.add_typer(hand_app, name="hand")
+
+    @hand_app.command("check")
+    def check(
+        name: str = typer.Argument(..., help="hand plugin name (see 'mantra plugins')"),
+        sim: bool = typer.Option(True, "--sim/--no-sim",
+                                 help="also check in simulation that a recorded top grasp "
+                                      "lifts a box"),
+        object_id: str = typer.Option("box_050_050_050", "--object",
+                                      help="manifest object of the simulation check"),
+    ) -> None:
+        """Run the conformance and convention checks (and a lift in simulation) on a hand."""
+        from mantra.testing import hand_checks
+        from mantra.testing.checks import all_checks
+
+        cls = registry.get("hand", name)
+        problems = 0
+
+        def report(label: str, fn) -> None:
+            nonlocal problems
+            try:
+                note = fn()
+            except Exception as exc:  # any failure of a check is a finding about the hand
+                problems += 1
+                msg = " ".join(str(exc).split()) or type(exc).__name__
+                typer.echo(f"PROBLEM {label}: {msg}")
+            else:
+                typer.echo(f"ok      {label}" + (f": {note}" if isinstance(note, str) else ""))
+
+        for chk in all_checks(cls):
+            report(chk.__name__.removeprefix("check_"), lambda chk=chk: chk(cls))
+        if sim:
+            report("lifts_box (simulation)",
+                   lambda: hand_checks.check_hand_lifts_box(cls, object_id))
+        typer.echo(f"{name}: " + ("all checks passed" if not problems else
+                                  f"{problems} problem(s)"))
+        if problems:
+            raise typer.Exit(1)
