@@ -96,7 +96,7 @@ def test_third_party_hand_records_learns_synthesises_and_lifts(installed, tmp_pa
     assert "ok      lifts_box (simulation)" in r.stdout
 
     demo = tmp_path / "demo.yaml"
-    r = run_cli("grasp", "record", "--hand", "panda_like", "--object", "box_050_050_050",
+    r = run_cli("grasp", "record", "--hand", "panda_like", "--object", "box_040_060_100",
                 "-o", str(demo), extra_path=path)
     assert r.returncode == 0, r.stderr
     assert "simulation check: lifted" in r.stdout

@@ -2,8 +2,13 @@
 
 ``demos/panda_like_box.yaml`` was recorded with::
 
-    mantra grasp record --hand panda_like --object box_050_050_050 \
+    mantra grasp record --hand panda_like --object box_040_060_100 \
         -o src/mantra_example_plugin/demos/panda_like_box.yaml
+
+a top grasp of the 4 x 6 x 10 cm box across its 6 cm side, the fingertips 3 cm below the
+top. The width a demonstration closes to matters: the hand-configuration model keeps the
+synthesised grasps near it, so a demonstration closed on a narrower object (the 5 cm cube,
+4 cm side of this box) lifts a 6 cm cylinder in fewer of the top grasps.
 """
 
 from pathlib import Path
