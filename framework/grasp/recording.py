@@ -76,8 +76,8 @@ def record_demonstration(hand: Any, points: Any, normals: Any, *, approach: str 
                          adaptive: bool = False) -> Demonstration:
     """A demonstration of ``hand`` grasping the cloud from ``approach``.
 
-    The wrist goes through the cloud's centre (``approach="side"``: at ``height``, default
-    the cloud's mid-height) and advances along the approach axis until its fingertips are
+    The palm centre goes on the line through the cloud's centre along the approach axis
+    (``approach="side"``: at ``height``, default the cloud's mid-height) and the wrist advances along the approach axis until its fingertips are
     ``depth`` m beyond the first point of the object they meet, computed from the hand's
     forward kinematics at the pre-grasp actuation (:func:`finger_reach`); it stops earlier
     if the open hand would penetrate the cloud, and its fingertips stay ``table_clearance``
@@ -121,6 +121,10 @@ def record_demonstration(hand: Any, points: Any, normals: Any, *, approach: str 
     if approach == "side" and height is not None:
         centre[2] = float(height)
     centre -= d * float(centre @ d)  # the line through the centre, along d
+    # the palm centre (not the wrist) goes on that line: anthropomorphic hands have their
+    # palm off the wrist's z axis (fingers along +y)
+    palm = np.asarray(hand.palm_pose()[:3], float)
+    centre -= Rotation.from_quat(rot).apply(np.r_[palm[:2], 0.0])
     a_open = np.asarray(hand.pregrasp_actuation or (0.0,) * hand.n_actuated, float)
     reach = finger_reach(hand, a_open)
     entry = float((P @ d).min())  # first object point met along d
