@@ -105,3 +105,15 @@ def test_record_from_a_cloud_file(tmp_path):
     assert abs(gap - 0.05) < 0.003
     r = run_cli("grasp", "record", "--hand", "wsg50", "-o", str(out))
     assert r.returncode == 2 and "exactly one of --object" in r.stderr
+
+
+def test_plugin_demonstration_pointing_at_a_missing_file(tmp_path):
+    make_fake_distribution(tmp_path, "demo-pack", "0.1", {}, {
+        "demo_pack": "from pathlib import Path\nMISSING = Path(__file__).parent / 'gone.yaml'\n"})
+    (next(tmp_path.glob("*.dist-info")) / "entry_points.txt").write_text(
+        "[mantra.demonstrations]\nghost_demo = demo_pack:MISSING\n")
+    r = run_cli("grasp", "demos", extra_path=[str(tmp_path)])
+    assert r.returncode == 0, r.stderr
+    (line,) = [ln for ln in r.stdout.splitlines() if ln.startswith("ghost_demo")]
+    assert "BROKEN" in line and "package data" in line
+    assert any(ln.startswith("wsg50_box ") for ln in r.stdout.splitlines())

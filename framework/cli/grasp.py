@@ -79,10 +79,17 @@ def register(app: typer.Typer) -> None:
         from mantra.grasp import bundled_demo, bundled_demos
         from mantra.grasp.demonstration import plugin_demos, read_demonstration_hand
 
+        from mantra.errors import MantraError
+
         shipped = plugin_demos()
         for name in sorted(bundled_demos()):
             origin = f"  (plugin: {shipped[name]})" if name in shipped else ""
-            typer.echo(f"{name:<24} hand {read_demonstration_hand(bundled_demo(name))}{origin}")
+            try:
+                hand = read_demonstration_hand(bundled_demo(name))
+            except MantraError as exc:  # one broken plugin file must not hide the rest
+                typer.echo(f"{name:<24} BROKEN: {' '.join(str(exc).split())}")
+                continue
+            typer.echo(f"{name:<24} hand {hand}{origin}")
 
     @grasp.command("learn")
     def learn(

@@ -1,0 +1,51 @@
+"""Recording demonstrations for any hand (mantra.grasp.recording)."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import mantra
+from mantra.errors import ValidationError
+from mantra.geometry.primitives import box_cloud, cylinder_cloud
+from mantra.grasp.recording import approach_rotation, finger_reach, record_demonstration
+
+
+def test_finger_reach_is_the_fingertip_height_from_fk():
+    wsg = mantra.registry.create("hand", "wsg50", {})
+    # URDF: finger joint at z = 0.06, finger box top at 0.057 + 0.073 / 2 -> 0.1535 m
+    assert np.isclose(finger_reach(wsg, [0.0]), 0.1535, atol=1e-3)
+
+
+def test_side_approach_stops_the_fingertips_depth_past_the_first_surface():
+    wsg = mantra.registry.create("hand", "wsg50", {})
+    P, N = cylinder_cloud(0.03, 0.09, n=2000, rng=0)
+    d = record_demonstration(wsg, P, N, approach="side", depth=0.02)
+    w = d.wrist_poses[-1]
+    R = Rotation.from_quat(w[3:]).as_matrix()
+    assert np.allclose(R[:, 2], [1, 0, 0], atol=1e-9)  # approach along world +x
+    assert np.allclose(R[:, 0], [0, 1, 0], atol=1e-9)  # the jaws close horizontally
+    assert np.isclose(w[2], 0.5 * (P[:, 2].min() + P[:, 2].max()), atol=1e-6)
+    assert np.isclose(w[0] + 0.1535, P[:, 0].min() + 0.02, atol=2e-3)
+    # the pre-grasp waypoint is retreated along the approach axis, the fingers closed on it
+    assert np.allclose(d.wrist_poses[0][:3], w[:3] - 0.1 * R[:, 2])
+    assert d.joints[-1][0] > d.joints[0][0]
+
+
+def test_palm_centre_goes_on_the_centre_line():
+    soft = mantra.registry.create("hand", "softhand", {})
+    P, N = box_cloud((0.05, 0.05, 0.10), n=2000, rng=1)
+    d = record_demonstration(soft, P, N, approach="top", adaptive=True)
+    w = d.wrist_poses[-1]
+    palm_world = w[:3] + Rotation.from_quat(w[3:]).apply(soft.palm_pose()[:3])
+    assert np.allclose(palm_world[:2], 0.5 * (P.min(0) + P.max(0))[:2], atol=1e-6)
+
+
+def test_bad_arguments():
+    wsg = mantra.registry.create("hand", "wsg50", {})
+    P, N = box_cloud((0.05, 0.05, 0.05), n=500, rng=0)
+    with pytest.raises(ValidationError, match="unknown approach 'below'"):
+        approach_rotation("below")
+    with pytest.raises(ValidationError, match="depth must be >= 0"):
+        record_demonstration(wsg, P, N, depth=-1)
+    with pytest.raises(ValidationError, match="points and normals"):
+        record_demonstration(wsg, P, N[:10])
