@@ -76,10 +76,9 @@ def register(app: typer.Typer) -> None:
     @grasp.command("demos")
     def demos() -> None:
         """List the demonstrations shipped with mantra and with installed plugins."""
+        from mantra.errors import MantraError
         from mantra.grasp import bundled_demo, bundled_demos
         from mantra.grasp.demonstration import plugin_demos, read_demonstration_hand
-
-        from mantra.errors import MantraError
 
         shipped = plugin_demos()
         for name in sorted(bundled_demos()):
