@@ -45,7 +45,19 @@ def register(app: typer.Typer) -> None:
             else:
                 typer.echo(f"ok      {label}" + (f": {note}" if isinstance(note, str) else ""))
 
-        for chk in all_checks(cls):
+        try:
+            cls().model  # noqa: B018 - every hand check needs the URDF: say it once
+        except Exception as exc:
+            problems += 1
+            typer.echo(f"PROBLEM urdf: the hand's URDF cannot be loaded: "
+                       f"{' '.join(str(exc).split())}; if the hand comes from a package, "
+                       f"declare the URDF and its meshes as package data "
+                       f"([tool.setuptools.package-data]) and reinstall it")
+            checks = [c for c in all_checks(cls) if not c.__name__.startswith("check_hand_")]
+            sim = False
+        else:
+            checks = all_checks(cls)
+        for chk in checks:
             report(chk.__name__.removeprefix("check_"), lambda chk=chk: chk(cls))
         if sim:
             report("lifts_box (simulation)",

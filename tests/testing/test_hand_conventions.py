@@ -126,3 +126,33 @@ def test_hand_check_command_says_what_is_wrong(tmp_path):
     assert "ok      hand_fk_matches_pybullet" in r.stdout  # the rest still runs
     r = run_cli("hand", "check", "wsg50", "--no-sim")
     assert r.returncode == 0 and "all checks passed" in r.stdout, r.stdout + r.stderr
+
+
+NO_DATA_PLUGIN = '''
+from mantra import hookimpl
+from mantra.interfaces.hand import URDFHand
+
+
+class NoData(URDFHand):
+    """A hand whose package forgot to declare its URDF as package data."""
+
+    name = "nodata_test_hand"
+    urdf_file = "urdf/nodata.urdf"
+    palm_link = "palm"
+    contact_links = ("finger",)
+    doa_names = ("grip",)
+
+
+@hookimpl
+def mantra_register(registry):
+    registry.add("hand", NoData)
+'''
+
+
+def test_hand_check_says_once_that_the_urdf_is_missing(tmp_path):
+    make_fake_distribution(tmp_path, "nodata-hand", "0.1", {"nodata": "nodata_hand"},
+                           {"nodata_hand": NO_DATA_PLUGIN})
+    r = run_cli("hand", "check", "nodata_test_hand", extra_path=[str(tmp_path)])
+    assert r.returncode == 1, r.stderr
+    problems = [ln for ln in r.stdout.splitlines() if ln.startswith("PROBLEM")]
+    assert len(problems) == 1 and "package data" in problems[0] and "nodata.urdf" in problems[0]
