@@ -67,6 +67,10 @@ def main() -> None:
     ap.add_argument("--object", default="cylinder_030_090")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--top", type=int, default=10)
+    ap.add_argument("--demo", action="append", default=[],
+                    help="another panda_like demonstration YAML to compare (repeatable), "
+                         "e.g. one from 'mantra grasp record --hand panda_like --object "
+                         "box_050_050_050'")
     a = ap.parse_args()
     wsg_demo = str(bundled_demo("wsg50_box"))
     same = load_demonstration(wsg_demo)
@@ -78,6 +82,7 @@ def main() -> None:
     rows = [run("wsg50", wsg_demo, a.object, a.seeds, a.top),
             run("panda_like", str(bundled_demo("panda_like_box")), a.object, a.seeds, a.top),
             run("panda_like", str(tmp), a.object, a.seeds, a.top)]
+    rows += [run("panda_like", d, a.object, a.seeds, a.top) for d in a.demo]
     for r in rows:
         print(f"{r['hand']:<11} demo {r['demonstration']:<32} lifted {r['lifted']:>2} of "
               f"{r['of']} ({', '.join(str(s['lifted']) for s in r['per_seed'])} per seed)")
