@@ -1,6 +1,7 @@
 """The third-party path: a separately packaged plugin is discovered and usable."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -131,3 +132,14 @@ def test_demo_runs_with_the_plugins_hand_and_demonstration(installed, tmp_path):
     assert doc["object"] == "cylinder_030_090" and doc["success"], doc
     r = run_cli("demo", "--hand", "panda_like", "--demo", "wsg50_box", extra_path=[installed])
     assert r.returncode == 2 and "is of hand 'wsg50'" in r.stderr
+
+
+@pytest.mark.slow
+def test_the_packages_own_conformance_tests_pass(installed):
+    r = subprocess.run(
+        [sys.executable, "-m", "pytest", "-p", "no:xdist", "-p", "no:cacheprovider", "-q",
+         "-m", "not sim", "--rootdir", str(EXAMPLE), str(EXAMPLE / "tests")],
+        capture_output=True, text=True, timeout=300,
+        env={**os.environ, "PYTHONPATH": installed})
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+    assert " passed" in r.stdout

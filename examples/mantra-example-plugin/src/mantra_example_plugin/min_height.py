@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import Field
 
 from mantra import Params, hookimpl
-from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch
+from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
 
 
 class MinHeightExpert(BaseExpert):
@@ -24,7 +24,8 @@ class MinHeightExpert(BaseExpert):
         scale: float = Field(0.005, gt=0)
 
     def log_value(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
-        z = np.asarray(grasps.wrist_poses, dtype=float)[:, 2]
+        W, _ = validate_grasps(grasps, what=f"grasps scored by {self.name!r}")  # no NaN
+        z = W[:, 2]
         t = (self.params.min_z - z) / self.params.scale
         return -np.logaddexp(0.0, t)
 
