@@ -37,6 +37,9 @@ def register(grasp: typer.Typer) -> None:
         preshape_margin: float | None = typer.Option(
             None, help="pre-shape the fingers this much actuation short of contact"),
         adaptive: bool = typer.Option(False, help="adaptive closing (links stop on contact)"),
+        closed: str | None = typer.Option(
+            None, help="actuation the fingers close towards, one value in [0, 1] per DoA, "
+                       "comma-separated (default: the hand's grasp_actuation)"),
         no_check: bool = typer.Option(False, "--no-check",
                                       help="do not check in simulation that it lifts"),
         backend: str = typer.Option("pybullet", help="physics backend of the check"),
@@ -79,8 +82,15 @@ def register(grasp: typer.Typer) -> None:
 
             keep = np.sort(np.random.default_rng(0).choice(len(P), n_points, replace=False))
             P, N = P[keep], N[keep]
+        a_closed = None
+        if closed is not None:
+            try:
+                a_closed = [float(x) for x in closed.split(",")]
+            except ValueError:
+                raise ValidationError(f"--closed must be comma-separated numbers, one per DoA "
+                                      f"{list(hand.doa_names)}; got {closed!r}") from None
         demo = record_demonstration(hand, P, N, approach=approach, yaw=math.radians(yaw),
-                                    depth=depth, height=height,
+                                    depth=depth, height=height, closed_actuation=a_closed,
                                     preshape_margin=preshape_margin, adaptive=adaptive)
         w = demo.wrist_poses[-1]
         typer.echo(f"{hand_name}: grasp wrist at [{', '.join(f'{x:.4f}' for x in w[:3])}], "

@@ -73,7 +73,8 @@ def record_demonstration(hand: Any, points: Any, normals: Any, *, approach: str 
                          yaw: float = 0.0, depth: float = 0.03, height: float | None = None,
                          table_height: float | None = 0.0, table_clearance: float = 0.005,
                          retreat: float = 0.1, preshape_margin: float | None = None,
-                         adaptive: bool = False) -> Demonstration:
+                         adaptive: bool = False, closed_actuation: Any = None,
+                         ) -> Demonstration:
     """A demonstration of ``hand`` grasping the cloud from ``approach``.
 
     The palm centre goes on the line through the cloud's centre along the approach axis
@@ -100,8 +101,9 @@ def record_demonstration(hand: Any, points: Any, normals: Any, *, approach: str 
         Side approach: world z of the wrist (default: the cloud's mid-height).
     table_height : float or None
         The table plane; ``None``: no table.
-    retreat, preshape_margin, adaptive
-        As in :func:`~mantra.grasp.demo_builder.approach_demonstration`.
+    retreat, preshape_margin, adaptive, closed_actuation
+        As in :func:`~mantra.grasp.demo_builder.approach_demonstration` (the actuation
+        the fingers close towards; default ``hand.grasp_actuation``).
 
     Returns
     -------
@@ -135,8 +137,16 @@ def record_demonstration(hand: Any, points: Any, normals: Any, *, approach: str 
     s_grid = np.linspace(entry - reach - span - 0.2, s_target, 601)
     s_free = _free_depth(hand, P, N, rot, centre, d, s_grid, hand.actuation_to_joints(a_open)[0])
     wrist = np.r_[centre + min(s_target, s_free) * d, rot]
+    if closed_actuation is not None:
+        closed_actuation = np.asarray(closed_actuation, float).reshape(-1)
+        if closed_actuation.shape != (hand.n_actuated,) or not (
+                np.all(closed_actuation >= 0) and np.all(closed_actuation <= 1)):
+            raise ValidationError(
+                f"closed_actuation must be {hand.n_actuated} values in [0, 1], one per DoA "
+                f"{list(hand.doa_names)}; got {closed_actuation.tolist()}")
     demo = approach_demonstration(hand, P, N, wrist, retreat=retreat, open_actuation=a_open,
-                                  adaptive=adaptive, preshape_margin=preshape_margin)
+                                  closed_actuation=closed_actuation, adaptive=adaptive,
+                                  preshape_margin=preshape_margin)
     demo.source = f"<mantra grasp record: {hand.name}, {approach} approach>"
     return demo
 

@@ -49,3 +49,15 @@ def test_bad_arguments():
         record_demonstration(wsg, P, N, depth=-1)
     with pytest.raises(ValidationError, match="points and normals"):
         record_demonstration(wsg, P, N[:10])
+
+
+def test_closed_actuation_is_where_the_fingers_close_towards():
+    wsg = mantra.registry.create("hand", "wsg50", {})
+    P, N = box_cloud((0.03, 0.05, 0.08), n=1500, rng=2)
+    half = record_demonstration(wsg, P, N, closed_actuation=[0.2])
+    full = record_demonstration(wsg, P, N)
+    # 20 % of the stroke does not reach the 3 cm box: the jaws stop at 0.2, not at contact
+    assert np.isclose(half.joints[-1][0], wsg.actuation_to_joints([0.2])[0][0])
+    assert full.joints[-1][0] > half.joints[-1][0]
+    with pytest.raises(ValidationError, match="one per DoA"):
+        record_demonstration(wsg, P, N, closed_actuation=[0.5, 0.5])
