@@ -57,15 +57,17 @@ def plugin_demos() -> dict[str, Path]:
     with ``PANDA_LIKE_BOX = Path(__file__).parent / "demos" / "panda_like_box.yaml"``
     (the YAML and its cloud declared as package data).
     """
+    import warnings
     from importlib.metadata import entry_points
 
     out: dict[str, Path] = {}
     for ep in entry_points(group=DEMO_ENTRY_POINT_GROUP):
         try:
             value = ep.load()
-        except Exception as exc:  # a broken plugin must not hide the others
-            raise ModelFileError(f"demonstration entry point {ep.name!r} = {ep.value!r} "
-                                 f"cannot be loaded: {type(exc).__name__}: {exc}") from None
+        except Exception as exc:  # a broken plugin must not hide the others: warn, skip
+            warnings.warn(f"demonstration entry point {ep.name!r} = {ep.value!r} cannot be "
+                          f"loaded ({type(exc).__name__}: {exc}); skipped", stacklevel=2)
+            continue
         out[ep.name] = Path(str(value))
     return out
 
