@@ -12,6 +12,7 @@ The eval stack is imported inside the commands (scipy.stats etc., ~1-2 s): every
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import time
 from pathlib import Path
@@ -76,8 +77,6 @@ def register(app: typer.Typer) -> None:
         t0 = time.perf_counter()
         Path(out).mkdir(parents=True, exist_ok=True)
         picture = Path(out) / f"demo_{object_id}_{density}.png"
-        import importlib.util
-
         has_viz = importlib.util.find_spec("viser") is not None
         page = None if no_page or not has_viz else picture.with_suffix(".html")
         with console.status(f"learning {hand!r} from demonstration {demo_ref!r}, grasping "
