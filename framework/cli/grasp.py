@@ -15,7 +15,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import typer
 
 from mantra import registry
@@ -143,15 +142,14 @@ def register(app: typer.Typer) -> None:
         backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
         lift_height: float = typer.Option(0.2, help="lift (m) after closing"),
     ) -> None:
-        """Execute a synthesised grasp in simulation: reach, close, lift, hold 2 s."""
-        from mantra.grasp.execution import grasp_trial
+        """Execute a synthesised grasp in simulation: reach its pre-grasp, move the joints
+        to its grasp configuration, squeeze, lift, hold 2 s."""
+        from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
         from mantra.objects import get_object
 
         try:
             doc = json.loads(Path(grasps_file).read_text())
             g = doc["grasps"][rank]
-            traj = np.array([g["trajectory"]["pregrasp"], g["trajectory"]["grasp"]], float)
-            pre = np.asarray(g["pregrasp_joints"], float)
             hand_name = g["hand"]
         except FileNotFoundError:
             raise ValidationError(f"grasps file {grasps_file!r} does not exist") from None
@@ -161,10 +159,11 @@ def register(app: typer.Typer) -> None:
                 f"({type(exc).__name__}: {exc}); write one with 'mantra grasp synthesize'"
             ) from None
         hand = registry.create("hand", hand_name, {})
+        synthesised_plan(hand, g)  # validate the grasp before starting the engine
+        spec = get_object(object_id)
         sim = registry.create("backend", backend, {})
         try:
-            out = grasp_trial(sim, get_object(object_id), hand, (traj, np.stack([pre, pre])),
-                              hand.grasp_configuration(), lift_height=lift_height)
+            out = execute_synthesised_grasp(sim, spec, hand, g, lift_height=lift_height)
         finally:
             sim.close()
         verdict = "SUCCESS" if out.success else f"FAILED ({out.reason})"

@@ -5,7 +5,8 @@ offline and not part of the protocol's timings), put a novel object on the table
 it with the 4 fixed depth cameras (with or without the noise model of eq. 5.26), build
 the object model O(v, r), synthesise grasps (200 candidates; the best refined by 100
 simulated-annealing iterations, or none without optimisation), execute the best one in
-the physics engine (reach, close, lift 20 cm, hold 2 s) and report success with a
+the physics engine (reach the synthesised pre-grasp, move the joints to the synthesised
+grasp, squeeze, lift 20 cm, hold 2 s) and report success with a
 runtime breakdown.
 
 The campaign calls :func:`grasp_trial`; ``mantra demo`` calls :func:`run_grasp_trial`.
@@ -34,7 +35,7 @@ from mantra.grasp import (
     plot_grasps,
     synthesize,
 )
-from mantra.grasp.execution import grasp_trial as execute_trial
+from mantra.grasp.execution import execute_synthesised_grasp
 from mantra.grasp.synthesis import SynthesisConfig
 from mantra.objects import get_object
 from mantra.vision.sensing import sense_object
@@ -172,10 +173,10 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
             return TrialOutcome(False, "every candidate grasp was rejected",
                                 _stage_times(timings), len(cloud), 0)
         best = grasps[0]
-        traj = (best.trajectory[:2], np.stack([best.pregrasp_joints, best.pregrasp_joints]))
         t = time.perf_counter()
-        out = execute_trial(backend, spec, hand, traj, hand.grasp_configuration(),
-                            lift_height=s["lift_height"], hold_s=s["hold_s"])
+        # the synthesised grasp: reach h^t, joints to h^f, squeeze, lift, hold (5.6)
+        out = execute_synthesised_grasp(backend, spec, hand, best,
+                                        lift_height=s["lift_height"], hold_s=s["hold_s"])
         timings["execution_s"] = time.perf_counter() - t
     finally:
         backend.close()

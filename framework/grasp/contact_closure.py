@@ -3,10 +3,11 @@
 The contact query densities of a few Gaussians are broad across the surface normal, so
 an optimised grasp can leave a finger millimetres short of the object, which execution
 fixes by closing the hand. :func:`close_to_contact` does that kinematically before the
-grasp is reported: each joint moves, one at a time, in the demonstrated closing direction
+grasp is reported: each degree of actuation (DoA: the hand's synergy map, so mimic and
+synergy-coupled joints move together) moves, one at a time, in the demonstrated closing direction
 (from the pre-grasp ``h^t`` to the grasp ``h^f``) up to the hand-configuration model's
-extrapolation ``h(-beta) = (1 + beta) h^f - beta h^t``, and stops just before a link it
-moves penetrates the object by more than ``tolerance``. The closed grasps are scored
+extrapolation ``h(-beta) = (1 + beta) h^f - beta h^t`` (in actuation), and stops just before
+a link it moves penetrates the object by more than ``tolerance``. The closed grasps are scored
 again by the product of experts, so the reported log-values are those of the output.
 """
 
@@ -21,18 +22,37 @@ from mantra.geometry.hand_surface import surface_links
 from mantra.interfaces.expert import ExpertContext, GraspBatch
 
 
-def _moved_links(hand: Any, q: np.ndarray, j: int) -> np.ndarray:
-    """Bool ``(n_links,)``: links whose pose depends on joint ``j`` (around ``q``)."""
+def _actuation_maps(hand: Any) -> tuple[Any, Any, np.ndarray]:
+    """``(to_a, from_a, range)``: joints ``(B, n_joints)`` to actuation ``(B, n_doa)``,
+    back, and the actuation range ``(n_doa, 2)``.
+
+    Hands with a synergy map (:class:`~mantra.interfaces.hand.URDFHand` with DoA) close
+    in actuation space, so coupled joints (mimic jaws, synergies) move together; a hand
+    without one closes joint by joint (its joints are its DoA)."""
+    if getattr(hand, "n_actuated", 0) and hasattr(hand, "joints_to_actuation"):
+        unit = np.tile([0.0, 1.0], (int(hand.n_actuated), 1))
+        return hand.joints_to_actuation, hand.actuation_to_joints, unit
     lim = np.asarray(hand.joint_limits, dtype=float)
-    a, b = q.copy(), q.copy()
-    a[j], b[j] = lim[j, 0], lim[j, 1]
-    fa, fb = hand.forward_kinematics(np.stack([a, b]))
+    return (lambda q: np.atleast_2d(np.asarray(q, dtype=float)).copy(),
+            lambda a: np.clip(np.atleast_2d(a), lim[:, 0], lim[:, 1]), lim)
+
+
+def _moved_links(hand: Any, from_a: Any, a: np.ndarray, k: int, lo: float, hi: float
+                 ) -> np.ndarray:
+    """Bool ``(n_links,)``: links whose pose depends on actuation ``k`` (around ``a``)."""
+    x, y = a.copy(), a.copy()
+    x[k], y[k] = lo, hi
+    fa, fb = hand.forward_kinematics(from_a(np.stack([x, y])))
     return np.any(np.abs(fa - fb) > 1e-9, axis=1)
 
 
 def close_to_contact(grasps: GraspBatch, context: ExpertContext, tolerance: float = 5e-4,
                      steps: int = 25, collision: Any = None) -> GraspBatch:
-    """Close every joint of each grasp towards ``h(-beta)`` until contact (vectorised).
+    """Close each grasp's DoA, one at a time, towards ``h(-beta)`` until contact.
+
+    Each degree of actuation (the hand's synergy map, :meth:`URDFHand.actuation_to_joints`;
+    the joints themselves for a hand without one) moves in the demonstrated closing
+    direction, so coupled joints stay coupled. Vectorised over the grasps.
 
     Parameters
     ----------
@@ -41,44 +61,48 @@ def close_to_contact(grasps: GraspBatch, context: ExpertContext, tolerance: floa
     tolerance : float, default 5e-4
         Penetration (m) that counts as contact.
     steps : int, default 25
-        Resolution of each joint's closing motion.
+        Resolution of each DoA's closing motion.
     collision : CollisionExpert, optional
         Used to measure penetration (default ``collision`` with its defaults).
 
     Returns
     -------
-    GraspBatch with the same wrist poses and closed joints.
+    GraspBatch with the same wrist poses and closed joints (on the hand's coupling).
     """
 
     hand = context.hand
     hc = context.query.grasp_model.hand_configuration
     col = collision if collision is not None else registry.create("expert", "collision", {})
     lim = np.asarray(hand.joint_limits, dtype=float)
-    target = np.clip((1 + hc.beta) * hc.grasp - hc.beta * hc.pregrasp, lim[:, 0], lim[:, 1])
-    closing = np.sign(hc.grasp - hc.pregrasp)
+    to_a, from_a, a_range = _actuation_maps(hand)
+    target_q = np.clip((1 + hc.beta) * hc.grasp - hc.beta * hc.pregrasp, lim[:, 0], lim[:, 1])
+    a_pre, a_grasp, target = (to_a(x)[0] for x in (hc.pregrasp, hc.grasp, target_q))
+    closing = np.where(np.abs(a_grasp - a_pre) > 1e-9, np.sign(a_grasp - a_pre), 0.0)
     W = np.asarray(grasps.wrist_poses, dtype=float)
-    Q = np.asarray(grasps.joints, dtype=float).copy()
+    A = to_a(np.asarray(grasps.joints, dtype=float))
     geo_links = surface_links(hand)
     names = list(hand.link_names)
     geo_index = np.array([names.index(ln) for ln in geo_links])
     ts = np.linspace(0.0, 1.0, steps)[1:]
-    for j in np.nonzero(closing)[0]:
-        moved = _moved_links(hand, hc.grasp, int(j))[geo_index]
+    for k in np.nonzero(closing)[0]:
+        moved = _moved_links(hand, from_a, a_grasp, int(k), *a_range[k])[geo_index]
         if not np.any(moved):
             continue
-        # only joints short of the target in the closing direction move
-        room = (target[j] - Q[:, j]) * closing[j] > 1e-12
+        # only DoA short of the target in the closing direction move
+        room = (target[k] - A[:, k]) * closing[k] > 1e-12
         if not np.any(room):
             continue
         rows = np.nonzero(room)[0]
-        cand = np.repeat(Q[rows][:, None], len(ts), axis=1)  # (R, S, n_joints)
-        cand[:, :, j] = Q[rows, j][:, None] + ts[None] * (target[j] - Q[rows, j])[:, None]
-        batch = GraspBatch(np.repeat(W[rows], len(ts), axis=0), cand.reshape(-1, Q.shape[1]))
+        cand = np.repeat(A[rows][:, None], len(ts), axis=1)  # (R, S, n_doa)
+        cand[:, :, k] = A[rows, k][:, None] + ts[None] * (target[k] - A[rows, k])[:, None]
+        qc = from_a(cand.reshape(-1, A.shape[1]))
+        batch = GraspBatch(np.repeat(W[rows], len(ts), axis=0), qc)
         pen = col.penetration(batch, context)[:, moved].max(axis=1).reshape(len(rows), len(ts))
-        start = col.penetration(GraspBatch(W[rows], Q[rows]), context)[:, moved].max(axis=1)
+        start = col.penetration(GraspBatch(W[rows], from_a(A[rows])), context)[:, moved].max(
+            axis=1)
         # stop before the first step that penetrates more than the start (and tolerance)
         bad = pen > np.maximum(start, tolerance)[:, None]
         first_bad = np.where(bad.any(axis=1), bad.argmax(axis=1), len(ts))
         ok = first_bad > 0
-        Q[rows[ok], j] = cand[ok, first_bad[ok] - 1, j]
-    return GraspBatch(W, Q)
+        A[rows[ok], k] = cand[ok, first_bad[ok] - 1, k]
+    return GraspBatch(W, from_a(A))

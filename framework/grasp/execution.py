@@ -2,9 +2,16 @@
 
 Both engines (``pybullet``, ``sapien``) run exactly this protocol, built on the
 primitives of :class:`mantra.interfaces.backend.SimulationBackend` (place and drive the
-hand, step, read poses and contacts): reach along the waypoints, close the fingers, lift
-``lift_height`` (20 cm) and hold ``hold_s`` (2 s); success means the object rose with the
-hand and still touches it.
+hand, step, read poses and contacts): reach along the waypoints, move the fingers to the
+grasp configuration, squeeze, lift ``lift_height`` (20 cm) and hold ``hold_s`` (2 s);
+success means the object rose with the hand (at least half the lift) and still touches
+it at the end of the hold.
+
+A synthesised grasp is executed by :func:`execute_synthesised_grasp` (the campaign's
+trial, ``mantra grasp execute`` and ``mantra demo`` all go through it): the hand reaches
+the synthesised pre-grasp ``h^t`` along the synthesised approach, moves its joints to
+the synthesised ``h^f`` (eq. 5.14, annealed and closed onto the object), then squeezes
+along the hand's closing direction under the URDF effort limits.
 """
 
 from __future__ import annotations
@@ -36,7 +43,8 @@ class GraspOutcome:
     lift_height_achieved : float
         Rise of the object's origin (m) between the start and the end of the hold.
     n_contacts_closed, n_contacts_end : int
-        Hand-object contact points after closing and at the end of the hold.
+        Hand-object contact points after closing and at the end of the hold
+        (diagnostics: success does not depend on the contacts after closing).
     slip : float
         Translation (m) of the object in the hand frame from closing to the end.
     max_penetration : float
@@ -159,11 +167,118 @@ def _check_finite(backend: SimulationBackend, what: str) -> None:
         raise BackendError(f"simulation exploded during {what}: the hand pose is NaN")
 
 
+#: drop (m) of the object's origin below its rest pose that means it left the table:
+#: toppling lowers the origin of a manifest object by a few centimetres at most
+FELL_OFF_TABLE = 0.1
+
+
+def failure_reason(lifted: float, lift_height: float, n_closed: int, n_end: int) -> str:
+    """Why a grasp failed, ``""`` if it succeeded (thesis section 5.6).
+
+    Success is: lifted (the object's origin rose at least half of ``lift_height``) and
+    held (in contact with the hand at the end of the hold). Contacts right after closing
+    are a diagnostic only: a grasp that touches the object only once the lift starts
+    and then holds it is a success.
+
+    Parameters
+    ----------
+    lifted : float
+        Rise (m) of the object's origin from the start to the end of the hold.
+    n_closed, n_end : int
+        Hand-object contacts after closing and at the end of the hold.
+
+    An object whose origin ends more than :data:`FELL_OFF_TABLE` below its start left
+    the table (pushed off, or flung by the hand), and is reported so.
+    """
+    if lifted >= 0.5 * lift_height and n_end > 0:
+        return ""
+    if lifted < -FELL_OFF_TABLE:
+        return (f"the object fell off the table (it ended {-lifted:.2f} m below its rest "
+                "pose)")
+    if lifted >= 0.5 * lift_height:
+        return (f"the object rose {lifted:.3f} m but did not touch the hand at the end of "
+                "the hold")
+    if n_end > 0:
+        return f"the object rose only {lifted:.3f} m of {lift_height:.3f} m"
+    if n_closed > 0:
+        return (f"the object slipped out of the hand (it rose {lifted:.3f} m of "
+                f"{lift_height:.3f} m)")
+    return "the hand never held the object (no contact after closing nor after the hold)"
+
+
+def squeeze_target(hand: Any, q_grasp: Any, squeeze: float = 1.0) -> np.ndarray:
+    """Joint targets ``(n_joints,)`` that squeeze a grasp ``q_grasp`` ``(n_joints,)``.
+
+    ``q_grasp + squeeze * (h_closed - h_open)``, clipped to the joint limits: the grasp
+    moved ``squeeze`` times the hand's own closing motion (from its default pre-grasp to
+    its default grasp configuration, :meth:`URDFHand.pregrasp_configuration`,
+    :meth:`URDFHand.grasp_configuration`; both on the hand's coupling) further closed.
+    Driven with position control under the URDF effort limits, fingers on the object
+    stop there and press with at most their effort limit (section 5.6: the hand is
+    closed on the object before the lift).
+    """
+    q = np.asarray(q_grasp, dtype=float).reshape(-1)
+    d = (np.asarray(hand.grasp_configuration(), dtype=float)
+         - np.asarray(hand.pregrasp_configuration(), dtype=float))
+    lim = np.asarray(hand.joint_limits, dtype=float)
+    if d.shape != q.shape:
+        raise ValidationError(f"q_grasp must have {d.shape[0]} joint values for hand "
+                              f"{getattr(hand, 'name', hand)!r}; got {q.shape[0]}")
+    if not (np.isfinite(squeeze) and squeeze >= 0):
+        raise ValidationError(f"squeeze must be a finite number >= 0; got {squeeze!r}")
+    return np.clip(q + squeeze * d, lim[:, 0], lim[:, 1])
+
+
+def synthesised_plan(hand: Any, grasp: Any, squeeze: float = 1.0
+                     ) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
+    """What :func:`execute_synthesised_grasp` sends to the engine for ``grasp``.
+
+    Parameters
+    ----------
+    hand : URDFHand
+    grasp : Grasp or dict
+        A :class:`~mantra.grasp.synthesis.Grasp` or one entry of a grasps JSON
+        (:meth:`Grasp.to_dict`): its wrist ``trajectory`` (pre-grasp, grasp, lift),
+        ``pregrasp_joints`` (``h^t``) and ``joints`` (``h^f``).
+    squeeze : float, default 1.0
+        See :func:`squeeze_target`.
+
+    Returns
+    -------
+    waypoints : (poses (2, 7), joints (2, n_joints))
+        Pre-grasp and grasp wrist poses, both with the hand at ``h^t``.
+    q_grasp : array of shape (n_joints,)
+        ``h^f``.
+    q_squeeze : array of shape (n_joints,)
+    """
+    if isinstance(grasp, dict):
+        try:
+            tr = grasp["trajectory"]
+            P = np.array([tr["pregrasp"], tr["grasp"]], dtype=float)
+            pre = np.asarray(grasp["pregrasp_joints"], dtype=float)
+            hf = np.asarray(grasp["joints"], dtype=float)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValidationError(
+                f"a grasp needs trajectory.pregrasp/grasp, pregrasp_joints and joints "
+                f"({type(exc).__name__}: {exc}); write grasps with 'mantra grasp synthesize'"
+            ) from None
+    else:
+        P = np.asarray(grasp.trajectory, dtype=float)[:2]
+        pre = np.asarray(grasp.pregrasp_joints, dtype=float)
+        hf = np.asarray(grasp.joints, dtype=float)
+    n = len(hand.joint_names)
+    if pre.shape != (n,) or hf.shape != (n,):
+        raise ValidationError(
+            f"the grasp's joint vectors must have {n} values for hand {hand.name!r} "
+            f"({hand.joint_names}); got {pre.shape[0]} and {hf.shape[0]}")
+    return (P, np.stack([pre, pre])), hf.copy(), squeeze_target(hand, hf, squeeze)
+
+
 def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
                   lift_height: float = 0.2, hold_s: float = 2.0, object_id: int | None = None,
                   reach_speed: float = 0.2, close_s: float = 0.6,
-                  lift_speed: float = 0.2) -> GraspOutcome:
-    """Execute a grasp: reach, close, lift and hold (thesis section 5.6).
+                  lift_speed: float = 0.2, q_squeeze: Any = None) -> GraspOutcome:
+    """Execute a grasp: reach, close, squeeze, lift and hold (thesis section 5.6).
 
     Parameters
     ----------
@@ -174,9 +289,14 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
         vector at each; the hand is placed at the first and driven through the rest
         at ``reach_speed`` m/s (1 rad/s in rotation).
     q_close : array of shape (n_joints,)
-        Joint targets of the closed hand; the fingers are driven there with position
-        control and the URDF effort limits for ``close_s`` seconds (they stop on
-        the object).
+        Joint targets of the grasp (``h^f``); the fingers are driven there from the last
+        waypoint's joints in ``close_s / 2`` seconds, with position control and the
+        URDF effort limits (they stop on the object).
+    q_squeeze : array of shape (n_joints,), optional
+        Joint targets beyond ``q_close`` along the closing direction (see
+        :func:`squeeze_target`): the targets ramp from ``q_close`` to it in
+        ``close_s / 2`` s and stay there (settle ``close_s / 2``, lift, hold), so the
+        fingers press on the object with the effort limits. Default: ``q_close``.
     lift_height : float, default 0.2
         The wrist rises this much (m) at ``lift_speed``, then holds ``hold_s`` s.
     object_id : int, optional
@@ -202,6 +322,9 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
     qc = np.asarray(q_close, dtype=float).reshape(-1)
     if qc.shape != (n,) or not np.all(np.isfinite(qc)):
         raise ValidationError(f"q_close must be {n} finite joint values; got shape {qc.shape}")
+    qs = qc if q_squeeze is None else np.asarray(q_squeeze, dtype=float).reshape(-1)
+    if qs.shape != (n,) or not np.all(np.isfinite(qs)):
+        raise ValidationError(f"q_squeeze must be {n} finite joint values; got shape {qs.shape}")
     if not (lift_height > 0 and hold_s >= 0):
         raise ValidationError(
             f"lift_height must be > 0 and hold_s >= 0; got {lift_height}, {hold_s}"
@@ -218,16 +341,18 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
         follow(backend, poses, Q[i - 1], Q[i], dur, track)
     _check_finite(backend, "the reach")
     wrist = P[-1]
-    follow(backend, [wrist], Q[-1], qc, close_s * 0.5, track)  # close ...
-    follow(backend, [wrist], qc, qc, close_s * 0.5, track)  # ... and settle the grip
+    follow(backend, [wrist], Q[-1], qc, close_s * 0.5, track)  # h^t -> h^f
+    if q_squeeze is not None:
+        follow(backend, [wrist], qc, qs, close_s * 0.5, track)  # squeeze ...
+    follow(backend, [wrist], qs, qs, close_s * 0.5, track)  # ... and settle the grip
     _check_finite(backend, "closing")
     n_closed = len(backend.contacts(h.body, object_id))
     rel_closed = compose(inverse(backend.get_hand_pose()), backend.get_object_pose(object_id))
     up = wrist.copy()
     up[2] += lift_height
     poses, dur = segment(wrist, up, lift_speed, 1.0, dt)
-    follow(backend, poses, qc, qc, dur, track)  # lift
-    follow(backend, [up], qc, qc, hold_s, track, every=16)  # hold
+    follow(backend, poses, qs, qs, dur, track)  # lift
+    follow(backend, [up], qs, qs, hold_s, track, every=16)  # hold
     _check_finite(backend, "the lift")
     obj = backend.get_object_pose(object_id)
     c_end = backend.contacts(h.body, object_id)
@@ -235,14 +360,7 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
     rel_end = compose(inverse(backend.get_hand_pose()), obj)
     lifted = float(obj[2]) - z0
     slip = float(np.linalg.norm(rel_end[:3] - rel_closed[:3]))
-    if n_closed == 0:
-        reason = "the hand did not touch the object after closing"
-    elif n_end == 0:
-        reason = "the object fell out of the hand"
-    elif lifted < 0.5 * lift_height:
-        reason = f"the object rose only {lifted:.3f} m of {lift_height:.3f} m"
-    else:
-        reason = ""
+    reason = failure_reason(lifted, lift_height, n_closed, n_end)
     n_steps = backend.n_steps - steps0
     return GraspOutcome(
         success=reason == "", lift_height_achieved=lifted, n_contacts_closed=n_closed,
@@ -281,3 +399,17 @@ def grasp_trial(backend: SimulationBackend, spec: ObjectSpec, hand: Any, traject
             n_contacts_end=0, slip=0.0, max_penetration=0.0, reason=str(exc),
             wall_time_s=time.perf_counter() - t0, error=True,
         )
+
+
+def execute_synthesised_grasp(backend: SimulationBackend, spec: ObjectSpec, hand: Any,
+                              grasp: Any, squeeze: float = 1.0, **kwargs: Any) -> GraspOutcome:
+    """Execute a synthesised grasp as the thesis does (section 5.6): a campaign trial
+    (:func:`grasp_trial`) of the plan of :func:`synthesised_plan`.
+
+    The hand is placed at the synthesised pre-grasp wrist pose with its joints at
+    ``h^t``, reaches the grasp pose, moves the joints to ``h^f``, squeezes along its
+    closing direction (``squeeze``, :func:`squeeze_target`), lifts and holds
+    (``kwargs``: :func:`execute_grasp`'s ``lift_height``, ``hold_s``, speeds).
+    """
+    traj, hf, hs = synthesised_plan(hand, grasp, squeeze)
+    return grasp_trial(backend, spec, hand, traj, hf, q_squeeze=hs, **kwargs)

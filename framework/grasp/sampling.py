@@ -53,7 +53,9 @@ def sample_grasps(query: QueryModel, hand: Any, n: int, rng: Any = None,
         rows = np.nonzero(choice == k)[0]
         if len(rows):
             S[rows] = query.densities[ln].sample(len(rows), g)[:, :7]
-    H = query.grasp_model.hand_configuration.sample(n, g)
+    # joints from C (eq. 5.14), projected onto the hand's coupling (mimic joints,
+    # synergies): C is a density over independent joints, the hand is not
+    H = hand.project_to_coupling(query.grasp_model.hand_configuration.sample(n, g))
     fk = np.asarray(hand.forward_kinematics(H))  # (n, L, 7), wrist frame
     names = list(hand.link_names)
     idx = np.array([names.index(ln) for ln in links])[choice]

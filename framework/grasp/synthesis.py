@@ -268,7 +268,9 @@ class ProductOfExperts:
 
 def perturb(grasps: GraspBatch, hand: Any, scale: float, config: SynthesisConfig,
             rng: np.random.Generator) -> GraspBatch:
-    """Random neighbours: wrist moved in SE(3) (world frame), joints moved and clipped."""
+    """Random neighbours: wrist moved in SE(3) (world frame), joints moved and projected
+    onto the hand's coupling (:meth:`~mantra.interfaces.hand.BaseHand.project_to_coupling`:
+    inside the limits, mimic joints and synergy ratios kept)."""
     B = len(grasps)
     W = grasps.wrist_poses.copy()
     W[:, :3] += rng.standard_normal((B, 3)) * config.position_step * scale
@@ -280,7 +282,7 @@ def perturb(grasps: GraspBatch, hand: Any, scale: float, config: SynthesisConfig
     lim = np.asarray(hand.joint_limits, dtype=float)
     span = np.maximum(lim[:, 1] - lim[:, 0], 1e-9)
     Q = grasps.joints + rng.standard_normal(grasps.joints.shape) * config.joint_step * span * scale
-    return GraspBatch(W, np.clip(Q, lim[:, 0], lim[:, 1]))
+    return GraspBatch(W, hand.project_to_coupling(np.clip(Q, lim[:, 0], lim[:, 1])))
 
 
 @dataclass
@@ -395,7 +397,8 @@ def to_grasps(scored: ScoredGrasps, query: QueryModel, hand: Any, config: Synthe
     """Turn a ranked batch into :class:`Grasp` records with reach trajectories."""
     traj = reach_waypoints(scored.grasps.wrist_poses, config.approach_axis,
                            config.pregrasp_distance, config.lift_height)
-    pre = query.grasp_model.hand_configuration.pregrasp
+    # the synthesised pre-grasp h^t: the demonstrated one, on the hand's coupling
+    pre = hand.project_to_coupling(query.grasp_model.hand_configuration.pregrasp)[0]
     return [Grasp(scored.grasps.wrist_poses[i].copy(), scored.grasps.joints[i].copy(),
                   float(scored.values[i]),
                   {k: float(v[i]) for k, v in scored.per_expert.items()},

@@ -73,6 +73,26 @@ class BaseHand(Component):
     def forward_kinematics(self, q: Any) -> np.ndarray:
         """Link poses for joint vectors ``q`` ``(B, n_joints)``: ``(B, n_links, 7)``."""
 
+    # -- coupling ------------------------------------------------------------------
+
+    def project_to_coupling(self, q: Any) -> np.ndarray:
+        """The reachable joint vectors ``(B, n_joints)`` nearest to ``q`` ``(B, n_joints)``.
+
+        Search code (candidate sampling, annealing proposals, contact closure) passes
+        every proposal through this, so a grasp never couples its joints differently
+        from the hand. The base implementation knows no coupling and clips to the
+        joint limits; :class:`URDFHand` projects onto its synergy map.
+        """
+        arr = np.atleast_2d(np.asarray(q, dtype=float))
+        lim = np.asarray(self.joint_limits, dtype=float)
+        return np.clip(arr, lim[:, 0], lim[:, 1])
+
+    def coupling_residual(self, q: Any) -> np.ndarray:
+        """Largest joint deviation ``(B,)`` of ``q`` ``(B, n_joints)`` from the coupling
+        (0 for a configuration the hand can reach)."""
+        arr = np.atleast_2d(np.asarray(q, dtype=float))
+        return np.abs(arr - self.project_to_coupling(arr)).max(axis=1, initial=0.0)
+
 
 # -- the URDF template ----------------------------------------------------------------
 
@@ -273,6 +293,41 @@ class URDFHand(BaseHand):
                                   f"(0 open, 1 closed); got values in [{arr.min()}, {arr.max()}]")
         q = self.q_open + arr @ self.synergy_matrix.T
         return np.clip(q, self.joint_limits[:, 0], self.joint_limits[:, 1])
+
+    @cached_property
+    def _synergy_pinv(self) -> np.ndarray:
+        return np.linalg.pinv(self.synergy_matrix)
+
+    def joints_to_actuation(self, q: Any) -> np.ndarray:
+        """Least-squares inverse of the synergy map: DoA ``(B, n_doa)`` in ``[0, 1]``
+        whose joints are nearest to ``q`` ``(B, n_joints)`` (Euclidean in joint units)."""
+        arr = np.atleast_2d(np.asarray(q, dtype=float))
+        if arr.ndim != 2 or arr.shape[1] != self.n_joints or not np.all(np.isfinite(arr)):
+            raise KinematicsError(
+                f"joints for hand {self.name!r} must be finite with shape (B, {self.n_joints})"
+                f" ({self.joint_names}); got shape {np.shape(q)}")
+        a = (arr - self.q_open) @ self._synergy_pinv.T
+        return np.clip(a, 0.0, 1.0)
+
+    def project_to_coupling(self, q: Any) -> np.ndarray:
+        """Joints ``(B, n_joints)`` the synergy map reaches nearest to ``q``: the map of
+        :meth:`joints_to_actuation` (mimic joints equal, synergy ratios kept, inside
+        the limits). A hand without DoA only clips to its limits."""
+        if self.n_actuated == 0:
+            return super().project_to_coupling(q)
+        return self.actuation_to_joints(self.joints_to_actuation(q))
+
+    def mimic_residual(self, q: Any) -> np.ndarray:
+        """Largest violation ``(B,)`` of the URDF's mimic relations
+        ``q_j = multiplier * q_m + offset`` by ``q`` ``(B, n_joints)``."""
+        arr = np.atleast_2d(np.asarray(q, dtype=float))
+        out = np.zeros(len(arr))
+        for j in self.model.joints:
+            if j.mimic_joint is not None and j.name in self.joint_names:
+                a, m = self.joint_index(j.name), self.joint_index(j.mimic_joint)
+                r = np.abs(arr[:, a] - (j.mimic_multiplier * arr[:, m] + j.mimic_offset))
+                out = np.maximum(out, r)
+        return out
 
     def pregrasp_configuration(self) -> np.ndarray:
         """Default pre-grasp joint vector ``(n_joints,)`` (hand open)."""
