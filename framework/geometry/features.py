@@ -76,8 +76,11 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
         Neighbourhood radius (metres).
     normals : array-like of shape (N, 3), optional
         Known normals (re-oriented, not re-estimated).
-    viewpoint : array-like of shape (3,), optional
-        Orient normals towards it (a camera); default: away from the centroid.
+    viewpoint : array-like of shape (3,) or (N, 3), optional
+        Orient each normal towards it (the camera that saw the point: one for all
+        points, or one per point for a cloud stitched from several views). Default:
+        away from the centroid, a fallback for clouds without sensor origins (user
+        files) that is wrong on concave parts (a mug's inner wall).
 
     Returns
     -------
@@ -113,8 +116,12 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
         counts = np.zeros(N, dtype=np.int64)
     # orientation: towards the viewpoint, else away from the centroid ("outward")
     if viewpoint is not None:
-        vp = np.asarray(viewpoint, dtype=float).reshape(3)
-        flip = np.einsum("ij,ij->i", nrm, vp[None, :] - P) < 0
+        vp = np.asarray(viewpoint, dtype=float)
+        if vp.shape not in ((3,), P.shape) or not np.all(np.isfinite(vp)):
+            raise ValidationError(
+                f"viewpoint must be a finite array of shape (3,) or {P.shape} (one sensor "
+                f"origin per point); got shape {vp.shape}")
+        flip = np.einsum("ij,ij->i", nrm, np.broadcast_to(vp, P.shape) - P) < 0
     else:
         flip = np.einsum("ij,ij->i", nrm, P - P.mean(axis=0)) < 0
     nrm[flip] *= -1.0

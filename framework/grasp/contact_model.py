@@ -44,20 +44,37 @@ DEFAULT_DENSITY_PARAMS: dict[str, dict[str, Any]] = {
 def as_object_model(cloud: Any, radius: float = 0.01, normals: Any = None) -> Any:
     """An :class:`~mantra.geometry.features.ObjectModel` from a cloud (or itself).
 
-    ``cloud`` is an array ``(N, 3)``, a tuple ``(points, normals)``, a cloud file path
-    (``.npz``/``.ply``/``.pcd``, see :func:`mantra.geometry.pointcloud.load_point_cloud`) or an
-    object model (anything with ``frames`` and ``features``, returned unchanged).
+    ``cloud`` is a sensed :class:`~mantra.interfaces.sensor.PointCloud` (anything with
+    ``points``, ``view_index`` and ``camera_positions``), an array ``(N, 3)``, a tuple
+    ``(points, normals)``, a cloud file path (``.npz``/``.ply``/``.pcd``, see
+    :func:`mantra.geometry.pointcloud.load_point_cloud`) or an object model (anything
+    with ``frames`` and ``features``, returned unchanged).
+
+    Normals of a sensed cloud are oriented towards the camera that saw each point
+    (right on concave parts too, e.g. a mug's inner wall); clouds without sensor
+    origins (arrays, files) fall back to orienting them away from the centroid.
     """
     if hasattr(cloud, "frames") and hasattr(cloud, "features"):
         return cloud
 
+    viewpoint = None
+    if hasattr(cloud, "view_index") and hasattr(cloud, "camera_positions"):
+        P = np.asarray(cloud.points, dtype=float)
+        vi = np.asarray(cloud.view_index)
+        C = np.asarray(cloud.camera_positions, dtype=float).reshape(-1, 3)
+        if vi.shape != (len(P),) or (len(vi) and (vi.min() < 0 or vi.max() >= len(C))):
+            raise ValidationError(
+                f"the cloud's view_index must have one entry per point ({len(P)}) in "
+                f"[0, {len(C)}) (rows of camera_positions); got shape {vi.shape}")
+        viewpoint = C[vi.astype(int)] if len(P) else None
+        cloud = P
     if isinstance(cloud, (str, Path)):
         cloud = load_point_cloud(cloud)
 
     if isinstance(cloud, tuple):
         cloud, normals = cloud[0], (cloud[1] if len(cloud) > 1 else normals)
     return ObjectModel.from_points(np.asarray(cloud, dtype=float), radius=radius,
-                                   normals=normals)
+                                   normals=normals, viewpoint=viewpoint)
 
 
 def make_density(name: str, params: dict[str, Any] | None) -> Any:

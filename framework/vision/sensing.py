@@ -14,13 +14,18 @@ import numpy as np
 
 from mantra import registry
 from mantra.geometry.pointcloud import remove_statistical_outliers
+from mantra.interfaces.sensor import PointCloud
 from mantra.vision.camera import thesis_views
 
 
 def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
-                 distance: float, height: float, n_views: int) -> np.ndarray:
-    """Stitched point cloud ``(N, 3)`` of the scene from ``n_views`` cameras around the
-    object, table removed (thesis 5.6.1), statistical outliers removed.
+                 distance: float, height: float, n_views: int) -> PointCloud:
+    """Stitched point cloud of the scene from ``n_views`` cameras around the object,
+    table removed (thesis 5.6.1), statistical outliers removed.
+
+    The cloud keeps which camera saw each point (``view_index``, ``camera_positions``),
+    so the object model orients every normal towards its camera
+    (:func:`mantra.grasp.as_object_model`).
 
     Parameters
     ----------
@@ -39,7 +44,8 @@ def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
 
     Returns
     -------
-    array of shape (N, 3)
+    PointCloud
+        ``points`` (N, 3), ``view_index`` (N,), ``camera_positions`` (n_views, 3).
 
     Notes
     -----
@@ -51,7 +57,10 @@ def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
     cam = registry.create("sensor", "depth_camera",
                           {"noise": bool(noise), "workspace_center": center.tolist()})
     views = thesis_views(center, distance=distance, height=height, n_views=n_views)
-    P = np.asarray(cam.observe(backend, rng, poses=views).points, dtype=float)
+    pc = cam.observe(backend, rng, poses=views)
+    P = np.asarray(pc.points, dtype=float)
+    vi = np.asarray(pc.view_index)
     if len(P) > 50:
-        P = P[remove_statistical_outliers(P, k=20, std_ratio=2.0)]
-    return P
+        keep = remove_statistical_outliers(P, k=20, std_ratio=2.0)
+        P, vi = P[keep], vi[keep]
+    return PointCloud(P, vi, np.asarray(pc.camera_positions, dtype=float))
