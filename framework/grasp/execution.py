@@ -201,8 +201,8 @@ def failure_reason(lifted: float, lift_height: float, n_closed: int, n_end: int)
     if n_end > 0:
         return f"the object rose only {lifted:.3f} m of {lift_height:.3f} m"
     if n_closed > 0:
-        return (f"the object slipped out of the hand (it rose {lifted:.3f} m of "
-                f"{lift_height:.3f} m)")
+        return (f"the object slipped out of the hand during the lift (it rose "
+                f"{lifted:.3f} m of {lift_height:.3f} m)")
     return "the hand never held the object (no contact after closing nor after the hold)"
 
 

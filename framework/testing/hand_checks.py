@@ -171,3 +171,30 @@ def check_hand_urdf_round_trip(cls: type) -> None:
     geo2 = {lk.name: [(g.kind, g.size, g.radius, g.length) for g in lk.collisions]
             for lk in again.model.links}
     assert geo == geo2, "collision geometry changed in the URDF round trip"
+
+
+@register_check("hand")
+def check_hand_coupling(cls: type) -> None:
+    """The synergy map respects the URDF mimic relations; ``project_to_coupling`` maps
+    any joint vector to one the map reaches (idempotent, zero residual) and leaves
+    reachable ones unchanged; the default configurations are reachable."""
+
+    hand = cls()
+    q = _random_q(hand, 50)
+    if hasattr(hand, "actuation_to_joints") and hand.n_actuated:
+        a = np.random.default_rng(_RNG_SEED).uniform(0.0, 1.0, (50, hand.n_actuated))
+        qa = hand.actuation_to_joints(a)
+        assert float(hand.mimic_residual(qa).max()) < 1e-12, \
+            "actuation_to_joints breaks a URDF mimic relation: fix the synergies"
+        assert float(np.abs(hand.project_to_coupling(qa) - qa).max()) < 1e-9, \
+            "project_to_coupling moves configurations the synergy map reaches"
+    p = hand.project_to_coupling(q)
+    lim = hand.joint_limits
+    assert p.shape == q.shape and np.all(p >= lim[:, 0] - 1e-12) and np.all(p <= lim[:, 1] + 1e-12)
+    assert float(hand.coupling_residual(p).max()) < 1e-9, "project_to_coupling is not idempotent"
+    if hasattr(hand, "mimic_residual"):
+        assert float(hand.mimic_residual(p).max()) < 1e-9, "projected joints break a mimic relation"
+    for name in ("pregrasp_configuration", "grasp_configuration"):
+        if hasattr(hand, name):
+            assert float(hand.coupling_residual(getattr(hand, name)()).max()) < 1e-9, \
+                f"{name}() is not a configuration the hand can reach"
