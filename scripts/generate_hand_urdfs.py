@@ -181,13 +181,24 @@ DLR/HIT Hand II", IROS 2008 and the DLR/HIT Hand II product sheet: hand about 1.
 size, identical modular fingers with phalanges of ~55 / 30 / 25 mm, abduction +-15 deg,
 flexion 0..90 deg, the thumb module mounted on the palm side in opposition. Palm
 modelled as a 96 x 26 x 110 mm box. Values are rounded; not verified against CAD.
+The thumb is mounted in opposition: its base is at the thenar end of the palm (x = 45 mm,
+y = 20 mm), it points radially out and 50 deg out of the palm plane, and its flexion
+sweeps its pad in front of the palm towards the index and middle fingertips.
 """ + FRAMES)
 lim4 = [(-0.26, 0.26), (0.0, 1.57), (0.0, 1.57), (0.0, 1.57)]
 fingers = []
 for fn, x in (("index", 0.034), ("middle", 0.0), ("ring", -0.034)):
     fingers.append((fn, (x, 0.11, -0.013), (0, 1, 0), 0.0, (0.055, 0.03, 0.025), lim4, True))
 fingers.append(("little", (-0.06, 0.095, -0.013), (-0.2, 1, 0), 0.0, (0.055, 0.03, 0.025), lim4, True))
-fingers.append(("thumb", (0.055, 0.03, -0.013), (1, 0.6, 0), -0.9, (0.055, 0.03, 0.025), lim4, True))
+# the thumb in opposition (the DLR/HIT II's thumb base is rotated to oppose the fingers,
+# Liu et al. 2008): its base at the thenar end of the palm (x = 45 mm, y = 20 mm), pointing
+# radially out and 50 deg out of the palm plane (palmar abduction), twisted so that its
+# flexion sweeps the pad in front of the palm towards the index and middle fingertips:
+# closed, thumb and index tips pinch spheres of 2-4 cm radius whose bottom stays 3.5-5 cm
+# clear of the palm. The earlier thumb (in the palm plane, pointing along (1, 0.6, 0))
+# swept across the palm only 1-2 cm in front of it, so it could not oppose the fingers
+# (the SoftHand's thumb had the same defect).
+fingers.append(("thumb", (0.045, 0.02, -0.013), (1, 0, 1.2), -0.95, (0.055, 0.03, 0.025), lim4, True))
 hand(u, fingers, (0.096, 0.026, 0.11), 0.01, True)
 u.write()
 

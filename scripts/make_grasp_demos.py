@@ -41,6 +41,10 @@ def main(names: list[str]) -> None:
     # and would push the cylinder out of the wrap)
     dlr_closed = np.array([a if d.startswith("thumb") else (0.5 if "abduction" in d else 1.0)
                            for d, a in zip(dlr.doa_names, dlr.pregrasp_actuation, strict=True)])
+    # tripod: thumb, index and middle flex (abduction neutral), ring and little stay open
+    dlr_tripod = np.array([0.5 if "abduction" in d else (
+        1.0 if d.split("_")[0] in ("thumb", "index", "middle") else a)
+        for d, a in zip(dlr.doa_names, dlr.pregrasp_actuation, strict=True)])
     specs = [
         # thesis 5.6.1: a WSG 50 top grasp on a box; the pads straddle the top edges, so the
         # contact models see both flat faces and edges (Fig. 5.2)
@@ -57,6 +61,14 @@ def main(names: list[str]) -> None:
         ("dlr_hit2_cylinder", "dlr_hit2", cylinder_cloud(0.03, 0.14, n=3000, rng=2),
          dict(wrist=side_wrist(-0.035, 0.075, 0.09), closed_actuation=dlr_closed,
               preshape_margin=0.2)),
+        # DLR/HIT II precision (tripod) grasp from the top of the 5 cm cube of the manifest
+        # (box_050_050_050): the opposed thumb on one face, index and middle fingertips on
+        # the opposite one (ring and little stay open). The wrist puts the cube's centre at
+        # (35, 105, 75) mm in the hand frame, between the closing thumb and fingertips, with
+        # the thumb-index axis along a face normal (yaw 120.7 deg)
+        ("dlr_hit2_tripod", "dlr_hit2", box_cloud((0.05, 0.05, 0.05), n=3000, rng=5),
+         dict(wrist=np.r_[-0.0724, -0.0837, 0.1, 0.4947, 0.8691, 0.0, 0.0],
+              closed_actuation=dlr_tripod, adaptive=True, preshape_margin=0.2)),
         # SoftHand power grasp from the side of a standing 5 cm cylinder; the one-tendon
         # synergy closes adaptively (links stop on contact, the rest wraps on)
         ("softhand_cylinder", "softhand", cylinder_cloud(0.025, 0.12, n=3000, rng=3),

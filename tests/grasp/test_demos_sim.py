@@ -5,7 +5,7 @@ import pytest
 
 import mantra
 from mantra.grasp import bundled_demo, load_demonstration
-from mantra.grasp.execution import grasp_trial
+from mantra.grasp.execution import execute_synthesised_grasp, grasp_trial, squeeze_target
 
 pytest.importorskip("pybullet")
 
@@ -22,9 +22,29 @@ OBJECTS = {
     "wsg50_box_wide": ('<box size="0.05 0.07 0.12"/>', 0.06),
     "kg3_cylinder": ('<cylinder radius="0.035" length="0.12"/>', 0.06),
     "dlr_hit2_cylinder": ('<cylinder radius="0.03" length="0.14"/>', 0.07),
+    "dlr_hit2_tripod": ('<box size="0.05 0.05 0.05"/>', 0.025),
     "softhand_cylinder": ('<cylinder radius="0.025" length="0.12"/>', 0.06),
     "softhand_box": ('<box size="0.05 0.05 0.10"/>', 0.05),
 }
+
+
+def test_dlr_hit2_tripod_demo_uses_the_opposed_thumb():
+    """The DLR/HIT II precision grasp: the thumb's distal link touches the cube face
+    opposite the index and middle fingertips."""
+    from mantra.grasp import learn
+
+    model = learn(bundled_demo("dlr_hit2_tripod"), "gmm")
+    assert {"thumb_distal", "index_distal", "middle_distal"} <= set(model.contact_models)
+    demo = load_demonstration(bundled_demo("dlr_hit2_tripod"))
+    hand = mantra.registry.create("hand", "dlr_hit2", {})
+    P = hand.link_poses(demo.joints[-1], ["thumb_tip", "index_tip", "middle_tip"])[0]
+    from scipy.spatial.transform import Rotation
+
+    w = demo.wrist_poses[-1]
+    tips = Rotation.from_quat(w[3:]).apply(P[:, :3]) + w[:3]  # world frame
+    # the cube spans x in [-0.025, 0.025]: thumb on one side, the two fingers on the other
+    assert np.sign(tips[0, 0]) != np.sign(tips[1, 0]) == np.sign(tips[2, 0])
+    assert np.all(np.abs(tips[:, 0]) > 0.02)
 
 
 def test_every_bundled_demo_has_a_lift_check():
@@ -77,9 +97,27 @@ def test_synthesised_wsg50_grasp_lifts_a_novel_box(tmp_path, wsg_model_gmm, wsg5
     traj = (np.stack([w for w, _ in wps]), np.stack([q for _, q in wps]))
     np.testing.assert_allclose(traj[0][0], best.trajectory[0], atol=1e-9)
     backend = mantra.registry.create("backend", "pybullet", {})
-    try:
-        out = grasp_trial(backend, spec, wsg50, traj, wsg50.grasp_configuration(),
-                                  lift_height=0.1)
+    try:  # the synthesised grasp: reach h^t, joints to h^f, squeeze (not the closed hand)
+        out = execute_synthesised_grasp(backend, spec, wsg50, best, lift_height=0.1)
     finally:
         backend.close()
     assert out.success, out.reason
+
+
+@pytest.mark.sim
+def test_dlr_hit2_tripod_lifts_the_manifest_cube():
+    """The tripod demonstration executed on the manifest's 5 cm cube (box_050_050_050)."""
+    from mantra.objects import get_object
+
+    demo = load_demonstration(bundled_demo("dlr_hit2_tripod"))
+    hand = mantra.registry.create("hand", "dlr_hit2", {})
+    qs = squeeze_target(hand, demo.joints[-1], 0.5)
+    backend = mantra.registry.create("backend", "pybullet", {})
+    try:
+        out = grasp_trial(backend, get_object("box_050_050_050"), hand,
+                          (demo.wrist_poses[:-1], demo.joints[:-1]), demo.joints[-1],
+                          q_squeeze=qs, lift_height=0.2)
+    finally:
+        backend.close()
+    assert out.success, out.reason
+    assert out.lift_height_achieved > 0.15

@@ -8,6 +8,9 @@ DLR/HIT Hand II", IROS 2008 and the DLR/HIT Hand II product sheet: hand about 1.
 size, identical modular fingers with phalanges of ~55 / 30 / 25 mm, abduction +-15 deg,
 flexion 0..90 deg, the thumb module mounted on the palm side in opposition. Palm
 modelled as a 96 x 26 x 110 mm box. Values are rounded; not verified against CAD.
+The thumb is mounted in opposition: its base is at the thenar end of the palm (x = 45 mm,
+y = 20 mm), it points radially out and 50 deg out of the palm plane, and its flexion
+sweeps its pad in front of the palm towards the index and middle fingertips.
 
 Frames: root link "base" = wrist frame. Approach axis = +z = the palm normal (the palm faces
 +z, the hand approaches an object along +z). The fingers extend along +y from the palm's
@@ -276,7 +279,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
   <joint name="thumb_abduction_joint" type="revolute">
     <parent link="palm"/>
     <child link="thumb_knuckle"/>
-    <origin xyz="0.055 -0.025 -0.013" rpy="-1.5708 0.670796 -1.03038"/>
+    <origin xyz="0.045 -0.035 -0.013" rpy="-0.595702 0.381577 -1.06844"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.26" upper="0.26" effort="10" velocity="2"/>
   </joint>
