@@ -57,7 +57,7 @@ def check_empty_grasp_fails(cls):
     out = execute_grasp(b, top_grasp(x=0.2), CLOSED)  # 20 cm beside the box
     assert not out.success
     assert out.n_contacts_closed == 0
-    assert "did not touch" in out.reason
+    assert "never held" in out.reason
     assert abs(out.lift_height_achieved) < 0.005
     return out
 
