@@ -40,7 +40,12 @@ def test_best_grasp_touches_without_penetrating(shape, objects, wsg50, wsg_model
     assert vals == sorted(vals, reverse=True)
     best = grasps[0]
     d = min_distances(wsg50, best, om.points, wsg_model_gmm.links)
-    assert max(d.values()) < 0.004, d  # every contacting link within a few mm
+    # the WSG 50's jaws are coupled (one DoA): closing stops when the first jaw touches
+    # (within a few mm); the other may be off by the wrist's centring error, which the
+    # squeeze takes up in execution. (Moving the jaws independently, an earlier version
+    # put both within 4 mm at configurations the gripper cannot reach.)
+    assert min(d.values()) < 0.004 and max(d.values()) < 0.012, d
+    assert wsg50.coupling_residual(best.joints)[0] < 1e-9
     col = mantra.registry.create("expert", "collision", {"n_per_link": 300})
     ctx = ExpertContext(hand=wsg50, object_model=om)
     pen = col.penetration(GraspBatch(best.wrist_pose[None], best.joints[None]), ctx)
