@@ -14,7 +14,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import typer
 
 from mantra import registry
@@ -205,10 +204,11 @@ def register(app: typer.Typer) -> None:
         backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
         lift_height: float = typer.Option(0.2, help="lift (m) after closing"),
     ) -> None:
-        """Execute a synthesised grasp in simulation: reach, close, lift, hold 2 s."""
+        """Execute a synthesised grasp in simulation: reach its pre-grasp, move the joints
+        to its grasp configuration, squeeze, lift, hold 2 s."""
         from mantra import registry
         from mantra.grasp import load_grasps
-        from mantra.grasp.execution import grasp_trial
+        from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
         from mantra.objects import get_object
 
         grasps, _meta = load_grasps(grasps_file)
@@ -216,12 +216,13 @@ def register(app: typer.Typer) -> None:
             raise ValidationError(f"{grasps_file} has {len(grasps)} grasps; --rank must be in "
                                   f"0..{len(grasps) - 1}, got {rank}")
         g = grasps[rank]
-        traj, pre, hand_name = g.trajectory[:2], g.pregrasp_joints, g.hand
+        hand_name = g.hand
         hand = registry.create("hand", hand_name, {})
+        synthesised_plan(hand, g)  # validate the grasp before starting the engine
+        spec = get_object(object_id)
         sim = registry.create("backend", backend, {})
         try:
-            out = grasp_trial(sim, get_object(object_id), hand, (traj, np.stack([pre, pre])),
-                              hand.grasp_configuration(), lift_height=lift_height)
+            out = execute_synthesised_grasp(sim, spec, hand, g, lift_height=lift_height)
         finally:
             sim.close()
         verdict = "SUCCESS" if out.success else f"FAILED ({out.reason})"

@@ -58,11 +58,14 @@ def _open_scene(browser, page, shot, settle=True):
     browser.wait_for(LOADED, timeout=90)
     shot.parent.mkdir(parents=True, exist_ok=True)
     prev = None
-    for _ in range(60 if settle else 1):
+    # a loaded machine draws the fade-in slowly: two alike screenshots can still be half
+    # faded, so settled also means drawn with contrast (what the tests then assert)
+    for _ in range(120 if settle else 1):
         browser.evaluate(NO_TOASTS)
         browser.screenshot(shot)
         a = _pixels(shot.read_bytes())
-        if prev is not None and np.abs(a - prev).mean() < 0.2 and _canvas_content(a)[0] > 0.01:
+        frac, std = _canvas_content(a)
+        if prev is not None and np.abs(a - prev).mean() < 0.2 and frac > 0.01 and std > 10.0:
             break
         prev = a
         time.sleep(0.5)
