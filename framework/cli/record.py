@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import typer
 
 from mantra import registry
@@ -74,12 +75,11 @@ def register(grasp: typer.Typer) -> None:
         if N is None:
             from mantra.grasp import as_object_model
 
-            N = as_object_model(P).normals
+            om = as_object_model(P)  # a sensed cloud: normals towards its cameras
+            P, N = np.asarray(om.points, dtype=float), om.normals
         if n_points < 10:
             raise ValidationError(f"--n-points must be >= 10; got {n_points}")
         if len(P) > n_points:
-            import numpy as np
-
             keep = np.sort(np.random.default_rng(0).choice(len(P), n_points, replace=False))
             P, N = P[keep], N[keep]
         a_closed = None

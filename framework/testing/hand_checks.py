@@ -301,7 +301,9 @@ def check_hand_lifts_box(cls: type, object_id: str = "box_050_050_050",
         sim.reset()
         oid = sim.load_object(spec)
         P = sense_object(sim, oid, noise=False, rng=0, distance=0.5, height=0.35, n_views=4)
-        demo = record_demonstration(hand, P, as_object_model(P).normals, approach="top")
+        om = as_object_model(P)  # the sensed cloud: normals towards its cameras
+        demo = record_demonstration(hand, np.asarray(om.points, dtype=float), om.normals,
+                                    approach="top")
         out = demonstration_lifts(sim, spec, hand, demo)
     finally:
         sim.close()
