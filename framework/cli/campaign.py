@@ -31,23 +31,41 @@ def register(app: typer.Typer) -> None:
                 max_trials: int | None = typer.Option(None, help="stop after N new trials"),
                 workers: int | None = typer.Option(None, help="override executor workers"),
                 no_progress: bool = typer.Option(False, "--no-progress")) -> None:
-            _go(spec, store, resume, max_trials, workers, no_progress)
+            _go(spec, store, resume, max_trials, workers, no_progress, False, False)
 
-        cmd.__doc__ = doc
-        camp.command("resume" if resume else "run")(cmd)
+        def cmd_resume(spec: str = typer.Argument(..., help="campaign YAML"),
+                       store: str | None = typer.Option(None, help="SQLite result store path"),
+                       max_trials: int | None = typer.Option(None, help="stop after N new trials"),
+                       workers: int | None = typer.Option(None, help="override executor workers"),
+                       no_progress: bool = typer.Option(False, "--no-progress"),
+                       allow_code_change: bool = typer.Option(
+                           False, "--allow-code-change",
+                           help="resume a store written by other code (other git commit)"),
+                       retry_errors: bool = typer.Option(
+                           False, "--retry-errors",
+                           help="run again the trials that ended in an error (not failed "
+                                "grasps)")) -> None:
+            _go(spec, store, True, max_trials, workers, no_progress, allow_code_change,
+                retry_errors)
+
+        chosen = cmd_resume if resume else cmd
+        chosen.__doc__ = doc
+        camp.command("resume" if resume else "run")(chosen)
 
     _command(False, "Start a campaign (fails if the store already has results: use resume).")
     _command(True, "Continue an interrupted campaign: no trial lost or repeated.")
 
     def _go(spec_path: str, store: str | None, resume: bool, max_trials: int | None,
-            workers: int | None, no_progress: bool) -> None:
+            workers: int | None, no_progress: bool, allow_code_change: bool,
+            retry_errors: bool) -> None:
         from mantra.eval.campaign import load_campaign, run_campaign
 
         spec = load_campaign(spec_path)
         if workers is not None:
             spec.executor.params["workers"] = workers
         s = run_campaign(spec, _store(spec_path, store), resume=resume,
-                         progress=not no_progress, max_trials=max_trials)
+                         progress=not no_progress, max_trials=max_trials,
+                         allow_code_change=allow_code_change, retry_errors=retry_errors)
         typer.echo(_summary(s))
 
     @camp.command("compare")

@@ -37,7 +37,7 @@ from rich.progress import (
 from mantra.component import format_pydantic_errors
 from mantra.config import ComponentSpec, StrictModel
 from mantra.errors import ConfigError, MantraError
-from mantra.eval.store import ResultStore
+from mantra.eval.store import ResultStore, code_provenance
 from mantra.interfaces.executor import BaseExecutor
 from mantra.objects import load_manifest
 from mantra.registry import registry
@@ -184,9 +184,25 @@ def resolve_trial_fn(ref: str) -> Callable[[TrialTask], dict[str, Any]]:
 
 
 def resolve_objects(spec: CampaignSpec) -> list[str]:
+    """The object ids of a campaign, checked against the manifest up front: a campaign
+    naming an object the manifest lacks is rejected before any trial runs (for the
+    built-in ``grasp`` trial; a custom trial function's objects are its own)."""
     if isinstance(spec.objects, list):
         if not spec.objects:
             raise ConfigError("objects: the list is empty")
+        dup = sorted({o for o in spec.objects if spec.objects.count(o) > 1})
+        if dup:
+            raise ConfigError(f"objects: repeated object ids {dup}; list each object once "
+                              "(use trials: N for repeats)")
+        if spec.trial in TRIALS:
+            known = {o.id for o in load_manifest(None)}
+            unknown = [o for o in spec.objects if o not in known]
+            if unknown:
+                raise ConfigError(
+                    f"objects: {unknown} are not in the built-in object manifest "
+                    f"({len(known)} objects, e.g. {', '.join(sorted(known)[:3])}); fix the "
+                    "ids, or use objects: {manifest: FILE, ids: [...]} for your own "
+                    "manifest")
         return list(spec.objects)
 
     manifest = None if spec.objects.manifest == "default" else spec.objects.manifest
@@ -194,7 +210,8 @@ def resolve_objects(spec: CampaignSpec) -> list[str]:
     if spec.objects.ids is not None:
         unknown = sorted(set(spec.objects.ids) - set(objs))
         if unknown:
-            raise ConfigError(f"objects.ids: unknown object ids {unknown}")
+            raise ConfigError(f"objects.ids: unknown object ids {unknown} (not in manifest "
+                              f"{spec.objects.manifest!r}, {len(objs)} objects)")
         objs = [o for o in objs if o in set(spec.objects.ids)]
     if spec.objects.limit is not None:
         objs = objs[: spec.objects.limit]
@@ -259,8 +276,26 @@ class CampaignSummary:
     store: str
 
 
+def check_code(store: ResultStore, allow_code_change: bool = False) -> None:
+    """Refuse to add results of the running code to a store written by other code
+    (or by code of unknown provenance) unless ``allow_code_change``."""
+    here = code_provenance()
+    other = {cid: n for cid, n in store.code_ids().items() if cid != here.id}
+    if not other or allow_code_change:
+        return
+    cid, n = max(other.items(), key=lambda kv: kv[1])
+    theirs = "unknown code (a store written before provenance was recorded)" \
+        if cid is None else f"code {cid}"
+    raise MantraError(
+        f"store {store.path} holds {n} trials of {theirs}; this is code {here.id}; "
+        "mixing them would mix results of different code: use a new --store, or pass "
+        "--allow-code-change to resume anyway")
+
+
 def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = False,
-                 progress: bool = True, max_trials: int | None = None) -> CampaignSummary:
+                 progress: bool = True, max_trials: int | None = None,
+                 allow_code_change: bool = False, retry_errors: bool = False
+                 ) -> CampaignSummary:
     """Run (or resume) a campaign, writing each result to the store as it ends.
 
     Parameters
@@ -270,8 +305,14 @@ def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = F
     resume : continue a store that already holds results of this campaign
     progress : show a rich progress bar
     max_trials : stop after this many new trials (for profiling and tests)
+    allow_code_change : resume a store written by other code (see :func:`check_code`)
+    retry_errors : (resume) run again the trials that ended in an error (status
+        ``failed``: the trial could not run), not those whose grasp failed
     """
     t0 = time.perf_counter()
+    if retry_errors and not resume:
+        raise MantraError("--retry-errors only applies to 'mantra campaign resume'")
+    tasks = enumerate_tasks(spec)  # rejects unknown objects before the store is touched
     store = ResultStore(store_path)
     try:
         fp = store.get_meta("fingerprint")
@@ -285,10 +326,13 @@ def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = F
                 f"store {store_path} already has {store.count()} results; continue it with "
                 f"'mantra campaign resume' or choose a new --store path"
             )
+        if resume:
+            check_code(store, allow_code_change)
         store.set_meta("fingerprint", spec.fingerprint())
         store.set_meta("campaign", spec.campaign)
         store.set_meta("spec", spec.model_dump(mode="json"))
-        tasks = enumerate_tasks(spec)
+        if retry_errors:
+            store.delete_errors()
         done = store.done_keys()
         todo = [t for t in tasks if t.key.id not in done]
         if max_trials is not None:

@@ -63,13 +63,20 @@ SYNTHESIS_SETTINGS: tuple[str, ...] = tuple(
 
 def synthesis_config(settings: dict[str, Any], optimise: bool = True) -> SynthesisConfig:
     """The :class:`SynthesisConfig` of a trial: the synthesis fields of ``settings``
-    over the model's defaults; ``optimise=False`` sets ``n_iterations`` to 0."""
+    over the model's defaults.
+
+    ``optimise=False`` is the thesis' "without optimisation" condition (section 5.6): the
+    200 candidates are only ranked and the best one is executed, so ``n_iterations`` is 0
+    and the final contact closure (beyond the thesis, a local optimisation of the
+    fingers) is off too.
+    """
     try:
         cfg = SynthesisConfig(**{k: v for k, v in settings.items() if k in SYNTHESIS_SETTINGS})
     except PydanticValidationError as exc:
         raise ValidationError("invalid grasp-trial synthesis settings: "
                               + "; ".join(format_pydantic_errors(exc))) from None
-    return cfg if optimise else cfg.model_copy(update={"n_iterations": 0})
+    return cfg if optimise else cfg.model_copy(update={"n_iterations": 0,
+                                                       "close_to_contact": False})
 
 
 @dataclass
@@ -195,20 +202,24 @@ def _stage_times(t: dict[str, float]) -> dict[str, float]:
 
 def grasp_trial(task: Any) -> dict[str, Any]:
     """Campaign trial function: method params choose the density (``density``,
-    ``density_params``), condition params ``noise`` and ``optimise``; the campaign's
-    settings override :data:`DEFAULTS`."""
+    ``density_params``) and may override synthesis settings (any field of
+    :class:`SynthesisConfig`, e.g. ``query_density_params`` for a ``gmm_kq15`` method);
+    condition params ``noise`` and ``optimise``; the campaign's settings override
+    :data:`DEFAULTS`."""
     m, c = task.method, task.condition
-    unknown_m = sorted(set(m) - {"density", "density_params"})
+    unknown_m = sorted(set(m) - {"density", "density_params"} - set(SYNTHESIS_SETTINGS))
     unknown_c = sorted(set(c) - {"noise", "optimise"})
     if unknown_m or unknown_c:
         raise ValidationError(
             f"grasp trial: unknown method params {unknown_m} / condition params {unknown_c}; "
-            "methods take density, density_params; conditions take noise, optimise")
+            "methods take density, density_params and synthesis settings "
+            f"({', '.join(SYNTHESIS_SETTINGS)}); conditions take noise, optimise")
+    settings = {**task.settings, **{k: v for k, v in m.items() if k in SYNTHESIS_SETTINGS}}
     res = run_grasp_trial(task.key.object, density=m.get("density", "gmm"),
                           density_params=m.get("density_params"),
                           noise=bool(c.get("noise", True)),
                           optimise=bool(c.get("optimise", True)), seed=task.seed,
-                          manifest=getattr(task, "manifest", None), **task.settings)
+                          manifest=getattr(task, "manifest", None), **settings)
     ex = res.execution
     metrics: dict[str, Any] = dict(res.timings)
     metrics.update({"n_points": res.n_points, "n_grasps": res.n_grasps})

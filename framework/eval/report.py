@@ -1,9 +1,13 @@
 """Campaign reports: Markdown and HTML with PNG plots.
 
 - success rate per method and condition with 95% intervals (thesis Fig. 5.9);
-- runtime breakdown per method as a stacked bar (Fig. 5.11), from the trial metrics
-  named ``time_<stage>_s``;
-- two-tailed paired t-tests between methods within each condition;
+- synthesis runtime per method as a stacked bar (Fig. 5.11): query density, sampling +
+  ranking and optimisation, on the optimised conditions only; every stage's wall time
+  (sensing, object model, contact closure, execution...) in all conditions is a separate
+  table, labelled as such;
+- two-tailed paired t-tests between methods within each condition, paired over the
+  repeated trials (the thesis' test) and over the objects;
+- the code (mantra version, git commit, uncommitted changes) that produced the results;
 - per-object success tables and the failed trials with their reasons.
 """
 
@@ -18,8 +22,13 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import MantraError
-from mantra.eval.stats import paired_ttest, summarise_rates
+from mantra.eval.stats import paired_tests, summarise_rates
 from mantra.eval.store import ResultStore, TrialRecord
+
+#: the synthesis stages of Fig. 5.11, in stacking order, and their labels
+FIG_5_11_STAGES = (("time_query_density_s", "query density"),
+                   ("time_sampling_ranking_s", "sampling + ranking"),
+                   ("time_optimisation_s", "optimisation"))
 from mantra.geometry.se3 import quat_angle
 
 
@@ -28,6 +37,33 @@ def _group(records: list[TrialRecord]) -> dict[tuple[str, str], dict[str, list[b
     for r in records:
         g[(r.method, r.condition)][r.object].append(r.success)
     return g
+
+
+def _outcomes(records: list[TrialRecord]) -> dict[tuple[str, str], dict[tuple[str, int], bool]]:
+    g: dict[tuple[str, str], dict[tuple[str, int], bool]] = defaultdict(dict)
+    for r in records:
+        g[(r.method, r.condition)][(r.object, r.trial)] = r.success
+    return g
+
+
+def _optimised_conditions(spec: dict[str, Any], conditions: list[str]) -> list[str]:
+    """Conditions whose params say ``optimise: true`` (the default of a grasp trial)."""
+    params = {c["name"]: c.get("params", {}) for c in spec.get("conditions", [])}
+    return [c for c in conditions if bool(params.get(c, {}).get("optimise", True))]
+
+
+def _code_lines(code: list[tuple[Any, ...]]) -> list[str]:
+    out = []
+    for cid, version, commit, dirty, n in code:
+        if cid is None:
+            out.append(f"- {n} trials: unknown code (written before provenance was recorded)")
+        elif commit is None:
+            out.append(f"- {n} trials: mantra {version}, not from a git checkout")
+        else:
+            state = (f", with uncommitted changes (diff {cid.rpartition('.')[2]})" if dirty
+                     else ", clean tree")
+            out.append(f"- {n} trials: mantra {version}, commit {commit}{state}")
+    return out
 
 
 def _ordered(values: list[str], preferred: list[str]) -> list[str]:
@@ -52,6 +88,7 @@ def build_report(store_path: str | Path, out_dir: str | Path) -> dict[str, Path]
         spec = store.get_meta("spec") or {}
         name = store.get_meta("campaign") or store_path.stem
         size = store.size_bytes()
+        code = store.code_summary()
     if not records:
         raise MantraError(f"result store {store_path} has no results yet")
     out = Path(out_dir)
@@ -86,21 +123,30 @@ def build_report(store_path: str | Path, out_dir: str | Path) -> dict[str, Path]
     fig.savefig(f_success, dpi=120)
     plt.close(fig)
 
-    # -- Fig. 5.11: runtime breakdown ----------------------------------------------
+    # -- Fig. 5.11: synthesis runtime on the optimised trials ------------------------
     stages = sorted({k for r in records for k in r.metrics
                      if k.startswith("time_") and k.endswith("_s")})
+    opt_conds = _optimised_conditions(spec, conditions)
+    fig_recs = [r for r in records if r.condition in opt_conds and r.status == "ok"
+                and all(st in r.metrics for st, _ in FIG_5_11_STAGES)]
+    synth: dict[str, dict[str, float]] = {}
+    for m in methods:
+        rs = [r for r in fig_recs if r.method == m]
+        if rs:
+            synth[m] = {st: float(np.mean([r.metrics[st] for r in rs]))
+                        for st, _ in FIG_5_11_STAGES}
+            synth[m]["n"] = float(len(rs))
     f_runtime = None
-    if stages:
-        fig, ax = plt.subplots(figsize=(max(4, 1.4 * len(methods)), 4))
-        bottom = np.zeros(len(methods))
-        for st in stages:
-            vals = np.array([np.nanmean([r.metrics.get(st, np.nan) for r in records
-                                         if r.method == m] or [np.nan]) for m in methods])
-            vals = np.nan_to_num(vals)
-            ax.bar(methods, vals, bottom=bottom, label=st[5:-2].replace("_", " "))
+    if synth:
+        ms = [m for m in methods if m in synth]
+        fig, ax = plt.subplots(figsize=(max(4, 1.4 * len(ms)), 4))
+        bottom = np.zeros(len(ms))
+        for st, label in FIG_5_11_STAGES:
+            vals = np.array([synth[m][st] for m in ms])
+            ax.bar(ms, vals, bottom=bottom, label=label)
             bottom += vals
-        ax.set_ylabel("mean time per trial (s)")
-        ax.set_title("runtime breakdown")
+        ax.set_ylabel("mean synthesis time per trial (s)")
+        ax.set_title("grasp synthesis runtime (Fig. 5.11), optimised trials")
         ax.legend(fontsize=8)
         fig.tight_layout()
         f_runtime = out / "runtime_breakdown.png"
@@ -109,6 +155,7 @@ def build_report(store_path: str | Path, out_dir: str | Path) -> dict[str, Path]
 
     # -- tables ----------------------------------------------------------------
     md = [f"# Campaign report: {name}", ""]
+    md += ["Code that produced these results:", *_code_lines(code), ""]
     n_failed = sum(r.status == "failed" for r in records)
     md += [f"{len(records)} trials ({n_failed} failed to run), store {store_path.name} "
            f"({size} bytes, {size / len(records):.0f} bytes per trial).", ""]
@@ -120,28 +167,53 @@ def build_report(store_path: str | Path, out_dir: str | Path) -> dict[str, Path]
         if s:
             md.append(f"| {m} | {c} | {100 * s.mean:.1f}% | [{100 * s.ci[0]:.1f}, "
                       f"{100 * s.ci[1]:.1f}] | {s.n_objects} | {s.n_trials} |")
-    md += ["", "## Paired t-tests (two-tailed, per-object success rates)", ""]
-    md += ["| condition | A | B | mean A-B | t | p | objects |", "|---|---|---|---|---|---|---|"]
-    tests: list[dict[str, Any]] = []
+    md += ["", "## Paired t-tests (two-tailed)", "",
+           "*over trials*: the success rate of each repeated trial over all objects, "
+           "paired by trial (the thesis' test, section 5.6.1); *over objects*: each "
+           "object's success rate over its trials, paired by object.", ""]
+    md += ["| condition | A | B | mean A-B | pairing | t | p | pairs |",
+           "|---|---|---|---|---|---|---|---|"]
+    outcomes = _outcomes(records)
     for c in conditions:
         for a, b in itertools.combinations(methods, 2):
-            if (a, c) in groups and (b, c) in groups:
-                ra = {o: float(np.mean(v)) for o, v in groups[(a, c)].items()}
-                rb = {o: float(np.mean(v)) for o, v in groups[(b, c)].items()}
-                t = paired_ttest(ra, rb)
-                tests.append({"condition": c, "a": a, "b": b, "t": t})
-                md.append(f"| {c} | {a} | {b} | {100 * t.mean_difference:+.1f}% | "
-                          f"{t.statistic:.3f} | {t.p_value:.4f} | {t.n_pairs} |")
+            if (a, c) in outcomes and (b, c) in outcomes:
+                tt = paired_tests(outcomes[(a, c)], outcomes[(b, c)])
+                for unit in ("trials", "objects"):
+                    t = tt[unit]
+                    md.append(f"| {c} | {a} | {b} | {100 * t.mean_difference:+.1f}% | "
+                              f"over {unit} | {t.statistic:.3f} | {t.p_value:.4f} | "
+                              f"{t.n_pairs} |")
     if f_runtime is not None:
-        md += ["", "## Runtime breakdown (Fig. 5.11)", "", f"![runtime]({f_runtime.name})", ""]
-        md += ["| method | " + " | ".join(s[5:-2] for s in stages) + " |",
-               "|---|" + "---|" * len(stages)]
+        md += ["", "## Grasp synthesis runtime (Fig. 5.11)", "",
+               "Synthesis only (query density, sampling + ranking of the candidates, "
+               "optimisation of the top ones), mean per trial over the optimised "
+               f"conditions ({', '.join(opt_conds)}); sensing, object model, contact "
+               "closure and execution are not part of it (see the next table).", "",
+               f"![synthesis runtime]({f_runtime.name})", ""]
+        md += ["| method | " + " | ".join(lb for _, lb in FIG_5_11_STAGES)
+               + " | synthesis total | trials |", "|---|" + "---|" * (len(FIG_5_11_STAGES) + 2)]
         for m in methods:
+            if m in synth:
+                tot = sum(synth[m][st] for st, _ in FIG_5_11_STAGES)
+                md.append(f"| {m} | " + " | ".join(f"{synth[m][st]:.3f} s"
+                                                   for st, _ in FIG_5_11_STAGES)
+                          + f" | {tot:.3f} s | {int(synth[m]['n'])} |")
+    if stages:
+        md += ["", "## Per-stage wall time, all conditions (not Fig. 5.11)", "",
+               "Mean wall time per trial of every recorded stage, per method and "
+               "condition, trials that ran.", ""]
+        md += ["| method | condition | " + " | ".join(s[5:-2] for s in stages) + " |",
+               "|---|---|" + "---|" * len(stages)]
+        for m, c in itertools.product(methods, conditions):
+            rs = [r for r in records if r.method == m and r.condition == c
+                  and r.status == "ok"]
+            if not rs:
+                continue
             cells = []
             for st in stages:
-                v = [r.metrics[st] for r in records if r.method == m and st in r.metrics]
+                v = [r.metrics[st] for r in rs if st in r.metrics]
                 cells.append(f"{np.mean(v):.3f} s" if v else "-")
-            md.append(f"| {m} | " + " | ".join(cells) + " |")
+            md.append(f"| {m} | {c} | " + " | ".join(cells) + " |")
     md += ["", "## Per object", ""]
     cols = list(itertools.product(methods, conditions))
     md += ["| object | " + " | ".join(f"{m}/{c}" for m, c in cols) + " |",

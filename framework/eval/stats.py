@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy import stats
@@ -58,8 +59,8 @@ class PairedTest:
     mean_difference: float
 
 
-def paired_ttest(a: dict[str, float], b: dict[str, float]) -> PairedTest:
-    """Two-tailed paired t-test over the objects both methods were run on.
+def paired_ttest(a: dict[Any, float], b: dict[Any, float]) -> PairedTest:
+    """Two-tailed paired t-test over the units (objects or trials) both methods share.
 
     When every difference is identical the t statistic is undefined: a zero mean
     difference gives ``p = 1`` (no evidence of a difference), otherwise ``p = 0``.
@@ -75,3 +76,31 @@ def paired_ttest(a: dict[str, float], b: dict[str, float]) -> PairedTest:
                           float(d.mean()))
     res = stats.ttest_rel(x, y)
     return PairedTest(float(res.statistic), float(res.pvalue), len(common), float(d.mean()))
+
+
+def rates_by(outcomes: dict[tuple[str, int], bool], unit: str) -> dict[Any, float]:
+    """Success rates of ``{(object, trial): success}`` grouped by ``unit``.
+
+    ``unit="object"``: each object's rate over its trials (the pairing over objects);
+    ``unit="trial"``: each repetition's rate over all objects (the thesis' pairing, section
+    5.6.1: "a two-tailed paired t-test ... over the 10 repeated trials").
+    """
+    if unit not in ("object", "trial"):
+        raise ValueError(f"unit must be 'object' or 'trial'; got {unit!r}")
+    idx = 0 if unit == "object" else 1
+    groups: dict[Any, list[bool]] = {}
+    for k, v in outcomes.items():
+        groups.setdefault(k[idx], []).append(bool(v))
+    return {k: float(np.mean(v)) for k, v in groups.items()}
+
+
+def paired_tests(a: dict[tuple[str, int], bool], b: dict[tuple[str, int], bool]
+                 ) -> dict[str, PairedTest]:
+    """Both paired t-tests of two methods run on the same (object, trial) pairs:
+    ``"trials"`` pairs the per-trial success rates over the objects (the thesis'
+    test), ``"objects"`` the per-object success rates over the trials. Only the pairs
+    both methods ran enter either test."""
+    common = set(a) & set(b)
+    a_, b_ = {k: a[k] for k in common}, {k: b[k] for k in common}
+    return {u: paired_ttest(rates_by(a_, u[:-1]), rates_by(b_, u[:-1]))
+            for u in ("trials", "objects")}

@@ -256,9 +256,15 @@ class ProductOfExperts:
                 v = np.asarray(e.log_value(grasps, context), dtype=float)
             if v.shape != (B,):
                 raise ValidationError(f"expert {nm!r} returned shape {v.shape}; expected ({B},)")
+            bad = np.isnan(v) | (v == np.inf)
+            if np.any(bad):
+                what = "NaN" if np.any(np.isnan(v)) else "+inf"
+                raise ValidationError(
+                    f"expert {nm!r} returned {what} log-values for {int(bad.sum())} of {B} "
+                    "grasps: a log-value must be finite or -inf (a rejection); check the "
+                    "object model (a degenerate or non-finite cloud) and the expert's params")
             per[nm] = v
             total = total + v
-        total = np.where(np.isnan(total), -np.inf, total)
         self.n_evaluated += B
         return total, per
 
@@ -363,13 +369,19 @@ def offline_synthesis(query: QueryModel, poe: ProductOfExperts, context: ExpertC
         scored = scored.ranked().subset(np.arange(keep))
         steps = [s for s in steps if s != 0]
     t1 = time.perf_counter()
-    out = simulated_annealing(scored, poe, context, config, rng, selection_steps=steps)
+    # without optimisation (K = 0) the ranked samples are the result: no annealing call
+    out = (simulated_annealing(scored, poe, context, config, rng, selection_steps=steps)
+           if config.n_iterations > 0 else scored)
+    t2 = time.perf_counter()
     if config.close_to_contact:
         out = _close(out, poe, context, config)
-    t2 = time.perf_counter()
+    t3 = time.perf_counter()
     if timings is not None:
+        # the three stages of Fig. 5.11 (query density is timed by the caller); contact
+        # closure is beyond the thesis and timed on its own
         timings["sampling_ranking_s"] = timings.get("sampling_ranking_s", 0.0) + t1 - t0
         timings["optimisation_s"] = timings.get("optimisation_s", 0.0) + t2 - t1
+        timings["contact_closure_s"] = timings.get("contact_closure_s", 0.0) + t3 - t2
     return out.ranked()
 
 

@@ -13,6 +13,7 @@ import numpy as np
 from pydantic import Field
 
 from mantra import Params, hookimpl
+from mantra.errors import ValidationError
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
 
 
@@ -44,8 +45,16 @@ class ContactQueryExpert(BaseExpert):
         total = np.zeros(len(grasps))
         for ln, dens in query.densities.items():
             lq = np.asarray(dens.score_samples(poses[:, names.index(ln)]), dtype=float)
-            total += np.maximum(np.nan_to_num(lq, nan=self.params.floor,
-                                              neginf=self.params.floor), self.params.floor)
+            if not np.all(np.isfinite(lq) | (lq == -np.inf)):
+                # NaN or +inf is a broken density, not a score: never floor it silently
+                what = "NaN" if np.any(np.isnan(lq)) else "+inf"
+                raise ValidationError(
+                    f"contact_query: the query density of link {ln!r} returned {what} "
+                    f"log-likelihoods for {int(np.sum(~np.isfinite(lq) & (lq != -np.inf)))} "
+                    f"of {len(lq)} grasps; the object model is degenerate (check the cloud: "
+                    "finite, not all one point or one line)")
+            # -inf is a legitimate underflow (a KDE far from every kernel): floored
+            total += np.maximum(lq, self.params.floor)
         return self.params.weight * total
 
 

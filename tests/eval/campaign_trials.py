@@ -15,4 +15,6 @@ def coin_trial(task):
     rng = np.random.default_rng(task.seed)
     u = rng.uniform()
     return {"success": bool(u < task.method.get("p", 0.5)),
-            "metrics": {"u": float(u), "time_sampling_s": 0.01, "time_execution_s": 0.02}}
+            "metrics": {"u": float(u), "time_query_density_s": 0.005,
+                        "time_sampling_ranking_s": 0.01, "time_optimisation_s": 0.03,
+                        "time_execution_s": 0.02}}

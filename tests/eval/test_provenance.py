@@ -1,0 +1,152 @@
+"""Provenance of campaign results, resume across code changes, retried errors, both
+paired t-tests and the Fig. 5.11 table (issue 10)."""
+
+import os
+import sqlite3
+from pathlib import Path
+
+import pytest
+
+from mantra.errors import ConfigError, MantraError
+from mantra.eval import ResultStore, load_campaign, run_campaign
+from mantra.eval.report import build_report
+from mantra.eval.stats import paired_tests, rates_by
+from mantra.eval.store import CodeProvenance, code_provenance
+
+HERE = Path(__file__).parent
+
+
+@pytest.fixture(autouse=True)
+def _importable_trials(monkeypatch):
+    monkeypatch.syspath_prepend(str(HERE))
+    monkeypatch.setenv("PYTHONPATH", str(HERE) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+
+
+def spec(**over):
+    d = {"campaign": "coins", "trial": "campaign_trials:coin_trial",
+         "methods": [{"name": "a", "params": {"p": 0.8}}, {"name": "b", "params": {"p": 0.3}}],
+         "conditions": [{"name": "opt", "params": {"optimise": True}},
+                        {"name": "no_opt", "params": {"optimise": False}},
+                        {"name": "crashy", "params": {"crash_object": "o2"}}],
+         "objects": ["o1", "o2", "o3"], "trials": 3, "seed": 1,
+         "executor": {"name": "local", "params": {"workers": 0}}}
+    d.update(over)
+    return load_campaign(d)
+
+
+def test_every_trial_records_the_code(tmp_path):
+    run_campaign(spec(), tmp_path / "r.sqlite", progress=False)
+    here = code_provenance()
+    with ResultStore(tmp_path / "r.sqlite") as s:
+        recs = s.records()
+    assert {(r.code_version, r.code_commit, r.code_dirty, r.code_id) for r in recs} == {
+        (here.version, here.commit, here.dirty, here.id)}
+    md = build_report(tmp_path / "r.sqlite", tmp_path / "rep")["markdown"].read_text()
+    assert "Code that produced these results" in md and here.version in md
+    if here.commit:
+        assert here.commit in md
+
+
+def _add_foreign(path, code):
+    s = spec()
+    from mantra.eval.campaign import enumerate_tasks
+    t = enumerate_tasks(s)[0]
+    with ResultStore(path) as st:
+        st.set_meta("fingerprint", s.fingerprint())
+        st.add(t.key, t.seed, "ok", True, {}, code=code)
+
+
+def test_resume_refuses_other_code_unless_allowed(tmp_path):
+    store = tmp_path / "r.sqlite"
+    _add_foreign(store, CodeProvenance("0.0.1", "f" * 40, False, "f" * 40))
+    with pytest.raises(MantraError, match="f{40}.*--allow-code-change"):
+        run_campaign(spec(), store, resume=True, progress=False)
+    s = run_campaign(spec(), store, resume=True, progress=False, allow_code_change=True)
+    assert s.done_before == 1 and s.ran == 2 * 3 * 3 * 3 - 1
+
+
+def test_old_store_without_provenance_opens_and_resume_needs_the_flag(tmp_path):
+    store = tmp_path / "old.sqlite"
+    db = sqlite3.connect(store)
+    db.executescript("""
+    CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+    CREATE TABLE trials (key TEXT PRIMARY KEY, method TEXT NOT NULL, condition TEXT NOT NULL,
+      object TEXT NOT NULL, trial INTEGER NOT NULL, seed INTEGER NOT NULL,
+      status TEXT NOT NULL, success INTEGER NOT NULL, metrics TEXT NOT NULL, error TEXT,
+      finished REAL NOT NULL);
+    INSERT INTO meta VALUES ('schema_version', '1');
+    INSERT INTO trials VALUES ('a/opt/o1/0', 'a', 'opt', 'o1', 0, 5, 'ok', 1, '{}', NULL, 0.0);
+    """)
+    db.execute("INSERT INTO meta VALUES ('fingerprint', ?)", (f'"{spec().fingerprint()}"',))
+    db.commit()
+    db.close()
+    with ResultStore(store) as s:
+        (rec,) = s.records()
+        assert rec.code_id is None and s.get_meta("schema_version") == 2
+    md = build_report(store, tmp_path / "rep")["markdown"].read_text()
+    assert "unknown code" in md
+    with pytest.raises(MantraError, match="unknown code.*--allow-code-change"):
+        run_campaign(spec(), store, resume=True, progress=False)
+
+
+def test_retry_errors_reruns_errors_not_failed_grasps(tmp_path):
+    store = tmp_path / "r.sqlite"
+    first = run_campaign(spec(), store, progress=False)
+    assert first.failed == 2 * 3  # crashy/o2, both methods, 3 trials
+    with ResultStore(store) as s:
+        before = {r.key: r for r in s.records()}
+    again = run_campaign(spec(), store, resume=True, retry_errors=True, progress=False)
+    assert again.ran == 6 and again.done_before == len(before) - 6
+    with ResultStore(store) as s:
+        after = {r.key: r for r in s.records()}
+    lost = [k for k, r in before.items() if r.status == "ok" and not r.success]
+    assert lost and all(after[k].finished == before[k].finished for k in lost)
+    with pytest.raises(MantraError, match="resume"):
+        run_campaign(spec(), tmp_path / "new.sqlite", retry_errors=True, progress=False)
+
+
+def test_cli_resume_flags_one_line_error(tmp_path):
+    from helpers import run_cli
+    store = tmp_path / "r.sqlite"
+    _add_foreign(store, CodeProvenance("0.0.1", "e" * 40, True, "e" * 40 + "+dirty.abc"))
+    f = tmp_path / "c.yaml"
+    import yaml
+    f.write_text(yaml.safe_dump(spec().model_dump(mode="json")))
+    r = run_cli("campaign", "resume", str(f), "--store", str(store), "--no-progress")
+    assert r.returncode == 2 and "e" * 40 in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_unknown_object_rejected_up_front(tmp_path):
+    s = load_campaign({"campaign": "x", "trial": "grasp",
+                       "methods": [{"name": "gmm", "params": {"density": "gmm"}}],
+                       "objects": ["box_050_050_050", "no_such_thing"]})
+    with pytest.raises(ConfigError, match="no_such_thing"):
+        run_campaign(s, tmp_path / "r.sqlite", progress=False)
+    assert not (tmp_path / "r.sqlite").exists()
+
+
+def test_both_paired_tests():
+    # a wins on every trial by the same margin on o1 only: over trials the differences
+    # are constant (p = 0), over objects they are not
+    a = {(o, t): (o == "o1") or (t % 2 == 0) for o in ("o1", "o2", "o3") for t in range(4)}
+    b = {(o, t): t % 2 == 0 for o in ("o1", "o2", "o3") for t in range(4)}
+    assert rates_by(a, "trial") == {0: 1.0, 1: 1 / 3, 2: 1.0, 3: 1 / 3}
+    assert rates_by(a, "object")["o1"] == 1.0
+    tt = paired_tests(a, b)
+    assert tt["trials"].n_pairs == 4 and tt["objects"].n_pairs == 3
+    assert tt["trials"].mean_difference == pytest.approx(tt["objects"].mean_difference)
+    assert tt["trials"].p_value != tt["objects"].p_value
+
+
+def test_fig_5_11_is_synthesis_on_optimised_trials(tmp_path):
+    run_campaign(spec(), tmp_path / "r.sqlite", progress=False)
+    md = build_report(tmp_path / "r.sqlite", tmp_path / "rep")["markdown"].read_text()
+    fig = md.split("## Grasp synthesis runtime (Fig. 5.11)")[1].split("##")[0]
+    # opt and crashy (optimise defaults to true) count; crashy/o2 errors do not
+    assert "(opt, crashy)" in fig and "no_opt" not in fig
+    row = next(ln for ln in fig.splitlines() if ln.startswith("| a |"))
+    # 0.005 + 0.01 + 0.03 per trial, execution (0.02) not included; 9 + 6 trials
+    assert "0.045 s" in row and row.rstrip().endswith("| 15 |")
+    assert "## Per-stage wall time, all conditions (not Fig. 5.11)" in md
+    assert "over trials" in md and "over objects" in md
