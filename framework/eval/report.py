@@ -24,12 +24,12 @@ import numpy as np
 from mantra.errors import MantraError
 from mantra.eval.stats import paired_tests, summarise_rates
 from mantra.eval.store import ResultStore, TrialRecord
+from mantra.geometry.se3 import quat_angle
 
 #: the synthesis stages of Fig. 5.11, in stacking order, and their labels
 FIG_5_11_STAGES = (("time_query_density_s", "query density"),
                    ("time_sampling_ranking_s", "sampling + ranking"),
                    ("time_optimisation_s", "optimisation"))
-from mantra.geometry.se3 import quat_angle
 
 
 def _group(records: list[TrialRecord]) -> dict[tuple[str, str], dict[str, list[bool]]]:
