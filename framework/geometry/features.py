@@ -65,6 +65,28 @@ def build_grid(points: np.ndarray, cell: float) -> tuple[np.ndarray, ...]:
     return order.astype(np.int64), keys, starts, ijk, ext.astype(np.int64)
 
 
+def check_spans_surface(P: np.ndarray, what: str = "the cloud") -> None:
+    """Reject clouds with no surface to grasp: all points (nearly) one point, or on one
+    line (spread below 1 um, or below 1e-6 of the largest spread, across it). A flat
+    patch (one face seen by one camera) is a surface and is accepted.
+
+    Parameters
+    ----------
+    P : array of shape (N, 3)
+    """
+    sd = np.linalg.svd(P - P.mean(axis=0), compute_uv=False) / np.sqrt(len(P))
+    if sd[0] < 1e-6:
+        raise ValidationError(
+            f"{what} has no extent: its {len(P)} points lie within {sd[0]:.1e} m of one "
+            "point (a failed capture or a unit error?); pass a cloud of the object's "
+            "surface, in metres")
+    if sd[1] < max(1e-6, 1e-6 * sd[0]):
+        raise ValidationError(
+            f"{what} is degenerate: its {len(P)} points lie on a line (spread {sd[0]:.2e} m "
+            f"along it, {sd[1]:.1e} m across); a grasp needs a surface: pass a cloud of the "
+            "object's surface")
+
+
 def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
                       viewpoint: Any = None) -> dict[str, np.ndarray]:
     """Normals, principal curvatures and directions of a cloud (see module doc).
@@ -87,6 +109,7 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
     P = validate_cloud(points, min_points=3)
     if not (np.isfinite(radius) and radius > 0):
         raise ValidationError(f"radius must be a positive number (metres); got {radius!r}")
+    check_spans_surface(P)
     N = P.shape[0]
     k = _numba_kernels()
     order, keys, starts, ijk, ext = build_grid(P, float(radius))

@@ -19,6 +19,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from mantra.errors import BackendError, CloudFileError, ValidationError
+from mantra.geometry.ply import read_ply
 
 
 def validate_cloud(points: Any, min_points: int = 1, what: str = "points") -> np.ndarray:
@@ -31,8 +32,11 @@ def validate_cloud(points: Any, min_points: int = 1, what: str = "points") -> np
     if P.shape[0] < min_points:
         raise ValidationError(f"{what} has {P.shape[0]} points; need at least {min_points}")
     if not np.all(np.isfinite(P)):
-        bad = int(np.sum(~np.all(np.isfinite(P), axis=1)))
-        raise ValidationError(f"{what} has {bad} points with NaN or infinite coordinates")
+        rows = np.flatnonzero(~np.all(np.isfinite(P), axis=1))
+        raise ValidationError(
+            f"{what} has {len(rows)} points with NaN or infinite coordinates (first: row "
+            f"{int(rows[0])}, {P[rows[0]].tolist()}); drop them, e.g. "
+            "P[np.isfinite(P).all(axis=1)]")
     return np.ascontiguousarray(P)
 
 
@@ -43,7 +47,8 @@ def load_point_cloud(path: Any, hint: str = "") -> tuple[np.ndarray, np.ndarray 
     ----------
     path : str or Path
         ``.npz`` with key ``points`` ``(N, 3)`` and optional ``normals`` ``(N, 3)``
-        (loaded without pickle), or ``.ply`` / ``.pcd`` (needs open3d).
+        (loaded without pickle), ``.ply`` (ASCII or binary, :func:`mantra.geometry.ply.
+        read_ply`) or ``.pcd`` (header checked, then read by open3d).
     hint : str
         Appended to the message when the file does not exist (e.g. how the caller
         resolved the path).
@@ -78,7 +83,10 @@ def load_point_cloud(path: Any, hint: str = "") -> tuple[np.ndarray, np.ndarray 
             raise
         except Exception as exc:
             raise CloudFileError(f"cannot read {str(p)!r} as .npz: {exc}") from None
-    elif ext in (".ply", ".pcd"):
+    elif ext == ".ply":  # our strict reader: open3d's returns garbage on bad values
+        pts, nrm = read_ply(p)
+    elif ext == ".pcd":
+        _check_pcd_header(p)
         try:
             import open3d as o3d
         except ImportError:
@@ -99,6 +107,41 @@ def load_point_cloud(path: Any, hint: str = "") -> tuple[np.ndarray, np.ndarray 
                 f"normals of {p.name} must be finite with shape {pts.shape}; got {nrm.shape}"
             )
     return pts, nrm
+
+
+def _check_pcd_header(p: Path) -> None:
+    """Check a PCD header before open3d reads it: it must end (DATA line) within 64 KB
+    and its POINTS count must fit in the file (open3d trusts the count and allocates it)."""
+    with open(p, "rb") as f:
+        head = f.read(1 << 16)
+    lines = head.split(b"\n")
+    fields: dict[str, list[bytes]] = {}
+    for i, ln in enumerate(lines):
+        tok = ln.split()
+        if not tok or tok[0].startswith(b"#"):
+            continue
+        fields[tok[0].decode("ascii", "replace").upper()] = tok[1:]
+        if tok[0].upper() == b"DATA":
+            break
+        if i == len(lines) - 1:
+            raise CloudFileError(f"{str(p)!r}: the PCD header has no DATA line (a truncated "
+                                 "or corrupt file); re-export the cloud")
+    else:
+        raise CloudFileError(f"{str(p)!r}: the PCD header has no DATA line (a truncated or "
+                             "corrupt file); re-export the cloud")
+    try:
+        n = int(fields.get("POINTS", [b"0"])[0])
+        size = sum(int(s) * int(c) for s, c in zip(fields.get("SIZE", []),
+                                                      fields.get("COUNT", [b"1"] * 64),
+                                                      strict=False))
+    except ValueError:
+        raise CloudFileError(f"{str(p)!r}: malformed PCD header (POINTS/SIZE/COUNT)") from None
+    kind = (fields.get("DATA") or [b"ascii"])[0].lower()
+    total = p.stat().st_size
+    need = n * size if kind == b"binary" else n * 2  # ascii: at least "0\n" per point
+    if n < 0 or need > total:
+        raise CloudFileError(f"{str(p)!r}: the PCD header announces {n} points but the file "
+                             f"holds {total} bytes (truncated or corrupt); re-export the cloud")
 
 
 def save_point_cloud_npz(path: Any, points: np.ndarray, normals: np.ndarray | None = None) -> None:

@@ -151,7 +151,10 @@ def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: i
         ``N_Q``: samples of Alg. 6 per link.
     rng : Generator or int, optional
     params : dict, optional
-        Parameters of the query density plugin (default ``{"n_components": 5}`` for gmm).
+        Parameters of the query density plugin, over :data:`DEFAULT_QUERY_PARAMS` when
+        ``density`` is the same plugin (so ``{"n_components": 5}``, the thesis' K_Q,
+        keeps the default regularisation and iteration limit). Default for gmm:
+        ``K_Q = 15`` (see the module docstring for why it differs from section 5.6).
     feature_resolution : float, default 0.25
         See :func:`sample_link_poses`.
     density : str, optional
@@ -161,7 +164,7 @@ def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: i
         raise ValidationError(f"n_samples must be >= 10 to fit a query density; got {n_samples}")
     g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     name = density or grasp_model.density
-    p = dict(DEFAULT_QUERY_PARAMS.get(name, {}) if params is None else params)
+    p = {**DEFAULT_QUERY_PARAMS.get(name, {}), **(params or {})}
     dens, samples, weights = {}, {}, {}
     for ln, cm in grasp_model.contact_models.items():
         S, w = sample_link_poses(cm, object_model, n_samples, g, feature_resolution)

@@ -262,9 +262,13 @@ class GMMDensity(BaseDensity):
                 A[:, col] = -0.5 * Lam[:, i, i]
             else:
                 A[:, col] = -Lam[:, i, j]
-        # every L_k <= const_k (the quadratic form is >= 0): shifting all by the largest
-        # const makes exp() overflow-free without a per-query max pass
-        finite = const[np.isfinite(const)]
+        # every L_k <= log w_k - D/2 log 2pi - 1/2 log det Sigma_k (its value at t = mu_k;
+        # the expanded form's const_k is lower by 1/2 mu_k' Lam_k mu_k, which is huge for
+        # a narrow component far from the centre c, e.g. on a flat patch): shifting all
+        # by the largest of these peaks makes exp() overflow-free without a per-query max
+        with np.errstate(divide="ignore"):
+            peak = np.log(self.weights_) - 0.5 * D * _LOG_2PI - 0.5 * logdet
+        finite = peak[np.isfinite(peak)]
         self._shift = float(finite.max()) if finite.size else 0.0
         self._A = np.ascontiguousarray(A)
         self._A[:, -1] -= self._shift
