@@ -32,6 +32,17 @@ def _promote(x: np.ndarray, width: int, what: str) -> tuple[np.ndarray, bool]:
         raise ValidationError(
             f"{what} must have shape (N, {width}) or ({width},); got shape {np.shape(x)}"
         )
+    if not np.all(np.isfinite(a)):
+        i = int(np.flatnonzero(~np.all(np.isfinite(a), axis=1))[0])
+        raise ValidationError(f"{what} contain NaN or infinite values (row {i}: "
+                              f"{a[i].tolist()}); pass finite {width}-vectors")
+    if width in (4, 7):  # a pose [p, q] or a quaternion [x, y, z, w]
+        n = np.linalg.norm(a[:, width - 4:], axis=1)
+        if np.any(n < 1e-9):
+            i = int(np.flatnonzero(n < 1e-9)[0])
+            raise ValidationError(
+                f"{what} contain a zero quaternion (row {i}: {a[i].tolist()}); a rotation "
+                "needs a unit quaternion [x, y, z, w], e.g. [0, 0, 0, 1] for none")
     return a, single
 
 

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from mantra import registry
 from mantra.component import Params
@@ -122,6 +122,15 @@ class SynthesisConfig(Params):
     stable_rounds: int = Field(10, ge=1, description="rounds on top before returning")
     refresh_points: int = Field(50, ge=1, description="cloud change that rebuilds O")
     max_rounds: int = Field(1000, ge=1)
+
+    @field_validator("approach_axis")
+    @classmethod
+    def _axis(cls, v: list[float]) -> list[float]:
+        a = np.asarray(v, dtype=float)
+        if a.shape != (3,) or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
+            raise ValueError(f"approach_axis must be a finite non-zero 3-vector (wrist frame); "
+                             f"got {v}; the built-in hands approach along [0, 0, 1]")
+        return v
 
 
 @dataclass

@@ -45,7 +45,15 @@ def reach_waypoints(wrist_poses: Any, approach_axis: Any = (0.0, 0.0, 1.0),
         W, single = W[None], True
     W = se3.validate_poses(W, "wrist_poses")
     a = np.asarray(approach_axis, dtype=float)
+    if a.shape != (3,) or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
+        raise ValidationError(
+            f"approach_axis must be a finite non-zero 3-vector (the direction the hand "
+            f"moves onto the object, wrist frame); got {np.asarray(approach_axis).tolist()}; "
+            "the built-in hands approach along [0, 0, 1]")
     a = a / np.linalg.norm(a)
+    for nm, v in (("pregrasp_distance", pregrasp_distance), ("lift_height", lift_height)):
+        if not (np.isfinite(v) and v >= 0):
+            raise ValidationError(f"{nm} must be a finite distance >= 0 (m); got {v!r}")
     R = se3.to_matrix(W)[:, :3, :3]
     pre = W.copy()
     pre[:, :3] -= pregrasp_distance * (R @ a)
