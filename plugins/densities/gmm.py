@@ -32,7 +32,6 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
-from scipy.linalg import solve_triangular
 
 from mantra import Params, hookimpl
 from mantra.errors import ConvergenceWarning, ModelFileError, ValidationError
@@ -55,6 +54,20 @@ from mantra.interfaces.density import (
 
 _LOG_2PI = math.log(2.0 * math.pi)
 _SMALL_BATCH = 4  # rows scored by the per-row path (fixed numpy overhead dominates)
+
+
+def _charts_matrix(charts: np.ndarray) -> np.ndarray:
+    """``(4, 4K)``: ``q @ M`` gives ``chart_k^-1 q`` for every chart ``(K, 4)`` at once (the
+    batched form of ``concatenate([left_multiplication_matrix(c).T ...], axis=1)``)."""
+    conj = charts * np.array([-1.0, -1.0, -1.0, 1.0])
+    blocks = quat_multiply(conj[:, None, :], np.eye(4)[None, :, :])  # (K, 4, 4)
+    return np.ascontiguousarray(blocks.transpose(1, 0, 2).reshape(4, -1))
+
+
+#: scoring structures built on first use (a conditional only sampled never needs them)
+_LAZY = frozenset({"_prec_chol", "_log_const", "_chart_M", "_charts_M", "_shift", "_A",
+                   "_iu", "_ju", "_centre", "_width", "_chart_MT", "_A_full_T",
+                   "_centre_list", "_chart_rows"})
 
 
 def _rotation_matrices(q: np.ndarray) -> np.ndarray:
@@ -172,8 +185,19 @@ class GMMDensity(BaseDensity):
         self.charts_ = charts / np.linalg.norm(charts, axis=1, keepdims=True)
         self.chart_ = self.charts_[0]
         self._global = bool(np.all(self.charts_ == self.charts_[0]))
-        self._precompute()
+        self._dim = D
+        for name in _LAZY:  # built again from the new state on first use
+            self.__dict__.pop(name, None)
         self.fitted_ = True
+
+    def __getattr__(self, name: str) -> Any:
+        # only reached when normal lookup fails: the scoring structures of a fitted
+        # mixture are computed on first use (conditionals that are only sampled from,
+        # hundreds per query density in Alg. 6, never pay for them)
+        if name in _LAZY and self.__dict__.get("fitted_"):
+            self._precompute()
+            return self.__dict__[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def _precompute(self) -> None:
         """Cholesky factors of the precisions stacked for one-matmul scoring."""
@@ -193,8 +217,7 @@ class GMMDensity(BaseDensity):
             self._log_const = np.log(self.weights_) + log_det_U - 0.5 * D * _LOG_2PI
         self._chart_M = left_multiplication_matrix(self.chart_).T  # q @ M = chart^-1 q
         # (4, 4K): q @ M gives chart_k^-1 q for every component at once
-        self._charts_M = np.concatenate(
-            [left_multiplication_matrix(c).T for c in self.charts_], axis=1)
+        self._charts_M = _charts_matrix(self.charts_)
         self._dim = D
         self._precompute_fast()
 
@@ -467,19 +490,19 @@ class GMMDensity(BaseDensity):
         return resp
 
     def _m_step(self, T, w, resp):
-        """Alg. 1 steps 5-8 (eq. 3.17, 3.18, 3.25); ``T`` is ``(n, D)`` or ``(K, n, D)``."""
+        """Alg. 1 steps 5-8 (eq. 3.17, 3.18, 3.25); ``T`` is ``(n, D)`` or ``(K, n, D)``.
+        All components at once (batched products)."""
         D = T.shape[-1]
         R = resp * w[:, None]
         Nk = R.sum(axis=0) + 10 * np.finfo(float).eps
-        K = len(Nk)
-        means = np.empty((K, D))
-        covs = np.empty((K, D, D))
-        for k in range(K):
-            Tk = T if T.ndim == 2 else T[k]
-            means[k] = R[:, k] @ Tk / Nk[k]
-            diff = Tk - means[k]
-            covs[k] = (R[:, k, None] * diff).T @ diff / Nk[k]
-            covs[k].flat[:: D + 1] += self.params.reg_covar
+        if T.ndim == 2:
+            means = (R.T @ T) / Nk[:, None]
+            diff = T[None, :, :] - means[:, None, :]  # (K, n, D)
+        else:
+            means = np.einsum("nk,knd->kd", R, T) / Nk[:, None]
+            diff = T - means[:, None, :]
+        covs = np.matmul(np.swapaxes(diff * R.T[:, :, None], 1, 2), diff) / Nk[:, None, None]
+        covs[:, np.arange(D), np.arange(D)] += self.params.reg_covar
         return Nk / Nk.sum(), means, covs
 
     @staticmethod
@@ -492,17 +515,23 @@ class GMMDensity(BaseDensity):
         return charts, means
 
     @staticmethod
-    def _log_gauss(T: np.ndarray, mean: np.ndarray, cov: np.ndarray) -> np.ndarray:
+    def _log_gauss(T: np.ndarray, means: np.ndarray, covs: np.ndarray) -> np.ndarray:
+        """``log N(t | mu_k, Sigma_k)`` ``(K, n)`` of every component; ``T`` is ``(n, D)``
+        (one chart) or ``(K, n, D)`` (per-component charts)."""
         try:
-            L = np.linalg.cholesky(cov)
+            L = np.linalg.cholesky(covs)
         except np.linalg.LinAlgError:
             raise ValidationError(
                 "a GMM covariance became singular during EM; increase reg_covar or reduce "
                 "n_components"
             ) from None
-        z = solve_triangular(L, (T - mean).T, lower=True)
-        return (-0.5 * np.einsum("ij,ij->j", z, z) - np.log(np.diagonal(L)).sum()
-                - 0.5 * T.shape[-1] * _LOG_2PI)
+        D = means.shape[1]
+        Linv = np.linalg.inv(L)  # lower triangular, (K, D, D)
+        diff = (T[None, :, :] if T.ndim == 2 else T) - means[:, None, :]
+        z = np.matmul(diff, np.swapaxes(Linv, 1, 2))  # rows: L^-1 (t - mu)
+        return (-0.5 * np.einsum("knd,knd->kn", z, z)
+                - np.log(np.diagonal(L, axis1=1, axis2=2)).sum(axis=1)[:, None]
+                - 0.5 * D * _LOG_2PI)
 
     def _em(self, X, T0, w, rng, component: bool):
         """EM (Alg. 1) in the global chart, or with per-component charts re-centred at
@@ -519,7 +548,7 @@ class GMMDensity(BaseDensity):
             resp = self._init_resp(F, w, rng)
             charts = np.stack([mean_rotation(X[:, 3:7], (resp[:, k] * w) / max(
                 float(resp[:, k] @ w), 1e-300)) for k in range(resp.shape[1])])
-            M = np.concatenate([left_multiplication_matrix(c).T for c in charts], axis=1)
+            M = _charts_matrix(charts)
             weights, means, covs = self._m_step(self._tangent_components(X, M)[0], w, resp)
             charts, means = self._recentre(charts, means)
         K = len(weights)
@@ -531,13 +560,12 @@ class GMMDensity(BaseDensity):
         resp = None
         for n_iter in range(1, P.max_iter + 1):  # noqa: B007 (n_iter is reported)
             if component:
-                M = np.concatenate([left_multiplication_matrix(c).T for c in charts], axis=1)
+                M = _charts_matrix(charts)
                 T, log_jac = self._tangent_components(X, M)
             # E-step (Alg. 1, step 4): responsibilities gamma_jk
             with np.errstate(divide="ignore"):
-                L = np.stack([np.log(weights[k]) + self._log_gauss(
-                    T if T.ndim == 2 else T[k], means[k], covs[k]) - log_jac[k]
-                    for k in range(K)], axis=1)
+                L = (np.log(weights)[:, None] + self._log_gauss(T, means, covs)
+                     - log_jac).T  # (n, K)
             m = L.max(axis=1, keepdims=True)
             lse = m[:, 0] + np.log(np.exp(L - m).sum(axis=1))
             resp = np.exp(L - lse[:, None])
@@ -551,7 +579,7 @@ class GMMDensity(BaseDensity):
                 break
             prev = lb
         if component and resp is not None:  # covariances in the final charts
-            M = np.concatenate([left_multiplication_matrix(c).T for c in charts], axis=1)
+            M = _charts_matrix(charts)
             T, _ = self._tangent_components(X, M)
             weights, means, covs = self._m_step(T, w, resp)
             charts, means = self._recentre(charts, means)
