@@ -10,6 +10,14 @@ penetration-depth grid of the cloud are built once per object, outside the timin
 the thesis' breakdown leaves out point-cloud processing); ``depth_grid_s`` reports the
 grid's build time.
 
+Two configurations, each timed per stage for both densities with the same repeats
+(best-of-3 by total, after one warm-up): ``gmm_*`` / ``kde_*`` are the thesis protocol of
+Fig. 5.11 (K_Q = 5 GMM query kernels, no contact closure), the configuration of
+``configs/campaign_thesis_fig5_9.yaml``; ``default_gmm_*`` / ``default_kde_*`` are
+mantra's :class:`SynthesisConfig` defaults (K_Q = 15, contact closure of the final grasps,
+timed as its own stage ``contact_closure_s``). ``*_total_s`` is the whole
+:func:`synthesize` call; ``*_vs_kde_speedup`` is KDE time / GMM time.
+
 ``candidates_per_s`` is the GMM pipeline's scoring throughput: product-of-experts
 evaluations (200 candidates + 10 x 100 annealing proposals) per second of sampling,
 ranking and optimisation. ``batch_candidates_per_s`` scores one batch of 2000 candidates;
@@ -49,28 +57,39 @@ def run(quick: bool = False) -> dict[str, float]:
     P, N = cylinder_cloud(0.03, 0.15, n=3000, rng=7)
     om = as_object_model(P, normals=N)
     n, iters = (50, 10) if quick else (200, 100)
-    cfg = SynthesisConfig(n_candidates=n, keep_fraction=10 / 200, n_iterations=iters)
+    base = {"n_candidates": n, "keep_fraction": 10 / 200, "n_iterations": iters}
+    configs = {
+        "": {"gmm": SynthesisConfig(**base, query_density_params={"n_components": 5},
+                                    close_to_contact=False),
+             "kde": SynthesisConfig(**base, close_to_contact=False)},
+        "default_": {"gmm": SynthesisConfig(**base), "kde": SynthesisConfig(**base)},
+    }
     repeat = 1 if quick else 3
     out: dict[str, float] = {}
-    for name in ("gmm", "kde"):
-        model = learn(demo, name)
-        _run_once(model, om, hand, cfg, 0)  # warm-up (caches, first-call costs)
-        runs = [_run_once(model, om, hand, cfg, k) for k in range(repeat)]
-        best = min(runs, key=lambda r: r["total_s"])
-        out[f"{name}_total_s"] = best["total_s"]
-        out[f"{name}_query_density_s"] = best["query_density_s"]
-        out[f"{name}_sampling_ranking_s"] = best["sampling_ranking_s"]
-        out[f"{name}_optimisation_s"] = best["optimisation_s"]
-        if name == "gmm":
-            out["candidates_per_s"] = best["n_evaluated"] / (
-                best["sampling_ranking_s"] + best["optimisation_s"])
-    out["gmm_vs_kde_speedup"] = out["kde_total_s"] / out["gmm_total_s"]
+    models = {name: learn(demo, name) for name in ("gmm", "kde")}
+    stages = ("query_density_s", "sampling_ranking_s", "optimisation_s", "contact_closure_s")
+    for prefix, cfgs in configs.items():
+        for name, model in models.items():
+            cfg = cfgs[name]
+            _run_once(model, om, hand, cfg, 0)  # warm-up (caches, first-call costs)
+            runs = [_run_once(model, om, hand, cfg, k) for k in range(repeat)]
+            best = min(runs, key=lambda r: r["total_s"])
+            out[f"{prefix}{name}_total_s"] = best["total_s"]
+            for st in stages:
+                out[f"{prefix}{name}_{st}"] = best[st]
+            if name == "gmm" and prefix == "":
+                out["candidates_per_s"] = best["n_evaluated"] / (
+                    best["sampling_ranking_s"] + best["optimisation_s"])
+        out[f"{prefix}gmm_vs_kde_speedup"] = out[f"{prefix}kde_total_s"] / out[f"{prefix}gmm_total_s"]
+        for st in stages[:3]:
+            out[f"{prefix}gmm_vs_kde_{st[:-2]}_speedup"] = (
+                out[f"{prefix}kde_{st}"] / max(out[f"{prefix}gmm_{st}"], 1e-9))
 
     out["depth_grid_s"] = best_time(lambda: depth_grid(om.points, om.normals), repeat=repeat)
     # raw batched scoring throughput of the GMM product of experts (one batch of 2000)
 
-    model = learn(demo, "gmm")
-    q = fit_query_densities(model, om, 300, 0)
+    model = models["gmm"]
+    q = fit_query_densities(model, om, 300, 0, {"n_components": 5})
     ctx = ExpertContext(hand=hand, object_model=om, query=q)
     H = sample_grasps(q, hand, 500 if quick else 2000, 0)
     poe = ProductOfExperts()
@@ -81,7 +100,7 @@ def run(quick: bool = False) -> dict[str, float]:
     cq = registry.create("expert", "contact_query", {})
     batch = GraspBatch(H.wrist_poses, H.joints, H.link_poses)
     t_gmm = best_time(lambda: cq.log_value(batch, ctx), repeat=repeat)
-    qk = fit_query_densities(learn(demo, "kde"), om, 300, 0)
+    qk = fit_query_densities(models["kde"], om, 300, 0)
     ctx_k = ExpertContext(hand=hand, object_model=om, query=qk)
     t_kde = best_time(lambda: cq.log_value(batch, ctx_k), repeat=repeat)
     out["gmm_vs_kde_contact_query_speedup"] = t_kde / t_gmm

@@ -3,11 +3,13 @@
 Metrics
 -------
 fk_batch_per_config_s : float
-    Batched FK of all links of ``dlr_hit2`` for 10,000 configurations, per configuration.
+    Batched FK of all links of ``dlr_hit2``, per configuration (10,000 configurations in
+    slices of 2,000, see below).
 pybullet_fk_per_config_s : float
     The same configurations through pybullet ``resetJointState`` + ``getLinkState``
-    (``computeForwardKinematics=1``) in a loop, per configuration (all 10,000, in five
-    slices interleaved with our timings).
+    (``computeForwardKinematics=1``) in a loop, per configuration. Both sides are timed
+    identically: five rounds, each timing ours and the peer once on the same slice of
+    2,000 configurations; each reports its best round (best-of-5 on the same data).
 fk_speedup : float
     ``pybullet_fk_per_config_s / fk_batch_per_config_s``.
 fk_max_abs_diff : float
@@ -22,7 +24,8 @@ ik_success_rate : float
     Fraction of those targets reached (1 mm, 0.01 rad).
 pybullet_ik_1000_s, pybullet_ik_success_rate : float
     The peer: pybullet's ``calculateInverseKinematics`` for the same targets, one target
-    at a time (up to 20 calls each, see :func:`_pybullet_ik`), same success test.
+    at a time (up to 20 calls each, see :func:`_pybullet_ik`), same success test; both
+    timed best-of-3 (best-of-1 with ``quick``).
 """
 
 from __future__ import annotations
@@ -50,8 +53,29 @@ def _pybullet_batched_loop(oracle, q: np.ndarray) -> None:
                          physicsClientId=oracle.client)
 
 
-def _pybullet_ik(arm, targets: np.ndarray) -> tuple[float, float]:
-    """pybullet's IK per target: (seconds, success rate).
+def _pybullet_ik_pass(oracle, targets: np.ndarray, sols: np.ndarray) -> None:
+    """One pass of pybullet IK over ``targets`` (see :func:`_pybullet_ik`), into ``sols``."""
+    import pybullet as pb
+
+    ee, c, body = oracle.link_ids[0], oracle.client, oracle.body
+    n = sols.shape[1]
+    for i, x in enumerate(targets):
+        pos, orn = x[:3].tolist(), x[3:].tolist()
+        for jid in oracle.joint_ids:
+            pb.resetJointState(body, jid, 0.0, physicsClientId=c)
+        for _ in range(20):
+            sol = pb.calculateInverseKinematics(body, ee, pos, orn, maxNumIterations=100,
+                                                residualThreshold=1e-6, physicsClientId=c)
+            for jid, v in zip(oracle.joint_ids, sol, strict=False):
+                pb.resetJointState(body, jid, v, physicsClientId=c)
+            st = pb.getLinkState(body, ee, computeForwardKinematics=1, physicsClientId=c)
+            if np.linalg.norm(np.subtract(st[4], pos)) < 1e-4:
+                break
+        sols[i] = sol[:n]
+
+
+def _pybullet_ik(arm, targets: np.ndarray, repeat: int = 1) -> tuple[float, float]:
+    """pybullet's IK per target: (best-of-``repeat`` seconds, success rate).
 
     One ``calculateInverseKinematics`` call rarely converges (about 30% here), so the peer
     is the usual pattern: up to 20 calls, writing each solution back into the joints, until
@@ -59,27 +83,13 @@ def _pybullet_ik(arm, targets: np.ndarray) -> tuple[float, float]:
     limits outside its null-space mode (which converges far worse), so a solution outside
     the limits counts as a failure.
     """
-    import pybullet as pb
-
-
     with PybulletFK(arm.urdf_path, arm.joint_names, [arm.flange_link]) as oracle:
-        ee, c, body = oracle.link_ids[0], oracle.client, oracle.body
         sols = np.empty((len(targets), arm.n_joints))
-        t0 = time.perf_counter()
-        for i, x in enumerate(targets):
-            pos, orn = x[:3].tolist(), x[3:].tolist()
-            for jid in oracle.joint_ids:
-                pb.resetJointState(body, jid, 0.0, physicsClientId=c)
-            for _ in range(20):
-                sol = pb.calculateInverseKinematics(body, ee, pos, orn, maxNumIterations=100,
-                                                    residualThreshold=1e-6, physicsClientId=c)
-                for jid, v in zip(oracle.joint_ids, sol, strict=False):
-                    pb.resetJointState(body, jid, v, physicsClientId=c)
-                st = pb.getLinkState(body, ee, computeForwardKinematics=1, physicsClientId=c)
-                if np.linalg.norm(np.subtract(st[4], pos)) < 1e-4:
-                    break
-            sols[i] = sol[: arm.n_joints]
-        elapsed = time.perf_counter() - t0
+        elapsed = float("inf")
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            _pybullet_ik_pass(oracle, targets, sols)
+            elapsed = min(elapsed, time.perf_counter() - t0)
     W = arm.wrist_pose(sols)
     pe = np.linalg.norm(W[:, :3] - targets[:, :3], axis=1)
     re = np.linalg.norm(rotation_error(quat_to_matrix(targets[:, 3:]), quat_to_matrix(W[:, 3:])), axis=1)
@@ -94,14 +104,16 @@ def run(quick: bool = False) -> dict[str, float]:
     q = hand.sample_configurations(n_fk, np.random.default_rng(0))
     hand.forward_kinematics(q[:10])  # build the tree outside the timing
     # interleaved rounds: both sides see the same machine load (shared 2-core machines);
-    # each round times our FK on all configurations and pybullet on a fresh slice of them
+    # each round times our FK and pybullet's once on the same slice: same data, same
+    # repeat count, best round for both
     rounds = 1 if quick else 5
     per_round = 50 if quick else n_fk // rounds
     t_batch = t_pb = t_pb_batched = float("inf")
     with PybulletFK(hand.urdf_path, hand.joint_names, hand.link_names) as oracle:
         for r in range(rounds):
             qp = q[r * per_round:(r + 1) * per_round]
-            t_batch = min(t_batch, best_time(lambda: hand.forward_kinematics(q), repeat=2) / n_fk)
+            t_batch = min(t_batch, best_time(lambda qp=qp: hand.forward_kinematics(qp),
+                                             repeat=1) / len(qp))
             t_pb = min(t_pb, best_time(lambda qp=qp: oracle.link_poses(qp), repeat=1) / len(qp))
             t_pb_batched = min(t_pb_batched, best_time(
                 lambda qp=qp: _pybullet_batched_loop(oracle, qp), repeat=1) / len(qp))
@@ -117,8 +129,9 @@ def run(quick: bool = False) -> dict[str, float]:
     def ik() -> None:
         result["r"] = arm.inverse_kinematics(targets, rng=2)
 
-    t_ik = best_time(ik, repeat=1 if quick else 3)
-    t_pb_ik, pb_ik_rate = _pybullet_ik(arm, targets)
+    ik_repeat = 1 if quick else 3  # the same for both sides
+    t_ik = best_time(ik, repeat=ik_repeat)
+    t_pb_ik, pb_ik_rate = _pybullet_ik(arm, targets, repeat=ik_repeat)
     return {
         "fk_batch_per_config_s": fk_batch,
         "pybullet_fk_per_config_s": fk_pb,

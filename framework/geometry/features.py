@@ -151,6 +151,26 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
             "n_neighbours": counts2 if normals is not None else counts}
 
 
+def estimate_normals(points: Any, radius: float = 0.01, viewpoint: Any = None
+                     ) -> np.ndarray:
+    """Normals ``(N, 3)`` only: the first PCA pass of :func:`estimate_features`, oriented
+    the same way (towards ``viewpoint``, else away from the centroid). What Open3D's
+    ``estimate_normals`` computes, for a like-for-like comparison."""
+    P = validate_cloud(points, min_points=3)
+    if not (np.isfinite(radius) and radius > 0):
+        raise ValidationError(f"radius must be a positive number (metres); got {radius!r}")
+    check_spans_surface(P)
+    k = _numba_kernels()
+    order, keys, starts, ijk, ext = build_grid(P, float(radius))
+    nrm = np.empty((P.shape[0], 3))
+    counts = np.empty(P.shape[0], dtype=np.int64)
+    k["normals"](P, order, keys, starts, ijk, ext, float(radius), nrm, counts)
+    ref = (np.asarray(viewpoint, dtype=float).reshape(3)[None, :] - P if viewpoint is not None
+           else P - P.mean(axis=0))
+    nrm[np.einsum("ij,ij->i", nrm, ref) < 0] *= -1.0
+    return nrm
+
+
 class ObjectModel:
     """O(v, r): a cloud of feature frames ``v`` (N, 7) with features ``r = (k1, k2)``.
 
