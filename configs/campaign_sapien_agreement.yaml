@@ -5,7 +5,7 @@ campaign: thesis_fig5_9
 trial: grasp
 methods:
   - name: gmm
-    params: {density: gmm}
+    params: {density: gmm, query_density_params: {n_components: 5}, close_to_contact: false}
 conditions:
   - name: noise_opt
     params: {noise: true, optimise: true}
@@ -19,3 +19,9 @@ settings:
   backend: sapien
   n_candidates: 200
   n_iterations: 100
+  keep_fraction: 0.05
+  selection_steps: [0]
+  initial_temperature: 1.0
+  final_temperature: 0.0
+  feature_radius: 0.01
+  n_views: 4

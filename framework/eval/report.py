@@ -139,14 +139,14 @@ def build_report(store_path: str | Path, out_dir: str | Path) -> dict[str, Path]
     f_runtime = None
     if synth:
         ms = [m for m in methods if m in synth]
-        fig, ax = plt.subplots(figsize=(max(4, 1.4 * len(ms)), 4))
+        fig, ax = plt.subplots(figsize=(max(5, 1.4 * len(ms)), 4))
         bottom = np.zeros(len(ms))
         for st, label in FIG_5_11_STAGES:
             vals = np.array([synth[m][st] for m in ms])
             ax.bar(ms, vals, bottom=bottom, label=label)
             bottom += vals
         ax.set_ylabel("mean synthesis time per trial (s)")
-        ax.set_title("grasp synthesis runtime (Fig. 5.11), optimised trials")
+        ax.set_title("synthesis runtime (Fig. 5.11)\noptimised trials", fontsize=10)
         ax.legend(fontsize=8)
         fig.tight_layout()
         f_runtime = out / "runtime_breakdown.png"

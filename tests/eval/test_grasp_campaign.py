@@ -22,12 +22,13 @@ def test_quick_profile_runs_and_reports(tmp_path):
     assert sum(x.success for x in recs) >= 3  # the protocol's grasps mostly hold
     for x in recs:
         assert {"time_sensing_s", "time_query_density_s", "time_sampling_ranking_s",
-                "time_optimisation_s", "time_execution_s"} <= set(x.metrics)
+                "time_optimisation_s", "time_contact_closure_s",
+                "time_execution_s"} <= set(x.metrics)
         assert x.metrics["worker_peak_rss_bytes"] < 2 * 2**30
     r = run_cli("campaign", "report", str(store), "--out", str(tmp_path / "rep"))
     assert r.returncode == 0, r.stderr
     md = (tmp_path / "rep" / "report.md").read_text()
-    assert "| gmm | noise_opt |" in md and "Runtime breakdown" in md
+    assert "| gmm | noise_opt |" in md and "Grasp synthesis runtime (Fig. 5.11)" in md
 
 
 def test_bad_objects_are_recorded_as_failed_trials(tmp_path):
