@@ -72,10 +72,33 @@ def config_schema() -> None:
 
 
 @config_app.command("validate")
-def config_validate(path: str = typer.Argument(..., help="YAML pipeline file")) -> None:
-    """Validate a pipeline config (shape and component resolution)."""
+def config_validate(path: str = typer.Argument(..., help="YAML pipeline or campaign file")
+                    ) -> None:
+    """Validate a pipeline config (shape and component resolution), or a campaign file
+    (``campaign:`` key: objects, methods, conditions and settings, without running)."""
+    if _is_campaign_file(Path(path)):
+        from mantra.eval.campaign import enumerate_tasks, load_campaign, validate_tasks
+
+        spec = load_campaign(path)
+        tasks = enumerate_tasks(spec)
+        validate_tasks(spec, tasks)
+        console.print(f"[green]ok[/green]: {path} is a valid campaign ({spec.campaign!r}, "
+                      f"{len(tasks)} trials)")
+        return
     cfg = load_pipeline(Path(path))
     console.print(f"[green]ok[/green]: {path} is a valid {cfg.pipeline!r} pipeline")
+
+
+def _is_campaign_file(p: Path) -> bool:
+    """A YAML mapping with a top-level ``campaign:`` key (unreadable files: no, and the
+    pipeline loader reports why)."""
+    import yaml
+
+    try:
+        doc = yaml.safe_load(p.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return False
+    return isinstance(doc, dict) and "campaign" in doc and "pipeline" not in doc
 
 
 @app.command("bench")

@@ -218,6 +218,26 @@ def resolve_objects(spec: CampaignSpec) -> list[str]:
     return objs
 
 
+def validate_tasks(spec: CampaignSpec, tasks: list[TrialTask]) -> None:
+    """Check each (method, condition) of a campaign with its trial function's
+    ``validate(task)`` (when it has one, e.g. the built-in grasp trial) before anything
+    runs: a bad setting is one :class:`ConfigError`, not a store full of failed trials."""
+    fn = resolve_trial_fn(spec.trial)
+    check = getattr(fn, "validate", None)
+    if check is None:
+        return
+    seen: set[tuple[str, str]] = set()
+    for t in tasks:
+        mc = (t.key.method, t.key.condition)
+        if mc in seen:
+            continue
+        seen.add(mc)
+        try:
+            check(t)
+        except MantraError as exc:
+            raise ConfigError(f"method {mc[0]!r}, condition {mc[1]!r}: {exc}") from None
+
+
 def trial_seed(campaign_seed: int, key: TrialKey) -> int:
     """Seed shared by all methods for one (condition, object, trial): paired draws."""
     h = hashlib.sha256(f"{campaign_seed}|{key.condition}|{key.object}|{key.trial}".encode())
@@ -313,6 +333,7 @@ def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = F
     if retry_errors and not resume:
         raise MantraError("--retry-errors only applies to 'mantra campaign resume'")
     tasks = enumerate_tasks(spec)  # rejects unknown objects before the store is touched
+    validate_tasks(spec, tasks)  # and bad methods, conditions and settings
     store = ResultStore(store_path)
     try:
         fp = store.get_meta("fingerprint")

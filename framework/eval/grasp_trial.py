@@ -25,7 +25,7 @@ from pydantic import ValidationError as PydanticValidationError
 
 from mantra import registry
 from mantra.component import format_pydantic_errors
-from mantra.errors import BackendError, ValidationError
+from mantra.errors import BackendError, MantraError, ValidationError
 from mantra.grasp import (
     as_object_model,
     bundled_demo,
@@ -200,12 +200,16 @@ def _stage_times(t: dict[str, float]) -> dict[str, float]:
             if k != "learning_s"}
 
 
-def grasp_trial(task: Any) -> dict[str, Any]:
-    """Campaign trial function: method params choose the density (``density``,
-    ``density_params``) and may override synthesis settings (any field of
-    :class:`SynthesisConfig`, e.g. ``query_density_params`` for a ``gmm_kq15`` method);
-    condition params ``noise`` and ``optimise``; the campaign's settings override
-    :data:`DEFAULTS`."""
+def validate_grasp_task(task: Any) -> None:
+    """Check one campaign task's method, condition and settings without running it, so a
+    typo in a campaign file is one error up front, not thousands of failed trials.
+
+    Raises
+    ------
+    ValidationError
+        Unknown method/condition params or settings, an invalid synthesis setting, an
+        unknown density, hand, backend or demonstration.
+    """
     m, c = task.method, task.condition
     unknown_m = sorted(set(m) - {"density", "density_params"} - set(SYNTHESIS_SETTINGS))
     unknown_c = sorted(set(c) - {"noise", "optimise"})
@@ -214,6 +218,45 @@ def grasp_trial(task: Any) -> dict[str, Any]:
             f"grasp trial: unknown method params {unknown_m} / condition params {unknown_c}; "
             "methods take density, density_params and synthesis settings "
             f"({', '.join(SYNTHESIS_SETTINGS)}); conditions take noise, optimise")
+    settings = {**task.settings, **{k: v for k, v in m.items() if k in SYNTHESIS_SETTINGS}}
+    unknown = sorted(set(settings) - set(DEFAULTS) - set(SYNTHESIS_SETTINGS))
+    if unknown:
+        raise ValidationError(f"unknown grasp-trial settings {unknown}; allowed: "
+                              f"{', '.join(sorted(DEFAULTS) + sorted(SYNTHESIS_SETTINGS))}")
+    cfg = synthesis_config(settings, bool(c.get("optimise", True)))
+    s = {**DEFAULTS, **{k: v for k, v in settings.items() if k in DEFAULTS}}
+    density = m.get("density", "gmm")
+    if density in registry.names("density"):  # params checked by building the components
+        from mantra.grasp.contact_model import make_density
+        from mantra.grasp.query_density import DEFAULT_QUERY_PARAMS
+
+        qd = cfg.query_density or density
+        for what, name, params in (
+                ("density_params", density, m.get("density_params")),
+                ("query_density_params", qd, {**DEFAULT_QUERY_PARAMS.get(qd, {}),
+                                              **(cfg.query_density_params or {})})):
+            try:
+                make_density(name, params)
+            except MantraError as exc:
+                msg = " ".join(str(exc).split())  # one line
+                raise ValidationError(f"grasp trial: {what}: {msg}") from None
+    for kind, name in (("density", m.get("density", "gmm")), ("hand", s["hand"]),
+                       ("backend", s["backend"])):
+        names = registry.names(kind)
+        if name not in names:
+            raise ValidationError(f"grasp trial: unknown {kind} {name!r}; allowed: "
+                                  f"{', '.join(sorted(names))}")
+    demo_path(s["demonstration"])
+
+
+def grasp_trial(task: Any) -> dict[str, Any]:
+    """Campaign trial function: method params choose the density (``density``,
+    ``density_params``) and may override synthesis settings (any field of
+    :class:`SynthesisConfig`, e.g. ``query_density_params`` for a ``gmm_kq15`` method);
+    condition params ``noise`` and ``optimise``; the campaign's settings override
+    :data:`DEFAULTS`."""
+    m, c = task.method, task.condition
+    validate_grasp_task(task)
     settings = {**task.settings, **{k: v for k, v in m.items() if k in SYNTHESIS_SETTINGS}}
     res = run_grasp_trial(task.key.object, density=m.get("density", "gmm"),
                           density_params=m.get("density_params"),
@@ -234,3 +277,7 @@ def grasp_trial(task: Any) -> dict[str, Any]:
     if ex.get("error"):  # the engine failed (missing file, NaN state): not a grasp result
         raise BackendError(ex.get("reason", "backend error"))
     return {"success": res.success, "metrics": metrics}
+
+
+#: the campaign runner checks every (method, condition) with this before any trial runs
+grasp_trial.validate = validate_grasp_task  # type: ignore[attr-defined]

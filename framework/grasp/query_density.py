@@ -93,9 +93,16 @@ def sample_link_poses(contact_model: Any, object_model: Any, n: int,
     inv = np.asarray(inv).reshape(-1)
     order = np.argsort(inv, kind="stable")
     bounds = np.flatnonzero(np.diff(inv[order])) + 1
-    for rows in np.split(order, bounds):
-        r_mean = R[rows].mean(axis=0)
-        U[rows] = contact_model.conditional(r_mean).sample(len(rows), rng)[:, :7]
+    batched = getattr(contact_model.density, "sample_conditional", None)
+    if batched is not None:  # every group at once (the GMM): same distributions
+        starts = np.concatenate([[0], bounds])
+        counts = np.diff(np.append(starts, n))
+        r_means = np.add.reduceat(R[order], starts, axis=0) / counts[:, None]
+        U[order] = batched(r_means, counts, rng)[:, :7]
+    else:
+        for rows in np.split(order, bounds):
+            r_mean = R[rows].mean(axis=0)
+            U[rows] = contact_model.conditional(r_mean).sample(len(rows), rng)[:, :7]
     S = se3.compose(V, U)  # line 10
     return S, tempered_weights(log_w, min_ess_fraction)
 

@@ -643,6 +643,61 @@ class GMMDensity(BaseDensity):
         return GMMDensity.from_parameters(pi, means, covs, pose=True, n_features=0,
                                           charts=self.charts_, **self._child_params())
 
+    def sample_conditional(self, R: Any, counts: Any, rng: Any = None) -> np.ndarray:
+        """``counts[g]`` draws of ``condition(R[g])`` for every feature vector at once.
+
+        The same distributions as ``condition(R[g]).sample(counts[g])`` (eq. 5.6-5.7 as
+        corrected in :meth:`condition`): the conditional gains and covariances do not
+        depend on ``r``, so they are computed once and only the means and mixing weights
+        per ``r``; the random stream differs from the one-by-one calls. Used by Alg. 6,
+        which conditions on hundreds of features per query density.
+
+        Parameters
+        ----------
+        R : array-like of shape (G, n_features)
+        counts : array-like of int, shape (G,)
+        rng : Generator or int, optional
+
+        Returns
+        -------
+        array of shape (sum(counts), 7): the draws of group 0, then group 1, ...
+        """
+        self._check_fitted()
+        self._require_features("sample_conditional(R, counts)")
+        nf = self.n_features_
+        R = np.asarray(R, dtype=float)
+        c = np.asarray(counts)
+        if R.ndim != 2 or R.shape[1] != nf or not np.all(np.isfinite(R)):
+            raise ValidationError(f"R must be a finite array of shape (G, {nf}); got "
+                                  f"shape {R.shape}")
+        if c.shape != (R.shape[0],) or not np.issubdtype(c.dtype, np.integer) or np.any(c < 0):
+            raise ValidationError(f"counts must be {R.shape[0]} non-negative integers; got "
+                                  f"shape {c.shape}")
+        g = as_rng(rng)
+        u, f = slice(0, 6), slice(6, self._dim)
+        S = self.covariances_
+        Suu, Sur, Srr = S[:, u, u], S[:, u, f], S[:, f, f]
+        gain = np.swapaxes(np.linalg.solve(Srr, np.swapaxes(Sur, 1, 2)), 1, 2)  # (K, 6, nf)
+        covs = Suu - gain @ np.swapaxes(Sur, 1, 2)
+        chol_u = np.linalg.cholesky(0.5 * (covs + np.swapaxes(covs, 1, 2)))  # (K, 6, 6)
+        diff = R[:, None, :] - self.means_[None, :, f]  # (G, K, nf)
+        means = self.means_[None, :, u] + np.einsum("kij,gkj->gki", gain, diff)  # (G, K, 6)
+        chol_r = np.linalg.cholesky(Srr)
+        z = np.einsum("kij,gkj->gki", np.linalg.inv(chol_r), diff)
+        logn = (-0.5 * np.sum(z**2, axis=2)
+                - np.sum(np.log(np.diagonal(chol_r, 0, 1, 2)), axis=1)[None, :]
+                - 0.5 * nf * _LOG_2PI)
+        with np.errstate(divide="ignore"):
+            lp = np.log(self.weights_)[None, :] + logn  # pi_j of eq. 5.6d (corrected)
+        pi = np.exp(lp - lp.max(axis=1, keepdims=True))
+        cdf = np.cumsum(pi / pi.sum(axis=1, keepdims=True), axis=1)
+        cdf[:, -1] = 1.0
+        grp = np.repeat(np.arange(R.shape[0]), c)
+        comp = np.minimum((g.random(len(grp))[:, None] > cdf[grp]).sum(axis=1), len(pi[0]) - 1)
+        eps = g.standard_normal((len(grp), 6))
+        T = means[grp, comp] + np.einsum("nij,nj->ni", chol_u[comp], eps)
+        return self._from_tangent(T, comp)
+
     def marginal(self) -> GMMDensity:
         """Density of the features, the pose integrated out (eq. 5.8-5.9): ``pose=False``."""
         self._check_fitted()

@@ -237,3 +237,32 @@ def test_wrong_schema_version_is_a_model_file_error(tmp_path):
 
     with pytest.raises(ModelFileError, match="not 'kde'"):
         KDEDensity.load(tmp_path / "g.npz")
+
+
+def test_sample_conditional_matches_condition_sample():
+    """The batched conditional sampler of Alg. 6 draws from the same distributions as
+    condition(r).sample(n), group by group."""
+    from mantra.geometry.se3 import quat_angle
+    from mantra.geometry.so3 import mean_rotation
+
+    GMM = mantra.registry.get("density", "gmm")
+    rng = np.random.default_rng(0)
+    D = 7
+    A = rng.normal(size=(2, D, D)) * 0.1
+    covs = A @ np.swapaxes(A, 1, 2) + 0.01 * np.eye(D)
+    means = np.array([[0.0, 0, 0, 0.1, 0, 0, 1.0], [0.05, 0.02, 0, 0, 0.2, 0, -1.0]])
+    g = GMM.from_parameters([0.3, 0.7], means, covs, pose=True, n_features=1)
+    R = np.array([[0.8], [-0.5]])
+    n = 20000
+    out = g.sample_conditional(R, [n, n], 1)
+    assert out.shape == (2 * n, 7)
+    for i, r in enumerate(R):
+        ref = g.condition(r).sample(n, 2)
+        mine = out[i * n:(i + 1) * n]
+        se = ref[:, :3].std(axis=0) / np.sqrt(n)
+        assert np.all(np.abs(mine[:, :3].mean(0) - ref[:, :3].mean(0)) < 5 * np.sqrt(2) * se)
+        np.testing.assert_allclose(mine[:, :3].std(0), ref[:, :3].std(0), rtol=0.05)
+        ang = quat_angle(mean_rotation(mine[:, 3:7]), mean_rotation(ref[:, 3:7]))
+        assert ang < 0.02
+    with pytest.raises(ValidationError, match="counts"):
+        g.sample_conditional(R, [1, -1])
