@@ -60,7 +60,10 @@ class SynthesisConfig(Params):
     query_density : str, optional
         Density plugin of the Q_i (default: that of the contact models).
     query_density_params : dict, optional
-        Its params (default: K_Q = 15 components for ``gmm``).
+        Its params, over :data:`mantra.grasp.query_density.DEFAULT_QUERY_PARAMS`
+        (default: K_Q = 15 components for ``gmm``; section 5.6 uses 5, see
+        :mod:`mantra.grasp.query_density` for why the default differs, and
+        ``configs/campaign_thesis_fig5_9.yaml`` for the thesis setting).
     feature_radius : float, default 0.01
         Neighbourhood radius (m) of the curvature features (section 5.6.1).
     feature_resolution : float, default 0.25
@@ -72,7 +75,8 @@ class SynthesisConfig(Params):
         Annealing iterations at which the chains are ranked and cut to the top p
         (0: right after sampling).
     n_iterations : int, default 100
-        K: simulated-annealing iterations (0: rank the candidates only).
+        K: simulated-annealing iterations (0: rank the candidates only; annealing is not
+        run at all).
     initial_temperature, final_temperature : float, default 1.0 and 0.0
         Linear temperature decay of the annealing.
     position_step, rotation_step, joint_step : float, default 0.004, 0.04, 0.02
@@ -84,7 +88,8 @@ class SynthesisConfig(Params):
     pregrasp_distance, lift_height : float, default 0.1 and 0.1
         Pre-grasp back-off and lift (m) of the grasp's reach trajectory.
     close_to_contact : bool, default True
-        Close the final grasps until contact (beyond the thesis).
+        Close the final grasps until contact (beyond the thesis, which neither closes nor
+        re-ranks: the thesis protocol sets it to False; timed as ``contact_closure_s``).
     contact_tolerance : float, default 5e-4
         Penetration (m) counted as contact.
     queue_size, samples_per_link, stable_rounds, refresh_points, max_rounds : int
@@ -456,7 +461,9 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
     rng : Generator or int, optional
         Same seed -> same grasps.
     timings : dict, optional
-        Filled with ``query_density_s``, ``sampling_ranking_s``, ``optimisation_s``.
+        Filled with the stages of Fig. 5.11, ``query_density_s``, ``sampling_ranking_s``,
+        ``optimisation_s`` (annealing only), plus ``contact_closure_s`` and
+        ``n_evaluated`` (product-of-experts evaluations).
 
     Returns
     -------

@@ -1,0 +1,79 @@
+"""Campaign files are checked up front (issue 10): a typo is one ConfigError, not a store
+full of failed trials; `mantra config validate` accepts campaign files."""
+
+import pytest
+import yaml
+
+from helpers import ROOT, run_cli
+from mantra.errors import ConfigError
+from mantra.eval import load_campaign, run_campaign
+from mantra.eval.campaign import enumerate_tasks, validate_tasks
+from mantra.eval.grasp_trial import synthesis_config
+
+
+def grasp_spec(method=None, condition=None, settings=None, objects=("box_050_050_050",)):
+    return load_campaign({
+        "campaign": "v", "trial": "grasp",
+        "methods": [{"name": "m", "params": method or {"density": "gmm"}}],
+        "conditions": [{"name": "c", "params": condition or {}}],
+        "objects": list(objects), "settings": settings or {}})
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"settings": {"n_candidatez": 3}}, "n_candidatez"),
+    ({"settings": {"n_candidates": 0}}, "n_candidates"),
+    ({"settings": {"approach_axis": [0, 0, 0]}}, "approach_axis"),
+    ({"settings": {"hand": "nohand"}}, "unknown hand 'nohand'"),
+    ({"settings": {"backend": "nobackend"}}, "unknown backend"),
+    ({"settings": {"demonstration": "nodemo"}}, "nodemo"),
+    ({"method": {"density": "gmmx"}}, "unknown density 'gmmx'"),
+    ({"method": {"density": "gmm", "density_params": {"bogus": 1}}}, "density_params.*bogus"),
+    ({"method": {"density": "gmm", "query_density_params": {"n_components": 0}}},
+     "query_density_params.*n_components"),
+    ({"condition": {"noize": True}}, "noize"),
+])
+def test_bad_grasp_campaigns_rejected_before_running(tmp_path, kw, match):
+    spec = grasp_spec(**kw)
+    with pytest.raises(ConfigError, match=match):
+        validate_tasks(spec, enumerate_tasks(spec))
+    with pytest.raises(ConfigError, match=match):
+        run_campaign(spec, tmp_path / "r.sqlite", progress=False)
+    assert not (tmp_path / "r.sqlite").exists()
+
+
+def test_duplicate_objects_rejected():
+    with pytest.raises(ConfigError, match="repeated"):
+        enumerate_tasks(grasp_spec(objects=("box_050_050_050", "box_050_050_050")))
+
+
+def test_no_optimisation_is_ranking_only():
+    cfg = synthesis_config({"close_to_contact": True, "n_iterations": 100}, optimise=False)
+    assert cfg.n_iterations == 0 and cfg.close_to_contact is False
+    assert synthesis_config({}, optimise=True).n_iterations == 100
+
+
+def test_thesis_config_is_the_protocol():
+    spec = load_campaign(ROOT / "configs" / "campaign_thesis_fig5_9.yaml")
+    m = {x.name: x.params for x in spec.methods}
+    assert m["gmm"]["query_density_params"] == {"n_components": 5}
+    assert m["gmm"]["close_to_contact"] is False and m["kde"]["close_to_contact"] is False
+    assert m["gmm_kq15"]["query_density_params"] == {"n_components": 15}
+    s = spec.settings
+    assert (s["n_candidates"], s["n_iterations"], s["keep_fraction"], s["feature_radius"],
+            s["initial_temperature"], s["n_views"]) == (200, 100, 0.05, 0.01, 1.0, 4)
+    assert spec.trials == 10 and spec.objects.limit == 60
+    tasks = enumerate_tasks(spec)
+    validate_tasks(spec, tasks)
+    assert len(tasks) == 3 * 4 * 60 * 10
+
+
+def test_cli_config_validate_campaign(tmp_path):
+    r = run_cli("config", "validate", str(ROOT / "configs" / "campaign_quick.yaml"))
+    assert r.returncode == 0 and "valid campaign" in r.stdout, r.stderr
+    f = tmp_path / "bad.yaml"
+    f.write_text(yaml.safe_dump({"campaign": "x", "trial": "grasp",
+                                 "methods": [{"name": "g", "params": {"density": "gmm"}}],
+                                 "objects": ["not_an_object"]}))
+    r = run_cli("config", "validate", str(f))
+    assert r.returncode == 2 and "not_an_object" in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
