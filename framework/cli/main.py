@@ -14,6 +14,7 @@ from pathlib import Path
 
 import typer
 from rich.console import Console
+from rich.markup import escape as rich_escape
 from rich.table import Table
 
 from mantra import bench, registry
@@ -151,9 +152,11 @@ def main(argv: list[str] | None = None) -> None:
         if _state["debug"]:
             raise
         lines = str(exc).splitlines() or [type(exc).__name__]
-        err_console.print(f"[red]error:[/red] {lines[0]}", highlight=False, soft_wrap=True)
+        # the message is plain text: brackets in it (arrays, P[mask]) are not rich markup
+        err_console.print(f"[red]error:[/red] {rich_escape(lines[0])}", highlight=False,
+                          soft_wrap=True)
         for ln in lines[1:]:
-            err_console.print(ln, highlight=False, soft_wrap=True)
+            err_console.print(ln, highlight=False, soft_wrap=True, markup=False)
         sys.exit(2)
 
 

@@ -118,10 +118,13 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
         counts = np.empty(N, dtype=np.int64)
         k["normals"](P, order, keys, starts, ijk, ext, float(radius), nrm, counts)
         if np.median(counts) < 5:
+            span = float(np.max(np.ptp(P, axis=0)))
+            units = (f"; the cloud spans {span:.3g} units: if it is in millimetres, divide "
+                     "it by 1000 (mantra works in metres)" if span > 5.0 else "")
             raise ValidationError(
                 f"radius={radius} m is too small for this cloud: the median point has "
                 f"{int(np.median(counts))} neighbours (need >= 5); increase radius or use a "
-                "denser cloud"
+                f"denser cloud{units}"
             )
     else:
         nrm = np.array(normals, dtype=np.float64)
@@ -131,7 +134,10 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
             )
         ln = np.linalg.norm(nrm, axis=1, keepdims=True)
         if np.any(ln < 1e-12):
-            raise ValidationError("normals contain zero vectors")
+            bad = np.flatnonzero(ln[:, 0] < 1e-12)
+            raise ValidationError(
+                f"normals of {len(bad)} points are zero vectors (first: row {int(bad[0])}); "
+                "pass unit normals, or no normals to have them estimated")
         nrm /= ln
         counts = np.zeros(N, dtype=np.int64)
     # orientation: towards the viewpoint, else away from the centroid ("outward")

@@ -138,3 +138,29 @@ def test_contact_query_nan_density_is_an_error(wsg50, wsg_model_gmm):
     g = GraspBatch(np.tile(se3.identity(), (2, 1)), np.zeros((2, len(wsg50.joint_names))))
     with pytest.raises(ValidationError, match="NaN log-likelihoods"):
         e.log_value(g, ExpertContext(hand=wsg50, query=q))
+
+
+def test_unit_hint_and_zero_normals():
+    from mantra.geometry.features import estimate_features
+    with pytest.raises(ValidationError, match="millimetres"):
+        estimate_features(np.random.default_rng(0).uniform(0, 100, (3000, 3)))
+    with pytest.raises(ValidationError, match="zero vectors.*row 0"):
+        estimate_features(np.random.default_rng(0).uniform(0, 0.1, (3000, 3)),
+                          normals=np.zeros((3000, 3)))
+
+
+def test_cli_error_message_is_not_markup(capsys):
+    import mantra.cli.main as cm
+    from mantra.errors import MantraError
+
+    main, app = cm.main, cm.app
+
+    @app.command("raise-test-bracket", hidden=True)
+    def _boom() -> None:
+        raise MantraError("bad row [inf, 0.0, 0.0]; fix with P[np.isfinite(P).all(axis=1)]")
+
+    with pytest.raises(SystemExit) as ex:
+        main(["raise-test-bracket"])
+    assert ex.value.code == 2
+    err = capsys.readouterr().err
+    assert "[inf, 0.0, 0.0]" in err and "P[np.isfinite(P).all(axis=1)]" in err
