@@ -32,6 +32,7 @@ def test_degenerate_clouds_rejected(cloud, match, wsg_model_gmm):
         synthesize(wsg_model_gmm, cloud, rng=0, config={"n_iterations": 0})
 
 
+@pytest.mark.filterwarnings("ignore::mantra.errors.ConvergenceWarning")  # a plane in 6-D
 @pytest.mark.parametrize("density", ["gmm", "kde"])
 def test_flat_patch_gives_finite_scores(density, wsg_model_gmm, wsg_model_kde):
     model = wsg_model_gmm if density == "gmm" else wsg_model_kde
