@@ -139,7 +139,7 @@ def register(app: typer.Typer) -> None:
     def execute(
         grasps_file: str = typer.Argument(..., help="grasps JSON from 'grasp synthesize'"),
         object_id: str = typer.Option(..., "--object", help="object id of the manifest"),
-        rank: int = typer.Option(0, help="which grasp of the ranking"),
+        rank: int = typer.Option(0, min=0, help="which grasp of the ranking (0: best)"),
         backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
         lift_height: float = typer.Option(0.2, help="lift (m) after closing"),
     ) -> None:

@@ -165,3 +165,12 @@ def test_cli_error_message_is_not_markup(capsys):
     assert ex.value.code == 2
     err = capsys.readouterr().err
     assert "[inf, 0.0, 0.0]" in err and "P[np.isfinite(P).all(axis=1)]" in err
+
+
+def test_cli_execute_rejects_negative_rank(tmp_path):
+    from helpers import run_cli
+
+    (tmp_path / "g.json").write_text('{"grasps": []}')
+    r = run_cli("grasp", "execute", str(tmp_path / "g.json"), "--object", "box_050_050_050",
+                "--rank", "-1")
+    assert r.returncode == 2 and "--rank" in r.stderr
