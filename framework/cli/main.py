@@ -14,6 +14,7 @@ from pathlib import Path
 
 import typer
 from rich.console import Console
+from rich.markup import escape as rich_escape
 from rich.table import Table
 
 from mantra import bench, registry
@@ -75,10 +76,33 @@ def config_schema() -> None:
 
 
 @config_app.command("validate")
-def config_validate(path: str = typer.Argument(..., help="YAML pipeline file")) -> None:
-    """Validate a pipeline config (shape and component resolution)."""
+def config_validate(path: str = typer.Argument(..., help="YAML pipeline or campaign file")
+                    ) -> None:
+    """Validate a pipeline config (shape and component resolution), or a campaign file
+    (``campaign:`` key: objects, methods, conditions and settings, without running)."""
+    if _is_campaign_file(Path(path)):
+        from mantra.eval.campaign import enumerate_tasks, load_campaign, validate_tasks
+
+        spec = load_campaign(path)
+        tasks = enumerate_tasks(spec)
+        validate_tasks(spec, tasks)
+        console.print(f"[green]ok[/green]: {path} is a valid campaign ({spec.campaign!r}, "
+                      f"{len(tasks)} trials)")
+        return
     cfg = load_pipeline(Path(path))
     console.print(f"[green]ok[/green]: {path} is a valid {cfg.pipeline!r} pipeline")
+
+
+def _is_campaign_file(p: Path) -> bool:
+    """A YAML mapping with a top-level ``campaign:`` key (unreadable files: no, and the
+    pipeline loader reports why)."""
+    import yaml
+
+    try:
+        doc = yaml.safe_load(p.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return False
+    return isinstance(doc, dict) and "campaign" in doc and "pipeline" not in doc
 
 
 @app.command("bench")
@@ -133,9 +157,11 @@ def main(argv: list[str] | None = None) -> None:
         if _state["debug"]:
             raise
         lines = str(exc).splitlines() or [type(exc).__name__]
-        err_console.print(f"[red]error:[/red] {lines[0]}", highlight=False, soft_wrap=True)
+        # the message is plain text: brackets in it (arrays, P[mask]) are not rich markup
+        err_console.print(f"[red]error:[/red] {rich_escape(lines[0])}", highlight=False,
+                          soft_wrap=True)
         for ln in lines[1:]:
-            err_console.print(ln, highlight=False, soft_wrap=True)
+            err_console.print(ln, highlight=False, soft_wrap=True, markup=False)
         sys.exit(2)
 
 

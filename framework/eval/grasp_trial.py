@@ -26,7 +26,7 @@ from pydantic import ValidationError as PydanticValidationError
 
 from mantra import registry
 from mantra.component import format_pydantic_errors
-from mantra.errors import BackendError, ValidationError
+from mantra.errors import BackendError, MantraError, ValidationError
 from mantra.grasp import (
     as_object_model,
     bundled_demo,
@@ -64,13 +64,20 @@ SYNTHESIS_SETTINGS: tuple[str, ...] = tuple(
 
 def synthesis_config(settings: dict[str, Any], optimise: bool = True) -> SynthesisConfig:
     """The :class:`SynthesisConfig` of a trial: the synthesis fields of ``settings``
-    over the model's defaults; ``optimise=False`` sets ``n_iterations`` to 0."""
+    over the model's defaults.
+
+    ``optimise=False`` is the thesis' "without optimisation" condition (section 5.6): the
+    200 candidates are only ranked and the best one is executed, so ``n_iterations`` is 0
+    and the final contact closure (beyond the thesis, a local optimisation of the
+    fingers) is off too.
+    """
     try:
         cfg = SynthesisConfig(**{k: v for k, v in settings.items() if k in SYNTHESIS_SETTINGS})
     except PydanticValidationError as exc:
         raise ValidationError("invalid grasp-trial synthesis settings: "
                               + "; ".join(format_pydantic_errors(exc))) from None
-    return cfg if optimise else cfg.model_copy(update={"n_iterations": 0})
+    return cfg if optimise else cfg.model_copy(update={"n_iterations": 0,
+                                                       "close_to_contact": False})
 
 
 @dataclass
@@ -244,22 +251,69 @@ def _stage_times(t: dict[str, float]) -> dict[str, float]:
             if k != "learning_s"}
 
 
-def grasp_trial(task: Any) -> dict[str, Any]:
-    """Campaign trial function: method params choose the density (``density``,
-    ``density_params``), condition params ``noise`` and ``optimise``; the campaign's
-    settings override :data:`DEFAULTS`."""
+def validate_grasp_task(task: Any) -> None:
+    """Check one campaign task's method, condition and settings without running it, so a
+    typo in a campaign file is one error up front, not thousands of failed trials.
+
+    Raises
+    ------
+    ValidationError
+        Unknown method/condition params or settings, an invalid synthesis setting, an
+        unknown density, hand, backend or demonstration.
+    """
     m, c = task.method, task.condition
-    unknown_m = sorted(set(m) - {"density", "density_params"})
+    unknown_m = sorted(set(m) - {"density", "density_params"} - set(SYNTHESIS_SETTINGS))
     unknown_c = sorted(set(c) - {"noise", "optimise"})
     if unknown_m or unknown_c:
         raise ValidationError(
             f"grasp trial: unknown method params {unknown_m} / condition params {unknown_c}; "
-            "methods take density, density_params; conditions take noise, optimise")
+            "methods take density, density_params and synthesis settings "
+            f"({', '.join(SYNTHESIS_SETTINGS)}); conditions take noise, optimise")
+    settings = {**task.settings, **{k: v for k, v in m.items() if k in SYNTHESIS_SETTINGS}}
+    unknown = sorted(set(settings) - set(DEFAULTS) - set(SYNTHESIS_SETTINGS))
+    if unknown:
+        raise ValidationError(f"unknown grasp-trial settings {unknown}; allowed: "
+                              f"{', '.join(sorted(DEFAULTS) + sorted(SYNTHESIS_SETTINGS))}")
+    cfg = synthesis_config(settings, bool(c.get("optimise", True)))
+    s = {**DEFAULTS, **{k: v for k, v in settings.items() if k in DEFAULTS}}
+    density = m.get("density", "gmm")
+    if density in registry.names("density"):  # params checked by building the components
+        from mantra.grasp.contact_model import make_density
+        from mantra.grasp.query_density import DEFAULT_QUERY_PARAMS
+
+        qd = cfg.query_density or density
+        for what, name, params in (
+                ("density_params", density, m.get("density_params")),
+                ("query_density_params", qd, {**DEFAULT_QUERY_PARAMS.get(qd, {}),
+                                              **(cfg.query_density_params or {})})):
+            try:
+                make_density(name, params)
+            except MantraError as exc:
+                msg = " ".join(str(exc).split())  # one line
+                raise ValidationError(f"grasp trial: {what}: {msg}") from None
+    for kind, name in (("density", m.get("density", "gmm")), ("hand", s["hand"]),
+                       ("backend", s["backend"])):
+        names = registry.names(kind)
+        if name not in names:
+            raise ValidationError(f"grasp trial: unknown {kind} {name!r}; allowed: "
+                                  f"{', '.join(sorted(names))}")
+    demo_path(s["demonstration"])
+
+
+def grasp_trial(task: Any) -> dict[str, Any]:
+    """Campaign trial function: method params choose the density (``density``,
+    ``density_params``) and may override synthesis settings (any field of
+    :class:`SynthesisConfig`, e.g. ``query_density_params`` for a ``gmm_kq15`` method);
+    condition params ``noise`` and ``optimise``; the campaign's settings override
+    :data:`DEFAULTS`."""
+    m, c = task.method, task.condition
+    validate_grasp_task(task)
+    settings = {**task.settings, **{k: v for k, v in m.items() if k in SYNTHESIS_SETTINGS}}
     res = run_grasp_trial(task.key.object, density=m.get("density", "gmm"),
                           density_params=m.get("density_params"),
                           noise=bool(c.get("noise", True)),
                           optimise=bool(c.get("optimise", True)), seed=task.seed,
-                          manifest=getattr(task, "manifest", None), **task.settings)
+                          manifest=getattr(task, "manifest", None), **settings)
     ex = res.execution
     metrics: dict[str, Any] = dict(res.timings)
     metrics.update({"n_points": res.n_points, "n_grasps": res.n_grasps})
@@ -279,3 +333,7 @@ def grasp_trial(task: Any) -> dict[str, Any]:
     if ex.get("error"):  # the engine failed (missing file, NaN state): not a grasp result
         raise BackendError(ex.get("reason", "backend error"))
     return {"success": res.success, "metrics": metrics}
+
+
+#: the campaign runner checks every (method, condition) with this before any trial runs
+grasp_trial.validate = validate_grasp_task  # type: ignore[attr-defined]

@@ -65,6 +65,28 @@ def build_grid(points: np.ndarray, cell: float) -> tuple[np.ndarray, ...]:
     return order.astype(np.int64), keys, starts, ijk, ext.astype(np.int64)
 
 
+def check_spans_surface(P: np.ndarray, what: str = "the cloud") -> None:
+    """Reject clouds with no surface to grasp: all points (nearly) one point, or on one
+    line (spread below 1 um, or below 1e-6 of the largest spread, across it). A flat
+    patch (one face seen by one camera) is a surface and is accepted.
+
+    Parameters
+    ----------
+    P : array of shape (N, 3)
+    """
+    sd = np.linalg.svd(P - P.mean(axis=0), compute_uv=False) / np.sqrt(len(P))
+    if sd[0] < 1e-6:
+        raise ValidationError(
+            f"{what} has no extent: its {len(P)} points lie within {sd[0]:.1e} m of one "
+            "point (a failed capture or a unit error?); pass a cloud of the object's "
+            "surface, in metres")
+    if sd[1] < max(1e-6, 1e-6 * sd[0]):
+        raise ValidationError(
+            f"{what} is degenerate: its {len(P)} points lie on a line (spread {sd[0]:.2e} m "
+            f"along it, {sd[1]:.1e} m across); a grasp needs a surface: pass a cloud of the "
+            "object's surface")
+
+
 def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
                       viewpoint: Any = None) -> dict[str, np.ndarray]:
     """Normals, principal curvatures and directions of a cloud (see module doc).
@@ -90,6 +112,7 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
     P = validate_cloud(points, min_points=3)
     if not (np.isfinite(radius) and radius > 0):
         raise ValidationError(f"radius must be a positive number (metres); got {radius!r}")
+    check_spans_surface(P)
     N = P.shape[0]
     k = _numba_kernels()
     order, keys, starts, ijk, ext = build_grid(P, float(radius))
@@ -98,10 +121,13 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
         counts = np.empty(N, dtype=np.int64)
         k["normals"](P, order, keys, starts, ijk, ext, float(radius), nrm, counts)
         if np.median(counts) < 5:
+            span = float(np.max(np.ptp(P, axis=0)))
+            units = (f"; the cloud spans {span:.3g} units: if it is in millimetres, divide "
+                     "it by 1000 (mantra works in metres)" if span > 5.0 else "")
             raise ValidationError(
                 f"radius={radius} m is too small for this cloud: the median point has "
                 f"{int(np.median(counts))} neighbours (need >= 5); increase radius or use a "
-                "denser cloud"
+                f"denser cloud{units}"
             )
     else:
         nrm = np.array(normals, dtype=np.float64)
@@ -111,7 +137,10 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
             )
         ln = np.linalg.norm(nrm, axis=1, keepdims=True)
         if np.any(ln < 1e-12):
-            raise ValidationError("normals contain zero vectors")
+            bad = np.flatnonzero(ln[:, 0] < 1e-12)
+            raise ValidationError(
+                f"normals of {len(bad)} points are zero vectors (first: row {int(bad[0])}); "
+                "pass unit normals, or no normals to have them estimated")
         nrm /= ln
         counts = np.zeros(N, dtype=np.int64)
     # orientation: towards the viewpoint, else away from the centroid ("outward")
@@ -133,6 +162,26 @@ def estimate_features(points: Any, radius: float = 0.01, normals: Any = None,
                     counts2)
     return {"normals": nrm, "curvatures": curv, "directions": dirs, "frames": frames,
             "n_neighbours": counts2 if normals is not None else counts}
+
+
+def estimate_normals(points: Any, radius: float = 0.01, viewpoint: Any = None
+                     ) -> np.ndarray:
+    """Normals ``(N, 3)`` only: the first PCA pass of :func:`estimate_features`, oriented
+    the same way (towards ``viewpoint``, else away from the centroid). What Open3D's
+    ``estimate_normals`` computes, for a like-for-like comparison."""
+    P = validate_cloud(points, min_points=3)
+    if not (np.isfinite(radius) and radius > 0):
+        raise ValidationError(f"radius must be a positive number (metres); got {radius!r}")
+    check_spans_surface(P)
+    k = _numba_kernels()
+    order, keys, starts, ijk, ext = build_grid(P, float(radius))
+    nrm = np.empty((P.shape[0], 3))
+    counts = np.empty(P.shape[0], dtype=np.int64)
+    k["normals"](P, order, keys, starts, ijk, ext, float(radius), nrm, counts)
+    ref = (np.asarray(viewpoint, dtype=float).reshape(3)[None, :] - P if viewpoint is not None
+           else P - P.mean(axis=0))
+    nrm[np.einsum("ij,ij->i", nrm, ref) < 0] *= -1.0
+    return nrm
 
 
 class ObjectModel:

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from mantra import registry
 from mantra.component import Params
@@ -60,7 +60,10 @@ class SynthesisConfig(Params):
     query_density : str, optional
         Density plugin of the Q_i (default: that of the contact models).
     query_density_params : dict, optional
-        Its params (default: K_Q = 15 components for ``gmm``).
+        Its params, over :data:`mantra.grasp.query_density.DEFAULT_QUERY_PARAMS`
+        (default: K_Q = 15 components for ``gmm``; section 5.6 uses 5, see
+        :mod:`mantra.grasp.query_density` for why the default differs, and
+        ``configs/campaign_thesis_fig5_9.yaml`` for the thesis setting).
     feature_radius : float, default 0.01
         Neighbourhood radius (m) of the curvature features (section 5.6.1).
     feature_resolution : float, default 0.25
@@ -72,7 +75,8 @@ class SynthesisConfig(Params):
         Annealing iterations at which the chains are ranked and cut to the top p
         (0: right after sampling).
     n_iterations : int, default 100
-        K: simulated-annealing iterations (0: rank the candidates only).
+        K: simulated-annealing iterations (0: rank the candidates only; annealing is not
+        run at all).
     initial_temperature, final_temperature : float, default 1.0 and 0.0
         Linear temperature decay of the annealing.
     position_step, rotation_step, joint_step : float, default 0.004, 0.04, 0.02
@@ -84,7 +88,8 @@ class SynthesisConfig(Params):
     pregrasp_distance, lift_height : float, default 0.1 and 0.1
         Pre-grasp back-off and lift (m) of the grasp's reach trajectory.
     close_to_contact : bool, default True
-        Close the final grasps until contact (beyond the thesis).
+        Close the final grasps until contact (beyond the thesis, which neither closes nor
+        re-ranks: the thesis protocol sets it to False; timed as ``contact_closure_s``).
     contact_tolerance : float, default 5e-4
         Penetration (m) counted as contact.
     queue_size, samples_per_link, stable_rounds, refresh_points, max_rounds : int
@@ -122,6 +127,15 @@ class SynthesisConfig(Params):
     stable_rounds: int = Field(10, ge=1, description="rounds on top before returning")
     refresh_points: int = Field(50, ge=1, description="cloud change that rebuilds O")
     max_rounds: int = Field(1000, ge=1)
+
+    @field_validator("approach_axis")
+    @classmethod
+    def _axis(cls, v: list[float]) -> list[float]:
+        a = np.asarray(v, dtype=float)
+        if a.shape != (3,) or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
+            raise ValueError(f"approach_axis must be a finite non-zero 3-vector (wrist frame); "
+                             f"got {v}; the built-in hands approach along [0, 0, 1]")
+        return v
 
 
 @dataclass
@@ -290,9 +304,15 @@ class ProductOfExperts:
                 v = np.asarray(e.log_value(grasps, context), dtype=float)
             if v.shape != (B,):
                 raise ValidationError(f"expert {nm!r} returned shape {v.shape}; expected ({B},)")
+            bad = np.isnan(v) | (v == np.inf)
+            if np.any(bad):
+                what = "NaN" if np.any(np.isnan(v)) else "+inf"
+                raise ValidationError(
+                    f"expert {nm!r} returned {what} log-values for {int(bad.sum())} of {B} "
+                    "grasps: a log-value must be finite or -inf (a rejection); check the "
+                    "object model (a degenerate or non-finite cloud) and the expert's params")
             per[nm] = v
             total = total + v
-        total = np.where(np.isnan(total), -np.inf, total)
         self.n_evaluated += B
         return total, per
 
@@ -399,13 +419,19 @@ def offline_synthesis(query: QueryModel, poe: ProductOfExperts, context: ExpertC
         scored = scored.ranked().subset(np.arange(keep))
         steps = [s for s in steps if s != 0]
     t1 = time.perf_counter()
-    out = simulated_annealing(scored, poe, context, config, rng, selection_steps=steps)
+    # without optimisation (K = 0) the ranked samples are the result: no annealing call
+    out = (simulated_annealing(scored, poe, context, config, rng, selection_steps=steps)
+           if config.n_iterations > 0 else scored)
+    t2 = time.perf_counter()
     if config.close_to_contact:
         out = _close(out, poe, context, config)
-    t2 = time.perf_counter()
+    t3 = time.perf_counter()
     if timings is not None:
+        # the three stages of Fig. 5.11 (query density is timed by the caller); contact
+        # closure is beyond the thesis and timed on its own
         timings["sampling_ranking_s"] = timings.get("sampling_ranking_s", 0.0) + t1 - t0
         timings["optimisation_s"] = timings.get("optimisation_s", 0.0) + t2 - t1
+        timings["contact_closure_s"] = timings.get("contact_closure_s", 0.0) + t3 - t2
     return out.ranked()
 
 
@@ -472,7 +498,9 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
     rng : Generator or int, optional
         Same seed -> same grasps.
     timings : dict, optional
-        Filled with ``query_density_s``, ``sampling_ranking_s``, ``optimisation_s``.
+        Filled with the stages of Fig. 5.11, ``query_density_s``, ``sampling_ranking_s``,
+        ``optimisation_s`` (annealing only), plus ``contact_closure_s`` and
+        ``n_evaluated`` (product-of-experts evaluations).
 
     Returns
     -------

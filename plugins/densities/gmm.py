@@ -32,7 +32,6 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
-from scipy.linalg import solve_triangular
 
 from mantra import Params, hookimpl
 from mantra.errors import ConvergenceWarning, ModelFileError, ValidationError
@@ -55,6 +54,20 @@ from mantra.interfaces.density import (
 
 _LOG_2PI = math.log(2.0 * math.pi)
 _SMALL_BATCH = 4  # rows scored by the per-row path (fixed numpy overhead dominates)
+
+
+def _charts_matrix(charts: np.ndarray) -> np.ndarray:
+    """``(4, 4K)``: ``q @ M`` gives ``chart_k^-1 q`` for every chart ``(K, 4)`` at once (the
+    batched form of ``concatenate([left_multiplication_matrix(c).T ...], axis=1)``)."""
+    conj = charts * np.array([-1.0, -1.0, -1.0, 1.0])
+    blocks = quat_multiply(conj[:, None, :], np.eye(4)[None, :, :])  # (K, 4, 4)
+    return np.ascontiguousarray(blocks.transpose(1, 0, 2).reshape(4, -1))
+
+
+#: scoring structures built on first use (a conditional only sampled never needs them)
+_LAZY = frozenset({"_prec_chol", "_log_const", "_chart_M", "_charts_M", "_shift", "_A",
+                   "_iu", "_ju", "_centre", "_width", "_chart_MT", "_A_full_T",
+                   "_centre_list", "_chart_rows"})
 
 
 def _rotation_matrices(q: np.ndarray) -> np.ndarray:
@@ -172,8 +185,19 @@ class GMMDensity(BaseDensity):
         self.charts_ = charts / np.linalg.norm(charts, axis=1, keepdims=True)
         self.chart_ = self.charts_[0]
         self._global = bool(np.all(self.charts_ == self.charts_[0]))
-        self._precompute()
+        self._dim = D
+        for name in _LAZY:  # built again from the new state on first use
+            self.__dict__.pop(name, None)
         self.fitted_ = True
+
+    def __getattr__(self, name: str) -> Any:
+        # only reached when normal lookup fails: the scoring structures of a fitted
+        # mixture are computed on first use (conditionals that are only sampled from,
+        # hundreds per query density in Alg. 6, never pay for them)
+        if name in _LAZY and self.__dict__.get("fitted_"):
+            self._precompute()
+            return self.__dict__[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def _precompute(self) -> None:
         """Cholesky factors of the precisions stacked for one-matmul scoring."""
@@ -193,8 +217,7 @@ class GMMDensity(BaseDensity):
             self._log_const = np.log(self.weights_) + log_det_U - 0.5 * D * _LOG_2PI
         self._chart_M = left_multiplication_matrix(self.chart_).T  # q @ M = chart^-1 q
         # (4, 4K): q @ M gives chart_k^-1 q for every component at once
-        self._charts_M = np.concatenate(
-            [left_multiplication_matrix(c).T for c in self.charts_], axis=1)
+        self._charts_M = _charts_matrix(self.charts_)
         self._dim = D
         self._precompute_fast()
 
@@ -262,9 +285,13 @@ class GMMDensity(BaseDensity):
                 A[:, col] = -0.5 * Lam[:, i, i]
             else:
                 A[:, col] = -Lam[:, i, j]
-        # every L_k <= const_k (the quadratic form is >= 0): shifting all by the largest
-        # const makes exp() overflow-free without a per-query max pass
-        finite = const[np.isfinite(const)]
+        # every L_k <= log w_k - D/2 log 2pi - 1/2 log det Sigma_k (its value at t = mu_k;
+        # the expanded form's const_k is lower by 1/2 mu_k' Lam_k mu_k, which is huge for
+        # a narrow component far from the centre c, e.g. on a flat patch): shifting all
+        # by the largest of these peaks makes exp() overflow-free without a per-query max
+        with np.errstate(divide="ignore"):
+            peak = np.log(self.weights_) - 0.5 * D * _LOG_2PI - 0.5 * logdet
+        finite = peak[np.isfinite(peak)]
         self._shift = float(finite.max()) if finite.size else 0.0
         self._A = np.ascontiguousarray(A)
         self._A[:, -1] -= self._shift
@@ -463,19 +490,19 @@ class GMMDensity(BaseDensity):
         return resp
 
     def _m_step(self, T, w, resp):
-        """Alg. 1 steps 5-8 (eq. 3.17, 3.18, 3.25); ``T`` is ``(n, D)`` or ``(K, n, D)``."""
+        """Alg. 1 steps 5-8 (eq. 3.17, 3.18, 3.25); ``T`` is ``(n, D)`` or ``(K, n, D)``.
+        All components at once (batched products)."""
         D = T.shape[-1]
         R = resp * w[:, None]
         Nk = R.sum(axis=0) + 10 * np.finfo(float).eps
-        K = len(Nk)
-        means = np.empty((K, D))
-        covs = np.empty((K, D, D))
-        for k in range(K):
-            Tk = T if T.ndim == 2 else T[k]
-            means[k] = R[:, k] @ Tk / Nk[k]
-            diff = Tk - means[k]
-            covs[k] = (R[:, k, None] * diff).T @ diff / Nk[k]
-            covs[k].flat[:: D + 1] += self.params.reg_covar
+        if T.ndim == 2:
+            means = (R.T @ T) / Nk[:, None]
+            diff = T[None, :, :] - means[:, None, :]  # (K, n, D)
+        else:
+            means = np.einsum("nk,knd->kd", R, T) / Nk[:, None]
+            diff = T - means[:, None, :]
+        covs = np.matmul(np.swapaxes(diff * R.T[:, :, None], 1, 2), diff) / Nk[:, None, None]
+        covs[:, np.arange(D), np.arange(D)] += self.params.reg_covar
         return Nk / Nk.sum(), means, covs
 
     @staticmethod
@@ -488,17 +515,23 @@ class GMMDensity(BaseDensity):
         return charts, means
 
     @staticmethod
-    def _log_gauss(T: np.ndarray, mean: np.ndarray, cov: np.ndarray) -> np.ndarray:
+    def _log_gauss(T: np.ndarray, means: np.ndarray, covs: np.ndarray) -> np.ndarray:
+        """``log N(t | mu_k, Sigma_k)`` ``(K, n)`` of every component; ``T`` is ``(n, D)``
+        (one chart) or ``(K, n, D)`` (per-component charts)."""
         try:
-            L = np.linalg.cholesky(cov)
+            L = np.linalg.cholesky(covs)
         except np.linalg.LinAlgError:
             raise ValidationError(
                 "a GMM covariance became singular during EM; increase reg_covar or reduce "
                 "n_components"
             ) from None
-        z = solve_triangular(L, (T - mean).T, lower=True)
-        return (-0.5 * np.einsum("ij,ij->j", z, z) - np.log(np.diagonal(L)).sum()
-                - 0.5 * T.shape[-1] * _LOG_2PI)
+        D = means.shape[1]
+        Linv = np.linalg.inv(L)  # lower triangular, (K, D, D)
+        diff = (T[None, :, :] if T.ndim == 2 else T) - means[:, None, :]
+        z = np.matmul(diff, np.swapaxes(Linv, 1, 2))  # rows: L^-1 (t - mu)
+        return (-0.5 * np.einsum("knd,knd->kn", z, z)
+                - np.log(np.diagonal(L, axis1=1, axis2=2)).sum(axis=1)[:, None]
+                - 0.5 * D * _LOG_2PI)
 
     def _em(self, X, T0, w, rng, component: bool):
         """EM (Alg. 1) in the global chart, or with per-component charts re-centred at
@@ -515,7 +548,7 @@ class GMMDensity(BaseDensity):
             resp = self._init_resp(F, w, rng)
             charts = np.stack([mean_rotation(X[:, 3:7], (resp[:, k] * w) / max(
                 float(resp[:, k] @ w), 1e-300)) for k in range(resp.shape[1])])
-            M = np.concatenate([left_multiplication_matrix(c).T for c in charts], axis=1)
+            M = _charts_matrix(charts)
             weights, means, covs = self._m_step(self._tangent_components(X, M)[0], w, resp)
             charts, means = self._recentre(charts, means)
         K = len(weights)
@@ -527,13 +560,12 @@ class GMMDensity(BaseDensity):
         resp = None
         for n_iter in range(1, P.max_iter + 1):  # noqa: B007 (n_iter is reported)
             if component:
-                M = np.concatenate([left_multiplication_matrix(c).T for c in charts], axis=1)
+                M = _charts_matrix(charts)
                 T, log_jac = self._tangent_components(X, M)
             # E-step (Alg. 1, step 4): responsibilities gamma_jk
             with np.errstate(divide="ignore"):
-                L = np.stack([np.log(weights[k]) + self._log_gauss(
-                    T if T.ndim == 2 else T[k], means[k], covs[k]) - log_jac[k]
-                    for k in range(K)], axis=1)
+                L = (np.log(weights)[:, None] + self._log_gauss(T, means, covs)
+                     - log_jac).T  # (n, K)
             m = L.max(axis=1, keepdims=True)
             lse = m[:, 0] + np.log(np.exp(L - m).sum(axis=1))
             resp = np.exp(L - lse[:, None])
@@ -547,7 +579,7 @@ class GMMDensity(BaseDensity):
                 break
             prev = lb
         if component and resp is not None:  # covariances in the final charts
-            M = np.concatenate([left_multiplication_matrix(c).T for c in charts], axis=1)
+            M = _charts_matrix(charts)
             T, _ = self._tangent_components(X, M)
             weights, means, covs = self._m_step(T, w, resp)
             charts, means = self._recentre(charts, means)
@@ -610,6 +642,61 @@ class GMMDensity(BaseDensity):
         pi = np.exp(lp - lp.max())
         return GMMDensity.from_parameters(pi, means, covs, pose=True, n_features=0,
                                           charts=self.charts_, **self._child_params())
+
+    def sample_conditional(self, R: Any, counts: Any, rng: Any = None) -> np.ndarray:
+        """``counts[g]`` draws of ``condition(R[g])`` for every feature vector at once.
+
+        The same distributions as ``condition(R[g]).sample(counts[g])`` (eq. 5.6-5.7 as
+        corrected in :meth:`condition`): the conditional gains and covariances do not
+        depend on ``r``, so they are computed once and only the means and mixing weights
+        per ``r``; the random stream differs from the one-by-one calls. Used by Alg. 6,
+        which conditions on hundreds of features per query density.
+
+        Parameters
+        ----------
+        R : array-like of shape (G, n_features)
+        counts : array-like of int, shape (G,)
+        rng : Generator or int, optional
+
+        Returns
+        -------
+        array of shape (sum(counts), 7): the draws of group 0, then group 1, ...
+        """
+        self._check_fitted()
+        self._require_features("sample_conditional(R, counts)")
+        nf = self.n_features_
+        R = np.asarray(R, dtype=float)
+        c = np.asarray(counts)
+        if R.ndim != 2 or R.shape[1] != nf or not np.all(np.isfinite(R)):
+            raise ValidationError(f"R must be a finite array of shape (G, {nf}); got "
+                                  f"shape {R.shape}")
+        if c.shape != (R.shape[0],) or not np.issubdtype(c.dtype, np.integer) or np.any(c < 0):
+            raise ValidationError(f"counts must be {R.shape[0]} non-negative integers; got "
+                                  f"shape {c.shape}")
+        g = as_rng(rng)
+        u, f = slice(0, 6), slice(6, self._dim)
+        S = self.covariances_
+        Suu, Sur, Srr = S[:, u, u], S[:, u, f], S[:, f, f]
+        gain = np.swapaxes(np.linalg.solve(Srr, np.swapaxes(Sur, 1, 2)), 1, 2)  # (K, 6, nf)
+        covs = Suu - gain @ np.swapaxes(Sur, 1, 2)
+        chol_u = np.linalg.cholesky(0.5 * (covs + np.swapaxes(covs, 1, 2)))  # (K, 6, 6)
+        diff = R[:, None, :] - self.means_[None, :, f]  # (G, K, nf)
+        means = self.means_[None, :, u] + np.einsum("kij,gkj->gki", gain, diff)  # (G, K, 6)
+        chol_r = np.linalg.cholesky(Srr)
+        z = np.einsum("kij,gkj->gki", np.linalg.inv(chol_r), diff)
+        logn = (-0.5 * np.sum(z**2, axis=2)
+                - np.sum(np.log(np.diagonal(chol_r, 0, 1, 2)), axis=1)[None, :]
+                - 0.5 * nf * _LOG_2PI)
+        with np.errstate(divide="ignore"):
+            lp = np.log(self.weights_)[None, :] + logn  # pi_j of eq. 5.6d (corrected)
+        pi = np.exp(lp - lp.max(axis=1, keepdims=True))
+        cdf = np.cumsum(pi / pi.sum(axis=1, keepdims=True), axis=1)
+        cdf[:, -1] = 1.0
+        grp = np.repeat(np.arange(R.shape[0]), c)
+        comp = np.minimum((g.random(len(grp))[:, None] > cdf[grp]).sum(axis=1), len(pi[0]) - 1)
+        eps = g.standard_normal((len(grp), 6))
+        T = means[grp, comp] + np.einsum("nij,nj->ni", chol_u[comp], eps)
+        return self._from_tangent(T, comp)
 
     def marginal(self) -> GMMDensity:
         """Density of the features, the pose integrated out (eq. 5.8-5.9): ``pose=False``."""
