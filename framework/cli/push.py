@@ -1,8 +1,11 @@
-"""``mantra push experiment``: chapter 7's uncertainty-averse pushing experiments.
+"""``mantra push``: chapter 7's pushing.
 
-Runs without a backend, on the analytic planar push world
-(:mod:`mantra.control.experiments`); writes the Fig. 7.5/7.6-like pictures and prints the
-figures of merit (mean predicted sigma along the paths, pushes, goal reached).
+* ``collect``: random pushes in the backend push world -> a dataset file (Experiment 1);
+* ``train``: a forward model (emdn, mdn, gp, physics) on a dataset -> a model file;
+* ``run``: closed-loop MPPI on the backend world with a trained model (Experiment 2),
+  from a ``pipeline: push`` config -> trajectory JSON, picture, optional viewer page;
+* ``experiment``: Experiments 3-4 without a backend, on the analytic planar push world
+  (:mod:`mantra.control.experiments`).
 """
 
 from __future__ import annotations
@@ -23,6 +26,99 @@ def register(app: typer.Typer) -> None:
     push = typer.Typer(help="Uncertainty-averse pushing (MPPI, Alg. 14; trajectory optimiser, "
                             "Alg. 15).", no_args_is_help=True)
     app.add_typer(push, name="push")
+
+    @push.command("collect")
+    def collect_cmd(
+        out: str = typer.Option(..., "-o", "--out", help="dataset file to write (.npz)"),
+        n: int = typer.Option(300, "-n", "--n-pushes", help="pushes to record"),
+        config: str | None = typer.Option(None, "--config", help="pipeline: push config (its "
+                                          "world and collect sections)"),
+        backend: str | None = typer.Option(None, help="backend plugin (default: the config's, "
+                                           "else pybullet)"),
+        reset_every: int | None = typer.Option(None, help="reset the box every N pushes"),
+        lesion: str | None = typer.Option(None, help="remove transitions starting within a "
+                                          "disc: 'x,y,radius'"),
+        seed: int = typer.Option(0, help="seed of actions and resets"),
+    ) -> None:
+        """Random pushes with periodic resets (Experiment 1) into a dataset file."""
+        import time
+
+        from mantra.control import push_pipeline as pp
+        from mantra.control.push_data import lesion as lesion_fn
+
+        cfg = _config(config)
+        world = cfg.world.model_copy(update={"backend": backend}) if backend else cfg.world
+        upd: dict[str, Any] = {"n_pushes": n}
+        if reset_every is not None:
+            upd["reset_every"] = reset_every
+        settings = pp.CollectSettings(**{**cfg.collect.model_dump(), **upd})
+        t0 = time.perf_counter()
+        ds = pp.collect(world, settings, seed=seed)
+        wall = time.perf_counter() - t0
+        if lesion is not None:
+            ds = lesion_fn(ds, *_disc(lesion))
+        path = ds.save(out)
+        typer.echo(f"wrote {path}: {ds.n} pushes on {world.backend} "
+                   f"({wall / max(settings.n_pushes, 1) * 1e3:.0f} ms per push)")
+
+    @push.command("train")
+    def train_cmd(
+        data: str = typer.Argument(..., help="dataset file from `mantra push collect`"),
+        model: str = typer.Option("emdn", help="forward model: emdn, mdn, gp or physics"),
+        out: str = typer.Option(..., "-o", "--out", help="model file to write (.npz)"),
+        params: str | None = typer.Option(None, help="model parameters as JSON, over the "
+                                          "defaults"),
+        config: str | None = typer.Option(None, "--config", help="pipeline: push config (its "
+                                          "world sets physics' box size)"),
+        seed: int = typer.Option(0, help="training seed"),
+    ) -> None:
+        """Fit a forward model on a push dataset and save it."""
+        from mantra.control import push_pipeline as pp
+        from mantra.interfaces.forward_model import TransitionDataset
+
+        try:
+            extra = json.loads(params) if params else {}
+        except json.JSONDecodeError as exc:
+            raise ValidationError(f"--params must be a JSON object; got {params!r} ({exc})") from None
+        if not isinstance(extra, dict):
+            raise ValidationError(f"--params must be a JSON object; got {params!r}")
+        cfg = _config(config)
+        ds = TransitionDataset.load(data)
+        m = pp.train(ds, model, extra, world_params=cfg.world, seed=seed)
+        path = m.save(out)
+        typer.echo(f"wrote {path}: {model} trained on {ds.n} pushes")
+
+    @push.command("run")
+    def run_cmd(
+        config: str = typer.Option(..., "--config", help="pipeline: push config"),
+        model_file: str | None = typer.Option(None, help="trained model (default: the "
+                                              "config's model_file)"),
+        out: str | None = typer.Option(None, "-o", "--out", help="output folder (default: the "
+                                       "config's output.dir)"),
+        max_pushes: int | None = typer.Option(None, help="override task.max_pushes"),
+        viewer: bool | None = typer.Option(None, "--viewer/--no-viewer",
+                                           help="write viewer.html (default: the config's)"),
+        as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
+    ) -> None:
+        """Closed-loop MPPI on the backend push world with a trained model (Experiment 2)."""
+        from mantra.control import push_pipeline as pp
+
+        cfg = _config(config)
+        if max_pushes is not None:
+            if max_pushes < 1:
+                raise ValidationError(f"--max-pushes must be >= 1; got {max_pushes}")
+            cfg = cfg.model_copy(update={"task": cfg.task.model_copy(
+                update={"max_pushes": max_pushes})})
+        res = pp.run_pipeline(cfg, model_file=model_file, out_dir=out)
+        r, model = res.pop("result"), res.pop("model")
+        if cfg.output.viewer if viewer is None else viewer:
+            page = Path(res["files"]["trajectory"]).with_name("viewer.html")
+            res["files"]["viewer"] = str(_write_viewer(page, model.name, r))
+        if as_json:
+            print(json.dumps(res, indent=2))
+            return
+        for key, value in res.items():
+            typer.echo(f"{key}: {value}")
 
     @push.command("experiment")
     def experiment(
@@ -65,3 +161,41 @@ def register(app: typer.Typer) -> None:
                 typer.echo(f"{key}: " + ", ".join(f"{k} {v:.4g}" for k, v in value.items()))
             else:
                 typer.echo(f"{key}: {value}")
+
+
+def _config(path: str | None) -> Any:
+    """The ``pipeline: push`` config at ``path``, or the defaults."""
+    from mantra.config import load_pipeline
+    from mantra.control.push_pipeline import PushPipeline
+
+    if path is None:
+        return PushPipeline(pipeline="push")
+    cfg = load_pipeline(Path(path))
+    if not isinstance(cfg, PushPipeline):
+        raise ValidationError(f"{path} is a {cfg.pipeline!r} pipeline; mantra push needs "
+                              "'pipeline: push'")
+    return cfg
+
+
+def _disc(text: str) -> tuple[tuple[float, float], float]:
+    try:
+        x, y, r = (float(v) for v in text.split(","))
+    except ValueError:
+        raise ValidationError(f"--lesion must be 'x,y,radius' (metres); got {text!r}") from None
+    return (x, y), r
+
+
+def _write_viewer(path: Path, model: str, r: Any) -> Path:
+    """An offline viewer page: the executed box positions and a tube of +-2 predicted std."""
+    import numpy as np
+
+    from mantra.viz import Scene, scenes
+
+    scene = Scene(port=0, title=f"push with {model}")
+    try:
+        std = np.r_[0.0, r.predicted_sigma]  # state k follows push k - 1
+        scenes.add_push(scene, r.states[:, :2], std, target=r.goal[:2])
+        scene.fit_camera()
+        return scene.export_html(path)
+    finally:
+        scene.close()

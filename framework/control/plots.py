@@ -23,7 +23,7 @@ def _box_outline(pose: np.ndarray, half: tuple[float, float]) -> np.ndarray:
     return c @ R.T + pose[:2]
 
 
-def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarray],
+def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarray] | None,
                     runs: Mapping[str, Any], *, goal: np.ndarray,
                     half_extents: tuple[float, float] = (0.05, 0.05),
                     waypoints: np.ndarray | None = None, title: str = "",
@@ -35,9 +35,9 @@ def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.nda
     ----------
     path : str or Path
         Output ``.png``.
-    heat : (xs (nx,), ys (ny,), H (ny, nx))
+    heat : (xs (nx,), ys (ny,), H (ny, nx)) or None
         Heat map of the mean predicted std over actions
-        (:func:`mantra.control.uncertainty_map.uncertainty_heat_map`).
+        (:func:`mantra.control.uncertainty_map.uncertainty_heat_map`); None: no map.
     runs : mapping of label to ClosedLoopResult
         One panel per run, side by side (e.g. gamma = 0 and gamma > 0).
     goal : array of shape (dx,)
@@ -61,15 +61,25 @@ def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.nda
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    xs, ys, H = heat
     n = max(1, len(runs))
     fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 4.6), squeeze=False)
     all_sig = np.concatenate([np.asarray(r.predicted_sigma) for r in runs.values()] or [np.zeros(1)])
     scale = sigma_scale or (half_extents[0] / max(float(all_sig.max()), 1e-12))
     for ax, (label, r) in zip(axes[0], runs.items(), strict=False):
-        im = ax.imshow(H, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]), cmap="viridis",
-                       aspect="equal", interpolation="bilinear")
         S = np.asarray(r.states)
+        m = 1.5 * max(half_extents)
+        if heat is not None:
+            xs, ys, H = heat
+            im = ax.imshow(H, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]),
+                           cmap="viridis", aspect="equal", interpolation="bilinear")
+            lo_x, hi_x, lo_y, hi_y = xs[0], xs[-1], ys[0], ys[-1]
+        else:
+            ax.set_aspect("equal")
+            lo_x, hi_x = float(np.min(S[:, 0])), float(np.max(S[:, 0]))
+            lo_y, hi_y = float(np.min(S[:, 1])), float(np.max(S[:, 1]))
+            g = np.asarray(goal, dtype=float)
+            lo_x, hi_x = min(lo_x, g[0]) - m, max(hi_x, g[0]) + m
+            lo_y, hi_y = min(lo_y, g[1]) - m, max(hi_y, g[1]) + m
         if rollouts_every and r.rollouts:
             for k in range(0, len(r.rollouts), rollouts_every):
                 for traj in r.rollouts[k][:, :, :2]:
@@ -80,7 +90,7 @@ def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.nda
             if k < len(r.predicted_sigma):
                 ax.add_patch(plt.Circle((S[k, 0], S[k, 1]), scale * r.predicted_sigma[k],
                                         fill=False, color="orange", lw=0.8))
-        ax.plot(S[:, 0], S[:, 1], "w-", lw=1.6)
+        ax.plot(S[:, 0], S[:, 1], "w-" if heat is not None else "b-", lw=1.6)
         for pose in (S[0], np.asarray(goal, dtype=float)):
             o = _box_outline(pose, half_extents)
             ax.fill(o[:, 0], o[:, 1], color="0.6", alpha=0.8, ec="k")
@@ -92,10 +102,10 @@ def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.nda
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         # the heat map's extent, grown to show the whole path (outside it: no map)
-        m = 1.5 * max(half_extents)
-        ax.set_xlim(min(xs[0], S[:, 0].min() - m), max(xs[-1], S[:, 0].max() + m))
-        ax.set_ylim(min(ys[0], S[:, 1].min() - m), max(ys[-1], S[:, 1].max() + m))
-        fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std")
+        ax.set_xlim(min(lo_x, S[:, 0].min() - m), max(hi_x, S[:, 0].max() + m))
+        ax.set_ylim(min(lo_y, S[:, 1].min() - m), max(hi_y, S[:, 1].max() + m))
+        if heat is not None:
+            fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std")
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
