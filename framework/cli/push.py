@@ -120,6 +120,19 @@ def register(app: typer.Typer) -> None:
         for key, value in res.items():
             typer.echo(f"{key}: {value}")
 
+    @push.command("table")
+    def table_cmd(
+        store: str = typer.Argument(..., help="result store of a `trial: push` campaign"),
+        out: str = typer.Option(..., "-o", "--out", help="folder for table7_1.json/.md and "
+                                                         "the pictures"),
+    ) -> None:
+        """Table 7.1 from a push campaign: mean and 95 % interval of initial cost, final
+        cost and pushes per model and start pose, next to the thesis' numbers."""
+        from mantra.eval.push_campaign import push_table
+
+        push_table(store, out)
+        typer.echo((Path(out) / "table7_1.md").read_text())
+
     @push.command("experiment")
     def experiment(
         name: str = typer.Argument(..., help="uncertainty-averse (Experiment 3) or tracking "

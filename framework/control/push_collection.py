@@ -72,7 +72,9 @@ def collect_pushes(world: PushWorld, n: int, *, reset_every: int = 10,
             return world.reset(reset_pose)
         return world.reset([rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(-np.pi, np.pi)])
 
-    X, U, Xn = [], [], []
+    X: list[np.ndarray] = []
+    U: list[np.ndarray] = []
+    Xn: list[np.ndarray] = []
     x = fresh()
     since = 0
     toppled = 0

@@ -34,8 +34,9 @@ TRAIN_DEFAULTS: dict[str, dict[str, Any]] = {
              "learning_rate": 1e-3, "adversarial_eps": 0.005, "device": "cpu"},
     "mdn": {"hidden": [20, 20, 20], "epochs": 300, "batch_size": 16, "device": "cpu"},
     "gp": {"device": "cpu"},
-    # two rollouts, 10 ms steps: MPPI asks for 6,300 predictions per decision
-    "physics": {"n_rollouts": 2, "dt": 0.01},
+    # two rollouts, 10 ms steps, a fast (still quasi-static: the box stops with the
+    # pusher) pusher: MPPI asks for 6,300 predictions per decision
+    "physics": {"n_rollouts": 2, "dt": 0.01, "push_speed": 0.4},
 }
 
 
