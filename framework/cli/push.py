@@ -120,6 +120,48 @@ def register(app: typer.Typer) -> None:
         for key, value in res.items():
             typer.echo(f"{key}: {value}")
 
+    @push.command("heatmap")
+    def heatmap_cmd(
+        model_file: str = typer.Argument(..., help="trained forward model"),
+        out: str = typer.Option(..., "-o", "--out", help="picture to write (.png)"),
+        data: str | None = typer.Option(None, help="dataset whose pushes to draw"),
+        lesion: str | None = typer.Option(None, help="lesioned disc to draw: 'x,y,radius'"),
+        extent: str = typer.Option("-0.35,0.35,-0.35,0.35", help="x_min,x_max,y_min,y_max"),
+        resolution: int = typer.Option(25, help="grid points per axis"),
+        actions: int = typer.Option(32, help="Monte Carlo actions per grid point"),
+        theta: float = typer.Option(0.0, help="box orientation of the grid states (rad)"),
+        seed: int = typer.Option(0, help="seed of the action samples"),
+    ) -> None:
+        """Fig. 7.4: a model's predicted uncertainty over box positions (Monte Carlo over
+        actions), with the pushes of a (lesioned) dataset."""
+        from mantra.control import push_pipeline as pp
+        from mantra.control.plots import plot_heat_map
+        from mantra.control.push_collection import model_heat_map
+        from mantra.interfaces.forward_model import TransitionDataset
+
+        try:
+            x0, x1, y0, y1 = (float(v) for v in extent.split(","))
+        except ValueError:
+            raise ValidationError(f"--extent must be 'x_min,x_max,y_min,y_max'; got {extent!r}"
+                                  ) from None
+        if not (x0 < x1 and y0 < y1) or resolution < 2 or actions < 1:
+            raise ValidationError("need x_min < x_max, y_min < y_max, --resolution >= 2 and "
+                                  f"--actions >= 1; got {extent!r}, {resolution}, {actions}")
+        model = pp.load_model(model_file)
+        heat = model_heat_map(model, (x0, x1), (y0, y1), resolution=resolution,
+                              n_actions=actions, theta=theta, seed=seed)
+        ds = TransitionDataset.load(data) if data else None
+        disc = None
+        if lesion is not None:
+            (cx, cy), r = _disc(lesion)
+            disc = (cx, cy, r)
+        path = plot_heat_map(out, heat, starts=None if ds is None else ds.X[:, :2],
+                             ends=None if ds is None else ds.X_next[:, :2], lesion=disc,
+                             title=f"{model.name}: mean predicted std over {actions} actions")
+        H = heat[2]
+        typer.echo(f"wrote {path}: std min {H.min():.4g}, mean {H.mean():.4g}, "
+                   f"max {H.max():.4g}")
+
     @push.command("table")
     def table_cmd(
         store: str = typer.Argument(..., help="result store of a `trial: push` campaign"),

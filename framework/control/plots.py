@@ -148,3 +148,42 @@ def plot_trajectory_optimisation(path: str | Path, heat: tuple[np.ndarray, np.nd
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def plot_heat_map(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarray], *,
+                  starts: np.ndarray | None = None, ends: np.ndarray | None = None,
+                  lesion: tuple[float, float, float] | None = None, title: str = "") -> Path:
+    """Write a PNG like Fig. 7.4: a forward model's mean predicted std over actions at each
+    box position, with the data's start (green +) and end (red x) positions ``(n, 2)`` and
+    an optional lesioned disc ``(cx, cy, r)`` (dashed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    xs, ys, H = heat
+    fig, ax = plt.subplots(figsize=(5.5, 4.6))
+    im = ax.imshow(H, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]), cmap="viridis",
+                   aspect="equal", interpolation="bilinear")
+    if starts is not None:
+        ax.plot(starts[:, 0], starts[:, 1], "g+", ms=4, label="start of push")
+    if ends is not None:
+        ax.plot(ends[:, 0], ends[:, 1], "rx", ms=3, label="after push")
+    if lesion is not None:
+        ax.add_patch(plt.Circle(lesion[:2], lesion[2], fill=False, ls="--", color="w",
+                                label="lesioned region"))
+    ax.set_xlim(xs[0], xs[-1])
+    ax.set_ylim(ys[0], ys[-1])
+    if starts is not None or lesion is not None:
+        ax.legend(fontsize=7, loc="upper right")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    if title:
+        ax.set_title(title, fontsize=9)
+    fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std over actions")
+    fig.tight_layout()
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out

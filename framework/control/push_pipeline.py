@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from mantra.config import ForwardModelSpec, PipelineModel, StrictModel
 from mantra.control.closed_loop import ClosedLoopResult, run_closed_loop
@@ -115,6 +115,16 @@ class PushPipeline(PipelineModel):
     mppi: MPPIParams = Field(default_factory=_experiment2_mppi)
     task: PushTask = Field(default_factory=lambda: PushTask())
     output: PushOutput = Field(default_factory=lambda: PushOutput())
+
+    @model_validator(mode="before")
+    @classmethod
+    def _mppi_over_experiment2(cls, data: Any) -> Any:
+        """A partial ``mppi:`` section overrides Experiment 2's values, not MPPIParams'
+        generic defaults (which have no control bounds)."""
+        if isinstance(data, dict) and isinstance(data.get("mppi"), dict):
+            base = _experiment2_mppi().model_dump()
+            data = {**data, "mppi": {**base, **data["mppi"]}}
+        return data
 
 
 # ---------------------------------------------------------------------------- steps

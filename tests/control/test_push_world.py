@@ -118,7 +118,10 @@ def test_push_config_validates_and_names_every_bad_field():
     for text in ("task.start", "task.tol", "collect.workspace", "no_such_model"):
         assert text in msg, msg
     with pytest.raises(ConfigError, match="mppi"):
-        load_pipeline(_config(mppi={"u_min": [0, 0, 0]}))
+        load_pipeline(_config(mppi={"u_min": [2, 2, 2]}))
+    # a partial mppi section keeps Experiment 2's other values (control bounds...)
+    part = load_pipeline(_config(mppi={"n_samples": 8}))
+    assert part.mppi.n_samples == 8 and part.mppi.u_max == [1.0, 1.0, 1.0]
 
 
 @pytest.mark.slow
