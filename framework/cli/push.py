@@ -96,6 +96,8 @@ def register(app: typer.Typer) -> None:
         out: str | None = typer.Option(None, "-o", "--out", help="output folder (default: the "
                                        "config's output.dir)"),
         max_pushes: int | None = typer.Option(None, help="override task.max_pushes"),
+        backend: str | None = typer.Option(None, help="override world.backend (e.g. sapien "
+                                           "for a cross-check)"),
         viewer: bool | None = typer.Option(None, "--viewer/--no-viewer",
                                            help="write viewer.html (default: the config's)"),
         as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
@@ -109,6 +111,9 @@ def register(app: typer.Typer) -> None:
                 raise ValidationError(f"--max-pushes must be >= 1; got {max_pushes}")
             cfg = cfg.model_copy(update={"task": cfg.task.model_copy(
                 update={"max_pushes": max_pushes})})
+        if backend is not None:
+            cfg = cfg.model_copy(update={"world": cfg.world.model_copy(
+                update={"backend": backend})})
         res = pp.run_pipeline(cfg, model_file=model_file, out_dir=out)
         r, model = res.pop("result"), res.pop("model")
         if cfg.output.viewer if viewer is None else viewer:

@@ -49,6 +49,21 @@ def test_centred_push_moves_the_box_along_the_push_direction(world):
 
 
 @pytest.mark.sim
+def test_sapien_push_world_agrees_in_direction():
+    from mantra.control.push_world import PushWorld
+
+    w = PushWorld(backend="sapien", push_length=0.05)
+    try:
+        x0 = w.reset([0.0, 0.0, 0.0])
+        x1 = w.push([1.0, 0.0, 0.5])
+        assert x1[0] - x0[0] > 0.03 and abs(x1[1] - x0[1]) < 0.005
+        w.reset([0.0, 0.0, 0.0])
+        assert w.push([1.0, 0.0, 0.1])[2] < -0.1  # near the +y corner: clockwise
+    finally:
+        w.close()
+
+
+@pytest.mark.sim
 def test_off_centre_push_rotates_the_box_as_the_physics_model_predicts(world):
     model = PhysicsForwardModel(box_size=list(world.size), push_distance=0.05,
                                 calibrate=False, n_rollouts=2)
