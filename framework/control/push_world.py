@@ -104,7 +104,7 @@ class PushWorld:
     Parameters
     ----------
     sim : SimulationBackend, optional
-        An existing backend (default: ``mantra.registry`` backend ``params.backend``
+        An existing backend, reset (emptied) and given the box (default: ``mantra.registry`` backend ``params.backend``
         built with ``params.backend_params``).
     **params
         Fields of :class:`PushWorldParams`.
