@@ -1,0 +1,56 @@
+"""The figure of an online grasping episode: the object's path and the grasp's rank."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def plot_episode(path: str | Path, res: Any, title: str = "") -> Path:
+    """Write a PNG: left, the object's path on the table (refreshes marked); right, the
+    rank of the executed (or final top) grasp in the queue per update and the count of
+    updates the top grasp has stayed on top (the 10-update rule)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    P = np.asarray(res.object_path)
+    if len(P):
+        a.plot(P[:, 0] * 100, P[:, 1] * 100, "-", color="0.5", lw=1, label="object path")
+        r = np.asarray(res.refreshed, dtype=bool)[: len(P)]
+        a.plot(P[r, 0] * 100, P[r, 1] * 100, "o", ms=4, color="tab:orange",
+               label=f"model refresh ({int(r.sum())})")
+        a.plot(P[0, 0] * 100, P[0, 1] * 100, "s", color="tab:green", label="start")
+        a.plot(P[-1, 0] * 100, P[-1, 1] * 100, "*", ms=12, color="tab:red",
+               label="grasp executed" if res.converged else "end")
+    if res.grasp is not None:
+        w = np.asarray(res.grasp.wrist_pose)
+        a.plot(w[0] * 100, w[1] * 100, "x", ms=10, color="k", label="wrist (executed)")
+    a.set_xlabel("x (cm)")
+    a.set_ylabel("y (cm)")
+    a.set_aspect("equal", adjustable="datalim")
+    a.legend(fontsize=8, loc="best")
+    a.set_title("object on the table")
+    u = np.arange(len(res.rank_history))
+    rk = np.asarray(res.rank_history, dtype=float)
+    rk[rk < 0] = np.nan
+    b.plot(u, rk, ".-", color="tab:blue", label="rank of the executed grasp (0 = top)")
+    b.plot(u, res.top_counts, "-", color="tab:purple", alpha=0.7,
+           label="updates the current top has stayed on top")
+    b.axhline(10, ls="--", color="0.6", lw=0.8)
+    b.set_xlabel("update (camera frame)")
+    b.set_ylabel("rank / count")
+    b.legend(fontsize=8, loc="upper left")
+    outcome = ("lifted" if res.success else "failed") if res.converged else "no convergence"
+    b.set_title(f"queue: {res.n_updates} updates, {res.n_refreshes} refreshes; {outcome}")
+    fig.suptitle(f"online grasp synthesis (Alg. 8) {title}")
+    fig.tight_layout()
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    return p
