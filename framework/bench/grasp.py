@@ -15,6 +15,14 @@ evaluations (200 candidates + 10 x 100 annealing proposals) per second of sampli
 ranking and optimisation. ``batch_candidates_per_s`` scores one batch of 2000 candidates;
 ``gmm_vs_kde_contact_query_speedup`` times the query densities alone (the contact-query
 expert of eq. 5.17 on that batch), where the number of kernels makes the difference.
+
+``online_update_hz``: raw 640x480 depth frames processed per second by the online
+synthesiser (Alg. 8, section 5.8; :mod:`mantra.grasp.online`) on a recorded stream of the
+mug carried across the table at 5 cm/s under one 30 Hz camera (recorded first, outside
+the timings): crop, table removal, 1 mm voxels, object-model refreshes as the thesis
+triggers them (>= 50 points changed; the centroid-shift trigger is off), re-ranking and
+K_Q samples per link per update (WSG 50). ``online_vs_30hz`` is the ratio against a
+30 Hz depth camera (> 1: keeps up); ``online_<stage>_ms`` split the time per frame.
 """
 
 from __future__ import annotations
@@ -85,4 +93,38 @@ def run(quick: bool = False) -> dict[str, float]:
     ctx_k = ExpertContext(hand=hand, object_model=om, query=qk)
     t_kde = best_time(lambda: cq.log_value(batch, ctx_k), repeat=repeat)
     out["gmm_vs_kde_contact_query_speedup"] = t_kde / t_gmm
+    out.update(online(quick))
+    return out
+
+
+def online(quick: bool = False) -> dict[str, float]:
+    """``online_*`` metrics (see the module doc): best of ``repeat`` passes over the stream."""
+    from mantra.eval.online_trial import ONLINE_SYNTHESIS, record_stream
+    from mantra.grasp.online import STAGES, OnlineGraspSynthesizer
+
+    n_frames, repeat = (6, 1) if quick else (60, 3)
+    frames = record_stream("mug", n_frames, seed=0, direction_deg=30.0)
+    model = learn(bundled_demo("wsg50_box"), "gmm")
+    hand = registry.create("hand", "wsg50", {})
+    experts = ["contact_query", "hand_configuration",
+               {"name": "collision", "params": {"table_height": 0.0}}]
+    # never converge: every frame of the stream is processed
+    cfg = SynthesisConfig(**ONLINE_SYNTHESIS, stable_rounds=10 ** 6)
+    proc = {"workspace_lower": [-0.2, -0.2, -0.05], "workspace_upper": [0.2, 0.2, 0.4],
+            "refresh_shift": None}
+    best: tuple[float, OnlineGraspSynthesizer] | None = None
+    for k in range(repeat):
+        syn = OnlineGraspSynthesizer(model, hand, experts, cfg, proc, rng=k)
+        t0 = time.perf_counter()
+        syn.run(frames)
+        t = time.perf_counter() - t0
+        if best is None or t < best[0]:
+            best = (t, syn)
+    assert best is not None
+    t, syn = best
+    out = {"online_update_hz": n_frames / t, "online_vs_30hz": n_frames / t / 30.0,
+           "online_refreshes": float(syn.n_refreshes),
+           "online_frame_points": float(np.mean([len(f) for f in frames]))}
+    for st in STAGES:
+        out[f"online_{st}_ms"] = 1e3 * syn.timings[st] / n_frames
     return out

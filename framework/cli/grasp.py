@@ -42,6 +42,9 @@ def register(app: typer.Typer) -> None:
     grasp = typer.Typer(help="Learn grasps from demonstrations and synthesise new ones.",
                         no_args_is_help=True)
     app.add_typer(grasp, name="grasp")
+    from mantra.cli import online
+
+    online.register(grasp)
 
     @grasp.command("demos")
     def demos() -> None:

@@ -71,6 +71,7 @@ class OnlineOutcome:
     top_counts: np.ndarray  # (n_updates,) updates on top of the current top grasp
     refreshed: np.ndarray  # (n_updates,) bool
     grasp: Any = None
+    grasp_id: int = -1
     execution: dict[str, Any] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
     picture: str | None = None
@@ -252,7 +253,7 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
         converged=converged, n_updates=len(syn.history), n_refreshes=syn.n_refreshes,
         object_path=np.asarray(path), rank_history=syn.rank_history(top),
         top_counts=np.array([h.top_count for h in syn.history]),
-        refreshed=np.array([h.refreshed for h in syn.history]), grasp=grasp,
+        refreshed=np.array([h.refreshed for h in syn.history]), grasp=grasp, grasp_id=top,
         execution=out.to_dict() if out is not None else {},
         timings={**{f"time_{k}_s": v for k, v in syn.timings.items()},
                  "time_sensing_s": t_sense,

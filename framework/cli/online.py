@@ -1,0 +1,61 @@
+"""``mantra grasp online``: one online grasping episode on a moving object (Alg. 8).
+
+Registered into the ``grasp`` command group by :func:`mantra.cli.grasp.register`.
+"""
+
+from __future__ import annotations
+
+import typer
+
+
+def register(grasp: typer.Typer) -> None:
+    @grasp.command("online")
+    def online(
+        object_id: str = typer.Option("mug", "--object", help="object id of the manifest"),
+        hand: str = typer.Option("wsg50", help="wsg50 or softhand (its bundled demonstration)"),
+        seed: int = typer.Option(0, help="path direction, sensor noise and synthesis seed"),
+        motion: str = typer.Option("carry", help="carry (pose set per frame) or push (pusher)"),
+        speed: float = typer.Option(0.05, help="object speed (m/s)"),
+        max_updates: int = typer.Option(150, help="give up after this many camera frames"),
+        picture: str = typer.Option("online.png", help="figure: object path, rank history"),
+        page: str | None = typer.Option(None, help="also write a 3-D viewer page (.html)"),
+        backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
+    ) -> None:
+        """Move an object across the table, synthesise grasps online from a 30 Hz depth
+        camera (the queue of Alg. 8) and execute the grasp that stays on top for 10 updates."""
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+        from mantra.eval.online_trial import run_online_episode
+
+        cols = (TextColumn("[bold]updates"), BarColumn(), MofNCompleteColumn(),
+                TextColumn("{task.description}"))
+        with Progress(*cols, transient=False) as bar:
+            task = bar.add_task("", total=max_updates)
+
+            def on_update(syn, rec) -> None:
+                bar.update(task, advance=1, description=(
+                    f"{rec.n_points} pts, refreshes {syn.n_refreshes}, top #{rec.top_id} "
+                    f"on top {rec.top_count}/{syn.config.stable_rounds}, "
+                    f"log L {rec.top_log_value:.1f}"))
+
+            res = run_online_episode(object_id, seed=seed, hand=hand, motion=motion,
+                                     speed=speed, max_updates=max_updates, backend=backend,
+                                     picture=picture, page=page, on_update=on_update)
+        per = res.n_updates / max(sum(v for k, v in res.timings.items()
+                                      if k not in ("time_sensing_s", "time_execution_s")), 1e-9)
+        typer.echo(f"{res.n_updates} updates, {res.n_refreshes} object-model refreshes, "
+                   f"{per:.1f} updates/s processed (sensing excluded)")
+        if res.grasp is None:
+            typer.echo(f"NO GRASP: {res.reason}")
+        else:
+            g = res.grasp
+            w = ", ".join(f"{x:.3f}" for x in g.wrist_pose)
+            typer.echo(f"executed grasp #{res.grasp_id} "
+                       f"(log L {g.log_value:.2f}) wrist [{w}]")
+            ex = res.execution
+            verdict = "SUCCESS" if res.success else f"FAILED ({res.reason})"
+            typer.echo(f"{verdict}: lifted {ex.get('lift_height_achieved', 0.0):.3f} m, "
+                       f"slip {ex.get('slip', 0.0):.4f} m")
+        typer.echo(f"picture: {res.picture}")
+        if res.page:
+            typer.echo(f"page: {res.page}")
