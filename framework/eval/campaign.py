@@ -45,6 +45,7 @@ from mantra.registry import registry
 #: trial functions shipped with mantra, by short name
 TRIALS: dict[str, str] = {
     "grasp": "mantra.eval.grasp_trial:grasp_trial",
+    "online_grasp": "mantra.eval.online_trial:online_grasp_trial",
 }
 
 

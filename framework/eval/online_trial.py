@@ -51,6 +51,7 @@ DEFAULTS: dict[str, Any] = {
     "lift_height": 0.2,
     "hold_s": 2.0,
     "table_height": 0.0,
+    "refresh_shift": 0.005,  # m, centroid trigger beyond the thesis (None: off)
 }
 
 #: online-synthesis defaults of the episode (Alg. 8: S = 50; K_Q = 20; 10 rounds; 50 pts)
@@ -203,7 +204,7 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
     r = 0.5 * float(s["path_length"]) + 0.12
     processing = {"workspace_lower": [c[0] - r, c[1] - r, s["table_height"] - 0.05],
                   "workspace_upper": [c[0] + r, c[1] + r, s["table_height"] + 0.4],
-                  "table_height": s["table_height"]}
+                  "table_height": s["table_height"], "refresh_shift": s["refresh_shift"]}
     syn = OnlineGraspSynthesizer(model, hand, experts, cfg, processing, rng)
     # the camera delivers the whole frame (table included): the synthesiser crops it
     cam = camera(c, s, remove_table=False)

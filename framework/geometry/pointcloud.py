@@ -191,15 +191,15 @@ def voxel_downsample(points: Any, voxel: float, normals: Any = None
     key = (ijk[:, 0] * ext[1] + ijk[:, 1]) * ext[2] + ijk[:, 2]
     _, inv, cnt = np.unique(key, return_inverse=True, return_counts=True)
     inv = inv.reshape(-1)
-    out = np.stack([np.bincount(inv, weights=P[:, d], minlength=len(cnt)) for d in range(3)],
-                   axis=1)
+    out: np.ndarray = np.stack(
+        [np.bincount(inv, weights=P[:, d], minlength=len(cnt)) for d in range(3)], axis=1)
     out /= cnt[:, None]
     nout = None
     if normals is not None:
         Nn = np.asarray(normals, dtype=float)
         if Nn.shape != P.shape:
             raise ValidationError(f"normals must have shape {P.shape}; got {Nn.shape}")
-        nout = np.zeros_like(out)
+        nout = np.zeros((len(cnt), 3))
         np.add.at(nout, inv, Nn)
         nout /= np.maximum(np.linalg.norm(nout, axis=1, keepdims=True), 1e-12)
     return out, nout

@@ -1,0 +1,180 @@
+"""Online grasp synthesis (thesis section 5.8, Alg. 8): refresh trigger, the 10-update
+rule, the queue following the object, a simulated episode, bad input."""
+
+import numpy as np
+import pytest
+
+from mantra.errors import ValidationError
+from mantra.geometry.primitives import box_cloud
+from mantra.grasp.online import (
+    CloudProcessing,
+    OnlineGraspSynthesizer,
+    estimate_planar_motion,
+    process_cloud,
+)
+
+CFG = {"n_query_samples": 60, "samples_per_link": 6, "queue_size": 20}
+EXPERTS = ["contact_query", "hand_configuration",
+           {"name": "collision", "params": {"table_height": 0.0}}]
+
+
+@pytest.fixture(scope="module")
+def box():
+    """A box cloud whose points are > 1.8 mm apart: 1 mm voxels keep every point, so
+    the processed count is the raw count."""
+    from scipy.spatial import cKDTree
+
+    P, _ = box_cloud((0.05, 0.05, 0.08), n=3000, rng=1, bottom=False)
+    keep = np.ones(len(P), bool)
+    for i, j in sorted(cKDTree(P).query_pairs(1.8e-3)):
+        if keep[i] and keep[j]:
+            keep[j] = False
+    P = P[keep & (P[:, 2] >= 0.006)]  # above the table-removal margin
+    assert len(process_cloud(P, CloudProcessing())) == len(P)
+    return P
+
+
+def _syn(model, hand, rng=0, **proc):
+    return OnlineGraspSynthesizer(model, hand, EXPERTS, CFG, proc, rng=rng)
+
+
+def _yaw(P, deg, about):
+    a = np.deg2rad(deg)
+    R = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+    return (P - about) @ R.T + about
+
+
+def test_refresh_trigger_is_50_points(wsg_model_gmm, wsg50, box):
+    syn = _syn(wsg_model_gmm, wsg50, refresh_shift=None)
+    syn.update(box)
+    assert syn.n_refreshes == 1
+    order = np.argsort(box[:, 2])[::-1]  # drop points from the top: the count changes
+    syn.update(box[order[49:]])  # 49 points fewer: no refresh
+    assert syn.n_refreshes == 1 and not syn.history[-1].refreshed
+    syn.update(box[order[50:]])  # 50 fewer than the model's cloud: refresh
+    assert syn.n_refreshes == 2 and syn.history[-1].refreshed
+    # compared with the model's cloud, not the previous frame: 30 + 30 removed triggers
+    syn2 = _syn(wsg_model_gmm, wsg50, refresh_shift=None)
+    syn2.update(box)
+    syn2.update(box[order[30:]])
+    syn2.update(box[order[60:]])
+    assert [h.refreshed for h in syn2.history] == [True, False, True]
+
+
+def test_centroid_trigger_refreshes_a_translation(wsg_model_gmm, wsg50, box):
+    syn = _syn(wsg_model_gmm, wsg50)  # refresh_shift 5 mm
+    syn.update(box)
+    syn.update(box + [0.004, 0, 0])
+    syn.update(box + [0.006, 0, 0])
+    assert [h.refreshed for h in syn.history] == [True, False, True]
+    off = _syn(wsg_model_gmm, wsg50, refresh_shift=None)
+    off.update(box)
+    off.update(box + [0.02, 0, 0])
+    assert off.n_refreshes == 1  # the thesis' count trigger alone misses it
+
+
+def test_ten_update_stability_rule(wsg_model_gmm, wsg50, box):
+    syn = _syn(wsg_model_gmm, wsg50, rng=3)
+    out = None
+    for _ in range(200):
+        out = syn.update(box)
+        if out is not None:
+            break
+    assert out is not None
+    counts = [h.top_count for h in syn.history]
+    tops = [h.top_id for h in syn.history]
+    # the count is the number of successive updates on top, restarting on a change
+    for i in range(1, len(tops)):
+        assert counts[i] == (counts[i - 1] + 1 if tops[i] == tops[i - 1] else 1)
+    assert counts[-1] == 10 and max(counts[:-1], default=0) < 10
+    assert len(set(tops[-10:])) == 1
+    assert np.array_equal(syn.rank_history(tops[-1])[-10:], np.zeros(10))
+    assert np.isfinite(out.log_value)
+    # a longer rule needs more updates on the same stream
+    slow = OnlineGraspSynthesizer(wsg_model_gmm, wsg50, EXPERTS, {**CFG, "stable_rounds": 15},
+                                  rng=3)
+    assert slow.run([box] * 200) is not None
+    assert slow.history[-1].top_count == 15
+
+
+def test_queue_follows_the_object(wsg_model_gmm, wsg50, box):
+    syn = _syn(wsg_model_gmm, wsg50, rng=1)
+    for _ in range(3):
+        syn.update(box)
+    gid = syn.top_id
+    before = syn.pose_of(gid)
+    d = np.array([0.03, -0.02, 0.0])
+    c = box.mean(axis=0)
+    moved = _yaw(box, 12.0, c) + d
+    syn.update(moved)
+    assert syn.history[-1].refreshed
+    after = syn.pose_of(gid)
+    assert after is not None, "the grasp left the queue"
+    expect = _yaw(before[None, :3], 12.0, c)[0] + d
+    assert np.linalg.norm(after[:3] - expect) < 3e-3
+    # the wrist turned with the object (yaw about z)
+    from mantra.geometry import se3
+
+    assert abs(np.rad2deg(se3.quat_angle(before[3:], after[3:])) - 12.0) < 2.0
+    # without tracking, the grasp stays where it was
+    fixed = _syn(wsg_model_gmm, wsg50, rng=1, track_motion=False)
+    for _ in range(3):
+        fixed.update(box)
+    g2 = fixed.top_id
+    b2 = fixed.pose_of(g2)
+    fixed.update(moved)
+    a2 = fixed.pose_of(g2)
+    assert a2 is None or np.allclose(a2, b2)
+
+
+def test_planar_motion_estimate(box):
+    c = box.mean(axis=0)
+    T = estimate_planar_motion(box, _yaw(box, -20.0, c) + [0.01, 0.02, 0])
+    from mantra.geometry import se3
+
+    got = se3.transform_points(T, box)
+    assert np.abs(got - (_yaw(box, -20.0, c) + [0.01, 0.02, 0])).max() < 2e-3
+
+
+def test_processing_crops_table_and_voxels(box):
+    g = np.random.default_rng(0)
+    table = np.c_[g.uniform(-0.5, 0.5, (5000, 2)), g.normal(0, 5e-4, 5000)]
+    far = g.uniform(0.6, 0.9, (300, 3))
+    dense = np.repeat(box, 3, axis=0) + g.normal(0, 1e-5, (3 * len(box), 3))
+    P = process_cloud(np.vstack([dense, table, far]), CloudProcessing())
+    assert P[:, 2].min() >= 0.005 and np.abs(P).max() < 0.3
+    assert len(P) < len(dense)  # the 3 copies of each point share a voxel
+    ran = process_cloud(np.vstack([dense, table]), CloudProcessing(table_removal="ransac"))
+    assert ran[:, 2].min() > 0.001
+
+
+def test_bad_input(wsg_model_gmm, wsg50, box):
+    syn = _syn(wsg_model_gmm, wsg50)
+    with pytest.raises(ValidationError, match="stream is empty"):
+        syn.run([])
+    bad = box.copy()
+    bad[5] = np.nan
+    with pytest.raises(ValidationError, match="NaN"):
+        syn.update(bad)
+    with pytest.raises(ValidationError, match="object points"):
+        syn.update(box + [2.0, 0, 0])  # out of the workspace
+    with pytest.raises(ValidationError, match=r"shape \(N, 3\)"):
+        syn.update(np.zeros((10, 2)))
+    with pytest.raises(ValidationError, match="no update"):
+        _syn(wsg_model_gmm, wsg50).best()
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_episode_on_a_box_executes_a_grasp(tmp_path):
+    from mantra.eval.online_trial import run_online_episode
+
+    res = run_online_episode("box_050_050_050", seed=2, image_size=[320, 240],
+                             path_length=0.03, max_updates=60, picture=tmp_path / "ep.png",
+                             direction_deg=0.0)
+    assert res.converged and res.grasp is not None
+    assert res.n_refreshes >= 2  # the object moved: the model was rebuilt
+    assert res.execution and "lift_height_achieved" in res.execution
+    assert res.rank_history[-1] == 0 and (tmp_path / "ep.png").stat().st_size > 0
+    # the object moved 3 cm along x
+    assert abs(res.object_path[-1, 0] - res.object_path[0, 0]) > 0.02
