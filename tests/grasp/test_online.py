@@ -178,3 +178,25 @@ def test_episode_on_a_box_executes_a_grasp(tmp_path):
     assert res.rank_history[-1] == 0 and (tmp_path / "ep.png").stat().st_size > 0
     # the object moved 3 cm along x
     assert abs(res.object_path[-1, 0] - res.object_path[0, 0]) > 0.02
+
+
+@pytest.mark.parametrize("name", ["campaign_online_20x3", "campaign_online_softhand_20x3"])
+def test_online_campaign_configs(name):
+    from pathlib import Path
+
+    from mantra.eval.campaign import enumerate_tasks, load_campaign, resolve_trial_fn
+    from mantra.eval.online_trial import online_grasp_trial
+
+    spec = load_campaign(Path(__file__).parents[2] / "configs" / f"{name}.yaml")
+    tasks = enumerate_tasks(spec)
+    assert len({t.key.object for t in tasks}) >= 20 and len(tasks) >= 60
+    assert resolve_trial_fn(spec.trial) is online_grasp_trial
+
+
+def test_online_trial_rejects_unknown_settings():
+    from mantra.eval.online_trial import run_online_episode
+
+    with pytest.raises(ValidationError, match="unknown online-trial settings"):
+        run_online_episode("mug", speeed=0.1)
+    with pytest.raises(ValidationError, match="no default demonstration"):
+        run_online_episode("mug", hand="kg3")
