@@ -307,6 +307,10 @@ class OnlineGraspSynthesizer:
         Returns the top grasp once it stayed on top for ``stable_rounds`` successive
         updates (line 20), else ``None``.
         """
+        # Alg. 8 acquires a cloud inside the loop over the links (line 11); we take one
+        # frame per update and sample every link against it, so one update is one camera
+        # frame and one full round over the links: the top is checked once per round, as
+        # line 19 does, and a frame is never shared by only some of the links
         t0 = time.perf_counter()
         P = process_cloud(cloud, self.processing, self.timings)
         refreshed = self.needs_refresh(P)
