@@ -23,6 +23,9 @@ the timings): crop, table removal, 1 mm voxels, object-model refreshes as the th
 triggers them (>= 50 points changed; the centroid-shift trigger is off), re-ranking and
 K_Q samples per link per update (WSG 50). ``online_vs_30hz`` is the ratio against a
 30 Hz depth camera (> 1: keeps up); ``online_<stage>_ms`` split the time per frame.
+The peer, timed identically on the same frames, rebuilds the object model and the query
+densities at every frame (``online_every_frame_hz``); ``online_trigger_speedup`` is what
+the thesis' 50-point trigger buys.
 """
 
 from __future__ import annotations
@@ -98,11 +101,16 @@ def run(quick: bool = False) -> dict[str, float]:
 
 
 def online(quick: bool = False) -> dict[str, float]:
-    """``online_*`` metrics (see the module doc): best of ``repeat`` passes over the stream."""
+    """``online_*`` metrics (see the module doc): best of ``repeat`` passes over the stream,
+    against the peer that rebuilds the object model at every frame (no trigger)."""
     from mantra.eval.online_trial import ONLINE_SYNTHESIS, record_stream
     from mantra.grasp.online import STAGES, OnlineGraspSynthesizer
 
-    n_frames, repeat = (6, 1) if quick else (60, 3)
+    class EveryFrame(OnlineGraspSynthesizer):
+        def needs_refresh(self, points: np.ndarray) -> bool:
+            return True
+
+    n_frames, repeat = (4, 1) if quick else (30, 2)
     frames = record_stream("mug", n_frames, seed=0, direction_deg=30.0)
     model = learn(bundled_demo("wsg50_box"), "gmm")
     hand = registry.create("hand", "wsg50", {})
@@ -112,18 +120,25 @@ def online(quick: bool = False) -> dict[str, float]:
     cfg = SynthesisConfig(**ONLINE_SYNTHESIS, stable_rounds=10 ** 6)
     proc = {"workspace_lower": [-0.2, -0.2, -0.05], "workspace_upper": [0.2, 0.2, 0.4],
             "refresh_shift": None}
-    best: tuple[float, OnlineGraspSynthesizer] | None = None
-    for k in range(repeat):
-        syn = OnlineGraspSynthesizer(model, hand, experts, cfg, proc, rng=k)
-        t0 = time.perf_counter()
-        syn.run(frames)
-        t = time.perf_counter() - t0
-        if best is None or t < best[0]:
-            best = (t, syn)
-    assert best is not None
-    t, syn = best
+
+    def best_pass(cls: type) -> tuple[float, OnlineGraspSynthesizer]:
+        best: tuple[float, OnlineGraspSynthesizer] | None = None
+        for k in range(repeat):
+            syn = cls(model, hand, experts, cfg, proc, rng=k)
+            t0 = time.perf_counter()
+            syn.run(frames)
+            t = time.perf_counter() - t0
+            if best is None or t < best[0]:
+                best = (t, syn)
+        assert best is not None
+        return best
+
+    t, syn = best_pass(OnlineGraspSynthesizer)
+    t_every, _ = best_pass(EveryFrame)
     out = {"online_update_hz": n_frames / t, "online_vs_30hz": n_frames / t / 30.0,
            "online_refreshes": float(syn.n_refreshes),
+           "online_every_frame_hz": n_frames / t_every,
+           "online_trigger_speedup": t_every / t,
            "online_frame_points": float(np.mean([len(f) for f in frames]))}
     for st in STAGES:
         out[f"online_{st}_ms"] = 1e3 * syn.timings[st] / n_frames
