@@ -34,9 +34,8 @@ def register(grasp: typer.Typer) -> None:
 
             def on_update(syn, rec) -> None:
                 bar.update(task, advance=1, description=(
-                    f"{rec.n_points} pts, refreshes {syn.n_refreshes}, top #{rec.top_id} "
-                    f"on top {rec.top_count}/{syn.config.stable_rounds}, "
-                    f"log L {rec.top_log_value:.1f}"))
+                    f"refreshes {syn.n_refreshes}, top #{rec.top_id} "
+                    f"{rec.top_count}/{syn.config.stable_rounds}"))
 
             res = run_online_episode(object_id, seed=seed, hand=hand, motion=motion,
                                      speed=speed, max_updates=max_updates, backend=backend,

@@ -200,3 +200,11 @@ def test_online_trial_rejects_unknown_settings():
         run_online_episode("mug", speeed=0.1)
     with pytest.raises(ValidationError, match="no default demonstration"):
         run_online_episode("mug", hand="kg3")
+
+
+def test_cli_online_bad_object_is_one_line():
+    from helpers import run_cli
+
+    r = run_cli("grasp", "online", "--object", "no_such_object", "--hand", "softhand")
+    assert r.returncode == 2 and "unknown object 'no_such_object'" in r.stderr
+    assert "Traceback" not in r.stderr
