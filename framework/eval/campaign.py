@@ -46,6 +46,7 @@ from mantra.registry import registry
 TRIALS: dict[str, str] = {
     "grasp": "mantra.eval.grasp_trial:grasp_trial",
     "push": "mantra.eval.push_campaign:push_trial",
+    "online_grasp": "mantra.eval.online_trial:online_grasp_trial",
 }
 
 
