@@ -339,9 +339,24 @@ class OccupancyMap:
     def bounds(self) -> np.ndarray:
         """``[min, max]`` ``(2, 3)`` corners of the known voxels."""
         self._require_data("compute the map's bounds")
-        c = self.voxel_centers("known")
-        h = 0.5 * self.voxel_size
-        return np.stack([c.min(axis=0) - h, c.max(axis=0) + h])
+        key = (self.n_scans, self._n)  # every insertion counts a scan
+        cached = getattr(self, "_bounds_cache", None)
+        if cached is not None and cached[0] == key:  # the planner asks once per view scored
+            return cached[1].copy()
+        known = ~np.isnan(self._logodds[: self._n])  # (n_blocks, 512)
+        has = known.any(axis=1)
+        blk = _kernels().unpack_blocks(self._blk_keys[: self._n])[has]
+        known = known[has]
+        li = np.arange(512)
+        loc = np.stack([li >> 6, (li >> 3) & 7, li & 7], axis=1)  # (512, 3)
+        lo, hi = np.zeros(3), np.zeros(3)
+        for a in range(3):  # only the blocks at the extreme block coordinates matter
+            for out, ext, red in ((lo, blk[:, a].min(), np.min), (hi, blk[:, a].max(), np.max)):
+                m = known[blk[:, a] == ext].any(axis=0)
+                out[a] = ext * 8 + red(loc[m, a])
+        B = np.stack([lo * self.voxel_size, (hi + 1.0) * self.voxel_size])
+        self._bounds_cache = (key, B)
+        return B.copy()
 
     # -- view planning -------------------------------------------------------------
 

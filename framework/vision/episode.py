@@ -1,0 +1,394 @@
+"""One active-vision grasping episode in simulation (thesis chapter 6, Alg. 13).
+
+An object is placed on the table; the depth camera is moved to each chosen view of the
+34-view set (:meth:`mantra.vision.views.ViewSet.thesis`) and senses the scene from that
+pose; each scan is inserted into the occupancy map Lambda from the camera's optical
+centre, and its segmented object points (table and far points removed) are fused into
+Gamma (eq. 6.1). Grasps are synthesised on Gamma_t after every phase-1 view; the
+planned contacts Omega (eq. 6.2-6.6) and the voxels the hand sweeps along the reach
+(Lambda_c, eq. 6.15) come from the hand's link surfaces at the grasp and along the reach
+trajectory (:mod:`mantra.vision.grasp_geometry`). The chosen trajectory is executed with
+:func:`mantra.grasp.execution.grasp_trial`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import Field
+
+from mantra import registry
+from mantra.config import StrictModel
+from mantra.errors import ValidationError
+from mantra.geometry.pointcloud import remove_statistical_outliers, voxel_downsample
+from mantra.grasp import as_object_model, synthesize
+from mantra.grasp.execution import grasp_trial as execute_trial
+from mantra.grasp.synthesis import SynthesisConfig
+from mantra.interfaces.view_utility import CameraIntrinsics, ViewContext
+from mantra.objects import get_object
+from mantra.vision.grasp_geometry import grasp_contacts, oriented_normals, swept_points
+from mantra.vision.nbv import Candidate, Plan, Planner, active_grasp
+from mantra.vision.occupancy import OccupancyMap
+from mantra.vision.views import ViewSet
+
+#: the demonstration each hand learns from by default
+DEMONSTRATIONS = {"wsg50": "wsg50_box", "dlr_hit2": "dlr_hit2_cylinder"}
+
+
+class ActiveVisionConfig(StrictModel):
+    """Settings of an active-vision episode (``mantra vision run``, the ``active_grasp``
+    campaign trial).
+
+    Thresholds: ``alpha`` on the collision probability (Alg. 13), ``beta`` on the safety
+    information gain in nats per voxel (Alg. 11); the thesis gives neither value.
+    """
+
+    strategy: Literal["nbv", "random", "full"] = "nbv"
+    hand: str = "wsg50"
+    demonstration: str | None = Field(None, description="default: per hand, DEMONSTRATIONS")
+    density: str = "gmm"
+    backend: str = "pybullet"
+    voxel_size: float = Field(0.0025, gt=0, description="m (section 6.2.1)")
+    alpha: float = Field(0.5, ge=0, le=1)
+    beta: float = Field(0.01, ge=0)
+    min_views: int = Field(2, ge=1)
+    max_views: int = Field(7, ge=1)
+    max_safety_views: int = Field(5, ge=0)
+    max_cycles: int = Field(3, ge=1)
+    views_per_phase: list[tuple[int, int]] | None = None
+    n_views: int = Field(34, ge=1)
+    radii: list[float] = Field(default_factory=lambda: [0.45, 0.60])
+    width: int = Field(640, ge=8)
+    height: int = Field(480, ge=8)
+    focal: float = Field(525.0, gt=0, description="px at 640 wide; scaled with width")
+    noise: bool = True
+    max_range: float = Field(1.0, gt=0, description="rays longer than this carve no hit (m)")
+    ig_stride: int = Field(8, ge=1)
+    workspace_radius: float = Field(0.25, gt=0)
+    table_height: float = 0.0
+    contact_distance: float = Field(0.01, gt=0)
+    lift_height: float = Field(0.2, gt=0)
+    hold_s: float = Field(2.0, ge=0)
+    synthesis: dict[str, Any] = Field(default_factory=dict)
+
+    def intrinsics(self) -> CameraIntrinsics:
+        f = self.focal * self.width / 640.0
+        return CameraIntrinsics(self.width, self.height, f, f, (self.width - 1) / 2,
+                                (self.height - 1) / 2, 0.05, 3.0)
+
+    def synthesis_config(self) -> SynthesisConfig:
+        from pydantic import ValidationError as PydanticValidationError
+
+        from mantra.component import format_pydantic_errors
+
+        try:
+            return SynthesisConfig(**self.synthesis)
+        except PydanticValidationError as exc:
+            raise ValidationError("invalid synthesis settings of the active-vision episode: "
+                                  + "; ".join(format_pydantic_errors(exc))) from None
+
+
+@dataclass
+class Episode:
+    """Result of :func:`run_episode`."""
+
+    object: str
+    strategy: str
+    plan: Plan
+    success: bool
+    reason: str
+    timings: dict[str, float]
+    view_poses: np.ndarray
+    center: np.ndarray
+    cloud: np.ndarray
+    occupancy: OccupancyMap
+    execution: dict[str, Any] = field(default_factory=dict)
+    executed: dict[str, Any] = field(default_factory=dict)
+    rejected_views: list[tuple[int, str]] = field(default_factory=list)
+    n_grasp_plans: int = 0
+
+    def metrics(self) -> dict[str, Any]:
+        """Table 6.1's numbers of the episode (and the timings per phase)."""
+        p = self.plan
+        out: dict[str, Any] = {
+            "views_phase1": p.n_phase1, "views_phase2": p.n_phase2,
+            "views_total": len(p.views), "cycles": len(p.cycles),
+            "grasp_views": p.chosen.n_views if p.chosen is not None else np.nan,
+            "collision_probability": (p.collision_probability
+                                      if p.collision_probability is not None else np.nan),
+            "safe": bool(p.safe), "views": list(p.views),
+            "views_per_phase": [list(x) for x in p.views_per_phase()],
+        }
+        out.update(self.timings)
+        return out
+
+
+class SimulatedWorld:
+    """The :class:`mantra.vision.nbv.World` of a simulated scene.
+
+    Parameters
+    ----------
+    backend : SimulationBackend
+        With the object loaded.
+    views : ViewSet
+    config : ActiveVisionConfig
+    model : GraspModel
+    hand : BaseHand
+    rng : numpy.random.Generator
+    on_event : callable, optional
+        Called with a dict after every view (``index``, ``phase``, ``n_points``...).
+    """
+
+    def __init__(self, backend: Any, views: ViewSet, config: ActiveVisionConfig, model: Any,
+                 hand: Any, rng: np.random.Generator,
+                 on_event: Callable[[dict[str, Any]], None] | None = None) -> None:
+        c = config
+        self.backend, self.views, self.cfg = backend, views, c
+        self.model, self.hand, self.rng = model, hand, rng
+        self.on_event = on_event
+        self.n_views = len(views)
+        self.intrinsics = c.intrinsics()
+        self.camera = registry.create("sensor", "depth_camera", {
+            "width": c.width, "height": c.height, "fx": self.intrinsics.fx,
+            "fy": self.intrinsics.fy, "noise": c.noise, "remove_table": False,
+            "workspace_radius": None})
+        self.occupancy = OccupancyMap(c.voxel_size)
+        self.center = views.center
+        self._points: list[np.ndarray] = []
+        self._origins: list[np.ndarray] = []
+        self._cloud: np.ndarray | None = None
+        self._om: Any = None
+        self._normals = np.zeros((0, 3))
+        self.synthesis = c.synthesis_config()
+        self.timings: dict[str, float] = {}
+        self.n_grasp_plans = 0
+        self._phase = "phase1"
+        self._utilities: dict[str, Any] = {}
+
+    def _tick(self, key: str, t0: float) -> None:
+        k = f"time_{self._phase}_{key}_s"
+        self.timings[k] = self.timings.get(k, 0.0) + time.perf_counter() - t0
+
+    # -- World ----------------------------------------------------------------------
+
+    def capture(self, view: int, phase: str) -> None:
+        self._phase = phase
+        t0 = time.perf_counter()
+        pose = self.views[view]
+        scan = self.camera.observe(self.backend, self.rng, poses=pose[None])
+        self._tick("sensing", t0)
+        t0 = time.perf_counter()
+        if len(scan.points):
+            self.occupancy.insert_point_cloud(scan, max_range=self.cfg.max_range)
+        P = np.asarray(scan.points, dtype=float)
+        keep = (P[:, 2] >= self.cfg.table_height + 0.005) & (
+            np.linalg.norm(P[:, :2] - self.center[:2], axis=1) <= self.cfg.workspace_radius)
+        seg = P[keep]  # segmented(gamma): the table and far points removed
+        self._points.append(seg)
+        self._origins.append(np.repeat(pose[None, :3], len(seg), axis=0))
+        self._cloud, self._om = None, None
+        self._tick("mapping", t0)
+        if self.on_event is not None:
+            self.on_event({"kind": "view", "index": int(view), "phase": phase,
+                           "n_points": int(len(seg)), "n_cloud": int(sum(map(len, self._points)))})
+
+    def cloud(self) -> tuple[np.ndarray, np.ndarray]:
+        """Gamma_t (eq. 6.1): the union of the segmented clouds, outliers removed and
+        thinned to the map's voxel size; ``(points (N, 3), origins (N, 3))``."""
+        if self._cloud is None:
+            P = np.concatenate(self._points) if self._points else np.zeros((0, 3))
+            O = np.concatenate(self._origins) if self._origins else np.zeros((0, 3))
+            if len(P) > 50:
+                k = remove_statistical_outliers(P, k=20, std_ratio=2.0)
+                P, O = P[k], O[k]
+            if len(P):
+                P2, _ = voxel_downsample(P, self.cfg.voxel_size)
+                from scipy.spatial import cKDTree
+
+                O = O[cKDTree(P).query(P2)[1]]
+                P = P2
+            self._cloud = np.concatenate([P, O], axis=1)
+        return self._cloud[:, :3], self._cloud[:, 3:]
+
+    def object_model(self) -> Any:
+        if self._om is None:
+            P, O = self.cloud()
+            om = as_object_model(P, radius=self.synthesis.feature_radius)
+            self._normals = oriented_normals(om.points, om.normals, O)
+            self._om = om
+        return self._om
+
+    def find_grasp(self) -> Candidate | None:
+        P, _ = self.cloud()
+        if len(P) < 50:
+            return None
+        t0 = time.perf_counter()
+        om = self.object_model()
+        experts = ["contact_query", "hand_configuration",
+                   {"name": "collision", "params": {"table_height": self.cfg.table_height}}]
+        grasps = synthesize(self.model, om, self.hand, experts, config=self.synthesis,
+                            rng=self.rng)
+        self.n_grasp_plans += 1
+        self._tick("synthesis", t0)
+        if not grasps:
+            return None
+        g = grasps[0]
+        contacts = grasp_contacts(self.hand, g, om.points, self._normals,
+                                  self.cfg.contact_distance)
+        swept = swept_points(self.hand, g, contacts, table_height=self.cfg.table_height,
+                             margin=self.cfg.contact_distance)
+        return Candidate(g, len(self._points), contacts, swept)
+
+    def collision_probability(self, candidate: Candidate) -> float:
+        t0 = time.perf_counter()
+        S = candidate.swept if candidate.swept is not None else np.zeros((0, 3))
+        if len(S) == 0:
+            return 0.0
+        lab = self.occupancy.labels(S)
+        # free voxels count as p = 0: with the map's clamping a free voxel keeps
+        # p >= clamp_min (0.12) and eq. 6.15 over the hundreds of free voxels a hand sweeps
+        # would be 1 for every trajectory, although the thesis reports values near 0
+        risky = S[lab != 0]
+        try:
+            p = self.occupancy.collision_probability(risky)[0] if len(risky) else 0.0
+        except ValidationError as exc:
+            raise ValidationError(f"cannot judge the grasp trajectory: {exc}") from None
+        self._tick("collision", t0)
+        return float(p)
+
+    def score(self, utility: str, views: np.ndarray, candidate: Candidate | None,
+              taken: list[int]) -> np.ndarray:
+        t0 = time.perf_counter()
+        if utility not in self._utilities:
+            params = ({"stride": self.cfg.ig_stride}
+                      if utility in ("information_gain", "safety") else {})
+            self._utilities[utility] = registry.create("view_utility", utility, params)
+        P, _ = self.cloud()
+        region = (np.stack([P.min(axis=0), P.max(axis=0)]) if len(P)
+                  else np.stack([self.center - 0.05, self.center + 0.05]))
+        ctx = ViewContext(
+            occupancy=self.occupancy, intrinsics=self.intrinsics, region=region,
+            grasp=candidate.contacts if candidate is not None else None,
+            trajectory=(candidate.swept if candidate is not None and candidate.swept is not None
+                        and len(candidate.swept) else None),
+            views_taken=self.views[taken] if taken else np.zeros((0, 7)))
+        if utility == "safety" and ctx.trajectory is None:
+            return np.zeros(len(views))
+        out = self._utilities[utility].score(self.views[views], ctx)
+        self._tick("selection", t0)
+        return out
+
+
+def _views(backend: Any, cfg: ActiveVisionConfig, center: np.ndarray
+           ) -> tuple[ViewSet, list[tuple[int, str]]]:
+    vs = ViewSet.thesis(center, cfg.radii, cfg.n_views, cfg.intrinsics())
+    return vs.filter_free(meshes=backend)
+
+
+def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | None = None, *,
+                seed: int = 0, manifest: str | None = None,
+                on_event: Callable[[dict[str, Any]], None] | None = None,
+                execute: bool = True) -> Episode:
+    """One active-vision grasp of object ``object_id`` (Alg. 13 and its baselines).
+
+    Parameters
+    ----------
+    object_id : str
+        An id of the object manifest.
+    config : ActiveVisionConfig or dict
+    seed : int
+        Drives the sensor noise, the synthesis and the random selection.
+    on_event : callable, optional
+        Progress callback, one dict per view.
+    execute : bool, default True
+        Execute the chosen grasp (False: plan only, e.g. to count an nbv run's views).
+    """
+    cfg = config if isinstance(config, ActiveVisionConfig) else ActiveVisionConfig(
+        **(config or {}))
+    if cfg.min_views > cfg.max_views:
+        raise ValidationError(f"min_views ({cfg.min_views}) must be <= max_views "
+                              f"({cfg.max_views})")
+    rng = np.random.default_rng(seed)
+    model = learnt_model(cfg.demonstration or DEMONSTRATIONS.get(cfg.hand, ""), cfg.density)
+    hand = registry.create("hand", cfg.hand, {})
+    spec = get_object(object_id, manifest)
+    backend = registry.create("backend", cfg.backend, {})
+    t_all = time.perf_counter()
+    try:
+        backend.reset()
+        oid = backend.load_object(spec)
+        center = np.asarray(backend.get_object_pose(oid), dtype=float)[:3]
+        views, rejected = _views(backend, cfg, center)
+        world = SimulatedWorld(backend, views, cfg, model, hand, rng, on_event)
+        planner = Planner(world, cfg.strategy, alpha=cfg.alpha, beta=cfg.beta,
+                          min_views=cfg.min_views, max_views=cfg.max_views,
+                          max_safety_views=cfg.max_safety_views, max_cycles=cfg.max_cycles,
+                          views_per_phase=cfg.views_per_phase, rng=rng)
+        plan = active_grasp(planner)
+        timings = dict(world.timings)
+        for ph in ("phase1", "phase2"):
+            timings[f"time_{ph}_s"] = sum(v for k, v in world.timings.items()
+                                          if k.startswith(f"time_{ph}_"))
+        success, reason = False, plan.reason
+        execution: dict[str, Any] = {}
+        executed: dict[str, Any] = {}
+        if plan.chosen is not None and execute:
+            g = plan.chosen.grasp
+            # executed as the grasp trial does (mantra.eval.grasp_trial): pre-grasp to
+            # grasp wrist pose with the pre-grasp hand, closed to the hand's grasp posture
+            traj = (g.trajectory[:2], np.stack([g.pregrasp_joints, g.pregrasp_joints]))
+            q_close = hand.grasp_configuration()
+            t0 = time.perf_counter()
+            out = execute_trial(backend, spec, hand, traj, q_close,
+                                lift_height=cfg.lift_height, hold_s=cfg.hold_s)
+            timings["time_execution_s"] = time.perf_counter() - t0
+            execution = out.to_dict()
+            success = bool(out.success)
+            reason = out.reason if not out.success else (
+                "" if plan.safe else f"succeeded although unsafe: {plan.reason}")
+            if out.error:
+                from mantra.errors import BackendError
+
+                raise BackendError(out.reason)
+            executed = {"pregrasp_pose": [float(x) for x in traj[0][0]],
+                        "wrist_pose": [float(x) for x in traj[0][1]],
+                        "pregrasp_joints": [float(x) for x in g.pregrasp_joints],
+                        "grasp_joints": [float(x) for x in q_close]}
+        elif plan.chosen is None:
+            reason = plan.reason or "no grasp found"
+        timings["time_total_s"] = time.perf_counter() - t_all
+        P, _ = world.cloud()
+        return Episode(object_id, cfg.strategy, plan, success, reason, timings, views.poses,
+                       center, P, world.occupancy, execution, executed, rejected,
+                       world.n_grasp_plans)
+    finally:
+        backend.close()
+
+
+_MODELS: dict[tuple[str, str], Any] = {}
+
+
+def learnt_model(demo: str, density: str) -> Any:
+    """The grasp model of the bundled demonstration (or file) ``demo``, learnt once per
+    process (learning is offline, not part of an episode)."""
+    from pathlib import Path
+
+    from mantra.grasp import bundled_demo, bundled_demos, learn
+
+    key = (demo, density)
+    if key not in _MODELS:
+        if Path(demo).suffix in (".yaml", ".yml", ".json") and Path(demo).is_file():
+            path = Path(demo)
+        elif demo in bundled_demos():
+            path = Path(bundled_demo(demo))
+        else:
+            raise ValidationError(
+                f"demonstration {demo!r} is neither a file nor a bundled demonstration; "
+                f"bundled: {', '.join(sorted(bundled_demos()))} (set demonstration=... for "
+                f"a hand without a default)")
+        _MODELS[key] = learn(str(path), density=density)
+    return _MODELS[key]

@@ -1,0 +1,122 @@
+"""The hand's geometry as active vision sees it (thesis sections 6.1.1-6.1.4).
+
+- :func:`grasp_contacts`: the planned contacts Omega of a grasp on the fused cloud
+  Gamma_t: cloud points near the contact links' surfaces at the last step of the
+  trajectory, weighted by ``exp(-d / scale)`` (the weight "falls off exponentially as the
+  distance from the planned finger position increases"), and the normals f_r of the
+  finger-link surfaces involved (eq. 6.4);
+- :func:`swept_points`: the points the hand's link surfaces pass through along the reach
+  and closing (Lambda_c of eq. 6.15), without the planned contact region and the table
+  (the thesis estimates "the probability of an unexpected collision", "disregarding the
+  collision with the final contact points").
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from mantra.geometry import se3
+from mantra.geometry.hand_surface import link_surface, world_link_poses
+from mantra.interfaces.view_utility import GraspContacts
+from mantra.motion.reach import reach_trajectory, trajectory_arrays
+
+
+def oriented_normals(points: np.ndarray, normals: np.ndarray, origins: np.ndarray
+                     ) -> np.ndarray:
+    """Normals ``(N, 3)`` flipped to face the camera ``origins`` ``(N, 3)`` that saw each
+    point: a surface seen by a camera faces it, so these are outward normals."""
+    n = np.asarray(normals, dtype=float).copy()
+    flip = np.einsum("ij,ij->i", np.asarray(origins) - np.asarray(points), n) < 0
+    n[flip] *= -1.0
+    return n
+
+
+def _world_surface(hand: Any, links: Any, wrist: np.ndarray, joints: np.ndarray,
+                   n_per_link: int) -> tuple[Any, np.ndarray, np.ndarray]:
+    """Link surface samples and their normals in the world, ``(B, M, 3)`` each, for
+    wrist poses ``(B, 7)`` and joints ``(B, n_joints)``."""
+    surf = link_surface(hand, links, n_per_link=n_per_link)
+    poses = world_link_poses(hand, wrist, joints)  # (B, L, 7)
+    pts = surf.world_points(poses)
+    B = len(poses)
+    R = se3.to_matrix(poses[:, surf.link_index].reshape(-1, 7))[:, :3, :3]
+    R = R.reshape(B, len(surf.points), 3, 3)
+    nrm = np.einsum("bmij,mj->bmi", R, surf.normals)
+    return surf, pts, nrm
+
+
+def grasp_contacts(hand: Any, grasp: Any, points: np.ndarray, normals: np.ndarray,
+                   distance: float = 0.01, max_contacts: int = 1500,
+                   n_per_link: int = 128) -> GraspContacts | None:
+    """Planned contacts Omega of ``grasp`` on the cloud ``points`` ``(N, 3)`` with outward
+    ``normals`` ``(N, 3)``.
+
+    Parameters
+    ----------
+    hand : BaseHand
+    grasp : Grasp
+        Its ``wrist_pose`` and ``joints`` are the last step of the trajectory.
+    distance : float, default 0.01
+        Cloud points within this distance (m) of a contact link's surface are contacts;
+        the weight is ``exp(-3 d / distance)``, normalised to sum 1.
+    max_contacts : int
+        Keep at most this many contacts (the heaviest).
+
+    Returns
+    -------
+    GraspContacts, or None when no cloud point is near the contact links (no Omega).
+    """
+    from scipy.spatial import cKDTree
+
+    P = np.asarray(points, dtype=float)
+    if len(P) == 0:
+        return None
+    links = list(hand.contact_links)
+    surf, pts, nrm = _world_surface(hand, links, np.asarray(grasp.wrist_pose)[None],
+                                    np.asarray(grasp.joints)[None], n_per_link)
+    pts, nrm = pts[0], nrm[0]
+    d, _ = cKDTree(pts).query(P)
+    near = np.nonzero(d < distance)[0]
+    if len(near) == 0:
+        return None
+    w = np.exp(-3.0 * d[near] / distance)
+    if len(near) > max_contacts:
+        keep = np.argsort(-w)[:max_contacts]
+        near, w = near[keep], w[keep]
+    # f_r: the mean outward normal of each link's samples that touch the cloud
+    dl, _ = cKDTree(P).query(pts)
+    F = []
+    for k in range(len(surf.links)):
+        m = (surf.owner == k) & (dl < distance)
+        if m.any():
+            f = nrm[m].mean(axis=0)
+            if np.linalg.norm(f) > 1e-9:
+                F.append(f / np.linalg.norm(f))
+    if not F:
+        return None
+    return GraspContacts(P[near], np.asarray(normals, dtype=float)[near], w / w.sum(),
+                         np.asarray(F))
+
+
+def swept_points(hand: Any, grasp: Any, contacts: GraspContacts | None = None, *,
+                 table_height: float = 0.0, margin: float = 0.01, n_approach: int = 20,
+                 n_close: int = 4, n_per_link: int = 192) -> np.ndarray:
+    """Points ``(K, 3)`` the hand's link surfaces sweep from the pre-grasp to the closed
+    grasp (the reach of :func:`mantra.motion.reach.reach_trajectory` along the grasp's
+    own approach, then the closing), without those within ``margin`` of the planned
+    contacts or below ``table_height + margin``."""
+    from scipy.spatial import cKDTree
+
+    T = np.asarray(grasp.trajectory, dtype=float)
+    d = float(np.linalg.norm(T[1, :3] - T[0, :3]))
+    traj = reach_trajectory(grasp.wrist_pose, grasp.pregrasp_joints, grasp.joints, d, 0.0,
+                            n_approach=n_approach, n_close=n_close, n_lift=1)
+    W, Q = trajectory_arrays(traj[:-1])  # the lift step (0 m here) adds nothing
+    _, pts, _ = _world_surface(hand, None, W, Q, n_per_link)
+    S = pts.reshape(-1, 3)
+    keep = S[:, 2] >= table_height + margin
+    if contacts is not None and len(contacts.points):
+        keep &= cKDTree(contacts.points).query(S)[0] > margin
+    return S[keep]
