@@ -1,0 +1,201 @@
+"""Active grasp loop (thesis Alg. 9-13) on scripted worlds, and one short sim episode."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mantra.errors import ValidationError
+from mantra.vision.nbv import Candidate, Planner, active_grasp
+
+
+class ScriptedWorld:
+    """A World whose grasps appear after ``grasp_after`` views and whose trajectories
+    have scripted collision probabilities (by order of discovery)."""
+
+    def __init__(self, n_views=34, grasp_after=None, probs=None, safety_value=0.0):
+        self.n_views = n_views
+        self.grasp_after = grasp_after
+        self.probs = list(probs or [])
+        self.safety_value = safety_value
+        self.captured: list[tuple[int, str]] = []
+        self.scored: list[str] = []
+        self.n_found = 0
+
+    def capture(self, view, phase):
+        assert view not in [v for v, _ in self.captured], "a view was taken twice"
+        self.captured.append((view, phase))
+
+    def find_grasp(self):
+        if self.grasp_after is None or len(self.captured) < self.grasp_after:
+            return None
+        self.n_found += 1
+        return Candidate(grasp=self.n_found, n_views=len(self.captured), contacts="omega")
+
+    def collision_probability(self, cand):
+        i = cand.grasp - 1
+        return self.probs[i] if i < len(self.probs) else 0.0
+
+    def score(self, utility, views, candidate, taken):
+        self.scored.append(utility)
+        u = -np.asarray(views, float)  # the lowest remaining index wins
+        if utility == "safety":
+            u = u * 0 + self.safety_value
+        return u
+
+
+def test_phase1_stops_at_two_views_when_a_grasp_exists():
+    w = ScriptedWorld(grasp_after=1)
+    plan = active_grasp(Planner(w, "nbv", max_safety_views=0))
+    assert plan.n_phase1 == 2 and plan.safe and plan.chosen is not None
+    assert plan.utilities[:2] == ["fixed", "contact"]  # Alg. 10: head(Xi), then eq. 6.6
+
+
+def test_phase1_goes_on_until_a_grasp_then_stops():
+    w = ScriptedWorld(grasp_after=4)
+    plan = active_grasp(Planner(w, "nbv", max_safety_views=0))
+    assert plan.n_phase1 == 4 and plan.chosen.n_views == 4
+
+
+def test_phase1_stops_at_seven_views_without_a_grasp():
+    w = ScriptedWorld(grasp_after=None)
+    plan = active_grasp(Planner(w, "nbv", max_cycles=1))
+    assert plan.n_phase1 == 7 and plan.chosen is None
+    assert "no grasp" in plan.reason
+
+
+def test_information_gain_is_the_fallback_without_a_grasp():
+    w = ScriptedWorld(grasp_after=3)
+    plan = active_grasp(Planner(w, "nbv", max_safety_views=0))
+    # view 1 fixed; views 2-3 without a grasp: information gain; then contacts
+    assert plan.utilities[:3] == ["fixed", "information_gain", "information_gain"]
+    assert "contact" not in w.scored[:2]
+
+
+def test_unsafe_trajectory_is_rejected_and_the_loop_cycles_back():
+    # first trajectory: p = 0.9 > alpha; the next one found after cycling back: 0.1
+    w = ScriptedWorld(grasp_after=1, probs=[0.9, 0.9, 0.1], safety_value=0.5)
+    plan = active_grasp(Planner(w, "nbv", alpha=0.5, beta=0.01, max_safety_views=2))
+    assert len(plan.cycles) == 2
+    assert not plan.cycles[0].accepted and plan.cycles[0].collision_probability == 0.9
+    assert plan.cycles[1].accepted and plan.safe
+    assert plan.chosen.grasp == 3 and plan.collision_probability == 0.1
+    assert [len(c.phase2_views) for c in plan.cycles] == [2, 2]
+    assert plan.phases == ["phase1", "phase1", "phase2", "phase2", "phase1", "phase2", "phase2"]
+
+
+def test_safety_phase_stops_when_gain_is_at_most_beta():
+    w = ScriptedWorld(grasp_after=1, safety_value=0.005)
+    plan = active_grasp(Planner(w, "nbv", beta=0.01, max_safety_views=5))
+    assert plan.n_phase2 == 0 and plan.safe
+
+
+def test_no_safe_trajectory_executes_the_least_risky_flagged_unsafe():
+    w = ScriptedWorld(grasp_after=1, probs=[0.95, 0.9, 0.97, 0.99])
+    plan = active_grasp(Planner(w, "nbv", alpha=0.5, max_cycles=2, max_safety_views=0))
+    assert not plan.safe and plan.chosen.collision_probability == 0.9
+    assert "least risky" in plan.reason
+
+
+def test_random_takes_the_given_views_per_phase():
+    w = ScriptedWorld(grasp_after=1, probs=[0.9, 0.9, 0.9, 0.1], safety_value=1.0)
+    counts = [(3, 2), (1, 4)]
+    plan = active_grasp(Planner(w, "random", views_per_phase=counts, rng=0))
+    assert plan.views_per_phase() == counts
+    assert set(plan.utilities) == {"random"} and w.scored == []
+    assert len(set(plan.views)) == len(plan.views) == 10
+
+
+def test_random_needs_view_counts():
+    with pytest.raises(ValidationError, match="views_per_phase"):
+        Planner(ScriptedWorld(), "random")
+    with pytest.raises(ValidationError, match="views_per_phase"):
+        Planner(ScriptedWorld(), "random", views_per_phase=[(0, 1)])
+
+
+def test_full_uses_every_view_once():
+    w = ScriptedWorld(grasp_after=1)
+    plan = active_grasp(Planner(w, "full"))
+    assert plan.n_phase1 == 34 and plan.n_phase2 == 0 and plan.chosen.n_views == 34
+    assert sorted(plan.views) == list(range(34))
+
+
+@pytest.mark.parametrize("kw, match", [({"alpha": 1.5}, "alpha"), ({"beta": -1}, "beta"),
+                                        ({"min_views": 8}, "min_views"),
+                                        ({"max_cycles": 0}, "max_cycles")])
+def test_bad_thresholds(kw, match):
+    with pytest.raises(ValidationError, match=match):
+        Planner(ScriptedWorld(), "nbv", **kw)
+
+
+def test_bad_strategy_and_empty_view_set():
+    with pytest.raises(ValidationError, match="strategy"):
+        Planner(ScriptedWorld(), "greedy")
+    with pytest.raises(ValidationError, match="view set is empty"):
+        Planner(ScriptedWorld(n_views=0), "nbv")
+
+
+# -- the simulated world -------------------------------------------------------------
+
+def test_swept_points_leave_out_contacts_and_table():
+    from mantra import registry
+    from mantra.grasp.synthesis import Grasp
+    from mantra.interfaces.view_utility import GraspContacts
+    from mantra.motion.reach import reach_waypoints
+    from mantra.vision.grasp_geometry import swept_points
+
+    hand = registry.create("hand", "wsg50", {})
+    wrist = np.array([0.0, 0.0, 0.15, 1.0, 0.0, 0.0, 0.0])  # approach straight down
+    q = hand.grasp_configuration()
+    g = Grasp(wrist, q, 0.0, {}, reach_waypoints(wrist), hand.pregrasp_configuration(),
+              "wsg50")
+    S = swept_points(hand, g, table_height=0.0, margin=0.01)
+    assert len(S) > 100 and S[:, 2].min() >= 0.01
+    assert S[:, 2].max() > 0.2  # the pre-grasp is 10 cm above the grasp
+    c = GraspContacts(S[:1], np.array([[0, 0, 1.0]]), np.ones(1), np.array([[0, 0, -1.0]]))
+    S2 = swept_points(hand, g, c, table_height=0.0, margin=0.01)
+    assert len(S2) < len(S) and np.linalg.norm(S2 - S[0], axis=1).min() > 0.01
+
+
+def test_trajectory_outside_the_map_is_a_clear_error():
+    from mantra.vision.episode import SimulatedWorld
+    from mantra.vision.occupancy import OccupancyMap
+
+    w = SimulatedWorld.__new__(SimulatedWorld)  # only the map is used
+    w.occupancy = OccupancyMap(0.01).insert_cloud([[0.3, 0, 0]], origin=[0, 0, 0])
+    w.timings, w._phase = {}, "phase2"
+    cand = Candidate(None, 1, None, np.array([[0.15, 0.0, 0.0], [2.0, 2.0, 2.0]]))
+    with pytest.raises(ValidationError, match="cannot judge the grasp trajectory.*leaves"):
+        w.collision_probability(cand)
+
+
+def test_episode_config_rejects_bad_values():
+    from mantra.vision.episode import ActiveVisionConfig
+
+    with pytest.raises(Exception, match="voxel_size"):
+        ActiveVisionConfig(voxel_size=0)
+    with pytest.raises(Exception, match="strategy"):
+        ActiveVisionConfig(strategy="greedy")
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_short_sim_episode_on_a_box_with_wsg50():
+    from mantra.vision.episode import run_episode
+
+    events = []
+    cfg = {"width": 320, "height": 240, "hold_s": 0.5, "max_cycles": 2,
+           "synthesis": {"n_candidates": 40, "n_iterations": 0}}
+    ep = run_episode("box_050_050_050", cfg, seed=0, on_event=events.append)
+    m = ep.metrics()
+    assert m["views_phase1"] >= 2 and m["views_total"] == len(events) == len(ep.plan.views)
+    assert [e["index"] for e in events] == ep.plan.views and ep.plan.views[0] == 0
+    assert ep.plan.chosen is not None and 0.0 <= m["collision_probability"] <= 1.0
+    assert ep.execution and isinstance(ep.success, bool)
+    assert ep.occupancy.n_scans == m["views_total"] and len(ep.cloud) > 500
+    assert m["time_phase1_s"] > 0 and "time_execution_s" in m
+    # the random baseline with the nbv episode's counts
+    rnd = run_episode("box_050_050_050", {**cfg, "strategy": "random",
+                                          "views_per_phase": m["views_per_phase"]},
+                      seed=0, execute=False)
+    assert rnd.plan.views_per_phase() == [tuple(x) for x in m["views_per_phase"]]
