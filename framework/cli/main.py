@@ -104,7 +104,7 @@ def bench_cmd(
 def _register_optional_commands() -> None:
     """Command groups of the capabilities (added by their modules)."""
     for mod in ("mantra.cli.demo", "mantra.cli.grasp", "mantra.cli.campaign", "mantra.cli.glove",
-                "mantra.cli.report", "mantra.cli.push", "mantra.cli.view"):
+                "mantra.cli.report", "mantra.cli.push", "mantra.cli.view", "mantra.cli.vision"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:

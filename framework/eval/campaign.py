@@ -45,6 +45,7 @@ from mantra.registry import registry
 #: trial functions shipped with mantra, by short name
 TRIALS: dict[str, str] = {
     "grasp": "mantra.eval.grasp_trial:grasp_trial",
+    "active_grasp": "mantra.eval.active_grasp_trial:active_grasp_trial",
 }
 
 

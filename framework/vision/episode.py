@@ -110,6 +110,11 @@ class Episode:
     executed: dict[str, Any] = field(default_factory=dict)
     rejected_views: list[tuple[int, str]] = field(default_factory=list)
     n_grasp_plans: int = 0
+    #: the object model of Gamma (with outward normals in ``normals``), grasp model, hand
+    object_model: Any = None
+    normals: Any = None
+    model: Any = None
+    hand: Any = None
 
     def metrics(self) -> dict[str, Any]:
         """Table 6.1's numbers of the episode (and the timings per phase)."""
@@ -227,7 +232,12 @@ class SimulatedWorld:
         if len(P) < 50:
             return None
         t0 = time.perf_counter()
-        om = self.object_model()
+        try:
+            om = self.object_model()
+        except ValidationError as exc:
+            if "too small for this cloud" not in str(exc):
+                raise
+            return None  # Gamma_t is still too sparse for surface features: no grasp yet
         experts = ["contact_query", "hand_configuration",
                    {"name": "collision", "params": {"table_height": self.cfg.table_height}}]
         grasps = synthesize(self.model, om, self.hand, experts, config=self.synthesis,
@@ -253,12 +263,27 @@ class SimulatedWorld:
         # p >= clamp_min (0.12) and eq. 6.15 over the hundreds of free voxels a hand sweeps
         # would be 1 for every trajectory, although the thesis reports values near 0
         risky = S[lab != 0]
-        try:
-            p = self.occupancy.collision_probability(risky)[0] if len(risky) else 0.0
-        except ValidationError as exc:
-            raise ValidationError(f"cannot judge the grasp trajectory: {exc}") from None
+        # the map is the workspace inside the view sphere: a trajectory leaving it is an
+        # error; inside it, space no ray has crossed yet is unknown (p = 0.5 per voxel)
+        r = max(self.cfg.radii)
+        lo, hi = self.center - r, self.center + r
+        out = np.any((S < lo) | (S > hi), axis=1)
+        if out.any():
+            raise ValidationError(
+                f"cannot judge the grasp trajectory: it leaves the workspace of the map "
+                f"({int(out.sum())} of {len(S)} swept points outside "
+                f"{np.round(np.stack([lo, hi]), 3).tolist()}, first "
+                f"{np.round(S[np.argmax(out)], 3).tolist()})")
+        B = self.occupancy.bounds()
+        seen = np.all((risky >= B[0]) & (risky <= B[1]), axis=1)
+        kappa = 0.0
+        if seen.any():
+            kappa += self.occupancy.collision_probability(risky[seen])[1]  # eq. 6.16
+        if (~seen).any():
+            n_unseen = len(np.unique(self.occupancy.voxel_key(risky[~seen]), axis=0))
+            kappa += n_unseen * np.log(0.5)
         self._tick("collision", t0)
-        return float(p)
+        return float(-np.expm1(kappa))  # eq. 6.15
 
     def score(self, utility: str, views: np.ndarray, candidate: Candidate | None,
               taken: list[int]) -> np.ndarray:
@@ -362,9 +387,13 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
             reason = plan.reason or "no grasp found"
         timings["time_total_s"] = time.perf_counter() - t_all
         P, _ = world.cloud()
+        try:
+            om = world.object_model() if len(P) >= 50 else None
+        except ValidationError:  # too sparse for features: no model to draw
+            om = None
         return Episode(object_id, cfg.strategy, plan, success, reason, timings, views.poses,
                        center, P, world.occupancy, execution, executed, rejected,
-                       world.n_grasp_plans)
+                       world.n_grasp_plans, om, world._normals, model, hand)
     finally:
         backend.close()
 

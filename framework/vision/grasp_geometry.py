@@ -120,3 +120,22 @@ def swept_points(hand: Any, grasp: Any, contacts: GraspContacts | None = None, *
     if contacts is not None and len(contacts.points):
         keep &= cKDTree(contacts.points).query(S)[0] > margin
     return S[keep]
+
+
+def contact_regions(hand: Any, grasp: Any, points: np.ndarray, distance: float = 0.01,
+                    n_per_link: int = 128) -> dict[str, np.ndarray]:
+    """Fig. 6.4's contact regions: for each contact link of ``grasp``, the indices of the
+    cloud ``points`` ``(N, 3)`` within ``distance`` of that link's surface (a point near
+    two links goes to the nearer)."""
+    from scipy.spatial import cKDTree
+
+    P = np.asarray(points, dtype=float)
+    links = list(hand.contact_links)
+    surf, pts, _ = _world_surface(hand, links, np.asarray(grasp.wrist_pose)[None],
+                                  np.asarray(grasp.joints)[None], n_per_link)
+    if len(P) == 0:
+        return {}
+    d, j = cKDTree(pts[0]).query(P)
+    owner = surf.owner[j]
+    return {ln: np.nonzero((d < distance) & (owner == k))[0]
+            for k, ln in enumerate(surf.links) if np.any((d < distance) & (owner == k))}

@@ -134,3 +134,32 @@ def plot_view_sphere(poses: Any, center: Any, *, chosen: Any = None, scores: Any
     ax.set_title(title or f"view set: {len(P)} views on {len(radii)} hemispheres")
     _save(fig, path)
     return fig
+
+
+def plot_contact_regions(points: Any, regions: dict[str, Any], *, ax: Any = None,
+                         path: Any = None, title: str | None = None,
+                         max_points: int = 6000) -> Any:
+    """The fused cloud ``(N, 3)`` in grey with the planned contact region of each finger
+    link (``regions``: link -> point indices) in its own colour (Fig. 6.4)."""
+    P = np.asarray(points, dtype=float).reshape(-1, 3)
+    if len(P) == 0:
+        raise ValidationError("plot_contact_regions needs a non-empty cloud")
+    import matplotlib.pyplot as plt
+
+    fig, ax = _figure(ax, projection="3d")
+    sel = np.linspace(0, len(P) - 1, min(len(P), max_points)).astype(int)
+    ax.scatter(*P[sel].T, s=1.5, c="0.75", linewidths=0)
+    colours = plt.get_cmap("tab10")(np.arange(max(1, len(regions))) % 10)
+    for (ln, idx), col in zip(regions.items(), colours, strict=False):
+        Q = P[np.asarray(idx, dtype=int)]
+        ax.scatter(*Q.T, s=6, color=col, label=f"{ln} ({len(Q)})", linewidths=0)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    c, r = (lo + hi) / 2, max(float((hi - lo).max()) / 2, 1e-3)
+    ax.set_xlim(c[0] - r, c[0] + r)
+    ax.set_ylim(c[1] - r, c[1] + r)
+    ax.set_zlim(c[2] - r, c[2] + r)
+    if regions:
+        ax.legend(fontsize=7, loc="upper left")
+    ax.set_title(title or "planned contact regions per finger link")
+    _save(fig, path)
+    return fig

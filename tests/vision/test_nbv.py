@@ -157,16 +157,31 @@ def test_swept_points_leave_out_contacts_and_table():
     assert len(S2) < len(S) and np.linalg.norm(S2 - S[0], axis=1).min() > 0.01
 
 
-def test_trajectory_outside_the_map_is_a_clear_error():
-    from mantra.vision.episode import SimulatedWorld
+def _map_world():
+    from mantra.vision.episode import ActiveVisionConfig, SimulatedWorld
     from mantra.vision.occupancy import OccupancyMap
 
-    w = SimulatedWorld.__new__(SimulatedWorld)  # only the map is used
+    w = SimulatedWorld.__new__(SimulatedWorld)  # only the map and the workspace are used
     w.occupancy = OccupancyMap(0.01).insert_cloud([[0.3, 0, 0]], origin=[0, 0, 0])
     w.timings, w._phase = {}, "phase2"
+    w.cfg, w.center = ActiveVisionConfig(radii=[0.45, 0.6]), np.zeros(3)
+    return w
+
+
+def test_trajectory_leaving_the_workspace_is_a_clear_error():
     cand = Candidate(None, 1, None, np.array([[0.15, 0.0, 0.0], [2.0, 2.0, 2.0]]))
     with pytest.raises(ValidationError, match="cannot judge the grasp trajectory.*leaves"):
-        w.collision_probability(cand)
+        _map_world().collision_probability(cand)
+
+
+def test_collision_probability_free_occupied_unknown():
+    w = _map_world()
+    free = Candidate(None, 1, None, np.array([[0.105, 0.0, 0.0], [0.155, 0.0, 0.0]]))
+    assert w.collision_probability(free) == 0.0  # known free voxels do not count
+    hit = Candidate(None, 1, None, np.array([[0.305, 0.0, 0.0]]))
+    assert w.collision_probability(hit) == pytest.approx(0.7)  # one hit, p = prob_hit
+    unseen = Candidate(None, 1, None, np.array([[0.105, 0.2, 0.0], [0.105, 0.3, 0.1]]))
+    assert w.collision_probability(unseen) == pytest.approx(0.75)  # two unknown voxels
 
 
 def test_episode_config_rejects_bad_values():

@@ -1,0 +1,164 @@
+"""The active-vision grasping trial of chapter 6 (Alg. 13, Table 6.1) and its pictures.
+
+Methods are view-selection strategies (``strategy: nbv | random | full``); the campaign's
+``settings`` are :class:`mantra.vision.episode.ActiveVisionConfig` fields (hand,
+thresholds, camera...). ``random`` takes as many views per phase as the ``nbv`` episode
+of the same object and seed (section 6.2.1): that episode's plan is run first (without
+executing its grasp) unless ``views_per_phase`` is given, and cached per process.
+
+Metrics (Table 6.1 plus timings): ``views_phase1``, ``views_phase2``, ``grasp_views``
+(views fused when the executed grasp was planned), ``collision_probability``, ``safe``,
+``cycles``, ``time_phase1_s``, ``time_phase2_s``, ``time_execution_s``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError as PydanticValidationError
+
+from mantra.component import format_pydantic_errors
+from mantra.errors import ValidationError
+from mantra.vision.episode import ActiveVisionConfig, Episode, run_episode
+
+_COUNTS: dict[str, list[tuple[int, int]]] = {}
+
+#: metrics shown in the campaign report's per-method table (Table 6.1's columns)
+TABLE_METRICS = ("views_phase1", "views_phase2", "grasp_views", "collision_probability",
+                 "time_phase1_s", "time_phase2_s", "time_execution_s")
+
+
+def episode_config(settings: dict[str, Any], **override: Any) -> ActiveVisionConfig:
+    """The episode config of a trial: ``settings`` with ``override`` on top."""
+    try:
+        return ActiveVisionConfig(**{**settings, **override})
+    except PydanticValidationError as exc:
+        raise ValidationError("invalid active_grasp settings: "
+                              + "; ".join(format_pydantic_errors(exc))) from None
+
+
+def nbv_view_counts(object_id: str, cfg: ActiveVisionConfig, seed: int,
+                    manifest: str | None = None) -> list[tuple[int, int]]:
+    """Views per phase and cycle of the ``nbv`` plan of this object and seed (cached)."""
+    nbv = cfg.model_copy(update={"strategy": "nbv", "views_per_phase": None})
+    key = json.dumps([object_id, seed, manifest, nbv.model_dump(mode="json")], sort_keys=True)
+    if key not in _COUNTS:
+        ep = run_episode(object_id, nbv, seed=seed, manifest=manifest, execute=False)
+        _COUNTS[key] = ep.plan.views_per_phase()
+    return _COUNTS[key]
+
+
+def run_active_episode(object_id: str, cfg: ActiveVisionConfig, *, seed: int = 0,
+                       manifest: str | None = None, on_event: Any = None) -> Episode:
+    """One episode; ``random`` without view counts first plans the ``nbv`` episode."""
+    if cfg.strategy == "random" and cfg.views_per_phase is None:
+        counts = nbv_view_counts(object_id, cfg, seed, manifest)
+        if not counts or all(a == 0 for a, _ in counts):
+            raise ValidationError(f"the nbv plan of {object_id!r} took no views to copy")
+        cfg = cfg.model_copy(update={"views_per_phase": counts})
+    return run_episode(object_id, cfg, seed=seed, manifest=manifest, on_event=on_event)
+
+
+def active_grasp_trial(task: Any) -> dict[str, Any]:
+    """Campaign trial function (``trial: active_grasp``): method params ``strategy`` (and
+    any episode setting), the campaign's settings: :class:`ActiveVisionConfig` fields."""
+    cfg = episode_config(task.settings, **task.method, **task.condition)
+    ep = run_active_episode(task.key.object, cfg, seed=task.seed,
+                            manifest=getattr(task, "manifest", None))
+    m = ep.metrics()
+    metrics: dict[str, Any] = {k: v for k, v in m.items()
+                               if k.startswith("time_") or k in TABLE_METRICS
+                               or k in ("views_total", "cycles", "views", "views_per_phase",
+                                        "safe")}
+    metrics.update({k: float(v) for k, v in m.items()
+                    if k in TABLE_METRICS and isinstance(v, (int, float))})
+    for k in ("lift_height_achieved", "slip", "max_penetration", "n_contacts_closed",
+              "n_contacts_end"):
+        if k in ep.execution:
+            metrics[k] = float(ep.execution[k])
+    if ep.plan.chosen is not None:
+        metrics["wrist_pose"] = [float(x) for x in ep.plan.chosen.grasp.wrist_pose]
+    metrics.update({k: v for k, v in ep.executed.items()})
+    metrics["reason"] = ep.reason
+    return {"success": ep.success, "metrics": metrics}
+
+
+# -- pictures and the viewer page -------------------------------------------------------
+
+def write_figures(ep: Episode, out: str | Path) -> dict[str, Path]:
+    """The view sphere with the chosen views in order (Fig. 6.3), an occupancy
+    cross-section through the object (Fig. 6.5), the planned contact regions per link
+    (Fig. 6.4) and the per-link contact likelihood with the executed grasp."""
+    from mantra.vision.grasp_geometry import contact_regions
+    from mantra.vision.plots import (
+        plot_contact_regions,
+        plot_occupancy_slice,
+        plot_view_sphere,
+    )
+
+    d = Path(out)
+    d.mkdir(parents=True, exist_ok=True)
+    paths: dict[str, Path] = {}
+    P = ep.cloud
+    paths["views"] = d / "view_sphere.png"
+    plot_view_sphere(ep.view_poses, ep.center, chosen=ep.plan.views,
+                     points=P if len(P) else None, path=paths["views"],
+                     title=f"{ep.strategy}: {len(ep.plan.views)} views "
+                           f"({ep.plan.n_phase1} grasp planning, {ep.plan.n_phase2} safety)")
+    z = float(np.median(P[:, 2])) if len(P) else float(ep.center[2])
+    c = ep.center[:2]
+    paths["occupancy"] = d / "occupancy_slice.png"
+    plot_occupancy_slice(ep.occupancy, z, c - 0.12, c + 0.12, path=paths["occupancy"],
+                         camera=ep.view_poses[ep.plan.views[-1], :3] if ep.plan.views else None)
+    if ep.plan.chosen is not None and len(P):
+        g = ep.plan.chosen.grasp
+        regions = contact_regions(ep.hand, g, P)
+        paths["contact_regions"] = d / "contact_regions.png"
+        plot_contact_regions(P, regions, path=paths["contact_regions"],
+                             title=f"planned contact regions per link ({ep.hand.name})")
+        if ep.object_model is not None and ep.model is not None:
+            from mantra.grasp import plot_grasps
+
+            paths["contact_likelihood"] = d / "contact_likelihood.png"
+            plot_grasps(paths["contact_likelihood"], ep.object_model, ep.model, [g], ep.hand,
+                        n_top=1)
+    return paths
+
+
+def write_page(ep: Episode, path: str | Path) -> Path:
+    """A viewer page (:mod:`mantra.viz`) with layers: the occupancy map (occupied and
+    unknown voxels around the object), the view sphere with the chosen views in order,
+    the fused cloud and the executed grasp."""
+    from mantra.viz import Scene, scenes
+
+    scene = Scene(port=0, title=f"active vision: {ep.object} ({ep.strategy})")
+    try:
+        occ_map = ep.occupancy
+        P = ep.cloud
+        lo = (P.min(axis=0) if len(P) else ep.center - 0.05) - 0.02
+        hi = (P.max(axis=0) if len(P) else ep.center + 0.05) + 0.02
+        lo[2] = max(lo[2], 0.0)
+        s = occ_map.voxel_size
+        axes = [np.arange(a + s / 2, b, s) for a, b in zip(lo, hi, strict=True)]
+        G = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+        lab = occ_map.labels(G)
+        scenes.add_occupancy(scene, G[lab == 1], G[lab == -1][::4], voxel_size=s)
+        scene.set_visible("occupancy", True)
+        scenes.add_views(scene, ep.view_poses[ep.plan.views], ep.view_poses)
+        if ep.object_model is not None:
+            scenes.add_object(scene, ep.object_model, "cloud", label="fused cloud Gamma")
+        if ep.executed:
+            ex = {**ep.execution, "success": ep.success, "reason": ep.reason}
+            note = (f"p(collision) {ep.plan.collision_probability:.3g}"
+                    if ep.plan.collision_probability is not None else "")
+            scenes.add_trial(scene, ep.hand, ex, wrist_pose=ep.executed["wrist_pose"],
+                             grasp_joints=ep.executed["grasp_joints"],
+                             pregrasp_pose=ep.executed["pregrasp_pose"],
+                             pregrasp_joints=ep.executed["pregrasp_joints"], note=note)
+        scene.fit_camera()
+        return scene.export_html(path)
+    finally:
+        scene.close()
