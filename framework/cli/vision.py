@@ -111,7 +111,7 @@ def register(app: typer.Typer) -> None:
                           f"[{', '.join(f'{x:.3f}' for x in g.wrist_pose[:3])}]")
             console.print(f"  collision probability: {ep.plan.collision_probability:.4g} "
                           f"({'safe' if ep.plan.safe else 'unsafe'}, alpha {alpha:g})")
-        for k in ("time_phase1_s", "time_phase2_s", "time_execution_s", "time_total_s"):
+        for k in ("wall_phase1_s", "wall_phase2_s", "wall_execution_s", "wall_total_s"):
             if k in m:
                 console.print(f"  {k[5:-2].replace('_', ' '):<10} {m[k]:7.2f} s")
         console.print(f"  pictures: {', '.join(str(p) for p in figs.values())}")

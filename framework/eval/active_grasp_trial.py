@@ -8,7 +8,8 @@ executing its grasp) unless ``views_per_phase`` is given, and cached per process
 
 Metrics (Table 6.1 plus timings): ``views_phase1``, ``views_phase2``, ``grasp_views``
 (views fused when the executed grasp was planned), ``collision_probability``, ``safe``,
-``cycles``, ``time_phase1_s``, ``time_phase2_s``, ``time_execution_s``.
+``cycles``, ``wall_phase1_s``, ``wall_phase2_s``, ``wall_execution_s`` (wall time per phase)
+and the stage times ``time_<phase>_<stage>_s`` of the runtime breakdown.
 """
 
 from __future__ import annotations
@@ -26,9 +27,12 @@ from mantra.vision.episode import ActiveVisionConfig, Episode, run_episode
 
 _COUNTS: dict[str, list[tuple[int, int]]] = {}
 
-#: metrics shown in the campaign report's per-method table (Table 6.1's columns)
+#: Table 6.1's columns and the wall time per phase
 TABLE_METRICS = ("views_phase1", "views_phase2", "grasp_views", "collision_probability",
-                 "time_phase1_s", "time_phase2_s", "time_execution_s")
+                 "wall_phase1_s", "wall_phase2_s", "wall_execution_s")
+#: what the campaign report's "Trial metrics" table shows (mean per method and condition)
+REPORT_METRICS = ("views_phase1", "views_phase2", "grasp_views", "collision_probability",
+                  "safe", "cycles", "wall_phase1_s", "wall_phase2_s", "wall_execution_s")
 
 
 def episode_config(settings: dict[str, Any], **override: Any) -> ActiveVisionConfig:
@@ -70,7 +74,7 @@ def active_grasp_trial(task: Any) -> dict[str, Any]:
                             manifest=getattr(task, "manifest", None))
     m = ep.metrics()
     metrics: dict[str, Any] = {k: v for k, v in m.items()
-                               if k.startswith("time_") or k in TABLE_METRICS
+                               if k.startswith(("time_", "wall_")) or k in TABLE_METRICS
                                or k in ("views_total", "cycles", "views", "views_per_phase",
                                         "safe")}
     metrics.update({k: float(v) for k, v in m.items()

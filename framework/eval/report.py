@@ -149,6 +149,21 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
                 v = [r.metrics[st] for r in records if r.method == m and st in r.metrics]
                 cells.append(f"{np.mean(v):.3f} s" if v else "-")
             md.append(f"| {m} | " + " | ".join(cells) + " |")
+    extra = _trial_metrics(spec.get("trial"), records)
+    if extra:
+        md += ["", "## Trial metrics (mean per trial)", ""]
+        md += ["| method | condition | trials | " + " | ".join(extra) + " |",
+               "|---|---|---|" + "---|" * len(extra)]
+        for m, c in itertools.product(methods, conditions):
+            rs = [r for r in records if r.method == m and r.condition == c]
+            if not rs:
+                continue
+            cells = []
+            for k in extra:
+                v = [float(r.metrics[k]) for r in rs if isinstance(r.metrics.get(k), (int, float))
+                     and np.isfinite(float(r.metrics[k]))]
+                cells.append(f"{np.mean(v):.3g}" if v else "-")
+            md.append(f"| {m} | {c} | {len(rs)} | " + " | ".join(cells) + " |")
     md += ["", "## Per object", ""]
     cols = list(itertools.product(methods, conditions))
     md += ["| object | " + " | ".join(f"{m}/{c}" for m, c in cols) + " |",
@@ -181,6 +196,23 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
     if f_runtime is not None:
         paths["runtime_breakdown"] = f_runtime
     return paths
+
+
+def _trial_metrics(trial: str | None, records: list[TrialRecord]) -> list[str]:
+    """Metrics a trial module lists in ``REPORT_METRICS`` (e.g. Table 6.1's columns of
+    :mod:`mantra.eval.active_grasp_trial`) that the records carry."""
+    if not trial:
+        return []
+    import importlib
+
+    from mantra.eval.campaign import TRIALS
+
+    mod = TRIALS.get(trial, trial).partition(":")[0]
+    try:
+        names = list(getattr(importlib.import_module(mod), "REPORT_METRICS", ()))
+    except ImportError:
+        return []
+    return [k for k in names if any(k in r.metrics for r in records)]
 
 
 def _trial_pages(store_path: Path, records: list[TrialRecord], out: Path) -> dict[str, Path]:

@@ -117,7 +117,9 @@ class Episode:
     hand: Any = None
 
     def metrics(self) -> dict[str, Any]:
-        """Table 6.1's numbers of the episode (and the timings per phase)."""
+        """Table 6.1's numbers of the episode and its timings: ``wall_<phase>_s`` per phase
+        (``phase1``, ``phase2``, ``execution``, ``total``) and the non-overlapping stages
+        ``time_<phase>_<stage>_s`` (sensing, mapping, synthesis, selection, collision)."""
         p = self.plan
         out: dict[str, Any] = {
             "views_phase1": p.n_phase1, "views_phase2": p.n_phase2,
@@ -356,7 +358,7 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
         plan = active_grasp(planner)
         timings = dict(world.timings)
         for ph in ("phase1", "phase2"):
-            timings[f"time_{ph}_s"] = sum(v for k, v in world.timings.items()
+            timings[f"wall_{ph}_s"] = sum(v for k, v in world.timings.items()
                                           if k.startswith(f"time_{ph}_"))
         success, reason = False, plan.reason
         execution: dict[str, Any] = {}
@@ -370,7 +372,8 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
             t0 = time.perf_counter()
             out = execute_trial(backend, spec, hand, traj, q_close,
                                 lift_height=cfg.lift_height, hold_s=cfg.hold_s)
-            timings["time_execution_s"] = time.perf_counter() - t0
+            timings["time_execution_s"] = timings["wall_execution_s"] = (
+                time.perf_counter() - t0)
             execution = out.to_dict()
             success = bool(out.success)
             reason = out.reason if not out.success else (
@@ -385,7 +388,7 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
                         "grasp_joints": [float(x) for x in q_close]}
         elif plan.chosen is None:
             reason = plan.reason or "no grasp found"
-        timings["time_total_s"] = time.perf_counter() - t_all
+        timings["wall_total_s"] = time.perf_counter() - t_all
         P, _ = world.cloud()
         try:
             om = world.object_model() if len(P) >= 50 else None

@@ -208,7 +208,7 @@ def test_short_sim_episode_on_a_box_with_wsg50():
     assert ep.plan.chosen is not None and 0.0 <= m["collision_probability"] <= 1.0
     assert ep.execution and isinstance(ep.success, bool)
     assert ep.occupancy.n_scans == m["views_total"] and len(ep.cloud) > 500
-    assert m["time_phase1_s"] > 0 and "time_execution_s" in m
+    assert m["wall_phase1_s"] > 0 and "time_execution_s" in m
     # the random baseline with the nbv episode's counts
     rnd = run_episode("box_050_050_050", {**cfg, "strategy": "random",
                                           "views_per_phase": m["views_per_phase"]},
