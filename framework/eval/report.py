@@ -159,9 +159,10 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
             if not rs:
                 continue
             cells = []
-            for k in extra:
-                v = [float(r.metrics[k]) for r in rs if isinstance(r.metrics.get(k), (int, float))
-                     and np.isfinite(float(r.metrics[k]))]
+            for metric in extra:
+                v = [float(r.metrics[metric]) for r in rs
+                     if isinstance(r.metrics.get(metric), (int, float))
+                     and np.isfinite(float(r.metrics[metric]))]
                 cells.append(f"{np.mean(v):.3g}" if v else "-")
             md.append(f"| {m} | {c} | {len(rs)} | " + " | ".join(cells) + " |")
     md += ["", "## Per object", ""]

@@ -208,24 +208,24 @@ class SimulatedWorld:
         thinned to the map's voxel size; ``(points (N, 3), origins (N, 3))``."""
         if self._cloud is None:
             P = np.concatenate(self._points) if self._points else np.zeros((0, 3))
-            O = np.concatenate(self._origins) if self._origins else np.zeros((0, 3))
+            orig = np.concatenate(self._origins) if self._origins else np.zeros((0, 3))
             if len(P) > 50:
                 k = remove_statistical_outliers(P, k=20, std_ratio=2.0)
-                P, O = P[k], O[k]
+                P, orig = P[k], orig[k]
             if len(P):
                 P2, _ = voxel_downsample(P, self.cfg.voxel_size)
                 from scipy.spatial import cKDTree
 
-                O = O[cKDTree(P).query(P2)[1]]
+                orig = orig[cKDTree(P).query(P2)[1]]
                 P = P2
-            self._cloud = np.concatenate([P, O], axis=1)
+            self._cloud = np.concatenate([P, orig], axis=1)
         return self._cloud[:, :3], self._cloud[:, 3:]
 
     def object_model(self) -> Any:
         if self._om is None:
-            P, O = self.cloud()
+            P, orig = self.cloud()
             om = as_object_model(P, radius=self.synthesis.feature_radius)
-            self._normals = oriented_normals(om.points, om.normals, O)
+            self._normals = oriented_normals(om.points, om.normals, orig)
             self._om = om
         return self._om
 

@@ -1,0 +1,50 @@
+"""The active_grasp campaign trial: registration, config, and the report's Table 6.1 columns."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from mantra.errors import ValidationError
+from mantra.eval.campaign import TrialKey, TrialTask, load_campaign, resolve_trial_fn
+from mantra.eval.report import build_report
+from mantra.eval.store import ResultStore
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+
+
+def test_trial_is_registered_and_the_table6_1_config_loads():
+    from mantra.eval.active_grasp_trial import active_grasp_trial
+
+    assert resolve_trial_fn("active_grasp") is active_grasp_trial
+    spec = load_campaign(CONFIGS / "campaign_active_vision_table6_1.yaml")
+    assert [m.name for m in spec.methods] == ["nbv", "random", "full"]
+    assert {c.params["hand"] for c in spec.conditions} == {"dlr_hit2", "wsg50"}
+    assert len(spec.objects) >= 14 and spec.trials >= 4
+
+
+def test_bad_settings_are_one_clear_error():
+    from mantra.eval.active_grasp_trial import active_grasp_trial
+
+    task = TrialTask(TrialKey("nbv", "c", "mug", 0), 0, {"strategy": "nbv"}, {},
+                     {"voxel_size": 0}, "x")
+    with pytest.raises(ValidationError, match="invalid active_grasp settings.*voxel_size"):
+        active_grasp_trial(task)
+
+
+def test_report_shows_the_trial_metrics(tmp_path):
+    store = tmp_path / "s.sqlite"
+    with ResultStore(store) as st:
+        st.set_meta("campaign", "t")
+        st.set_meta("spec", {"trial": "active_grasp", "methods": [{"name": "nbv"},
+                                                                  {"name": "random"}]})
+        for i, (m, ok, v1, p) in enumerate([("nbv", True, 2, 0.0), ("nbv", False, 4, 0.5),
+                                            ("random", False, 3, 1.0)]):
+            st.add(TrialKey(m, "wsg50", f"o{i}", 0), i, "ok", ok,
+                   {"views_phase1": v1, "views_phase2": 1, "grasp_views": v1,
+                    "collision_probability": p, "wall_phase1_s": 1.0}, None)
+    md = Path(build_report(store, tmp_path / "r")["markdown"]).read_text()
+    assert "## Trial metrics" in md
+    row = next(ln for ln in md.splitlines() if ln.startswith("| nbv | wsg50 | 2 |"))
+    assert "| 3 | 1 | 3 | 0.25 |" in row  # means of views_phase1, views_phase2, grasp_views, p
