@@ -27,7 +27,7 @@ executor: {name: local, params: {workers: 2}}
 settings:
   voxel_size: 0.0025
   alpha: 0.5
-  beta: 0.01
+  beta: 0.0
   width: 640
   height: 480
   noise: true

@@ -35,7 +35,7 @@ def register(app: typer.Typer) -> None:
         seed: int = typer.Option(0, help="drives sensor noise, synthesis and random views"),
         out: str = typer.Option("vision_run", "-o", "--out", help="folder for the pictures"),
         alpha: float = typer.Option(0.5, help="collision-probability threshold (Alg. 13)"),
-        beta: float = typer.Option(0.01, help="safety information-gain threshold (Alg. 11)"),
+        beta: float = typer.Option(0.0, help="safety information-gain threshold (Alg. 11)"),
         width: int = typer.Option(640, help="depth image width (px); height is 3/4 of it"),
         candidates: int = typer.Option(200, help="grasp candidates per synthesis"),
         iterations: int = typer.Option(100, help="simulated-annealing iterations"),

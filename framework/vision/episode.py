@@ -44,7 +44,11 @@ class ActiveVisionConfig(StrictModel):
     campaign trial).
 
     Thresholds: ``alpha`` on the collision probability (Alg. 13), ``beta`` on the safety
-    information gain in nats per voxel (Alg. 11); the thesis gives neither value.
+    information gain in nats per visible voxel (Alg. 11); the thesis gives neither value.
+    ``beta = 0``: explore while the predicted mean gain is positive. The mean of eq. 6.13
+    is small (an unknown voxel gives about 0.05 nats, a well-observed free voxel a
+    negative gain, as an imaginary hit would raise its entropy), so a positive ``beta``
+    such as 0.01 often stops the safety phase before its first view.
     """
 
     strategy: Literal["nbv", "random", "full"] = "nbv"
@@ -54,7 +58,7 @@ class ActiveVisionConfig(StrictModel):
     backend: str = "pybullet"
     voxel_size: float = Field(0.0025, gt=0, description="m (section 6.2.1)")
     alpha: float = Field(0.5, ge=0, le=1)
-    beta: float = Field(0.01, ge=0)
+    beta: float = Field(0.0, ge=0)
     min_views: int = Field(2, ge=1)
     max_views: int = Field(7, ge=1)
     max_safety_views: int = Field(5, ge=0)
@@ -285,7 +289,7 @@ class SimulatedWorld:
             n_unseen = len(np.unique(self.occupancy.voxel_key(risky[~seen]), axis=0))
             kappa += n_unseen * np.log(0.5)
         self._tick("collision", t0)
-        return float(-np.expm1(kappa))  # eq. 6.15
+        return float(max(0.0, -np.expm1(kappa)))  # eq. 6.15 (max: no -0.0)
 
     def score(self, utility: str, views: np.ndarray, candidate: Candidate | None,
               taken: list[int]) -> np.ndarray:

@@ -105,7 +105,8 @@ def plot_view_sphere(poses: Any, center: Any, *, chosen: Any = None, scores: Any
     ax.quiver(E[:, 0], E[:, 1], E[:, 2], axis[:, 0], axis[:, 1], axis[:, 2], length=L,
               color="0.5", lw=0.6, arrow_length_ratio=0.25)
     col = "tab:blue" if scores is None else np.asarray(scores, dtype=float)
-    sc = ax.scatter(E[:, 0], E[:, 1], E[:, 2], c=col, s=22, cmap="viridis", depthshade=False)
+    sc = ax.scatter(E[:, 0], E[:, 1], E[:, 2], c=col, s=22, depthshade=False,
+                    **({} if scores is None else {"cmap": "viridis"}))
     if scores is not None:
         fig.colorbar(sc, ax=ax, shrink=0.6, pad=0.12, label="utility")
     for i, e in enumerate(E):
