@@ -159,7 +159,7 @@ class Planner:
     """
 
     def __init__(self, world: World, strategy: str = "nbv", *, alpha: float = 0.5,
-                 beta: float = 0.01, min_views: int = 2, max_views: int = 7,
+                 beta: float = 0.0, min_views: int = 2, max_views: int = 7,
                  max_safety_views: int = 6, max_cycles: int = 3,
                  views_per_phase: Any = None, rng: Any = None) -> None:
         if strategy not in STRATEGIES:
