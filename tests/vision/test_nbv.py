@@ -195,7 +195,8 @@ def test_episode_config_rejects_bad_values():
 
 @pytest.mark.sim
 @pytest.mark.slow
-def test_short_sim_episode_on_a_box_with_wsg50():
+def test_short_sim_episode_on_a_box_with_wsg50(tmp_path):
+    from mantra.eval.active_grasp_trial import write_figures, write_page
     from mantra.vision.episode import run_episode
 
     events = []
@@ -209,8 +210,22 @@ def test_short_sim_episode_on_a_box_with_wsg50():
     assert ep.execution and isinstance(ep.success, bool)
     assert ep.occupancy.n_scans == m["views_total"] and len(ep.cloud) > 500
     assert m["wall_phase1_s"] > 0 and "time_execution_s" in m
+    figs = write_figures(ep, tmp_path)
+    assert {"views", "occupancy", "contact_regions"} <= set(figs)
+    assert all(p.stat().st_size > 10_000 for p in figs.values())
+    assert write_page(ep, tmp_path / "ep.html").stat().st_size > 100_000
     # the random baseline with the nbv episode's counts
     rnd = run_episode("box_050_050_050", {**cfg, "strategy": "random",
                                           "views_per_phase": m["views_per_phase"]},
                       seed=0, execute=False)
     assert rnd.plan.views_per_phase() == [tuple(x) for x in m["views_per_phase"]]
+
+
+def test_cli_bad_strategy_is_one_line_exit_2(capsys):
+    from mantra.cli.main import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["vision", "run", "--object", "mug", "--strategy", "greedy"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "unknown strategy 'greedy'" in err and "Traceback" not in err
