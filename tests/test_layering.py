@@ -4,7 +4,7 @@ Every module under ``framework/`` is parsed (never imported) and every import st
 it, at module level or inside a function, is mapped to the module it loads. The rules:
 
 (a) ``mantra.interfaces.*`` imports only ``mantra.geometry``, ``mantra.kinematics``,
-    ``mantra.errors``, ``mantra.component`` (and other interfaces);
+    ``mantra.errors``, ``mantra.component``, ``mantra.npz_file`` (and other interfaces);
 (b) ``mantra.geometry`` imports only geometry, errors, component; ``mantra.kinematics``
     only kinematics, geometry, errors, component;
 (c) no framework module imports ``mantra.plugins.*`` (the kernel reaches plugins through
@@ -29,7 +29,7 @@ FRAMEWORK = Path(__file__).resolve().parents[1] / "framework"
 
 #: where each rule allows a layer to import from (module prefixes, "mantra." omitted)
 ALLOWED = {
-    "interfaces": ("interfaces", "geometry", "kinematics", "errors", "component"),
+    "interfaces": ("interfaces", "geometry", "kinematics", "errors", "component", "npz_file"),
     "geometry": ("geometry", "errors", "component"),
     "kinematics": ("kinematics", "geometry", "errors", "component"),
 }

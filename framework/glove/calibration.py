@@ -15,7 +15,6 @@ file is read with ``allow_pickle=False`` and loading never executes code.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -23,6 +22,7 @@ import numpy as np
 
 from mantra.errors import ModelFileError, NotFittedError, ValidationError
 from mantra.glove.mapping import FINGERS, check_readings, check_voltage_range, normalise
+from mantra.npz_file import read_npz, write_npz
 
 SCHEMA_VERSION = 1
 
@@ -51,14 +51,10 @@ class _SavedEstimator:
             p = p.with_name(p.name + ".npz")
         meta = {"kind": self.file_kind, "schema_version": SCHEMA_VERSION,
                 "params": self._params(), "channels": list(getattr(self, "channels_", []))}
-        payload: dict[str, Any] = {
-            a: np.ascontiguousarray(getattr(self, a), dtype=np.float64)
-            for a in self.fitted_attrs if a != "channels_"}
-        payload["__meta__"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
+        payload = {a: np.asarray(getattr(self, a), dtype=np.float64)
+                   for a in self.fitted_attrs if a != "channels_"}
         p.parent.mkdir(parents=True, exist_ok=True)
-        with open(p, "wb") as fh:
-            np.savez(fh, **payload)
-        return p
+        return write_npz(p, payload, meta)
 
     @classmethod
     def load(cls, path: str | Path) -> Any:
@@ -70,18 +66,10 @@ class _SavedEstimator:
             Missing, corrupt, of another kind or of another schema version.
         """
         p = Path(path)
-        if not p.is_file():
-            raise ModelFileError(f"calibration file {str(p)!r} does not exist; write one with "
-                                 f"'mantra glove calibrate --out {p}'")
-        try:
-            with np.load(p, allow_pickle=False) as z:
-                arrays = {k: z[k] for k in z.files}
-            meta = json.loads(bytes(arrays.pop("__meta__").astype(np.uint8)).decode("utf-8"))
-        except Exception as exc:  # zip, JSON, key errors: all mean "not our file"
-            raise ModelFileError(f"calibration file {str(p)!r} is not a valid mantra glove "
-                                 f"calibration ({type(exc).__name__}: {exc})") from None
-        if not isinstance(meta, dict) or meta.get("schema_version") != SCHEMA_VERSION:
-            got = meta.get("schema_version") if isinstance(meta, dict) else None
+        arrays, meta = read_npz(p, "glove calibration",
+                                f"write one with 'mantra glove calibrate --out {p}'")
+        if meta.get("schema_version") != SCHEMA_VERSION:
+            got = meta.get("schema_version")
             raise ModelFileError(f"calibration file {str(p)!r} has schema version {got!r}; "
                                  f"this mantra reads version {SCHEMA_VERSION}")
         if meta.get("kind") != cls.file_kind:

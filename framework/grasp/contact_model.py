@@ -13,7 +13,6 @@ through the pre-grasp and grasp configurations, extrapolated past the grasp.
 
 from __future__ import annotations
 
-import json
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +27,7 @@ from mantra.geometry.features import ObjectModel
 from mantra.geometry.hand_surface import link_surface, world_link_poses
 from mantra.geometry.pointcloud import load_point_cloud
 from mantra.grasp.demonstration import load_demonstration, read_demonstration_hand
+from mantra.npz_file import read_npz, write_npz
 
 SCHEMA_VERSION = 1
 
@@ -259,27 +259,15 @@ class GraspModel:
                 "density": self.density, "density_params": self.density_params,
                 "joint_names": self.joint_names, "contact_models": links_meta,
                 "hand_configuration": hc.to_dict(), "meta": self.meta}
-        arrays["__meta__"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
-        with open(p, "wb") as fh:
-            np.savez(fh, **arrays)  # type: ignore[arg-type]
-        return p
+        return write_npz(p, arrays, meta)
 
     @classmethod
     def load(cls, path: str | Path) -> GraspModel:
         """Read a file written by :meth:`save` (never executes code from it)."""
 
         p = Path(path)
-        if not p.is_file():
-            raise ModelFileError(f"grasp model file {str(p)!r} does not exist")
-        try:
-            with np.load(p, allow_pickle=False) as z:
-                arrays = {k: z[k] for k in z.files}
-            meta = json.loads(bytes(arrays.pop("__meta__")).decode("utf-8"))
-        except Exception as exc:
-            raise ModelFileError(f"grasp model file {str(p)!r} is not a valid mantra grasp "
-                                 f"model ({type(exc).__name__}: {exc}); re-create it with "
-                                 "mantra.grasp.learn") from None
-        if not isinstance(meta, dict) or meta.get("kind") != "grasp_model":
+        arrays, meta = read_npz(p, "grasp model", "re-create it with mantra.grasp.learn")
+        if meta.get("kind") != "grasp_model":
             raise ModelFileError(f"{str(p)!r} is not a grasp model file")
         if meta.get("schema_version") != SCHEMA_VERSION:
             raise ModelFileError(f"grasp model file {str(p)!r} has schema version "

@@ -19,7 +19,6 @@ that measure by the Jacobian of the half-angle exp map, ``dS = (sin|w| / |w|)^2 
 
 from __future__ import annotations
 
-import json
 from abc import abstractmethod
 from pathlib import Path
 from typing import Any, ClassVar
@@ -28,6 +27,7 @@ import numpy as np
 
 from mantra.component import Component
 from mantra.errors import ModelFileError, NotFittedError, ValidationError
+from mantra.npz_file import read_npz, write_npz
 
 #: version of the on-disk layout written by :func:`save_npz`
 SCHEMA_VERSION = 1
@@ -217,12 +217,7 @@ def save_npz(path: Any, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> 
     if p.suffix != ".npz":
         p = p.with_suffix(p.suffix + ".npz") if p.suffix else p.with_suffix(".npz")
     full = dict(meta, schema_version=SCHEMA_VERSION)
-    payload: dict[str, Any] = {k: np.ascontiguousarray(v, dtype=np.float64)
-                               for k, v in arrays.items()}
-    payload["__meta__"] = np.frombuffer(json.dumps(full).encode("utf-8"), dtype=np.uint8)
-    with open(p, "wb") as fh:
-        np.savez(fh, **payload)
-    return p
+    return write_npz(p, {k: np.asarray(v, dtype=np.float64) for k, v in arrays.items()}, full)
 
 
 def load_npz(path: Any, density: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
@@ -230,21 +225,9 @@ def load_npz(path: Any, density: str) -> tuple[dict[str, np.ndarray], dict[str, 
     p = Path(path)
     if not p.exists() and p.with_suffix(".npz").exists():
         p = p.with_suffix(".npz")
-    if not p.is_file():
-        raise ModelFileError(f"model file {str(p)!r} does not exist")
-    try:
-        with np.load(p, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-        meta = json.loads(bytes(arrays.pop("__meta__").astype(np.uint8)).decode("utf-8"))
-    except ModelFileError:
-        raise
-    except Exception as exc:  # zipfile/ValueError/KeyError/JSON errors: all "corrupt"
-        raise ModelFileError(
-            f"model file {str(p)!r} is not a valid mantra density file ({type(exc).__name__}: "
-            f"{exc}); re-save the model with density.save(path)"
-        ) from None
-    if not isinstance(meta, dict) or meta.get("schema_version") != SCHEMA_VERSION:
-        got = meta.get("schema_version") if isinstance(meta, dict) else None
+    arrays, meta = read_npz(p, "density model", "re-save the model with density.save(path)")
+    if meta.get("schema_version") != SCHEMA_VERSION:
+        got = meta.get("schema_version")
         raise ModelFileError(
             f"model file {str(p)!r} has schema version {got!r}; this mantra reads version "
             f"{SCHEMA_VERSION}"

@@ -28,7 +28,6 @@ This module does not import torch (it is imported lazily where tensors are handl
 
 from __future__ import annotations
 
-import json
 import sys
 from abc import abstractmethod
 from dataclasses import dataclass
@@ -39,6 +38,7 @@ import numpy as np
 
 from mantra.component import Component
 from mantra.errors import ModelFileError, NotFittedError, PredictionError, ValidationError
+from mantra.npz_file import read_npz, write_npz
 
 #: version of the forward-model file container written by :meth:`BaseForwardModel.save`
 FORMAT_VERSION = 1
@@ -170,18 +170,14 @@ class TransitionDataset:
 
     def save(self, path: Any) -> Path:
         """Write the dataset to ``path`` (``.npz`` with JSON metadata; no pickle)."""
-        p = Path(path)
         meta = {"format": "mantra.transitions", "schema_version": DATASET_VERSION,
                 "angle_dims": list(self.angle_dims)}
-        with open(p, "wb") as fh:
-            np.savez(fh, X=self.X, U=self.U, X_next=self.X_next,
-                     __meta__=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8))
-        return p
+        return write_npz(path, {"X": self.X, "U": self.U, "X_next": self.X_next}, meta)
 
     @classmethod
     def load(cls, path: Any) -> TransitionDataset:
         """Read a dataset written by :meth:`save`; :class:`ModelFileError` if unusable."""
-        arrays, meta = _read_npz(path, "transition dataset")
+        arrays, meta = read_npz(path, "transition dataset")
         if meta.get("format") != "mantra.transitions":
             raise ModelFileError(
                 f"file {str(path)!r} is not a mantra transition dataset "
@@ -220,27 +216,11 @@ def as_dataset(data: Any) -> TransitionDataset:
     )
 
 
-def _read_npz(path: Any, what: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    p = Path(path)
-    if not p.is_file():
-        raise ModelFileError(f"{what} file {str(p)!r} does not exist")
-    try:
-        with np.load(p, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-        meta = json.loads(bytes(arrays.pop("__meta__").astype(np.uint8)).decode("utf-8"))
-    except Exception as exc:  # zip/JSON/KeyError: all mean "not one of our files"
-        raise ModelFileError(
-            f"{what} file {str(p)!r} is not a valid mantra file ({type(exc).__name__}: {exc})"
-        ) from None
-    if not isinstance(meta, dict):
-        raise ModelFileError(f"{what} file {str(p)!r} has malformed metadata")
-    return arrays, meta
-
 
 def read_model_type(path: Any) -> tuple[str, int]:
     """``(model_type, schema_version)`` of a forward-model file, to pick the class that
     loads it (``mantra.registry.get("forward_model", model_type).load(path)``)."""
-    _, meta = _read_npz(path, "forward model")
+    _, meta = read_npz(path, "forward model")
     if meta.get("format") != _FORMAT:
         raise ModelFileError(f"file {str(path)!r} is not a mantra forward model file")
     return str(meta.get("model_type")), int(meta.get("schema_version", -1))
@@ -481,14 +461,7 @@ class BaseForwardModel(Component):
             "dx": self.dx_, "du": self.du_, "angle_dims": list(self.angle_dims_),
             "state": state_meta,
         }
-        p = Path(path)
-        payload: dict[str, Any] = {k: np.ascontiguousarray(v) for k, v in arrays.items()}
-        if any(k == "__meta__" or v.dtype == object for k, v in payload.items()):
-            raise ValidationError("model state arrays must be numeric and not named __meta__")
-        payload["__meta__"] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
-        with open(p, "wb") as fh:
-            np.savez(fh, **payload)
-        return p
+        return write_npz(path, arrays, meta)
 
     @classmethod
     def load(cls, path: Any) -> BaseForwardModel:
@@ -500,7 +473,7 @@ class BaseForwardModel(Component):
             Missing or corrupt file, or a file of another model type or schema version
             (the message names both).
         """
-        arrays, meta = _read_npz(path, "forward model")
+        arrays, meta = read_npz(path, "forward model")
         if meta.get("format") != _FORMAT:
             raise ModelFileError(
                 f"file {str(path)!r} is not a mantra forward model file (format "

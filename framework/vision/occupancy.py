@@ -28,7 +28,6 @@ octomap-python).
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -36,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import BackendError, ModelFileError, NotFittedError, ValidationError
+from mantra.npz_file import read_npz, write_npz
 
 FORMAT = "mantra.occupancy_map"
 FORMAT_VERSION = 1
@@ -470,31 +470,18 @@ class OccupancyMap:
         p = Path(path)
         if p.suffix != ".npz":
             p = p.with_name(p.name + ".npz")
-        meta = np.frombuffer(json.dumps(self._meta()).encode("utf-8"), dtype=np.uint8)
-        with open(p, "wb") as fh:
-            np.savez_compressed(fh, block_keys=self._blk_keys[: self._n],
-                                logodds=self._logodds[: self._n], __meta__=meta)
-        return p
+        return write_npz(p, {"block_keys": self._blk_keys[: self._n],
+                             "logodds": self._logodds[: self._n]}, self._meta(), compressed=True)
 
     @classmethod
     def load(cls, path: Any) -> OccupancyMap:
         """Read a map written by :meth:`save`; :class:`ModelFileError` if unusable."""
         p = Path(path)
-        if not p.is_file():
-            raise ModelFileError(f"occupancy map file {str(p)!r} does not exist")
-        try:
-            with np.load(p, allow_pickle=False) as z:
-                arrays = {k: z[k] for k in z.files}
-            meta = json.loads(bytes(arrays.pop("__meta__").astype(np.uint8)).decode("utf-8"))
-            keys, L = arrays["block_keys"], arrays["logodds"]
-        except Exception as exc:  # zip, KeyError, JSON: all "not a map file"
-            raise ModelFileError(
-                f"{str(p)!r} is not a mantra occupancy map file ({type(exc).__name__}: {exc}); "
-                f"write maps with OccupancyMap.save(path)"
-            ) from None
-        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        arrays, meta = read_npz(p, "occupancy map", "write maps with OccupancyMap.save(path)")
+        if meta.get("format") != FORMAT or not {"block_keys", "logodds"} <= set(arrays):
             raise ModelFileError(f"{str(p)!r} is not a mantra occupancy map file "
-                                 f"(format {meta.get('format') if isinstance(meta, dict) else None!r})")
+                                 f"(format {meta.get('format')!r}, arrays {sorted(arrays)})")
+        keys, L = arrays["block_keys"], arrays["logodds"]
         if meta.get("format_version") != FORMAT_VERSION:
             raise ModelFileError(
                 f"occupancy map file {str(p)!r} has format version "

@@ -74,7 +74,7 @@ def test_load_rejects_bad_files(tmp_path):
         GraspModel.load(tmp_path / "none.npz")
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"not a zip")
-    with pytest.raises(ModelFileError, match="not a valid mantra grasp model"):
+    with pytest.raises(ModelFileError, match="not a mantra grasp model"):
         GraspModel.load(bad)
 
 
