@@ -410,28 +410,53 @@ class SimulationBackend(BaseBackend):
 
     # -- the pusher (thesis chapter 7): per-step primitives for closed-loop control ----
 
-    @abstractmethod
+    # Template methods: the checks live here, each engine supplies _load_pusher,
+    # _move_pusher, _pusher_pose and _remove_body, and keeps its pushers in _pushers.
+    _pushers: dict[int, Any]
+
     def place_pusher(self, pose: Any, radius: float = 0.01, height: float = 0.04) -> int:
         """Add a pusher: a kinematically driven cylinder (``radius`` and ``height`` in m)
         centred at ``pose`` ``(7,)``, its axis along the pose's z (identity quaternion:
         vertical); returns its body id. It collides with the objects (friction 0.3) and
         moves only when driven by :meth:`move_pusher`. Several pushers may coexist.
         Bad pose or sizes -> :class:`ValidationError`."""
+        return self._load_pusher(float(radius), float(height),
+                                 self._pusher_args(pose, radius, height))
 
-    @abstractmethod
     def move_pusher(self, pusher: int, pose: Any) -> None:
         """One control step: move the pusher's kinematic target to ``pose`` ``(7,)``
         and advance the simulation by one time step (the pusher pushes whatever is in
         its way). Unknown pusher -> :class:`BackendError`; NaN pose ->
         :class:`ValidationError` (nothing reaches the engine)."""
+        self._need_pusher(pusher, self._pushers)
+        self._move_pusher(pusher, finite_pose(pose, "pusher pose"))
+        self.step(1)
 
-    @abstractmethod
     def get_pusher_pose(self, pusher: int) -> Pose:
         """Actual pose ``(7,)`` of the pusher (it may lag its target by a step)."""
+        self._need_pusher(pusher, self._pushers)
+        return self._pusher_pose(pusher)
 
-    @abstractmethod
     def remove_pusher(self, pusher: int) -> None:
         """Take the pusher out of the scene (snapshots taken with it no longer apply)."""
+        self._need_pusher(pusher, self._pushers)
+        self._remove_body(pusher)
+
+    @abstractmethod
+    def _load_pusher(self, radius: float, height: float, pose: Pose) -> int:
+        """Create the pusher body at the checked ``pose``; register it in ``_pushers``."""
+
+    @abstractmethod
+    def _move_pusher(self, pusher: int, pose: Pose) -> None:
+        """Set the known pusher's kinematic target to the checked ``pose``."""
+
+    @abstractmethod
+    def _pusher_pose(self, pusher: int) -> Pose:
+        """Actual pose ``(7,)`` of the known pusher."""
+
+    @abstractmethod
+    def _remove_body(self, body: int) -> None:
+        """Take a body (a pusher among them) out of the scene."""
 
     @staticmethod
     def _pusher_args(pose: Any, radius: float, height: float) -> Pose:

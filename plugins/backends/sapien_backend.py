@@ -420,22 +420,8 @@ class SapienBackend(SimulationBackend):
     def _move_pusher(self, pusher: int, pose: np.ndarray) -> None:
         self._pushers[pusher] = np.asarray(pose, dtype=float).copy()
 
-    def place_pusher(self, pose: Any, radius: float = 0.01, height: float = 0.04) -> int:
-        return self._load_pusher(float(radius), float(height),
-                                 self._pusher_args(pose, radius, height))
-
-    def move_pusher(self, pusher: int, pose: Any) -> None:
-        self._need_pusher(pusher, self._pushers)
-        self._move_pusher(pusher, finite_pose(pose, "pusher pose"))
-        self.step(1)
-
-    def get_pusher_pose(self, pusher: int) -> np.ndarray:
-        self._need_pusher(pusher, self._pushers)
+    def _pusher_pose(self, pusher: int) -> np.ndarray:
         return _from_sapien(self._bodies[pusher].entities[0].get_pose())
-
-    def remove_pusher(self, pusher: int) -> None:
-        self._need_pusher(pusher, self._pushers)
-        self._remove_body(pusher)
 
     def _remove_body(self, body: int) -> None:
         rec = self._bodies.pop(body)
