@@ -359,11 +359,12 @@ def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = F
             store.delete_errors()
         done = store.done_keys()
         todo = [t for t in tasks if t.key.id not in done]
+        n_done_before = len(tasks) - len(todo)  # before --max-trials cuts the list
         if max_trials is not None:
             todo = todo[:max_trials]
         executor = registry.create("backend", spec.executor.name, spec.executor.params)
         n_fail = n_ok = n_succ = 0
-        bar = _Progress(len(tasks), len(tasks) - len(todo), progress)
+        bar = _Progress(len(tasks), n_done_before, progress)
         try:
             payloads = [(spec.trial, t) for t in todo]
             for _payload, res in executor.imap_unordered(execute_trial, payloads):
@@ -375,7 +376,7 @@ def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = F
         finally:
             executor.close()
             bar.close()
-        return CampaignSummary(len(tasks), len(tasks) - len(todo), n_ok, n_fail, n_succ,
+        return CampaignSummary(len(tasks), n_done_before, n_ok, n_fail, n_succ,
                                time.perf_counter() - t0, str(store_path))
     finally:
         store.close()

@@ -70,7 +70,7 @@ def test_resume_completes_without_repeats(tmp_path):
     spec = load_campaign(spec_dict())
     p = tmp_path / "r.sqlite"
     s1 = run_campaign(spec, p, progress=False, max_trials=5)
-    assert s1.ran == 5
+    assert s1.ran == 5 and s1.done_before == 0  # --max-trials does not count as done
     with pytest.raises(MantraError, match="resume"):
         run_campaign(spec, p, progress=False)
     s2 = run_campaign(spec, p, resume=True, progress=False)
