@@ -15,6 +15,7 @@ file is read with ``allow_pickle=False`` and loading never executes code.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -27,14 +28,15 @@ from mantra.npz_file import read_npz, write_npz
 SCHEMA_VERSION = 1
 
 
-class _SavedEstimator:
+class _SavedEstimator(ABC):
     """Shared ``save``/``load`` and fitted-state checks."""
 
     file_kind: ClassVar[str] = ""
     fitted_attrs: ClassVar[tuple[str, ...]] = ()
 
+    @abstractmethod
     def _params(self) -> dict[str, Any]:
-        raise NotImplementedError
+        """The constructor keywords, saved with the fitted state."""
 
     def _check_fitted(self) -> None:
         if not all(hasattr(self, a) for a in self.fitted_attrs):

@@ -200,6 +200,8 @@ def test_an_exported_ranking_plays_one_grasp_after_another(scene):
 
         scene.add_step(f"#{r}", only)
     rec = _recording(serialized_scene(scene.server, scene.timeline, 1.5))
+    # the page's playback length (3 steps x 1.5 s of timeline), data written into the
+    # recording, not a measured time
     assert rec["durationSeconds"] == pytest.approx(4.5)
     shown = {}
     for t, msg in rec["messages"]:
