@@ -117,22 +117,28 @@ def _settle(spec: ObjectSpec, seconds: float) -> tuple[list[float], float]:
     return [round(float(x), 6) for x in p], drift
 
 
-def generate_manifest(out: str | Path | None = None, drift_tol: float = 0.002) -> Path:
+def generate_manifest(out: str | Path | None = None, drift_tol: float = 0.002,
+                      random_range: tuple[int, int] = (0, N_RANDOM_CANDIDATES),
+                      builtin: bool = True) -> Path:
     """Write the primitive URDFs and ``manifest.yaml`` (see the module docstring).
 
-    Needs pybullet and trimesh. Returns the manifest path.
+    ``random_range`` is the half-open range of ``random_urdfs`` indices to consider;
+    ``builtin=False`` leaves out the primitives and the named pybullet_data objects (an
+    object set disjoint from the built-in one, e.g. ``random_range=(100, 140)``, to judge
+    changes on objects nobody tuned on). Needs pybullet and trimesh. Returns the manifest
+    path.
     """
     import trimesh
 
     odir = objects_dir()
     (odir / "primitives").mkdir(parents=True, exist_ok=True)
     candidates: list[tuple[str, str, str, str]] = []  # id, manifest path, shape, source
-    for name, shape, dims in PRIMITIVES:
+    for name, shape, dims in PRIMITIVES if builtin else []:
         (odir / "primitives" / f"{name}.urdf").write_text(_primitive_urdf(name, shape, dims))
         candidates.append((name, f"objects:primitives/{name}.urdf", shape, "primitive"))
-    for name, rel, shape in PYBULLET_OBJECTS:
+    for name, rel, shape in PYBULLET_OBJECTS if builtin else []:
         candidates.append((name, f"pybullet_data:{rel}", shape, "pybullet_data"))
-    for i in range(N_RANDOM_CANDIDATES):
+    for i in range(*random_range):
         rel = f"random_urdfs/{i:03d}/{i:03d}.urdf"
         candidates.append((f"random_{i:03d}", f"pybullet_data:{rel}", "random", "pybullet_data"))
     entries = []
@@ -181,8 +187,17 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", default=None, help="manifest to write (default: the built-in one)")
     ap.add_argument("--drift-tol", type=float, default=0.002,
                     help="objects drifting more than this (m) in 0.5 s are left out")
+    ap.add_argument("--random", nargs=2, type=int, default=[0, N_RANDOM_CANDIDATES],
+                    metavar=("START", "STOP"),
+                    help="random_urdfs indices [START, STOP) to consider (default 0 40)")
+    ap.add_argument("--random-only", action="store_true",
+                    help="leave out the primitives and named pybullet_data objects")
     args = ap.parse_args(argv)
-    print(generate_manifest(args.out, args.drift_tol))
+    if args.out is None and (args.random_only or args.random != [0, N_RANDOM_CANDIDATES]):
+        ap.error("--random/--random-only write another object set: give --out FILE "
+                 "(the built-in manifest is left as it is)")
+    print(generate_manifest(args.out, args.drift_tol, tuple(args.random),
+                            not args.random_only))
 
 
 if __name__ == "__main__":
