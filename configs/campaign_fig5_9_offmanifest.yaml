@@ -2,7 +2,8 @@
 # tuned on: pybullet_data random_urdfs 100-139 (configs/objects_random_100_139.yaml, made
 # by `python scripts/generate_object_manifest.py --random 100 140 --random-only --out
 # configs/objects_random_100_139.yaml`), disjoint from the built-in manifest that every
-# setting was chosen on. Same methods and settings as configs/campaign_thesis_fig5_9.yaml.
+# setting was chosen on. Same methods and settings as configs/campaign_thesis_fig5_9.yaml, plus the
+# K_Q = 30 GMM of configs/campaign_fig5_9_kq30.yaml.
 #   mantra campaign run configs/campaign_fig5_9_offmanifest.yaml --store runs/offmanifest.sqlite
 #   mantra campaign report runs/offmanifest.sqlite
 campaign: fig5_9_offmanifest
@@ -14,6 +15,8 @@ methods:
     params: {density: kde, close_to_contact: false}
   - name: gmm_kq15
     params: {density: gmm, query_density_params: {n_components: 15}, close_to_contact: false}
+  - name: gmm_kq30
+    params: {density: gmm, query_density_params: {n_components: 30}, close_to_contact: false}
 conditions:
   - name: noise_opt
     params: {noise: true, optimise: true}
