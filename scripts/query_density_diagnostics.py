@@ -24,8 +24,8 @@ log-likelihood our ``GMMDensity(pose=False)`` reaches against scikit-learn's
 Writes a CSV and, when a campaign store is given, a per-object table joined with the
 success rates of the store, and a figure::
 
-    python scripts/query_density_diagnostics.py --store results/fig5_9_rerun/fig5_9.sqlite \\
-        --out results/fig5_9_rerun/query_density_diagnostics
+    python scripts/query_density_diagnostics.py --store results/fig5_9/fig5_9.sqlite \\
+        --out results/fig5_9/query_density_diagnostics
 """
 
 from __future__ import annotations
