@@ -302,17 +302,45 @@ def _entropy(L):
 
 
 @njit(cache=True, inline="always")
+def hit_likelihoods(l_hit, l_miss):
+    """``(P(hit | occupied), P(hit | free))``: the sensor model whose Bayes update is the
+    map's inverse sensor model (eq. 6.9), i.e. ``ln(a / b) = l_hit`` and
+    ``ln((1 - a) / (1 - b)) = l_miss``; OctoMap's 0.85 / -0.4 give (0.467, 0.2)."""
+    eh, em = math.exp(l_hit), math.exp(l_miss)
+    b = (1.0 - em) / (eh - em)
+    return b * eh, b
+
+
+@njit(cache=True, inline="always")
 def information_gain_of(L, l_hit, l_miss, l_min, l_max):
-    """eq. 6.8-6.12: H(s) - E[H(s | o')] with p(occupied) = p(free) = 1/2; the imagined
-    update is clamped like a real one (OctoMap)."""
+    """eq. 6.8-6.12: ``H(s) - E[H(s | o')]``, the imagined update clamped like a real one
+    (OctoMap).
+
+    The expectation over the imaginary measurement o' uses its predictive probability
+    ``P(hit) = p_s a + (1 - p_s) b`` under the sensor model implied by the map's own
+    log-odds increments (:func:`hit_likelihoods`), not the uniform ``p(o') = 1/2`` of
+    eq. 6.11. With OctoMap's asymmetric increments (+0.85 / -0.41) the uniform assumption
+    moves the imagined log-odds by +0.22 on average, so a voxel already believed
+    occupied is predicted to become more certain for free: a voxel hit once scored
+    0.062 nats against 0.051 for an unknown one, and after one view the planner preferred
+    re-observing the seen surface to looking at the unseen side, against the intent of
+    section 6.1.3 ("sculpt the cube"). With the predictive probability the expected
+    posterior equals the prior, I is the mutual information of voxel and measurement
+    (>= 0 before clamping) and it peaks near p = 0.5: unknown 0.041, free once 0.040,
+    occupied once 0.035, occupied twice 0.016 nats. A clamped voxel still gets I < 0
+    (an imagined hit would raise its entropy, a miss cannot lower it)."""
+    a, b = hit_likelihoods(l_hit, l_miss)
+    p = 1.0 - 1.0 / (1.0 + math.exp(L))
+    p_hit = p * a + (1.0 - p) * b
     lo = min(max(L + l_hit, l_min), l_max)
     lf = min(max(L + l_miss, l_min), l_max)
-    return _entropy(L) - 0.5 * (_entropy(lo) + _entropy(lf))
+    return _entropy(L) - (p_hit * _entropy(lo) + (1.0 - p_hit) * _entropy(lf))
 
 
 @njit(cache=True)
 def information_gain_views(tab_keys, tab_vals, logodds, res, origins, dirs, box_lo, box_hi,
-                           max_range, interest, l_hit, l_miss, l_min, l_max, l_occ):
+                           max_range, interest, l_hit, l_miss, l_min, l_max, l_occ,
+                           free_gain=True):
     """Visible-voxel information gain of every view (eq. 6.13, frustum culling of 6.1.3).
 
     ``origins`` ``(V, 3)``, ``dirs`` ``(V, R, 3)`` unit ray directions in the world.
@@ -320,7 +348,9 @@ def information_gain_views(tab_keys, tab_vals, logodds, res, origins, dirs, box_
     everything is transparent; inside, free voxels are transparent and unknown or
     occupied ones (log-odds >= ``l_occ``) are counted and stop the ray. Each voxel counts
     once per view. ``interest`` (sorted packed voxel keys; empty = all) restricts which
-    visible voxels are counted (eq. 6.17) without changing what occludes.
+    visible voxels are counted (eq. 6.17) without changing what occludes. With
+    ``free_gain`` False a visible known-free voxel counts in D but adds no gain (the safety
+    utility: a cleared voxel carries no information about eq. 6.15).
 
     Returns ``(gain_sum (V,), n_visible (V,))``.
     """
@@ -400,7 +430,8 @@ def information_gain_views(tab_keys, tab_vals, logodds, res, origins, dirs, box_
                         pos = np.searchsorted(interest, vkey)
                         counted = pos < interest.shape[0] and interest[pos] == vkey
                     if counted:
-                        gain[v] += information_gain_of(L, l_hit, l_miss, l_min, l_max)
+                        if free_gain or (not known) or L >= l_occ:
+                            gain[v] += information_gain_of(L, l_hit, l_miss, l_min, l_max)
                         count[v] += 1
                 if (not known) or L >= l_occ:
                     break

@@ -133,6 +133,9 @@ class Episode:
                                       if p.collision_probability is not None else np.nan),
             "safe": bool(p.safe), "views": list(p.views),
             "views_per_phase": [list(x) for x in p.views_per_phase()],
+            "cycle_collision_probabilities": [
+                [None if x is None else float(x) for x in c]
+                for c in p.cycle_collision_probabilities()],
         }
         out.update(self.timings)
         return out
@@ -260,17 +263,16 @@ class SimulatedWorld:
         return Candidate(g, len(self._points), contacts, swept)
 
     def collision_probability(self, candidate: Candidate) -> float:
+        """eq. 6.15 over the voxels ``candidate.swept`` falls in
+        (:meth:`mantra.vision.occupancy.OccupancyMap.collision_estimate`: occupied voxels
+        count with their probability, unknown ones with 0.5, cleared ones with 0); the
+        estimate is kept in ``candidate.collision``."""
         t0 = time.perf_counter()
         S = candidate.swept if candidate.swept is not None else np.zeros((0, 3))
         if len(S) == 0:
             return 0.0
-        lab = self.occupancy.labels(S)
-        # free voxels count as p = 0: with the map's clamping a free voxel keeps
-        # p >= clamp_min (0.12) and eq. 6.15 over the hundreds of free voxels a hand sweeps
-        # would be 1 for every trajectory, although the thesis reports values near 0
-        risky = S[lab != 0]
         # the map is the workspace inside the view sphere: a trajectory leaving it is an
-        # error; inside it, space no ray has crossed yet is unknown (p = 0.5 per voxel)
+        # error; inside it, space no ray has crossed yet is unknown
         r = max(self.cfg.radii)
         lo, hi = self.center - r, self.center + r
         out = np.any((S < lo) | (S > hi), axis=1)
@@ -280,16 +282,10 @@ class SimulatedWorld:
                 f"({int(out.sum())} of {len(S)} swept points outside "
                 f"{np.round(np.stack([lo, hi]), 3).tolist()}, first "
                 f"{np.round(S[np.argmax(out)], 3).tolist()})")
-        B = self.occupancy.bounds()
-        seen = np.all((risky >= B[0]) & (risky <= B[1]), axis=1)
-        kappa = 0.0
-        if seen.any():
-            kappa += self.occupancy.collision_probability(risky[seen])[1]  # eq. 6.16
-        if (~seen).any():
-            n_unseen = len(np.unique(self.occupancy.voxel_key(risky[~seen]), axis=0))
-            kappa += n_unseen * np.log(0.5)
+        est = self.occupancy.collision_estimate(S, workspace=np.stack([lo, hi]))
+        candidate.collision = est
         self._tick("collision", t0)
-        return float(max(0.0, -np.expm1(kappa)))  # eq. 6.15 (max: no -0.0)
+        return est.probability
 
     def score(self, utility: str, views: np.ndarray, candidate: Candidate | None,
               taken: list[int]) -> np.ndarray:

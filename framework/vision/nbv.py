@@ -54,6 +54,8 @@ class Candidate:
     contacts: Any = None
     swept: np.ndarray | None = None
     collision_probability: float | None = None
+    #: the last collision estimate (an OccupancyMap.CollisionEstimate in the episode)
+    collision: Any = None
 
 
 class World(Protocol):
@@ -80,13 +82,16 @@ class World(Protocol):
 
 @dataclass
 class PhaseRecord:
-    """One cycle of Alg. 13: the views of each phase and the trajectory it judged."""
+    """One cycle of Alg. 13: the views of each phase and the trajectory it judged, with
+    its collision probability before (``prior_collision_probability``, when tau* was
+    chosen) and after the safety views (``collision_probability``)."""
 
     phase1_views: list[int] = field(default_factory=list)
     phase2_views: list[int] = field(default_factory=list)
     candidate: Candidate | None = None
     collision_probability: float | None = None
     accepted: bool = False
+    prior_collision_probability: float | None = None
 
 
 @dataclass
@@ -128,6 +133,10 @@ class Plan:
     @property
     def n_phase2(self) -> int:
         return sum(p == "phase2" for p in self.phases)
+
+    def cycle_collision_probabilities(self) -> list[tuple[float | None, float | None]]:
+        """``(before, after)`` the safety views, per cycle, of the trajectory judged."""
+        return [(c.prior_collision_probability, c.collision_probability) for c in self.cycles]
 
     def views_per_phase(self) -> list[tuple[int, int]]:
         """``(phase-1 views, phase-2 views)`` per cycle: what a ``random`` episode needs to
@@ -349,6 +358,7 @@ def active_grasp(p: Planner) -> Plan:
             continue  # no grasp yet: phase 1 again (if views and cycles are left)
         tau = _least_risky(p, trajectories)
         rec.candidate = tau
+        rec.prior_collision_probability = tau.collision_probability
         rec.phase2_views, prob = safety_exploration(p, tau, n2)
         rec.collision_probability = prob
         if prob <= p.alpha:

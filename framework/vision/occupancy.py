@@ -29,6 +29,7 @@ octomap-python).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -88,6 +89,28 @@ def as_points(points: Any, what: str = "points") -> np.ndarray:
             f"P[np.isfinite(P).all(axis=1)]"
         )
     return P
+
+
+@dataclass(frozen=True)
+class CollisionEstimate:
+    """Collision probability of a swept volume (eq. 6.15-6.16) and what it was made of.
+
+    Attributes
+    ----------
+    probability : float
+        ``p_collision = 1 - exp(kappa)`` (eq. 6.15).
+    kappa : float
+        ``sum ln(1 - p_s)`` over Lambda_c (eq. 6.16).
+    n_voxels, n_free, n_occupied, n_unknown : int
+        |Lambda_c| and its voxels by label.
+    """
+
+    probability: float
+    kappa: float
+    n_voxels: int
+    n_free: int
+    n_occupied: int
+    n_unknown: int
 
 
 class OccupancyMap:
@@ -361,8 +384,8 @@ class OccupancyMap:
     # -- view planning -------------------------------------------------------------
 
     def visible_information(self, origins: Any, directions: Any, region: Any,
-                            max_range: float = 3.0, interest: Any = None
-                            ) -> tuple[np.ndarray, np.ndarray]:
+                            max_range: float = 3.0, interest: Any = None,
+                            free_gain: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """Information gain of the voxels each view sees (eq. 6.7-6.13, section 6.1.3).
 
         Rays from each view travel through the box ``region``: free voxels are
@@ -383,6 +406,9 @@ class OccupancyMap:
         interest : array-like of shape (K, 3), optional
             Only the visible voxels containing these points are counted (Lambda_c of
             eq. 6.17); occlusion is unchanged.
+        free_gain : bool, default True
+            False: visible known-free voxels count in D but add no gain (the safety
+            utility, for which a cleared voxel carries no information about eq. 6.15).
 
         Returns
         -------
@@ -418,43 +444,86 @@ class OccupancyMap:
         return k.information_gain_views(
             self._tab_keys, self._tab_vals, self._logodds, self.voxel_size,
             np.ascontiguousarray(orig), np.ascontiguousarray(D), B[0].copy(), B[1].copy(),
-            float(max_range), keys, self.l_hit, self.l_miss, self.l_min, self.l_max, self.l_occ)
+            float(max_range), keys, self.l_hit, self.l_miss, self.l_min, self.l_max, self.l_occ,
+            bool(free_gain))
 
-    def collision_probability(self, points: Any) -> tuple[float, float]:
+    def collision_estimate(self, points: Any, workspace: Any = None,
+                           unknown: float = 0.5) -> CollisionEstimate:
         """Probability that the hand collides along a trajectory (eq. 6.15-6.16).
+
+        ``p = 1 - prod_{s in Lambda_c} (1 - p_s)`` (eq. 6.15), evaluated as
+        ``kappa = sum ln(1 - p_s)`` (eq. 6.16), over the voxels Lambda_c containing
+        ``points``, each voxel counted once. What p_s is, where the thesis is silent:
+
+        - an **occupied** voxel: its occupancy probability (eq. 6.10, 0.7 after one hit,
+          up to 0.971);
+        - an **unknown** voxel (never observed, also outside the observed extent): the
+          prior ``unknown`` (0.5, OctoMap's), independently per voxel as eq. 6.15 is
+          written. Unobserved space on the reach path is the risk safety exploration
+          exists to resolve ("the robot hand collides with an unknown part of the object",
+          section 6.1.4); counting it as free would make unexplored paths look safe;
+        - a **known free** voxel: 0, not its probability. The map clamps a free voxel at
+          ``p >= clamp_min`` (0.12) and a hand sweeps thousands of voxels, so eq. 6.15
+          over the clamped probabilities would be 1 for every trajectory however well it
+          was observed, while the thesis reports collision probabilities of 5e-5 to 7e-2
+          after safety exploration (Table 6.1). The clamp exists to keep the map
+          updatable, not as a belief that observed free space is 12 % occupied.
+
+        With these, p falls to 0 as views clear the path (unknown -> free) and is at
+        least 0.5 for a path through one observed obstacle voxel (0.7 after one hit). It is 1 - 2^-n for n
+        unknown voxels: ~1 until few unobserved voxels are left (the thesis calls its
+        own estimate "over-sensitive"). The caller decides which points the hand sweeps
+        and leaves out the planned contact region
+        (:func:`mantra.vision.grasp_geometry.swept_points`).
 
         Parameters
         ----------
         points : array-like of shape (K, 3)
-            Points the hand sweeps (e.g. its link surface samples at every step of the
-            reach); the voxels containing them are Lambda_c, each counted once.
-
-        Returns
-        -------
-        p_collision : float
-            ``1 - prod (1 - p_s)`` over Lambda_c; unknown voxels count with the prior 0.5.
-        kappa : float
-            ``sum ln(1 - p_s)`` (eq. 6.16), so ``p_collision = 1 - exp(kappa)``.
+            Points the hand sweeps (its link surface samples at every step of the reach).
+        workspace : array-like of shape (2, 3), optional
+            ``[min, max]`` box the trajectory must stay in; default the observed extent
+            of the map (:meth:`bounds`).
+        unknown : float, default 0.5
+            p_s of an unknown voxel.
 
         Raises
         ------
         ValidationError
-            If a point lies outside the observed extent of the map (the trajectory
-            leaves the map).
+            If a point lies outside ``workspace`` (the trajectory leaves the map).
         """
         P = as_points(points, "the trajectory points")
-        B = self.bounds()
+        if not 0.0 <= float(unknown) < 1.0:
+            raise ValidationError(f"unknown (p_s of an unobserved voxel) must be in [0, 1); "
+                                  f"got {unknown!r}")
+        B = self.bounds() if workspace is None else np.asarray(workspace, dtype=float)
+        if B.shape != (2, 3) or not np.isfinite(B).all() or np.any(B[1] <= B[0]):
+            raise ValidationError(f"workspace must be [min, max] corners (2, 3) with min < "
+                                  f"max; got {np.asarray(workspace).tolist()}")
         out = np.any((P < B[0]) | (P > B[1]), axis=1)
         if out.any():
             raise ValidationError(
                 f"the trajectory leaves the occupancy map: {int(out.sum())} of {len(P)} points "
-                f"(first {np.round(P[np.argmax(out)], 4).tolist()}) are outside the observed "
-                f"extent {np.round(B, 4).tolist()}; observe the reach path first or shorten it"
+                f"(first {np.round(P[np.argmax(out)], 4).tolist()}) are outside "
+                f"{'the observed extent' if workspace is None else 'the workspace'} "
+                f"{np.round(B, 4).tolist()}; observe the reach path first or shorten it"
             )
         ijk = np.unique(self.voxel_key(P), axis=0)
-        p = self.probability((ijk + 0.5) * self.voxel_size)
-        kappa = float(np.sum(np.log1p(-p)))
-        return float(-np.expm1(kappa)), kappa
+        L = self.log_odds((ijk + 0.5) * self.voxel_size)
+        unk = np.isnan(L)
+        occ = ~unk & (np.nan_to_num(L, nan=-np.inf) >= self.l_occ)
+        p = np.zeros(len(L))
+        p[unk] = float(unknown)
+        p[occ] = probability(L[occ])
+        kappa = float(np.sum(np.log1p(-p)))  # eq. 6.16
+        return CollisionEstimate(max(0.0, float(-np.expm1(kappa))), kappa, len(L),
+                                 int(len(L) - unk.sum() - occ.sum()), int(occ.sum()),
+                                 int(unk.sum()))
+
+    def collision_probability(self, points: Any, workspace: Any = None,
+                              unknown: float = 0.5) -> tuple[float, float]:
+        """``(p_collision, kappa)`` of :meth:`collision_estimate` (eq. 6.15, 6.16)."""
+        e = self.collision_estimate(points, workspace, unknown)
+        return e.probability, e.kappa
 
     # -- files ---------------------------------------------------------------------
 

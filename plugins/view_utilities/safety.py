@@ -6,7 +6,19 @@ link surface samples at every step). A view is scored by the information-gain ru
 eq. 6.13 restricted to the visible voxels of Lambda_c (eq. 6.17): rays through the box
 around the trajectory (grown by ``margin``, joined with ``context.region`` when given)
 see through free voxels and stop at unknown or occupied ones, and only the visible
-voxels of Lambda_c count. Occluders outside that box are ignored. The collision
+voxels of Lambda_c count. Occluders outside that box are ignored.
+
+A visible swept voxel the map has already cleared (known free) counts in D but adds no
+gain: eq. 6.15 counts it as 0 (see ``collision_estimate``), so observing it again tells
+nothing about the collision probability, which is what the views of eq. 6.17 are for
+("to get better estimations for Eq 6.15"). Before, such voxels added their own gain, which
+is negative once a voxel is clamped (an imagined hit would raise its entropy): the swept
+volume of a hand is mostly cleared free space, so the mean was negative even for views
+that saw thousands of unknown swept voxels, the safety phase stopped at ``beta = 0`` after
+one view or none, and the unknown voxels at the start of the reach kept the collision
+probability at 1. The mean is now positive while a view sees any swept voxel not yet
+cleared and 0 when all it sees are cleared; it grows with the fraction of such voxels
+among those the view sees. The collision
 probability itself (eq. 6.15-6.16) is
 :meth:`mantra.vision.occupancy.OccupancyMap.collision_probability`.
 """
@@ -59,7 +71,7 @@ class SafetyUtility(BaseViewUtility):
         far = intr.far if self.params.max_range is None else self.params.max_range
         gain, count = context.occupancy.visible_information(
             views[:, :3], view_rays(views, intr, self.params.stride), self.region(context),
-            max_range=far, interest=context.trajectory)
+            max_range=far, interest=context.trajectory, free_gain=False)
         return np.where(count > 0, gain / np.maximum(count, 1), 0.0)  # eq. 6.13 over Lambda_c
 
 
