@@ -71,10 +71,17 @@ def _octomap_scores(tree: Any, origins: np.ndarray, dirs: np.ndarray, box: np.nd
     klo = np.floor(lo / res).astype(int)
     khi = np.floor(hi / res).astype(int)
 
+    # P(hit | occupied), P(hit | free) of the map's sensor model (as in our kernel)
+    eh, em = math.exp(l_hit), math.exp(l_miss)
+    p_hit_free = (1.0 - em) / (eh - em)
+    p_hit_occ = p_hit_free * eh
+
     def gain_of(L: float) -> float:
         a = min(max(L + l_hit, l_min), l_max)
         b = min(max(L + l_miss, l_min), l_max)
-        return _entropy(L) - 0.5 * (_entropy(a) + _entropy(b))
+        p = 1.0 - 1.0 / (1.0 + math.exp(L))
+        p_hit = p * p_hit_occ + (1.0 - p) * p_hit_free
+        return _entropy(L) - (p_hit * _entropy(a) + (1.0 - p_hit) * _entropy(b))
 
     out = np.zeros(len(origins))
     end = np.zeros(3)

@@ -340,7 +340,7 @@ def information_gain_of(L, l_hit, l_miss, l_min, l_max):
 @njit(cache=True)
 def information_gain_views(tab_keys, tab_vals, logodds, res, origins, dirs, box_lo, box_hi,
                            max_range, interest, l_hit, l_miss, l_min, l_max, l_occ,
-                           free_gain=True):
+                           free_gain, opaque_lo, opaque_hi):
     """Visible-voxel information gain of every view (eq. 6.13, frustum culling of 6.1.3).
 
     ``origins`` ``(V, 3)``, ``dirs`` ``(V, R, 3)`` unit ray directions in the world.
@@ -348,9 +348,11 @@ def information_gain_views(tab_keys, tab_vals, logodds, res, origins, dirs, box_
     everything is transparent; inside, free voxels are transparent and unknown or
     occupied ones (log-odds >= ``l_occ``) are counted and stop the ray. Each voxel counts
     once per view. ``interest`` (sorted packed voxel keys; empty = all) restricts which
-    visible voxels are counted (eq. 6.17) without changing what occludes. With
-    ``free_gain`` False a visible known-free voxel counts in D but adds no gain (the safety
-    utility: a cleared voxel carries no information about eq. 6.15).
+    visible voxels are counted (eq. 6.17). With ``free_gain`` False a visible known-free
+    voxel counts in D but adds no gain (the safety utility: a cleared voxel carries no
+    information about eq. 6.15). Occupied voxels occlude anywhere in the box, unknown ones
+    inside ``[opaque_lo, opaque_hi]`` (pass the box itself for Lambda_object) or when they
+    are voxels of interest; elsewhere an unknown voxel is transparent and not counted.
 
     Returns ``(gain_sum (V,), n_visible (V,))``.
     """
@@ -358,9 +360,13 @@ def information_gain_views(tab_keys, tab_vals, logodds, res, origins, dirs, box_
     V, R = dirs.shape[0], dirs.shape[1]
     klo = np.empty(3, np.int64)
     ext = np.empty(3, np.int64)
+    olo = np.empty(3, np.int64)
+    ohi = np.empty(3, np.int64)
     for a in range(3):
         klo[a] = int(math.floor(box_lo[a] * inv))
         ext[a] = int(math.floor(box_hi[a] * inv)) - klo[a] + 1
+        olo[a] = int(math.floor(opaque_lo[a] * inv))
+        ohi[a] = int(math.floor(opaque_hi[a] * inv))
     stamp = np.zeros(ext[0] * ext[1] * ext[2], np.int32)
     gain = np.zeros(V, np.float64)
     count = np.zeros(V, np.int64)
@@ -421,19 +427,22 @@ def information_gain_views(tab_keys, tab_vals, logodds, res, origins, dirs, box_
                 known = L == L
                 if not known:
                     L = 0.0
+                is_int = True
+                if use_interest:
+                    vkey = pack_block(cur[0], cur[1], cur[2])
+                    pos = np.searchsorted(interest, vkey)
+                    is_int = pos < interest.shape[0] and interest[pos] == vkey
+                opaque = known and L >= l_occ
+                if not known:
+                    opaque = is_int or (olo[0] <= cur[0] <= ohi[0] and olo[1] <= cur[1] <= ohi[1]
+                                        and olo[2] <= cur[2] <= ohi[2])
                 idx = li0 + ext[0] * (li1 + ext[1] * li2)
-                if stamp[idx] != v + 1:
+                if is_int and (known or opaque) and stamp[idx] != v + 1:
                     stamp[idx] = v + 1
-                    counted = True
-                    if use_interest:
-                        vkey = pack_block(cur[0], cur[1], cur[2])
-                        pos = np.searchsorted(interest, vkey)
-                        counted = pos < interest.shape[0] and interest[pos] == vkey
-                    if counted:
-                        if free_gain or (not known) or L >= l_occ:
-                            gain[v] += information_gain_of(L, l_hit, l_miss, l_min, l_max)
-                        count[v] += 1
-                if (not known) or L >= l_occ:
+                    if free_gain or opaque:
+                        gain[v] += information_gain_of(L, l_hit, l_miss, l_min, l_max)
+                    count[v] += 1
+                if opaque:
                     break
                 if tmax[0] < tmax[1]:
                     dim = 0 if tmax[0] < tmax[2] else 2

@@ -385,7 +385,8 @@ class OccupancyMap:
 
     def visible_information(self, origins: Any, directions: Any, region: Any,
                             max_range: float = 3.0, interest: Any = None,
-                            free_gain: bool = True) -> tuple[np.ndarray, np.ndarray]:
+                            free_gain: bool = True, opaque: Any = None
+                            ) -> tuple[np.ndarray, np.ndarray]:
         """Information gain of the voxels each view sees (eq. 6.7-6.13, section 6.1.3).
 
         Rays from each view travel through the box ``region``: free voxels are
@@ -409,6 +410,10 @@ class OccupancyMap:
         free_gain : bool, default True
             False: visible known-free voxels count in D but add no gain (the safety
             utility, for which a cleared voxel carries no information about eq. 6.15).
+        opaque : array-like of shape (2, 3), optional
+            Box in which unknown voxels occlude (and are counted); outside it only the
+            unknown voxels of ``interest`` do, the others are transparent. Default: all
+            of ``region``; an empty sequence: nowhere. Occupied voxels always occlude.
 
         Returns
         -------
@@ -435,6 +440,15 @@ class OccupancyMap:
                                   f"the object's bounding box")
         if not max_range > 0:
             raise ValidationError(f"max_range must be > 0; got {max_range}")
+        if opaque is None:
+            O = B
+        elif np.size(opaque) == 0:
+            O = np.array([[1.0, 1.0, 1.0], [0.0, 0.0, 0.0]]) * 4 * self.voxel_size  # empty
+        else:
+            O = np.asarray(opaque, dtype=float)
+            if O.shape != (2, 3) or not np.isfinite(O).all():
+                raise ValidationError(f"opaque must be [min, max] corners (2, 3); got "
+                                      f"{np.asarray(opaque).tolist()}")
         k = _kernels()
         if interest is None:
             keys = np.zeros(0, np.int64)
@@ -445,7 +459,7 @@ class OccupancyMap:
             self._tab_keys, self._tab_vals, self._logodds, self.voxel_size,
             np.ascontiguousarray(orig), np.ascontiguousarray(D), B[0].copy(), B[1].copy(),
             float(max_range), keys, self.l_hit, self.l_miss, self.l_min, self.l_max, self.l_occ,
-            bool(free_gain))
+            bool(free_gain), O[0].copy(), O[1].copy())
 
     def collision_estimate(self, points: Any, workspace: Any = None,
                            unknown: float = 0.5) -> CollisionEstimate:

@@ -5,8 +5,14 @@ the points the hand sweeps along the reach trajectory (``context.trajectory``, e
 link surface samples at every step). A view is scored by the information-gain rule of
 eq. 6.13 restricted to the visible voxels of Lambda_c (eq. 6.17): rays through the box
 around the trajectory (grown by ``margin``, joined with ``context.region`` when given)
-see through free voxels and stop at unknown or occupied ones, and only the visible
-voxels of Lambda_c count. Occluders outside that box are ignored.
+stop at occupied voxels, at the unknown voxels of Lambda_c itself and at the unknown
+voxels of ``context.region`` (the object's box, as in eq. 6.13); they see through free
+voxels and through the other unknown voxels, and only the visible voxels of Lambda_c
+count. Occluders outside that box are ignored. (Letting every unknown voxel of the box
+around the trajectory occlude hid Lambda_c behind the never-observed shell around it: in
+a duck episode no view saw any of the 2,000 unknown voxels at the start of the reach. The
+thesis defines visibility within the set of voxels projected, Lambda_object in 6.1.3 and
+Lambda_c here.)
 
 A visible swept voxel the map has already cleared (known free) counts in D but adds no
 gain: eq. 6.15 counts it as 0 (see ``collision_estimate``), so observing it again tells
@@ -71,7 +77,8 @@ class SafetyUtility(BaseViewUtility):
         far = intr.far if self.params.max_range is None else self.params.max_range
         gain, count = context.occupancy.visible_information(
             views[:, :3], view_rays(views, intr, self.params.stride), self.region(context),
-            max_range=far, interest=context.trajectory, free_gain=False)
+            max_range=far, interest=context.trajectory, free_gain=False,
+            opaque=() if context.region is None else context.region)
         return np.where(count > 0, gain / np.maximum(count, 1), 0.0)  # eq. 6.13 over Lambda_c
 
 
