@@ -441,12 +441,12 @@ class OccupancyMap:
         if not max_range > 0:
             raise ValidationError(f"max_range must be > 0; got {max_range}")
         if opaque is None:
-            O = B
+            box_o = B
         elif np.size(opaque) == 0:
-            O = np.array([[1.0, 1.0, 1.0], [0.0, 0.0, 0.0]]) * 4 * self.voxel_size  # empty
+            box_o = np.array([[1.0, 1.0, 1.0], [0.0, 0.0, 0.0]]) * 4 * self.voxel_size  # empty
         else:
-            O = np.asarray(opaque, dtype=float)
-            if O.shape != (2, 3) or not np.isfinite(O).all():
+            box_o = np.asarray(opaque, dtype=float)
+            if box_o.shape != (2, 3) or not np.isfinite(box_o).all():
                 raise ValidationError(f"opaque must be [min, max] corners (2, 3); got "
                                       f"{np.asarray(opaque).tolist()}")
         k = _kernels()
@@ -459,7 +459,7 @@ class OccupancyMap:
             self._tab_keys, self._tab_vals, self._logodds, self.voxel_size,
             np.ascontiguousarray(orig), np.ascontiguousarray(D), B[0].copy(), B[1].copy(),
             float(max_range), keys, self.l_hit, self.l_miss, self.l_min, self.l_max, self.l_occ,
-            bool(free_gain), O[0].copy(), O[1].copy())
+            bool(free_gain), box_o[0].copy(), box_o[1].copy())
 
     def collision_estimate(self, points: Any, workspace: Any = None,
                            unknown: float = 0.5) -> CollisionEstimate:
