@@ -104,6 +104,14 @@ def register(app: typer.Typer) -> None:
                       f"{m['views_phase2']} safety (phase 2), {m['cycles']} cycle(s); "
                       f"order {ep.plan.views}")
         console.print(f"  selected by: {', '.join(ep.plan.utilities)}")
+        for i, c in enumerate(ep.plan.cycles, 1):
+            fmt = lambda x: "-" if x is None else f"{x:.4g}"  # noqa: E731
+            console.print(f"  cycle {i}: {len(c.phase1_views)} grasp-planning + "
+                          f"{len(c.phase2_views)} safety views, collision probability "
+                          f"{fmt(c.prior_collision_probability)} -> "
+                          f"{fmt(c.collision_probability)}"
+                          + (" (accepted)" if c.accepted else
+                             " (rejected)" if c.candidate is not None else " (no grasp)"))
         if ep.plan.chosen is not None:
             g = ep.plan.chosen.grasp
             console.print(f"  grasp: planned on {ep.plan.chosen.n_views} views, log L = "

@@ -371,6 +371,16 @@ def information_gain_views(tab_keys, tab_vals, logodds, res, origins, dirs, box_
     gain = np.zeros(V, np.float64)
     count = np.zeros(V, np.int64)
     use_interest = interest.shape[0] > 0
+    # voxels of interest as a mask over the box (one lookup per ray step)
+    in_mask = np.zeros(ext[0] * ext[1] * ext[2] if use_interest else 0, np.bool_)
+    if use_interest:
+        ijk = unpack_blocks(interest)
+        for n in range(ijk.shape[0]):
+            m0 = ijk[n, 0] - klo[0]
+            m1 = ijk[n, 1] - klo[1]
+            m2 = ijk[n, 2] - klo[2]
+            if 0 <= m0 < ext[0] and 0 <= m1 < ext[1] and 0 <= m2 < ext[2]:
+                in_mask[m0 + ext[0] * (m1 + ext[1] * m2)] = True
     step = np.empty(3, np.int64)
     tmax = np.empty(3, np.float64)
     tdelta = np.empty(3, np.float64)
@@ -427,16 +437,12 @@ def information_gain_views(tab_keys, tab_vals, logodds, res, origins, dirs, box_
                 known = L == L
                 if not known:
                     L = 0.0
-                is_int = True
-                if use_interest:
-                    vkey = pack_block(cur[0], cur[1], cur[2])
-                    pos = np.searchsorted(interest, vkey)
-                    is_int = pos < interest.shape[0] and interest[pos] == vkey
+                idx = li0 + ext[0] * (li1 + ext[1] * li2)
+                is_int = (not use_interest) or in_mask[idx]
                 opaque = known and L >= l_occ
                 if not known:
                     opaque = is_int or (olo[0] <= cur[0] <= ohi[0] and olo[1] <= cur[1] <= ohi[1]
                                         and olo[2] <= cur[2] <= ohi[2])
-                idx = li0 + ext[0] * (li1 + ext[1] * li2)
                 if is_int and (known or opaque) and stamp[idx] != v + 1:
                     stamp[idx] = v + 1
                     if free_gain or opaque:

@@ -30,7 +30,12 @@ from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
 from mantra.grasp.synthesis import SynthesisConfig
 from mantra.interfaces.view_utility import CameraIntrinsics, ViewContext
 from mantra.objects import get_object
-from mantra.vision.grasp_geometry import grasp_contacts, oriented_normals, swept_points
+from mantra.vision.grasp_geometry import (
+    grasp_contacts,
+    oriented_normals,
+    swept_points,
+    without_contact_region,
+)
 from mantra.vision.nbv import Candidate, Plan, Planner, active_grasp
 from mantra.vision.occupancy import OccupancyMap
 from mantra.vision.views import ViewSet
@@ -258,9 +263,32 @@ class SimulatedWorld:
         g = grasps[0]
         contacts = grasp_contacts(self.hand, g, om.points, self._normals,
                                   self.cfg.contact_distance)
-        swept = swept_points(self.hand, g, contacts, table_height=self.cfg.table_height,
+        reach = swept_points(self.hand, g, None, table_height=self.cfg.table_height,
                              margin=self.cfg.contact_distance)
-        return Candidate(g, len(self._points), contacts, swept)
+        swept = without_contact_region(reach, None if contacts is None else contacts.points,
+                                       self.cfg.contact_distance)
+        return Candidate(g, len(self._points), contacts, swept, reach=reach)
+
+    def _contact_region(self, candidate: Candidate) -> np.ndarray:
+        """The object points the contact links touch at the grasp pose: the planned
+        contacts Omega and, on the cloud as it is now, the points within
+        ``contact_distance`` of the contact links. Views taken after planning reveal more
+        of the surface the fingers close on; touching it at the grasp pose is the grasp,
+        not an unexpected collision (a WSG 50 pad closing on a mug wall seen only later
+        otherwise put p = 1 on a grasp that succeeded)."""
+        parts = [] if candidate.contacts is None else [np.asarray(candidate.contacts.points)]
+        g = candidate.grasp
+        P, _ = self.cloud()
+        if len(P) >= 50 and hasattr(g, "wrist_pose"):
+            try:
+                om = self.object_model()
+            except ValidationError:
+                om = None
+            now = None if om is None else grasp_contacts(
+                self.hand, g, om.points, self._normals, self.cfg.contact_distance)
+            if now is not None:
+                parts.append(np.asarray(now.points))
+        return np.concatenate(parts) if parts else np.zeros((0, 3))
 
     def collision_probability(self, candidate: Candidate) -> float:
         """eq. 6.15 over the voxels ``candidate.swept`` falls in
@@ -268,6 +296,9 @@ class SimulatedWorld:
         count with their probability, unknown ones with 0.5, cleared ones with 0); the
         estimate is kept in ``candidate.collision``."""
         t0 = time.perf_counter()
+        if candidate.reach is not None:  # Lambda_c without the contact region as now seen
+            candidate.swept = without_contact_region(
+                candidate.reach, self._contact_region(candidate), self.cfg.contact_distance)
         S = candidate.swept if candidate.swept is not None else np.zeros((0, 3))
         if len(S) == 0:
             return 0.0

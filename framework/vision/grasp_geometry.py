@@ -6,9 +6,9 @@
   distance from the planned finger position increases"), and the normals f_r of the
   finger-link surfaces involved (eq. 6.4);
 - :func:`swept_points`: the points the hand's link surfaces pass through along the reach
-  and closing (Lambda_c of eq. 6.15), without the planned contact region and the table
-  (the thesis estimates "the probability of an unexpected collision", "disregarding the
-  collision with the final contact points").
+  and closing (Lambda_c of eq. 6.15), without the planned contact region
+  (:func:`without_contact_region`) and the table (the thesis estimates "the probability of
+  an unexpected collision", "disregarding the collision with the final contact points").
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ def _world_surface(hand: Any, links: Any, wrist: np.ndarray, joints: np.ndarray,
 
 def grasp_contacts(hand: Any, grasp: Any, points: np.ndarray, normals: np.ndarray,
                    distance: float = 0.01, max_contacts: int = 1500,
-                   n_per_link: int = 128) -> GraspContacts | None:
+                   n_per_link: int = 512) -> GraspContacts | None:
     """Planned contacts Omega of ``grasp`` on the cloud ``points`` ``(N, 3)`` with outward
     ``normals`` ``(N, 3)``.
 
@@ -107,7 +107,6 @@ def swept_points(hand: Any, grasp: Any, contacts: GraspContacts | None = None, *
     grasp (the reach of :func:`mantra.motion.reach.reach_trajectory` along the grasp's
     own approach, then the closing), without those within ``margin`` of the planned
     contacts or below ``table_height + margin``."""
-    from scipy.spatial import cKDTree
 
     T = np.asarray(grasp.trajectory, dtype=float)
     d = float(np.linalg.norm(T[1, :3] - T[0, :3]))
@@ -116,10 +115,25 @@ def swept_points(hand: Any, grasp: Any, contacts: GraspContacts | None = None, *
     W, Q = trajectory_arrays(traj[:-1])  # the lift step (0 m here) adds nothing
     _, pts, _ = _world_surface(hand, None, W, Q, n_per_link)
     S = pts.reshape(-1, 3)
-    keep = S[:, 2] >= table_height + margin
-    if contacts is not None and len(contacts.points):
-        keep &= cKDTree(contacts.points).query(S)[0] > margin
-    return S[keep]
+    S = S[S[:, 2] >= table_height + margin]
+    return without_contact_region(S, None if contacts is None else contacts.points, margin)
+
+
+def without_contact_region(points: np.ndarray, contact_points: Any, margin: float = 0.01
+                           ) -> np.ndarray:
+    """``points`` ``(K, 3)`` farther than ``margin`` from every point of
+    ``contact_points`` ``(M, 3)`` (none: all of them).
+
+    The hand must touch the object at the end of the reach: the object surface its contact
+    links touch at the grasp pose is the planned contact, not a collision (section 6.1.4,
+    "disregarding the collision with the final contact points Omega")."""
+    from scipy.spatial import cKDTree
+
+    S = np.asarray(points, dtype=float).reshape(-1, 3)
+    C = None if contact_points is None else np.asarray(contact_points, dtype=float)
+    if C is None or len(C) == 0 or len(S) == 0:
+        return S
+    return S[cKDTree(C.reshape(-1, 3)).query(S)[0] > margin]
 
 
 def contact_regions(hand: Any, grasp: Any, points: np.ndarray, distance: float = 0.01,

@@ -46,7 +46,11 @@ class Candidate:
     contacts : Any
         Planned contacts (:class:`mantra.interfaces.view_utility.GraspContacts`).
     swept : array of shape (K, 3), optional
-        Points the hand sweeps along the reach (Lambda_c, section 6.1.4).
+        Points the hand sweeps along the reach (Lambda_c, section 6.1.4), without the
+        contact region.
+    reach : array of shape (K', 3), optional
+        All points the hand sweeps (above the table), from which ``swept`` is cut again
+        when the contact region is re-estimated on a grown cloud.
     """
 
     grasp: Any
@@ -56,6 +60,7 @@ class Candidate:
     collision_probability: float | None = None
     #: the last collision estimate (an OccupancyMap.CollisionEstimate in the episode)
     collision: Any = None
+    reach: np.ndarray | None = None
 
 
 class World(Protocol):
