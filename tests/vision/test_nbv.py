@@ -229,3 +229,43 @@ def test_cli_bad_strategy_is_one_line_exit_2(capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "unknown strategy 'greedy'" in err and "Traceback" not in err
+
+
+def test_object_touched_by_the_contact_links_at_the_grasp_pose_is_not_a_collision():
+    """Surface seen after the grasp was planned, where the contact links close at the
+    grasp pose, is the contact region (left out of Lambda_c); the same voxels elsewhere
+    on the reach would count."""
+    from types import SimpleNamespace
+
+    from mantra import registry
+    from mantra.geometry.hand_surface import link_surface, world_link_poses
+    from mantra.grasp.synthesis import Grasp
+    from mantra.motion.reach import reach_waypoints
+    from mantra.vision.grasp_geometry import swept_points
+
+    hand = registry.create("hand", "wsg50", {})
+    wrist = np.array([0.0, 0.0, 0.15, 1.0, 0.0, 0.0, 0.0])  # approach straight down
+    q = hand.grasp_configuration()
+    g = Grasp(wrist, q, 0.0, {}, reach_waypoints(wrist), hand.pregrasp_configuration(),
+              "wsg50")
+    surf = link_surface(hand, list(hand.contact_links), n_per_link=256)
+    pads = surf.world_points(world_link_poses(hand, wrist[None], q[None]))[0]
+    w = _map_world()
+    w.hand = hand
+    from mantra.vision.occupancy import OccupancyMap
+
+    w.occupancy = OccupancyMap(0.0025).insert_cloud(pads, origin=[0.0, 0.0, 0.6])  # the object
+    # where the pads close
+    w.cloud = lambda: (pads, np.tile([0.0, 0.0, 0.6], (len(pads), 1)))
+    w.object_model = lambda: SimpleNamespace(points=pads)
+    w._normals = np.tile([0.0, 0.0, 1.0], (len(pads), 1))
+    reach = swept_points(hand, g, None, table_height=0.0, margin=0.01)
+    assert w.occupancy.collision_estimate(reach, workspace=[[-1] * 3, [1] * 3]).n_occupied > 0
+    cand = Candidate(g, 1, None, reach.copy(), reach=reach)
+    w.collision_probability(cand)  # the contact region is cut from the reach
+    assert cand.collision.n_occupied == 0 and len(cand.swept) < len(reach)
+    # without the re-estimate (no cloud yet) the pads' voxels are collisions
+    w.cloud = lambda: (np.zeros((0, 3)), np.zeros((0, 3)))
+    cand = Candidate(g, 1, None, reach.copy(), reach=reach)
+    w.collision_probability(cand)
+    assert cand.collision.n_occupied > 0
