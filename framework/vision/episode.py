@@ -50,10 +50,10 @@ class ActiveVisionConfig(StrictModel):
 
     Thresholds: ``alpha`` on the collision probability (Alg. 13), ``beta`` on the safety
     information gain in nats per visible voxel (Alg. 11); the thesis gives neither value.
-    ``beta = 0``: explore while the predicted mean gain is positive. The mean of eq. 6.13
-    is small (an unknown voxel gives about 0.05 nats, a well-observed free voxel a
-    negative gain, as an imaginary hit would raise its entropy), so a positive ``beta``
-    such as 0.01 often stops the safety phase before its first view.
+    ``beta = 0``: explore while some view sees a swept voxel not yet cleared (the safety
+    gain is the mean over the visible swept voxels, cleared ones adding 0 and an unknown
+    one 0.041 nats), so a positive ``beta`` stops safety exploration while a view still
+    sees unknown swept voxels if they are fewer than ``beta / 0.041`` of what it sees.
     """
 
     strategy: Literal["nbv", "random", "full"] = "nbv"

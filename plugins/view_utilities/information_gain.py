@@ -6,10 +6,17 @@ interest Lambda_object (the bounding box of the object cloud, or the context's
 ``region``), free voxels are transparent while unknown and occupied voxels are seen and
 occlude what lies behind them (the modified frustum culling of Fig. 6.5). Each visible
 voxel s_d contributes the expected entropy reduction of an imaginary measurement
-(eq. 6.12) ``I = H(s_d) - sum_o' p(o') H(s_d | o')``, with ``p(occupied) = p(free) = 1/2``
-(eq. 6.11) and the map's own inverse sensor model and clamping (eq. 6.8-6.10); the
-utility is the mean over the D visible voxels (eq. 6.13). The ``safety`` utility
-applies the same rule to the voxels the hand sweeps (eq. 6.17).
+(eq. 6.12) ``I = H(s_d) - sum_o' p(o') H(s_d | o')`` with the map's own inverse sensor
+model and clamping (eq. 6.8-6.10); the utility is the mean over the D visible voxels
+(eq. 6.13). The ``safety`` utility applies the same rule to the voxels the hand sweeps
+(eq. 6.17).
+
+p(o') is the measurement's predictive probability under the sensor model that the map's
+log-odds increments imply (``P(hit | occupied) = 0.467``, ``P(hit | free) = 0.2``), not
+the uniform 1/2 of eq. 6.11: with OctoMap's asymmetric increments the uniform
+assumption made a voxel seen once as occupied worth more than an unknown one, and after
+one view the best view re-observed the seen surface. See
+:func:`mantra.vision._occupancy_kernels.information_gain_of`.
 
 All candidate views are scored in one numba call.
 """
