@@ -269,3 +269,22 @@ def test_object_touched_by_the_contact_links_at_the_grasp_pose_is_not_a_collisio
     cand = Candidate(g, 1, None, reach.copy(), reach=reach)
     w.collision_probability(cand)
     assert cand.collision.n_occupied > 0
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+@pytest.mark.parametrize("obj", ["mug", "duck"])
+def test_sim_safety_views_clear_the_reach_of_the_dlr_hit2(obj):
+    """The defect this guards against: the collision probability stayed 1 in every cycle
+    (mug: 1.0 and 1.0 over two cycles) because safety exploration stopped early and the
+    contact region seen after planning counted as a collision."""
+    from mantra.vision.episode import run_episode
+
+    cfg = {"hand": "dlr_hit2", "width": 320, "height": 240, "max_cycles": 2,
+           "synthesis": {"n_candidates": 60, "n_iterations": 10}}
+    plan = run_episode(obj, cfg, seed=0, execute=False).plan
+    first = plan.cycles[0]
+    assert first.prior_collision_probability > 0.99  # phase 1 left the reach unobserved
+    assert len(first.phase2_views) >= 1
+    assert first.accepted and first.collision_probability <= 0.5
+    assert plan.safe and plan.chosen is first.candidate
