@@ -106,7 +106,12 @@ def swept_points(hand: Any, grasp: Any, contacts: GraspContacts | None = None, *
     """Points ``(K, 3)`` the hand's link surfaces sweep from the pre-grasp to the closed
     grasp (the reach of :func:`mantra.motion.reach.reach_trajectory` along the grasp's
     own approach, then the closing), without those within ``margin`` of the planned
-    contacts or below ``table_height + margin``."""
+    contacts or below ``table_height + margin``.
+
+    The closing counts as well as the approach: a finger closing into a part of the object
+    the cloud has not shown yet is the "unexpected collision" of section 6.1.4; only the
+    contact region, where the hand is meant to touch the object at the grasp pose, is
+    left out (:func:`without_contact_region`)."""
 
     T = np.asarray(grasp.trajectory, dtype=float)
     d = float(np.linalg.norm(T[1, :3] - T[0, :3]))

@@ -483,6 +483,10 @@ class OccupancyMap:
           after safety exploration (Table 6.1). The clamp exists to keep the map
           updatable, not as a belief that observed free space is 12 % occupied.
 
+        The product (independent voxels) is what eq. 6.15-6.16 write; the maximum over
+        voxels (perfectly correlated ones) would read 0.5 for a path with one unknown
+        voxel or a thousand, and could not fall as views clear part of it.
+
         With these, p falls to 0 as views clear the path (unknown -> free) and is at
         least 0.5 for a path through one observed obstacle voxel (0.7 after one hit). It is 1 - 2^-n for n
         unknown voxels: ~1 until few unobserved voxels are left (the thesis calls its
