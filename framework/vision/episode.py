@@ -30,7 +30,12 @@ from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
 from mantra.grasp.synthesis import SynthesisConfig
 from mantra.interfaces.view_utility import CameraIntrinsics, ViewContext
 from mantra.objects import get_object
-from mantra.vision.grasp_geometry import grasp_contacts, oriented_normals, swept_points
+from mantra.vision.grasp_geometry import (
+    grasp_contacts,
+    oriented_normals,
+    swept_points,
+    without_contact_region,
+)
 from mantra.vision.nbv import Candidate, Plan, Planner, active_grasp
 from mantra.vision.occupancy import OccupancyMap
 from mantra.vision.views import ViewSet
@@ -45,10 +50,10 @@ class ActiveVisionConfig(StrictModel):
 
     Thresholds: ``alpha`` on the collision probability (Alg. 13), ``beta`` on the safety
     information gain in nats per visible voxel (Alg. 11); the thesis gives neither value.
-    ``beta = 0``: explore while the predicted mean gain is positive. The mean of eq. 6.13
-    is small (an unknown voxel gives about 0.05 nats, a well-observed free voxel a
-    negative gain, as an imaginary hit would raise its entropy), so a positive ``beta``
-    such as 0.01 often stops the safety phase before its first view.
+    ``beta = 0``: explore while some view sees a swept voxel not yet cleared (the safety
+    gain is the mean over the visible swept voxels, cleared ones adding 0 and an unknown
+    one 0.041 nats), so a positive ``beta`` stops safety exploration while a view still
+    sees unknown swept voxels if they are fewer than ``beta / 0.041`` of what it sees.
     """
 
     strategy: Literal["nbv", "random", "full"] = "nbv"
@@ -133,6 +138,9 @@ class Episode:
                                       if p.collision_probability is not None else np.nan),
             "safe": bool(p.safe), "views": list(p.views),
             "views_per_phase": [list(x) for x in p.views_per_phase()],
+            "cycle_collision_probabilities": [
+                [None if x is None else float(x) for x in c]
+                for c in p.cycle_collision_probabilities()],
         }
         out.update(self.timings)
         return out
@@ -255,22 +263,47 @@ class SimulatedWorld:
         g = grasps[0]
         contacts = grasp_contacts(self.hand, g, om.points, self._normals,
                                   self.cfg.contact_distance)
-        swept = swept_points(self.hand, g, contacts, table_height=self.cfg.table_height,
+        reach = swept_points(self.hand, g, None, table_height=self.cfg.table_height,
                              margin=self.cfg.contact_distance)
-        return Candidate(g, len(self._points), contacts, swept)
+        swept = without_contact_region(reach, None if contacts is None else contacts.points,
+                                       self.cfg.contact_distance)
+        return Candidate(g, len(self._points), contacts, swept, reach=reach)
+
+    def _contact_region(self, candidate: Candidate) -> np.ndarray:
+        """The object points the contact links touch at the grasp pose: the planned
+        contacts Omega and, on the cloud as it is now, the points within
+        ``contact_distance`` of the contact links. Views taken after planning reveal more
+        of the surface the fingers close on; touching it at the grasp pose is the grasp,
+        not an unexpected collision (a WSG 50 pad closing on a mug wall seen only later
+        otherwise put p = 1 on a grasp that succeeded)."""
+        parts = [] if candidate.contacts is None else [np.asarray(candidate.contacts.points)]
+        g = candidate.grasp
+        P, _ = self.cloud()
+        if len(P) >= 50 and hasattr(g, "wrist_pose"):
+            try:
+                om = self.object_model()
+            except ValidationError:
+                om = None
+            now = None if om is None else grasp_contacts(
+                self.hand, g, om.points, self._normals, self.cfg.contact_distance)
+            if now is not None:
+                parts.append(np.asarray(now.points))
+        return np.concatenate(parts) if parts else np.zeros((0, 3))
 
     def collision_probability(self, candidate: Candidate) -> float:
+        """eq. 6.15 over the voxels ``candidate.swept`` falls in
+        (:meth:`mantra.vision.occupancy.OccupancyMap.collision_estimate`: occupied voxels
+        count with their probability, unknown ones with 0.5, cleared ones with 0); the
+        estimate is kept in ``candidate.collision``."""
         t0 = time.perf_counter()
+        if candidate.reach is not None:  # Lambda_c without the contact region as now seen
+            candidate.swept = without_contact_region(
+                candidate.reach, self._contact_region(candidate), self.cfg.contact_distance)
         S = candidate.swept if candidate.swept is not None else np.zeros((0, 3))
         if len(S) == 0:
             return 0.0
-        lab = self.occupancy.labels(S)
-        # free voxels count as p = 0: with the map's clamping a free voxel keeps
-        # p >= clamp_min (0.12) and eq. 6.15 over the hundreds of free voxels a hand sweeps
-        # would be 1 for every trajectory, although the thesis reports values near 0
-        risky = S[lab != 0]
         # the map is the workspace inside the view sphere: a trajectory leaving it is an
-        # error; inside it, space no ray has crossed yet is unknown (p = 0.5 per voxel)
+        # error; inside it, space no ray has crossed yet is unknown
         r = max(self.cfg.radii)
         lo, hi = self.center - r, self.center + r
         out = np.any((S < lo) | (S > hi), axis=1)
@@ -280,16 +313,10 @@ class SimulatedWorld:
                 f"({int(out.sum())} of {len(S)} swept points outside "
                 f"{np.round(np.stack([lo, hi]), 3).tolist()}, first "
                 f"{np.round(S[np.argmax(out)], 3).tolist()})")
-        B = self.occupancy.bounds()
-        seen = np.all((risky >= B[0]) & (risky <= B[1]), axis=1)
-        kappa = 0.0
-        if seen.any():
-            kappa += self.occupancy.collision_probability(risky[seen])[1]  # eq. 6.16
-        if (~seen).any():
-            n_unseen = len(np.unique(self.occupancy.voxel_key(risky[~seen]), axis=0))
-            kappa += n_unseen * np.log(0.5)
+        est = self.occupancy.collision_estimate(S, workspace=np.stack([lo, hi]))
+        candidate.collision = est
         self._tick("collision", t0)
-        return float(max(0.0, -np.expm1(kappa)))  # eq. 6.15 (max: no -0.0)
+        return est.probability
 
     def score(self, utility: str, views: np.ndarray, candidate: Candidate | None,
               taken: list[int]) -> np.ndarray:
