@@ -12,7 +12,9 @@ Public entry points (used by the CLI ``mantra grasp learn|synthesize``)::
 Modules: :mod:`~mantra.grasp.demonstration` (file format, validation),
 :mod:`~mantra.grasp.contact_model` (eq. 5.10-5.14), :mod:`~mantra.grasp.query_density`
 (Alg. 6, eq. 5.15), :mod:`~mantra.grasp.sampling` (5.2.4.2),
-:mod:`~mantra.grasp.synthesis` (eq. 5.21, Alg. 7, Alg. 8), :mod:`~mantra.grasp.plotting`.
+:mod:`~mantra.grasp.synthesis` (eq. 5.21, Alg. 7), :mod:`~mantra.grasp.online_queue`
+(Alg. 8 on object clouds), :mod:`~mantra.grasp.online` (Alg. 8 on raw depth frames),
+:mod:`~mantra.grasp.plotting`.
 """
 
 from mantra.grasp.contact_model import (
@@ -30,17 +32,16 @@ from mantra.grasp.demonstration import (
     load_demonstration,
     validate_demonstration,
 )
+from mantra.grasp.online_queue import OnlineSynthesizer, synthesize_online
 from mantra.grasp.query_density import QueryModel, fit_query_densities
 from mantra.grasp.sampling import sample_grasps
 from mantra.grasp.synthesis import (
     Grasp,
-    OnlineSynthesizer,
     ProductOfExperts,
     SynthesisConfig,
     load_grasps,
     save_grasps,
     synthesize,
-    synthesize_online,
 )
 
 

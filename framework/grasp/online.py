@@ -7,7 +7,9 @@ densities Q_i (Alg. 6) are rebuilt only when the cloud changed significantly: by
 ``refresh_points`` points (50, the thesis' trigger). Every update (one frame) adds
 ``samples_per_link`` fresh grasps per link to a fixed-size priority queue ranked by
 eq. 5.21 (Alg. 8 lines 10-17); a grasp is returned once it stayed on top of the queue for
-``stable_rounds`` (10) successive updates (line 20).
+``stable_rounds`` (10) successive updates (line 20). The queue, the sampling, the scoring
+and the Mode rule are the Alg. 8 core, :mod:`mantra.grasp.online_queue` (also behind
+:func:`mantra.grasp.synthesize_online` on object clouds); this module feeds it frames.
 
 Beyond the thesis, two things make the queue usable on a *moving* object:
 
@@ -43,25 +45,13 @@ from scipy.spatial import cKDTree
 
 from mantra.component import Params
 from mantra.errors import ValidationError
-from mantra.geometry import se3
 from mantra.geometry.features import ObjectModel
 from mantra.geometry.pointcloud import crop_box, remove_plane, validate_cloud, voxel_downsample
-from mantra.grasp.query_density import QueryModel, fit_query_densities
-from mantra.grasp.sampling import sample_grasps
-from mantra.grasp.synthesis import (
-    Grasp,
-    ProductOfExperts,
-    ScoredGrasps,
-    SynthesisConfig,
-    _close,
-    _concat,
-    _prepare,
-    to_grasps,
-)
-from mantra.interfaces.expert import ExpertContext, GraspBatch
+from mantra.grasp.online_queue import OnlineSynthesizer
+from mantra.grasp.synthesis import Grasp, SynthesisConfig
 
 #: profile stages of one update (seconds), see :attr:`OnlineGraspSynthesizer.timings`
-STAGES = ("crop", "table", "voxel", "features", "query", "rerank", "sample_score")
+STAGES = ("crop", "table", "voxel", "features", "query", "rerank", "sample_score", "refine")
 
 
 class CloudProcessing(Params):
@@ -194,15 +184,13 @@ class UpdateRecord:
     seconds: float
 
 
-@dataclass
-class _Queue:
-    scored: ScoredGrasps
-    ids: np.ndarray
-    model: np.ndarray
-
-
-class OnlineGraspSynthesizer:
+class OnlineGraspSynthesizer(OnlineSynthesizer):
     """Alg. 8 on a stream of raw depth frames, with the queue following the object.
+
+    The Alg. 8 core (queue, sampling, scoring, the Mode rule, the optional annealing
+    between rounds) is :class:`mantra.grasp.online_queue.OnlineSynthesizer`; this class
+    adds the per-frame cloud processing, the centroid-shift refresh trigger and the
+    planar motion of the queue at a refresh.
 
     Parameters
     ----------
@@ -212,7 +200,8 @@ class OnlineGraspSynthesizer:
         Experts of eq. 5.19 (default: contact_query, hand_configuration, collision).
     config : SynthesisConfig or dict, optional
         Uses ``queue_size`` (S), ``samples_per_link`` (K_Q), ``stable_rounds`` (10),
-        ``refresh_points`` (50), ``feature_radius`` and the query-density fields.
+        ``refresh_points`` (50), ``refine_top`` / ``refine_iterations``,
+        ``feature_radius`` and the query-density fields.
     processing : CloudProcessing or dict, optional
     rng : Generator or int, optional
 
@@ -228,35 +217,20 @@ class OnlineGraspSynthesizer:
                  config: SynthesisConfig | dict[str, Any] | None = None,
                  processing: CloudProcessing | dict[str, Any] | None = None,
                  rng: Any = None) -> None:
-        self.config = config if isinstance(config, SynthesisConfig) else SynthesisConfig(
-            **(config or {}))
+        super().__init__(models, hand, experts, config, rng)
         self.processing = processing if isinstance(processing, CloudProcessing) else \
             CloudProcessing(**(processing or {}))
-        self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
-        self.models, self.hand = _prepare(models, hand)
-        self.poe = ProductOfExperts(experts)
-        self.object_model: ObjectModel | None = None
-        self.queries: list[QueryModel] = []
-        self.queue: _Queue | None = None
         self.history: list[UpdateRecord] = []
-        self.n_refreshes = 0
         self.timings = dict.fromkeys(STAGES, 0.0)
-        self._next_id = 0
-        self._top_id = -1
-        self.top_count = 0
 
     # -- Alg. 8 line 11: the object model, rebuilt on a significant change ----------------
 
     def needs_refresh(self, points: np.ndarray) -> bool:
-        """Whether the processed cloud ``(M, 3)`` changed enough to rebuild O(v, r)."""
+        """Whether the processed cloud ``(M, 3)`` changed enough to rebuild O(v, r): the
+        thesis' 50-point rule, or a centroid shift of ``refresh_shift``."""
+        if super().needs_refresh(points):
+            return True
         om = self.object_model
-        if om is None:
-            return True
-        # section 5.8: "differ by at least 50 points" -- compared with the cloud the
-        # model was built from (not the previous frame: a slow change of a few points
-        # per frame would otherwise never trigger)
-        if abs(len(points) - len(om.points)) >= self.config.refresh_points:
-            return True
         shift = self.processing.refresh_shift
         return shift is not None and bool(
             np.linalg.norm(points.mean(axis=0) - om.points.mean(axis=0)) >= shift)
@@ -264,40 +238,16 @@ class OnlineGraspSynthesizer:
     def refresh(self, points: np.ndarray) -> None:
         """Rebuild O(v, r) and the Q_i from the processed cloud ``(M, 3)``; move the queue
         with the object's motion since the last refresh and re-score it."""
-        cfg = self.config
         t0 = time.perf_counter()
-        om = ObjectModel.from_points(points, radius=cfg.feature_radius)
-        t1 = time.perf_counter()
-        queries = [fit_query_densities(m, om, cfg.n_query_samples, self.rng,
-                                       cfg.query_density_params, cfg.feature_resolution,
-                                       cfg.query_density) for m in self.models]
-        t2 = time.perf_counter()
-        prev, self.object_model, self.queries = self.object_model, om, queries
-        self.n_refreshes += 1
-        if self.queue is not None and len(self.queue.ids):
-            g = self.queue.scored.grasps
-            W = g.wrist_poses
-            if self.processing.track_motion and prev is not None:
-                T = estimate_planar_motion(prev.points, om.points)
-                W = se3.compose(np.broadcast_to(T, W.shape), W)
-            moved = GraspBatch(W, g.joints)
-            vals = np.empty(len(self.queue.ids))
-            per: dict[str, np.ndarray] = {}
-            for mi in range(len(self.models)):
-                sel = np.flatnonzero(self.queue.model == mi)
-                if len(sel):
-                    v, p = self.poe.evaluate(moved.subset(sel), self._context(mi))
-                    vals[sel] = v
-                    for k, x in p.items():
-                        per.setdefault(k, np.full(len(vals), -np.inf))[sel] = x
-            self.queue.scored = ScoredGrasps(moved, vals, per)
-        self.timings["features"] += t1 - t0
-        self.timings["query"] += t2 - t1
-        self.timings["rerank"] += time.perf_counter() - t2
-
-    def _context(self, mi: int) -> ExpertContext:
-        return ExpertContext(hand=self.hand, object_model=self.object_model,
-                             query=self.queries[mi])
+        om = ObjectModel.from_points(points, radius=self.config.feature_radius)
+        self.timings["features"] += time.perf_counter() - t0
+        prev = self.object_model
+        motion = None
+        if self.processing.track_motion and prev is not None and self.queue is not None:
+            t1 = time.perf_counter()
+            motion = estimate_planar_motion(prev.points, om.points)
+            self.timings["rerank"] += time.perf_counter() - t1
+        self.set_object(om, motion)
 
     # -- one update (one frame) ----------------------------------------------------------
 
@@ -316,66 +266,17 @@ class OnlineGraspSynthesizer:
         refreshed = self.needs_refresh(P)
         if refreshed:
             self.refresh(P)
-        t1 = time.perf_counter()
-        cfg = self.config
-        batches, ids, models = [], [], []
-        if self.queue is not None:
-            batches.append(self.queue.scored)
-            ids.append(self.queue.ids)
-            models.append(self.queue.model)
-        for mi, q in enumerate(self.queries):
-            ctx = self._context(mi)
-            for ln in q.links:  # lines 10-17: K_Q samples anchored on each link
-                H = sample_grasps(q, self.hand, cfg.samples_per_link, self.rng, link=ln)
-                v, per = self.poe.evaluate(H, ctx)
-                batches.append(ScoredGrasps(GraspBatch(H.wrist_poses, H.joints), v, per))
-                ids.append(self._next_id + np.arange(len(v)))
-                self._next_id += len(v)
-                models.append(np.full(len(v), mi))
-        allb = _concat(batches)
-        all_ids, all_m = np.concatenate(ids), np.concatenate(models)
-        # fixed-size priority queue (line 16): the S best; stable sort keeps the older
-        # grasp on top among equals, so ties do not reset the stability count
-        order = np.argsort(-allb.values, kind="stable")[: cfg.queue_size]
-        self.queue = _Queue(allb.subset(order), all_ids[order], all_m[order])
-        top, top_v = int(self.queue.ids[0]), float(self.queue.scored.values[0])
-        # line 20: Mode(h*) >= 10. The text (5.3.2, 5.8) says *successive* rounds on top,
-        # so the count restarts whenever another grasp takes the top; a rejected
-        # (-inf) top never counts
-        if np.isfinite(top_v):
-            self.top_count = self.top_count + 1 if top == self._top_id else 1
-        else:
-            self.top_count = 0
-        self._top_id = top
-        self.timings["sample_score"] += time.perf_counter() - t1
-        self.history.append(UpdateRecord(len(self.history), len(P), refreshed, top,
-                                         self.top_count, top_v, P.mean(axis=0),
-                                         self.queue.ids.copy(), time.perf_counter() - t0))
-        if self.top_count >= cfg.stable_rounds:
-            return self.best()
-        return None
+        out = self.round()
+        assert self.queue is not None
+        self.history.append(UpdateRecord(len(self.history), len(P), refreshed, self.top_id,
+                                         self.top_count, float(self.queue.scored.values[0]),
+                                         P.mean(axis=0), self.queue.ids.copy(),
+                                         time.perf_counter() - t0))
+        return out
 
-    def best(self) -> Grasp:
-        """The grasp on top of the queue, closed onto the object (as offline synthesis)."""
-        if self.queue is None:
-            raise ValidationError("no update has run yet; call update(cloud) first")
-        mi = int(self.queue.model[0])
-        top = self.queue.scored.subset(np.arange(1))
-        if self.config.close_to_contact and np.isfinite(top.values[0]):
-            top = _close(top, self.poe, self._context(mi), self.config)
-        return to_grasps(top, self.queries[mi], self.hand, self.config, mi)[0]
-
-    @property
-    def top_id(self) -> int:
-        """Id of the grasp on top of the queue (-1 before the first update)."""
-        return self._top_id
-
-    def pose_of(self, grasp_id: int) -> np.ndarray | None:
-        """Current wrist pose ``(7,)`` of a queued grasp, or ``None`` if it left the queue."""
-        if self.queue is None:
-            return None
-        k = np.flatnonzero(self.queue.ids == grasp_id)
-        return self.queue.scored.grasps.wrist_poses[k[0]].copy() if len(k) else None
+    def step(self, cloud: Any) -> Grasp | None:
+        """A raw frame: the same as :meth:`update`."""
+        return self.update(cloud)
 
     def rank_history(self, grasp_id: int) -> np.ndarray:
         """Rank (0 = top) of ``grasp_id`` at every update; -1 where it was not queued."""
@@ -387,7 +288,8 @@ class OnlineGraspSynthesizer:
         return out
 
     def run(self, clouds: Iterable[Any], max_updates: int | None = None) -> Grasp | None:
-        """Feed frames until a grasp converges or the stream (or ``max_updates``) ends."""
+        """Feed frames until a grasp converges or the stream (or ``max_updates``) ends
+        (a camera stream: the last frame is not re-used)."""
         n = 0
         for cloud in clouds:
             g = self.update(cloud)

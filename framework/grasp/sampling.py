@@ -19,7 +19,7 @@ from mantra.interfaces.expert import GraspBatch
 
 
 def sample_grasps(query: QueryModel, hand: Any, n: int, rng: Any = None,
-                  link: str | None = None) -> GraspBatch:
+                  link: str | None = None, per_link: bool = False) -> GraspBatch:
     """``n`` grasp candidates ``h = (h_w, h_c)`` (vectorised).
 
     Parameters
@@ -31,6 +31,9 @@ def sample_grasps(query: QueryModel, hand: Any, n: int, rng: Any = None,
     link : str, optional
         Anchor every candidate on this link (Alg. 8 loops over links); default: a link
         chosen uniformly per candidate (Alg. 7 line 9).
+    per_link : bool, default False
+        ``n`` candidates anchored on *each* link, ``n * len(query.links)`` in all, in
+        blocks in the order of ``query.links`` (Alg. 8 lines 10-17 in one batch).
 
     Returns
     -------
@@ -42,7 +45,13 @@ def sample_grasps(query: QueryModel, hand: Any, n: int, rng: Any = None,
         raise ValidationError("the query model has no query density (no link of the "
                               "demonstration touched the object)")
     n = int(n)
-    if link is not None:
+    if per_link:
+        if link is not None:
+            raise ValidationError("give either link (one anchor link) or per_link=True "
+                                  "(every link), not both")
+        choice = np.repeat(np.arange(len(links)), n)
+        n = len(choice)
+    elif link is not None:
         if link not in query.densities:
             raise ValidationError(f"link {link!r} has no query density; links with one: {links}")
         choice = np.full(n, links.index(link))

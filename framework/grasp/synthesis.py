@@ -1,13 +1,12 @@
-"""Grasp synthesis: product of experts (eq. 5.21), offline Alg. 7 and online Alg. 8.
+"""Grasp synthesis: product of experts (eq. 5.21) and offline Alg. 7.
 
 ``L(h) = W(h) C(h) prod_i Q_i(fk_i(h)) prod_k E_k(h)`` is evaluated in logs as the sum of
 the experts' log-values; hard experts return ``-inf`` to reject. Offline synthesis samples
 ``N`` candidates, keeps the top ``p%`` at the selection steps and improves them by
 simulated annealing (section 5.6: 100 iterations, initial temperature 1.0 decaying
 linearly), vectorised over the candidates; the final grasps are then closed onto the
-object (:mod:`mantra.grasp.contact_closure`, beyond the thesis). Online synthesis keeps a fixed-size priority
-queue fed by fresh samples every round and returns the grasp that stayed on top for 10
-rounds, rebuilding the object model only when the cloud changes by >= 50 points.
+object (:mod:`mantra.grasp.contact_closure`, beyond the thesis). Online synthesis (Alg. 8)
+is :mod:`mantra.grasp.online_queue`, over the experts and the annealing of this module.
 
 Several grasp models (one per demonstration / grasp type) can be synthesised from at once:
 candidates of every model are ranked together by their total log-value (the thesis
@@ -19,7 +18,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -93,9 +92,12 @@ class SynthesisConfig(Params):
     contact_tolerance : float, default 5e-4
         Penetration (m) counted as contact.
     queue_size, samples_per_link, stable_rounds, refresh_points, max_rounds : int
-        Online synthesis (Alg. 8): queue size S (50), K_Q samples per link per round
-        (20), rounds on top before returning (10), cloud change that rebuilds the
-        object model (50 points), round limit (1000).
+        Online synthesis (Alg. 8, :mod:`mantra.grasp.online_queue`): queue size S (50),
+        K_Q samples per link per round (20), rounds on top before returning (10), cloud
+        change that rebuilds the object model (50 points), round limit (1000).
+    refine_top, refine_iterations : int, default 0 and 3
+        Online synthesis, beyond the thesis: anneal the ``refine_top`` best queued grasps
+        for ``refine_iterations`` steps between rounds (0: off, Alg. 8 as published).
     """
 
     n_candidates: int = Field(200, ge=1, description="N: grasps sampled before optimisation")
@@ -127,6 +129,8 @@ class SynthesisConfig(Params):
     stable_rounds: int = Field(10, ge=1, description="rounds on top before returning")
     refresh_points: int = Field(50, ge=1, description="cloud change that rebuilds O")
     max_rounds: int = Field(1000, ge=1)
+    refine_top: int = Field(0, ge=0, description="queued grasps annealed per round (0: off)")
+    refine_iterations: int = Field(3, ge=0, description="annealing steps per round")
 
     @field_validator("approach_axis")
     @classmethod
@@ -531,136 +535,9 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
     return out[: cfg.n_results]
 
 
-# -- Alg. 8 ------------------------------------------------------------------------------
-
-
-class OnlineSynthesizer:
-    """Simultaneous grasp generation and optimisation (Alg. 8) over a stream of clouds.
-
-    Call :meth:`step` with each new cloud (or :meth:`run` with an iterable of clouds). Every
-    round, for each grasp model and each of its links, ``samples_per_link`` grasps anchored
-    on that link are sampled, scored by eq. 5.21 and pushed into a priority queue of size
-    ``queue_size``. The object model (and the query densities) are rebuilt only when the
-    number of points changed by at least ``refresh_points`` since the last rebuild; the
-    queue is then re-scored on the new object. A grasp is returned once the same grasp
-    stayed on top of the queue for ``stable_rounds`` consecutive rounds.
-    """
-
-    def __init__(self, models: Any, hand: Any = None, experts: Any = None,
-                 config: SynthesisConfig | dict[str, Any] | None = None, rng: Any = None) -> None:
-        self.config = config if isinstance(config, SynthesisConfig) else SynthesisConfig(
-            **(config or {}))
-        self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
-        self.models, self.hand = _prepare(models, hand)
-        self.poe = ProductOfExperts(experts)
-        self.object_model: Any = None
-        self.queries: list[QueryModel] = []
-        self._n_points = -1
-        self.n_refreshes = 0
-        self.rounds = 0
-        # queue: ids, model index, scored batch per model kept merged in arrays
-        self._ids = np.zeros(0, dtype=np.int64)
-        self._model = np.zeros(0, dtype=np.int64)
-        self._queue: ScoredGrasps | None = None
-        self._next_id = 0
-        self._top_id = -1
-        self.top_count = 0
-
-    def _refresh(self, cloud: Any) -> None:
-        cfg = self.config
-        self.object_model = as_object_model(cloud, radius=cfg.feature_radius)
-        self._n_points = len(self.object_model.points)
-        self.queries = [fit_query_densities(m, self.object_model, cfg.n_query_samples, self.rng,
-                                            cfg.query_density_params, cfg.feature_resolution,
-                                            cfg.query_density)
-                        for m in self.models]
-        self.n_refreshes += 1
-        if self._queue is not None and len(self._ids):  # re-score the kept grasps
-            vals = np.empty(len(self._ids))
-            per = {k: np.empty(len(self._ids)) for k in self._queue.per_expert}
-            for mi in range(len(self.queries)):
-                sel = np.nonzero(self._model == mi)[0]
-                if len(sel):
-                    v, p = self.poe.evaluate(self._queue.grasps.subset(sel), self._context(mi))
-                    vals[sel] = v
-                    for k in per:
-                        per[k][sel] = p[k]
-            self._queue = ScoredGrasps(self._queue.grasps, vals, per)
-
-    def _context(self, mi: int) -> ExpertContext:
-        return ExpertContext(hand=self.hand, object_model=self.object_model, query=self.queries[mi])
-
-    def step(self, cloud: Any) -> Grasp | None:
-        """One round of Alg. 8 (lines 10-19); returns the grasp once it has converged."""
-        cfg = self.config
-        pts = cloud.points if hasattr(cloud, "points") else (
-            cloud[0] if isinstance(cloud, tuple) else cloud)
-        n = len(np.asarray(pts))
-        if self.object_model is None or abs(n - self._n_points) >= cfg.refresh_points:
-            self._refresh(cloud)  # line 11, only on a sufficient change
-        batches, ids, models = [], [], []
-        for mi, q in enumerate(self.queries):
-            ctx = self._context(mi)
-            for ln in q.links:  # lines 10-17
-                H = sample_grasps(q, self.hand, cfg.samples_per_link, self.rng, link=ln)
-                v, per = self.poe.evaluate(H, ctx)
-                batches.append(ScoredGrasps(GraspBatch(H.wrist_poses, H.joints), v, per))
-                ids.append(self._next_id + np.arange(len(v)))
-                self._next_id += len(v)
-                models.append(np.full(len(v), mi))
-        if self._queue is not None:
-            batches.insert(0, self._queue)
-            ids.insert(0, self._ids)
-            models.insert(0, self._model)
-        allb = _concat(batches)
-        all_ids, all_models = np.concatenate(ids), np.concatenate(models)
-        order = np.argsort(-allb.values, kind="stable")[: cfg.queue_size]
-        self._queue, self._ids, self._model = allb.subset(order), all_ids[order], all_models[order]
-        self.rounds += 1
-        top = int(self._ids[0])  # line 19
-        self.top_count = self.top_count + 1 if top == self._top_id else 1
-        self._top_id = top
-        if self.top_count >= cfg.stable_rounds and np.isfinite(self._queue.values[0]):
-            return self.best()
-        return None
-
-    def best(self) -> Grasp:
-        """The grasp currently on top of the queue."""
-        if self._queue is None:
-            raise ValidationError("no round has run yet; call step(cloud) first")
-        mi = int(self._model[0])
-        top = self._queue.subset(np.arange(1))
-        if self.config.close_to_contact:
-            top = _close(top, self.poe, self._context(mi), self.config)
-        return to_grasps(top, self.queries[mi], self.hand, self.config, mi)[0]
-
-    def run(self, clouds: Iterable[Any]) -> Grasp | None:
-        """Feed clouds until a grasp converges (line 20) or ``max_rounds``; the stream is
-        re-used when it ends early (a static scene: pass ``[cloud]``)."""
-        last = None
-        it = iter(clouds)
-        for _ in range(self.config.max_rounds):
-            try:
-                last = next(it)
-            except StopIteration:
-                if last is None:
-                    raise ValidationError("the cloud stream is empty") from None
-            out = self.step(last)
-            if out is not None:
-                return out
-        return None
-
-
 def _concat(batches: list[ScoredGrasps]) -> ScoredGrasps:
     g = GraspBatch(np.concatenate([b.grasps.wrist_poses for b in batches]),
                    np.concatenate([b.grasps.joints for b in batches]))
     keys = batches[0].per_expert.keys()
     return ScoredGrasps(g, np.concatenate([b.values for b in batches]),
                         {k: np.concatenate([b.per_expert[k] for b in batches]) for k in keys})
-
-
-def synthesize_online(models: Any, clouds: Iterable[Any], hand: Any = None, experts: Any = None,
-                      config: SynthesisConfig | dict[str, Any] | None = None,
-                      rng: Any = None) -> Grasp | None:
-    """Alg. 8 on a stream of clouds: the converged grasp, or ``None`` after ``max_rounds``."""
-    return OnlineSynthesizer(models, hand, experts, config, rng).run(clouds)
