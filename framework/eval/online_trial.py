@@ -4,7 +4,7 @@ The object moves across the table, carried (its pose set every frame) or pushed 
 backend's pusher; one depth camera (640x480, the noise of eq. 5.26) watches it at
 ``camera_hz``. Every frame goes to :class:`mantra.grasp.online.OnlineGraspSynthesizer`;
 once a grasp stayed on top of its queue for 10 updates the object is released where it
-is, one more frame aligns the queue with its final pose, and the grasp is executed
+is, one more frame aligns the queue with its final pose, and that grasp is executed
 (reach h^t, joints to h^f, squeeze, lift, hold) with
 :func:`mantra.grasp.execution.execute_synthesised_grasp`.
 
@@ -232,11 +232,15 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
                 break
         converged = grasp is not None
         if grasp is not None:
-            was_moving = mover.moving
             mover.release()
-            if was_moving:  # one more frame: the queue follows the object to its rest
-                syn.refresh(_processed(syn, cam.observe(backend, rng).points))
-                grasp = syn.best()
+            # one more frame: the queue follows the object to its rest, and the grasp is
+            # scored on where the object is. Always, not only if it was still moving: the
+            # model may be up to refresh_shift old (the object stopped between two
+            # refreshes). The converged grasp is executed, moved, even if the re-scoring
+            # put another one on top
+            converged_id = syn.top_id
+            syn.refresh(_processed(syn, cam.observe(backend, rng).points))
+            grasp = syn.grasp(converged_id)
             final = np.asarray(backend.get_object_pose(oid), dtype=float)
             at_rest = spec.model_copy(update={"pose": [float(x) for x in final]})
             t = time.perf_counter()

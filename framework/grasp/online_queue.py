@@ -265,11 +265,23 @@ class OnlineSynthesizer:
         if self.queue is None:
             raise ValidationError("no round has run yet (no update, no step): call "
                                   "update(frame) or step(cloud) first")
-        mi = int(self.queue.model[0])
-        top = self.queue.scored.subset(np.arange(1))
-        if self.config.close_to_contact and np.isfinite(top.values[0]):
-            top = _close(top, self.poe, self._context(mi), self.config)
-        return to_grasps(top, self.queries[mi], self.hand, self.config, mi)[0]
+        return self.grasp(int(self.queue.ids[0]))
+
+    def grasp(self, grasp_id: int) -> Grasp:
+        """Queued grasp ``grasp_id`` as it is now (moved and re-scored with the object
+        model), closed onto the object (as offline synthesis)."""
+        if self.queue is None:
+            raise ValidationError("no round has run yet (no update, no step): call "
+                                  "update(frame) or step(cloud) first")
+        k = np.flatnonzero(self.queue.ids == grasp_id)
+        if not len(k):
+            raise ValidationError(f"grasp #{grasp_id} is not in the queue (it holds "
+                                  f"{len(self.queue.ids)} grasps); top_id names the top one")
+        mi = int(self.queue.model[k[0]])
+        g = self.queue.scored.subset(k[:1])
+        if self.config.close_to_contact and np.isfinite(g.values[0]):
+            g = _close(g, self.poe, self._context(mi), self.config)
+        return to_grasps(g, self.queries[mi], self.hand, self.config, mi)[0]
 
     @property
     def top_id(self) -> int:
