@@ -126,8 +126,8 @@ def online(quick: bool = False) -> dict[str, float]:
     from mantra.grasp.online import STAGES, OnlineGraspSynthesizer
 
     class EveryFrame(OnlineGraspSynthesizer):
-        def needs_refresh(self, points: np.ndarray) -> bool:
-            return True
+        def needs_rebuild(self, points: np.ndarray) -> bool:
+            return True  # needs_refresh too: a rebuild at every frame
 
     n_frames, repeat = (4, 1) if quick else (30, 2)
     frames = record_stream("mug", n_frames, seed=0, direction_deg=30.0)

@@ -53,6 +53,7 @@ DEFAULTS: dict[str, Any] = {
     "hold_s": 2.0,
     "table_height": 0.0,
     "refresh_shift": 0.005,  # m, centroid trigger beyond the thesis (None: off)
+    "shift_refresh": "move",  # what that trigger does: move the model, or rebuild it
 }
 
 #: online-synthesis defaults of the episode (Alg. 8: S = 50; K_Q = 20; 10 rounds; 50 pts)
@@ -205,7 +206,8 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
     r = 0.5 * float(s["path_length"]) + 0.12
     processing = {"workspace_lower": [c[0] - r, c[1] - r, s["table_height"] - 0.05],
                   "workspace_upper": [c[0] + r, c[1] + r, s["table_height"] + 0.4],
-                  "table_height": s["table_height"], "refresh_shift": s["refresh_shift"]}
+                  "table_height": s["table_height"], "refresh_shift": s["refresh_shift"],
+                  "shift_refresh": s["shift_refresh"]}
     syn = OnlineGraspSynthesizer(model, hand, experts, cfg, processing, rng)
     # the camera delivers the whole frame (table included): the synthesiser crops it
     cam = camera(c, s, remove_table=False)
@@ -239,7 +241,7 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
             # refreshes). The converged grasp is executed, moved, even if the re-scoring
             # put another one on top
             converged_id = syn.top_id
-            syn.refresh(_processed(syn, cam.observe(backend, rng).points))
+            syn.align(_processed(syn, cam.observe(backend, rng).points))
             grasp = syn.grasp(converged_id)
             final = np.asarray(backend.get_object_pose(oid), dtype=float)
             at_rest = spec.model_copy(update={"pose": [float(x) for x in final]})

@@ -45,6 +45,7 @@ from scipy.spatial import cKDTree
 
 from mantra.component import Params
 from mantra.errors import ValidationError
+from mantra.geometry import se3
 from mantra.geometry.features import ObjectModel
 from mantra.geometry.pointcloud import crop_box, remove_plane, validate_cloud, voxel_downsample
 from mantra.grasp.online_queue import OnlineSynthesizer
@@ -75,6 +76,12 @@ class CloudProcessing(Params):
         (``None``: only the thesis' point-count trigger).
     track_motion : bool, default True
         Move the queued grasps with the cloud's estimated planar motion at a refresh.
+    shift_refresh : {"move", "rebuild"}, default "move"
+        What a refresh triggered by the centroid shift alone does (with
+        ``track_motion``): ``move`` the object model and the queue by the planar motion
+        estimated against the model's cloud, keeping the queue's scores; or ``rebuild``
+        the model and the query densities and re-score the queue, as the point-count
+        trigger always does.
     """
 
     workspace_lower: list[float] = Field(default_factory=lambda: [-0.3, -0.3, -0.05])
@@ -86,6 +93,7 @@ class CloudProcessing(Params):
     min_points: int = Field(50, ge=3)
     refresh_shift: float | None = Field(0.005, gt=0)
     track_motion: bool = True
+    shift_refresh: Literal["move", "rebuild"] = "move"
 
 
 def process_cloud(points: Any, params: CloudProcessing,
@@ -226,28 +234,55 @@ class OnlineGraspSynthesizer(OnlineSynthesizer):
     # -- Alg. 8 line 11: the object model, rebuilt on a significant change ----------------
 
     def needs_refresh(self, points: np.ndarray) -> bool:
-        """Whether the processed cloud ``(M, 3)`` changed enough to rebuild O(v, r): the
-        thesis' 50-point rule, or a centroid shift of ``refresh_shift``."""
+        """Whether the processed cloud ``(M, 3)`` changed enough to refresh O(v, r): the
+        thesis' 50-point rule (:meth:`needs_rebuild`), or a centroid shift of
+        ``refresh_shift``."""
+        return self.needs_rebuild(points) or self._shifted(points)
+
+    def needs_rebuild(self, points: np.ndarray) -> bool:
+        """Whether the refresh rebuilds O(v, r) and the Q_i (else it only moves them): the
+        point-count rule, or any refresh when not moving (``shift_refresh="rebuild"`` or
+        no ``track_motion``)."""
         if super().needs_refresh(points):
             return True
-        om = self.object_model
-        shift = self.processing.refresh_shift
-        return shift is not None and bool(
-            np.linalg.norm(points.mean(axis=0) - om.points.mean(axis=0)) >= shift)
+        p = self.processing
+        return (p.shift_refresh == "rebuild" or not p.track_motion) and self._shifted(points)
 
-    def refresh(self, points: np.ndarray) -> None:
-        """Rebuild O(v, r) and the Q_i from the processed cloud ``(M, 3)``; move the queue
-        with the object's motion since the last refresh and re-score it."""
+    def _shifted(self, points: np.ndarray) -> bool:
+        om, shift = self.object_model, self.processing.refresh_shift
+        if om is None or shift is None:
+            return False
+        # the model's cloud where it is now (moved by move_object)
+        c = se3.transform_points(self.model_pose, om.points.mean(axis=0)[None])[0]
+        return bool(np.linalg.norm(points.mean(axis=0) - c) >= shift)
+
+    def refresh(self, points: np.ndarray, rebuild: bool = True) -> None:
+        """Refresh the object from the processed cloud ``(M, 3)``: rebuild O(v, r) and the
+        Q_i, moving the queue with the object's motion since the last model and
+        re-scoring it; or (``rebuild=False``, with ``track_motion``) only move the model
+        and the queue to where the cloud is (:meth:`move_object`)."""
+        prev = self.object_model
+        track = self.processing.track_motion and prev is not None
+        if not rebuild and track:
+            t0 = time.perf_counter()
+            self.move_object(estimate_planar_motion(prev.points, points))
+            self.n_refreshes += 1
+            self.timings["rerank"] += time.perf_counter() - t0
+            return
         t0 = time.perf_counter()
         om = ObjectModel.from_points(points, radius=self.config.feature_radius)
         self.timings["features"] += time.perf_counter() - t0
-        prev = self.object_model
         motion = None
-        if self.processing.track_motion and prev is not None and self.queue is not None:
+        if track and self.queue is not None:
             t1 = time.perf_counter()
             motion = estimate_planar_motion(prev.points, om.points)
             self.timings["rerank"] += time.perf_counter() - t1
         self.set_object(om, motion)
+
+    def align(self, points: np.ndarray) -> None:
+        """Refresh on the processed cloud ``(M, 3)`` whatever the triggers say (a final
+        alignment before executing), rebuilding only if :meth:`needs_rebuild`."""
+        self.refresh(points, rebuild=self.needs_rebuild(points))
 
     # -- one update (one frame) ----------------------------------------------------------
 
@@ -265,7 +300,7 @@ class OnlineGraspSynthesizer(OnlineSynthesizer):
         P = process_cloud(cloud, self.processing, self.timings)
         refreshed = self.needs_refresh(P)
         if refreshed:
-            self.refresh(P)
+            self.refresh(P, rebuild=self.needs_rebuild(P))
         out = self.round()
         assert self.queue is not None
         self.history.append(UpdateRecord(len(self.history), len(P), refreshed, self.top_id,

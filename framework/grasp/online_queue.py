@@ -7,7 +7,11 @@ link with a query density Q_i (lines 10-17); the grasp that stayed on top for
 O(v, r) and the Q_i are rebuilt only when the cloud changed by at least
 ``refresh_points`` (50) points (line 11, "for reducing the computational load"); the
 queued grasps are then re-scored on the new model (their old scores are stale), after
-being moved with the object's motion when the caller knows it.
+being moved with the object's motion when the caller knows it. Beyond the thesis, a
+rigid motion of the object alone can also just move the model and the queue
+(:meth:`OnlineSynthesizer.move_object`): the queue is kept in the model's frame and its
+scores stay valid, where a rebuilt model would re-rank it by the Monte Carlo noise of a
+new Alg. 6 fit as much as by the change of the object.
 
 Beyond the thesis, optionally (``refine_top`` > 0): ``refine_iterations`` steps of the
 simulated annealing of Alg. 7 (:func:`mantra.grasp.synthesis.simulated_annealing`) on the
@@ -133,6 +137,9 @@ class OnlineSynthesizer:
         self.timings = dict.fromkeys(("features", *CORE_STAGES), 0.0)
         self._next_id = 0
         self._top_id = -1
+        # world pose of the object relative to where its current model was built
+        # (move_object): the queue is kept in the model's frame
+        self.model_pose = se3.identity()
 
     # -- line 11: the object model, rebuilt on a significant change ---------------------
 
@@ -145,9 +152,13 @@ class OnlineSynthesizer:
         return om is None or abs(len(points) - len(om.points)) >= self.config.refresh_points
 
     def set_object(self, object_model: Any, motion: np.ndarray | None = None) -> None:
-        """Use a new object model: rebuild the query densities, move the queued grasps by
-        ``motion`` (a world-frame pose ``(7,)`` of the object since the last model, or
-        ``None``) and re-score them on the new model."""
+        """Use a new object model (built in the world frame): rebuild the query
+        densities, move the queued grasps by ``motion`` and re-score them on it.
+
+        ``motion`` is the world-frame pose ``(7,)`` taking the previous model's cloud onto
+        the new one; ``None``: the grasps stay where they are in the world (at the pose
+        :meth:`move_object` last gave the previous model).
+        """
         cfg = self.config
         t0 = time.perf_counter()
         self.object_model = object_model
@@ -157,15 +168,31 @@ class OnlineSynthesizer:
         self.n_refreshes += 1
         t1 = time.perf_counter()
         q = self.queue
+        T = self.model_pose if motion is None else np.asarray(motion, dtype=float)
+        self.model_pose = se3.identity()
         if q is not None and len(q.ids):
             g = q.scored.grasps
-            W = g.wrist_poses
-            if motion is not None:
-                W = se3.compose(np.broadcast_to(np.asarray(motion, float), W.shape), W)
-            q.scored = self._score_by_model(GraspBatch(W, g.joints), q.model)
+            q.scored = self._score_by_model(GraspBatch(self._moved(T, g.wrist_poses),
+                                                       g.joints), q.model)
             self._sort_queue()
         self.timings["query"] += t1 - t0
         self.timings["rerank"] += time.perf_counter() - t1
+
+    def move_object(self, pose: np.ndarray) -> None:
+        """The object moved rigidly: it now stands at world pose ``pose`` ``(7,)`` relative
+        to where its current model was built. The model and the queued grasps move with
+        it; their scores stay valid (the experts are invariant to a rigid motion of
+        object and hand together, a yaw about z and a slide keeping the table), so
+        nothing is re-scored and no query density is refitted (beyond the thesis)."""
+        if self.object_model is None:
+            raise ValidationError("no object model to move: call step(cloud) or "
+                                  "set_object(object_model) first")
+        self.model_pose = np.asarray(pose, dtype=float).reshape(7).copy()
+
+    @staticmethod
+    def _moved(T: np.ndarray, W: np.ndarray) -> np.ndarray:
+        return W if np.allclose(T, se3.identity()) else se3.compose(
+            np.broadcast_to(T, W.shape), W)
 
     def _context(self, mi: int) -> ExpertContext:
         return ExpertContext(hand=self.hand, object_model=self.object_model,
@@ -281,6 +308,9 @@ class OnlineSynthesizer:
         g = self.queue.scored.subset(k[:1])
         if self.config.close_to_contact and np.isfinite(g.values[0]):
             g = _close(g, self.poe, self._context(mi), self.config)
+        # from the model's frame to where the object is now
+        g = ScoredGrasps(GraspBatch(self._moved(self.model_pose, g.grasps.wrist_poses),
+                                    g.grasps.joints), g.values, g.per_expert)
         return to_grasps(g, self.queries[mi], self.hand, self.config, mi)[0]
 
     @property
@@ -293,7 +323,9 @@ class OnlineSynthesizer:
         if self.queue is None:
             return None
         k = np.flatnonzero(self.queue.ids == grasp_id)
-        return self.queue.scored.grasps.wrist_poses[k[0]].copy() if len(k) else None
+        if not len(k):
+            return None
+        return self._moved(self.model_pose, self.queue.scored.grasps.wrist_poses[k[:1]])[0].copy()
 
     # -- the object-cloud entry point ----------------------------------------------------
 

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 from mantra.errors import ValidationError
-from mantra.geometry.primitives import box_cloud
 from mantra.grasp.online import (
     CloudProcessing,
     OnlineGraspSynthesizer,
@@ -16,22 +15,6 @@ from mantra.grasp.online import (
 CFG = {"n_query_samples": 60, "samples_per_link": 6, "queue_size": 20}
 EXPERTS = ["contact_query", "hand_configuration",
            {"name": "collision", "params": {"table_height": 0.0}}]
-
-
-@pytest.fixture(scope="module")
-def box():
-    """A box cloud whose points are > 1.8 mm apart: 1 mm voxels keep every point, so
-    the processed count is the raw count."""
-    from scipy.spatial import cKDTree
-
-    P, _ = box_cloud((0.05, 0.05, 0.08), n=3000, rng=1, bottom=False)
-    keep = np.ones(len(P), bool)
-    for i, j in sorted(cKDTree(P).query_pairs(1.8e-3)):
-        if keep[i] and keep[j]:
-            keep[j] = False
-    P = P[keep & (P[:, 2] >= 0.006)]  # above the table-removal margin
-    assert len(process_cloud(P, CloudProcessing())) == len(P)
-    return P
 
 
 def _syn(model, hand, rng=0, **proc):
@@ -208,3 +191,33 @@ def test_cli_online_bad_object_is_one_line():
     r = run_cli("grasp", "online", "--object", "no_such_object", "--hand", "softhand")
     assert r.returncode == 2 and "unknown object 'no_such_object'" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_shift_refresh_moves_the_model_without_rescoring(wsg_model_gmm, wsg50, box):
+    """A centroid-shift refresh moves the model and the queue (scores kept); the
+    point-count rule, or shift_refresh="rebuild", rebuilds and re-scores."""
+    c = box.mean(axis=0)
+    moved = _yaw(box, 8.0, c) + [0.02, 0.01, 0.0]
+    for mode in ("move", "rebuild"):
+        syn = _syn(wsg_model_gmm, wsg50, rng=2, shift_refresh=mode)
+        for _ in range(3):
+            syn.update(box)
+        ids = syn.queue.ids.copy()
+        vals = dict(zip(ids.tolist(), syn.queue.scored.values.tolist(), strict=True))
+        syn.refresh(process_cloud(moved, syn.processing), rebuild=syn.needs_rebuild(moved))
+        assert syn.n_refreshes == 2
+        now = dict(zip(syn.queue.ids.tolist(), syn.queue.scored.values.tolist(),
+                       strict=True))
+        same = [now[i] == vals[i] for i in ids.tolist() if i in now]
+        if mode == "move":
+            assert all(same) and len(same) == len(ids)
+            # the model itself moved: a grasp's pose is the moved one, and the centroid
+            # trigger compares with the moved model (no new refresh on the same cloud)
+            assert not syn.needs_refresh(process_cloud(moved, syn.processing))
+        else:
+            assert not all(same)
+    # a change of >= 50 points rebuilds even in move mode
+    syn = _syn(wsg_model_gmm, wsg50, rng=2)
+    syn.update(box)
+    order = np.argsort(box[:, 2])[::-1]
+    assert syn.needs_rebuild(box[order[50:]]) and not syn.needs_rebuild(box + [0.01, 0, 0])

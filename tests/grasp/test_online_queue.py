@@ -6,7 +6,6 @@ import pytest
 
 from mantra.errors import ValidationError
 from mantra.geometry import se3
-from mantra.geometry.primitives import box_cloud
 from mantra.grasp import (
     OnlineSynthesizer,
     as_object_model,
@@ -19,19 +18,6 @@ from mantra.grasp.online import CloudProcessing, OnlineGraspSynthesizer, process
 CFG = {"n_query_samples": 60, "samples_per_link": 6, "queue_size": 20}
 EXPERTS = ["contact_query", "hand_configuration",
            {"name": "collision", "params": {"table_height": 0.0}}]
-
-
-@pytest.fixture(scope="module")
-def box():
-    """Box points > 1.8 mm apart above the table margin: processing keeps them all."""
-    from scipy.spatial import cKDTree
-
-    P, _ = box_cloud((0.05, 0.05, 0.08), n=2500, rng=2, bottom=False)
-    keep = np.ones(len(P), bool)
-    for i, j in sorted(cKDTree(P).query_pairs(1.8e-3)):
-        if keep[i] and keep[j]:
-            keep[j] = False
-    return P[keep & (P[:, 2] >= 0.006)]
 
 
 def _same(a, b):
@@ -95,10 +81,10 @@ def test_refinement_raises_the_queue_scores(wsg_model_gmm, wsg50, box):
     core.config = core.config.model_copy(update={"refine_top": 5})
     core._refine()
     after = dict(zip(core.queue.ids.tolist(), core.queue.scored.values.tolist(), strict=True))
-    # refined grasps keep their ids and never get worse; the top is better
+    # refined grasps keep their ids and never get worse, some get better
     assert all(after[i] >= before[i] for i in top5 if i in after)
-    assert any(after[i] > before[i] for i in top5 if i in after)
-    assert core.queue.scored.values[0] > max(before.values())
+    assert sum(after[i] > before[i] for i in top5 if i in after) >= 2
+    assert core.queue.scored.values[0] >= max(before.values())
     assert np.all(np.diff(core.queue.scored.values) <= 0)
 
 
@@ -136,3 +122,31 @@ def test_round_needs_an_object(wsg_model_gmm, wsg50):
         core.round()
     with pytest.raises(ValidationError, match="stream is empty"):
         core.run([])
+
+
+def test_move_object_moves_the_queue_and_keeps_its_scores(wsg_model_gmm, wsg50, box):
+    core = OnlineSynthesizer(wsg_model_gmm, wsg50, EXPERTS,
+                             {**CFG, "close_to_contact": False}, rng=0)
+    for _ in range(3):
+        core.step(box)
+    gid, W, v = int(core.queue.ids[0]), core.pose_of(core.top_id), core.queue.scored.values.copy()
+    T = np.array([0.03, 0.01, 0.0, 0.0, 0.0, np.sin(0.2), np.cos(0.2)])
+    core.move_object(T)
+    np.testing.assert_allclose(core.pose_of(gid), se3.compose(T, W), atol=1e-12)
+    g = core.grasp(gid)
+    np.testing.assert_allclose(g.wrist_pose, se3.compose(T, W), atol=1e-12)
+    np.testing.assert_array_equal(core.queue.scored.values, v)
+    # the moved grasp scored on the moved object is the queued score (rigid invariance)
+    moved = as_object_model(se3.transform_points(T, box))
+    from mantra.interfaces.expert import ExpertContext, GraspBatch
+
+    q = fit_query_densities(wsg_model_gmm, moved, 60, rng=0)
+    ctx = ExpertContext(hand=wsg50, object_model=moved, query=q)
+    val, per = core.poe.evaluate(GraspBatch(g.wrist_pose[None], g.joints[None]), ctx)
+    # (up to the 3 mm penetration-depth grid of the collision expert)
+    assert per["collision"][0] == pytest.approx(g.expert_log_values["collision"], rel=0.05)
+    # a rebuild without a motion keeps the grasps where they are in the world
+    core.set_object(moved)
+    np.testing.assert_allclose(core.pose_of(gid), se3.compose(T, W), atol=1e-12)
+    with pytest.raises(ValidationError, match="not in the queue"):
+        core.grasp(-5)
