@@ -24,4 +24,10 @@ settings:
   path_length: 0.06
   max_updates: 60
   refresh_shift: 0.01
+  # a centroid-shift refresh moves the object model and the queue (their scores kept);
+  # the thesis' 50-point rule still rebuilds them ("rebuild": rebuild on both triggers)
+  shift_refresh: move
+  # annealing of the queue's top between updates (beyond the thesis): off, as no lift
+  # gain was measured for it (see mantra.grasp.online_queue)
+  refine_top: 0
 executor: {name: local, params: {workers: 1}}

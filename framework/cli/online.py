@@ -20,6 +20,11 @@ def register(grasp: typer.Typer) -> None:
         picture: str = typer.Option("online.png", help="figure: object path, rank history"),
         page: str | None = typer.Option(None, help="also write a 3-D viewer page (.html)"),
         backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
+        shift_refresh: str = typer.Option(
+            "move", help="a centroid-shift refresh moves the object model (move) or "
+                         "rebuilds it (rebuild)"),
+        refine_top: int = typer.Option(
+            0, help="anneal this many top queued grasps between updates (0: off)"),
     ) -> None:
         """Move an object across the table, synthesise grasps online from a 30 Hz depth
         camera (the queue of Alg. 8) and execute the grasp that stays on top for 10 updates."""
@@ -39,7 +44,8 @@ def register(grasp: typer.Typer) -> None:
 
             res = run_online_episode(object_id, seed=seed, hand=hand, motion=motion,
                                      speed=speed, max_updates=max_updates, backend=backend,
-                                     picture=picture, page=page, on_update=on_update)
+                                     picture=picture, page=page, on_update=on_update,
+                                     shift_refresh=shift_refresh, refine_top=refine_top)
         per = res.n_updates / max(sum(v for k, v in res.timings.items()
                                       if k not in ("time_sensing_s", "time_execution_s")), 1e-9)
         typer.echo(f"{res.n_updates} updates, {res.n_refreshes} object-model refreshes, "

@@ -168,6 +168,9 @@ def _settings(settings: dict[str, Any]) -> tuple[dict[str, Any], Any]:
         raise ValidationError(f"hand {s['hand']!r} has no default demonstration; hands: "
                               f"{', '.join(HAND_DEMOS)} (or set demonstration)")
     s["demonstration"] = s["demonstration"] or HAND_DEMOS[s["hand"]]
+    if s["shift_refresh"] not in ("move", "rebuild"):
+        raise ValidationError(f"shift_refresh must be 'move' or 'rebuild'; got "
+                              f"{s['shift_refresh']!r}")
     cfg = synthesis_config({**ONLINE_SYNTHESIS, **settings})
     return s, cfg
 

@@ -221,3 +221,11 @@ def test_shift_refresh_moves_the_model_without_rescoring(wsg_model_gmm, wsg50, b
     syn.update(box)
     order = np.argsort(box[:, 2])[::-1]
     assert syn.needs_rebuild(box[order[50:]]) and not syn.needs_rebuild(box + [0.01, 0, 0])
+
+
+def test_cli_online_bad_shift_refresh_is_one_line():
+    from helpers import run_cli
+
+    r = run_cli("grasp", "online", "--object", "mug", "--shift-refresh", "teleport")
+    assert r.returncode == 2 and "shift_refresh must be 'move' or 'rebuild'" in r.stderr
+    assert "Traceback" not in r.stderr
