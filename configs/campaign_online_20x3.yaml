@@ -22,10 +22,10 @@ settings:
   path_length: 0.06
   max_updates: 60
   refresh_shift: 0.01
-  # a centroid-shift refresh moves the object model and the queue (their scores kept);
-  # the thesis' 50-point rule still rebuilds them ("rebuild": rebuild on both triggers)
-  shift_refresh: move
-  # annealing of the queue's top between updates (beyond the thesis): off, as no lift
-  # gain was measured for it (see mantra.grasp.online_queue)
+  # a centroid-shift refresh rebuilds the object model and re-scores the queue (as the
+  # thesis' 50-point rule does); "move" only moves model and queue with the object: on
+  # the WSG 50 rebuild lifted 15/18, move 12/18 (6 objects x 3 seeds of this protocol)
+  shift_refresh: rebuild
+  # annealing of the queue's top between updates (beyond the thesis): off
   refine_top: 0
 executor: {name: local, params: {workers: 1}}

@@ -21,8 +21,8 @@ def register(grasp: typer.Typer) -> None:
         page: str | None = typer.Option(None, help="also write a 3-D viewer page (.html)"),
         backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
         shift_refresh: str = typer.Option(
-            "move", help="a centroid-shift refresh moves the object model (move) or "
-                         "rebuilds it (rebuild)"),
+            "rebuild", help="a centroid-shift refresh rebuilds the object model "
+                            "(rebuild) or moves it with the object (move)"),
         refine_top: int = typer.Option(
             0, help="anneal this many top queued grasps between updates (0: off)"),
     ) -> None:

@@ -53,7 +53,7 @@ DEFAULTS: dict[str, Any] = {
     "hold_s": 2.0,
     "table_height": 0.0,
     "refresh_shift": 0.005,  # m, centroid trigger beyond the thesis (None: off)
-    "shift_refresh": "move",  # what that trigger does: move the model, or rebuild it
+    "shift_refresh": "rebuild",  # what that trigger does: rebuild the model, or move it
 }
 
 #: online-synthesis defaults of the episode (Alg. 8: S = 50; K_Q = 20; 10 rounds; 50 pts)

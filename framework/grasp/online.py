@@ -76,12 +76,13 @@ class CloudProcessing(Params):
         (``None``: only the thesis' point-count trigger).
     track_motion : bool, default True
         Move the queued grasps with the cloud's estimated planar motion at a refresh.
-    shift_refresh : {"move", "rebuild"}, default "move"
-        What a refresh triggered by the centroid shift alone does (with
-        ``track_motion``): ``move`` the object model and the queue by the planar motion
-        estimated against the model's cloud, keeping the queue's scores; or ``rebuild``
-        the model and the query densities and re-score the queue, as the point-count
-        trigger always does.
+    shift_refresh : {"rebuild", "move"}, default "rebuild"
+        What a refresh triggered by the centroid shift alone does: ``rebuild`` the model
+        and the query densities and re-score the queue, as the point-count trigger
+        always does; or (with ``track_motion``) ``move`` the object model and the queue
+        by the planar motion estimated against the model's cloud, keeping the queue's
+        scores (a new Alg. 6 fit re-ranks the queue by its Monte Carlo noise too: on the
+        SoftHand a queued grasp's log L changes 2-8x on a refit of the same object).
     """
 
     workspace_lower: list[float] = Field(default_factory=lambda: [-0.3, -0.3, -0.05])
@@ -93,7 +94,7 @@ class CloudProcessing(Params):
     min_points: int = Field(50, ge=3)
     refresh_shift: float | None = Field(0.005, gt=0)
     track_motion: bool = True
-    shift_refresh: Literal["move", "rebuild"] = "move"
+    shift_refresh: Literal["rebuild", "move"] = "rebuild"
 
 
 def process_cloud(points: Any, params: CloudProcessing,

@@ -80,8 +80,9 @@ def test_ten_update_stability_rule(wsg_model_gmm, wsg50, box):
     assert slow.history[-1].top_count == 15
 
 
-def test_queue_follows_the_object(wsg_model_gmm, wsg50, box):
-    syn = _syn(wsg_model_gmm, wsg50, rng=1)
+@pytest.mark.parametrize("mode", ["rebuild", "move"])
+def test_queue_follows_the_object(wsg_model_gmm, wsg50, box, mode):
+    syn = _syn(wsg_model_gmm, wsg50, rng=1, shift_refresh=mode)
     for _ in range(3):
         syn.update(box)
     gid = syn.top_id
@@ -217,7 +218,7 @@ def test_shift_refresh_moves_the_model_without_rescoring(wsg_model_gmm, wsg50, b
         else:
             assert not all(same)
     # a change of >= 50 points rebuilds even in move mode
-    syn = _syn(wsg_model_gmm, wsg50, rng=2)
+    syn = _syn(wsg_model_gmm, wsg50, rng=2, shift_refresh="move")
     syn.update(box)
     order = np.argsort(box[:, 2])[::-1]
     assert syn.needs_rebuild(box[order[50:]]) and not syn.needs_rebuild(box + [0.01, 0, 0])
