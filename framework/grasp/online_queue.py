@@ -17,9 +17,11 @@ Beyond the thesis, optionally (``refine_top`` > 0): ``refine_iterations`` steps 
 simulated annealing of Alg. 7 (:func:`mantra.grasp.synthesis.simulated_annealing`) on the
 ``refine_top`` best queued grasps between rounds. A refined grasp keeps its id (the same
 hypothesis, improved), so the Mode rule of line 20 still counts the rounds a hypothesis
-has stayed on top. Alg. 8 only samples, which is enough for a 2-link gripper; for a
-many-joint hand (the Pisa/IIT SoftHand) random samples almost never fit the object well
-(scores 10-100x worse than after annealing) and the queue's top is a poor grasp.
+has stayed on top. Alg. 8 only samples; for the 19-joint SoftHand on a static mug (one
+view) 30 rounds of 60 samples reach log L ~ -1280 (mean of 3 seeds), 5 x 3 annealing steps
+per round ~ -840, offline Alg. 7 on the same cloud -670. It is off by default: in
+simulated episodes (6 objects x 3 seeds, carried 6 cm) it did not raise how often the
+SoftHand lifts the object (6/18 with, 7/18 without).
 
 This module is the one implementation of Alg. 8; two entry points use it:
 
