@@ -33,7 +33,8 @@ K_Q samples per link per update (WSG 50). ``online_vs_30hz`` is the ratio agains
 30 Hz depth camera (> 1: keeps up); ``online_<stage>_ms`` split the time per frame.
 The peer, timed identically on the same frames, rebuilds the object model and the query
 densities at every frame (``online_every_frame_hz``); ``online_trigger_speedup`` is what
-the thesis' 50-point trigger buys.
+the thesis' 50-point trigger buys. ``online_softhand_update_hz`` is the same pass with
+the Pisa/IIT SoftHand and its box demonstration (6 links with a query density).
 """
 
 from __future__ import annotations
@@ -140,7 +141,8 @@ def online(quick: bool = False) -> dict[str, float]:
     proc = {"workspace_lower": [-0.2, -0.2, -0.05], "workspace_upper": [0.2, 0.2, 0.4],
             "refresh_shift": None}
 
-    def best_pass(cls: type) -> tuple[float, OnlineGraspSynthesizer]:
+    def best_pass(cls: type, model: object = model, hand: object = hand
+                  ) -> tuple[float, OnlineGraspSynthesizer]:
         best: tuple[float, OnlineGraspSynthesizer] | None = None
         for k in range(repeat):
             syn = cls(model, hand, experts, cfg, proc, rng=k)
@@ -154,10 +156,15 @@ def online(quick: bool = False) -> dict[str, float]:
 
     t, syn = best_pass(OnlineGraspSynthesizer)
     t_every, _ = best_pass(EveryFrame)
+    # the same stream and settings with the 19-joint SoftHand (6 links with a query
+    # density: 3x the samples per update of the WSG 50's 2)
+    t_soft, _ = best_pass(OnlineGraspSynthesizer, learn(bundled_demo("softhand_box"), "gmm"),
+                          registry.create("hand", "softhand", {}))
     out = {"online_update_hz": n_frames / t, "online_vs_30hz": n_frames / t / 30.0,
            "online_refreshes": float(syn.n_refreshes),
            "online_every_frame_hz": n_frames / t_every,
            "online_trigger_speedup": t_every / t,
+           "online_softhand_update_hz": n_frames / t_soft,
            "online_frame_points": float(np.mean([len(f) for f in frames]))}
     for st in STAGES:
         out[f"online_{st}_ms"] = 1e3 * syn.timings[st] / n_frames
