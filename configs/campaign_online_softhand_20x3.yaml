@@ -24,10 +24,13 @@ settings:
   path_length: 0.06
   max_updates: 60
   refresh_shift: 0.01
-  # a centroid-shift refresh moves the object model and the queue (their scores kept);
-  # the thesis' 50-point rule still rebuilds them ("rebuild": rebuild on both triggers)
+  # a centroid-shift refresh only moves the object model and the queue with the object
+  # (their scores kept); the thesis' 50-point rule still rebuilds them. A rebuild re-fits
+  # the query densities, and the SoftHand's queued scores change 2-8x at a re-fit: on
+  # 6 objects x 6 seeds of this protocol move lifted 11/36, rebuild 4/36 (the WSG 50
+  # campaign keeps rebuild)
   shift_refresh: move
-  # annealing of the queue's top between updates (beyond the thesis): off, as no lift
-  # gain was measured for it (see mantra.grasp.online_queue)
+  # annealing of the queue's top between updates (beyond the thesis): off, it raised the
+  # queue's scores but not the lifts (6/18 with, 7/18 without, move mode)
   refine_top: 0
 executor: {name: local, params: {workers: 1}}

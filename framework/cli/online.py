@@ -20,9 +20,10 @@ def register(grasp: typer.Typer) -> None:
         picture: str = typer.Option("online.png", help="figure: object path, rank history"),
         page: str | None = typer.Option(None, help="also write a 3-D viewer page (.html)"),
         backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
-        shift_refresh: str = typer.Option(
-            "rebuild", help="a centroid-shift refresh rebuilds the object model "
-                            "(rebuild) or moves it with the object (move)"),
+        shift_refresh: str | None = typer.Option(
+            None, help="a centroid-shift refresh rebuilds the object model (rebuild) or "
+                       "moves it with the object (move); default: the hand's (softhand "
+                       "move, wsg50 rebuild)"),
         refine_top: int = typer.Option(
             0, help="anneal this many top queued grasps between updates (0: off)"),
     ) -> None:

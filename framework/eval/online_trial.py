@@ -33,6 +33,12 @@ from mantra.vision.camera import look_at
 #: bundled demonstration per hand
 HAND_DEMOS = {"wsg50": "wsg50_box", "softhand": "softhand_box"}
 
+#: what a centroid-shift refresh does per hand (other hands: rebuild), by simulated
+#: episodes of this module (6 objects x 6 seeds, carried 6 cm at 5 cm/s, 320x240): the
+#: SoftHand lifted 11/36 with move, 4/36 with rebuild (its queue's scores change 2-8x at
+#: a new Alg. 6 fit, so rebuilds re-rank it by noise); the WSG 50 12/18 move, 15/18 rebuild
+HAND_SHIFT_REFRESH = {"wsg50": "rebuild", "softhand": "move"}
+
 #: episode settings (a campaign's ``settings:`` overrides them; synthesis fields too)
 DEFAULTS: dict[str, Any] = {
     "hand": "wsg50",
@@ -53,7 +59,7 @@ DEFAULTS: dict[str, Any] = {
     "hold_s": 2.0,
     "table_height": 0.0,
     "refresh_shift": 0.005,  # m, centroid trigger beyond the thesis (None: off)
-    "shift_refresh": "rebuild",  # what that trigger does: rebuild the model, or move it
+    "shift_refresh": None,  # what that trigger does (rebuild | move); None: HAND_SHIFT_REFRESH
 }
 
 #: online-synthesis defaults of the episode (Alg. 8: S = 50; K_Q = 20; 10 rounds; 50 pts)
@@ -168,6 +174,8 @@ def _settings(settings: dict[str, Any]) -> tuple[dict[str, Any], Any]:
         raise ValidationError(f"hand {s['hand']!r} has no default demonstration; hands: "
                               f"{', '.join(HAND_DEMOS)} (or set demonstration)")
     s["demonstration"] = s["demonstration"] or HAND_DEMOS[s["hand"]]
+    if s["shift_refresh"] is None:
+        s["shift_refresh"] = HAND_SHIFT_REFRESH.get(s["hand"], "rebuild")
     if s["shift_refresh"] not in ("move", "rebuild"):
         raise ValidationError(f"shift_refresh must be 'move' or 'rebuild'; got "
                               f"{s['shift_refresh']!r}")

@@ -230,3 +230,13 @@ def test_cli_online_bad_shift_refresh_is_one_line():
     r = run_cli("grasp", "online", "--object", "mug", "--shift-refresh", "teleport")
     assert r.returncode == 2 and "shift_refresh must be 'move' or 'rebuild'" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_shift_refresh_default_is_the_hands():
+    from mantra.eval.online_trial import HAND_SHIFT_REFRESH, _settings
+
+    assert _settings({"hand": "softhand"})[0]["shift_refresh"] == "move"
+    assert _settings({"hand": "wsg50"})[0]["shift_refresh"] == "rebuild"
+    assert _settings({"hand": "softhand", "shift_refresh": "rebuild"})[0][
+        "shift_refresh"] == "rebuild"
+    assert set(HAND_SHIFT_REFRESH) == {"wsg50", "softhand"}
