@@ -240,3 +240,18 @@ def test_shift_refresh_default_is_the_hands():
     assert _settings({"hand": "softhand", "shift_refresh": "rebuild"})[0][
         "shift_refresh"] == "rebuild"
     assert set(HAND_SHIFT_REFRESH) == {"wsg50", "softhand"}
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_softhand_episode_moves_its_model_and_executes():
+    from mantra.eval.online_trial import run_online_episode
+
+    res = run_online_episode("cylinder_030_090", seed=1, hand="softhand",
+                             image_size=[320, 240], path_length=0.06, max_updates=60,
+                             refresh_shift=0.01, direction_deg=0.0)
+    assert res.converged and res.grasp is not None and res.execution
+    assert res.refreshed.sum() >= 1 and res.rank_history[-1] == 0
+    # the executed grasp is the converged one, moved with the object: near the object
+    d = np.linalg.norm(res.grasp.wrist_pose[:2] - res.object_path[-1, :2])
+    assert d < 0.15
