@@ -46,7 +46,11 @@ def plot_episode(path: str | Path, res: Any, title: str = "") -> Path:
     b.set_ylabel("rank / count")
     b.legend(fontsize=8, loc="upper left")
     outcome = ("lifted" if res.success else "failed") if res.converged else "no convergence"
-    b.set_title(f"queue: {res.n_updates} updates, {res.n_refreshes} refreshes; {outcome}")
+    # n_refreshes also counts the alignment on the frame after the release (no update)
+    extra = res.n_refreshes - int(np.asarray(res.refreshed, dtype=bool).sum())
+    note = f" (+{extra} at release)" if extra > 0 else ""
+    b.set_title(f"queue: {res.n_updates} updates, {res.n_refreshes - max(extra, 0)} "
+                f"refreshes{note}; {outcome}")
     fig.suptitle(f"online grasp synthesis (Alg. 8) {title}")
     fig.tight_layout()
     p = Path(path)
