@@ -21,7 +21,9 @@ has stayed on top. Alg. 8 only samples; for the 19-joint SoftHand on a static mu
 view) 30 rounds of 60 samples reach log L ~ -1280 (mean of 3 seeds), 5 x 3 annealing steps
 per round ~ -840, offline Alg. 7 on the same cloud -670. It is off by default: in
 simulated episodes (6 objects x 3 seeds, carried 6 cm) it did not raise how often the
-SoftHand lifts the object (6/18 with, 7/18 without).
+SoftHand lifts the object (6/18 with, 7/18 without). Mind that a refined top improves
+every round, so new samples rarely dethrone it and the Mode rule tends to fire on an
+early hypothesis (10 rounds after it first topped the queue).
 
 This module is the one implementation of Alg. 8; two entry points use it:
 
