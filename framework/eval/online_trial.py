@@ -4,7 +4,7 @@ The object moves across the table, carried (its pose set every frame) or pushed 
 backend's pusher; one depth camera (640x480, the noise of eq. 5.26) watches it at
 ``camera_hz``. Every frame goes to :class:`mantra.grasp.online.OnlineGraspSynthesizer`;
 once a grasp stayed on top of its queue for 10 updates the object is released where it
-is, one more frame aligns the queue with its final pose, and the grasp is executed
+is, one more frame aligns the queue with its final pose, and that grasp is executed
 (reach h^t, joints to h^f, squeeze, lift, hold) with
 :func:`mantra.grasp.execution.execute_synthesised_grasp`.
 
@@ -33,6 +33,12 @@ from mantra.vision.camera import look_at
 #: bundled demonstration per hand
 HAND_DEMOS = {"wsg50": "wsg50_box", "softhand": "softhand_box"}
 
+#: what a centroid-shift refresh does per hand (other hands: rebuild), by simulated
+#: episodes of this module (6 objects x 6 seeds, carried 6 cm at 5 cm/s, 320x240): the
+#: SoftHand lifted 11/36 with move, 4/36 with rebuild (its queue's scores change 2-8x at
+#: a new Alg. 6 fit, so rebuilds re-rank it by noise); the WSG 50 12/18 move, 15/18 rebuild
+HAND_SHIFT_REFRESH = {"wsg50": "rebuild", "softhand": "move"}
+
 #: episode settings (a campaign's ``settings:`` overrides them; synthesis fields too)
 DEFAULTS: dict[str, Any] = {
     "hand": "wsg50",
@@ -53,6 +59,7 @@ DEFAULTS: dict[str, Any] = {
     "hold_s": 2.0,
     "table_height": 0.0,
     "refresh_shift": 0.005,  # m, centroid trigger beyond the thesis (None: off)
+    "shift_refresh": None,  # what that trigger does (rebuild | move); None: HAND_SHIFT_REFRESH
 }
 
 #: online-synthesis defaults of the episode (Alg. 8: S = 50; K_Q = 20; 10 rounds; 50 pts)
@@ -167,6 +174,11 @@ def _settings(settings: dict[str, Any]) -> tuple[dict[str, Any], Any]:
         raise ValidationError(f"hand {s['hand']!r} has no default demonstration; hands: "
                               f"{', '.join(HAND_DEMOS)} (or set demonstration)")
     s["demonstration"] = s["demonstration"] or HAND_DEMOS[s["hand"]]
+    if s["shift_refresh"] is None:
+        s["shift_refresh"] = HAND_SHIFT_REFRESH.get(s["hand"], "rebuild")
+    if s["shift_refresh"] not in ("move", "rebuild"):
+        raise ValidationError(f"shift_refresh must be 'move' or 'rebuild'; got "
+                              f"{s['shift_refresh']!r}")
     cfg = synthesis_config({**ONLINE_SYNTHESIS, **settings})
     return s, cfg
 
@@ -205,7 +217,8 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
     r = 0.5 * float(s["path_length"]) + 0.12
     processing = {"workspace_lower": [c[0] - r, c[1] - r, s["table_height"] - 0.05],
                   "workspace_upper": [c[0] + r, c[1] + r, s["table_height"] + 0.4],
-                  "table_height": s["table_height"], "refresh_shift": s["refresh_shift"]}
+                  "table_height": s["table_height"], "refresh_shift": s["refresh_shift"],
+                  "shift_refresh": s["shift_refresh"]}
     syn = OnlineGraspSynthesizer(model, hand, experts, cfg, processing, rng)
     # the camera delivers the whole frame (table included): the synthesiser crops it
     cam = camera(c, s, remove_table=False)
@@ -232,11 +245,15 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
                 break
         converged = grasp is not None
         if grasp is not None:
-            was_moving = mover.moving
             mover.release()
-            if was_moving:  # one more frame: the queue follows the object to its rest
-                syn.refresh(_processed(syn, cam.observe(backend, rng).points))
-                grasp = syn.best()
+            # one more frame: the queue follows the object to its rest, and the grasp is
+            # scored on where the object is. Always, not only if it was still moving: the
+            # model may be up to refresh_shift old (the object stopped between two
+            # refreshes). The converged grasp is executed, moved, even if the re-scoring
+            # put another one on top
+            converged_id = syn.top_id
+            syn.align(_processed(syn, cam.observe(backend, rng).points))
+            grasp = syn.grasp(converged_id)
             final = np.asarray(backend.get_object_pose(oid), dtype=float)
             at_rest = spec.model_copy(update={"pose": [float(x) for x in final]})
             t = time.perf_counter()

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 from mantra.errors import ValidationError
-from mantra.geometry.primitives import box_cloud
 from mantra.grasp.online import (
     CloudProcessing,
     OnlineGraspSynthesizer,
@@ -16,22 +15,6 @@ from mantra.grasp.online import (
 CFG = {"n_query_samples": 60, "samples_per_link": 6, "queue_size": 20}
 EXPERTS = ["contact_query", "hand_configuration",
            {"name": "collision", "params": {"table_height": 0.0}}]
-
-
-@pytest.fixture(scope="module")
-def box():
-    """A box cloud whose points are > 1.8 mm apart: 1 mm voxels keep every point, so
-    the processed count is the raw count."""
-    from scipy.spatial import cKDTree
-
-    P, _ = box_cloud((0.05, 0.05, 0.08), n=3000, rng=1, bottom=False)
-    keep = np.ones(len(P), bool)
-    for i, j in sorted(cKDTree(P).query_pairs(1.8e-3)):
-        if keep[i] and keep[j]:
-            keep[j] = False
-    P = P[keep & (P[:, 2] >= 0.006)]  # above the table-removal margin
-    assert len(process_cloud(P, CloudProcessing())) == len(P)
-    return P
 
 
 def _syn(model, hand, rng=0, **proc):
@@ -97,8 +80,9 @@ def test_ten_update_stability_rule(wsg_model_gmm, wsg50, box):
     assert slow.history[-1].top_count == 15
 
 
-def test_queue_follows_the_object(wsg_model_gmm, wsg50, box):
-    syn = _syn(wsg_model_gmm, wsg50, rng=1)
+@pytest.mark.parametrize("mode", ["rebuild", "move"])
+def test_queue_follows_the_object(wsg_model_gmm, wsg50, box, mode):
+    syn = _syn(wsg_model_gmm, wsg50, rng=1, shift_refresh=mode)
     for _ in range(3):
         syn.update(box)
     gid = syn.top_id
@@ -208,3 +192,66 @@ def test_cli_online_bad_object_is_one_line():
     r = run_cli("grasp", "online", "--object", "no_such_object", "--hand", "softhand")
     assert r.returncode == 2 and "unknown object 'no_such_object'" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_shift_refresh_moves_the_model_without_rescoring(wsg_model_gmm, wsg50, box):
+    """A centroid-shift refresh moves the model and the queue (scores kept); the
+    point-count rule, or shift_refresh="rebuild", rebuilds and re-scores."""
+    c = box.mean(axis=0)
+    moved = _yaw(box, 8.0, c) + [0.02, 0.01, 0.0]
+    for mode in ("move", "rebuild"):
+        syn = _syn(wsg_model_gmm, wsg50, rng=2, shift_refresh=mode)
+        for _ in range(3):
+            syn.update(box)
+        ids = syn.queue.ids.copy()
+        vals = dict(zip(ids.tolist(), syn.queue.scored.values.tolist(), strict=True))
+        syn.refresh(process_cloud(moved, syn.processing), rebuild=syn.needs_rebuild(moved))
+        assert syn.n_refreshes == 2
+        now = dict(zip(syn.queue.ids.tolist(), syn.queue.scored.values.tolist(),
+                       strict=True))
+        same = [now[i] == vals[i] for i in ids.tolist() if i in now]
+        if mode == "move":
+            assert all(same) and len(same) == len(ids)
+            # the model itself moved: a grasp's pose is the moved one, and the centroid
+            # trigger compares with the moved model (no new refresh on the same cloud)
+            assert not syn.needs_refresh(process_cloud(moved, syn.processing))
+        else:
+            assert not all(same)
+    # a change of >= 50 points rebuilds even in move mode
+    syn = _syn(wsg_model_gmm, wsg50, rng=2, shift_refresh="move")
+    syn.update(box)
+    order = np.argsort(box[:, 2])[::-1]
+    assert syn.needs_rebuild(box[order[50:]]) and not syn.needs_rebuild(box + [0.01, 0, 0])
+
+
+def test_cli_online_bad_shift_refresh_is_one_line():
+    from helpers import run_cli
+
+    r = run_cli("grasp", "online", "--object", "mug", "--shift-refresh", "teleport")
+    assert r.returncode == 2 and "shift_refresh must be 'move' or 'rebuild'" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_shift_refresh_default_is_the_hands():
+    from mantra.eval.online_trial import HAND_SHIFT_REFRESH, _settings
+
+    assert _settings({"hand": "softhand"})[0]["shift_refresh"] == "move"
+    assert _settings({"hand": "wsg50"})[0]["shift_refresh"] == "rebuild"
+    assert _settings({"hand": "softhand", "shift_refresh": "rebuild"})[0][
+        "shift_refresh"] == "rebuild"
+    assert set(HAND_SHIFT_REFRESH) == {"wsg50", "softhand"}
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_softhand_episode_moves_its_model_and_executes():
+    from mantra.eval.online_trial import run_online_episode
+
+    res = run_online_episode("cylinder_030_090", seed=1, hand="softhand",
+                             image_size=[320, 240], path_length=0.06, max_updates=60,
+                             refresh_shift=0.01, direction_deg=0.0)
+    assert res.converged and res.grasp is not None and res.execution
+    assert res.refreshed.sum() >= 1 and res.rank_history[-1] == 0
+    # the executed grasp is the converged one, moved with the object: near the object
+    d = np.linalg.norm(res.grasp.wrist_pose[:2] - res.object_path[-1, :2])
+    assert d < 0.15
