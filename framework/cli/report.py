@@ -31,7 +31,8 @@ def register(app: typer.Typer) -> None:
 
         cols = {"rmse": "RMSE", "nll": "NLL", "sd_gap": "sd gap", "sd_flanks": "sd flanks",
                 "sd_ratio_gap": "gap/flanks", "sd_gap_lesion_inflation": "lesion x",
-                "epistemic_sd_ratio_gap": "epi gap/fl", "epistemic_sd_ratio_beyond": "epi out/fl"}
+                "epistemic_sd_ratio_gap": "epi gap/fl", "aleatoric_sd_ratio_gap": "ale gap/fl",
+                "epistemic_sd_ratio_beyond": "epi out/fl"}
         table = Table(title=f"toy uncertainty (eq. 3.47, gap h in {result['config']['gap']})")
         table.add_column("data")
         table.add_column("model")

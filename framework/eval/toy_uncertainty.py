@@ -24,9 +24,26 @@ Metrics per data set (full, lesioned) and model:
 
 For the E-MDN also the meta-uncertainty alone, the standard deviation of the members'
 means: ``epistemic_sd_ratio_gap`` (gap / flanks) and ``epistemic_sd_ratio_beyond``
-(``h`` in ``(h_max, h_max + 2.5)``, outside the data, / flanks); and for every model on the
-lesioned set ``sd_gap_lesion_inflation``, its sd in the gap over the sd the same model
-predicts there when trained on the full set.
+(``h`` in ``(h_max, h_max + 2.5)``, outside the data, / flanks), and the aleatoric part
+alone, the root of the members' mean variance, ``aleatoric_sd_ratio_gap``; for the GP the
+posterior sd of the latent function (its meta-uncertainty, the predictive variance minus
+the noise variance) as ``epistemic_sd_gap``, ``epistemic_sd_flanks`` and
+``epistemic_sd_ratio_gap``; and for every model on the lesioned set
+``sd_gap_lesion_inflation``, its sd in the gap over the sd the same model predicts there
+when trained on the full set.
+
+The E-MDN's members carry randomised prior functions (``prior_scale``, see
+:mod:`mantra.plugins.forward_models.mixture_network`) and sharper first layers
+(``init_scale = 8``, so that the trained part can cancel the prior where there are data).
+With Alg. 3 alone the members' spread is ~5 % of the aleatoric sd, inside the gap as in
+the flanks (gap/flanks ~0.8-1.2), so the total sd in the gap follows the variance head's
+interpolation: ~0.83 of the flanks' (seeds 0-4: 0.80-0.94), and lower than the same model
+trained with the gap's data (x 0.81-0.92). With the priors the spread in the gap is ~3x
+that in the flanks and the total ratio is 1.05-1.30 (seeds 0-4), with test NLL and RMSE
+close to the MDN's. Part of the ratio is still the variance head's interpolation
+(``aleatoric_sd_ratio_gap``, ~1.1 with these sharper layers). Even the GP, the Bayesian reference, shows a total ratio of ~1.0 here:
+its marginal-likelihood noise sd (~4) swamps its latent sd (~0.5), which is no larger in
+the gap than in the flanks (its lengthscale, ~10 in ``h``, spans the gap).
 
 The default gap ``(2.5, 5)`` with flanks ``(0, 2.5)`` and ``(5, 7.5)`` is placed so that
 the true noise sd, ``|h|``, has the same mean inside and in the flanks: a model that knows
@@ -81,7 +98,8 @@ class ToyConfig:
         "mdn": {"hidden": [100], "n_components": 1, "epochs": 150, "batch_size": 32,
                 "learning_rate": 3e-3},
         "emdn": {"hidden": [100], "n_components": 1, "epochs": 150, "batch_size": 32,
-                 "learning_rate": 3e-3, "n_members": 5, "adversarial_eps": 0.05},
+                 "learning_rate": 3e-3, "n_members": 5, "adversarial_eps": 0.05,
+                 "prior_scale": 4.0, "prior_sharpness": 6.0, "init_scale": 8.0},
     })
 
     def __post_init__(self) -> None:
@@ -180,8 +198,10 @@ def run_toy_study(cfg: ToyConfig | None = None, out_dir: str | Path | None = Non
             if hasattr(model, "member_moments") and getattr(model.net_, "M", 1) > 1:
                 # meta-uncertainty alone: the sd of the members' means (eq. 3.50 minus the
                 # mean of the members' own variances)
-                mu_m, _ = model.member_moments(grid[:, None], np.zeros((grid.size, 1)))
+                mu_m, var_m = model.member_moments(grid[:, None], np.zeros((grid.size, 1)))
                 epi = mu_m[:, :, 0].std(0)
+                ale = np.sqrt(var_m[:, :, 0].mean(0))
+                row["aleatoric_sd_ratio_gap"] = float(ale[inside].mean() / ale[flanks].mean())
                 row["epistemic_sd_gap"] = float(epi[inside].mean())
                 row["epistemic_sd_flanks"] = float(epi[flanks].mean())
                 row["epistemic_sd_ratio_gap"] = row["epistemic_sd_gap"] / max(
@@ -189,6 +209,14 @@ def run_toy_study(cfg: ToyConfig | None = None, out_dir: str | Path | None = Non
                 # and beyond the data (h in (h_max, h_max + 2.5)), against the flanks
                 mu_b, _ = model.member_moments(beyond[:, None], np.zeros((beyond.size, 1)))
                 row["epistemic_sd_ratio_beyond"] = float(mu_b[:, :, 0].std(0).mean()) / max(
+                    row["epistemic_sd_flanks"], 1e-12)
+            if hasattr(model, "hyperparameters") and hasattr(model, "y_std_"):
+                # GP: latent posterior sd = sqrt(predictive var - noise var) (eq. 3.46)
+                noise = float(model.hyperparameters()["noise"][0]) * float(model.y_std_[0]) ** 2
+                lat = np.sqrt(np.maximum(sd**2 - noise, 0.0))
+                row["epistemic_sd_gap"] = float(lat[inside].mean())
+                row["epistemic_sd_flanks"] = float(lat[flanks].mean())
+                row["epistemic_sd_ratio_gap"] = row["epistemic_sd_gap"] / max(
                     row["epistemic_sd_flanks"], 1e-12)
             metrics[set_name][name] = row
             curves[set_name][name] = predict_curve(model, plot_grid)

@@ -10,6 +10,12 @@ reference the ``forward_models`` benchmark compares against.
 The prediction is the Gaussian approximation of the uniform mixture of members: mean
 eq. 3.49 and variance eq. 3.50, which holds both the members' own (aleatoric,
 heteroscedastic) variances and their disagreement (meta-uncertainty away from the data).
+
+Alg. 3 alone leaves the members nearly identical inside gaps of the data (the toy study of
+section 3.3 measures their spread at ~5 % of the aleatoric sd there); ``prior_scale > 0``
+adds a fixed random prior function to each member (randomised priors, Osband et al. 2018),
+which keeps them apart where no data constrain them (see
+:mod:`mantra.plugins.forward_models.mixture_network`).
 """
 
 from __future__ import annotations
@@ -42,6 +48,14 @@ class EMDNForwardModel(MixtureNetworkModel):
         Hidden units (tanh as in section 7.2.1).
     init_scale : float, default 1.0
         Bound of the uniform initial first-layer weights, times ``1/sqrt(fan_in)``.
+    prior_scale : float, default 0.0
+        Amplitude (standardised target units) of a fixed random prior function added to
+        each member's means (randomised priors, Osband et al. 2018; 0: none, plain
+        Alg. 3). Gives the members different functions where there are no data.
+    prior_sharpness : float, default 6.0
+        Bound of the prior functions' uniform first-layer weights (standardised inputs).
+    prior_width : int, default 64
+        Hidden tanh units of each prior function.
     batched : bool, default True
         Train all members at once (vectorised over the ensemble) or one by one.
     device : str, default "auto"

@@ -37,6 +37,14 @@ class MDNForwardModel(MixtureNetworkModel):
         Hidden units (tanh as in section 7.2.1).
     init_scale : float, default 1.0
         Bound of the uniform initial first-layer weights, times ``1/sqrt(fan_in)``.
+    prior_scale : float, default 0.0
+        Amplitude (standardised target units) of a fixed random prior function added to
+        each member's means (randomised priors, Osband et al. 2018; 0: none, plain
+        Alg. 3). Gives the members different functions where there are no data.
+    prior_sharpness : float, default 6.0
+        Bound of the prior functions' uniform first-layer weights (standardised inputs).
+    prior_width : int, default 64
+        Hidden tanh units of each prior function.
     device : str, default "auto"
         Training device: CUDA when present, else CPU.
     random_state : int or None, default 0

@@ -8,6 +8,17 @@ member axis, ``W_l`` of shape ``(M, n_in, n_out)``, and evaluates all members in
 member's gradient is exactly its own, and Adam (element-wise) then updates every member as
 if it were trained alone: batched training equals M independent trainings, done at once.
 Each member also draws its own mini-batch order.
+
+Optionally (``prior_scale > 0``) every member also carries a fixed, untrained random
+function added to its component means, a *randomised prior* (Osband, Aslanides and
+Cassirer 2018, "Randomized prior functions for deep reinforcement learning"). Training
+makes each member fit the data as ``trained + prior``; where there are data the trained
+part cancels the prior, where there are none the members keep their different priors
+and disagree. Alg. 3 alone (random initialisation, own mini-batch order, adversarial
+examples) leaves the members agreeing almost everywhere: trained to convergence from
+small initial weights, M smooth networks interpolate a gap in the data the same way (the
+toy study measures the members' spread at about 5 % of the aleatoric standard deviation,
+inside a lesioned gap as outside it), so eq. 3.50 shows no meta-uncertainty there.
 """
 
 from __future__ import annotations
@@ -53,11 +64,21 @@ def _ensemble_mdn_class() -> type:
             Floor added to every component variance (numerical safety of the NLL).
         generator : torch.Generator
             Source of the random (uniform, Alg. 3 line 2) initial weights of every member.
+        prior_scale : float
+            Amplitude of each member's fixed random prior function on the means
+            (standardised target units; 0: none).
+        prior_sharpness : float
+            Bound of the uniform first-layer weights and biases of the prior functions
+            (standardised input units): larger varies faster with the input.
+        prior_width : int
+            Hidden tanh units of each prior function.
         """
 
         def __init__(self, n_members: int, d_in: int, d_out: int, hidden: tuple[int, ...],
                      n_components: int, min_variance: float, generator: Any,
-                     init_scale: float = 1.0, activation: str = "tanh") -> None:
+                     init_scale: float = 1.0, activation: str = "tanh",
+                     prior_scale: float = 0.0, prior_sharpness: float = 6.0,
+                     prior_width: int = 64) -> None:
             super().__init__()
             self.act = torch.tanh if activation == "tanh" else torch.relu
             self.M, self.d, self.K, self.min_variance = n_members, d_out, n_components, \
@@ -73,6 +94,21 @@ def _ensemble_mdn_class() -> type:
                 c = (torch.rand(n_members, 1, b, generator=generator) * 2 - 1) * bound
                 self.weights.append(nn.Parameter(w))
                 self.biases.append(nn.Parameter(c))
+            self.prior_scale = float(prior_scale)
+            if self.prior_scale > 0:  # buffers: saved with the weights, never trained
+                P, c = prior_width, prior_sharpness
+                self.register_buffer("prior_w1", (torch.rand(
+                    n_members, d_in, P, generator=generator) * 2 - 1) * c)
+                self.register_buffer("prior_b1", (torch.rand(
+                    n_members, 1, P, generator=generator) * 2 - 1) * c)
+                self.register_buffer("prior_w2", torch.randn(
+                    n_members, P, n_components * d_out, generator=generator) / math.sqrt(P))
+
+        def prior(self, h: Any) -> Any:
+            """Each member's random prior function ``(M, B, K * d)`` at ``h``."""
+            hm = h if h.dim() == 3 else h.expand(self.M, *h.shape)
+            z = torch.tanh(torch.baddbmm(self.prior_b1, hm, self.prior_w1))
+            return self.prior_scale * torch.bmm(z, self.prior_w2)
 
         def forward(self, h: Any) -> tuple[Any, Any, Any]:
             """``h (M, B, d_in)`` or ``(B, d_in)`` -> log-weights ``(M, B, K)``, means and
@@ -86,7 +122,10 @@ def _ensemble_mdn_class() -> type:
             M, B = z.shape[0], z.shape[1]
             K, d = self.K, self.d
             log_pi = torch.log_softmax(z[..., :K], dim=-1)  # eq. 3.34
-            mu = z[..., K:K + K * d].reshape(M, B, K, d)  # eq. 3.36
+            mu = z[..., K:K + K * d]  # eq. 3.36
+            if self.prior_scale > 0:  # randomised prior (module docstring)
+                mu = mu + self.prior(h)
+            mu = mu.reshape(M, B, K, d)
             # softplus + floor instead of exp (eq. 3.35): also positive, but does not
             # overflow for large activations, which exp does under adversarial inputs
             var = nn.functional.softplus(z[..., K + K * d:]).reshape(M, B, K, d) \
@@ -193,6 +232,14 @@ class MixtureNetworkModel(BaseForwardModel):
         activation: Literal["tanh", "relu"] = Field("tanh", description="hidden units")
         init_scale: float = Field(1.0, gt=0, description="bound of the uniform initial "
                                   "first-layer weights, times 1/sqrt(fan_in)")
+        prior_scale: float = Field(0.0, ge=0, description="amplitude of each member's fixed "
+                                   "random prior function on the means, standardised "
+                                   "target units (0: none)")
+        prior_sharpness: float = Field(6.0, gt=0, description="bound of the prior "
+                                       "functions' uniform first-layer weights, "
+                                       "standardised input units")
+        prior_width: int = Field(64, ge=1, description="hidden tanh units of each prior "
+                                 "function")
         device: str = Field("auto", description="'auto' (CUDA if present), 'cpu', 'cuda:0'")
         random_state: int | None = 0
 
@@ -218,7 +265,8 @@ class MixtureNetworkModel(BaseForwardModel):
             d_in=self.dx_ + self.du_, d_out=self.dx_, hidden=tuple(p.hidden),  # type: ignore[attr-defined]
             n_components=p.n_components, min_variance=p.min_variance,  # type: ignore[attr-defined]
             generator=generator, init_scale=p.init_scale,  # type: ignore[attr-defined]
-            activation=p.activation)  # type: ignore[attr-defined]
+            activation=p.activation, prior_scale=p.prior_scale,  # type: ignore[attr-defined]
+            prior_sharpness=p.prior_sharpness, prior_width=p.prior_width)  # type: ignore[attr-defined]
 
     def _fit(self, dataset: TransitionDataset) -> None:
         import torch
@@ -249,6 +297,8 @@ class MixtureNetworkModel(BaseForwardModel):
                 with torch.no_grad():
                     for dst, src in zip(one.parameters(), net.parameters(), strict=True):
                         dst.copy_(src[m:m + 1])  # same initial weights as batched
+                    for dst, src in zip(one.buffers(), net.buffers(), strict=True):
+                        dst.copy_(src[m:m + 1])  # and the same prior function
                 curves.append(train_members(one, Hs, Ys, **kw))
                 with torch.no_grad():
                     for dst, src in zip(net.parameters(), one.parameters(), strict=True):
@@ -340,7 +390,7 @@ class MixtureNetworkModel(BaseForwardModel):
                   "y_std": self.y_std_}
         for k, v in self.net_.state_dict().items():
             arrays[f"net.{k}"] = v.detach().cpu().numpy()
-        return arrays, {"n_members": int(self.net_.M),
+        return arrays, {"n_members": int(self.net_.M), "prior_scale": self.net_.prior_scale,
                         "loss_curve": [float(v) for v in self.loss_curve_]}
 
     def _set_state(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
@@ -348,6 +398,8 @@ class MixtureNetworkModel(BaseForwardModel):
 
         self.h_mean_, self.h_std_ = arrays["h_mean"], arrays["h_std"]
         self.y_mean_, self.y_std_ = arrays["y_mean"], arrays["y_std"]
+        if "prior_scale" not in meta:  # a file from before randomised priors: it has none
+            self.params = self.params.model_copy(update={"prior_scale": 0.0})
         net = self._new_net(torch.Generator().manual_seed(0), n_members=int(meta["n_members"]))
         state = {k[4:]: torch.from_numpy(np.array(v)) for k, v in arrays.items()
                  if k.startswith("net.")}

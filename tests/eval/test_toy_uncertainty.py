@@ -68,3 +68,24 @@ def test_seeded_study_is_reproducible():
 def test_bad_gap_is_rejected(gap):
     with pytest.raises(ValidationError, match="gap"):
         ToyConfig(gap=gap)
+
+
+def test_emdn_uncertainty_rises_in_the_lesioned_gap():
+    """Fig. 3.11: trained on the lesioned set, the E-MDN of the toy study (its default
+    settings, seed 0) predicts a larger sd inside the gap than in the flanks, and its
+    members disagree more there (meta-uncertainty), not only its variance head."""
+    import mantra
+    from mantra.eval.toy_uncertainty import _intervals, as_transitions, predict_curve
+
+    cfg = ToyConfig()
+    h, y = heteroscedastic_data(cfg.n, np.random.default_rng(0), cfg.h_max)
+    keep = ~((h > cfg.gap[0]) & (h < cfg.gap[1]))
+    model = mantra.registry.get("forward_model", "emdn")(
+        **cfg.model_params["emdn"], random_state=0).fit(as_transitions(h[keep], y[keep]))
+    grid = np.linspace(-cfg.h_max, cfg.h_max, 151)
+    inside, flanks = _intervals(cfg, grid)
+    _, sd = predict_curve(model, grid)
+    assert sd[inside].mean() / sd[flanks].mean() > 1.1  # Alg. 3 alone: 0.83
+    mu_m, _ = model.member_moments(grid[:, None], np.zeros((grid.size, 1)))
+    spread = mu_m[:, :, 0].std(0)
+    assert spread[inside].mean() / spread[flanks].mean() > 2.0  # Alg. 3 alone: ~0.85

@@ -56,3 +56,34 @@ def test_members_differ_and_sequential_training_agrees(fitted):
     truth = np.sin(2 * X)
     # both fit the data equally well (different mini-batch draws, same initial weights)
     assert np.sqrt(np.mean((a - truth) ** 2)) < 0.1 and np.sqrt(np.mean((b - truth) ** 2)) < 0.1
+
+
+def test_randomised_priors_are_fixed_saved_and_loaded(tmp_path):
+    ds = sine(60)
+    X, U = ds.X, ds.U
+    m = mantra.registry.get("forward_model", "emdn")(
+        n_members=3, hidden=[16], epochs=5, prior_scale=2.0, random_state=0).fit(ds)
+    prior = m.net_.prior_w1.clone()
+    assert not any(p is m.net_.prior_w1 for p in m.net_.parameters())  # never trained
+    # each member its own prior function
+    assert not np.allclose(prior[0].numpy(), prior[1].numpy())
+    m2 = type(m).load(m.save(tmp_path / "emdn.npz"))
+    assert np.array_equal(m2.net_.prior_w1.numpy(), prior.numpy())
+    a, b = m.predict(X[:7], U[:7]), m2.predict(X[:7], U[:7])
+    assert np.allclose(a[0], b[0]) and np.allclose(a[1], b[1])
+
+
+def test_file_from_before_priors_loads_without_them(tmp_path):
+    ds = sine(40)
+    X, U = ds.X, ds.U
+    m = mantra.registry.get("forward_model", "emdn")(
+        n_members=2, hidden=[8], epochs=2, random_state=0).fit(ds)
+    path = m.save(tmp_path / "old.npz")
+    from mantra.npz_file import read_npz, write_npz
+
+    arrays, meta = read_npz(path, "forward model")
+    del meta["params"]["prior_scale"], meta["state"]["prior_scale"]  # as files were written
+    write_npz(path, arrays, meta)
+    old = type(m).load(path)
+    assert old.params.prior_scale == 0.0
+    assert np.allclose(old.predict(X[:5], U[:5])[0], m.predict(X[:5], U[:5])[0])
