@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from mantra.control.dynamics import forward_model_dynamics
-from mantra.control.push_world import PushWorld
+from mantra.control.push_world import PushWorld, unit_direction
 from mantra.control.uncertainty_map import uncertainty_heat_map
 from mantra.errors import BackendError, ValidationError
 from mantra.interfaces.forward_model import TransitionDataset
@@ -106,6 +106,7 @@ def model_heat_map(model: Any, xlim: tuple[float, float], ylim: tuple[float, flo
 
     Returns ``xs (r,)``, ``ys (r,)``, ``H (r, r)`` (:func:`uncertainty_heat_map`).
     """
-    actions = random_actions(np.random.default_rng(seed), n_actions)
+    # unit directions: the pushes the world executes (and models are trained on)
+    actions = unit_direction(random_actions(np.random.default_rng(seed), n_actions))
     return uncertainty_heat_map(forward_model_dynamics(model), xlim, ylim, resolution,
                                 actions, theta=theta)

@@ -19,10 +19,10 @@ from pydantic import Field, field_validator, model_validator
 
 from mantra.config import ForwardModelSpec, PipelineModel, StrictModel
 from mantra.control.closed_loop import ClosedLoopResult, run_closed_loop
-from mantra.control.dynamics import forward_model_dynamics
+from mantra.control.dynamics import Dynamics, forward_model_dynamics
 from mantra.control.mppi import MPPI, MPPIParams
 from mantra.control.push_collection import WORKSPACE, collect_pushes, model_heat_map
-from mantra.control.push_world import PushWorld, PushWorldParams
+from mantra.control.push_world import PushWorld, PushWorldParams, unit_direction
 from mantra.errors import ModelFileError
 from mantra.interfaces.forward_model import BaseForwardModel, TransitionDataset, read_model_type
 
@@ -158,7 +158,10 @@ def train(dataset: TransitionDataset, model: str, params: dict[str, Any] | None 
         kw["pusher_radius"] = (world_params or PushWorldParams()).pusher_radius
         kw["push_distance"] = (world_params or PushWorldParams()).push_length
     kw.update(params or {})
-    return cls(**kw).fit(dataset)
+    # train on the pushes the world executed: unit directions (see unit_direction)
+    unit = TransitionDataset(dataset.X, unit_direction(dataset.U), dataset.X_next,
+                             angle_dims=dataset.angle_dims)
+    return cls(**kw).fit(unit)
 
 
 def load_model(path: str | Path) -> BaseForwardModel:
@@ -172,9 +175,21 @@ def load_model(path: str | Path) -> BaseForwardModel:
     return registry.get("forward_model", name).load(path)
 
 
+def push_dynamics(model: BaseForwardModel) -> Dynamics:
+    """``model``'s dynamics queried with unit push directions (:func:`unit_direction`),
+    the pushes the world executes."""
+    dyn = forward_model_dynamics(model)
+
+    def dynamics(x: Any, u: Any) -> tuple[Any, Any]:
+        return dyn(x, unit_direction(u))
+
+    dynamics.__name__ = getattr(dyn, "__name__", model.name)
+    return dynamics
+
+
 def make_mppi(model: BaseForwardModel, params: MPPIParams) -> MPPI:
-    """MPPI (Alg. 14) planning with ``model``'s mean and variance."""
-    return MPPI(forward_model_dynamics(model), 3, 3, params=params)
+    """MPPI (Alg. 14) planning with ``model``'s mean and variance at unit directions."""
+    return MPPI(push_dynamics(model), 3, 3, params=params)
 
 
 def run_task(model: BaseForwardModel, world: PushWorld, mppi_params: MPPIParams,

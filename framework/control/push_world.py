@@ -72,6 +72,30 @@ def push_contact(U: np.ndarray, size: tuple[float, float]
     return d, p, normals[face], valid
 
 
+def unit_direction(U: Any) -> Any:
+    """Push actions ``(n, 3)`` with the direction ``(px, py)`` scaled to unit length (rows
+    with ``(0, 0)``, "no push", unchanged); numpy arrays or torch tensors.
+
+    The world executes only the direction of ``(px, py)`` (:func:`push_contact`), so
+    ``(0.1, 0.1)`` and ``(0.7, 0.7)`` are the same push. A forward model fitted on raw
+    actions must learn that invariance from a few hundred pushes and does not (an E-MDN
+    on 300 pushes predicted 2 cm for ``(0.1, 0.1)`` and 5 cm for ``(0.7, 0.7)``); MPPI's
+    averaged controls (eq. 7.9) are short vectors, so it planned with predictions for
+    pushes the world never makes. Models are therefore trained on, and queried with,
+    unit directions.
+    """
+    if type(U).__module__.startswith("torch"):
+        import torch
+
+        n = torch.linalg.vector_norm(U[..., :2], dim=-1, keepdim=True)
+        d = torch.where(n > _TOL, U[..., :2] / torch.clamp(n, min=_TOL), U[..., :2])
+        return torch.cat([d, U[..., 2:]], dim=-1)
+    A = np.asarray(U, dtype=float)
+    n = np.linalg.norm(A[..., :2], axis=-1, keepdims=True)
+    d = np.where(n > _TOL, A[..., :2] / np.maximum(n, _TOL), A[..., :2])
+    return np.concatenate([d, A[..., 2:]], axis=-1)
+
+
 def yaw_of(pose: np.ndarray) -> float:
     """Yaw (rad) of a pose ``[tx, ty, tz, qx, qy, qz, qw]``."""
     qx, qy, qz, qw = (float(v) for v in pose[3:7])

@@ -72,13 +72,16 @@ def _ensemble_mdn_class() -> type:
             (standardised input units): larger varies faster with the input.
         prior_width : int
             Hidden tanh units of each prior function.
+        prior_inputs : tuple of int, optional
+            Input columns the prior functions depend on (all when None).
         """
 
         def __init__(self, n_members: int, d_in: int, d_out: int, hidden: tuple[int, ...],
                      n_components: int, min_variance: float, generator: Any,
                      init_scale: float = 1.0, activation: str = "tanh",
                      prior_scale: float = 0.0, prior_sharpness: float = 6.0,
-                     prior_width: int = 64) -> None:
+                     prior_width: int = 64, prior_inputs: tuple[int, ...] | None = None
+                     ) -> None:
             super().__init__()
             self.act = torch.tanh if activation == "tanh" else torch.relu
             self.M, self.d, self.K, self.min_variance = n_members, d_out, n_components, \
@@ -97,8 +100,12 @@ def _ensemble_mdn_class() -> type:
             self.prior_scale = float(prior_scale)
             if self.prior_scale > 0:  # buffers: saved with the weights, never trained
                 P, c = prior_width, prior_sharpness
-                self.register_buffer("prior_w1", (torch.rand(
-                    n_members, d_in, P, generator=generator) * 2 - 1) * c)
+                w1 = (torch.rand(n_members, d_in, P, generator=generator) * 2 - 1) * c
+                if prior_inputs is not None:
+                    keep = torch.zeros(d_in, 1)
+                    keep[list(prior_inputs)] = 1.0
+                    w1 = w1 * keep
+                self.register_buffer("prior_w1", w1)
                 self.register_buffer("prior_b1", (torch.rand(
                     n_members, 1, P, generator=generator) * 2 - 1) * c)
                 self.register_buffer("prior_w2", torch.randn(
@@ -240,6 +247,8 @@ class MixtureNetworkModel(BaseForwardModel):
                                        "standardised input units")
         prior_width: int = Field(64, ge=1, description="hidden tanh units of each prior "
                                  "function")
+        prior_inputs: list[int] | None = Field(None, description="input columns of h = [x, u] "
+                                               "the prior functions depend on (None: all)")
         device: str = Field("auto", description="'auto' (CUDA if present), 'cpu', 'cuda:0'")
         random_state: int | None = 0
 
@@ -266,7 +275,8 @@ class MixtureNetworkModel(BaseForwardModel):
             n_components=p.n_components, min_variance=p.min_variance,  # type: ignore[attr-defined]
             generator=generator, init_scale=p.init_scale,  # type: ignore[attr-defined]
             activation=p.activation, prior_scale=p.prior_scale,  # type: ignore[attr-defined]
-            prior_sharpness=p.prior_sharpness, prior_width=p.prior_width)  # type: ignore[attr-defined]
+            prior_sharpness=p.prior_sharpness, prior_width=p.prior_width,  # type: ignore[attr-defined]
+            prior_inputs=None if p.prior_inputs is None else tuple(p.prior_inputs))  # type: ignore[attr-defined]
 
     def _fit(self, dataset: TransitionDataset) -> None:
         import torch
@@ -281,6 +291,9 @@ class MixtureNetworkModel(BaseForwardModel):
             int(np.random.SeedSequence().entropy % (2**63))
         gen = torch.Generator().manual_seed(int(seed))
         H, Y = dataset.inputs, dataset.delta
+        if p.prior_inputs is not None and any(not 0 <= i < H.shape[1] for i in p.prior_inputs):
+            raise param_error(self.name, "prior_inputs",
+                              f"column indices of h = [x, u] in [0, {H.shape[1]})", p.prior_inputs)
         self.h_mean_, self.h_std_ = H.mean(0), safe_std(H)
         self.y_mean_, self.y_std_ = Y.mean(0), safe_std(Y)
         Hs = torch.as_tensor((H - self.h_mean_) / self.h_std_, dtype=torch.float32, device=device)
