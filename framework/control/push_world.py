@@ -87,9 +87,9 @@ def unit_direction(U: Any) -> Any:
     if type(U).__module__.startswith("torch"):
         import torch
 
-        n = torch.linalg.vector_norm(U[..., :2], dim=-1, keepdim=True)
-        d = torch.where(n > _TOL, U[..., :2] / torch.clamp(n, min=_TOL), U[..., :2])
-        return torch.cat([d, U[..., 2:]], dim=-1)
+        nt = torch.linalg.vector_norm(U[..., :2], dim=-1, keepdim=True)
+        dt = torch.where(nt > _TOL, U[..., :2] / torch.clamp(nt, min=_TOL), U[..., :2])
+        return torch.cat([dt, U[..., 2:]], dim=-1)
     A = np.asarray(U, dtype=float)
     n = np.linalg.norm(A[..., :2], axis=-1, keepdims=True)
     d = np.where(n > _TOL, A[..., :2] / np.maximum(n, _TOL), A[..., :2])
