@@ -39,8 +39,10 @@ With Alg. 3 alone the members' spread is ~5 % of the aleatoric sd, inside the ga
 the flanks (gap/flanks ~0.8-1.2), so the total sd in the gap follows the variance head's
 interpolation: ~0.83 of the flanks' (seeds 0-4: 0.80-0.94), and lower than the same model
 trained with the gap's data (x 0.81-0.92). With the priors the spread in the gap is ~3x
-that in the flanks and the total ratio is 1.05-1.30 (seeds 0-4), with test NLL and RMSE
-close to the MDN's. Part of the ratio is still the variance head's interpolation
+that in the flanks and the total ratio is 1.05-1.30 (seeds 0-4; trained on the full set
+0.90-1.27: the priors are not cancelled evenly, so part of the rise is not the lesion's),
+the lesion raises the sd in the gap by x 1.02-1.32, and test NLL and RMSE stay close to
+the MDN's. Part of the ratio is still the variance head's interpolation
 (``aleatoric_sd_ratio_gap``, ~1.1 with these sharper layers). Even the GP, the Bayesian reference, shows a total ratio of ~1.0 here:
 its marginal-likelihood noise sd (~4) swamps its latent sd (~0.5), which is no larger in
 the gap than in the flanks (its lengthscale, ~10 in ``h``, spans the gap).
