@@ -119,8 +119,16 @@ class MovingObject:
         rest = np.asarray(spec.pose, dtype=float)
         self.start, self.u = _path(rest[:3], s, rng)
         self.quat = rest[3:]
-        self.step_len = float(s["speed"]) / float(s["camera_hz"])
-        self.n_moves = int(round(float(s["path_length"]) / self.step_len))
+        speed, hz, length = (float(s[k]) for k in ("speed", "camera_hz", "path_length"))
+        if not (np.isfinite(speed) and speed >= 0 and np.isfinite(length) and length >= 0):
+            raise ValidationError(
+                f"speed ({s['speed']!r} m/s) and path_length ({s['path_length']!r} m) must be "
+                "finite and >= 0 (0 for an object that stays where it is)")
+        if not (np.isfinite(hz) and hz > 0):
+            raise ValidationError(f"camera_hz must be a finite number > 0; got {s['camera_hz']!r}")
+        self.step_len = speed / hz
+        # a static object (speed or path length 0) is never moved
+        self.n_moves = int(round(length / self.step_len)) if self.step_len > 0 else 0
         self.k = 0
         self.pusher: int | None = None
         backend.set_object_pose(oid, np.concatenate([self.start, self.quat]))

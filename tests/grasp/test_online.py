@@ -255,3 +255,24 @@ def test_softhand_episode_moves_its_model_and_executes():
     # the executed grasp is the converged one, moved with the object: near the object
     d = np.linalg.norm(res.grasp.wrist_pose[:2] - res.object_path[-1, :2])
     assert d < 0.15
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("bad", [{"speed": -0.05}, {"speed": float("nan")},
+                                 {"path_length": -0.1}, {"camera_hz": 0}])
+def test_moving_object_rejects_bad_motion(bad):
+    import mantra
+    from mantra.eval.online_trial import DEFAULTS, MovingObject
+    from mantra.objects import get_object
+
+    spec = get_object("box_050_050_050")
+    backend = mantra.registry.create("backend", "pybullet", {})
+    try:
+        oid = backend.load_object(spec)
+        with pytest.raises(ValidationError, match="speed|camera_hz"):
+            MovingObject(backend, oid, spec, {**DEFAULTS, **bad}, np.random.default_rng(0))
+        still = MovingObject(backend, oid, spec, {**DEFAULTS, "speed": 0.0},
+                             np.random.default_rng(0))  # a static object: never moved
+        assert not still.moving
+    finally:
+        backend.close()
