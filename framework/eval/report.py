@@ -106,6 +106,11 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
                           [c["name"] for c in spec.get("conditions", [])])
     groups = _group(records)
     summaries = {k: summarise_rates(v) for k, v in groups.items()}
+    # the thesis' figure names label only what they measure: the offline grasp protocol of
+    # section 5.6 (other trial kinds get the same tables under plain names)
+    thesis_grasp = spec.get("trial", "grasp") == "grasp"
+    fig_success = " (Fig. 5.9)" if thesis_grasp else ""
+    fig_runtime = " (Fig. 5.11)" if thesis_grasp else ""
 
     # -- Fig. 5.9: success rate per method and condition ------------------------
     fig, ax = plt.subplots(figsize=(max(5, 1.6 * len(conditions) * len(methods)), 4))
@@ -153,7 +158,7 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
             ax.bar(ms, vals, bottom=bottom, label=label)
             bottom += vals
         ax.set_ylabel("mean synthesis time per trial (s)")
-        ax.set_title("synthesis runtime (Fig. 5.11)\noptimised trials", fontsize=10)
+        ax.set_title(f"synthesis runtime{fig_runtime}\noptimised trials", fontsize=10)
         ax.legend(fontsize=8)
         fig.tight_layout()
         f_runtime = out / "runtime_breakdown.png"
@@ -166,7 +171,7 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
     n_failed = sum(r.status == "failed" for r in records)
     md += [f"{len(records)} trials ({n_failed} failed to run), store {store_path.name} "
            f"({size} bytes, {size / len(records):.0f} bytes per trial).", ""]
-    md += ["## Success rate (Fig. 5.9)", "", f"![success rate]({f_success.name})", ""]
+    md += [f"## Success rate{fig_success}", "", f"![success rate]({f_success.name})", ""]
     md += ["| method | condition | success rate | 95% CI (objects) | objects | trials |",
            "|---|---|---|---|---|---|"]
     for m, c in itertools.product(methods, conditions):
@@ -191,7 +196,7 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
                               f"over {unit} | {t.statistic:.3f} | {t.p_value:.4f} | "
                               f"{t.n_pairs} |")
     if f_runtime is not None:
-        md += ["", "## Grasp synthesis runtime (Fig. 5.11)", "",
+        md += ["", f"## Grasp synthesis runtime{fig_runtime}", "",
                "Synthesis only (query density, sampling + ranking of the candidates, "
                "optimisation of the top ones), mean per trial over the optimised "
                f"conditions ({', '.join(opt_conds)}); sensing, object model, contact "
@@ -206,7 +211,8 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
                                                    for st, _ in FIG_5_11_STAGES)
                           + f" | {tot:.3f} s | {int(synth[m]['n'])} |")
     if stages:
-        md += ["", "## Per-stage wall time, all conditions (not Fig. 5.11)", "",
+        md += ["", "## Per-stage wall time, all conditions"
+               + (" (not Fig. 5.11)" if thesis_grasp else ""), "",
                "Mean wall time per trial of every recorded stage, per method and "
                "condition, trials that ran.", ""]
         md += ["| method | condition | " + " | ".join(s[5:-2] for s in stages) + " |",

@@ -142,11 +142,14 @@ def test_both_paired_tests():
 def test_fig_5_11_is_synthesis_on_optimised_trials(tmp_path):
     run_campaign(spec(), tmp_path / "r.sqlite", progress=False)
     md = build_report(tmp_path / "r.sqlite", tmp_path / "rep")["markdown"].read_text()
-    fig = md.split("## Grasp synthesis runtime (Fig. 5.11)")[1].split("##")[0]
+    # a coin trial is not the thesis' grasp protocol: same tables, no thesis figure names
+    # (tests/eval/test_grasp_campaign.py checks them on a grasp campaign)
+    assert "Fig. 5.9" not in md and "Fig. 5.11" not in md
+    fig = md.split("## Grasp synthesis runtime")[1].split("##")[0]
     # opt and crashy (optimise defaults to true) count; crashy/o2 errors do not
     assert "(opt, crashy)" in fig and "no_opt" not in fig
     row = next(ln for ln in fig.splitlines() if ln.startswith("| a |"))
     # 0.005 + 0.01 + 0.03 per trial, execution (0.02) not included; 9 + 6 trials
     assert "0.045 s" in row and row.rstrip().endswith("| 15 |")
-    assert "## Per-stage wall time, all conditions (not Fig. 5.11)" in md
+    assert "## Per-stage wall time, all conditions" in md
     assert "over trials" in md and "over objects" in md
