@@ -99,6 +99,10 @@ class ConvergenceWarning(MantraWarning):
     """An iterative fit stopped before converging."""
 
 
+class CodeChangedWarning(MantraWarning):
+    """The source tree changed while a campaign ran (its store records the code at launch)."""
+
+
 class SensorError(MantraError, RuntimeError):
     """A sensor or its stream failed: disconnected, timed out, or sent unreadable data."""
 

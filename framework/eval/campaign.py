@@ -17,6 +17,7 @@ import os
 import resource
 import time
 import traceback
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,8 +37,13 @@ from rich.progress import (
 
 from mantra.component import format_pydantic_errors
 from mantra.config import ComponentSpec, StrictModel
-from mantra.errors import ConfigError, MantraError
-from mantra.eval.store import ResultStore, code_provenance
+from mantra.errors import CodeChangedWarning, ConfigError, MantraError
+from mantra.eval.store import (
+    CodeProvenance,
+    ResultStore,
+    code_provenance,
+    current_code_provenance,
+)
 from mantra.interfaces.executor import BaseExecutor
 from mantra.objects import load_manifest
 from mantra.registry import registry
@@ -335,6 +341,9 @@ def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = F
     t0 = time.perf_counter()
     if retry_errors and not resume:
         raise MantraError("--retry-errors only applies to 'mantra campaign resume'")
+    # the code at launch, which every trial is recorded with: taken now, before any trial
+    # runs (taken at the first result, a commit or edit made meanwhile was recorded instead)
+    launch_code = code_provenance()
     tasks = enumerate_tasks(spec)  # rejects unknown objects before the store is touched
     validate_tasks(spec, tasks)  # and bad methods, conditions and settings
     store = ResultStore(store_path)
@@ -376,10 +385,24 @@ def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = F
         finally:
             executor.close()
             bar.close()
+            _warn_if_code_changed(launch_code)
         return CampaignSummary(len(tasks), n_done_before, n_ok, n_fail, n_succ,
                                time.perf_counter() - t0, str(store_path))
     finally:
         store.close()
+
+
+def _warn_if_code_changed(launch: CodeProvenance) -> None:
+    """Warn when the source tree changed while the campaign ran: workers started after
+    the change (the local executor recycles them) may have imported the new code, while
+    the store records the code at launch."""
+    now = current_code_provenance()
+    if now.id != launch.id:
+        warnings.warn(
+            f"the mantra source tree changed while the campaign ran (launch: {launch.id}, "
+            f"now: {now.id}); the store records the code at launch, but workers started "
+            "after the change may have run the new code: do not edit or commit the source "
+            "tree during a campaign, or re-run its trials", CodeChangedWarning, stacklevel=3)
 
 
 class _Progress:

@@ -85,7 +85,14 @@ def _git(args: list[str], cwd: Path) -> str | None:
 
 @functools.lru_cache(maxsize=1)
 def code_provenance() -> CodeProvenance:
-    """The provenance of the running mantra (computed once per process)."""
+    """The provenance of the running mantra (computed once per process: call it before
+    the work whose code it records, as ``run_campaign`` does at launch)."""
+    return current_code_provenance()
+
+
+def current_code_provenance() -> CodeProvenance:
+    """The provenance of the source tree now (uncached: a commit or an edit since the
+    process started shows)."""
     import mantra
 
     version = str(getattr(mantra, "__version__", "unknown"))

@@ -153,3 +153,34 @@ def test_fig_5_11_is_synthesis_on_optimised_trials(tmp_path):
     assert "0.045 s" in row and row.rstrip().endswith("| 15 |")
     assert "## Per-stage wall time, all conditions" in md
     assert "over trials" in md and "over objects" in md
+
+
+def test_code_is_taken_at_launch_and_a_change_warns(tmp_path, monkeypatch):
+    """A commit landing while the first trial runs is not what the trials ran: the store
+    records the code at launch, and the run warns that the tree changed."""
+    import campaign_trials
+
+    import mantra.eval.campaign as campaign_mod
+    import mantra.eval.store as store_mod
+    from mantra.errors import CodeChangedWarning
+
+    launch = CodeProvenance("1.0", "a" * 40, False, "a" * 40)
+    later = CodeProvenance("1.0", "b" * 40, False, "b" * 40)
+    state = {"now": launch}
+    monkeypatch.setattr(store_mod, "current_code_provenance", lambda: state["now"])
+    monkeypatch.setattr(campaign_mod, "current_code_provenance", lambda: state["now"])
+    orig = campaign_trials.coin_trial
+
+    def trial(task):
+        state["now"] = later
+        return orig(task)
+
+    monkeypatch.setattr(campaign_trials, "coin_trial", trial)
+    store_mod.code_provenance.cache_clear()
+    try:
+        with pytest.warns(CodeChangedWarning, match="b" * 40):
+            run_campaign(spec(), tmp_path / "r.sqlite", progress=False)
+        with ResultStore(tmp_path / "r.sqlite") as s:
+            assert {r.code_id for r in s.records()} == {"a" * 40}
+    finally:
+        store_mod.code_provenance.cache_clear()
