@@ -40,8 +40,12 @@ from mantra.vision.nbv import Candidate, Plan, Planner, active_grasp
 from mantra.vision.occupancy import OccupancyMap
 from mantra.vision.views import ViewSet
 
-#: the demonstration each hand learns from by default
-DEMONSTRATIONS = {"wsg50": "wsg50_box", "dlr_hit2": "dlr_hit2_cylinder"}
+#: the demonstration each hand learns from by default. The DLR/HIT II learns the tripod
+#: (thumb opposing two fingers): offline (``mantra demo --hand dlr_hit2 --demo D``, 4
+#: cameras, seed 0) it lifted 7 of 8 Table 6.1 objects (box_050_050_050, cube_small, mug,
+#: cylinder_030_090, jenga, teddy, box_040_060_100; not lego) where the four-finger
+#: cylinder wrap lifted 1 of 8 (the cylinder), knocking boxes off the table
+DEMONSTRATIONS = {"wsg50": "wsg50_box", "dlr_hit2": "dlr_hit2_tripod"}
 
 
 class ActiveVisionConfig(StrictModel):

@@ -280,7 +280,10 @@ def test_sim_safety_views_clear_the_reach_of_the_dlr_hit2(obj):
     contact region seen after planning counted as a collision."""
     from mantra.vision.episode import run_episode
 
-    cfg = {"hand": "dlr_hit2", "width": 320, "height": 240, "max_cycles": 2,
+    # the four-finger wrap, whose reach phase 1 leaves unobserved on both objects (the
+    # default tripod's reach on the duck is already seen after phase 1)
+    cfg = {"hand": "dlr_hit2", "demonstration": "dlr_hit2_cylinder", "width": 320,
+           "height": 240, "max_cycles": 2,
            "synthesis": {"n_candidates": 60, "n_iterations": 10}}
     plan = run_episode(obj, cfg, seed=0, execute=False).plan
     first = plan.cycles[0]
