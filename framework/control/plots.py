@@ -23,6 +23,25 @@ def _box_outline(pose: np.ndarray, half: tuple[float, float]) -> np.ndarray:
     return c @ R.T + pose[:2]
 
 
+def _show_heat(ax: Any, heat: tuple[np.ndarray, np.ndarray, np.ndarray],
+               interpolation: str | None = None) -> Any:
+    """Draw a heat map ``(xs (nx,), ys (ny,), H (ny, nx))`` on ``ax``; returns the image."""
+    xs, ys, H = heat
+    return ax.imshow(H, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]),
+                     cmap="viridis", aspect="equal", interpolation=interpolation)
+
+
+def _save(fig: Any, path: str | Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
 def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarray] | None,
                     runs: Mapping[str, Any], *, goal: np.ndarray,
                     half_extents: tuple[float, float] = (0.05, 0.05),
@@ -69,9 +88,8 @@ def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.nda
         S = np.asarray(r.states)
         m = 1.5 * max(half_extents)
         if heat is not None:
-            xs, ys, H = heat
-            im = ax.imshow(H, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]),
-                           cmap="viridis", aspect="equal", interpolation="bilinear")
+            xs, ys, _ = heat
+            im = _show_heat(ax, heat, "bilinear")
             lo_x, hi_x, lo_y, hi_y = xs[0], xs[-1], ys[0], ys[-1]
         else:
             ax.set_aspect("equal")
@@ -108,12 +126,7 @@ def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.nda
             fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std")
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, path)
 
 
 def plot_trajectory_optimisation(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarray],
@@ -127,10 +140,8 @@ def plot_trajectory_optimisation(path: str | Path, heat: tuple[np.ndarray, np.nd
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    xs, ys, H = heat
     fig, ax = plt.subplots(figsize=(5.5, 4.6))
-    im = ax.imshow(H, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]), cmap="viridis",
-                   aspect="equal")
+    im = _show_heat(ax, heat)
     ax.plot(initial[:, 0], initial[:, 1], "w--", lw=1, label="initial path")
     ax.plot(optimised[:, 0], optimised[:, 1], "r.-", lw=1, ms=5, label="Alg. 15 way-points")
     for cx, cy, r in forbidden_discs:
@@ -142,12 +153,7 @@ def plot_trajectory_optimisation(path: str | Path, heat: tuple[np.ndarray, np.nd
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std")
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, path)
 
 
 def plot_heat_map(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarray], *,
@@ -161,10 +167,9 @@ def plot_heat_map(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarr
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    xs, ys, H = heat
+    xs, ys, _ = heat
     fig, ax = plt.subplots(figsize=(5.5, 4.6))
-    im = ax.imshow(H, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]), cmap="viridis",
-                   aspect="equal", interpolation="bilinear")
+    im = _show_heat(ax, heat, "bilinear")
     if starts is not None:
         ax.plot(starts[:, 0], starts[:, 1], "g+", ms=4, label="start of push")
     if ends is not None:
@@ -181,9 +186,4 @@ def plot_heat_map(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarr
     if title:
         ax.set_title(title, fontsize=9)
     fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std over actions")
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, path)

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import BackendError
+from mantra.kinematics.pybullet_oracle import load_fixed_urdf
 
 _GREY = [0.62, 0.62, 0.66, 1.0]
 _ORANGE = [0.95, 0.45, 0.05, 1.0]
@@ -40,23 +41,10 @@ class HandRenderer:
     def __init__(self, urdf_path: str, joint_names: Sequence[str], width: int = 360,
                  height: int = 360, eye: Sequence[float] = (0.17, -0.13, 0.19),
                  target: Sequence[float] = (0.0, 0.07, 0.02)) -> None:
-        try:
-            import pybullet as pb
-        except ModuleNotFoundError:
-            raise BackendError("the hand-feedback picture needs pybullet: "
-                               "pip install 'mantra[sim]'") from None
+        pb, self.client, self.body, idx, _ = load_fixed_urdf(urdf_path,
+                                                              "the hand-feedback picture")
         self._pb = pb
-        self.client = pb.connect(pb.DIRECT)
-        try:
-            self.body = pb.loadURDF(urdf_path, [0, 0, 0], [0, 0, 0, 1], useFixedBase=1,
-                                    physicsClientId=self.client)
-        except pb.error as exc:
-            pb.disconnect(self.client)
-            raise BackendError(f"pybullet could not load {urdf_path}: {exc}") from None
-        idx = {}
         self.n_links = pb.getNumJoints(self.body, physicsClientId=self.client)
-        for i in range(self.n_links):
-            idx[pb.getJointInfo(self.body, i, physicsClientId=self.client)[1].decode()] = i
         missing = [n for n in joint_names if n not in idx]
         if missing:
             self.close()

@@ -9,10 +9,48 @@ pybullet is imported inside the functions; the kernel never needs it. A URDF loa
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
 from mantra.errors import BackendError
+
+
+def load_fixed_urdf(urdf_path: str, needed_for: str = "this"
+                    ) -> tuple[Any, int, int, dict[str, int], dict[str, int]]:
+    """Load ``urdf_path`` with a fixed base at the identity in a private DIRECT client.
+
+    Returns
+    -------
+    pb : module
+        pybullet.
+    client, body : int
+    joints, links : dict of str -> int
+        pybullet indices of the joints and of the links by URDF name (the root link: -1).
+
+    Raises
+    ------
+    BackendError
+        pybullet is missing (``needed_for`` names what needed it) or cannot load the file.
+    """
+    try:
+        import pybullet as pb
+    except ModuleNotFoundError:
+        raise BackendError(f"{needed_for} needs pybullet: pip install 'mantra[sim]'") from None
+    client = pb.connect(pb.DIRECT)
+    try:
+        body = pb.loadURDF(urdf_path, [0, 0, 0], [0, 0, 0, 1], useFixedBase=1,
+                           physicsClientId=client)
+    except pb.error as exc:
+        pb.disconnect(client)
+        raise BackendError(f"pybullet could not load {urdf_path}: {exc}") from None
+    joints: dict[str, int] = {}
+    links = {pb.getBodyInfo(body, physicsClientId=client)[0].decode(): -1}
+    for i in range(pb.getNumJoints(body, physicsClientId=client)):
+        info = pb.getJointInfo(body, i, physicsClientId=client)
+        joints[info[1].decode()] = i
+        links[info[12].decode()] = i
+    return pb, client, body, joints, links
 
 
 class PybulletFK:
@@ -26,23 +64,9 @@ class PybulletFK:
     """
 
     def __init__(self, urdf_path: str, joint_names: Sequence[str], link_names: Sequence[str]):
-        import pybullet as pb
-
-        self._pb = pb
-        self.client = pb.connect(pb.DIRECT)
-        try:
-            self.body = pb.loadURDF(urdf_path, [0, 0, 0], [0, 0, 0, 1], useFixedBase=1,
-                                    physicsClientId=self.client)
-        except pb.error as exc:
-            pb.disconnect(self.client)
-            raise BackendError(f"pybullet could not load {urdf_path}: {exc}") from None
-        jidx, lidx = {}, {}
-        base_name = pb.getBodyInfo(self.body, physicsClientId=self.client)[0].decode()
-        for i in range(pb.getNumJoints(self.body, physicsClientId=self.client)):
-            info = pb.getJointInfo(self.body, i, physicsClientId=self.client)
-            jidx[info[1].decode()] = i
-            lidx[info[12].decode()] = i
-        lidx[base_name] = -1
+        self._pb, client, self.body, jidx, lidx = load_fixed_urdf(
+            urdf_path, "the pybullet kinematics oracle")
+        self.client: int | None = client
         missing = [n for n in joint_names if n not in jidx] + [n for n in link_names if n not in lidx]
         if missing:
             self.close()

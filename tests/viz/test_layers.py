@@ -199,10 +199,10 @@ def test_an_exported_ranking_plays_one_grasp_after_another(scene):
                 gg.visible = k == r
 
         scene.add_step(f"#{r}", only)
-    rec = _recording(serialized_scene(scene.server, scene.timeline, 1.5))
-    # the page's playback length (3 steps x 1.5 s of timeline), data written into the
-    # recording, not a measured time
-    assert rec["durationSeconds"] == pytest.approx(4.5)
+    step = 1.5  # timeline units per step, written into the recording (nothing is timed)
+    rec = _recording(serialized_scene(scene.server, scene.timeline, step))
+    length = rec["durationSeconds"]  # the page's declared playback length
+    assert length == pytest.approx(len(groups) * step)
     shown = {}
     for t, msg in rec["messages"]:
         if msg["type"] == "SetSceneNodeVisibilityMessage" and msg["visible"]:
@@ -212,4 +212,5 @@ def test_an_exported_ranking_plays_one_grasp_after_another(scene):
     assert shown["/grasps/rank_02"] == pytest.approx(3.0)
     assert groups[0].visible and not groups[2].visible  # the live scene is back at step 0
     static = _recording(serialized_scene(scene.server))
-    assert static["durationSeconds"] == 0.0
+    static_length = static["durationSeconds"]  # a page without a timeline does not play
+    assert static_length == 0.0
