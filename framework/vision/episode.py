@@ -245,17 +245,24 @@ class SimulatedWorld:
             self._om = om
         return self._om
 
-    def find_grasp(self) -> Candidate | None:
+    def _object_model_if_dense(self) -> Any:
+        """The object model, or None while Gamma_t is too sparse for surface features
+        (fewer than 50 points, or too few within the feature radius)."""
         P, _ = self.cloud()
         if len(P) < 50:
             return None
-        t0 = time.perf_counter()
         try:
-            om = self.object_model()
+            return self.object_model()
         except ValidationError as exc:
             if "too small for this cloud" not in str(exc):
                 raise
-            return None  # Gamma_t is still too sparse for surface features: no grasp yet
+            return None
+
+    def find_grasp(self) -> Candidate | None:
+        t0 = time.perf_counter()
+        om = self._object_model_if_dense()
+        if om is None:
+            return None  # no grasp yet
         experts = ["contact_query", "hand_configuration",
                    {"name": "collision", "params": {"table_height": self.cfg.table_height}}]
         grasps = synthesize(self.model, om, self.hand, experts, config=self.synthesis,
@@ -282,16 +289,11 @@ class SimulatedWorld:
         otherwise put p = 1 on a grasp that succeeded)."""
         parts = [] if candidate.contacts is None else [np.asarray(candidate.contacts.points)]
         g = candidate.grasp
-        P, _ = self.cloud()
-        if len(P) >= 50 and hasattr(g, "wrist_pose"):
-            try:
-                om = self.object_model()
-            except ValidationError:
-                om = None
-            now = None if om is None else grasp_contacts(
-                self.hand, g, om.points, self._normals, self.cfg.contact_distance)
-            if now is not None:
-                parts.append(np.asarray(now.points))
+        om = self._object_model_if_dense() if hasattr(g, "wrist_pose") else None
+        now = None if om is None else grasp_contacts(
+            self.hand, g, om.points, self._normals, self.cfg.contact_distance)
+        if now is not None:
+            parts.append(np.asarray(now.points))
         return np.concatenate(parts) if parts else np.zeros((0, 3))
 
     def collision_probability(self, candidate: Candidate) -> float:
