@@ -31,6 +31,7 @@ from mantra.grasp.synthesis import SynthesisConfig
 from mantra.interfaces.view_utility import CameraIntrinsics, ViewContext
 from mantra.objects import get_object
 from mantra.vision.grasp_geometry import (
+    contact_regions,
     grasp_contacts,
     oriented_normals,
     swept_points,
@@ -84,6 +85,9 @@ class ActiveVisionConfig(StrictModel):
     workspace_radius: float = Field(0.25, gt=0)
     table_height: float = 0.0
     contact_distance: float = Field(0.01, gt=0)
+    min_link_contacts: int = Field(
+        20, ge=0, description="points of Gamma_t each demonstrated contact link must touch "
+        "for a grasp to count as found (Alg. 9 line 10); 0: any synthesised grasp")
     lift_height: float = Field(0.2, gt=0)
     hold_s: float = Field(2.0, ge=0)
     synthesis: dict[str, Any] = Field(default_factory=dict)
@@ -123,6 +127,9 @@ class Episode:
     executed: dict[str, Any] = field(default_factory=dict)
     rejected_views: list[tuple[int, str]] = field(default_factory=list)
     n_grasp_plans: int = 0
+    #: grasps synthesised but not counted as found: a demonstrated contact link touched
+    #: fewer than ``min_link_contacts`` points of Gamma_t
+    n_without_contacts: int = 0
     #: the object model of Gamma (with outward normals in ``normals``), grasp model, hand
     object_model: Any = None
     normals: Any = None
@@ -141,6 +148,7 @@ class Episode:
             "collision_probability": (p.collision_probability
                                       if p.collision_probability is not None else np.nan),
             "safe": bool(p.safe), "views": list(p.views),
+            "grasps_without_contacts": self.n_without_contacts,
             "views_per_phase": [list(x) for x in p.views_per_phase()],
             "cycle_collision_probabilities": [
                 [None if x is None else float(x) for x in c]
@@ -189,6 +197,7 @@ class SimulatedWorld:
         self.synthesis = c.synthesis_config()
         self.timings: dict[str, float] = {}
         self.n_grasp_plans = 0
+        self.n_without_contacts = 0
         self._phase = "phase1"
         self._utilities: dict[str, Any] = {}
 
@@ -272,13 +281,36 @@ class SimulatedWorld:
         if not grasps:
             return None
         g = grasps[0]
+        on_all_links = self._has_link_contacts(g, om.points)
+        self.n_without_contacts += int(not on_all_links)
         contacts = grasp_contacts(self.hand, g, om.points, self._normals,
                                   self.cfg.contact_distance)
         reach = swept_points(self.hand, g, None, table_height=self.cfg.table_height,
                              margin=self.cfg.contact_distance)
         swept = without_contact_region(reach, None if contacts is None else contacts.points,
                                        self.cfg.contact_distance)
-        return Candidate(g, len(self._points), contacts, swept, reach=reach)
+        return Candidate(g, len(self._points), contacts, swept, reach=reach,
+                         contacts_on_all_links=on_all_links)
+
+    def _has_link_contacts(self, grasp: Any, points: np.ndarray) -> bool:
+        """Whether ``grasp`` has planned contacts Omega on every link that touched the
+        object in the demonstration (the links with a contact model): at least
+        ``min_link_contacts`` points of Gamma_t within ``contact_distance`` of each.
+
+        Alg. 9 stops once |V| >= 2 and a grasp was found, and section 6.2 reads the
+        test as "a grasp trajectory and contacts are found". A grasp synthesised on two
+        views often places a finger on the side the cameras have not seen (a thumb under
+        a sphere, behind a box): it has contacts for some links only, and executed it
+        slips. Such a grasp is not counted as found (``Candidate.contacts_on_all_links``),
+        so Alg. 10 keeps selecting views (information gain, no contacts yet). On the Table 6.1 objects (one trial each,
+        the DLR/HIT II tripod) this lifted 10/14 with nbv against 6/14 counting any grasp;
+        see results/active_vision_table6_1/README.md."""
+        m = self.cfg.min_link_contacts
+        if m <= 0:
+            return True
+        regions = contact_regions(self.hand, grasp, points, self.cfg.contact_distance)
+        links = list(getattr(self.model, "contact_models", None) or self.hand.contact_links)
+        return all(len(regions.get(ln, ())) >= m for ln in links)
 
     def _contact_region(self, candidate: Candidate) -> np.ndarray:
         """The object points the contact links touch at the grasp pose: the planned
@@ -432,7 +464,8 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
             om = None
         return Episode(object_id, cfg.strategy, plan, success, reason, timings, views.poses,
                        center, P, world.occupancy, execution, executed, rejected,
-                       world.n_grasp_plans, om, world._normals, model, hand)
+                       world.n_grasp_plans, world.n_without_contacts, om, world._normals,
+                       model, hand)
     finally:
         backend.close()
 

@@ -51,6 +51,9 @@ class Candidate:
     reach : array of shape (K', 3), optional
         All points the hand sweeps (above the table), from which ``swept`` is cut again
         when the contact region is re-estimated on a grown cloud.
+    contacts_on_all_links : bool
+        Whether the grasp has planned contacts on every link that touched the object in
+        the demonstration; phase 1 (Alg. 9) counts only such a grasp as found.
     """
 
     grasp: Any
@@ -61,6 +64,7 @@ class Candidate:
     #: the last collision estimate (an OccupancyMap.CollisionEstimate in the episode)
     collision: Any = None
     reach: np.ndarray | None = None
+    contacts_on_all_links: bool = True
 
 
 class World(Protocol):
@@ -279,7 +283,9 @@ def next_best_view(p: Planner, trajectories: list[Candidate], n_fixed: int | Non
         p._take(v, "phase1", how)
         views.append(v)
         found = p.world.find_grasp()
-        if found is not None:
+        # "a grasp trajectory and contacts are found" (section 6.2): a grasp missing the
+        # contacts of a demonstrated link is not (SimulatedWorld._has_link_contacts)
+        if found is not None and found.contacts_on_all_links:
             latest = found
             trajectories.append(found)
         if n_fixed is not None:

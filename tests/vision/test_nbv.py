@@ -13,11 +13,13 @@ class ScriptedWorld:
     """A World whose grasps appear after ``grasp_after`` views and whose trajectories
     have scripted collision probabilities (by order of discovery)."""
 
-    def __init__(self, n_views=34, grasp_after=None, probs=None, safety_value=0.0):
+    def __init__(self, n_views=34, grasp_after=None, probs=None, safety_value=0.0,
+                 contacts_after=None):
         self.n_views = n_views
         self.grasp_after = grasp_after
         self.probs = list(probs or [])
         self.safety_value = safety_value
+        self.contacts_after = contacts_after  # views before a grasp has every link's Omega
         self.captured: list[tuple[int, str]] = []
         self.scored: list[str] = []
         self.n_found = 0
@@ -30,7 +32,9 @@ class ScriptedWorld:
         if self.grasp_after is None or len(self.captured) < self.grasp_after:
             return None
         self.n_found += 1
-        return Candidate(grasp=self.n_found, n_views=len(self.captured), contacts="omega")
+        on_all = self.contacts_after is None or len(self.captured) >= self.contacts_after
+        return Candidate(grasp=self.n_found, n_views=len(self.captured), contacts="omega",
+                         contacts_on_all_links=on_all)
 
     def collision_probability(self, cand):
         i = cand.grasp - 1
@@ -55,6 +59,19 @@ def test_phase1_goes_on_until_a_grasp_then_stops():
     w = ScriptedWorld(grasp_after=4)
     plan = active_grasp(Planner(w, "nbv", max_safety_views=0))
     assert plan.n_phase1 == 4 and plan.chosen.n_views == 4
+
+
+def test_phase1_goes_on_while_the_grasps_lack_a_links_contacts():
+    # grasps from view 1, but with contacts on every demonstrated link only from view 4:
+    # the earlier ones are not in T, views 2-3 are chosen by information gain
+    w = ScriptedWorld(grasp_after=1, contacts_after=4)
+    plan = active_grasp(Planner(w, "nbv", max_safety_views=0))
+    assert plan.n_phase1 == 4 and plan.chosen.n_views == 4
+    assert plan.utilities[:4] == ["fixed", "information_gain", "information_gain",
+                                  "information_gain"]
+    # the full reconstruction executes its one grasp either way
+    w = ScriptedWorld(grasp_after=1, contacts_after=99)
+    assert active_grasp(Planner(w, "full")).chosen is not None
 
 
 def test_phase1_stops_at_seven_views_without_a_grasp():
@@ -271,6 +288,37 @@ def test_object_touched_by_the_contact_links_at_the_grasp_pose_is_not_a_collisio
     assert cand.collision.n_occupied > 0
 
 
+def test_a_grasp_counts_as_found_only_with_contacts_on_every_demonstrated_link():
+    """Alg. 9's "a grasp exists" (ActiveVisionConfig.min_link_contacts): a grasp whose
+    contact links touch Gamma_t on one side only (the other finger planned on the unseen
+    side) is not found; with both pads on observed surface, or the test off, it is."""
+    from types import SimpleNamespace
+
+    from mantra import registry
+    from mantra.geometry.hand_surface import link_surface, world_link_poses
+    from mantra.grasp.synthesis import Grasp
+    from mantra.motion.reach import reach_waypoints
+    from mantra.vision.episode import ActiveVisionConfig, SimulatedWorld
+
+    hand = registry.create("hand", "wsg50", {})
+    wrist = np.array([0.0, 0.0, 0.15, 1.0, 0.0, 0.0, 0.0])
+    q = hand.pregrasp_configuration()  # pads 13 cm apart: one pad's points miss the other
+    g = Grasp(wrist, q, 0.0, {}, reach_waypoints(wrist), q, "wsg50")
+    links = list(hand.contact_links)
+    assert len(links) == 2
+    surf = link_surface(hand, links, n_per_link=256)
+    pads = surf.world_points(world_link_poses(hand, wrist[None], q[None]))[0]
+    one_side = pads[surf.owner == 0]
+    w = SimpleNamespace(hand=hand, model=SimpleNamespace(contact_models=dict.fromkeys(links)),
+                        cfg=ActiveVisionConfig(hand="wsg50"))
+    assert w.cfg.min_link_contacts == 20
+    assert SimulatedWorld._has_link_contacts(w, g, pads)
+    assert not SimulatedWorld._has_link_contacts(w, g, one_side)
+    assert not SimulatedWorld._has_link_contacts(w, g, pads[:30])  # < 20 on a pad
+    w.cfg = ActiveVisionConfig(hand="wsg50", min_link_contacts=0)
+    assert SimulatedWorld._has_link_contacts(w, g, one_side)
+
+
 @pytest.mark.sim
 @pytest.mark.slow
 @pytest.mark.parametrize("obj", ["mug", "duck"])
@@ -283,7 +331,7 @@ def test_sim_safety_views_clear_the_reach_of_the_dlr_hit2(obj):
     # the four-finger wrap, whose reach phase 1 leaves unobserved on both objects (the
     # default tripod's reach on the duck is already seen after phase 1)
     cfg = {"hand": "dlr_hit2", "demonstration": "dlr_hit2_cylinder", "width": 320,
-           "height": 240, "max_cycles": 2,
+           "height": 240, "max_cycles": 2, "min_link_contacts": 0,
            "synthesis": {"n_candidates": 60, "n_iterations": 10}}
     plan = run_episode(obj, cfg, seed=0, execute=False).plan
     first = plan.cycles[0]
