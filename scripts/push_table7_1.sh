@@ -1,16 +1,24 @@
 #!/usr/bin/env bash
 # Table 7.1 on the PyBullet push world: collect, train three forward models, run the
 # campaign, write the table. Run from the repository root; ~6 minutes on one core.
+# OUT (default results/push_table7_1) is where the data, models, store and table go; with
+# another OUT the campaign config is copied there with its model paths pointing at OUT
+# (e.g. OUT=runs/push_table7_1 to keep a clean tree while it runs, then copy the results).
 set -euo pipefail
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 MPLBACKEND=Agg
 M=${MANTRA:-.venv/bin/mantra}
-OUT=results/push_table7_1
-mkdir -p $OUT/models
+OUT=${OUT:-results/push_table7_1}
+mkdir -p "$OUT/models"
 CFG=configs/push_table7_1_collect.yaml
-$M push collect --config $CFG -n 300 --seed 0 -o $OUT/models/data.npz
+CAMPAIGN=configs/campaign_push_table7_1.yaml
+if [ "$OUT" != results/push_table7_1 ]; then
+  sed "s#results/push_table7_1/models#$OUT/models#g" $CAMPAIGN > "$OUT/campaign_push_table7_1.yaml"
+  CAMPAIGN=$OUT/campaign_push_table7_1.yaml
+fi
+$M push collect --config $CFG -n 300 --seed 0 -o "$OUT/models/data.npz"
 for model in physics emdn gp; do
-  $M push train $OUT/models/data.npz --model $model --config $CFG --seed 0 -o $OUT/models/$model.npz
+  $M push train "$OUT/models/data.npz" --model $model --config $CFG --seed 0 -o "$OUT/models/$model.npz"
 done
-rm -f $OUT/store.sqlite
-$M campaign run configs/campaign_push_table7_1.yaml --store $OUT/store.sqlite
-$M push table $OUT/store.sqlite -o $OUT
+rm -f "$OUT/store.sqlite"
+$M campaign run $CAMPAIGN --store "$OUT/store.sqlite"
+$M push table "$OUT/store.sqlite" -o "$OUT"
