@@ -22,3 +22,16 @@ done
 rm -f "$OUT/store.sqlite"
 $M campaign run $CAMPAIGN --store "$OUT/store.sqlite"
 $M push table "$OUT/store.sqlite" -o "$OUT"
+# the example runs (E-MDN from pose 1 in PyBullet, and the same model driving SAPIEN) and
+# Fig. 7.4 (the lesioned collection, an E-MDN on it, both models' uncertainty maps)
+$M push run --config $CFG --model-file "$OUT/models/emdn.npz" -o "$OUT/example_run"
+$M push run --config $CFG --model-file "$OUT/models/emdn.npz" -o "$OUT/example_run_sapien" \
+  --backend sapien --no-viewer
+mkdir -p "$OUT/fig7_4"
+$M push collect --config $CFG -n 300 --seed 0 --lesion 0.1,0.1,0.15 -o "$OUT/fig7_4/data_lesioned.npz"
+$M push train "$OUT/fig7_4/data_lesioned.npz" --model emdn --config $CFG --seed 0 \
+  -o "$OUT/fig7_4/emdn_lesioned.npz"
+$M push heatmap "$OUT/fig7_4/emdn_lesioned.npz" --data "$OUT/fig7_4/data_lesioned.npz" \
+  --lesion 0.1,0.1,0.15 -o "$OUT/fig7_4/fig7_4_emdn_lesioned.png"
+$M push heatmap "$OUT/models/emdn.npz" --data "$OUT/models/data.npz" \
+  --lesion 0.1,0.1,0.15 -o "$OUT/fig7_4/fig7_4_emdn_full.png"

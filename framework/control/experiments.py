@@ -14,6 +14,12 @@ physics backend. The controller's forward model is one of
   then only follows that flat field. It is kept to be run on pose-dependent push data
   (backend pushes), not as a demonstration of Experiment 3.
 
+Unlike the backend push world, which executes only the direction of ``(px, py)`` (its
+models train on and are queried with
+:func:`~mantra.control.push_world.unit_direction`), this world pushes
+``push_length * min(|(px, py)|, 1)``: the length of the direction vector is part of the
+action, so its models see the raw actions.
+
 Experiment 3 (:func:`uncertainty_averse_experiment`): MPPI (Alg. 14) from start to goal
 with ``gamma = 0`` and with ``gamma > 0`` (penalised for the first ``gamma_pushes``
 pushes, then 0, as the thesis did); the disc lies on the straight line between them.
