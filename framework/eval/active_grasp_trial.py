@@ -76,7 +76,8 @@ def active_grasp_trial(task: Any) -> dict[str, Any]:
     metrics: dict[str, Any] = {k: v for k, v in m.items()
                                if k.startswith(("time_", "wall_")) or k in TABLE_METRICS
                                or k in ("views_total", "cycles", "views", "views_per_phase",
-                                        "cycle_collision_probabilities", "safe")}
+                                        "cycle_collision_probabilities", "safe",
+                                        "grasps_without_contacts")}
     metrics.update({k: float(v) for k, v in m.items()
                     if k in TABLE_METRICS and isinstance(v, (int, float))})
     for k in ("lift_height_achieved", "slip", "max_penetration", "n_contacts_closed",
