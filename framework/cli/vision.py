@@ -36,6 +36,9 @@ def register(app: typer.Typer) -> None:
         out: str = typer.Option("vision_run", "-o", "--out", help="folder for the pictures"),
         alpha: float = typer.Option(0.5, help="collision-probability threshold (Alg. 13)"),
         beta: float = typer.Option(0.0, help="safety information-gain threshold (Alg. 11)"),
+        min_link_contacts: int = typer.Option(
+            20, help="cloud points each demonstrated contact link must touch for a grasp "
+                     "to count as found in phase 1 (0: any grasp)"),
         width: int = typer.Option(640, help="depth image width (px); height is 3/4 of it"),
         candidates: int = typer.Option(200, help="grasp candidates per synthesis"),
         iterations: int = typer.Option(100, help="simulated-annealing iterations"),
@@ -60,7 +63,8 @@ def register(app: typer.Typer) -> None:
         if width < 16:
             raise ValidationError(f"--width must be >= 16 px; got {width}")
         cfg = episode_config({"hand": hand, "strategy": strategy, "alpha": alpha,
-                              "beta": beta, "width": width, "height": width * 3 // 4,
+                              "beta": beta, "min_link_contacts": min_link_contacts,
+                              "width": width, "height": width * 3 // 4,
                               "noise": noise,
                               "synthesis": {"n_candidates": candidates,
                                             "n_iterations": iterations}})
