@@ -35,3 +35,16 @@ $M push heatmap "$OUT/fig7_4/emdn_lesioned.npz" --data "$OUT/fig7_4/data_lesione
   --lesion 0.1,0.1,0.15 -o "$OUT/fig7_4/fig7_4_emdn_lesioned.png"
 $M push heatmap "$OUT/models/emdn.npz" --data "$OUT/models/data.npz" \
   --lesion 0.1,0.1,0.15 -o "$OUT/fig7_4/fig7_4_emdn_full.png"
+# Fig. 7.4 with the thesis' target (eq. 7.3: the next position x_{t+1}, not its change) and
+# the lesion in numbers for both targets
+NEXT='{"next_state_dims": [0, 1]}'
+$M push train "$OUT/fig7_4/data_lesioned.npz" --model emdn --config $CFG --seed 0 \
+  --params "$NEXT" -o "$OUT/fig7_4/emdn_next_state_lesioned.npz"
+$M push train "$OUT/models/data.npz" --model emdn --config $CFG --seed 0 \
+  --params "$NEXT" -o "$OUT/fig7_4/emdn_next_state_full.npz"
+$M push heatmap "$OUT/fig7_4/emdn_next_state_lesioned.npz" --data "$OUT/fig7_4/data_lesioned.npz" \
+  --lesion 0.1,0.1,0.15 -o "$OUT/fig7_4/fig7_4_emdn_next_state_lesioned.png"
+PY=${PYTHON:-.venv/bin/python}
+$PY scripts/fig7_4_lesion.py --disc 0.1,0.1,0.15 -o "$OUT/fig7_4/lesion.md" \
+  --pair "change (default)" "$OUT/fig7_4/emdn_lesioned.npz" "$OUT/models/emdn.npz" \
+  --pair "next state (eq. 7.3)" "$OUT/fig7_4/emdn_next_state_lesioned.npz" "$OUT/fig7_4/emdn_next_state_full.npz"

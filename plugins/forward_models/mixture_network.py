@@ -249,6 +249,9 @@ class MixtureNetworkModel(BaseForwardModel):
                                  "function")
         prior_inputs: list[int] | None = Field(None, description="input columns of h = [x, u] "
                                                "the prior functions depend on (None: all)")
+        next_state_dims: list[int] = Field(
+            default_factory=list, description="state columns whose next value x_{t+1} the "
+            "networks predict (eq. 7.3) instead of its change (angle columns: never)")
         device: str = Field("auto", description="'auto' (CUDA if present), 'cpu', 'cuda:0'")
         random_state: int | None = 0
 
@@ -290,7 +293,7 @@ class MixtureNetworkModel(BaseForwardModel):
         seed = p.random_state if p.random_state is not None else \
             int(np.random.SeedSequence().entropy % (2**63))
         gen = torch.Generator().manual_seed(int(seed))
-        H, Y = dataset.inputs, dataset.delta
+        H, Y = dataset.inputs, self._targets(dataset)
         if p.prior_inputs is not None and any(not 0 <= i < H.shape[1] for i in p.prior_inputs):
             raise param_error(self.name, "prior_inputs",
                               f"column indices of h = [x, u] in [0, {H.shape[1]})", p.prior_inputs)
@@ -320,6 +323,41 @@ class MixtureNetworkModel(BaseForwardModel):
         net.eval()
         self.net_ = net
         self._device_nets: dict[Any, Any] = {}
+
+    def _targets(self, dataset: TransitionDataset) -> np.ndarray:
+        """What the networks fit, ``(n, dx)``: the state change, or for the columns of
+        ``next_state_dims`` the next state itself.
+
+        Eq. 7.3 writes the E-MDN as a density of x_{t+1}; the default (the change) fits
+        the same transition with the current state subtracted, which a push world that
+        behaves the same everywhere makes independent of (x, y). With the next state as
+        target the networks must also carry the position through, so where the data
+        have a hole in (x, y) the members disagree about it (Fig. 7.4's lesion)."""
+        dims = list(self.params.next_state_dims)  # type: ignore[attr-defined]
+        bad = [d for d in dims if not 0 <= d < dataset.dx or d in dataset.angle_dims]
+        if bad:
+            raise param_error(self.name, "next_state_dims",
+                              f"non-angle state columns in [0, {dataset.dx}) (angles "
+                              f"{list(dataset.angle_dims)} wrap: their change is fitted)", dims)
+        Y = dataset.delta
+        if dims:
+            Y = Y.copy()
+            Y[:, dims] = dataset.X_next[:, dims]
+        return Y
+
+    def _to_change(self, mean: Any, x: Any) -> Any:
+        """Predicted means ``(..., dx)`` of the fitted targets as state changes (subtract
+        the current state ``x`` from the ``next_state_dims`` columns)."""
+        dims = list(self.params.next_state_dims)  # type: ignore[attr-defined]
+        if not dims:
+            return mean
+        if hasattr(mean, "clone"):  # a torch tensor
+            out = mean.clone()
+            out[..., dims] -= x[..., dims].to(out.dtype)
+            return out
+        out = np.array(mean, copy=True)
+        out[..., dims] -= np.asarray(x)[..., dims]
+        return out
 
     # -- prediction -------------------------------------------------------------------
 
@@ -356,7 +394,7 @@ class MixtureNetworkModel(BaseForwardModel):
             # every component variance is >= min_variance, so is the exact eq. 3.50; the
             # clamp only undoes float32 cancellation
             var = torch.clamp(var, min=self.params.min_variance)  # type: ignore[attr-defined]
-            return mean * ys + ym, var * ys * ys
+            return self._to_change(mean * ys + ym, x), var * ys * ys
 
     def score_samples(self, dataset: Any) -> np.ndarray:
         """Log-density ``(n,)`` of each observed state change under the full predictive
@@ -371,7 +409,9 @@ class MixtureNetworkModel(BaseForwardModel):
         net, hm, hs, ym, ys = self._net_on(next(self.net_.parameters()).device)
         with torch.no_grad():
             h = (torch.as_tensor(ds.inputs, dtype=torch.float32, device=hm.device) - hm) / hs
-            y = (torch.as_tensor(ds.delta, dtype=torch.float32, device=hm.device) - ym) / ys
+            # the density of the change equals that of the next state: a shift by x_t
+            y = (torch.as_tensor(self._targets(ds), dtype=torch.float32,
+                                 device=hm.device) - ym) / ys
             log_pi, mu, var = net(h)  # (M, B, K), (M, B, K, d)
             ll = -0.5 * (((y[None, :, None, :] - mu) ** 2) / var + torch.log(var)
                          + _LOG_2PI).sum(-1)
@@ -394,7 +434,7 @@ class MixtureNetworkModel(BaseForwardModel):
                                 device=hm.device)
             mu, var = net.moments((h - hm) / hs)
         mu_n, var_n = mu.cpu().double().numpy(), var.cpu().double().numpy()
-        return mu_n * self.y_std_ + self.y_mean_, var_n * self.y_std_**2
+        return self._to_change(mu_n * self.y_std_ + self.y_mean_, X), var_n * self.y_std_**2
 
     # -- files ------------------------------------------------------------------------
 

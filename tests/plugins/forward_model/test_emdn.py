@@ -87,3 +87,32 @@ def test_file_from_before_priors_loads_without_them(tmp_path):
     old = type(m).load(path)
     assert old.params.prior_scale == 0.0
     assert np.allclose(old.predict(X[:5], U[:5])[0], m.predict(X[:5], U[:5])[0])
+
+
+def test_next_state_targets_predict_changes_and_check_the_columns(tmp_path):
+    """next_state_dims (eq. 7.3's x_{t+1} as the networks' target): predictions are still
+    state changes, the log-density is the change's, a file keeps the setting, and an
+    angle column is refused (its absolute value wraps)."""
+    from mantra.control.push_data import random_pushes
+    from mantra.errors import ValidationError
+
+    d = random_pushes(200, seed=0)
+    kw = dict(n_members=3, hidden=[16, 16], epochs=40, learning_rate=3e-3, random_state=0,
+              device="cpu")
+    a = EMDNForwardModel(**kw).fit(d)
+    b = EMDNForwardModel(**kw, next_state_dims=[0, 1]).fit(d)
+    mu_a, _ = a.predict(d.X, d.U)
+    mu_b, var_b = b.predict(d.X, d.U)
+    rmse = lambda mu: np.sqrt(((mu - d.delta) ** 2).mean(0))  # noqa: E731
+    # a next-state prediction left uncorrected would be off by the positions (~0.2 m)
+    assert np.all(rmse(mu_b)[:2] < 2 * rmse(mu_a)[:2] + 0.005), (rmse(mu_a), rmse(mu_b))
+    members, _ = b.member_moments(d.X[:20], d.U[:20])
+    assert np.allclose(members.mean(0), mu_b[:20], atol=1e-5)
+    assert abs(b.score_samples(d).mean() - a.score_samples(d).mean()) < 1.0
+    f = tmp_path / "b.npz"
+    b.save(f)
+    c = EMDNForwardModel.load(f)
+    assert c.params.next_state_dims == [0, 1]
+    assert np.allclose(c.predict(d.X[:5], d.U[:5])[0], mu_b[:5])
+    with pytest.raises(ValidationError, match="next_state_dims.*angle"):
+        EMDNForwardModel(**{**kw, "epochs": 1}, next_state_dims=[2]).fit(d)
