@@ -48,3 +48,8 @@ PY=${PYTHON:-.venv/bin/python}
 $PY scripts/fig7_4_lesion.py --disc 0.1,0.1,0.15 -o "$OUT/fig7_4/lesion.md" \
   --pair "change (default)" "$OUT/fig7_4/emdn_lesioned.npz" "$OUT/models/emdn.npz" \
   --pair "next state (eq. 7.3)" "$OUT/fig7_4/emdn_next_state_lesioned.npz" "$OUT/fig7_4/emdn_next_state_full.npz"
+# the same lesioned maps of the position's sd alone (m), without theta's
+for t in emdn_lesioned emdn_next_state_lesioned; do
+  $M push heatmap "$OUT/fig7_4/$t.npz" --data "$OUT/fig7_4/data_lesioned.npz" \
+    --lesion 0.1,0.1,0.15 --quantity position -o "$OUT/fig7_4/fig7_4_${t}_position.png"
+done

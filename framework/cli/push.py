@@ -136,6 +136,9 @@ def register(app: typer.Typer) -> None:
         actions: int = typer.Option(32, help="Monte Carlo actions per grid point"),
         theta: float = typer.Option(0.0, help="box orientation of the grid states (rad)"),
         seed: int = typer.Option(0, help="seed of the action samples"),
+        quantity: str = typer.Option("pose", help="pose: sqrt of the summed variances of x, "
+                                     "y (m^2) and theta (rad^2), the sigma of MPPI's cost; "
+                                     "position: of x and y only (m)"),
     ) -> None:
         """Fig. 7.4: a model's predicted uncertainty over box positions (Monte Carlo over
         actions), with the pushes of a (lesioned) dataset."""
@@ -152,9 +155,14 @@ def register(app: typer.Typer) -> None:
         if not (x0 < x1 and y0 < y1) or resolution < 2 or actions < 1:
             raise ValidationError("need x_min < x_max, y_min < y_max, --resolution >= 2 and "
                                   f"--actions >= 1; got {extent!r}, {resolution}, {actions}")
+        if quantity not in ("pose", "position"):
+            raise ValidationError(f"--quantity must be 'pose' or 'position'; got {quantity!r}")
         model = pp.load_model(model_file)
+        dims = [0, 1] if quantity == "position" else None
+        what = ("position sd (m)" if quantity == "position"
+                else "pose sd (sqrt of var x + var y + var theta)")
         heat = model_heat_map(model, (x0, x1), (y0, y1), resolution=resolution,
-                              n_actions=actions, theta=theta, seed=seed)
+                              n_actions=actions, theta=theta, seed=seed, dims=dims)
         ds = TransitionDataset.load(data) if data else None
         disc = None
         if lesion is not None:
@@ -162,9 +170,11 @@ def register(app: typer.Typer) -> None:
             disc = (cx, cy, r)
         path = plot_heat_map(out, heat, starts=None if ds is None else ds.X[:, :2],
                              ends=None if ds is None else ds.X_next[:, :2], lesion=disc,
-                             title=f"{model.name}: mean predicted std over {actions} actions")
+                             title=f"{model.name}: mean over {actions} actions of the "
+                                   f"predicted {what}",
+                             label=f"predicted {what}")
         H = heat[2]
-        typer.echo(f"wrote {path}: std min {H.min():.4g}, mean {H.mean():.4g}, "
+        typer.echo(f"wrote {path}: {what} min {H.min():.4g}, mean {H.mean():.4g}, "
                    f"max {H.max():.4g}")
 
     @push.command("table")

@@ -158,7 +158,8 @@ def plot_trajectory_optimisation(path: str | Path, heat: tuple[np.ndarray, np.nd
 
 def plot_heat_map(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarray], *,
                   starts: np.ndarray | None = None, ends: np.ndarray | None = None,
-                  lesion: tuple[float, float, float] | None = None, title: str = "") -> Path:
+                  lesion: tuple[float, float, float] | None = None, title: str = "",
+                  label: str = "mean predicted std over actions") -> Path:
     """Write a PNG like Fig. 7.4: a forward model's mean predicted std over actions at each
     box position, with the data's start (green +) and end (red x) positions ``(n, 2)`` and
     an optional lesioned disc ``(cx, cy, r)`` (dashed)."""
@@ -185,5 +186,5 @@ def plot_heat_map(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarr
     ax.set_ylabel("y (m)")
     if title:
         ax.set_title(title, fontsize=9)
-    fig.colorbar(im, ax=ax, shrink=0.8, label="mean predicted std over actions")
+    fig.colorbar(im, ax=ax, shrink=0.8, label=label)
     return _save(fig, path)

@@ -99,14 +99,16 @@ def collect_pushes(world: PushWorld, n: int, *, reset_every: int = 10,
 
 def model_heat_map(model: Any, xlim: tuple[float, float], ylim: tuple[float, float], *,
                    resolution: int = 25, n_actions: int = 32, theta: float = 0.0,
-                   seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                   seed: int = 0, dims: list[int] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fig. 7.4's map of a fitted forward model: mean predicted std over ``n_actions``
     Monte Carlo actions (uniform, as in :func:`collect_pushes`) at each box position of a
-    ``resolution x resolution`` grid with orientation ``theta``.
+    ``resolution x resolution`` grid with orientation ``theta``; the std sums the
+    variances of the state columns ``dims`` (default all: x, y in m and theta in rad).
 
     Returns ``xs (r,)``, ``ys (r,)``, ``H (r, r)`` (:func:`uncertainty_heat_map`).
     """
     # unit directions: the pushes the world executes (and models are trained on)
     actions = unit_direction(random_actions(np.random.default_rng(seed), n_actions))
     return uncertainty_heat_map(forward_model_dynamics(model), xlim, ylim, resolution,
-                                actions, theta=theta)
+                                actions, theta=theta, dims=dims)

@@ -56,7 +56,7 @@ def with_uncertainty_region(dynamics: Dynamics, centre: Sequence[float], radius:
 
 
 def state_uncertainty(dynamics: Dynamics, states: np.ndarray, actions: np.ndarray,
-                      batch: int = 20000) -> np.ndarray:
+                      batch: int = 20000, dims: list[int] | None = None) -> np.ndarray:
     """Average predicted std of each state over sampled actions (Fig. 7.4).
 
     Parameters
@@ -67,6 +67,9 @@ def state_uncertainty(dynamics: Dynamics, states: np.ndarray, actions: np.ndarra
     states : array of shape (S, dx)
     actions : array of shape (K, du)
         Monte Carlo action samples, shared by every state.
+    dims : list of int, optional
+        The state columns d to sum over (default: all; for a box pose that mixes m^2 and
+        rad^2, ``[0, 1]`` is the position's sd in m).
 
     Returns
     -------
@@ -84,12 +87,15 @@ def state_uncertainty(dynamics: Dynamics, states: np.ndarray, actions: np.ndarra
         U = np.tile(actions, (len(xs), 1))
         _, var = dynamics(X, U)
         var = np.asarray(var, dtype=float)
+        if dims is not None:
+            var = var[:, list(dims)]
         out[s0:s0 + per] = np.sqrt(var.sum(1)).reshape(len(xs), K).mean(1)
     return out
 
 
 def uncertainty_heat_map(dynamics: Dynamics, xlim: tuple[float, float], ylim: tuple[float, float],
-                         resolution: int, actions: np.ndarray, theta: float = 0.0
+                         resolution: int, actions: np.ndarray, theta: float = 0.0,
+                         dims: list[int] | None = None
                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`state_uncertainty` on a grid of box positions with orientation ``theta``.
 
@@ -104,7 +110,7 @@ def uncertainty_heat_map(dynamics: Dynamics, xlim: tuple[float, float], ylim: tu
     ys = np.linspace(*ylim, resolution)
     gx, gy = np.meshgrid(xs, ys)
     states = np.stack([gx.ravel(), gy.ravel(), np.full(gx.size, theta)], 1)
-    H = state_uncertainty(dynamics, states, actions).reshape(resolution, resolution)
+    H = state_uncertainty(dynamics, states, actions, dims=dims).reshape(resolution, resolution)
     return xs, ys, H
 
 

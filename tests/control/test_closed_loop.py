@@ -68,6 +68,9 @@ def test_heat_map_finds_the_region_and_grid_interpolates():
     assert mid == pytest.approx((H[5, 3] + H[5, 4]) / 2)
     s = state_uncertainty(dyn, np.array([[0.2, -0.1, 0.0]]), actions)
     assert s[0] == pytest.approx(np.sqrt(3 * 1e-2))
+    # the position only: two of the three variances
+    s = state_uncertainty(dyn, np.array([[0.2, -0.1, 0.0]]), actions, dims=[0, 1])
+    assert s[0] == pytest.approx(np.sqrt(2 * 1e-2))
     # torch tensors go through the same region
     tdyn = with_uncertainty_region(lambda x, u: (x, torch.zeros_like(x)), (0.2, -0.1), 0.05, 1e-2)
     _, v = tdyn(torch.tensor([[0.2, -0.1, 0.0]], dtype=torch.float64), torch.zeros(1, 3))

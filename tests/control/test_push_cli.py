@@ -97,3 +97,28 @@ def test_push_trial_without_a_model_file_is_a_clear_error():
     task = TrialTask(TrialKey("m", "c", "box_070_070_070", 0), 0, {}, {}, {}, "x")
     with pytest.raises(ValidationError, match="model_file"):
         push_trial(task)
+
+
+def test_cli_heatmap_names_what_it_maps(tmp_path):
+    """`mantra push heatmap --quantity`: the pose's summed sd (MPPI's sigma) or the
+    position's alone, each named as what it is; an unknown quantity is one clear error."""
+    from mantra.control.push_data import random_pushes
+
+    data, model = tmp_path / "d.npz", tmp_path / "m.npz"
+    random_pushes(40, seed=0).save(data)
+    r = run_cli("push", "train", str(data), "--model", "emdn", "--params",
+                '{"n_members": 2, "hidden": [8], "epochs": 2}', "-o", str(model))
+    assert r.returncode == 0, r.stderr
+    vals = {}
+    for q in ("pose", "position"):
+        out = tmp_path / f"{q}.png"
+        r = run_cli("push", "heatmap", str(model), "--quantity", q, "--resolution", "3",
+                    "--actions", "2", "-o", str(out))
+        assert r.returncode == 0, r.stderr
+        assert out.stat().st_size > 0
+        vals[q] = float(r.stdout.split(" min ")[1].split(",")[0])
+    assert "position sd (m)" in r.stdout
+    assert vals["position"] < vals["pose"]  # theta's variance is left out
+    r = run_cli("push", "heatmap", str(model), "--quantity", "speed", "-o",
+                str(tmp_path / "x.png"))
+    assert r.returncode == 2 and "--quantity must be 'pose' or 'position'" in r.stderr
