@@ -121,22 +121,31 @@ def _ensemble_mdn_class() -> type:
             """``h (M, B, d_in)`` or ``(B, d_in)`` -> log-weights ``(M, B, K)``, means and
             variances ``(M, B, K, d)``."""
             z = h
-            last = len(self.weights) - 1
-            for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
+            # the (weight, bias) pairs, once: iterating the ParameterLists costs ~16 us a
+            # call, 5% of a prediction. The Parameter objects stay the same through
+            # .to(), load_state_dict and in-place training; a deepcopy copies the tuple
+            layers = self.__dict__.get("_layers")
+            if layers is None:
+                layers = self._layers = tuple(zip(self.weights, self.biases, strict=True))
+            last = len(layers) - 1
+            for i, (w, b) in enumerate(layers):
                 z = torch.matmul(z, w) + b if z.dim() == 2 else torch.baddbmm(b, z, w)
                 if i < last:
                     z = self.act(z)
             M, B = z.shape[0], z.shape[1]
             K, d = self.K, self.d
-            log_pi = torch.log_softmax(z[..., :K], dim=-1)  # eq. 3.34
+            # eq. 3.34 (one component: log 1 = 0, and no gradient either way)
+            log_pi = z.new_zeros(M, B, 1) if K == 1 else \
+                torch.log_softmax(z[..., :K].contiguous(), dim=-1)
             mu = z[..., K:K + K * d]  # eq. 3.36
             if self.prior_scale > 0:  # randomised prior (module docstring)
                 mu = mu + self.prior(h)
             mu = mu.reshape(M, B, K, d)
             # softplus + floor instead of exp (eq. 3.35): also positive, but does not
             # overflow for large activations, which exp does under adversarial inputs
-            var = nn.functional.softplus(z[..., K + K * d:]).reshape(M, B, K, d) \
-                + self.min_variance
+            # (contiguous first: softplus on the strided slice is ~7x slower on CPU)
+            var = nn.functional.softplus(z[..., K + K * d:].contiguous()).reshape(
+                M, B, K, d) + self.min_variance
             return log_pi, mu, var
 
         def nll(self, h: Any, y: Any) -> Any:
@@ -153,6 +162,8 @@ def _ensemble_mdn_class() -> type:
         def moments(self, h: Any) -> tuple[Any, Any]:
             """Per-member mixture mean and variance ``(M, B, d)`` (law of total variance)."""
             log_pi, mu, var = self(h)
+            if self.K == 1:  # the component's own moments (pi = 1)
+                return mu[:, :, 0], var[:, :, 0]
             pi = log_pi.exp()[..., None]
             mean = (pi * mu).sum(2)
             second = (pi * (var + mu * mu)).sum(2)
