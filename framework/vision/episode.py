@@ -302,9 +302,10 @@ class SimulatedWorld:
         views often places a finger on the side the cameras have not seen (a thumb under
         a sphere, behind a box): it has contacts for some links only, and executed it
         slips. Such a grasp is not counted as found (``Candidate.contacts_on_all_links``),
-        so Alg. 10 keeps selecting views (information gain, no contacts yet). On the Table 6.1 objects (one trial each,
-        the DLR/HIT II tripod) this lifted 10/14 with nbv against 6/14 counting any grasp;
-        see results/active_vision_table6_1/README.md."""
+        so Alg. 10 keeps selecting views (information gain, no contacts yet). With the
+        DLR/HIT II tripod, nbv lifted 10/14 Table 6.1 objects (one trial each) against 6/14
+        counting any grasp, and 67.9% over 4 trials against 42.9% for random views
+        (results/active_vision_table6_1/README.md)."""
         m = self.cfg.min_link_contacts
         if m <= 0:
             return True
