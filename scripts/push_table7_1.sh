@@ -22,6 +22,19 @@ done
 rm -f "$OUT/store.sqlite"
 $M campaign run $CAMPAIGN --store "$OUT/store.sqlite"
 $M push table "$OUT/store.sqlite" -o "$OUT"
+# the E-MDN with the thesis' target (eq. 7.3: the next position), beside the default
+$M push train "$OUT/models/data.npz" --model emdn --config $CFG --seed 0 \
+  --params '{"next_state_dims": [0, 1]}' -o "$OUT/models/emdn_next_state.npz"
+NEXT_CAMPAIGN=configs/campaign_push_table7_1_next_state.yaml
+if [ "$OUT" != results/push_table7_1 ]; then
+  sed "s#results/push_table7_1/models#$OUT/models#g" $NEXT_CAMPAIGN \
+    > "$OUT/campaign_push_table7_1_next_state.yaml"
+  NEXT_CAMPAIGN=$OUT/campaign_push_table7_1_next_state.yaml
+fi
+mkdir -p "$OUT/next_state"
+rm -f "$OUT/next_state/store.sqlite"
+$M campaign run $NEXT_CAMPAIGN --store "$OUT/next_state/store.sqlite"
+$M push table "$OUT/next_state/store.sqlite" -o "$OUT/next_state"
 # the example runs (E-MDN from pose 1 in PyBullet, and the same model driving SAPIEN) and
 # Fig. 7.4 (the lesioned collection, an E-MDN on it, both models' uncertainty maps)
 $M push run --config $CFG --model-file "$OUT/models/emdn.npz" -o "$OUT/example_run"
