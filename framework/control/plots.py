@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from mantra.figures import save_figure
+
 
 def _box_outline(pose: np.ndarray, half: tuple[float, float]) -> np.ndarray:
     hx, hy = half
@@ -32,14 +34,8 @@ def _show_heat(ax: Any, heat: tuple[np.ndarray, np.ndarray, np.ndarray],
 
 
 def _save(fig: Any, path: str | Path) -> Path:
-    import matplotlib.pyplot as plt
-
     fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)
 
 
 def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarray] | None,

@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from mantra.figures import save_figure
+
 
 def plot_episode(path: str | Path, res: Any, title: str = "") -> Path:
     """Write a PNG: left, the object's path on the table (refreshes marked); right, the
@@ -53,8 +55,4 @@ def plot_episode(path: str | Path, res: Any, title: str = "") -> Path:
                 f"refreshes{note}; {outcome}")
     fig.suptitle(f"online grasp synthesis (Alg. 8) {title}")
     fig.tight_layout()
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return p
+    return save_figure(fig, path)

@@ -25,6 +25,7 @@ import numpy as np
 from mantra.errors import MantraError
 from mantra.eval.stats import paired_tests, summarise_rates
 from mantra.eval.store import ResultStore, TrialRecord
+from mantra.figures import save_figure
 from mantra.geometry.se3 import quat_angle
 
 #: the synthesis stages of Fig. 5.11, in stacking order, and their labels
@@ -131,9 +132,7 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
     ax.set_title(f"{name}: grasp success (95% CI over objects)")
     ax.legend()
     fig.tight_layout()
-    f_success = out / "success_rate.png"
-    fig.savefig(f_success, dpi=120)
-    plt.close(fig)
+    f_success = save_figure(fig, out / "success_rate.png", 120)
 
     # -- Fig. 5.11: synthesis runtime on the optimised trials ------------------------
     stages = sorted({k for r in records for k in r.metrics
@@ -161,9 +160,7 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
         ax.set_title(f"synthesis runtime{fig_runtime}\noptimised trials", fontsize=10)
         ax.legend(fontsize=8)
         fig.tight_layout()
-        f_runtime = out / "runtime_breakdown.png"
-        fig.savefig(f_runtime, dpi=120)
-        plt.close(fig)
+        f_runtime = save_figure(fig, out / "runtime_breakdown.png", 120)
 
     # -- tables ----------------------------------------------------------------
     md = [f"# Campaign report: {name}", ""]

@@ -74,6 +74,7 @@ import numpy as np
 
 import mantra
 from mantra.errors import ValidationError
+from mantra.figures import save_figure
 from mantra.interfaces.forward_model import TransitionDataset
 
 MODELS = ("gp", "mdn", "emdn")
@@ -280,8 +281,7 @@ def plot_set(path: Path, title: str, h: np.ndarray, y: np.ndarray, grid: np.ndar
     np.atleast_1d(axes)[-1].set_xlabel("h")
     fig.suptitle(f"Toy problem (eq. 3.47), {title}", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
     return path
 
 

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import BackendError
+from mantra.figures import save_figure
 from mantra.kinematics.pybullet_oracle import load_fixed_urdf
 
 _GREY = [0.62, 0.62, 0.66, 1.0]
@@ -143,10 +144,7 @@ def plot_hand_feedback(path: str | Path, hand: Any, q_true: np.ndarray, q_est: n
     fig.suptitle("SoftHand state from the data-glove, open to closed (cf. thesis Fig. 5.8)",
                  fontsize=11)
     fig.tight_layout(rect=(0, 0.04, 1, 0.96))
-    p = Path(path)
-    fig.savefig(p, dpi=dpi)
-    plt.close(fig)
-    return p
+    return save_figure(fig, path, dpi)
 
 
 def hand_feedback(path: str | Path, seed: int | None = 0, targets: str = "limits",

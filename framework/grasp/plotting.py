@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from mantra.figures import save_figure
 from mantra.geometry.hand_surface import link_surface, world_link_poses
 
 
@@ -71,10 +72,7 @@ def plot_grasps(path: str | Path, object_model: Any, grasp_model: Any, grasps: l
         _equal_axes(ax, np.concatenate([P, pts.reshape(-1, 3)]))
     ax.set_title(f"top {len(top)} grasps ({hand.name})", fontsize=9)
     fig.tight_layout()
-    p = Path(path)
-    fig.savefig(p, dpi=dpi)
-    plt.close(fig)
-    return p
+    return save_figure(fig, path, dpi)
 
 
 def _equal_axes(ax: Any, P: np.ndarray) -> None:

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import ValidationError
+from mantra.figures import save_figure
 
 #: Fig. 6.5's colours: occupied red, free green, unknown dark blue
 COLOURS = {"unknown": "#1f2a6b", "free": "#4caf50", "occupied": "#d62728"}
@@ -26,13 +27,7 @@ def _figure(ax: Any, projection: str | None = None) -> tuple[Any, Any]:
 def _save(fig: Any, path: Any) -> Path | None:
     if path is None:
         return None
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=130, bbox_inches="tight")
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return p
+    return save_figure(fig, path, 130, bbox_inches="tight")
 
 
 def occupancy_slice(occupancy: Any, z: float, xy_min: Any, xy_max: Any) -> np.ndarray:

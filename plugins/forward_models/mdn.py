@@ -26,29 +26,12 @@ class MDNForwardModel(MixtureNetworkModel):
     ----------
     n_components : int, default 3
         Gaussian components K.
-    hidden : list of int, default [50, 50]
-        Hidden tanh layer widths.
-    epochs, batch_size, learning_rate : training schedule (Adam).
     adversarial_eps : float, default 0.0
         Adversarial-training epsilon (Alg. 3, line 5); 0 trains on the NLL alone.
-    min_variance : float, default 1e-4
-        Floor of component variances, in standardised target units.
-    activation : {"tanh", "relu"}, default "tanh"
-        Hidden units (tanh as in section 7.2.1).
-    init_scale : float, default 1.0
-        Bound of the uniform initial first-layer weights, times ``1/sqrt(fan_in)``.
-    prior_scale : float, default 0.0
-        Amplitude (standardised target units) of a fixed random prior function added to
-        each member's means (randomised priors, Osband et al. 2018; 0: none, plain
-        Alg. 3). Gives the members different functions where there are no data.
-    prior_sharpness : float, default 6.0
-        Bound of the prior functions' uniform first-layer weights (standardised inputs).
-    prior_width : int, default 64
-        Hidden tanh units of each prior function.
-    device : str, default "auto"
-        Training device: CUDA when present, else CPU.
-    random_state : int or None, default 0
-        Seed of initial weights and mini-batch order.
+
+    The other parameters (network, training, randomised priors, next-state targets,
+    device, seed) are those of
+    :class:`~mantra.plugins.forward_models.mixture_network.MixtureNetworkModel`.
     """
 
     name: ClassVar[str] = "mdn"

@@ -233,6 +233,35 @@ class MixtureNetworkModel(BaseForwardModel):
     ensemble is the Gaussian approximation of the uniform mixture of members
     (eq. 3.49-3.50 / 7.5-7.6), each member's moments given by the law of total variance
     over its own K components.
+
+    Parameters shared by ``mdn`` and ``emdn`` (each documents its own and its defaults)
+    ---------------------------------------------------------------------------------
+    hidden : list of int, default [50, 50]
+        Hidden tanh layer widths (of every member).
+    epochs, batch_size, learning_rate : training schedule (Adam).
+    min_variance : float, default 1e-4
+        Floor of component variances, in standardised target units.
+    activation : {"tanh", "relu"}, default "tanh"
+        Hidden units (tanh as in section 7.2.1).
+    init_scale : float, default 1.0
+        Bound of the uniform initial first-layer weights, times ``1/sqrt(fan_in)``.
+    prior_scale : float, default 0.0
+        Amplitude (standardised target units) of a fixed random prior function added to
+        each member's means (randomised priors, Osband et al. 2018; 0: none, plain
+        Alg. 3). Gives the members different functions where there are no data.
+    prior_sharpness : float, default 6.0
+        Bound of the prior functions' uniform first-layer weights (standardised inputs).
+    prior_width : int, default 64
+        Hidden tanh units of each prior function.
+    prior_inputs : list of int, optional
+        Input columns of ``h = [x, u]`` the prior functions depend on (default: all).
+    next_state_dims : list of int, default []
+        State columns whose next value x_{t+1} the networks fit (eq. 7.3) instead of its
+        change; predictions are state changes either way. Angle columns are refused.
+    device : str, default "auto"
+        Training device: CUDA when present, else CPU.
+    random_state : int or None, default 0
+        Seed of initial weights and mini-batch orders.
     """
 
     schema_version: ClassVar[int] = 1
