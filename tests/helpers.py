@@ -55,3 +55,9 @@ def load_script(name: str):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
+
+
+#: a small Alg. 8 queue and the experts of the online-synthesis tests
+ONLINE_CFG = {"n_query_samples": 60, "samples_per_link": 6, "queue_size": 20}
+ONLINE_EXPERTS = ["contact_query", "hand_configuration",
+                  {"name": "collision", "params": {"table_height": 0.0}}]

@@ -4,6 +4,8 @@ rule, the queue following the object, a simulated episode, bad input."""
 import numpy as np
 import pytest
 
+from helpers import ONLINE_CFG as CFG
+from helpers import ONLINE_EXPERTS as EXPERTS
 from mantra.errors import ValidationError
 from mantra.grasp.online import (
     CloudProcessing,
@@ -11,10 +13,6 @@ from mantra.grasp.online import (
     estimate_planar_motion,
     process_cloud,
 )
-
-CFG = {"n_query_samples": 60, "samples_per_link": 6, "queue_size": 20}
-EXPERTS = ["contact_query", "hand_configuration",
-           {"name": "collision", "params": {"table_height": 0.0}}]
 
 
 def _syn(model, hand, rng=0, **proc):

@@ -4,6 +4,8 @@ points, per-link sampling in one batch, and the annealing of the queue's top."""
 import numpy as np
 import pytest
 
+from helpers import ONLINE_CFG as CFG
+from helpers import ONLINE_EXPERTS as EXPERTS
 from mantra.errors import ValidationError
 from mantra.geometry import se3
 from mantra.grasp import (
@@ -14,10 +16,6 @@ from mantra.grasp import (
     synthesize_online,
 )
 from mantra.grasp.online import CloudProcessing, OnlineGraspSynthesizer, process_cloud
-
-CFG = {"n_query_samples": 60, "samples_per_link": 6, "queue_size": 20}
-EXPERTS = ["contact_query", "hand_configuration",
-           {"name": "collision", "params": {"table_height": 0.0}}]
 
 
 def _same(a, b):
