@@ -139,7 +139,8 @@ class Episode:
     def metrics(self) -> dict[str, Any]:
         """Table 6.1's numbers of the episode and its timings: ``wall_<phase>_s`` per phase
         (``phase1``, ``phase2``, ``execution``, ``total``) and the non-overlapping stages
-        ``time_<phase>_<stage>_s`` (sensing, mapping, synthesis, selection, collision)."""
+        ``time_<phase>_<stage>_s`` (sensing, mapping, synthesis, contacts, selection,
+        collision)."""
         p = self.plan
         out: dict[str, Any] = {
             "views_phase1": p.n_phase1, "views_phase2": p.n_phase2,
@@ -280,6 +281,7 @@ class SimulatedWorld:
         self._tick("synthesis", t0)
         if not grasps:
             return None
+        t0 = time.perf_counter()  # Omega, the link-contact test and Lambda_c of the grasp
         g = grasps[0]
         on_all_links = self._has_link_contacts(g, om.points)
         self.n_without_contacts += int(not on_all_links)
@@ -289,6 +291,7 @@ class SimulatedWorld:
                              margin=self.cfg.contact_distance)
         swept = without_contact_region(reach, None if contacts is None else contacts.points,
                                        self.cfg.contact_distance)
+        self._tick("contacts", t0)
         return Candidate(g, len(self._points), contacts, swept, reach=reach,
                          contacts_on_all_links=on_all_links)
 
