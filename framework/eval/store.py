@@ -90,9 +90,15 @@ def code_provenance() -> CodeProvenance:
     return current_code_provenance()
 
 
+#: what counts as the code in a checkout: an edit elsewhere (a results README, a test)
+#: does not change what a trial runs, so it does not make the tree "dirty". A campaign's
+#: config is recorded in its store's spec.
+CODE_PATHS = ("framework", "plugins", "pyproject.toml", "setup.py", "constraints.txt")
+
+
 def current_code_provenance() -> CodeProvenance:
     """The provenance of the source tree now (uncached: a commit or an edit since the
-    process started shows)."""
+    process started shows); ``dirty`` means uncommitted edits under :data:`CODE_PATHS`."""
     import mantra
 
     version = str(getattr(mantra, "__version__", "unknown"))
@@ -101,7 +107,7 @@ def current_code_provenance() -> CodeProvenance:
     if head is None:
         return CodeProvenance(version, None, None, f"version:{version}")
     commit = head.strip()
-    diff = _git(["diff", "HEAD", "--no-color", "--", "."], src.parent) or ""
+    diff = _git(["diff", "HEAD", "--no-color", "--", *CODE_PATHS], src.parent) or ""
     dirty = bool(diff.strip())
     cid = commit
     if dirty:
