@@ -184,3 +184,25 @@ def test_code_is_taken_at_launch_and_a_change_warns(tmp_path, monkeypatch):
             assert {r.code_id for r in s.records()} == {"a" * 40}
     finally:
         store_mod.code_provenance.cache_clear()
+
+
+def test_only_edits_to_the_code_make_the_tree_dirty(monkeypatch):
+    """A results README or a test edited during a campaign does not change what trials
+    run; an edit under framework/ or plugins/ does."""
+    from mantra.eval import store as st
+
+    edited = []
+
+    def fake_git(args, cwd):
+        if args[0] == "rev-parse":
+            return "a" * 40 + "\n"
+        paths = args[args.index("--") + 1:]
+        return "".join(f"diff --git a/{e}\n" for e in edited
+                       if any(e == p or e.startswith(p + "/") for p in paths))
+
+    monkeypatch.setattr(st, "_git", fake_git)
+    edited[:] = ["results/push_table7_1/README.md", "tests/eval/test_store.py"]
+    assert st.current_code_provenance().dirty is False
+    edited.append("plugins/forward_models/emdn.py")
+    here = st.current_code_provenance()
+    assert here.dirty is True and here.id.startswith("a" * 40 + "+dirty.")
