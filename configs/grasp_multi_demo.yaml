@@ -13,4 +13,4 @@ experts:
   - {name: kinematic_feasibility, params: {arm: kuka_iiwa, base_pose: [-0.55, 0, 0, 0, 0, 0, 1]}}
 # n_query_samples: 1000 is what this config has always used (the old pipeline default)
 synthesis: {n_candidates: 200, n_results: 10, n_iterations: 100, n_query_samples: 1000}
-demonstrations: [framework/grasp/demos/wsg50_box.yaml, framework/grasp/demos/wsg50_box_wide.yaml]
+demonstrations: [wsg50_box, wsg50_box_wide]   # bundled names, or files relative to this config

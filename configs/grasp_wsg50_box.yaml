@@ -20,4 +20,4 @@ synthesis:
   initial_temperature: 1.0
   final_temperature: 0.0
   n_query_samples: 300
-demonstrations: [framework/grasp/demos/wsg50_box.yaml]
+demonstrations: [wsg50_box]   # a bundled name, or a file relative to this config

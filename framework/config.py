@@ -184,7 +184,15 @@ def _read_source(source: Any) -> tuple[dict[str, Any], str | None]:
         path = Path(source)
         if not path.is_file():
             raise ConfigError(f"config file {str(path)!r} does not exist", source=str(path))
-        text, where = path.read_text(), str(path)
+        if path.is_dir():
+            raise ConfigError(f"{str(path)!r} is a folder; give a pipeline YAML file",
+                              source=str(path))
+        try:
+            text, where = path.read_text(encoding="utf-8"), str(path)
+        except UnicodeDecodeError:
+            raise ConfigError(f"{str(path)!r} is not a YAML text file (it is not UTF-8 "
+                              "text); give a pipeline YAML such as configs/grasp_wsg50_box.yaml",
+                              source=str(path)) from None
     elif isinstance(source, str):
         text, where = source, None
     else:
@@ -280,8 +288,26 @@ def load_pipeline(source: Any, registry: Registry | None = None) -> Any:
     problems = resolve(model, reg)
     if problems:
         raise ConfigError(problems, source=where)
+    if where is not None:
+        model = _relative_to(model, Path(where).parent)
     model._registry = reg
     return model
+
+
+def _relative_to(model: Any, folder: Path) -> Any:
+    """Input paths of a config file (the fields its class lists in ``input_paths``) are
+    relative to the file's folder; a relative path that names no file there keeps its
+    meaning relative to the working directory (a bundled name, or a file made there)."""
+    def fix(v: Any) -> Any:
+        if isinstance(v, str) and v and not Path(v).is_absolute() and (folder / v).exists():
+            return str(folder / v)
+        return v
+
+    upd = {}
+    for name in getattr(type(model), "input_paths", ()):
+        val = getattr(model, name, None)
+        upd[name] = [fix(v) for v in val] if isinstance(val, list) else fix(val)
+    return model.model_copy(update=upd) if upd else model
 
 
 def _resolve_partial(data: dict[str, Any], registry: Registry | None) -> list[str]:

@@ -52,8 +52,8 @@ def write_npz(path: Any, arrays: Mapping[str, Any], meta: Mapping[str, Any], *,
     return p
 
 
-def read_npz(path: Any, what: str, hint: str = "") -> tuple[dict[str, np.ndarray],
-                                                            dict[str, Any]]:
+def read_npz(path: Any, what: str, hint: str = "", *, allow_nan: bool = True
+             ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """Arrays and metadata of a file written by :func:`write_npz`.
 
     Parameters
@@ -63,6 +63,9 @@ def read_npz(path: Any, what: str, hint: str = "") -> tuple[dict[str, np.ndarray
         What the file should be (``"grasp model"``), for the error messages.
     hint : str, optional
         How to make a good file, appended to the errors (``"re-create it with ..."``).
+    allow_nan : bool, default True
+        False: a NaN in any float array is an error (files whose arrays are parameters:
+        models; an occupancy map keeps NaN for unobserved cells).
 
     Raises
     ------
@@ -84,4 +87,12 @@ def read_npz(path: Any, what: str, hint: str = "") -> tuple[dict[str, np.ndarray
     if not isinstance(meta, dict):
         raise ModelFileError(f"{what} file {str(p)!r} has malformed metadata "
                              f"(a JSON {type(meta).__name__}, not an object){tail}")
+    for name, a in arrays.items():
+        # a model's parameters are never NaN (limits may be infinite); no file of mantra
+        # holds complex numbers (numpy would drop their imaginary part without a word)
+        if np.iscomplexobj(a) or (not allow_nan and a.dtype.kind == "f" and np.isnan(a).any()):
+            bad = "complex values" if np.iscomplexobj(a) else \
+                f"{int(np.isnan(a).sum())} NaN value(s)"
+            raise ModelFileError(f"{what} file {str(p)!r}: array {name!r} holds {bad}; the "
+                                 f"file is damaged or was edited{tail}")
     return arrays, meta

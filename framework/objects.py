@@ -77,7 +77,11 @@ def _load_manifest_cached(path: str) -> tuple[ObjectSpec, ...]:
     p = Path(path)
     if not p.is_file():
         raise ConfigError(f"object manifest {path!r} does not exist")
-    data = yaml.safe_load(p.read_text())
+    try:
+        data = yaml.safe_load(p.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ConfigError(f"object manifest {path!r} is not a YAML text file ({exc}); give a "
+                          "manifest like configs/objects_random_100_139.yaml") from None
     if not isinstance(data, dict) or data.get("version") != MANIFEST_VERSION:
         got = data.get("version") if isinstance(data, dict) else type(data).__name__
         raise ConfigError(

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import importlib.metadata as md
 import os
-import re
 import warnings
 from collections.abc import Iterable
 from types import ModuleType
@@ -23,6 +22,7 @@ from typing import TYPE_CHECKING
 import pluggy
 
 from mantra import hookspecs
+from mantra.component import extra_providing
 from mantra.errors import MantraError, MantraWarning
 from mantra.registry import PluginFailure, Source
 
@@ -51,28 +51,6 @@ def new_plugin_manager() -> pluggy.PluginManager:
     return pm
 
 
-def _extra_providing(dist: md.Distribution | None, module: str) -> str | None:
-    """Find the extra of ``dist`` whose requirements provide top-level ``module``."""
-    if dist is None:
-        return None
-    want = {module.lower(), module.lower().replace("_", "-")}
-    # common import-name / distribution-name mismatches
-    aliases = {"sklearn": "scikit-learn", "cv2": "opencv-python", "yaml": "pyyaml",
-               "octomap": "octomap-python"}
-    if module in aliases:
-        want.add(aliases[module])
-    for req in dist.requires or []:
-        m = re.match(r"^\s*([A-Za-z0-9_.\-]+)[^;]*;\s*(.*)$", req)
-        if not m:
-            continue
-        name, marker = m.group(1).lower(), m.group(2)
-        em = re.search(r"extra\s*==\s*['\"]([^'\"]+)['\"]", marker)
-        own = (dist.metadata["Name"] or "").lower()
-        if em and name in want and name != own:
-            return em.group(1)
-    return None
-
-
 def _failure(ep_name: str, dist: md.Distribution | None, exc: BaseException) -> PluginFailure:
     dname = dist.metadata["Name"] if dist is not None else "<unknown distribution>"
     ver = dist.version if dist is not None else ""
@@ -86,7 +64,7 @@ def _failure(ep_name: str, dist: md.Distribution | None, exc: BaseException) -> 
         if top.lower() not in own and top != "mantra":
             missing = top
     msg = f"{type(exc).__name__}: {exc}"
-    return PluginFailure(ep_name, dname, ver, msg, missing, _extra_providing(dist, missing or ""))
+    return PluginFailure(ep_name, dname, ver, msg, missing, extra_providing(dist, missing or ""))
 
 
 def register_module(registry: Registry, module: ModuleType, source: Source,
@@ -105,8 +83,15 @@ def register_module(registry: Registry, module: ModuleType, source: Source,
 
 
 def iter_entry_points() -> Iterable[md.EntryPoint]:
+    """The plugins' entry points, mantra's own first (a third-party plugin may subclass a
+    built-in component at import time), then in ``sys.path`` order."""
     seen = set()
-    for ep in md.entry_points(group=GROUP):
+
+    def builtin_first(ep: md.EntryPoint) -> int:
+        dist = getattr(ep, "dist", None)
+        return 0 if dist is not None and dist.metadata["Name"] == "mantra" else 1
+
+    for ep in sorted(md.entry_points(group=GROUP), key=builtin_first):
         key = (ep.name, ep.value)
         if key in seen:  # the same distribution found twice on sys.path
             continue

@@ -73,8 +73,9 @@ class PluginFailure:
         s = f"plugin {self.plugin!r} from {self.distribution} {self.version} failed to load: "
         s += self.message
         if self.missing_module:
+            lock = " -c requirements.lock" if self.distribution == "mantra" else ""
             hint = (
-                f"pip install '{self.distribution}[{self.extra}]'"
+                f"pip install{lock} '{self.distribution}[{self.extra}]'"
                 if self.extra
                 else f"pip install {self.missing_module}"
             )

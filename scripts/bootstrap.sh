@@ -33,22 +33,19 @@ if [ ! -x "$VENV/bin/python" ]; then
   "$PY" -m venv "$VENV"
 fi
 
-# gpytorch (GP forward model), pytorch-mppi (the MPPI benchmark peer) and their own
-# dependencies, which declare an unpinned torch
-NODEPS_PKGS="gpytorch==1.15.2 linear-operator==0.6.1 jaxtyping wadler-lindig pytorch-mppi==0.9.1 arm-pytorch-utilities pytorch-seed"
-
 stamp="$VENV/.mantra-installed"
-# reinstall when the dependency declarations change
-want=$( (cat pyproject.toml setup.py constraints.txt; echo "$NODEPS_PKGS") | sha1sum | cut -d' ' -f1)
+# reinstall when the dependency declarations or the lock change
+want=$(cat pyproject.toml setup.py requirements.lock | sha1sum | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
-  echo "[bootstrap] installing mantra with extras [all] (torch pinned by constraints.txt)"
+  echo "[bootstrap] installing mantra with extras [all], every package pinned by requirements.lock"
   rm -rf ./*.egg-info  # a stale one in the source root hides newly added entry points
   log="$VENV/pip-install.log"
-  { "$VENV/bin/python" -m pip install --upgrade pip setuptools wheel -c constraints.txt &&
-    "$VENV/bin/python" -m pip install -c constraints.txt -e ".[all]" &&
-    # requirements of these would replace the pinned CPU torch: install without them
-    # (their own dependencies are listed here or come with .[all])
-    "$VENV/bin/python" -m pip install --no-deps -c constraints.txt $NODEPS_PKGS; } > "$log" 2>&1 ||
+  # 1. the build tools at their locked versions, 2. mantra and everything it needs, built
+  # with those tools (no isolated build environment, which would take the newest setuptools),
+  # 3. a check that what is installed is exactly the lock
+  { "$VENV/bin/python" -m pip install -c requirements.lock pip setuptools wheel &&
+    "$VENV/bin/python" -m pip install --no-build-isolation -c requirements.lock -e ".[all]" &&
+    "$VENV/bin/python" scripts/check_lock.py --installed; } > "$log" 2>&1 ||
     { tail -n 40 "$log"; echo "[bootstrap] pip install failed; full log in $log"; exit 1; }
   echo "$want" > "$stamp"
 fi

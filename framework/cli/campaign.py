@@ -11,6 +11,11 @@ from pathlib import Path
 
 import typer
 
+from mantra.cli import params as opt
+
+SPEC = opt.in_file("campaign YAML", ".yaml", ".yml")
+STORE_HELP = "SQLite result store path (default: runs/<campaign file stem>.sqlite)"
+
 
 def _summary(s) -> str:  # type: ignore[no-untyped-def]
     rate = f"{100.0 * s.successes / s.ran:.1f}%" if s.ran else "-"
@@ -19,25 +24,45 @@ def _summary(s) -> str:  # type: ignore[no-untyped-def]
 
 
 def register(app: typer.Typer) -> None:
-    camp = typer.Typer(help="Run, resume and report benchmark campaigns.", no_args_is_help=True)
+    camp = typer.Typer(rich_markup_mode=None, help="Run, resume and report benchmark campaigns.", no_args_is_help=True)
     app.add_typer(camp, name="campaign")
 
     def _store(spec_path: str, store: str | None) -> Path:
-        return Path(store) if store else Path("runs") / (Path(spec_path).stem + ".sqlite")
+        if store:
+            return Path(store)
+        default = Path("runs") / (Path(spec_path).stem + ".sqlite")
+        opt.check_output_file(str(default), (".sqlite",), track=False)
+        return default
 
     def _command(resume: bool, doc: str) -> None:
-        def cmd(spec: str = typer.Argument(..., help="campaign YAML"),
-                store: str | None = typer.Option(None, help="SQLite result store path"),
-                max_trials: int | None = typer.Option(None, help="stop after N new trials"),
-                workers: int | None = typer.Option(None, help="override executor workers"),
-                no_progress: bool = typer.Option(False, "--no-progress")) -> None:
+        def cmd(spec: str = typer.Argument(..., parser=SPEC, help="campaign YAML"),
+                store: str | None = typer.Option(None, parser=opt.out_store(),
+                                                 help=STORE_HELP),
+                max_trials: int | None = typer.Option(
+                    None, parser=opt.count(1, 10**9, "a campaign has fewer trials"),
+                    help="stop after N new trials"),
+                workers: int | None = typer.Option(
+                    None, parser=opt.count(0, 256, "more worker processes than cores "
+                                           "only add memory"),
+                    help="override the executor's workers (0: run trials in this process)"),
+                no_progress: bool = typer.Option(
+                    False, "--no-progress", help="no progress bar (one line per trial is "
+                    "still logged to the store)")) -> None:
             _go(spec, store, resume, max_trials, workers, no_progress, False, False)
 
-        def cmd_resume(spec: str = typer.Argument(..., help="campaign YAML"),
-                       store: str | None = typer.Option(None, help="SQLite result store path"),
-                       max_trials: int | None = typer.Option(None, help="stop after N new trials"),
-                       workers: int | None = typer.Option(None, help="override executor workers"),
-                       no_progress: bool = typer.Option(False, "--no-progress"),
+        def cmd_resume(spec: str = typer.Argument(..., parser=SPEC, help="campaign YAML"),
+                       store: str | None = typer.Option(None, parser=opt.out_store(),
+                                                 help=STORE_HELP),
+                       max_trials: int | None = typer.Option(
+                    None, parser=opt.count(1, 10**9, "a campaign has fewer trials"),
+                    help="stop after N new trials"),
+                       workers: int | None = typer.Option(
+                    None, parser=opt.count(0, 256, "more worker processes than cores "
+                                           "only add memory"),
+                    help="override the executor's workers (0: run trials in this process)"),
+                       no_progress: bool = typer.Option(
+                    False, "--no-progress", help="no progress bar (one line per trial is "
+                    "still logged to the store)"),
                        allow_code_change: bool = typer.Option(
                            False, "--allow-code-change",
                            help="resume a store written by other code (other git commit)"),
@@ -69,8 +94,10 @@ def register(app: typer.Typer) -> None:
         typer.echo(_summary(s))
 
     @camp.command("compare")
-    def compare(store_a: str = typer.Argument(..., help="first result store"),
-                store_b: str = typer.Argument(..., help="second result store"),
+    def compare(store_a: str = typer.Argument(..., parser=opt.in_store(),
+                                              help="first result store"),
+                store_b: str = typer.Argument(..., parser=opt.in_store(),
+                                              help="second result store"),
                 as_json: bool = typer.Option(False, "--json")) -> None:
         """Trial-by-trial agreement of two stores (e.g. the same campaign in two engines)."""
         from mantra.eval.report import compare_stores
@@ -87,8 +114,11 @@ def register(app: typer.Typer) -> None:
                    f"{100 * c['agreement_same_grasp']:.1f}% of them")
 
     @camp.command("report")
-    def report(store: str = typer.Argument(..., help="SQLite result store"),
-               out: str | None = typer.Option(None, help="output folder"),
+    def report(store: str = typer.Argument(..., parser=opt.in_store(),
+                                           help="SQLite result store"),
+               out: str | None = typer.Option(None, "-o", "--out", parser=opt.out_folder(),
+                                              help="output folder (default: STORE_report "
+                                                   "beside the store)"),
                trial_pages: bool = typer.Option(
                    False, "--trial-pages", help="also export a 3-D page of each object's "
                    "first trial and link it from the per-object table (senses each object "
@@ -96,7 +126,7 @@ def register(app: typer.Typer) -> None:
         """Write report.md / report.html with plots from a result store."""
         from mantra.eval.report import build_report
 
-        paths = build_report(store, out or str(Path(store).with_suffix("")) + "_report",
-                             trial_pages=trial_pages)
+        target = out or opt.check_output_folder(str(Path(store).with_suffix("")) + "_report")
+        paths = build_report(store, target, trial_pages=trial_pages)
         for k, p in paths.items():
             typer.echo(f"{k}: {p}")

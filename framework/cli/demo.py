@@ -20,6 +20,8 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
+from mantra.cli import params as opt
+
 DEFAULT_OBJECT = "cylinder_030_090"
 DEFAULT_DEMO = "wsg50_box"
 
@@ -57,8 +59,9 @@ def register(app: typer.Typer) -> None:
         object_id: str = typer.Option(DEFAULT_OBJECT, "--object",
                                       help="object id from the object manifest"),
         density: str = typer.Option("gmm", help="density of the contact models: gmm or kde"),
-        seed: int = typer.Option(0, help="random seed (noise and synthesis)"),
-        out: str = typer.Option("runs/demo", help="folder for the picture and the 3-D page"),
+        seed: int = typer.Option(0, parser=opt.seed(), help="random seed (noise and synthesis)"),
+        out: str = typer.Option("runs/demo", "-o", "--out", parser=opt.out_folder(),
+                                help="folder for the picture and the 3-D page"),
         no_noise: bool = typer.Option(False, "--no-noise", help="noise-free depth cameras"),
         hand: str | None = typer.Option(
             None, help="hand plugin (default: the demonstration's hand)"),
@@ -70,9 +73,13 @@ def register(app: typer.Typer) -> None:
                                      help="do not write the 3-D scene page (mantra[viz])"),
     ) -> None:
         """Learn a grasp, sense a novel object, synthesise and execute in simulation."""
+        from mantra import registry
         from mantra.eval.grasp_trial import run_grasp_trial
+        from mantra.objects import get_object
 
         hand, demo_ref = _hand_and_demo(hand, demo_name)
+        get_object(object_id)  # an unknown object or density before any work
+        registry.get("density", density)
         console = Console(stderr=as_json)
         t0 = time.perf_counter()
         Path(out).mkdir(parents=True, exist_ok=True)
@@ -113,4 +120,4 @@ def register(app: typer.Typer) -> None:
         if res.page:
             console.print(f"  3-D page (opens offline): {res.page}")
         elif not no_page:
-            console.print("  3-D page: not written (needs viser: pip install 'mantra[viz]')")
+            console.print("  3-D page: not written (needs viser: pip install 'mantra\\[viz]')")

@@ -19,7 +19,10 @@ from typing import Any
 import numpy as np
 import typer
 
+from mantra.cli import params as opt
 from mantra.errors import ValidationError
+
+CSV = opt.in_file("CSV recording", ".csv")
 
 
 def _read_pose(src: Any, n: int) -> np.ndarray:
@@ -42,23 +45,28 @@ def _save_bench_csv(path: Path, rec: Any) -> None:
 
 
 def register(app: typer.Typer) -> None:
-    glove = typer.Typer(help="SoftHand data-glove: calibration and accuracy evaluation.",
+    glove = typer.Typer(rich_markup_mode=None, help="SoftHand data-glove: calibration and accuracy evaluation.",
                         no_args_is_help=True)
     app.add_typer(glove, name="glove")
 
     @glove.command("calibrate")
     def calibrate(
         out: str = typer.Option("glove_calibration.npz", "-o", "--out",
-                                help="calibration file to write"),
+                                parser=opt.out_file(".npz"), help="calibration file to write"),
         sim: bool = typer.Option(False, "--sim", help="use the simulated glove"),
-        seed: int = typer.Option(0, help="seed of the simulated glove"),
-        open_csv: str | None = typer.Option(None, help="CSV recorded with the hand open"),
-        closed_csv: str | None = typer.Option(None, help="CSV recorded with the hand closed"),
+        seed: int = typer.Option(0, parser=opt.seed(), help="seed of the simulated glove"),
+        open_csv: str | None = typer.Option(None, parser=CSV,
+                                            help="CSV recorded with the hand open"),
+        closed_csv: str | None = typer.Option(None, parser=CSV,
+                                              help="CSV recorded with the hand closed"),
         udp: str | None = typer.Option(None, help="live glove on UDP HOST:PORT"),
         serial: str | None = typer.Option(None, help="live glove on a serial port"),
-        samples: int = typer.Option(100, min=2, help="readings per pose (live glove)"),
-        timeout: float = typer.Option(2.0, min=0.01, help="seconds of silence that count "
-                                                           "as a disconnected live glove"),
+        samples: int = typer.Option(
+            100, parser=opt.count(2, 100_000, "the glove sends 100 readings a second"),
+            help="readings per pose (live glove)"),
+        timeout: float = typer.Option(2.0, parser=opt.real(0.01, 3600.0, unit="s"),
+                                      help="seconds of silence that count as a disconnected "
+                                           "live glove"),
     ) -> None:
         """Two-pose calibration: per-finger voltages of the fully open and closed hand."""
         from mantra.glove.calibration import TwoPoseCalibration
@@ -86,8 +94,9 @@ def register(app: typer.Typer) -> None:
 
             if udp:
                 host, _, port = udp.rpartition(":")
-                if not port.isdigit():
-                    raise ValidationError(f"--udp must be HOST:PORT; got {udp!r}")
+                if not port.isdigit() or not 0 < int(port) <= 65535:
+                    raise ValidationError(f"--udp must be HOST:PORT with a port from 1 to "
+                                          f"65535; got {udp!r}")
                 live: Any = UDPSource(host or "127.0.0.1", int(port), timeout=timeout)
             else:
                 live = SerialSource(str(serial), timeout=timeout)
@@ -106,20 +115,34 @@ def register(app: typer.Typer) -> None:
 
     @glove.command("evaluate")
     def evaluate(
-        out: str = typer.Option("glove_eval", "-o", "--out", help="output folder"),
-        csv: str | None = typer.Option(None, help="recorded bench CSV (t,seq,angle,voltage"
-                                                   "[,flexion]); default: simulated bench"),
-        seed: int = typer.Option(0, help="seed of the simulated bench"),
-        raw_range: str = typer.Option("two_pose", help="V_min/V_max of eq. 5.24 on the "
-                                                      "simulated bench: two_pose or spec"),
-        v_min: float | None = typer.Option(None, help="V_min of eq. 5.24 (CSV)"),
-        v_max: float | None = typer.Option(None, help="V_max of eq. 5.24 (CSV)"),
-        save_recording: str | None = typer.Option(None, help="also write the simulated "
-                                                             "bench run as CSV"),
+        out: str = typer.Option("glove_eval", "-o", "--out", parser=opt.out_folder(),
+                                help="output folder"),
+        csv: str | None = typer.Option(None, parser=CSV,
+                                       help="recorded bench CSV (t,seq,angle,voltage"
+                                            "[,flexion]); default: simulated bench"),
+        seed: int = typer.Option(0, parser=opt.seed(), help="seed of the simulated bench"),
+        raw_range: str = typer.Option("two_pose", parser=opt.choice("two_pose", "spec"),
+                                      help="V_min/V_max of eq. 5.24 on the simulated bench: "
+                                           "two_pose or spec"),
+        v_min: float | None = typer.Option(None, parser=opt.real(unit="V"),
+                                           help="V_min of eq. 5.24 (CSV)"),
+        v_max: float | None = typer.Option(None, parser=opt.real(unit="V"),
+                                           help="V_max of eq. 5.24 (CSV)"),
+        calibration: str | None = typer.Option(
+            None, parser=opt.in_file("calibration (.npz from 'mantra glove calibrate')",
+                                     ".npz"),
+            help="V_min/V_max of eq. 5.24 from a 'glove calibrate' file: the open and closed "
+                 "voltages of --finger"),
+        finger: str = typer.Option("index", help="with --calibration: the finger whose "
+                                                 "sensor the bench flexes"),
+        save_recording: str | None = typer.Option(None, parser=opt.out_file(".csv"),
+                                                  help="also write the simulated bench run "
+                                                       "as CSV"),
         hand: bool = typer.Option(True, "--hand/--no-hand",
                                   help="write the hand-state feedback picture (pybullet)"),
-        targets: str = typer.Option("limits", help="glove joint targets for the hand "
-                                                   "picture: limits (thesis) or synergy"),
+        targets: str = typer.Option("limits", parser=opt.choice("limits", "synergy"),
+                                    help="glove joint targets for the hand picture: limits "
+                                         "(thesis) or synergy"),
     ) -> None:
         """Table 5.1 agreement, ICC, error by angle range, Fig. 5.7 and 5.8 into --out."""
         from mantra.glove.evaluation import (
@@ -131,10 +154,18 @@ def register(app: typer.Typer) -> None:
         from mantra.glove.mapping import GloveRangeWarning
         from mantra.glove.plots import write_figures
 
-        if targets not in ("limits", "synergy"):
-            raise ValidationError(f"--targets must be limits or synergy; got {targets!r}")
+        if calibration is not None:
+            if v_min is not None or v_max is not None:
+                raise ValidationError("give --calibration or --v-min/--v-max, not both")
+            from mantra.glove.calibration import TwoPoseCalibration
+
+            cal = TwoPoseCalibration.load(calibration)
+            if finger not in cal.channels_:
+                raise ValidationError(f"--finger {finger!r} is not a channel of {calibration} "
+                                      f"(it has {', '.join(cal.channels_)})")
+            i = list(cal.channels_).index(finger)
+            v_min, v_max = float(cal.v_open_[i]), float(cal.v_closed_[i])
         outdir = Path(out)
-        outdir.mkdir(parents=True, exist_ok=True)
         if csv is not None:
             data = bench_data_from_csv(csv, v_min, v_max)
         else:
@@ -144,6 +175,14 @@ def register(app: typer.Typer) -> None:
             if save_recording:
                 _save_bench_csv(Path(save_recording), rec)
             data = bench_data_from_recording(rec, raw_range)
+            if v_min is not None or v_max is not None:
+                from dataclasses import replace
+
+                data = replace(data, v_min=data.v_min if v_min is None else v_min,
+                               v_max=data.v_max if v_max is None else v_max,
+                               source=data.source + (f", V range from {calibration}"
+                                                     if calibration else ", V range given"))
+        outdir.mkdir(parents=True, exist_ok=True)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", GloveRangeWarning)
             result = evaluate_bench(data)

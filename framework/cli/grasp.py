@@ -17,14 +17,24 @@ from typing import Any
 import typer
 
 from mantra import registry
+from mantra.cli import params as opt
 from mantra.config import load_pipeline
 from mantra.errors import ValidationError
 
+#: what the grasp commands read and write
+CONFIG = opt.in_file("pipeline YAML", ".yaml", ".yml")
+PICTURE = opt.out_file(".png", ".pdf", ".svg", ".jpg")
+
 
 def _config(path: str | None) -> Any:
+    """The ``pipeline: grasp`` config at ``path`` (None: none)."""
     if path is None:
         return None
-    return load_pipeline(Path(path))
+    cfg = load_pipeline(Path(path))
+    if cfg.pipeline != "grasp":
+        raise ValidationError(f"{path} is a {cfg.pipeline!r} pipeline; mantra grasp needs "
+                              "'pipeline: grasp' (see configs/grasp_*.yaml)")
+    return cfg
 
 
 def _demo(ref: str, base: Path | None = None) -> str:
@@ -64,7 +74,7 @@ def with_table_plane(experts: list[Any], table_height: float | None,
 
 
 def register(app: typer.Typer) -> None:
-    grasp = typer.Typer(help="Learn grasps from demonstrations and synthesise new ones.",
+    grasp = typer.Typer(rich_markup_mode=None, help="Learn grasps from demonstrations and synthesise new ones.",
                         no_args_is_help=True)
     app.add_typer(grasp, name="grasp")
     from mantra.cli import online, record
@@ -94,11 +104,11 @@ def register(app: typer.Typer) -> None:
         demo: str | None = typer.Argument(
             None, help="demonstration YAML/JSON, or a bundled/plugin name (default: the "
                        "config's 'demonstrations')"),
-        out: str = typer.Option("model.npz", "-o", "--out",
+        out: str = typer.Option("model.npz", "-o", "--out", parser=opt.out_file(".npz"),
                                 help="model file to write (several demonstrations: "
                                      "OUT_STEM_<demo>.npz each)"),
         density: str | None = typer.Option(None, help="gmm or kde (default: config, gmm)"),
-        config: str | None = typer.Option(None, help="grasp pipeline YAML"),
+        config: str | None = typer.Option(None, parser=CONFIG, help="grasp pipeline YAML"),
     ) -> None:
         """Learn contact models and the hand-configuration model (eq. 5.10-5.14)."""
         from mantra.grasp import learn as learn_model
@@ -115,13 +125,17 @@ def register(app: typer.Typer) -> None:
                 + (f", or list them under 'demonstrations:' in {config}" if config else
                    ", or --config with a 'demonstrations:' list"))
         name = density or (cfg.density.name if cfg else "gmm")
+        registry.get("density", name)  # an unknown density before any work
         params = cfg.density.params if cfg and cfg.density.name == name else None
-        for ref in demos:
-            target = Path(out)
-            if len(demos) > 1:
-                target = target.with_name(f"{target.stem}_{Path(ref).stem}{target.suffix}")
+        targets = [Path(out)] if len(demos) == 1 else [
+            Path(out).with_name(f"{Path(out).stem}_{Path(ref).stem}{Path(out).suffix}")
+            for ref in demos]
+        paths = [_demo(ref, base) for ref in demos]  # every demonstration before any work
+        for t in targets:
+            opt.check_output_file(str(t), (".npz",))
+        for src, target in zip(paths, targets, strict=True):
             t0 = time.perf_counter()
-            model = learn_model(_demo(ref, base), density=name, density_params=params or None)
+            model = learn_model(src, density=name, density_params=params or None)
             path = model.save(target)
             links = ", ".join(f"{k} ({v.n_points} pts)" for k, v in model.contact_models.items())
             typer.echo(f"learnt {name} contact models for {links} in "
@@ -130,18 +144,25 @@ def register(app: typer.Typer) -> None:
     @grasp.command("synthesize")
     def synthesize(
         models: list[str] = typer.Option(..., "--model", "-m",
+                                         parser=opt.in_file("model file", ".npz"),
                                          help="model file (repeat for several demonstrations)"),
-        cloud: str | None = typer.Option(None, help="object cloud (.ply/.pcd/.npz)"),
+        cloud: str | None = typer.Option(None, parser=opt.in_file("point cloud", ".ply", ".pcd",
+                                                                 ".npz"),
+                                         help="object cloud (.ply/.pcd/.npz)"),
         sense: str | None = typer.Option(
             None, help="instead of --cloud: sense this manifest object with the simulated "
                        "cameras"),
-        config: str | None = typer.Option(None, help="grasp pipeline YAML"),
-        out: str = typer.Option("grasps.json", "-o", "--out", help="ranked grasps (JSON)"),
-        picture: str | None = typer.Option(None, help="PNG of contact models and grasps"),
-        seed: int | None = typer.Option(None, help="random seed (default: config, 0)"),
+        config: str | None = typer.Option(None, parser=CONFIG, help="grasp pipeline YAML"),
+        out: str = typer.Option("grasps.json", "-o", "--out", parser=opt.out_file(".json"),
+                                help="ranked grasps (JSON)"),
+        picture: str | None = typer.Option(None, parser=PICTURE,
+                                           help="picture of contact models and grasps "
+                                                "(.png, .pdf, .svg, .jpg)"),
+        seed: int | None = typer.Option(None, parser=opt.seed(),
+                                        help="random seed (default: config, 0)"),
         no_noise: bool = typer.Option(False, "--no-noise", help="with --sense: no noise"),
         table_height: float | None = typer.Option(
-            None, "--table-height",
+            None, "--table-height", parser=opt.real(-10.0, 10.0, unit="m"),
             help="height (m) of the table plane the collision expert keeps the hand above "
                  "(default: 0.0 with --sense, the simulated table; none with --cloud)"),
     ) -> None:
@@ -154,22 +175,32 @@ def register(app: typer.Typer) -> None:
         cfg = _config(config)
         gms = [GraspModel.load(m) for m in models]
         rng_seed = seed if seed is not None else (cfg.settings.seed if cfg else 0)
+        cloud_file = None
         if cloud is not None:
             from mantra.geometry.pointcloud import load_point_cloud
 
             P, N = load_point_cloud(cloud)
+            cloud_file = str(Path(cloud).resolve())
         else:
+            import numpy as np
+
             from mantra.objects import get_object
             from mantra.vision.sensing import sense_object
 
+            spec = get_object(sense)  # an unknown object before the engine starts
+            # the sensed cloud is kept beside the grasps (mantra view shows them on it)
+            cloud_out = Path(out).with_name(Path(out).stem + "_cloud.npz")
+            opt.check_output_file(str(cloud_out), (".npz",))
             backend = registry.create("backend", "pybullet", {})
             try:
                 backend.reset()
-                oid = backend.load_object(get_object(sense))
+                oid = backend.load_object(spec)
                 P, N = sense_object(backend, oid, noise=not no_noise, rng=rng_seed,
                                     distance=0.5, height=0.35, n_views=4), None
             finally:
                 backend.close()
+            np.savez(cloud_out, points=np.asarray(getattr(P, "points", P), dtype=np.float64))
+            cloud_file = cloud_out.name
         om = as_object_model(P, normals=N)
         syn = cfg.synthesis_config() if cfg else None
         table = table_height if table_height is not None else (0.0 if sense else None)
@@ -185,7 +216,8 @@ def register(app: typer.Typer) -> None:
                                timings=timings)
         took = time.perf_counter() - t0
         save_grasps(out, grasps, {"models": models, "cloud": cloud or f"sensed:{sense}",
-                                  "seed": rng_seed, "timings": timings})
+                                  "cloud_file": cloud_file, "seed": rng_seed,
+                                  "timings": timings})
         typer.echo(f"{len(grasps)} grasps in {took:.2f} s -> {out}")
         for i, g in enumerate(grasps[:5]):
             typer.echo(f"  #{i} log L = {g.log_value:8.2f}  wrist "
@@ -199,11 +231,14 @@ def register(app: typer.Typer) -> None:
 
     @grasp.command("execute")
     def execute(
-        grasps_file: str = typer.Argument(..., help="grasps JSON from 'grasp synthesize'"),
+        grasps_file: str = typer.Argument(..., parser=opt.in_file("grasps JSON", ".json"),
+                                          help="grasps JSON from 'grasp synthesize'"),
         object_id: str = typer.Option(..., "--object", help="object id of the manifest"),
-        rank: int = typer.Option(0, min=0, help="which grasp of the ranking (0: best)"),
+        rank: int = typer.Option(0, parser=opt.count(0, 10**6, "rankings are far shorter"),
+                                 help="which grasp of the ranking (0: best)"),
         backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
-        lift_height: float = typer.Option(0.2, help="lift (m) after closing"),
+        lift_height: float = typer.Option(0.2, parser=opt.real(0.0, 1.0, lo_open=True, unit="m"),
+                                          help="lift (m) after closing"),
     ) -> None:
         """Execute a synthesised grasp in simulation: reach its pre-grasp, move the joints
         to its grasp configuration, squeeze, lift, hold 2 s."""

@@ -15,7 +15,7 @@ from mantra import registry
 
 
 def register(app: typer.Typer) -> None:
-    hand_app = typer.Typer(help="Inspect and check hand plugins.", no_args_is_help=True)
+    hand_app = typer.Typer(rich_markup_mode=None, help="Inspect and check hand plugins.", no_args_is_help=True)
     app.add_typer(hand_app, name="hand")
 
     @hand_app.command("check")
@@ -28,7 +28,11 @@ def register(app: typer.Typer) -> None:
                                       help="manifest object of the simulation check"),
     ) -> None:
         """Run the conformance and convention checks (and a lift in simulation) on a hand."""
+        from mantra.objects import get_object
         from mantra.testing import hand_checks
+
+        if sim:
+            get_object(object_id)  # an unknown object before any check
         from mantra.testing.checks import all_checks
 
         cls = registry.get("hand", name)

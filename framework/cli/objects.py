@@ -6,16 +6,20 @@ import json
 
 import typer
 
+from mantra.cli import params as opt
+
 
 def register(app: typer.Typer) -> None:
-    objects_app = typer.Typer(help="The test-object set (thesis 5.6.1).", no_args_is_help=True)
+    objects_app = typer.Typer(rich_markup_mode=None, help="The test-object set (thesis 5.6.1).", no_args_is_help=True)
     app.add_typer(objects_app, name="objects")
 
     @objects_app.command("list")
     def list_objects(
         shape: str | None = typer.Option(None, help="only objects of this shape tag "
                                                     "(box, cylinder, sphere, ...)"),
-        manifest: str | None = typer.Option(None, help="manifest YAML (default: built-in)"),
+        manifest: str | None = typer.Option(None, parser=opt.in_file("manifest YAML", ".yaml",
+                                                                     ".yml"),
+                                            help="manifest YAML (default: built-in)"),
         as_json: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """List the manifest's objects: id, shape, size (mm), mass and source."""

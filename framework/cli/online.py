@@ -7,31 +7,48 @@ from __future__ import annotations
 
 import typer
 
+from mantra.cli import params as opt
+
 
 def register(grasp: typer.Typer) -> None:
     @grasp.command("online")
     def online(
         object_id: str = typer.Option("mug", "--object", help="object id of the manifest"),
         hand: str = typer.Option("wsg50", help="wsg50 or softhand (its bundled demonstration)"),
-        seed: int = typer.Option(0, help="path direction, sensor noise and synthesis seed"),
-        motion: str = typer.Option("carry", help="carry (pose set per frame) or push (pusher)"),
-        speed: float = typer.Option(0.05, help="object speed (m/s)"),
-        max_updates: int = typer.Option(150, help="give up after this many camera frames"),
-        picture: str = typer.Option("online.png", help="figure: object path, rank history"),
-        page: str | None = typer.Option(None, help="also write a 3-D viewer page (.html)"),
+        seed: int = typer.Option(0, parser=opt.seed(),
+                                 help="path direction, sensor noise and synthesis seed"),
+        motion: str = typer.Option("carry", parser=opt.choice("carry", "push"),
+                                   help="carry (pose set per frame) or push (pusher)"),
+        speed: float = typer.Option(0.05, parser=opt.real(0.0, 1.0, lo_open=True, unit="m/s"),
+                                    help="object speed (m/s)"),
+        max_updates: int = typer.Option(
+            150, parser=opt.count(1, 10_000, "each update senses and synthesises (about a "
+                                  "second); the object leaves the table long before"),
+            help="give up after this many camera frames"),
+        picture: str = typer.Option("online.png", parser=opt.out_file(".png", ".pdf", ".svg"),
+                                    help="figure: object path, rank history"),
+        page: str | None = typer.Option(None, parser=opt.out_file(".html"),
+                                        help="also write a 3-D viewer page (.html)"),
         backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
         shift_refresh: str | None = typer.Option(
-            None, help="a centroid-shift refresh rebuilds the object model (rebuild) or "
+            None, parser=opt.choice("rebuild", "move"), help="a centroid-shift refresh rebuilds the object model (rebuild) or "
                        "moves it with the object (move); default: the hand's (softhand "
                        "move, wsg50 rebuild)"),
         refine_top: int = typer.Option(
-            0, help="anneal this many top queued grasps between updates (0: off)"),
+            0, parser=opt.count(0, 100, "each refined grasp is annealed between updates"),
+            help="anneal this many top queued grasps between updates (0: off)"),
     ) -> None:
         """Move an object across the table, synthesise grasps online from a 30 Hz depth
         camera (the queue of Alg. 8) and execute the grasp that stays on top for 10 updates."""
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
 
+        from mantra import registry
         from mantra.eval.online_trial import run_online_episode
+        from mantra.objects import get_object
+
+        get_object(object_id)  # an unknown object, hand or backend before any work
+        registry.get("hand", hand)
+        registry.get("backend", backend)
 
         cols = (TextColumn("[bold]updates"), BarColumn(), MofNCompleteColumn(),
                 TextColumn("{task.description}"))

@@ -16,29 +16,43 @@ from typing import Any
 
 import typer
 
+from mantra.cli import params as opt
 from mantra.errors import ValidationError
+
+CONFIG = opt.in_file("push pipeline YAML", ".yaml", ".yml")
+DATASET = opt.in_file("push dataset (.npz from 'mantra push collect')", ".npz")
+MODEL = opt.in_file("forward model (.npz from 'mantra push train')", ".npz")
+#: pushes are simulated one by one (about 10-50 ms each): 10^5 take up to an hour and more
+MAX_PUSHES = 100_000
 
 EXPERIMENTS = ("uncertainty-averse", "tracking")
 MODELS = ("synthetic", "emdn")
 
 
 def register(app: typer.Typer) -> None:
-    push = typer.Typer(help="Uncertainty-averse pushing (MPPI, Alg. 14; trajectory optimiser, "
+    push = typer.Typer(rich_markup_mode=None, help="Uncertainty-averse pushing (MPPI, Alg. 14; trajectory optimiser, "
                             "Alg. 15).", no_args_is_help=True)
     app.add_typer(push, name="push")
 
     @push.command("collect")
     def collect_cmd(
-        out: str = typer.Option(..., "-o", "--out", help="dataset file to write (.npz)"),
-        n: int = typer.Option(300, "-n", "--n-pushes", help="pushes to record"),
-        config: str | None = typer.Option(None, "--config", help="pipeline: push config (its "
-                                          "world and collect sections)"),
+        out: str = typer.Option(..., "-o", "--out", parser=opt.out_file(".npz"),
+                                help="dataset file to write (.npz)"),
+        n: int = typer.Option(300, "-n", "--n-pushes",
+                              parser=opt.count(1, MAX_PUSHES, "each push is simulated; "
+                                               "10^5 pushes take an hour or more"),
+                              help="pushes to record"),
+        config: str | None = typer.Option(None, "--config", parser=CONFIG,
+                                          help="pipeline: push config (its world and collect "
+                                               "sections)"),
         backend: str | None = typer.Option(None, help="backend plugin (default: the config's, "
                                            "else pybullet)"),
-        reset_every: int | None = typer.Option(None, help="reset the box every N pushes"),
+        reset_every: int | None = typer.Option(
+            None, parser=opt.count(1, MAX_PUSHES, "a reset every push at most"),
+            help="reset the box every N pushes"),
         lesion: str | None = typer.Option(None, help="remove transitions starting within a "
                                           "disc: 'x,y,radius'"),
-        seed: int = typer.Option(0, help="seed of actions and resets"),
+        seed: int = typer.Option(0, parser=opt.seed(), help="seed of actions and resets"),
     ) -> None:
         """Random pushes with periodic resets (Experiment 1) into a dataset file."""
         import time
@@ -46,6 +60,7 @@ def register(app: typer.Typer) -> None:
         from mantra.control import push_pipeline as pp
         from mantra.control.push_data import lesion as lesion_fn
 
+        disc = _disc(lesion) if lesion is not None else None  # bad input before any push
         cfg = _config(config)
         world = cfg.world.model_copy(update={"backend": backend}) if backend else cfg.world
         upd: dict[str, Any] = {"n_pushes": n}
@@ -55,22 +70,25 @@ def register(app: typer.Typer) -> None:
         t0 = time.perf_counter()
         ds = pp.collect(world, settings, seed=seed)
         wall = time.perf_counter() - t0
-        if lesion is not None:
-            ds = lesion_fn(ds, *_disc(lesion))
+        if disc is not None:
+            ds = lesion_fn(ds, *disc)
         path = ds.save(out)
         typer.echo(f"wrote {path}: {ds.n} pushes on {world.backend} "
                    f"({wall / max(settings.n_pushes, 1) * 1e3:.0f} ms per push)")
 
     @push.command("train")
     def train_cmd(
-        data: str = typer.Argument(..., help="dataset file from `mantra push collect`"),
+        data: str = typer.Argument(..., parser=DATASET,
+                                   help="dataset file from `mantra push collect`"),
         model: str = typer.Option("emdn", help="forward model: emdn, mdn, gp or physics"),
-        out: str = typer.Option(..., "-o", "--out", help="model file to write (.npz)"),
+        out: str = typer.Option(..., "-o", "--out", parser=opt.out_file(".npz"),
+                                help="model file to write (.npz)"),
         params: str | None = typer.Option(None, help="model parameters as JSON, over the "
                                           "defaults"),
-        config: str | None = typer.Option(None, "--config", help="pipeline: push config (its "
-                                          "world sets physics' box size)"),
-        seed: int = typer.Option(0, help="training seed"),
+        config: str | None = typer.Option(None, "--config", parser=CONFIG,
+                                          help="pipeline: push config (its world sets "
+                                               "physics' box size)"),
+        seed: int = typer.Option(0, parser=opt.seed(), help="training seed"),
     ) -> None:
         """Fit a forward model on a push dataset and save it."""
         from mantra.control import push_pipeline as pp
@@ -84,18 +102,26 @@ def register(app: typer.Typer) -> None:
             raise ValidationError(f"--params must be a JSON object; got {params!r}")
         cfg = _config(config)
         ds = TransitionDataset.load(data)
-        m = pp.train(ds, model, extra, world_params=cfg.world, seed=seed)
+        with opt.progress_bar(f"training {model} on {ds.n} pushes", "epochs") as advance:
+            m = pp.train(ds, model, extra, world_params=cfg.world, seed=seed,
+                         progress=advance)
         path = m.save(out)
         typer.echo(f"wrote {path}: {model} trained on {ds.n} pushes")
 
     @push.command("run")
     def run_cmd(
-        config: str = typer.Option(..., "--config", help="pipeline: push config"),
-        model_file: str | None = typer.Option(None, help="trained model (default: the "
-                                              "config's model_file)"),
-        out: str | None = typer.Option(None, "-o", "--out", help="output folder (default: the "
-                                       "config's output.dir)"),
-        max_pushes: int | None = typer.Option(None, help="override task.max_pushes"),
+        config: str = typer.Option(..., "--config", parser=CONFIG,
+                                   help="pipeline: push config"),
+        model_file: str | None = typer.Option(None, parser=MODEL,
+                                              help="trained model (default: the config's "
+                                                   "model_file)"),
+        out: str | None = typer.Option(None, "-o", "--out", parser=opt.out_folder(),
+                                       help="output folder (default: the config's "
+                                            "output.dir)"),
+        max_pushes: int | None = typer.Option(
+            None, parser=opt.count(1, 10_000, "a push takes a controller decision and a "
+                                   "simulation; Table 7.1 needs about 15"),
+            help="override task.max_pushes"),
         backend: str | None = typer.Option(None, help="override world.backend (e.g. sapien "
                                            "for a cross-check)"),
         viewer: bool | None = typer.Option(None, "--viewer/--no-viewer",
@@ -107,8 +133,6 @@ def register(app: typer.Typer) -> None:
 
         cfg = _config(config)
         if max_pushes is not None:
-            if max_pushes < 1:
-                raise ValidationError(f"--max-pushes must be >= 1; got {max_pushes}")
             cfg = cfg.model_copy(update={"task": cfg.task.model_copy(
                 update={"max_pushes": max_pushes})})
         if backend is not None:
@@ -127,15 +151,22 @@ def register(app: typer.Typer) -> None:
 
     @push.command("heatmap")
     def heatmap_cmd(
-        model_file: str = typer.Argument(..., help="trained forward model"),
-        out: str = typer.Option(..., "-o", "--out", help="picture to write (.png)"),
-        data: str | None = typer.Option(None, help="dataset whose pushes to draw"),
+        model_file: str = typer.Argument(..., parser=MODEL, help="trained forward model"),
+        out: str = typer.Option(..., "-o", "--out", parser=opt.out_file(".png", ".pdf", ".svg"),
+                                help="picture to write (.png, .pdf, .svg)"),
+        data: str | None = typer.Option(None, parser=DATASET,
+                                        help="dataset whose pushes to draw"),
         lesion: str | None = typer.Option(None, help="lesioned disc to draw: 'x,y,radius'"),
         extent: str = typer.Option("-0.35,0.35,-0.35,0.35", help="x_min,x_max,y_min,y_max"),
-        resolution: int = typer.Option(25, help="grid points per axis"),
-        actions: int = typer.Option(32, help="Monte Carlo actions per grid point"),
-        theta: float = typer.Option(0.0, help="box orientation of the grid states (rad)"),
-        seed: int = typer.Option(0, help="seed of the action samples"),
+        resolution: int = typer.Option(
+            25, parser=opt.count(2, 500, "the map predicts resolution^2 x actions pushes"),
+            help="grid points per axis"),
+        actions: int = typer.Option(
+            32, parser=opt.count(1, 4096, "the map predicts resolution^2 x actions pushes"),
+            help="Monte Carlo actions per grid point"),
+        theta: float = typer.Option(0.0, parser=opt.real(unit="rad"),
+                                    help="box orientation of the grid states (rad)"),
+        seed: int = typer.Option(0, parser=opt.seed(), help="seed of the action samples"),
         quantity: str = typer.Option("pose", help="pose: sqrt of the summed variances of x, "
                                      "y (m^2) and theta (rad^2), the sigma of MPPI's cost; "
                                      "position: of x and y only (m)"),
@@ -179,9 +210,10 @@ def register(app: typer.Typer) -> None:
 
     @push.command("table")
     def table_cmd(
-        store: str = typer.Argument(..., help="result store of a `trial: push` campaign"),
-        out: str = typer.Option(..., "-o", "--out", help="folder for table7_1.json/.md and "
-                                                         "the pictures"),
+        store: str = typer.Argument(..., parser=opt.in_store(),
+                                    help="result store of a `trial: push` campaign"),
+        out: str = typer.Option(..., "-o", "--out", parser=opt.out_folder(),
+                                help="folder for table7_1.json/.md and the pictures"),
     ) -> None:
         """Table 7.1 from a push campaign: mean and 95 % interval of initial cost, final
         cost and pushes per model and start pose, next to the thesis' numbers."""
@@ -197,9 +229,13 @@ def register(app: typer.Typer) -> None:
         model: str = typer.Option("synthetic", help="controller's forward model: synthetic "
                                                     "(known high-variance disc) or emdn "
                                                     "(trained on lesioned pushes)"),
-        out: str = typer.Option("push_results", "-o", "--out", help="folder for the pictures"),
-        seed: int = typer.Option(0, help="seed of data, training and controller noise"),
-        trials: int = typer.Option(1, help="Experiment 3: trials with seeds seed, seed+1, ..."),
+        out: str = typer.Option("push_results", "-o", "--out", parser=opt.out_folder(),
+                                help="folder for the pictures"),
+        seed: int = typer.Option(0, parser=opt.seed(),
+                                 help="seed of data, training and controller noise"),
+        trials: int = typer.Option(1, parser=opt.count(1, 100, "a trial is a closed-loop "
+                                                       "run of about a minute"),
+                                   help="Experiment 3: trials with seeds seed, seed+1, ..."),
         profile: str = typer.Option("ours", help="Experiment 3's MPPI settings: ours or thesis"),
         as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
     ) -> None:
@@ -214,8 +250,6 @@ def register(app: typer.Typer) -> None:
                                   f"{', '.join(MODELS)}")
         if profile not in ("ours", "thesis"):
             raise ValidationError(f"unknown MPPI profile {profile!r}; choose ours or thesis")
-        if trials < 1:
-            raise ValidationError(f"--trials must be >= 1; got {trials}")
         result: dict[str, Any]
         if name == "uncertainty-averse":
             result = ex.uncertainty_averse_experiment(model, profile=profile,  # type: ignore[arg-type]
@@ -248,10 +282,15 @@ def _config(path: str | None) -> Any:
 
 
 def _disc(text: str) -> tuple[tuple[float, float], float]:
+    import math
+
     try:
         x, y, r = (float(v) for v in text.split(","))
     except ValueError:
         raise ValidationError(f"--lesion must be 'x,y,radius' (metres); got {text!r}") from None
+    if not all(math.isfinite(v) for v in (x, y, r)) or r <= 0:
+        raise ValidationError(f"--lesion needs finite x, y and a radius > 0 (metres); got "
+                              f"{text!r}")
     return (x, y), r
 
 

@@ -15,6 +15,7 @@ import numpy as np
 import typer
 
 from mantra import registry
+from mantra.cli import params as opt
 from mantra.errors import ValidationError
 
 
@@ -25,18 +26,20 @@ def register(grasp: typer.Typer) -> None:
         object_id: str | None = typer.Option(
             None, "--object", help="manifest object to grasp (see 'mantra objects list')"),
         cloud: str | None = typer.Option(
-            None, help="instead of --object: the object's cloud (.ply/.pcd/.npz, world frame, "
+            None, parser=opt.in_file("point cloud", ".ply", ".pcd", ".npz"),
+            help="instead of --object: the object's cloud (.ply/.pcd/.npz, world frame, "
                        "the object standing on z = 0); no simulation check"),
-        out: str = typer.Option("demo.yaml", "-o", "--out",
+        out: str = typer.Option("demo.yaml", "-o", "--out", parser=opt.out_file(".yaml", ".yml"),
                                 help="demonstration YAML to write (its cloud: <stem>_cloud.npz)"),
-        approach: str = typer.Option("top", help="top (down along -z) or side (along +x)"),
-        yaw: float = typer.Option(0.0, help="rotation (deg) of the hand about the approach axis"),
-        depth: float = typer.Option(0.03, help="how far (m) the fingertips go past the "
+        approach: str = typer.Option("top", parser=opt.choice("top", "side"), help="top (down along -z) or side (along +x)"),
+        yaw: float = typer.Option(0.0, parser=opt.real(-360.0, 360.0, unit="deg"), help="rotation (deg) of the hand about the approach axis"),
+        depth: float = typer.Option(0.03, parser=opt.real(0.0, 0.5, unit="m"), help="how far (m) the fingertips go past the "
                                                "object's first surface"),
-        height: float | None = typer.Option(None, help="side approach: wrist height (m); "
+        height: float | None = typer.Option(None, parser=opt.real(-1.0, 3.0, unit="m"), help="side approach: wrist height (m); "
                                                        "default: the object's mid-height"),
         preshape_margin: float | None = typer.Option(
-            None, help="pre-shape the fingers this much actuation short of contact"),
+            None, parser=opt.real(0.0, 1.0),
+            help="pre-shape the fingers this much actuation short of contact"),
         adaptive: bool = typer.Option(False, help="adaptive closing (links stop on contact)"),
         closed: str | None = typer.Option(
             None, help="actuation the fingers close towards, one value in [0, 1] per DoA, "
@@ -44,7 +47,8 @@ def register(grasp: typer.Typer) -> None:
         no_check: bool = typer.Option(False, "--no-check",
                                       help="do not check in simulation that it lifts"),
         backend: str = typer.Option("pybullet", help="physics backend of the check"),
-        n_points: int = typer.Option(3000, help="keep at most this many cloud points "
+        n_points: int = typer.Option(3000, parser=opt.count(10, 1_000_000, "the demonstration "
+                                                            "file stores every point"), help="keep at most this many cloud points "
                                                 "(random subset) in the demonstration"),
     ) -> None:
         """Record a demonstration: approach, pre-shape, close until contact, check the lift."""
@@ -54,6 +58,8 @@ def register(grasp: typer.Typer) -> None:
             raise ValidationError("give exactly one of --object OBJECT_ID or --cloud FILE")
         hand = registry.create("hand", hand_name, {})
         spec = None
+        cloud_out = Path(out).with_name(Path(out).stem + "_cloud.npz")
+        opt.check_output_file(str(cloud_out), (".npz",))
         if object_id is not None:
             from mantra.objects import get_object
             from mantra.vision.sensing import sense_object
@@ -77,8 +83,6 @@ def register(grasp: typer.Typer) -> None:
 
             om = as_object_model(P)  # a sensed cloud: normals towards its cameras
             P, N = np.asarray(om.points, dtype=float), om.normals
-        if n_points < 10:
-            raise ValidationError(f"--n-points must be >= 10; got {n_points}")
         if len(P) > n_points:
             keep = np.sort(np.random.default_rng(0).choice(len(P), n_points, replace=False))
             P, N = P[keep], N[keep]
@@ -108,7 +112,6 @@ def register(grasp: typer.Typer) -> None:
                     f"(now {approach}, {yaw:g} deg, {depth:g} m), or --no-check")
             typer.echo(f"simulation check: lifted {res.lift_height_achieved:.3f} m, "
                        f"{res.n_contacts_end} contacts at the end")
-        Path(out).parent.mkdir(parents=True, exist_ok=True)
         path = demo.save(out)
         from mantra.grasp.demonstration import load_demonstration
 

@@ -7,22 +7,27 @@ from pathlib import Path
 
 import typer
 
+from mantra.cli import params as opt
+
 
 def register(app: typer.Typer) -> None:
-    rep = typer.Typer(help="Reproduce the thesis' studies: metrics and figures.",
+    rep = typer.Typer(rich_markup_mode=None, help="Reproduce the thesis' studies: metrics and figures.",
                       no_args_is_help=True)
     app.add_typer(rep, name="report")
 
     @rep.command("toy-uncertainty")
     def toy_uncertainty(
-        out: str = typer.Option("runs/toy_uncertainty", "--out", help="output directory"),
+        out: str = typer.Option("runs/toy_uncertainty", "-o", "--out",
+                                parser=opt.out_folder(), help="output directory"),
         as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
-        seed: int = typer.Option(0, "--seed", help="seed of data and models"),
+        seed: int = typer.Option(0, "--seed", parser=opt.seed(), help="seed of data and models"),
     ) -> None:
         """GP vs MDN vs E-MDN on eq. 3.47 and its lesioned set (thesis section 3.3)."""
         from mantra.eval.toy_uncertainty import ToyConfig, run_toy_study
 
-        result = run_toy_study(ToyConfig(seed=seed), Path(out))
+        with opt.progress_bar("fitting GP, MDN and E-MDN (full and lesioned data)",
+                              "") as advance:
+            result = run_toy_study(ToyConfig(seed=seed), Path(out), progress=advance)
         if as_json:
             print(json.dumps(result))
             return

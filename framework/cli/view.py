@@ -12,27 +12,32 @@ from pathlib import Path
 
 import typer
 
+from mantra.cli import params as opt
 from mantra.errors import ValidationError
 
 
 def register(app: typer.Typer) -> None:
     @app.command("view")
     def view(
-        files: list[str] = typer.Argument(..., help="clouds (.ply/.pcd/.npz), meshes, grasp "
+        files: list[str] = typer.Argument(..., parser=opt.in_file("file to view"), help="clouds (.ply/.pcd/.npz), meshes, grasp "
                                           "models (.npz), grasps (.json), demonstrations, "
                                           "campaign stores (.sqlite)"),
         trial: str | None = typer.Option(None, "--trial", help="trial id of a store "
                                          "(method/condition/object/trial); default: the "
                                          "first"),
-        export: str | None = typer.Option(None, "--export", help="write a self-contained "
-                                          "page (e.g. scene.html) instead of serving"),
+        export: str | None = typer.Option(None, "--export", parser=opt.out_file(".html"),
+                                          help="write a self-contained page (e.g. "
+                                               "scene.html) instead of serving"),
         host: str = typer.Option("127.0.0.1", help="address to serve on"),
-        port: int = typer.Option(8080, help="port to serve on (0: any free port)"),
-        top_k: int = typer.Option(5, "--top-k", help="grasps of a ranking to draw"),
+        port: int = typer.Option(8080, parser=opt.port(),
+                                 help="port to serve on (0: any free port)"),
+        top_k: int = typer.Option(5, "--top-k", parser=opt.count(1, 1000, "each grasp "
+                                                                  "draws a whole hand"),
+                                  help="grasps of a ranking to draw"),
         collision: bool = typer.Option(False, "--collision", help="draw hands with their "
                                        "URDF collision geometry (default: visual)"),
         playback: float = typer.Option(
-            1.5, help="with --export: the page shows the grasps of a ranking in turn, this "
+            1.5, parser=opt.real(0.0, 3600.0, unit="s"), help="with --export: the page shows the grasps of a ranking in turn, this "
                       "many seconds each; its playback bar scrubs through them (0: a static "
                       "page showing the best grasp)"),
     ) -> None:
@@ -40,8 +45,6 @@ def register(app: typer.Typer) -> None:
         from mantra.viz import Scene
         from mantra.viz.files import detect_kind, show_file
 
-        if top_k < 1:
-            raise ValidationError(f"--top-k must be >= 1; got {top_k}")
         kinds = [(f, detect_kind(f)) for f in files]  # all bad inputs before serving
         if trial is not None and not any(k == "store" for _f, k in kinds):
             raise ValidationError("--trial picks a trial of a campaign store; give a .sqlite "

@@ -15,13 +15,13 @@ from typing import Any
 
 import typer
 
-from mantra.errors import ValidationError
+from mantra.cli import params as opt
 
 STRATEGIES = ("nbv", "random", "full")
 
 
 def register(app: typer.Typer) -> None:
-    vision = typer.Typer(help="Active vision for grasping (chapter 6: next best views, "
+    vision = typer.Typer(rich_markup_mode=None, help="Active vision for grasping (chapter 6: next best views, "
                               "safety exploration, the active grasp loop).",
                          no_args_is_help=True)
     app.add_typer(vision, name="vision")
@@ -30,18 +30,29 @@ def register(app: typer.Typer) -> None:
     def run(
         object_id: str = typer.Option("mug", "--object", help="object id of the manifest"),
         hand: str = typer.Option("wsg50", help="hand: wsg50 or dlr_hit2"),
-        strategy: str = typer.Option("nbv", help="view selection: nbv, random (as many views "
+        strategy: str = typer.Option("nbv", parser=opt.choice(*STRATEGIES),
+                                     help="view selection: nbv, random (as many views "
                                                  "per phase as nbv) or full (all 34 views)"),
-        seed: int = typer.Option(0, help="drives sensor noise, synthesis and random views"),
-        out: str = typer.Option("vision_run", "-o", "--out", help="folder for the pictures"),
-        alpha: float = typer.Option(0.5, help="collision-probability threshold (Alg. 13)"),
-        beta: float = typer.Option(0.0, help="safety information-gain threshold (Alg. 11)"),
+        seed: int = typer.Option(0, parser=opt.seed(),
+                                 help="drives sensor noise, synthesis and random views"),
+        out: str = typer.Option("vision_run", "-o", "--out", parser=opt.out_folder(),
+                                help="folder for the pictures"),
+        alpha: float = typer.Option(0.5, parser=opt.real(0.0, 1.0),
+                                    help="collision-probability threshold (Alg. 13)"),
+        beta: float = typer.Option(0.0, parser=opt.real(0.0),
+                                   help="safety information-gain threshold (Alg. 11)"),
         min_link_contacts: int = typer.Option(
-            20, help="cloud points each demonstrated contact link must touch for a grasp "
+            20, parser=opt.count(0, 1_000_000, "a cloud holds far fewer points"), help="cloud points each demonstrated contact link must touch for a grasp "
                      "to count as found in phase 1 (0: any grasp)"),
-        width: int = typer.Option(640, help="depth image width (px); height is 3/4 of it"),
-        candidates: int = typer.Option(200, help="grasp candidates per synthesis"),
-        iterations: int = typer.Option(100, help="simulated-annealing iterations"),
+        width: int = typer.Option(
+            640, parser=opt.count(16, 4096, "every view renders width x 3/4 width rays"),
+            help="depth image width (px); height is 3/4 of it"),
+        candidates: int = typer.Option(
+            200, parser=opt.count(1, 100_000, "each candidate is scored by every expert"),
+            help="grasp candidates per synthesis"),
+        iterations: int = typer.Option(
+            100, parser=opt.count(0, 100_000, "each iteration re-scores the refined grasps"),
+            help="simulated-annealing iterations"),
         noise: bool = typer.Option(True, help="depth-camera noise model (eq. 5.26)"),
         as_json: bool = typer.Option(False, "--json", help="print the metrics as JSON"),
     ) -> None:
@@ -49,19 +60,18 @@ def register(app: typer.Typer) -> None:
         from rich.console import Console
         from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
+        from mantra import registry
         from mantra.eval.active_grasp_trial import (
             episode_config,
             nbv_view_counts,
             write_figures,
             write_page,
         )
+        from mantra.objects import get_object
         from mantra.vision.episode import run_episode
 
-        if strategy not in STRATEGIES:
-            raise ValidationError(f"unknown strategy {strategy!r}; choose one of "
-                                  f"{', '.join(STRATEGIES)}")
-        if width < 16:
-            raise ValidationError(f"--width must be >= 16 px; got {width}")
+        get_object(object_id)  # an unknown object or hand before any work
+        registry.get("hand", hand)
         cfg = episode_config({"hand": hand, "strategy": strategy, "alpha": alpha,
                               "beta": beta, "min_link_contacts": min_link_contacts,
                               "width": width, "height": width * 3 // 4,

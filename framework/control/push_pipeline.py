@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
@@ -112,6 +112,8 @@ class PushPipeline(PipelineModel):
     collect: CollectSettings = Field(default_factory=lambda: CollectSettings())
     model: ForwardModelSpec = Field(default_factory=lambda: ForwardModelSpec(name="emdn"))
     model_file: str | None = Field(None, description="trained model `mantra push run` uses")
+    #: fields holding input files, relative to the config file (mantra.config.load_pipeline)
+    input_paths: ClassVar[tuple[str, ...]] = ("model_file",)
     mppi: MPPIParams = Field(default_factory=_experiment2_mppi)
     task: PushTask = Field(default_factory=lambda: PushTask())
     output: PushOutput = Field(default_factory=lambda: PushOutput())
@@ -141,9 +143,11 @@ def collect(world_params: PushWorldParams, settings: CollectSettings, seed: int 
 
 
 def train(dataset: TransitionDataset, model: str, params: dict[str, Any] | None = None, *,
-          world_params: PushWorldParams | None = None, seed: int = 0) -> BaseForwardModel:
+          world_params: PushWorldParams | None = None, seed: int = 0,
+          progress: Any = None) -> BaseForwardModel:
     """A ``forward_model`` ``model`` fitted on ``dataset``: ``params`` over
-    :data:`TRAIN_DEFAULTS` (``physics`` also gets the world box's size)."""
+    :data:`TRAIN_DEFAULTS` (``physics`` also gets the world box's size); ``progress(done,
+    total)`` is called as training advances (see ``BaseForwardModel.fit``)."""
     from mantra.objects import get_object
     from mantra.registry import registry
 
@@ -161,7 +165,7 @@ def train(dataset: TransitionDataset, model: str, params: dict[str, Any] | None 
     # train on the pushes the world executed: unit directions (see unit_direction)
     unit = TransitionDataset(dataset.X, unit_direction(dataset.U), dataset.X_next,
                              angle_dims=dataset.angle_dims)
-    return cls(**kw).fit(unit)
+    return cls(**kw).fit(unit, progress=progress)
 
 
 def load_model(path: str | Path) -> BaseForwardModel:

@@ -89,8 +89,9 @@ class CampaignSpec(StrictModel):
     conditions: list[ConditionSpec] = Field(
         default_factory=lambda: [ConditionSpec(name="default")], min_length=1)
     objects: list[str] | ObjectSet = Field(default_factory=ObjectSet)
-    trials: int = Field(1, ge=1)
-    seed: int = 0
+    trials: int = Field(1, ge=1, le=10_000, description="trials per object x method x "
+                        "condition (a trial is a simulated episode of seconds to minutes)")
+    seed: int = Field(0, ge=0, le=2**32 - 1)
     executor: ExecutorSpec = Field(
         default_factory=lambda: ExecutorSpec(name="local", params={}))
     settings: dict[str, Any] = Field(default_factory=dict)
@@ -164,9 +165,12 @@ def load_campaign(source: Any) -> CampaignSpec:
             raise ConfigError(f"campaign file {str(p)!r} does not exist", source=str(p))
         where = str(p)
         try:
-            data = yaml.safe_load(p.read_text())
+            data = yaml.safe_load(p.read_text(encoding="utf-8"))
         except yaml.YAMLError as exc:
             raise ConfigError(f"not valid YAML: {exc}", source=where) from None
+        except UnicodeDecodeError:
+            raise ConfigError("not a YAML text file (not UTF-8 text); give a campaign YAML "
+                              "such as configs/campaign_quick.yaml", source=where) from None
     else:
         data = source
     try:

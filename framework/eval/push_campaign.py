@@ -106,6 +106,13 @@ def push_table(store_path: str | Path, out_dir: str | Path) -> dict[str, Any]:
         store.close()
     if not recs:
         raise ValidationError(f"result store {store_path} has no trials")
+    kind = spec.get("trial")
+    if kind is not None and kind != "push" or any("final_cost" not in r.metrics
+                                                  for r in recs if r.status == "ok"):
+        raise ValidationError(
+            f"result store {store_path} holds {kind or 'other'!r} trials, not those of a "
+            "'trial: push' campaign; give the store of a push campaign "
+            "(configs/campaign_push_table7_1.yaml)")
     methods = [m["name"] for m in spec.get("methods", [])] or sorted({r.method for r in recs})
     conds = [c["name"] for c in spec.get("conditions", [])] or sorted({r.condition for r in recs})
     rows, failed = [], [r.key for r in recs if r.status != "ok"]

@@ -93,7 +93,7 @@ def code_provenance() -> CodeProvenance:
 #: what counts as the code in a checkout: an edit elsewhere (a results README, a test)
 #: does not change what a trial runs, so it does not make the tree "dirty". A campaign's
 #: config is recorded in its store's spec.
-CODE_PATHS = ("framework", "plugins", "pyproject.toml", "setup.py", "constraints.txt")
+CODE_PATHS = ("framework", "plugins", "pyproject.toml", "setup.py", "requirements.lock")
 
 
 def current_code_provenance() -> CodeProvenance:

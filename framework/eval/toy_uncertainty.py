@@ -149,8 +149,8 @@ def _intervals(cfg: ToyConfig, grid: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return inside, flanks
 
 
-def run_toy_study(cfg: ToyConfig | None = None, out_dir: str | Path | None = None
-                  ) -> dict[str, Any]:
+def run_toy_study(cfg: ToyConfig | None = None, out_dir: str | Path | None = None,
+                  progress: Any = None) -> dict[str, Any]:
     """Fit GP, MDN and E-MDN on the full and lesioned data; metrics (and figures).
 
     Parameters
@@ -159,6 +159,8 @@ def run_toy_study(cfg: ToyConfig | None = None, out_dir: str | Path | None = Non
     out_dir : path, optional
         Where ``toy_uncertainty.json`` and the two figures are written (nothing written
         when ``None``).
+    progress : callable ``(done, total)``, optional
+        Called as the six fits advance (in fits; fractions within a fit that reports).
 
     Returns
     -------
@@ -179,6 +181,7 @@ def run_toy_study(cfg: ToyConfig | None = None, out_dir: str | Path | None = Non
     metrics: dict[str, dict[str, dict[str, float]]] = {}
     curves: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
     t0 = time.perf_counter()
+    n_fits, i_fit = len(sets) * len(MODELS), 0
     for set_name, (hs, ys) in sets.items():
         ds = as_transitions(hs, ys)
         metrics[set_name], curves[set_name] = {}, {}
@@ -187,7 +190,12 @@ def run_toy_study(cfg: ToyConfig | None = None, out_dir: str | Path | None = Non
             if "random_state" in mantra.registry.get("forward_model", name).Params.model_fields:
                 params.setdefault("random_state", cfg.seed)
             t = time.perf_counter()
-            model = mantra.registry.get("forward_model", name)(**params).fit(ds)
+            within = None if progress is None else (
+                lambda d, tot, i=i_fit: progress(i + d / max(tot, 1), n_fits))
+            model = mantra.registry.get("forward_model", name)(**params).fit(ds, within)
+            i_fit += 1
+            if progress is not None:
+                progress(i_fit, n_fits)
             fit_s = time.perf_counter() - t
             mean, sd = predict_curve(model, grid)
             mt, st = predict_curve(model, h_test)

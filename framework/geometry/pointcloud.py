@@ -18,7 +18,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from mantra.errors import BackendError, CloudFileError, ValidationError
+from mantra.errors import CloudFileError, ValidationError
+from mantra.geometry.open3d_lib import open3d
 from mantra.geometry.ply import read_ply
 
 
@@ -87,12 +88,7 @@ def load_point_cloud(path: Any, hint: str = "") -> tuple[np.ndarray, np.ndarray 
         pts, nrm = read_ply(p)
     elif ext == ".pcd":
         _check_pcd_header(p)
-        try:
-            import open3d as o3d
-        except ImportError:
-            raise BackendError(
-                f"reading {ext} files needs open3d; install it with: pip install 'mantra[vision]'"
-            ) from None
+        o3d = open3d(f"reading {ext} files")
         pc = o3d.io.read_point_cloud(str(p))  # type: ignore[arg-type]
         pts = np.asarray(pc.points, dtype=np.float64)
         nrm = np.asarray(pc.normals, dtype=np.float64) if pc.has_normals() else None

@@ -62,6 +62,17 @@ class BenchData:
     source: str
     angle_range: float = 90.0
 
+    def __post_init__(self) -> None:
+        import math
+
+        if not (math.isfinite(self.v_min) and math.isfinite(self.v_max)
+                and self.v_min < self.v_max):
+            raise ValidationError(
+                f"V_min of eq. 5.24 must be below V_max (the voltages of the open and the "
+                f"closed finger); got V_min = {self.v_min:g}, V_max = {self.v_max:g} "
+                f"({self.source}); swap --v-min and --v-max, or leave them out to take them "
+                "from the recording's lowest and highest angle")
+
 
 def flexions_from_angle(angle: np.ndarray, frac: float = 0.5) -> np.ndarray:
     """Label the repetitions of a recording ``(n,)``: flexion ``k`` starts at the lowest

@@ -169,5 +169,40 @@ def repeatability_icc(estimate: Any, truth: Any, flexion: Any, bin_deg: float = 
                               f"{list(tab['Type'])}")
     r = row.iloc[0]
     ci = [float(x) for x in np.asarray(r["CI95"] if "CI95" in r else r["CI95%"]).ravel()]
+    if icc_type in ("ICC(A,1)", "ICC2"):
+        # pingouin rounds its interval to 2 decimals, so that an ICC of 0.9998 came with
+        # "(1.00-1.00)", an interval without its own estimate: the same interval unrounded
+        Y = means.pivot(index="target", columns="rep", values="est").to_numpy(float)
+        ci = icc_a1_interval(Y)
     return {"icc": float(r["ICC"]), "ci95": ci, "type": icc_type,
             "n_targets": int(len(keep)), "n_repetitions": int(reps.size)}
+
+
+def icc_a1_interval(Y: np.ndarray, alpha: float = 0.05) -> list[float]:
+    """The ``1 - alpha`` confidence interval of ICC(A,1), two-way random effects, absolute
+    agreement, single rater (McGraw and Wong 1996, case 2A; the F-based interval pingouin
+    computes before rounding it).
+
+    Parameters
+    ----------
+    Y : array of shape (n, k)
+        ``n`` targets rated by ``k`` raters (a balanced design).
+    """
+    from scipy import stats
+
+    n, k = Y.shape
+    grand = Y.mean()
+    msr = k * ((Y.mean(1) - grand) ** 2).sum() / (n - 1)
+    msc = n * ((Y.mean(0) - grand) ** 2).sum() / (k - 1)
+    sse = ((Y - grand) ** 2).sum() - (n - 1) * msr - (k - 1) * msc
+    mse = sse / ((n - 1) * (k - 1))
+    icc = (msr - mse) / (msr + (k - 1) * mse + k * (msc - mse) / n)
+    fj = msc / mse
+    vn = (k - 1) * (n - 1) * (k * icc * fj + n * (1 + (k - 1) * icc) - k * icc) ** 2
+    vd = (n - 1) * k**2 * icc**2 * fj**2 + (n * (1 + (k - 1) * icc) - k * icc) ** 2
+    v = vn / vd
+    fu = stats.f.ppf(1 - alpha / 2, n - 1, v)
+    fl = stats.f.ppf(1 - alpha / 2, v, n - 1)
+    lo = n * (msr - fu * mse) / (fu * (k * msc + (k * n - k - n) * mse) + n * msr)
+    hi = n * (fl * msr - mse) / (k * msc + (k * n - k - n) * mse + n * fl * msr)
+    return [float(lo), float(hi)]

@@ -276,13 +276,18 @@ class CSVSource(StreamSource):
         self.realtime = bool(realtime)
         if not self.path.is_file():
             raise ValidationError(f"glove recording {str(self.path)!r} does not exist")
-        with open(self.path, newline="") as fh:
-            reader = csv.reader(fh)
-            try:
-                header = [h.strip() for h in next(reader)]
-            except StopIteration:
-                raise ValidationError(f"glove recording {str(self.path)!r} is empty") from None
-            rows = list(reader)
+        try:
+            with open(self.path, newline="", encoding="utf-8") as fh:
+                reader = csv.reader(fh)
+                try:
+                    header = [h.strip() for h in next(reader)]
+                except StopIteration:
+                    raise ValidationError(f"glove recording {str(self.path)!r} is empty"
+                                          ) from None
+                rows = list(reader)
+        except (UnicodeDecodeError, csv.Error) as exc:
+            raise ValidationError(f"glove recording {str(self.path)!r} is not a CSV text file "
+                                  f"({exc}); give the CSV a glove or bench run wrote") from None
         need = ["t", "seq", *self.channels, *truth_columns]
         missing = [c for c in need if c not in header]
         if missing:
@@ -301,6 +306,16 @@ class CSVSource(StreamSource):
             raise ValidationError(f"glove recording {str(self.path)!r}: NaN or infinite values "
                                   f"in {int(bad.sum())} row(s), first data row "
                                   f"{int(np.flatnonzero(bad)[0]) + 1}")
+        dt = np.diff(data[:, 0])
+        if len(data) > 1 and not (dt > 0).all():
+            i = int(np.flatnonzero(dt <= 0)[0])
+            what = ("constant" if np.ptp(data[:, 0]) == 0 else
+                    "decreasing" if (dt < 0).all() else "not increasing")
+            raise ValidationError(
+                f"glove recording {str(self.path)!r}: its timestamps (column t) are {what}: "
+                f"data row {i + 2} has t = {data[i + 1, 0]:g} after {data[i, 0]:g}; a "
+                "recording's rows must be in the order they were read (strictly increasing "
+                "t)")
         self.columns = tuple(need)
         self.data = data
         self._n_truth = len(truth_columns)

@@ -266,7 +266,8 @@ class GraspModel:
         """Read a file written by :meth:`save` (never executes code from it)."""
 
         p = Path(path)
-        arrays, meta = read_npz(p, "grasp model", "re-create it with mantra.grasp.learn")
+        arrays, meta = read_npz(p, "grasp model", "re-create it with mantra.grasp.learn",
+                                allow_nan=False)
         if meta.get("kind") != "grasp_model":
             raise ModelFileError(f"{str(p)!r} is not a grasp model file")
         if meta.get("schema_version") != SCHEMA_VERSION:

@@ -7,7 +7,7 @@ so the config machinery never imports the grasp package.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import Field, model_validator
 
@@ -40,6 +40,8 @@ class GraspPipeline(PipelineModel):
     experts: list[ExpertSpec] = Field(default_factory=list)
     synthesis: SynthesisConfig = Field(default_factory=lambda: SynthesisConfig())
     demonstrations: list[str] = Field(default_factory=list)
+    #: fields holding input files, relative to the config file (mantra.config.load_pipeline)
+    input_paths: ClassVar[tuple[str, ...]] = ("demonstrations",)
 
     @model_validator(mode="before")
     @classmethod

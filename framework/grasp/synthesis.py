@@ -240,8 +240,41 @@ def load_grasps(path: str | Path) -> tuple[list[Grasp], dict[str, Any]]:
         raise ValidationError(
             f"{str(p)!r} is not a grasps file ({type(exc).__name__}: {exc}); write one with "
             "'mantra grasp synthesize'") from None
+    for i, g in enumerate(grasps):
+        _check_loaded_grasp(p, i, g)
     meta = {k: v for k, v in doc.items() if k != "grasps"}
     return grasps, meta
+
+
+def _check_loaded_grasp(p: Path, i: int, g: Grasp) -> None:
+    """A grasp read from a file: finite numbers of the right shapes, and its wrist pose the
+    grasp waypoint of its trajectory (the one executed), so that an edit of one alone is
+    refused rather than silently ignored."""
+    where = f"{str(p)!r}, grasp #{i}"
+    shapes = {"wrist_pose": (g.wrist_pose, (7,)), "trajectory": (g.trajectory, (3, 7))}
+    for name, (a, shape) in shapes.items():
+        if a.shape != shape:
+            raise ValidationError(f"{where}: {name} has shape {a.shape}, expected {shape}")
+    for name, a in (("wrist_pose", g.wrist_pose), ("joints", g.joints),
+                    ("pregrasp_joints", g.pregrasp_joints), ("trajectory", g.trajectory)):
+        if not np.isfinite(a).all():
+            raise ValidationError(f"{where}: {name} holds NaN or infinite values; give finite "
+                                  "numbers (or synthesise the grasps again)")
+    if len(g.joints) != len(g.pregrasp_joints):
+        raise ValidationError(f"{where}: joints ({len(g.joints)}) and pregrasp_joints "
+                              f"({len(g.pregrasp_joints)}) differ in length")
+    for name, a in (("wrist_pose", g.wrist_pose), *(
+            (f"trajectory.{n}", w) for n, w in zip(WAYPOINTS, g.trajectory, strict=True))):
+        if abs(float(np.linalg.norm(a[3:])) - 1.0) > 1e-3:
+            raise ValidationError(f"{where}: the quaternion of {name} has norm "
+                                  f"{np.linalg.norm(a[3:]):.4f}; give a unit quaternion")
+    gap = float(np.linalg.norm(g.wrist_pose[:3] - g.trajectory[1, :3]))
+    turn = 1.0 - abs(float(np.dot(g.wrist_pose[3:], g.trajectory[1, 3:])))
+    if gap > 1e-6 or turn > 1e-9:
+        raise ValidationError(
+            f"{where}: wrist_pose differs from trajectory.grasp ({1e3 * gap:.2f} mm apart), "
+            "and the trajectory is what is executed; edit both the same way (pregrasp and "
+            "lift too), or synthesise the grasps again")
 
 
 # -- experts --------------------------------------------------------------------------

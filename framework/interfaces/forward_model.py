@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import sys
 from abc import abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
@@ -62,6 +63,9 @@ def _matrix(a: Any, field: str) -> np.ndarray:
     """A finite float64 ``(n, d)`` array, else ValidationError naming ``field``."""
     if _is_tensor(a):
         a = a.detach().cpu().numpy()
+    if np.iscomplexobj(a):
+        raise ValidationError(f"dataset field {field!r} holds complex numbers; states and "
+                              "actions are real")
     try:
         m = np.asarray(a, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -245,13 +249,17 @@ class BaseForwardModel(Component):
 
     # -- fitting ----------------------------------------------------------------------
 
-    def fit(self, dataset: Any) -> BaseForwardModel:
+    def fit(self, dataset: Any, progress: Callable[[int, int], None] | None = None
+            ) -> BaseForwardModel:
         """Fit on a :class:`TransitionDataset` (or a tuple ``(X, U, X_next)``).
 
         Parameters
         ----------
         dataset : TransitionDataset
             ``X (n, dx)``, ``U (n, du)``, ``X_next (n, dx)``; at least two samples.
+        progress : callable ``(done, total)``, optional
+            Called as training advances (epochs, optimiser iterations), for models whose
+            training takes a while; :meth:`report_progress` is how a model calls it.
 
         Returns
         -------
@@ -260,9 +268,19 @@ class BaseForwardModel(Component):
         ds = as_dataset(dataset)
         self.dx_, self.du_, self.angle_dims_ = ds.dx, ds.du, ds.angle_dims
         self.fitted_ = False
-        self._fit(ds)
+        self._progress = progress
+        try:
+            self._fit(ds)
+        finally:
+            self._progress = None
         self.fitted_ = True
         return self
+
+    def report_progress(self, done: int, total: int) -> None:
+        """Tell the caller of :meth:`fit` how far training is (no-op without a callback)."""
+        cb = getattr(self, "_progress", None)
+        if cb is not None:
+            cb(done, total)
 
     @abstractmethod
     def _fit(self, dataset: TransitionDataset) -> None:
@@ -473,7 +491,7 @@ class BaseForwardModel(Component):
             Missing or corrupt file, or a file of another model type or schema version
             (the message names both).
         """
-        arrays, meta = read_npz(path, "forward model")
+        arrays, meta = read_npz(path, "forward model", allow_nan=False)
         if meta.get("format") != _FORMAT:
             raise ModelFileError(
                 f"file {str(path)!r} is not a mantra forward model file (format "

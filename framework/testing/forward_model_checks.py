@@ -160,7 +160,7 @@ def check_forward_model_save_load_round_trip(cls: Any) -> None:
             bad = dict(meta, **{key: val})
             other = dict(arrays, __meta__=np.frombuffer(json.dumps(bad).encode(), np.uint8))
             p2 = os.path.join(tmp, f"other_{key}.npz")
-            np.savez(p2, **other)
+            np.savez(p2, allow_pickle=False, **other)
             _raises(ModelFileError, _loader(type(m), p2), f"load with other {key}",
                     contains=(str(val), repr(cls.name)))
         junk = os.path.join(tmp, "junk.npz")

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import ValidationError
+from mantra.geometry.open3d_lib import open3d
 from mantra.interfaces.view_utility import CameraIntrinsics, validate_views
 from mantra.vision.camera import look_at
 
@@ -49,8 +50,7 @@ def hemisphere_positions(n: int, radius: float, center: Any = (0.0, 0.0, 0.0),
 
 def _inside_meshes(points: np.ndarray, meshes: Sequence[tuple[np.ndarray, np.ndarray]]
                    ) -> np.ndarray:
-    import open3d as o3d
-
+    o3d = open3d("the occupancy test of views inside objects")
     tensor: Any = o3d.core.Tensor
     scene = o3d.t.geometry.RaycastingScene()
     for V, F in meshes:

@@ -162,10 +162,14 @@ def show_file(scene: Scene, path: str | Path, kind: str | None = None, *,
         if not grasps:
             raise ValidationError(f"grasps file {str(p)!r} holds no grasps")
         hand = hand_for(grasps[0].hand, f"grasps file {p.name}")
-        cloud = meta.get("cloud")
-        if isinstance(cloud, str) and Path(cloud).is_file() and "object" not in scene.layers:
-            scenes.add_object(scene, load_object_model(cloud), "object",
-                              label=f"object {Path(cloud).name}")
+        # the cloud the grasps were synthesised on: cloud_file is relative to the grasps
+        # file (a sensed cloud is written beside it); older files name only their --cloud
+        cands = [meta.get("cloud_file"), meta.get("cloud")]
+        found = [c for ref in cands if isinstance(ref, str)
+                 for c in (p.parent / ref, Path(ref)) if c.is_file()]
+        if found and "object" not in scene.layers:
+            scenes.add_object(scene, load_object_model(str(found[0])), "object",
+                              label=f"object {found[0].name}")
         scenes.add_grasps(scene, grasps, hand, top_k=top_k, name=free_name(scene, "grasps"),
                           collision=collision)
     else:

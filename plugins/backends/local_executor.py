@@ -29,7 +29,8 @@ class LocalExecutor(BaseExecutor):
     name: ClassVar[str] = "local"
 
     class Params(Params):
-        workers: int = Field(2, ge=0)
+        # more worker processes than cores only adds memory (each loads a physics engine)
+        workers: int = Field(2, ge=0, le=256)
         start_method: Literal["spawn", "forkserver", "fork"] = "spawn"
         max_tasks_per_child: int | None = Field(50, ge=1)
 

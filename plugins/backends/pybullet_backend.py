@@ -74,6 +74,8 @@ class PybulletBackend(SimulationBackend):
         Half side (m) of the square table; its top is ``z = 0``.
     """
 
+    requires_packages: ClassVar[tuple[str, ...]] = ("pybullet", "pybullet_data")
+
     name: ClassVar[str] = "pybullet"
 
     class Params(SimulationParams):

@@ -36,6 +36,8 @@ class RayExecutor(BaseExecutor):
         Tasks submitted ahead of completion.
     """
 
+    requires_packages: ClassVar[tuple[str, ...]] = ("ray",)
+
     name: ClassVar[str] = "ray"
 
     class Params(Params):

@@ -100,6 +100,8 @@ class SapienBackend(SimulationBackend):
     table_half_extent : float, default 0.5
     """
 
+    requires_packages: ClassVar[tuple[str, ...]] = ("sapien",)
+
     name: ClassVar[str] = "sapien"
 
     class Params(SimulationParams):

@@ -52,7 +52,7 @@ class EMDNForwardModel(MixtureNetworkModel):
     check_params: ClassVar[dict[str, Any]] = {"n_members": 3, "hidden": [16], "epochs": 3}
 
     class Params(MixtureNetworkModel.Params):
-        n_members: int = Field(5, ge=1, description="ensemble size M")
+        n_members: int = Field(5, ge=1, le=100, description="ensemble size M")
         adversarial_eps: float = Field(0.01, ge=0, description="Alg. 3 epsilon, standardised "
                                        "input units")
         batched: bool = Field(True, description="train members batched (else one by one)")

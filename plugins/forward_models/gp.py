@@ -154,6 +154,8 @@ class GPForwardModel(BaseForwardModel):
         CUDA when present, else CPU.
     """
 
+    requires_packages: ClassVar[tuple[str, ...]] = ("torch", "gpytorch", "linear_operator")
+
     name: ClassVar[str] = "gp"
     check_params: ClassVar[dict[str, Any]] = {"max_iter": 15}
 
@@ -167,6 +169,9 @@ class GPForwardModel(BaseForwardModel):
         initial_noise: float = Field(0.01, gt=0, description="starting noise variance, "
                                      "standardised units")
         max_cholesky_size: int = Field(10000, ge=1)
+        max_points: int = Field(10_000, ge=2, description="refuse larger training sets: an "
+                                "exact GP holds n x n kernel matrices per output (O(n^2) "
+                                "memory, O(n^3) time; 7 GB at 10,000 points and 3 outputs)")
         device: str = "auto"
 
     # -- fitting ----------------------------------------------------------------------
@@ -182,6 +187,13 @@ class GPForwardModel(BaseForwardModel):
             raise param_error(self.name, "device", "'auto', 'cpu' or a torch device",
                               p.device) from exc
         H, Y = dataset.inputs, dataset.delta
+        if len(H) > p.max_points:
+            raise param_error(
+                self.name, "max_points", f"at least the training set's size; an exact GP on "
+                f"{len(H):,} points needs about "
+                f"{3 * Y.shape[1] * len(H) ** 2 * 8 / 1e9:.0f} GB for its kernel matrices: "
+                "subsample the data, or raise max_points if the machine has the memory",
+                p.max_points)
         self.h_mean_, self.h_std_ = H.mean(0), safe_std(H)
         self.y_mean_, self.y_std_ = Y.mean(0), safe_std(Y)
         f = dict(dtype=torch.float64, device=device)

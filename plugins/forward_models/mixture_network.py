@@ -24,6 +24,7 @@ inside a lesioned gap as outside it), so eq. 3.50 shows no meta-uncertainty ther
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, ClassVar, Literal
 
 import numpy as np
@@ -183,7 +184,8 @@ def ensemble_mdn(**kw: Any) -> Any:
 
 
 def train_members(net: Any, H: Any, Y: Any, *, epochs: int, batch_size: int, lr: float,
-                  eps: float, generator: Any) -> list[float]:
+                  eps: float, generator: Any,
+                  on_epoch: Callable[[int], None] | None = None) -> list[float]:
     """Alg. 3 for all members of ``net`` at once; returns the mean loss of each epoch.
 
     Each step draws, for every member, a mini-batch (its own permutation of the data),
@@ -222,6 +224,8 @@ def train_members(net: Any, H: Any, Y: Any, *, epochs: int, batch_size: int, lr:
             opt.step()
             total += float(loss.detach()) / M
         history.append(total / steps)
+        if on_epoch is not None:
+            on_epoch(len(history))
     return history
 
 
@@ -264,12 +268,15 @@ class MixtureNetworkModel(BaseForwardModel):
         Seed of initial weights and mini-batch orders.
     """
 
+    requires_packages: ClassVar[tuple[str, ...]] = ("torch",)
+
     schema_version: ClassVar[int] = 1
 
     class Params(Params):
         n_components: int = Field(1, ge=1, description="mixture components K per member")
         hidden: list[int] = Field(default_factory=lambda: [50, 50])
-        epochs: int = Field(100, ge=1)
+        # an epoch over 1,000 pushes takes about 0.1 s: 10^5 epochs are hours
+        epochs: int = Field(100, ge=1, le=100_000)
         batch_size: int = Field(32, ge=1)
         learning_rate: float = Field(1e-3, gt=0)
         adversarial_eps: float = Field(0.01, ge=0, description="Alg. 3 epsilon, standardised "
@@ -345,7 +352,8 @@ class MixtureNetworkModel(BaseForwardModel):
         kw = dict(epochs=p.epochs, batch_size=p.batch_size, lr=p.learning_rate,
                   eps=p.adversarial_eps, generator=gen)
         if self._batched() or net.M == 1:
-            self.loss_curve_ = train_members(net, Hs, Ys, **kw)
+            self.loss_curve_ = train_members(
+                net, Hs, Ys, **kw, on_epoch=lambda e: self.report_progress(e, p.epochs))
         else:  # one member after the other (the benchmark's reference)
             curves = []
             for m in range(net.M):
@@ -355,7 +363,9 @@ class MixtureNetworkModel(BaseForwardModel):
                         dst.copy_(src[m:m + 1])  # same initial weights as batched
                     for dst, src in zip(one.buffers(), net.buffers(), strict=True):
                         dst.copy_(src[m:m + 1])  # and the same prior function
-                curves.append(train_members(one, Hs, Ys, **kw))
+                curves.append(train_members(
+                    one, Hs, Ys, **kw, on_epoch=lambda e, m=m: self.report_progress(
+                        m * p.epochs + e, net.M * p.epochs)))
                 with torch.no_grad():
                     for dst, src in zip(net.parameters(), one.parameters(), strict=True):
                         dst[m:m + 1].copy_(src)

@@ -109,6 +109,8 @@ class PhysicsForwardModel(BaseForwardModel):
         Seed of the perturbation draws and the calibration subset.
     """
 
+    requires_packages: ClassVar[tuple[str, ...]] = ("pymunk",)
+
     name: ClassVar[str] = "physics"
     check_params: ClassVar[dict[str, Any]] = {"n_rollouts": 4, "calibration_samples": 12}
 

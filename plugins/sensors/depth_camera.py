@@ -27,6 +27,7 @@ from scipy.spatial.transform import Rotation
 
 from mantra import Params, hookimpl
 from mantra.errors import ValidationError
+from mantra.geometry.open3d_lib import open3d
 from mantra.geometry.se3 import transform_points
 from mantra.interfaces.backend import finite_pose
 from mantra.interfaces.sensor import BaseSensor, DepthImage, PointCloud
@@ -79,6 +80,8 @@ class DepthCamera(BaseSensor):
         (``None``: no crop). Far table points seen at grazing angles move up by the
         depth gradient times the lateral shift, so table removal alone leaves them.
     """
+
+    requires_packages: ClassVar[tuple[str, ...]] = ("open3d",)  # the default raycast renderer
 
     name: ClassVar[str] = "depth_camera"
 
@@ -152,8 +155,7 @@ class DepthCamera(BaseSensor):
         T = self._pose(pose)
         if self.params.renderer == "pybullet":
             return self._render_pybullet(source, T)
-        import open3d as o3d
-
+        o3d = open3d("depth rendering (renderer='raycast'; renderer='pybullet' needs no open3d)")
         meshes = _meshes_of(source)
         scene = o3d.t.geometry.RaycastingScene()
         for V, F in meshes:

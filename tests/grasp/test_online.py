@@ -226,7 +226,7 @@ def test_cli_online_bad_shift_refresh_is_one_line():
     from helpers import run_cli
 
     r = run_cli("grasp", "online", "--object", "mug", "--shift-refresh", "teleport")
-    assert r.returncode == 2 and "shift_refresh must be 'move' or 'rebuild'" in r.stderr
+    assert r.returncode == 2 and "choose one of rebuild, move" in r.stderr
     assert "Traceback" not in r.stderr
 
 

@@ -179,8 +179,26 @@ def test_bundled_configs_validate(name):
     p = mantra.load_pipeline(root / "configs" / f"{name}.yaml")
     assert p.synthesis_config().n_candidates == 200
     assert build_experts(p.experts)
-    for d in p.demonstrations:
-        assert (root / d).is_file()
+    from mantra.eval.grasp_trial import demo_path
+
+    for d in p.demonstrations:  # bundled names or files relative to the config
+        assert Path(demo_path(d)).is_file()
+
+
+def test_config_paths_are_relative_to_the_config_file(tmp_path, monkeypatch):
+    """A config names its demonstration beside itself; loaded from another folder."""
+    import shutil
+
+    from mantra.eval.grasp_trial import demo_path
+
+    d = tmp_path / "cfgs"
+    d.mkdir()
+    shutil.copy(demo_path("wsg50_box"), d / "my_demo.yaml")
+    (d / "g.yaml").write_text("pipeline: grasp\nhand: {name: wsg50}\n"
+                              "demonstrations: [my_demo.yaml, wsg50_box]\n")
+    monkeypatch.chdir(tmp_path.parent)
+    p = mantra.load_pipeline(d / "g.yaml")
+    assert p.demonstrations == [str(d / "my_demo.yaml"), "wsg50_box"]
 
 
 def test_synthesize_from_a_cloud_file(tmp_path, wsg50, wsg_model_gmm):

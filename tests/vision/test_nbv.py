@@ -245,7 +245,8 @@ def test_cli_bad_strategy_is_one_line_exit_2(capsys):
         main(["vision", "run", "--object", "mug", "--strategy", "greedy"])
     assert exc.value.code == 2
     err = capsys.readouterr().err
-    assert "unknown strategy 'greedy'" in err and "Traceback" not in err
+    assert "'greedy' is not a choice; choose one of nbv, random, full" in err
+    assert "Traceback" not in err
 
 
 def test_object_touched_by_the_contact_links_at_the_grasp_pose_is_not_a_collision():
