@@ -51,7 +51,7 @@ from mantra.grasp.contact_model import as_object_model, learn
 from mantra.grasp.demonstration import bundled_demo
 from mantra.grasp.query_density import fit_query_densities
 from mantra.grasp.sampling import sample_grasps
-from mantra.grasp.synthesis import ProductOfExperts, SynthesisConfig, synthesize
+from mantra.grasp.synthesis import ProductOfExperts, SynthesisConfig, default_experts, synthesize
 from mantra.interfaces.expert import ExpertContext, GraspBatch
 
 
@@ -134,8 +134,7 @@ def online(quick: bool = False) -> dict[str, float]:
     frames = record_stream("mug", n_frames, seed=0, direction_deg=30.0)
     model = learn(bundled_demo("wsg50_box"), "gmm")
     hand = registry.create("hand", "wsg50", {})
-    experts = ["contact_query", "hand_configuration",
-               {"name": "collision", "params": {"table_height": 0.0}}]
+    experts = default_experts(0.0)
     # never converge: every frame of the stream is processed
     cfg = SynthesisConfig(**ONLINE_SYNTHESIS, stable_rounds=10 ** 6)
     proc = {"workspace_lower": [-0.2, -0.2, -0.05], "workspace_upper": [0.2, 0.2, 0.4],

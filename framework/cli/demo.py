@@ -34,8 +34,14 @@ def _hand_and_demo(hand: str | None, demo: str) -> tuple[str, str]:
     from mantra.grasp.demonstration import read_demonstration_hand
 
     if not demo:
-        if hand is None or hand == "wsg50":
+        from mantra import registry
+
+        if hand is None:
             demo = DEFAULT_DEMO
+        elif getattr(registry.get("hand", hand), "default_demonstration", ""):
+            from mantra.grasp.demonstration import default_demonstration
+
+            demo = default_demonstration(hand)  # the hand's own
         else:
             mine = [n for n in bundled_demos()
                     if read_demonstration_hand(bundled_demo(n)) == hand]
@@ -67,8 +73,8 @@ def register(app: typer.Typer) -> None:
             None, help="hand plugin (default: the demonstration's hand)"),
         demo_name: str = typer.Option(
             "", "--demo", help="demonstration: a name from 'mantra grasp demos' (plugins' "
-                               "included) or a YAML file (default: wsg50_box, or the first "
-                               "demonstration of --hand)"),
+                               "included) or a YAML file (default: wsg50_box, or the "
+                               "hand's default_demonstration)"),
         no_page: bool = typer.Option(False, "--no-page",
                                      help="do not write the 3-D scene page (mantra[viz])"),
     ) -> None:

@@ -55,10 +55,10 @@ def with_table_plane(experts: list[Any], table_height: float | None,
     A config's own ``table_height`` is kept unless ``override`` (the user gave
     ``--table-height``); ``table_height=None`` leaves the specs as they are.
     """
-    from mantra.grasp.synthesis import DEFAULT_EXPERTS
+    from mantra.grasp.synthesis import default_experts
 
     specs: list[dict[str, Any]] = []
-    for e in experts or list(DEFAULT_EXPERTS):
+    for e in experts or default_experts():
         if isinstance(e, str):
             specs.append({"name": e, "params": {}})
         elif isinstance(e, dict):

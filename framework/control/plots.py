@@ -180,7 +180,9 @@ def plot_heat_map(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarr
         ax.legend(fontsize=7, loc="upper right")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    if title:
-        ax.set_title(title, fontsize=9)
-    fig.colorbar(im, ax=ax, shrink=0.8, label=label)
+    import textwrap
+
+    if title:  # wrapped to the figure's width: a one-line title was cut at both ends
+        ax.set_title("\n".join(textwrap.wrap(title, 60)), fontsize=9)
+    fig.colorbar(im, ax=ax, shrink=0.8, label="\n".join(textwrap.wrap(label, 40)))
     return _save(fig, path)

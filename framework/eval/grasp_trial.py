@@ -36,7 +36,7 @@ from mantra.grasp import (
     synthesize,
 )
 from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
-from mantra.grasp.synthesis import SynthesisConfig
+from mantra.grasp.synthesis import SynthesisConfig, default_experts
 from mantra.objects import get_object
 from mantra.vision.sensing import sense_object
 
@@ -179,8 +179,7 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
         t = time.perf_counter()
         om = as_object_model(cloud, radius=config.feature_radius)
         timings["object_model_s"] = time.perf_counter() - t
-        experts = ["contact_query", "hand_configuration",
-                   {"name": "collision", "params": {"table_height": s["table_height"]}}]
+        experts = default_experts(s["table_height"])
         syn: dict[str, float] = {}
         grasps = synthesize(model, om, hand, experts, config=config, rng=rng, timings=syn)
         timings.update(syn)

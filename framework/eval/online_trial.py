@@ -27,22 +27,14 @@ from mantra.errors import BackendError, ValidationError
 from mantra.eval.grasp_trial import learnt_model, synthesis_config
 from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
 from mantra.grasp.online import OnlineGraspSynthesizer
+from mantra.grasp.synthesis import default_experts
 from mantra.objects import get_object
 from mantra.vision.camera import look_at
-
-#: bundled demonstration per hand
-HAND_DEMOS = {"wsg50": "wsg50_box", "softhand": "softhand_box"}
-
-#: what a centroid-shift refresh does per hand (other hands: rebuild), by simulated
-#: episodes of this module (6 objects x 6 seeds, carried 6 cm at 5 cm/s, 320x240): the
-#: SoftHand lifted 11/36 with move, 4/36 with rebuild (its queue's scores change 2-8x at
-#: a new Alg. 6 fit, so rebuilds re-rank it by noise); the WSG 50 12/18 move, 15/18 rebuild
-HAND_SHIFT_REFRESH = {"wsg50": "rebuild", "softhand": "move"}
 
 #: episode settings (a campaign's ``settings:`` overrides them; synthesis fields too)
 DEFAULTS: dict[str, Any] = {
     "hand": "wsg50",
-    "demonstration": None,  # default: HAND_DEMOS[hand]
+    "demonstration": None,  # default: the hand's default_demonstration
     "backend": "pybullet",
     "motion": "carry",  # carry | push
     "speed": 0.05,  # m/s
@@ -59,7 +51,8 @@ DEFAULTS: dict[str, Any] = {
     "hold_s": 2.0,
     "table_height": 0.0,
     "refresh_shift": 0.005,  # m, centroid trigger beyond the thesis (None: off)
-    "shift_refresh": None,  # what that trigger does (rebuild | move); None: HAND_SHIFT_REFRESH
+    "shift_refresh": None,  # what that trigger does (rebuild | move); None: the hand's
+    #                         online_shift_refresh
 }
 
 #: online-synthesis defaults of the episode (Alg. 8: S = 50; K_Q = 20; 10 rounds; 50 pts)
@@ -178,12 +171,11 @@ def _settings(settings: dict[str, Any]) -> tuple[dict[str, Any], Any]:
         raise ValidationError(f"unknown online-trial settings {unknown}; allowed: "
                               f"{', '.join(sorted(DEFAULTS) + sorted(SYNTHESIS_SETTINGS))}")
     s = {**DEFAULTS, **{k: v for k, v in settings.items() if k in DEFAULTS}}
-    if s["hand"] not in HAND_DEMOS and s["demonstration"] is None:
-        raise ValidationError(f"hand {s['hand']!r} has no default demonstration; hands: "
-                              f"{', '.join(HAND_DEMOS)} (or set demonstration)")
-    s["demonstration"] = s["demonstration"] or HAND_DEMOS[s["hand"]]
+    from mantra.grasp.demonstration import default_demonstration
+
+    s["demonstration"] = s["demonstration"] or default_demonstration(s["hand"])
     if s["shift_refresh"] is None:
-        s["shift_refresh"] = HAND_SHIFT_REFRESH.get(s["hand"], "rebuild")
+        s["shift_refresh"] = registry.get("hand", s["hand"]).online_shift_refresh
     if s["shift_refresh"] not in ("move", "rebuild"):
         raise ValidationError(f"shift_refresh must be 'move' or 'rebuild'; got "
                               f"{s['shift_refresh']!r}")
@@ -219,8 +211,7 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
     model = learnt_model(s["demonstration"], density)
     hand = registry.create("hand", s["hand"], {})
     spec = get_object(object_id, manifest)
-    experts = ["contact_query", "hand_configuration",
-               {"name": "collision", "params": {"table_height": s["table_height"]}}]
+    experts = default_experts(s["table_height"])
     c = np.asarray(spec.pose, dtype=float)[:3]
     r = 0.5 * float(s["path_length"]) + 0.12
     processing = {"workspace_lower": [c[0] - r, c[1] - r, s["table_height"] - 0.05],

@@ -337,3 +337,28 @@ def validate_demonstration(demo: Demonstration, hand: Any,
             f"{where}: at the grasp the nearest hand contact link is {d * 1000:.1f} mm from "
             f"the object cloud (allowed {max_cloud_distance * 1000:.1f} mm); the cloud and the "
             "wrist poses must be in the same (world) frame, with the hand touching the object")
+
+
+def default_demonstration(hand: str) -> str:
+    """The demonstration hand plugin ``hand`` declares as its default
+    (``BaseHand.default_demonstration``): a name of ``mantra grasp demos``, or the file a
+    path names (relative ones against the hand's module).
+
+    Raises
+    ------
+    ValidationError
+        The hand declares none.
+    """
+    from mantra.interfaces.hand import resolve_declared_path
+    from mantra.registry import registry
+
+    cls = registry.get("hand", hand)
+    ref = str(getattr(cls, "default_demonstration", "") or "")
+    if not ref:
+        raise ValidationError(
+            f"hand {hand!r} declares no default_demonstration; give a demonstration (a name "
+            f"from 'mantra grasp demos' or a file), or record one with 'mantra grasp record "
+            f"--hand {hand} --object OBJECT -o demo.yaml'")
+    if Path(ref).suffix in (".yaml", ".yml", ".json"):
+        return str(resolve_declared_path(cls, "default_demonstration"))
+    return ref

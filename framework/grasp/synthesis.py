@@ -41,6 +41,16 @@ from mantra.motion.reach import WAYPOINTS, reach_trajectory, reach_waypoints
 DEFAULT_EXPERTS = ("contact_query", "hand_configuration", "collision")
 
 
+def default_experts(table_height: float | None = None) -> list[Any]:
+    """The experts of eq. 5.19 (:data:`DEFAULT_EXPERTS`) as specs for
+    :func:`build_experts`, the collision expert keeping the hand above the table plane
+    ``z = table_height`` (None: no table)."""
+    out: list[Any] = [name for name in DEFAULT_EXPERTS if name != "collision"]
+    params = {} if table_height is None else {"table_height": table_height}
+    out.append({"name": "collision", "params": params})
+    return out
+
+
 class SynthesisConfig(Params):
     """Parameters of offline (Alg. 7) and online (Alg. 8) grasp synthesis: the one set.
 

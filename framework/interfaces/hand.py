@@ -48,6 +48,14 @@ class BaseHand(Component):
     """
 
     kind: ClassVar[str] = "hand"
+    #: the demonstration the hand learns from when none is given (``mantra demo``, the
+    #: active-vision episode, the online trial): a name from ``mantra grasp demos``
+    #: (bundled, or shipped by a plugin under ``mantra.demonstrations``) or a file path
+    #: relative to the hand's module; "" for none (the caller then asks for one)
+    default_demonstration: ClassVar[str] = ""
+    #: what a centroid-shift refresh of online synthesis (Alg. 8) does with this hand's
+    #: object model: rebuild it from the current cloud, or move it with the object
+    online_shift_refresh: ClassVar[str] = "rebuild"
 
     @property
     @abstractmethod

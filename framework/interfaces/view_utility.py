@@ -157,6 +157,13 @@ def validate_views(views: Any) -> np.ndarray:
     return X
 
 
+#: the roles a view utility can play in the active grasp loop (Alg. 9-13): ``contact``
+#: picks grasp-planning views when a grasp with contacts is planned (Alg. 10, eq. 6.6),
+#: ``information_gain`` when none is (Alg. 10, eq. 6.14), ``safety`` picks the views of
+#: safety exploration (Alg. 12, eq. 6.17)
+ROLES = ("contact", "information_gain", "safety")
+
+
 class BaseViewUtility(Component):
     """Base of ``view_utility`` components.
 
@@ -167,6 +174,9 @@ class BaseViewUtility(Component):
     kind: ClassVar[str] = "view_utility"
     #: what the utility needs in the context: any of "occupancy", "grasp", "trajectory"
     requires: ClassVar[tuple[str, ...]] = ()
+    #: the phase of Alg. 9-13 the utility can fill (one of :data:`ROLES`; "" for none): an
+    #: episode's ``utilities`` maps each role to a utility that declares it
+    role: ClassVar[str] = ""
 
     def score(self, views: Any, context: ViewContext) -> np.ndarray:
         """Utility of each candidate view.

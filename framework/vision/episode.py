@@ -19,16 +19,17 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from mantra import registry
 from mantra.config import StrictModel
 from mantra.errors import ValidationError
 from mantra.geometry.pointcloud import remove_statistical_outliers, voxel_downsample
 from mantra.grasp import as_object_model, synthesize
+from mantra.grasp.demonstration import default_demonstration
 from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
-from mantra.grasp.synthesis import SynthesisConfig
-from mantra.interfaces.view_utility import CameraIntrinsics, ViewContext
+from mantra.grasp.synthesis import SynthesisConfig, default_experts
+from mantra.interfaces.view_utility import ROLES, CameraIntrinsics, ViewContext
 from mantra.objects import get_object
 from mantra.vision.grasp_geometry import (
     contact_regions,
@@ -40,13 +41,6 @@ from mantra.vision.grasp_geometry import (
 from mantra.vision.nbv import Candidate, Plan, Planner, active_grasp
 from mantra.vision.occupancy import OccupancyMap
 from mantra.vision.views import ViewSet
-
-#: the demonstration each hand learns from by default. The DLR/HIT II learns the tripod
-#: (thumb opposing two fingers): offline (``mantra demo --hand dlr_hit2 --demo D``, 4
-#: cameras, seed 0) it lifted 7 of 8 Table 6.1 objects (box_050_050_050, cube_small, mug,
-#: cylinder_030_090, jenga, teddy, box_040_060_100; not lego) where the four-finger
-#: cylinder wrap lifted 1 of 8 (the cylinder), knocking boxes off the table
-DEMONSTRATIONS = {"wsg50": "wsg50_box", "dlr_hit2": "dlr_hit2_tripod"}
 
 
 class ActiveVisionConfig(StrictModel):
@@ -63,7 +57,8 @@ class ActiveVisionConfig(StrictModel):
 
     strategy: Literal["nbv", "random", "full"] = "nbv"
     hand: str = "wsg50"
-    demonstration: str | None = Field(None, description="default: per hand, DEMONSTRATIONS")
+    demonstration: str | None = Field(None, description="default: the hand's "
+                                      "default_demonstration")
     density: str = "gmm"
     backend: str = "pybullet"
     voxel_size: float = Field(0.0025, gt=0, description="m (section 6.2.1)")
@@ -81,7 +76,15 @@ class ActiveVisionConfig(StrictModel):
     focal: float = Field(525.0, gt=0, description="px at 640 wide; scaled with width")
     noise: bool = True
     max_range: float = Field(1.0, gt=0, description="rays longer than this carve no hit (m)")
-    ig_stride: int = Field(8, ge=1)
+    ig_stride: int = Field(8, ge=1, description="ray stride (px) of the view utilities "
+                           "whose Params have a 'stride' (those that cast rays)")
+    utilities: dict[str, str] = Field(
+        default_factory=lambda: {r: r for r in ROLES},
+        description="the view utility of each role of Alg. 9-13 (contact, "
+                    "information_gain, safety); each must declare that role")
+    utility_params: dict[str, dict[str, Any]] = Field(
+        default_factory=dict, description="parameters per view utility name, over its "
+                                          "defaults (and the ig_stride)")
     workspace_radius: float = Field(0.25, gt=0)
     table_height: float = 0.0
     contact_distance: float = Field(0.01, gt=0)
@@ -91,6 +94,15 @@ class ActiveVisionConfig(StrictModel):
     lift_height: float = Field(0.2, gt=0)
     hold_s: float = Field(2.0, ge=0)
     synthesis: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("utilities")
+    @classmethod
+    def _roles(cls, v: dict[str, str]) -> dict[str, str]:
+        bad = sorted(set(v) - set(ROLES))
+        if bad:
+            raise ValueError(f"unknown roles {bad}; the roles of Alg. 9-13 are "
+                             f"{', '.join(ROLES)}")
+        return {**{r: r for r in ROLES}, **v}
 
     def intrinsics(self) -> CameraIntrinsics:
         f = self.focal * self.width / 640.0
@@ -273,8 +285,7 @@ class SimulatedWorld:
         om = self._object_model_if_dense()
         if om is None:
             return None  # no grasp yet
-        experts = ["contact_query", "hand_configuration",
-                   {"name": "collision", "params": {"table_height": self.cfg.table_height}}]
+        experts = default_experts(self.cfg.table_height)
         grasps = synthesize(self.model, om, self.hand, experts, config=self.synthesis,
                             rng=self.rng)
         self.n_grasp_plans += 1
@@ -360,13 +371,12 @@ class SimulatedWorld:
         self._tick("collision", t0)
         return est.probability
 
-    def score(self, utility: str, views: np.ndarray, candidate: Candidate | None,
+    def score(self, role: str, views: np.ndarray, candidate: Candidate | None,
               taken: list[int]) -> np.ndarray:
+        """The utility of ``views`` by the view utility that fills ``role`` (ROLES)."""
         t0 = time.perf_counter()
-        if utility not in self._utilities:
-            params = ({"stride": self.cfg.ig_stride}
-                      if utility in ("information_gain", "safety") else {})
-            self._utilities[utility] = registry.create("view_utility", utility, params)
+        if role not in self._utilities:
+            self._utilities[role] = view_utility_for(self.cfg, role)
         P, _ = self.cloud()
         region = (np.stack([P.min(axis=0), P.max(axis=0)]) if len(P)
                   else np.stack([self.center - 0.05, self.center + 0.05]))
@@ -376,11 +386,36 @@ class SimulatedWorld:
             trajectory=(candidate.swept if candidate is not None and candidate.swept is not None
                         and len(candidate.swept) else None),
             views_taken=self.views[taken] if taken else np.zeros((0, 7)))
-        if utility == "safety" and ctx.trajectory is None:
-            return np.zeros(len(views))
-        out = self._utilities[utility].score(self.views[views], ctx)
+        util = self._utilities[role]
+        if any(getattr(ctx, need) is None for need in util.requires):
+            return np.zeros(len(views))  # e.g. safety before a swept volume exists
+        out = util.score(self.views[views], ctx)
         self._tick("selection", t0)
         return out
+
+
+def view_utility_for(cfg: ActiveVisionConfig, role: str) -> Any:
+    """The view utility ``cfg.utilities`` names for ``role``, built with
+    ``cfg.utility_params`` (and ``ig_stride`` for utilities with a ``stride``).
+
+    Raises
+    ------
+    ValidationError
+        No utility for the role, or one that does not declare it.
+    """
+    name = cfg.utilities.get(role)
+    if name is None:
+        raise ValidationError(f"no view utility for the role {role!r}: set utilities."
+                              f"{role} (roles: {', '.join(ROLES)})")
+    cls = registry.get("view_utility", name)
+    if getattr(cls, "role", "") != role:
+        raise ValidationError(
+            f"view utility {name!r} declares the role {getattr(cls, 'role', '')!r}, not "
+            f"{role!r}; utilities.{role} needs a utility of that role (set its class "
+            "attribute role)")
+    params = {"stride": cfg.ig_stride} if "stride" in cls.Params.model_fields else {}
+    params.update(cfg.utility_params.get(name, {}))
+    return cls(**params)
 
 
 def _views(backend: Any, cfg: ActiveVisionConfig, center: np.ndarray
@@ -413,7 +448,7 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
         raise ValidationError(f"min_views ({cfg.min_views}) must be <= max_views "
                               f"({cfg.max_views})")
     rng = np.random.default_rng(seed)
-    model = learnt_model(cfg.demonstration or DEMONSTRATIONS.get(cfg.hand, ""), cfg.density)
+    model = learnt_model(cfg.demonstration or default_demonstration(cfg.hand), cfg.density)
     hand = registry.create("hand", cfg.hand, {})
     spec = get_object(object_id, manifest)
     backend = registry.create("backend", cfg.backend, {})

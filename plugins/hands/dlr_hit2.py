@@ -20,6 +20,11 @@ class DLRHIT2Hand(URDFHand):
     """DLR/HIT Hand II: 5 fingers x 4 joints (distal coupled to middle), 15 DoA."""
 
     name: ClassVar[str] = "dlr_hit2"
+    #: the tripod (thumb opposing two fingers): offline (``mantra demo --hand dlr_hit2
+    #: --demo D``, 4 cameras, seed 0) it lifted 7 of 8 Table 6.1 objects (box_050_050_050,
+    #: cube_small, mug, cylinder_030_090, jenga, teddy, box_040_060_100; not lego) where
+    #: the four-finger cylinder wrap lifted 1 of 8 (the cylinder), knocking boxes off
+    default_demonstration: ClassVar[str] = "dlr_hit2_tripod"
     urdf_file: ClassVar[str] = "urdf/dlr_hit2.urdf"
     palm_link: ClassVar[str] = "palm"
     contact_links: ClassVar[tuple[str, ...]] = ("palm",) + tuple(

@@ -20,6 +20,7 @@ class KG3Hand(URDFHand):
     """Kinova KG-3: 3 fingers x 2 joints, 1 DoA per finger (3 DoA)."""
 
     name: ClassVar[str] = "kg3"
+    default_demonstration: ClassVar[str] = "kg3_cylinder"
     urdf_file: ClassVar[str] = "urdf/kg3.urdf"
     palm_link: ClassVar[str] = "palm"
     contact_links: ClassVar[tuple[str, ...]] = ("palm",) + tuple(

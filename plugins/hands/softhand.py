@@ -20,6 +20,11 @@ class SoftHand(URDFHand):
     """Pisa/IIT SoftHand: 19 joints, one adaptive synergy (1 DoA)."""
 
     name: ClassVar[str] = "softhand"
+    default_demonstration: ClassVar[str] = "softhand_box"
+    #: moving the object model with the object: the SoftHand lifted 11/36 online episodes
+    #: with move, 4/36 with rebuild (its queue's scores change 2-8x at a new Alg. 6 fit, so
+    #: rebuilds re-rank it by noise); 6 objects x 6 seeds, mantra.eval.online_trial
+    online_shift_refresh: ClassVar[str] = "move"
     urdf_file: ClassVar[str] = "urdf/softhand.urdf"
     palm_link: ClassVar[str] = "palm"
     contact_links: ClassVar[tuple[str, ...]] = ("palm",) + tuple(

@@ -17,6 +17,10 @@ class WSG50Hand(URDFHand):
     """Schunk WSG 50 parallel gripper: 2 prismatic jaws coupled 1:1, 1 DoA."""
 
     name: ClassVar[str] = "wsg50"
+    default_demonstration: ClassVar[str] = "wsg50_box"
+    #: the WSG 50 lifted 15/18 online episodes with rebuild, 12/18 with move (6 objects x
+    #: 3 seeds, carried 6 cm at 5 cm/s, 320x240; mantra.eval.online_trial)
+    online_shift_refresh: ClassVar[str] = "rebuild"
     urdf_file: ClassVar[str] = "urdf/wsg50.urdf"
     palm_link: ClassVar[str] = "palm"
     contact_links: ClassVar[tuple[str, ...]] = ("left_finger", "right_finger")

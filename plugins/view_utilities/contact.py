@@ -58,6 +58,7 @@ class ContactUtility(BaseViewUtility):
 
     name: ClassVar[str] = "contact"
     requires: ClassVar[tuple[str, ...]] = ("grasp",)
+    role: ClassVar[str] = "contact"
 
     class Params(Params):
         pass

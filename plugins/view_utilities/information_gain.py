@@ -48,6 +48,7 @@ class InformationGain(BaseViewUtility):
 
     name: ClassVar[str] = "information_gain"
     requires: ClassVar[tuple[str, ...]] = ("occupancy",)
+    role: ClassVar[str] = "information_gain"
 
     class Params(Params):
         stride: int = Field(8, ge=1, le=1024)

@@ -56,6 +56,7 @@ class SafetyUtility(BaseViewUtility):
 
     name: ClassVar[str] = "safety"
     requires: ClassVar[tuple[str, ...]] = ("occupancy", "trajectory")
+    role: ClassVar[str] = "safety"
 
     class Params(Params):
         stride: int = Field(8, ge=1, le=1024)

@@ -180,8 +180,18 @@ def test_online_trial_rejects_unknown_settings():
 
     with pytest.raises(ValidationError, match="unknown online-trial settings"):
         run_online_episode("mug", speeed=0.1)
-    with pytest.raises(ValidationError, match="no default demonstration"):
-        run_online_episode("mug", hand="kg3")
+    from mantra import registry
+
+    class NoDefault(registry.get("hand", "kg3")):
+        name = "kg3_no_default_test"
+        default_demonstration = ""
+
+    registry.add("hand", NoDefault)
+    try:
+        with pytest.raises(ValidationError, match="declares no default_demonstration"):
+            run_online_episode("mug", hand="kg3_no_default_test")
+    finally:
+        registry.remove("hand", "kg3_no_default_test")
 
 
 def test_cli_online_bad_object_is_one_line():
@@ -231,13 +241,28 @@ def test_cli_online_bad_shift_refresh_is_one_line():
 
 
 def test_shift_refresh_default_is_the_hands():
-    from mantra.eval.online_trial import HAND_SHIFT_REFRESH, _settings
+    from mantra.eval.online_trial import _settings
 
     assert _settings({"hand": "softhand"})[0]["shift_refresh"] == "move"
     assert _settings({"hand": "wsg50"})[0]["shift_refresh"] == "rebuild"
     assert _settings({"hand": "softhand", "shift_refresh": "rebuild"})[0][
         "shift_refresh"] == "rebuild"
-    assert set(HAND_SHIFT_REFRESH) == {"wsg50", "softhand"}
+    # the knowledge is the hand's: an out-of-tree hand declares its own
+    from mantra import registry
+
+    WSG = registry.get("hand", "wsg50")
+
+    class MovingWSG(WSG):
+        name = "wsg50_moving_test"
+        online_shift_refresh = "move"
+        default_demonstration = "wsg50_box_wide"
+
+    registry.add("hand", MovingWSG)
+    try:
+        s = _settings({"hand": "wsg50_moving_test"})[0]
+        assert s["shift_refresh"] == "move" and s["demonstration"] == "wsg50_box_wide"
+    finally:
+        registry.remove("hand", "wsg50_moving_test")
 
 
 @pytest.mark.sim
