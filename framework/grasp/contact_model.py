@@ -29,7 +29,10 @@ from mantra.geometry.pointcloud import load_point_cloud
 from mantra.grasp.demonstration import load_demonstration, read_demonstration_hand
 from mantra.npz_file import read_npz, write_npz
 
-SCHEMA_VERSION = 1
+#: 2: each contact model records its query frame (ContactModel.query_frame); version-1
+#: files load with the link frame
+SCHEMA_VERSION = 2
+IDENTITY = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
 
 #: parameters of the contact density when none are given (thesis 5.6.1: K = 2 for GMMs)
 DEFAULT_DENSITY_PARAMS: dict[str, dict[str, Any]] = {
@@ -97,12 +100,22 @@ class ContactModel:
         Object points that contributed (eq. 5.11 data set size ``K_O``).
     total_weight : float
         Sum of their distance weights.
+    query_frame : array of shape (7,)
+        The frame the link's query density ``Q_i`` lives in, as a pose in the link frame:
+        centred on the demonstrated contact (the distance-weighted mean of the contact
+        points in the link frame, eq. 5.11's weights), axes those of the link. A URDF link
+        frame may lie centimetres from the surface that touches (the WSG 50's at the finger
+        base, 7.9 cm from its pad): there the rotation spread of a Gaussian kernel swings
+        the pad by 1-4 cm and position and rotation couple non-linearly, which a Gaussian
+        cannot hold; at the contact they barely couple. The identity is the link frame
+        itself (``SynthesisConfig.query_frame = "link"``, and models of schema version 1).
     """
 
     link: str
     density: Any
     n_points: int
     total_weight: float
+    query_frame: np.ndarray = field(default_factory=lambda: IDENTITY.copy())
     _marginal: Any = field(default=None, repr=False, compare=False)
 
     def conditional(self, r: np.ndarray) -> Any:
@@ -254,7 +267,8 @@ class GraspModel:
                 written = f if f.exists() else Path(str(f) + ".npz")
                 arrays[f"density/{i}"] = np.frombuffer(written.read_bytes(), dtype=np.uint8)
                 links_meta.append({"link": ln, "n_points": cm.n_points,
-                                   "total_weight": cm.total_weight})
+                                   "total_weight": cm.total_weight,
+                                   "query_frame": [float(x) for x in cm.query_frame]})
         meta = {"schema_version": SCHEMA_VERSION, "kind": "grasp_model", "hand": self.hand,
                 "density": self.density, "density_params": self.density_params,
                 "joint_names": self.joint_names, "contact_models": links_meta,
@@ -270,7 +284,7 @@ class GraspModel:
                                 allow_nan=False)
         if meta.get("kind") != "grasp_model":
             raise ModelFileError(f"{str(p)!r} is not a grasp model file")
-        if meta.get("schema_version") != SCHEMA_VERSION:
+        if meta.get("schema_version") not in (1, SCHEMA_VERSION):
             raise ModelFileError(f"grasp model file {str(p)!r} has schema version "
                                  f"{meta.get('schema_version')!r}; this mantra reads "
                                  f"version {SCHEMA_VERSION}")
@@ -280,8 +294,12 @@ class GraspModel:
             for i, lm in enumerate(meta["contact_models"]):
                 f = Path(tmp) / f"density_{i}.npz"
                 f.write_bytes(arrays[f"density/{i}"].tobytes())
+                frame = np.asarray(lm.get("query_frame", IDENTITY), dtype=float)
+                if frame.shape != (7,) or not np.isfinite(frame).all():
+                    raise ModelFileError(f"grasp model file {str(p)!r}: the query frame of "
+                                         f"link {lm['link']!r} is not a finite pose (7,)")
                 cms[lm["link"]] = ContactModel(lm["link"], dcls.load(f), int(lm["n_points"]),
-                                               float(lm["total_weight"]))
+                                               float(lm["total_weight"]), frame)
         hc = HandConfigurationModel(arrays["hand_configuration/pregrasp"],
                                     arrays["hand_configuration/grasp"],
                                     arrays["hand_configuration/joint_limits"],
@@ -335,6 +353,20 @@ def contact_data(hand: Any, object_model: Any, wrist_pose: np.ndarray, joints: n
     return out
 
 
+def contact_frame(X: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """The query frame of a link (:attr:`ContactModel.query_frame`) from its contact data
+    ``X = [u, r]`` ``(n, 7 + n_features)`` and weights ``(n,)`` (eq. 5.11): the link-frame
+    axes at the weighted mean of the contact points in the link frame.
+
+    ``u = v^-1 o s`` (eq. 5.11), so a contact point ``v`` in the link frame is the
+    translation of ``u^-1``.
+    """
+    p = se3.inverse(np.asarray(X, dtype=float)[:, :7])[:, :3]
+    w = np.asarray(weights, dtype=float)
+    c = (w[:, None] * p).sum(axis=0) / max(float(w.sum()), 1e-300)
+    return np.concatenate([c, IDENTITY[3:]])
+
+
 def learn_grasp_model(demo: Any, hand: Any, density: str = "gmm",
                       density_params: dict[str, Any] | None = None, *,
                       object_model: Any = None, contact_distance: float = 0.01,
@@ -368,7 +400,7 @@ def learn_grasp_model(demo: Any, hand: Any, density: str = "gmm",
         dens = make_density(density, params).fit(X, sample_weight=w)
         if feature_noise > 0:
             dens = dens.convolve_features(feature_noise)
-        cms[ln] = ContactModel(ln, dens, int(len(X)), float(w.sum()))
+        cms[ln] = ContactModel(ln, dens, int(len(X)), float(w.sum()), contact_frame(X, w))
     if not cms:
         counts = {ln: len(v[0]) for ln, v in data.items()}
         raise ValidationError(

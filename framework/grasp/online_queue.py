@@ -168,7 +168,8 @@ class OnlineSynthesizer:
         self.object_model = object_model
         self.queries = [fit_query_densities(m, object_model, cfg.n_query_samples, self.rng,
                                             cfg.query_density_params, cfg.feature_resolution,
-                                            cfg.query_density) for m in self.models]
+                                            cfg.query_density, cfg.query_frame)
+                        for m in self.models]
         self.n_refreshes += 1
         t1 = time.perf_counter()
         q = self.queue

@@ -42,21 +42,55 @@ class QueryModel:
     ----------
     grasp_model : GraspModel
     densities : dict of str -> BaseDensity
-        ``Q_i`` over world link poses ``(n, 7)`` (pose density, no features).
+        ``Q_i`` over world poses ``(n, 7)`` of the link's query frame (pose density, no
+        features): the link pose composed with :attr:`frames` ``[i]``.
     samples : dict of str -> array of shape (n, 7)
-        The weighted samples of Alg. 6 each ``Q_i`` was fitted on.
+        The weighted samples of Alg. 6 each ``Q_i`` was fitted on (query-frame poses).
     weights : dict of str -> array of shape (n,)
         Their normalised weights ``M_i(r)``.
+    frames : dict of str -> array of shape (7,)
+        The query frame of each link in the link frame
+        (:attr:`~mantra.grasp.contact_model.ContactModel.query_frame`, or the identity
+        with ``query_frame="link"``); a link without an entry uses the link frame.
+
+    Every sampler and scorer of ``Q_i`` goes through :meth:`to_query_frame` and
+    :meth:`from_query_frame`, so the frame is used the same way by every density plugin.
     """
 
     grasp_model: GraspModel
     densities: dict[str, Any]
     samples: dict[str, np.ndarray] = field(default_factory=dict)
     weights: dict[str, np.ndarray] = field(default_factory=dict)
+    frames: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def links(self) -> list[str]:
         return list(self.densities)
+
+    def to_query_frame(self, link: str, link_poses: np.ndarray) -> np.ndarray:
+        """World poses ``(n, 7)`` of ``link``'s query frame for world link poses ``(n, 7)``."""
+        T = self.frames.get(link)
+        if T is None:
+            return np.asarray(link_poses, dtype=float)
+        P = np.asarray(link_poses, dtype=float)
+        return se3.compose(P, np.tile(T, (len(P), 1)))
+
+    def from_query_frame(self, link: str, frame_poses: np.ndarray) -> np.ndarray:
+        """World link poses ``(n, 7)`` whose query frames are at ``frame_poses`` ``(n, 7)``."""
+        T = self.frames.get(link)
+        if T is None:
+            return np.asarray(frame_poses, dtype=float)
+        P = np.asarray(frame_poses, dtype=float)
+        return se3.compose(P, np.tile(se3.inverse(T[None])[0], (len(P), 1)))
+
+    def log_density(self, link: str, link_poses: np.ndarray) -> np.ndarray:
+        """``log Q_i`` of world link poses ``(n, 7)`` (eq. 5.17's term of link ``i``)."""
+        return np.asarray(self.densities[link].score_samples(
+            self.to_query_frame(link, link_poses)), dtype=float)
+
+    def sample_link_poses(self, link: str, n: int, rng: np.random.Generator) -> np.ndarray:
+        """``n`` world link poses ``s ~ Q_i`` (Alg. 7 line 10), ``(n, 7)``."""
+        return self.from_query_frame(link, self.densities[link].sample(n, rng)[:, :7])
 
 
 def sample_link_poses(contact_model: Any, object_model: Any, n: int,
@@ -146,8 +180,8 @@ def tempered_weights(log_w: np.ndarray, min_ess_fraction: float = 0.1) -> np.nda
 
 def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: int = 300,
                         rng: Any = None, params: dict[str, Any] | None = None,
-                        feature_resolution: float = 0.25, density: str | None = None
-                        ) -> QueryModel:
+                        feature_resolution: float = 0.25, density: str | None = None,
+                        frame: str = "contact") -> QueryModel:
     """Fit ``Q_i`` for every contact model of ``grasp_model`` on ``object_model`` (eq. 5.15).
 
     Parameters
@@ -166,15 +200,24 @@ def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: i
         See :func:`sample_link_poses`.
     density : str, optional
         Density plugin of the query densities; default: the contact models' density.
+    frame : {"contact", "link"}, default "contact"
+        The frame of each ``Q_i``: the contact model's query frame (centred on the
+        demonstrated contact) or the link's URDF frame (as in the thesis, which does not
+        say; ``SynthesisConfig.query_frame``).
     """
+    if frame not in ("contact", "link"):
+        raise ValidationError(f"frame must be 'contact' or 'link'; got {frame!r}")
     if n_samples < 10:
         raise ValidationError(f"n_samples must be >= 10 to fit a query density; got {n_samples}")
     g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     name = density or grasp_model.density
     p = {**DEFAULT_QUERY_PARAMS.get(name, {}), **(params or {})}
-    dens, samples, weights = {}, {}, {}
+    dens, samples, weights, frames = {}, {}, {}, {}
     for ln, cm in grasp_model.contact_models.items():
         S, w = sample_link_poses(cm, object_model, n_samples, g, feature_resolution)
+        if frame == "contact":
+            frames[ln] = np.asarray(cm.query_frame, dtype=float)
+            S = se3.compose(S, np.tile(frames[ln], (len(S), 1)))
         q = dict(p)
         if "random_state" in _param_names(name) and "random_state" not in q:
             q["random_state"] = int(g.integers(2**31 - 1))
@@ -182,7 +225,7 @@ def fit_query_densities(grasp_model: GraspModel, object_model: Any, n_samples: i
         keep = w > 1e-8 * w.max()
         dens[ln] = make_density(name, q).fit(S[keep], sample_weight=w[keep])
         samples[ln], weights[ln] = S[keep], w[keep] / w[keep].sum()
-    return QueryModel(grasp_model, dens, samples, weights)
+    return QueryModel(grasp_model, dens, samples, weights, frames)
 
 
 def _param_names(density: str) -> set[str]:

@@ -1,7 +1,8 @@
 """Grasp sampling from query densities (thesis section 5.2.4.2, Alg. 7 lines 8-13).
 
 Each candidate: choose a link ``i`` with a query density, sample its world pose
-``s ~ Q_i``, sample the hand configuration ``h_c ~ C``, and solve the wrist through the
+``s ~ Q_i`` (in the link's query frame, taken back to the link,
+:meth:`~mantra.grasp.query_density.QueryModel.sample_link_poses`), sample the hand configuration ``h_c ~ C``, and solve the wrist through the
 link's forward kinematics, ``h_w = s o fk_i(h_c)^-1``, so the chosen link lands exactly
 on the sampled pose.
 """
@@ -61,7 +62,7 @@ def sample_grasps(query: QueryModel, hand: Any, n: int, rng: Any = None,
     for k, ln in enumerate(links):
         rows = np.nonzero(choice == k)[0]
         if len(rows):
-            S[rows] = query.densities[ln].sample(len(rows), g)[:, :7]
+            S[rows] = query.sample_link_poses(ln, len(rows), g)
     # joints from C (eq. 5.14), projected onto the hand's coupling (mimic joints,
     # synergies): C is a density over independent joints, the hand is not
     H = hand.project_to_coupling(query.grasp_model.hand_configuration.sample(n, g))

@@ -21,7 +21,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field, field_validator
@@ -77,6 +77,11 @@ class SynthesisConfig(Params):
         Neighbourhood radius (m) of the curvature features (section 5.6.1).
     feature_resolution : float, default 0.25
         Resolution of the feature grid of the query densities.
+    query_frame : {"contact", "link"}, default "contact"
+        The frame each Q_i lives in: centred on the link's demonstrated contact
+        (:attr:`mantra.grasp.contact_model.ContactModel.query_frame`), or the link's URDF
+        frame. The thesis does not say; "link" is what mantra did before (a GMM with
+        K_Q = 5 then lost 18 points to the KDE in Fig. 5.9's noise + opt condition).
     keep_fraction : float, default 0.05
         p: fraction of the chains kept at each selection step (Alg. 7 lines 16-18);
         with 200 candidates the top 10 are annealed.
@@ -118,6 +123,7 @@ class SynthesisConfig(Params):
         None, description="params of the query density (default K_Q=15 for gmm)")
     feature_radius: float = Field(0.01, gt=0, description="curvature radius (m), sec. 5.6.1")
     feature_resolution: float = Field(0.25, ge=0)
+    query_frame: Literal["contact", "link"] = "contact"
     keep_fraction: float = Field(0.05, gt=0, le=1, description="p: kept at selection steps")
     selection_steps: list[int] = Field(default_factory=lambda: [0],
                                        description="iterations with a selection step")
@@ -563,7 +569,8 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
     for mi, m in enumerate(ms):
         t0 = time.perf_counter()
         query = fit_query_densities(m, om, cfg.n_query_samples, g, cfg.query_density_params,
-                                    cfg.feature_resolution, cfg.query_density)
+                                    cfg.feature_resolution, cfg.query_density,
+                                    cfg.query_frame)
         if timings is not None:
             timings["query_density_s"] = timings.get("query_density_s", 0.0) + (
                 time.perf_counter() - t0)

@@ -111,6 +111,21 @@ def add_grasp_model(scene: Scene, grasp_model: Any, demonstration: Any = None,
                   collision=collision)
     if n > 1:
         demo.polyline("wrist_path", np.asarray(demonstration.wrist_poses)[:, :3])
+    # each contact link's query frame (ContactModel.query_frame) at the demonstrated grasp:
+    # where its query density Q_i is centred, beside the link's URDF frame
+    from mantra.geometry import se3
+    from mantra.geometry.hand_surface import world_link_poses
+
+    qf = scene.layer(f"{prefix}query_frames", "query frames of the contact links")
+    poses = world_link_poses(hand, np.asarray(demonstration.wrist_poses)[-1:],
+                             np.asarray(demonstration.joints)[-1:])[0]
+    names = list(hand.link_names)
+    for ln, cm in grasp_model.contact_models.items():
+        s = poses[names.index(ln)]
+        f = se3.compose(s[None], np.asarray(cm.query_frame, dtype=float)[None])[0]
+        qf.frame(f"{ln}.query_frame", f, axes_length=0.015, axes_radius=0.0008)
+        qf.frame(f"{ln}.link_frame", s, axes_length=0.008, axes_radius=0.0005)
+        qf.polyline(f"{ln}.offset", np.stack([s[:3], f[:3]]))
     add_contact_likelihood(scene, grasp_model, om, max_points=max_points,
                            name=f"{prefix}contact_likelihood")
     scene.set_visible(f"{prefix}demonstration_cloud", False)

@@ -43,8 +43,9 @@ class ContactQueryExpert(BaseExpert):
         poses = grasps.world_link_poses(hand)
         names = list(hand.link_names)
         total = np.zeros(len(grasps))
-        for ln, dens in query.densities.items():
-            lq = np.asarray(dens.score_samples(poses[:, names.index(ln)]), dtype=float)
+        for ln in query.densities:
+            # in the link's query frame (QueryModel.frames): the same for every density
+            lq = query.log_density(ln, poses[:, names.index(ln)])
             if not np.all(np.isfinite(lq) | (lq == -np.inf)):
                 # NaN or +inf is a broken density, not a score: never floor it silently
                 what = "NaN" if np.any(np.isnan(lq)) else "+inf"

@@ -106,7 +106,7 @@ def test_per_link_sampling_is_one_block_per_link(wsg_model_gmm, wsg50, box):
     # replay the draws: block k is anchored on link k, which lands on the Q_k sample
     g = np.random.default_rng(3)
     for k, ln in enumerate(q.links):
-        S = q.densities[ln].sample(7, g)[:, :7]
+        S = q.from_query_frame(ln, q.densities[ln].sample(7, g)[:, :7])
         blk = H.link_poses[7 * k: 7 * (k + 1), list(wsg50.link_names).index(ln)]
         np.testing.assert_allclose(blk[:, :3], S[:, :3], atol=1e-9)
         assert np.all(se3.quat_angle(blk[:, 3:], S[:, 3:]) < 1e-6)
@@ -141,8 +141,9 @@ def test_move_object_moves_the_queue_and_keeps_its_scores(wsg_model_gmm, wsg50, 
     q = fit_query_densities(wsg_model_gmm, moved, 60, rng=0)
     ctx = ExpertContext(hand=wsg50, object_model=moved, query=q)
     val, per = core.poe.evaluate(GraspBatch(g.wrist_pose[None], g.joints[None]), ctx)
-    # (up to the 3 mm penetration-depth grid of the collision expert)
-    assert per["collision"][0] == pytest.approx(g.expert_log_values["collision"], rel=0.05)
+    # up to the interpolation of the 3 mm penetration-depth grid, which is not rigidly
+    # invariant: 0.1 mm of summed penetration (penalty 5000 / m)
+    assert per["collision"][0] == pytest.approx(g.expert_log_values["collision"], abs=0.5)
     # a rebuild without a motion keeps the grasps where they are in the world
     core.set_object(moved)
     np.testing.assert_allclose(core.pose_of(gid), se3.compose(T, W), atol=1e-12)

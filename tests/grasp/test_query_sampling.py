@@ -57,7 +57,7 @@ def test_sampled_grasps_put_the_anchor_link_on_its_query_sample(demo_object, wsg
     H = sample_grasps(q, wsg50, 20, rng, link=ln)
     # replay the same draws: the anchor link's world pose is exactly the Q_i sample
     rng2 = np.random.default_rng(5)
-    S = q.densities[ln].sample(20, rng2)[:, :7]
+    S = q.from_query_frame(ln, q.densities[ln].sample(20, rng2)[:, :7])  # query -> link
     li = wsg50.link_names.index(ln)
     np.testing.assert_allclose(H.link_poses[:, li, :3], S[:, :3], atol=1e-9)
     assert np.all(se3.quat_angle(H.link_poses[:, li, 3:], S[:, 3:]) < 1e-6)

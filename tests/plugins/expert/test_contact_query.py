@@ -27,8 +27,9 @@ def test_sums_the_links_query_densities():
     poses = batch.world_link_poses(ctx.hand)
     names = ctx.hand.link_names
     floor = ContactQueryExpert().params.floor
-    manual = sum(np.maximum(d.score_samples(poses[:, names.index(ln)]), floor)
-                 for ln, d in ctx.query.densities.items())
+    # each Q_i scores the pose of its link's query frame (the link pose composed with it)
+    manual = sum(np.maximum(d.score_samples(ctx.query.to_query_frame(
+        ln, poses[:, names.index(ln)])), floor) for ln, d in ctx.query.densities.items())
     np.testing.assert_allclose(v, manual)
 
 
