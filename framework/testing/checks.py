@@ -31,6 +31,23 @@ _KIND_MODULES = {
 }
 
 
+def assert_raises(exc: type[BaseException], fn: Callable[[], Any], what: str,
+                  contains: tuple[str, ...] = ()) -> None:
+    """Fail the check ``what`` unless ``fn()`` raises ``exc`` (a subclass counts) whose
+    message mentions every string of ``contains``; another exception or none is a finding.
+    The one helper of every kind's conformance checks."""
+    try:
+        fn()
+    except exc as e:
+        for c in contains:
+            assert c in str(e), f"{what}: message {str(e)!r} does not mention {c!r}"
+        return
+    except Exception as other:  # noqa: BLE001 - report the wrong type
+        raise AssertionError(f"{what}: expected {exc.__name__}, got {type(other).__name__}: "
+                             f"{other}") from other
+    raise AssertionError(f"{what}: expected {exc.__name__}, nothing was raised")
+
+
 def check_group(cls: Any) -> str:
     """The group of kind-specific checks for ``cls``: its kind, or ``executor`` for
     compute executors (which share the ``backend`` kind with simulators)."""

@@ -16,7 +16,7 @@ import numpy as np
 
 from mantra.errors import ModelFileError, NotFittedError, ValidationError
 from mantra.geometry.so3 import chart_exp, chart_log, mean_rotation, quat_conjugate, quat_multiply
-from mantra.testing.checks import register_check
+from mantra.testing.checks import assert_raises, register_check
 
 
 def synthetic_contacts(n: int = 200, seed: int = 0) -> np.ndarray:
@@ -51,15 +51,6 @@ def _fitted(cls: type, X: np.ndarray | None = None, **extra: Any) -> Any:
         return _make(cls, **extra).fit(X)
 
 
-def _raises(exc: type[BaseException], fn, what: str) -> None:
-    try:
-        fn()
-    except exc:
-        return
-    except Exception as other:  # noqa: BLE001 - report the wrong type
-        raise AssertionError(f"{what}: expected {exc.__name__}, got {type(other).__name__}: "
-                             f"{other}") from other
-    raise AssertionError(f"{what}: expected {exc.__name__}, nothing was raised")
 
 
 class _Proposal:
@@ -194,13 +185,13 @@ def check_density_rejects_nan(cls: type) -> None:
     X = synthetic_contacts()
     bad = X.copy()
     bad[3, 1] = np.nan
-    _raises(ValidationError, lambda: _make(cls).fit(bad), "fit with NaN")
+    assert_raises(ValidationError, lambda: _make(cls).fit(bad), "fit with NaN")
     d = _fitted(cls, X)
-    _raises(ValidationError, lambda: d.score_samples(bad[:5]), "score_samples with NaN")
-    _raises(ValidationError, lambda: d.score_samples(X[:5, :8]), "score_samples, wrong width")
+    assert_raises(ValidationError, lambda: d.score_samples(bad[:5]), "score_samples with NaN")
+    assert_raises(ValidationError, lambda: d.score_samples(X[:5, :8]), "score_samples, wrong width")
     zq = X[:2].copy()
     zq[:, 3:7] = 0.0
-    _raises(ValidationError, lambda: d.score_samples(zq), "score_samples, zero quaternion")
+    assert_raises(ValidationError, lambda: d.score_samples(zq), "score_samples, zero quaternion")
 
 
 @register_check("density")
@@ -212,7 +203,7 @@ def check_density_not_fitted(cls: type) -> None:
                      ("sample", lambda: d.sample(3)), ("condition", lambda: d.condition([1, 2])),
                      ("marginal", lambda: d.marginal()),
                      ("save", lambda: d.save(os.path.join(tempfile.gettempdir(), "nf.npz")))]:
-        _raises(NotFittedError, fn, f"{what} before fit")
+        assert_raises(NotFittedError, fn, f"{what} before fit")
 
 
 @register_check("density")
@@ -236,11 +227,11 @@ def check_density_save_load_round_trip(cls: type) -> None:
         junk = os.path.join(tmp, "junk.npz")
         with open(junk, "wb") as fh:
             fh.write(b"this is not a zip file at all")
-        _raises(ModelFileError, lambda: type(d).load(junk), "load of a garbage file")
-        _raises(ModelFileError, lambda: type(d).load(os.path.join(tmp, "missing.npz")),
+        assert_raises(ModelFileError, lambda: type(d).load(junk), "load of a garbage file")
+        assert_raises(ModelFileError, lambda: type(d).load(os.path.join(tmp, "missing.npz")),
                 "load of a missing file")
         np.savez(os.path.join(tmp, "other.npz"), a=np.zeros(3))
-        _raises(ModelFileError, lambda: type(d).load(os.path.join(tmp, "other.npz")),
+        assert_raises(ModelFileError, lambda: type(d).load(os.path.join(tmp, "other.npz")),
                 "load of an unrelated .npz")
 
 
@@ -259,4 +250,4 @@ def check_density_convolve_features(cls: type) -> None:
     assert np.allclose(wide[:, :3].std(0), base[:, :3].std(0), rtol=0.1)
     same = d.convolve_features(0.0)
     assert np.allclose(same.score_samples(X[:20]), d.score_samples(X[:20]), atol=1e-9)
-    _raises(ValidationError, lambda: d.convolve_features(-1.0), "negative sigma")
+    assert_raises(ValidationError, lambda: d.convolve_features(-1.0), "negative sigma")

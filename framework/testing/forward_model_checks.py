@@ -19,7 +19,7 @@ import numpy as np
 
 from mantra.errors import ModelFileError, NotFittedError, PredictionError, ValidationError
 from mantra.interfaces.forward_model import TransitionDataset
-from mantra.testing.checks import register_check
+from mantra.testing.checks import assert_raises, register_check
 
 
 def synthetic_pushes(n: int = 60, seed: int = 0) -> TransitionDataset:
@@ -57,18 +57,6 @@ def _fitted(cls: Any, ds: TransitionDataset | None = None, **extra: Any) -> Any:
         return _make(cls, **extra).fit(ds)
 
 
-def _raises(exc: type[BaseException], fn: Callable[[], Any], what: str,
-            contains: tuple[str, ...] = ()) -> None:
-    try:
-        fn()
-    except exc as e:
-        for c in contains:
-            assert c in str(e), f"{what}: message {str(e)!r} does not mention {c!r}"
-        return
-    except Exception as other:  # noqa: BLE001 - report the wrong type
-        raise AssertionError(f"{what}: expected {exc.__name__}, got {type(other).__name__}: "
-                             f"{other}") from other
-    raise AssertionError(f"{what}: expected {exc.__name__}, nothing was raised")
 
 
 @register_check("forward_model")
@@ -161,13 +149,13 @@ def check_forward_model_save_load_round_trip(cls: Any) -> None:
             other = dict(arrays, __meta__=np.frombuffer(json.dumps(bad).encode(), np.uint8))
             p2 = os.path.join(tmp, f"other_{key}.npz")
             np.savez(p2, allow_pickle=False, **other)
-            _raises(ModelFileError, _loader(type(m), p2), f"load with other {key}",
+            assert_raises(ModelFileError, _loader(type(m), p2), f"load with other {key}",
                     contains=(str(val), repr(cls.name)))
         junk = os.path.join(tmp, "junk.npz")
         with open(junk, "wb") as fh:
             fh.write(b"not a zip file")
-        _raises(ModelFileError, lambda: type(m).load(junk), "load of a garbage file")
-        _raises(ModelFileError, lambda: type(m).load(os.path.join(tmp, "missing.npz")),
+        assert_raises(ModelFileError, lambda: type(m).load(junk), "load of a garbage file")
+        assert_raises(ModelFileError, lambda: type(m).load(os.path.join(tmp, "missing.npz")),
                 "load of a missing file")
 
 
@@ -182,26 +170,26 @@ def check_forward_model_rejects_bad_input(cls: type) -> None:
     ds = synthetic_pushes()
     bad = ds.X.copy()
     bad[4, 1] = np.nan
-    _raises(ValidationError, lambda: _make(cls).fit((bad, ds.U, ds.X_next)), "NaN in X",
+    assert_raises(ValidationError, lambda: _make(cls).fit((bad, ds.U, ds.X_next)), "NaN in X",
             contains=("'X'",))
-    _raises(ValidationError, lambda: _make(cls).fit((ds.X[:1], ds.U[:1], ds.X_next[:1])),
+    assert_raises(ValidationError, lambda: _make(cls).fit((ds.X[:1], ds.U[:1], ds.X_next[:1])),
             "one sample")
-    _raises(ValidationError, lambda: _make(cls).fit((ds.X, ds.U, ds.X_next[:, :2])),
+    assert_raises(ValidationError, lambda: _make(cls).fit((ds.X, ds.U, ds.X_next[:, :2])),
             "X_next of another width", contains=("'X_next'",))
-    _raises(ValidationError, lambda: _make(cls).fit((ds.X, ds.U[:-1], ds.X_next)),
+    assert_raises(ValidationError, lambda: _make(cls).fit((ds.X, ds.U[:-1], ds.X_next)),
             "U with fewer rows")
-    _raises(ValidationError, lambda: _make(cls).fit(ds.X), "fit on a bare array")
+    assert_raises(ValidationError, lambda: _make(cls).fit(ds.X), "fit on a bare array")
     m = _fitted(cls, ds)
-    _raises(ValidationError, lambda: m.predict(bad[:6], ds.U[:6]), "predict with NaN x",
+    assert_raises(ValidationError, lambda: m.predict(bad[:6], ds.U[:6]), "predict with NaN x",
             contains=("row 4",))
-    _raises(ValidationError, lambda: m.predict(ds.X[:5, :2], ds.U[:5]), "x of wrong width")
-    _raises(ValidationError, lambda: m.predict(ds.X[:5], ds.U[:4]), "different batch sizes")
+    assert_raises(ValidationError, lambda: m.predict(ds.X[:5, :2], ds.U[:5]), "x of wrong width")
+    assert_raises(ValidationError, lambda: m.predict(ds.X[:5], ds.U[:4]), "different batch sizes")
     import torch
 
     xt = torch.from_numpy(bad[:6])
-    _raises(ValidationError, lambda: m.predict_tensor(xt, torch.from_numpy(ds.U[:6])),
+    assert_raises(ValidationError, lambda: m.predict_tensor(xt, torch.from_numpy(ds.U[:6])),
             "predict_tensor with NaN x")
-    _raises(ValidationError, lambda: m.predict_tensor(ds.X[:2], ds.U[:2]),
+    assert_raises(ValidationError, lambda: m.predict_tensor(ds.X[:2], ds.U[:2]),
             "predict_tensor with numpy")
 
 
@@ -217,7 +205,7 @@ def check_forward_model_reports_nan_predictions(cls: type) -> None:
         return mean, np.ones((len(X), 3))
 
     m._predict_numpy = nan_numpy  # instance override: exercises the shared checks
-    _raises(PredictionError, lambda: m.predict(ds.X[:3], ds.U[:3]), "NaN prediction",
+    assert_raises(PredictionError, lambda: m.predict(ds.X[:3], ds.U[:3]), "NaN prediction",
             contains=(str(ds.X[1, 0])[:6],))
 
 
@@ -232,4 +220,4 @@ def check_forward_model_not_fitted(cls: type) -> None:
     for what, fn in [("predict", lambda: m.predict(ds.X, ds.U)),
                      ("predict_tensor", lambda: m.predict_tensor(x, u)),
                      ("save", lambda: m.save(os.path.join(tempfile.gettempdir(), "nf.npz")))]:
-        _raises(NotFittedError, fn, f"{what} before fit")
+        assert_raises(NotFittedError, fn, f"{what} before fit")

@@ -19,7 +19,7 @@ from mantra.interfaces.view_utility import (
     GraspContacts,
     ViewContext,
 )
-from mantra.testing.checks import register_check
+from mantra.testing.checks import assert_raises, register_check
 
 
 def box_scan(pose: np.ndarray, intrinsics: CameraIntrinsics, half: float = 0.03,
@@ -83,15 +83,6 @@ def synthetic_scene(voxel_size: float = 0.005) -> tuple[ViewContext, np.ndarray]
     return ctx, views.poses
 
 
-def _raises(exc: type[BaseException], fn: Any, what: str) -> None:
-    try:
-        fn()
-    except exc:
-        return
-    except Exception as other:  # noqa: BLE001 - report the wrong type
-        raise AssertionError(f"{what}: expected {exc.__name__}, got {type(other).__name__}: "
-                             f"{other}") from other
-    raise AssertionError(f"{what}: expected {exc.__name__}, nothing was raised")
 
 
 @register_check("view_utility")
@@ -130,11 +121,11 @@ def check_rejects_bad_views(cls: Any) -> None:
     """Wrong shapes and NaN poses raise ValidationError."""
     ctx, views = synthetic_scene()
     obj = cls()
-    _raises(ValidationError, lambda: obj.score(views[:, :6], ctx), "views of shape (V, 6)")
+    assert_raises(ValidationError, lambda: obj.score(views[:, :6], ctx), "views of shape (V, 6)")
     bad = views.copy()
     bad[1, 2] = np.nan
-    _raises(ValidationError, lambda: obj.score(bad, ctx), "a NaN view")
-    _raises(ValidationError, lambda: obj.score(views, {"map": None}), "a dict as context")
+    assert_raises(ValidationError, lambda: obj.score(bad, ctx), "a NaN view")
+    assert_raises(ValidationError, lambda: obj.score(views, {"map": None}), "a dict as context")
 
 
 @register_check("view_utility")
@@ -154,5 +145,5 @@ def check_rejects_missing_requirements(cls: Any) -> None:
         else:
             raise AssertionError(f"a context without {need} was accepted")
     if "occupancy" in cls.requires:
-        _raises(ValidationError, lambda: cls().score(views, replace(ctx, occupancy=OccupancyMap())),
+        assert_raises(ValidationError, lambda: cls().score(views, replace(ctx, occupancy=OccupancyMap())),
                 "an empty occupancy map")
