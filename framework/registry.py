@@ -25,8 +25,10 @@ KINDS: dict[str, str] = {
     "sensor": "mantra.interfaces.sensor:BaseSensor",
     "view_utility": "mantra.interfaces.view_utility:BaseViewUtility",
     "forward_model": "mantra.interfaces.forward_model:BaseForwardModel",
-    # simulation backends and compute executors share the kind (DESIGN.md)
-    "backend": "mantra.interfaces.backend:BaseBackend|mantra.interfaces.executor:BaseExecutor",
+    "backend": "mantra.interfaces.backend:BaseBackend",
+    # compute executors (campaign trials in a process pool or on a cluster): their own
+    # kind, not a family of ``backend`` (issue 21)
+    "executor": "mantra.interfaces.executor:BaseExecutor",
 }
 
 _NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")

@@ -1,7 +1,7 @@
 """Campaigns: methods x conditions x objects x trials, declared in YAML.
 
 A campaign enumerates trial keys in a fixed order, skips those already in the result
-store, and runs the rest through an executor (``backend`` kind: ``local`` process pool or
+store, and runs the rest through an executor (``executor`` kind: ``local`` process pool or
 ``ray``). Each trial's seed depends only on the campaign seed, the condition, the object
 and the trial index, so every method sees the same random draws (sensor noise...) for
 the same (condition, object, trial): a paired design, as the paired t-test assumes, and
@@ -44,7 +44,6 @@ from mantra.eval.store import (
     code_provenance,
     current_code_provenance,
 )
-from mantra.interfaces.executor import BaseExecutor
 from mantra.objects import load_manifest
 from mantra.registry import registry
 
@@ -68,7 +67,7 @@ class ConditionSpec(StrictModel):
 
 
 class ExecutorSpec(ComponentSpec):
-    kind = "backend"  # type: ignore[assignment]
+    kind = "executor"  # type: ignore[assignment]
 
 
 class ObjectSet(StrictModel):
@@ -178,8 +177,7 @@ def load_campaign(source: Any) -> CampaignSpec:
     except PydanticValidationError as exc:
         raise ConfigError(format_pydantic_errors(exc), source=where) from None
 
-    names = [n for n in registry.names("backend")
-             if issubclass(registry.get("backend", n), BaseExecutor)]
+    names = registry.names("executor")
     if spec.executor.name not in names:
         raise ConfigError(
             f"executor.name: unknown executor {spec.executor.name!r}; allowed: "
@@ -375,7 +373,7 @@ def run_campaign(spec: CampaignSpec, store_path: str | Path, *, resume: bool = F
         n_done_before = len(tasks) - len(todo)  # before --max-trials cuts the list
         if max_trials is not None:
             todo = todo[:max_trials]
-        executor = registry.create("backend", spec.executor.name, spec.executor.params)
+        executor = registry.create("executor", spec.executor.name, spec.executor.params)
         n_fail = n_ok = n_succ = 0
         bar = _Progress(len(tasks), n_done_before, progress)
         try:

@@ -1,7 +1,7 @@
 """Compute executors: run independent tasks (campaign trials) locally or on a cluster.
 
-Executors are registered under the ``backend`` kind (DESIGN.md: "backend: simulation
-and compute (executors)").
+Executors are registered under their own kind, ``executor`` (``registry.add("executor",
+cls)``; before, they shared ``backend`` with the simulators).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ class BaseExecutor(Component):
     the caller's to catch (wrap them into the result).
     """
 
-    kind: ClassVar[str] = "backend"
+    kind: ClassVar[str] = "executor"
 
     @abstractmethod
     def imap_unordered(self, fn: Callable[[Any], Any],

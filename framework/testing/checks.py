@@ -11,7 +11,6 @@ from pydantic import BaseModel
 
 from mantra.component import Component
 from mantra.errors import ConfigError, MantraError
-from mantra.interfaces.executor import BaseExecutor
 
 Check = Callable[[Any], None]
 
@@ -49,16 +48,12 @@ def assert_raises(exc: type[BaseException], fn: Callable[[], Any], what: str,
 
 
 def check_group(cls: Any) -> str:
-    """The group of kind-specific checks for ``cls``: its kind, or ``executor`` for
-    compute executors (which share the ``backend`` kind with simulators)."""
-    if isinstance(cls, type) and issubclass(cls, BaseExecutor):
-        return "executor"
+    """The group of kind-specific checks for ``cls``: its kind."""
     return getattr(cls, "kind", "")
 
 
 def register_check(kind: str | None = None) -> Callable[[Check], Check]:
-    """Decorator adding a check for every component of ``kind`` (``None``: all kinds;
-    ``"executor"``: compute executors)."""
+    """Decorator adding a check for every component of ``kind`` (``None``: all kinds)."""
 
     def deco(fn: Check) -> Check:
         (_GENERIC if kind is None else _BY_KIND.setdefault(kind, [])).append(fn)
@@ -68,7 +63,7 @@ def register_check(kind: str | None = None) -> Callable[[Check], Check]:
 
 
 def kind_checks_module(group: str) -> str:
-    """Import the module of kind-specific checks of ``group`` (a kind, or ``executor``)
+    """Import the module of kind-specific checks of ``group`` (a kind)
     and return its name.
 
     Raises

@@ -69,4 +69,4 @@ class LocalExecutor(BaseExecutor):
 
 @hookimpl
 def mantra_register(registry):
-    registry.add("backend", LocalExecutor)
+    registry.add("executor", LocalExecutor)

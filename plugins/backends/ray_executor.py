@@ -80,4 +80,4 @@ class RayExecutor(BaseExecutor):
 
 @hookimpl
 def mantra_register(registry):
-    registry.add("backend", RayExecutor)
+    registry.add("executor", RayExecutor)

@@ -3,7 +3,7 @@ import pytest
 import mantra
 from mantra.testing import parametrize_with_checks
 
-Ray = mantra.registry.get("backend", "ray")
+Ray = mantra.registry.get("executor", "ray")
 
 
 @pytest.mark.slow

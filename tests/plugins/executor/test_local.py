@@ -4,7 +4,7 @@ import mantra
 from mantra.errors import ConfigError
 from mantra.testing import parametrize_with_checks
 
-Local = mantra.registry.get("backend", "local")
+Local = mantra.registry.get("executor", "local")
 
 
 @parametrize_with_checks([Local])
