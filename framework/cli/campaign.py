@@ -15,6 +15,16 @@ from mantra.cli import params as opt
 
 SPEC = opt.in_file("campaign YAML", ".yaml", ".yml")
 STORE_HELP = "SQLite result store path (default: runs/<campaign file stem>.sqlite)"
+#: the options campaign run and campaign resume share (declared once)
+SPEC_ARG = typer.Argument(..., parser=SPEC, help="campaign YAML")
+STORE_OPT = typer.Option(None, parser=opt.out_store(), help=STORE_HELP)
+MAX_TRIALS_OPT = typer.Option(None, parser=opt.count(1, 10**9, "a campaign has fewer trials"),
+                              help="stop after N new trials")
+WORKERS_OPT = typer.Option(
+    None, parser=opt.count(0, 256, "more worker processes than cores only add memory"),
+    help="override the executor's workers (0: run trials in this process)")
+NO_PROGRESS_OPT = typer.Option(False, "--no-progress", help="no progress bar (one line per "
+                               "trial is still logged to the store)")
 
 
 def _summary(s) -> str:  # type: ignore[no-untyped-def]
@@ -35,34 +45,15 @@ def register(app: typer.Typer) -> None:
         return default
 
     def _command(resume: bool, doc: str) -> None:
-        def cmd(spec: str = typer.Argument(..., parser=SPEC, help="campaign YAML"),
-                store: str | None = typer.Option(None, parser=opt.out_store(),
-                                                 help=STORE_HELP),
-                max_trials: int | None = typer.Option(
-                    None, parser=opt.count(1, 10**9, "a campaign has fewer trials"),
-                    help="stop after N new trials"),
-                workers: int | None = typer.Option(
-                    None, parser=opt.count(0, 256, "more worker processes than cores "
-                                           "only add memory"),
-                    help="override the executor's workers (0: run trials in this process)"),
-                no_progress: bool = typer.Option(
-                    False, "--no-progress", help="no progress bar (one line per trial is "
-                    "still logged to the store)")) -> None:
+        def cmd(spec: str = SPEC_ARG, store: str | None = STORE_OPT,
+                max_trials: int | None = MAX_TRIALS_OPT, workers: int | None = WORKERS_OPT,
+                no_progress: bool = NO_PROGRESS_OPT) -> None:
             _go(spec, store, resume, max_trials, workers, no_progress, False, False)
 
-        def cmd_resume(spec: str = typer.Argument(..., parser=SPEC, help="campaign YAML"),
-                       store: str | None = typer.Option(None, parser=opt.out_store(),
-                                                 help=STORE_HELP),
-                       max_trials: int | None = typer.Option(
-                    None, parser=opt.count(1, 10**9, "a campaign has fewer trials"),
-                    help="stop after N new trials"),
-                       workers: int | None = typer.Option(
-                    None, parser=opt.count(0, 256, "more worker processes than cores "
-                                           "only add memory"),
-                    help="override the executor's workers (0: run trials in this process)"),
-                       no_progress: bool = typer.Option(
-                    False, "--no-progress", help="no progress bar (one line per trial is "
-                    "still logged to the store)"),
+        def cmd_resume(spec: str = SPEC_ARG, store: str | None = STORE_OPT,
+                       max_trials: int | None = MAX_TRIALS_OPT,
+                       workers: int | None = WORKERS_OPT,
+                       no_progress: bool = NO_PROGRESS_OPT,
                        allow_code_change: bool = typer.Option(
                            False, "--allow-code-change",
                            help="resume a store written by other code (other git commit)"),
