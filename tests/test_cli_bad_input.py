@@ -121,6 +121,8 @@ def _cases():
                     cases.append(Case(cmd, name, "{plain}", "folder output is a file"))
                 cases += [Case(cmd, name, "{plain}/sub", "parent is a file"),
                           Case(cmd, name, "/proc/mantra_test/out", "unwritable place")]
+            elif parser.startswith("plugin"):
+                cases.append(Case(cmd, name, "no_such_plugin", "unknown plugin name"))
             elif parser.startswith(("in_file", "in_store")):
                 cases += [Case(cmd, name, "missing.file", "missing input"),
                           Case(cmd, name, "{dir}", "input is a folder")]

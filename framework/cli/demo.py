@@ -64,7 +64,9 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
         object_id: str = typer.Option(DEFAULT_OBJECT, "--object",
                                       help="object id from the object manifest"),
-        density: str = typer.Option("gmm", help="density of the contact models: gmm or kde"),
+        density: str = typer.Option("gmm", parser=opt.plugin("density"),
+                                    help=opt.plugin_help("density", "density of the contact "
+                                                         "models")),
         seed: int = typer.Option(0, parser=opt.seed(), help="random seed (noise and synthesis)"),
         out: str = typer.Option("runs/demo", "-o", "--out", parser=opt.out_folder(),
                                 help="folder for the picture and the 3-D page"),

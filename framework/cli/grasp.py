@@ -107,7 +107,10 @@ def register(app: typer.Typer) -> None:
         out: str = typer.Option("model.npz", "-o", "--out", parser=opt.out_file(".npz"),
                                 help="model file to write (several demonstrations: "
                                      "OUT_STEM_<demo>.npz each)"),
-        density: str | None = typer.Option(None, help="gmm or kde (default: config, gmm)"),
+        density: str | None = typer.Option(
+            None, parser=opt.plugin("density"),
+            help=opt.plugin_help("density", "density of the contact models (default: the "
+                                 "config's, gmm)")),
         config: str | None = typer.Option(None, parser=CONFIG, help="grasp pipeline YAML"),
     ) -> None:
         """Learn contact models and the hand-configuration model (eq. 5.10-5.14)."""
@@ -236,7 +239,8 @@ def register(app: typer.Typer) -> None:
         object_id: str = typer.Option(..., "--object", help="object id of the manifest"),
         rank: int = typer.Option(0, parser=opt.count(0, 10**6, "rankings are far shorter"),
                                  help="which grasp of the ranking (0: best)"),
-        backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
+        backend: str = typer.Option("pybullet", parser=opt.plugin("backend"),
+                                    help=opt.plugin_help("backend", "physics backend")),
         lift_height: float = typer.Option(0.2, parser=opt.real(0.0, 1.0, lo_open=True, unit="m"),
                                           help="lift (m) after closing"),
     ) -> None:

@@ -14,7 +14,9 @@ def register(grasp: typer.Typer) -> None:
     @grasp.command("online")
     def online(
         object_id: str = typer.Option("mug", "--object", help="object id of the manifest"),
-        hand: str = typer.Option("wsg50", help="wsg50 or softhand (its bundled demonstration)"),
+        hand: str = typer.Option("wsg50", parser=opt.plugin("hand"),
+                                 help=opt.plugin_help("hand", "hand (learns from its default "
+                                                      "demonstration)")),
         seed: int = typer.Option(0, parser=opt.seed(),
                                  help="path direction, sensor noise and synthesis seed"),
         motion: str = typer.Option("carry", parser=opt.choice("carry", "push"),
@@ -29,7 +31,8 @@ def register(grasp: typer.Typer) -> None:
                                     help="figure: object path, rank history"),
         page: str | None = typer.Option(None, parser=opt.out_file(".html"),
                                         help="also write a 3-D viewer page (.html)"),
-        backend: str = typer.Option("pybullet", help="physics backend: pybullet or sapien"),
+        backend: str = typer.Option("pybullet", parser=opt.plugin("backend"),
+                                    help=opt.plugin_help("backend", "physics backend")),
         shift_refresh: str | None = typer.Option(
             None, parser=opt.choice("rebuild", "move"), help="a centroid-shift refresh rebuilds the object model (rebuild) or "
                        "moves it with the object (move); default: the hand's (softhand "

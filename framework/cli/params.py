@@ -274,6 +274,42 @@ def choice(*options: str) -> Callable[[str], str]:
     return parse
 
 
+def _help_requested() -> bool:
+    import sys
+
+    return "--help" in sys.argv[1:]
+
+
+def plugin_help(kind: str, text: str, *, extra: Sequence[str] = ()) -> str:
+    """Help of an option naming a ``kind`` plugin: ``text`` and the registry's names.
+
+    The names need every plugin loaded (about 1.5 s), so they are listed only when the
+    command line asks for ``--help``; otherwise (the help is then never shown) the text
+    points at ``mantra plugins``. ``extra`` are values that are not plugins (e.g.
+    ``synthetic``)."""
+    if _help_requested():
+        from mantra.registry import registry
+
+        return f"{text}: one of {', '.join([*extra, *registry.names(kind)])}"
+    return f"{text} (a {kind} plugin; `mantra plugins` lists them)"
+
+
+def plugin(kind: str, *, extra: Sequence[str] = ()) -> Callable[[str], str]:
+    """Parser of the name of a registered ``kind`` plugin (or one of ``extra``)."""
+    def parse(v: str) -> str:
+        if v in extra:
+            return v
+        from mantra.registry import registry
+
+        names = registry.names(kind)
+        if v not in names:
+            raise _fail(v, f"is not a {kind} plugin",
+                        f"choose one of {', '.join([*extra, *names])} (`mantra plugins` "
+                        "lists them; a package of yours adds more)")
+        return v
+    return parse
+
+
 def _int(v: Any) -> int:
     if isinstance(v, int) and not isinstance(v, bool):
         return v

@@ -26,7 +26,6 @@ MODEL = opt.in_file("forward model (.npz from 'mantra push train')", ".npz")
 MAX_PUSHES = 100_000
 
 EXPERIMENTS = ("uncertainty-averse", "tracking")
-MODELS = ("synthetic", "emdn")
 
 
 def register(app: typer.Typer) -> None:
@@ -80,7 +79,8 @@ def register(app: typer.Typer) -> None:
     def train_cmd(
         data: str = typer.Argument(..., parser=DATASET,
                                    help="dataset file from `mantra push collect`"),
-        model: str = typer.Option("emdn", help="forward model: emdn, mdn, gp or physics"),
+        model: str = typer.Option("emdn", parser=opt.plugin("forward_model"),
+                                  help=opt.plugin_help("forward_model", "forward model")),
         out: str = typer.Option(..., "-o", "--out", parser=opt.out_file(".npz"),
                                 help="model file to write (.npz)"),
         params: str | None = typer.Option(None, help="model parameters as JSON, over the "
@@ -94,12 +94,7 @@ def register(app: typer.Typer) -> None:
         from mantra.control import push_pipeline as pp
         from mantra.interfaces.forward_model import TransitionDataset
 
-        try:
-            extra = json.loads(params) if params else {}
-        except json.JSONDecodeError as exc:
-            raise ValidationError(f"--params must be a JSON object; got {params!r} ({exc})") from None
-        if not isinstance(extra, dict):
-            raise ValidationError(f"--params must be a JSON object; got {params!r}")
+        extra = _json_params(params)
         cfg = _config(config)
         ds = TransitionDataset.load(data)
         with opt.progress_bar(f"training {model} on {ds.n} pushes", "epochs") as advance:
@@ -226,9 +221,13 @@ def register(app: typer.Typer) -> None:
     def experiment(
         name: str = typer.Argument(..., help="uncertainty-averse (Experiment 3) or tracking "
                                              "(Experiment 4)"),
-        model: str = typer.Option("synthetic", help="controller's forward model: synthetic "
-                                                    "(known high-variance disc) or emdn "
-                                                    "(trained on lesioned pushes)"),
+        model: str = typer.Option(
+            "synthetic", parser=opt.plugin("forward_model", extra=("synthetic",)),
+            help=opt.plugin_help("forward_model", "controller's forward model: synthetic "
+                                 "(known high-variance disc) or a forward model trained on "
+                                 "lesioned pushes", extra=("synthetic",))),
+        params: str | None = typer.Option(None, help="training parameters of a learned "
+                                          "model as JSON, over the experiment's budget"),
         out: str = typer.Option("push_results", "-o", "--out", parser=opt.out_folder(),
                                 help="folder for the pictures"),
         seed: int = typer.Option(0, parser=opt.seed(),
@@ -245,18 +244,17 @@ def register(app: typer.Typer) -> None:
         if name not in EXPERIMENTS:
             raise ValidationError(f"unknown push experiment {name!r}; choose one of "
                                   f"{', '.join(EXPERIMENTS)}")
-        if model not in MODELS:
-            raise ValidationError(f"unknown experiment model {model!r}; choose one of "
-                                  f"{', '.join(MODELS)}")
+        extra = _json_params(params)
         if profile not in ("ours", "thesis"):
             raise ValidationError(f"unknown MPPI profile {profile!r}; choose ours or thesis")
         result: dict[str, Any]
         if name == "uncertainty-averse":
             result = ex.uncertainty_averse_experiment(model, profile=profile,  # type: ignore[arg-type]
                                                       seed=seed, n_trials=trials,
-                                                      out_dir=Path(out))
+                                                      out_dir=Path(out), model_params=extra)
         else:
-            result = ex.tracking_experiment(model, seed=seed, out_dir=Path(out))  # type: ignore[arg-type]
+            result = ex.tracking_experiment(model, seed=seed, out_dir=Path(out),
+                                            model_params=extra)
         if as_json:
             print(json.dumps(result, indent=2))
             return
@@ -265,6 +263,17 @@ def register(app: typer.Typer) -> None:
                 typer.echo(f"{key}: " + ", ".join(f"{k} {v:.4g}" for k, v in value.items()))
             else:
                 typer.echo(f"{key}: {value}")
+
+
+def _json_params(text: str | None) -> dict[str, Any]:
+    """``--params``: a JSON object of model parameters ({} when not given)."""
+    try:
+        value = json.loads(text) if text else {}
+    except json.JSONDecodeError as exc:
+        raise ValidationError(f"--params must be a JSON object; got {text!r} ({exc})") from None
+    if not isinstance(value, dict):
+        raise ValidationError(f"--params must be a JSON object; got {text!r}")
+    return value
 
 
 def _config(path: str | None) -> Any:

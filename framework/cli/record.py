@@ -46,7 +46,8 @@ def register(grasp: typer.Typer) -> None:
                        "comma-separated (default: the hand's grasp_actuation)"),
         no_check: bool = typer.Option(False, "--no-check",
                                       help="do not check in simulation that it lifts"),
-        backend: str = typer.Option("pybullet", help="physics backend of the check"),
+        backend: str = typer.Option("pybullet", parser=opt.plugin("backend"),
+                                    help=opt.plugin_help("backend", "physics backend of the check")),
         n_points: int = typer.Option(3000, parser=opt.count(10, 1_000_000, "the demonstration "
                                                             "file stores every point"), help="keep at most this many cloud points "
                                                 "(random subset) in the demonstration"),

@@ -29,7 +29,9 @@ def register(app: typer.Typer) -> None:
     @vision.command("run")
     def run(
         object_id: str = typer.Option("mug", "--object", help="object id of the manifest"),
-        hand: str = typer.Option("wsg50", help="hand: wsg50 or dlr_hit2"),
+        hand: str = typer.Option("wsg50", parser=opt.plugin("hand"),
+                                 help=opt.plugin_help("hand", "hand (learns from its default "
+                                                      "demonstration)")),
         strategy: str = typer.Option("nbv", parser=opt.choice(*STRATEGIES),
                                      help="view selection: nbv, random (as many views "
                                                  "per phase as nbv) or full (all 34 views)"),

@@ -7,8 +7,10 @@ physics backend. The controller's forward model is one of
 
 * ``"synthetic"``: the world's own dynamics plus a known high-variance disc
   (:func:`~mantra.control.uncertainty_map.with_uncertainty_region`), or
-* ``"emdn"``: an E-MDN trained on pushes of that world from a *lesioned* data set (no
-  data inside the disc, Fig. 7.4). Measured finding: in this world a push's outcome does
+* any ``forward_model`` plugin (``"emdn"``, ``"gp"``, ``"mdn"``, ``"physics"``, one of
+  yours) trained on pushes of that world from a *lesioned* data set (no data inside the
+  disc, Fig. 7.4), with :data:`LESIONED_TRAINING` where its ``Params`` have those fields
+  and its ``Params`` defaults otherwise. Measured finding for the E-MDN: in this world a push's outcome does
   not depend on where the box is, so the ensemble members agree across the hole and its
   predicted std there is no higher than elsewhere (the heat map varies by ~1 %); gamma > 0
   then only follows that flat field. It is kept to be run on pose-dependent push data
@@ -56,7 +58,13 @@ GOAL = np.array([0.6, 0.0, 0.0])
 REGION = (0.3, 0.0)
 REGION_RADIUS = 0.08
 XLIM, YLIM = (-0.2, 0.8), (-0.5, 0.5)
-Model = Literal["synthetic", "emdn"]
+#: model name: "synthetic" or a forward_model plugin
+Model = str
+#: training budget of a learned model on the 1,500 lesioned pushes (ours, seconds on one
+#: core), applied to the fields the model's Params have (an E-MDN takes all of them, a GP
+#: none); ``model_params`` goes over it
+LESIONED_TRAINING: dict[str, Any] = {"n_members": 5, "hidden": [32, 32], "epochs": 60,
+                                     "learning_rate": 3e-3, "device": "cpu"}
 Profile = Literal["ours", "thesis"]
 
 
@@ -65,25 +73,33 @@ def push_world(seed: int = 0) -> PlanarPushModel:
     return PlanarPushModel(push_length=0.03, through_centre=True, seed=seed)
 
 
-def controller_dynamics(model: Model, world: PlanarPushModel, seed: int = 0
+def controller_dynamics(model: Model, world: PlanarPushModel, seed: int = 0,
+                        model_params: dict[str, Any] | None = None
                         ) -> tuple[Dynamics, Literal["torch", "numpy"]]:
     """The forward model the controller plans with (see the module docstring), and the
     array type it takes natively (both also take numpy, as the heat maps need)."""
     if model == "synthetic":
         return with_uncertainty_region(world.dynamics, REGION, REGION_RADIUS, 0.01), "numpy"
-    if model == "emdn":
-        import mantra
-        from mantra.control.push_data import lesion, uniform_box_pushes
+    from mantra.control.push_data import lesion, uniform_box_pushes
+    from mantra.interfaces.forward_model import BaseForwardModel
+    from mantra.registry import registry
 
-        data = uniform_box_pushes(1500, world, (XLIM[0] - 0.05, XLIM[1] + 0.05,
-                                                YLIM[0] - 0.05, YLIM[1] + 0.05),
-                                  seed=seed, theta=0.0)
-        data = lesion(data, REGION, 0.1)
-        emdn = mantra.registry.get("forward_model", "emdn")(
-            n_members=5, hidden=[32, 32], epochs=60, learning_rate=3e-3, random_state=seed,
-            device="cpu").fit(data)
-        return forward_model_dynamics(emdn), "torch"
-    raise ValidationError(f"experiment model must be 'synthetic' or 'emdn'; got {model!r}")
+    if model not in registry.names("forward_model"):
+        raise ValidationError(
+            f"experiment model {model!r} is neither 'synthetic' nor a forward_model plugin; "
+            f"choose one of synthetic, {', '.join(registry.names('forward_model'))}")
+    cls = registry.get("forward_model", model)
+    fields = cls.Params.model_fields
+    kw = {k: v for k, v in LESIONED_TRAINING.items() if k in fields}
+    if "random_state" in fields:
+        kw["random_state"] = seed
+    kw.update(model_params or {})
+    data = uniform_box_pushes(1500, world, (XLIM[0] - 0.05, XLIM[1] + 0.05,
+                                            YLIM[0] - 0.05, YLIM[1] + 0.05),
+                              seed=seed, theta=0.0)
+    fitted = cls(**kw).fit(lesion(data, REGION, 0.1))
+    torch_native = type(fitted)._predict_torch is not BaseForwardModel._predict_torch
+    return forward_model_dynamics(fitted), "torch" if torch_native else "numpy"
 
 
 def _mppi(dynamics: Dynamics, arrays: Literal["torch", "numpy"], gamma: float, seed: int,
@@ -132,7 +148,8 @@ def uncertainty_averse_experiment(model: Model = "synthetic", *, profile: Profil
                                   gamma: float | None = None, gamma_rel: float = 0.3,
                                   gamma_pushes: int | None = None, max_steps: int | None = None,
                                   seed: int = 0, n_trials: int = 1,
-                                  out_dir: str | Path | None = None) -> dict[str, Any]:
+                                  out_dir: str | Path | None = None,
+                                  model_params: dict[str, Any] | None = None) -> dict[str, Any]:
     """Experiment 3: gamma = 0 goes straight through the uncertain disc, gamma > 0 around.
 
     Parameters
@@ -143,6 +160,8 @@ def uncertainty_averse_experiment(model: Model = "synthetic", *, profile: Profil
         dt = 0.05, Q = diag(0.5, 0.5, 0.5), gamma = 115 for 150 pushes, at most 300).
     gamma : float, optional
         Absolute uncertainty penalty (overrides the profile's).
+    model_params : dict, optional
+        Training parameters of a learned model, over :data:`LESIONED_TRAINING`.
     seed, n_trials : int
         Trials use seeds ``seed .. seed + n_trials - 1`` (world noise stream, model
         training, controller noise); the picture shows the first.
@@ -165,7 +184,7 @@ def uncertainty_averse_experiment(model: Model = "synthetic", *, profile: Profil
     for trial in range(n_trials):
         s = seed + trial
         world = push_world(s)
-        dyn, arrays = controller_dynamics(model, world, s)
+        dyn, arrays = controller_dynamics(model, world, s, model_params)
         heat = heat_map(dyn, seed=s)
         if gamma is not None:
             g_used = float(gamma)
@@ -199,7 +218,8 @@ def uncertainty_averse_experiment(model: Model = "synthetic", *, profile: Profil
 
 
 def tracking_experiment(model: Model = "synthetic", *, max_steps: int = 150, seed: int = 0,
-                        out_dir: str | Path | None = None) -> dict[str, Any]:
+                        out_dir: str | Path | None = None,
+                        model_params: dict[str, Any] | None = None) -> dict[str, Any]:
     """Experiment 4: Alg. 15 way-points over the heat map, then MPPI (gamma = 0) tracks them.
 
     The constraints are the box ``|y| <= 0.2`` and a forbidden disc below the uncertain
@@ -212,7 +232,7 @@ def tracking_experiment(model: Model = "synthetic", *, max_steps: int = 150, see
         "tracking": {...}, "straight": {...}, "max_tracking_error", "figure"}``.
     """
     world = push_world(seed)
-    dyn, arrays = controller_dynamics(model, world, seed)
+    dyn, arrays = controller_dynamics(model, world, seed, model_params)
     heat = heat_map(dyn, seed=seed)
     grid = GridUncertainty(*heat)
     cons = StateConstraints(x_min=[XLIM[0], -0.2, -np.pi], x_max=[XLIM[1], 0.2, np.pi],

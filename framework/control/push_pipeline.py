@@ -26,19 +26,6 @@ from mantra.control.push_world import PushWorld, PushWorldParams, unit_direction
 from mantra.errors import ModelFileError
 from mantra.interfaces.forward_model import BaseForwardModel, TransitionDataset, read_model_type
 
-#: training parameters per model when a config or the CLI gives none (ours, sized for a
-#: few hundred pushes on one core; the thesis' E-MDN: M = 10, 3 x 20 units, 3000 epochs,
-#: batch 5, eps = 0.005)
-TRAIN_DEFAULTS: dict[str, dict[str, Any]] = {
-    "emdn": {"n_members": 5, "hidden": [20, 20, 20], "epochs": 300, "batch_size": 16,
-             "learning_rate": 1e-3, "adversarial_eps": 0.005, "device": "cpu"},
-    "mdn": {"hidden": [20, 20, 20], "epochs": 300, "batch_size": 16, "device": "cpu"},
-    "gp": {"device": "cpu"},
-    # two rollouts, 10 ms steps, a fast (still quasi-static: the box stops with the
-    # pusher) pusher: MPPI asks for 6,300 predictions per decision
-    "physics": {"n_rollouts": 2, "dt": 0.01, "push_speed": 0.4},
-}
-
 
 def _vec3(v: list[float], what: str) -> list[float]:
     if len(v) != 3 or not all(np.isfinite(v)):
@@ -145,22 +132,21 @@ def collect(world_params: PushWorldParams, settings: CollectSettings, seed: int 
 def train(dataset: TransitionDataset, model: str, params: dict[str, Any] | None = None, *,
           world_params: PushWorldParams | None = None, seed: int = 0,
           progress: Any = None) -> BaseForwardModel:
-    """A ``forward_model`` ``model`` fitted on ``dataset``: ``params`` over
-    :data:`TRAIN_DEFAULTS` (``physics`` also gets the world box's size); ``progress(done,
-    total)`` is called as training advances (see ``BaseForwardModel.fit``)."""
+    """A ``forward_model`` ``model`` fitted on ``dataset``: ``params`` over what the model
+    takes from the world (``BaseForwardModel.params_from_push_world``) over its ``Params``
+    defaults, seeded with ``seed``; ``progress(done, total)`` is called as training
+    advances (see ``BaseForwardModel.fit``)."""
     from mantra.objects import get_object
     from mantra.registry import registry
 
     cls = registry.get("forward_model", model)
-    kw = dict(TRAIN_DEFAULTS.get(model, {}))
+    world = world_params or PushWorldParams()
+    ext = get_object(world.object).extents
+    kw = cls.params_from_push_world(
+        box_size=None if ext is None else (float(ext[0]), float(ext[1])),
+        pusher_radius=world.pusher_radius, push_length=world.push_length)
     if "random_state" in cls.Params.model_fields:
         kw["random_state"] = seed
-    if model == "physics":
-        ext = get_object((world_params or PushWorldParams()).object).extents
-        if ext is not None:
-            kw["box_size"] = [float(ext[0]), float(ext[1])]
-        kw["pusher_radius"] = (world_params or PushWorldParams()).pusher_radius
-        kw["push_distance"] = (world_params or PushWorldParams()).push_length
     kw.update(params or {})
     # train on the pushes the world executed: unit directions (see unit_direction)
     unit = TransitionDataset(dataset.X, unit_direction(dataset.U), dataset.X_next,

@@ -55,8 +55,8 @@ def push_contact(U: np.ndarray, size: tuple[float, float]
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Object-frame push direction, contact point and edge normal of actions ``U (n, 3)``.
 
-    The same convention as the ``physics`` forward model's ``push_geometry`` (a test
-    checks they agree). Returns ``d (n, 2)`` unit directions, ``p (n, 2)`` contact
+    The one copy of the action convention: the ``physics`` forward model simulates its
+    pushes with it too. Returns ``d (n, 2)`` unit directions, ``p (n, 2)`` contact
     points, ``nrm (n, 2)`` outward normals of the contacted edge and ``valid (n,)``
     (False for a zero direction).
     """

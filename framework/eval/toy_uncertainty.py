@@ -33,7 +33,7 @@ the noise variance) as ``epistemic_sd_gap``, ``epistemic_sd_flanks`` and
 when trained on the full set.
 
 The E-MDN's members carry randomised prior functions (``prior_scale``, see
-:mod:`mantra.plugins.forward_models.mixture_network`) and sharper first layers
+:mod:`mantra.forward_models.mixture_network`) and sharper first layers
 (``init_scale = 8``, so that the trained part can cancel the prior where there are data).
 With Alg. 3 alone the members' spread is ~5 % of the aleatoric sd, inside the gap as in
 the flanks (gap/flanks ~0.8-1.2), so the total sd in the gap follows the variance head's

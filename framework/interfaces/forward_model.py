@@ -247,6 +247,16 @@ class BaseForwardModel(Component):
     #: parameters the conformance suite builds the model with (small training budgets)
     check_params: ClassVar[dict[str, Any]] = {}
 
+    @classmethod
+    def params_from_push_world(cls, *, box_size: tuple[float, float] | None,
+                               pusher_radius: float, push_length: float) -> dict[str, Any]:
+        """Parameters this model takes from the push world it is trained for: the
+        pushed box's ``[width, height]`` (None for a non-box object), the pusher radius and
+        the pusher's travel per push (m). Learned models take nothing (the default); a
+        model that simulates the push (``physics``) takes the geometry. The push pipeline
+        applies these over the model's ``Params`` defaults and under the user's params."""
+        return {}
+
     # -- fitting ----------------------------------------------------------------------
 
     def fit(self, dataset: Any, progress: Callable[[int, int], None] | None = None

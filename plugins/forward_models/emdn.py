@@ -15,7 +15,7 @@ Alg. 3 alone leaves the members nearly identical inside gaps of the data (the to
 section 3.3 measures their spread at ~5 % of the aleatoric sd there); ``prior_scale > 0``
 adds a fixed random prior function to each member (randomised priors, Osband et al. 2018),
 which keeps them apart where no data constrain them (see
-:mod:`mantra.plugins.forward_models.mixture_network`).
+:mod:`mantra.forward_models.mixture_network`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from typing import Any, ClassVar
 from pydantic import Field
 
 from mantra import hookimpl
-from mantra.plugins.forward_models.mixture_network import MixtureNetworkModel
+from mantra.forward_models.mixture_network import MixtureNetworkModel
 
 
 class EMDNForwardModel(MixtureNetworkModel):
@@ -44,7 +44,7 @@ class EMDNForwardModel(MixtureNetworkModel):
 
     The other parameters (network, training, randomised priors, next-state targets,
     device, seed) are those of
-    :class:`~mantra.plugins.forward_models.mixture_network.MixtureNetworkModel`.
+    :class:`~mantra.forward_models.mixture_network.MixtureNetworkModel`.
     """
 
     name: ClassVar[str] = "emdn"
@@ -53,8 +53,8 @@ class EMDNForwardModel(MixtureNetworkModel):
 
     class Params(MixtureNetworkModel.Params):
         n_members: int = Field(5, ge=1, le=100, description="ensemble size M")
-        adversarial_eps: float = Field(0.01, ge=0, description="Alg. 3 epsilon, standardised "
-                                       "input units")
+        adversarial_eps: float = Field(0.005, ge=0, description="Alg. 3 epsilon, "
+                                       "standardised input units (the thesis' 0.005)")
         batched: bool = Field(True, description="train members batched (else one by one)")
 
 

@@ -26,8 +26,8 @@ import numpy as np
 from pydantic import Field
 
 from mantra import Params, hookimpl
+from mantra.forward_models.mixture_network import resolve_device, safe_std
 from mantra.interfaces.forward_model import BaseForwardModel, TransitionDataset, param_error
-from mantra.plugins.forward_models.mixture_network import resolve_device, safe_std
 
 
 def _gpytorch() -> Any:
@@ -172,7 +172,7 @@ class GPForwardModel(BaseForwardModel):
         max_points: int = Field(10_000, ge=2, description="refuse larger training sets: an "
                                 "exact GP holds n x n kernel matrices per output (O(n^2) "
                                 "memory, O(n^3) time; 7 GB at 10,000 points and 3 outputs)")
-        device: str = "auto"
+        device: str = Field("cpu", description="'cpu', 'auto' (CUDA if present), 'cuda:0'")
 
     # -- fitting ----------------------------------------------------------------------
 

@@ -3,7 +3,7 @@
 One MLP maps ``h = [x, u]`` to the parameters of a K-component Gaussian mixture over the
 state change: softmax weights (eq. 3.34), means (eq. 3.36) and positive per-dimension
 variances (softplus with a floor, in place of eq. 3.35's exp, see
-:mod:`mantra.plugins.forward_models.mixture_network`), trained by minimising the negative
+:mod:`mantra.forward_models.mixture_network`), trained by minimising the negative
 log-likelihood with Adam. Its prediction is the mixture's mean and total variance (law of
 total variance). It models aleatoric, input-dependent noise but not meta-uncertainty:
 away from the data it stays as confident as it was nearby (thesis Fig. 3.9).
@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 from pydantic import Field
 
 from mantra import hookimpl
-from mantra.plugins.forward_models.mixture_network import MixtureNetworkModel
+from mantra.forward_models.mixture_network import MixtureNetworkModel
 
 
 class MDNForwardModel(MixtureNetworkModel):
@@ -31,7 +31,7 @@ class MDNForwardModel(MixtureNetworkModel):
 
     The other parameters (network, training, randomised priors, next-state targets,
     device, seed) are those of
-    :class:`~mantra.plugins.forward_models.mixture_network.MixtureNetworkModel`.
+    :class:`~mantra.forward_models.mixture_network.MixtureNetworkModel`.
     """
 
     name: ClassVar[str] = "mdn"

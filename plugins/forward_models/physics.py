@@ -40,6 +40,7 @@ import numpy as np
 from pydantic import Field, field_validator
 
 from mantra import Params, hookimpl
+from mantra.control.push_world import push_contact
 from mantra.errors import ValidationError
 from mantra.interfaces.forward_model import BaseForwardModel, TransitionDataset, wrap_angle
 
@@ -47,25 +48,6 @@ _MM = 1000.0  # simulate in millimetres: pymunk's default slop/bias suit that sc
 _G = 9.81
 _FRICTION_GRID = (0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0)
 _SCALE_GRID = (0.1, 0.25, 0.5, 1.0, 2.0, 4.0)
-
-
-def push_geometry(U: np.ndarray, size: tuple[float, float]
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Object-frame push direction, contact point and edge normal of actions ``U (n, 3)``.
-
-    Returns ``d (n, 2)`` unit directions, ``p (n, 2)`` contact points, ``nrm (n, 2)``
-    outward normals of the contacted edge and ``valid (n,)`` (False for a zero direction).
-    """
-    w, h = size
-    corners = np.array([[w / 2, -h / 2], [w / 2, h / 2], [-w / 2, h / 2], [-w / 2, -h / 2]])
-    normals = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
-    norm = np.linalg.norm(U[:, :2], axis=1)
-    valid = norm > 1e-9
-    d = np.where(valid[:, None], U[:, :2] / np.maximum(norm, 1e-300)[:, None], [1.0, 0.0])
-    face = np.argmin(d @ normals.T, axis=1)  # the edge whose normal opposes d most
-    a = np.clip(U[:, 2], 0.0, 1.0)[:, None]
-    p = corners[face] + a * (corners[(face + 1) % 4] - corners[face])
-    return d, p, normals[face], valid
 
 
 def _mean_radius(size: tuple[float, float], n: int = 64) -> float:
@@ -86,8 +68,8 @@ class PhysicsForwardModel(BaseForwardModel):
     pusher_radius : float, default 0.01
     push_distance : float, default 0.03
         Pusher travel after first contact (fitted when ``calibrate``).
-    push_speed : float, default 0.1
-        Pusher speed (m/s).
+    push_speed : float, default 0.4
+        Pusher speed (m/s); still quasi-static (the box stops with the pusher).
     ground_friction : float, default 0.5
         Support friction ``mu_g`` (sets forces; the quasi-static motion depends on the
         torque/force ratio and the contact friction).
@@ -95,9 +77,11 @@ class PhysicsForwardModel(BaseForwardModel):
         Pusher-box friction ``mu_c`` (fitted when ``calibrate``).
     friction_sd, contact_sd : float, default 0.3, 0.05
         Perturbation scales: log-normal sd of ``mu_c`` and sd of ``a``.
-    n_rollouts : int, default 16
-        Perturbed rollouts per prediction.
-    dt : float, default 0.005
+    n_rollouts : int, default 2
+        Perturbed rollouts per prediction (the fewest that give a variance: MPPI asks for
+        6,300 predictions per decision in Experiment 2; 16 give a smoother variance at
+        8x the time).
+    dt : float, default 0.01
         Simulation step (s).
     min_variance : float, default 1e-8
         Added to the rollout variance of each output.
@@ -114,17 +98,28 @@ class PhysicsForwardModel(BaseForwardModel):
     name: ClassVar[str] = "physics"
     check_params: ClassVar[dict[str, Any]] = {"n_rollouts": 4, "calibration_samples": 12}
 
+    @classmethod
+    def params_from_push_world(cls, *, box_size: tuple[float, float] | None,
+                               pusher_radius: float, push_length: float) -> dict[str, Any]:
+        """The world's box, pusher and push length (the calibration refines the push
+        distance and the friction from the data)."""
+        kw: dict[str, Any] = {"pusher_radius": float(pusher_radius),
+                              "push_distance": float(push_length)}
+        if box_size is not None:
+            kw["box_size"] = [float(box_size[0]), float(box_size[1])]
+        return kw
+
     class Params(Params):
         box_size: list[float] = Field(default_factory=lambda: [0.1, 0.1])
         pusher_radius: float = Field(0.01, gt=0)
         push_distance: float = Field(0.03, gt=0)
-        push_speed: float = Field(0.1, gt=0)
+        push_speed: float = Field(0.4, gt=0)
         ground_friction: float = Field(0.5, gt=0)
         contact_friction: float = Field(0.3, ge=0)
         friction_sd: float = Field(0.3, ge=0)
         contact_sd: float = Field(0.05, ge=0)
-        n_rollouts: int = Field(16, ge=2)
-        dt: float = Field(0.005, gt=0, le=0.05)
+        n_rollouts: int = Field(2, ge=2)
+        dt: float = Field(0.01, gt=0, le=0.05)
         min_variance: float = Field(1e-8, gt=0)
         calibrate: bool = True
         calibration_samples: int = Field(48, ge=2)
@@ -269,7 +264,7 @@ def _simulate_chunk(U: np.ndarray, mu_c: np.ndarray, size: tuple[float, float], 
     import pymunk
 
     n = U.shape[0]
-    d, contact, normal, valid = push_geometry(U, size)
+    d, contact, normal, valid = push_contact(U, size)
     w, h = size[0] * _MM, size[1] * _MM
     r = radius * _MM
     gap = 0.1 * r

@@ -8,18 +8,7 @@ import pytest
 from mantra.config import load_pipeline
 from mantra.errors import ConfigError, ValidationError
 from mantra.interfaces.forward_model import TransitionDataset
-from plugins.forward_models.physics import PhysicsForwardModel, push_geometry
-
-
-def test_push_contact_is_the_physics_models_convention():
-    from mantra.control.push_world import push_contact
-
-    rng = np.random.default_rng(0)
-    U = rng.uniform([-1, -1, 0], [1, 1, 1], (200, 3))
-    U[0] = 0.0
-    for size in ((0.07, 0.07), (0.1, 0.04)):
-        for a, b in zip(push_contact(U, size), push_geometry(U, size), strict=True):
-            np.testing.assert_array_equal(a, b)
+from mantra.plugins.forward_models.physics import PhysicsForwardModel
 
 
 @pytest.fixture(scope="module")

@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 import mantra
+from mantra.control.push_world import push_contact
 from mantra.errors import ValidationError
 from mantra.interfaces.forward_model import TransitionDataset
-from mantra.plugins.forward_models.physics import PhysicsForwardModel, push_geometry
+from mantra.plugins.forward_models.physics import PhysicsForwardModel
 from mantra.testing import parametrize_with_checks
 from mantra.testing.forward_model_checks import synthetic_pushes
 
@@ -58,9 +59,9 @@ def test_off_centre_pushes_are_more_uncertain_than_centre_pushes(model):
     assert var[1, 2] > 10 * var[0, 2]
 
 
-def test_contact_geometry():
-    d, p, nrm, valid = push_geometry(np.array([[2.0, 0.0, 0.0], [0.0, -1.0, 0.5],
-                                               [0.0, 0.0, 0.3]]), (0.1, 0.2))
+def test_contact_geometry_of_the_push_convention():
+    d, p, nrm, valid = push_contact(np.array([[2.0, 0.0, 0.0], [0.0, -1.0, 0.5],
+                                             [0.0, 0.0, 0.3]]), (0.1, 0.2))
     np.testing.assert_allclose(d[:2], [[1, 0], [0, -1]])
     np.testing.assert_allclose(p[:2], [[-0.05, 0.1], [0.0, 0.1]])
     np.testing.assert_allclose(nrm[:2], [[-1, 0], [0, 1]])
@@ -81,7 +82,9 @@ def test_calibration_recovers_push_distance_and_friction():
                           push_distance=0.05, speed=0.1, ground_friction=0.5, dt=0.005)
     X = np.zeros((30, 3))
     ds = TransitionDataset(X, U, X + obj, angle_dims=(2,))
-    m = PhysicsForwardModel(n_rollouts=4, calibration_samples=30).fit(ds)
+    # simulated like the truth above (slow pusher, 5 ms steps)
+    m = PhysicsForwardModel(n_rollouts=4, calibration_samples=30, dt=0.005,
+                            push_speed=0.1).fit(ds)
     assert m.push_distance_ == pytest.approx(0.05, rel=0.1)
     assert m.contact_friction_ >= 0.45
     mean, var = m.predict(ds.X, ds.U)

@@ -25,12 +25,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, ClassVar, Literal
+from typing import Any, ClassVar, Literal, cast
 
 import numpy as np
 from pydantic import Field, field_validator
 
-from mantra import Params
+from mantra import Params as ComponentParams
 from mantra.interfaces.forward_model import BaseForwardModel, TransitionDataset, param_error
 
 _LOG_2PI = math.log(2.0 * math.pi)
@@ -100,23 +100,26 @@ def _ensemble_mdn_class() -> type:
                 self.biases.append(nn.Parameter(c))
             self.prior_scale = float(prior_scale)
             if self.prior_scale > 0:  # buffers: saved with the weights, never trained
-                P, c = prior_width, prior_sharpness
-                w1 = (torch.rand(n_members, d_in, P, generator=generator) * 2 - 1) * c
+                P, sharp = prior_width, prior_sharpness
+                w1 = (torch.rand(n_members, d_in, P, generator=generator) * 2 - 1) * sharp
                 if prior_inputs is not None:
                     keep = torch.zeros(d_in, 1)
                     keep[list(prior_inputs)] = 1.0
                     w1 = w1 * keep
                 self.register_buffer("prior_w1", w1)
                 self.register_buffer("prior_b1", (torch.rand(
-                    n_members, 1, P, generator=generator) * 2 - 1) * c)
+                    n_members, 1, P, generator=generator) * 2 - 1) * sharp)
                 self.register_buffer("prior_w2", torch.randn(
                     n_members, P, n_components * d_out, generator=generator) / math.sqrt(P))
 
         def prior(self, h: Any) -> Any:
             """Each member's random prior function ``(M, B, K * d)`` at ``h``."""
             hm = h if h.dim() == 3 else h.expand(self.M, *h.shape)
-            z = torch.tanh(torch.baddbmm(self.prior_b1, hm, self.prior_w1))
-            return self.prior_scale * torch.bmm(z, self.prior_w2)
+            b1: Any = self.prior_b1
+            w1: Any = self.prior_w1
+            w2: Any = self.prior_w2
+            z = torch.tanh(torch.baddbmm(b1, hm, w1))
+            return self.prior_scale * torch.bmm(z, w2)
 
         def forward(self, h: Any) -> tuple[Any, Any, Any]:
             """``h (M, B, d_in)`` or ``(B, d_in)`` -> log-weights ``(M, B, K)``, means and
@@ -272,12 +275,14 @@ class MixtureNetworkModel(BaseForwardModel):
 
     schema_version: ClassVar[int] = 1
 
-    class Params(Params):
+    class Params(ComponentParams):
         n_components: int = Field(1, ge=1, description="mixture components K per member")
-        hidden: list[int] = Field(default_factory=lambda: [50, 50])
+        # defaults sized for a few hundred pushes on one core (the push pipeline's); the
+        # thesis' E-MDN: 3 x 20 units, 3000 epochs, batch 5
+        hidden: list[int] = Field(default_factory=lambda: [20, 20, 20])
         # an epoch over 1,000 pushes takes about 0.1 s: 10^5 epochs are hours
-        epochs: int = Field(100, ge=1, le=100_000)
-        batch_size: int = Field(32, ge=1)
+        epochs: int = Field(300, ge=1, le=100_000)
+        batch_size: int = Field(16, ge=1)
         learning_rate: float = Field(1e-3, gt=0)
         adversarial_eps: float = Field(0.01, ge=0, description="Alg. 3 epsilon, standardised "
                                        "input units")
@@ -299,7 +304,8 @@ class MixtureNetworkModel(BaseForwardModel):
         next_state_dims: list[int] = Field(
             default_factory=list, description="state columns whose next value x_{t+1} the "
             "networks predict (eq. 7.3) instead of its change (angle columns: never)")
-        device: str = Field("auto", description="'auto' (CUDA if present), 'cpu', 'cuda:0'")
+        device: str = Field("cpu", description="'cpu', 'auto' (CUDA if present), 'cuda:0'; "
+                            "a few hundred pushes train faster on one CPU core")
         random_state: int | None = 0
 
         @field_validator("hidden")
@@ -331,14 +337,14 @@ class MixtureNetworkModel(BaseForwardModel):
     def _fit(self, dataset: TransitionDataset) -> None:
         import torch
 
-        p: Any = self.params
+        p: Any = self.params  # type: ignore[has-type]
         try:
             device = resolve_device(p.device)
         except RuntimeError as exc:
             raise param_error(self.name, "device", "'auto', 'cpu' or a torch device", p.device) \
                 from exc
         seed = p.random_state if p.random_state is not None else \
-            int(np.random.SeedSequence().entropy % (2**63))
+            int(cast(int, np.random.SeedSequence().entropy) % (2**63))
         gen = torch.Generator().manual_seed(int(seed))
         H, Y = dataset.inputs, self._targets(dataset)
         if p.prior_inputs is not None and any(not 0 <= i < H.shape[1] for i in p.prior_inputs):
@@ -363,9 +369,10 @@ class MixtureNetworkModel(BaseForwardModel):
                         dst.copy_(src[m:m + 1])  # same initial weights as batched
                     for dst, src in zip(one.buffers(), net.buffers(), strict=True):
                         dst.copy_(src[m:m + 1])  # and the same prior function
-                curves.append(train_members(
-                    one, Hs, Ys, **kw, on_epoch=lambda e, m=m: self.report_progress(
-                        m * p.epochs + e, net.M * p.epochs)))
+                def on_epoch(e: int, m: int = m) -> None:
+                    self.report_progress(m * p.epochs + e, net.M * p.epochs)
+
+                curves.append(train_members(one, Hs, Ys, **kw, on_epoch=on_epoch))
                 with torch.no_grad():
                     for dst, src in zip(net.parameters(), one.parameters(), strict=True):
                         dst[m:m + 1].copy_(src)
@@ -502,7 +509,7 @@ class MixtureNetworkModel(BaseForwardModel):
         self.h_mean_, self.h_std_ = arrays["h_mean"], arrays["h_std"]
         self.y_mean_, self.y_std_ = arrays["y_mean"], arrays["y_std"]
         if "prior_scale" not in meta:  # a file from before randomised priors: it has none
-            self.params = self.params.model_copy(update={"prior_scale": 0.0})
+            self.params = self.params.model_copy(update={"prior_scale": 0.0})  # type: ignore[has-type]
         net = self._new_net(torch.Generator().manual_seed(0), n_members=int(meta["n_members"]))
         state = {k[4:]: torch.from_numpy(np.array(v)) for k, v in arrays.items()
                  if k.startswith("net.")}
