@@ -194,13 +194,25 @@ class SimulationBackend(BaseBackend):
         """Add a rigid object at ``spec.pose``; returns its id. Missing file or no
         collision geometry -> :class:`BackendError`."""
 
-    @abstractmethod
     def load_hand(self, urdf_path: Any, base_pose: Any,
                   joint_names: list[str] | None = None) -> HandHandle:
         """Add the free-floating hand (replacing any previous one) with its root at
         ``base_pose``; ``joint_names`` fixes the order of ``q`` (default: URDF order of
         the movable joints). ``urdf_path`` may also be a hand component: its
-        ``urdf_path`` and ``joint_names`` are used."""
+        ``urdf_path`` and ``joint_names`` are used.
+
+        Checks the input, removes the previous hand and calls :meth:`_add_hand`."""
+        urdf_path, joint_names, geom, pose = self._hand_geometry(urdf_path, base_pose,
+                                                                 joint_names)
+        if self._hand is not None:
+            self._remove_body(self._hand.body)
+        return self._add_hand(urdf_path, joint_names, geom, pose)
+
+    @abstractmethod
+    def _add_hand(self, urdf_path: str, joint_names: list[str] | None, geom: Any,
+                  pose: Pose) -> HandHandle:
+        """Load the checked hand (its URDF ``geom``etry read) at ``pose``, keep it as
+        ``self._hand`` and return its handle (see :meth:`load_hand`)."""
 
     @abstractmethod
     def set_hand_configuration(self, q: Any) -> None:

@@ -188,12 +188,8 @@ class PybulletBackend(SimulationBackend):
         self.set_object_pose(body, pose)
         return body
 
-    def load_hand(self, urdf_path: Any, base_pose: Any,
-                  joint_names: list[str] | None = None) -> HandHandle:
-        urdf_path, joint_names, geom, pose = self._hand_geometry(urdf_path, base_pose,
-                                                                 joint_names)
-        if self._hand is not None:
-            self._remove_body(self._hand.body)
+    def _add_hand(self, urdf_path: str, joint_names: list[str] | None, geom: Any,
+                  pose: np.ndarray) -> HandHandle:
         c = self.client
         body = self._load_urdf(Path(urdf_path), pose, 1.0)
         names = {pb.getJointInfo(body, j, physicsClientId=c)[1].decode(): j

@@ -217,12 +217,8 @@ class SapienBackend(SimulationBackend):
         self._objects.append(bid)
         return bid
 
-    def load_hand(self, urdf_path: Any, base_pose: Any,
-                  joint_names: list[str] | None = None) -> HandHandle:
-        urdf_path, joint_names, geom, pose = self._hand_geometry(urdf_path, base_pose,
-                                                                 joint_names)
-        if self._hand is not None:
-            self._remove_body(self._hand.body)
+    def _add_hand(self, urdf_path: str, joint_names: list[str] | None, geom: Any,
+                  pose: np.ndarray) -> HandHandle:
         scene = self.scene
         loader = scene.create_urdf_loader()
         loader.fix_root_link = False
