@@ -41,8 +41,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from mantra import registry
-from mantra.eval.grasp_trial import DEFAULTS, learnt_model
+from mantra.eval.grasp_trial import DEFAULTS
 from mantra.grasp.contact_model import as_object_model, make_density
+from mantra.grasp.pipeline import learnt_model
 from mantra.grasp.query_density import fit_query_densities, sample_link_poses
 from mantra.objects import get_object, load_manifest
 from mantra.vision.sensing import sense_object

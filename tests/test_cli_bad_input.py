@@ -373,8 +373,8 @@ def _grasps(nan: bool = False, moved: bool = False) -> str:
 def _nan_model() -> str:
     import numpy as np
 
-    from mantra.eval.grasp_trial import demo_path
     from mantra.grasp import learn
+    from mantra.grasp.demonstration import demonstration_path as demo_path
     from mantra.npz_file import read_npz, write_npz
 
     learn(demo_path("wsg50_box")).save("m.npz")

@@ -4,7 +4,7 @@ table plane of 'grasp synthesize'."""
 import pytest
 
 from helpers import make_fake_distribution, run_cli
-from mantra.cli.grasp import with_table_plane
+from mantra.grasp.pipeline import expert_specs
 
 
 def test_learn_reads_the_configs_demonstrations(tmp_path):
@@ -76,7 +76,7 @@ def test_plugins_table_does_not_cut_names(tmp_path):
     ([], None, False, None),                                         # a bare cloud: none
 ])
 def test_table_plane_in_the_collision_expert(experts, table, override, expected):
-    specs = with_table_plane(experts, table, override=override)
+    specs = expert_specs(experts, table, override=override)
     (col,) = [s for s in specs if s["name"] == "collision"]
     assert col["params"].get("table_height") == expected
     if not experts:

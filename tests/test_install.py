@@ -52,8 +52,8 @@ def test_plugins_json_reports_each_components_status():
 
 
 def _wsg50_model(tmp_path: Path) -> Path:
-    from mantra.eval.grasp_trial import demo_path
     from mantra.grasp import learn
+    from mantra.grasp.demonstration import demonstration_path as demo_path
 
     return learn(demo_path("wsg50_box")).save(tmp_path / "model.npz")
 

@@ -49,16 +49,17 @@ from mantra.geometry.object_sdf import depth_grid
 from mantra.geometry.primitives import cylinder_cloud
 from mantra.grasp.contact_model import as_object_model, learn
 from mantra.grasp.demonstration import bundled_demo
+from mantra.grasp.pipeline import GraspRunner
 from mantra.grasp.query_density import fit_query_densities
 from mantra.grasp.sampling import sample_grasps
-from mantra.grasp.synthesis import ProductOfExperts, SynthesisConfig, default_experts, synthesize
+from mantra.grasp.synthesis import ProductOfExperts, SynthesisConfig
 from mantra.interfaces.expert import ExpertContext, GraspBatch
 
 
-def _run_once(model, om, hand, cfg, seed):
+def _run_once(model, om, runner, seed):
     t: dict[str, float] = {}
     t0 = time.perf_counter()
-    synthesize(model, om, hand, None, cfg, np.random.default_rng(seed), timings=t)
+    runner.synthesize(model, om, np.random.default_rng(seed), timings=t)
     t["total_s"] = time.perf_counter() - t0
     return t
 
@@ -82,9 +83,10 @@ def run(quick: bool = False) -> dict[str, float]:
     stages = ("query_density_s", "sampling_ranking_s", "optimisation_s", "contact_closure_s")
     for prefix, cfgs in configs.items():
         for name, model in models.items():
-            cfg = cfgs[name]
-            _run_once(model, om, hand, cfg, 0)  # warm-up (caches, first-call costs)
-            runs = [_run_once(model, om, hand, cfg, k) for k in range(repeat)]
+            # Fig. 5.11 times synthesis on the object alone: no table plane
+            runner = GraspRunner(hand, density=name, synthesis=cfgs[name], table_height=None)
+            _run_once(model, om, runner, 0)  # warm-up (caches, first-call costs)
+            runs = [_run_once(model, om, runner, k) for k in range(repeat)]
             best = min(runs, key=lambda r: r["total_s"])
             out[f"{prefix}{name}_total_s"] = best["total_s"]
             for st in stages:
@@ -134,7 +136,7 @@ def online(quick: bool = False) -> dict[str, float]:
     frames = record_stream("mug", n_frames, seed=0, direction_deg=30.0)
     model = learn(bundled_demo("wsg50_box"), "gmm")
     hand = registry.create("hand", "wsg50", {})
-    experts = default_experts(0.0)
+    experts = GraspRunner(hand, table_height=0.0).expert_set()
     # never converge: every frame of the stream is processed
     cfg = SynthesisConfig(**ONLINE_SYNTHESIS, stable_rounds=10 ** 6)
     proc = {"workspace_lower": [-0.2, -0.2, -0.05], "workspace_upper": [0.2, 0.2, 0.4],

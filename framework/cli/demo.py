@@ -29,9 +29,8 @@ DEFAULT_DEMO = "wsg50_box"
 def _hand_and_demo(hand: str | None, demo: str) -> tuple[str, str]:
     """The hand and demonstration of ``mantra demo``: each defaults from the other."""
     from mantra.errors import ValidationError
-    from mantra.eval.grasp_trial import demo_path
     from mantra.grasp import bundled_demo, bundled_demos
-    from mantra.grasp.demonstration import read_demonstration_hand
+    from mantra.grasp.demonstration import demonstration_path, read_demonstration_hand
 
     if not demo:
         from mantra import registry
@@ -51,7 +50,7 @@ def _hand_and_demo(hand: str | None, demo: str) -> tuple[str, str]:
                     f"with 'mantra grasp record --hand {hand} --object OBJECT -o demo.yaml' "
                     f"and pass --demo demo.yaml")
             demo = mine[0]
-    demo_hand = read_demonstration_hand(demo_path(demo))
+    demo_hand = read_demonstration_hand(demonstration_path(demo))
     if hand is not None and hand != demo_hand:
         raise ValidationError(f"demonstration {demo!r} is of hand {demo_hand!r}, not {hand!r}; "
                               f"give a demonstration of {hand!r} (see 'mantra grasp demos')")

@@ -39,38 +39,12 @@ def _config(path: str | None) -> Any:
 
 def _demo(ref: str, base: Path | None = None) -> str:
     """A demonstration file, relative to ``base`` (the config's folder) or a bundled name."""
-    from mantra.eval.grasp_trial import demo_path
+    from mantra.grasp.demonstration import demonstration_path
 
     p = Path(ref)
     if not p.is_absolute() and base is not None and (base / p).is_file():
         return str(base / p)
-    return demo_path(ref)
-
-
-def with_table_plane(experts: list[Any], table_height: float | None,
-                     override: bool = False) -> list[Any]:
-    """Expert specs ``[{"name", "params"}]`` (default: those of eq. 5.19) whose collision
-    expert keeps the hand above the table plane ``z = table_height``.
-
-    A config's own ``table_height`` is kept unless ``override`` (the user gave
-    ``--table-height``); ``table_height=None`` leaves the specs as they are.
-    """
-    from mantra.grasp.synthesis import default_experts
-
-    specs: list[dict[str, Any]] = []
-    for e in experts or default_experts():
-        if isinstance(e, str):
-            specs.append({"name": e, "params": {}})
-        elif isinstance(e, dict):
-            specs.append({"name": e["name"], "params": dict(e.get("params") or {})})
-        else:
-            specs.append({"name": e.name, "params": dict(e.params or {})})
-    if table_height is not None:
-        for sp in specs:
-            if sp["name"] == "collision" and (override or sp["params"].get("table_height")
-                                              is None):
-                sp["params"]["table_height"] = float(table_height)
-    return specs
+    return demonstration_path(ref)
 
 
 def register(app: typer.Typer) -> None:
@@ -170,8 +144,9 @@ def register(app: typer.Typer) -> None:
                  "(default: 0.0 with --sense, the simulated table; none with --cloud)"),
     ) -> None:
         """Synthesise ranked grasps on a new object (Alg. 6-7, eq. 5.21)."""
-        from mantra.grasp import GraspModel, as_object_model, save_grasps
-        from mantra.grasp import synthesize as run_synthesis
+        from mantra.grasp import GraspModel, save_grasps
+        from mantra.grasp.pipeline import GraspRunner, expert_specs
+        from mantra.grasp.synthesis import SynthesisConfig
 
         if (cloud is None) == (sense is None):
             raise ValidationError("give exactly one of --cloud FILE or --sense OBJECT_ID")
@@ -204,19 +179,21 @@ def register(app: typer.Typer) -> None:
                 backend.close()
             np.savez(cloud_out, points=np.asarray(getattr(P, "points", P), dtype=np.float64))
             cloud_file = cloud_out.name
-        om = as_object_model(P, normals=N)
-        syn = cfg.synthesis_config() if cfg else None
         table = table_height if table_height is not None else (0.0 if sense else None)
-        experts = with_table_plane(list(cfg.experts) if cfg else [], table,
-                                   override=table_height is not None)
+        if cfg is not None:
+            runner = GraspRunner.from_config(cfg, table_height=table,
+                                             override_table=table_height is not None)
+        else:  # the models' own hand (synthesize's default)
+            runner = GraspRunner(None, synthesis=SynthesisConfig(),
+                                 experts=expert_specs([], table), table_height=table)
         if table is None:
             typer.echo("note: no table plane in the collision expert; if the object stands "
                        "on a table, pass --table-height Z")
-        hand = registry.create("hand", cfg.hand.name, cfg.hand.params) if cfg else None
+        hand = runner.hand
+        om = runner.object_model(P, N)
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
-        grasps = run_synthesis(gms, om, hand, experts, config=syn, rng=rng_seed,
-                               timings=timings)
+        grasps = runner.synthesize(gms, om, rng_seed, timings=timings)
         took = time.perf_counter() - t0
         save_grasps(out, grasps, {"models": models, "cloud": cloud or f"sensed:{sense}",
                                   "cloud_file": cloud_file, "seed": rng_seed,

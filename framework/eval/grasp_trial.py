@@ -14,8 +14,6 @@ The campaign calls :func:`grasp_trial`; ``mantra demo`` calls :func:`run_grasp_t
 
 from __future__ import annotations
 
-import functools
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,16 +25,10 @@ from pydantic import ValidationError as PydanticValidationError
 from mantra import registry
 from mantra.component import format_pydantic_errors
 from mantra.errors import BackendError, MantraError, ValidationError
-from mantra.grasp import (
-    as_object_model,
-    bundled_demo,
-    bundled_demos,
-    learn,
-    plot_grasps,
-    synthesize,
-)
-from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
-from mantra.grasp.synthesis import SynthesisConfig, default_experts
+from mantra.grasp import plot_grasps
+from mantra.grasp.demonstration import demonstration_path
+from mantra.grasp.pipeline import GraspRunner
+from mantra.grasp.synthesis import SynthesisConfig
 from mantra.objects import get_object
 from mantra.vision.sensing import sense_object
 
@@ -95,30 +87,6 @@ class TrialOutcome:
     page: str | None = None
 
 
-def demo_path(demo: str) -> str:
-    """A demonstration file: ``demo`` itself if it is one, else a bundled demo's path."""
-    if Path(demo).suffix in (".yaml", ".yml", ".json") and Path(demo).is_file():
-        return str(demo)
-    names = bundled_demos()
-    if demo not in names:
-        raise ValidationError(
-            f"demonstration {demo!r} is neither a file nor a bundled demonstration; "
-            f"bundled: {', '.join(sorted(names))}"
-        )
-    return str(bundled_demo(demo))
-
-
-@functools.lru_cache(maxsize=8)
-def _learnt(demo: str, density: str, params_json: str) -> Any:
-    return learn(demo_path(demo), density=density,
-                 density_params=json.loads(params_json) or None)
-
-
-def learnt_model(demo: str, density: str, density_params: dict[str, Any] | None = None) -> Any:
-    """The grasp model of ``demo`` with ``density``, learnt once per process."""
-    return _learnt(demo, density, json.dumps(density_params or {}, sort_keys=True))
-
-
 def run_grasp_trial(object_id: str, *, density: str = "gmm",
                     density_params: dict[str, Any] | None = None, noise: bool = True,
                     optimise: bool = True, seed: int = 0, picture: str | Path | None = None,
@@ -155,13 +123,16 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
         raise ValidationError(f"unknown grasp-trial settings {unknown}; allowed: "
                               f"{', '.join(sorted(DEFAULTS) + sorted(SYNTHESIS_SETTINGS))}")
     s = {**DEFAULTS, **{k: v for k, v in settings.items() if k in DEFAULTS}}
-    config = synthesis_config(settings, optimise)
     rng = np.random.default_rng(seed)
     timings: dict[str, float] = {}
+    runner = GraspRunner(registry.create("hand", s["hand"], {}), density=density,
+                         density_params=density_params,
+                         synthesis=synthesis_config(settings, optimise),
+                         table_height=s["table_height"])
     t0 = time.perf_counter()
-    model = learnt_model(s["demonstration"], density, density_params)
+    model = runner.learn(s["demonstration"])
     timings["learning_s"] = time.perf_counter() - t0
-    hand = registry.create("hand", s["hand"], {})
+    hand = runner.hand
     spec = get_object(object_id, manifest)
 
     backend = registry.create("backend", s["backend"], {})
@@ -177,28 +148,20 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
             return TrialOutcome(False, f"the cameras saw only {len(cloud)} object points",
                                 _stage_times(timings), len(cloud), 0)
         t = time.perf_counter()
-        om = as_object_model(cloud, radius=config.feature_radius)
+        om = runner.object_model(cloud)
         timings["object_model_s"] = time.perf_counter() - t
-        experts = default_experts(s["table_height"])
         syn: dict[str, float] = {}
-        grasps = synthesize(model, om, hand, experts, config=config, rng=rng, timings=syn)
+        grasps = runner.synthesize(model, om, rng, timings=syn)
         timings.update(syn)
         if not grasps:
             return TrialOutcome(False, "every candidate grasp was rejected",
                                 _stage_times(timings), len(cloud), 0)
         best = grasps[0]
-        t = time.perf_counter()
         # the synthesised grasp: reach h^t, joints to h^f, squeeze, lift, hold (5.6)
-        out = execute_synthesised_grasp(backend, spec, hand, best,
-                                        lift_height=s["lift_height"], hold_s=s["hold_s"])
-        timings["execution_s"] = time.perf_counter() - t
+        out, executed = runner.execute(backend, spec, best, lift_height=s["lift_height"],
+                                       hold_s=s["hold_s"], timings=timings)
     finally:
         backend.close()
-    (poses, _), q_grasp, _ = synthesised_plan(hand, best)  # what was sent to the engine
-    executed = {"pregrasp_pose": [float(x) for x in poses[0]],
-                "wrist_pose": [float(x) for x in poses[1]],
-                "pregrasp_joints": [float(x) for x in best.pregrasp_joints],
-                "grasp_joints": [float(x) for x in q_grasp]}
     pic = None
     if picture is not None:
         pic = str(plot_grasps(picture, om, model, grasps, hand))
@@ -296,7 +259,7 @@ def validate_grasp_task(task: Any) -> None:
         if name not in names:
             raise ValidationError(f"grasp trial: unknown {kind} {name!r}; allowed: "
                                   f"{', '.join(sorted(names))}")
-    demo_path(s["demonstration"])
+    demonstration_path(s["demonstration"])
 
 
 def grasp_trial(task: Any) -> dict[str, Any]:

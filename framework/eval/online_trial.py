@@ -24,10 +24,9 @@ import numpy as np
 
 from mantra import registry
 from mantra.errors import BackendError, ValidationError
-from mantra.eval.grasp_trial import learnt_model, synthesis_config
-from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
+from mantra.eval.grasp_trial import synthesis_config
 from mantra.grasp.online import OnlineGraspSynthesizer
-from mantra.grasp.synthesis import default_experts
+from mantra.grasp.pipeline import GraspRunner
 from mantra.objects import get_object
 from mantra.vision.camera import look_at
 
@@ -208,10 +207,12 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
     """
     s, cfg = _settings(settings)
     rng = np.random.default_rng(seed)
-    model = learnt_model(s["demonstration"], density)
-    hand = registry.create("hand", s["hand"], {})
+    runner = GraspRunner(registry.create("hand", s["hand"], {}), density=density,
+                         synthesis=cfg, table_height=s["table_height"])
+    model = runner.learn(s["demonstration"])
+    hand = runner.hand
     spec = get_object(object_id, manifest)
-    experts = default_experts(s["table_height"])
+    experts = runner.expert_set()
     c = np.asarray(spec.pose, dtype=float)[:3]
     r = 0.5 * float(s["path_length"]) + 0.12
     processing = {"workspace_lower": [c[0] - r, c[1] - r, s["table_height"] - 0.05],
@@ -255,11 +256,11 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
             grasp = syn.grasp(converged_id)
             final = np.asarray(backend.get_object_pose(oid), dtype=float)
             at_rest = spec.model_copy(update={"pose": [float(x) for x in final]})
-            t = time.perf_counter()
             # the synthesised grasp: reach h^t, joints to h^f, squeeze, lift, hold
-            out = execute_synthesised_grasp(backend, at_rest, hand, grasp,
-                                            lift_height=s["lift_height"], hold_s=s["hold_s"])
-            t_exec = time.perf_counter() - t
+            took: dict[str, float] = {}
+            out, _ = runner.execute(backend, at_rest, grasp, lift_height=s["lift_height"],
+                                    hold_s=s["hold_s"], timings=took)
+            t_exec = took["execution_s"]
     finally:
         backend.close()
     top = syn.top_id
@@ -298,14 +299,8 @@ def _write_page(path: str | Path, res: OnlineOutcome, syn: OnlineGraspSynthesize
     from mantra.eval.grasp_trial import TrialOutcome, write_trial_page
 
     ex = res.execution
-    executed = {}
-    if res.grasp is not None:
-        g = res.grasp
-        (poses, _), q_grasp, _ = synthesised_plan(hand, g)  # what was sent to the engine
-        executed = {"pregrasp_pose": [float(x) for x in poses[0]],
-                    "wrist_pose": [float(x) for x in poses[1]],
-                    "pregrasp_joints": [float(x) for x in g.pregrasp_joints],
-                    "grasp_joints": [float(x) for x in q_grasp]}
+    # what was sent to the engine
+    executed = GraspRunner(hand).executed(res.grasp) if res.grasp is not None else {}
     tr = TrialOutcome(res.success, res.reason, res.timings, len(syn.object_model.points)
                       if syn.object_model is not None else 0, 1 if res.grasp else 0,
                       res.grasp, ex, None, executed)

@@ -94,6 +94,19 @@ def bundled_demo(name: str) -> Path:
     raise ModelFileError(f"no bundled demonstration {name!r}; available: {bundled_demos()}")
 
 
+def demonstration_path(ref: str | Path) -> str:
+    """A demonstration file: ``ref`` itself if it is one, else a bundled (or
+    plugin-shipped) demonstration's path by name."""
+    if Path(ref).suffix in (".yaml", ".yml", ".json") and Path(ref).is_file():
+        return str(ref)
+    names = bundled_demos()
+    if str(ref) not in names:
+        raise ValidationError(
+            f"demonstration {str(ref)!r} is neither a file nor a bundled demonstration; "
+            f"bundled: {', '.join(sorted(names))} (record one with 'mantra grasp record')")
+    return str(bundled_demo(str(ref)))
+
+
 @dataclass
 class Demonstration:
     """A demonstrated grasp.

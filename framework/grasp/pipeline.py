@@ -1,18 +1,32 @@
-"""The grasp pipeline config (``pipeline: grasp``): learn from demonstrations,
-synthesise grasps on a new object (thesis chapter 5).
+"""The grasp pipeline (thesis chapter 5): its config (``pipeline: grasp``,
+:class:`GraspPipeline`) and the object that runs it (:class:`GraspRunner`).
 
-Registered with :mod:`mantra.config` through the ``mantra.pipelines`` entry-point group,
-so the config machinery never imports the grasp package.
+:class:`GraspRunner` owns the learn -> synthesise -> execute steps, the synthesis
+settings and the expert set (eq. 5.19, with the table plane); ``mantra grasp``, the
+campaign's grasp and online trials, the active-vision episode and ``mantra bench grasp``
+all call it, so a step is written once.
+
+The config model is registered with :mod:`mantra.config` through the
+``mantra.pipelines`` entry-point group, so the config machinery never imports the grasp
+package.
 """
 
 from __future__ import annotations
 
+import functools
+import json
+import time
+from dataclasses import dataclass, field
 from typing import Any, ClassVar, Literal
 
+import numpy as np
 from pydantic import Field, model_validator
 
 from mantra.config import DensitySpec, ExpertSpec, HandSpec, PipelineModel
-from mantra.grasp.synthesis import SynthesisConfig
+from mantra.grasp.contact_model import GraspModel, as_object_model, learn
+from mantra.grasp.demonstration import default_demonstration, demonstration_path
+from mantra.grasp.execution import GraspOutcome, execute_synthesised_grasp, synthesised_plan
+from mantra.grasp.synthesis import Grasp, SynthesisConfig, default_experts, synthesize
 
 #: fields of the former pipeline-only synthesis settings and what replaced them
 RENAMED_SYNTHESIS_FIELDS = {
@@ -74,3 +88,135 @@ class GraspPipeline(PipelineModel):
             return self.synthesis
         return self.synthesis.model_copy(
             update={"query_density": q.name, "query_density_params": dict(q.params) or None})
+
+
+# ----------------------------------------------------------------------------- runner
+@functools.lru_cache(maxsize=8)
+def _learnt(path: str, density: str, params_json: str) -> GraspModel:
+    return learn(path, density=density, density_params=json.loads(params_json) or None)
+
+
+def learnt_model(demo: str, density: str = "gmm",
+                 density_params: dict[str, Any] | None = None) -> GraspModel:
+    """The grasp model of ``demo`` (a file or a bundled name) with ``density``, learnt once
+    per process: learning is offline and not part of a trial's timings."""
+    return _learnt(demonstration_path(demo), density,
+                   json.dumps(density_params or {}, sort_keys=True))
+
+
+def expert_specs(experts: list[Any], table_height: float | None,
+                 override: bool = False) -> list[dict[str, Any]]:
+    """Expert specs ``[{"name", "params"}]`` of ``experts`` (names, specs or
+    :class:`~mantra.config.ExpertSpec`; empty: those of eq. 5.19,
+    :func:`~mantra.grasp.synthesis.default_experts`) whose collision expert keeps the hand
+    above the table plane ``z = table_height``.
+
+    An expert's own ``table_height`` is kept unless ``override``; ``table_height=None``
+    leaves the specs as they are.
+    """
+    specs: list[dict[str, Any]] = []
+    for e in experts or default_experts():
+        if isinstance(e, str):
+            specs.append({"name": e, "params": {}})
+        elif isinstance(e, dict):
+            specs.append({"name": e["name"], "params": dict(e.get("params") or {})})
+        else:
+            specs.append({"name": e.name, "params": dict(e.params or {})})
+    if table_height is not None:
+        for sp in specs:
+            if sp["name"] == "collision" and (override or sp["params"].get("table_height")
+                                              is None):
+                sp["params"]["table_height"] = float(table_height)
+    return specs
+
+
+@dataclass
+class GraspRunner:
+    """The grasp pipeline's steps for one hand: learn, synthesise, execute (chapter 5).
+
+    Parameters
+    ----------
+    hand : hand component
+        The hand grasps are synthesised and executed for.
+    density, density_params
+        Density plugin (and its params) of the contact models learnt from demonstrations.
+    synthesis : SynthesisConfig
+        The synthesis settings (Alg. 6-7, or Alg. 8 for the online trial).
+    experts : list, optional
+        Expert specs of eq. 5.19; None: :func:`~mantra.grasp.synthesis.default_experts`.
+    table_height : float or None, default 0.0
+        The table plane the collision expert keeps the hand above (None: no table).
+    """
+
+    hand: Any
+    density: str = "gmm"
+    density_params: dict[str, Any] | None = None
+    synthesis: SynthesisConfig = field(default_factory=SynthesisConfig)
+    experts: list[Any] | None = None
+    table_height: float | None = 0.0
+
+    @classmethod
+    def from_config(cls, cfg: GraspPipeline, *, table_height: float | None = None,
+                    override_table: bool = False, density: str | None = None
+                    ) -> GraspRunner:
+        """The runner of a ``pipeline: grasp`` config: its hand, density, experts (over
+        eq. 5.19's) and synthesis settings (with the query density spec)."""
+        from mantra.registry import registry
+
+        hand = registry.create("hand", cfg.hand.name, cfg.hand.params)
+        d = cfg.density
+        name = density or d.name
+        return cls(hand, density=name,
+                   density_params=(dict(d.params) or None) if name == d.name else None,
+                   synthesis=cfg.synthesis_config(),
+                   experts=expert_specs(list(cfg.experts), table_height,
+                                        override=override_table),
+                   table_height=table_height)
+
+    # -- the steps -------------------------------------------------------------------
+    def expert_set(self) -> list[Any]:
+        """The experts of the product (eq. 5.19), with the table plane."""
+        if self.experts is None:
+            return default_experts(self.table_height)
+        return list(self.experts)
+
+    def demonstration(self, demo: str | None = None) -> str:
+        """``demo``, or the hand's default demonstration (``BaseHand.default_demonstration``)."""
+        return demo or default_demonstration(self.hand.name)
+
+    def learn(self, demo: str | None = None) -> GraspModel:
+        """The grasp model of ``demo`` (default: the hand's), learnt once per process."""
+        return learnt_model(self.demonstration(demo), self.density, self.density_params)
+
+    def object_model(self, points: Any, normals: Any = None) -> Any:
+        """The object model O(v, r) of a cloud, features at the synthesis radius."""
+        return as_object_model(points, radius=self.synthesis.feature_radius, normals=normals)
+
+    def synthesize(self, models: Any, object_model: Any, rng: Any = None,
+                   timings: dict[str, float] | None = None) -> list[Grasp]:
+        """Ranked grasps on ``object_model`` (Alg. 6-7, eq. 5.21) with the runner's experts
+        and settings."""
+        return synthesize(models, object_model, self.hand, self.expert_set(),
+                          config=self.synthesis, rng=rng, timings=timings)
+
+    def execute(self, backend: Any, spec: Any, grasp: Grasp, *, lift_height: float = 0.2,
+                hold_s: float = 2.0, timings: dict[str, float] | None = None
+                ) -> tuple[GraspOutcome, dict[str, list[float]]]:
+        """Execute ``grasp`` on object ``spec`` as section 5.6 does (reach the synthesised
+        pre-grasp h^t, joints to h^f, squeeze, lift, hold); returns the outcome and what
+        was sent to the engine (pre-grasp and grasp wrist poses and joints).
+        ``timings["execution_s"]`` gets the time taken."""
+        t = time.perf_counter()
+        out = execute_synthesised_grasp(backend, spec, self.hand, grasp,
+                                        lift_height=lift_height, hold_s=hold_s)
+        if timings is not None:
+            timings["execution_s"] = time.perf_counter() - t
+        return out, self.executed(grasp)
+
+    def executed(self, grasp: Grasp) -> dict[str, list[float]]:
+        """What :meth:`execute` sends to the engine for ``grasp``."""
+        (poses, _), q_grasp, _ = synthesised_plan(self.hand, grasp)
+        return {"pregrasp_pose": [float(x) for x in poses[0]],
+                "wrist_pose": [float(x) for x in poses[1]],
+                "pregrasp_joints": [float(x) for x in np.asarray(grasp.pregrasp_joints)],
+                "grasp_joints": [float(x) for x in q_grasp]}

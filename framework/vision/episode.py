@@ -25,10 +25,8 @@ from mantra import registry
 from mantra.config import StrictModel
 from mantra.errors import ValidationError
 from mantra.geometry.pointcloud import remove_statistical_outliers, voxel_downsample
-from mantra.grasp import as_object_model, synthesize
-from mantra.grasp.demonstration import default_demonstration
-from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
-from mantra.grasp.synthesis import SynthesisConfig, default_experts
+from mantra.grasp.pipeline import GraspRunner
+from mantra.grasp.synthesis import SynthesisConfig
 from mantra.interfaces.view_utility import ROLES, CameraIntrinsics, ViewContext
 from mantra.objects import get_object
 from mantra.vision.grasp_geometry import (
@@ -189,10 +187,15 @@ class SimulatedWorld:
 
     def __init__(self, backend: Any, views: ViewSet, config: ActiveVisionConfig, model: Any,
                  hand: Any, rng: np.random.Generator,
-                 on_event: Callable[[dict[str, Any]], None] | None = None) -> None:
+                 on_event: Callable[[dict[str, Any]], None] | None = None,
+                 runner: GraspRunner | None = None) -> None:
         c = config
         self.backend, self.views, self.cfg = backend, views, c
         self.model, self.hand, self.rng = model, hand, rng
+        #: the grasp pipeline's steps (object model, synthesis with the table plane)
+        self.runner = runner or GraspRunner(hand, density=c.density,
+                                            synthesis=c.synthesis_config(),
+                                            table_height=c.table_height)
         self.on_event = on_event
         self.n_views = len(views)
         self.intrinsics = c.intrinsics()
@@ -207,7 +210,7 @@ class SimulatedWorld:
         self._cloud: np.ndarray | None = None
         self._om: Any = None
         self._normals = np.zeros((0, 3))
-        self.synthesis = c.synthesis_config()
+        self.synthesis = self.runner.synthesis
         self.timings: dict[str, float] = {}
         self.n_grasp_plans = 0
         self.n_without_contacts = 0
@@ -262,7 +265,7 @@ class SimulatedWorld:
     def object_model(self) -> Any:
         if self._om is None:
             P, orig = self.cloud()
-            om = as_object_model(P, radius=self.synthesis.feature_radius)
+            om = self.runner.object_model(P)
             self._normals = oriented_normals(om.points, om.normals, orig)
             self._om = om
         return self._om
@@ -285,9 +288,7 @@ class SimulatedWorld:
         om = self._object_model_if_dense()
         if om is None:
             return None  # no grasp yet
-        experts = default_experts(self.cfg.table_height)
-        grasps = synthesize(self.model, om, self.hand, experts, config=self.synthesis,
-                            rng=self.rng)
+        grasps = self.runner.synthesize(self.model, om, self.rng)
         self.n_grasp_plans += 1
         self._tick("synthesis", t0)
         if not grasps:
@@ -448,8 +449,10 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
         raise ValidationError(f"min_views ({cfg.min_views}) must be <= max_views "
                               f"({cfg.max_views})")
     rng = np.random.default_rng(seed)
-    model = learnt_model(cfg.demonstration or default_demonstration(cfg.hand), cfg.density)
-    hand = registry.create("hand", cfg.hand, {})
+    runner = GraspRunner(registry.create("hand", cfg.hand, {}), density=cfg.density,
+                         synthesis=cfg.synthesis_config(), table_height=cfg.table_height)
+    model = runner.learn(cfg.demonstration)
+    hand = runner.hand
     spec = get_object(object_id, manifest)
     backend = registry.create("backend", cfg.backend, {})
     t_all = time.perf_counter()
@@ -458,7 +461,7 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
         oid = backend.load_object(spec)
         center = np.asarray(backend.get_object_pose(oid), dtype=float)[:3]
         views, rejected = _views(backend, cfg, center)
-        world = SimulatedWorld(backend, views, cfg, model, hand, rng, on_event)
+        world = SimulatedWorld(backend, views, cfg, model, hand, rng, on_event, runner)
         planner = Planner(world, cfg.strategy, alpha=cfg.alpha, beta=cfg.beta,
                           min_views=cfg.min_views, max_views=cfg.max_views,
                           max_safety_views=cfg.max_safety_views, max_cycles=cfg.max_cycles,
@@ -475,12 +478,10 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
             g = plan.chosen.grasp
             # executed as the grasp trial does (mantra.eval.grasp_trial): reach the
             # synthesised pre-grasp h^t, joints to the synthesised h^f, squeeze, lift, hold
-            (poses, _), q_grasp, _ = synthesised_plan(hand, g)
-            t0 = time.perf_counter()
-            out = execute_synthesised_grasp(backend, spec, hand, g,
-                                            lift_height=cfg.lift_height, hold_s=cfg.hold_s)
-            timings["time_execution_s"] = timings["wall_execution_s"] = (
-                time.perf_counter() - t0)
+            took: dict[str, float] = {}
+            out, executed = runner.execute(backend, spec, g, lift_height=cfg.lift_height,
+                                           hold_s=cfg.hold_s, timings=took)
+            timings["time_execution_s"] = timings["wall_execution_s"] = took["execution_s"]
             execution = out.to_dict()
             success = bool(out.success)
             reason = out.reason if not out.success else (
@@ -489,10 +490,6 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
                 from mantra.errors import BackendError
 
                 raise BackendError(out.reason)
-            executed = {"pregrasp_pose": [float(x) for x in poses[0]],
-                        "wrist_pose": [float(x) for x in poses[1]],
-                        "pregrasp_joints": [float(x) for x in g.pregrasp_joints],
-                        "grasp_joints": [float(x) for x in q_grasp]}
         elif plan.chosen is None:
             reason = plan.reason or "no grasp found"
         timings["wall_total_s"] = time.perf_counter() - t_all
@@ -507,28 +504,3 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
                        model, hand)
     finally:
         backend.close()
-
-
-_MODELS: dict[tuple[str, str], Any] = {}
-
-
-def learnt_model(demo: str, density: str) -> Any:
-    """The grasp model of the bundled demonstration (or file) ``demo``, learnt once per
-    process (learning is offline, not part of an episode)."""
-    from pathlib import Path
-
-    from mantra.grasp import bundled_demo, bundled_demos, learn
-
-    key = (demo, density)
-    if key not in _MODELS:
-        if Path(demo).suffix in (".yaml", ".yml", ".json") and Path(demo).is_file():
-            path = Path(demo)
-        elif demo in bundled_demos():
-            path = Path(bundled_demo(demo))
-        else:
-            raise ValidationError(
-                f"demonstration {demo!r} is neither a file nor a bundled demonstration; "
-                f"bundled: {', '.join(sorted(bundled_demos()))} (set demonstration=... for "
-                f"a hand without a default)")
-        _MODELS[key] = learn(str(path), density=density)
-    return _MODELS[key]

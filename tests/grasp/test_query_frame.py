@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from mantra import registry
-from mantra.eval.grasp_trial import demo_path
 from mantra.geometry import se3
 from mantra.grasp import GraspModel, as_object_model, fit_query_densities, learn
+from mantra.grasp.demonstration import demonstration_path as demo_path
 from mantra.grasp.demonstration import load_demonstration
 from mantra.grasp.sampling import sample_grasps
 

@@ -179,7 +179,7 @@ def test_bundled_configs_validate(name):
     p = mantra.load_pipeline(root / "configs" / f"{name}.yaml")
     assert p.synthesis_config().n_candidates == 200
     assert build_experts(p.experts)
-    from mantra.eval.grasp_trial import demo_path
+    from mantra.grasp.demonstration import demonstration_path as demo_path
 
     for d in p.demonstrations:  # bundled names or files relative to the config
         assert Path(demo_path(d)).is_file()
@@ -189,7 +189,7 @@ def test_config_paths_are_relative_to_the_config_file(tmp_path, monkeypatch):
     """A config names its demonstration beside itself; loaded from another folder."""
     import shutil
 
-    from mantra.eval.grasp_trial import demo_path
+    from mantra.grasp.demonstration import demonstration_path as demo_path
 
     d = tmp_path / "cfgs"
     d.mkdir()

@@ -10,8 +10,8 @@ from mantra.grasp.demonstration import default_demonstration
 
 
 def test_each_built_in_hand_declares_its_default_demonstration():
-    from mantra.eval.grasp_trial import demo_path
     from mantra.grasp import bundled_demos
+    from mantra.grasp.demonstration import demonstration_path as demo_path
     from mantra.grasp.demonstration import read_demonstration_hand
 
     for hand in registry.names("hand"):
