@@ -26,6 +26,9 @@ success rates of the store, and a figure::
 
     python scripts/query_density_diagnostics.py --store results/fig5_9/fig5_9.sqlite \\
         --out results/fig5_9/query_density_diagnostics
+
+(the committed output, ``results/fig5_9_link_frame/query_density_diagnostics``, was made
+on the link-frame store before commit 1505d25)
 """
 
 from __future__ import annotations
