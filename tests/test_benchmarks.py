@@ -26,6 +26,8 @@ REQUIRED = {
                        "ensemble_train_speedup", "gp_nll", "sklearn_gp_nll", "gp_fit_s",
                        "sklearn_gp_fit_s"],
     "mppi": ["decision_s", "pytorch_mppi_decision_s", "mppi_speedup", "gp_decision_s",
+             "analytic_decision_s", "pytorch_mppi_analytic_decision_s", "analytic_mppi_speedup",
+             "mppi_speedup_bound",
              "emdn_vs_gp_speedup", "model_calls_per_decision_s"],
     "sim": ["pybullet_grasp_s", "sapien_grasp_s", "sapien_vs_pybullet_grasp",
             "restore_pybullet_s", "restore_sapien_s", "depth_raycast_640x480_s",

@@ -13,6 +13,11 @@ decision, best-of-k wall time for both:
   Its dynamics is ``x + mean`` of the same ``predict_tensor`` call, its running cost the
   same ``(x - g)^T Q (x - g)`` (gamma = 0 as in Experiment 2), its noise the std of eq.
   7.10 (rho = 1, dt = 0.05) and the same control bounds.
+* ``analytic_decision_s`` / ``pytorch_mppi_analytic_decision_s`` /
+  ``analytic_mppi_speedup``: the same decision on a cheap analytic model (the box moves
+  3 cm along the push direction rotated into the world by its yaw, a constant variance),
+  where the controllers' own work, not the model, decides the time. Both get the same
+  torch function; ours also reads its constant variance.
 * ``gp_decision_s`` (when a ``gp`` forward model is registered): our MPPI with the GP
   trained on 1,000 pushes; ``emdn_vs_gp_speedup = gp_decision_s / decision_s``.
 
@@ -42,18 +47,31 @@ def _fit(name: str, data: Any, **params: Any) -> Any:
     return mantra.registry.get("forward_model", name)(**params).fit(data)
 
 
-def _ours(model: Any, seed: int = 0) -> Any:
+def _ours(model: Any, seed: int = 0, dyn: Any = None) -> Any:
     from mantra.control.dynamics import forward_model_dynamics
     from mantra.control.mppi import MPPI
 
-    c = MPPI(forward_model_dynamics(model), 3, 3, n_samples=N, horizon=T, decay_steps=L,
+    c = MPPI(dyn or forward_model_dynamics(model), 3, 3, n_samples=N, horizon=T, decay_steps=L,
              Q=Q, gamma=0.0, u_min=U_MIN, u_max=U_MAX, rho=1.0, dt=0.05, wrap_dims=[2],
              seed=seed)
     c.set_goal([0.4, 0.2, 0.0])
     return c
 
 
-def _pytorch_mppi(model: Any) -> Any:
+def analytic_push(x: Any, u: Any) -> tuple[Any, Any]:
+    """The cheap analytic model: the box moves 3 cm along ``u``'s direction rotated by
+    its yaw ``x[:, 2]`` and turns by ``0.1 (a - 0.5)`` (``a``: the contact location);
+    variance 1e-4 everywhere. Torch in, torch out."""
+    import torch
+
+    c, s = torch.cos(x[:, 2]), torch.sin(x[:, 2])
+    d = 0.03 * u[:, :2]
+    nxt = torch.stack([x[:, 0] + c * d[:, 0] - s * d[:, 1], x[:, 1] + s * d[:, 0] + c * d[:, 1],
+                       x[:, 2] + 0.1 * (u[:, 2] - 0.5)], 1)
+    return nxt, torch.full_like(x, 1e-4)
+
+
+def _pytorch_mppi(model: Any, dyn: Any = None) -> Any:
     import torch
     from pytorch_mppi import MPPI as PeerMPPI
 
@@ -62,8 +80,11 @@ def _pytorch_mppi(model: Any) -> Any:
     std = 1.0 / np.sqrt(1.0 * 0.05)  # eq. 7.10 with rho = 1, dt = 0.05, eta = 1
 
     def dynamics(x: Any, u: Any) -> Any:
-        mean, _ = model.predict_tensor(x, u, check_finite=False)
-        nxt = x + mean
+        if dyn is not None:  # the analytic model: the same function ours gets
+            nxt = dyn(x, u)[0]
+        else:
+            mean, _ = model.predict_tensor(x, u, check_finite=False)
+            nxt = x + mean
         nxt[:, 2] = torch.remainder(nxt[:, 2] + np.pi, 2 * np.pi) - np.pi
         return nxt
 
@@ -134,13 +155,29 @@ def run(quick: bool = False) -> dict[str, float]:
     # interleaved best-of-k: a load spike on the shared machine hits both sides alike
     decision_s, peer_s, model_s = _interleaved_best(
         [lambda: ours.command_tensor(x0_t), peer_decision, model_calls], repeat)
+    ours_a, peer_a = _ours(None, dyn=analytic_push), _pytorch_mppi(None, dyn=analytic_push)
+
+    def peer_analytic() -> Any:
+        u = peer_a.command(x0_t, shift_nominal_trajectory=True)
+        for _ in range(L):
+            u = peer_a.command(x0_t, shift_nominal_trajectory=False)
+        return u
+
+    analytic_s, peer_analytic_s = _interleaved_best(
+        [lambda: ours_a.command_tensor(x0_t), peer_analytic], repeat)
     metrics = {
+        "analytic_decision_s": analytic_s,
+        "pytorch_mppi_analytic_decision_s": peer_analytic_s,
+        "analytic_mppi_speedup": peer_analytic_s / analytic_s,
         "decision_s": decision_s,
         "pytorch_mppi_decision_s": peer_s,
         "mppi_speedup": peer_s / decision_s,
         # 42 model calls alone: the floor both controllers share (speedup is bounded by
         # (model + peer overhead) / (model + our overhead))
         "model_calls_per_decision_s": model_s,
+        # what a controller with no work of its own would reach against the peer on
+        # these model calls: the ceiling of mppi_speedup
+        "mppi_speedup_bound": peer_s / model_s,
         "model_share_of_decision": model_s / decision_s,
         "n_samples": float(N), "horizon": float(T), "decay_steps": float(L),
         "iterations_per_decision": float(L + 1),

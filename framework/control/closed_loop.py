@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Protocol, cast
 
 import numpy as np
 
@@ -107,7 +107,8 @@ def run_closed_loop(controller: Controller, world_step: Callable[[np.ndarray, np
         ``gamma_schedule(step) -> gamma`` set before each decision (Experiment 3 penalises
         uncertainty for the first 150 pushes and then sets gamma = 0).
     record_rollouts : bool
-        Keep the controller's sampled trajectories of each decision (for Fig. 7.5).
+        Keep the controller's sampled trajectories of each decision (for Fig. 7.5); turns
+        the controller's ``diagnostics`` on for the run.
 
     Returns
     -------
@@ -122,6 +123,21 @@ def run_closed_loop(controller: Controller, world_step: Callable[[np.ndarray, np
         controller.set_goal(goal)
     if controller.goal is None:
         raise ValidationError("run_closed_loop needs a goal, or a controller with a reference set")
+    was = getattr(controller, "diagnostics", None)
+    if record_rollouts and was is not None:
+        cast(Any, controller).diagnostics = True
+    try:
+        return _run(controller, world_step, x, max_steps, tol, tol_dims, gamma_schedule,
+                    record_rollouts)
+    finally:
+        if was is not None:
+            cast(Any, controller).diagnostics = was
+
+
+def _run(controller: Any, world_step: Callable[[np.ndarray, np.ndarray], np.ndarray],
+         x: np.ndarray, max_steps: int, tol: float, tol_dims: Sequence[int] | None,
+         gamma_schedule: Callable[[int], float] | None, record_rollouts: bool
+         ) -> ClosedLoopResult:
     g = np.asarray(controller.goal, dtype=float)
     dims = list(range(len(x))) if tol_dims is None else list(tol_dims)
 

@@ -14,10 +14,27 @@ Everything is vectorised over the ``N`` samples in torch; with a torch forward m
 whole decision runs without numpy round trips. A numpy dynamics is supported too
 (``dynamics_arrays="numpy"``). Two modes: reach a goal (eq. 7.11-7.12) or track a
 reference trajectory of waypoints (e.g. from Alg. 15, :mod:`mantra.control.trajectory_optimiser`).
+
+Bending it to your problem:
+
+* your dynamics: any ``dynamics(x (N, dx), u (N, du)) -> (mean, var)``;
+* your cost: ``MPPI(..., cost=c)`` with ``c(x (N, dx), u (N, du), var (N, dx)) -> (N,)``,
+  the running cost of taking ``u`` in ``x`` (``var``: the predicted variance of that
+  transition), summed over the window; the terminal cost stays eq. 7.12 when a goal is
+  set (``terminal_cost=`` replaces it). Default: eq. 7.11 (:meth:`MPPI.thesis_cost`),
+  so an obstacle is ``cost=lambda x, u, var: ctrl.thesis_cost(x, u, var) + penalty(x)``;
+* plain Gaussian exploration: ``noise_sigma`` (the perturbation std itself) with
+  ``decay_rate=1`` instead of eq. 7.10's ``eta_init / sqrt(rho dt)``;
+* ``check_predictions=False`` skips the per-iteration NaN/negative-variance check (a
+  non-finite cost is still an error), ``diagnostics=True`` keeps every sample's predicted
+  states (``rollouts_``) and the perturbation std per iteration (``noise_std_``); off by
+  default, they cost a copy of all rollouts per decision.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from typing import Any, Literal
 
 import numpy as np
@@ -45,6 +62,17 @@ class MPPIParams(Params):
     dt: float = Field(0.05, gt=0.0, description="Delta t (eq. 7.10)")
     noise_scale: list[float] | None = Field(
         None, description="per-control-dimension multiplier of the eq. 7.10 std (ours; 1 = thesis)")
+    noise_sigma: float | list[float] | None = Field(
+        None, description="std of the control perturbations at the first iteration (one, or "
+                          "one per control dimension); replaces eq. 7.10's eta_init * "
+                          "noise_scale / sqrt(rho dt), so rho, dt, eta_init and noise_scale "
+                          "are then unused. Constant noise: noise_sigma and decay_rate 1")
+    check_predictions: bool = Field(
+        True, description="check every prediction for NaN/inf or a negative variance and "
+                          "name the offending input (off: only a non-finite cost is caught)")
+    diagnostics: bool = Field(
+        False, description="keep rollouts_ (the samples' predicted states) and noise_std_ "
+                           "of the last decision")
     temperature: float = Field(1.0, gt=0.0, description="lambda (eq. 7.8)")
     h: float | None = Field(
         None, gt=0.0,
@@ -65,6 +93,13 @@ class MPPIParams(Params):
 
     @model_validator(mode="after")
     def _bounds(self) -> MPPIParams:
+        if self.noise_sigma is not None:
+            sig = self.noise_sigma if isinstance(self.noise_sigma, list) else [self.noise_sigma]
+            if not sig or not all(np.isfinite(s) and s > 0 for s in sig):
+                raise ValueError(f"noise_sigma must be > 0 and finite; got {self.noise_sigma}")
+            if self.noise_scale is not None:
+                raise ValueError("give noise_sigma (the std itself) or noise_scale (a multiplier "
+                                 "of eq. 7.10's std), not both")
         if (self.u_min is None) != (self.u_max is None):
             raise ValueError("give both u_min and u_max, or neither")
         if self.u_min is not None and self.u_max is not None:
@@ -99,21 +134,36 @@ class MPPI:
         ``dx`` and ``du``.
     params : MPPIParams, optional
         All settings; or pass them as keywords (``MPPI(f, 3, 3, n_samples=150)``).
+    cost : callable, optional
+        ``cost(x (N, dx), u (N, du), var (N, dx)) -> (N,)``: the running cost of taking
+        ``u`` in ``x`` with predicted transition variance ``var``, summed over the
+        window (tensors of the controller's dtype). Default: eq. 7.11,
+        :meth:`thesis_cost`.
+    terminal_cost : callable, optional
+        ``terminal_cost(x_T (N, dx)) -> (N,)``. Default: eq. 7.12 against the goal (none
+        with a custom ``cost`` and no goal set).
 
     Attributes
     ----------
     U : tensor of shape (T, du)
         The current control window (warm start of the next decision).
-    rollouts_ : ndarray of shape (N, T + 1, dx)
-        Predicted states of the last iteration's samples (for plots, Fig. 7.5).
+    rollouts_ : ndarray of shape (N, T + 1, dx) or None
+        Predicted states of the last iteration's samples (for plots, Fig. 7.5); kept only
+        with ``diagnostics`` on.
     etas_ : list of float
         ``eta`` used by each iteration of the last decision (the decay schedule).
     noise_std_ : list of float
-        Empirical std of the unbounded perturbations per iteration of the last decision.
+        Empirical std of the unbounded perturbations per iteration of the last decision,
+        in units of the first iteration's std (``diagnostics`` only).
+    diagnostics : bool
+        Whether decisions keep ``rollouts_`` and ``noise_std_`` (``params.diagnostics``;
+        may be switched per run, as ``run_closed_loop(record_rollouts=True)`` does).
     """
 
     def __init__(self, dynamics: Dynamics, state_dim: int, control_dim: int,
-                 params: MPPIParams | None = None, **kwargs: Any) -> None:
+                 params: MPPIParams | None = None, *,
+                 cost: Callable[[Any, Any, Any], Any] | None = None,
+                 terminal_cost: Callable[[Any], Any] | None = None, **kwargs: Any) -> None:
         import torch
 
         if params is None:
@@ -129,6 +179,11 @@ class MPPI:
             raise ConfigError(f"MPPI takes params= or keywords, not both (got {sorted(kwargs)})")
         if not callable(dynamics):
             raise ConfigError(f"MPPI dynamics must be callable; got {type(dynamics).__name__}")
+        for what, fn in (("cost", cost), ("terminal_cost", terminal_cost)):
+            if fn is not None and not callable(fn):
+                raise ConfigError(f"MPPI {what} must be callable (x, u, var) -> (N,) costs; "
+                                  f"got {type(fn).__name__}")
+        self.cost, self.terminal_cost = cost, terminal_cost
         self.params = p = params
         self.dynamics = dynamics
         self.dx, self.du = int(state_dim), int(control_dim)
@@ -149,9 +204,20 @@ class MPPI:
         self.u_init = t(p.u_init) if p.u_init is not None else torch.zeros(self.du, dtype=self.dtype)
         if self.u_min is not None and self.u_max is not None:
             self.u_init = torch.clamp(self.u_init, self.u_min, self.u_max)
-        # eq. 7.10: delta u = eta * eps / (sqrt(rho) sqrt(dt)), optionally scaled per dimension
-        scale = t(p.noise_scale) if p.noise_scale is not None else torch.ones(self.du, dtype=self.dtype)
-        self.noise_base = scale / float(np.sqrt(p.rho * p.dt))
+        # eq. 7.10: delta u = eta * eps / (sqrt(rho) sqrt(dt)), optionally scaled per
+        # dimension; or a std given as such (noise_sigma, with eta starting at 1)
+        if p.noise_sigma is not None:
+            sig = p.noise_sigma if isinstance(p.noise_sigma, list) else [p.noise_sigma] * self.du
+            if len(sig) != self.du:
+                raise ConfigError(f"MPPI noise_sigma has {len(sig)} entries; the control "
+                                  f"dimension is {self.du}")
+            self.noise_base = t(sig)
+            self._eta0 = 1.0
+        else:
+            scale = t(p.noise_scale) if p.noise_scale is not None else torch.ones(self.du, dtype=self.dtype)
+            self.noise_base = scale / float(np.sqrt(p.rho * p.dt))
+            self._eta0 = p.eta_init
+        self.diagnostics = bool(p.diagnostics)
         self.gamma = float(p.gamma)
         self._wrap = torch.zeros(self.dx, dtype=torch.bool)
         self._wrap[sorted(set(p.wrap_dims))] = True
@@ -271,17 +337,27 @@ class MPPI:
     def _dynamics_name(self) -> str:
         return str(getattr(self.dynamics, "__name__", type(self.dynamics).__name__))
 
-    def _check_predictions(self, calls: list[tuple[Any, Any, Any, Any]]) -> None:
+    def _check_predictions(self, calls: list[tuple[Any, Any, Any, Any]],
+                           costs: Any = None) -> None:
         """Raise naming the first input ``(x, u)`` whose prediction is NaN/inf or has a
         negative variance. ``calls`` holds ``(x, u, mean, var)`` of each horizon step.
 
-        Fast path: one reduction over everything (a NaN or inf anywhere makes the sum
-        non-finite); only on an alarm are rows inspected (a sum that merely overflows
-        finds no bad row and passes)."""
-        torch = self._torch
-        total = sum(m.sum() + v.sum() for _, _, m, v in calls)
+        Fast path: reductions (a NaN or inf anywhere makes a sum non-finite); only on an
+        alarm are rows inspected (a sum that merely overflows finds no bad row and
+        passes). ``costs``: the samples' eq. 7.11-7.12 costs, given when they score every
+        predicted mean (the default cost: each mean is the next state, and every state
+        enters a quadratic, where NaN or inf stays non-finite even at a zero weight), so
+        they stand in for the means' check."""
+        if costs is not None:
+            # one reduction: a NaN/inf cost makes the sum non-finite (a sum that merely
+            # overflows goes to the row inspection below, which then passes)
+            means_ok = math.isfinite(float(costs.sum()))
+            sums = [float(v.sum()) for _, _, _, v in calls]
+        else:
+            sums = [float(m.sum() + v.sum()) for _, _, m, v in calls]
+            means_ok = True
         vmin = min(float(v.min()) for _, _, _, v in calls)
-        if bool(torch.isfinite(total)) and vmin >= 0:
+        if means_ok and vmin >= 0 and all(math.isfinite(s) for s in sums):
             return
         for t, (x, u, mean, var) in enumerate(calls):
             m, v = mean.detach().numpy(), var.detach().numpy()
@@ -315,36 +391,83 @@ class MPPI:
         x = x0.expand(N, self.dx)
         states = [x]
         calls = []
-        S = torch.zeros(N, dtype=self.dtype)
+        check = self.params.check_predictions
+        custom = self.cost
+        # S starts as its first term (0 + a is a: the same values as from zeros, one op
+        # fewer per term skipped)
+        S: Any = None
+
+        def add(term: Any) -> Any:
+            return term if S is None else S + term
+
         for t in range(T):
             v = V[:, t]
             mean, var = self._call_dynamics(x, v)
-            calls.append((x, v, mean, var))
-            if t:  # eq. 7.11, state term (x_0's is the same for every sample: cancels in eq. 7.8)
-                S = S + self._quadratic(self.state_error(x, targets[t]))
-            if self.gamma:
-                S = S + self.gamma * torch.sqrt(var.sum(1))  # eq. 7.11, gamma * sigma
-            if self.R is not None:
-                S = S + ((v @ self.R) * v).sum(1)  # eq. 7.11, control term
+            if check:
+                calls.append((x, v, mean, var))
+            if custom is not None:
+                S = add(self._custom(custom, "cost", N, x, v, var))
+            else:
+                if t:  # eq. 7.11, state term (x_0's is the same for every sample: cancels in eq. 7.8)
+                    S = add(self._quadratic(self.state_error(x, targets[t])))
+                if self.gamma:
+                    S = add(self.gamma * torch.sqrt(var.sum(1)))  # eq. 7.11, gamma * sigma
+                if self.R is not None:
+                    S = add(((v @ self.R) * v).sum(1))  # eq. 7.11, control term
             x = mean  # eq. 7.5: roll out the predictive mean
             states.append(x)
-        self._check_predictions(calls)
-        S = S + self._quadratic(self.state_error(x, targets[T]))  # eq. 7.12, terminal cost
+        if self.terminal_cost is not None:
+            S = add(self._custom(self.terminal_cost, "terminal_cost", N, x))
+        elif targets is not None:
+            S = add(self._quadratic(self.state_error(x, targets[T])))  # eq. 7.12, terminal cost
+        if S is None:  # a custom cost always adds, the default has a terminal cost
+            S = torch.zeros(N, dtype=self.dtype)
+        if check:  # the default costs score every mean (see _check_predictions)
+            default = custom is None and self.terminal_cost is None and targets is not None
+            self._check_predictions(calls, S if default else None)
         return S, states
+
+    def thesis_cost(self, x: Any, u: Any, var: Any, target: Any = None) -> Any:
+        """Eq. 7.11's running cost of one step, ``(N,)``: ``e^T Q e + gamma sigma + u^T R u``
+        with ``e = x - target`` (default: the goal; angles wrapped) and ``sigma =
+        sqrt(sum_d var_d)`` of the transition taken. The default ``cost``; a custom cost
+        can add to it (an obstacle, a workspace bound)."""
+        torch = self._torch
+        g = self.goal if target is None else target
+        if g is None:
+            raise ValidationError("MPPI.thesis_cost needs a goal: call set_goal(goal) or pass "
+                                  "target=")
+        S = self._quadratic(self.state_error(x, g))
+        if self.gamma:
+            S = S + self.gamma * torch.sqrt(var.sum(1))
+        if self.R is not None:
+            S = S + ((u @ self.R) * u).sum(1)
+        return S
+
+    def _custom(self, fn: Callable[..., Any], what: str, n: int, *args: Any) -> Any:
+        c = fn(*args)
+        torch = self._torch
+        if not torch.is_tensor(c):
+            c = torch.as_tensor(np.asarray(c), dtype=self.dtype)
+        if tuple(c.shape) != (n,):
+            raise ConfigError(f"MPPI {what} {getattr(fn, '__name__', fn)!r} returned shape "
+                              f"{tuple(c.shape)}; it must return one cost per sample, ({n},)")
+        return c
 
     def _weights(self, S: Any) -> Any:
         torch = self._torch
         inf = float("inf")
         S = torch.nan_to_num(S, nan=inf, posinf=inf)
         smin = S.min()
-        if not bool(torch.isfinite(smin)):
+        if not math.isfinite(float(smin)):
             raise ForwardModelError(
                 "every sampled trajectory has an infinite cost; the forward model's predictions "
                 "overflow the cost (scale the state, lower Q/gamma, or bound the controls)")
         z = S - smin
         if self.params.h is not None:
             # PI2-style normalisation (Theodorou et al. 2010): costs mapped to [0, 1], then h
-            span = z[torch.isfinite(z)].max()
+            # (z >= 0 and NaN-free: the largest finite z, without a masked copy)
+            span = torch.nan_to_num(z, posinf=0.0).max()
             z = self.params.h * z / span if float(span) > 0 else z * 0
         else:
             z = z / self.params.temperature  # eq. 7.8
@@ -354,14 +477,23 @@ class MPPI:
     # ------------------------------------------------------------------ control
     def optimise(self, x: Any) -> Any:
         """Refine the window ``U`` from state ``x`` with ``L + 1`` iterations (Alg. 14's
-        ``for l = 0 to L``); returns ``U`` ``(T, du)`` (a tensor). Does not shift."""
+        ``for l = 0 to L``); returns ``U`` ``(T, du)`` (a tensor). Does not shift.
+
+        Runs under ``torch.inference_mode()`` (no autograd bookkeeping on any tensor op,
+        the dynamics' included: the same arithmetic, less overhead per op); the window is
+        an inference tensor, read-only outside it (``shift`` makes a new one)."""
+        with self._torch.inference_mode():
+            return self._optimise(x)
+
+    def _optimise(self, x: Any) -> Any:
         torch = self._torch
         p = self.params
-        if self.goal is None:
+        if self.goal is None and self.cost is None:
             raise ValidationError("MPPI has no goal: call set_goal(goal) or set_reference(waypoints)")
         x0 = self._state(x, "state")
-        targets = self._targets(x0)
-        eta = p.eta_init
+        targets = self._targets(x0) if self.goal is not None else None
+        eta = self._eta0
+        diagnostics = self.diagnostics
         self.etas_, stds = [], []
         U = self.U
         for _ in range(p.decay_steps + 1):
@@ -375,16 +507,23 @@ class MPPI:
             w = self._weights(S)  # eq. 7.8
             # eq. 7.9 with the bounded perturbation V - U, so U stays a convex combination
             # of bounded controls (within bounds, never NaN)
-            U = U + torch.tensordot(w, V - U, dims=1)
+            # = torch.tensordot(w, V - U, dims=1), the same mm without its Python wrapper
+            N, T, du = V.shape
+            U = U + torch.mm(w[None], (V - U).reshape(N, T * du)).reshape(T, du)
             self.etas_.append(eta)
-            stds.append(eps.std())
+            if diagnostics:
+                stds.append(eps.std())
             eta *= p.decay_rate  # exploration decay
         if not bool(torch.isfinite(U).all()):
             raise ForwardModelError(f"MPPI produced non-finite controls {U.numpy()} from state {x0.numpy()}")
         self.U = U
-        self.rollouts_ = torch.stack(states, 1).detach().numpy()
-        # std of the unbounded perturbations in units of 1/sqrt(rho dt): eta * std(eps)
-        self.noise_std_ = [e * float(sd) for e, sd in zip(self.etas_, stds, strict=True)]
+        if diagnostics:
+            self.rollouts_ = torch.stack(states, 1).detach().numpy()
+            # std of the unbounded perturbations in units of the base std (1/sqrt(rho dt)
+            # for eq. 7.10, noise_sigma otherwise): eta * std(eps)
+            self.noise_std_ = [e * float(sd) for e, sd in zip(self.etas_, stds, strict=True)]
+        else:
+            self.rollouts_, self.noise_std_ = None, []
         return U
 
     def shift(self) -> None:

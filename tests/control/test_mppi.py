@@ -61,7 +61,7 @@ def test_numpy_dynamics_matches_torch_fast_path():
 @pytest.mark.parametrize("L", [0, 1, 20])
 def test_exploration_decay_schedule(L):
     c = MPPI(point_mass, 2, 2, n_samples=4000, horizon=2, decay_steps=L, eta_init=1.0,
-             rho=2.0, dt=0.05, Q=[1, 1])
+             rho=2.0, dt=0.05, Q=[1, 1], diagnostics=True)
     c.set_goal([1.0, 0.0])
     c.command(np.zeros(2))
     # L decay steps -> L + 1 iterations, eta = 0.99^l (Alg. 14)
@@ -73,7 +73,8 @@ def test_exploration_decay_schedule(L):
 
 
 def test_decay_rate_shrinks_noise_across_iterations():
-    c = MPPI(point_mass, 2, 2, n_samples=4000, horizon=2, decay_steps=10, decay_rate=0.8, Q=[1, 1])
+    c = MPPI(point_mass, 2, 2, n_samples=4000, horizon=2, decay_steps=10, decay_rate=0.8, Q=[1, 1],
+             diagnostics=True)
     c.set_goal([1.0, 0.0])
     c.command(np.zeros(2))
     assert c.noise_std_[-1] == pytest.approx(0.8**10, rel=0.05)
@@ -237,3 +238,108 @@ def test_receding_horizon_shifts_the_window_and_appends_u_init():
     c.reset()
     np.testing.assert_array_equal(c.command(np.zeros(2)), U[0].numpy())
     np.testing.assert_array_equal(c.U[:-1].numpy(), U[1:].numpy())
+
+
+# -- the controller as a library: cost hook, noise given as a std, checks and diagnostics
+
+def test_default_cost_is_eq_7_11_and_a_custom_cost_replaces_it():
+    goal = torch.tensor([1.0, 0.0])
+    q = torch.tensor([1.0, 1.0])
+
+    def eq_7_11(x, u, var):  # state term, gamma = 0, R = 0, written out by hand
+        e = x - goal
+        return (e * e) @ q
+
+    ours = MPPI(point_mass, 2, 2, n_samples=64, horizon=3, decay_steps=2, Q=[1, 1], seed=4)
+    ours.set_goal(goal.numpy())
+    hand = MPPI(point_mass, 2, 2, n_samples=64, horizon=3, decay_steps=2, Q=[1, 1], seed=4,
+                cost=eq_7_11)
+    hand.set_goal(goal.numpy())  # the terminal cost stays eq. 7.12
+    x = np.array([0.2, -0.1])
+    # the default leaves out x_0's state term (equal for all samples, it cancels in eq. 7.8)
+    np.testing.assert_allclose(ours.command(x), hand.command(x), rtol=1e-5, atol=1e-6)
+    # thesis_cost is the same running cost, for composing
+    xb, ub = torch.rand(5, 2), torch.rand(5, 2)
+    np.testing.assert_allclose(ours.thesis_cost(xb, ub, torch.zeros(5, 2)).numpy(),
+                               eq_7_11(xb, ub, None).numpy(), rtol=1e-6)
+
+
+def test_an_obstacle_cost_steers_around_without_faking_variance():
+    # a disc obstacle on the straight line to the goal: a cost term, not a fake variance
+    centre = torch.tensor([0.5, 0.02])
+
+    def obstacle(x):
+        return torch.exp(-((x - centre) ** 2).sum(1) / (2 * 0.08 ** 2))
+
+    def make():
+        return MPPI(point_mass, 2, 2, n_samples=256, horizon=8, decay_steps=2, Q=[1, 1],
+                    seed=0, u_min=[-1, -1], u_max=[1, 1], rho=1.0, dt=1.0, temperature=0.01)
+
+    def world(x, u):
+        return x + 0.03 * np.clip(u, -1, 1)
+
+    c = make()
+    c.set_goal([1.0, 0.0])
+    c.cost = lambda x, u, var: c.thesis_cost(x, u, var) + 5.0 * obstacle(x)
+    r = run_closed_loop(c, world, np.zeros(2), None, max_steps=150, tol=0.05)
+    r0 = run_closed_loop(make(), world, np.zeros(2), [1.0, 0.0], max_steps=150, tol=0.05)
+    assert r.reached and r0.reached
+    gap = np.linalg.norm(r.states - centre.numpy(), axis=1).min()
+    gap0 = np.linalg.norm(r0.states - centre.numpy(), axis=1).min()
+    assert gap0 < 0.05 < 0.2 < gap, (gap0, gap)  # straight through it, then round it
+
+
+def test_custom_cost_needs_no_goal_and_must_return_one_cost_per_sample():
+    target = torch.tensor([0.3, 0.3])
+    c = MPPI(point_mass, 2, 2, n_samples=64, horizon=2, decay_steps=1, seed=1, Q=[1, 1],
+             cost=lambda x, u, var: ((x - target) ** 2).sum(1),
+             terminal_cost=lambda x: 10 * ((x - target) ** 2).sum(1))
+    u = c.command(np.zeros(2))
+    assert u[0] > 0 and u[1] > 0  # towards the target its cost names
+    bad = MPPI(point_mass, 2, 2, n_samples=8, horizon=1, decay_steps=0, Q=[1, 1],
+               cost=lambda x, u, var: x.sum())
+    with pytest.raises(ConfigError, match=r"one cost per sample, \(8,\)"):
+        bad.command(np.zeros(2))
+    with pytest.raises(ConfigError, match="must be callable"):
+        MPPI(point_mass, 2, 2, Q=[1, 1], cost="eq. 7.11")
+
+
+def test_noise_sigma_is_the_perturbation_std():
+    c = MPPI(point_mass, 2, 2, n_samples=4000, horizon=2, decay_steps=3, decay_rate=1.0,
+             noise_sigma=[0.2, 0.05], Q=[1, 1], diagnostics=True)
+    c.set_goal([1.0, 0.0])
+    c.optimise(np.zeros(2))
+    np.testing.assert_allclose(c.noise_base.numpy(), [0.2, 0.05], rtol=1e-6)
+    assert c.etas_ == [1.0] * 4  # constant noise: decay_rate 1, eta starts at 1
+    np.testing.assert_allclose(c.noise_std_, 1.0, rtol=0.05)
+    with pytest.raises(ConfigError, match="noise_sigma .* or noise_scale"):
+        MPPI(point_mass, 2, 2, Q=[1, 1], noise_sigma=0.1, noise_scale=[1, 1])
+    with pytest.raises(ConfigError, match="noise_sigma must be > 0"):
+        MPPI(point_mass, 2, 2, Q=[1, 1], noise_sigma=-0.1)
+    with pytest.raises(ConfigError, match="noise_sigma has 3 entries"):
+        MPPI(point_mass, 2, 2, Q=[1, 1], noise_sigma=[0.1, 0.1, 0.1])
+
+
+def test_checks_and_diagnostics_can_be_switched_off():
+    def bad_var(x, u):  # a negative variance: caught by the check, ignored without it
+        return x + 0.03 * u, -torch.ones_like(x)
+
+    c = MPPI(bad_var, 2, 2, n_samples=16, horizon=2, decay_steps=1, Q=[1, 1])
+    c.set_goal([1.0, 0.0])
+    with pytest.raises(ForwardModelError, match="variances >= 0"):
+        c.command(np.zeros(2))
+    off = MPPI(bad_var, 2, 2, n_samples=16, horizon=2, decay_steps=1, Q=[1, 1],
+               check_predictions=False)
+    off.set_goal([1.0, 0.0])
+    assert np.isfinite(off.command(np.zeros(2))).all()
+    assert off.rollouts_ is None and off.noise_std_ == []  # diagnostics off by default
+    on = MPPI(point_mass, 2, 2, n_samples=16, horizon=2, decay_steps=1, Q=[1, 1],
+              diagnostics=True)
+    on.set_goal([1.0, 0.0])
+    on.command(np.zeros(2))
+    assert on.rollouts_.shape == (16, 3, 2) and len(on.noise_std_) == 2
+    # the closed loop turns them on for a run that records rollouts, and back off after
+    quiet = MPPI(point_mass, 2, 2, n_samples=16, horizon=2, decay_steps=1, Q=[1, 1])
+    r = run_closed_loop(quiet, lambda x, u: x + 0.03 * u, np.zeros(2), [0.1, 0.0],
+                        max_steps=3, tol=0.0, record_rollouts=True)
+    assert len(r.rollouts) == 3 and quiet.diagnostics is False
