@@ -14,7 +14,6 @@ naming the field (``density.params.n_components``) and what is allowed.
 
 from __future__ import annotations
 
-import importlib.metadata
 import json
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Union
@@ -95,18 +94,15 @@ class PipelineModel(StrictModel):
 
 #: pipeline name -> pydantic model of its config (see :func:`register_pipeline`)
 _PIPELINES: dict[str, type[PipelineModel]] = {}
-#: entry-point group through which capabilities declare their pipeline models
-#: (``grasp = "mantra.grasp.pipeline:GraspPipeline"``), as plugins declare components
-PIPELINE_GROUP = "mantra.pipelines"
-_discovered = False
 
 
 def register_pipeline(name: str, model: type[PipelineModel], override: bool = False) -> None:
     """Make ``pipeline: <name>`` configs validate against ``model``.
 
     Each capability owns its pipeline model (grasp's is
-    :class:`mantra.grasp.pipeline.GraspPipeline`) and declares it in the
-    ``mantra.pipelines`` entry-point group, or registers it with this function.
+    :class:`mantra.grasp.pipeline.GraspPipeline`); a plugin module registers it from its
+    ``mantra_register`` hook with ``registry.add_pipeline(name, model)``, which calls
+    this function (the built-in ones: ``plugins/pipelines.py``).
 
     Parameters
     ----------
@@ -144,30 +140,20 @@ def register_pipeline(name: str, model: type[PipelineModel], override: bool = Fa
 
 
 def pipelines() -> dict[str, type[PipelineModel]]:
-    """Registered pipeline models by name (entry points are read on first use)."""
-    global _discovered
-    if not _discovered:
-        _discovered = True
-        for ep in importlib.metadata.entry_points(group=PIPELINE_GROUP):
-            if ep.name in _PIPELINES:
-                continue
-            try:
-                model = ep.load()
-            except Exception as exc:
-                dist = ep.dist.metadata["Name"] if ep.dist else "?"
-                raise ConfigError(
-                    f"pipeline {ep.name!r} ({ep.value}, distribution {dist}) failed to "
-                    f"import: {type(exc).__name__}: {exc}"
-                ) from exc
-            register_pipeline(ep.name, model)
+    """Registered pipeline models by name (the plugins are loaded on first use: their
+    ``mantra_register`` hooks register them)."""
+    from mantra.registry import registry
+
+    registry._ensure_loaded()
     return dict(_PIPELINES)
 
 
 def _adapter() -> TypeAdapter[Any]:
     models = tuple(pipelines().values())
     if not models:
-        raise ConfigError(f"no pipeline is registered (entry-point group {PIPELINE_GROUP!r} "
-                          "is empty); reinstall mantra")
+        raise ConfigError("no pipeline is registered: the plugins did not load (is "
+                          "MANTRA_DISABLE_PLUGIN_AUTOLOAD set? `mantra plugins` lists what "
+                          "failed); reinstall mantra")
     return TypeAdapter(Annotated[Union[models], Field(discriminator="pipeline")])  # type: ignore[valid-type,arg-type]
 
 

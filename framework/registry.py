@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 import threading
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from pydantic import BaseModel
@@ -99,6 +100,8 @@ class Registry:
     _loading: bool = False
     _current: Source = field(default_factory=Source)
     _lock: threading.RLock = field(default_factory=threading.RLock)
+    #: demonstrations plugins ship: name -> (YAML path, where it came from)
+    _demonstrations: dict[str, tuple[Path, Source]] = field(default_factory=dict)
 
     # -- registration -------------------------------------------------------------
     def add(self, kind: str, cls: type, *, override: bool = False) -> type:
@@ -193,6 +196,44 @@ class Registry:
         except KeyError:
             raise UnknownComponentError(kind, name, self._entries[kind]) from None
 
+    def add_pipeline(self, name: str, model: type, *, override: bool = False) -> type:
+        """Make ``pipeline: <name>`` configs validate against ``model`` (a
+        :class:`mantra.config.PipelineModel`); what a capability's plugin module calls
+        from its ``mantra_register`` hook (``plugins/pipelines.py`` registers grasp and
+        push). See :func:`mantra.config.register_pipeline`."""
+        from mantra.config import register_pipeline
+        from mantra.errors import ConfigError
+
+        try:
+            register_pipeline(name, model, override=override)
+        except ConfigError as exc:
+            src = self._current
+            raise PluginError(f"plugin {src.plugin!r} ({src.distribution} {src.version}): "
+                              f"{' '.join(str(exc).split())}") from None
+        return model
+
+    def add_demonstration(self, name: str, path: str | Path, *, override: bool = False
+                          ) -> None:
+        """Ship a demonstration: ``mantra grasp demos`` lists it and a config, a campaign
+        or a hand's ``default_demonstration`` may name it. ``path`` is its YAML file (its
+        cloud beside it), package data of the plugin's distribution."""
+        src = self._current
+        if not isinstance(name, str) or not _NAME_RE.match(name):
+            raise PluginError(f"plugin {src.plugin!r}: demonstration name {name!r} must be "
+                              "lower-case letters, digits and '_', starting with a letter")
+        with self._lock:
+            old = self._demonstrations.get(name)
+            if old is not None and not override and old[0] != Path(path):
+                raise PluginError(
+                    f"plugin {src.plugin!r}: demonstration {name!r} is already shipped by "
+                    f"plugin {old[1].plugin!r} ({old[0]}); pass override=True to replace it")
+            self._demonstrations[name] = (Path(path), src)
+
+    def demonstrations(self) -> dict[str, Path]:
+        """Demonstrations the plugins ship, ``{name: YAML path}``."""
+        self._ensure_loaded()
+        return {k: v[0] for k, v in sorted(self._demonstrations.items())}
+
     def create(self, kind: str, name: str, params: dict[str, Any] | None = None) -> Any:
         """Instantiate ``(kind, name)`` with ``params`` validated by its ``Params``."""
         return self.get(kind, name)(**(params or {}))
@@ -224,6 +265,7 @@ class Registry:
         """Forget everything and discover plugins again (tests, after installs)."""
         with self._lock:
             self._entries = {k: {} for k in KINDS}
+            self._demonstrations = {}
             self.failures = []
             self._loaded = False
         from mantra.plugin_manager import load_plugins

@@ -108,10 +108,11 @@ def test_record_from_a_cloud_file(tmp_path):
 
 
 def test_plugin_demonstration_pointing_at_a_missing_file(tmp_path):
-    make_fake_distribution(tmp_path, "demo-pack", "0.1", {}, {
-        "demo_pack": "from pathlib import Path\nMISSING = Path(__file__).parent / 'gone.yaml'\n"})
-    (next(tmp_path.glob("*.dist-info")) / "entry_points.txt").write_text(
-        "[mantra.demonstrations]\nghost_demo = demo_pack:MISSING\n")
+    make_fake_distribution(tmp_path, "demo-pack", "0.1", {"demo_pack": "demo_pack"}, {
+        "demo_pack": "from pathlib import Path\nfrom mantra import hookimpl\n"
+                     "MISSING = Path(__file__).parent / 'gone.yaml'\n"
+                     "@hookimpl\ndef mantra_register(registry):\n"
+                     "    registry.add_demonstration('ghost_demo', MISSING)\n"})
     r = run_cli("grasp", "demos", extra_path=[str(tmp_path)])
     assert r.returncode == 0, r.stderr
     (line,) = [ln for ln in r.stdout.splitlines() if ln.startswith("ghost_demo")]

@@ -41,35 +41,23 @@ MIN_WAYPOINTS = 3
 DEMO_DIR = Path(__file__).resolve().parent / "demos"
 
 
-#: entry-point group of demonstrations shipped by plugin packages: ``NAME = "module:ATTR"``
-#: where ``module.ATTR`` is the path (str or Path) of the demonstration's YAML file
-DEMO_ENTRY_POINT_GROUP = "mantra.demonstrations"
-
-
 def plugin_demos() -> dict[str, Path]:
     """Demonstrations shipped by installed plugin packages, ``{name: YAML path}``.
 
-    A package declares each under the ``mantra.demonstrations`` entry-point group::
+    A plugin module registers each from its ``mantra_register`` hook, like its
+    components::
 
-        [project.entry-points."mantra.demonstrations"]
-        panda_like_box = "mantra_example_plugin.demos:PANDA_LIKE_BOX"
+        @hookimpl
+        def mantra_register(registry):
+            registry.add("hand", PandaLikeHand)
+            registry.add_demonstration("panda_like_box", PANDA_LIKE_BOX)
 
     with ``PANDA_LIKE_BOX = Path(__file__).parent / "demos" / "panda_like_box.yaml"``
     (the YAML and its cloud declared as package data).
     """
-    import warnings
-    from importlib.metadata import entry_points
+    from mantra.registry import registry
 
-    out: dict[str, Path] = {}
-    for ep in entry_points(group=DEMO_ENTRY_POINT_GROUP):
-        try:
-            value = ep.load()
-        except Exception as exc:  # a broken plugin must not hide the others: warn, skip
-            warnings.warn(f"demonstration entry point {ep.name!r} = {ep.value!r} cannot be "
-                          f"loaded ({type(exc).__name__}: {exc}); skipped", stacklevel=2)
-            continue
-        out[ep.name] = Path(str(value))
-    return out
+    return registry.demonstrations()
 
 
 def bundled_demos() -> list[str]:

@@ -1,4 +1,4 @@
-"""Demonstrations shipped by this package (the ``mantra.demonstrations`` entry points).
+"""Demonstrations shipped by this package (registered in ``panda_like.mantra_register``).
 
 ``demos/panda_like_box.yaml`` was recorded with::
 

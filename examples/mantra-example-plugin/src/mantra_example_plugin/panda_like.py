@@ -34,4 +34,8 @@ class PandaLikeHand(URDFHand):
 
 @hookimpl
 def mantra_register(registry):
+    from mantra_example_plugin.demos import PANDA_LIKE_BOX
+
     registry.add("hand", PandaLikeHand)
+    # the demonstration this package ships ('mantra grasp demos' lists it)
+    registry.add_demonstration("panda_like_box", PANDA_LIKE_BOX)
