@@ -139,8 +139,10 @@ def test_cli_view_serves_until_interrupted(tmp_path):
         assert "<div id=\"root\">" in page  # viser's client
     finally:
         p.send_signal(signal.SIGINT)
-        p.wait(timeout=30)
-    assert p.returncode == 0, p.stderr.read()
+        # communicate, not wait: it drains both pipes, so a child with a lot to say on
+        # stderr (viser's shutdown logs under load) cannot block on a full pipe
+        _, err = p.communicate(timeout=60)
+    assert p.returncode == 0, err
 
 
 def test_files_of_one_kind_side_by_side(tmp_path, wsg_model_file):
