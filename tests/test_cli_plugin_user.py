@@ -118,3 +118,19 @@ def test_plugin_demonstration_pointing_at_a_missing_file(tmp_path):
     (line,) = [ln for ln in r.stdout.splitlines() if ln.startswith("ghost_demo")]
     assert "BROKEN" in line and "package data" in line
     assert any(ln.startswith("wsg50_box ") for ln in r.stdout.splitlines())
+
+
+def test_the_table_plane_goes_to_any_expert_that_takes_one():
+    from mantra import registry
+    from mantra.plugins.experts.collision import CollisionExpert
+
+    class Floor(CollisionExpert):  # an out-of-tree expert with a table_height parameter
+        name = "my_floor"
+
+    registry.add("expert", Floor)
+    try:
+        specs = expert_specs([{"name": "my_floor"}, {"name": "hand_configuration"}], 0.05)
+        assert specs == [{"name": "my_floor", "params": {"table_height": 0.05}},
+                         {"name": "hand_configuration", "params": {}}]
+    finally:
+        registry.remove("expert", "my_floor")

@@ -31,6 +31,10 @@ from scipy.stats import gaussian_kde
 from mantra import registry
 from mantra.bench import best_time
 from mantra.geometry.features import estimate_features, estimate_normals
+from mantra.geometry.primitives import cylinder_cloud
+from mantra.grasp.contact_model import as_object_model, learn
+from mantra.grasp.demonstration import bundled_demo
+from mantra.grasp.query_density import fit_query_densities
 
 
 def depth_image_cloud(width: int = 640, height: int = 480, fov_deg: float = 60.0
@@ -98,10 +102,6 @@ def scipy_features(points: np.ndarray, radius: float, block: int = 20000) -> np.
 def _query_densities(density: str, n_components: int | None = None):
     """The query densities synthesis fits (Alg. 6, eq. 5.15) for the WSG 50 box
     demonstration on a cylinder: ``(QueryModel, link)``."""
-    from mantra.geometry.primitives import cylinder_cloud
-    from mantra.grasp.contact_model import as_object_model, learn
-    from mantra.grasp.demonstration import bundled_demo
-    from mantra.grasp.query_density import fit_query_densities
 
     P, N = cylinder_cloud(0.03, 0.15, n=3000, rng=7)
     om = as_object_model(P, normals=N)

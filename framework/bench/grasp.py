@@ -45,10 +45,12 @@ import numpy as np
 
 from mantra import registry
 from mantra.bench import best_time
+from mantra.eval.online_trial import ONLINE_SYNTHESIS, record_stream
 from mantra.geometry.object_sdf import depth_grid
 from mantra.geometry.primitives import cylinder_cloud
 from mantra.grasp.contact_model import as_object_model, learn
 from mantra.grasp.demonstration import bundled_demo
+from mantra.grasp.online import STAGES, OnlineGraspSynthesizer
 from mantra.grasp.pipeline import GraspRunner
 from mantra.grasp.query_density import fit_query_densities
 from mantra.grasp.sampling import sample_grasps
@@ -125,8 +127,6 @@ def run(quick: bool = False) -> dict[str, float]:
 def online(quick: bool = False) -> dict[str, float]:
     """``online_*`` metrics (see the module doc): best of ``repeat`` passes over the stream,
     against the peer that rebuilds the object model at every frame (no trigger)."""
-    from mantra.eval.online_trial import ONLINE_SYNTHESIS, record_stream
-    from mantra.grasp.online import STAGES, OnlineGraspSynthesizer
 
     class EveryFrame(OnlineGraspSynthesizer):
         def needs_rebuild(self, points: np.ndarray) -> bool:

@@ -36,20 +36,22 @@ from typing import Any
 
 import numpy as np
 
+import mantra
+from mantra.control.dynamics import forward_model_dynamics
+from mantra.control.mppi import MPPI
+from mantra.control.push_data import random_pushes
+
 N, T, L = 150, 2, 20
 Q = [1.5, 1.5, 0.01]
 U_MIN, U_MAX = [-1.0, -1.0, 0.0], [1.0, 1.0, 1.0]
 
 
 def _fit(name: str, data: Any, **params: Any) -> Any:
-    import mantra
 
     return mantra.registry.get("forward_model", name)(**params).fit(data)
 
 
 def _ours(model: Any, seed: int = 0, dyn: Any = None) -> Any:
-    from mantra.control.dynamics import forward_model_dynamics
-    from mantra.control.mppi import MPPI
 
     c = MPPI(dyn or forward_model_dynamics(model), 3, 3, n_samples=N, horizon=T, decay_steps=L,
              Q=Q, gamma=0.0, u_min=U_MIN, u_max=U_MAX, rho=1.0, dt=0.05, wrap_dims=[2],
@@ -125,8 +127,6 @@ def _forward_model_metrics(quick: bool) -> dict[str, float]:
 def run(quick: bool = False) -> dict[str, float]:
     import torch
 
-    import mantra
-    from mantra.control.push_data import random_pushes
 
     torch.manual_seed(0)
     repeat = 3 if quick else 7

@@ -45,6 +45,7 @@ from mantra.control.closed_loop import ClosedLoopResult, run_closed_loop
 from mantra.control.dynamics import Dynamics, forward_model_dynamics
 from mantra.control.mppi import MPPI
 from mantra.control.planar_push import PlanarPushModel
+from mantra.control.push_data import lesion, uniform_box_pushes
 from mantra.control.trajectory_optimiser import StateConstraints, optimise_trajectory, path_length
 from mantra.control.uncertainty_map import (
     GridUncertainty,
@@ -52,6 +53,8 @@ from mantra.control.uncertainty_map import (
     with_uncertainty_region,
 )
 from mantra.errors import ValidationError
+from mantra.interfaces.forward_model import BaseForwardModel
+from mantra.registry import registry
 
 START = np.array([0.0, 0.0, 0.0])
 GOAL = np.array([0.6, 0.0, 0.0])
@@ -80,9 +83,6 @@ def controller_dynamics(model: Model, world: PlanarPushModel, seed: int = 0,
     array type it takes natively (both also take numpy, as the heat maps need)."""
     if model == "synthetic":
         return with_uncertainty_region(world.dynamics, REGION, REGION_RADIUS, 0.01), "numpy"
-    from mantra.control.push_data import lesion, uniform_box_pushes
-    from mantra.interfaces.forward_model import BaseForwardModel
-    from mantra.registry import registry
 
     if model not in registry.names("forward_model"):
         raise ValidationError(

@@ -40,7 +40,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from mantra.component import Params
+from mantra.component import Params, format_pydantic_errors
 from mantra.control.dynamics import (
     Dynamics,
     ForwardModelError,
@@ -169,7 +169,6 @@ class MPPI:
         if params is None:
             from pydantic import ValidationError as PydanticValidationError
 
-            from mantra.component import format_pydantic_errors
 
             try:
                 params = MPPIParams(**kwargs)

@@ -25,6 +25,8 @@ from mantra.control.push_collection import WORKSPACE, collect_pushes, model_heat
 from mantra.control.push_world import PushWorld, PushWorldParams, unit_direction
 from mantra.errors import ModelFileError
 from mantra.interfaces.forward_model import BaseForwardModel, TransitionDataset, read_model_type
+from mantra.objects import get_object
+from mantra.registry import registry
 
 
 def _vec3(v: list[float], what: str) -> list[float]:
@@ -136,8 +138,6 @@ def train(dataset: TransitionDataset, model: str, params: dict[str, Any] | None 
     takes from the world (``BaseForwardModel.params_from_push_world``) over its ``Params``
     defaults, seeded with ``seed``; ``progress(done, total)`` is called as training
     advances (see ``BaseForwardModel.fit``)."""
-    from mantra.objects import get_object
-    from mantra.registry import registry
 
     cls = registry.get("forward_model", model)
     world = world_params or PushWorldParams()
@@ -156,7 +156,6 @@ def train(dataset: TransitionDataset, model: str, params: dict[str, Any] | None 
 
 def load_model(path: str | Path) -> BaseForwardModel:
     """A forward model from its file, whatever its type."""
-    from mantra.registry import registry
 
     if not Path(path).is_file():
         raise ModelFileError(f"forward model file {str(path)!r} does not exist; write one with "

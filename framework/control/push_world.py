@@ -30,6 +30,7 @@ from mantra.component import Params
 from mantra.errors import BackendError, ValidationError
 from mantra.interfaces.backend import ObjectSpec, SimulationBackend
 from mantra.objects import get_object
+from mantra.registry import registry
 
 #: largest |px|, |py| and the range of a (with a tolerance for float round-off)
 _TOL = 1e-9
@@ -144,7 +145,6 @@ class PushWorld:
     def __init__(self, sim: SimulationBackend | None = None, **params: Any) -> None:
         self.params = p = PushWorldParams(**params)
         if sim is None:
-            from mantra.registry import registry
 
             sim = registry.get("backend", p.backend)(**p.backend_params)
         self.backend: SimulationBackend = sim

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from pydantic import Field, model_validator
 
-from mantra.component import Params
+from mantra.component import Params, format_pydantic_errors
 from mantra.errors import ConfigError, ValidationError
 
 
@@ -159,7 +159,6 @@ def optimise_trajectory(start: Any, goal: Any, sigma: Callable[[np.ndarray], np.
     if params is None:
         from pydantic import ValidationError as PydanticValidationError
 
-        from mantra.component import format_pydantic_errors
 
         try:
             params = TrajectoryOptimiserParams(**kwargs)

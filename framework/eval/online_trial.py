@@ -24,8 +24,14 @@ import numpy as np
 
 from mantra import registry
 from mantra.errors import BackendError, ValidationError
-from mantra.eval.grasp_trial import synthesis_config
-from mantra.grasp.online import OnlineGraspSynthesizer
+from mantra.eval.grasp_trial import (
+    SYNTHESIS_SETTINGS,
+    TrialOutcome,
+    synthesis_config,
+    write_trial_page,
+)
+from mantra.grasp.demonstration import default_demonstration
+from mantra.grasp.online import OnlineGraspSynthesizer, process_cloud
 from mantra.grasp.pipeline import GraspRunner
 from mantra.objects import get_object
 from mantra.vision.camera import look_at
@@ -163,14 +169,12 @@ class MovingObject:
 
 
 def _settings(settings: dict[str, Any]) -> tuple[dict[str, Any], Any]:
-    from mantra.eval.grasp_trial import SYNTHESIS_SETTINGS
 
     unknown = sorted(set(settings) - set(DEFAULTS) - set(SYNTHESIS_SETTINGS))
     if unknown:
         raise ValidationError(f"unknown online-trial settings {unknown}; allowed: "
                               f"{', '.join(sorted(DEFAULTS) + sorted(SYNTHESIS_SETTINGS))}")
     s = {**DEFAULTS, **{k: v for k, v in settings.items() if k in DEFAULTS}}
-    from mantra.grasp.demonstration import default_demonstration
 
     s["demonstration"] = s["demonstration"] or default_demonstration(s["hand"])
     if s["shift_refresh"] is None:
@@ -289,14 +293,12 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
 
 
 def _processed(syn: OnlineGraspSynthesizer, frame: np.ndarray) -> np.ndarray:
-    from mantra.grasp.online import process_cloud
 
     return process_cloud(frame, syn.processing)
 
 
 def _write_page(path: str | Path, res: OnlineOutcome, syn: OnlineGraspSynthesizer,
                 hand: Any, spec: Any) -> Path:
-    from mantra.eval.grasp_trial import TrialOutcome, write_trial_page
 
     ex = res.execution
     # what was sent to the engine

@@ -35,6 +35,7 @@ from mantra.control.push_world import PushWorld, PushWorldParams
 from mantra.errors import ValidationError
 from mantra.eval.store import ResultStore
 from mantra.eval.toy_uncertainty import code_provenance
+from mantra.objects import get_object
 
 #: Table 7.1 of the thesis (Baxter for E-MDN/GP, Box2D as the physics model)
 THESIS_TABLE_7_1: dict[tuple[str, str], dict[str, float]] = {
@@ -138,7 +139,6 @@ def push_table(store_path: str | Path, out_dir: str | Path) -> dict[str, Any]:
     (out / "table7_1.json").write_text(json.dumps(data, indent=1))
     (out / "table7_1.md").write_text(_markdown(rows, failed, data["code"]))
     world = PushWorldParams(**spec.get("settings", {}).get("world", {}))
-    from mantra.objects import get_object
 
     ext = get_object(world.object).extents or [0.05, 0.05, 0.05]
     for c in conds:

@@ -30,6 +30,7 @@ from mantra.errors import ModelFileError, ValidationError
 from mantra.geometry import se3
 from mantra.geometry.hand_surface import world_link_surfaces
 from mantra.geometry.pointcloud import load_point_cloud
+from mantra.interfaces.hand import resolve_declared_path
 
 SCHEMA_VERSION = 1
 #: how a demonstration resolves its cloud path (said when the file is missing)
@@ -55,7 +56,6 @@ def plugin_demos() -> dict[str, Path]:
     with ``PANDA_LIKE_BOX = Path(__file__).parent / "demos" / "panda_like_box.yaml"``
     (the YAML and its cloud declared as package data).
     """
-    from mantra.registry import registry
 
     return registry.demonstrations()
 
@@ -350,8 +350,6 @@ def default_demonstration(hand: str) -> str:
     ValidationError
         The hand declares none.
     """
-    from mantra.interfaces.hand import resolve_declared_path
-    from mantra.registry import registry
 
     cls = registry.get("hand", hand)
     ref = str(getattr(cls, "default_demonstration", "") or "")

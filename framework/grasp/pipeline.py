@@ -26,7 +26,13 @@ from mantra.config import DensitySpec, ExpertSpec, HandSpec, PipelineModel
 from mantra.grasp.contact_model import GraspModel, as_object_model, learn
 from mantra.grasp.demonstration import default_demonstration, demonstration_path
 from mantra.grasp.execution import GraspOutcome, execute_synthesised_grasp, synthesised_plan
-from mantra.grasp.synthesis import Grasp, SynthesisConfig, default_experts, synthesize
+from mantra.grasp.synthesis import (
+    Grasp,
+    SynthesisConfig,
+    default_experts,
+    synthesize,
+    takes_table_plane,
+)
 
 #: fields of the former pipeline-only synthesis settings and what replaced them
 RENAMED_SYNTHESIS_FIELDS = {
@@ -108,8 +114,8 @@ def expert_specs(experts: list[Any], table_height: float | None,
                  override: bool = False) -> list[dict[str, Any]]:
     """Expert specs ``[{"name", "params"}]`` of ``experts`` (names, specs or
     :class:`~mantra.config.ExpertSpec`; empty: those of eq. 5.19,
-    :func:`~mantra.grasp.synthesis.default_experts`) whose collision expert keeps the hand
-    above the table plane ``z = table_height``.
+    :func:`~mantra.grasp.synthesis.default_experts`) whose experts that take a table
+    plane (the collision expert) keep the hand above ``z = table_height``.
 
     An expert's own ``table_height`` is kept unless ``override``; ``table_height=None``
     leaves the specs as they are.
@@ -124,8 +130,8 @@ def expert_specs(experts: list[Any], table_height: float | None,
             specs.append({"name": e.name, "params": dict(e.params or {})})
     if table_height is not None:
         for sp in specs:
-            if sp["name"] == "collision" and (override or sp["params"].get("table_height")
-                                              is None):
+            if takes_table_plane(sp["name"]) and (
+                    override or sp["params"].get("table_height") is None):
                 sp["params"]["table_height"] = float(table_height)
     return specs
 

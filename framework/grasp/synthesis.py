@@ -41,14 +41,23 @@ from mantra.motion.reach import WAYPOINTS, reach_trajectory, reach_waypoints
 DEFAULT_EXPERTS = ("contact_query", "hand_configuration", "collision")
 
 
+def takes_table_plane(name: str) -> bool:
+    """Whether expert ``name`` keeps the hand above a table plane: its ``Params`` have a
+    ``table_height`` (the built-in ``collision`` expert does)."""
+    try:
+        return "table_height" in registry.get("expert", name).Params.model_fields
+    except Exception:  # an unknown name: build_experts reports it
+        return False
+
+
 def default_experts(table_height: float | None = None) -> list[Any]:
     """The experts of eq. 5.19 (:data:`DEFAULT_EXPERTS`) as specs for
-    :func:`build_experts`, the collision expert keeping the hand above the table plane
-    ``z = table_height`` (None: no table)."""
-    out: list[Any] = [name for name in DEFAULT_EXPERTS if name != "collision"]
+    :func:`build_experts`, those that take a table plane (:func:`takes_table_plane`)
+    keeping the hand above ``z = table_height`` (None: no table), in that order."""
+    plain = [name for name in DEFAULT_EXPERTS if not takes_table_plane(name)]
     params = {} if table_height is None else {"table_height": table_height}
-    out.append({"name": "collision", "params": params})
-    return out
+    return [*plain, *({"name": name, "params": dict(params)} for name in DEFAULT_EXPERTS
+                      if takes_table_plane(name))]
 
 
 class SynthesisConfig(Params):

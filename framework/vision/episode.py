@@ -22,8 +22,9 @@ import numpy as np
 from pydantic import Field, field_validator
 
 from mantra import registry
+from mantra.component import format_pydantic_errors
 from mantra.config import StrictModel
-from mantra.errors import ValidationError
+from mantra.errors import BackendError, ValidationError
 from mantra.geometry.pointcloud import remove_statistical_outliers, voxel_downsample
 from mantra.grasp.pipeline import GraspRunner
 from mantra.grasp.synthesis import SynthesisConfig
@@ -110,7 +111,6 @@ class ActiveVisionConfig(StrictModel):
     def synthesis_config(self) -> SynthesisConfig:
         from pydantic import ValidationError as PydanticValidationError
 
-        from mantra.component import format_pydantic_errors
 
         try:
             return SynthesisConfig(**self.synthesis)
@@ -487,7 +487,6 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
             reason = out.reason if not out.success else (
                 "" if plan.safe else f"succeeded although unsafe: {plan.reason}")
             if out.error:
-                from mantra.errors import BackendError
 
                 raise BackendError(out.reason)
         elif plan.chosen is None:

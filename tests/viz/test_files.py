@@ -120,9 +120,16 @@ def test_cli_view_serves_until_interrupted(tmp_path):
     import signal
     import subprocess
     import sys
+    import time
     import urllib.request
 
-    code = "import sys; from mantra.cli.main import main; sys.argv[0]='mantra'; main()"
+    # Ctrl-C as in a terminal: a test run started in the background by a non-interactive
+    # shell (or under nohup) has SIGINT ignored, and children inherit that; on a hang,
+    # SIGUSR1 makes the child print every thread's stack (faulthandler)
+    code = ("import faulthandler, signal, sys; "
+            "signal.signal(signal.SIGINT, signal.default_int_handler); "
+            "faulthandler.register(signal.SIGUSR1, all_threads=True); "
+            "from mantra.cli.main import main; sys.argv[0]='mantra'; main()")
     p = subprocess.Popen([sys.executable, "-c", code, "view", str(CLOUD), "--port", "0"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          env={**os.environ, "PYTHONUNBUFFERED": "1"})
@@ -140,8 +147,20 @@ def test_cli_view_serves_until_interrupted(tmp_path):
     finally:
         p.send_signal(signal.SIGINT)
         # communicate, not wait: it drains both pipes, so a child with a lot to say on
-        # stderr (viser's shutdown logs under load) cannot block on a full pipe
-        _, err = p.communicate(timeout=60)
+        # stderr cannot block on a full pipe
+        try:
+            _, err = p.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            with open(f"/proc/{p.pid}/status") as fh:
+                status = fh.read()
+            sig = [ln for ln in status.splitlines() if ln.startswith(("SigBlk", "SigIgn",
+                                                                       "SigCgt", "Threads"))]
+            p.send_signal(signal.SIGUSR1)
+            time.sleep(2)
+            p.kill()
+            out, err = p.communicate()
+            raise AssertionError(f"mantra view did not stop within 60 s of SIGINT; {sig}; "
+                                 f"stdout: {out!r}; stderr: {err[-6000:]!r}") from None
     assert p.returncode == 0, err
 
 
