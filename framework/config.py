@@ -1,8 +1,9 @@
 """Pipeline configuration: pydantic models, YAML loading, two-phase validation.
 
 This module holds the machinery and the shared pieces (component specs, ``settings``);
-each capability owns its pipeline model and registers it (:func:`register_pipeline`, or
-the ``mantra.pipelines`` entry-point group): ``pipeline: grasp`` is
+each capability owns its pipeline model and a plugin registers it
+(``registry.add_pipeline``, which calls :func:`register_pipeline`; the built-in ones:
+``plugins/pipelines.py``): ``pipeline: grasp`` is
 :class:`mantra.grasp.pipeline.GraspPipeline`.
 
 Phase 1 (shape) validates the document against the pipeline model (``extra="forbid"``

@@ -5,7 +5,7 @@ A config (``configs/push_*.yaml``) has the world (:class:`~mantra.control.push_w
 the data collection, the forward model to train (a ``forward_model`` component spec) or
 the model file to run with, MPPI's parameters (:class:`~mantra.control.mppi.MPPIParams`,
 defaults: Experiment 2) and the task (start, goal, tolerance, push budget).
-Registered with :mod:`mantra.config` through the ``mantra.pipelines`` entry-point group.
+Registered by the built-in plugin ``plugins/pipelines.py`` (``registry.add_pipeline``).
 """
 
 from __future__ import annotations

@@ -6,9 +6,8 @@ settings and the expert set (eq. 5.19, with the table plane); ``mantra grasp``, 
 campaign's grasp and online trials, the active-vision episode and ``mantra bench grasp``
 all call it, so a step is written once.
 
-The config model is registered with :mod:`mantra.config` through the
-``mantra.pipelines`` entry-point group, so the config machinery never imports the grasp
-package.
+The config model is registered by the built-in plugin ``plugins/pipelines.py``
+(``registry.add_pipeline``), so the config machinery never imports the grasp package.
 """
 
 from __future__ import annotations

@@ -50,7 +50,7 @@ class BaseHand(Component):
     kind: ClassVar[str] = "hand"
     #: the demonstration the hand learns from when none is given (``mantra demo``, the
     #: active-vision episode, the online trial): a name from ``mantra grasp demos``
-    #: (bundled, or shipped by a plugin under ``mantra.demonstrations``) or a file path
+    #: (bundled, or shipped by a plugin: ``registry.add_demonstration``) or a file path
     #: relative to the hand's module; "" for none (the caller then asks for one)
     default_demonstration: ClassVar[str] = ""
     #: what a centroid-shift refresh of online synthesis (Alg. 8) does with this hand's
