@@ -82,11 +82,11 @@ def _pytorch_mppi(model: Any, dyn: Any = None) -> Any:
     std = 1.0 / np.sqrt(1.0 * 0.05)  # eq. 7.10 with rho = 1, dt = 0.05, eta = 1
 
     def dynamics(x: Any, u: Any) -> Any:
-        if dyn is not None:  # the analytic model: the same function ours gets
-            nxt = dyn(x, u)[0]
-        else:
-            mean, _ = model.predict_tensor(x, u, check_finite=False)
-            nxt = x + mean
+        if dyn is not None:  # the analytic model: the same function ours gets, unwrapped
+            return dyn(x, u)[0]
+        # the forward model's yaw wrapped, as forward_model_dynamics does for ours
+        mean, _ = model.predict_tensor(x, u, check_finite=False)
+        nxt = x + mean
         nxt[:, 2] = torch.remainder(nxt[:, 2] + np.pi, 2 * np.pi) - np.pi
         return nxt
 

@@ -145,8 +145,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Synthesise ranked grasps on a new object (Alg. 6-7, eq. 5.21)."""
         from mantra.grasp import GraspModel, save_grasps
-        from mantra.grasp.pipeline import GraspRunner, expert_specs
-        from mantra.grasp.synthesis import SynthesisConfig
+        from mantra.grasp.pipeline import GraspRunner
 
         if (cloud is None) == (sense is None):
             raise ValidationError("give exactly one of --cloud FILE or --sense OBJECT_ID")
@@ -183,9 +182,8 @@ def register(app: typer.Typer) -> None:
         if cfg is not None:
             runner = GraspRunner.from_config(cfg, table_height=table,
                                              override_table=table_height is not None)
-        else:  # the models' own hand (synthesize's default)
-            runner = GraspRunner(None, synthesis=SynthesisConfig(),
-                                 experts=expert_specs([], table), table_height=table)
+        else:  # the models' own hand (synthesize's default), eq. 5.19's experts
+            runner = GraspRunner(None, table_height=table)
         if table is None:
             typer.echo("note: no table plane in the collision expert; if the object stands "
                        "on a table, pass --table-height Z")
