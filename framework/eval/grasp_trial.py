@@ -39,6 +39,7 @@ DEFAULTS: dict[str, Any] = {
     "hand": "wsg50",
     "demonstration": "wsg50_box",
     "backend": "pybullet",
+    "camera": "depth_camera",  # sensor plugin of the fixed views
     "lift_height": 0.2,
     "hold_s": 2.0,
     "camera_distance": 0.5,
@@ -142,7 +143,7 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
         oid = backend.load_object(spec)
         cloud = sense_object(backend, oid, noise=noise, rng=rng,
                              distance=s["camera_distance"], height=s["camera_height"],
-                             n_views=s["n_views"])
+                             n_views=s["n_views"], camera=s["camera"])
         timings["sensing_s"] = time.perf_counter() - t
         if len(cloud) < 50:
             return TrialOutcome(False, f"the cameras saw only {len(cloud)} object points",
@@ -254,7 +255,7 @@ def validate_grasp_task(task: Any) -> None:
                 msg = " ".join(str(exc).split())  # one line
                 raise ValidationError(f"grasp trial: {what}: {msg}") from None
     for kind, name in (("density", m.get("density", "gmm")), ("hand", s["hand"]),
-                       ("backend", s["backend"])):
+                       ("backend", s["backend"]), ("sensor", s["camera"])):
         names = registry.names(kind)
         if name not in names:
             raise ValidationError(f"grasp trial: unknown {kind} {name!r}; allowed: "

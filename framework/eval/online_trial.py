@@ -41,6 +41,7 @@ DEFAULTS: dict[str, Any] = {
     "hand": "wsg50",
     "demonstration": None,  # default: the hand's default_demonstration
     "backend": "pybullet",
+    "camera": "depth_camera",  # sensor plugin that watches the moving object
     "motion": "carry",  # carry | push
     "speed": 0.05,  # m/s
     "path_length": 0.1,  # m, centred on the object's rest pose
@@ -86,12 +87,12 @@ class OnlineOutcome:
 
 
 def camera(center: Any, s: dict[str, Any], remove_table: bool = True) -> Any:
-    """The ``depth_camera`` sensor watching ``center`` (one fixed view, ``image_size``)."""
+    """The ``camera`` sensor (settings; ``depth_camera`` by default) watching ``center`` (one fixed view, ``image_size``)."""
     a = np.deg2rad(float(s["camera_azimuth_deg"]))
     c = np.asarray(center, dtype=float)
     eye = c + np.array([s["camera_distance"] * np.cos(a), s["camera_distance"] * np.sin(a),
                         s["camera_height"]])
-    return registry.create("sensor", "depth_camera", {
+    return registry.create("sensor", str(s["camera"]), {
         "pose": look_at(eye, c).tolist(), "noise": bool(s["noise"]),
         "width": int(s["image_size"][0]), "height": int(s["image_size"][1]),
         "remove_table": remove_table, "table_height": float(s["table_height"]),

@@ -17,9 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from mantra import registry
+from mantra.geometry.hand_penetration import HandPenetration
 from mantra.geometry.hand_surface import surface_links
-from mantra.interfaces.expert import ExpertContext, GraspBatch
+from mantra.interfaces.expert import ExpertContext, GraspBatch, MeasuresPenetration
 
 
 def _actuation_maps(hand: Any) -> tuple[Any, Any, np.ndarray]:
@@ -47,7 +47,8 @@ def _moved_links(hand: Any, from_a: Any, a: np.ndarray, k: int, lo: float, hi: f
 
 
 def close_to_contact(grasps: GraspBatch, context: ExpertContext, tolerance: float = 5e-4,
-                     steps: int = 25, collision: Any = None) -> GraspBatch:
+                     steps: int = 25,
+                     collision: MeasuresPenetration | None = None) -> GraspBatch:
     """Close each grasp's DoA, one at a time, towards ``h(-beta)`` until contact.
 
     Each degree of actuation (the hand's synergy map, :meth:`URDFHand.actuation_to_joints`;
@@ -62,8 +63,10 @@ def close_to_contact(grasps: GraspBatch, context: ExpertContext, tolerance: floa
         Penetration (m) that counts as contact.
     steps : int, default 25
         Resolution of each DoA's closing motion.
-    collision : CollisionExpert, optional
-        Used to measure penetration (default ``collision`` with its defaults).
+    collision : MeasuresPenetration, optional
+        The expert that measures penetration (synthesis passes the one in its expert set,
+        so closing sees the ranking's object and table); default
+        :class:`~mantra.geometry.hand_penetration.HandPenetration` with its defaults.
 
     Returns
     -------
@@ -72,7 +75,14 @@ def close_to_contact(grasps: GraspBatch, context: ExpertContext, tolerance: floa
 
     hand = context.hand
     hc = context.query.grasp_model.hand_configuration
-    col = collision if collision is not None else registry.create("expert", "collision", {})
+    if collision is not None:
+        def measure(batch: GraspBatch) -> np.ndarray:
+            return collision.penetration(batch, context)
+    else:
+        default = HandPenetration()
+
+        def measure(batch: GraspBatch) -> np.ndarray:
+            return default.depth(hand, context.object_model, batch.world_link_poses(hand))
     lim = np.asarray(hand.joint_limits, dtype=float)
     to_a, from_a, a_range = _actuation_maps(hand)
     target_q = np.clip((1 + hc.beta) * hc.grasp - hc.beta * hc.pregrasp, lim[:, 0], lim[:, 1])
@@ -97,9 +107,8 @@ def close_to_contact(grasps: GraspBatch, context: ExpertContext, tolerance: floa
         cand[:, :, k] = A[rows, k][:, None] + ts[None] * (target[k] - A[rows, k])[:, None]
         qc = from_a(cand.reshape(-1, A.shape[1]))
         batch = GraspBatch(np.repeat(W[rows], len(ts), axis=0), qc)
-        pen = col.penetration(batch, context)[:, moved].max(axis=1).reshape(len(rows), len(ts))
-        start = col.penetration(GraspBatch(W[rows], from_a(A[rows])), context)[:, moved].max(
-            axis=1)
+        pen = measure(batch)[:, moved].max(axis=1).reshape(len(rows), len(ts))
+        start = measure(GraspBatch(W[rows], from_a(A[rows])))[:, moved].max(axis=1)
         # stop before the first step that penetrates more than the start (and tolerance)
         bad = pen > np.maximum(start, tolerance)[:, None]
         first_bad = np.where(bad.any(axis=1), bad.argmax(axis=1), len(ts))

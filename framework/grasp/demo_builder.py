@@ -20,21 +20,16 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from mantra import registry
+from mantra.geometry.hand_penetration import HandPenetration, PointCloud
 from mantra.geometry.hand_surface import link_surface
 from mantra.grasp.demonstration import Demonstration
-from mantra.interfaces.expert import ExpertContext, GraspBatch
+from mantra.interfaces.expert import GraspBatch
 
 
-class _Cloud:
-    def __init__(self, points: np.ndarray, normals: np.ndarray) -> None:
-        self.points, self.normals = points, normals
-
-
-def _penetration(hand: Any, cloud: _Cloud, wrists: np.ndarray, joints: np.ndarray,
-                 collision: Any) -> np.ndarray:
-    ctx = ExpertContext(hand=hand, object_model=cloud)
-    return collision.penetration(GraspBatch(wrists, joints), ctx).max(axis=1)
+def _penetration(hand: Any, cloud: PointCloud, wrists: np.ndarray, joints: np.ndarray,
+                 measure: HandPenetration) -> np.ndarray:
+    return measure.depth(hand, cloud, GraspBatch(wrists, joints).world_link_poses(hand)).max(
+        axis=1)
 
 
 def close_hand(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np.ndarray,
@@ -43,8 +38,8 @@ def close_hand(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np.nda
     """Actuation ``(n_doa,)`` closing every DoA from ``a_open`` towards ``a_closed`` until
     a link would penetrate the cloud by more than ``tolerance`` (m)."""
 
-    collision = registry.create("expert", "collision", {"n_per_link": 96})
-    cloud = _Cloud(np.asarray(points, float), np.asarray(normals, float))
+    measure = HandPenetration(n_per_link=96)
+    cloud = PointCloud(np.asarray(points, float), np.asarray(normals, float))
     a = np.asarray(a_open, dtype=float).copy()
     ts = np.linspace(0.0, 1.0, steps)
     for k in range(len(a)):
@@ -53,7 +48,7 @@ def close_hand(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np.nda
         A = np.repeat(a[None], steps, axis=0)
         A[:, k] = a_open[k] + ts * (a_closed[k] - a_open[k])
         Q = hand.actuation_to_joints(A)
-        pen = _penetration(hand, cloud, np.repeat(wrist[None], steps, axis=0), Q, collision)
+        pen = _penetration(hand, cloud, np.repeat(wrist[None], steps, axis=0), Q, measure)
         bad = np.nonzero(pen > tolerance)[0]
         last = steps - 1 if len(bad) == 0 else max(int(bad[0]) - 1, 0)
         a[k] = A[last, k]
@@ -95,9 +90,8 @@ def adaptive_close(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np
     at its first contact, which leaves a one-DoA hand touching with a single link.
     """
 
-    collision = registry.create("expert", "collision", {"n_per_link": 96})
-    cloud = _Cloud(np.asarray(points, float), np.asarray(normals, float))
-    ctx = ExpertContext(hand=hand, object_model=cloud)
+    measure = HandPenetration(n_per_link=96)
+    cloud = PointCloud(np.asarray(points, float), np.asarray(normals, float))
 
     links = link_surface(hand, None, n_per_link=96).links
     moves = _ancestor_joints(hand)
@@ -110,7 +104,8 @@ def adaptive_close(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np
     for k in range(1, steps):
         cand = np.where(frozen, q, path[k])
         for _ in range(len(links)):  # revert the joints of penetrating links until none is
-            pen = collision.penetration(GraspBatch(W, cand[None]), ctx)[0]
+            poses = GraspBatch(W, cand[None]).world_link_poses(hand)
+            pen = measure.depth(hand, cloud, poses)[0]
             bad = [i for ln, p in zip(links, pen, strict=True) if p > tolerance
                    for i in moves[ln] if not frozen[i]]
             if not bad:
@@ -151,8 +146,8 @@ def top_down_demonstration(hand: Any, points: np.ndarray, normals: np.ndarray,
         as a human demonstrator pre-shapes the hand before touching.
     """
 
-    collision = registry.create("expert", "collision", {"n_per_link": 96})
-    cloud = _Cloud(np.asarray(points, float), np.asarray(normals, float))
+    measure = HandPenetration(n_per_link=96)
+    cloud = PointCloud(np.asarray(points, float), np.asarray(normals, float))
     q_rot = (Rotation.from_euler("z", yaw) * Rotation.from_euler("x", np.pi)).as_quat()
     a_open = np.asarray(open_actuation if open_actuation is not None else
                         (hand.pregrasp_actuation or (0.0,) * hand.n_actuated), dtype=float)
@@ -164,7 +159,7 @@ def top_down_demonstration(hand: Any, points: np.ndarray, normals: np.ndarray,
         top = float(np.max(points[:, 2]))
         hs = np.linspace(top + 0.4, 0.0, 801)
         W = np.array([[cx, cy, h, *q_rot] for h in hs])
-        pen = _penetration(hand, cloud, W, np.repeat(q_open[None], len(hs), axis=0), collision)
+        pen = _penetration(hand, cloud, W, np.repeat(q_open[None], len(hs), axis=0), measure)
         bad = np.nonzero(pen > 0)[0]
         first = len(hs) - 1 if len(bad) == 0 else max(int(bad[0]) - 1, 0)
         height = float(hs[first]) + clearance

@@ -16,11 +16,11 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from mantra import registry
 from mantra.errors import ValidationError
+from mantra.geometry.hand_penetration import HandPenetration, PointCloud
 from mantra.grasp.demo_builder import approach_demonstration
 from mantra.grasp.demonstration import Demonstration
-from mantra.interfaces.expert import ExpertContext, GraspBatch
+from mantra.interfaces.expert import GraspBatch
 
 #: approach directions: the world direction the hand moves along (its +z axis) and the
 #: world direction of the wrist's x axis (for grippers: the closing axis)
@@ -57,14 +57,10 @@ def _free_depth(hand: Any, points: np.ndarray, normals: np.ndarray, rot: np.ndar
     """Deepest advance ``s`` along ``d`` (in ``s_grid``, increasing) at which the hand in
     configuration ``q`` does not penetrate the cloud, starting from the first (free) value."""
 
-    class _Cloud:
-        def __init__(self) -> None:
-            self.points, self.normals = points, normals
-
-    collision = registry.create("expert", "collision", {"n_per_link": 96})
     W = np.array([[*(centre + s * d), *rot] for s in s_grid])
-    pen = collision.penetration(GraspBatch(W, np.repeat(q[None], len(W), axis=0)),
-                                ExpertContext(hand=hand, object_model=_Cloud())).max(axis=1)
+    poses = GraspBatch(W, np.repeat(q[None], len(W), axis=0)).world_link_poses(hand)
+    pen = HandPenetration(n_per_link=96).depth(hand, PointCloud(points, normals), poses).max(
+        axis=1)
     bad = np.nonzero(pen > 0)[0]
     return float(s_grid[-1] if len(bad) == 0 else s_grid[max(int(bad[0]) - 1, 0)])
 

@@ -34,7 +34,7 @@ from mantra.grasp.contact_closure import close_to_contact
 from mantra.grasp.contact_model import GraspModel, as_object_model
 from mantra.grasp.query_density import QueryModel, fit_query_densities
 from mantra.grasp.sampling import sample_grasps
-from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch
+from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, MeasuresPenetration
 from mantra.motion.reach import WAYPOINTS, reach_trajectory, reach_waypoints
 
 #: experts of eq. 5.19 used when none are given
@@ -504,7 +504,7 @@ def _close(scored: ScoredGrasps, poe: ProductOfExperts, context: ExpertContext,
     ok = np.isfinite(scored.values)
     if not np.any(ok):
         return scored
-    col = next((e for e in poe.experts if e.name == "collision"), None)
+    col = next((e for e in poe.experts if isinstance(e, MeasuresPenetration)), None)
     closed = close_to_contact(scored.grasps.subset(ok), context, config.contact_tolerance,
                               collision=col)
     v, per = poe.evaluate(closed, context)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from abc import abstractmethod
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -109,3 +109,17 @@ class BaseExpert(Component):
     @abstractmethod
     def log_value(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
         """Log-value of each grasp; returns an array of shape ``(B,)``."""
+
+
+@runtime_checkable
+class MeasuresPenetration(Protocol):
+    """An expert that can say how deep each link of a batch of grasps is inside the object.
+
+    Declared by having the method (the ``collision`` expert has it). When the synthesis'
+    expert set contains one, closing grasps to contact (:mod:`mantra.grasp.contact_closure`)
+    measures with it, so it sees the same object (and table) the ranking does; without one
+    it uses :class:`mantra.geometry.hand_penetration.HandPenetration` with its defaults."""
+
+    def penetration(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
+        """Deepest penetration (m) per link with geometry, ``(B, n_links_with_geometry)``."""
+        ...

@@ -60,6 +60,8 @@ class ActiveVisionConfig(StrictModel):
                                       "default_demonstration")
     density: str = "gmm"
     backend: str = "pybullet"
+    camera: str = Field("depth_camera", description="sensor plugin (mantra.registry kind "
+                        "'sensor') that captures the views")
     voxel_size: float = Field(0.0025, gt=0, description="m (section 6.2.1)")
     alpha: float = Field(0.5, ge=0, le=1)
     beta: float = Field(0.0, ge=0)
@@ -199,7 +201,7 @@ class SimulatedWorld:
         self.on_event = on_event
         self.n_views = len(views)
         self.intrinsics = c.intrinsics()
-        self.camera = registry.create("sensor", "depth_camera", {
+        self.camera = registry.create("sensor", c.camera, {
             "width": c.width, "height": c.height, "fx": self.intrinsics.fx,
             "fy": self.intrinsics.fy, "noise": c.noise, "remove_table": False,
             "workspace_radius": None})

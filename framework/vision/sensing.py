@@ -3,7 +3,7 @@
 The grasping protocol (thesis section 5.6.1) senses a novel object with fixed depth
 cameras around it (:func:`mantra.vision.camera.thesis_views`), with or without the noise
 model of eq. 5.26, and removes the table before the object model is built. The camera is
-the ``depth_camera`` sensor component, reached through the registry.
+a ``sensor`` component reached through the registry (``depth_camera`` by default).
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ from mantra.vision.camera import thesis_views
 
 
 def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
-                 distance: float, height: float, n_views: int) -> PointCloud:
+                 distance: float, height: float, n_views: int,
+                 camera: str = "depth_camera") -> PointCloud:
     """Stitched point cloud of the scene from ``n_views`` cameras around the object,
     table removed (thesis 5.6.1), statistical outliers removed.
 
@@ -41,6 +42,8 @@ def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
         Horizontal distance and height (m) of the cameras from the object.
     n_views : int
         Number of cameras, evenly spaced around the object.
+    camera : str, default "depth_camera"
+        The ``sensor`` plugin that captures each view (its ``observe(backend, rng, poses)``).
 
     Returns
     -------
@@ -54,7 +57,7 @@ def sense_object(backend: Any, object_id: int, *, noise: bool, rng: Any,
     outlier filter (PCL's StatisticalOutlierRemoval) takes them out.
     """
     center = np.asarray(backend.get_object_pose(object_id), dtype=float)[:3]
-    cam = registry.create("sensor", "depth_camera",
+    cam = registry.create("sensor", camera,
                           {"noise": bool(noise), "workspace_center": center.tolist()})
     views = thesis_views(center, distance=distance, height=height, n_views=n_views)
     pc = cam.observe(backend, rng, poses=views)
