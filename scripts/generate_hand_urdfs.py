@@ -231,3 +231,28 @@ fingers = [
 ]
 hand(u, fingers, (0.084, 0.024, 0.095), 0.009, False)
 u.write()
+
+# ---------------------------------------------------------------- grip force
+# Every finger joint's <limit effort> is what the hand plugin's declared fingertip force
+# (its data sheet: URDFHand.fingertip_force) gives at that joint's lever arm, so the URDF
+# says the same as the plugin to any other tool that reads it (issue 23: it was 10 for
+# every joint, ten times the DLR/HIT II's 10 N fingertip force at its proximal joints).
+import re  # noqa: E402
+
+import mantra  # noqa: E402
+
+for name in ("wsg50", "kg3", "dlr_hit2", "softhand"):
+    hand = mantra.registry.create("hand", name, {})
+    effort = dict(zip(hand.joint_names, hand.joint_efforts(), strict=True))
+    path = OUT + name + ".urdf"
+    text = open(path).read()
+
+    def _set_effort(m, effort=effort):
+        block = m.group(0)
+        jn = re.search(r'<joint name="([^"]+)"', block).group(1)
+        if jn not in effort:
+            return block
+        return re.sub(r'effort="[^"]*"', f'effort="{effort[jn]:.4g}"', block)
+
+    text = re.sub(r"<joint name=.*?</joint>", _set_effort, text, flags=re.S)
+    open(path, "w").write(text)

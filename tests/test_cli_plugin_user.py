@@ -80,7 +80,10 @@ def test_table_plane_in_the_collision_expert(experts, table, override, expected)
     (col,) = [s for s in specs if s["name"] == "collision"]
     assert col["params"].get("table_height") == expected
     if not experts:
-        assert [s["name"] for s in specs] == ["contact_query", "hand_configuration", "collision"]
+        assert [s["name"] for s in specs] == ["contact_query", "hand_configuration", "collision",
+                                              "support_plane"]
+        (sp,) = [s for s in specs if s["name"] == "support_plane"]
+        assert sp["params"].get("table_height") == expected
 
 
 def test_record_from_a_cloud_file(tmp_path):
@@ -130,7 +133,9 @@ def test_the_table_plane_goes_to_any_expert_that_takes_one():
     registry.add("expert", Floor)
     try:
         specs = expert_specs([{"name": "my_floor"}, {"name": "hand_configuration"}], 0.05)
+        # and a known table is a hard constraint: the default support plane joins
         assert specs == [{"name": "my_floor", "params": {"table_height": 0.05}},
-                         {"name": "hand_configuration", "params": {}}]
+                         {"name": "hand_configuration", "params": {}},
+                         {"name": "support_plane", "params": {"table_height": 0.05}}]
     finally:
         registry.remove("expert", "my_floor")

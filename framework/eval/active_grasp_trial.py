@@ -23,6 +23,7 @@ from pydantic import ValidationError as PydanticValidationError
 
 from mantra.component import format_pydantic_errors
 from mantra.errors import ValidationError
+from mantra.grasp.execution import execution_metrics
 from mantra.vision.episode import ActiveVisionConfig, Episode, run_episode
 
 _COUNTS: dict[str, list[tuple[int, int]]] = {}
@@ -80,10 +81,7 @@ def active_grasp_trial(task: Any) -> dict[str, Any]:
                                         "grasps_without_contacts")}
     metrics.update({k: float(v) for k, v in m.items()
                     if k in TABLE_METRICS and isinstance(v, (int, float))})
-    for k in ("lift_height_achieved", "slip", "max_penetration", "n_contacts_closed",
-              "n_contacts_end"):
-        if k in ep.execution:
-            metrics[k] = float(ep.execution[k])
+    metrics.update(execution_metrics(ep.execution))
     if ep.plan.chosen is not None:
         metrics["wrist_pose"] = [float(x) for x in ep.plan.chosen.grasp.wrist_pose]
     metrics.update({k: v for k, v in ep.executed.items()})

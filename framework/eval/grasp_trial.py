@@ -27,6 +27,7 @@ from mantra.component import format_pydantic_errors
 from mantra.errors import BackendError, MantraError, ValidationError
 from mantra.grasp import plot_grasps
 from mantra.grasp.demonstration import demonstration_path
+from mantra.grasp.execution import execution_metrics
 from mantra.grasp.pipeline import GraspRunner
 from mantra.grasp.synthesis import SynthesisConfig
 from mantra.objects import get_object
@@ -288,10 +289,7 @@ def grasp_trial(task: Any) -> dict[str, Any]:
     for k in ("pregrasp_pose", "pregrasp_joints", "grasp_joints"):
         if k in res.executed:
             metrics[k] = res.executed[k]
-    for k in ("lift_height_achieved", "slip", "max_penetration", "n_contacts_closed",
-              "n_contacts_end"):
-        if k in ex:
-            metrics[k] = float(ex[k])
+    metrics.update(execution_metrics(ex))
     metrics["reason"] = res.reason
     if ex.get("error"):  # the engine failed (missing file, NaN state): not a grasp result
         raise BackendError(ex.get("reason", "backend error"))

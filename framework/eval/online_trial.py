@@ -31,6 +31,7 @@ from mantra.eval.grasp_trial import (
     write_trial_page,
 )
 from mantra.grasp.demonstration import default_demonstration
+from mantra.grasp.execution import execution_metrics
 from mantra.grasp.online import OnlineGraspSynthesizer, process_cloud
 from mantra.grasp.pipeline import GraspRunner
 from mantra.objects import get_object
@@ -354,7 +355,5 @@ def online_grasp_trial(task: Any) -> dict[str, Any]:
     if res.grasp is not None:
         metrics["best_log_value"] = float(res.grasp.log_value)
         metrics["wrist_pose"] = [float(x) for x in res.grasp.wrist_pose]
-    for k in ("lift_height_achieved", "slip", "max_penetration"):
-        if k in res.execution:
-            metrics[k] = float(res.execution[k])
+    metrics.update(execution_metrics(res.execution))
     return {"success": res.success, "metrics": metrics}

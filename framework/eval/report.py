@@ -240,6 +240,7 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
                      and np.isfinite(float(r.metrics[metric]))]
                 cells.append(f"{np.mean(v):.3g}" if v else "-")
             md.append(f"| {m} | {c} | {len(rs)} | " + " | ".join(cells) + " |")
+    md += _loss_table(records, methods, conditions)
     md += ["", "## Per object", ""]
     cols = list(itertools.product(methods, conditions))
     md += ["| object | " + " | ".join(f"{m}/{c}" for m, c in cols) + " |",
@@ -272,6 +273,45 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
     if f_runtime is not None:
         paths["runtime_breakdown"] = f_runtime
     return paths
+
+
+#: the loss phases of a failed grasp (mantra.grasp.execution.loss_phase), in order
+LOSS_PHASES = ("never_touched", "never_rose", "dropped_in_lift", "dropped_in_hold")
+
+
+def _loss_table(records: list[Any], methods: list[str], conditions: list[str]) -> list[str]:
+    """Markdown lines: when the failed grasps lost the object, per method and condition
+    (trials that ran and failed; "nothing executed" when no grasp was executed,
+    "not recorded" for stores from before the phase was recorded). Empty when no trial
+    records a phase."""
+    if not any("loss_phase" in r.metrics for r in records):
+        return []
+    md = ["", "## When the object was lost (failed trials)", "",
+          "never touched: no contact after closing and the object never rose 2 cm; never "
+          "rose: contact, but never 2 cm up; dropped in the lift: below half the lift "
+          "height when the lift ended; dropped in the hold: lifted, lost during the hold.",
+          "", "| method | condition | failed | " + " | ".join(
+              p.replace("_", " ") for p in LOSS_PHASES) + " | nothing executed | "
+          "not recorded |", "|---|---|---|" + "---|" * (len(LOSS_PHASES) + 2)]
+    for m, c in itertools.product(methods, conditions):
+        rs = [r for r in records if r.method == m and r.condition == c
+              and r.status == "ok" and not r.success]
+        if not any(r.method == m and r.condition == c for r in records):
+            continue
+        counts = {p: 0 for p in LOSS_PHASES}
+        none = missing = 0
+        for r in rs:
+            phase = r.metrics.get("loss_phase")
+            if phase in counts:
+                counts[phase] += 1
+            elif "lift_height_achieved" not in r.metrics:
+                none += 1
+            else:
+                missing += 1
+        md.append(f"| {m} | {c} | {len(rs)} | " + " | ".join(str(counts[p])
+                                                              for p in LOSS_PHASES)
+                  + f" | {none} | {missing} |")
+    return md
 
 
 def _trial_metrics(trial: str | None, records: list[TrialRecord]) -> list[str]:

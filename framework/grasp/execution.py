@@ -59,6 +59,15 @@ class GraspOutcome:
     error : bool
         The trial could not run (bad object file, exploding simulation...); ``reason``
         holds the error message (see :func:`grasp_trial`).
+    loss_phase : str
+        When a failed grasp lost the object (:func:`loss_phase`): ``never_touched``,
+        ``never_rose``, ``dropped_in_lift`` or ``dropped_in_hold``; ``""`` on success.
+    max_rise, rise_after_lift : float
+        Highest rise (m) of the object's origin during the lift and hold, and its rise at
+        the end of the lift (before the hold).
+    height_trace : list of float
+        The object's rise (m, 0.1 mm resolution) every :data:`TRACE_DT` s of the lift and
+        hold.
     """
 
     success: bool
@@ -73,6 +82,10 @@ class GraspOutcome:
     final_object_pose: list[float] = field(default_factory=list)
     contacts_end: list[list[float]] = field(default_factory=list)
     error: bool = False
+    loss_phase: str = ""
+    max_rise: float = 0.0
+    rise_after_lift: float = 0.0
+    height_trace: list[float] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -144,10 +157,12 @@ def _track_penetration(backend: SimulationBackend, track: dict[str, float]) -> N
 
 
 def follow(backend: SimulationBackend, poses: list[Pose] | np.ndarray, q_from: np.ndarray,
-           q_to: np.ndarray, duration: float, track: dict[str, float], every: int = 8) -> None:
+           q_to: np.ndarray, duration: float, track: dict[str, float], every: int = 8,
+           watch: Any = None, watch_every: int = 1) -> None:
     """Move the hand targets along ``poses`` (one per step, for ``duration`` s) and the
     joint targets linearly from ``q_from`` to ``q_to``; the deepest hand penetration is
-    kept in ``track["max_penetration"]`` (checked every ``every`` steps)."""
+    kept in ``track["max_penetration"]`` (checked every ``every`` steps). ``watch()``, if
+    given, is called every ``watch_every`` steps and after the last."""
     n = max(1, int(math.ceil(duration / backend.timestep)))
     P = np.asarray(poses, dtype=float)
     for k in range(n):
@@ -157,6 +172,8 @@ def follow(backend: SimulationBackend, poses: list[Pose] | np.ndarray, q_from: n
         backend.step(1)
         if k % every == every - 1 or k == n - 1:
             _track_penetration(backend, track)
+        if watch is not None and (k % watch_every == watch_every - 1 or k == n - 1):
+            watch()
 
 
 def _check_finite(backend: SimulationBackend, what: str) -> None:
@@ -172,7 +189,33 @@ def _check_finite(backend: SimulationBackend, what: str) -> None:
 FELL_OFF_TABLE = 0.1
 
 
-def failure_reason(lifted: float, lift_height: float, n_closed: int, n_end: int) -> str:
+#: period (s) of :attr:`GraspOutcome.height_trace`
+TRACE_DT = 0.1
+#: rise (m) of the object's origin below which a grasp "never rose" (issue 23's table)
+NEVER_ROSE = 0.02
+
+
+def loss_phase(success: bool, n_closed: int, max_rise: float, rise_after_lift: float,
+               lift_height: float) -> str:
+    """When a failed grasp lost the object, ``""`` for a success.
+
+    ``never_touched``: no contact after closing and the object never rose
+    :data:`NEVER_ROSE`; ``never_rose``: it touched but never rose that much;
+    ``dropped_in_lift``: it rose, but was below half the lift height when the lift ended;
+    ``dropped_in_hold``: it was lifted (at least half the lift height at the end of the
+    lift) and lost during the hold.
+    """
+    if success:
+        return ""
+    if max_rise < NEVER_ROSE:
+        return "never_touched" if n_closed == 0 else "never_rose"
+    if rise_after_lift < 0.5 * lift_height:
+        return "dropped_in_lift"
+    return "dropped_in_hold"
+
+
+def failure_reason(lifted: float, lift_height: float, n_closed: int, n_end: int,
+                   phase: str = "") -> str:
     """Why a grasp failed, ``""`` if it succeeded (thesis section 5.6).
 
     Success is: lifted (the object's origin rose at least half of ``lift_height``) and
@@ -200,6 +243,9 @@ def failure_reason(lifted: float, lift_height: float, n_closed: int, n_end: int)
                 "the hold")
     if n_end > 0:
         return f"the object rose only {lifted:.3f} m of {lift_height:.3f} m"
+    if phase == "dropped_in_hold":
+        return (f"the object was lifted and dropped during the hold (it ended "
+                f"{lifted:.3f} m up of {lift_height:.3f} m)")
     if n_closed > 0:
         return (f"the object slipped out of the hand during the lift (it rose "
                 f"{lifted:.3f} m of {lift_height:.3f} m)")
@@ -351,8 +397,16 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
     up = wrist.copy()
     up[2] += lift_height
     poses, dur = segment(wrist, up, lift_speed, 1.0, dt)
-    follow(backend, poses, qs, qs, dur, track)  # lift
-    follow(backend, [up], qs, qs, hold_s, track, every=16)  # hold
+    trace: list[float] = []
+
+    def watch() -> None:
+        trace.append(float(backend.get_object_pose(object_id)[2]) - z0)
+
+    every = max(1, int(round(TRACE_DT / dt)))
+    follow(backend, poses, qs, qs, dur, track, watch=watch, watch_every=every)  # lift
+    rise_after_lift = trace[-1]
+    follow(backend, [up], qs, qs, hold_s, track, every=16, watch=watch,
+           watch_every=every)  # hold
     _check_finite(backend, "the lift")
     obj = backend.get_object_pose(object_id)
     c_end = backend.contacts(h.body, object_id)
@@ -360,15 +414,36 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
     rel_end = compose(inverse(backend.get_hand_pose()), obj)
     lifted = float(obj[2]) - z0
     slip = float(np.linalg.norm(rel_end[:3] - rel_closed[:3]))
-    reason = failure_reason(lifted, lift_height, n_closed, n_end)
+    ok = lifted >= 0.5 * lift_height and n_end > 0
+    phase = loss_phase(ok, n_closed, max(trace), rise_after_lift, lift_height)
+    reason = failure_reason(lifted, lift_height, n_closed, n_end, phase)
     n_steps = backend.n_steps - steps0
     return GraspOutcome(
         success=reason == "", lift_height_achieved=lifted, n_contacts_closed=n_closed,
         n_contacts_end=n_end, slip=slip, max_penetration=track["max_penetration"],
         reason=reason, sim_time_s=n_steps * dt,
         wall_time_s=time.perf_counter() - t0, final_object_pose=[float(x) for x in obj],
-        contacts_end=[[float(x) for x in row] for row in c_end],
+        contacts_end=[[float(x) for x in row] for row in c_end], loss_phase=phase,
+        max_rise=float(max(trace)), rise_after_lift=float(rise_after_lift),
+        height_trace=[round(x, 4) for x in trace],
     )
+
+
+#: the numbers of an execution a campaign trial records
+EXECUTION_METRICS = ("lift_height_achieved", "slip", "max_penetration", "n_contacts_closed",
+                     "n_contacts_end", "max_rise", "rise_after_lift")
+
+
+def execution_metrics(execution: dict[str, Any]) -> dict[str, Any]:
+    """What a campaign trial records of an execution (a :meth:`GraspOutcome.to_dict`):
+    :data:`EXECUTION_METRICS` as floats, ``loss_phase`` and ``height_trace``."""
+    out: dict[str, Any] = {k: float(execution[k]) for k in EXECUTION_METRICS
+                           if k in execution}
+    if "loss_phase" in execution:
+        out["loss_phase"] = str(execution["loss_phase"])
+    if execution.get("height_trace"):
+        out["height_trace"] = [float(x) for x in execution["height_trace"]]
+    return out
 
 
 def grasp_trial(backend: SimulationBackend, spec: ObjectSpec, hand: Any, trajectory: Any,

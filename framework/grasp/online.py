@@ -206,7 +206,7 @@ class OnlineGraspSynthesizer(OnlineSynthesizer):
     models : GraspModel or sequence of GraspModel
     hand : BaseHand or str, optional
     experts : sequence, optional
-        Experts of eq. 5.19 (default: contact_query, hand_configuration, collision).
+        Experts of eq. 5.19 (default: contact_query, hand_configuration, collision, support_plane).
     config : SynthesisConfig or dict, optional
         Uses ``queue_size`` (S), ``samples_per_link`` (K_Q), ``stable_rounds`` (10),
         ``refresh_points`` (50), ``refine_top`` / ``refine_iterations``,

@@ -26,9 +26,11 @@ from mantra.grasp.contact_model import GraspModel, as_object_model, learn
 from mantra.grasp.demonstration import default_demonstration, demonstration_path
 from mantra.grasp.execution import GraspOutcome, execute_synthesised_grasp, synthesised_plan
 from mantra.grasp.synthesis import (
+    DEFAULT_EXPERTS,
     Grasp,
     SynthesisConfig,
     default_experts,
+    is_support_plane,
     synthesize,
     takes_table_plane,
 )
@@ -114,7 +116,9 @@ def expert_specs(experts: list[Any], table_height: float | None,
     """Expert specs ``[{"name", "params"}]`` of ``experts`` (names, specs or
     :class:`~mantra.config.ExpertSpec`; empty: those of eq. 5.19,
     :func:`~mantra.grasp.synthesis.default_experts`) whose experts that take a table
-    plane (the collision expert) keep the hand above ``z = table_height``.
+    plane (the collision expert, the support plane) keep the hand above
+    ``z = table_height``; with a table, a list without a hard support plane gets the
+    default one (:data:`~mantra.grasp.synthesis.DEFAULT_EXPERTS`).
 
     An expert's own ``table_height`` is kept unless ``override``; ``table_height=None``
     leaves the specs as they are.
@@ -128,6 +132,11 @@ def expert_specs(experts: list[Any], table_height: float | None,
         else:
             specs.append({"name": e.name, "params": dict(e.params or {})})
     if table_height is not None:
+        # a known table is a hard constraint (issue 23): the default set's hard support
+        # plane joins an expert list that has none
+        if not any(is_support_plane(sp["name"]) for sp in specs):
+            specs += [{"name": n, "params": {}} for n in DEFAULT_EXPERTS
+                      if is_support_plane(n)]
         for sp in specs:
             if takes_table_plane(sp["name"]) and (
                     override or sp["params"].get("table_height") is None):

@@ -37,8 +37,9 @@ from mantra.grasp.sampling import sample_grasps
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, MeasuresPenetration
 from mantra.motion.reach import WAYPOINTS, reach_trajectory, reach_waypoints
 
-#: experts of eq. 5.19 used when none are given
-DEFAULT_EXPERTS = ("contact_query", "hand_configuration", "collision")
+#: experts of eq. 5.19 used when none are given, and the hard support plane (beyond the
+#: thesis: no hand link below a known table, issue 23; without a table it accepts all)
+DEFAULT_EXPERTS = ("contact_query", "hand_configuration", "collision", "support_plane")
 
 
 def takes_table_plane(name: str) -> bool:
@@ -48,6 +49,16 @@ def takes_table_plane(name: str) -> bool:
         return "table_height" in registry.get("expert", name).Params.model_fields
     except Exception:  # an unknown name: build_experts reports it
         return False
+
+
+def is_support_plane(name: str) -> bool:
+    """Whether expert ``name`` is a hard constraint that takes a table plane (the
+    built-in ``support_plane`` is)."""
+    try:
+        cls = registry.get("expert", name)
+    except Exception:  # an unknown name: build_experts reports it
+        return False
+    return bool(cls.hard) and "table_height" in cls.Params.model_fields
 
 
 def default_experts(table_height: float | None = None) -> list[Any]:
@@ -555,7 +566,7 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
     hand : BaseHand or str, optional
         Default: the models' hand from the registry.
     experts : sequence, optional
-        Expert instances/names/specs (default: contact_query, hand_configuration, collision).
+        Expert instances/names/specs (default: contact_query, hand_configuration, collision, support_plane).
     config : SynthesisConfig or dict, optional
     rng : Generator or int, optional
         Same seed -> same grasps.

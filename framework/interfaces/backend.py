@@ -183,6 +183,10 @@ class SimulationBackend(BaseBackend):
     _hand_target: Pose | None = None
     _q_target: np.ndarray | None = None
     _n_steps: int = 0
+    #: what load_hand was given (a hand component or a URDF path) and the component's
+    #: declared joint efforts
+    _hand_source: Any = None
+    _declared_efforts: dict[str, float] | None = None
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
@@ -202,8 +206,14 @@ class SimulationBackend(BaseBackend):
         ``urdf_path`` and ``joint_names`` are used.
 
         Checks the input, removes the previous hand and calls :meth:`_add_hand`."""
+        source = self._hand_source = urdf_path  # a component, kept for state restores
         urdf_path, joint_names, geom, pose = self._hand_geometry(urdf_path, base_pose,
                                                                  joint_names)
+        # a hand component's declared grip force (URDFHand.joint_efforts) overrides the
+        # URDF's effort limits in every engine
+        self._declared_efforts = (dict(zip(source.joint_names, source.joint_efforts(),
+                                           strict=True))
+                                  if hasattr(source, "joint_efforts") else None)
         if self._hand is not None:
             self._remove_body(self._hand.body)
         return self._add_hand(urdf_path, joint_names, geom, pose)
@@ -327,15 +337,16 @@ class SimulationBackend(BaseBackend):
             raise BackendError(f"hand {urdf_path!r} has no collision geometry")
         return urdf_path, joint_names, geom, finite_pose(base_pose, "hand base_pose")
 
-    @staticmethod
-    def _hand_joints(geom: Any, urdf_path: str, joint_names: list[str] | None,
+    def _hand_joints(self, geom: Any, urdf_path: str, joint_names: list[str] | None,
                      available: Any, default_effort: float
                      ) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Joint order of a hand and its URDF limits in that order.
 
         ``available`` holds the names the engine can drive. Returns ``(order, lower,
-        upper, effort, velocity)``: effort is ``default_effort`` where the URDF gives no
-        positive finite one, velocity is 0 where it gives no positive finite one.
+        upper, effort, velocity)``: effort is the hand component's declared one
+        (:meth:`URDFHand.joint_efforts`, when :meth:`load_hand` was given a component),
+        else the URDF's; ``default_effort`` where neither gives a positive finite one.
+        Velocity is 0 where the URDF gives no positive finite one.
         """
         movable = [j.name for j in geom.movable_joints]
         order = list(joint_names) if joint_names is not None else movable
@@ -345,8 +356,10 @@ class SimulationBackend(BaseBackend):
                 f"hand {urdf_path!r} has no movable joints {unknown}; movable joints: {movable}"
             )
         info = {j.name: j for j in geom.movable_joints}
-        effort = np.array([info[n].effort if math.isfinite(info[n].effort) and info[n].effort > 0
-                           else default_effort for n in order])
+        declared = getattr(self, "_declared_efforts", None) or {}
+        urdf_effort = {n: declared.get(n, info[n].effort) for n in order}
+        effort = np.array([e if math.isfinite(e) and e > 0 else default_effort
+                           for e in urdf_effort.values()])
         velocity = np.array([info[n].velocity if math.isfinite(info[n].velocity)
                              and info[n].velocity > 0 else 0.0 for n in order])
         return (order, np.array([info[n].lower for n in order]),

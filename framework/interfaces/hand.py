@@ -33,6 +33,7 @@ import numpy as np
 
 from mantra.component import Component
 from mantra.errors import KinematicsError
+from mantra.geometry import se3
 from mantra.kinematics.link_surface import sample_union_surface
 from mantra.kinematics.tree import KinematicTree
 from mantra.kinematics.urdf import parse_urdf
@@ -168,6 +169,14 @@ class URDFHand(BaseHand):
     open_configuration: ClassVar[dict[str, float]] = {}
     pregrasp_actuation: ClassVar[tuple[float, ...]] = ()
     grasp_actuation: ClassVar[tuple[float, ...]] = ()
+    #: grip force from the hand's data sheet: the force (N) one finger exerts at its tip
+    #: at its drive limit (for a parallel gripper: what one jaw exerts). Declared, it
+    #: decides how hard every finger joint is driven in both engines (see
+    #: :meth:`joint_efforts`); ``None`` keeps the URDF's ``<limit effort>``.
+    fingertip_force: ClassVar[float | None] = None
+    #: where :attr:`fingertip_force` comes from (data sheet, paper), shown by
+    #: ``mantra hand check``
+    grip_force_source: ClassVar[str] = ""
 
     # -- model ---------------------------------------------------------------------
 
@@ -224,6 +233,58 @@ class URDFHand(BaseHand):
 
     def link_index(self, link: str) -> int:
         return int(self.tree.link_index(link))
+
+    # -- grip force ----------------------------------------------------------------
+
+    def joint_levers(self) -> np.ndarray:
+        """Lever arm (m) of each joint ``(n_joints,)``: for a revolute joint the distance
+        from its axis to the farthest link frame it moves (the fingertip), with every
+        joint at 0 (clipped to its limits: the stretched finger of a data sheet's
+        fingertip force); 1 for a prismatic joint (its effort is already a force)."""
+        by_name = {j.name: j for j in self.model.joints}
+        children: dict[str, list[str]] = {}
+        for j in self.model.joints:
+            children.setdefault(j.parent, []).append(j.child)
+        lim = self.joint_limits
+        q0 = np.clip(np.zeros(self.n_joints), lim[:, 0], lim[:, 1])
+        fk = self.forward_kinematics(q0)[0]
+        names = self.link_names
+        out = np.ones(self.n_joints)
+        for i, jn in enumerate(self.joint_names):
+            j = by_name[jn]
+            if j.type not in ("revolute", "continuous"):
+                continue
+            below, stack = [], [j.child]
+            while stack:  # every link the joint moves
+                ln = stack.pop()
+                below.append(ln)
+                stack.extend(children.get(ln, []))
+            pose = fk[names.index(j.child)]  # the child frame sits on the joint axis
+            axis = se3.to_matrix(pose)[:3, :3] @ (np.asarray(j.axis, float)
+                                                  / np.linalg.norm(j.axis))
+            d = fk[[names.index(ln) for ln in below], :3] - pose[:3]
+            perp = d - np.outer(d @ axis, axis)
+            out[i] = float(np.linalg.norm(perp, axis=1).max())
+        return out
+
+    def joint_efforts(self) -> np.ndarray:
+        """Effort limit of each joint ``(n_joints,)`` (N m revolute, N prismatic) the
+        engines drive it with: ``fingertip_force * lever`` (:meth:`joint_levers`) when the
+        hand declares :attr:`fingertip_force`, else the URDF's ``<limit effort>`` (0 where
+        it gives none: the engine's default then applies). A joint whose lever is under
+        5 mm gets the effort of a 5 mm lever."""
+        if self.fingertip_force is None:
+            by_name = {j.name: j for j in self.model.joints}
+            return np.array([float(by_name[n].effort) for n in self.joint_names])
+        if not (np.isfinite(self.fingertip_force) and self.fingertip_force > 0):
+            raise KinematicsError(f"hand {self.name!r}: fingertip_force must be a positive "
+                                  f"number of newtons; got {self.fingertip_force!r}")
+        return float(self.fingertip_force) * np.maximum(self.joint_levers(), 0.005)
+
+    def fingertip_forces(self) -> np.ndarray:
+        """Force (N) each joint's effort limit gives at the tip it moves, ``(n_joints,)``:
+        ``joint_efforts / joint_levers`` (what ``mantra hand check`` reports)."""
+        return self.joint_efforts() / np.maximum(self.joint_levers(), 0.005)
 
     def joint_index(self, joint: str) -> int:
         return int(self.tree.joint_index(joint))

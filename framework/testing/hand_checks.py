@@ -313,6 +313,33 @@ def check_hand_lifts_box(cls: type, object_id: str = "box_050_050_050",
     return (f"a top grasp of {object_id} lifts it {out.lift_height_achieved:.3f} m "
             f"({out.n_contacts_end} contacts at the end)")
 @register_check("hand")
+def check_hand_grip_force(cls: type) -> str | None:
+    """Every movable joint is driven with a positive, finite effort: the hand's declared
+    ``fingertip_force`` (its data sheet) at the joint's lever arm, or the URDF's
+    ``<limit effort>``. Returns the fingertip force those limits give (``mantra hand
+    check`` prints it)."""
+
+    hand = cls()
+    if not hasattr(hand, "joint_efforts"):
+        return None
+    eff = np.asarray(hand.joint_efforts(), dtype=float)
+    bad = [n for n, e in zip(hand.joint_names, eff, strict=True)
+           if not (np.isfinite(e) and e > 0)]
+    assert not bad, (
+        f"joints {bad} have no effort limit: the engines would drive them with their "
+        "default_effort (50 N m), far beyond a real finger. Declare the hand's "
+        "fingertip_force (N, from its data sheet) on the plugin class, or give the URDF "
+        "joints <limit effort=...>")
+    f = np.asarray(hand.fingertip_forces(), dtype=float)
+    src = getattr(cls, "grip_force_source", "") or ""
+    declared = getattr(cls, "fingertip_force", None)
+    how = (f"declared {declared:g} N" + (f" ({src})" if src else "")
+           if declared is not None else "URDF efforts")
+    return (f"fingertip force {f.min():.3g}-{f.max():.3g} N over the joints' levers "
+            f"({how}); efforts {eff.min():.3g}-{eff.max():.3g}")
+
+
+@register_check("hand")
 def check_hand_coupling(cls: type) -> None:
     """The synergy map respects the URDF mimic relations; ``project_to_coupling`` maps
     any joint vector to one the map reaches (idempotent, zero residual) and leaves

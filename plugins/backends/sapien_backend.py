@@ -250,7 +250,7 @@ class SapienBackend(SimulationBackend):
         meshes = {i: meshes_by_name[lk.name] for i, lk in enumerate(links)
                   if lk.name in meshes_by_name}
         bid = self._add_body([lk.entity for lk in links], meshes)
-        self._recipes[bid] = ("hand", (urdf_path, pose, joint_names))
+        self._recipes[bid] = ("hand", (self._hand_source, pose, joint_names))
         self._articulation = art
         root = art.get_root()
         self._drive = scene.create_drive(None, sapien.Pose(), root, sapien.Pose())

@@ -44,6 +44,12 @@ class DLRHIT2Hand(URDFHand):
         v for f in _FINGERS for v in (0.5, 0.15 if f == "thumb" else 0.0, 0.0))
     grasp_actuation: ClassVar[tuple[float, ...]] = tuple(
         v for f in _FINGERS for v in (0.5, 0.5, 0.5))
+    #: Liu et al., "Multisensory five-finger dexterous hand: the DLR/HIT Hand II", IROS
+    #: 2008: 10 N at the fingertip (1.1 N m at the proximal joint, 0.55 N m at the middle
+    #: one). The URDF's former 10 N m per joint was ten times that (issue 23)
+    fingertip_force: ClassVar[float | None] = 10.0
+    grip_force_source: ClassVar[str] = ("Liu et al., IROS 2008 (DLR/HIT Hand II): 10 N "
+                                        "fingertip force")
 
 
 @hookimpl

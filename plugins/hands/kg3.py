@@ -33,6 +33,11 @@ class KG3Hand(URDFHand):
     }
     pregrasp_actuation: ClassVar[tuple[float, ...]] = (0.0, 0.0, 0.0)
     grasp_actuation: ClassVar[tuple[float, ...]] = (0.8, 0.8, 0.8)
+    #: Kinova's KG-3 specification: 40 N grip force (our reading; not re-checked here):
+    #: the thumb opposes two fingers, 20 N each
+    fingertip_force: ClassVar[float | None] = 20.0
+    grip_force_source: ClassVar[str] = ("Kinova KG-3 specification: 40 N grip force, the "
+                                        "thumb against two fingers of 20 N")
 
 
 @hookimpl

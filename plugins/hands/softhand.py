@@ -42,6 +42,11 @@ class SoftHand(URDFHand):
     }}
     pregrasp_actuation: ClassVar[tuple[float, ...]] = (0.0,)
     grasp_actuation: ClassVar[tuple[float, ...]] = (1.0,)
+    #: the qb SoftHand Research data sheet gives a whole-hand grasp force of about 62 N
+    #: (our reading; not re-checked against the sheet here): 12 N per finger over five
+    fingertip_force: ClassVar[float | None] = 12.0
+    grip_force_source: ClassVar[str] = ("qb SoftHand Research data sheet: ~62 N grasp "
+                                        "force, 12 N per finger")
 
 
 @hookimpl

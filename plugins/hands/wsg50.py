@@ -33,6 +33,11 @@ class WSG50Hand(URDFHand):
     }
     pregrasp_actuation: ClassVar[tuple[float, ...]] = (0.0,)
     grasp_actuation: ClassVar[tuple[float, ...]] = (1.0,)
+    #: the WSG 50's gripping force is set between 5 and 80 N (Schunk data sheet); the
+    #: simulation uses 10 N per jaw, as all of mantra's WSG 50 results so far
+    fingertip_force: ClassVar[float | None] = 10.0
+    grip_force_source: ClassVar[str] = ("Schunk WSG 50 data sheet: gripping force "
+                                        "adjustable 5-80 N; set to 10 N")
 
 
 @hookimpl

@@ -50,7 +50,8 @@ def test_best_grasp_touches_without_penetrating(shape, objects, wsg50, wsg_model
     ctx = ExpertContext(hand=wsg50, object_model=om)
     pen = col.penetration(GraspBatch(best.wrist_pose[None], best.joints[None]), ctx)
     assert pen.max() < 0.002, pen  # no penetration beyond sampling resolution
-    assert set(best.expert_log_values) == {"contact_query", "hand_configuration", "collision"}
+    assert set(best.expert_log_values) == {"contact_query", "hand_configuration", "collision",
+                                           "support_plane"}
     assert np.isclose(sum(best.expert_log_values.values()), best.log_value)
 
 
@@ -166,7 +167,7 @@ def test_config_from_pipeline_settings():
     ex = build_experts([ExpertSpec(name="collision", params={"penalty": 10.0})])
     assert ex[0].name == "collision" and ex[0].params.penalty == 10.0
     assert [e.name for e in build_experts([])] == ["contact_query", "hand_configuration",
-                                                   "collision"]
+                                                   "collision", "support_plane"]
 
 
 @pytest.mark.parametrize("name", ["grasp_wsg50_box", "grasp_multi_demo"])

@@ -45,7 +45,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="index_knuckle"/>
     <origin xyz="0.034 0.055 -0.013" rpy="0 1.5708 1.5708"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.26" upper="0.26" effort="10" velocity="2"/>
+    <limit lower="-0.26" upper="0.26" effort="1.1" velocity="2"/>
   </joint>
   <link name="index_proximal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -57,7 +57,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="index_proximal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="1.1" velocity="2"/>
   </joint>
   <link name="index_middle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -69,7 +69,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="index_middle"/>
     <origin xyz="0 0 0.055" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="0.55" velocity="2"/>
   </joint>
   <link name="index_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -83,7 +83,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="index_distal"/>
     <origin xyz="0 0 0.03" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="0.25" velocity="2"/>
     <mimic joint="index_middle_joint" multiplier="1" offset="0"/>
   </joint>
   <link name="index_tip">
@@ -104,7 +104,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="middle_knuckle"/>
     <origin xyz="0 0.055 -0.013" rpy="0 1.5708 1.5708"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.26" upper="0.26" effort="10" velocity="2"/>
+    <limit lower="-0.26" upper="0.26" effort="1.1" velocity="2"/>
   </joint>
   <link name="middle_proximal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -116,7 +116,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="middle_proximal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="1.1" velocity="2"/>
   </joint>
   <link name="middle_middle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -128,7 +128,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="middle_middle"/>
     <origin xyz="0 0 0.055" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="0.55" velocity="2"/>
   </joint>
   <link name="middle_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -142,7 +142,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="middle_distal"/>
     <origin xyz="0 0 0.03" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="0.25" velocity="2"/>
     <mimic joint="middle_middle_joint" multiplier="1" offset="0"/>
   </joint>
   <link name="middle_tip">
@@ -163,7 +163,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="ring_knuckle"/>
     <origin xyz="-0.034 0.055 -0.013" rpy="0 1.5708 1.5708"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.26" upper="0.26" effort="10" velocity="2"/>
+    <limit lower="-0.26" upper="0.26" effort="1.1" velocity="2"/>
   </joint>
   <link name="ring_proximal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -175,7 +175,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="ring_proximal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="1.1" velocity="2"/>
   </joint>
   <link name="ring_middle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -187,7 +187,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="ring_middle"/>
     <origin xyz="0 0 0.055" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="0.55" velocity="2"/>
   </joint>
   <link name="ring_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -201,7 +201,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="ring_distal"/>
     <origin xyz="0 0 0.03" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="0.25" velocity="2"/>
     <mimic joint="ring_middle_joint" multiplier="1" offset="0"/>
   </joint>
   <link name="ring_tip">
@@ -222,7 +222,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="little_knuckle"/>
     <origin xyz="-0.06 0.04 -0.013" rpy="0 1.5708 1.76819"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.26" upper="0.26" effort="10" velocity="2"/>
+    <limit lower="-0.26" upper="0.26" effort="1.1" velocity="2"/>
   </joint>
   <link name="little_proximal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -234,7 +234,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="little_proximal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="1.1" velocity="2"/>
   </joint>
   <link name="little_middle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -246,7 +246,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="little_middle"/>
     <origin xyz="0 0 0.055" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="0.55" velocity="2"/>
   </joint>
   <link name="little_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -260,7 +260,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="little_distal"/>
     <origin xyz="0 0 0.03" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="0.25" velocity="2"/>
     <mimic joint="little_middle_joint" multiplier="1" offset="0"/>
   </joint>
   <link name="little_tip">
@@ -281,7 +281,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="thumb_knuckle"/>
     <origin xyz="0.045 -0.035 -0.013" rpy="-0.595702 0.381577 -1.06844"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.26" upper="0.26" effort="10" velocity="2"/>
+    <limit lower="-0.26" upper="0.26" effort="1.1" velocity="2"/>
   </joint>
   <link name="thumb_proximal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -293,7 +293,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="thumb_proximal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="1.1" velocity="2"/>
   </joint>
   <link name="thumb_middle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -305,7 +305,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="thumb_middle"/>
     <origin xyz="0 0 0.055" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="0.55" velocity="2"/>
   </joint>
   <link name="thumb_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -319,7 +319,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="thumb_distal"/>
     <origin xyz="0 0 0.03" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.57" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.57" effort="0.25" velocity="2"/>
     <mimic joint="thumb_middle_joint" multiplier="1" offset="0"/>
   </joint>
   <link name="thumb_tip">

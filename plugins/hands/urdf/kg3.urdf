@@ -40,7 +40,7 @@ Palm frame "palm": centre of the palm surface, axes of the wrist frame.
     <child link="finger_1_proximal"/>
     <origin xyz="0.03 0.025 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.4" upper="1.3" effort="10" velocity="2"/>
+    <limit lower="-0.4" upper="1.3" effort="1.68" velocity="2"/>
   </joint>
   <link name="finger_1_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -52,7 +52,7 @@ Palm frame "palm": centre of the palm surface, axes of the wrist frame.
     <child link="finger_1_distal"/>
     <origin xyz="0 0 0.044" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.2" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.2" effort="0.8" velocity="2"/>
   </joint>
   <link name="finger_1_tip">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -72,7 +72,7 @@ Palm frame "palm": centre of the palm surface, axes of the wrist frame.
     <child link="finger_2_proximal"/>
     <origin xyz="0.03 -0.025 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.4" upper="1.3" effort="10" velocity="2"/>
+    <limit lower="-0.4" upper="1.3" effort="1.68" velocity="2"/>
   </joint>
   <link name="finger_2_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -84,7 +84,7 @@ Palm frame "palm": centre of the palm surface, axes of the wrist frame.
     <child link="finger_2_distal"/>
     <origin xyz="0 0 0.044" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.2" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.2" effort="0.8" velocity="2"/>
   </joint>
   <link name="finger_2_tip">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -104,7 +104,7 @@ Palm frame "palm": centre of the palm surface, axes of the wrist frame.
     <child link="finger_3_proximal"/>
     <origin xyz="-0.03 0 0" rpy="0 0 3.14159"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.4" upper="1.3" effort="10" velocity="2"/>
+    <limit lower="-0.4" upper="1.3" effort="1.68" velocity="2"/>
   </joint>
   <link name="finger_3_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -116,7 +116,7 @@ Palm frame "palm": centre of the palm surface, axes of the wrist frame.
     <child link="finger_3_distal"/>
     <origin xyz="0 0 0.044" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.2" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.2" effort="0.8" velocity="2"/>
   </joint>
   <link name="finger_3_tip">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>

@@ -45,7 +45,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="index_knuckle"/>
     <origin xyz="0.029 0.0475 -0.012" rpy="0 1.5708 1.49097"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.35" upper="0.35" effort="10" velocity="2"/>
+    <limit lower="-0.35" upper="0.35" effort="1.08" velocity="2"/>
   </joint>
   <link name="index_proximal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -57,7 +57,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="index_proximal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.6" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.6" effort="1.08" velocity="2"/>
   </joint>
   <link name="index_middle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -69,7 +69,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="index_middle"/>
     <origin xyz="0 0 0.045" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.75" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.75" effort="0.54" velocity="2"/>
   </joint>
   <link name="index_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -83,7 +83,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="index_distal"/>
     <origin xyz="0 0 0.025" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.4" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.4" effort="0.24" velocity="2"/>
   </joint>
   <link name="index_tip">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -103,7 +103,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="middle_knuckle"/>
     <origin xyz="0.009 0.0495 -0.012" rpy="0 1.5708 1.5708"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.35" upper="0.35" effort="10" velocity="2"/>
+    <limit lower="-0.35" upper="0.35" effort="1.176" velocity="2"/>
   </joint>
   <link name="middle_proximal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -115,7 +115,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="middle_proximal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.6" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.6" effort="1.176" velocity="2"/>
   </joint>
   <link name="middle_middle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -127,7 +127,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="middle_middle"/>
     <origin xyz="0 0 0.048" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.75" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.75" effort="0.6" velocity="2"/>
   </joint>
   <link name="middle_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -141,7 +141,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="middle_distal"/>
     <origin xyz="0 0 0.029" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.4" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.4" effort="0.252" velocity="2"/>
   </joint>
   <link name="middle_tip">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -161,7 +161,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="ring_knuckle"/>
     <origin xyz="-0.011 0.0465 -0.012" rpy="0 1.5708 1.65063"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.35" upper="0.35" effort="10" velocity="2"/>
+    <limit lower="-0.35" upper="0.35" effort="1.092" velocity="2"/>
   </joint>
   <link name="ring_proximal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -173,7 +173,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="ring_proximal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.6" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.6" effort="1.092" velocity="2"/>
   </joint>
   <link name="ring_middle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -185,7 +185,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="ring_middle"/>
     <origin xyz="0 0 0.044" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.75" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.75" effort="0.564" velocity="2"/>
   </joint>
   <link name="ring_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -199,7 +199,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="ring_distal"/>
     <origin xyz="0 0 0.027" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.4" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.4" effort="0.24" velocity="2"/>
   </joint>
   <link name="ring_tip">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -219,7 +219,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="little_knuckle"/>
     <origin xyz="-0.031 0.0405 -0.012" rpy="0 1.5708 1.72945"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.35" upper="0.35" effort="10" velocity="2"/>
+    <limit lower="-0.35" upper="0.35" effort="0.888" velocity="2"/>
   </joint>
   <link name="little_proximal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -231,7 +231,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="little_proximal"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.6" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.6" effort="0.888" velocity="2"/>
   </joint>
   <link name="little_middle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -243,7 +243,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="little_middle"/>
     <origin xyz="0 0 0.036" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.75" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.75" effort="0.456" velocity="2"/>
   </joint>
   <link name="little_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -257,7 +257,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="little_distal"/>
     <origin xyz="0 0 0.02" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.4" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.4" effort="0.216" velocity="2"/>
   </joint>
   <link name="little_tip">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -277,7 +277,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="thumb_knuckle"/>
     <origin xyz="0.027 -0.0475 -0.012" rpy="-0.861268 0.61601 -1.02743"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.2" upper="1.2" effort="10" velocity="2"/>
+    <limit lower="-0.2" upper="1.2" effort="0.864" velocity="2"/>
   </joint>
   <link name="thumb_middle">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -289,7 +289,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="thumb_middle"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.3" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.3" effort="0.864" velocity="2"/>
   </joint>
   <link name="thumb_distal">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
@@ -303,7 +303,7 @@ is at the centre of the palm's front surface (the face at z = 0), axes of the wr
     <child link="thumb_distal"/>
     <origin xyz="0 0 0.04" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0" upper="1.4" effort="10" velocity="2"/>
+    <limit lower="0" upper="1.4" effort="0.384" velocity="2"/>
   </joint>
   <link name="thumb_tip">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.02"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>

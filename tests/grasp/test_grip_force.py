@@ -1,0 +1,80 @@
+"""Grip force from the hand's data sheet (issue 23): a declared fingertip force becomes
+each joint's effort at its lever arm, in both engines, and the built-in URDFs say the
+same; a failed grasp says when it lost the object."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mantra
+from mantra.grasp.execution import NEVER_ROSE, loss_phase
+from mantra.kinematics.urdf import parse_urdf
+
+
+def test_levers_of_the_dlr_hit2_are_its_phalanx_lengths():
+    h = mantra.registry.create("hand", "dlr_hit2", {})
+    lever = dict(zip(h.joint_names, h.joint_levers(), strict=True))
+    # phalanges 55 / 30 / 25 mm: the proximal joint moves 110 mm of finger, the middle 55
+    assert lever["index_proximal_joint"] == pytest.approx(0.11)
+    assert lever["index_middle_joint"] == pytest.approx(0.055)
+    assert lever["index_distal_joint"] == pytest.approx(0.025)
+    assert lever["index_abduction_joint"] == pytest.approx(0.11)
+    eff = dict(zip(h.joint_names, h.joint_efforts(), strict=True))
+    assert eff["index_proximal_joint"] == pytest.approx(1.1)  # 10 N at 11 cm
+    np.testing.assert_allclose(h.fingertip_forces(), 10.0)
+
+
+@pytest.mark.parametrize("name", sorted(mantra.registry.names("hand")))
+def test_builtin_urdfs_carry_the_declared_efforts(name):
+    """scripts/generate_hand_urdfs.py writes the plugin's declared efforts into its URDF
+    (so other tools reading the file get the same grip)."""
+    h = mantra.registry.create("hand", name, {})
+    assert h.fingertip_force is not None and h.grip_force_source
+    urdf = {j.name: j.effort for j in parse_urdf(h.urdf_path).joints}
+    np.testing.assert_allclose([urdf[n] for n in h.joint_names], h.joint_efforts(),
+                               rtol=1e-3)
+
+
+def test_a_hand_without_a_declaration_keeps_its_urdf_efforts():
+    base = mantra.registry.get("hand", "kg3")
+    cls = type("KG3Undeclared", (base,), {"fingertip_force": None,
+                                          "__module__": base.__module__})
+    h = cls()
+    urdf = {j.name: j.effort for j in parse_urdf(h.urdf_path).joints}
+    np.testing.assert_allclose(h.joint_efforts(), [urdf[n] for n in h.joint_names])
+    strong = type("KG3Strong", (base,), {"fingertip_force": 40.0,
+                                         "__module__": base.__module__})()
+    np.testing.assert_allclose(strong.joint_efforts(), 2 * base().joint_efforts())
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("backend", ["pybullet", "sapien"])
+def test_engines_drive_the_joints_with_the_declared_efforts(backend):
+    pytest.importorskip(backend)
+    base = mantra.registry.get("hand", "dlr_hit2")
+    cls = type("DLRStrong", (base,), {"fingertip_force": 25.0, "__module__": base.__module__})
+    hand = cls()
+    sim = mantra.registry.create("backend", backend, {})
+    try:
+        sim.reset()
+        h = sim.load_hand(hand, [0, 0, 0.3, 0, 0, 0, 1])
+        assert list(h.joint_names) == hand.joint_names
+        np.testing.assert_allclose(h.effort, hand.joint_efforts())
+        assert h.effort.max() == pytest.approx(2.75)  # 25 N at 11 cm, not the URDF's 1.1
+        h2 = sim.load_hand(hand.urdf_path, [0, 0, 0.3, 0, 0, 0, 1],
+                           list(hand.joint_names))  # a bare URDF path: its efforts
+        np.testing.assert_allclose(h2.effort, base().joint_efforts())
+    finally:
+        sim.close()
+
+
+def test_loss_phase_names_when_the_object_was_lost():
+    L = 0.2
+    assert loss_phase(True, 3, 0.2, 0.2, L) == ""
+    assert loss_phase(False, 0, 0.001, 0.0, L) == "never_touched"
+    assert loss_phase(False, 4, NEVER_ROSE / 2, 0.0, L) == "never_rose"
+    assert loss_phase(False, 4, 0.08, 0.03, L) == "dropped_in_lift"
+    assert loss_phase(False, 4, 0.21, 0.2, L) == "dropped_in_hold"
+    # contact only after closing, then lifted and dropped during the hold
+    assert loss_phase(False, 0, 0.2, 0.2, L) == "dropped_in_hold"
