@@ -221,6 +221,11 @@ class MPPI:
         self._wrap = torch.zeros(self.dx, dtype=torch.bool)
         self._wrap[sorted(set(p.wrap_dims))] = True
         self._any_wrap = bool(p.wrap_dims)
+        # pi and 2 pi as 0-d tensors of the controller's dtype: the same values a float
+        # constant is rounded to in an op on such a tensor, without wrapping a Python
+        # scalar into a tensor per op
+        self._pi = torch.tensor(np.pi, dtype=self.dtype)
+        self._two_pi = torch.tensor(2 * np.pi, dtype=self.dtype)
         # a diagonal Q costs (e * e) @ q instead of a matrix product (same value)
         qd = torch.diagonal(self.Q)
         self._q_diag = qd if bool(torch.equal(self.Q, torch.diag(qd))) else None
@@ -280,7 +285,14 @@ class MPPI:
         """``x - target`` with angle dimensions (``wrap_dims``) wrapped to [-pi, pi)."""
         e = x - target
         if self._any_wrap:
-            e = self._torch.where(self._wrap, self._torch.remainder(e + np.pi, 2 * np.pi) - np.pi, e)
+            torch = self._torch
+            pi: Any
+            two_pi: Any
+            if torch.is_tensor(e) and e.dtype == self.dtype:
+                pi, two_pi = self._pi, self._two_pi  # the same values, see __init__
+            else:
+                pi, two_pi = np.pi, 2 * np.pi
+            e = torch.where(self._wrap, torch.remainder(e + pi, two_pi) - pi, e)
         return e
 
     def _quadratic(self, e: Any) -> Any:
@@ -312,21 +324,27 @@ class MPPI:
 
     def _call_dynamics(self, x: Any, u: Any) -> tuple[Any, Any]:
         torch = self._torch
+        dtype = self.dtype
         if self.params.dynamics_arrays == "numpy":
             mean, var = self.dynamics(x.numpy(), u.numpy())
-            mean = torch.as_tensor(np.asarray(mean), dtype=self.dtype)
-            var = torch.as_tensor(np.asarray(var), dtype=self.dtype)
+            mean = torch.as_tensor(np.asarray(mean), dtype=dtype)
+            var = torch.as_tensor(np.asarray(var), dtype=dtype)
         else:
             mean, var = self.dynamics(x, u)
-            if not torch.is_tensor(mean):
-                mean = torch.as_tensor(np.asarray(mean), dtype=self.dtype)
-            if not torch.is_tensor(var):
-                var = torch.as_tensor(np.asarray(var), dtype=self.dtype)
-            if mean.dtype != self.dtype:
-                mean = mean.to(self.dtype)
-            if var.dtype != self.dtype:
-                var = var.to(self.dtype)
-        if mean.shape != x.shape or var.shape != x.shape:
+            tensor = torch.Tensor
+            # fast path: plain tensors of our dtype (the usual case) need no conversion
+            if (type(mean) is not tensor or type(var) is not tensor or mean.dtype != dtype
+                    or var.dtype != dtype):
+                if not torch.is_tensor(mean):
+                    mean = torch.as_tensor(np.asarray(mean), dtype=dtype)
+                if not torch.is_tensor(var):
+                    var = torch.as_tensor(np.asarray(var), dtype=dtype)
+                if mean.dtype != dtype:
+                    mean = mean.to(dtype)
+                if var.dtype != dtype:
+                    var = var.to(dtype)
+        shape = x.shape
+        if mean.shape != shape or var.shape != shape:
             raise ForwardModelError(
                 f"forward model {self._dynamics_name()!r} returned mean {tuple(mean.shape)} and "
                 f"var {tuple(var.shape)} for a batch of states {tuple(x.shape)}; both must be "
@@ -337,26 +355,37 @@ class MPPI:
         return str(getattr(self.dynamics, "__name__", type(self.dynamics).__name__))
 
     def _check_predictions(self, calls: list[tuple[Any, Any, Any, Any]],
-                           costs: Any = None) -> None:
+                           costs: Any = None, costs_finite: bool | None = None) -> None:
         """Raise naming the first input ``(x, u)`` whose prediction is NaN/inf or has a
         negative variance. ``calls`` holds ``(x, u, mean, var)`` of each horizon step.
 
-        Fast path: reductions (a NaN or inf anywhere makes a sum non-finite); only on an
-        alarm are rows inspected (a sum that merely overflows finds no bad row and
-        passes). ``costs``: the samples' eq. 7.11-7.12 costs, given when they score every
-        predicted mean (the default cost: each mean is the next state, and every state
-        enters a quadratic, where NaN or inf stays non-finite even at a zero weight), so
-        they stand in for the means' check."""
-        if costs is not None:
-            # one reduction: a NaN/inf cost makes the sum non-finite (a sum that merely
-            # overflows goes to the row inspection below, which then passes)
-            means_ok = math.isfinite(float(costs.sum()))
-            sums = [float(v.sum()) for _, _, _, v in calls]
-        else:
-            sums = [float(m.sum() + v.sum()) for _, _, m, v in calls]
-            means_ok = True
-        vmin = min(float(v.min()) for _, _, _, v in calls)
-        if means_ok and vmin >= 0 and all(math.isfinite(s) for s in sums):
+        Fast path: one ``aminmax`` reduction per tensor (a NaN anywhere makes the min and
+        max NaN, an inf makes one of them infinite, a negative variance the min < 0); only
+        on an alarm are rows inspected. ``costs``: the samples' eq. 7.11-7.12 costs, given
+        when they score every predicted mean (the default cost: each mean is the next
+        state, and every state enters a quadratic, where NaN or inf stays non-finite even
+        at a zero weight), so they stand in for the means' check; ``costs_finite``: whether
+        those costs are all finite, when the caller knows it already (then ``costs`` is
+        not needed)."""
+        torch = self._torch
+        isfinite = math.isfinite
+        if costs_finite is None and costs is not None:
+            lo, hi = torch.aminmax(costs)
+            costs_finite = isfinite(float(lo)) and isfinite(float(hi))
+        ok = costs_finite is not False
+        if ok:
+            inf = math.inf
+            for _, _, m, v in calls:
+                if costs_finite is None:  # no costs standing in: check the means too
+                    lo, hi = torch.aminmax(m)
+                    if not (isfinite(float(lo)) and isfinite(float(hi))):
+                        ok = False
+                        break
+                lo, hi = torch.aminmax(v)
+                if not (float(lo) >= 0 and float(hi) < inf):  # NaN fails both
+                    ok = False
+                    break
+        if ok:
             return
         for t, (x, u, mean, var) in enumerate(calls):
             m, v = mean.detach().numpy(), var.detach().numpy()
@@ -385,46 +414,62 @@ class MPPI:
         S : tensor of shape (N,)
         states : list of T + 1 tensors of shape (N, dx)
         """
-        torch = self._torch
         N, T, _ = V.shape
-        x = x0.expand(N, self.dx)
+        rows = None if targets is None else targets.unbind(0)
+        S, states, _ = self._rollout(x0.expand(N, self.dx), [V[:, t] for t in range(T)], rows)
+        return S, states
+
+    def _rollout(self, x: Any, us: list[Any], rows: Any) -> tuple[Any, list[Any], Any]:
+        """:meth:`rollout_costs` from the expanded start ``x`` ``(N, dx)``, the controls of
+        each step ``us`` (``T`` tensors ``(N, du)``) and the target of each state ``rows``
+        (``T + 1`` tensors ``(dx,)``, or None). Also returns ``S.min()`` when every cost is
+        finite (else None), for :meth:`_weights`."""
+        torch = self._torch
+        N = x.shape[0]
         states = [x]
         calls = []
         check = self.params.check_predictions
         custom = self.cost
+        terminal = self.terminal_cost
+        gamma, R = self.gamma, self.R
+        call, err, quadratic = self._call_dynamics, self.state_error, self._quadratic
         # S starts as its first term (0 + a is a: the same values as from zeros, one op
         # fewer per term skipped)
         S: Any = None
-
-        def add(term: Any) -> Any:
-            return term if S is None else S + term
-
-        for t in range(T):
-            v = V[:, t]
-            mean, var = self._call_dynamics(x, v)
+        for t, v in enumerate(us):
+            mean, var = call(x, v)
             if check:
                 calls.append((x, v, mean, var))
             if custom is not None:
-                S = add(self._custom(custom, "cost", N, x, v, var))
+                c = self._custom(custom, "cost", N, x, v, var)
+                S = c if S is None else S + c
             else:
                 if t:  # eq. 7.11, state term (x_0's is the same for every sample: cancels in eq. 7.8)
-                    S = add(self._quadratic(self.state_error(x, targets[t])))
-                if self.gamma:
-                    S = add(self.gamma * torch.sqrt(var.sum(1)))  # eq. 7.11, gamma * sigma
-                if self.R is not None:
-                    S = add(((v @ self.R) * v).sum(1))  # eq. 7.11, control term
+                    c = quadratic(err(x, rows[t]))
+                    S = c if S is None else S + c
+                if gamma:
+                    c = gamma * torch.sqrt(var.sum(1))  # eq. 7.11, gamma * sigma
+                    S = c if S is None else S + c
+                if R is not None:
+                    c = ((v @ R) * v).sum(1)  # eq. 7.11, control term
+                    S = c if S is None else S + c
             x = mean  # eq. 7.5: roll out the predictive mean
             states.append(x)
-        if self.terminal_cost is not None:
-            S = add(self._custom(self.terminal_cost, "terminal_cost", N, x))
-        elif targets is not None:
-            S = add(self._quadratic(self.state_error(x, targets[T])))  # eq. 7.12, terminal cost
+        if terminal is not None:
+            c = self._custom(terminal, "terminal_cost", N, x)
+            S = c if S is None else S + c
+        elif rows is not None:
+            c = quadratic(err(x, rows[len(us)]))  # eq. 7.12, terminal cost
+            S = c if S is None else S + c
         if S is None:  # a custom cost always adds, the default has a terminal cost
             S = torch.zeros(N, dtype=self.dtype)
+        # one reduction for both the check and the weights (min and max of S)
+        lo, hi = torch.aminmax(S)
+        finite = math.isfinite(float(lo)) and math.isfinite(float(hi))
         if check:  # the default costs score every mean (see _check_predictions)
-            default = custom is None and self.terminal_cost is None and targets is not None
-            self._check_predictions(calls, S if default else None)
-        return S, states
+            default = custom is None and terminal is None and rows is not None
+            self._check_predictions(calls, costs_finite=finite if default else None)
+        return S, states, (lo if finite else None)
 
     def thesis_cost(self, x: Any, u: Any, var: Any, target: Any = None) -> Any:
         """Eq. 7.11's running cost of one step, ``(N,)``: ``e^T Q e + gamma sigma + u^T R u``
@@ -453,25 +498,37 @@ class MPPI:
                               f"{tuple(c.shape)}; it must return one cost per sample, ({n},)")
         return c
 
-    def _weights(self, S: Any) -> Any:
+    def _weights(self, S: Any, smin: Any = None) -> Any:
+        """Eq. 7.8's normalised weights of the costs ``S`` ``(N,)``. ``smin``: ``S.min()``,
+        given when every cost is known to be finite (:meth:`_rollout` knows it), which
+        skips the NaN/inf handling (it would change nothing)."""
         torch = self._torch
-        inf = float("inf")
-        S = torch.nan_to_num(S, nan=inf, posinf=inf)
-        smin = S.min()
-        if not math.isfinite(float(smin)):
-            raise ForwardModelError(
-                "every sampled trajectory has an infinite cost; the forward model's predictions "
-                "overflow the cost (scale the state, lower Q/gamma, or bound the controls)")
-        z = S - smin
-        if self.params.h is not None:
+        p = self.params
+        if smin is None:
+            inf = float("inf")
+            S = torch.nan_to_num(S, nan=inf, posinf=inf)
+            smin = S.min()
+            if not math.isfinite(float(smin)):
+                raise ForwardModelError(
+                    "every sampled trajectory has an infinite cost; the forward model's "
+                    "predictions overflow the cost (scale the state, lower Q/gamma, or bound "
+                    "the controls)")
+        if p.h is not None:
+            z = S - smin
             # PI2-style normalisation (Theodorou et al. 2010): costs mapped to [0, 1], then h
             # (z >= 0 and NaN-free: the largest finite z, without a masked copy)
             span = torch.nan_to_num(z, posinf=0.0).max()
-            z = self.params.h * z / span if float(span) > 0 else z * 0
+            z = p.h * z / span if float(span) > 0 else z * 0
+            w = torch.exp(-z)
         else:
-            z = z / self.params.temperature  # eq. 7.8
-        w = torch.exp(-z)
-        return w / w.sum()
+            # exp(-(S - smin) / lambda) (eq. 7.8) as exp((smin - S) / lambda): a - b is
+            # exactly -(b - a) and (-z) / lambda exactly -(z / lambda), so the same values
+            # with one op fewer (and none for lambda = 1: z / 1 is z)
+            w = smin - S
+            if p.temperature != 1.0:
+                w = w / p.temperature
+            w = w.exp_()
+        return w.div_(w.sum())
 
     # ------------------------------------------------------------------ control
     def optimise(self, x: Any) -> Any:
@@ -491,28 +548,50 @@ class MPPI:
             raise ValidationError("MPPI has no goal: call set_goal(goal) or set_reference(waypoints)")
         x0 = self._state(x, "state")
         targets = self._targets(x0) if self.goal is not None else None
-        eta = self._eta0
+        rows = None if targets is None else targets.unbind(0)
         diagnostics = self.diagnostics
-        self.etas_, stds = [], []
-        U = self.U
+        N, T, du = p.n_samples, p.horizon, self.du
+        Tdu = T * du
+        # the eta of each iteration (eq. 7.10's decay, in Python floats as ever) and as
+        # 0-d tensors of our dtype: the same rounded value an op on a Python float uses
+        etas = []
+        eta = self._eta0
         for _ in range(p.decay_steps + 1):
-            eps = torch.randn(p.n_samples, p.horizon, self.du, generator=self.generator,
-                              dtype=self.dtype)
-            dU = eta * eps * self.noise_base  # eq. 7.10
-            V = U + dU
-            if self.u_min is not None:
-                V = torch.clamp(V, self.u_min, self.u_max)
-            S, states = self.rollout_costs(x0, V, targets)
-            w = self._weights(S)  # eq. 7.8
+            etas.append(eta)
+            eta *= p.decay_rate  # exploration decay
+        eta_t = torch.tensor(etas, dtype=self.dtype).unbind(0)
+        # Everything per sample flattened to (N, T du), the memory layout of (N, T, du):
+        # the same elements, and step t's controls V[:, t] are the same strided view;
+        # per-control constants repeated per step
+        base = self.noise_base.repeat(T)
+        lo: Any = None
+        hi: Any = None
+        if self.u_min is not None and self.u_max is not None:
+            lo, hi = self.u_min.repeat(T), self.u_max.repeat(T)
+        bounded = lo is not None
+        xN = x0.expand(N, self.dx)
+        eps = torch.empty(N, Tdu, dtype=self.dtype)  # refilled in place per iteration
+        self.etas_, stds = [], []
+        states: list[Any] = []
+        U = self.U.reshape(1, Tdu)
+        for it in range(p.decay_steps + 1):
+            torch.randn(N, Tdu, generator=self.generator, out=eps)
+            V = eps * eta_t[it]  # eq. 7.10: eta * eps * base, in that order, then + U
+            V.mul_(base)
+            V.add_(U)
+            if bounded:
+                V.clamp_(lo, hi)
+            us = [V.narrow(1, t * du, du) for t in range(T)]
+            S, states, smin = self._rollout(xN, us, rows)
+            w = self._weights(S, smin)  # eq. 7.8
             # eq. 7.9 with the bounded perturbation V - U, so U stays a convex combination
             # of bounded controls (within bounds, never NaN)
             # = torch.tensordot(w, V - U, dims=1), the same mm without its Python wrapper
-            N, T, du = V.shape
-            U = U + torch.mm(w[None], (V - U).reshape(N, T * du)).reshape(T, du)
-            self.etas_.append(eta)
+            U = U + torch.mm(w.view(1, N), V - U)
+            self.etas_.append(etas[it])
             if diagnostics:
                 stds.append(eps.std())
-            eta *= p.decay_rate  # exploration decay
+        U = U.view(T, du)
         if not bool(torch.isfinite(U).all()):
             raise ForwardModelError(f"MPPI produced non-finite controls {U.numpy()} from state {x0.numpy()}")
         self.U = U
