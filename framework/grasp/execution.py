@@ -243,6 +243,9 @@ def failure_reason(lifted: float, lift_height: float, n_closed: int, n_end: int,
                 "the hold")
     if n_end > 0:
         return f"the object rose only {lifted:.3f} m of {lift_height:.3f} m"
+    if phase == "never_rose":
+        return (f"the hand touched the object but never lifted it (it ended {lifted:.3f} m "
+                f"up of {lift_height:.3f} m)")
     if phase == "dropped_in_hold":
         return (f"the object was lifted and dropped during the hold (it ended "
                 f"{lifted:.3f} m up of {lift_height:.3f} m)")

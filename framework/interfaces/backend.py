@@ -187,6 +187,7 @@ class SimulationBackend(BaseBackend):
     #: declared joint efforts
     _hand_source: Any = None
     _declared_efforts: dict[str, float] | None = None
+    _tendon: Any = None
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
@@ -214,6 +215,12 @@ class SimulationBackend(BaseBackend):
         self._declared_efforts = (dict(zip(source.joint_names, source.joint_efforts(),
                                            strict=True))
                                   if hasattr(source, "joint_efforts") else None)
+        # an adaptive synergy the hand declares: its joints are torque-driven by one
+        # tendon (the engines read self._tendon; indices follow source.joint_names)
+        self._tendon = source.tendon() if hasattr(source, "tendon") else None
+        if self._tendon is not None and joint_names != list(source.joint_names):
+            raise BackendError(f"hand {source.name!r} drives a tendon: load it with its own "
+                               "joint order (joint_names=None)")
         if self._hand is not None:
             self._remove_body(self._hand.body)
         return self._add_hand(urdf_path, joint_names, geom, pose)

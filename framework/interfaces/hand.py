@@ -34,6 +34,7 @@ import numpy as np
 from mantra.component import Component
 from mantra.errors import KinematicsError
 from mantra.geometry import se3
+from mantra.interfaces.tendon import TendonDrive
 from mantra.kinematics.link_surface import sample_union_surface
 from mantra.kinematics.tree import KinematicTree
 from mantra.kinematics.urdf import parse_urdf
@@ -177,6 +178,10 @@ class URDFHand(BaseHand):
     #: where :attr:`fingertip_force` comes from (data sheet, paper), shown by
     #: ``mantra hand check``
     grip_force_source: ClassVar[str] = ""
+    #: the DoA the engines drive as one tendon (an adaptive synergy, Catalano et al.
+    #: 2014; :mod:`mantra.interfaces.tendon`): a finger that touches stops and the others
+    #: close on under the shared tension. ``None``: every joint its own position servo
+    tendon_synergy: ClassVar[str | None] = None
 
     # -- model ---------------------------------------------------------------------
 
@@ -280,6 +285,12 @@ class URDFHand(BaseHand):
             raise KinematicsError(f"hand {self.name!r}: fingertip_force must be a positive "
                                   f"number of newtons; got {self.fingertip_force!r}")
         return float(self.fingertip_force) * np.maximum(self.joint_levers(), 0.005)
+
+    def tendon(self) -> TendonDrive | None:
+        """The tendon of :attr:`tendon_synergy` (``None`` when the hand declares none)."""
+        if self.tendon_synergy is None:
+            return None
+        return TendonDrive.from_hand(self, self.tendon_synergy)
 
     def fingertip_forces(self) -> np.ndarray:
         """Force (N) each joint's effort limit gives at the tip it moves, ``(n_joints,)``:

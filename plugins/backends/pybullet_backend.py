@@ -230,7 +230,10 @@ class PybulletBackend(SimulationBackend):
     def _apply_q_target(self, q: np.ndarray) -> None:
         h = self._need_hand()
         c = self.client
+        tendon = set() if self._tendon is None else set(self._tendon.index.tolist())
         for k, j in enumerate(self._hand_joint_idx):
+            if k in tendon:  # torque-driven by the tendon in step()
+                continue
             kw = {"maxVelocity": float(self._vel_limits[k])} if self._vel_limits[k] > 0 else {}
             pb.setJointMotorControl2(h.body, j, pb.POSITION_CONTROL, targetPosition=float(q[k]),
                                      force=float(h.effort[k]), physicsClientId=c, **kw)
@@ -327,9 +330,23 @@ class PybulletBackend(SimulationBackend):
 
     # -- stepping and state ---------------------------------------------------------
 
+    def _drive_tendon(self) -> None:
+        """Apply the tendon's joint torques (``interfaces.tendon``) for the next step."""
+        h, td, c = self._need_hand(), self._tendon, self.client
+        idx = [self._hand_joint_idx[k] for k in td.index]
+        st = pb.getJointStates(h.body, idx, physicsClientId=c)
+        q = np.array([s[0] for s in st])
+        qd = np.array([s[1] for s in st])
+        target, force = td.servo(q, qd, self._q_target[td.index])
+        pb.setJointMotorControlArray(h.body, idx, pb.POSITION_CONTROL,
+                                     targetPositions=target.tolist(), forces=force.tolist(),
+                                     physicsClientId=c)
+
     def step(self, n: int = 1) -> None:
         c = self.client
         for _ in range(int(n)):
+            if self._tendon is not None and self._hand is not None:
+                self._drive_tendon()
             pb.stepSimulation(physicsClientId=c)
         self._n_steps += int(n)
         for body in self._dynamic_bodies():

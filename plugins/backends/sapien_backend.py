@@ -238,6 +238,14 @@ class SapienBackend(SimulationBackend):
             j.set_drive_property(k, 0.1 * k ** 0.5 * 4, float(e), "force")
             if v > 0:
                 j.set_max_velocity(float(v))
+        if self._tendon is not None:  # the tendon's joints: the ligament as PhysX's
+            td = self._tendon        # (implicit) drive spring, the tension in its target
+            limit = float(np.abs(td.radius).max() * td.t_max + 10 * td.stiffness)
+            for i in td.index:
+                self._joints[i].set_drive_property(td.stiffness, 2 * (td.stiffness * 2e-5) ** 0.5,
+                                                   limit, "force")
+            active_index = {j.name: i for i, j in enumerate(art.get_active_joints())}
+            self._tendon_dofs = np.array([active_index[order[i]] for i in td.index])
         for j in art.get_active_joints():  # joints left out of q are held where they are
             if j.name not in order:
                 j.set_drive_property(k, 0.4 * k ** 0.5, self.params.default_effort, "force")
@@ -283,9 +291,22 @@ class SapienBackend(SimulationBackend):
         self._apply_q_target(a)
 
     def _apply_q_target(self, q: np.ndarray) -> None:
-        for j, v in zip(self._joints, q, strict=True):
-            j.set_drive_target(float(v))
+        tendon = set() if self._tendon is None else set(self._tendon.index.tolist())
+        for k, (j, v) in enumerate(zip(self._joints, q, strict=True)):
+            if k not in tendon:  # the tendon's joints are driven in step()
+                j.set_drive_target(float(v))
         self._q_target = q.copy()
+
+    def _drive_tendon(self) -> None:
+        """Move the tendon joints' drive targets to ``q_open + r T / k`` for the present
+        tension (``interfaces.tendon``): the drive spring is the ligament, so each joint
+        gets ``r T - k (q - q_open)``."""
+        td, art = self._tendon, self._articulation
+        q = np.asarray(art.get_qpos(), dtype=float)[self._tendon_dofs]
+        qd = np.asarray(art.get_qvel(), dtype=float)[self._tendon_dofs]
+        t = td.tension(q, qd, self._q_target[td.index])
+        for i, v in zip(td.index, td.q_open + td.radius * t / td.stiffness, strict=True):
+            self._joints[i].set_drive_target(float(v))
 
     def set_hand_pose(self, pose: Any) -> None:
         self._need_hand()
@@ -365,6 +386,8 @@ class SapienBackend(SimulationBackend):
         for _ in range(int(n)):
             for bid, target in self._pushers.items():
                 self._bodies[bid].components[0].set_kinematic_target(_to_sapien(target))
+            if self._tendon is not None and self._hand is not None:
+                self._drive_tendon()
             scene.step()
         self._n_steps += int(n)
         for bid in self._dynamic_bodies():

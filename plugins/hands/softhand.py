@@ -45,6 +45,10 @@ class SoftHand(URDFHand):
     #: the qb SoftHand Research data sheet gives a whole-hand grasp force of about 62 N
     #: (our reading; not re-checked against the sheet here): 12 N per finger over five
     fingertip_force: ClassVar[float | None] = 12.0
+    #: the single motor pulls one tendon over every joint of the synergy (Catalano et al.
+    #: 2014): the engines drive it as one (mantra.interfaces.tendon), so a finger that
+    #: touches stops and the others close on under the shared tension
+    tendon_synergy: ClassVar[str | None] = "synergy"
     grip_force_source: ClassVar[str] = ("qb SoftHand Research data sheet: ~62 N grasp "
                                         "force, 12 N per finger")
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import mantra
-from mantra.grasp.execution import NEVER_ROSE, loss_phase
+from mantra.grasp.execution import NEVER_ROSE, failure_reason, loss_phase
 from mantra.kinematics.urdf import parse_urdf
 
 
@@ -78,3 +78,5 @@ def test_loss_phase_names_when_the_object_was_lost():
     assert loss_phase(False, 4, 0.21, 0.2, L) == "dropped_in_hold"
     # contact only after closing, then lifted and dropped during the hold
     assert loss_phase(False, 0, 0.2, 0.2, L) == "dropped_in_hold"
+    assert "never lifted" in failure_reason(0.0, L, 5, 0, "never_rose")
+    assert "during the hold" in failure_reason(0.0, L, 5, 0, "dropped_in_hold")
