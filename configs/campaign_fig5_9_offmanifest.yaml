@@ -25,6 +25,9 @@ trials: 3
 seed: 2019
 executor: {name: local, params: {workers: 2}}
 settings:
+  # the thesis' experts (eq. 5.19) alone: no hard support plane (mantra's default since
+  # issue 23); the stored results/fig5_9 stores ran before it existed
+  support_plane: false
   hand: wsg50
   demonstration: wsg50_box
   backend: pybullet

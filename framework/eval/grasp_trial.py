@@ -29,7 +29,7 @@ from mantra.grasp import plot_grasps
 from mantra.grasp.demonstration import demonstration_path
 from mantra.grasp.execution import execution_metrics
 from mantra.grasp.pipeline import GraspRunner
-from mantra.grasp.synthesis import SynthesisConfig
+from mantra.grasp.synthesis import SynthesisConfig, default_experts
 from mantra.objects import get_object
 from mantra.vision.sensing import sense_object
 
@@ -47,6 +47,9 @@ DEFAULTS: dict[str, Any] = {
     "camera_height": 0.35,
     "n_views": 4,
     "table_height": 0.0,
+    # the hard support plane (issue 23, beyond the thesis); the thesis' Fig. 5.9 protocol
+    # (configs/campaign_thesis_fig5_9.yaml) turns it off: eq. 5.19's experts alone
+    "support_plane": True,
 }
 
 #: synthesis parameters a campaign's ``settings:`` may also set: the fields of
@@ -130,7 +133,8 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
     runner = GraspRunner(registry.create("hand", s["hand"], {}), density=density,
                          density_params=density_params,
                          synthesis=synthesis_config(settings, optimise),
-                         table_height=s["table_height"])
+                         table_height=s["table_height"],
+                         experts=default_experts(s["table_height"], bool(s["support_plane"])))
     t0 = time.perf_counter()
     model = runner.learn(s["demonstration"])
     timings["learning_s"] = time.perf_counter() - t0

@@ -61,13 +61,17 @@ def is_support_plane(name: str) -> bool:
     return bool(cls.hard) and "table_height" in cls.Params.model_fields
 
 
-def default_experts(table_height: float | None = None) -> list[Any]:
+def default_experts(table_height: float | None = None,
+                    support_plane: bool = True) -> list[Any]:
     """The experts of eq. 5.19 (:data:`DEFAULT_EXPERTS`) as specs for
     :func:`build_experts`, those that take a table plane (:func:`takes_table_plane`)
-    keeping the hand above ``z = table_height`` (None: no table), in that order."""
-    plain = [name for name in DEFAULT_EXPERTS if not takes_table_plane(name)]
+    keeping the hand above ``z = table_height`` (None: no table), in that order.
+    ``support_plane=False`` leaves out the hard support plane (:func:`is_support_plane`):
+    the thesis' eq. 5.19 alone, whose collision expert keeps the table soft."""
+    names = [n for n in DEFAULT_EXPERTS if support_plane or not is_support_plane(n)]
+    plain = [name for name in names if not takes_table_plane(name)]
     params = {} if table_height is None else {"table_height": table_height}
-    return [*plain, *({"name": name, "params": dict(params)} for name in DEFAULT_EXPERTS
+    return [*plain, *({"name": name, "params": dict(params)} for name in names
                       if takes_table_plane(name))]
 
 

@@ -62,6 +62,7 @@ def test_thesis_config_is_the_protocol():
     assert (s["n_candidates"], s["n_iterations"], s["keep_fraction"], s["feature_radius"],
             s["initial_temperature"], s["n_views"]) == (200, 100, 0.05, 0.01, 1.0, 4)
     assert spec.trials == 10 and spec.objects.limit == 60
+    assert s["support_plane"] is False  # eq. 5.19's experts, no hard support plane
     tasks = enumerate_tasks(spec)
     validate_tasks(spec, tasks)
     assert len(tasks) == 3 * 4 * 60 * 10

@@ -63,6 +63,10 @@ def test_every_capability_s_expert_set_has_the_table_as_a_hard_constraint(wsg50)
     assert [s["name"] for s in expert_specs(["contact_query"], None)] == ["contact_query"]
     assert all(e.params.table_height is None for e in build_experts(default_experts())
                if e.name == "support_plane")
+    # the thesis' Fig. 5.9 protocol: eq. 5.19's experts alone (support_plane: false)
+    thesis = build_experts(default_experts(0.0, support_plane=False))
+    assert [e.name for e in thesis] == ["contact_query", "hand_configuration", "collision"]
+    assert thesis[-1].params.table_height == 0.0
 
 
 @pytest.mark.slow
