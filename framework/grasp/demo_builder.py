@@ -34,11 +34,12 @@ def _penetration(hand: Any, cloud: PointCloud, wrists: np.ndarray, joints: np.nd
 
 def close_hand(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np.ndarray,
                a_open: np.ndarray, a_closed: np.ndarray, tolerance: float = 5e-4,
-               steps: int = 101) -> np.ndarray:
+               steps: int = 101, table_height: float | None = None) -> np.ndarray:
     """Actuation ``(n_doa,)`` closing every DoA from ``a_open`` towards ``a_closed`` until
-    a link would penetrate the cloud by more than ``tolerance`` (m)."""
+    a link would penetrate the cloud (or go below ``z = table_height``) by more than
+    ``tolerance`` (m)."""
 
-    measure = HandPenetration(n_per_link=96)
+    measure = HandPenetration(n_per_link=96, table_height=table_height)
     cloud = PointCloud(np.asarray(points, float), np.asarray(normals, float))
     a = np.asarray(a_open, dtype=float).copy()
     ts = np.linspace(0.0, 1.0, steps)
@@ -79,7 +80,7 @@ def _ancestor_joints(hand: Any) -> dict[str, list[int]]:
 
 def adaptive_close(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np.ndarray,
                    a_open: np.ndarray, a_closed: np.ndarray, tolerance: float = 5e-4,
-                   steps: int = 101) -> np.ndarray:
+                   steps: int = 101, table_height: float | None = None) -> np.ndarray:
     """Joints ``(n_joints,)`` of an adaptive closure from ``a_open`` towards ``a_closed``.
 
     The kinematic analogue of an adaptive synergy (Catalano et al., IJRR 2014, the
@@ -90,7 +91,7 @@ def adaptive_close(hand: Any, wrist: np.ndarray, points: np.ndarray, normals: np
     at its first contact, which leaves a one-DoA hand touching with a single link.
     """
 
-    measure = HandPenetration(n_per_link=96)
+    measure = HandPenetration(n_per_link=96, table_height=table_height)
     cloud = PointCloud(np.asarray(points, float), np.asarray(normals, float))
 
     links = link_surface(hand, None, n_per_link=96).links
@@ -171,7 +172,8 @@ def top_down_demonstration(hand: Any, points: np.ndarray, normals: np.ndarray,
 def approach_demonstration(hand: Any, points: np.ndarray, normals: np.ndarray, wrist: Any,
                            retreat: float = 0.1, open_actuation: Any = None,
                            closed_actuation: Any = None, adaptive: bool = False,
-                           preshape_margin: float | None = None) -> Demonstration:
+                           preshape_margin: float | None = None,
+                           table_height: float | None = None) -> Demonstration:
     """A grasp at a given wrist pose, approached along the hand's approach axis.
 
     The hand, pre-shaped to ``open_actuation``, moves from ``retreat`` m back along its
@@ -199,6 +201,8 @@ def approach_demonstration(hand: Any, points: np.ndarray, normals: np.ndarray, w
         is opened back by ``preshape_margin`` (not past ``open_actuation``). The approach
         and the closing start from that pre-shape, so the closing motion is short, as a
         demonstrator pre-shapes the hand before touching.
+    table_height : float, optional
+        A table at this height: the closing also stops before a link goes below it.
 
     Returns
     -------
@@ -212,16 +216,18 @@ def approach_demonstration(hand: Any, points: np.ndarray, normals: np.ndarray, w
     a_closed = np.asarray(closed_actuation if closed_actuation is not None else
                           (hand.grasp_actuation or (1.0,) * hand.n_actuated), dtype=float)
     if preshape_margin is not None:
-        a_touch = close_hand(hand, wrist, points, normals, a_open, a_closed)
+        a_touch = close_hand(hand, wrist, points, normals, a_open, a_closed,
+                             table_height=table_height)
         closing = a_closed != a_open
         a_open = np.where(closing, a_open + np.sign(a_closed - a_open) * np.maximum(
             0.0, np.abs(a_touch - a_open) - preshape_margin), a_open)
     q_open = hand.actuation_to_joints(a_open)[0]
     if adaptive:
-        q_grasp = adaptive_close(hand, wrist, points, normals, a_open, a_closed)
+        q_grasp = adaptive_close(hand, wrist, points, normals, a_open, a_closed,
+                                 table_height=table_height)
     else:
         q_grasp = hand.actuation_to_joints(close_hand(hand, wrist, points, normals, a_open,
-                                                      a_closed))[0]
+                                                      a_closed, table_height=table_height))[0]
     pre = wrist.copy()
     axis = np.round(Rotation.from_quat(wrist[3:]).apply([0.0, 0.0, 1.0]), 12)  # approach
     pre[:3] -= retreat * axis

@@ -78,8 +78,8 @@ def record_demonstration(hand: Any, points: Any, normals: Any, *, approach: str 
     ``depth`` m beyond the first point of the object they meet, computed from the hand's
     forward kinematics at the pre-grasp actuation (:func:`finger_reach`); it stops earlier
     if the open hand would penetrate the cloud, and its fingertips stay ``table_clearance``
-    above the table. The hand then closes until contact
-    (:func:`~mantra.grasp.demo_builder.approach_demonstration`).
+    above the table. The hand then closes until contact with the object, no link going
+    below the table (:func:`~mantra.grasp.demo_builder.approach_demonstration`).
 
     Parameters
     ----------
@@ -142,7 +142,7 @@ def record_demonstration(hand: Any, points: Any, normals: Any, *, approach: str 
                 f"{list(hand.doa_names)}; got {closed_actuation.tolist()}")
     demo = approach_demonstration(hand, P, N, wrist, retreat=retreat, open_actuation=a_open,
                                   closed_actuation=closed_actuation, adaptive=adaptive,
-                                  preshape_margin=preshape_margin)
+                                  preshape_margin=preshape_margin, table_height=table_height)
     demo.source = f"<mantra grasp record: {hand.name}, {approach} approach>"
     return demo
 

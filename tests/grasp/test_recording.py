@@ -61,3 +61,20 @@ def test_closed_actuation_is_where_the_fingers_close_towards():
     assert full.joints[-1][0] > half.joints[-1][0]
     with pytest.raises(ValidationError, match="one per DoA"):
         record_demonstration(wsg, P, N, closed_actuation=[0.5, 0.5])
+
+
+@pytest.mark.parametrize("hand_name", ["softhand", "dlr_hit2", "wsg50"])
+def test_a_recorded_demonstration_stays_above_the_table(hand_name):
+    """Nothing from below the table (issue 23): on a 2 cm flat box recorded from the top,
+    no link of the hand goes under the table at any waypoint (the support plane's test),
+    although the fingers close on the object's sides."""
+    from mantra.interfaces.expert import ExpertContext, GraspBatch
+
+    hand = mantra.registry.create("hand", hand_name, {})
+    P, N = box_cloud((0.06, 0.06, 0.02), n=2000, rng=2)
+    d = record_demonstration(hand, P, N, approach="top")
+    plane = mantra.registry.create("expert", "support_plane",
+                                   {"table_height": 0.0, "pregrasp_distance": 0.0})
+    low = plane.lowest_point(GraspBatch(np.asarray(d.wrist_poses), np.asarray(d.joints)),
+                             ExpertContext(hand=hand))
+    assert np.all(low >= -0.002), low
