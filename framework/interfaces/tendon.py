@@ -68,7 +68,7 @@ class TendonDrive:
     tendon_damping: float
 
     @classmethod
-    def from_hand(cls, hand: Any, doa: str, stiffness: float = 0.1,
+    def from_hand(cls, hand: Any, doa: str, stiffness: float = 0.5,
                   t_ref: float = 10.0, joint_stiffness: float = 0.2,
                   damping_ratio: float = 0.0) -> TendonDrive:
         """The tendon of ``hand``'s synergy ``doa``.

@@ -73,6 +73,8 @@ class SupportPlaneExpert(BaseExpert):
         return low
 
     def log_value(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
+        hand = context.require("hand", self.name)
+        validate_grasps(grasps, len(hand.joint_names))
         B = len(grasps.wrist_poses)
         if self.params.table_height is None or B == 0:
             return np.zeros(B)

@@ -90,6 +90,6 @@ def test_sapien_closes_the_tendon_hand_along_its_synergy():
     q, target = _close(hand, False, "sapien")
     td = hand.tendon()
     flex = [k for k in td.index if abs(target[k] - hand.q_open[k]) > 0.3]
-    # PhysX's drive spring is the ligament (0.1 N m / rad): the fingers' weight sags the
-    # proximal joints by up to 0.09 rad and the tendon gives that travel to the others
+    # PhysX's drive spring is the ligament (0.5 N m / rad): the fingers' weight sags the
+    # proximal joints and the tendon gives that travel to the others (0.1 rad at most)
     np.testing.assert_allclose(q[flex], target[flex], atol=0.1)
