@@ -27,23 +27,9 @@ class CollisionExpert(BaseExpert):
     ----------
     penalty : float, default 5000.0
         ``k`` in 1/m: a 1 mm penetration costs ``-5`` in log-value.
-    method : {"sdf", "points"}, default "sdf"
-        Depth-grid lookups, or per-query KD-tree tests (slower, no grid).
-    n_per_link : int, default 256
-        Surface samples per link.
-    resolution : float, default 0.003
-        Cell size (m) of the depth grid (``method="sdf"``).
-    band : float, default 0.04
-        Points farther than this (m) from every object point are not tested (the normal of
-        a distant point says nothing about inside/outside).
-    n_neighbours : int, default 4
-        A link point is inside only if it is behind the tangent planes of all its
-        ``n_neighbours`` nearest object points (one neighbour misjudges points near edges).
-    primitive_links : {"contact", "all", "none"}, default "contact"
-        Links also tested by the exact primitive test (1) with ``method="points"``: the
-        contact links, whose penetration decides contact, by default.
-    table_height : float or None, default None
-        Height of a support plane under the object; ``None`` for no plane.
+    method, n_per_link, resolution, band, n_neighbours, primitive_links, table_height
+        How the depth is measured: the parameters of
+        :class:`~mantra.geometry.hand_penetration.HandPenetration`, with its defaults.
     """
 
     name: ClassVar[str] = "collision"
