@@ -214,6 +214,12 @@ def loss_phase(success: bool, n_closed: int, max_rise: float, rise_after_lift: f
     return "dropped_in_hold"
 
 
+def held(lifted: float, lift_height: float, n_end: int) -> bool:
+    """Success (thesis section 5.6): the object's origin rose at least half of
+    ``lift_height`` and it touches the hand at the end of the hold."""
+    return lifted >= 0.5 * lift_height and n_end > 0
+
+
 def failure_reason(lifted: float, lift_height: float, n_closed: int, n_end: int,
                    phase: str = "") -> str:
     """Why a grasp failed, ``""`` if it succeeded (thesis section 5.6).
@@ -233,7 +239,7 @@ def failure_reason(lifted: float, lift_height: float, n_closed: int, n_end: int,
     An object whose origin ends more than :data:`FELL_OFF_TABLE` below its start left
     the table (pushed off, or flung by the hand), and is reported so.
     """
-    if lifted >= 0.5 * lift_height and n_end > 0:
+    if held(lifted, lift_height, n_end):
         return ""
     if lifted < -FELL_OFF_TABLE:
         return (f"the object fell off the table (it ended {-lifted:.2f} m below its rest "
@@ -417,8 +423,7 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
     rel_end = compose(inverse(backend.get_hand_pose()), obj)
     lifted = float(obj[2]) - z0
     slip = float(np.linalg.norm(rel_end[:3] - rel_closed[:3]))
-    ok = lifted >= 0.5 * lift_height and n_end > 0
-    phase = loss_phase(ok, n_closed, max(trace), rise_after_lift, lift_height)
+    phase = loss_phase(held(lifted, lift_height, n_end), n_closed, max(trace), rise_after_lift, lift_height)
     reason = failure_reason(lifted, lift_height, n_closed, n_end, phase)
     n_steps = backend.n_steps - steps0
     return GraspOutcome(

@@ -5,7 +5,7 @@ The SoftHand's single motor pulls one tendon that runs over a pulley at every jo
 the synergy. With tension ``T`` the tendon applies ``r_j T`` at joint ``j`` (pulley radius
 ``r_j``) against the joint's elastic ligament ``k (q_j - q_open_j)``, so
 
-    tau_j = r_j T - k (q_j - q_open_j) - c qdot_j .
+    tau_j = r_j T - k (q_j - q_open_j) .
 
 In free motion every joint settles at ``q_j - q_open_j = r_j T / k``: with ``r_j = k s_j /
 T_ref`` (``s`` the hand's synergy column, displacement at full actuation) the hand closes
@@ -17,7 +17,7 @@ because there each blocked joint stops only itself and no torque is shared.
 The motor is a position-controlled tendon with a tension limit: for commanded joint
 targets ``q*`` it pulls the tendon length ``sigma* = r . (q* - q_open)`` with
 
-    T = clip(T_ref a* + G (sigma* - sigma) - D rdot, 0, T_max),   a* = sigma* / (r . s),
+    T = clip(T_ref a* + G (sigma* - sigma), 0, T_max),   a* = sigma* / (r . s),
 
 the feed-forward ``T_ref a*`` holding the free-motion posture and the error term raising
 the tension, up to ``T_max``, while the fingers are blocked. ``T_max`` is what gives the
@@ -45,32 +45,30 @@ class TendonDrive:
         Pulley radii ``r_j`` (m; negative where the tendon closes the joint the other way).
     stiffness : float
         Ligament stiffness ``k`` (N m / rad), the same at every joint.
-    damping : float
-        Joint damping ``c`` (N m s / rad).
     q_open : (J,) float
         Joint values of the open hand (the springs' rest).
     t_ref : float
         Tension (N) of the fully closed free hand.
     t_max : float
         Tension limit of the motor (N).
-    gain, tendon_damping : float
-        Motor gain ``G`` (N / m of tendon) and its damping ``D`` (N s / m).
+    gain : float
+        Motor gain ``G`` (N / m of tendon).
+
+    The engines solve the joints implicitly (:meth:`servo`, or PhysX's drive spring as the
+    ligament), which gives the damping; the drive adds none of its own.
     """
 
     index: np.ndarray
     radius: np.ndarray
     stiffness: float
-    damping: float
     q_open: np.ndarray
     t_ref: float
     t_max: float
     gain: float
-    tendon_damping: float
 
     @classmethod
     def from_hand(cls, hand: Any, doa: str, stiffness: float = 0.5,
-                  t_ref: float = 10.0, joint_stiffness: float = 0.2,
-                  damping_ratio: float = 0.0) -> TendonDrive:
+                  t_ref: float = 10.0, joint_stiffness: float = 0.2) -> TendonDrive:
         """The tendon of ``hand``'s synergy ``doa``.
 
         ``r_j = k s_j / T_ref``; ``T_max`` makes the net torque at the flexion joints
@@ -78,8 +76,7 @@ class TendonDrive:
         grasp posture, the hand's effort there (the median over them)
         (``URDFHand.joint_efforts``: its fingertip force at that lever):
         ``r_j T_max - k s_j = effort_j``. ``G`` gives the tendon a stiffness of
-        ``joint_stiffness`` N m / rad at the most-loaded joint; the damping terms are
-        ``damping_ratio`` of critical for a 2 cm, 20 g phalanx.
+        ``joint_stiffness`` N m / rad at the most-loaded joint.
         """
         if doa not in hand.doa_names:
             raise KinematicsError(f"hand {hand.name!r}: the tendon's synergy {doa!r} is not "
@@ -96,40 +93,29 @@ class TendonDrive:
                                 / np.abs(r[main])))
         r_main = float(np.abs(r[main]).max())
         gain = joint_stiffness / r_main ** 2
-        inertia = 0.02 * 0.02 ** 2 + 1e-5
-        c = damping_ratio * 2.0 * np.sqrt(stiffness * inertia)
-        d = damping_ratio * 2.0 * np.sqrt(joint_stiffness * inertia) / r_main ** 2
-        return cls(index, r, float(stiffness), float(c),
-                   np.asarray(hand.q_open, dtype=float)[index], float(t_ref), t_max,
-                   float(gain), float(d))
+        return cls(index, r, float(stiffness), np.asarray(hand.q_open, dtype=float)[index],
+                   float(t_ref), t_max, float(gain))
 
-    def tension(self, q: np.ndarray, qd: np.ndarray, q_target: np.ndarray) -> float:
-        """Tendon tension (N) for joint values / velocities ``q``, ``qd`` and commanded
-        targets ``q_target`` of the tendon's joints (``(J,)`` each)."""
+    def tension(self, q: np.ndarray, q_target: np.ndarray) -> float:
+        """Tendon tension (N) for joint values ``q`` and commanded targets ``q_target`` of
+        the tendon's joints (``(J,)`` each)."""
         sigma_star = float(self.radius @ (q_target - self.q_open))
         sigma = float(self.radius @ (q - self.q_open))
         full = float(self.radius @ (self.radius * self.t_ref / self.stiffness))  # r . s
-        t = (self.t_ref * sigma_star / full + self.gain * (sigma_star - sigma)
-             - self.tendon_damping * float(self.radius @ qd))
+        t = self.t_ref * sigma_star / full + self.gain * (sigma_star - sigma)
         return float(np.clip(t, 0.0, self.t_max))
 
-    def servo(self, q: Any, qd: Any, q_target: Any, floor: float = 0.02
+    def servo(self, q: Any, q_target: Any, floor: float = 0.02
               ) -> tuple[np.ndarray, np.ndarray]:
         """The tendon as per-joint position servos an engine solves implicitly: targets
         ``q_open + r T / k`` (each joint's equilibrium under the present tension) and
         force limits ``|r T - k (q - q_open)|`` (the net torque the tendon and ligament
         apply there; at least ``floor`` N m so a joint at its equilibrium is held). A
         blocked joint presses with exactly the tendon's net torque; a free one moves to
-        its equilibrium without the explicit stiff spring of :meth:`torques` (which rings
-        on 20 g phalanges at 240 Hz)."""
-        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
-        t = self.tension(q, qd, np.asarray(q_target, dtype=float))
+        its equilibrium without an explicit stiff spring (explicit joint torques rang on
+        20 g phalanges at 240 Hz)."""
+        q = np.asarray(q, dtype=float)
+        t = self.tension(q, np.asarray(q_target, dtype=float))
         target = self.q_open + self.radius * t / self.stiffness
         force = np.maximum(np.abs(self.radius * t - self.stiffness * (q - self.q_open)), floor)
         return target, force
-
-    def torques(self, q: Any, qd: Any, q_target: Any) -> np.ndarray:
-        """Joint torques ``(J,)`` (N m) the tendon and the ligaments apply."""
-        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
-        t = self.tension(q, qd, np.asarray(q_target, dtype=float))
-        return self.radius * t - self.stiffness * (q - self.q_open) - self.damping * qd

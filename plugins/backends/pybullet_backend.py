@@ -336,8 +336,7 @@ class PybulletBackend(SimulationBackend):
         idx = [self._hand_joint_idx[k] for k in td.index]
         st = pb.getJointStates(h.body, idx, physicsClientId=c)
         q = np.array([s[0] for s in st])
-        qd = np.array([s[1] for s in st])
-        target, force = td.servo(q, qd, self._q_target[td.index])
+        target, force = td.servo(q, self._q_target[td.index])
         pb.setJointMotorControlArray(h.body, idx, pb.POSITION_CONTROL,
                                      targetPositions=target.tolist(), forces=force.tolist(),
                                      physicsClientId=c)

@@ -303,8 +303,7 @@ class SapienBackend(SimulationBackend):
         gets ``r T - k (q - q_open)``."""
         td, art = self._tendon, self._articulation
         q = np.asarray(art.get_qpos(), dtype=float)[self._tendon_dofs]
-        qd = np.asarray(art.get_qvel(), dtype=float)[self._tendon_dofs]
-        t = td.tension(q, qd, self._q_target[td.index])
+        t = td.tension(q, self._q_target[td.index])
         for i, v in zip(td.index, td.q_open + td.radius * t / td.stiffness, strict=True):
             self._joints[i].set_drive_target(float(v))
 

@@ -24,8 +24,7 @@ def test_the_tendon_s_free_posture_is_the_synergy():
     s = hand.synergy_matrix[:, 0]
     assert set(td.index.tolist()) == set(np.flatnonzero(s).tolist())
     for a in (0.3, 1.0):  # springs' equilibrium under T = a T_ref: q = q_open + a s
-        target, _ = td.servo(td.q_open + a * s[td.index], np.zeros(len(td.index)),
-                             td.q_open + a * s[td.index])
+        target, _ = td.servo(td.q_open + a * s[td.index], td.q_open + a * s[td.index])
         np.testing.assert_allclose(target, td.q_open + a * s[td.index], atol=1e-12)
     # blocked at the grasp posture the proximal joints press with the declared effort
     lever, effort = hand.joint_levers()[td.index], hand.joint_efforts()[td.index]
