@@ -245,8 +245,10 @@ class OnlineSynthesizer:
         for mi, q in enumerate(self.queries):
             # lines 10-17: K_Q samples anchored on each link, scored in one batch
             H = sample_grasps(q, self.hand, cfg.samples_per_link, self.rng, per_link=True)
-            v, per = self.poe.evaluate(H, self._context(mi))
-            batches.append(ScoredGrasps(GraspBatch(H.wrist_poses, H.joints), v, per))
+            ctx = self._context(mi)
+            G = self.poe.project(H, ctx)  # as offline synthesis: repairable samples moved
+            v, per = self.poe.evaluate(G, ctx)
+            batches.append(ScoredGrasps(GraspBatch(G.wrist_poses, G.joints), v, per))
             ids.append(self._next_id + np.arange(len(v)))
             self._next_id += len(v)
             models.append(np.full(len(v), mi))

@@ -34,7 +34,13 @@ from mantra.grasp.contact_closure import close_to_contact
 from mantra.grasp.contact_model import GraspModel, as_object_model
 from mantra.grasp.query_density import QueryModel, fit_query_densities
 from mantra.grasp.sampling import sample_grasps
-from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, MeasuresPenetration
+from mantra.interfaces.expert import (
+    BaseExpert,
+    ExpertContext,
+    GraspBatch,
+    MeasuresPenetration,
+    ProjectsGrasps,
+)
 from mantra.motion.reach import WAYPOINTS, reach_trajectory, reach_waypoints
 
 #: experts of eq. 5.19 used when none are given, and the hard support plane (beyond the
@@ -358,6 +364,24 @@ class ProductOfExperts:
         self.names = names
         self.n_evaluated = 0
 
+    def project(self, grasps: GraspBatch, context: ExpertContext) -> GraspBatch:
+        """``grasps`` moved into the feasible set of every hard expert that can project
+        (:class:`~mantra.interfaces.expert.ProjectsGrasps`), in the set's order; the
+        grasps themselves when none can. Synthesis applies it to the samples of the query
+        density before ranking them (beyond the thesis, which only rejects)."""
+        out = grasps
+        for e, nm in zip(self.experts, self.names, strict=True):
+            if not (e.hard and isinstance(e, ProjectsGrasps)):
+                continue
+            moved = e.project(out, context)
+            if (len(moved) != len(out)
+                    or np.shape(moved.joints) != np.shape(out.joints)
+                    or not np.all(np.isfinite(moved.wrist_poses))):
+                raise ValidationError(f"expert {nm!r}: project() must return {len(out)} "
+                                      "finite grasps of the same hand")
+            out = moved
+        return out
+
     def evaluate(self, grasps: GraspBatch, context: ExpertContext
                  ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Total log-value ``(B,)`` and per-expert log-values ``{name: (B,)}``.
@@ -488,8 +512,11 @@ def offline_synthesis(query: QueryModel, poe: ProductOfExperts, context: ExpertC
     """Alg. 7: sample ``N`` candidates, select the top ``p%`` and anneal; ranked output."""
     t0 = time.perf_counter()
     H = sample_grasps(query, context.hand, config.n_candidates, rng)  # lines 8-14
-    v, per = poe.evaluate(H, context)
-    scored = ScoredGrasps(GraspBatch(H.wrist_poses, H.joints), v, per)
+    # beyond the thesis: samples a hard expert rejects but can repair (a finger in the
+    # table) are moved to the nearest grasp it accepts before the ranking
+    G = poe.project(H, context)
+    v, per = poe.evaluate(G, context)
+    scored = ScoredGrasps(GraspBatch(G.wrist_poses, G.joints), v, per)
     steps = sorted(set(config.selection_steps))
     if 0 in steps:  # the selection at k = 0 is the ranking of the samples (Fig. 5.11)
         keep = max(1, int(round(config.keep_fraction * len(v))))

@@ -123,3 +123,20 @@ class MeasuresPenetration(Protocol):
     def penetration(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
         """Deepest penetration (m) per link with geometry, ``(B, n_links_with_geometry)``."""
         ...
+
+
+@runtime_checkable
+class ProjectsGrasps(Protocol):
+    """A hard expert that can move a grasp it rejects to a nearby grasp it accepts.
+
+    Declared by having the method (the ``support_plane`` expert has it: it lifts the
+    wrist out of the table). Synthesis projects the candidates it samples from the query
+    density with every such expert of its set before ranking them (offline, Alg. 7
+    lines 8-14, and each online round, Alg. 8 lines 10-17), so a hard constraint that
+    rejects most samples (the table under a low object) does not leave the annealing
+    chains without a feasible start."""
+
+    def project(self, grasps: GraspBatch, context: ExpertContext) -> GraspBatch:
+        """The grasps moved so that this expert accepts them (``(B,)`` in, ``(B,)`` out);
+        the grasps it already accepts come back unchanged."""
+        ...

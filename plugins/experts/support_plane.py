@@ -10,6 +10,14 @@ the fingers at the demonstrated pre-grasp ``h^t`` when the query gives it), is m
 ``tolerance`` below ``z = table_height``; in the product of experts (eq. 5.21) that is
 rejection sampling, like the kinematic-feasibility expert of section 5.2.4.3. Without a
 table (``table_height=None``) it accepts every grasp.
+
+Near a low object most samples of the query density put a finger in the table (on a
+2.3 cm lego, 9 of the DLR/HIT II's 10 best samples were 6-24 mm under it), so rejection
+alone left the annealing chains without a feasible start and active vision found no
+grasp in 9 views. The expert therefore also projects (:class:`~mantra.interfaces.expert.
+ProjectsGrasps`): a rejected grasp is lifted straight up until its lowest point is on the
+plane, the nearest grasp it accepts with the same orientation and joints; synthesis does
+that to its samples before ranking them.
 """
 
 from __future__ import annotations
@@ -71,6 +79,27 @@ class SupportPlaneExpert(BaseExpert):
             pre_pts = surf.world_points(GraspBatch(W, q).world_link_poses(hand))
             low = np.minimum(low, pre_pts[..., 2].min(axis=1))
         return low
+
+    def project(self, grasps: GraspBatch, context: ExpertContext) -> GraspBatch:
+        """The grasps with every rejected one lifted along +z until its lowest point (grasp
+        or pre-grasp) is on the plane; accepted grasps are returned unchanged. A pure
+        translation of the wrist moves every hand point by the same amount, so the lifted
+        grasp's lowest point is exactly ``table_height``."""
+        hand = context.require("hand", self.name)
+        validate_grasps(grasps, len(hand.joint_names))
+        W = np.array(grasps.wrist_poses, dtype=float, copy=True)
+        q = np.array(grasps.joints, dtype=float, copy=True)
+        if self.params.table_height is None or len(W) == 0:
+            return GraspBatch(W, q)
+        low = self.lowest_point(grasps, context)
+        lift = np.where(low < self.params.table_height - self.params.tolerance,
+                        self.params.table_height - low, 0.0)
+        W[:, 2] += lift
+        lp = None
+        if grasps.link_poses is not None:  # computed by lowest_point: translate, no new fk
+            lp = np.array(grasps.link_poses, dtype=float, copy=True)
+            lp[..., 2] += lift[:, None]
+        return GraspBatch(W, q, lp)
 
     def log_value(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
         hand = context.require("hand", self.name)

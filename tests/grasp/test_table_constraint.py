@@ -50,6 +50,64 @@ def test_support_plane_checks_the_pregrasp_too(wsg50):
     assert _plane(table_height=0.0).log_value(g, ctx)[0] == -np.inf
 
 
+def test_support_plane_projects_a_rejected_grasp_onto_the_table(wsg50):
+    """project() lifts a grasp it rejects straight up until its lowest point is on the
+    plane (then it accepts it) and leaves an accepted grasp as it was."""
+    q = wsg50.pregrasp_configuration()
+    W = np.array([[0.0, 0.0, 0.1235, *DOWN], [0.05, 0.0, 0.25, *DOWN]])
+    g = GraspBatch(W.copy(), np.repeat(q[None], 2, axis=0))
+    ctx = ExpertContext(hand=wsg50)
+    plane = _plane(table_height=0.01, pregrasp_distance=0.0)
+    low = plane.lowest_point(GraspBatch(W.copy(), g.joints.copy()), ctx)
+    moved = plane.project(g, ctx)
+    np.testing.assert_allclose(moved.wrist_poses[0, 2], 0.1235 + 0.01 - low[0], atol=1e-12)
+    np.testing.assert_array_equal(moved.wrist_poses[0, 3:], W[0, 3:])
+    np.testing.assert_array_equal(moved.wrist_poses[1], W[1])
+    np.testing.assert_array_equal(moved.joints, g.joints)
+    fresh = GraspBatch(moved.wrist_poses.copy(), moved.joints.copy())  # fk again
+    np.testing.assert_allclose(plane.lowest_point(fresh, ctx)[0], 0.01, atol=1e-9)
+    np.testing.assert_allclose(moved.link_poses, fresh.world_link_poses(wsg50), atol=1e-12)
+    assert list(plane.log_value(fresh, ctx)) == [0.0, 0.0]
+    # no table: nothing moves
+    np.testing.assert_array_equal(_plane().project(g, ctx).wrist_poses, W)
+
+
+def test_the_product_of_experts_projects_with_every_hard_expert_that_can(wsg50):
+    """ProductOfExperts.project applies the experts that declare ``project`` (an
+    out-of-tree one too) and refuses one that returns a different number of grasps."""
+    from mantra.grasp.synthesis import ProductOfExperts
+    from mantra.interfaces.expert import BaseExpert
+
+    class Shift(BaseExpert):
+        name = "test_shift_x"
+        hard = True
+
+        def log_value(self, grasps, context):
+            return np.where(grasps.wrist_poses[:, 0] >= 1.0, 0.0, -np.inf)
+
+        def project(self, grasps, context):
+            W = grasps.wrist_poses.copy()
+            W[:, 0] = np.maximum(W[:, 0], 1.0)
+            return GraspBatch(W, grasps.joints.copy())
+
+    class Broken(Shift):
+        name = "test_broken_projection"
+
+        def project(self, grasps, context):
+            return grasps.subset(np.arange(len(grasps) - 1))
+
+    q = wsg50.pregrasp_configuration()
+    g = GraspBatch(np.array([[0.0, 0.0, 0.1235, *DOWN]]), q[None])
+    ctx = ExpertContext(hand=wsg50)
+    poe = ProductOfExperts([Shift(), _plane(table_height=0.0, pregrasp_distance=0.0)])
+    out = poe.project(g, ctx)
+    assert out.wrist_poses[0, 0] == 1.0 and out.wrist_poses[0, 2] > 0.1235
+    assert np.isfinite(poe.evaluate(out, ctx)[0]).all()
+    assert not np.isfinite(poe.evaluate(g, ctx)[0]).any()
+    with pytest.raises(mantra.errors.ValidationError, match="test_broken_projection"):
+        ProductOfExperts([Broken()]).project(g, ctx)
+
+
 def test_every_capability_s_expert_set_has_the_table_as_a_hard_constraint(wsg50):
     """Offline synthesis, the online queue (online_trial: runner.expert_set()) and the
     active-vision episode (SimulatedWorld's GraspRunner) all take the runner's set; a
@@ -94,3 +152,6 @@ def test_synthesised_grasps_stay_above_the_table(wsg50, wsg_model_gmm):
     assert grasps
     assert np.all(lowest(grasps) >= -0.002)
     assert np.isfinite([g.log_value for g in grasps]).all()
+    # the samples are projected onto the plane before the ranking, so the rejection does
+    # not thin the results out
+    assert len(grasps) == len(free) == 10
