@@ -57,6 +57,7 @@ from mantra.grasp.synthesis import (
     _close,
     _concat,
     _prepare,
+    pregrasps,
     simulated_annealing,
     to_grasps,
 )
@@ -315,10 +316,12 @@ class OnlineSynthesizer:
         g = self.queue.scored.subset(k[:1])
         if self.config.close_to_contact and np.isfinite(g.values[0]):
             g = _close(g, self.poe, self._context(mi), self.config)
+        # the pre-grasp hand chosen where the experts scored the grasp (the model's frame)
+        pre = pregrasps(self.poe, g.grasps, self.queries[mi], self.hand, self._context(mi))
         # from the model's frame to where the object is now
         g = ScoredGrasps(GraspBatch(self._moved(self.model_pose, g.grasps.wrist_poses),
                                     g.grasps.joints), g.values, g.per_expert)
-        return to_grasps(g, self.queries[mi], self.hand, self.config, mi)[0]
+        return to_grasps(g, self.queries[mi], self.hand, self.config, mi, pre)[0]
 
     @property
     def top_id(self) -> int:

@@ -40,6 +40,7 @@ from mantra.interfaces.expert import (
     GraspBatch,
     MeasuresPenetration,
     ProjectsGrasps,
+    ShapesPregrasp,
 )
 from mantra.motion.reach import WAYPOINTS, reach_trajectory, reach_waypoints
 
@@ -556,18 +557,42 @@ def _close(scored: ScoredGrasps, poe: ProductOfExperts, context: ExpertContext,
     return _concat([done, scored.subset(~ok)])
 
 
+def pregrasps(poe: ProductOfExperts, grasps: GraspBatch, query: QueryModel, hand: Any,
+              context: ExpertContext) -> np.ndarray:
+    """The pre-grasp ``h^t`` of each grasp, ``(B, n_joints)``: the demonstrated one on the
+    hand's coupling, or, when ``poe`` has an expert that chooses it
+    (:class:`~mantra.interfaces.expert.ShapesPregrasp`, e.g. the support plane opening the
+    hand less near the table), that expert's choice (evaluated in ``context``, the frame
+    the experts scored the grasps in)."""
+    B = len(grasps)
+    pre = np.repeat(hand.project_to_coupling(
+        query.grasp_model.hand_configuration.pregrasp)[0][None], B, axis=0)
+    shaper = next((e for e in poe.experts if isinstance(e, ShapesPregrasp)), None)
+    if shaper is None or not B:
+        return pre
+    chosen = np.asarray(shaper.pregrasp_joints(grasps, context), dtype=float)
+    if chosen.shape != pre.shape or not np.all(np.isfinite(chosen)):
+        raise ValidationError(f"expert {shaper.name!r}: pregrasp_joints() must return "
+                              f"finite joints of shape {pre.shape}; got {chosen.shape}")
+    return chosen
+
+
 def to_grasps(scored: ScoredGrasps, query: QueryModel, hand: Any, config: SynthesisConfig,
-              model_index: int = 0) -> list[Grasp]:
-    """Turn a ranked batch into :class:`Grasp` records with reach trajectories."""
+              model_index: int = 0, pregrasp: np.ndarray | None = None) -> list[Grasp]:
+    """Turn a ranked batch into :class:`Grasp` records with reach trajectories; the
+    pre-grasp joints are ``pregrasp`` ``(B, n_joints)`` (:func:`pregrasps`) or the
+    demonstrated ``h^t`` on the hand's coupling."""
     traj = reach_waypoints(scored.grasps.wrist_poses, config.approach_axis,
                            config.pregrasp_distance, config.lift_height)
-    # the synthesised pre-grasp h^t: the demonstrated one, on the hand's coupling
-    pre = hand.project_to_coupling(query.grasp_model.hand_configuration.pregrasp)[0]
+    B = len(scored.values)
+    pre = (np.repeat(hand.project_to_coupling(
+        query.grasp_model.hand_configuration.pregrasp)[0][None], B, axis=0)
+        if pregrasp is None else np.asarray(pregrasp, dtype=float))
     return [Grasp(scored.grasps.wrist_poses[i].copy(), scored.grasps.joints[i].copy(),
                   float(scored.values[i]),
                   {k: float(v[i]) for k, v in scored.per_expert.items()},
-                  traj[i], pre.copy(), str(hand.name), model_index)
-            for i in range(len(scored.values))]
+                  traj[i], pre[i].copy(), str(hand.name), model_index)
+            for i in range(B)]
 
 
 def _prepare(models: Any, hand: Any) -> tuple[list[GraspModel], Any]:
@@ -627,7 +652,8 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
                 time.perf_counter() - t0)
         ctx = ExpertContext(hand=hand, object_model=om, query=query)
         scored = offline_synthesis(query, poe, ctx, cfg, g, timings)
-        out.extend(to_grasps(scored, query, hand, cfg, mi))
+        out.extend(to_grasps(scored, query, hand, cfg, mi,
+                             pregrasps(poe, scored.grasps, query, hand, ctx)))
     if timings is not None:
         timings["n_evaluated"] = float(poe.n_evaluated)
     # grasps a hard expert rejected (log L = -inf) are not grasps: drop them

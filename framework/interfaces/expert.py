@@ -126,6 +126,20 @@ class MeasuresPenetration(Protocol):
 
 
 @runtime_checkable
+class ShapesPregrasp(Protocol):
+    """An expert that chooses each grasp's pre-grasp hand configuration.
+
+    Declared by having the method (the ``support_plane`` expert has it: the hand opens
+    only as far as the table allows). Synthesis gives each grasp it returns the pre-grasp
+    of the first such expert of its set instead of the demonstrated ``h^t``, so the
+    executed plan is the one the expert accepted."""
+
+    def pregrasp_joints(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
+        """The pre-grasp joints of each grasp, ``(B, n_joints)``."""
+        ...
+
+
+@runtime_checkable
 class ProjectsGrasps(Protocol):
     """A hard expert that can move a grasp it rejects to a nearby grasp it accepts.
 

@@ -4,12 +4,17 @@ The collision expert's table term is soft (``-k`` per metre of depth, 5000 by de
 a grasp 5 cm inside the table costs about -250 while queued scores run from -500 to
 -9000: it never decided the ranking, and the SoftHand's online queue executed grasps from
 below the table (issue 23). Wherever a table is known the hand cannot be under it, so this
-expert rejects (``-inf``) a grasp when any surface point of any hand link, at the grasp
-and at its pre-grasp (the wrist retreated ``pregrasp_distance`` against the approach axis,
-the fingers at the demonstrated pre-grasp ``h^t`` when the query gives it), is more than
-``tolerance`` below ``z = table_height``; in the product of experts (eq. 5.21) that is
-rejection sampling, like the kinematic-feasibility expert of section 5.2.4.3. Without a
-table (``table_height=None``) it accepts every grasp.
+expert rejects (``-inf``) a grasp when any surface point of any hand link is more than
+``tolerance`` below ``z = table_height`` anywhere on its executed plan: at the grasp, and
+with the pre-grasp hand at both ends of the reach (the wrist at the grasp pose and
+retreated ``pregrasp_distance`` against the approach axis). In the product of experts
+(eq. 5.21) that is rejection sampling, like the kinematic-feasibility expert of section
+5.2.4.3. Without a table (``table_height=None``) it accepts every grasp.
+
+The pre-grasp hand opens only as far as the table allows (:meth:`SupportPlaneExpert.
+pregrasp_joints`): in the DLR/HIT II offline campaign 38 of 180 executed plans had the
+demonstrated open hand 1-4 cm inside the table at the end of the reach, and those
+grasps lifted 47% of the time against 76% for the others.
 
 Near a low object most samples of the query density put a finger in the table (on a
 2.3 cm lego, 9 of the DLR/HIT II's 10 best samples were 6-24 mm under it), so rejection
@@ -22,7 +27,7 @@ that to its samples before ranking them.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Annotated, Any, ClassVar
 
 import numpy as np
 from pydantic import Field
@@ -34,7 +39,20 @@ from mantra.motion.reach import reach_waypoints
 
 
 class SupportPlaneExpert(BaseExpert):
-    """Hard expert: every hand link stays above the table at the grasp and pre-grasp.
+    """Hard expert: the executed plan keeps every hand link above the table.
+
+    The plan (:func:`mantra.grasp.execution.synthesised_plan`) reaches from the pre-grasp
+    pose to the grasp pose with the pre-grasp hand, then closes to the grasp joints. So
+    three hand placements are checked: the grasp (wrist pose, joints ``h^f``), the end of
+    the reach (wrist pose, pre-grasp hand) and its start (the pre-grasp pose, pre-grasp
+    hand; the reach is a translation, so the two ends bound it).
+
+    The pre-grasp hand is the demonstrated ``h^t`` when it clears the table. Where it does
+    not (a wide-open tripod above a 2.3 cm lego reaches 2-4 cm under the table), the hand
+    opens less: ``h(g) = (1 - g) h^t + g h^f``, the line of the hand-configuration model
+    (eq. 5.14) between pre-grasp and grasp, with the first ``g`` of
+    ``pregrasp_closing`` that clears it (:meth:`pregrasp_joints`). A grasp no ``g``
+    clears is rejected.
 
     Parameters
     ----------
@@ -48,6 +66,8 @@ class SupportPlaneExpert(BaseExpert):
         The hand's approach axis in the wrist frame (as the synthesis' reach).
     pregrasp_distance : float, default 0.1
         Retreat (m) of the pre-grasp against the approach axis; 0 checks the grasp only.
+    pregrasp_closing : list of floats in [0, 1], default [0, 0.25, 0.5, 0.75, 1]
+        The ``g`` tried, in order, for the pre-grasp hand; ``[0]`` keeps ``h^t`` only.
     """
 
     name: ClassVar[str] = "support_plane"
@@ -60,31 +80,69 @@ class SupportPlaneExpert(BaseExpert):
         approach_axis: list[float] = Field(default_factory=lambda: [0.0, 0.0, 1.0],
                                            min_length=3, max_length=3)
         pregrasp_distance: float = Field(0.1, ge=0)
+        pregrasp_closing: list[Annotated[float, Field(ge=0.0, le=1.0)]] = Field(
+            default_factory=lambda: [0.0, 0.25, 0.5, 0.75, 1.0], min_length=1)
 
-    def lowest_point(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
-        """Height (m) of the lowest hand surface point of each grasp, ``(B,)``, over the
-        grasp and its pre-grasp."""
+    def _plan(self, grasps: GraspBatch, context: ExpertContext
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(low, g, pre)``: per grasp the lowest point (m) of its plan with the first
+        pre-grasp hand of ``pregrasp_closing`` that clears the table (with the one that
+        comes closest when none does), that ``g`` (NaN when none does) and that pre-grasp
+        hand ``(B, n_joints)``."""
         hand = context.require("hand", self.name)
         validate_grasps(grasps, len(hand.joint_names))
         surf = link_surface(hand, None, n_per_link=self.params.n_per_link)
+
+        def lowest(W: np.ndarray, Q: np.ndarray) -> np.ndarray:
+            return surf.world_points(GraspBatch(W, Q).world_link_poses(hand))[..., 2].min(1)
+
+        hf = np.asarray(grasps.joints, dtype=float)
+        B = len(hf)
         low = surf.world_points(grasps.world_link_poses(hand))[..., 2].min(axis=1)
-        if self.params.pregrasp_distance > 0:
-            W = reach_waypoints(grasps.wrist_poses, self.params.approach_axis,
-                                self.params.pregrasp_distance)[:, 0]
-            q = grasps.joints
-            if context.query is not None:
-                pre = hand.project_to_coupling(
-                    context.query.grasp_model.hand_configuration.pregrasp)[0]
-                q = np.repeat(pre[None], len(W), axis=0)
-            pre_pts = surf.world_points(GraspBatch(W, q).world_link_poses(hand))
-            low = np.minimum(low, pre_pts[..., 2].min(axis=1))
-        return low
+        if context.query is not None:
+            ht = np.repeat(hand.project_to_coupling(
+                context.query.grasp_model.hand_configuration.pregrasp)[0][None], B, axis=0)
+        else:  # no demonstrated pre-grasp: the grasp joints all the way
+            ht = hf.copy()
+        pre, gam = ht.copy(), np.full(B, np.nan)
+        if self.params.pregrasp_distance <= 0:
+            return low, np.where(np.isfinite(low), 0.0, np.nan), pre
+        W = np.asarray(grasps.wrist_poses, dtype=float)
+        Wp = reach_waypoints(W, self.params.approach_axis, self.params.pregrasp_distance)[:, 0]
+        thr = (-np.inf if self.params.table_height is None
+               else self.params.table_height - self.params.tolerance)
+        best = np.full(B, -np.inf)
+        todo = np.arange(B)
+        for g in self.params.pregrasp_closing:
+            if not len(todo):
+                break
+            Q = (1.0 - g) * ht[todo] + g * hf[todo]
+            lg = np.minimum(low[todo], np.minimum(lowest(W[todo], Q), lowest(Wp[todo], Q)))
+            better = lg > best[todo]
+            best[todo[better]] = lg[better]
+            pre[todo[better]] = Q[better]
+            ok = lg >= thr
+            gam[todo[ok]] = g
+            todo = todo[~ok]
+        return best, gam, pre
+
+    def lowest_point(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
+        """Height (m) of the lowest hand surface point of each grasp's plan (grasp, end
+        and start of the reach) with its pre-grasp hand (:meth:`pregrasp_joints`),
+        ``(B,)``."""
+        return self._plan(grasps, context)[0]
+
+    def pregrasp_joints(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
+        """The pre-grasp hand of each grasp's plan, ``(B, n_joints)``: ``h^t``, or
+        ``h(g)`` with the first ``g`` of ``pregrasp_closing`` that clears the table
+        (:class:`~mantra.interfaces.expert.ShapesPregrasp`)."""
+        return self._plan(grasps, context)[2]
 
     def project(self, grasps: GraspBatch, context: ExpertContext) -> GraspBatch:
-        """The grasps with every rejected one lifted along +z until its lowest point (grasp
-        or pre-grasp) is on the plane; accepted grasps are returned unchanged. A pure
+        """The grasps with every rejected one lifted along +z until the lowest point of
+        its plan is on the plane; accepted grasps are returned unchanged. A pure
         translation of the wrist moves every hand point by the same amount, so the lifted
-        grasp's lowest point is exactly ``table_height``."""
+        grasp's plan has its lowest point exactly at ``table_height``."""
         hand = context.require("hand", self.name)
         validate_grasps(grasps, len(hand.joint_names))
         W = np.array(grasps.wrist_poses, dtype=float, copy=True)

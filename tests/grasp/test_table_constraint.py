@@ -72,6 +72,82 @@ def test_support_plane_projects_a_rejected_grasp_onto_the_table(wsg50):
     np.testing.assert_array_equal(_plane().project(g, ctx).wrist_poses, W)
 
 
+def _query_with_pregrasp(ht):
+    """The part of a query the support plane reads: the demonstrated pre-grasp h^t."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(grasp_model=SimpleNamespace(
+        hand_configuration=SimpleNamespace(pregrasp=np.asarray(ht, dtype=float))))
+
+
+def test_the_pregrasp_hand_opens_only_as_far_as_the_table_allows():
+    """The DLR/HIT II approaching 45 degrees downwards: at a height where the grasp h^f clears the table but the
+    wide-open h^t would be 1 cm or more inside it at the end of the reach, the plan opens
+    the hand less (h(g) on the h^t-h^f line, eq. 5.14) and is accepted; with h^t only it is
+    rejected, and a plan no g clears is rejected and projected up."""
+    from mantra.grasp import bundled_demo, learn
+
+    hand = mantra.registry.create("hand", "dlr_hit2", {})
+    hc = learn(bundled_demo("dlr_hit2_tripod"), "gmm").hand_configuration
+    ht, hf = (hand.project_to_coupling(q)[0] for q in (hc.pregrasp, hc.grasp))
+    grasp_only = _plane(table_height=0.0, pregrasp_distance=0.0)
+    ctx0 = ExpertContext(hand=hand)
+
+    tilt = [0.0, 0.9238795325, 0.0, 0.3826834324]  # 135 degrees about y
+
+    def low(z, q):
+        return grasp_only.lowest_point(GraspBatch(np.array([[0.0, 0.0, z, *tilt]]), q[None]),
+                                       ctx0)[0]
+
+    zf, zt = low(0.3, hf), low(0.3, ht)
+    assert zt < zf - 0.012, (zt, zf)  # the open hand reaches lower than the closed one
+    z = 0.3 - zf + 0.003  # h^f 3 mm above the table, h^t at least 9 mm inside it
+    g = GraspBatch(np.array([[0.0, 0.0, z, *tilt]]), hf[None])
+    ctx = ExpertContext(hand=hand, query=_query_with_pregrasp(ht))
+    plane = _plane(table_height=0.0)
+    assert plane.log_value(g, ctx)[0] == 0.0
+    pre = plane.pregrasp_joints(g, ctx)[0]
+    gam = np.dot(pre - ht, hf - ht) / np.dot(hf - ht, hf - ht)
+    np.testing.assert_allclose(pre, (1 - gam) * ht + gam * hf, atol=1e-12)
+    assert 0.0 < gam <= 1.0
+    assert low(z, pre) >= -0.002  # the end of the reach clears the table
+    assert plane.lowest_point(g, ctx)[0] >= -0.002
+    # the demonstrated h^t only: rejected
+    assert _plane(table_height=0.0, pregrasp_closing=[0.0]).log_value(g, ctx)[0] == -np.inf
+    # the grasp itself 5 mm inside: no g helps; rejected, and lifted by exactly 5 mm
+    deep = GraspBatch(np.array([[0.0, 0.0, z - 0.008, *tilt]]), hf[None])
+    assert plane.log_value(deep, ctx)[0] == -np.inf
+    np.testing.assert_allclose(plane.project(deep, ctx).wrist_poses[0, 2], z - 0.003,
+                               atol=1e-9)
+
+
+def test_synthesis_executes_the_pregrasp_the_support_plane_accepted():
+    """The grasps synthesis returns carry the support plane's pre-grasp hand (what the
+    execution reaches with), not the demonstrated one, where the table needs it."""
+    from mantra.grasp import bundled_demo, learn
+
+    hand = mantra.registry.create("hand", "dlr_hit2", {})
+    model = learn(bundled_demo("dlr_hit2_tripod"), "gmm")
+    pts, nrm = box_surface([0.032, 0.032, 0.023], 2000, np.random.default_rng(0))
+    om = as_object_model((pts + [0.0, 0.0, 0.0115], nrm))
+    cfg = {"n_candidates": 200, "n_iterations": 10, "n_results": 10}
+    grasps = synthesize(model, om, hand, default_experts(0.0), cfg, rng=2)
+    assert len(grasps) == 10
+    ht = hand.project_to_coupling(model.hand_configuration.pregrasp)[0]
+    plane = _plane(table_height=0.0)
+    grasp_only = _plane(table_height=0.0, pregrasp_distance=0.0)
+    ctx0 = ExpertContext(hand=hand)
+    shaped = 0
+    for g in grasps:
+        W = np.asarray(g.wrist_pose)[None]
+        # the reach ends with the wrist at the grasp pose and the pre-grasp hand
+        assert grasp_only.lowest_point(GraspBatch(W, np.asarray(g.pregrasp_joints)[None]),
+                                       ctx0)[0] >= -0.002
+        shaped += not np.allclose(g.pregrasp_joints, ht)
+    assert shaped > 0  # the 2.3 cm box needs it for some grasps
+    assert plane.params.pregrasp_closing[0] == 0.0
+
+
 def test_the_product_of_experts_projects_with_every_hard_expert_that_can(wsg50):
     """ProductOfExperts.project applies the experts that declare ``project`` (an
     out-of-tree one too) and refuses one that returns a different number of grasps."""
