@@ -88,43 +88,40 @@ class SupportPlaneExpert(BaseExpert):
         """``(low, g, pre)``: per grasp the lowest point (m) of its plan with the first
         pre-grasp hand of ``pregrasp_closing`` that clears the table (with the one that
         comes closest when none does), that ``g`` (NaN when none does) and that pre-grasp
-        hand ``(B, n_joints)``."""
+        hand ``(B, n_joints)``.
+
+        The pre-grasp pose is the grasp pose translated (``reach_waypoints``), so a hand
+        configuration's lowest point there is its lowest point at the grasp pose plus the
+        translation's z: one forward-kinematics batch covers both ends of the reach."""
         hand = context.require("hand", self.name)
         validate_grasps(grasps, len(hand.joint_names))
         surf = link_surface(hand, None, n_per_link=self.params.n_per_link)
-
-        def lowest(W: np.ndarray, Q: np.ndarray) -> np.ndarray:
-            return surf.world_points(GraspBatch(W, Q).world_link_poses(hand))[..., 2].min(1)
-
         hf = np.asarray(grasps.joints, dtype=float)
         B = len(hf)
         low = surf.world_points(grasps.world_link_poses(hand))[..., 2].min(axis=1)
         if context.query is not None:
-            ht = np.repeat(hand.project_to_coupling(
-                context.query.grasp_model.hand_configuration.pregrasp)[0][None], B, axis=0)
+            ht = hand.project_to_coupling(
+                context.query.grasp_model.hand_configuration.pregrasp)[0][None]
         else:  # no demonstrated pre-grasp: the grasp joints all the way
-            ht = hf.copy()
-        pre, gam = ht.copy(), np.full(B, np.nan)
-        if self.params.pregrasp_distance <= 0:
-            return low, np.where(np.isfinite(low), 0.0, np.nan), pre
+            ht = hf
+        if self.params.pregrasp_distance <= 0 or B == 0:
+            return low, np.where(np.isfinite(low), 0.0, np.nan), np.broadcast_to(ht, hf.shape).copy()
         W = np.asarray(grasps.wrist_poses, dtype=float)
-        Wp = reach_waypoints(W, self.params.approach_axis, self.params.pregrasp_distance)[:, 0]
+        dz = reach_waypoints(W, self.params.approach_axis,
+                             self.params.pregrasp_distance)[:, 0, 2] - W[:, 2]
+        gs = np.asarray(self.params.pregrasp_closing, dtype=float)
+        Q = (1.0 - gs)[:, None, None] * ht[None] + gs[:, None, None] * hf[None]  # (G, B, n)
+        Wg = np.broadcast_to(W[None], (len(gs), *W.shape)).reshape(-1, 7)
+        lq = surf.world_points(GraspBatch(Wg, Q.reshape(-1, hf.shape[1])).world_link_poses(
+            hand))[..., 2].min(axis=1).reshape(len(gs), B)
+        plan = np.minimum(low[None], lq + np.minimum(dz, 0.0)[None])  # (G, B)
         thr = (-np.inf if self.params.table_height is None
                else self.params.table_height - self.params.tolerance)
-        best = np.full(B, -np.inf)
-        todo = np.arange(B)
-        for g in self.params.pregrasp_closing:
-            if not len(todo):
-                break
-            Q = (1.0 - g) * ht[todo] + g * hf[todo]
-            lg = np.minimum(low[todo], np.minimum(lowest(W[todo], Q), lowest(Wp[todo], Q)))
-            better = lg > best[todo]
-            best[todo[better]] = lg[better]
-            pre[todo[better]] = Q[better]
-            ok = lg >= thr
-            gam[todo[ok]] = g
-            todo = todo[~ok]
-        return best, gam, pre
+        ok = plan >= thr
+        first = np.where(ok.any(axis=0), ok.argmax(axis=0), plan.argmax(axis=0))
+        cols = np.arange(B)
+        gam = np.where(ok.any(axis=0), gs[first], np.nan)
+        return plan[first, cols], gam, Q[first, cols]
 
     def lowest_point(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
         """Height (m) of the lowest hand surface point of each grasp's plan (grasp, end
