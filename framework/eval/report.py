@@ -72,6 +72,17 @@ def _ordered(values: list[str], preferred: list[str]) -> list[str]:
     return [v for v in preferred if v in values] + sorted(v for v in values if v not in preferred)
 
 
+def thesis_figure_names(spec: dict[str, Any]) -> bool:
+    """Whether a campaign's report may name its plots after the thesis' Fig. 5.9 / 5.11:
+    only for what they measured, the offline grasp protocol of section 5.6 with the
+    thesis' simulated hand, the parallel gripper (the grasp trial's default ``wsg50``).
+    Other trials, and the grasp protocol with another hand (the DLR/HIT II and SoftHand
+    campaigns of issue 23), get the same tables under plain names."""
+    settings = spec.get("settings") or {}
+    return (spec.get("trial", "grasp") == "grasp"
+            and settings.get("hand", "wsg50") == "wsg50")
+
+
 def build_report(store_path: str | Path, out_dir: str | Path, *,
                  trial_pages: bool = False) -> dict[str, Path]:
     """Write ``report.md``, ``report.html`` and PNG figures into ``out_dir``.
@@ -107,9 +118,7 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
                           [c["name"] for c in spec.get("conditions", [])])
     groups = _group(records)
     summaries = {k: summarise_rates(v) for k, v in groups.items()}
-    # the thesis' figure names label only what they measure: the offline grasp protocol of
-    # section 5.6 (other trial kinds get the same tables under plain names)
-    thesis_grasp = spec.get("trial", "grasp") == "grasp"
+    thesis_grasp = thesis_figure_names(spec)
     fig_success = " (Fig. 5.9)" if thesis_grasp else ""
     fig_runtime = " (Fig. 5.11)" if thesis_grasp else ""
 

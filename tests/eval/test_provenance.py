@@ -139,6 +139,18 @@ def test_both_paired_tests():
     assert tt["trials"].p_value != tt["objects"].p_value
 
 
+def test_thesis_figure_names_only_for_the_thesis_grasp_protocol():
+    """Fig. 5.9 / 5.11 name the parallel-gripper grasp protocol of section 5.6; the same
+    protocol with a dexterous hand, or another trial kind, gets plain names."""
+    from mantra.eval.report import thesis_figure_names
+
+    assert thesis_figure_names({"trial": "grasp", "settings": {"hand": "wsg50"}})
+    assert thesis_figure_names({"trial": "grasp"})  # the grasp trial's default hand
+    assert not thesis_figure_names({"trial": "grasp", "settings": {"hand": "softhand"}})
+    assert not thesis_figure_names({"trial": "grasp", "settings": {"hand": "dlr_hit2"}})
+    assert not thesis_figure_names({"trial": "active_grasp"})
+
+
 def test_fig_5_11_is_synthesis_on_optimised_trials(tmp_path):
     run_campaign(spec(), tmp_path / "r.sqlite", progress=False)
     md = build_report(tmp_path / "r.sqlite", tmp_path / "rep")["markdown"].read_text()
