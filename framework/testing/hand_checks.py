@@ -317,7 +317,8 @@ def check_hand_grip_force(cls: type) -> str | None:
     """Every movable joint is driven with a positive, finite effort: the hand's declared
     ``fingertip_force`` (its data sheet) at the joint's lever arm, or the URDF's
     ``<limit effort>``. Returns the fingertip force those limits give (``mantra hand
-    check`` prints it)."""
+    check`` prints it); for a hand driven by a tendon (``URDFHand.tendon``), the force
+    its tension limit gives at the grasp posture, which is what the engines apply."""
 
     hand = cls()
     if not hasattr(hand, "joint_efforts"):
@@ -335,6 +336,20 @@ def check_hand_grip_force(cls: type) -> str | None:
     declared = getattr(cls, "fingertip_force", None)
     how = (f"declared {declared:g} N" + (f" ({src})" if src else "")
            if declared is not None else "URDF efforts")
+    td = hand.tendon() if hasattr(hand, "tendon") else None
+    if td is not None:
+        # what the engines apply: one tension over the synergy, not a servo per joint
+        lever = np.asarray(hand.joint_levers(), dtype=float)[td.index]
+        q = np.asarray(hand.grasp_configuration(), dtype=float)[td.index]
+        tau = np.abs(td.radius * td.t_max - td.stiffness * (q - td.q_open))
+        flex = (np.abs(td.radius) >= 0.5 * np.abs(td.radius).max()) & (lever > 0)
+        ft = tau[flex] / lever[flex]
+        prox = flex & (lever >= 0.8 * lever[flex].max())
+        fp = tau[prox] / lever[prox]
+        return (f"tendon over {len(td.index)} joints, tension limit {td.t_max:.3g} N "
+                f"({how}): fingertip force {fp.min():.3g}-{fp.max():.3g} N at the "
+                f"proximal joints' levers, up to {ft.max():.3g} N at a distal phalanx "
+                "blocked alone, at the grasp posture")
     return (f"fingertip force {f.min():.3g}-{f.max():.3g} N over the joints' levers "
             f"({how}); efforts {eff.min():.3g}-{eff.max():.3g}")
 

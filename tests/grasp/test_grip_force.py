@@ -80,3 +80,20 @@ def test_loss_phase_names_when_the_object_was_lost():
     assert loss_phase(False, 0, 0.2, 0.2, L) == "dropped_in_hold"
     assert "never lifted" in failure_reason(0.0, L, 5, 0, "never_rose")
     assert "during the hold" in failure_reason(0.0, L, 5, 0, "dropped_in_hold")
+
+
+def test_hand_check_reports_the_force_the_engines_apply():
+    """`mantra hand check`'s grip-force line: per-joint efforts for servo hands, the
+    tendon's tension limit and the fingertip force it gives for the SoftHand (its
+    proximal joints at the declared 12 N, a distal phalanx blocked alone pressing more)."""
+    from mantra.testing.hand_checks import check_hand_grip_force
+
+    dlr = check_hand_grip_force(mantra.registry.get("hand", "dlr_hit2"))
+    assert dlr.startswith("fingertip force 10-10 N over the joints' levers")
+    sh = check_hand_grip_force(mantra.registry.get("hand", "softhand"))
+    assert sh.startswith("tendon over 18 joints, tension limit ")
+    prox = sh.split("fingertip force ")[1].split(" N at the proximal")[0]
+    lo, hi = (float(x) for x in prox.split("-"))
+    assert 10.0 < lo <= 12.0 <= hi < 13.0, sh
+    distal = float(sh.split("up to ")[1].split(" N")[0])
+    assert distal > hi, sh
