@@ -111,12 +111,24 @@ class SupportPlaneExpert(BaseExpert):
                              self.params.pregrasp_distance)[:, 0, 2] - W[:, 2]
         gs = np.asarray(self.params.pregrasp_closing, dtype=float)
         Q = (1.0 - gs)[:, None, None] * ht[None] + gs[:, None, None] * hf[None]  # (G, B, n)
-        Wg = np.broadcast_to(W[None], (len(gs), *W.shape)).reshape(-1, 7)
-        lq = surf.world_points(GraspBatch(Wg, Q.reshape(-1, hf.shape[1])).world_link_poses(
-            hand))[..., 2].min(axis=1).reshape(len(gs), B)
-        plan = np.minimum(low[None], lq + np.minimum(dz, 0.0)[None])  # (G, B)
         thr = (-np.inf if self.params.table_height is None
                else self.params.table_height - self.params.tolerance)
+
+        def plan_low(Qs: np.ndarray, rows: np.ndarray) -> np.ndarray:
+            """Lowest point of the plans of grasps ``rows`` with the pre-grasp hands
+            ``Qs`` ``(G', len(rows), n)``: one forward-kinematics batch."""
+            Wg = np.broadcast_to(W[rows][None], (len(Qs), len(rows), 7)).reshape(-1, 7)
+            lq = surf.world_points(GraspBatch(Wg, Qs.reshape(-1, hf.shape[1]))
+                                   .world_link_poses(hand))[..., 2].min(axis=1)
+            return np.minimum(low[rows][None], lq.reshape(len(Qs), len(rows))
+                              + np.minimum(dz[rows], 0.0)[None])
+
+        # the first opening for every grasp, the others only for the grasps it fails
+        plan = np.full((len(gs), B), -np.inf)
+        plan[:1] = plan_low(Q[:1], np.arange(B))
+        rest = np.flatnonzero(plan[0] < thr)
+        if len(gs) > 1 and len(rest):
+            plan[1:, rest] = plan_low(Q[1:, rest], rest)
         ok = plan >= thr
         first = np.where(ok.any(axis=0), ok.argmax(axis=0), plan.argmax(axis=0))
         cols = np.arange(B)
