@@ -51,8 +51,8 @@ class SupportPlaneExpert(BaseExpert):
     not (a wide-open tripod above a 2.3 cm lego reaches 2-4 cm under the table), the hand
     opens less: ``h(g) = (1 - g) h^t + g h^f``, the line of the hand-configuration model
     (eq. 5.14) between pre-grasp and grasp, with the first ``g`` of
-    ``pregrasp_closing`` that clears it (:meth:`pregrasp_joints`). A grasp no ``g``
-    clears is rejected.
+    ``pregrasp_closing`` that clears it (:meth:`pregrasp_joints`), at most halfway. A
+    grasp no ``g`` clears is rejected (and :meth:`project` lifts it).
 
     Parameters
     ----------
@@ -66,8 +66,12 @@ class SupportPlaneExpert(BaseExpert):
         The hand's approach axis in the wrist frame (as the synthesis' reach).
     pregrasp_distance : float, default 0.1
         Retreat (m) of the pre-grasp against the approach axis; 0 checks the grasp only.
-    pregrasp_closing : list of floats in [0, 1], default [0, 0.25, 0.5, 0.75, 1]
+    pregrasp_closing : list of floats in [0, 1], default [0, 0.25, 0.5]
         The ``g`` tried, in order, for the pre-grasp hand; ``[0]`` keeps ``h^t`` only.
+        The hand keeps at least half its demonstrated opening: a hand that arrives nearly
+        closed cannot wrap the object (with [0 ... 1], plans at ``g = 1`` lifted 8 of 44
+        SoftHand and 6 of 27 DLR/HIT II offline grasps, ``g <= 0.5`` 83 of 112 and 105
+        of 135).
     """
 
     name: ClassVar[str] = "support_plane"
@@ -81,7 +85,7 @@ class SupportPlaneExpert(BaseExpert):
                                            min_length=3, max_length=3)
         pregrasp_distance: float = Field(0.1, ge=0)
         pregrasp_closing: list[Annotated[float, Field(ge=0.0, le=1.0)]] = Field(
-            default_factory=lambda: [0.0, 0.25, 0.5, 0.75, 1.0], min_length=1)
+            default_factory=lambda: [0.0, 0.25, 0.5], min_length=1)
 
     def _plan(self, grasps: GraspBatch, context: ExpertContext
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

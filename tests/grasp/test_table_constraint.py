@@ -99,26 +99,31 @@ def test_the_pregrasp_hand_opens_only_as_far_as_the_table_allows():
         return grasp_only.lowest_point(GraspBatch(np.array([[0.0, 0.0, z, *tilt]]), q[None]),
                                        ctx0)[0]
 
-    zf, zt = low(0.3, hf), low(0.3, ht)
-    assert zt < zf - 0.012, (zt, zf)  # the open hand reaches lower than the closed one
-    z = 0.3 - zf + 0.003  # h^f 3 mm above the table, h^t at least 9 mm inside it
+    half = 0.5 * (ht + hf)
+    zf, zt, zh = low(0.3, hf), low(0.3, ht), low(0.3, half)
+    assert zt < min(zf, zh) - 0.01, (zt, zf, zh)  # the open hand reaches lowest
+    z = 0.3 - min(zf, zh) + 0.001  # h^f and h(0.5) clear the table, h^t is 9+ mm in it
     g = GraspBatch(np.array([[0.0, 0.0, z, *tilt]]), hf[None])
     ctx = ExpertContext(hand=hand, query=_query_with_pregrasp(ht))
     plane = _plane(table_height=0.0)
+    assert plane.params.pregrasp_closing == [0.0, 0.25, 0.5]  # at most halfway closed
     assert plane.log_value(g, ctx)[0] == 0.0
     pre = plane.pregrasp_joints(g, ctx)[0]
     gam = np.dot(pre - ht, hf - ht) / np.dot(hf - ht, hf - ht)
     np.testing.assert_allclose(pre, (1 - gam) * ht + gam * hf, atol=1e-12)
-    assert 0.0 < gam <= 1.0
+    assert 0.0 < gam <= 0.5 + 1e-12
     assert low(z, pre) >= -0.002  # the end of the reach clears the table
     assert plane.lowest_point(g, ctx)[0] >= -0.002
     # the demonstrated h^t only: rejected
     assert _plane(table_height=0.0, pregrasp_closing=[0.0]).log_value(g, ctx)[0] == -np.inf
-    # the grasp itself 5 mm inside: no g helps; rejected, and lifted by exactly 5 mm
+    # 8 mm lower the grasp itself is inside: no g helps; rejected, and lifted until the
+    # best plan's lowest point is on the table
     deep = GraspBatch(np.array([[0.0, 0.0, z - 0.008, *tilt]]), hf[None])
     assert plane.log_value(deep, ctx)[0] == -np.inf
-    np.testing.assert_allclose(plane.project(deep, ctx).wrist_poses[0, 2], z - 0.003,
-                               atol=1e-9)
+    up = plane.project(deep, ctx)
+    lifted = GraspBatch(up.wrist_poses.copy(), up.joints.copy())
+    np.testing.assert_allclose(plane.lowest_point(lifted, ctx)[0], 0.0, atol=1e-9)
+    assert plane.log_value(lifted, ctx)[0] == 0.0
 
 
 def test_synthesis_executes_the_pregrasp_the_support_plane_accepted():
