@@ -5,16 +5,12 @@ a grasp 5 cm inside the table costs about -250 while queued scores run from -500
 -9000: it never decided the ranking, and the SoftHand's online queue executed grasps from
 below the table (issue 23). Wherever a table is known the hand cannot be under it, so this
 expert rejects (``-inf``) a grasp when any surface point of any hand link is more than
-``tolerance`` below ``z = table_height`` anywhere on its executed plan: at the grasp, and
-with the pre-grasp hand at both ends of the reach (the wrist at the grasp pose and
-retreated ``pregrasp_distance`` against the approach axis). In the product of experts
-(eq. 5.21) that is rejection sampling, like the kinematic-feasibility expert of section
-5.2.4.3. Without a table (``table_height=None``) it accepts every grasp.
-
-The pre-grasp hand opens only as far as the table allows (:meth:`SupportPlaneExpert.
-pregrasp_joints`): in the DLR/HIT II offline campaign 38 of 180 executed plans had the
-demonstrated open hand 1-4 cm inside the table at the end of the reach, and those
-grasps lifted 47% of the time against 76% for the others.
+``tolerance`` below ``z = table_height`` at the grasp or at its pre-grasp (the wrist
+retreated ``pregrasp_distance`` against the approach axis, the fingers at the demonstrated
+pre-grasp ``h^t``). In the product of experts (eq. 5.21) that is rejection sampling, like
+the kinematic-feasibility expert of section 5.2.4.3. Without a table
+(``table_height=None``) it accepts every grasp. The open hand at the end of the reach may
+meet the table (``reach_end`` checks it too; see the class).
 
 Near a low object most samples of the query density put a finger in the table (on a
 2.3 cm lego, 9 of the DLR/HIT II's 10 best samples were 6-24 mm under it), so rejection
@@ -39,20 +35,22 @@ from mantra.motion.reach import reach_waypoints
 
 
 class SupportPlaneExpert(BaseExpert):
-    """Hard expert: the executed plan keeps every hand link above the table.
+    """Hard expert: no hand link under the table at the grasp or at the pre-grasp.
 
     The plan (:func:`mantra.grasp.execution.synthesised_plan`) reaches from the pre-grasp
-    pose to the grasp pose with the pre-grasp hand, then closes to the grasp joints. So
-    three hand placements are checked: the grasp (wrist pose, joints ``h^f``), the end of
-    the reach (wrist pose, pre-grasp hand) and its start (the pre-grasp pose, pre-grasp
-    hand; the reach is a translation, so the two ends bound it).
+    pose to the grasp pose with the pre-grasp hand, then closes to the grasp joints. Two
+    hand placements are checked by default: the grasp (wrist pose, joints ``h^f``) and the
+    start of the reach (the pre-grasp pose, pre-grasp hand ``h^t``).
 
-    The pre-grasp hand is the demonstrated ``h^t`` when it clears the table. Where it does
-    not (a wide-open tripod above a 2.3 cm lego reaches 2-4 cm under the table), the hand
-    opens less: ``h(g) = (1 - g) h^t + g h^f``, the line of the hand-configuration model
-    (eq. 5.14) between pre-grasp and grasp, with the first ``g`` of
-    ``pregrasp_closing`` that clears it (:meth:`pregrasp_joints`), at most halfway. A
-    grasp no ``g`` clears is rejected (and :meth:`project` lifts it).
+    The end of the reach (the grasp pose with the pre-grasp hand) is not checked by
+    default: there the open fingers may meet the table, where they slide along it or stop
+    (the SoftHand is built to use the table so). ``reach_end: true`` checks it too. The
+    pre-grasp hand then opens less where the table needs it: ``h(g) = (1 - g) h^t +
+    g h^f``, the line of the hand-configuration model (eq. 5.14) between pre-grasp and
+    grasp, with the first ``g`` of ``pregrasp_closing`` that clears the table
+    (:meth:`pregrasp_joints`). It is off because it measured worse. On the 60-object offline
+    campaigns (same seeds) the SoftHand lifted 109 of 180 with it against 120 without
+    (10 won, 21 lost), and the DLR/HIT II 124 of 180 either way (openings up to ``g = 1``).
 
     Parameters
     ----------
@@ -66,12 +64,14 @@ class SupportPlaneExpert(BaseExpert):
         The hand's approach axis in the wrist frame (as the synthesis' reach).
     pregrasp_distance : float, default 0.1
         Retreat (m) of the pre-grasp against the approach axis; 0 checks the grasp only.
+    reach_end : bool, default False
+        Also check the end of the reach, shaping the pre-grasp hand (see above).
     pregrasp_closing : list of floats in [0, 1], default [0, 0.25, 0.5]
-        The ``g`` tried, in order, for the pre-grasp hand; ``[0]`` keeps ``h^t`` only.
-        The hand keeps at least half its demonstrated opening: a hand that arrives nearly
-        closed cannot wrap the object (with [0 ... 1], plans at ``g = 1`` lifted 8 of 44
-        SoftHand and 6 of 27 DLR/HIT II offline grasps, ``g <= 0.5`` 83 of 112 and 105
-        of 135).
+        With ``reach_end``: the ``g`` tried, in order, for the pre-grasp hand; ``[0]``
+        keeps ``h^t`` only. The hand keeps at least half its demonstrated opening: a hand
+        that arrives nearly closed cannot wrap the object (with openings up to 1, plans at
+        ``g = 1`` lifted 8 of 44 SoftHand and 6 of 27 DLR/HIT II offline grasps, those at
+        ``g <= 0.5`` 83 of 112 and 105 of 135).
     """
 
     name: ClassVar[str] = "support_plane"
@@ -84,6 +84,7 @@ class SupportPlaneExpert(BaseExpert):
         approach_axis: list[float] = Field(default_factory=lambda: [0.0, 0.0, 1.0],
                                            min_length=3, max_length=3)
         pregrasp_distance: float = Field(0.1, ge=0)
+        reach_end: bool = False
         pregrasp_closing: list[Annotated[float, Field(ge=0.0, le=1.0)]] = Field(
             default_factory=lambda: [0.0, 0.25, 0.5], min_length=1)
 
@@ -113,10 +114,15 @@ class SupportPlaneExpert(BaseExpert):
         W = np.asarray(grasps.wrist_poses, dtype=float)
         dz = reach_waypoints(W, self.params.approach_axis,
                              self.params.pregrasp_distance)[:, 0, 2] - W[:, 2]
-        gs = np.asarray(self.params.pregrasp_closing, dtype=float)
-        Q = (1.0 - gs)[:, None, None] * ht[None] + gs[:, None, None] * hf[None]  # (G, B, n)
         thr = (-np.inf if self.params.table_height is None
                else self.params.table_height - self.params.tolerance)
+        if not self.params.reach_end:  # the grasp and the pre-grasp pose with h^t
+            H = np.broadcast_to(ht, hf.shape)
+            lp = surf.world_points(GraspBatch(W, np.array(H)).world_link_poses(hand))
+            plan0 = np.minimum(low, lp[..., 2].min(axis=1) + dz)
+            return plan0, np.where(plan0 >= thr, 0.0, np.nan), np.array(H)
+        gs = np.asarray(self.params.pregrasp_closing, dtype=float)
+        Q = (1.0 - gs)[:, None, None] * ht[None] + gs[:, None, None] * hf[None]  # (G, B, n)
 
         def plan_low(Qs: np.ndarray, rows: np.ndarray) -> np.ndarray:
             """Lowest point of the plans of grasps ``rows`` with the pre-grasp hands
@@ -140,15 +146,15 @@ class SupportPlaneExpert(BaseExpert):
         return plan[first, cols], gam, Q[first, cols]
 
     def lowest_point(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
-        """Height (m) of the lowest hand surface point of each grasp's plan (grasp, end
-        and start of the reach) with its pre-grasp hand (:meth:`pregrasp_joints`),
-        ``(B,)``."""
+        """Height (m) of the lowest hand surface point of each grasp's checked plan (the
+        grasp and the start of the reach; with ``reach_end`` its end too) with its
+        pre-grasp hand (:meth:`pregrasp_joints`), ``(B,)``."""
         return self._plan(grasps, context)[0]
 
     def pregrasp_joints(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
-        """The pre-grasp hand of each grasp's plan, ``(B, n_joints)``: ``h^t``, or
-        ``h(g)`` with the first ``g`` of ``pregrasp_closing`` that clears the table
-        (:class:`~mantra.interfaces.expert.ShapesPregrasp`)."""
+        """The pre-grasp hand of each grasp's plan, ``(B, n_joints)``: ``h^t``, or with
+        ``reach_end`` ``h(g)`` with the first ``g`` of ``pregrasp_closing`` that clears
+        the table (:class:`~mantra.interfaces.expert.ShapesPregrasp`)."""
         return self._plan(grasps, context)[2]
 
     def project(self, grasps: GraspBatch, context: ExpertContext) -> GraspBatch:

@@ -80,11 +80,13 @@ def _query_with_pregrasp(ht):
         hand_configuration=SimpleNamespace(pregrasp=np.asarray(ht, dtype=float))))
 
 
-def test_the_pregrasp_hand_opens_only_as_far_as_the_table_allows():
-    """The DLR/HIT II approaching 45 degrees downwards: at a height where the grasp h^f clears the table but the
-    wide-open h^t would be 1 cm or more inside it at the end of the reach, the plan opens
-    the hand less (h(g) on the h^t-h^f line, eq. 5.14) and is accepted; with h^t only it is
-    rejected, and a plan no g clears is rejected and projected up."""
+def test_reach_end_opens_the_pregrasp_hand_only_as_far_as_the_table_allows():
+    """The DLR/HIT II approaching 45 degrees downwards, at a height where the grasp h^f
+    clears the table but the wide-open h^t would be 1 cm or more inside it at the end of
+    the reach. By default that is allowed (the open fingers meet the table there). With
+    ``reach_end`` the plan opens the hand less (h(g) on the h^t-h^f line, eq. 5.14, at
+    most halfway) and is accepted; with h^t only it is rejected, and a plan no g clears is
+    rejected and projected up."""
     from mantra.grasp import bundled_demo, learn
 
     hand = mantra.registry.create("hand", "dlr_hit2", {})
@@ -105,7 +107,10 @@ def test_the_pregrasp_hand_opens_only_as_far_as_the_table_allows():
     z = 0.3 - min(zf, zh) + 0.001  # h^f and h(0.5) clear the table, h^t is 9+ mm in it
     g = GraspBatch(np.array([[0.0, 0.0, z, *tilt]]), hf[None])
     ctx = ExpertContext(hand=hand, query=_query_with_pregrasp(ht))
-    plane = _plane(table_height=0.0)
+    default = _plane(table_height=0.0)
+    assert default.log_value(g, ctx)[0] == 0.0
+    np.testing.assert_allclose(default.pregrasp_joints(g, ctx)[0], ht, atol=1e-12)
+    plane = _plane(table_height=0.0, reach_end=True)
     assert plane.params.pregrasp_closing == [0.0, 0.25, 0.5]  # at most halfway closed
     assert plane.log_value(g, ctx)[0] == 0.0
     pre = plane.pregrasp_joints(g, ctx)[0]
@@ -115,7 +120,8 @@ def test_the_pregrasp_hand_opens_only_as_far_as_the_table_allows():
     assert low(z, pre) >= -0.002  # the end of the reach clears the table
     assert plane.lowest_point(g, ctx)[0] >= -0.002
     # the demonstrated h^t only: rejected
-    assert _plane(table_height=0.0, pregrasp_closing=[0.0]).log_value(g, ctx)[0] == -np.inf
+    assert _plane(table_height=0.0, reach_end=True,
+                  pregrasp_closing=[0.0]).log_value(g, ctx)[0] == -np.inf
     # 8 mm lower the grasp itself is inside: no g helps; rejected, and lifted until the
     # best plan's lowest point is on the table
     deep = GraspBatch(np.array([[0.0, 0.0, z - 0.008, *tilt]]), hf[None])
@@ -127,8 +133,9 @@ def test_the_pregrasp_hand_opens_only_as_far_as_the_table_allows():
 
 
 def test_synthesis_executes_the_pregrasp_the_support_plane_accepted():
-    """The grasps synthesis returns carry the support plane's pre-grasp hand (what the
-    execution reaches with), not the demonstrated one, where the table needs it."""
+    """With ``reach_end`` the grasps synthesis returns carry the support plane's pre-grasp
+    hand (what the execution reaches with), not the demonstrated one, where the table
+    needs it; by default they carry h^t."""
     from mantra.grasp import bundled_demo, learn
 
     hand = mantra.registry.create("hand", "dlr_hit2", {})
@@ -136,10 +143,16 @@ def test_synthesis_executes_the_pregrasp_the_support_plane_accepted():
     pts, nrm = box_surface([0.032, 0.032, 0.023], 2000, np.random.default_rng(0))
     om = as_object_model((pts + [0.0, 0.0, 0.0115], nrm))
     cfg = {"n_candidates": 200, "n_iterations": 10, "n_results": 10}
-    grasps = synthesize(model, om, hand, default_experts(0.0), cfg, rng=2)
-    assert len(grasps) == 10
     ht = hand.project_to_coupling(model.hand_configuration.pregrasp)[0]
-    plane = _plane(table_height=0.0)
+    plain = synthesize(model, om, hand, default_experts(0.0), cfg, rng=2)
+    assert len(plain) == 10 and all(np.allclose(g.pregrasp_joints, ht, atol=1e-12)
+                                    for g in plain)
+    experts = [e if not (isinstance(e, dict) and e["name"] == "support_plane")
+               else {"name": "support_plane", "params": {**e["params"], "reach_end": True}}
+               for e in default_experts(0.0)]
+    grasps = synthesize(model, om, hand, experts, cfg, rng=2)
+    assert len(grasps) == 10
+    plane = _plane(table_height=0.0, reach_end=True)
     grasp_only = _plane(table_height=0.0, pregrasp_distance=0.0)
     ctx0 = ExpertContext(hand=hand)
     shaped = 0

@@ -328,11 +328,11 @@ def test_sim_safety_views_clear_the_reach_of_the_dlr_hit2(obj, seed):
     (mug: 1.0 and 1.0 over two cycles) because safety exploration stopped early and the
     contact region seen after planning counted as a collision.
 
-    The duck runs seed 2: with the support plane (issue 23), seeds 0 and 1 (1 since the
-    plane shapes the pre-grasp hand) plan a low side grasp first whose reach stays at
-    probability 1 after the 5 safety views the cycle allows, and the second cycle re-plans
-    a grasp whose reach phase 1 already saw, so those seeds no longer exercise the
-    clearing (issue 25 tracks that case)."""
+    The duck runs seed 2, the first seed that exercises the clearing with the support plane
+    (issue 23). Seed 0 plans a low side grasp first whose reach stays at probability 1
+    after the 5 safety views the cycle allows (issue 25 tracks that case). Since the plane
+    projects its samples, seed 1's first grasp has a reach phase 1 already saw
+    (probability 0, no safety view)."""
     from mantra.vision.episode import run_episode
 
     # the four-finger wrap, whose reach phase 1 leaves unobserved on both objects (the
