@@ -37,15 +37,27 @@ def _phases(rows):
     return [c[p] for p in PHASES] + [c["nothing"]]
 
 
-@pytest.mark.parametrize("folder, store", [("offline_dlr_hit2", "offline_dlr_hit2.sqlite"),
-                                           ("offline_softhand", "offline_softhand.sqlite")])
-def test_offline_readmes(folder, store):
+@pytest.mark.parametrize("folder, store, earlier", [
+    ("offline_dlr_hit2", "offline_dlr_hit2.sqlite",
+     ("before_c17d882", "reach_end_to_1_88e797d")),
+    ("offline_softhand", "offline_softhand.sqlite",
+     ("before_7a3d945", "reach_end_to_1_88e797d", "reach_end_to_half_bd4fe64"))])
+def test_offline_readmes(folder, store, earlier):
     text = (RESULTS / folder / "README.md").read_text()
     rows = _rows(RESULTS / folder / store)
     k, n = sum(r["success"] for r in rows), len(rows)
     assert f"**{k} / {n} = {100 * k / n:.1f}%**" in text
     assert "| " + " | ".join(map(str, _phases(rows))) + " |" in text
     assert "## Differences from the thesis" in text
+    now = {r["key"]: r["success"] for r in rows}
+    for name in earlier:  # the table pairing this run with each earlier store, by seed
+        old = {r["key"]: r["success"] for r in _rows(RESULTS / folder / f"{name}.sqlite")}
+        assert old.keys() == now.keys()
+        ko = sum(old.values())
+        won = sum(1 for key in now if now[key] and not old[key])
+        lost = sum(1 for key in now if old[key] and not now[key])
+        assert (f"| `{name}` | {ko} / {n} = {100 * ko / n:.1f}% | {won} / {lost} |"
+                in text), name
 
 
 def test_online_softhand_readme():
