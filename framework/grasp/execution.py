@@ -255,6 +255,9 @@ def failure_reason(lifted: float, lift_height: float, n_closed: int, n_end: int,
     if phase == "dropped_in_hold":
         return (f"the object was lifted and dropped during the hold (it ended "
                 f"{lifted:.3f} m up of {lift_height:.3f} m)")
+    if phase == "dropped_in_lift":  # it rose, whatever the contacts right after closing
+        return (f"the object rose, then slipped out of the hand during the lift (it ended "
+                f"{lifted:.3f} m up of {lift_height:.3f} m)")
     if n_closed > 0:
         return (f"the object slipped out of the hand during the lift (it rose "
                 f"{lifted:.3f} m of {lift_height:.3f} m)")

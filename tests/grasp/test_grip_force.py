@@ -80,6 +80,10 @@ def test_loss_phase_names_when_the_object_was_lost():
     assert loss_phase(False, 0, 0.2, 0.2, L) == "dropped_in_hold"
     assert "never lifted" in failure_reason(0.0, L, 5, 0, "never_rose")
     assert "during the hold" in failure_reason(0.0, L, 5, 0, "dropped_in_hold")
+    # it rose and fell in the lift: said so even with no contact right after closing
+    for n_closed in (0, 5):
+        r = failure_reason(0.0, L, n_closed, 0, "dropped_in_lift")
+        assert r.startswith("the object rose, then slipped out") and "never held" not in r
 
 
 def test_hand_check_reports_the_force_the_engines_apply():
