@@ -247,7 +247,8 @@ class OnlineSynthesizer:
             # lines 10-17: K_Q samples anchored on each link, scored in one batch
             H = sample_grasps(q, self.hand, cfg.samples_per_link, self.rng, per_link=True)
             ctx = self._context(mi)
-            G = self.poe.project(H, ctx)  # as offline synthesis: repairable samples moved
+            # repairable samples moved, as offline, only when asked: it measured worse here
+            G = self.poe.project(H, ctx) if cfg.online_project_samples else H
             v, per = self.poe.evaluate(G, ctx)
             batches.append(ScoredGrasps(GraspBatch(G.wrist_poses, G.joints), v, per))
             ids.append(self._next_id + np.arange(len(v)))

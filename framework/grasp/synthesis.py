@@ -169,6 +169,9 @@ class SynthesisConfig(Params):
     pregrasp_distance: float = Field(0.1, ge=0)
     lift_height: float = Field(0.1, ge=0)
     close_to_contact: bool = Field(True, description="close the final grasps until contact")
+    project_samples: bool = Field(
+        True, description="move the samples a hard expert rejects to grasps it accepts "
+        "before ranking (ProjectsGrasps; offline Alg. 7)")
     contact_tolerance: float = Field(5e-4, gt=0, description="penetration counted as contact")
     # online synthesis (Alg. 8)
     queue_size: int = Field(50, ge=1, description="S: priority-queue size")
@@ -178,6 +181,9 @@ class SynthesisConfig(Params):
     max_rounds: int = Field(1000, ge=1)
     refine_top: int = Field(0, ge=0, description="queued grasps annealed per round (0: off)")
     refine_iterations: int = Field(3, ge=0, description="annealing steps per round")
+    online_project_samples: bool = Field(
+        False, description="project each round's samples too (off: on the SoftHand online "
+        "20x3 campaign it lifted 23/59 against 36/59 without, 3 won / 16 lost)")
 
     @field_validator("approach_axis")
     @classmethod
@@ -515,7 +521,7 @@ def offline_synthesis(query: QueryModel, poe: ProductOfExperts, context: ExpertC
     H = sample_grasps(query, context.hand, config.n_candidates, rng)  # lines 8-14
     # beyond the thesis: samples a hard expert rejects but can repair (a finger in the
     # table) are moved to the nearest grasp it accepts before the ranking
-    G = poe.project(H, context)
+    G = poe.project(H, context) if config.project_samples else H
     v, per = poe.evaluate(G, context)
     scored = ScoredGrasps(GraspBatch(G.wrist_poses, G.joints), v, per)
     steps = sorted(set(config.selection_steps))

@@ -151,23 +151,23 @@ def test_move_object_moves_the_queue_and_keeps_its_scores(wsg_model_gmm, wsg50, 
         core.grasp(-5)
 
 
-def test_each_round_projects_its_samples_onto_the_table(wsg_model_gmm, wsg50):
-    """Alg. 8's samples go through the support plane's projection before they are queued
-    (as offline synthesis does), so on a flat box every queued grasp is one the plane
-    accepts; without the projection most of them are rejected."""
+def test_online_rounds_project_their_samples_only_when_asked(wsg_model_gmm, wsg50):
+    """``online_project_samples`` sends Alg. 8's samples through the support plane's
+    projection before they are queued (as offline synthesis does), so on a flat box every
+    queued grasp is one the plane accepts; by default (it measured worse online) they
+    are only rejected, and most of them are."""
     from mantra.geometry.primitives import box_surface
 
     pts, _ = box_surface([0.12, 0.08, 0.025], 3000, np.random.default_rng(0))
     om = as_object_model(pts + [0.0, 0.0, 0.0125])
     plane = {"name": "support_plane", "params": {"table_height": 0.0}}
     cfg = {**CFG, "refine_top": 0}
-    core = OnlineSynthesizer(wsg_model_gmm, wsg50, [*EXPERTS, plane], cfg, rng=1)
+    core = OnlineSynthesizer(wsg_model_gmm, wsg50, [*EXPERTS, plane],
+                             {**cfg, "online_project_samples": True}, rng=1)
     core.set_object(om)
     core.round()
     assert len(core.queue.ids) and np.isfinite(core.queue.scored.values).all()
-
     bare = OnlineSynthesizer(wsg_model_gmm, wsg50, [*EXPERTS, plane], cfg, rng=1)
-    bare.poe.project = lambda grasps, context: grasps  # the same queue, no projection
     bare.set_object(om)
     bare.round()
     assert np.mean(np.isfinite(bare.queue.scored.values)) < 0.5
