@@ -183,7 +183,7 @@ class SynthesisConfig(Params):
     refine_iterations: int = Field(3, ge=0, description="annealing steps per round")
     online_project_samples: bool = Field(
         False, description="project each round's samples too (off: on the SoftHand online "
-        "20x3 campaign it lifted 23/59 against 36/59 without, 3 won / 16 lost)")
+        "20x3 campaign it lifted 24/60 against 36/60 without, 4 won / 16 lost)")
 
     @field_validator("approach_axis")
     @classmethod
