@@ -75,6 +75,14 @@ def test_online_softhand_readme():
     ph = _phases(new)
     assert (f"{ph[0]} never touched it" in text and f"{ph[1]} touched it and never lifted"
             in text)
+    # the variant with projected samples in every round, paired with this run by seed
+    var = _rows(d / "online_project_samples_ec19c97.sqlite")
+    now = {r["key"]: r["success"] for r in new}
+    kv = sum(r["success"] for r in var)
+    wv = sum(1 for r in var if r["success"] and not now[r["key"]])
+    lv = sum(1 for r in var if not r["success"] and now[r["key"]])
+    assert (f"lifted **{kv} / {len(var)} = {100 * kv / len(var):.1f}%**, won {wv} and lost "
+            f"{lv}" in text)
 
 
 @pytest.mark.parametrize("hand, title", [("dlr_hit2", "## DLR/HIT II"), ("wsg50", "## WSG 50")])
@@ -85,16 +93,17 @@ def test_table6_1_issue23_readme(hand, title):
     section = section[:section.index("\n## ", 3)]
     old = {r["key"]: r["success"]
            for r in _rows(RESULTS / "active_vision_table6_1" / "table6_1.sqlite", condition=hand)}
+    first = {r["key"]: r["success"] for r in _rows(d / "first_c17d882.sqlite", condition=hand)}
     for strategy in ("nbv", "random", "full"):
         rows = _rows(d / "table6_1.sqlite", condition=hand, method=strategy)
         k, n = sum(r["success"] for r in rows), len(rows)
-        ko = sum(old[r["key"]] for r in rows)
-        won = sum(1 for r in rows if r["success"] and not old[r["key"]])
-        lost = sum(1 for r in rows if not r["success"] and old[r["key"]])
         line = next(ln for ln in section.splitlines() if ln.startswith(f"| {strategy} |"))
         assert f"{k}/{n} = " in line and f"{100 * k / n:.1f}%" in line, line
-        assert f"{ko}/{n} = {100 * ko / n:.1f}%" in line, line
-        assert f"| {won} / {lost} |" in line, line
+        for before in (old, first):  # the 506f4bf baseline, then the first issue-23 run
+            ko = sum(before[r["key"]] for r in rows)
+            won = sum(1 for r in rows if r["success"] and not before[r["key"]])
+            lost = sum(1 for r in rows if not r["success"] and before[r["key"]])
+            assert f"| {ko}/{n} = {100 * ko / n:.1f}% | {won} / {lost} |" in line, line
     if hand == "dlr_hit2":  # the failure-phase table
         for strategy in ("nbv", "random", "full"):
             rows = _rows(d / "table6_1.sqlite", condition=hand, method=strategy)
