@@ -318,7 +318,7 @@ class OnlineSynthesizer:
         if self.config.close_to_contact and np.isfinite(g.values[0]):
             g = _close(g, self.poe, self._context(mi), self.config)
         # the pre-grasp hand chosen where the experts scored the grasp (the model's frame)
-        pre = pregrasps(self.poe, g.grasps, self.queries[mi], self.hand, self._context(mi))
+        pre = pregrasps(self.poe, g.grasps, self._context(mi))
         # from the model's frame to where the object is now
         g = ScoredGrasps(GraspBatch(self._moved(self.model_pose, g.grasps.wrist_poses),
                                     g.grasps.joints), g.values, g.per_expert)

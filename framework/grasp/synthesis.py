@@ -563,23 +563,21 @@ def _close(scored: ScoredGrasps, poe: ProductOfExperts, context: ExpertContext,
     return _concat([done, scored.subset(~ok)])
 
 
-def pregrasps(poe: ProductOfExperts, grasps: GraspBatch, query: QueryModel, hand: Any,
-              context: ExpertContext) -> np.ndarray:
-    """The pre-grasp ``h^t`` of each grasp, ``(B, n_joints)``: the demonstrated one on the
-    hand's coupling, or, when ``poe`` has an expert that chooses it
-    (:class:`~mantra.interfaces.expert.ShapesPregrasp`, e.g. the support plane opening the
-    hand less near the table), that expert's choice (evaluated in ``context``, the frame
-    the experts scored the grasps in)."""
-    B = len(grasps)
-    pre = np.repeat(hand.project_to_coupling(
-        query.grasp_model.hand_configuration.pregrasp)[0][None], B, axis=0)
+def pregrasps(poe: ProductOfExperts, grasps: GraspBatch, context: ExpertContext
+              ) -> np.ndarray | None:
+    """The pre-grasp joints ``(B, n_joints)`` chosen by the first expert of ``poe`` that
+    chooses them (:class:`~mantra.interfaces.expert.ShapesPregrasp`, e.g. the support
+    plane opening the hand less near the table), evaluated in ``context`` (the frame the
+    experts scored the grasps in); ``None`` without one (:func:`to_grasps` then uses the
+    demonstrated ``h^t``)."""
     shaper = next((e for e in poe.experts if isinstance(e, ShapesPregrasp)), None)
-    if shaper is None or not B:
-        return pre
+    if shaper is None or not len(grasps):
+        return None
     chosen = np.asarray(shaper.pregrasp_joints(grasps, context), dtype=float)
-    if chosen.shape != pre.shape or not np.all(np.isfinite(chosen)):
+    if chosen.shape != np.shape(grasps.joints) or not np.all(np.isfinite(chosen)):
         raise ValidationError(f"expert {shaper.name!r}: pregrasp_joints() must return "
-                              f"finite joints of shape {pre.shape}; got {chosen.shape}")
+                              f"finite joints of shape {np.shape(grasps.joints)}; got "
+                              f"{chosen.shape}")
     return chosen
 
 
@@ -659,7 +657,7 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
         ctx = ExpertContext(hand=hand, object_model=om, query=query)
         scored = offline_synthesis(query, poe, ctx, cfg, g, timings)
         out.extend(to_grasps(scored, query, hand, cfg, mi,
-                             pregrasps(poe, scored.grasps, query, hand, ctx)))
+                             pregrasps(poe, scored.grasps, ctx)))
     if timings is not None:
         timings["n_evaluated"] = float(poe.n_evaluated)
     # grasps a hard expert rejected (log L = -inf) are not grasps: drop them

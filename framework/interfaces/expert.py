@@ -146,7 +146,8 @@ class ProjectsGrasps(Protocol):
     Declared by having the method (the ``support_plane`` expert has it: it lifts the
     wrist out of the table). Synthesis projects the candidates it samples from the query
     density with every such expert of its set before ranking them (offline, Alg. 7
-    lines 8-14, and each online round, Alg. 8 lines 10-17), so a hard constraint that
+    lines 8-14, ``SynthesisConfig.project_samples``; each online round, Alg. 8 lines
+    10-17, only with ``online_project_samples``, off by default), so a hard constraint that
     rejects most samples (the table under a low object) does not leave the annealing
     chains without a feasible start."""
 

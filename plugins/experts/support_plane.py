@@ -155,6 +155,15 @@ class SupportPlaneExpert(BaseExpert):
         """The pre-grasp hand of each grasp's plan, ``(B, n_joints)``: ``h^t``, or with
         ``reach_end`` ``h(g)`` with the first ``g`` of ``pregrasp_closing`` that clears
         the table (:class:`~mantra.interfaces.expert.ShapesPregrasp`)."""
+        if not self.params.reach_end:  # h^t whatever the table: no kinematics needed
+            hand = context.require("hand", self.name)
+            validate_grasps(grasps, len(hand.joint_names))
+            hf = np.asarray(grasps.joints, dtype=float)
+            if context.query is None:
+                return hf.copy()
+            ht = hand.project_to_coupling(
+                context.query.grasp_model.hand_configuration.pregrasp)[0]
+            return np.repeat(ht[None], len(hf), axis=0)
         return self._plan(grasps, context)[2]
 
     def project(self, grasps: GraspBatch, context: ExpertContext) -> GraspBatch:
