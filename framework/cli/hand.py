@@ -24,14 +24,15 @@ def register(app: typer.Typer) -> None:
         sim: bool = typer.Option(True, "--sim/--no-sim",
                                  help="also check in simulation that a recorded top grasp "
                                       "lifts a box"),
-        object_id: str = typer.Option("box_050_050_050", "--object",
-                                      help="manifest object of the simulation check"),
+        object_id: str | None = typer.Option(
+            None, "--object", help="manifest object of the simulation check (default: the "
+                                   "hand's record_options' object, else box_050_050_050)"),
     ) -> None:
         """Run the conformance and convention checks (and a lift in simulation) on a hand."""
         from mantra.objects import get_object
         from mantra.testing import hand_checks
 
-        if sim:
+        if sim and object_id is not None:
             get_object(object_id)  # an unknown object before any check
         from mantra.testing.checks import all_checks
 

@@ -8,7 +8,6 @@ replayed in simulation and written only if it lifts the object (``--no-check`` s
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -31,16 +30,27 @@ def register(grasp: typer.Typer) -> None:
                        "the object standing on z = 0); no simulation check"),
         out: str = typer.Option("demo.yaml", "-o", "--out", parser=opt.out_file(".yaml", ".yml"),
                                 help="demonstration YAML to write (its cloud: <stem>_cloud.npz)"),
-        approach: str = typer.Option("top", parser=opt.choice("top", "side"), help="top (down along -z) or side (along +x)"),
-        yaw: float = typer.Option(0.0, parser=opt.real(-360.0, 360.0, unit="deg"), help="rotation (deg) of the hand about the approach axis"),
-        depth: float = typer.Option(0.03, parser=opt.real(0.0, 0.5, unit="m"), help="how far (m) the fingertips go past the "
-                                               "object's first surface"),
+        approach: str | None = typer.Option(
+            None, parser=opt.choice("top", "side"),
+            help="top (down along -z) or side (along +x); default: the hand's "
+                 "record_options, else top"),
+        yaw: float | None = typer.Option(
+            None, parser=opt.real(-360.0, 360.0, unit="deg"),
+            help="rotation (deg) of the hand about the approach axis; default: the hand's "
+                 "record_options, else 0"),
+        depth: float | None = typer.Option(
+            None, parser=opt.real(0.0, 0.5, unit="m"),
+            help="how far (m) the fingers (their median reach) go past the object's first "
+                 "surface; default: the hand's record_options, else 0.03"),
         height: float | None = typer.Option(None, parser=opt.real(-1.0, 3.0, unit="m"), help="side approach: wrist height (m); "
                                                        "default: the object's mid-height"),
         preshape_margin: float | None = typer.Option(
             None, parser=opt.real(0.0, 1.0),
             help="pre-shape the fingers this much actuation short of contact"),
-        adaptive: bool = typer.Option(False, help="adaptive closing (links stop on contact)"),
+        adaptive: bool | None = typer.Option(
+            None, "--adaptive/--no-adaptive",
+            help="adaptive closing (links stop on contact); default: the hand's "
+                 "record_options, else off"),
         closed: str | None = typer.Option(
             None, help="actuation the fingers close towards, one value in [0, 1] per DoA, "
                        "comma-separated (default: the hand's grasp_actuation)"),
@@ -53,7 +63,11 @@ def register(grasp: typer.Typer) -> None:
                                                 "(random subset) in the demonstration"),
     ) -> None:
         """Record a demonstration: approach, pre-shape, close until contact, check the lift."""
-        from mantra.grasp.recording import demonstration_lifts, record_demonstration
+        from mantra.grasp.recording import (
+            demonstration_lifts,
+            hand_record_options,
+            record_with_hand_options,
+        )
 
         if (cloud is None) == (object_id is None):
             raise ValidationError("give exactly one of --object OBJECT_ID or --cloud FILE")
@@ -94,9 +108,12 @@ def register(grasp: typer.Typer) -> None:
             except ValueError:
                 raise ValidationError(f"--closed must be comma-separated numbers, one per DoA "
                                       f"{list(hand.doa_names)}; got {closed!r}") from None
-        demo = record_demonstration(hand, P, N, approach=approach, yaw=math.radians(yaw),
-                                    depth=depth, height=height, closed_actuation=a_closed,
-                                    preshape_margin=preshape_margin, adaptive=adaptive)
+        demo = record_with_hand_options(hand, P, N, approach=approach, yaw=yaw, depth=depth,
+                                        height=height, closed_actuation=a_closed,
+                                        preshape_margin=preshape_margin, adaptive=adaptive)
+        used = {"approach": "top", "yaw": 0.0, "depth": 0.03, **hand_record_options(hand),
+                **{k: v for k, v in (("approach", approach), ("yaw", yaw), ("depth", depth))
+                   if v is not None}}
         w = demo.wrist_poses[-1]
         typer.echo(f"{hand_name}: grasp wrist at [{', '.join(f'{x:.4f}' for x in w[:3])}], "
                    f"{len(P)} cloud points")
@@ -110,7 +127,8 @@ def register(grasp: typer.Typer) -> None:
                 raise ValidationError(
                     f"the recorded grasp of {object_id!r} does not lift it in {backend} "
                     f"({res.reason}); not written. Try another --approach, --yaw or --depth "
-                    f"(now {approach}, {yaw:g} deg, {depth:g} m), or --no-check")
+                    f"(now {used['approach']}, {float(used['yaw']):g} deg, "
+                    f"{float(used['depth']):g} m), or --no-check")
             typer.echo(f"simulation check: lifted {res.lift_height_achieved:.3f} m, "
                        f"{res.n_contacts_end} contacts at the end")
         path = demo.save(out)

@@ -182,6 +182,32 @@ class URDFHand(BaseHand):
     #: 2014; :mod:`mantra.interfaces.tendon`): a finger that touches stops and the others
     #: close on under the shared tension. ``None``: every joint its own position servo
     tendon_synergy: ClassVar[str | None] = None
+    # -- a published URDF used as it is (:mod:`mantra.kinematics.hand_adapter`) --------
+    #: the link that is the hand's base, whose frame is the wrist frame ("": the URDF's
+    #: root); links outside its subtree (a floating ``world`` root and its helper joints)
+    #: are dropped
+    wrist_link: ClassVar[str] = ""
+    #: the hand's approach direction (mantra's +z: the palm normal of an anthropomorphic
+    #: hand, the finger direction of a gripper) in ``wrist_link``'s own frame; ``None``:
+    #: the URDF already follows mantra's convention
+    approach_axis: ClassVar[tuple[float, float, float] | None] = None
+    #: the direction the fingers extend (mantra's +y) in ``wrist_link``'s frame, for an
+    #: anthropomorphic hand; ``None``: any axis orthogonal to the approach
+    finger_axis: ClassVar[tuple[float, float, float] | None] = None
+    #: the palm centre (on the palm surface) in ``wrist_link``'s frame: a link named
+    #: ``palm_link`` with the wrist's axes is added there (``None``: ``palm_link`` is in
+    #: the URDF)
+    palm_position: ClassVar[tuple[float, float, float] | None] = None
+    #: ``"collision_volume"``: links without a usable ``<inertial>`` get their mass from
+    #: their collision volume at ``link_density`` (kg/m^3); tensors no rigid body has are
+    #: replaced by the collision volume's at the published mass. ``""``: as published
+    inertial_fix: ClassVar[str] = ""
+    link_density: ClassVar[float] = 2000.0
+    #: options of :func:`mantra.grasp.recording.record_demonstration` this hand needs
+    #: (``approach``, ``yaw`` (deg), ``depth``, ``preshape_margin``, ``adaptive``,
+    #: ``closed_actuation``) and ``object``: the defaults of ``mantra grasp record`` and
+    #: of ``mantra hand check``'s lift test
+    record_options: ClassVar[dict[str, Any]] = {}
 
     # -- model ---------------------------------------------------------------------
 
@@ -194,7 +220,37 @@ class URDFHand(BaseHand):
         ``urdf_file``), so a subclass defined elsewhere (a notebook, ``python -c``, another
         package) that only changes e.g. ``grasp_actuation`` keeps its parent's URDF.
         """
+        return self.adaptation.path
+
+    @property
+    def source_urdf_path(self) -> str:
+        """Absolute path of the URDF as published (:attr:`urdf_path` is the file the
+        kernel and the engines load: this one, or the cached file derived from it by
+        the class' declarations, :mod:`mantra.kinematics.hand_adapter`)."""
         return str(resolve_declared_path(type(self), "urdf_file"))
+
+    def declaration(self) -> Any:
+        """The :class:`~mantra.kinematics.hand_adapter.HandDeclaration` of this class."""
+        from mantra.kinematics.hand_adapter import HandDeclaration
+
+        def vec(v: Any) -> tuple[float, float, float] | None:
+            return None if v is None else (float(v[0]), float(v[1]), float(v[2]))
+
+        return HandDeclaration(
+            wrist_link=self.wrist_link, approach_axis=vec(self.approach_axis),
+            finger_axis=vec(self.finger_axis), palm_position=vec(self.palm_position),
+            palm_link=self.palm_link, inertial_fix=self.inertial_fix,
+            link_density=float(self.link_density))
+
+    @cached_property
+    def adaptation(self) -> Any:
+        """The :class:`~mantra.kinematics.hand_adapter.Adaptation` of the published URDF
+        (its path, and what was changed; nothing without declarations)."""
+        from mantra.kinematics.hand_adapter import adapt_hand_urdf
+
+        return adapt_hand_urdf(self.source_urdf_path, self.declaration(),
+                               dict(self.package_dirs) or None,
+                               needed_links=(self.palm_link, *self.contact_links))
 
     @cached_property
     def model(self) -> Any:

@@ -195,45 +195,124 @@ def _fixed_to_base(hand, link: str) -> bool:
     return not hand.tree._ancestors[hand.link_index(link)].any()
 
 
+def _root_hint(hand) -> str:
+    """Advice when the URDF's root is not the hand's base: a root without collision
+    geometry (a ``world`` link with helper joints) names the first link that has some."""
+    if not getattr(hand, "wrist_link", None) and not hand.collision_geometry(hand.base_link):
+        carriers = [lk for lk in hand.link_names if hand.collision_geometry(lk)]
+        if carriers:
+            return (f"; the URDF's root {hand.base_link!r} has no geometry: if it is a "
+                    f"helper (a floating 'world' link), declare wrist_link = "
+                    f"{carriers[0]!r} (the hand's base) on the plugin class")
+    return ""
+
+
+_PALM_DECLARE = ("declare palm_position = (x, y, z), the palm centre in the wrist link's "
+                 "frame, and a new palm_link name (e.g. 'mantra_palm') on the plugin class, "
+                 "instead of editing the URDF")
+
+
 @register_check("hand")
 def check_hand_palm_frame(cls: type) -> None:
     """The palm link is fixed to the base, has the wrist frame's axes and is not behind it."""
     hand = cls()
     assert hand.palm_link in hand.link_names, (
-        f"palm_link {hand.palm_link!r} is not a link of the URDF (links: {hand.link_names})")
+        f"palm_link {hand.palm_link!r} is not a link of the URDF (links: {hand.link_names}); "
+        f"{_PALM_DECLARE}")
     assert _fixed_to_base(hand, hand.palm_link), (
-        f"palm_link {hand.palm_link!r} moves with the joints; it must be a link fixed to the "
-        f"base (add a fixed joint from {hand.base_link!r})")
+        f"palm_link {hand.palm_link!r} moves with the joints; it must be fixed to the "
+        f"hand's base {hand.base_link!r}: {_PALM_DECLARE}{_root_hint(hand)}")
     pp = hand.palm_pose()
     assert _quat_close(pp[3:], np.array([0.0, 0.0, 0.0, 1.0])) < 1e-6, (
         f"the palm frame {hand.palm_link!r} is rotated with respect to the wrist frame "
-        f"(quaternion {np.round(pp[3:], 4).tolist()}); give its fixed joint rpy=\"0 0 0\" so "
-        f"its z axis is the approach axis")
+        f"(quaternion {np.round(pp[3:], 4).tolist()}): its z axis must be the approach "
+        f"axis; {_PALM_DECLARE} (and approach_axis / finger_axis if the wrist link's own "
+        f"axes are not mantra's)")
     assert pp[2] >= -1e-9, (
         f"the palm {hand.palm_link!r} is behind the wrist (z = {pp[2]:.4f} m); the approach "
-        f"axis is +z of the wrist frame, so the palm centre must have z >= 0")
+        f"axis is +z of the wrist frame, so the palm centre must have z >= 0 (if the hand "
+        f"approaches along another axis of its base link, declare approach_axis)")
+
+
+@register_check("hand")
+def check_hand_inertials(cls: type) -> str | None:
+    """Every link of the hand has an inertial an engine can use: a positive mass and a
+    tensor some rigid body has. PyBullet loads a link without ``<inertial>`` as 1 kg with
+    unit inertia, so fingers never reach their targets; published URDFs often carry
+    tensors that break the triangle inequality. Returns what the hand's declared
+    ``inertial_fix`` changed."""
+    from mantra.kinematics.hand_adapter import inertial_problems
+
+    hand = cls()
+    if not hasattr(hand, "source_urdf_path"):
+        return None
+    fixed = [c for c in getattr(hand.adaptation, "changes", [])
+             if c.startswith("inertials from")]
+    left = inertial_problems(hand.urdf_path, list(hand.link_names))
+    if left:
+        src = inertial_problems(hand.source_urdf_path, list(hand.link_names))
+        raise AssertionError(
+            f"links {', '.join(str(p) for p in (src or left))} have no usable <inertial>: "
+            f"PyBullet loads a missing one as 1 kg with unit inertia, and an impossible "
+            f"tensor makes the joints jitter or explode. Declare inertial_fix = "
+            f"'collision_volume' on the plugin class (mass from the collision volume at "
+            f"link_density, {getattr(cls, 'link_density', 2000.0):g} kg/m^3 now; published "
+            f"masses are kept and only their tensors replaced), or give the links "
+            f"inertials")
+    return fixed[0] if fixed else None
+
+
+def _palm_tolerance(hand) -> float:
+    """How far (m) a finger may lie behind the palm plane and count as in front of it:
+    :data:`_PALM_TOL`, or a quarter of the contact links' extent along the approach axis
+    when that is larger (a thick or slanted palm)."""
+    pts = np.concatenate(list(_contact_points(hand, hand.pregrasp_configuration()).values()))
+    return max(_PALM_TOL, 0.25 * float(np.ptp(pts[:, 2])))
 
 
 @register_check("hand")
 def check_hand_approach_axis(cls: type) -> None:
-    """The fingers are in front of the palm along +z (the approach axis), open and closed."""
+    """The fingers are in front of the palm along +z (the approach axis), open and closed,
+    and a palm contact link faces +z with its broad face (a hand whose fingers point
+    along +z, which would approach fingertips first, has its palm facing sideways)."""
     hand = cls()
     z_palm = float(hand.palm_pose()[2])
+    tol = _palm_tolerance(hand)
     for label, q in (("pre-grasp", hand.pregrasp_configuration()),
                      ("grasp", hand.grasp_configuration())):
         pts = _contact_points(hand, q)
-        behind = [lk for lk, p in pts.items() if p[:, 2].max() < z_palm - _PALM_TOL]
+        behind = [lk for lk, p in pts.items()
+                  if p[:, 2].max() < z_palm - tol and not _fixed_to_base(hand, lk)]
         assert not behind, (
             f"in the {label} configuration the contact links {behind} are entirely behind the "
-            f"palm (wrist z < {z_palm - _PALM_TOL:.3f} m): the approach axis must be +z of the "
-            f"wrist frame, with the fingers on the +z side (is the URDF's base frame flipped?)")
+            f"palm (wrist z < {z_palm - tol:.3f} m): the approach axis must be +z of the "
+            f"wrist frame, with the fingers on the +z side; if the hand's base link has "
+            f"another convention, declare approach_axis (and finger_axis) on the plugin "
+            f"class")
         c = np.concatenate(list(pts.values())).mean(axis=0)
         # a flat open hand has its fingers in the palm plane: only the closed hand must wrap
         # the space in front of the palm
-        assert label == "pre-grasp" or c[2] >= z_palm - _PALM_TOL, (
+        assert label == "pre-grasp" or c[2] >= z_palm - tol, (
             f"in the {label} configuration the contact surfaces' centre is behind the palm "
             f"(z = {c[2]:.3f} m < palm z = {z_palm:.3f} m): objects are grasped in front of the "
             f"palm, along +z of the wrist frame")
+    # a palm touches objects with its broad face, which faces the approach axis; a hand
+    # whose fingers point along +z (a published Allegro's base frame) has its palm's broad
+    # face sideways, and would approach fingertips first
+    for lk in hand.contact_links:
+        if not _fixed_to_base(hand, lk):
+            continue
+        p, nrm = hand.sample_link_surface(lk, 2000, np.random.default_rng(_RNG_SEED))
+        _, nw = hand.link_points_in_wrist(np.zeros(hand.n_joints), lk, p, nrm)
+        nw = np.asarray(nw).reshape(-1, 3)
+        frac = [float((np.abs(nw[:, k]) > 0.7).mean()) for k in range(3)]
+        broad = "xyz"[int(np.argmax(frac))]
+        assert frac[2] >= max(frac[:2]), (
+            f"the palm contact link {lk!r} has its broad face along the wrist's {broad} axis "
+            f"({frac[int(np.argmax(frac))]:.0%} of its surface faces +-{broad}, "
+            f"{frac[2]:.0%} faces +-z): the palm must face the approach axis +z. If the "
+            f"fingers point along +z of the base link, declare approach_axis = the palm "
+            f"normal and finger_axis = the fingers' direction, in the base link's frame")
 
 
 @register_check("hand")
@@ -282,19 +361,28 @@ def check_hand_contact_links_reachable(cls: type) -> None:
                        f"never close them onto an object; add their joints to a synergy")
 
 
-def check_hand_lifts_box(cls: type, object_id: str = "box_050_050_050",
+def check_hand_lifts_box(cls: type, object_id: str | None = None,
                          backend: str = "pybullet") -> str:
     """Simulation check (optional, not in the default suite: needs a physics engine):
-    a demonstration recorded from the top (:func:`mantra.grasp.recording.record_demonstration`)
-    on a manifest box lifts it 20 cm and holds it 2 s. Returns a one-line summary.
+    a demonstration recorded with the hand's own ``record_options`` (default: from the top,
+    :func:`mantra.grasp.recording.record_demonstration`) on a manifest box
+    (``object_id``, else the options' ``object``, else ``box_050_050_050``) lifts it 20 cm
+    and holds it 2 s, executed as ``mantra grasp execute`` executes a grasp (with its
+    squeeze). Returns a one-line summary.
     """
     from mantra import registry
     from mantra.grasp import as_object_model
-    from mantra.grasp.recording import demonstration_lifts, record_demonstration
+    from mantra.grasp.recording import (
+        demonstration_lifts,
+        hand_record_options,
+        record_with_hand_options,
+    )
     from mantra.objects import get_object
     from mantra.vision.sensing import sense_object
 
     hand = cls()
+    opts = hand_record_options(hand)
+    object_id = object_id or str(opts.get("object") or "box_050_050_050")
     spec = get_object(object_id)
     sim = registry.create("backend", backend, {})
     try:
@@ -302,15 +390,18 @@ def check_hand_lifts_box(cls: type, object_id: str = "box_050_050_050",
         oid = sim.load_object(spec)
         P = sense_object(sim, oid, noise=False, rng=0, distance=0.5, height=0.35, n_views=4)
         om = as_object_model(P)  # the sensed cloud: normals towards its cameras
-        demo = record_demonstration(hand, np.asarray(om.points, dtype=float), om.normals,
-                                    approach="top")
+        demo = record_with_hand_options(hand, np.asarray(om.points, dtype=float), om.normals)
         out = demonstration_lifts(sim, spec, hand, demo)
     finally:
         sim.close()
+    how = ", ".join(f"{k}={v}" for k, v in opts.items() if k != "object") or "defaults"
     assert out.success, (
-        f"a top grasp of {object_id} recorded for this hand does not lift it in {backend}: "
-        f"{out.reason} (contacts after closing: {out.n_contacts_closed})")
-    return (f"a top grasp of {object_id} lifts it {out.lift_height_achieved:.3f} m "
+        f"a grasp of {object_id} recorded for this hand ({how}) does not lift it in "
+        f"{backend}: {out.reason} (contacts after closing: {out.n_contacts_closed}); "
+        f"declare the recording options the hand needs in record_options (approach, yaw, "
+        f"depth, preshape_margin, adaptive, closed_actuation) and try them with "
+        f"'mantra grasp record'")
+    return (f"a grasp of {object_id} ({how}) lifts it {out.lift_height_achieved:.3f} m "
             f"({out.n_contacts_end} contacts at the end)")
 @register_check("hand")
 def check_hand_grip_force(cls: type) -> str | None:

@@ -4,6 +4,8 @@ same; a failed grasp says when it lost the object."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -25,10 +27,14 @@ def test_levers_of_the_dlr_hit2_are_its_phalanx_lengths():
     np.testing.assert_allclose(h.fingertip_forces(), 10.0)
 
 
-@pytest.mark.parametrize("name", sorted(mantra.registry.names("hand")))
+@pytest.mark.parametrize("name", sorted(n for n in mantra.registry.names("hand")
+                                         if "published" not in Path(mantra.registry.create(
+                                             "hand", n, {}).source_urdf_path).parts))
 def test_builtin_urdfs_carry_the_declared_efforts(name):
     """scripts/generate_hand_urdfs.py writes the plugin's declared efforts into its URDF
-    (so other tools reading the file get the same grip)."""
+    (so other tools reading the file get the same grip). Published URDFs (Allegro,
+    Robotiq) are used as they are: the engines take the declared efforts from the
+    plugin, not from the file."""
     h = mantra.registry.create("hand", name, {})
     assert h.fingertip_force is not None and h.grip_force_source
     urdf = {j.name: j.effort for j in parse_urdf(h.urdf_path).joints}

@@ -31,13 +31,36 @@ def test_side_approach_stops_the_fingertips_depth_past_the_first_surface():
     assert d.joints[-1][0] > d.joints[0][0]
 
 
-def test_palm_centre_goes_on_the_centre_line():
+def test_grasp_centre_goes_on_the_centre_line():
+    """The closed fingers' meeting point (not the palm centre: issue 24, a thumb-opposed
+    hand would put the object where its thumb is) goes over the object's centre."""
+    from mantra.grasp.recording import grasp_centre
+
     soft = mantra.registry.create("hand", "softhand", {})
     P, N = box_cloud((0.05, 0.05, 0.10), n=2000, rng=1)
     d = record_demonstration(soft, P, N, approach="top", adaptive=True)
     w = d.wrist_poses[-1]
-    palm_world = w[:3] + Rotation.from_quat(w[3:]).apply(soft.palm_pose()[:3])
-    assert np.allclose(palm_world[:2], 0.5 * (P.min(0) + P.max(0))[:2], atol=1e-6)
+    gc_world = w[:3] + Rotation.from_quat(w[3:]).apply(grasp_centre(soft))
+    assert np.allclose(gc_world[:2], 0.5 * (P.min(0) + P.max(0))[:2], atol=1e-6)
+    # a parallel gripper's meeting point is midway between its pads: its palm centre
+    wsg = mantra.registry.create("hand", "wsg50", {})
+    assert np.allclose(grasp_centre(wsg)[:2], wsg.palm_pose()[:2], atol=1e-4)
+    # the Allegro's tripod meets between the thumb and the two fingers, off the palm
+    allegro = mantra.registry.create("hand", "allegro", {})
+    gc = grasp_centre(allegro)
+    assert gc[2] > 0.06 and abs(gc[1] - allegro.palm_pose()[1]) > 0.02
+
+
+def test_depth_is_measured_from_the_fingers_median_reach():
+    """A long opposed thumb does not set the depth (issue 24): the median reach of the
+    links that close, not the farthest link."""
+    from mantra.grasp.recording import finger_reach, hand_reach
+
+    allegro = mantra.registry.create("hand", "allegro", {})
+    a = allegro.pregrasp_actuation
+    assert hand_reach(allegro, a) > finger_reach(allegro, a) + 0.01
+    wsg = mantra.registry.create("hand", "wsg50", {})
+    assert finger_reach(wsg, [0.0]) == pytest.approx(hand_reach(wsg, [0.0]))
 
 
 def test_bad_arguments():

@@ -1,0 +1,195 @@
+"""Published hand models used as they are (issue 24): the Allegro hand of the mani-skill
+wheel and the Robotiq 2F-85 of pybullet-grasper, set up by declarations on their plugin
+classes, never by editing the files; and the checks that tell a user which declaration a
+published file needs."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mantra
+from mantra.kinematics.hand_adapter import inertial_problems, tensor_problem
+from mantra.testing.hand_checks import (
+    check_hand_approach_axis,
+    check_hand_inertials,
+    check_hand_palm_frame,
+)
+
+ALLEGRO = mantra.registry.get("hand", "allegro")
+ROBOTIQ = mantra.registry.get("hand", "robotiq_2f85")
+PUBLISHED = Path(mantra.plugins.__file__).parent / "hands" / "published"
+
+
+@pytest.mark.parametrize("folder", ["allegro", "robotiq_2f_85"])
+def test_vendored_files_are_the_published_ones(folder):
+    """Every vendored file has the sha256 it had in the published wheel (SHA256SUMS,
+    written when the files were copied out of the wheel); the licence travels with it."""
+    root = PUBLISHED / folder
+    sums = (root / "SHA256SUMS").read_text().split("\n")
+    listed = {}
+    for line in filter(None, sums):
+        digest, name = line.split(maxsplit=1)
+        listed[name.removeprefix("./")] = digest
+    assert len(listed) >= 8
+    for name, digest in listed.items():
+        assert hashlib.sha256((root / name).read_bytes()).hexdigest() == digest, name
+    assert (root / "LICENSE").is_file() and (root / "SOURCE.md").is_file()
+
+
+@pytest.mark.parametrize("cls", [ALLEGRO, ROBOTIQ], ids=lambda c: c.name)
+def test_the_kernel_loads_a_derived_copy_and_leaves_the_file_alone(cls):
+    hand = cls()
+    src = Path(hand.source_urdf_path)
+    before = src.read_bytes()
+    assert hand.urdf_path != str(src) and Path(hand.urdf_path).is_file()
+    assert hand.adaptation.changes  # says what it changed
+    assert src.read_bytes() == before
+    assert hand.base_link == (cls.wrist_link or "base_link")
+    # every link of the derived file has an inertial an engine can use
+    assert inertial_problems(hand.urdf_path) == []
+
+
+def test_robotiq_root_is_its_base_and_its_pads_close_along_y():
+    hand = ROBOTIQ()
+    assert "world" not in hand.link_names and "forward_joint" not in hand.joint_names
+    assert hand.joint_names[0] == "finger_joint" and hand.n_joints == 6
+    i, j = hand.link_index("left_inner_finger_pad"), hand.link_index("right_inner_finger_pad")
+    fk_open = hand.forward_kinematics(hand.pregrasp_configuration())[0]
+    fk_closed = hand.forward_kinematics(hand.grasp_configuration())[0]
+    gap_open = abs(fk_open[i, 1] - fk_open[j, 1])
+    gap_closed = abs(fk_closed[i, 1] - fk_closed[j, 1])
+    # 85 mm stroke: the pad frames (pads 5.2 mm thick) are 92 mm apart open
+    assert 0.09 < gap_open < 0.095 and gap_closed < 0.01
+    assert np.allclose(fk_open[[i, j], 0], 0.0, atol=1e-6)  # the pads stay in the y-z plane
+    assert np.allclose(hand.palm_pose(), [0, 0, 0.0903, 0, 0, 0, 1])
+    assert float(hand.mimic_residual(hand.grasp_configuration()).max()) < 1e-12
+
+
+def test_allegro_frame_is_mantras_palm_normal_and_finger_direction():
+    hand = ALLEGRO()
+    q = np.zeros(hand.n_joints)
+    fk = hand.forward_kinematics(q)[0]
+    # the middle fingertip extends along +y of the wrist frame, in the palm plane
+    tip = fk[hand.link_index("link_7.0_tip"), :3]
+    assert tip[1] > 0.12 and abs(tip[0]) < 1e-6 and abs(tip[2]) < 0.01
+    # flexing a finger curls it towards +z (the palm normal, the approach axis)
+    q[hand.joint_index("joint_5.0")] = 1.0
+    bent = hand.forward_kinematics(q)[0][hand.link_index("link_7.0_tip"), :3]
+    assert bent[2] > 0.05
+    assert hand.palm_pose()[2] == pytest.approx(0.0117)
+
+
+def test_allegro_inertial_fix_keeps_published_masses():
+    """The virtual palm/wrist links get a negligible mass (not PyBullet's 1 kg); links with
+    a published mass keep it, and only impossible tensors are replaced."""
+    import xml.etree.ElementTree as ET
+
+    hand = ALLEGRO()
+    src = {p.link: p for p in inertial_problems(hand.source_urdf_path)}
+    assert src["palm"].what == "missing" and src["wrist"].what == "missing"
+    assert src["link_1.0"].what == "impossible tensor"
+    derived = ET.parse(hand.urdf_path).getroot()
+    mass = {el.get("name"): float(el.find("inertial/mass").get("value"))
+            for el in derived.findall("link")}
+    assert mass["palm"] < 1e-3 and mass["link_1.0"] == pytest.approx(0.065)
+    assert mass["base_link"] == pytest.approx(0.4154)
+    assert tensor_problem(np.diag([1.0, 1.0, 3.0])) and not tensor_problem(np.diag([1, 1, 1.5]))
+
+
+# -- what the checks tell a user who has not declared what the file needs -----------------
+
+
+def test_a_floating_world_root_names_the_link_to_declare():
+    class RobotiqAsPublished(ROBOTIQ):
+        """No wrist_link: the file's floating world root is the hand's base."""
+
+        name = "robotiq_undeclared_root"
+        wrist_link = ""
+        palm_link = "robotiq_arg2f_85_base_link"
+        palm_position = None
+
+    with pytest.raises(AssertionError, match="declare wrist_link = 'robotiq_arg2f_85_base_link'"):
+        check_hand_palm_frame(RobotiqAsPublished)
+
+
+def test_missing_and_zero_masses_are_reported_with_the_fix():
+    class NoFix(ROBOTIQ):
+        """The pads' zero masses as published."""
+
+        name = "robotiq_no_inertial_fix"
+        inertial_fix = ""
+
+    with pytest.raises(AssertionError, match="left_inner_finger_pad .zero mass.*inertial_fix"):
+        check_hand_inertials(NoFix)
+    assert "left_inner_finger_pad" in check_hand_inertials(ROBOTIQ)
+
+
+def test_fingers_along_the_approach_axis_are_caught():
+    class AllegroAsPublished(ALLEGRO):
+        """Its own base frame: fingers along +z, palm facing +x."""
+
+        name = "allegro_undeclared_axes"
+        approach_axis = None
+        finger_axis = None
+        palm_position = (0.0117, 0.0, 0.0)
+
+    with pytest.raises(AssertionError, match="declare approach_axis"):
+        check_hand_approach_axis(AllegroAsPublished)
+    check_hand_approach_axis(ALLEGRO)
+
+    class OpenFlat(AllegroAsPublished):
+        """... with every finger straight: nothing is behind the palm, but the palm faces x."""
+
+        name = "allegro_undeclared_axes_flat"
+        open_configuration = {"joint_12.0": 0.263}
+        palm_position = (0.0117, 0.0, -0.09)
+
+    with pytest.raises(AssertionError, match="broad face along the wrist's x axis.*approach_axis"):
+        check_hand_approach_axis(OpenFlat)
+
+
+def test_bad_declarations_are_named():
+    from mantra.errors import KinematicsError
+
+    class Parallel(ALLEGRO):
+        """finger_axis along the approach."""
+
+        name = "allegro_parallel_axes"
+        finger_axis = (1.0, 0.0, 0.0)
+
+    with pytest.raises(KinematicsError, match="finger_axis .* is parallel to approach_axis"):
+        Parallel().model  # noqa: B018
+
+    class Unknown(ROBOTIQ):
+        """A wrist link the file has not."""
+
+        name = "robotiq_unknown_wrist"
+        wrist_link = "robotiq_base"
+
+    with pytest.raises(KinematicsError, match="wrist_link 'robotiq_base' is not a link"):
+        Unknown().model  # noqa: B018
+
+    class Taken(ALLEGRO):
+        """palm_position with a palm_link the URDF has."""
+
+        name = "allegro_taken_palm"
+        palm_link = "palm"
+
+    with pytest.raises(KinematicsError, match="palm_link 'palm' is already a link"):
+        Taken().model  # noqa: B018
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+@pytest.mark.parametrize("cls", [ALLEGRO, ROBOTIQ], ids=lambda c: c.name)
+def test_published_hand_passes_hand_check_with_the_lift(cls):
+    """`mantra hand check NAME`, the lift test included, passes on the published files."""
+    from helpers import run_cli
+
+    r = run_cli("hand", "check", cls.name, timeout=900)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "lifts_box (simulation): a grasp of" in r.stdout
