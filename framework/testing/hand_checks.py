@@ -403,6 +403,11 @@ def check_hand_lifts_box(cls: type, object_id: str | None = None,
         f"'mantra grasp record'")
     return (f"a grasp of {object_id} ({how}) lifts it {out.lift_height_achieved:.3f} m "
             f"({out.n_contacts_end} contacts at the end)")
+#: a fingertip force (N) no hand's data sheet reaches (the Robotiq 2F-85 grips with at
+#: most 235 N, a human finger presses about 50 N): URDF efforts giving more are placeholders
+MAX_FINGERTIP_FORCE = 500.0
+
+
 @register_check("hand")
 def check_hand_grip_force(cls: type) -> str | None:
     """Every movable joint is driven with a positive, finite effort: the hand's declared
@@ -425,6 +430,13 @@ def check_hand_grip_force(cls: type) -> str | None:
     f = np.asarray(hand.fingertip_forces(), dtype=float)
     src = getattr(cls, "grip_force_source", "") or ""
     declared = getattr(cls, "fingertip_force", None)
+    # published URDFs often carry placeholder efforts (1000 N m) that no finger has
+    strong = [n for n, fi in zip(hand.joint_names, f, strict=True) if fi > MAX_FINGERTIP_FORCE]
+    assert declared is not None or not strong, (
+        f"the URDF's <limit effort> gives joints {strong} a fingertip force up to "
+        f"{f.max():.3g} N, beyond any hand's ({MAX_FINGERTIP_FORCE:g} N): the efforts are "
+        f"placeholders. Declare the hand's fingertip_force (N, from its data sheet) and "
+        f"grip_force_source on the plugin class")
     how = (f"declared {declared:g} N" + (f" ({src})" if src else "")
            if declared is not None else "URDF efforts")
     td = hand.tendon() if hasattr(hand, "tendon") else None
