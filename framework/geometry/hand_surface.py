@@ -99,6 +99,68 @@ def link_surface(hand: Any, links: list[str] | tuple[str, ...] | None = None,
     return _CACHE[key]
 
 
+def link_hull_points(hand: Any, links: list[str] | tuple[str, ...] | None = None,
+                     max_per_link: int = 1024) -> LinkSurface:
+    """The convex-hull vertices of each link's collision elements (default: every link
+    with geometry), in their link frames, as a :class:`LinkSurface` (zero normals).
+
+    A convex body's lowest point along any direction is one of its hull's vertices, so
+    these give a link's extreme points exactly where random surface samples
+    (:func:`link_surface`) fall short of them: 64 samples on a 75 mm gripper housing miss
+    its lowest point by several millimetres. Hulls with more than ``max_per_link``
+    vertices keep an even subset of them.
+    """
+    import trimesh
+
+    from mantra.kinematics.urdf_geometry import shape_mesh
+
+    links = tuple(links if links is not None else surface_links(hand))
+    key = ("hull", links, int(max_per_link)) + _hand_key(hand)
+    if key not in _CACHE:
+        names = list(hand.link_names)
+        pts, li, own = [], [], []
+        for k, ln in enumerate(links):
+            verts = []
+            for g in hand.collision_geometry(ln):
+                V, _ = shape_mesh(g)
+                if len(V) >= 4:
+                    try:
+                        V = np.asarray(trimesh.convex.convex_hull(V).vertices, dtype=float)
+                    except Exception:  # noqa: BLE001 - a flat element: keep its vertices
+                        pass
+                verts.append(np.asarray(V, dtype=float))
+            if not verts:
+                continue
+            V = np.concatenate(verts)
+            if len(V) > max_per_link:
+                V = V[np.linspace(0, len(V) - 1, max_per_link).astype(int)]
+            pts.append(V)
+            li.append(np.full(len(V), names.index(ln)))
+            own.append(np.full(len(V), k))
+        if not pts:
+            raise KinematicsError(f"none of the links {list(links)} of hand "
+                                  f"{getattr(hand, 'name', '?')!r} has collision geometry")
+        P = np.concatenate(pts)
+        _CACHE[key] = LinkSurface(links, np.concatenate(li), np.concatenate(own), P,
+                                  np.zeros_like(P))
+    return _CACHE[key]
+
+
+def link_extreme_surface(hand: Any, n_per_link: int = 64) -> LinkSurface:
+    """:func:`link_surface` of every link with geometry plus each link's hull vertices
+    (:func:`link_hull_points`): surface samples that include every link's extreme
+    points, for the lowest point of a hand above a plane."""
+    key = ("extreme", int(n_per_link)) + _hand_key(hand)
+    if key not in _CACHE:
+        a = link_surface(hand, None, n_per_link=n_per_link)
+        b = link_hull_points(hand, a.links)
+        order = np.argsort(np.r_[a.owner, b.owner], kind="stable")  # samples link by link
+        _CACHE[key] = LinkSurface(
+            a.links, np.r_[a.link_index, b.link_index][order], np.r_[a.owner, b.owner][order],
+            np.r_[a.points, b.points][order], np.r_[a.normals, b.normals][order])
+    return _CACHE[key]
+
+
 def world_link_poses(hand: Any, wrist_poses: np.ndarray, joints: np.ndarray) -> np.ndarray:
     """``fk(h)`` of eq. 5.16: world poses ``(B, n_links, 7)`` of every link.
 

@@ -29,7 +29,7 @@ import numpy as np
 from pydantic import Field
 
 from mantra import Params, hookimpl
-from mantra.geometry.hand_surface import link_surface
+from mantra.geometry.hand_surface import link_extreme_surface
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
 from mantra.motion.reach import reach_waypoints
 
@@ -59,7 +59,8 @@ class SupportPlaneExpert(BaseExpert):
     tolerance : float, default 0.002
         Depth (m) below the plane a link point may reach (a finger resting on the table).
     n_per_link : int, default 64
-        Surface samples per link.
+        Surface samples per link; each link's convex-hull vertices are checked too (its
+        exact lowest points).
     approach_axis : 3 floats, default [0, 0, 1]
         The hand's approach axis in the wrist frame (as the synthesis' reach).
     pregrasp_distance : float, default 0.1
@@ -100,7 +101,9 @@ class SupportPlaneExpert(BaseExpert):
         translation's z: one forward-kinematics batch covers both ends of the reach."""
         hand = context.require("hand", self.name)
         validate_grasps(grasps, len(hand.joint_names))
-        surf = link_surface(hand, None, n_per_link=self.params.n_per_link)
+        # surface samples and every link's hull vertices: the lowest point of a convex
+        # link is a hull vertex, which random samples of a large housing miss by mm
+        surf = link_extreme_surface(hand, n_per_link=self.params.n_per_link)
         hf = np.asarray(grasps.joints, dtype=float)
         B = len(hf)
         low = surf.world_points(grasps.world_link_poses(hand))[..., 2].min(axis=1)

@@ -249,3 +249,30 @@ def test_synthesised_grasps_stay_above_the_table(wsg50, wsg_model_gmm):
     # the samples are projected onto the plane before the ranking, so the rejection does
     # not thin the results out
     assert len(grasps) == len(free) == 10
+
+
+def test_support_plane_sees_a_links_exact_lowest_point():
+    """Issue 24: a link's lowest point is a vertex of its hull, which 64 random surface
+    samples per link miss by millimetres (Robotiq 2F-85 in 200 random orientations: by
+    2.2 mm at the median, 4.5 mm at the 90th percentile, against the plane's 2 mm
+    tolerance); the plane checks every link's hull vertices too."""
+    from scipy.spatial.transform import Rotation
+
+    from mantra.geometry.hand_surface import link_extreme_surface, link_hull_points, link_surface
+    from mantra.kinematics.urdf_geometry import shape_mesh
+
+    hand = mantra.registry.create("hand", "robotiq_2f85", {})
+    q = Rotation.random(200, random_state=0).as_quat()
+    W = np.c_[np.zeros((200, 2)), np.full(200, 0.2), q]
+    lp = GraspBatch(W, np.repeat(hand.pregrasp_configuration()[None], 200, 0)
+                    ).world_link_poses(hand)
+    sampled = link_surface(hand, None, 64).world_points(lp)[..., 2].min(axis=1)
+    exact = link_hull_points(hand).world_points(lp)[..., 2].min(axis=1)
+    both = link_extreme_surface(hand, 64).world_points(lp)[..., 2].min(axis=1)
+    assert np.all(exact <= sampled + 1e-12) and np.allclose(both, exact)
+    assert np.percentile(sampled - exact, 90) > 0.003
+    # exact: the housing's own mesh vertices, moved by the same poses, go no lower
+    base = hand.link_index(hand.base_link)
+    V, _ = shape_mesh(hand.collision_geometry(hand.base_link)[0])
+    low = [(Rotation.from_quat(p[base, 3:]).apply(V) + p[base, :3])[:, 2].min() for p in lp]
+    assert np.all(exact <= np.array(low) + 1e-9)
