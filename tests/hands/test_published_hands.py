@@ -193,3 +193,15 @@ def test_published_hand_passes_hand_check_with_the_lift(cls):
     r = run_cli("hand", "check", cls.name, timeout=900)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "lifts_box (simulation): a grasp of" in r.stdout
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["dlr_hit2", "softhand", "kg3", "wsg50"])
+def test_every_builtin_hand_lifts_in_hand_check(name):
+    """The lift of `mantra hand check` failed for the DLR/HIT II, the SoftHand and the KG3
+    before issue 24 (the recorder centred the palm, not the grasp, on the box, measured
+    depth from the farthest link and checked the lift without the squeeze)."""
+    from mantra.testing.hand_checks import check_hand_lifts_box
+
+    assert "lifts it" in check_hand_lifts_box(mantra.registry.get("hand", name))
