@@ -102,6 +102,8 @@ class Registry:
     _lock: threading.RLock = field(default_factory=threading.RLock)
     #: demonstrations plugins ship: name -> (YAML path, where it came from)
     _demonstrations: dict[str, tuple[Path, Source]] = field(default_factory=dict)
+    #: object sets plugins ship: name -> (manifest YAML path, where it came from)
+    _object_sets: dict[str, tuple[Path, Source]] = field(default_factory=dict)
 
     # -- registration -------------------------------------------------------------
     def add(self, kind: str, cls: type, *, override: bool = False) -> type:
@@ -234,6 +236,33 @@ class Registry:
         self._ensure_loaded()
         return {k: v[0] for k, v in sorted(self._demonstrations.items())}
 
+    def add_object_set(self, name: str, path: str | Path, *, override: bool = False) -> None:
+        """Ship an object set: ``mantra objects sets`` lists it, and every command taking
+        an object (``--objects NAME``) and a campaign (``objects: {manifest: NAME}``) may
+        name it. ``path`` is its manifest YAML (:mod:`mantra.objects`; relative ``objects:``
+        paths are taken from its folder), package data of the plugin's distribution."""
+        src = self._current
+        if not isinstance(name, str) or not _NAME_RE.match(name):
+            raise PluginError(f"plugin {src.plugin!r}: object set name {name!r} must be "
+                              "lower-case letters, digits and '_', starting with a letter")
+        with self._lock:
+            old = self._object_sets.get(name)
+            if old is not None and not override and old[0] != Path(path):
+                raise PluginError(
+                    f"plugin {src.plugin!r}: object set {name!r} is already shipped by "
+                    f"plugin {old[1].plugin!r} ({old[0]}); pass override=True to replace it")
+            self._object_sets[name] = (Path(path), src)
+
+    def object_sets(self) -> dict[str, Path]:
+        """Object sets the plugins ship, ``{name: manifest path}``."""
+        self._ensure_loaded()
+        return {k: v[0] for k, v in sorted(self._object_sets.items())}
+
+    def object_set_source(self, name: str) -> Source:
+        """Which plugin shipped object set ``name`` (KeyError if none did)."""
+        self._ensure_loaded()
+        return self._object_sets[name][1]
+
     def create(self, kind: str, name: str, params: dict[str, Any] | None = None) -> Any:
         """Instantiate ``(kind, name)`` with ``params`` validated by its ``Params``."""
         return self.get(kind, name)(**(params or {}))
@@ -266,6 +295,7 @@ class Registry:
         with self._lock:
             self._entries = {k: {} for k in KINDS}
             self._demonstrations = {}
+            self._object_sets = {}
             self.failures = []
             self._loaded = False
         from mantra.plugin_manager import load_plugins

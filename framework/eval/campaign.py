@@ -44,7 +44,7 @@ from mantra.eval.store import (
     code_provenance,
     current_code_provenance,
 )
-from mantra.objects import load_manifest
+from mantra.objects import load_manifest, object_set_ref
 from mantra.registry import registry
 
 #: trial functions shipped with mantra, by short name
@@ -71,8 +71,9 @@ class ExecutorSpec(ComponentSpec):
 
 
 class ObjectSet(StrictModel):
-    """Objects from the object manifest (``mantra.objects``); ``default`` is the built-in
-    set of the thesis protocol."""
+    """Objects from an object set (``mantra.objects``): ``manifest`` is ``default`` (the
+    built-in set of the thesis protocol), a registered set's name (``mantra objects
+    sets``) or a manifest YAML file (e.g. from ``mantra objects import``)."""
 
     manifest: str = "default"
     limit: int | None = Field(None, ge=1)
@@ -258,8 +259,8 @@ def trial_seed(campaign_seed: int, key: TrialKey) -> int:
 def enumerate_tasks(spec: CampaignSpec) -> list[TrialTask]:
     objects = resolve_objects(spec)
     manifest = None
-    if isinstance(spec.objects, ObjectSet) and spec.objects.manifest != "default":
-        manifest = str(Path(spec.objects.manifest).resolve())
+    if isinstance(spec.objects, ObjectSet):
+        manifest = object_set_ref(spec.objects.manifest)
     tasks = []
     for c in spec.conditions:
         for o in objects:
