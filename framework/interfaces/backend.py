@@ -33,6 +33,37 @@ from mantra.kinematics.urdf_geometry import mesh_object_urdf, read_urdf_geometry
 Pose = np.ndarray  # (7,) [tx, ty, tz, qx, qy, qz, qw]
 
 
+def _unit_pose(v: list[float]) -> list[float]:
+    a = np.asarray(v, dtype=float)
+    if a.shape != (7,) or not np.all(np.isfinite(a)) or np.linalg.norm(a[3:]) < 1e-9:
+        raise ValueError("pose must be 7 finite numbers [tx, ty, tz, qx, qy, qz, qw]")
+    a[3:] /= np.linalg.norm(a[3:])
+    return [float(x) for x in a]
+
+
+class RestPose(BaseModel):
+    """One stable rest pose of an object on the table (top at ``z = 0``).
+
+    Parameters
+    ----------
+    pose : list of 7 floats
+        ``[tx, ty, tz, qx, qy, qz, qw]`` of the object frame, settled.
+    frequency : float in [0, 1]
+        Share of the drops onto the table that came to rest in this pose (up to a turn
+        about the vertical and a shift on the table).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    pose: list[float]
+    frequency: float = Field(ge=0, le=1)
+
+    @field_validator("pose")
+    @classmethod
+    def _pose7(cls, v: list[float]) -> list[float]:
+        return _unit_pose(v)
+
+
 class ObjectSpec(BaseModel):
     """A rigid test object: where its geometry is and how it behaves.
 
@@ -59,6 +90,14 @@ class ObjectSpec(BaseModel):
         Where the geometry comes from (``primitive``, ``pybullet_data``, ``file``).
     extents : list of 3 floats, optional
         Axis-aligned size (m) at ``scale`` (informative).
+    rest_poses : list of RestPose, optional
+        Every stable rest pose found on the table, with how often a drop ends in it
+        (``mantra objects import``); ``pose`` is one of them, the most frequent.
+    licence : str, default ""
+        Licence of the geometry (informative, e.g. ``CC-BY-4.0``).
+    provenance : dict, optional
+        Where the geometry came from and how it was turned into this object (source
+        file and its sha256, detected units, collision method, ...; informative).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -72,15 +111,14 @@ class ObjectSpec(BaseModel):
     shape: str = ""
     source: str = ""
     extents: list[float] | None = None
+    rest_poses: list[RestPose] | None = None
+    licence: str = ""
+    provenance: dict[str, Any] | None = None
 
     @field_validator("pose")
     @classmethod
     def _pose7(cls, v: list[float]) -> list[float]:
-        a = np.asarray(v, dtype=float)
-        if a.shape != (7,) or not np.all(np.isfinite(a)) or np.linalg.norm(a[3:]) < 1e-9:
-            raise ValueError("pose must be 7 finite numbers [tx, ty, tz, qx, qy, qz, qw]")
-        a[3:] /= np.linalg.norm(a[3:])
-        return [float(x) for x in a]
+        return _unit_pose(v)
 
     @property
     def kind(self) -> Literal["urdf", "mesh"]:
