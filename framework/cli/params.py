@@ -201,6 +201,44 @@ def in_file(what: str = "file", *suffixes: str) -> Callable[[str], str]:
     return lambda v: check_input_file(v, what, sfx)
 
 
+def in_folder(what: str = "folder") -> Callable[[str], str]:
+    """Parser of an input folder: it exists, is a folder (not a file) and can be listed."""
+    def parse(v: str) -> str:
+        p = Path(v).expanduser()
+        if not p.exists():
+            raise _fail(v, "does not exist", f"give an existing {what}")
+        if not p.is_dir():
+            raise _fail(v, "is a file, not a folder", f"give the {what} it is in")
+        try:
+            next(iter(p.iterdir()), None)
+        except OSError as exc:
+            raise _fail(v, f"cannot be read ({exc.strerror or exc})",
+                        "check its permissions") from None
+        return v
+    return parse
+
+
+#: help of every ``--objects`` option (and of ``mantra objects list --set``)
+OBJECT_SET_HELP = ("object set the object id is from: a registered set ('mantra objects "
+                   "sets') or a manifest YAML, e.g. from 'mantra objects import' (default: "
+                   "the built-in set)")
+
+
+def object_set() -> Callable[[str], str]:
+    """Parser of an object set: the name of a registered set or a manifest YAML file."""
+    def parse(v: str) -> str:
+        from mantra.errors import MantraError
+        from mantra.objects import object_set_path
+
+        try:
+            object_set_path(v)
+        except MantraError as exc:
+            msg = " ".join(str(exc).split()).removeprefix("invalid configuration: ")
+            raise typer.BadParameter(msg) from None
+        return v
+    return parse
+
+
 def in_store() -> Callable[[str], str]:
     """Parser of a result store to read: an existing SQLite file (never created)."""
     def parse(v: str) -> str:
