@@ -62,7 +62,9 @@ def register(app: typer.Typer) -> None:
     def demo(
         as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
         object_id: str = typer.Option(DEFAULT_OBJECT, "--object",
-                                      help="object id from the object manifest"),
+                                      help="object id (of --objects)"),
+        objects: str | None = typer.Option(None, "--objects", parser=opt.object_set(),
+                                           help=opt.OBJECT_SET_HELP),
         density: str = typer.Option("gmm", parser=opt.plugin("density"),
                                     help=opt.plugin_help("density", "density of the contact "
                                                          "models")),
@@ -85,7 +87,7 @@ def register(app: typer.Typer) -> None:
         from mantra.objects import get_object
 
         hand, demo_ref = _hand_and_demo(hand, demo_name)
-        get_object(object_id)  # an unknown object or density before any work
+        get_object(object_id, objects)  # an unknown object or density before any work
         registry.get("density", density)
         console = Console(stderr=as_json)
         t0 = time.perf_counter()
@@ -97,7 +99,7 @@ def register(app: typer.Typer) -> None:
                             f"{object_id!r} ..."):
             res = run_grasp_trial(object_id, density=density, noise=not no_noise,
                                   optimise=True, seed=seed, picture=picture, page=page,
-                                  hand=hand, demonstration=demo_ref)
+                                  hand=hand, demonstration=demo_ref, manifest=objects)
         total = time.perf_counter() - t0
         syn = sum(res.timings.get(f"time_{k}", 0.0) for k in
                   ("query_density_s", "sampling_ranking_s", "optimisation_s"))

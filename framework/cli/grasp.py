@@ -127,8 +127,10 @@ def register(app: typer.Typer) -> None:
                                                                  ".npz"),
                                          help="object cloud (.ply/.pcd/.npz)"),
         sense: str | None = typer.Option(
-            None, help="instead of --cloud: sense this manifest object with the simulated "
-                       "cameras"),
+            None, help="instead of --cloud: sense this object (of --objects) with the "
+                       "simulated cameras"),
+        objects: str | None = typer.Option(None, "--objects", parser=opt.object_set(),
+                                           help=opt.OBJECT_SET_HELP),
         config: str | None = typer.Option(None, parser=CONFIG, help="grasp pipeline YAML"),
         out: str = typer.Option("grasps.json", "-o", "--out", parser=opt.out_file(".json"),
                                 help="ranked grasps (JSON)"),
@@ -164,7 +166,7 @@ def register(app: typer.Typer) -> None:
             from mantra.objects import get_object
             from mantra.vision.sensing import sense_object
 
-            spec = get_object(sense)  # an unknown object before the engine starts
+            spec = get_object(sense, objects)  # an unknown object before the engine starts
             # the sensed cloud is kept beside the grasps (mantra view shows them on it)
             cloud_out = Path(out).with_name(Path(out).stem + "_cloud.npz")
             opt.check_output_file(str(cloud_out), (".npz",))
@@ -194,6 +196,7 @@ def register(app: typer.Typer) -> None:
         grasps = runner.synthesize(gms, om, rng_seed, timings=timings)
         took = time.perf_counter() - t0
         save_grasps(out, grasps, {"models": models, "cloud": cloud or f"sensed:{sense}",
+                                  **({"objects": objects} if objects else {}),
                                   "cloud_file": cloud_file, "seed": rng_seed,
                                   "timings": timings})
         typer.echo(f"{len(grasps)} grasps in {took:.2f} s -> {out}")
@@ -211,7 +214,9 @@ def register(app: typer.Typer) -> None:
     def execute(
         grasps_file: str = typer.Argument(..., parser=opt.in_file("grasps JSON", ".json"),
                                           help="grasps JSON from 'grasp synthesize'"),
-        object_id: str = typer.Option(..., "--object", help="object id of the manifest"),
+        object_id: str = typer.Option(..., "--object", help="object id (of --objects)"),
+        objects: str | None = typer.Option(None, "--objects", parser=opt.object_set(),
+                                           help=opt.OBJECT_SET_HELP),
         rank: int = typer.Option(0, parser=opt.count(0, 10**6, "rankings are far shorter"),
                                  help="which grasp of the ranking (0: best)"),
         backend: str = typer.Option("pybullet", parser=opt.plugin("backend"),
@@ -234,7 +239,7 @@ def register(app: typer.Typer) -> None:
         hand_name = g.hand
         hand = registry.create("hand", hand_name, {})
         synthesised_plan(hand, g)  # validate the grasp before starting the engine
-        spec = get_object(object_id)
+        spec = get_object(object_id, objects)
         sim = registry.create("backend", backend, {})
         try:
             out = execute_synthesised_grasp(sim, spec, hand, g, lift_height=lift_height)

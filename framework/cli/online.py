@@ -13,7 +13,9 @@ from mantra.cli import params as opt
 def register(grasp: typer.Typer) -> None:
     @grasp.command("online")
     def online(
-        object_id: str = typer.Option("mug", "--object", help="object id of the manifest"),
+        object_id: str = typer.Option("mug", "--object", help="object id (of --objects)"),
+        objects: str | None = typer.Option(None, "--objects", parser=opt.object_set(),
+                                           help=opt.OBJECT_SET_HELP),
         hand: str = typer.Option("wsg50", parser=opt.plugin("hand"),
                                  help=opt.plugin_help("hand", "hand (learns from its default "
                                                       "demonstration)")),
@@ -49,7 +51,7 @@ def register(grasp: typer.Typer) -> None:
         from mantra.eval.online_trial import run_online_episode
         from mantra.objects import get_object
 
-        get_object(object_id)  # an unknown object, hand or backend before any work
+        get_object(object_id, objects)  # an unknown object, hand or backend before any work
         registry.get("hand", hand)
         registry.get("backend", backend)
 
@@ -66,7 +68,8 @@ def register(grasp: typer.Typer) -> None:
             res = run_online_episode(object_id, seed=seed, hand=hand, motion=motion,
                                      speed=speed, max_updates=max_updates, backend=backend,
                                      picture=picture, page=page, on_update=on_update,
-                                     shift_refresh=shift_refresh, refine_top=refine_top)
+                                     shift_refresh=shift_refresh, refine_top=refine_top,
+                                     manifest=objects)
         per = res.n_updates / max(sum(v for k, v in res.timings.items()
                                       if k not in ("time_sensing_s", "time_execution_s")), 1e-9)
         typer.echo(f"{res.n_updates} updates, {res.n_refreshes} object-model refreshes, "

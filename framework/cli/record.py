@@ -24,6 +24,8 @@ def register(grasp: typer.Typer) -> None:
         hand_name: str = typer.Option(..., "--hand", help="hand plugin (see 'mantra plugins')"),
         object_id: str | None = typer.Option(
             None, "--object", help="manifest object to grasp (see 'mantra objects list')"),
+        objects: str | None = typer.Option(None, "--objects", parser=opt.object_set(),
+                                           help=opt.OBJECT_SET_HELP),
         cloud: str | None = typer.Option(
             None, parser=opt.in_file("point cloud", ".ply", ".pcd", ".npz"),
             help="instead of --object: the object's cloud (.ply/.pcd/.npz, world frame, "
@@ -79,7 +81,7 @@ def register(grasp: typer.Typer) -> None:
             from mantra.objects import get_object
             from mantra.vision.sensing import sense_object
 
-            spec = get_object(object_id)
+            spec = get_object(object_id, objects)
             sim = registry.create("backend", backend, {})
             try:
                 sim.reset()

@@ -28,7 +28,9 @@ def register(app: typer.Typer) -> None:
 
     @vision.command("run")
     def run(
-        object_id: str = typer.Option("mug", "--object", help="object id of the manifest"),
+        object_id: str = typer.Option("mug", "--object", help="object id (of --objects)"),
+        objects: str | None = typer.Option(None, "--objects", parser=opt.object_set(),
+                                           help=opt.OBJECT_SET_HELP),
         hand: str = typer.Option("wsg50", parser=opt.plugin("hand"),
                                  help=opt.plugin_help("hand", "hand (learns from its default "
                                                       "demonstration)")),
@@ -72,7 +74,7 @@ def register(app: typer.Typer) -> None:
         from mantra.objects import get_object
         from mantra.vision.episode import run_episode
 
-        get_object(object_id)  # an unknown object or hand before any work
+        get_object(object_id, objects)  # an unknown object or hand before any work
         registry.get("hand", hand)
         cfg = episode_config({"hand": hand, "strategy": strategy, "alpha": alpha,
                               "beta": beta, "min_link_contacts": min_link_contacts,
@@ -97,17 +99,18 @@ def register(app: typer.Typer) -> None:
             if strategy == "random":
                 prog.update(task, description="random: planning the nbv episode for its "
                                               "view counts")
-                counts = nbv_view_counts(object_id, cfg, seed)
+                counts = nbv_view_counts(object_id, cfg, seed, objects)
                 cfg = cfg.model_copy(update={"views_per_phase": counts})
                 prog.console.print(f"  random takes nbv's views per phase and cycle: {counts}")
-            ep = run_episode(object_id, cfg, seed=seed, on_event=on_event)
+            ep = run_episode(object_id, cfg, seed=seed, on_event=on_event, manifest=objects)
             prog.update(task, description=f"{strategy}: done")
         m = ep.metrics()
         d = Path(out)
         figs = write_figures(ep, d)
         page = write_page(ep, d / "episode.html")
         (d / "episode.json").write_text(json.dumps(
-            {"object": object_id, "strategy": strategy, "hand": hand, "seed": seed,
+            {"object": object_id, "objects": objects, "strategy": strategy, "hand": hand,
+             "seed": seed,
              "success": ep.success, "reason": ep.reason, "metrics": m,
              "utilities": ep.plan.utilities, "execution": ep.execution}, indent=1,
             default=float))
