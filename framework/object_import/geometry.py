@@ -153,16 +153,31 @@ def hull_equations(points: np.ndarray) -> np.ndarray:
 
 
 def concavity(mesh: Any, n: int = 4000, seed: int = 0) -> float:
-    """How deep (in the mesh's units) the surface reaches inside its convex hull: the
-    largest distance from a surface sample to the hull's boundary (0 for a convex mesh;
-    the depth of a mug's inside, of an L's inner corner)."""
+    """How far (in the mesh's units) the convex hull strays from the surface: 0 for a
+    convex mesh; the depth of a mug's inside, of an L's notch.
+
+    For a closed mesh, the largest distance from the hull's surface to the mesh's (what a
+    hull collision would add: an L's notch filled in). An open mesh's hull also covers its
+    holes, so there it is the largest depth of the surface inside the hull instead (a scan
+    missing its bottom is convex if the rest of it is).
+    """
+    from scipy.spatial import cKDTree
+
+    trimesh = _trimesh()
     eq = hull_equations(mesh.vertices)
-    P = np.asarray(_trimesh().sample.sample_surface(mesh, n, seed=seed)[0])
+    P = np.asarray(trimesh.sample.sample_surface(mesh, n, seed=seed)[0])
     P = np.concatenate([P, np.asarray(mesh.vertices)[:: max(1, len(mesh.vertices) // n)]])
     depth = np.empty(len(P))
     for i in range(0, len(P), 2000):  # distance to the nearest hull plane, inside >= 0
         depth[i:i + 2000] = (-(P[i:i + 2000] @ eq[:, :3].T + eq[:, 3])).min(axis=1)
-    return float(max(depth.max(), 0.0))
+    out = float(max(depth.max(), 0.0))
+    if mesh.is_watertight:
+        H = np.asarray(trimesh.sample.sample_surface(mesh.convex_hull, n, seed=seed)[0])
+        dense = np.asarray(trimesh.sample.sample_surface(mesh, 20 * n, seed=seed + 1)[0])
+        spacing = math.sqrt(mesh.area / len(dense))  # the samples' resolution
+        gap = float(cKDTree(dense).query(H)[0].max())
+        out = max(out, gap - spacing if gap > 2 * spacing else 0.0)
+    return out
 
 
 def convex_hull(mesh: Any) -> Any:
