@@ -4,7 +4,7 @@ The files of one object share a stem (the file name without its extension), in t
 folder:
 
 - ``mug.obj`` (or ``.stl``, ``.ply``, ``.glb``, ``.gltf``): the visual mesh;
-- ``mug_collision.obj`` or ``mug_coll.obj`` (several: ``mug_collision_0.obj``,
+- ``mug_collision.obj``, ``mug_coll.obj`` or ``mug_col.obj`` (several: ``mug_collision_0.obj``,
   ``mug_collision_1.obj``, ...): the collision geometry, one convex part per file (and per
   ``o`` group of an OBJ, per mesh of a GLB);
 - ``mug.urdf`` or a MuJoCo ``mug.xml``: the object's description; its collision elements
@@ -31,8 +31,9 @@ from mantra.errors import ValidationError
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".glb", ".gltf")
 DESCRIPTION_SUFFIXES = (".urdf", ".xml", ".mjcf")
-#: ``<stem>_collision``, ``<stem>_coll``, ``<stem>_collision_3``: collision files of ``<stem>``
-_COLLISION_RE = re.compile(r"^(?P<stem>.+?)_(?:collision|coll)(?:_\d+)?$", re.IGNORECASE)
+#: ``<stem>_collision``, ``<stem>_coll``, ``<stem>_col``, ``<stem>_collision_3``: collision
+#: files of ``<stem>``
+_COLLISION_RE = re.compile(r"^(?P<stem>.+?)_(?:collision|coll|col)(?:_\d+)?$", re.IGNORECASE)
 #: keys a sidecar YAML may hold, with their types
 SIDECAR_KEYS: dict[str, type | tuple[type, ...]] = {
     "licence": str, "license": str, "author": str, "source": str, "url": str,
@@ -268,17 +269,32 @@ def scan_folder(root: str | Path) -> tuple[list[ObjectSource], list[str]]:
         raise ValidationError(
             f"folder {str(root)!r} holds no mesh ({', '.join(MESH_SUFFIXES)}) and no URDF or "
             "MJCF description (also searched its subfolders); give the folder your meshes are in")
+    # a first-level folder holding one object names it (002_master_chef_can/google_16k/
+    # textured.obj), else a folder holding one object, else the file's stem
+    under: dict[str, int] = {}
+    for d, srcs in per_dir.items():
+        if d != root_p:
+            top = d.relative_to(root_p).parts[0]
+            under[top] = under.get(top, 0) + len(srcs)
     out: list[ObjectSource] = []
     for d, srcs in per_dir.items():
+        rel = d.relative_to(root_p).parts
         for s in srcs:
-            sole = d != root_p and len(srcs) == 1
-            s.id = object_id(s.sidecar.get("id") or (d.name if sole else s.id))
+            if s.sidecar.get("id"):
+                name = s.sidecar["id"]
+            elif rel and under[rel[0]] == 1:
+                name = rel[0]
+            elif rel and len(srcs) == 1:
+                name = d.name
+            else:
+                name = s.id
+            s.id = object_id(name)
             out.append(s)
-    seen: dict[str, int] = {}
-    for s in out:  # same stem in two folders: prefix the folder
+    for s in out:  # the same name in two folders: prefix the folder
         if sum(o.id == s.id for o in out) > 1 and s.folder != root_p:
-            s.id = object_id(f"{s.folder.relative_to(root_p)}_{s.id}")
-    for s in out:
+            s.id = object_id(f"{'_'.join(s.folder.relative_to(root_p).parts)}_{s.id}")
+    seen: dict[str, int] = {}
+    for s in sorted(out, key=lambda s: str(s.main_file)):
         n = seen.get(s.id, 0)
         seen[s.id] = n + 1
         if n:
