@@ -31,10 +31,11 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field
 
 from mantra.errors import MantraError, ValidationError
+from mantra.geometry.se3 import compose, inverse, to_matrix, transform_points
 from mantra.object_import import geometry as geo
 from mantra.object_import.descriptions import read_mjcf, read_urdf
 from mantra.object_import.folder import ObjectSource, scan_folder
-from mantra.object_import.rest_poses import RestPoseSearch, find_rest_poses
+from mantra.object_import.rest_poses import RestPoseSearch, find_rest_poses, stays
 from mantra.objects import MANIFEST_VERSION, clear_manifest_cache
 
 #: the file marking a folder as written by :func:`import_folder` (only such a folder is
@@ -250,8 +251,6 @@ def _canonical_yaw(pose: np.ndarray, V: np.ndarray) -> np.ndarray:
     from scipy.spatial import ConvexHull as Hull2
     from scipy.spatial.transform import Rotation
 
-    from mantra.geometry.se3 import transform_points
-
     xy = transform_points(pose, V)[:, :2]
     ring = xy[Hull2(xy).vertices]
     best = (np.inf, 0.0)
@@ -272,8 +271,35 @@ def _canonical_yaw(pose: np.ndarray, V: np.ndarray) -> np.ndarray:
     return out
 
 
+def _upright_frame(pose: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """The pose ``(7,)``, in the source frame, of a frame whose axes are the world's when
+    the object lies in ``pose`` and whose origin is the centre of its bounding box then."""
+    W = transform_points(pose, V)
+    centre = (W.min(0) + W.max(0)) / 2
+    world_in_source = inverse(pose)
+    return compose(world_in_source, np.r_[centre, 0.0, 0.0, 0.0, 1.0])
+
+
+def _moved(mesh: Any, T: np.ndarray) -> Any:
+    m = mesh.copy()
+    m.apply_transform(T)
+    return m
+
+
+def _write_object(folder: Path, oid: str, visual: Any, parts: list[Any], com: np.ndarray,
+                  mass: float, source: str) -> Path:
+    """Write the visual mesh, the collision parts and the URDF joining them into
+    ``folder``; return the URDF's path."""
+    vis_name = _write_obj(folder, "visual", visual)
+    part_names = [_write_obj(folder, f"collision_{k:02d}", p) for k, p in enumerate(parts)]
+    urdf = folder / f"{oid}.urdf"
+    urdf.write_text(_urdf(oid, vis_name, part_names, com, mass,
+                          geo.inertia_diagonal(parts, mass), source))
+    return urdf
+
+
 def _r(x: Any, d: int = 6) -> Any:
-    return [round(float(v), d) for v in x]
+    return [round(float(v), d) + 0.0 for v in x]  # + 0.0: no "-0.0" in the manifest
 
 
 def build_object(src: ObjectSource, opts: ImportOptions, out_folder: Path, rel: str,
@@ -336,16 +362,13 @@ def build_object(src: ObjectSource, opts: ImportOptions, out_folder: Path, rel: 
         warnings.append(f"the visual mesh is up to {1000 * gap[1]:.1f} mm from the collision "
                         "geometry: are they in the same frame?")
     obj_dir = out_folder / src.id
-    obj_dir.mkdir(parents=True)
-    vis_name = _write_obj(obj_dir, "visual", visual)
-    part_names = [_write_obj(obj_dir, f"collision_{k:02d}", p) for k, p in enumerate(parts)]
-    inertia = geo.inertia_diagonal(parts, mass)
-    urdf = obj_dir / f"{src.id}.urdf"
-    urdf.write_text(_urdf(src.id, vis_name, part_names, com, mass, inertia,
-                          str(src.main_file.relative_to(root))))
+    scratch = obj_dir / ".settling"  # the source frame, for the drops
+    scratch.mkdir(parents=True)
+    urdf = _write_object(scratch, src.id, visual, parts, com, mass,
+                         str(src.main_file.relative_to(root)))
     rest = find_rest_poses(str(urdf), parts, com, mass, friction, surface=visual,
-                           backend=opts.backend,
-                           max_drops=opts.max_drops, settle_s=opts.settle_s, seed=opts.seed)
+                           backend=opts.backend, max_drops=opts.max_drops,
+                           settle_s=opts.settle_s, seed=opts.seed)
     notes += rest.notes
     if not rest.rest_poses:
         raise ObjectRolls(f"no drop of {src.id!r} came to rest in {opts.backend} within "
@@ -354,9 +377,26 @@ def build_object(src: ObjectSource, opts: ImportOptions, out_folder: Path, rel: 
         warnings.append(f"{100 * rest.rolling:.0f}% of the drops kept rolling")
     V = np.concatenate([np.asarray(p.vertices) for p in parts])
     poses = [_canonical_yaw(r.pose, V) for r in rest.rest_poses]
-    from mantra.geometry.se3 import transform_points
-
-    W = transform_points(poses[0], V)
+    # the object frame becomes the most frequent rest pose's, upright with its origin at
+    # the centre of its bounding box (as the built-in primitives): that pose is a pure
+    # height, and the extents are the object's size as it lies (what pushing reads)
+    frame = _upright_frame(poses[0], V)  # pose of the new frame in the source frame
+    to_new = to_matrix(inverse(frame))
+    visual, parts = _moved(visual, to_new), [_moved(p, to_new) for p in parts]
+    com = transform_points(inverse(frame), com[None])[0]
+    poses = [compose(p, frame) for p in poses]
+    shutil.rmtree(scratch)
+    urdf = _write_object(obj_dir, src.id, visual, parts, com, mass,
+                         str(src.main_file.relative_to(root)))
+    kept = stays(str(urdf), mass, friction, poses, backend=opts.backend)
+    if not all(kept):
+        notes.append(f"{len(kept) - sum(kept)} rest pose(s) moved when checked in the object's "
+                     "own frame; left out")
+    found = [(p, r) for p, r, ok in zip(poses, rest.rest_poses, kept, strict=True) if ok]
+    if not found:
+        raise ObjectRolls(f"no rest pose of {src.id!r} stays put in {opts.backend}")
+    V = np.concatenate([np.asarray(p.vertices) for p in parts])
+    W = transform_points(found[0][0], V)
     licence = opts.licence or src.sidecar.get("licence") or src.licence
     if not licence:
         warnings.append("no licence found (LICENSE, README or sidecar): check the terms "
@@ -376,6 +416,7 @@ def build_object(src: ObjectSource, opts: ImportOptions, out_folder: Path, rel: 
         "mass_from": mass_from, "watertight": bool(visual.is_watertight),
         "visual_collision_gap_mm": [round(1000 * gap[0], 2), round(1000 * gap[1], 2)],
         "rest_pose_drops": rest.n_drops, "rolling": round(rest.rolling, 4),
+        "frame": _r(frame),
     })
     if opts.licence:
         prov["licence_from"] = "--licence"
@@ -394,10 +435,9 @@ def build_object(src: ObjectSource, opts: ImportOptions, out_folder: Path, rel: 
     entry: dict[str, Any] = {
         "id": src.id, "path": f"objects:{rel}/{src.id}/{urdf.name}", "source": "import",
         "shape": src.sidecar.get("shape", "convex" if len(parts) == 1 else "nonconvex"),
-        "scale": 1.0, "mass": round(mass, 6), "friction": friction, "pose": _r(poses[0]),
+        "scale": 1.0, "mass": round(mass, 6), "friction": friction, "pose": _r(found[0][0]),
         "extents": _r(W.max(0) - W.min(0), 4),
-        "rest_poses": [{"pose": _r(p), "frequency": round(r.frequency, 4)}
-                       for p, r in zip(poses, rest.rest_poses, strict=True)],
+        "rest_poses": [{"pose": _r(p), "frequency": round(r.frequency, 4)} for p, r in found],
         "licence": licence, "provenance": prov,
     }
     return ImportedObject(src.id, src, entry, units, col.method, len(parts), volume,

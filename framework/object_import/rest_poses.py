@@ -204,3 +204,28 @@ def find_rest_poses(urdf: str, parts: list[Any], com: np.ndarray, mass: float,
         sim.close()
     found.sort(key=lambda r: -r.frequency)
     return RestPoseSearch(found, rolling, len(rots), covered, notes)
+
+
+def stays(urdf: str, mass: float, friction: float, poses: list[np.ndarray], *,
+          backend: str = "pybullet", seconds: float = 1.0, drift_tol: float = 0.002,
+          turn_tol: float = 2.0) -> list[bool]:
+    """Whether the object, put at each of ``poses``, stays there for ``seconds`` (moves
+    less than ``drift_tol`` m and ``turn_tol`` degrees in total)."""
+    from mantra.registry import registry
+
+    sim = registry.create("backend", backend, {})
+    spec0 = ObjectSpec(id="checking", path=urdf, mass=mass, friction=friction)
+    out = []
+    try:
+        for pose in poses:
+            sim.reset()
+            oid = sim.load_object(spec0.model_copy(update={"pose": np.asarray(pose).tolist()}))
+            sim.step(max(1, int(round(seconds / sim.timestep))))
+            p = sim.get_object_pose(oid)
+            out.append(bool(np.linalg.norm(p[:3] - pose[:3]) <= drift_tol
+                            and np.degrees(quat_angle(p[3:], pose[3:])) <= turn_tol))
+    except MantraError as exc:
+        raise BackendError(f"checking {urdf} in {backend}: {exc}") from None
+    finally:
+        sim.close()
+    return out
