@@ -43,6 +43,7 @@ REQUIRED: dict[str, list[str]] = {
     "push table": ["{sqlite}", "-o", "newdir"],
     "push experiment": ["tracking"],
     "hand check": ["wsg50"],
+    "objects import": ["{dir}", "-o", "new.yaml"],
 }
 #: commands with no options worth trying
 SKIP = {"plugins", "config schema", "grasp demos"}
@@ -123,6 +124,13 @@ def _cases():
                           Case(cmd, name, "/proc/mantra_test/out", "unwritable place")]
             elif parser.startswith("plugin"):
                 cases.append(Case(cmd, name, "no_such_plugin", "unknown plugin name"))
+            elif parser.startswith("in_folder"):
+                cases += [Case(cmd, name, "missing.dir", "missing input"),
+                          Case(cmd, name, "{plain}", "input is a file")]
+            elif parser.startswith("object_set"):
+                cases += [Case(cmd, name, "no_such_set", "unknown object set"),
+                          Case(cmd, name, "missing.yaml", "missing manifest"),
+                          Case(cmd, name, "{dir}", "manifest is a folder")]
             elif parser.startswith(("in_file", "in_store")):
                 cases += [Case(cmd, name, "missing.file", "missing input"),
                           Case(cmd, name, "{dir}", "input is a folder")]
@@ -207,7 +215,8 @@ def test_cases_cover_every_command():
                     "grasp execute", "push collect", "push train", "push run", "push heatmap",
                     "push table", "push experiment", "vision run", "glove calibrate",
                     "glove evaluate", "campaign run", "campaign report", "view", "demo",
-                    "report toy-uncertainty", "objects list", "config validate"}
+                    "report toy-uncertainty", "objects list", "objects import",
+                    "config validate"}
     assert len(CASES) > 250, len(CASES)
 
 
