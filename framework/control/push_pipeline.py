@@ -141,7 +141,7 @@ def train(dataset: TransitionDataset, model: str, params: dict[str, Any] | None 
 
     cls = registry.get("forward_model", model)
     world = world_params or PushWorldParams()
-    ext = get_object(world.object).extents
+    ext = get_object(world.object, world.objects).extents
     kw = cls.params_from_push_world(
         box_size=None if ext is None else (float(ext[0]), float(ext[1])),
         pusher_radius=world.pusher_radius, push_length=world.push_length)

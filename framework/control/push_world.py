@@ -42,6 +42,8 @@ class PushWorldParams(Params):
     backend: str = Field("pybullet", description="backend plugin (mantra.registry kind 'backend')")
     backend_params: dict[str, Any] = Field(default_factory=dict)
     object: str = Field("box_070_070_070", description="object manifest id of the pushed box")
+    objects: str | None = Field(None, description="object set of 'object': a registered set "
+                                "name or a manifest YAML (default: the built-in set)")
     pusher_radius: float = Field(0.01, gt=0)
     push_length: float = Field(0.05, gt=0, description="pusher travel after first contact (m)")
     approach: float = Field(0.01, ge=0, description="run-up before first contact (m)")
@@ -148,7 +150,7 @@ class PushWorld:
 
             sim = registry.get("backend", p.backend)(**p.backend_params)
         self.backend: SimulationBackend = sim
-        spec = get_object(p.object)
+        spec = get_object(p.object, p.objects)
         if spec.extents is None:
             raise ValidationError(f"push world object {p.object!r} has no extents in the manifest")
         self.spec: ObjectSpec = spec

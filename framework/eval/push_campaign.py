@@ -140,7 +140,7 @@ def push_table(store_path: str | Path, out_dir: str | Path) -> dict[str, Any]:
     (out / "table7_1.md").write_text(_markdown(rows, failed, data["code"]))
     world = PushWorldParams(**spec.get("settings", {}).get("world", {}))
 
-    ext = get_object(world.object).extents or [0.05, 0.05, 0.05]
+    ext = get_object(world.object, world.objects).extents or [0.05, 0.05, 0.05]
     for c in conds:
         runs: dict[str, ClosedLoopResult] = {}
         for m in methods:

@@ -145,3 +145,24 @@ def test_shipped_push_configs_validate():
     root = Path(__file__).resolve().parents[2] / "configs"
     for name in ("push_experiment2.yaml", "push_table7_1_collect.yaml"):
         assert load_pipeline(root / name).pipeline == "push"
+
+
+@pytest.mark.sim
+def test_the_pushed_box_may_come_from_any_object_set(tmp_path):
+    """``objects`` names the set of ``object``: an imported box is pushed like a built-in
+    one (its frame is its rest pose's, so its extents are its footprint)."""
+    pytest.importorskip("trimesh")
+    from mesh_folders import make_box_folder
+
+    from mantra.control.push_world import PushWorld
+    from mantra.object_import import ImportOptions, import_folder
+
+    res = import_folder(make_box_folder(tmp_path / "in", "mm"), tmp_path / "set.yaml",
+                        ImportOptions(max_drops=4))
+    w = PushWorld(object="box", objects=str(res.manifest))
+    assert w.size == pytest.approx((0.08, 0.05), abs=1e-3) and w.height == pytest.approx(
+        0.05, abs=1e-3)
+    x0 = w.reset([0.0, 0.0, 0.0])
+    x1 = w.push([1.0, 0.0, 0.5])  # a centred push along x
+    assert _object_frame_change(x0, x1) @ np.array([1.0, 0.0]) > 0.03
+    w.close()
