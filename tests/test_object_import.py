@@ -156,6 +156,7 @@ def test_ids_and_licences():
     assert object_id("My Mug (v2).OBJ") == "my_mug_v2_obj"
     assert licence_from_text("Creative Commons Attribution 4.0 International") == "CC-BY-4.0"
     assert licence_from_text("Permission is hereby granted, free of charge, to any") == "MIT"
+    assert licence_from_text("zlib License\n\nThis software is provided as-is") == "Zlib"
     assert licence_from_text("\n  Our own terms, see below\n") == "Our own terms, see below"
 
 

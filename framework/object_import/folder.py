@@ -58,6 +58,7 @@ _KNOWN_LICENCES = (
     ("bsd 3-clause", "BSD-3-Clause"),
     ("redistribution and use in source and binary forms", "BSD"),
     ("gnu general public license", "GPL"),
+    ("zlib license", "Zlib"),
 )
 
 
