@@ -198,7 +198,9 @@ def imported(tmp_path_factory):
 def test_every_object_is_imported_with_progress(imported):
     res, objs, events, _ = imported
     assert res.skipped == [] and len(objs) == 8
-    assert [k for k, _, _ in events] == ["start", "done"] * 8
+    kinds = [k for k, _, _ in events]
+    assert [k for k in kinds if k != "note"] == ["start", "done"] * 8
+    assert kinds.count("note") == 1  # the L's decomposition, announced as it starts
     doc = yaml.safe_load(res.manifest.read_text())
     assert doc["version"] == 1 and len(doc["objects"]) == 8
     assert (res.objects_folder / ".mantra-object-set").is_file()

@@ -9,6 +9,7 @@ commands.
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 from typing import Any
 
@@ -132,15 +133,20 @@ def register(app: typer.Typer) -> None:
         check_output(Path(folder), Path(out), force)  # before anything is read
         code = current_code_provenance()
         say = typer.echo if not as_json else (lambda m: typer.echo(m, err=True))
+        started = [0.0]
 
         def on_event(kind: str, i: int, n: int, payload: Any) -> None:
             if kind == "start":
+                started[0] = time.perf_counter()
                 say(f"[{i + 1}/{n}] {payload.id} ({payload.main_file.name}) ...")
+            elif kind == "note":
+                say(f"  {payload}")
             elif kind == "skipped":
                 say(f"  SKIPPED: {payload[1]}")
             else:
                 for line in _describe(payload):
                     say(f"  {line}")
+                say(f"  ({time.perf_counter() - started[0]:.1f} s)")
 
         res = import_folder(folder, out, opts, force=force, on_event=on_event,
                             header={"mantra": code.version, "commit": code.commit,

@@ -211,7 +211,8 @@ def _choose_units(src: ObjectSource, visual: Any, opts: ImportOptions) -> geo.Un
 
 
 def _collision(visual: Any, given: list[Any] | None, how: str, opts: ImportOptions,
-               tol: float, warnings: list[str]) -> geo.Collision:
+               tol: float, warnings: list[str],
+               progress: Callable[[str], None] | None = None) -> geo.Collision:
     if given is not None:
         notes = []
         for k, p in enumerate(given):
@@ -239,8 +240,13 @@ def _collision(visual: Any, given: list[Any] | None, how: str, opts: ImportOptio
             warnings.append("coacd is not installed: decomposed with V-HACD (install "
                             "mantra[sim] for CoACD)")
     mesh = visual
+    if method == "coacd" and len(visual.faces) > 30_000:
+        warnings.append(f"{len(visual.faces)} triangles: CoACD may take minutes (about 1 min "
+                        "per 60 000 here); --collision vhacd is faster, or decimate the mesh")
     if not visual.is_watertight:
         warnings.append(f"open mesh decomposed with {method}: check the collision parts")
+    if progress is not None:
+        progress(f"decomposing {len(visual.faces)} triangles with {method} ...")
     return geo.Collision(geo.decompose(mesh, method, opts.concavity, opts.max_parts,
                                        opts.seed), method)
 
@@ -303,10 +309,12 @@ def _r(x: Any, d: int = 6) -> Any:
 
 
 def build_object(src: ObjectSource, opts: ImportOptions, out_folder: Path, rel: str,
-                 root: Path) -> ImportedObject:
+                 root: Path, progress: Callable[[str], None] | None = None
+                 ) -> ImportedObject:
     """Make one object: read, scale, collide, weigh, write its files into
     ``out_folder/<id>/`` and settle its rest poses (see the module docstring). ``rel`` is
-    the manifest-relative name of ``out_folder``, ``root`` the input folder."""
+    the manifest-relative name of ``out_folder``, ``root`` the input folder; ``progress``
+    hears of the slow steps as they start."""
     warnings: list[str] = []
     visual, given, how = _read_geometry(src)
     units = _choose_units(src, visual, opts)
@@ -328,7 +336,7 @@ def build_object(src: ObjectSource, opts: ImportOptions, out_folder: Path, rel: 
                         "check --units")
     diag = float(np.linalg.norm(visual.extents))
     tol = max(opts.concavity * diag, 0.001)
-    col = _collision(visual, given, how, opts, tol, warnings)
+    col = _collision(visual, given, how, opts, tol, warnings, progress)
     parts = col.parts
     notes = list(col.notes)
     # volume and centre of mass: of the closed mesh when there is one, else of the parts
@@ -498,8 +506,9 @@ def import_folder(folder: str | Path, manifest: str | Path,
         import wrote it), once the new set is complete.
     on_event : callable, optional
         ``on_event(kind, i, n, payload)`` per object: ``"start"`` (an
-        :class:`~mantra.object_import.folder.ObjectSource`), ``"done"``
-        (:class:`ImportedObject`), ``"skipped"`` (``(source, reason)``).
+        :class:`~mantra.object_import.folder.ObjectSource`), ``"note"`` (a slow step
+        starting, text), ``"done"`` (:class:`ImportedObject`), ``"skipped"``
+        (``(source, reason)``).
     header : dict, optional
         Written as the manifest's ``imported:`` record besides the folder and options
         (e.g. the code version).
@@ -532,7 +541,9 @@ def import_folder(folder: str | Path, manifest: str | Path,
             if on_event:
                 on_event("start", i, len(sources), src)
             try:
-                obj = build_object(src, opts, staged_objs, objs_final.name, root)
+                say = (lambda text, i=i: on_event("note", i, len(sources), text)) \
+                    if on_event else None
+                obj = build_object(src, opts, staged_objs, objs_final.name, root, say)
             except ObjectRolls as exc:
                 shutil.rmtree(staged_objs / src.id, ignore_errors=True)
                 skipped.append((src.id, str(exc)))
