@@ -411,3 +411,28 @@ def test_an_object_that_keeps_rolling_is_left_out_and_reported(tmp_path, monkeyp
         (d / "box.stl").unlink()
         import_folder(d, tmp_path / "t.yaml", ImportOptions(max_drops=4))
     assert not (tmp_path / "t.yaml").exists() and not (tmp_path / "t_objects").exists()
+
+
+@pytest.mark.sim
+def test_when_the_most_frequent_pose_moves_the_next_one_gives_the_frame(tmp_path, monkeypatch):
+    pytest.importorskip("pybullet")
+    from mantra.object_import import ImportOptions, import_folder, importer
+
+    real, calls = importer.stays, []
+
+    def first_moves_once(urdf, mass, friction, poses, **kw):
+        ok = real(urdf, mass, friction, poses, **kw)
+        calls.append(len(poses))
+        return [False, *ok[1:]] if len(calls) == 1 else ok
+
+    monkeypatch.setattr(importer, "stays", first_moves_once)
+    res = import_folder(make_box_folder(tmp_path / "in"), tmp_path / "s.yaml",
+                        ImportOptions(max_drops=6))
+    (box,) = res.objects
+    assert calls == [2, 1]  # lying and standing; then standing alone, in its own frame
+    assert len(box.entry["rest_poses"]) == 1 and box.rest.rest_poses[0].com_height > 0.035
+    assert box.entry["pose"][3:] == [0.0, 0.0, 0.0, 1.0]
+    assert box.entry["extents"][2] == pytest.approx(0.08, abs=1e-4)  # standing up
+    assert any("moved when checked" in n for n in box.notes)
+    assert box.rest.rolling == pytest.approx(1 - box.entry["rest_poses"][0]["frequency"],
+                                             abs=1e-3)

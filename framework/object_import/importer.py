@@ -381,28 +381,47 @@ def build_object(src: ObjectSource, opts: ImportOptions, out_folder: Path, rel: 
     if not rest.rest_poses:
         raise ObjectRolls(f"no drop of {src.id!r} came to rest in {opts.backend} within "
                           f"{opts.settle_s:g} s ({rest.n_drops} drops): it keeps rolling")
-    if rest.rolling > 0.01:
-        warnings.append(f"{100 * rest.rolling:.0f}% of the drops kept rolling")
     V = np.concatenate([np.asarray(p.vertices) for p in parts])
     poses = [_canonical_yaw(r.pose, V) for r in rest.rest_poses]
     # the object frame becomes the most frequent rest pose's, upright with its origin at
     # the centre of its bounding box (as the built-in primitives): that pose is a pure
-    # height, and the extents are the object's size as it lies (what pushing reads)
-    frame = _upright_frame(poses[0], V)  # pose of the new frame in the source frame
-    to_new = to_matrix(inverse(frame))
-    visual, parts = _moved(visual, to_new), [_moved(p, to_new) for p in parts]
-    com = transform_points(inverse(frame), com[None])[0]
-    poses = [compose(p, frame) for p in poses]
+    # height, and the extents are the object's size as it lies (what pushing reads). Every
+    # pose is checked again in that frame (the engines take the inertia along its axes);
+    # if the first one moves, the next one that stays gives the frame
     shutil.rmtree(scratch)
-    urdf = _write_object(obj_dir, src.id, visual, parts, com, mass,
-                         str(src.main_file.relative_to(root)))
-    kept = stays(str(urdf), mass, friction, poses, backend=opts.backend)
-    if not all(kept):
-        notes.append(f"{len(kept) - sum(kept)} rest pose(s) moved when checked in the object's "
-                     "own frame; left out")
-    found = [(p, r) for p, r, ok in zip(poses, rest.rest_poses, kept, strict=True) if ok]
-    if not found:
-        raise ObjectRolls(f"no rest pose of {src.id!r} stays put in {opts.backend}")
+    src_geometry = (visual, parts, com)
+    order = list(range(len(poses)))
+    moved = 0
+    while True:
+        frame = _upright_frame(poses[order[0]], V)  # the new frame in the source frame
+        to_new = to_matrix(inverse(frame))
+        visual, parts = (_moved(src_geometry[0], to_new),
+                         [_moved(p, to_new) for p in src_geometry[1]])
+        com = transform_points(inverse(frame), src_geometry[2][None])[0]
+        for f in obj_dir.iterdir():
+            f.unlink()
+        urdf = _write_object(obj_dir, src.id, visual, parts, com, mass,
+                             str(src.main_file.relative_to(root)))
+        framed = [compose(poses[k], frame) for k in order]
+        kept = stays(str(urdf), mass, friction, framed, backend=opts.backend)
+        moved += len(kept) - sum(kept)
+        first_ok = kept[0]
+        order = [k for k, ok in zip(order, kept, strict=True) if ok]
+        if not order:
+            raise ObjectRolls(f"no rest pose of {src.id!r} stays put in {opts.backend}")
+        if first_ok:
+            framed = [p for p, ok in zip(framed, kept, strict=True) if ok]
+            break
+    if moved:
+        notes.append(f"{moved} rest pose(s) moved when checked in the object's own frame; "
+                     "left out")
+        gone = sum(r.frequency for k, r in enumerate(rest.rest_poses) if k not in order)
+        rest.rolling += gone
+    rest.rest_poses = [rest.rest_poses[k] for k in order]
+    if rest.rolling > 0.01:
+        warnings.append(f"{100 * rest.rolling:.0f}% of the drops kept rolling (or did not "
+                        "stay when settled again)")
+    found = list(zip(framed, rest.rest_poses, strict=True))
     V = np.concatenate([np.asarray(p.vertices) for p in parts])
     W = transform_points(found[0][0], V)
     licence = opts.licence or src.sidecar.get("licence") or src.licence
