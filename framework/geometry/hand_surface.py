@@ -102,7 +102,8 @@ def link_surface(hand: Any, links: list[str] | tuple[str, ...] | None = None,
 def link_hull_points(hand: Any, links: list[str] | tuple[str, ...] | None = None,
                      max_per_link: int = 1024) -> LinkSurface:
     """The convex-hull vertices of each link's collision elements (default: every link
-    with geometry), in their link frames, as a :class:`LinkSurface` (zero normals).
+    with geometry; ``hand.link_hull_vertices``), in their link frames, as a
+    :class:`LinkSurface` (zero normals).
 
     A convex body's lowest point along any direction is one of its hull's vertices, so
     these give a link's extreme points exactly where random surface samples
@@ -110,28 +111,15 @@ def link_hull_points(hand: Any, links: list[str] | tuple[str, ...] | None = None
     its lowest point by several millimetres. Hulls with more than ``max_per_link``
     vertices keep an even subset of them.
     """
-    import trimesh
-
-    from mantra.kinematics.urdf_geometry import shape_mesh
-
     links = tuple(links if links is not None else surface_links(hand))
     key = ("hull", links, int(max_per_link)) + _hand_key(hand)
     if key not in _CACHE:
         names = list(hand.link_names)
         pts, li, own = [], [], []
         for k, ln in enumerate(links):
-            verts = []
-            for g in hand.collision_geometry(ln):
-                V, _ = shape_mesh(g)
-                if len(V) >= 4:
-                    try:
-                        V = np.asarray(trimesh.convex.convex_hull(V).vertices, dtype=float)
-                    except Exception:  # noqa: BLE001 - a flat element: keep its vertices
-                        pass
-                verts.append(np.asarray(V, dtype=float))
-            if not verts:
+            V = np.asarray(hand.link_hull_vertices(ln), dtype=float).reshape(-1, 3)
+            if not len(V):
                 continue
-            V = np.concatenate(verts)
             if len(V) > max_per_link:
                 V = V[np.linspace(0, len(V) - 1, max_per_link).astype(int)]
             pts.append(V)

@@ -516,6 +516,25 @@ class URDFHand(BaseHand):
         self.link_index(link)
         return list(self.model.link(link).collisions)
 
+    def link_hull_vertices(self, link: str) -> np.ndarray:
+        """The vertices ``(V, 3)`` of the convex hulls of ``link``'s collision elements, in
+        the link frame (``(0, 3)`` without geometry): its exact extreme points in every
+        direction (:func:`mantra.geometry.hand_surface.link_hull_points`)."""
+        import trimesh
+
+        from mantra.kinematics.urdf_geometry import shape_mesh
+
+        out = []
+        for g in self.collision_geometry(link):
+            V, _ = shape_mesh(g)
+            if len(V) >= 4:
+                try:
+                    V = np.asarray(trimesh.convex.convex_hull(V).vertices, dtype=float)
+                except Exception:  # noqa: BLE001 - a flat element: keep its vertices
+                    pass
+            out.append(np.asarray(V, dtype=float))
+        return np.concatenate(out) if out else np.zeros((0, 3))
+
     def sample_link_surface(self, link: str, n: int,
                             rng: np.random.Generator | int | None = None,
                             ) -> tuple[np.ndarray, np.ndarray]:

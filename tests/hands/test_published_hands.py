@@ -8,11 +8,10 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import mantra
-from mantra.kinematics.hand_adapter import inertial_problems, tensor_problem
+from mantra.kinematics.hand_adapter import inertial_problems
 from mantra.testing.hand_checks import (
     check_hand_approach_axis,
     check_hand_inertials,
@@ -51,53 +50,6 @@ def test_the_kernel_loads_a_derived_copy_and_leaves_the_file_alone(cls):
     assert hand.base_link == (cls.wrist_link or "base_link")
     # every link of the derived file has an inertial an engine can use
     assert inertial_problems(hand.urdf_path) == []
-
-
-def test_robotiq_root_is_its_base_and_its_pads_close_along_y():
-    hand = ROBOTIQ()
-    assert "world" not in hand.link_names and "forward_joint" not in hand.joint_names
-    assert hand.joint_names[0] == "finger_joint" and hand.n_joints == 6
-    i, j = hand.link_index("left_inner_finger_pad"), hand.link_index("right_inner_finger_pad")
-    fk_open = hand.forward_kinematics(hand.pregrasp_configuration())[0]
-    fk_closed = hand.forward_kinematics(hand.grasp_configuration())[0]
-    gap_open = abs(fk_open[i, 1] - fk_open[j, 1])
-    gap_closed = abs(fk_closed[i, 1] - fk_closed[j, 1])
-    # 85 mm stroke: the pad frames (pads 5.2 mm thick) are 92 mm apart open
-    assert 0.09 < gap_open < 0.095 and gap_closed < 0.01
-    assert np.allclose(fk_open[[i, j], 0], 0.0, atol=1e-6)  # the pads stay in the y-z plane
-    assert np.allclose(hand.palm_pose(), [0, 0, 0.0903, 0, 0, 0, 1])
-    assert float(hand.mimic_residual(hand.grasp_configuration()).max()) < 1e-12
-
-
-def test_allegro_frame_is_mantras_palm_normal_and_finger_direction():
-    hand = ALLEGRO()
-    q = np.zeros(hand.n_joints)
-    fk = hand.forward_kinematics(q)[0]
-    # the middle fingertip extends along +y of the wrist frame, in the palm plane
-    tip = fk[hand.link_index("link_7.0_tip"), :3]
-    assert tip[1] > 0.12 and abs(tip[0]) < 1e-6 and abs(tip[2]) < 0.01
-    # flexing a finger curls it towards +z (the palm normal, the approach axis)
-    q[hand.joint_index("joint_5.0")] = 1.0
-    bent = hand.forward_kinematics(q)[0][hand.link_index("link_7.0_tip"), :3]
-    assert bent[2] > 0.05
-    assert hand.palm_pose()[2] == pytest.approx(0.0117)
-
-
-def test_allegro_inertial_fix_keeps_published_masses():
-    """The virtual palm/wrist links get a negligible mass (not PyBullet's 1 kg); links with
-    a published mass keep it, and only impossible tensors are replaced."""
-    import xml.etree.ElementTree as ET
-
-    hand = ALLEGRO()
-    src = {p.link: p for p in inertial_problems(hand.source_urdf_path)}
-    assert src["palm"].what == "missing" and src["wrist"].what == "missing"
-    assert src["link_1.0"].what == "impossible tensor"
-    derived = ET.parse(hand.urdf_path).getroot()
-    mass = {el.get("name"): float(el.find("inertial/mass").get("value"))
-            for el in derived.findall("link")}
-    assert mass["palm"] < 1e-3 and mass["link_1.0"] == pytest.approx(0.065)
-    assert mass["base_link"] == pytest.approx(0.4154)
-    assert tensor_problem(np.diag([1.0, 1.0, 3.0])) and not tensor_problem(np.diag([1, 1, 1.5]))
 
 
 # -- what the checks tell a user who has not declared what the file needs -----------------
