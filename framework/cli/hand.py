@@ -12,6 +12,7 @@ from __future__ import annotations
 import typer
 
 from mantra import registry
+from mantra.cli import params as opt
 
 
 def register(app: typer.Typer) -> None:
@@ -27,13 +28,17 @@ def register(app: typer.Typer) -> None:
         object_id: str | None = typer.Option(
             None, "--object", help="manifest object of the simulation check (default: the "
                                    "hand's record_options' object, else box_050_050_050)"),
+        objects: str | None = typer.Option(
+            None, "--objects", parser=opt.object_set(),
+            help="object set of --object: a registered set or a manifest YAML (default: "
+                 "the built-in set)"),
     ) -> None:
         """Run the conformance and convention checks (and a lift in simulation) on a hand."""
         from mantra.objects import get_object
         from mantra.testing import hand_checks
 
         if sim and object_id is not None:
-            get_object(object_id)  # an unknown object before any check
+            get_object(object_id, objects)  # an unknown object before any check
         from mantra.testing.checks import all_checks
 
         cls = registry.get("hand", name)
@@ -66,7 +71,7 @@ def register(app: typer.Typer) -> None:
             report(chk.__name__.removeprefix("check_"), lambda chk=chk: chk(cls))
         if sim:
             report("lifts_box (simulation)",
-                   lambda: hand_checks.check_hand_lifts_box(cls, object_id))
+                   lambda: hand_checks.check_hand_lifts_box(cls, object_id, objects=objects))
         typer.echo(f"{name}: " + ("all checks passed" if not problems else
                                   f"{problems} problem(s)"))
         if problems:

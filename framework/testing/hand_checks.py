@@ -362,7 +362,7 @@ def check_hand_contact_links_reachable(cls: type) -> None:
 
 
 def check_hand_lifts_box(cls: type, object_id: str | None = None,
-                         backend: str = "pybullet") -> str:
+                         backend: str = "pybullet", objects: str | None = None) -> str:
     """Simulation check (optional, not in the default suite: needs a physics engine):
     a demonstration recorded with the hand's own ``record_options`` (default: from the top,
     :func:`mantra.grasp.recording.record_demonstration`) on a manifest box
@@ -383,7 +383,7 @@ def check_hand_lifts_box(cls: type, object_id: str | None = None,
     hand = cls()
     opts = hand_record_options(hand)
     object_id = object_id or str(opts.get("object") or "box_050_050_050")
-    spec = get_object(object_id)
+    spec = get_object(object_id, objects)  # objects: a set name or manifest (None: built-in)
     sim = registry.create("backend", backend, {})
     try:
         sim.reset()
