@@ -1,0 +1,102 @@
+"""The headline numbers of results/fig5_9_published_hands/README.md recompute from its
+stores (issue 24): success rates with their 95% CI over objects, the failure phases, the
+pairing by seed with the WSG 50's store, and the worst objects."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from collections import Counter, defaultdict
+from pathlib import Path
+
+import pytest
+
+from mantra.eval.stats import summarise_rates
+
+RESULTS = Path(__file__).resolve().parents[2] / "results"
+FOLDER = RESULTS / "fig5_9_published_hands"
+PHASES = ("never_touched", "never_rose", "dropped_in_lift", "dropped_in_hold")
+
+
+def _rows(path: Path):
+    con = sqlite3.connect(f"file:{path}?mode=ro&immutable=1", uri=True)
+    try:
+        out = [dict(zip(("method", "condition", "object", "trial", "success", "metrics",
+                         "code", "dirty"), r, strict=True))
+               for r in con.execute("select method, condition, object, trial, success, "
+                                    "metrics, code_commit, code_dirty from trials "
+                                    "where status = 'ok'")]
+    finally:
+        con.close()
+    for r in out:
+        r["metrics"] = json.loads(r["metrics"])
+    return out
+
+
+@pytest.mark.parametrize("hand, methods", [("robotiq_2f85", ("gmm", "kde")),
+                                           ("allegro", ("kde",))])
+def test_readme_numbers_recompute_from_the_stores(hand, methods):
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    rows = _rows(FOLDER / f"fig5_9_{hand}.sqlite")
+    assert {r["method"] for r in rows} == set(methods)
+    # recorded by the code of one commit, with a clean tree
+    assert {r["code"][:7] for r in rows} == {"b94f144"} and not any(r["dirty"] for r in rows)
+    wsg = {(r["method"], r["object"], r["trial"]): r["success"]
+           for r in _rows(RESULTS / "fig5_9" / "fig5_9.sqlite")
+           if r["condition"] == "noise_opt"}
+    for m in methods:
+        sub = [r for r in rows if r["method"] == m]
+        assert len(sub) == 600 and len({r["object"] for r in sub}) == 60
+        per = defaultdict(list)
+        for r in sub:
+            per[r["object"]].append(bool(r["success"]))
+        s = summarise_rates(per)
+        k = sum(r["success"] for r in sub)
+        assert (f"| {hand} | {m} | **{k} / 600 = {100 * k / 600:.1f}%** | "
+                f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}] |") in text, (hand, m)
+        ph = Counter(r["metrics"].get("loss_phase") for r in sub if not r["success"])
+        assert f"| {hand} | {m} | " + " | ".join(str(ph[p]) for p in PHASES) + " |" in text
+        kw = sum(wsg[(m, r["object"], r["trial"])] for r in sub)
+        won = sum(1 for r in sub if r["success"] and not wsg[(m, r["object"], r["trial"])])
+        lost = sum(1 for r in sub if not r["success"] and wsg[(m, r["object"], r["trial"])])
+        assert (f"| {hand} | {m} | {k} / 600 | {kw} / 600 | {won} / {lost} |") in text
+
+
+def test_low_objects_table_recomputes():
+    """The README's low (<= 4 cm tall) / tall split, from the manifest's extents."""
+    import yaml
+
+    manifest = (Path(__file__).resolve().parents[2] / "framework" / "data" / "objects"
+                / "manifest.yaml")
+    height = {o["id"]: o["extents"][2] for o in yaml.safe_load(manifest.read_text())["objects"]}
+    text = (FOLDER / "README.md").read_text()
+    stores = {"WSG 50": RESULTS / "fig5_9" / "fig5_9.sqlite",
+              "Robotiq 2F-85": FOLDER / "fig5_9_robotiq_2f85.sqlite",
+              "Allegro": FOLDER / "fig5_9_allegro.sqlite"}
+    for label, path in stores.items():
+        rows = [r for r in _rows(path) if r["condition"] == "noise_opt"]
+        for m in sorted({r["method"] for r in rows} & {"gmm", "kde"}):
+            low = [r["success"] for r in rows if r["method"] == m and height[r["object"]] <= 0.04]
+            tall = [r["success"] for r in rows if r["method"] == m and height[r["object"]] > 0.04]
+            assert (f"| {label} | {m} | {sum(low)} / {len(low)} = {100 * sum(low) / len(low):.1f}% "
+                    f"| {sum(tall)} / {len(tall)} = {100 * sum(tall) / len(tall):.1f}% |") in text
+
+
+def test_support_plane_variant_pairs_with_the_thesis_protocol():
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    var = _rows(FOLDER / "allegro_support_plane_36d0b3d.sqlite")
+    assert len(var) == 300 and {r["method"] for r in var} == {"kde_support_plane"}
+    assert {r["code"][:7] for r in var} == {"36d0b3d"} and not any(r["dirty"] for r in var)
+    base = {(r["object"], r["trial"]): r["success"]
+            for r in _rows(FOLDER / "fig5_9_allegro.sqlite")}
+    k = sum(r["success"] for r in var)
+    kb = sum(base[(r["object"], r["trial"])] for r in var)
+    won = sum(1 for r in var if r["success"] and not base[(r["object"], r["trial"])])
+    lost = sum(1 for r in var if not r["success"] and base[(r["object"], r["trial"])])
+    per = defaultdict(list)
+    for r in var:
+        per[r["object"]].append(bool(r["success"]))
+    s = summarise_rates(per)
+    assert (f"| all 60 objects | **{k} / 300 = {100 * k / 300:.1f}%** "
+            f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}] | {kb} / 300 = {100 * kb / 300:.1f}% "
+            f"| {won} / {lost} ") in text
