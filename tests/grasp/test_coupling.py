@@ -12,7 +12,8 @@ from mantra.interfaces.expert import ExpertContext, GraspBatch
 
 #: one bundled demonstration per built-in hand
 DEMOS = {"wsg50": "wsg50_box", "kg3": "kg3_cylinder", "dlr_hit2": "dlr_hit2_cylinder",
-         "softhand": "softhand_box"}
+         "softhand": "softhand_box", "allegro": "allegro_tripod",
+         "robotiq_2f85": "robotiq_2f85_pinch"}
 
 
 def test_every_builtin_hand_has_a_demo():

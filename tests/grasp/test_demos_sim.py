@@ -26,6 +26,8 @@ OBJECTS = {
     "softhand_cylinder": ('<cylinder radius="0.025" length="0.12"/>', 0.06),
     "softhand_box": ('<box size="0.05 0.05 0.10"/>', 0.05),
 }
+# demonstrations recorded with `mantra grasp record` on a manifest object (issue 24)
+RECORDED = {"allegro_tripod": "box_050_050_050", "robotiq_2f85_pinch": "box_050_050_050"}
 
 
 def test_dlr_hit2_tripod_demo_uses_the_opposed_thumb():
@@ -50,7 +52,25 @@ def test_dlr_hit2_tripod_demo_uses_the_opposed_thumb():
 def test_every_bundled_demo_has_a_lift_check():
     from mantra.grasp import bundled_demos
 
-    assert set(bundled_demos()) == set(OBJECTS)
+    assert set(bundled_demos()) == set(OBJECTS) | set(RECORDED)
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("name", sorted(RECORDED))
+def test_recorded_demo_lifts_its_manifest_object(name):
+    """As `mantra grasp record` checked it before writing it, on the one execution path
+    of `grasp execute` (reach, close, squeeze, lift, hold)."""
+    from mantra.grasp.recording import demonstration_lifts
+    from mantra.objects import get_object
+
+    demo = load_demonstration(bundled_demo(name))
+    hand = mantra.registry.create("hand", demo.hand, {})
+    backend = mantra.registry.create("backend", "pybullet", {})
+    try:
+        out = demonstration_lifts(backend, get_object(RECORDED[name]), hand, demo)
+    finally:
+        backend.close()
+    assert out.success, out.reason
 
 
 @pytest.mark.sim

@@ -12,7 +12,9 @@ from mantra.grasp.execution import failure_reason, squeeze_target
 CASES = {"wsg50": ("wsg50_box", "box_050_050_050"),
          "kg3": ("kg3_cylinder", "cylinder_030_090"),
          "dlr_hit2": ("dlr_hit2_cylinder", "cylinder_030_090"),
-         "softhand": ("softhand_box", "box_050_050_050")}
+         "softhand": ("softhand_box", "box_050_050_050"),
+         "allegro": ("allegro_tripod", "box_050_050_050"),
+         "robotiq_2f85": ("robotiq_2f85_pinch", "box_050_050_050")}
 
 
 def test_every_builtin_hand_is_covered():
