@@ -138,7 +138,8 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
     ax.set_xticks(x, conditions, rotation=15)
     ax.set_ylabel("success rate (%)")
     ax.set_ylim(0, 105)
-    ax.set_title(f"{name}: grasp success (95% CI over objects)")
+    # two lines: a long campaign name must not push the title off a narrow figure
+    ax.set_title(f"{name}\ngrasp success (95% CI over objects)", fontsize=10)
     ax.legend()
     fig.tight_layout()
     f_success = save_figure(fig, out / "success_rate.png", 120)
