@@ -113,7 +113,13 @@ def register(grasp: typer.Typer) -> None:
         demo = record_with_hand_options(hand, P, N, approach=approach, yaw=yaw, depth=depth,
                                         height=height, closed_actuation=a_closed,
                                         preshape_margin=preshape_margin, adaptive=adaptive)
-        used = {"approach": "top", "yaw": 0.0, "depth": 0.03, **hand_record_options(hand),
+        import inspect
+
+        from mantra.grasp.recording import record_demonstration
+
+        sig = inspect.signature(record_demonstration).parameters  # its defaults, not copies
+        used = {k: sig[k].default for k in ("approach", "yaw", "depth")}
+        used = {**used, **hand_record_options(hand),
                 **{k: v for k, v in (("approach", approach), ("yaw", yaw), ("depth", depth))
                    if v is not None}}
         w = demo.wrist_poses[-1]

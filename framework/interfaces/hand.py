@@ -35,6 +35,7 @@ from mantra.component import Component
 from mantra.errors import KinematicsError
 from mantra.geometry import se3
 from mantra.interfaces.tendon import TendonDrive
+from mantra.kinematics.hand_adapter import DEFAULT_LINK_DENSITY
 from mantra.kinematics.link_surface import sample_union_surface
 from mantra.kinematics.tree import KinematicTree
 from mantra.kinematics.urdf import parse_urdf
@@ -202,7 +203,7 @@ class URDFHand(BaseHand):
     #: their collision volume at ``link_density`` (kg/m^3); tensors no rigid body has are
     #: replaced by the collision volume's at the published mass. ``""``: as published
     inertial_fix: ClassVar[str] = ""
-    link_density: ClassVar[float] = 2000.0
+    link_density: ClassVar[float] = DEFAULT_LINK_DENSITY
     #: options of :func:`mantra.grasp.recording.record_demonstration` this hand needs
     #: (``approach``, ``yaw`` (deg), ``depth``, ``preshape_margin``, ``adaptive``,
     #: ``closed_actuation``) and ``object``: the defaults of ``mantra grasp record`` and

@@ -36,7 +36,12 @@ from typing import Any
 import numpy as np
 
 from mantra.errors import KinematicsError
-from mantra.kinematics.urdf import matrix_to_rpy, origin_matrix, parse_urdf, resolve_package_uri
+from mantra.kinematics.urdf import (
+    matrix_to_rpy,
+    origin_matrix,
+    parse_urdf_string,
+    resolve_package_uri,
+)
 
 #: mass (kg) given to a link with neither an inertial nor collision geometry (a frame
 #: such as a fingertip or palm marker): negligible against a 5 g phalanx, non-zero so no
@@ -184,8 +189,7 @@ def inertial_problems(path: str | os.PathLike[str], links: list[str] | None = No
     return out
 
 
-def _collision_mass_properties(link: Any, density: float
-                               ) -> tuple[float, np.ndarray, np.ndarray] | None:
+def _collision_mass_properties(link: Any) -> tuple[float, np.ndarray, np.ndarray] | None:
     """``(volume, centre of mass (3,), inertia about it (3x3) per unit density)`` of the
     convex hulls of a parsed link's collision elements (what the engines collide), or
     ``None`` without collision geometry."""
@@ -373,7 +377,8 @@ def adapt_hand_urdf(path: str | os.PathLike[str], decl: HandDeclaration,
     # 5. inertials an engine can use
     if decl.inertial_fix == "collision_volume":
         tmp_text = ET.tostring(root, encoding="unicode")
-        model = _parse_text(tmp_text, str(src))
+        # mesh paths are absolute by now; the source path only names the file in messages
+        model = parse_urdf_string(tmp_text, str(src), mesh_policy="error")
         by_name = {lk.name: lk for lk in model.links}
         fixed = []
         for el in root.findall("link"):
@@ -383,7 +388,7 @@ def adapt_hand_urdf(path: str | os.PathLike[str], decl: HandDeclaration,
             bad_tensor = tensor is None or bool(tensor_problem(tensor))
             if not (bad_mass or bad_tensor):
                 continue
-            props = _collision_mass_properties(by_name[name], decl.link_density)
+            props = _collision_mass_properties(by_name[name])
             if props is None:
                 if bad_mass:
                     _set_inertial(el, VIRTUAL_LINK_MASS, np.zeros(3), np.eye(3) * 1e-9)
@@ -420,13 +425,6 @@ def adapt_hand_urdf(path: str | os.PathLike[str], decl: HandDeclaration,
     return Adaptation(str(out), changes)
 
 
-def _parse_text(text: str, path: str) -> Any:
-    from mantra.kinematics.urdf import parse_urdf_string
-
-    # mesh paths are absolute by now; the path only names the source in messages
-    return parse_urdf_string(text, path, mesh_policy="error")
-
-
 __all__ = ["Adaptation", "DEFAULT_LINK_DENSITY", "HandDeclaration", "InertialProblem",
-           "adapt_hand_urdf", "inertial_problems", "parse_urdf", "tensor_problem",
+           "adapt_hand_urdf", "inertial_problems", "tensor_problem",
            "wrist_rotation"]

@@ -241,7 +241,7 @@ def check_hand_inertials(cls: type) -> str | None:
     unit inertia, so fingers never reach their targets; published URDFs often carry
     tensors that break the triangle inequality. Returns what the hand's declared
     ``inertial_fix`` changed."""
-    from mantra.kinematics.hand_adapter import inertial_problems
+    from mantra.kinematics.hand_adapter import DEFAULT_LINK_DENSITY, inertial_problems
 
     hand = cls()
     if not hasattr(hand, "source_urdf_path"):
@@ -256,7 +256,7 @@ def check_hand_inertials(cls: type) -> str | None:
             f"PyBullet loads a missing one as 1 kg with unit inertia, and an impossible "
             f"tensor makes the joints jitter or explode. Declare inertial_fix = "
             f"'collision_volume' on the plugin class (mass from the collision volume at "
-            f"link_density, {getattr(cls, 'link_density', 2000.0):g} kg/m^3 now; published "
+            f"link_density, {getattr(cls, 'link_density', DEFAULT_LINK_DENSITY):g} kg/m^3 now; published "
             f"masses are kept and only their tensors replaced), or give the links "
             f"inertials")
     return fixed[0] if fixed else None

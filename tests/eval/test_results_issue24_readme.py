@@ -36,7 +36,14 @@ def _rows(path: Path):
 @pytest.mark.parametrize("hand, methods", [("robotiq_2f85", ("gmm", "kde")),
                                            ("allegro", ("kde",))])
 def test_readme_numbers_recompute_from_the_stores(hand, methods):
-    text = " ".join((FOLDER / "README.md").read_text().split())
+    raw = (FOLDER / "README.md").read_text()
+    text = " ".join(raw.split())
+    # every difference from the thesis' run is stated: the hands, the condition, the
+    # methods, the grip forces
+    diffs = raw.split("## Differences from the thesis", 1)[1]
+    for said in ("WSG 50 only", "noise + opt condition", "only with the KDE", "20 N per pad",
+                 "9 N per fingertip", "no hard support plane"):
+        assert said in " ".join(diffs.split()), said
     rows = _rows(FOLDER / f"fig5_9_{hand}.sqlite")
     assert {r["method"] for r in rows} == set(methods)
     # recorded by the code of one commit, with a clean tree
