@@ -28,8 +28,14 @@ from mantra.errors import BackendError, MantraError, ValidationError
 from mantra.grasp import plot_grasps
 from mantra.grasp.demonstration import demonstration_path
 from mantra.grasp.execution import execution_metrics
-from mantra.grasp.pipeline import GraspRunner
-from mantra.grasp.synthesis import SynthesisConfig, default_experts
+from mantra.grasp.pipeline import GraspRunner, expert_specs
+from mantra.grasp.synthesis import (
+    SynthesisConfig,
+    build_experts,
+    default_experts,
+    is_support_plane,
+    takes_table_plane,
+)
 from mantra.objects import get_object
 from mantra.vision.sensing import sense_object
 
@@ -50,6 +56,9 @@ DEFAULTS: dict[str, Any] = {
     # the hard support plane (issue 23, beyond the thesis); the thesis' Fig. 5.9 protocol
     # (configs/campaign_thesis_fig5_9.yaml) turns it off: eq. 5.19's experts alone
     "support_plane": True,
+    # the product of experts (eq. 5.21) as expert specs (names or {name, params}); None:
+    # eq. 5.19's (DEFAULT_EXPERTS). See trial_experts.
+    "experts": None,
 }
 
 #: synthesis parameters a campaign's ``settings:`` may also set: the fields of
@@ -57,6 +66,61 @@ DEFAULTS: dict[str, Any] = {
 #: 100 annealing iterations, 10 results...), except the names the trial uses itself
 SYNTHESIS_SETTINGS: tuple[str, ...] = tuple(
     f for f in SynthesisConfig.model_fields if f not in DEFAULTS)
+
+#: trial settings a campaign method may set for itself (over ``settings:``): the product
+#: of experts is part of the method, so one campaign can hold the thesis' methods and a
+#: variant with other experts, paired by seed
+METHOD_SETTINGS: tuple[str, ...] = ("experts", "support_plane")
+
+
+def method_settings(task: Any) -> dict[str, Any]:
+    """A task's trial settings: the campaign's ``settings:`` with its method's synthesis
+    settings (:data:`SYNTHESIS_SETTINGS`) and :data:`METHOD_SETTINGS` over them."""
+    m = task.method
+    return {**task.settings, **{k: v for k, v in m.items()
+                                if k in SYNTHESIS_SETTINGS or k in METHOD_SETTINGS}}
+
+
+def trial_experts(settings: dict[str, Any]) -> list[dict[str, Any]]:
+    """The expert specs of a trial: ``settings["experts"]`` (default: eq. 5.19's,
+    :func:`~mantra.grasp.synthesis.default_experts`), every expert that takes a table
+    plane keeping the hand above ``table_height`` (unless it gives its own). With
+    ``support_plane`` the default hard support plane joins a list without one; without it
+    a list may not name one (the two settings would contradict each other).
+
+    Raises
+    ------
+    ValidationError
+        An unknown expert, invalid expert params, or a support plane listed with
+        ``support_plane: false``.
+    """
+    s = {**DEFAULTS, **{k: v for k, v in settings.items() if k in DEFAULTS}}
+    if s["experts"] is None:
+        return default_experts(s["table_height"], bool(s["support_plane"]))
+    if not isinstance(s["experts"], list) or not s["experts"]:
+        raise ValidationError("grasp trial: settings.experts must be a non-empty list of "
+                              "expert names or {name, params}; leave it out for eq. 5.19's")
+    try:
+        specs = expert_specs(s["experts"], None)
+    except (KeyError, TypeError):
+        raise ValidationError("grasp trial: settings.experts: every entry is an expert "
+                              "name or {name: ..., params: {...}}") from None
+    planes = [sp["name"] for sp in specs if is_support_plane(sp["name"])]
+    if planes and not s["support_plane"]:
+        raise ValidationError(f"grasp trial: settings.experts lists {planes[0]!r}, a hard "
+                              "support plane, and support_plane is false; drop one of them")
+    if s["table_height"] is not None and s["support_plane"]:
+        specs = expert_specs(specs, s["table_height"])
+    elif s["table_height"] is not None:  # a table for the soft experts, no hard plane
+        specs = [{"name": sp["name"], "params": (
+            {"table_height": float(s["table_height"]), **sp["params"]}
+            if takes_table_plane(sp["name"]) else sp["params"])} for sp in specs]
+    try:
+        build_experts(specs)
+    except MantraError as exc:
+        raise ValidationError("grasp trial: settings.experts: "
+                              + " ".join(str(exc).split())) from None
+    return specs
 
 
 def synthesis_config(settings: dict[str, Any], optimise: bool = True) -> SynthesisConfig:
@@ -134,7 +198,7 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
                          density_params=density_params,
                          synthesis=synthesis_config(settings, optimise),
                          table_height=s["table_height"],
-                         experts=default_experts(s["table_height"], bool(s["support_plane"])))
+                         experts=trial_experts(s))
     t0 = time.perf_counter()
     model = runner.learn(s["demonstration"])
     timings["learning_s"] = time.perf_counter() - t0
@@ -230,20 +294,22 @@ def validate_grasp_task(task: Any) -> None:
         unknown density, hand, backend or demonstration.
     """
     m, c = task.method, task.condition
-    unknown_m = sorted(set(m) - {"density", "density_params"} - set(SYNTHESIS_SETTINGS))
+    unknown_m = sorted(set(m) - {"density", "density_params"} - set(SYNTHESIS_SETTINGS)
+                       - set(METHOD_SETTINGS))
     unknown_c = sorted(set(c) - {"noise", "optimise"})
     if unknown_m or unknown_c:
         raise ValidationError(
             f"grasp trial: unknown method params {unknown_m} / condition params {unknown_c}; "
-            "methods take density, density_params and synthesis settings "
-            f"({', '.join(SYNTHESIS_SETTINGS)}); conditions take noise, optimise")
-    settings = {**task.settings, **{k: v for k, v in m.items() if k in SYNTHESIS_SETTINGS}}
+            "methods take density, density_params, experts, support_plane and synthesis "
+            f"settings ({', '.join(SYNTHESIS_SETTINGS)}); conditions take noise, optimise")
+    settings = method_settings(task)
     unknown = sorted(set(settings) - set(DEFAULTS) - set(SYNTHESIS_SETTINGS))
     if unknown:
         raise ValidationError(f"unknown grasp-trial settings {unknown}; allowed: "
                               f"{', '.join(sorted(DEFAULTS) + sorted(SYNTHESIS_SETTINGS))}")
     cfg = synthesis_config(settings, bool(c.get("optimise", True)))
     s = {**DEFAULTS, **{k: v for k, v in settings.items() if k in DEFAULTS}}
+    trial_experts(s)
     density = m.get("density", "gmm")
     if density in registry.names("density"):  # params checked by building the components
         from mantra.grasp.contact_model import make_density
@@ -271,12 +337,13 @@ def validate_grasp_task(task: Any) -> None:
 def grasp_trial(task: Any) -> dict[str, Any]:
     """Campaign trial function: method params choose the density (``density``,
     ``density_params``) and may override synthesis settings (any field of
-    :class:`SynthesisConfig`, e.g. ``query_density_params`` for a ``gmm_kq15`` method);
+    :class:`SynthesisConfig`, e.g. ``query_density_params`` for a ``gmm_kq15`` method)
+    and the product of experts (``experts``, ``support_plane``: :data:`METHOD_SETTINGS`);
     condition params ``noise`` and ``optimise``; the campaign's settings override
     :data:`DEFAULTS`."""
     m, c = task.method, task.condition
     validate_grasp_task(task)
-    settings = {**task.settings, **{k: v for k, v in m.items() if k in SYNTHESIS_SETTINGS}}
+    settings = method_settings(task)
     res = run_grasp_trial(task.key.object, density=m.get("density", "gmm"),
                           density_params=m.get("density_params"),
                           noise=bool(c.get("noise", True)),

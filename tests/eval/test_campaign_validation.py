@@ -31,6 +31,12 @@ def grasp_spec(method=None, condition=None, settings=None, objects=("box_050_050
     ({"method": {"density": "gmm", "query_density_params": {"n_components": 0}}},
      "query_density_params.*n_components"),
     ({"condition": {"noize": True}}, "noize"),
+    ({"settings": {"experts": ["contact_query", "nosuchexpert"]}}, "nosuchexpert"),
+    ({"settings": {"experts": [{"name": "contact_presence", "params": {"max_distance": 0}}]}},
+     "max_distance"),
+    ({"settings": {"experts": ["contact_query", "support_plane"], "support_plane": False}},
+     "support_plane is false"),
+    ({"settings": {"experts": []}}, "non-empty list"),
 ])
 def test_bad_grasp_campaigns_rejected_before_running(tmp_path, kw, match):
     spec = grasp_spec(**kw)
@@ -78,3 +84,28 @@ def test_cli_config_validate_campaign(tmp_path):
     r = run_cli("config", "validate", str(f))
     assert r.returncode == 2 and "not_an_object" in r.stderr and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_a_campaign_composes_its_product_of_experts():
+    """settings.experts is the trial's product of experts (eq. 5.21): the table reaches
+    every expert that takes one, a hard support plane joins unless support_plane is false,
+    and an expert's own table height is kept."""
+    from mantra.eval.grasp_trial import trial_experts
+    from mantra.grasp.synthesis import default_experts
+
+    assert trial_experts({}) == default_experts(0.0, True)
+    assert trial_experts({"support_plane": False}) == default_experts(0.0, False)
+    specs = trial_experts({"experts": ["contact_query", {"name": "collision"},
+                                       {"name": "contact_presence", "params": {"at": "surface"}}]})
+    assert specs == [
+        {"name": "contact_query", "params": {}},
+        {"name": "collision", "params": {"table_height": 0.0}},
+        {"name": "contact_presence", "params": {"at": "surface"}},
+        {"name": "support_plane", "params": {"table_height": 0.0}}]
+    thesis = trial_experts({"experts": ["contact_query", "collision", "contact_presence"],
+                            "support_plane": False, "table_height": 0.1})
+    assert [s["name"] for s in thesis] == ["contact_query", "collision", "contact_presence"]
+    assert thesis[1]["params"] == {"table_height": 0.1}
+    own = trial_experts({"experts": [{"name": "support_plane",
+                                      "params": {"table_height": -0.5, "reach_end": True}}]})
+    assert own == [{"name": "support_plane", "params": {"table_height": -0.5, "reach_end": True}}]

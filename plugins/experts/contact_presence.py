@@ -1,0 +1,153 @@
+"""Contact-presence expert: a hard constraint that every demonstrated contact is made.
+
+The contact query expert (eq. 5.17) is a product of per-link densities, so one link far
+from every kernel costs a finite amount (floored at ``-1e4`` in logs, and far less for the
+broad K_Q = 5 GMM query densities) that the other links' densities can outweigh: the
+ranking then executes grasps with a pad in the air, under the object or in the table. On
+the low objects of the Fig. 5.9 protocol (<= 4 cm tall, WSG 50, GMM, noise + opt;
+``results/fig5_9/``) the executed grasps whose demonstrated contact centres (below) were
+all within 10 mm of a sensed point lifted 129 of 133 times, those with one farther off 61
+of 107 (``results/flat_objects/``).
+
+The demonstration says which links touch the object, and where: the links with a contact
+model (section 5.2.2), each with its contact centre, the distance-weighted mean of the
+object points it touched in the link frame (eq. 5.11's weights; the contact model's
+``query_frame``). This expert rejects (``-inf``) a grasp when any demonstrated contact
+centre is farther than ``max_distance`` from the sensed object at the grasp (the wrist pose
+and the grasp joints ``h^f``); in the product of experts (eq. 5.21) that is rejection
+sampling, like the kinematic-feasibility expert of section 5.2.4.3. A finger whose side
+brushes the object's top edge while its pad, where the demonstration touched, is in the
+air is a missing contact: the pad of a gripper tilted across a 3 cm tall box closes above
+it. ``at: surface`` counts any point of the link's surface instead (looser).
+
+With ``at: surface`` the distance is measured from each link's surface samples to the
+nearest point of the object model's cloud: a distance grid of the cloud (its Euclidean
+distance transform at ``max_distance / 4``, within
+``resolution * sqrt(3)`` of the exact distance) decides every link that is clearly in or
+clearly out, and a KD-tree of the cloud measures the few near the threshold exactly, so
+the decision is the exact one. Beyond the thesis: not one of eq. 5.19's experts.
+
+A grasp planned on a face the cameras never saw (the bottom face of an object on the
+table) is rejected too: nothing there was sensed, so nothing says the contact is made.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+from pydantic import Field
+from scipy.ndimage import distance_transform_edt
+from scipy.spatial import cKDTree
+
+from mantra import Params, hookimpl
+from mantra.geometry import se3
+from mantra.geometry.hand_surface import link_surface
+from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
+
+
+class ContactPresenceExpert(BaseExpert):
+    """Hard expert: every link that touched the object in the demonstration touches it.
+
+    Parameters
+    ----------
+    max_distance : float, default 0.01
+        Largest gap (m) between a demonstrated contact centre and the nearest sensed
+        object point for the contact to count as made. The sensed cloud is sparse where a
+        pad meets a low object: the table's removal takes the bottom 5-8 mm of it, and a
+        pad's contact centre is the mean of a patch (on the demonstration itself 1-2 mm
+        from the nearest point). On the stored trials above, centres 6-10 mm off lifted
+        nearly as often as those nearer (42 of 46, against 87 of 87); at 5 mm the expert rejected every candidate
+        of 15 of 115 low-object trials.
+    at : "centre" or "surface", default "centre"
+        Measure from each link's demonstrated contact centre, or from the nearest of its
+        surface samples.
+    n_per_link : int, default 128
+        Surface samples per link (``at: surface``).
+    """
+
+    name: ClassVar[str] = "contact_presence"
+    hard: ClassVar[bool] = True
+
+    class Params(Params):
+        max_distance: float = Field(0.01, gt=0)
+        at: Literal["centre", "surface"] = "centre"
+        n_per_link: int = Field(128, ge=1)
+
+    #: most cells of the distance grid (float32: 80 MB); a coarser grid beyond
+    MAX_CELLS: ClassVar[int] = 20_000_000
+
+    def __init__(self, **params: Any) -> None:
+        super().__init__(**params)
+        self._key: Any = None
+        self._cloud: Any = None
+
+    def _distance(self, object_model: Any) -> tuple[Any, np.ndarray, float, np.ndarray]:
+        """``(tree, origin, resolution, grid)`` of the object's cloud (kept for the last
+        object): ``grid[i, j, k]`` is the distance from the cell centre ``origin +
+        resolution * (i, j, k)`` to the nearest cell holding a cloud point."""
+        P = np.asarray(object_model.points, dtype=float)
+        key = (id(object_model), P.shape, float(P.sum()))
+        if self._key != key:
+            res = self.params.max_distance / 4.0
+            pad = self.params.max_distance + 2 * res
+            lo, hi = P.min(axis=0) - pad, P.max(axis=0) + pad
+            while np.prod(np.ceil((hi - lo) / res) + 1) > self.MAX_CELLS:
+                res *= 1.25
+            n = (np.ceil((hi - lo) / res) + 1).astype(int)
+            empty = np.ones(n, dtype=bool)
+            idx = np.rint((P - lo) / res).astype(int)
+            empty[idx[:, 0], idx[:, 1], idx[:, 2]] = False
+            grid = (distance_transform_edt(empty) * res).astype(np.float32)
+            self._cloud, self._key = (cKDTree(P), lo, res, grid), key
+        return self._cloud
+
+    def gaps(self, grasps: GraspBatch, context: ExpertContext) -> tuple[list[str], np.ndarray]:
+        """``(links, gap)``: the demonstrated contact links (those of the grasp model that
+        are links of the hand; with ``at: surface`` those with geometry) and, per grasp,
+        each one's distance (m) to the sensed object, ``(B, len(links))``: from its
+        contact centre, or from the nearest of its surface samples."""
+        hand = context.require("hand", self.name)
+        obj = context.require("object_model", self.name)
+        query = context.require("query", self.name)
+        validate_grasps(grasps, len(hand.joint_names))
+        wanted = [ln for ln in query.grasp_model.contact_models if ln in hand.link_names]
+        B = len(grasps)
+        if not wanted or B == 0 or len(obj.points) == 0:
+            return wanted, np.zeros((B, len(wanted)))
+        if self.params.at == "centre":
+            tree = self._distance(obj)[0]
+            lp = grasps.world_link_poses(hand)
+            names = list(hand.link_names)
+            C = np.stack([se3.transform_points(lp[:, names.index(ln)], np.tile(
+                np.asarray(query.grasp_model.contact_models[ln].query_frame, dtype=float)[:3],
+                (B, 1))) for ln in wanted], axis=1)  # (B, n_links, 3)
+            return wanted, tree.query(C.reshape(-1, 3))[0].reshape(C.shape[:2])
+        surf = link_surface(hand, wanted, n_per_link=self.params.n_per_link)
+        W = surf.world_points(grasps.world_link_poses(hand))  # (B, M, 3)
+        tree, lo, res, grid = self._distance(obj)
+        u = np.rint((W - lo) / res).astype(np.int64)
+        inside = np.all((u >= 0) & (u < np.array(grid.shape)), axis=-1)
+        u = np.where(inside[..., None], u, 0)
+        # outside the grid is farther than max_distance + 2 res from every point
+        g = np.where(inside, grid[u[..., 0], u[..., 1], u[..., 2]], np.inf)
+        links = list(surf.links)  # the links that have collision geometry
+        gap = np.stack([g[:, surf.owner == k].min(axis=1) for k in range(len(links))], axis=1)
+        # a sample and the cloud points are each within res * sqrt(3) / 2 of their cell
+        # centres: where that could decide the threshold, measure exactly
+        err = res * np.sqrt(3.0)
+        near = np.argwhere(np.abs(gap - self.params.max_distance) <= err)
+        for b, k in near:
+            gap[b, k] = tree.query(W[b, surf.owner == k])[0].min()
+        return links, gap
+
+    def log_value(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
+        _, gap = self.gaps(grasps, context)
+        if gap.shape[1] == 0:
+            return np.zeros(len(grasps))
+        return np.where((gap <= self.params.max_distance).all(axis=1), 0.0, -np.inf)
+
+
+@hookimpl
+def mantra_register(registry):
+    registry.add("expert", ContactPresenceExpert)
