@@ -1,5 +1,5 @@
 # A variant beside configs/campaign_thesis_fig5_9.yaml (the thesis' Fig. 5.9 protocol,
-# WSG 50, GMM with K_Q = 5, noise + opt), under its own method name, for issue 24's thin
+# WSG 50, noise + opt), under its own method names, for issue 24's thin
 # flat objects: the same trials with two hard experts added to eq. 5.19's (mantra's, not
 # the thesis'):
 #   support_plane, reach_end: true   no hand link under the table anywhere on the executed
@@ -10,8 +10,9 @@
 #                                    demonstration is within 10 mm of the sensed object at
 #                                    its demonstrated contact centre
 # Everything else is the thesis protocol's (the settings below are its settings). The 60
-# objects x 10 trials have the seeds of results/fig5_9's noise + opt trials, so they pair
-# with its gmm row trial by trial.
+# objects x 10 trials have the seeds of results/fig5_9's noise + opt trials, so
+# gmm_plane_contact pairs with its gmm row and kde_plane_contact with its kde row, trial
+# by trial.
 #
 #   mantra campaign run configs/campaign_fig5_9_plane_contact.yaml --store runs/fig5_9_plane_contact.sqlite
 campaign: fig5_9_plane_contact
@@ -23,12 +24,18 @@ methods:
       query_density_params: {n_components: 5}
       close_to_contact: false
       support_plane: true
-      experts:
+      experts: &plane_contact
         - contact_query
         - hand_configuration
         - collision
         - {name: support_plane, params: {reach_end: true}}
         - contact_presence
+  - name: kde_plane_contact
+    params:
+      density: kde
+      close_to_contact: false
+      support_plane: true
+      experts: *plane_contact
 conditions:
   - name: noise_opt
     params: {noise: true, optimise: true}
