@@ -1,6 +1,7 @@
 """Re-run stored grasp trials on the code of this checkout and compare their outcomes.
 
-    python scripts/replay_trials.py results/fig5_9/fig5_9.sqlite gmm noise_opt --trials 0
+    python scripts/replay_trials.py results/fig5_9/fig5_9.sqlite gmm noise_opt --trials 0 \
+        --config configs/campaign_thesis_fig5_9.yaml
 
 A store records the commit that made each trial. Pairing a new store with an older one
 trial by trial (same seeds) is fair only if the code in between left those trials alone:
@@ -8,6 +9,11 @@ this re-runs a sample of them (every object, the trials given) with the store's 
 (its settings, the method's and the condition's params) and prints how many came out the
 same (success or failure) and how far the lifted heights moved. Exit 1 when an outcome
 differs.
+
+A store's spec holds the settings of its day: a setting added later takes today's default
+on replay. ``--config`` takes the methods, conditions and settings from a campaign file
+instead (results/fig5_9's store predates the hard support plane, on by default since, and
+its config says ``support_plane: false``).
 """
 
 from __future__ import annotations
@@ -18,6 +24,8 @@ import sqlite3
 import sys
 from types import SimpleNamespace
 
+import yaml
+
 from mantra.eval.grasp_trial import grasp_trial
 
 
@@ -27,9 +35,15 @@ def main() -> int:
     ap.add_argument("method")
     ap.add_argument("condition")
     ap.add_argument("--trials", type=int, nargs="+", default=[0])
+    ap.add_argument("--config", help="campaign file whose methods, conditions and settings "
+                    "replace the store's")
     a = ap.parse_args()
     c = sqlite3.connect(f"file:{a.store}?mode=ro&immutable=1", uri=True)
     spec = json.loads(c.execute("select value from meta where key='spec'").fetchone()[0])
+    if a.config:
+        with open(a.config) as fh:
+            spec.update({k: v for k, v in yaml.safe_load(fh).items()
+                         if k in ("methods", "conditions", "settings")})
     method = next(m["params"] for m in spec["methods"] if m["name"] == a.method)
     cond = next(x["params"] for x in spec["conditions"] if x["name"] == a.condition)
     objects = spec.get("objects", {})
