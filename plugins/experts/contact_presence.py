@@ -7,7 +7,10 @@ ranking then executes grasps with a pad in the air, under the object or in the t
 the low objects of the Fig. 5.9 protocol (<= 4 cm tall, WSG 50, GMM, noise + opt;
 ``results/fig5_9/``) the executed grasps whose demonstrated contact centres (below) were
 all within 10 mm of a sensed point lifted 129 of 133 times, those with one farther off 61
-of 107 (``results/flat_objects/``).
+of 107 (``results/flat_objects/``, ``scripts/contact_centre_gaps.py``). With the support
+plane checked over the whole reach (``reach_end``) beside it, the thesis' Fig. 5.9 noise +
+opt trials lift 94.2% (GMM) and 97.7% (KDE) instead of 86.5% and 91.2%; with the Allegro's
+tripod it lost (``results/flat_objects/README.md``), so it is not a default expert.
 
 The demonstration says which links touch the object, and where: the links with a contact
 model (section 5.2.2), each with its contact centre, the distance-weighted mean of the
@@ -57,8 +60,7 @@ class ContactPresenceExpert(BaseExpert):
         pad meets a low object: the table's removal takes the bottom 5-8 mm of it, and a
         pad's contact centre is the mean of a patch (on the demonstration itself 1-2 mm
         from the nearest point). On the stored trials above, centres 6-10 mm off lifted
-        nearly as often as those nearer (42 of 46, against 87 of 87); at 5 mm the expert rejected every candidate
-        of 15 of 115 low-object trials.
+        nearly as often as those nearer (42 of 46, against 87 of 87).
     at : "centre" or "surface", default "centre"
         Measure from each link's demonstrated contact centre, or from the nearest of its
         surface samples.

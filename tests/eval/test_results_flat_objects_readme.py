@@ -1,0 +1,239 @@
+"""The numbers of results/flat_objects/README.md recompute from its stores and CSV (issue
+24's thin flat objects): the plane + contact variant paired by seed with results/fig5_9's
+thesis methods on the 60 objects, split low / tall; the imported flat objects; the
+contact-centre gaps of the thesis' executed grasps."""
+
+from __future__ import annotations
+
+import csv
+import json
+import sqlite3
+from collections import defaultdict
+from pathlib import Path
+
+import pytest
+import yaml
+
+from mantra.eval.stats import summarise_rates
+
+RESULTS = Path(__file__).resolve().parents[2] / "results"
+FOLDER = RESULTS / "flat_objects"
+MANIFEST = RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml"
+PAIRS = (("gmm_plane_contact", "gmm"), ("kde_plane_contact", "kde"))
+
+
+def _rows(path: Path) -> list[dict]:
+    con = sqlite3.connect(f"file:{path}?mode=ro&immutable=1", uri=True)
+    try:
+        out = [dict(zip(("method", "condition", "object", "trial", "success", "metrics",
+                         "code", "dirty"), r, strict=True))
+               for r in con.execute("select method, condition, object, trial, success, "
+                                    "metrics, code_commit, code_dirty from trials "
+                                    "where status = 'ok'")]
+    finally:
+        con.close()
+    for r in out:
+        r["metrics"] = json.loads(r["metrics"])
+    return out
+
+
+def _text() -> str:
+    return " ".join((FOLDER / "README.md").read_text().split())
+
+
+def _sign_p(won: int, lost: int) -> str:
+    from scipy.stats import binomtest
+
+    return f"{binomtest(won, won + lost).pvalue:.2g}" if won + lost else "1"
+
+
+def _rate(k: int, n: int) -> str:
+    return f"{k} / {n} = {100 * k / n:.1f}%"
+
+
+def _ci(rows: list[dict]) -> str:
+    per = defaultdict(list)
+    for r in rows:
+        per[r["object"]].append(bool(r["success"]))
+    s = summarise_rates(per)
+    return f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]"
+
+
+def _height() -> dict[str, float]:
+    return {o["id"]: o["extents"][2] for o in yaml.safe_load(MANIFEST.read_text())["objects"]}
+
+
+def test_the_variant_pairs_with_the_thesis_methods_on_the_60_objects():
+    text = _text()
+    var = _rows(FOLDER / "fig5_9_plane_contact.sqlite")
+    assert {r["code"][:7] for r in var} == {"176ec33"} and not any(r["dirty"] for r in var)
+    base = {(r["method"], r["object"], r["trial"]): r["success"]
+            for r in _rows(RESULTS / "fig5_9" / "fig5_9.sqlite") if r["condition"] == "noise_opt"}
+    h = _height()
+    for vm, bm in PAIRS:
+        rows = [r for r in var if r["method"] == vm]
+        assert len(rows) == 600 and len({r["object"] for r in rows}) == 60
+        for label, keep in (("all 60", lambda o: True), ("low (24)", lambda o: h[o] <= 0.04),
+                            ("tall (36)", lambda o: h[o] > 0.04)):
+            sub = [r for r in rows if keep(r["object"])]
+            k = sum(r["success"] for r in sub)
+            kb = sum(base[(bm, r["object"], r["trial"])] for r in sub)
+            won = sum(1 for r in sub if r["success"] and not base[(bm, r["object"], r["trial"])])
+            lost = sum(1 for r in sub if not r["success"] and base[(bm, r["object"], r["trial"])])
+            line = (f"| {label} | {bm} | {_rate(kb, len(sub))} | **{_rate(k, len(sub))}** "
+                    f"{_ci(sub)} | {won} / {lost} (p = {_sign_p(won, lost)}) |")
+            assert line in text, line
+
+
+def test_the_imported_flat_objects():
+    text = _text()
+    rows = _rows(FOLDER / "flat_objects.sqlite")
+    assert len({r["code"][:7] for r in rows}) == 1 and not any(r["dirty"] for r in rows)
+    assert len({r["object"] for r in rows}) == 8
+    by = {(r["method"], r["object"], r["trial"]): r["success"] for r in rows}
+    for m in ("gmm", "kde", "gmm_plane_contact", "kde_plane_contact"):
+        sub = [r for r in rows if r["method"] == m]
+        assert len(sub) == 80
+        line = f"| {m} | **{_rate(sum(r['success'] for r in sub), 80)}** {_ci(sub)} |"
+        assert line in text, line
+    for vm, bm in PAIRS:
+        won = sum(1 for (m, o, t), s in by.items() if m == vm and s and not by[(bm, o, t)])
+        lost = sum(1 for (m, o, t), s in by.items() if m == vm and not s and by[(bm, o, t)])
+        line = f"| {vm} against {bm} | {won} / {lost} (p = {_sign_p(won, lost)}) |"
+        assert line in text, line
+    for o in sorted({r["object"] for r in rows}):
+        cells = " | ".join(f"{sum(by[(m, o, t)] for t in range(10))} / 10" for m in
+                           ("gmm", "kde", "gmm_plane_contact", "kde_plane_contact"))
+        assert f"| {o} | {cells} |" in text, o
+
+
+@pytest.mark.parametrize("method", ["gmm", "kde"])
+def test_contact_centre_gaps(method):
+    """The executed grasps of results/fig5_9 (noise + opt), by their farthest
+    demonstrated contact centre (scripts/contact_centre_gaps.py)."""
+    text = _text()
+    with open(FOLDER / f"contact_centre_gaps_{method}.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 600
+    links = [c[:-4] for c in rows[0] if c.endswith("_gap")]
+    for label, keep in (("low", lambda r: float(r["height"]) <= 0.04),
+                        ("tall", lambda r: float(r["height"]) > 0.04)):
+        sub = [r for r in rows if keep(r)]
+        gap = [max(float(r[f"{ln}_gap"]) for ln in links) for r in sub]
+        cells = []
+        for lo, hi in ((0.0, 0.006), (0.006, 0.01), (0.01, 1e9)):
+            s = [r for r, g in zip(sub, gap, strict=True) if lo <= g < hi]
+            cells.append(f"{sum(int(r['success']) for r in s)} / {len(s)}")
+        line = f"| {method} | {label} | " + " | ".join(cells) + " |"
+        assert line in text, line
+
+
+def test_closing_axis_tilt_table():
+    """The thesis' executed grasps (results/fig5_9, noise + opt) by the tilt of the WSG
+    50's closing axis (its wrist x axis) from the horizontal."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    text = _text()
+    h = _height()
+    rows = [r for r in _rows(RESULTS / "fig5_9" / "fig5_9.sqlite") if r["condition"] == "noise_opt"]
+    for m in ("gmm", "kde"):
+        for label, low in (("low", True), ("tall", False)):
+            sub = [r for r in rows if r["method"] == m and (h[r["object"]] <= 0.04) == low]
+            tilt = np.array([np.degrees(np.arcsin(min(1.0, abs(Rotation.from_quat(
+                r["metrics"]["wrist_pose"][3:]).apply([1.0, 0.0, 0.0])[2])))) for r in sub])
+            ok = np.array([r["success"] for r in sub])
+            cells = [f"{int(ok[(tilt >= lo) & (tilt < hi)].sum())} / {int(((tilt >= lo) & (tilt < hi)).sum())}"
+                     for lo, hi in ((0, 10), (10, 20), (20, 91))]
+            line = f"| {m} | {label} | " + " | ".join(cells) + " |"
+            assert line in text, line
+
+
+def test_the_stopped_allegro_run():
+    text = _text()
+    var = _rows(FOLDER / "allegro_plane_contact_stopped.sqlite")
+    assert {r["code"][:7] for r in var} == {"60d307f"} and not any(r["dirty"] for r in var)
+    base = {(r["object"], r["trial"]): r["success"] for r in
+            _rows(RESULTS / "fig5_9_published_hands" / "fig5_9_allegro.sqlite")}
+    k = sum(r["success"] for r in var)
+    kb = sum(base[(r["object"], r["trial"])] for r in var)
+    won = sum(1 for r in var if r["success"] and not base[(r["object"], r["trial"])])
+    lost = sum(1 for r in var if not r["success"] and base[(r["object"], r["trial"])])
+    n = len(var)
+    assert (f"{k} / {n} lifted against {kb} / {n}, {won} won / {lost} lost (sign test "
+            f"p = {_sign_p(won, lost)})") in text
+    assert f"after the first {n} trials in campaign order (the first " \
+           f"{len({r['object'] for r in var})} objects)" in text
+    rejected = sum(1 for r in var if not r["success"]
+                   and r["metrics"].get("reason", "").startswith("every candidate"))
+    assert f"{rejected} of its failures had every candidate rejected" in text
+
+
+def test_the_variant_failures_named_in_the_readme():
+    from collections import Counter
+
+    text = _text()
+    var = _rows(FOLDER / "fig5_9_plane_contact.sqlite")
+    base = [r for r in _rows(RESULTS / "fig5_9" / "fig5_9.sqlite") if r["condition"] == "noise_opt"]
+    nb = {m: sum(1 for r in base if r["method"] == m and not r["success"]) for m in ("gmm", "kde")}
+    nv = {m: sum(1 for r in var if r["method"] == m and not r["success"])
+          for m in ("gmm_plane_contact", "kde_plane_contact")}
+    assert (f"the GMM's failures drop from {nb['gmm']} to {nv['gmm_plane_contact']} of 600, "
+            f"the KDE's from {nb['kde']} to {nv['kde_plane_contact']}") in text
+    worst = Counter(r["object"] for r in var if r["method"] == "gmm_plane_contact"
+                    and not r["success"])
+    assert (f"(`random_027` {worst['random_027']} of 10, `box_080_050_025` "
+            f"{worst['box_080_050_025']}, `box_070_040_030`, `cylinder_040_030` and "
+            f"`random_024` 3 each)") in text
+    assert {worst[o] for o in ("box_070_040_030", "cylinder_040_030", "random_024")} == {3}
+    assert max(v for o, v in worst.items() if o not in (
+        "random_027", "box_080_050_025", "box_070_040_030", "cylinder_040_030",
+        "random_024")) < 3
+    rejected = sum(1 for r in var if r["method"] == "gmm_plane_contact" and not r["success"]
+                   and r["metrics"].get("reason", "").startswith("every candidate"))
+    assert f"and {rejected} trials where every candidate was rejected" in text
+
+
+def test_the_imported_objects_failures_named_in_the_readme():
+    text = _text()
+    rows = _rows(FOLDER / "flat_objects.sqlite")
+    for m, label in (("gmm_plane_contact", "GMM"), ("kde_plane_contact", "KDE")):
+        fails = [r for r in rows if r["method"] == m and not r["success"]]
+        touched = sum(1 for r in fails if r["metrics"].get("reason", "").startswith(
+            "the hand touched the object but never lifted it"))
+        assert f"{touched} of the {label} variant's {len(fails)}" in text, (m, touched, len(fails))
+
+
+def test_the_tv_remote_pads():
+    """The demonstrated contact centres of the KDE variant's TV-remote grasps, by forward
+    kinematics from the stored wrist poses and grasp joints."""
+    import numpy as np
+
+    from mantra import registry
+    from mantra.geometry import se3
+    from mantra.geometry.hand_surface import world_link_poses
+    from mantra.grasp.pipeline import learnt_model
+
+    text = _text()
+    hand = registry.create("hand", "wsg50", {})
+    model = learnt_model("wsg50_box", "kde")
+    names = list(hand.link_names)
+    sep, mid, ok = [], [], []
+    for r in _rows(FOLDER / "flat_objects.sqlite"):
+        if r["method"] != "kde_plane_contact" or r["object"] != "tv_remote":
+            continue
+        m = r["metrics"]
+        lp = world_link_poses(hand, np.array([m["wrist_pose"]]), np.array([m["grasp_joints"]]))[0]
+        c = [se3.transform_points(lp[names.index(ln)], np.asarray(cm.query_frame)[:3])
+             for ln, cm in model.contact_models.items()]
+        sep.append(float(np.linalg.norm(c[0] - c[1])))
+        mid.append(float((c[0][2] + c[1][2]) / 2))
+        ok.append(bool(r["success"]))
+    sep, mid, ok = np.array(sep), np.array(mid), np.array(ok)
+    assert f"in its {int((~ok).sum())} failures" in text and f"in its {int(ok.sum())} lifts" in text
+    top = 0.025  # the remote's rest height 12.985 mm + half its 24 mm
+    assert (f"{100 * sep[~ok].min():.1f}-{100 * sep[~ok].max():.1f} cm apart" in text)
+    assert (f"{1000 * (mid[~ok].min() - top):.0f}-{1000 * (mid[~ok].max() - top):.0f} mm "
+            "above its 25 mm top") in text
+    assert (f"{100 * sep[ok].min():.1f}-{100 * sep[ok].max():.1f} cm apart at "
+            f"{1000 * mid[ok].min():.0f}-{1000 * mid[ok].max():.0f} mm") in text
