@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Annotated, Any, ClassVar, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, TypeAdapter
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, TypeAdapter, model_validator
 from pydantic import ValidationError as PydanticValidationError
 
 from mantra.component import format_pydantic_errors
@@ -37,11 +37,17 @@ class StrictModel(BaseModel):
 
 
 class ComponentSpec(StrictModel):
-    """A component chosen by name, with its parameters."""
+    """A component chosen by name, with its parameters; a bare name (``contact_query``)
+    is the component with its default parameters."""
 
     kind: ClassVar[str] = ""
     name: str
     params: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_name(cls, value: Any) -> Any:
+        return {"name": value} if isinstance(value, str) else value
 
 
 class HandSpec(ComponentSpec):

@@ -120,3 +120,17 @@ def test_renamed_synthesis_fields_say_what_replaced_them():
     msg = str(ei.value)
     assert "'query_samples' is now n_query_samples" in msg
     assert "'annealing_iterations' is now n_iterations" in msg
+
+
+def test_a_component_may_be_named_alone():
+    """``- contact_query`` is ``- {name: contact_query}``: the component with its default
+    parameters, checked like any other (a typo in the bare name is still an error)."""
+    cfg = mantra.load_pipeline("pipeline: grasp\nhand: wsg50\ndensity: kde\nexperts:\n"
+                               "  - contact_query\n  - {name: collision, params: {penalty: 1.0}}\n"
+                               "  - contact_presence\n")
+    assert (cfg.hand.name, cfg.density.name) == ("wsg50", "kde")
+    assert [(e.name, e.params) for e in cfg.experts] == [
+        ("contact_query", {}), ("collision", {"penalty": 1.0}), ("contact_presence", {})]
+    with pytest.raises(ConfigError, match="experts.1.name: unknown expert 'contact_presenc'"):
+        mantra.load_pipeline("pipeline: grasp\nhand: wsg50\nexperts: [contact_query, "
+                             "contact_presenc]\n")
