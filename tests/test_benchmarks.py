@@ -35,7 +35,7 @@ REQUIRED = {
     "occupancy": ["insert_s", "octomap_insert_s", "insert_speedup", "insert_cpu_speedup",
                   "label_agreement", "label_agreement_known", "ig_max_abs_diff",
                   "map_bytes", "octomap_map_bytes", "score_100_views_s",
-                  "octomap_score_100_views_s", "ig_speedup"],
+                  "py_octree_search_score_100_views_s", "ig_vs_py_octree_search_speedup"],
 }
 
 

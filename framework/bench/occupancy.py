@@ -17,12 +17,14 @@ Metrics:
 - ``map_bytes`` (our arrays' nbytes) and ``octomap_map_bytes`` (``memoryUsage()``);
 - ``score_100_views_s``: the ``information_gain`` utility of 100 candidate views on two
   hemispheres (stride 32 px: 20 x 15 rays per view) with Lambda_object the bounding box
-  of the object points; ``octomap_score_100_views_s`` the same computation through
-  octomap-python: each ray clipped to the box the same way, ``OcTree.castRay`` (unknown
-  cells stop it) for the first unknown or occupied voxel, the voxels up to it walked in
-  Python and read with ``OcTree.search``, the same entropy sums (eq. 6.7-6.13) in
-  Python; ``ig_speedup`` their ratio and ``ig_max_abs_diff`` the largest difference of
-  the 100 utilities.
+  of the object points; ``py_octree_search_score_100_views_s`` the same computation as
+  a Python loop over an octomap-python tree: each ray clipped to the box the same way,
+  ``OcTree.castRay`` (unknown cells stop it) for the first unknown or occupied voxel,
+  the voxels up to it walked in Python and read one by one with ``OcTree.search``, the
+  same entropy sums (eq. 6.7-6.13) in Python. It is not octomap's own information gain
+  (octomap has none) and most of its time is the Python loop, so the figure is named for
+  what it times; ``ig_vs_py_octree_search_speedup`` is the ratio, both timed best of the
+  same repeats, and ``ig_max_abs_diff`` the largest difference of the 100 utilities.
 """
 
 from __future__ import annotations
@@ -214,8 +216,9 @@ def run(quick: bool = False) -> dict[str, float]:
         dirs = np.einsum("vij,rj->vri", Rotation.from_quat(views[:, 3:]).as_matrix(), d_cam)
         return _octomap_scores(tree, views[:, :3], dirs, region, MAX_RANGE, consts)
 
-    out["octomap_score_100_views_s"] = best_time(peer_scores, repeat=1 if quick else 2)
-    out["ig_speedup"] = out["octomap_score_100_views_s"] / out["score_100_views_s"]
+    out["py_octree_search_score_100_views_s"] = best_time(peer_scores, repeat=repeat)
+    out["ig_vs_py_octree_search_speedup"] = (out["py_octree_search_score_100_views_s"]
+                                             / out["score_100_views_s"])
     out["ig_max_abs_diff"] = float(np.max(np.abs(peer_scores() - ours_u)))
     out["ig_mean_utility"] = float(ours_u.mean())
     return out
