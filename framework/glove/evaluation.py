@@ -16,7 +16,6 @@ Each gets Bland-Altman agreement, error by angle range and the ICC over the flex
 from __future__ import annotations
 
 import json
-import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -181,20 +180,16 @@ def evaluate_bench(data: BenchData, tolerance: float = 0.1) -> dict[str, Any]:
 
 
 def provenance() -> dict[str, Any]:
-    """mantra version, git commit and dirty flag of the code that produced a result."""
+    """mantra version, git commit and dirty flag of the code that produced a result: the
+    campaigns' rule (:func:`mantra.provenance.current_code_provenance`), so a results
+    README or an untracked file beside the code does not make it "dirty"; ``code_id`` adds
+    a hash of the uncommitted code changes."""
     import mantra
+    from mantra.provenance import current_code_provenance
 
-    here = Path(__file__).resolve().parent
-    info: dict[str, Any] = {"mantra": mantra.__version__, "commit": None, "dirty": None}
-    try:
-        info["commit"] = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, text=True,
-                                        capture_output=True, timeout=5, check=True).stdout.strip()
-        st = subprocess.run(["git", "status", "--porcelain"], cwd=here, text=True,
-                            capture_output=True, timeout=5, check=True).stdout
-        info["dirty"] = bool(st.strip())
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return info
+    code = current_code_provenance()
+    return {"mantra": mantra.__version__, "commit": code.commit, "dirty": code.dirty,
+            "code_id": code.id}
 
 
 _LABELS = {"raw": "Raw (eq. 5.24)", "calibrated": "Calibrated (eq. 5.25, in-sample: thesis)",

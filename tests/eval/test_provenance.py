@@ -174,12 +174,13 @@ def test_code_is_taken_at_launch_and_a_change_warns(tmp_path, monkeypatch):
 
     import mantra.eval.campaign as campaign_mod
     import mantra.eval.store as store_mod
+    import mantra.provenance as provenance_mod
     from mantra.errors import CodeChangedWarning
 
     launch = CodeProvenance("1.0", "a" * 40, False, "a" * 40)
     later = CodeProvenance("1.0", "b" * 40, False, "b" * 40)
     state = {"now": launch}
-    monkeypatch.setattr(store_mod, "current_code_provenance", lambda: state["now"])
+    monkeypatch.setattr(provenance_mod, "current_code_provenance", lambda: state["now"])
     monkeypatch.setattr(campaign_mod, "current_code_provenance", lambda: state["now"])
     orig = campaign_trials.coin_trial
 
@@ -201,7 +202,7 @@ def test_code_is_taken_at_launch_and_a_change_warns(tmp_path, monkeypatch):
 def test_only_edits_to_the_code_make_the_tree_dirty(monkeypatch):
     """A results README or a test edited during a campaign does not change what trials
     run; an edit under framework/ or plugins/ does."""
-    from mantra.eval import store as st
+    from mantra import provenance as st
 
     edited = []
 
