@@ -146,6 +146,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Table 5.1 agreement, ICC, error by angle range, Fig. 5.7 and 5.8 into --out."""
         from mantra.glove.evaluation import (
+            add_other_raw_range,
             bench_data_from_csv,
             bench_data_from_recording,
             evaluate_bench,
@@ -186,6 +187,9 @@ def register(app: typer.Typer) -> None:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", GloveRangeWarning)
             result = evaluate_bench(data)
+        if csv is None and v_min is None and v_max is None:
+            # the simulated bench: the raw mapping with the other voltage range too
+            add_other_raw_range(result, rec, raw_range)
         for w in caught:
             typer.echo(f"warning: {w.message}", err=True)
         extra: dict[str, Any] = {}

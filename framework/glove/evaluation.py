@@ -102,6 +102,26 @@ def bench_data_from_recording(rec: Any, raw_range: str = "two_pose") -> BenchDat
                      float(rec.meta.get("max_angle", 90.0)))
 
 
+def add_other_raw_range(result: dict[str, Any], rec: Any, raw_range: str) -> dict[str, Any]:
+    """Put the raw mapping (eq. 5.24) of the simulated recording ``rec`` with its *other*
+    voltage range beside ``result`` (evaluated with ``raw_range``), as
+    ``result["raw_other_range"]``: the two-pose range (the voltages measured at 0 and 90
+    deg) against the circuit specification's (``spec``), whose raw bias is what the
+    thesis' calibration (eq. 5.25) corrects. Returns ``result``."""
+    import warnings
+
+    from mantra.glove.mapping import GloveRangeWarning
+
+    other = "spec" if raw_range == "two_pose" else "two_pose"
+    d = bench_data_from_recording(rec, other)
+    with warnings.catch_warnings():  # readings outside that range are the point of the row
+        warnings.simplefilter("ignore", GloveRangeWarning)
+        res = evaluate_bench(d)
+    result["raw_other_range"] = {"raw_range": other, "v_min": d.v_min, "v_max": d.v_max,
+                                 "agreement": res["raw"]["agreement"]}
+    return result
+
+
 def bench_data_from_csv(path: str | Path, v_min: float | None = None,
                         v_max: float | None = None) -> BenchData:
     """From a recorded CSV with columns ``t, seq, angle, voltage`` (``flexion`` optional).
@@ -210,12 +230,24 @@ def report_markdown(result: dict[str, Any]) -> str:
              "degrees.", "",
              "| Angular mapping | Bias | SD of differences | 95% limits of agreement | "
              "MAE | ICC (95% CI) |", "|---|---|---|---|---|---|"]
+    if d["source"].startswith("simulated bench"):
+        lines[4:4] = ["Ground truth is the angle the simulated bench commands: the simulation "
+                      "has no independent angle measurement, as a real bench's encoder or "
+                      "camera would be.", ""]
     for key, label in _LABELS.items():
         a, icc = result[key]["agreement"], result[key]["icc"]
         icc_s = (f"{icc['icc']:.4f} ({icc['ci95'][0]:.4f}-{icc['ci95'][1]:.4f})"
                  if icc.get("icc") is not None else "n/a")
         lines.append(f"| {label} | {a['bias']:.2f} | {a['sd']:.2f} | {a['loa_low']:.2f} to "
                      f"{a['loa_high']:.2f} | {a['mae']:.2f} | {icc_s} |")
+    if "raw_other_range" in result:
+        o = result["raw_other_range"]
+        a = o["agreement"]
+        what = ("the circuit specification's" if o["raw_range"] == "spec"
+                else "the two poses' measured")
+        lines.append(f"| Raw (eq. 5.24), {what} range V_min = {o['v_min']:.4f} V, V_max = "
+                     f"{o['v_max']:.4f} V | {a['bias']:.2f} | {a['sd']:.2f} | "
+                     f"{a['loa_low']:.2f} to {a['loa_high']:.2f} | {a['mae']:.2f} | n/a |")
     t = THESIS_TABLE_5_1
     lines += ["", "Thesis Table 5.1 for comparison: raw bias "
               f"{t['raw']['bias']}, SD {t['raw']['sd']}, LoA {t['raw']['loa_low']} to "
