@@ -1,6 +1,8 @@
 """Campaign reports: Markdown and HTML with PNG plots.
 
-- success rate per method and condition with 95% intervals (thesis Fig. 5.9);
+- success rate per method and condition with 95% intervals (thesis Fig. 5.9), and beside
+  it the success rate with a slip limit (:data:`SLIP_LIMIT`) wherever the trials record
+  the object's slip in the hand;
 - synthesis runtime per method as a stacked bar (Fig. 5.11): query density, sampling +
   ranking and optimisation, on the optimised conditions only; every stage's wall time
   (sensing, object model, contact closure, execution...) in all conditions is a separate
@@ -28,6 +30,12 @@ from mantra.eval.store import ResultStore, TrialRecord
 from mantra.figures import save_figure
 from mantra.geometry.se3 import quat_angle
 
+#: the thesis counts a grasp as successful when the object is lifted "without letting it
+#: fall or slip"; the success criterion (lifted, held) ignores slip, so the report shows
+#: success with this limit (m) on the object's translation in the hand beside it: 1 cm,
+#: our reading of "slip" (issue 25)
+SLIP_LIMIT = 0.01
+
 #: the synthesis stages of Fig. 5.11, in stacking order, and their labels
 FIG_5_11_STAGES = (("time_query_density_s", "query density"),
                    ("time_sampling_ranking_s", "sampling + ranking"),
@@ -39,6 +47,26 @@ def _group(records: list[TrialRecord]) -> dict[tuple[str, str], dict[str, list[b
     for r in records:
         g[(r.method, r.condition)][r.object].append(r.success)
     return g
+
+
+def _group_slip(records: list[TrialRecord], limit: float = SLIP_LIMIT
+                ) -> dict[tuple[str, str], dict[str, list[bool]]]:
+    """:func:`_group` with success meaning also "slipped at most ``limit``", for the
+    method/condition cells whose every successful trial records its slip (others left
+    out); a failed trial (nothing lifted, or nothing executed) fails either way."""
+    g: dict[tuple[str, str], dict[str, list[bool]]] = defaultdict(lambda: defaultdict(list))
+    missing: set[tuple[str, str]] = set()
+    for r in records:
+        if r.status != "ok":
+            continue
+        slip = r.metrics.get("slip")
+        if not r.success:
+            g[(r.method, r.condition)][r.object].append(False)
+        elif isinstance(slip, (int, float)):
+            g[(r.method, r.condition)][r.object].append(float(slip) <= limit)
+        else:
+            missing.add((r.method, r.condition))
+    return {k: dict(v) for k, v in g.items() if k not in missing}
 
 
 def _outcomes(records: list[TrialRecord]) -> dict[tuple[str, str], dict[tuple[str, int], bool]]:
@@ -179,13 +207,21 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
     md += [f"{len(records)} trials ({n_failed} failed to run), store {store_path.name} "
            f"({size} bytes, {size / len(records):.0f} bytes per trial).", ""]
     md += [f"## Success rate{fig_success}", "", f"![success rate]({f_success.name})", ""]
-    md += ["| method | condition | success rate | 95% CI (objects) | objects | trials |",
-           "|---|---|---|---|---|---|"]
+    slip = {k: summarise_rates(v) for k, v in _group_slip(records).items()}
+    lim = f"{100 * SLIP_LIMIT:g} cm"
+    md += ["| method | condition | success rate | 95% CI (objects) | objects | trials | "
+           f"success, slip <= {lim} | 95% CI (objects) |", "|---|---|---|---|---|---|---|---|"]
     for m, c in itertools.product(methods, conditions):
         s = summaries.get((m, c))
         if s:
+            sl = slip.get((m, c))
+            slip_cells = (f"{100 * sl.mean:.1f}% | [{100 * sl.ci[0]:.1f}, "
+                          f"{100 * sl.ci[1]:.1f}]" if sl else "n/a | n/a")
             md.append(f"| {m} | {c} | {100 * s.mean:.1f}% | [{100 * s.ci[0]:.1f}, "
-                      f"{100 * s.ci[1]:.1f}] | {s.n_objects} | {s.n_trials} |")
+                      f"{100 * s.ci[1]:.1f}] | {s.n_objects} | {s.n_trials} | {slip_cells} |")
+    md += ["", f"*success, slip <= {lim}*: lifted and held (the success criterion) with the "
+           f"object moved at most {lim} in the hand from closing to the end of the hold (the "
+           "thesis' \"without letting it fall or slip\"; trials that record no slip: n/a).", ""]
     md += ["", "## Paired t-tests (two-tailed)", "",
            "*over trials*: the success rate of each repeated trial over all objects, "
            "paired by trial (the thesis' test, section 5.6.1); *over objects*: each "

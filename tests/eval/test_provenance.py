@@ -219,3 +219,47 @@ def test_only_edits_to_the_code_make_the_tree_dirty(monkeypatch):
     edited.append("plugins/forward_models/emdn.py")
     here = st.current_code_provenance()
     assert here.dirty is True and here.id.startswith("a" * 40 + "+dirty.")
+
+
+def test_the_report_shows_success_with_a_slip_limit(tmp_path):
+    """Beside the success criterion the report gives success with the object moved at most
+    SLIP_LIMIT in the hand (issue 25): a success that slipped more counts as a failure
+    there, a failure stays one, and a cell whose successes record no slip says n/a."""
+    from mantra.eval.campaign import enumerate_tasks
+    from mantra.eval.report import SLIP_LIMIT
+
+    s = spec(conditions=[{"name": "opt", "params": {"optimise": True}}])
+    tasks = enumerate_tasks(s)
+    path = tmp_path / "slip.sqlite"
+    here = code_provenance()
+    # method a: object o1 lifts 3 times (slips 0.2 cm, 0.8 cm, 3 cm), o2 fails 3 times with
+    # no execution, o3 lifts 3 times without a slip metric in one: a's cell is n/a
+    # method b: every trial lifts, slips alternate 0.5 cm and 2 cm
+    with ResultStore(path) as st:
+        st.set_meta("fingerprint", s.fingerprint())
+        st.set_meta("spec", s.model_dump(mode="json") if hasattr(s, "model_dump") else {})
+        for t in tasks:
+            k = t.key
+            if k.method == "b":
+                st.add(k, t.seed, "ok", True, {"slip": 0.005 if k.trial % 2 == 0 else 0.02},
+                       code=here)
+            elif k.object == "o1":
+                st.add(k, t.seed, "ok", True, {"slip": (0.002, 0.008, 0.03)[k.trial]}, code=here)
+            elif k.object == "o2":
+                st.add(k, t.seed, "ok", False, {}, code=here)
+            else:
+                st.add(k, t.seed, "ok", True, {} if k.trial == 0 else {"slip": 0.001}, code=here)
+    md = build_report(path, tmp_path / "rep")["markdown"].read_text()
+    lim = f"{100 * SLIP_LIMIT:g} cm"
+    assert f"success, slip <= {lim}" in md
+    rows = {line.split("|")[1].strip(): line for line in md.splitlines()
+            if line.startswith("| a | opt") or line.startswith("| b | opt")}
+    assert rows["a"].rstrip().endswith("| n/a | n/a |")
+    # b: per object 2 of 3 trials (trials 0 and 2) within the limit -> 66.7%
+    assert "| 100.0% |" in rows["b"] and "| 66.7% |" in rows["b"]
+    from mantra.eval.report import _group_slip
+
+    with ResultStore(path) as st:
+        recs = [r for r in st.records() if r.method == "a" and r.object != "o3"]
+    g = _group_slip(recs)[("a", "opt")]
+    assert g["o1"] == [True, True, False] and g["o2"] == [False] * 3
