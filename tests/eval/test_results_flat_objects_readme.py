@@ -237,3 +237,18 @@ def test_the_tv_remote_pads():
             "above its 25 mm top") in text
     assert (f"{100 * sep[ok].min():.1f}-{100 * sep[ok].max():.1f} cm apart at "
             f"{1000 * mid[ok].min():.0f}-{1000 * mid[ok].max():.0f} mm") in text
+
+
+def test_the_slip_paragraph():
+    import numpy as np
+
+    text = _text()
+    var = _rows(FOLDER / "fig5_9_plane_contact.sqlite")
+    cells = []
+    med = set()
+    for m in ("gmm_plane_contact", "kde_plane_contact"):
+        slip = np.array([r["metrics"]["slip"] for r in var if r["method"] == m and r["success"]])
+        cells.append(f"{int((slip <= 0.01).sum())} of {len(slip)}")
+        med.add(f"{100 * np.median(slip):.2f}")
+    assert f"the variants keep {cells[0]} and {cells[1]} successes" in text
+    assert len(med) == 1 and f"the median success slides {med.pop()} cm" in text
