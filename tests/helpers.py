@@ -61,3 +61,24 @@ def load_script(name: str):
 ONLINE_CFG = {"n_query_samples": 60, "samples_per_link": 6, "queue_size": 20}
 ONLINE_EXPERTS = ["contact_query", "hand_configuration",
                   {"name": "collision", "params": {"table_height": 0.0}}]
+
+
+def store_rows(path: Path) -> list[dict]:
+    """The successfully run trials of a committed result store, read without writing to
+    it (``immutable``): method, condition, object, trial, success, metrics (parsed),
+    code (the commit) and dirty."""
+    import json
+    import sqlite3
+
+    con = sqlite3.connect(f"file:{path}?mode=ro&immutable=1", uri=True)
+    try:
+        out = [dict(zip(("method", "condition", "object", "trial", "success", "metrics",
+                         "code", "dirty"), r, strict=True))
+               for r in con.execute("select method, condition, object, trial, success, "
+                                    "metrics, code_commit, code_dirty from trials "
+                                    "where status = 'ok'")]
+    finally:
+        con.close()
+    for r in out:
+        r["metrics"] = json.loads(r["metrics"])
+    return out

@@ -34,7 +34,6 @@ from mantra.grasp.synthesis import (
     build_experts,
     default_experts,
     is_support_plane,
-    takes_table_plane,
 )
 from mantra.objects import get_object
 from mantra.vision.sensing import sense_object
@@ -81,18 +80,18 @@ def method_settings(task: Any) -> dict[str, Any]:
                                 if k in SYNTHESIS_SETTINGS or k in METHOD_SETTINGS}}
 
 
-def trial_experts(settings: dict[str, Any]) -> list[dict[str, Any]]:
+def trial_experts(settings: dict[str, Any]) -> list[Any]:
     """The expert specs of a trial: ``settings["experts"]`` (default: eq. 5.19's,
     :func:`~mantra.grasp.synthesis.default_experts`), every expert that takes a table
     plane keeping the hand above ``table_height`` (unless it gives its own). With
     ``support_plane`` the default hard support plane joins a list without one; without it
-    a list may not name one (the two settings would contradict each other).
+    a list may not name one (the two settings would contradict each other). The experts
+    themselves are built (and their params checked) by :func:`validate_grasp_task`.
 
     Raises
     ------
     ValidationError
-        An unknown expert, invalid expert params, or a support plane listed with
-        ``support_plane: false``.
+        A malformed list, or a support plane listed with ``support_plane: false``.
     """
     s = {**DEFAULTS, **{k: v for k, v in settings.items() if k in DEFAULTS}}
     if s["experts"] is None:
@@ -101,7 +100,8 @@ def trial_experts(settings: dict[str, Any]) -> list[dict[str, Any]]:
         raise ValidationError("grasp trial: settings.experts must be a non-empty list of "
                               "expert names or {name, params}; leave it out for eq. 5.19's")
     try:
-        specs = expert_specs(s["experts"], None)
+        specs = expert_specs(s["experts"], s["table_height"],
+                             support_plane=bool(s["support_plane"]))
     except (KeyError, TypeError):
         raise ValidationError("grasp trial: settings.experts: every entry is an expert "
                               "name or {name: ..., params: {...}}") from None
@@ -109,17 +109,6 @@ def trial_experts(settings: dict[str, Any]) -> list[dict[str, Any]]:
     if planes and not s["support_plane"]:
         raise ValidationError(f"grasp trial: settings.experts lists {planes[0]!r}, a hard "
                               "support plane, and support_plane is false; drop one of them")
-    if s["table_height"] is not None and s["support_plane"]:
-        specs = expert_specs(specs, s["table_height"])
-    elif s["table_height"] is not None:  # a table for the soft experts, no hard plane
-        specs = [{"name": sp["name"], "params": (
-            {"table_height": float(s["table_height"]), **sp["params"]}
-            if takes_table_plane(sp["name"]) else sp["params"])} for sp in specs]
-    try:
-        build_experts(specs)
-    except MantraError as exc:
-        raise ValidationError("grasp trial: settings.experts: "
-                              + " ".join(str(exc).split())) from None
     return specs
 
 
@@ -309,7 +298,12 @@ def validate_grasp_task(task: Any) -> None:
                               f"{', '.join(sorted(DEFAULTS) + sorted(SYNTHESIS_SETTINGS))}")
     cfg = synthesis_config(settings, bool(c.get("optimise", True)))
     s = {**DEFAULTS, **{k: v for k, v in settings.items() if k in DEFAULTS}}
-    trial_experts(s)
+    experts = trial_experts(s)
+    try:
+        build_experts(experts)
+    except MantraError as exc:
+        raise ValidationError("grasp trial: settings.experts: "
+                              + " ".join(str(exc).split())) from None
     density = m.get("density", "gmm")
     if density in registry.names("density"):  # params checked by building the components
         from mantra.grasp.contact_model import make_density

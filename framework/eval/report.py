@@ -42,31 +42,30 @@ FIG_5_11_STAGES = (("time_query_density_s", "query density"),
                    ("time_optimisation_s", "optimisation"))
 
 
-def _group(records: list[TrialRecord]) -> dict[tuple[str, str], dict[str, list[bool]]]:
-    g: dict[tuple[str, str], dict[str, list[bool]]] = defaultdict(lambda: defaultdict(list))
-    for r in records:
-        g[(r.method, r.condition)][r.object].append(r.success)
-    return g
-
-
-def _group_slip(records: list[TrialRecord], limit: float = SLIP_LIMIT
-                ) -> dict[tuple[str, str], dict[str, list[bool]]]:
-    """:func:`_group` with success meaning also "slipped at most ``limit``", for the
-    method/condition cells whose every successful trial records its slip (others left
-    out); a failed trial (nothing lifted, or nothing executed) fails either way."""
+def _group(records: list[TrialRecord], outcome: Any = None
+           ) -> dict[tuple[str, str], dict[str, list[bool]]]:
+    """Per (method, condition), per object, the outcome of each trial: ``outcome(record)``
+    (default: its success); a method/condition cell with a trial whose outcome is
+    ``None`` (unknown) is left out."""
     g: dict[tuple[str, str], dict[str, list[bool]]] = defaultdict(lambda: defaultdict(list))
     missing: set[tuple[str, str]] = set()
     for r in records:
-        if r.status != "ok":
-            continue
-        slip = r.metrics.get("slip")
-        if not r.success:
-            g[(r.method, r.condition)][r.object].append(False)
-        elif isinstance(slip, (int, float)):
-            g[(r.method, r.condition)][r.object].append(float(slip) <= limit)
-        else:
+        v = r.success if outcome is None else outcome(r)
+        if v is None:
             missing.add((r.method, r.condition))
+        else:
+            g[(r.method, r.condition)][r.object].append(bool(v))
     return {k: dict(v) for k, v in g.items() if k not in missing}
+
+
+def within_slip(record: TrialRecord, limit: float = SLIP_LIMIT) -> bool | None:
+    """Success with the object moved at most ``limit`` (m) in the hand: a failed trial
+    (nothing lifted, nothing executed, or not run) fails; a success without a recorded
+    ``slip`` is unknown (``None``)."""
+    if not record.success:
+        return False
+    slip = record.metrics.get("slip")
+    return float(slip) <= limit if isinstance(slip, (int, float)) else None
 
 
 def _outcomes(records: list[TrialRecord]) -> dict[tuple[str, str], dict[tuple[str, int], bool]]:
@@ -207,7 +206,7 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
     md += [f"{len(records)} trials ({n_failed} failed to run), store {store_path.name} "
            f"({size} bytes, {size / len(records):.0f} bytes per trial).", ""]
     md += [f"## Success rate{fig_success}", "", f"![success rate]({f_success.name})", ""]
-    slip = {k: summarise_rates(v) for k, v in _group_slip(records).items()}
+    slip = {k: summarise_rates(v) for k, v in _group(records, within_slip).items()}
     lim = f"{100 * SLIP_LIMIT:g} cm"
     md += ["| method | condition | success rate | 95% CI (objects) | objects | trials | "
            f"success, slip <= {lim} | 95% CI (objects) |", "|---|---|---|---|---|---|---|---|"]

@@ -102,12 +102,15 @@ def bench_data_from_recording(rec: Any, raw_range: str = "two_pose") -> BenchDat
                      float(rec.meta.get("max_angle", 90.0)))
 
 
-def add_other_raw_range(result: dict[str, Any], rec: Any, raw_range: str) -> dict[str, Any]:
+def add_other_raw_range(result: dict[str, Any], rec: Any, raw_range: str,
+                        tolerance: float = 0.1) -> dict[str, Any]:
     """Put the raw mapping (eq. 5.24) of the simulated recording ``rec`` with its *other*
     voltage range beside ``result`` (evaluated with ``raw_range``), as
     ``result["raw_other_range"]``: the two-pose range (the voltages measured at 0 and 90
     deg) against the circuit specification's (``spec``), whose raw bias is what the
-    thesis' calibration (eq. 5.25) corrects. Returns ``result``."""
+    thesis' calibration (eq. 5.25) corrects. Only the raw row: the mapping and its
+    agreement as :func:`evaluate_bench` computes them (same ``tolerance``). Returns
+    ``result``."""
     import warnings
 
     from mantra.glove.mapping import GloveRangeWarning
@@ -116,9 +119,11 @@ def add_other_raw_range(result: dict[str, Any], rec: Any, raw_range: str) -> dic
     d = bench_data_from_recording(rec, other)
     with warnings.catch_warnings():  # readings outside that range are the point of the row
         warnings.simplefilter("ignore", GloveRangeWarning)
-        res = evaluate_bench(d)
-    result["raw_other_range"] = {"raw_range": other, "v_min": d.v_min, "v_max": d.v_max,
-                                 "agreement": res["raw"]["agreement"]}
+        theta = raw_angle(d.voltage, d.v_min, d.v_max, d.angle_range, tolerance=tolerance,
+                          on_out_of_range="warn")  # eq. 5.24, clipped as evaluate_bench does
+    result["raw_other_range"] = {
+        "raw_range": other, "v_min": d.v_min, "v_max": d.v_max,
+        "agreement": bland_altman(theta, np.asarray(d.angle, float)).to_dict()}
     return result
 
 

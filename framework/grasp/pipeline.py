@@ -112,13 +112,13 @@ def learnt_model(demo: str, density: str = "gmm",
 
 
 def expert_specs(experts: list[Any], table_height: float | None,
-                 override: bool = False) -> list[dict[str, Any]]:
+                 override: bool = False, support_plane: bool = True) -> list[dict[str, Any]]:
     """Expert specs ``[{"name", "params"}]`` of ``experts`` (names, specs or
     :class:`~mantra.config.ExpertSpec`; empty: those of eq. 5.19,
     :func:`~mantra.grasp.synthesis.default_experts`) whose experts that take a table
     plane (the collision expert, the support plane) keep the hand above
-    ``z = table_height``; with a table, a list without a hard support plane gets the
-    default one (:data:`~mantra.grasp.synthesis.DEFAULT_EXPERTS`).
+    ``z = table_height``; with a table and ``support_plane``, a list without a hard
+    support plane gets the default one (:data:`~mantra.grasp.synthesis.DEFAULT_EXPERTS`).
 
     An expert's own ``table_height`` is kept unless ``override``; ``table_height=None``
     leaves the specs as they are.
@@ -134,7 +134,7 @@ def expert_specs(experts: list[Any], table_height: float | None,
     if table_height is not None:
         # a known table is a hard constraint (issue 23): the default set's hard support
         # plane joins an expert list that has none
-        if not any(is_support_plane(sp["name"]) for sp in specs):
+        if support_plane and not any(is_support_plane(sp["name"]) for sp in specs):
             specs += [{"name": n, "params": {}} for n in DEFAULT_EXPERTS
                       if is_support_plane(n)]
         for sp in specs:

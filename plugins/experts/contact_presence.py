@@ -44,8 +44,10 @@ from scipy.ndimage import distance_transform_edt
 from scipy.spatial import cKDTree
 
 from mantra import Params, hookimpl
+from mantra.errors import ValidationError
 from mantra.geometry import se3
 from mantra.geometry.hand_surface import link_surface
+from mantra.grasp.contact_model import IDENTITY
 from mantra.interfaces.expert import BaseExpert, ExpertContext, GraspBatch, validate_grasps
 
 
@@ -82,15 +84,25 @@ class ContactPresenceExpert(BaseExpert):
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
         self._key: Any = None
-        self._cloud: Any = None
+        self._tree: Any = None
+        self._grid: Any = None
 
-    def _distance(self, object_model: Any) -> tuple[Any, np.ndarray, float, np.ndarray]:
-        """``(tree, origin, resolution, grid)`` of the object's cloud (kept for the last
-        object): ``grid[i, j, k]`` is the distance from the cell centre ``origin +
-        resolution * (i, j, k)`` to the nearest cell holding a cloud point."""
+    def _cloud_tree(self, object_model: Any) -> Any:
+        """A KD-tree of the object's cloud, kept for the last object (its distance grid,
+        :meth:`_distance_grid`, is dropped when the object changes)."""
         P = np.asarray(object_model.points, dtype=float)
         key = (id(object_model), P.shape, float(P.sum()))
         if self._key != key:
+            self._tree, self._grid, self._key = cKDTree(P), None, key
+        return self._tree
+
+    def _distance_grid(self, object_model: Any) -> tuple[np.ndarray, float, np.ndarray]:
+        """``(origin, resolution, grid)`` of the object's cloud (``at: surface`` only, kept
+        for the last object): ``grid[i, j, k]`` is the distance from the cell centre
+        ``origin + resolution * (i, j, k)`` to the nearest cell holding a cloud point."""
+        self._cloud_tree(object_model)
+        if self._grid is None:
+            P = np.asarray(object_model.points, dtype=float)
             res = self.params.max_distance / 4.0
             pad = self.params.max_distance + 2 * res
             lo, hi = P.min(axis=0) - pad, P.max(axis=0) + pad
@@ -100,15 +112,16 @@ class ContactPresenceExpert(BaseExpert):
             empty = np.ones(n, dtype=bool)
             idx = np.rint((P - lo) / res).astype(int)
             empty[idx[:, 0], idx[:, 1], idx[:, 2]] = False
-            grid = (distance_transform_edt(empty) * res).astype(np.float32)
-            self._cloud, self._key = (cKDTree(P), lo, res, grid), key
-        return self._cloud
+            self._grid = (lo, res, (distance_transform_edt(empty) * res).astype(np.float32))
+        return self._grid
 
     def gaps(self, grasps: GraspBatch, context: ExpertContext) -> tuple[list[str], np.ndarray]:
         """``(links, gap)``: the demonstrated contact links (those of the grasp model that
         are links of the hand; with ``at: surface`` those with geometry) and, per grasp,
         each one's distance (m) to the sensed object, ``(B, len(links))``: from its
-        contact centre, or from the nearest of its surface samples."""
+        contact centre (exact), or from the nearest of its surface samples (exact within
+        ``resolution * sqrt(3)`` of ``max_distance``, the distance grid's elsewhere: the
+        decision is exact, the far values are not)."""
         hand = context.require("hand", self.name)
         obj = context.require("object_model", self.name)
         query = context.require("query", self.name)
@@ -118,16 +131,22 @@ class ContactPresenceExpert(BaseExpert):
         if not wanted or B == 0 or len(obj.points) == 0:
             return wanted, np.zeros((B, len(wanted)))
         if self.params.at == "centre":
-            tree = self._distance(obj)[0]
+            frames = [np.asarray(query.grasp_model.contact_models[ln].query_frame, dtype=float)
+                      for ln in wanted]
+            if all(np.array_equal(f, IDENTITY) for f in frames):
+                raise ValidationError(
+                    f"expert {self.name!r}: the grasp model has no demonstrated contact "
+                    "centres (a model file of schema version 1, whose query frames are the "
+                    "link frames); learn it again, or use at: surface")
             lp = grasps.world_link_poses(hand)
             names = list(hand.link_names)
-            C = np.stack([se3.transform_points(lp[:, names.index(ln)], np.tile(
-                np.asarray(query.grasp_model.contact_models[ln].query_frame, dtype=float)[:3],
-                (B, 1))) for ln in wanted], axis=1)  # (B, n_links, 3)
-            return wanted, tree.query(C.reshape(-1, 3))[0].reshape(C.shape[:2])
+            C = np.stack([se3.transform_points(lp[:, names.index(ln)], np.tile(f[:3], (B, 1)))
+                          for ln, f in zip(wanted, frames, strict=True)], axis=1)  # (B, L, 3)
+            return wanted, self._cloud_tree(obj).query(C.reshape(-1, 3))[0].reshape(C.shape[:2])
         surf = link_surface(hand, wanted, n_per_link=self.params.n_per_link)
         W = surf.world_points(grasps.world_link_poses(hand))  # (B, M, 3)
-        tree, lo, res, grid = self._distance(obj)
+        lo, res, grid = self._distance_grid(obj)
+        tree = self._cloud_tree(obj)
         u = np.rint((W - lo) / res).astype(np.int64)
         inside = np.all((u >= 0) & (u < np.array(grid.shape)), axis=-1)
         u = np.where(inside[..., None], u, 0)

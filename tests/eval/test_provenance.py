@@ -257,9 +257,9 @@ def test_the_report_shows_success_with_a_slip_limit(tmp_path):
     assert rows["a"].rstrip().endswith("| n/a | n/a |")
     # b: per object 2 of 3 trials (trials 0 and 2) within the limit -> 66.7%
     assert "| 100.0% |" in rows["b"] and "| 66.7% |" in rows["b"]
-    from mantra.eval.report import _group_slip
+    from mantra.eval.report import _group, within_slip
 
     with ResultStore(path) as st:
         recs = [r for r in st.records() if r.method == "a" and r.object != "o3"]
-    g = _group_slip(recs)[("a", "opt")]
+    g = _group(recs, within_slip)[("a", "opt")]
     assert g["o1"] == [True, True, False] and g["o2"] == [False] * 3

@@ -6,35 +6,19 @@ contact-centre gaps of the thesis' executed grasps."""
 from __future__ import annotations
 
 import csv
-import json
-import sqlite3
 from collections import defaultdict
 from pathlib import Path
 
 import pytest
 import yaml
 
+from helpers import store_rows
 from mantra.eval.stats import summarise_rates
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 FOLDER = RESULTS / "flat_objects"
 MANIFEST = RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml"
 PAIRS = (("gmm_plane_contact", "gmm"), ("kde_plane_contact", "kde"))
-
-
-def _rows(path: Path) -> list[dict]:
-    con = sqlite3.connect(f"file:{path}?mode=ro&immutable=1", uri=True)
-    try:
-        out = [dict(zip(("method", "condition", "object", "trial", "success", "metrics",
-                         "code", "dirty"), r, strict=True))
-               for r in con.execute("select method, condition, object, trial, success, "
-                                    "metrics, code_commit, code_dirty from trials "
-                                    "where status = 'ok'")]
-    finally:
-        con.close()
-    for r in out:
-        r["metrics"] = json.loads(r["metrics"])
-    return out
 
 
 def _text() -> str:
@@ -65,10 +49,10 @@ def _height() -> dict[str, float]:
 
 def test_the_variant_pairs_with_the_thesis_methods_on_the_60_objects():
     text = _text()
-    var = _rows(FOLDER / "fig5_9_plane_contact.sqlite")
+    var = store_rows(FOLDER / "fig5_9_plane_contact.sqlite")
     assert {r["code"][:7] for r in var} == {"176ec33"} and not any(r["dirty"] for r in var)
     base = {(r["method"], r["object"], r["trial"]): r["success"]
-            for r in _rows(RESULTS / "fig5_9" / "fig5_9.sqlite") if r["condition"] == "noise_opt"}
+            for r in store_rows(RESULTS / "fig5_9" / "fig5_9.sqlite") if r["condition"] == "noise_opt"}
     h = _height()
     for vm, bm in PAIRS:
         rows = [r for r in var if r["method"] == vm]
@@ -87,7 +71,7 @@ def test_the_variant_pairs_with_the_thesis_methods_on_the_60_objects():
 
 def test_the_imported_flat_objects():
     text = _text()
-    rows = _rows(FOLDER / "flat_objects.sqlite")
+    rows = store_rows(FOLDER / "flat_objects.sqlite")
     assert len({r["code"][:7] for r in rows}) == 1 and not any(r["dirty"] for r in rows)
     assert len({r["object"] for r in rows}) == 8
     by = {(r["method"], r["object"], r["trial"]): r["success"] for r in rows}
@@ -136,7 +120,7 @@ def test_closing_axis_tilt_table():
 
     text = _text()
     h = _height()
-    rows = [r for r in _rows(RESULTS / "fig5_9" / "fig5_9.sqlite") if r["condition"] == "noise_opt"]
+    rows = [r for r in store_rows(RESULTS / "fig5_9" / "fig5_9.sqlite") if r["condition"] == "noise_opt"]
     for m in ("gmm", "kde"):
         for label, low in (("low", True), ("tall", False)):
             sub = [r for r in rows if r["method"] == m and (h[r["object"]] <= 0.04) == low]
@@ -151,10 +135,10 @@ def test_closing_axis_tilt_table():
 
 def test_the_stopped_allegro_run():
     text = _text()
-    var = _rows(FOLDER / "allegro_plane_contact_stopped.sqlite")
+    var = store_rows(FOLDER / "allegro_plane_contact_stopped.sqlite")
     assert {r["code"][:7] for r in var} == {"60d307f"} and not any(r["dirty"] for r in var)
     base = {(r["object"], r["trial"]): r["success"] for r in
-            _rows(RESULTS / "fig5_9_published_hands" / "fig5_9_allegro.sqlite")}
+            store_rows(RESULTS / "fig5_9_published_hands" / "fig5_9_allegro.sqlite")}
     k = sum(r["success"] for r in var)
     kb = sum(base[(r["object"], r["trial"])] for r in var)
     won = sum(1 for r in var if r["success"] and not base[(r["object"], r["trial"])])
@@ -173,8 +157,8 @@ def test_the_variant_failures_named_in_the_readme():
     from collections import Counter
 
     text = _text()
-    var = _rows(FOLDER / "fig5_9_plane_contact.sqlite")
-    base = [r for r in _rows(RESULTS / "fig5_9" / "fig5_9.sqlite") if r["condition"] == "noise_opt"]
+    var = store_rows(FOLDER / "fig5_9_plane_contact.sqlite")
+    base = [r for r in store_rows(RESULTS / "fig5_9" / "fig5_9.sqlite") if r["condition"] == "noise_opt"]
     nb = {m: sum(1 for r in base if r["method"] == m and not r["success"]) for m in ("gmm", "kde")}
     nv = {m: sum(1 for r in var if r["method"] == m and not r["success"])
           for m in ("gmm_plane_contact", "kde_plane_contact")}
@@ -196,7 +180,7 @@ def test_the_variant_failures_named_in_the_readme():
 
 def test_the_imported_objects_failures_named_in_the_readme():
     text = _text()
-    rows = _rows(FOLDER / "flat_objects.sqlite")
+    rows = store_rows(FOLDER / "flat_objects.sqlite")
     for m, label in (("gmm_plane_contact", "GMM"), ("kde_plane_contact", "KDE")):
         fails = [r for r in rows if r["method"] == m and not r["success"]]
         touched = sum(1 for r in fails if r["metrics"].get("reason", "").startswith(
@@ -219,7 +203,7 @@ def test_the_tv_remote_pads():
     model = learnt_model("wsg50_box", "kde")
     names = list(hand.link_names)
     sep, mid, ok = [], [], []
-    for r in _rows(FOLDER / "flat_objects.sqlite"):
+    for r in store_rows(FOLDER / "flat_objects.sqlite"):
         if r["method"] != "kde_plane_contact" or r["object"] != "tv_remote":
             continue
         m = r["metrics"]
@@ -243,7 +227,7 @@ def test_the_slip_paragraph():
     import numpy as np
 
     text = _text()
-    var = _rows(FOLDER / "fig5_9_plane_contact.sqlite")
+    var = store_rows(FOLDER / "fig5_9_plane_contact.sqlite")
     cells = []
     med = set()
     for m in ("gmm_plane_contact", "kde_plane_contact"):
@@ -252,3 +236,12 @@ def test_the_slip_paragraph():
         med.add(f"{100 * np.median(slip):.2f}")
     assert f"the variants keep {cells[0]} and {cells[1]} successes" in text
     assert len(med) == 1 and f"the median success slides {med.pop()} cm" in text
+
+
+def test_every_difference_from_the_thesis_is_stated():
+    diffs = " ".join((FOLDER / "README.md").read_text()
+                     .split("## Differences from the thesis", 1)[1].split())
+    for said in ("two experts are mantra's, not the thesis'", "Only the noise + opt condition",
+                 "only the WSG 50", "generated meshes, not the thesis' objects",
+                 "at most 4 cm tall", "slip not limited"):
+        assert said in diffs, said

@@ -4,33 +4,17 @@ pairing by seed with the WSG 50's store, and the worst objects."""
 
 from __future__ import annotations
 
-import json
-import sqlite3
 from collections import Counter, defaultdict
 from pathlib import Path
 
 import pytest
 
+from helpers import store_rows
 from mantra.eval.stats import summarise_rates
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 FOLDER = RESULTS / "fig5_9_published_hands"
 PHASES = ("never_touched", "never_rose", "dropped_in_lift", "dropped_in_hold")
-
-
-def _rows(path: Path):
-    con = sqlite3.connect(f"file:{path}?mode=ro&immutable=1", uri=True)
-    try:
-        out = [dict(zip(("method", "condition", "object", "trial", "success", "metrics",
-                         "code", "dirty"), r, strict=True))
-               for r in con.execute("select method, condition, object, trial, success, "
-                                    "metrics, code_commit, code_dirty from trials "
-                                    "where status = 'ok'")]
-    finally:
-        con.close()
-    for r in out:
-        r["metrics"] = json.loads(r["metrics"])
-    return out
 
 
 @pytest.mark.parametrize("hand, methods", [("robotiq_2f85", ("gmm", "kde")),
@@ -44,12 +28,12 @@ def test_readme_numbers_recompute_from_the_stores(hand, methods):
     for said in ("WSG 50 only", "noise + opt condition", "only with the KDE", "20 N per pad",
                  "9 N per fingertip", "no hard support plane"):
         assert said in " ".join(diffs.split()), said
-    rows = _rows(FOLDER / f"fig5_9_{hand}.sqlite")
+    rows = store_rows(FOLDER / f"fig5_9_{hand}.sqlite")
     assert {r["method"] for r in rows} == set(methods)
     # recorded by the code of one commit, with a clean tree
     assert {r["code"][:7] for r in rows} == {"b94f144"} and not any(r["dirty"] for r in rows)
     wsg = {(r["method"], r["object"], r["trial"]): r["success"]
-           for r in _rows(RESULTS / "fig5_9" / "fig5_9.sqlite")
+           for r in store_rows(RESULTS / "fig5_9" / "fig5_9.sqlite")
            if r["condition"] == "noise_opt"}
     for m in methods:
         sub = [r for r in rows if r["method"] == m]
@@ -81,7 +65,7 @@ def test_low_objects_table_recomputes():
               "Robotiq 2F-85": FOLDER / "fig5_9_robotiq_2f85.sqlite",
               "Allegro": FOLDER / "fig5_9_allegro.sqlite"}
     for label, path in stores.items():
-        rows = [r for r in _rows(path) if r["condition"] == "noise_opt"]
+        rows = [r for r in store_rows(path) if r["condition"] == "noise_opt"]
         for m in sorted({r["method"] for r in rows} & {"gmm", "kde"}):
             low = [r["success"] for r in rows if r["method"] == m and height[r["object"]] <= 0.04]
             tall = [r["success"] for r in rows if r["method"] == m and height[r["object"]] > 0.04]
@@ -91,11 +75,11 @@ def test_low_objects_table_recomputes():
 
 def test_support_plane_variant_pairs_with_the_thesis_protocol():
     text = " ".join((FOLDER / "README.md").read_text().split())
-    var = _rows(FOLDER / "allegro_support_plane_36d0b3d.sqlite")
+    var = store_rows(FOLDER / "allegro_support_plane_36d0b3d.sqlite")
     assert len(var) == 300 and {r["method"] for r in var} == {"kde_support_plane"}
     assert {r["code"][:7] for r in var} == {"36d0b3d"} and not any(r["dirty"] for r in var)
     base = {(r["object"], r["trial"]): r["success"]
-            for r in _rows(FOLDER / "fig5_9_allegro.sqlite")}
+            for r in store_rows(FOLDER / "fig5_9_allegro.sqlite")}
     k = sum(r["success"] for r in var)
     kb = sum(base[(r["object"], r["trial"])] for r in var)
     won = sum(1 for r in var if r["success"] and not base[(r["object"], r["trial"])])

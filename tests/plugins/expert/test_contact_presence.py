@@ -106,3 +106,25 @@ def test_without_demonstrated_contacts_on_the_hand_every_grasp_is_accepted():
 
     c2 = ExpertContext(hand=ctx.hand, object_model=ctx.object_model, query=_Query())
     assert np.all(ContactPresenceExpert().log_value(GraspBatch(g.wrist_poses, g.joints), c2) == 0.0)
+
+
+def test_a_model_without_contact_centres_is_refused_at_the_centre():
+    """A schema-1 model file has the link frames as its query frames: no contact centre
+    to measure from. The expert says so instead of measuring from the link origins."""
+    import copy
+
+    import pytest
+
+    from mantra.errors import ValidationError
+    from mantra.grasp.contact_model import IDENTITY
+
+    g, ctx = expert_fixture()
+    query = copy.copy(ctx.query)
+    query.grasp_model = copy.deepcopy(ctx.query.grasp_model)
+    for cm in query.grasp_model.contact_models.values():
+        cm.query_frame = IDENTITY.copy()
+    c2 = ExpertContext(hand=ctx.hand, object_model=ctx.object_model, query=query)
+    batch = GraspBatch(g.wrist_poses[:1], g.joints[:1])
+    with pytest.raises(ValidationError, match="no demonstrated contact centres"):
+        ContactPresenceExpert().log_value(batch, c2)
+    assert ContactPresenceExpert(at="surface").log_value(batch, c2)[0] == 0.0
