@@ -84,6 +84,7 @@ class ClosedLoopResult:
 def run_closed_loop(controller: Controller, world_step: Callable[[np.ndarray, np.ndarray], Any],
                     x0: Any, goal: Any | None, max_steps: int, tol: float, *,
                     tol_dims: Sequence[int] | None = None,
+                    tol_angle: float | None = None, angle_dims: Sequence[int] = (),
                     gamma_schedule: Callable[[int], float] | None = None,
                     record_rollouts: bool = False) -> ClosedLoopResult:
     """Push from ``x0`` until within ``tol`` of the goal or ``max_steps`` pushes.
@@ -103,6 +104,10 @@ def run_closed_loop(controller: Controller, world_step: Callable[[np.ndarray, np
     tol : float
         Reached when the norm of the (angle-wrapped) error over ``tol_dims`` (default all
         dimensions) is ``<= tol``.
+    tol_angle, angle_dims : float, sequence of int, optional
+        With ``tol_angle`` set, reached also needs every wrapped error in ``angle_dims``
+        (e.g. a pushed box's orientation, dimension 2) within ``tol_angle`` (rad); ``tol``
+        then usually covers the position dimensions alone (``tol_dims``).
     gamma_schedule : callable, optional
         ``gamma_schedule(step) -> gamma`` set before each decision (Experiment 3 penalises
         uncertainty for the first 150 pushes and then sets gamma = 0).
@@ -119,6 +124,10 @@ def run_closed_loop(controller: Controller, world_step: Callable[[np.ndarray, np
         raise ValidationError(f"x0 must be a finite vector (dx,); got {x}")
     if max_steps < 0 or not tol >= 0:
         raise ValidationError(f"max_steps must be >= 0 and tol >= 0; got {max_steps}, {tol}")
+    if tol_angle is not None and (not tol_angle >= 0 or not angle_dims
+                                  or any(not 0 <= d < len(x) for d in angle_dims)):
+        raise ValidationError(f"tol_angle must be >= 0 with angle_dims naming state dimensions "
+                              f"(0..{len(x) - 1}); got {tol_angle}, {list(angle_dims)}")
     if goal is not None:
         controller.set_goal(goal)
     if controller.goal is None:
@@ -127,8 +136,8 @@ def run_closed_loop(controller: Controller, world_step: Callable[[np.ndarray, np
     if record_rollouts and was is not None:
         cast(Any, controller).diagnostics = True
     try:
-        return _run(controller, world_step, x, max_steps, tol, tol_dims, gamma_schedule,
-                    record_rollouts)
+        return _run(controller, world_step, x, max_steps, tol, tol_dims, tol_angle,
+                    list(angle_dims), gamma_schedule, record_rollouts)
     finally:
         if was is not None:
             cast(Any, controller).diagnostics = was
@@ -136,6 +145,7 @@ def run_closed_loop(controller: Controller, world_step: Callable[[np.ndarray, np
 
 def _run(controller: Any, world_step: Callable[[np.ndarray, np.ndarray], np.ndarray],
          x: np.ndarray, max_steps: int, tol: float, tol_dims: Sequence[int] | None,
+         tol_angle: float | None, angle_dims: list[int],
          gamma_schedule: Callable[[int], float] | None, record_rollouts: bool
          ) -> ClosedLoopResult:
     g = np.asarray(controller.goal, dtype=float)
@@ -144,8 +154,11 @@ def _run(controller: Any, world_step: Callable[[np.ndarray, np.ndarray], np.ndar
     def close(s: np.ndarray) -> bool:
         import torch
 
-        e = controller.state_error(torch.as_tensor(s), torch.as_tensor(g))
-        return float(np.linalg.norm(np.asarray(e, dtype=float)[dims])) <= tol
+        e = np.asarray(controller.state_error(torch.as_tensor(s), torch.as_tensor(g)),
+                       dtype=float)
+        if tol_angle is not None and np.abs(e[angle_dims]).max() > tol_angle:
+            return False
+        return float(np.linalg.norm(e[dims])) <= tol
 
     states, controls, sigmas, rollouts = [x], [], [], []
     costs = [controller.goal_cost(x)]

@@ -65,6 +65,9 @@ class PushTask(StrictModel):
     max_pushes: int = Field(30, ge=1)
     tol: float = Field(0.02, gt=0, description="reached: error norm over tol_dims <= tol")
     tol_dims: list[int] = Field(default_factory=lambda: [0, 1])
+    tol_angle: float | None = Field(
+        None, ge=0, description="if set, reached also needs the orientation error (rad, "
+                                "wrapped to [-pi, pi)) within it; None: position only")
 
     @field_validator("start", "goal")
     @classmethod
@@ -187,7 +190,8 @@ def run_task(model: BaseForwardModel, world: PushWorld, mppi_params: MPPIParams,
     x0 = world.reset(task.start)
     ctrl = make_mppi(model, mppi_params)
     return run_closed_loop(ctrl, world.step, x0, np.asarray(task.goal), task.max_pushes,
-                           task.tol, tol_dims=task.tol_dims)
+                           task.tol, tol_dims=task.tol_dims, tol_angle=task.tol_angle,
+                           angle_dims=(2,))
 
 
 def result_json(r: ClosedLoopResult) -> dict[str, Any]:

@@ -46,7 +46,25 @@ THESIS_TABLE_7_1: dict[tuple[str, str], dict[str, float]] = {
     ("emdn", "pose2"): {"initial_cost": 0.768, "final_cost": 0.079, "n_pushes": 8},
     ("gp", "pose2"): {"initial_cost": 0.729, "final_cost": 0.072, "n_pushes": 9},
 }
-METRICS = ("initial_cost", "final_cost", "n_pushes", "reached")
+METRICS = ("initial_cost", "final_cost", "n_pushes", "position_error", "orientation_error",
+           "reached_position", "reached_pose")
+#: the orientation tolerance of "reached (pose)" for a campaign whose task had none (rad)
+DEFAULT_TOL_ANGLE = math.radians(10.0)
+
+
+def pose_errors(states: Any, goal: Any, tol: float, tol_angle: float) -> dict[str, float]:
+    """The final position error (m) and orientation error (rad, wrapped to [-pi, pi), as
+    the cost sees it: a box's 180-degree symmetry is not used) of a run's ``states``
+    ``(n + 1, 3)``, and whether it was reached: ``reached_position`` if the position error
+    was within ``tol`` at any visited state (the stopping rule of a position-only task),
+    ``reached_pose`` if the final state is within ``tol`` and ``tol_angle`` both."""
+    x = np.asarray(states, dtype=float).reshape(-1, 3)
+    g = np.asarray(goal, dtype=float).reshape(3)
+    pos = np.linalg.norm(x[:, :2] - g[:2], axis=1)
+    ang = np.abs(np.remainder(x[:, 2] - g[2] + np.pi, 2 * np.pi) - np.pi)
+    return {"position_error": float(pos[-1]), "orientation_error": float(ang[-1]),
+            "reached_position": float((pos <= tol).any()),
+            "reached_pose": float(pos[-1] <= tol and ang[-1] <= tol_angle)}
 
 
 def _parse(model: type, data: dict[str, Any], what: str) -> Any:
@@ -64,8 +82,10 @@ def push_trial(task: Any) -> dict[str, Any]:
         raise ValidationError(f"push trial method {task.key.method!r} needs params.model_file "
                               "(a model from `mantra push train`)")
     world_p = _parse(PushWorldParams, {**s.get("world", {}), "seed": task.seed}, "world")
+    # a method may set MPPI fields of its own (e.g. eq. 7.8's temperature in place of the
+    # PI2 reading of h), over the campaign's settings.mppi
     mppi = _parse(MPPIParams, {**_experiment2_mppi().model_dump(), **s.get("mppi", {}),
-                               "seed": task.seed}, "mppi")
+                               **task.method.get("mppi", {}), "seed": task.seed}, "mppi")
     ptask = _parse(PushTask, {**s.get("task", {}), **task.condition}, "task")
     model = load_model(task.method["model_file"])
     world = PushWorld(**world_p.model_dump())
@@ -114,6 +134,10 @@ def push_table(store_path: str | Path, out_dir: str | Path) -> dict[str, Any]:
             f"result store {store_path} holds {kind or 'other'!r} trials, not those of a "
             "'trial: push' campaign; give the store of a push campaign "
             "(configs/campaign_push_table7_1.yaml)")
+    task_s = {**PushTask().model_dump(), **spec.get("settings", {}).get("task", {})}
+    tol = float(task_s["tol"])
+    tol_angle = float(task_s["tol_angle"]) if task_s.get("tol_angle") is not None \
+        else DEFAULT_TOL_ANGLE
     methods = [m["name"] for m in spec.get("methods", [])] or sorted({r.method for r in recs})
     conds = [c["name"] for c in spec.get("conditions", [])] or sorted({r.condition for r in recs})
     rows, failed = [], [r.key for r in recs if r.status != "ok"]
@@ -125,8 +149,10 @@ def push_table(store_path: str | Path, out_dir: str | Path) -> dict[str, Any]:
             model = str(ok[0].metrics.get("model", m))
             row: dict[str, Any] = {"method": m, "model": model, "condition": c,
                                    "trials": len(ok)}
+            errs = [{**r.metrics, **pose_errors(r.metrics["states"], r.metrics["goal"], tol,
+                                                tol_angle)} for r in ok]
             for k in METRICS:
-                row[k] = mean_ci([float(r.metrics[k]) for r in ok])
+                row[k] = mean_ci([float(e[k]) for e in errs])
             row["thesis"] = THESIS_TABLE_7_1.get((model, c))
             rows.append(row)
     commits = sorted({(str(r.metrics.get("commit")), bool(r.metrics.get("dirty")))
@@ -134,10 +160,12 @@ def push_table(store_path: str | Path, out_dir: str | Path) -> dict[str, Any]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     data = {"campaign": spec.get("campaign"), "spec": spec, "rows": rows, "failed": failed,
+            "tol": tol, "tol_angle": tol_angle,
             "code": [{"commit": c, "dirty": d} for c, d in commits],
             "report_code": code_provenance()}
     (out / "table7_1.json").write_text(json.dumps(data, indent=1))
-    (out / "table7_1.md").write_text(_markdown(rows, failed, data["code"]))
+    (out / "table7_1.md").write_text(_markdown(rows, failed, data["code"], tol, tol_angle,
+                                               task_s.get("tol_angle") is not None))
     world = PushWorldParams(**spec.get("settings", {}).get("world", {}))
 
     ext = get_object(world.object, world.objects).extents or [0.05, 0.05, 0.05]
@@ -169,19 +197,29 @@ def _fmt(s: dict[str, float], digits: int = 3) -> str:
     return f"{s['mean']:.{digits}f} [{s['lo']:.{digits}f}, {s['hi']:.{digits}f}]"
 
 
-def _markdown(rows: list[dict[str, Any]], failed: list[str], code: list[dict[str, Any]]) -> str:
+def _markdown(rows: list[dict[str, Any]], failed: list[str], code: list[dict[str, Any]],
+              tol: float, tol_angle: float, task_angle: bool) -> str:
     lines = ["| Treatment | Starting pose | Trials | Initial cost | Final cost | Pushes | "
-             "Reached | Thesis (initial / final / steps) |",
-             "|---|---|---|---|---|---|---|---|"]
+             "Position error (cm) | Orientation error (deg) | Reached (position) | "
+             "Reached (pose) | Thesis (initial / final / steps) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         t = r["thesis"]
         th = f"{t['initial_cost']:.3f} / {t['final_cost']:.3f} / {t['n_pushes']:g}" if t else "-"
+        cm = {k: 100 * v for k, v in r["position_error"].items() if k != "n"}
+        deg = {k: math.degrees(v) for k, v in r["orientation_error"].items() if k != "n"}
         lines.append(f"| {r['method']} | {r['condition']} | {r['trials']} | "
                      f"{_fmt(r['initial_cost'])} | {_fmt(r['final_cost'])} | "
-                     f"{_fmt(r['n_pushes'], 1)} | {r['reached']['mean']:.2f} | {th} |")
+                     f"{_fmt(r['n_pushes'], 1)} | {_fmt(cm, 1)} | {_fmt(deg, 1)} | "
+                     f"{r['reached_position']['mean']:.2f} | {r['reached_pose']['mean']:.2f} | "
+                     f"{th} |")
+    stop = ("a run stopped when both held" if task_angle else
+            "a run stopped at the position tolerance (its task had no orientation tolerance)")
     lines += ["", "Mean [95 % Student-t interval] over trials; cost = (x - g)^T Q (x - g) with "
-              "Q = diag(1.5, 1.5, 0.01); Reached = fraction of trials within the position "
-              "tolerance."]
+              "Q = diag(1.5, 1.5, 0.01); errors of the final state (orientation wrapped to "
+              "[-180, 180) degrees, as the cost sees it). Reached (position): the box centre "
+              f"came within {100 * tol:g} cm of the goal; Reached (pose): the final state is "
+              f"within {100 * tol:g} cm and {math.degrees(tol_angle):.3g} degrees; {stop}."]
     if failed:
         lines.append(f"Failed trials: {', '.join(failed)}")
     lines.append("Code: " + ", ".join(f"{c['commit']}{' (dirty)' if c['dirty'] else ''}"

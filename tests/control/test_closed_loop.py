@@ -46,6 +46,25 @@ def test_gamma_schedule_and_limits():
     assert r.reached and r.n_pushes == 0 and r.controls.shape == (0, 3)
 
 
+def test_an_orientation_tolerance_must_hold_too():
+    # through the centre the box never turns: the position goal is met, a turned goal is not
+    c, world = _controller()
+    goal = [0.3, 0.2, 0.5]
+    r = run_closed_loop(c, world.step, [0, 0, 0], goal, max_steps=40, tol=0.02, tol_dims=[0, 1])
+    assert r.reached and r.n_pushes < 40
+    c, world = _controller()
+    r2 = run_closed_loop(c, world.step, [0, 0, 0], goal, max_steps=r.n_pushes + 3, tol=0.02,
+                         tol_dims=[0, 1], tol_angle=0.1, angle_dims=[2])
+    assert not r2.reached and r2.n_pushes == r.n_pushes + 3  # it kept pushing to the budget
+    assert abs(r2.states[-1, 2]) < 1e-9
+    c, world = _controller()
+    r3 = run_closed_loop(c, world.step, [0, 0, 0], goal, max_steps=40, tol=0.02,
+                         tol_dims=[0, 1], tol_angle=0.6, angle_dims=[2])
+    assert r3.reached and r3.n_pushes == r.n_pushes  # within 0.6 rad already: as before
+    with pytest.raises(ValidationError, match="angle_dims"):
+        run_closed_loop(c, world.step, [0, 0, 0], goal, 5, 0.02, tol_angle=0.1, angle_dims=[3])
+
+
 def test_bad_world_and_inputs():
     c, _ = _controller()
     with pytest.raises(ValidationError, match="world_step"):

@@ -68,7 +68,10 @@ def test_push_campaign_trial_and_table(tmp_path):
     model = train(ds, "gp", {"max_iter": 5}).save(tmp_path / "gp.npz")
     spec = load_campaign({
         "campaign": "tiny_push", "trial": "push",
-        "methods": [{"name": "MPPI-GP", "params": {"model_file": str(model)}}],
+        "methods": [{"name": "MPPI-GP", "params": {"model_file": str(model)}},
+                    # eq. 7.8's softmax with a temperature in place of the PI2 reading of h
+                    {"name": "MPPI-GP-lambda", "params": {
+                        "model_file": str(model), "mppi": {"h": None, "temperature": 1e-3}}}],
         "conditions": [{"name": "pose1", "params": {"start": [-0.1, 0.0, 0.0],
                                                     "goal": [0.1, 0.0, 0.0]}}],
         "objects": ["box_070_070_070"], "trials": 2, "seed": 5,
@@ -76,17 +79,47 @@ def test_push_campaign_trial_and_table(tmp_path):
         "settings": {"world": {"push_length": 0.05}, "mppi": TINY_MPPI,
                      "task": {"max_pushes": 2}}})
     s = run_campaign(spec, tmp_path / "store.sqlite", progress=False)
-    assert s.ran == 2 and s.failed == 0
+    assert s.ran == 4 and s.failed == 0
     data = push_table(tmp_path / "store.sqlite", tmp_path / "table")
-    (row,) = data["rows"]
+    row, row_lambda = data["rows"]
+    assert row_lambda["method"] == "MPPI-GP-lambda" and row_lambda["trials"] == 2
+    # the same seeds, other weights: another first push
+    from mantra.eval.store import ResultStore
+
+    st = ResultStore(tmp_path / "store.sqlite")
+    try:
+        by = {(r.method, r.trial): r.metrics for r in st.records()}
+    finally:
+        st.close()
+    assert by[("MPPI-GP", 0)]["controls"][0] != by[("MPPI-GP-lambda", 0)]["controls"][0]
+    for r in (row, row_lambda):
+        e = r["position_error"]
+        assert e["lo"] <= e["mean"] <= e["hi"] and 0 <= e["mean"] <= 0.2 + 1e-9
+        assert 0 <= r["orientation_error"]["mean"] <= np.pi
+        assert r["reached_pose"]["mean"] <= r["reached_position"]["mean"]
     assert row["model"] == "gp" and row["trials"] == 2
     ci = row["initial_cost"]
     assert ci["lo"] <= ci["mean"] <= ci["hi"] and ci["mean"] == pytest.approx(0.06, rel=0.05)
     assert 1 <= row["n_pushes"]["mean"] <= 2
     assert row["thesis"] == {"initial_cost": 0.764, "final_cost": 0.255, "n_pushes": 12}
     assert data["code"][0]["commit"]
-    assert "| MPPI-GP | pose1 | 2 |" in (tmp_path / "table" / "table7_1.md").read_text()
+    md = (tmp_path / "table" / "table7_1.md").read_text()
+    assert "| MPPI-GP | pose1 | 2 |" in md and "| MPPI-GP-lambda | pose1 | 2 |" in md
+    assert "Orientation error (deg)" in md and "10 degrees" in md
     assert (tmp_path / "table" / "fig7_2_pose1.png").is_file()
+
+
+def test_pose_errors():
+    from mantra.eval.push_campaign import pose_errors
+
+    states = [[0.0, 0.0, 3.0], [0.29, 0.0, 3.1], [0.25, 0.0, -3.1]]
+    e = pose_errors(states, [0.3, 0.0, 3.1], tol=0.03, tol_angle=0.2)
+    assert e["position_error"] == pytest.approx(0.05)
+    assert e["orientation_error"] == pytest.approx(2 * np.pi - 6.2)  # wrapped across pi
+    assert e["reached_position"] == 1.0 and e["reached_pose"] == 0.0  # came close, left
+    e = pose_errors(states[:2], [0.3, 0.0, 3.1], tol=0.03, tol_angle=0.2)
+    assert e["reached_pose"] == 1.0
+    assert pose_errors(states[:2], [0.3, 0.0, 1.5], 0.03, 0.2)["reached_pose"] == 0.0
 
 
 def test_push_trial_without_a_model_file_is_a_clear_error():
