@@ -64,7 +64,6 @@ Figures (mean +- 2 sd over the data, per model, like Fig. 3.7, 3.9 and 3.11):
 from __future__ import annotations
 
 import json
-import subprocess
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -294,18 +293,11 @@ def plot_set(path: Path, title: str, h: np.ndarray, y: np.ndarray, grid: np.ndar
 
 
 def code_provenance() -> dict[str, Any]:
-    """mantra version, git commit and dirty flag of the code that ran (when in a repo)."""
-    info: dict[str, Any] = {"mantra_version": mantra.__version__, "commit": None,
-                            "dirty": None}
-    root = Path(__file__).resolve().parent
-    try:
-        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"],
-                                capture_output=True, text=True, timeout=10)
-        if commit.returncode == 0:
-            info["commit"] = commit.stdout.strip()
-            status = subprocess.run(["git", "-C", str(root), "status", "--porcelain"],
-                                    capture_output=True, text=True, timeout=10)
-            info["dirty"] = bool(status.stdout.strip())
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return info
+    """mantra version, git commit, dirty flag and code id of the code that ran, by the
+    campaigns' rule (:func:`mantra.provenance.code_provenance`: dirty means uncommitted
+    edits to the code, not a results file the run writes)."""
+    from mantra.provenance import code_provenance as provenance
+
+    c = provenance()
+    return {"mantra_version": c.version, "commit": c.commit, "dirty": c.dirty,
+            "code_id": c.id}

@@ -148,18 +148,31 @@ def test_bad_input(wsg_model_gmm, wsg50, box):
 
 @pytest.mark.sim
 @pytest.mark.slow
-def test_episode_on_a_box_executes_a_grasp(tmp_path):
+def test_episodes_on_a_box_lift_it(tmp_path):
+    """Four consecutive seeds on a moving 5 cm box: every episode converges on a grasp of
+    the moved object and executes it, and at least half lift it (the WSG 50 online
+    campaign, results/online_20x3, lifts 60%; these seeds lift 3 of 4 today)."""
     from mantra.eval.online_trial import run_online_episode
 
-    res = run_online_episode("box_050_050_050", seed=2, image_size=[320, 240],
-                             path_length=0.03, max_updates=60, picture=tmp_path / "ep.png",
-                             direction_deg=0.0)
-    assert res.converged and res.grasp is not None
-    assert res.n_refreshes >= 2  # the object moved: the model was rebuilt
-    assert res.execution and "lift_height_achieved" in res.execution
-    assert res.rank_history[-1] == 0 and (tmp_path / "ep.png").stat().st_size > 0
-    # the object moved 3 cm along x
-    assert abs(res.object_path[-1, 0] - res.object_path[0, 0]) > 0.02
+    runs = [run_online_episode("box_050_050_050", seed=seed, image_size=[320, 240],
+                               path_length=0.03, max_updates=60,
+                               picture=tmp_path / f"ep{seed}.png" if seed == 0 else None,
+                               direction_deg=0.0) for seed in range(4)]
+    for res in runs:
+        assert res.converged and res.grasp is not None
+        assert res.n_refreshes >= 2  # the object moved: the model was rebuilt
+        assert res.execution and "lift_height_achieved" in res.execution
+        assert res.rank_history[-1] == 0
+        # the object moved 3 cm along x
+        assert abs(res.object_path[-1, 0] - res.object_path[0, 0]) > 0.02
+    assert (tmp_path / "ep0.png").stat().st_size > 0
+    lifted = [r.success for r in runs]
+    assert sum(lifted) >= 2, [r.reason for r in runs]
+    for r in runs:  # a success rose at least half the 0.2 m lift, a failure says why
+        if r.success:
+            assert r.execution["lift_height_achieved"] >= 0.1
+        else:
+            assert r.reason
 
 
 @pytest.mark.parametrize("name", ["campaign_online_20x3", "campaign_online_softhand_20x3"])
@@ -241,15 +254,17 @@ def test_cli_online_bad_shift_refresh_is_one_line():
 
 
 def test_shift_refresh_default_is_the_hands():
+    """An episode's refresh mode is its hand's declaration (``online_shift_refresh``) unless
+    the settings name one."""
+    from mantra import registry
     from mantra.eval.online_trial import _settings
 
-    assert _settings({"hand": "softhand"})[0]["shift_refresh"] == "move"
-    assert _settings({"hand": "wsg50"})[0]["shift_refresh"] == "rebuild"
-    assert _settings({"hand": "softhand", "shift_refresh": "rebuild"})[0][
-        "shift_refresh"] == "rebuild"
+    for name in ("softhand", "wsg50"):
+        declared = registry.get("hand", name).online_shift_refresh
+        assert _settings({"hand": name})[0]["shift_refresh"] == declared
+        other = "rebuild" if declared == "move" else "move"
+        assert _settings({"hand": name, "shift_refresh": other})[0]["shift_refresh"] == other
     # the knowledge is the hand's: an out-of-tree hand declares its own
-    from mantra import registry
-
     WSG = registry.get("hand", "wsg50")
 
     class MovingWSG(WSG):
@@ -275,6 +290,7 @@ def test_softhand_episode_moves_its_model_and_executes():
                              refresh_shift=0.01, direction_deg=0.0)
     assert res.converged and res.grasp is not None and res.execution
     assert res.refreshed.sum() >= 1 and res.rank_history[-1] == 0
+    assert res.success, res.reason  # it lifts the cylinder it followed
     # the executed grasp is the converged one, moved with the object: near the object
     d = np.linalg.norm(res.grasp.wrist_pose[:2] - res.object_path[-1, :2])
     assert d < 0.15

@@ -312,10 +312,17 @@ def test_a_grasp_counts_as_found_only_with_contacts_on_every_demonstrated_link()
     one_side = pads[surf.owner == 0]
     w = SimpleNamespace(hand=hand, model=SimpleNamespace(contact_models=dict.fromkeys(links)),
                         cfg=ActiveVisionConfig(hand="wsg50"))
-    assert w.cfg.min_link_contacts == 20
+    n = w.cfg.min_link_contacts
+    assert n >= 1
     assert SimulatedWorld._has_link_contacts(w, g, pads)
     assert not SimulatedWorld._has_link_contacts(w, g, one_side)
-    assert not SimulatedWorld._has_link_contacts(w, g, pads[:30])  # < 20 on a pad
+    # exactly n points in each pad's contact region pass, n - 1 in one of them fail
+    from mantra.vision.grasp_geometry import contact_regions
+
+    reg = contact_regions(hand, g, pads, w.cfg.contact_distance)
+    a, b = (reg[ln] for ln in links)
+    assert SimulatedWorld._has_link_contacts(w, g, pads[np.r_[a[:n], b[:n]]])
+    assert not SimulatedWorld._has_link_contacts(w, g, pads[np.r_[a[:n], b[:n - 1]]])
     w.cfg = ActiveVisionConfig(hand="wsg50", min_link_contacts=0)
     assert SimulatedWorld._has_link_contacts(w, g, one_side)
 
