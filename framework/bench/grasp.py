@@ -24,28 +24,35 @@ ranking and optimisation. ``batch_candidates_per_s`` scores one batch of 2000 ca
 ``gmm_vs_kde_contact_query_speedup`` times the query densities alone (the contact-query
 expert of eq. 5.17 on that batch), where the number of kernels makes the difference.
 
-``online_update_hz``: raw 640x480 depth frames processed per second by the online
-synthesiser (Alg. 8, section 5.8; :mod:`mantra.grasp.online`) on a recorded stream of the
-mug carried across the table at 5 cm/s under one 30 Hz camera (recorded first, outside
-the timings): crop, table removal, 1 mm voxels, object-model refreshes as the thesis
-triggers them (>= 50 points changed; the centroid-shift trigger is off), re-ranking and
-K_Q samples per link per update (WSG 50). ``online_vs_30hz`` is the ratio against a
-30 Hz depth camera (> 1: keeps up); ``online_<stage>_ms`` split the time per frame.
-The peer, timed identically on the same frames, rebuilds the object model and the query
-densities at every frame (``online_every_frame_hz``); ``online_trigger_speedup`` is what
-the thesis' 50-point trigger buys. ``online_softhand_update_hz`` is the same pass with
-the Pisa/IIT SoftHand and its box demonstration (6 links with a query density).
+``online_update_hz``: depth frames processed per second by the online synthesiser (Alg. 8,
+section 5.8; :mod:`mantra.grasp.online`) as the online campaign runs it
+(``configs/campaign_online_20x3.yaml``, :data:`CAMPAIGN_STREAM`: 320x240 noisy depth
+images, the thesis' 50-point rebuild trigger plus the 1 cm centroid-shift trigger, which
+rebuilds), on a recorded stream of the mug carried across the table at 5 cm/s under one
+30 Hz camera. The camera's rendering is recorded first, outside the timings (a real
+camera delivers the depth image); each timed frame is back-projected to world points,
+then cropped, the table removed, voxelised at 1 mm, the object model refreshed when a
+trigger fires, the queue re-ranked and K_Q samples per link drawn (WSG 50).
+``online_vs_30hz`` is the ratio against a 30 Hz depth camera (> 1: keeps up);
+``online_<stage>_ms`` split the time per frame (``online_back_project_ms`` included).
+The peer, timed identically on the same depth images, rebuilds the object model and the
+query densities at every frame (``online_every_frame_hz``); ``online_trigger_speedup`` is
+what the triggers buy. ``online_softhand_update_hz`` is the same pass with the Pisa/IIT
+SoftHand and its box demonstration (6 links with a query density);
+``online_640x480_update_hz`` the WSG 50 pass on 640x480 depth images (the episodes'
+default camera, :data:`mantra.eval.online_trial.DEFAULTS`).
 """
 
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
 from mantra import registry
 from mantra.bench import best_time
-from mantra.eval.online_trial import ONLINE_SYNTHESIS, record_stream
+from mantra.eval.online_trial import ONLINE_SYNTHESIS, record_depth_stream
 from mantra.geometry.object_sdf import depth_grid
 from mantra.geometry.primitives import cylinder_cloud
 from mantra.grasp.contact_model import as_object_model, learn
@@ -124,6 +131,12 @@ def run(quick: bool = False) -> dict[str, float]:
     return out
 
 
+#: the online campaign's stream and triggers (configs/campaign_online_20x3.yaml's
+#: settings; tests/bench/test_online_bench.py keeps the two equal)
+CAMPAIGN_STREAM: dict[str, Any] = {"image_size": [320, 240], "refresh_shift": 0.01,
+                                   "shift_refresh": "rebuild", "refine_top": 0}
+
+
 def online(quick: bool = False) -> dict[str, float]:
     """``online_*`` metrics (see the module doc): best of ``repeat`` passes over the stream,
     against the peer that rebuilds the object model at every frame (no trigger)."""
@@ -133,40 +146,54 @@ def online(quick: bool = False) -> dict[str, float]:
             return True  # needs_refresh too: a rebuild at every frame
 
     n_frames, repeat = (4, 1) if quick else (30, 2)
-    frames = record_stream("mug", n_frames, seed=0, direction_deg=30.0)
+    stream = {k: v for k, v in CAMPAIGN_STREAM.items() if k != "refine_top"}
+    cam, frames = record_depth_stream("mug", n_frames, seed=0, direction_deg=30.0, **stream)
+    cam_hd, frames_hd = record_depth_stream("mug", n_frames, seed=0, direction_deg=30.0,
+                                            **{**stream, "image_size": [640, 480]})
     model = learn(bundled_demo("wsg50_box"), "gmm")
     hand = registry.create("hand", "wsg50", {})
     experts = GraspRunner(hand, table_height=0.0).expert_set()
     # never converge: every frame of the stream is processed
-    cfg = SynthesisConfig(**ONLINE_SYNTHESIS, stable_rounds=10 ** 6)
+    cfg = SynthesisConfig(**ONLINE_SYNTHESIS, refine_top=int(CAMPAIGN_STREAM["refine_top"]),
+                          stable_rounds=10 ** 6)
     proc = {"workspace_lower": [-0.2, -0.2, -0.05], "workspace_upper": [0.2, 0.2, 0.4],
-            "refresh_shift": None}
+            "refresh_shift": CAMPAIGN_STREAM["refresh_shift"],
+            "shift_refresh": CAMPAIGN_STREAM["shift_refresh"]}
 
-    def best_pass(cls: type, model: object = model, hand: object = hand
-                  ) -> tuple[float, OnlineGraspSynthesizer]:
-        best: tuple[float, OnlineGraspSynthesizer] | None = None
+    def best_pass(cls: type, model: object = model, hand: object = hand, cam: object = cam,
+                  frames: list = frames) -> tuple[float, float, OnlineGraspSynthesizer]:
+        best: tuple[float, float, OnlineGraspSynthesizer] | None = None
         for k in range(repeat):
             syn = cls(model, hand, experts, cfg, proc, rng=k)
+            t_bp = 0.0
             t0 = time.perf_counter()
-            syn.run(frames)
+            for f in frames:  # as an episode: the depth image to points, then the update
+                t1 = time.perf_counter()
+                pts = cam.back_project(f.depth, f.pose)  # type: ignore[attr-defined]
+                t_bp += time.perf_counter() - t1
+                syn.update(pts)
             t = time.perf_counter() - t0
             if best is None or t < best[0]:
-                best = (t, syn)
+                best = (t, t_bp, syn)
         assert best is not None
         return best
 
-    t, syn = best_pass(OnlineGraspSynthesizer)
-    t_every, _ = best_pass(EveryFrame)
+    t, t_bp, syn = best_pass(OnlineGraspSynthesizer)
+    t_every, _, _ = best_pass(EveryFrame)
     # the same stream and settings with the 19-joint SoftHand (6 links with a query
     # density: 3x the samples per update of the WSG 50's 2)
-    t_soft, _ = best_pass(OnlineGraspSynthesizer, learn(bundled_demo("softhand_box"), "gmm"),
-                          registry.create("hand", "softhand", {}))
+    t_soft, _, _ = best_pass(OnlineGraspSynthesizer,
+                             learn(bundled_demo("softhand_box"), "gmm"),
+                             registry.create("hand", "softhand", {}))
+    t_hd, _, _ = best_pass(OnlineGraspSynthesizer, cam=cam_hd, frames=frames_hd)
     out = {"online_update_hz": n_frames / t, "online_vs_30hz": n_frames / t / 30.0,
            "online_refreshes": float(syn.n_refreshes),
            "online_every_frame_hz": n_frames / t_every,
            "online_trigger_speedup": t_every / t,
            "online_softhand_update_hz": n_frames / t_soft,
-           "online_frame_points": float(np.mean([len(f) for f in frames]))}
+           "online_640x480_update_hz": n_frames / t_hd,
+           "online_frame_points": float(np.mean([np.isfinite(f.depth).sum() for f in frames])),
+           "online_back_project_ms": 1e3 * t_bp / n_frames}
     for st in STAGES:
         out[f"online_{st}_ms"] = 1e3 * syn.timings[st] / n_frames
     return out

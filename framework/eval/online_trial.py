@@ -313,14 +313,19 @@ def _write_page(path: str | Path, res: OnlineOutcome, syn: OnlineGraspSynthesize
                             note=f"online: {res.n_updates} updates, {res.n_refreshes} refreshes")
 
 
-def record_stream(object_id: str, n_frames: int, *, seed: int = 0,
-                  **settings: Any) -> list[np.ndarray]:
-    """Raw 640x480 depth frames ``[(N_i, 3)]`` (table included) of ``object_id`` carried
-    across the table, one per camera frame (the ``bench grasp`` stream)."""
+def record_depth_stream(object_id: str, n_frames: int, *, seed: int = 0,
+                        **settings: Any) -> tuple[Any, list[Any]]:
+    """The camera and its depth images (:class:`~mantra.interfaces.sensor.DepthImage`,
+    noisy if the settings' ``noise``) of ``object_id`` carried across the table, one per
+    camera frame, as an episode with these settings sees them: what a depth camera
+    delivers, before back-projection (the ``bench grasp`` stream)."""
     s, _ = _settings(settings)
     rng = np.random.default_rng(seed)
     spec = get_object(object_id)
     cam = camera(np.asarray(spec.pose, dtype=float)[:3], s, remove_table=False)
+    if not (hasattr(cam, "capture_depth") and hasattr(cam, "back_project")):
+        raise ValidationError(f"camera sensor {s['camera']!r} delivers no depth images "
+                              "(capture_depth / back_project); use depth_camera")
     backend = registry.create("backend", s["backend"], {})
     try:
         backend.reset()
@@ -329,10 +334,19 @@ def record_stream(object_id: str, n_frames: int, *, seed: int = 0,
         frames = []
         for _ in range(n_frames):
             mover.advance()
-            frames.append(np.asarray(cam.observe(backend, rng).points, dtype=float))
-        return frames
+            frames.append(cam.capture_depth(backend, rng=rng))
+        return cam, frames
     finally:
         backend.close()
+
+
+def record_stream(object_id: str, n_frames: int, *, seed: int = 0,
+                  **settings: Any) -> list[np.ndarray]:
+    """The frames ``[(N_i, 3)]`` (world points, table included) of ``object_id`` carried
+    across the table, one per camera frame: :func:`record_depth_stream` back-projected,
+    the clouds an episode feeds the synthesiser."""
+    cam, frames = record_depth_stream(object_id, n_frames, seed=seed, **settings)
+    return [np.asarray(cam.back_project(f.depth, f.pose), dtype=float) for f in frames]
 
 
 def online_grasp_trial(task: Any) -> dict[str, Any]:
