@@ -78,7 +78,10 @@ def active_grasp_trial(task: Any) -> dict[str, Any]:
                                if k.startswith(("time_", "wall_")) or k in TABLE_METRICS
                                or k in ("views_total", "cycles", "views", "views_per_phase",
                                         "cycle_collision_probabilities", "safe",
-                                        "grasps_without_contacts")}
+                                        "grasps_without_contacts", "swept_voxels",
+                                        "swept_free", "swept_occupied", "swept_unknown",
+                                        "collision_probability_cleared",
+                                        "collision_probability_as_printed")}
     metrics.update({k: float(v) for k, v in m.items()
                     if k in TABLE_METRICS and isinstance(v, (int, float))})
     metrics.update(execution_metrics(ep.execution))

@@ -89,6 +89,10 @@ class ActiveVisionConfig(StrictModel):
     workspace_radius: float = Field(0.25, gt=0)
     table_height: float = 0.0
     contact_distance: float = Field(0.01, gt=0)
+    free_voxels: Literal["cleared", "map_probability"] = Field(
+        "cleared", description="p_s of a known free voxel in eq. 6.15: 'cleared' counts it "
+        "as 0 (ours), 'map_probability' at its clamped map probability (>= 0.12; the "
+        "equation as printed)")
     min_link_contacts: int = Field(
         20, ge=0, description="points of Gamma_t each demonstrated contact link must touch "
         "for a grasp to count as found (Alg. 9 line 10); 0: any synthesised grasp")
@@ -163,12 +167,24 @@ class Episode:
             "safe": bool(p.safe), "views": list(p.views),
             "grasps_without_contacts": self.n_without_contacts,
             "views_per_phase": [list(x) for x in p.views_per_phase()],
+            **self._swept_volume(),
             "cycle_collision_probabilities": [
                 [None if x is None else float(x) for x in c]
                 for c in p.cycle_collision_probabilities()],
         }
         out.update(self.timings)
         return out
+
+    def _swept_volume(self) -> dict[str, Any]:
+        """The executed trajectory's swept voxels Lambda_c by label, and eq. 6.15 both
+        ways (ours and as printed), under the map it was last judged on."""
+        est = getattr(self.plan.chosen, "collision", None)
+        if est is None:
+            return {}
+        return {"swept_voxels": est.n_voxels, "swept_free": est.n_free,
+                "swept_occupied": est.n_occupied, "swept_unknown": est.n_unknown,
+                "collision_probability_cleared": est.probability,
+                "collision_probability_as_printed": est.probability_as_printed}
 
 
 class SimulatedWorld:
@@ -349,8 +365,9 @@ class SimulatedWorld:
     def collision_probability(self, candidate: Candidate) -> float:
         """eq. 6.15 over the voxels ``candidate.swept`` falls in
         (:meth:`mantra.vision.occupancy.OccupancyMap.collision_estimate`: occupied voxels
-        count with their probability, unknown ones with 0.5, cleared ones with 0); the
-        estimate is kept in ``candidate.collision``."""
+        count with their probability, unknown ones with 0.5, cleared ones with 0, or with
+        their map probability if ``free_voxels`` is ``map_probability``); the estimate is
+        kept in ``candidate.collision``."""
         t0 = time.perf_counter()
         if candidate.reach is not None:  # Lambda_c without the contact region as now seen
             candidate.swept = without_contact_region(
@@ -372,6 +389,8 @@ class SimulatedWorld:
         est = self.occupancy.collision_estimate(S, workspace=np.stack([lo, hi]))
         candidate.collision = est
         self._tick("collision", t0)
+        if self.cfg.free_voxels == "map_probability":
+            return est.probability_as_printed
         return est.probability
 
     def score(self, role: str, views: np.ndarray, candidate: Candidate | None,

@@ -103,6 +103,10 @@ class CollisionEstimate:
         ``sum ln(1 - p_s)`` over Lambda_c (eq. 6.16).
     n_voxels, n_free, n_occupied, n_unknown : int
         |Lambda_c| and its voxels by label.
+    probability_as_printed, kappa_as_printed : float
+        Eq. 6.15-6.16 with every known voxel at its map probability, the free ones too
+        (at least the clamp, 0.12): the equation as printed, beside ours (see
+        :meth:`OccupancyMap.collision_estimate`).
     """
 
     probability: float
@@ -111,6 +115,8 @@ class CollisionEstimate:
     n_free: int
     n_occupied: int
     n_unknown: int
+    probability_as_printed: float = float("nan")
+    kappa_as_printed: float = float("nan")
 
 
 class OccupancyMap:
@@ -483,6 +489,10 @@ class OccupancyMap:
           after safety exploration (Table 6.1). The clamp exists to keep the map
           updatable, not as a belief that observed free space is 12 % occupied.
 
+        The estimate carries eq. 6.15 as printed beside it (``probability_as_printed``:
+        free voxels at their map probability); an episode decides with either
+        (:attr:`mantra.vision.episode.ActiveVisionConfig.free_voxels`).
+
         The product (independent voxels) is what eq. 6.15-6.16 write; the maximum over
         voxels (perfectly correlated ones) would read 0.5 for a path with one unknown
         voxel or a thousand, and could not fall as views clear part of it.
@@ -533,9 +543,14 @@ class OccupancyMap:
         p[unk] = float(unknown)
         p[occ] = probability(L[occ])
         kappa = float(np.sum(np.log1p(-p)))  # eq. 6.16
+        # as printed: the known free voxels at their (clamped) probability too
+        free = ~unk & ~occ
+        p_printed = p.copy()
+        p_printed[free] = probability(L[free])
+        kappa_printed = float(np.sum(np.log1p(-p_printed)))
         return CollisionEstimate(max(0.0, float(-np.expm1(kappa))), kappa, len(L),
-                                 int(len(L) - unk.sum() - occ.sum()), int(occ.sum()),
-                                 int(unk.sum()))
+                                 int(free.sum()), int(occ.sum()), int(unk.sum()),
+                                 max(0.0, float(-np.expm1(kappa_printed))), kappa_printed)
 
     def collision_probability(self, points: Any, workspace: Any = None,
                               unknown: float = 0.5) -> tuple[float, float]:

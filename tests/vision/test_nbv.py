@@ -199,6 +199,26 @@ def test_collision_probability_free_occupied_unknown():
     assert w.collision_probability(hit) == pytest.approx(0.7)  # one hit, p = prob_hit
     unseen = Candidate(None, 1, None, np.array([[0.105, 0.2, 0.0], [0.105, 0.3, 0.1]]))
     assert w.collision_probability(unseen) == pytest.approx(0.75)  # two unknown voxels
+    # eq. 6.15 as printed: a free voxel at its map probability (0.4 after one miss)
+    est = free.collision
+    assert est.n_free == 2 and est.probability == 0.0
+    assert est.probability_as_printed == pytest.approx(1 - 0.6 ** 2)
+    assert hit.collision.probability_as_printed == pytest.approx(0.7)
+    assert unseen.collision.probability_as_printed == pytest.approx(0.75)
+    w.cfg = w.cfg.model_copy(update={"free_voxels": "map_probability"})
+    assert w.collision_probability(free) == pytest.approx(0.64)
+    # observed again and again, free voxels clamp at 0.12: a long clear path is still
+    # "certain" to collide as printed (0.88^n), while ours clears it
+    from mantra.vision.occupancy import OccupancyMap
+
+    m = OccupancyMap(0.01)
+    for _ in range(10):
+        m.insert_cloud([[0.3, 0, 0]], origin=[0, 0, 0])
+    path = np.c_[np.arange(0.005, 0.25, 0.01), np.zeros(25), np.zeros(25)]
+    e = m.collision_estimate(path)
+    assert e.n_free == 25 and e.probability == 0.0
+    assert e.probability_as_printed == pytest.approx(1 - (1 - m.clamp_min) ** 25, rel=1e-3)
+    assert e.probability_as_printed > 0.95
 
 
 def test_episode_config_rejects_bad_values():

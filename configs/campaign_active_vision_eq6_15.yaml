@@ -1,0 +1,34 @@
+# Eq. 6.15 as printed beside ours (issue 25), on Table 6.1's 14 objects x 2 trials with
+# both hands, nbv only (configs/campaign_active_vision_table6_1.yaml's settings):
+# - nbv: ours, a known free voxel counts p_s = 0 in eq. 6.15 (free_voxels: cleared);
+# - nbv_eq6_15_as_printed: every known voxel at its map probability, the free ones at
+#   >= the clamp 0.12 (free_voxels: map_probability).
+# Both record the executed reach's swept voxels by label and eq. 6.15 both ways
+# (swept_*, collision_probability_cleared, collision_probability_as_printed), paired by
+# seed. See results/active_vision_table6_1/README.md.
+campaign: active_vision_eq6_15
+trial: active_grasp
+methods:
+  - name: nbv
+    params: {strategy: nbv}
+  - name: nbv_eq6_15_as_printed
+    params: {strategy: nbv, free_voxels: map_probability}
+conditions:
+  - name: dlr_hit2
+    params: {hand: dlr_hit2}
+  - name: wsg50
+    params: {hand: wsg50}
+objects: [mug, duck, teddy, lego, jenga, cube_small, sphere_small, box_050_050_050,
+          box_040_060_100, box_025_060_120, cylinder_030_090, cylinder_035_070,
+          cylinder_020_120, sphere_030]
+trials: 2
+seed: 2019
+executor: {name: local, params: {workers: 1}}
+settings:
+  voxel_size: 0.0025
+  alpha: 0.5
+  beta: 0.0
+  width: 640
+  height: 480
+  noise: true
+  synthesis: {n_candidates: 200, n_iterations: 100}
