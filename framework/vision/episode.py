@@ -70,6 +70,10 @@ class ActiveVisionConfig(StrictModel):
     max_safety_views: int = Field(5, ge=0)
     max_cycles: int = Field(3, ge=1)
     views_per_phase: list[tuple[int, int]] | None = None
+    random_first_view: Literal["fixed", "random"] = Field(
+        "fixed", description="the random baseline's first view: nbv's fixed first view "
+        "(the thesis' baseline differs only in the later views) or a random one (how "
+        "results/active_vision_table6_1 ran)")
     n_views: int = Field(34, ge=1)
     radii: list[float] = Field(default_factory=lambda: [0.45, 0.60])
     width: int = Field(640, ge=8)
@@ -486,7 +490,8 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
         planner = Planner(world, cfg.strategy, alpha=cfg.alpha, beta=cfg.beta,
                           min_views=cfg.min_views, max_views=cfg.max_views,
                           max_safety_views=cfg.max_safety_views, max_cycles=cfg.max_cycles,
-                          views_per_phase=cfg.views_per_phase, rng=rng)
+                          views_per_phase=cfg.views_per_phase,
+                          random_first_view=cfg.random_first_view, rng=rng)
         plan = active_grasp(planner)
         timings = dict(world.timings)
         for ph in ("phase1", "phase2"):

@@ -172,6 +172,10 @@ class Planner:
         Phase-1/phase-2 cycles before giving up on a safe trajectory.
     views_per_phase : list of (int, int), optional
         ``random`` only: the views of phase 1 and phase 2 in each cycle.
+    random_first_view : {"fixed", "random"}, default "fixed"
+        ``random`` only: its first view is nbv's fixed first view (the thesis' baseline
+        differs from nbv only in how the later views are chosen), or drawn at random
+        like the rest (how ``results/active_vision_table6_1`` ran it).
     rng : Generator or int
         Drives the random selection.
     """
@@ -179,7 +183,8 @@ class Planner:
     def __init__(self, world: World, strategy: str = "nbv", *, alpha: float = 0.5,
                  beta: float = 0.0, min_views: int = 2, max_views: int = 7,
                  max_safety_views: int = 6, max_cycles: int = 3,
-                 views_per_phase: Any = None, rng: Any = None) -> None:
+                 views_per_phase: Any = None, random_first_view: str = "fixed",
+                 rng: Any = None) -> None:
         if strategy not in STRATEGIES:
             raise ValidationError(f"unknown view-selection strategy {strategy!r}; choose one "
                                   f"of {', '.join(STRATEGIES)}")
@@ -195,6 +200,10 @@ class Planner:
                                   f"{max_safety_views}, {max_cycles}")
         if world.n_views < 1:
             raise ValidationError("the view set is empty: every view was rejected")
+        if random_first_view not in ("fixed", "random"):
+            raise ValidationError(f"random_first_view must be 'fixed' or 'random'; got "
+                                  f"{random_first_view!r}")
+        self.random_first_view = random_first_view
         self.counts: list[tuple[int, int]] | None = None
         if strategy == "random":
             if views_per_phase is None:
@@ -276,8 +285,8 @@ def next_best_view(p: Planner, trajectories: list[Candidate], n_fixed: int | Non
     # Omega, tau: the most recent grasp still in T (after a rejection, the one before it)
     latest: Candidate | None = trajectories[-1] if trajectories else None
     while len(p.remaining()):
-        if n_fixed is None:
-            v, how = p.select_contact(latest)
+        if n_fixed is None or (not p.taken and p.random_first_view == "fixed"):
+            v, how = p.select_contact(latest)  # the random baseline's first view too
         else:
             v, how = p._random(), "random"
         p._take(v, "phase1", how)

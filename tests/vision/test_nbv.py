@@ -119,8 +119,20 @@ def test_random_takes_the_given_views_per_phase():
     counts = [(3, 2), (1, 4)]
     plan = active_grasp(Planner(w, "random", views_per_phase=counts, rng=0))
     assert plan.views_per_phase() == counts
-    assert set(plan.utilities) == {"random"} and w.scored == []
+    # the thesis' baseline: nbv's fixed first view, then random ones (no utility scored)
+    assert plan.views[0] == 0 and plan.utilities[0] == "fixed"
+    assert set(plan.utilities[1:]) == {"random"} and w.scored == []
     assert len(set(plan.views)) == len(plan.views) == 10
+    nbv = active_grasp(Planner(ScriptedWorld(grasp_after=1), "nbv"))
+    assert nbv.views[0] == plan.views[0]
+    # how results/active_vision_table6_1 ran it: the first view drawn at random too
+    firsts = {active_grasp(Planner(ScriptedWorld(grasp_after=1, probs=[0.9, 0.9, 0.9, 0.1],
+                                                 safety_value=1.0), "random",
+                                   views_per_phase=counts, random_first_view="random",
+                                   rng=seed)).views[0] for seed in range(6)}
+    assert len(firsts) > 1
+    with pytest.raises(ValidationError, match="random_first_view"):
+        Planner(w, "random", views_per_phase=counts, random_first_view="best")
 
 
 def test_random_needs_view_counts():
