@@ -6,16 +6,16 @@
 # scripts/push_table7_1_box.sh (300 random pushes of this box, the three models on them).
 #
 # Beside the thesis' reading of h (PI2's normalised weights exp(-h (S - min)/(max - min)),
-# h = 1 as Table 7.1 gives), the E-MDN and GP *-eq7.8 methods weight the rollouts with
-# eq. 7.8 as printed, exp(-S / lambda), lambda = 0.01 (the physics model's runs take
-# minutes each on this machine: its eq. 7.8 row was not run). lambda was chosen on a third start pose (from
+# h = 1 as Table 7.1 gives), the *-eq7.8 methods weight the rollouts with eq. 7.8 as
+# printed, exp(-S / lambda), lambda = 0.01.
+# The physics model (pymunk, standing in for Box2D) is not in this campaign: its runs
+# took 5-10 minutes each on the shared 2-core machine, 2-3 hours for its 20 trials;
+# configs/campaign_push_table7_1_box_physics.yaml holds its rows, not yet run. lambda was chosen on a third start pose (from
 # (0.3, -0.2, 0) to (-0.3, 0.2, 90 deg), 4 E-MDN trials per value of 0.001, 0.003, 0.01,
 # 0.03, 0.1; see results/push_table7_1/box/README.md), not on pose 1 or pose 2.
 campaign: push_table7_1_box
 trial: push
 methods:
-  - name: MPPI-physics
-    params: {model_file: results/push_table7_1/box/models/physics.npz}
   - name: MPPI-E-MDN
     params: {model_file: results/push_table7_1/box/models/emdn.npz}
   - name: MPPI-GP
