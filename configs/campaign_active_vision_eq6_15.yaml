@@ -1,5 +1,6 @@
-# Eq. 6.15 as printed beside ours (issue 25), on Table 6.1's 14 objects x 2 trials with
-# both hands, nbv only (configs/campaign_active_vision_table6_1.yaml's settings):
+# Eq. 6.15 as printed beside ours (issue 25), on the first 7 of Table 6.1's 14 objects,
+# 1 trial each, with both hands, nbv only (configs/campaign_active_vision_table6_1.yaml's
+# settings; sized to run beside other work on the shared 2-core machine):
 # - nbv: ours, a known free voxel counts p_s = 0 in eq. 6.15 (free_voxels: cleared);
 # - nbv_eq6_15_as_printed: every known voxel at its map probability, the free ones at
 #   >= the clamp 0.12 (free_voxels: map_probability).
@@ -18,10 +19,8 @@ conditions:
     params: {hand: dlr_hit2}
   - name: wsg50
     params: {hand: wsg50}
-objects: [mug, duck, teddy, lego, jenga, cube_small, sphere_small, box_050_050_050,
-          box_040_060_100, box_025_060_120, cylinder_030_090, cylinder_035_070,
-          cylinder_020_120, sphere_030]
-trials: 2
+objects: [mug, duck, teddy, lego, jenga, cube_small, sphere_small]
+trials: 1
 seed: 2019
 executor: {name: local, params: {workers: 1}}
 settings:
