@@ -1,0 +1,73 @@
+"""results/active_vision_table6_1/README.md's "Every difference from the thesis' protocol"
+recomputes from its store: the slip-limited successes, the random baseline's episodes
+that executed nothing, and the view counts."""
+
+from __future__ import annotations
+
+import statistics
+from pathlib import Path
+
+import pytest
+
+from helpers import store_rows
+
+FOLDER = Path(__file__).resolve().parents[2] / "results" / "active_vision_table6_1"
+HANDS = {"dlr_hit2": "DLR/HIT II", "wsg50": "WSG 50"}
+
+
+@pytest.fixture(scope="module")
+def rows():
+    return store_rows(FOLDER / "table6_1.sqlite")
+
+
+@pytest.fixture(scope="module")
+def text():
+    return " ".join((FOLDER / "README.md").read_text().split())
+
+
+def _cell(rows, method, hand):
+    return [r for r in rows if r["method"] == method and r["condition"] == hand]
+
+
+@pytest.mark.parametrize("hand", HANDS)
+@pytest.mark.parametrize("method", ["nbv", "random", "full"])
+def test_the_slip_table(rows, text, method, hand):
+    cell = _cell(rows, method, hand)
+    ok = [r for r in cell if r["success"]]
+    held = sum(r["metrics"]["slip"] <= 0.01 for r in ok)
+    med = 100 * statistics.median(r["metrics"]["slip"] for r in ok)
+    n = len(cell)
+    assert (f"| {HANDS[hand]} | {method} | {len(ok)}/{n} | {held}/{n} = "
+            f"{100 * held / n:.1f}% | {med:.2f} cm |") in text
+    # the report's slip-limited column is the same count
+    report = (FOLDER / "report.md").read_text()
+    assert f"| {method} | {hand} | {100 * len(ok) / n:.1f}% |" in report
+    assert f"| {100 * held / n:.1f}% |" in report
+
+
+def test_random_episodes_that_executed_nothing(rows, text):
+    for hand, total, after2 in (("dlr_hit2", 19, 11), ("wsg50", 10, None)):
+        cell = _cell(rows, "random", hand)
+        idle = [r for r in cell if "lift_height_achieved" not in r["metrics"]]
+        assert len(idle) == total and not any(r["success"] for r in idle)
+        assert all(r["metrics"]["reason"].startswith("no grasp found") for r in idle)
+        if after2 is not None:
+            assert sum(r["metrics"]["reason"] == "no grasp found in 2 views"
+                       for r in idle) == after2
+    assert "19 of 56 DLR/HIT II episodes (11 after 2 views) and 10 of 56 WSG 50" in text
+
+
+def test_the_view_counts(rows, text):
+    exceed = {h: sum(r["metrics"]["grasp_views"] > r["metrics"]["views_phase1"]
+                     for r in _cell(rows, "nbv", h)) for h in HANDS}
+    assert (f"It exceeds the phase-1 count in {exceed['dlr_hit2']} of 56 nbv episodes with "
+            f"the DLR/HIT II and {exceed['wsg50']} of 56 with the WSG 50") in text
+    first = {h: sum(r["metrics"]["cycles"] == 1 and r["metrics"]["safe"]
+                    for r in _cell(rows, "nbv", h)) for h in HANDS}
+    assert f"{first['dlr_hit2']}/56 and {first['wsg50']}/56 nbv episodes accept" in text
+    ex = {h: [r for r in _cell(rows, "nbv", h) if "lift_height_achieved" in r["metrics"]]
+          for h in HANDS}
+    total = {h: statistics.mean(r["metrics"]["views_total"] for r in ex[h]) for h in HANDS}
+    assert (f"nbv used {total['dlr_hit2']:.2f} views with the DLR/HIT II and "
+            f"{total['wsg50']:.2f} with the WSG 50 (over the {len(ex['dlr_hit2'])} and "
+            f"{len(ex['wsg50'])} episodes that executed a grasp)") in text
