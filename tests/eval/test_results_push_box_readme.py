@@ -1,0 +1,90 @@
+"""results/push_table7_1/README.md's rectangular-box section recomputes from box/'s
+stores: the table (through push_table, into a temporary folder), the pose-reached counts
+and the sign tests pairing eq. 7.8 with the PI2 reading of h by seed, and the lambda
+choice."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import pytest
+
+from helpers import store_rows
+
+BOX = Path(__file__).resolve().parents[2] / "results" / "push_table7_1" / "box"
+
+
+@pytest.fixture(scope="module")
+def text():
+    return " ".join((BOX.parent / "README.md").read_text().split())
+
+
+def _reached(m, tol=0.03, tol_angle=math.radians(10)):
+    from mantra.eval.push_campaign import pose_errors
+
+    return pose_errors(m["states"], m["goal"], tol, tol_angle)["reached_pose"] == 1.0
+
+
+@pytest.mark.slow
+def test_the_table_recomputes(tmp_path, text):
+    from mantra.eval.push_campaign import push_table
+
+    shutil.copy(BOX / "store.sqlite", tmp_path / "store.sqlite")  # push_table opens it
+    push_table(tmp_path / "store.sqlite", tmp_path / "out")
+    md = (tmp_path / "out" / "table7_1.md").read_text()
+    rows = [ln for ln in md.splitlines() if ln.startswith("| MPPI")]
+    assert len(rows) == 8
+    committed = (BOX / "table7_1.md").read_text()
+    for ln in rows:
+        assert ln in committed and " ".join(ln.split()) in text
+    data = json.loads((BOX / "table7_1.json").read_text())
+    assert {c["commit"][:7] for c in data["code"]} == {"91fa1b0"}
+    assert not any(c["dirty"] for c in data["code"])
+
+
+def test_pose_reached_and_the_pairing(text):
+    from scipy.stats import binomtest
+
+    rows = store_rows(BOX / "store.sqlite")
+    by = {(r["method"], r["condition"], r["trial"]): r for r in rows}
+    assert len(rows) == 80 and {r["code"][:7] for r in rows} == {"91fa1b0"}
+    counts = {}
+    for model in ("E-MDN", "GP"):
+        a, b = f"MPPI-{model}", f"MPPI-{model}-eq7.8"
+        keys = [(c, t) for c in ("pose1", "pose2") for t in range(10)]
+        ra = [_reached(by[(a, *k)]["metrics"]) for k in keys]
+        rb = [_reached(by[(b, *k)]["metrics"]) for k in keys]
+        # the store's own success flag is the run's reached (position and orientation)
+        assert ra == [bool(by[(a, *k)]["success"]) for k in keys]
+        won = sum(y and not x for x, y in zip(ra, rb, strict=True))
+        lost = sum(x and not y for x, y in zip(ra, rb, strict=True))
+        p = binomtest(won, won + lost).pvalue
+        counts[model] = (sum(ra), sum(rb), won, lost, p)
+    e, g = counts["E-MDN"], counts["GP"]
+    assert (f"With h = 1 the pose was reached in {e[0]} of 20 E-MDN runs and {g[0]} of 20 GP "
+            f"runs") in text
+    assert f"With eq. 7.8 it was reached in {e[1]} of 20 E-MDN runs and {g[1]} of 20 GP" in text
+    assert f"E-MDN {e[2]} won, {e[3]} lost (sign test p = {e[4]:.0e})".replace("e-05", "e-5") \
+        in text
+    assert f"GP {g[2]} won, {g[3]} lost (p = {g[4]:.3f})" in text
+    from mantra.eval.push_campaign import pose_errors
+
+    every = all(pose_errors(r["metrics"]["states"], r["metrics"]["goal"], 0.03,
+                            math.radians(10))["reached_position"] == 1.0 for r in rows)
+    assert every and "Every run brought the box within 3 cm of the goal at some push" in text
+
+
+def test_the_lambda_choice(text):
+    rows = store_rows(BOX / "lambda_choice" / "store.sqlite")
+    reached = {}
+    for r in rows:
+        reached.setdefault(r["method"], []).append(_reached(r["metrics"]))
+    assert {m: sum(v) for m, v in reached.items()} == {
+        "h1": 2, "l0.001": 4, "l0.003": 3, "l0.01": 4, "l0.03": 4, "l0.1": 1}
+    assert all(len(v) == 4 for v in reached.values())
+    assert ("pose reached in 4/4 trials at lambda = 0.001, 0.01 and 0.03, 3/4 at 0.003, 1/4 "
+            "at 0.1, and 2/4 with h = 1") in text
+    assert {r["code"][:7] for r in rows} == {"d2bba0a"}
