@@ -82,3 +82,25 @@ def store_rows(path: Path) -> list[dict]:
     for r in out:
         r["metrics"] = json.loads(r["metrics"])
     return out
+
+
+def agrees(value: float, printed: str) -> bool:
+    """Whether ``value`` rounds to the figure ``printed`` ("0.010", "6e-13", "+25.0", "34"):
+    within half a unit of its last printed digit."""
+    s = printed.strip().lstrip("+")
+    mantissa, _, exp = s.lower().partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    return abs(value - float(s)) <= 0.5 * 10.0 ** (int(exp or 0) - decimals) * (1 + 1e-9)
+
+
+def markdown_table(text: str, header: str) -> list[list[str]]:
+    """The body rows of the first Markdown table whose header line starts with ``header``,
+    each a list of its stripped cells (the ``**`` of bold figures removed)."""
+    lines = text.splitlines()
+    start = next(i for i, ln in enumerate(lines) if ln.startswith(header))
+    rows = []
+    for ln in lines[start + 2:]:
+        if not ln.startswith("|"):
+            break
+        rows.append([c.strip().replace("**", "") for c in ln.strip().strip("|").split("|")])
+    return rows
