@@ -1,0 +1,174 @@
+"""The headline numbers of results/fig5_9_link_frame/README.md (the superseded link-frame
+run) recompute from its stores: the provenance, the results table with its 95% CIs, the
+thesis' t-test, the synthesis times, what optimisation gains per method and per shape, the
+failures by reason, the K_Q sweep and the off-manifest table."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from helpers import agrees, markdown_table, store_rows
+from mantra.eval.stats import paired_tests, summarise_rates
+
+ROOT = Path(__file__).resolve().parents[2]
+FOLDER = ROOT / "results" / "fig5_9_link_frame"
+MANIFEST = ROOT / "framework" / "data" / "objects" / "manifest.yaml"
+CONDITIONS = ("noise_opt", "noise_no_opt", "clean_opt", "clean_no_opt")
+METHODS = ("gmm", "kde", "gmm_kq15")
+
+
+def _text() -> str:
+    return " ".join((FOLDER / "README.md").read_text().split())
+
+
+@pytest.fixture(scope="module")
+def stores() -> dict[str, list[dict]]:
+    return {"main": store_rows(FOLDER / "fig5_9.sqlite"),
+            "kq30": store_rows(FOLDER / "kq30" / "kq30.sqlite"),
+            "off": store_rows(FOLDER / "offmanifest" / "offmanifest.sqlite")}
+
+
+def _outcomes(rows: list[dict], method: str, condition: str) -> dict[tuple[str, int], bool]:
+    out = {(r["object"], r["trial"]): bool(r["success"]) for r in rows
+           if r["method"] == method and r["condition"] == condition}
+    assert out, (method, condition)
+    return out
+
+
+def _pct(o: dict) -> float:
+    return 100 * sum(o.values()) / len(o)
+
+
+def _rate_cell(o: dict[tuple[str, int], bool]) -> str:
+    per: dict[str, list[bool]] = {}
+    for (obj, _), v in o.items():
+        per.setdefault(obj, []).append(v)
+    s = summarise_rates(per)
+    return f"{100 * s.mean:.1f}% [{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]"
+
+
+def _per_object(o: dict[tuple[str, int], bool]) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for (obj, _), v in o.items():
+        out[obj] = out.get(obj, 0) + v
+    return out
+
+
+def test_the_provenance_recomputes(stores):
+    text = _text()
+    code = {}
+    for r in stores["main"]:
+        code[r["code"][:7]] = code.get(r["code"][:7], 0) + 1
+    assert not any(r["dirty"] for rows in stores.values() for r in rows)
+    (c1, n1), (c2, n2) = sorted(code.items(), key=lambda kv: -kv[1])
+    assert f"{n1:,} trials at commit {c1} and {n2:,} at {c2}, both with clean trees" in text
+    assert {r["code"][:7] for r in stores["kq30"]} == {"8e31cd8"}
+    assert f"Code: commit {stores['off'][0]['code'][:7]}, clean tree, {len(stores['off'])} trials" in text
+    assert {r["code"][:7] for r in stores["off"]} == {"4bc746b"}
+
+
+def test_the_results_table_and_the_thesis_test_recompute(stores):
+    table = markdown_table((FOLDER / "README.md").read_text(), "| method | noise + opt |")
+    assert [row[0].split()[0] for row in table] == list(METHODS)
+    for name, *cells in table:
+        for cond, cell in zip(CONDITIONS, cells, strict=True):
+            assert cell == _rate_cell(_outcomes(stores["main"], name.split()[0], cond)), (name, cond)
+    text = _text()
+    m = re.search(r"noise \+ opt: ([+-][\d.]+) points, t = ([\d.-]+), p = ([\d.]+)\)", text)
+    tests = {c: paired_tests(_outcomes(stores["main"], "gmm", c),
+                             _outcomes(stores["main"], "kde", c))["trials"] for c in CONDITIONS}
+    t = tests["noise_opt"]
+    assert agrees(100 * t.mean_difference, m[1]) and agrees(t.statistic, m[2]) and agrees(t.p_value, m[3])
+    assert all(t.mean_difference < 0 for t in tests.values())  # "the KDE is ahead ... in every"
+
+
+def test_the_synthesis_times_recompute(stores):
+    text = _text()
+    synth = {}
+    for method in METHODS:
+        rs = [r for r in stores["main"] if r["method"] == method and r["condition"] in ("noise_opt", "clean_opt")]
+        synth[method] = sum(float(np.mean([r["metrics"][f"time_{s}_s"] for r in rs]))
+                            for s in ("query_density", "sampling_ranking", "optimisation"))
+    assert (f"GMM {synth['gmm']:.3f} s, KDE {synth['kde']:.3f} s, gmm_kq15 "
+            f"{synth['gmm_kq15']:.3f} s") in text
+    assert f"by {synth['kde'] / synth['gmm']:.1f}x" in text
+
+
+def test_what_optimisation_gains_recomputes(stores):
+    raw = (FOLDER / "README.md").read_text()
+    table = markdown_table(raw, "| method | noise: gain, objects + / - |")
+    assert [row[0] for row in table] == list(METHODS)
+    for method, *cells in table:
+        for noise, cell in zip(("noise", "clean"), cells, strict=True):
+            opt = _outcomes(stores["main"], method, f"{noise}_opt")
+            no = _outcomes(stores["main"], method, f"{noise}_no_opt")
+            po, pn = _per_object(opt), _per_object(no)
+            gain, plus, minus = re.fullmatch(r"([+-][\d.]+) points, (\d+) / (\d+)", cell).groups()
+            assert agrees(_pct(opt) - _pct(no), gain), (method, noise)
+            # objects that gain or lose at least 2 of their 10 trials
+            assert (int(plus), int(minus)) == (sum(po[o] - pn[o] >= 2 for o in po),
+                                               sum(pn[o] - po[o] >= 2 for o in po)), (method, noise)
+    shape = {o["id"]: o["shape"].replace("nonconvex", "non-convex")
+             for o in yaml.safe_load(MANIFEST.read_text())["objects"]}
+    for label, *cells in markdown_table(raw, "| shape (objects) |"):
+        name, n = re.fullmatch(r"(\S+) \((\d+)\)", label).groups()
+        for method, cell in zip(METHODS, cells, strict=True):
+            opt = {k: v for k, v in _outcomes(stores["main"], method, "noise_opt").items()
+                   if shape[k[0]] == name}
+            no = {k: v for k, v in _outcomes(stores["main"], method, "noise_no_opt").items()
+                  if shape[k[0]] == name}
+            assert len({o for o, _ in opt}) == int(n), name
+            assert cell == f"{_pct(no):.0f} -> {_pct(opt):.0f}", (name, method)
+    text = _text()
+    for obj in ("box_070_070_070", "box_070_040_030"):
+        before = _per_object(_outcomes(stores["main"], "gmm", "noise_no_opt"))[obj]
+        after = _per_object(_outcomes(stores["main"], "gmm", "noise_opt"))[obj]
+        assert f"{before}/10 -> {after}/10 on {obj}" in text, obj
+
+
+def test_the_failures_by_reason_recompute(stores):
+    kinds = ("the hand never held the object", "the object slipped out of the hand",
+             "the object fell off the table")
+    table = markdown_table((FOLDER / "README.md").read_text(), "| method, condition | missed")
+    assert len(table) == 5
+    for label, *cells in table:
+        method, opt = label.split(", ")
+        cond = "noise_opt" if opt == "opt" else "noise_no_opt"
+        failed = [r["metrics"]["reason"] for r in stores["main"]
+                  if r["method"] == method and r["condition"] == cond and not r["success"]]
+        got = [sum(x.startswith(k) for x in failed) for k in kinds]
+        assert sum(got) == len(failed) and list(map(int, cells)) == got, label
+
+
+def test_the_k_q_sweep_and_the_off_manifest_table_recompute(stores):
+    text = _text()
+    main, kq30, off = stores["main"], stores["kq30"], stores["off"]
+    on = {m: _outcomes(main, m, "noise_opt") for m in METHODS}
+    on["gmm_kq30"] = _outcomes(kq30, "gmm_kq30", "noise_opt")
+    assert (f"{_pct(on['gmm']):.1f}% (K_Q = 5), {_pct(on['gmm_kq15']):.1f}% (15), "
+            f"{_rate_cell(on['gmm_kq30'])} (30;") in text
+    assert f"K_Q = 30 gets {_pct(on['gmm_kq30']):.1f}%" in text
+    assert f"K_Q = 30 is {_pct(on['gmm_kq15']) - _pct(on['gmm_kq30']):.0f} point below K_Q = 15" in text
+    offo = {m: _outcomes(off, m, "noise_opt") for m in (*METHODS, "gmm_kq30")}
+    assert (f"Off the manifest the two are equal too ({_pct(offo['gmm_kq15']):.1f}% and "
+            f"{_pct(offo['gmm_kq30']):.1f}%)") in text
+    table = markdown_table((FOLDER / "README.md").read_text(), "| method | off the manifest")
+    assert [row[0].split()[0] for row in table] == [*METHODS, "gmm_kq30"]
+    for name, rate, on_cell, change in table:
+        method = name.split()[0]
+        assert rate == _rate_cell(offo[method]), method
+        if method != "gmm_kq30":
+            assert agrees(_pct(on[method]), on_cell.removesuffix("%")), method
+            assert agrees(_pct(offo[method]) - _pct(on[method]), change), (method, change)
+    for method, said in (("gmm", " points for K_Q = 5"), ("gmm_kq15", " for K_Q = 15")):
+        gap_on, gap_off = _pct(on[method]) - _pct(on["kde"]), _pct(offo[method]) - _pct(offo["kde"])
+        assert f"from {gap_on:.1f} to {gap_off:.1f}{said}" in text, method
+    t = paired_tests(offo["gmm_kq15"], offo["gmm"])["objects"]
+    assert f"(+{100 * t.mean_difference:.1f} points, p = {t.p_value:.2f} over objects)" in text
+    d = _pct(offo["gmm_kq30"]) - _pct(offo["gmm_kq15"])
+    assert f"K_Q = 30 is no better than 15 here ({d:.1f} points)" in text
