@@ -172,3 +172,40 @@ def test_the_k_q_sweep_and_the_off_manifest_table_recompute(stores):
     assert f"(+{100 * t.mean_difference:.1f} points, p = {t.p_value:.2f} over objects)" in text
     d = _pct(offo["gmm_kq30"]) - _pct(offo["gmm_kq15"])
     assert f"K_Q = 30 is no better than 15 here ({d:.1f} points)" in text
+
+
+def test_the_query_density_diagnostics_recompute(stores):
+    """From query_density_diagnostics/per_object.csv (the mean over links of per_link.csv,
+    joined with the store's success rates, which recompute from the store too)."""
+    import csv
+
+    from scipy.stats import spearmanr
+
+    folder = FOLDER / "query_density_diagnostics"
+    per = list(csv.DictReader((folder / "per_object.csv").open(newline="")))
+    assert len(per) == 60
+    for method in METHODS:
+        for cond in CONDITIONS:
+            rate = {o: k / 10 for o, k in _per_object(_outcomes(stores["main"], method, cond)).items()}
+            assert all(float(r[f"{method}.{cond}"]) == pytest.approx(rate[r["object"]]) for r in per)
+    col = {k: np.array([float(r[k]) for r in per]) for k in per[0] if k != "object"}
+    text = _text()
+    for k, label in ((5, "gmm"), (15, "gmm_kq15")):
+        ours, sk = col[f"{label}.em_ours_ll"], col[f"{label}.em_sklearn_ll"]
+        m = re.search(rf"K = {k}: (?:mean difference )?([+-][\d.]+)(?: nat per sample)? "
+                      r"\((?:median )?([\d.]+) vs ([\d.]+)\)", text)
+        assert agrees(float(np.mean(ours - sk)), m[1]), k
+        assert agrees(float(np.median(ours)), m[2]) and agrees(float(np.median(sk)), m[3]), k
+    held = {m: f"{np.median(col[f'{m}.heldout_ll']):.1f}" for m in METHODS}
+    assert (f"held-out log-likelihood on fresh Alg. 6 samples is {held['gmm']} nats. The KDE's "
+            f"is {held['kde']} and K_Q = 15's is {held['gmm_kq15']}") in text
+    gap = {m: col[f"{m}.gap_mm"] for m in METHODS}
+    assert (f"land a median {np.median(gap['gmm']):.1f} mm from the Alg. 6 samples they "
+            f"approximate. That is {np.median(gap['gmm_kq15']):.1f} mm for K_Q = 15 and "
+            f"{np.median(gap['kde']):.1f} mm for the KDE") in text
+    largest = int(np.sum((gap["gmm"] > gap["gmm_kq15"]) & (gap["gmm"] > gap["kde"])))
+    assert largest == 60 and "K_Q = 5's gap is the largest on every one of the 60 objects" in text
+    assert f"K_Q = 15's exceeds the KDE's on {int(np.sum(gap['gmm_kq15'] > gap['kde']))} of them" in text
+    rho = spearmanr(col["gmm.noise_opt"] - col["kde.noise_opt"], gap["gmm"])
+    m = re.search(r"Spearman rho = ([\d.-]+), p = ([\d.]+)", text)
+    assert agrees(rho.statistic, m[1]) and agrees(rho.pvalue, m[2])
