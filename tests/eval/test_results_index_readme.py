@@ -1,0 +1,262 @@
+"""The headline numbers of the index, results/README.md, recompute from the stores of the
+folders it describes, one test per folder entry (online_20x3's entry, its only README
+text, is in test_results_online_readme.py)."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from helpers import store_rows
+from mantra.eval.stats import paired_tests, summarise_rates
+
+RESULTS = Path(__file__).resolve().parents[2] / "results"
+MANIFEST = RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml"
+
+
+def _entry(folder: str) -> str:
+    """The bullet of results/README.md about ``folder``, line breaks as spaces."""
+    text = (RESULTS / "README.md").read_text()
+    entry = text.split(f"\n- `{folder}/`", 1)[1].split("\n- `", 1)[0]
+    return " ".join(entry.split())
+
+
+@cache
+def _store(path: str) -> tuple[dict, ...]:
+    return tuple(store_rows(RESULTS / path))  # read once per module: fig5_9's has 7,200
+
+
+@cache
+def _height() -> dict[str, float]:
+    return {o["id"]: o["extents"][2] for o in yaml.safe_load(MANIFEST.read_text())["objects"]}
+
+
+def _rows(path: str, **where) -> list[dict]:
+    rows = [r for r in _store(path) if all(r[k] == v for k, v in where.items())]
+    assert rows, (path, where)
+    return rows
+
+
+def _pct(rows: list[dict]) -> str:
+    return f"{100 * sum(r['success'] for r in rows) / len(rows):.1f}%"
+
+
+def _ci(rows: list[dict]) -> str:
+    per = defaultdict(list)
+    for r in rows:
+        per[r["object"]].append(bool(r["success"]))
+    s = summarise_rates(per)
+    return f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]"
+
+
+def _key(r: dict) -> tuple:
+    return (r["object"], r["trial"])
+
+
+def _won_lost(rows: list[dict], base: list[dict]) -> tuple[int, int]:
+    b = {_key(r): r["success"] for r in base}
+    assert {_key(r) for r in rows} <= b.keys()
+    return (sum(1 for r in rows if r["success"] and not b[_key(r)]),
+            sum(1 for r in rows if not r["success"] and b[_key(r)]))
+
+
+def _sign_p(won: int, lost: int) -> float:
+    from scipy.stats import binomtest
+
+    return binomtest(won, won + lost).pvalue
+
+
+def _low(rows: list[dict], low: bool) -> list[dict]:
+    return [r for r in rows if (_height()[r["object"]] <= 0.04) == low]
+
+
+def _outcomes(rows: list[dict]) -> dict[tuple, bool]:
+    return {_key(r): bool(r["success"]) for r in rows}
+
+
+def test_fig5_9():
+    e = _entry("fig5_9")
+    store = "fig5_9/fig5_9.sqlite"
+    assert len(_rows(store)) == 7200 and "= 7,200 grasp executions" in e
+    on = {m: _rows(store, method=m, condition="noise_opt") for m in ("gmm", "kde", "gmm_kq15")}
+    off = {m: _rows("fig5_9/offmanifest/offmanifest.sqlite", method=m) for m in on}
+    assert (f"Noise + opt: gmm {_pct(on['gmm'])}, kde {_pct(on['kde'])}, gmm_kq15 "
+            f"{_pct(on['gmm_kq15'])}; off the manifest {_pct(off['gmm'])}, {_pct(off['kde'])}, "
+            f"{_pct(off['gmm_kq15'])}") in e
+    t = paired_tests(_outcomes(on["gmm"]), _outcomes(on["kde"]))["trials"]
+    assert f"(noise + opt {100 * t.mean_difference:.1f} points, p = {t.p_value:.3f} paired over trials)" in e
+
+
+def test_fig5_9_published_hands():
+    e = _entry("fig5_9_published_hands")
+    d = "fig5_9_published_hands"
+    rob = {m: _rows(f"{d}/fig5_9_robotiq_2f85.sqlite", method=m) for m in ("gmm", "kde")}
+    wsg = _rows("fig5_9/fig5_9.sqlite", method="kde", condition="noise_opt")
+    won, lost = _won_lost(rob["kde"], wsg)
+    assert (f"Robotiq: KDE **{_pct(rob['kde'])}** (level with the WSG 50 on the same trials, "
+            f"{won} won / {lost} lost), GMM {_pct(rob['gmm'])}") in e
+    allegro = _rows(f"{d}/fig5_9_allegro.sqlite", method="kde")
+    low = _low(allegro, True)
+    assert len({r["object"] for r in low}) == 24
+    assert f"Allegro: KDE **{_pct(allegro)}** (its goal was 85%), " in e
+    assert f"{100 * sum(r['success'] for r in low) / len(low):.0f}% on the 24 objects at most 4 cm tall" in e
+    var = _rows(f"{d}/allegro_support_plane_36d0b3d.sqlite")
+    base = [r for r in allegro if _key(r) in {_key(v) for v in var}]
+    won, lost = _won_lost(var, allegro)
+    assert (f"the Allegro lifts {_pct(var)} against {_pct(base)} on the same {len(var)} trials "
+            f"({won} won / {lost} lost, p = {_sign_p(won, lost):.2f})") in e
+
+
+def test_flat_objects():
+    e = _entry("flat_objects")
+    parts = []
+    for var, base in (("gmm_plane_contact", "gmm"), ("kde_plane_contact", "kde")):
+        v = _rows("flat_objects/fig5_9_plane_contact.sqlite", method=var)
+        b = _rows("fig5_9/fig5_9.sqlite", method=base, condition="noise_opt")
+        assert len(v) == len(b) == 600
+        parts.append((v, b))
+    (gv, gb), (kv, kb) = parts
+    assert (f"GMM {_pct(gb)} -> **{_pct(gv)}** (low objects {_pct(_low(gb, True))} -> "
+            f"{_pct(_low(gv, True))}), KDE {_pct(kb)} -> **{_pct(kv)}** (low "
+            f"{_pct(_low(kb, True))} -> {_pct(_low(kv, True))}, tall {_pct(_low(kv, False))})") in e
+    stopped = _rows("flat_objects/allegro_plane_contact_stopped.sqlite")
+    assert f"(stopped after {len(stopped)} trials)" in e
+
+
+def test_fig5_9_link_frame():
+    e = _entry("fig5_9_link_frame")
+    g, k = (_rows("fig5_9_link_frame/fig5_9.sqlite", method=m, condition="noise_opt")
+            for m in ("gmm", "kde"))
+    assert f"GMM {_pct(g)}, KDE {_pct(k)} in noise + opt" in e
+
+
+def test_fig5_9_query_frame():
+    e = _entry("fig5_9_query_frame")
+    cells = {}
+    for store, where in (("query_frame.sqlite", "on"), ("query_frame_offmanifest.sqlite", "off")):
+        for m in ("gmm", "gmm_link", "kde", "kde_link"):
+            cells[where, m] = _pct(_rows(f"fig5_9_query_frame/{store}", method=m, condition="noise_opt"))
+    assert (f"GMM noise + opt {cells['on', 'gmm_link']} -> {cells['on', 'gmm']} (off the manifest "
+            f"{cells['off', 'gmm_link']} -> {cells['off', 'gmm']}), KDE {cells['on', 'kde_link']} -> "
+            f"{cells['on', 'kde']} ({cells['off', 'kde_link']} -> {cells['off', 'kde']})") in e
+
+
+def _table6_1(store: str) -> dict[tuple[str, str], list[dict]]:
+    out = defaultdict(list)
+    for r in _rows(store):
+        out[r["condition"], r["method"]].append(r)
+    return out
+
+
+def test_active_vision_table6_1():
+    e = _entry("active_vision_table6_1")
+    t = _table6_1("active_vision_table6_1/table6_1.sqlite")
+    assert sum(map(len, t.values())) == 336 and "= 336 active grasp episodes" in e
+    assert (f"DLR/HIT II: nbv {_pct(t['dlr_hit2', 'nbv'])}, random {_pct(t['dlr_hit2', 'random'])}, "
+            f"full {_pct(t['dlr_hit2', 'full'])}; WSG 50: nbv {_pct(t['wsg50', 'nbv'])}, random "
+            f"{_pct(t['wsg50', 'random'])}, full {_pct(t['wsg50', 'full'])}") in e
+    views = [r["metrics"]["grasp_views"] for h in ("dlr_hit2", "wsg50") for r in t[h, "nbv"]
+             if isinstance(r["metrics"].get("grasp_views"), (int, float))
+             and np.isfinite(r["metrics"]["grasp_views"])]
+    assert f"{np.mean(views):.1f} views for grasp planning, every executed NBV reach safe" in e
+    assert all(r["metrics"]["safe"] for h in ("dlr_hit2", "wsg50") for r in t[h, "nbv"]
+               if "lift_height_achieved" in r["metrics"])
+    assert f"its README compares with the thesis (80.4% vs {_pct(t['dlr_hit2', 'full'])})" in e
+
+
+def test_active_vision_table6_1_issue23():
+    e = _entry("active_vision_table6_1_issue23")
+    d = "active_vision_table6_1_issue23"
+    now = _table6_1(f"{d}/table6_1.sqlite")
+    old = _table6_1("active_vision_table6_1/table6_1.sqlite")
+    first = _table6_1(f"{d}/first_c17d882.sqlite")
+    assert sum(map(len, now.values())) == 336 and "all 336 episodes" in e
+    rows = [r for v in now.values() for r in v]
+    assert {r["code"][:7] for r in rows} == {"ec19c97"} and not any(r["dirty"] for r in rows)
+    assert (f"DLR/HIT II: nbv **{_pct(now['dlr_hit2', 'nbv'])}** ({_pct(old['dlr_hit2', 'nbv'])} "
+            f"before issue 23, {_pct(first['dlr_hit2', 'nbv'])} in its first run at c17d882") in e
+    assert (f"random {_pct(now['dlr_hit2', 'random'])}, full **{_pct(now['dlr_hit2', 'full'])}**") in e
+    w = {s: (_pct(now["wsg50", s]), _pct(old["wsg50", s])) for s in ("nbv", "random", "full")}
+    assert (f"WSG 50: nbv **{w['nbv'][0]}** ({w['nbv'][1]}), random {w['random'][0]} "
+            f"({w['random'][1]}), full {w['full'][0]} ({w['full'][1]})") in e
+
+
+def test_active_vision_table6_1_t1():
+    e = _entry("active_vision_table6_1_t1")
+    t = _table6_1("active_vision_table6_1_t1/table6_1_t1.sqlite")
+    assert sum(map(len, t.values())) == 84 and "= 84 active grasp episodes" in e
+
+    def k(h, s):
+        return f"{sum(r['success'] for r in t[h, s])}/{len(t[h, s])}"
+
+    assert (f"WSG 50: nbv {k('wsg50', 'nbv')}, random {k('wsg50', 'random')}, full "
+            f"{k('wsg50', 'full')}; DLR/HIT II: nbv {k('dlr_hit2', 'nbv')}, random "
+            f"{k('dlr_hit2', 'random')}, full {k('dlr_hit2', 'full')}") in e
+    views = sorted(f"{np.mean([r['metrics']['grasp_views'] for r in t[h, 'nbv']]):.1f}"
+                   for h in ("dlr_hit2", "wsg50"))
+    assert f"with {views[0]}-{views[1]} planning views and only safe NBV reaches" in e
+    assert all(r["metrics"]["safe"] for h in ("dlr_hit2", "wsg50") for r in t[h, "nbv"])
+
+
+def test_push_table7_1():
+    e = _entry("push_table7_1")
+    rows = _rows("push_table7_1/store.sqlite")
+    assert {r["code"][:7] for r in rows} == {"147dd4f"} and not any(r["dirty"] for r in rows)
+
+    def pushes(method):
+        return " / ".join(f"{np.mean([r['metrics']['n_pushes'] for r in rows if r['method'] == method and r['condition'] == p]):.1f}"
+                          for p in ("pose1", "pose2"))
+
+    assert (f"Pushes pose 1 / pose 2: physics {pushes('MPPI-physics')}, E-MDN {pushes('MPPI-E-MDN')}, "
+            f"GP {pushes('MPPI-GP')}; all {len(rows)} trials reached the goal") in e
+    assert all(r["metrics"]["reached"] == 1.0 for r in rows)
+
+
+def test_online_softhand_20x3():
+    e = _entry("online_softhand_20x3")
+    d = "online_softhand_20x3"
+    now, before = _rows(f"{d}/online_softhand_20x3.sqlite"), _rows(f"{d}/before_issue23.sqlite")
+    assert {r["code"][:7] for r in now} == {"7a3d945"} and not any(r["dirty"] for r in now)
+    conv = sum(bool(r["metrics"]["converged"]) for r in now)
+    k, n, kb = sum(r["success"] for r in now), len(now), sum(r["success"] for r in before)
+    assert (f"{conv}/{n} converged; **{k}/{n} = {_pct(now)}** lifted {_ci(now)}, against "
+            f"{kb}/{len(before)} in the previous run") in e
+    won, lost = _won_lost(now, before)
+    assert f"Paired by seed: {won} won, {lost} lost." in e
+
+    def below(rows):  # the executed grasp's wrist below 3 cm: from below the table
+        return sum(1 for r in rows if r["metrics"].get("wrist_pose") and r["metrics"]["wrist_pose"][2] < 0.03)
+
+    def knocked(rows):
+        return sum(1 for r in rows if r["metrics"]["reason"].startswith("the object fell off the table"))
+
+    assert below(now) == 0 and knocked(now) == 0
+    assert (f"No executed grasp comes from below the table any more ({below(before)} before) and "
+            f"no object is knocked off it ({knocked(before)} before)") in e
+    var = _rows(f"{d}/online_project_samples_ec19c97.sqlite")
+    won, lost = _won_lost(var, now)
+    assert (f"lifted {sum(r['success'] for r in var)}/{len(var)} ({won} won, {lost} lost), so it "
+            "is off") in e
+
+
+@pytest.mark.parametrize("folder, label, store, earlier, commit", [
+    ("offline_dlr_hit2", "DLR/HIT II", "offline_dlr_hit2", "before_c17d882", "c17d882"),
+    ("offline_softhand", "SoftHand", "offline_softhand", "before_7a3d945", "7a3d945")])
+def test_offline(folder, label, store, earlier, commit):
+    e = _entry("offline_dlr_hit2")  # one entry for both folders
+    now, old = _rows(f"{folder}/{store}.sqlite"), _rows(f"{folder}/{earlier}.sqlite")
+    assert {r["code"][:7] for r in now} == {"2473f71"} and not any(r["dirty"] for r in now)
+    assert len(now) == 180 and len({r["object"] for r in now}) == 60
+    won, lost = _won_lost(now, old)
+    said = f"{label} **{_pct(now)}** {_ci(now)} ("
+    assert said in e, said
+    tail = e.split(said, 1)[1]
+    assert tail.startswith(f"{_pct(old)} ") and f"{commit}: {won} won, {lost} lost" in tail[:90], tail[:90]
+    if label == "SoftHand":
+        assert f"{won} won, {lost} lost, p = {_sign_p(won, lost):.2f})" in tail[:90]
+        assert f"({_pct(old)} at {commit}:" in e
