@@ -4,10 +4,12 @@ counts and rates, the before-run they pair with, and the failure-phase tables.""
 from __future__ import annotations
 
 import json
+import re
 import sqlite3
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
@@ -110,3 +112,175 @@ def test_table6_1_issue23_readme(hand, title):
             failed = sum(not r["success"] for r in rows)
             assert (f"| {strategy} | {failed} | " + " | ".join(map(str, _phases(rows))) + " |"
                     in section)
+
+
+# -- the rest of these READMEs' numbers (issue 25) ------------------------------------------
+
+def _text(folder: str) -> str:
+    return " ".join((RESULTS / folder / "README.md").read_text().split())
+
+
+def _ci(rows) -> str:
+    from collections import defaultdict
+
+    from mantra.eval.stats import summarise_rates
+
+    per = defaultdict(list)
+    for r in rows:
+        per[r["key"].split("/")[2]].append(bool(r["success"]))
+    s = summarise_rates(per)
+    return f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]"
+
+
+def _sign_p(won: int, lost: int) -> float:
+    from scipy.stats import binomtest
+
+    return binomtest(won, won + lost).pvalue
+
+
+def _paired(now, before):
+    old = {r["key"]: r["success"] for r in before}
+    return (sum(1 for r in now if r["success"] and not old[r["key"]]),
+            sum(1 for r in now if not r["success"] and old[r["key"]]))
+
+
+def _lifted(rows, obj):
+    sub = [r for r in rows if r["key"].split("/")[2] == obj]
+    return sum(r["success"] for r in sub), len(sub)
+
+
+@pytest.mark.parametrize("folder, earlier", [("offline_dlr_hit2", "before_c17d882"),
+                                             ("offline_softhand", "before_7a3d945")])
+def test_offline_readmes_rest(folder, earlier):
+    text = _text(folder)
+    rows = _rows(RESULTS / folder / f"{folder}.sqlite")
+    old = _rows(RESULTS / folder / f"{earlier}.sqlite")
+    k, n = sum(r["success"] for r in rows), len(rows)
+    assert f"= {100 * k / n:.1f}%** lifted and held, 95% CI over objects {_ci(rows)}" in text
+    failed = [r for r in rows if not r["success"]]
+    procedural = [r for r in failed if r["key"].split("/")[2].startswith("random_")]
+    n_random = len({r["key"].split("/")[2] for r in rows if r["key"].split("/")[2].startswith("random_")})
+    assert (f"{len(procedural)} of the {len(failed)} {'failures ' if 'softhand' in folder else ''}"
+            f"are on the {n_random} procedural `random_*` meshes") in text
+    won, lost = _paired(rows, old)
+    ph = _phases(rows)
+    assert all(r["metrics"]["n_grasps"] == 10 for r in rows)
+    if folder == "offline_dlr_hit2":
+        assert f"(sign test of {won} against {lost}: p = {_sign_p(won, lost):.2f})" in text
+        assert f"Most of the {won + lost} changed trials" in text
+        grasps = [r["metrics"]["n_grasps"] for r in old]
+        assert (f"With rejection alone a trial had {np.mean(grasps):.1f} grasps on average: fewer "
+                f"than 10 in {sum(g < 10 for g in grasps)} of the {len(old)} trials, mostly on low "
+                f"objects, and none in {'one' if grasps.count(0) == 1 else grasps.count(0)}. Now "
+                "every trial has 10") in text
+        # no trial executes nothing now; before, one trial of box_080_050_025 had no grasp
+        none = [r["key"] for r in old if "lift_height_achieved" not in r["metrics"]]
+        assert ph[4] == 0 and none == [r["key"] for r in old if r["metrics"]["n_grasps"] == 0]
+        trial, obj = none[0].split("/")[3], none[0].split("/")[2]
+        assert len(none) == 1 and f"before, trial {trial} of the 2.5 cm `{obj}` had no grasp" in text
+        b0, b1 = (_lifted(old, o)[0] for o in ("box_080_050_025", "box_070_040_030"))
+        a0, a1 = (_lifted(rows, o)[0] for o in ("box_080_050_025", "box_070_040_030"))
+        assert f"`box_080_050_025` {b0} -> {a0} of 3, `box_070_040_030` {b1} -> {a1}" in text
+        assert f"the lego still lifts {_lifted(rows, 'lego')[0]} of 3" in text
+        assert f"never touched and never rose make {ph[0] + ph[1]} of {len(failed)}" in text
+        var = _rows(RESULTS / folder / "reach_end_to_1_88e797d.sqlite")
+        vw, vl = _paired(var, rows)
+        assert f"It lifts the same {sum(r['success'] for r in var)} ({vl} won, {vw} lost)" in text
+    else:
+        assert f"({won} won, {lost} lost; sign test p = {_sign_p(won, lost):.2f})" in text
+        assert f"**The projection gains {k - sum(r['success'] for r in old)} grasps**" in text
+        nothing = [r["key"] for r in old if "lift_height_achieved" not in r["metrics"]]
+        assert all("lift_height_achieved" in r["metrics"] for r in rows if r["key"] in nothing)
+        assert f"The {len(nothing)} trials that executed nothing before" in text
+        assert (f"The jenga lifts {_lifted(rows, 'jenga')[0]} of 3 (was "
+                f"{_lifted(old, 'jenga')[0]})") in text
+        spheres = sum(_lifted(rows, o)[0] for o in ("sphere_015", "sphere_020"))
+        assert f"`sphere_015` and `sphere_020` lift {spheres} of 6" in text
+        assert f"rare** ({ph[2] + ph[3]} of {len(failed)})" in text
+        half = _rows(RESULTS / folder / "reach_end_to_half_bd4fe64.sqlite")
+        hw, hl = _paired(rows, half)
+        assert f"{hw} / {hl} with at most halfway (p = {_sign_p(hw, hl):.2f})" in text
+
+
+def test_online_softhand_readme_rest():
+    d = "online_softhand_20x3"
+    text = _text(d)
+    new, old = _rows(RESULTS / d / "online_softhand_20x3.sqlite"), _rows(RESULTS / d / "before_issue23.sqlite")
+    k, n = sum(r["success"] for r in new), len(new)
+    assert f"= {100 * k / n:.1f}%** lifted and held, 95% CI over objects {_ci(new)}." in text
+
+    def converged(rows):
+        return sum(bool(r["metrics"]["converged"]) for r in rows)
+
+    def below(rows):  # the executed wrist below 3 cm: a grasp from below the table
+        return sum(1 for r in rows if r["metrics"].get("wrist_pose")
+                   and r["metrics"]["wrist_pose"][2] < 0.03)
+
+    def knocked(rows):
+        return sum(r["metrics"]["reason"].startswith("the object fell off the table") for r in rows)
+
+    assert f"{converged(new)} / {n} episodes converged" in text
+    assert f"| converged | {converged(old)} / {len(old)} | {converged(new)} / {n} |" in text
+    assert (f"| executed grasps with the wrist below 3 cm (from below the table) | {below(old)} "
+            f"| {below(new)} |") in text
+    assert f"| objects knocked off the table | {knocked(old)} | {knocked(new)} |" in text
+    assert not any(r["success"] for r in old if r["metrics"].get("wrist_pose")
+                   and r["metrics"]["wrist_pose"][2] < 0.03)  # "and none of them lifted"
+    assert f"Before, {below(old)} of the 60 executed grasps had the wrist below 3 cm" in text
+    ph = _phases(new)
+    assert (f"When the {n - k} failed episodes lost the object: {ph[0]} never touched it "
+            f"(closed beside it), {ph[1]} touched it and never lifted it 2 cm, {ph[2]} dropped "
+            f"it in the lift, {ph[3]} dropped it in the hold.") in text
+    var = _rows(RESULTS / d / "online_project_samples_ec19c97.sqlite")
+    vw, vl = _paired(var, new)
+    from helpers import agrees
+
+    assert agrees(_sign_p(vw, vl), re.search(r"against this run \(sign test p = ([\d.]+)\)", text)[1])
+
+
+def _metric_mean(rows, key):
+    import math
+
+    v = [float(r["metrics"][key]) for r in rows
+         if isinstance(r["metrics"].get(key), (int, float)) and math.isfinite(r["metrics"][key])]
+    return float(np.mean(v))
+
+
+@pytest.mark.parametrize("hand, title", [("dlr_hit2", "## DLR/HIT II"), ("wsg50", "## WSG 50")])
+def test_table6_1_issue23_readme_rest(hand, title):
+    """The views, collision probability, safe reaches and wall time columns (the trial's
+    wall time, trial_wall_s), and the episodes that executed nothing."""
+    from helpers import agrees, markdown_table
+
+    d = RESULTS / "active_vision_table6_1_issue23"
+    raw = (d / "README.md").read_text()
+    section = raw[raw.index(title):]
+    section = section[:section.index("\n## ", 3)]
+    rows = _rows(d / "table6_1.sqlite", condition=hand)
+    table = markdown_table(section, "| strategy | success (now) |")
+    assert [row[0] for row in table] == ["nbv", "random", "full"]
+    for strategy, *_, p1, p2, planning, collision, safe, wall in table:
+        sub = [r for r in rows if r["method"] == strategy]
+        for key, printed in (("views_phase1", p1), ("views_phase2", p2), ("grasp_views", planning),
+                             ("collision_probability", collision),
+                             ("trial_wall_s", wall.removesuffix(" s"))):
+            assert agrees(_metric_mean(sub, key), printed), (hand, strategy, key, printed)
+        assert safe == f"{sum(bool(r['metrics']['safe']) for r in sub)}/{len(sub)}"
+    text = " ".join(section.split())
+    # the column is the trial's wall time: random's includes the nbv episode it plans first
+    own = _metric_mean([r for r in rows if r["method"] == "random"], "wall_total_s")
+    assert f"(its own clock, `wall_total_s`: {own:.1f} s)" in text
+    nothing = {s: [r for r in rows if r["method"] == s and "lift_height_achieved" not in r["metrics"]]
+               for s in ("nbv", "random")}
+    assert f"Random's {len(nothing['random'])} episodes without an execution" in text
+    if hand == "dlr_hit2":
+        rate = {s: 100 * sum(r["success"] for r in rows if r["method"] == s) / 56
+                for s in ("nbv", "random")}
+        assert f"NBV is {rate['nbv'] - rate['random']:.1f} points above random" in text
+        objs = Counter(r["key"].split("/")[2] for r in nothing["nbv"])
+        assert objs == {"lego": 4, "jenga": 1}
+        assert len(nothing["nbv"]) == 5
+        assert "**NBV's five episodes without an execution** are the lego (4/4) and one jenga" in text
+        assert all(r["metrics"]["grasps_without_contacts"] == 9 and
+                   r["metrics"]["reason"] == "no grasp found in 9 views" for r in nothing["nbv"])
+        assert "`grasps_without_contacts` is 9 in all five episodes" in text
