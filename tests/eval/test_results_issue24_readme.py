@@ -4,7 +4,9 @@ pairing by seed with the WSG 50's store, and the worst objects."""
 
 from __future__ import annotations
 
+import re
 from collections import Counter, defaultdict
+from functools import cache
 from pathlib import Path
 
 import pytest
@@ -91,3 +93,85 @@ def test_support_plane_variant_pairs_with_the_thesis_protocol():
     assert (f"| all 60 objects | **{k} / 300 = {100 * k / 300:.1f}%** "
             f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}] | {kb} / 300 = {100 * kb / 300:.1f}% "
             f"| {won} / {lost} ") in text
+
+
+# -- the rest of the README's numbers (issue 25) --------------------------------------------
+
+@cache
+def _wsg_noise_opt() -> tuple[dict, ...]:
+    """results/fig5_9's noise + opt trials (its store has 7,200: read it once)."""
+    return tuple(r for r in store_rows(RESULTS / "fig5_9" / "fig5_9.sqlite")
+                 if r["condition"] == "noise_opt")
+
+
+def _norm_text() -> str:
+    return " ".join((FOLDER / "README.md").read_text().split())
+
+
+def _sign_p(won: int, lost: int) -> float:
+    from scipy.stats import binomtest
+
+    return binomtest(won, won + lost).pvalue
+
+
+def _by_trial(rows):
+    return {(r["object"], r["trial"]): bool(r["success"]) for r in rows}
+
+
+def test_the_sign_tests_and_the_worst_objects_recompute():
+    from helpers import agrees
+
+    text = _norm_text()
+    rob = {m: _by_trial(r for r in store_rows(FOLDER / "fig5_9_robotiq_2f85.sqlite") if r["method"] == m)
+           for m in ("gmm", "kde")}
+    won = sum(rob["kde"][k] and not rob["gmm"][k] for k in rob["kde"])
+    lost = sum(rob["gmm"][k] and not rob["kde"][k] for k in rob["kde"])
+    m = re.search(r"with the Robotiq, trial by trial: (\d+) won, (\d+) lost \(sign test p = ([\d.e-]+)\)", text)
+    assert (int(m[1]), int(m[2])) == (won, lost) and agrees(_sign_p(won, lost), m[3])
+    wsg = {mth: _by_trial(r for r in _wsg_noise_opt() if r["method"] == mth) for mth in ("gmm", "kde")}
+    allegro = _by_trial(store_rows(FOLDER / "fig5_9_allegro.sqlite"))
+    said = re.search(r"Robotiq GMM p = ([\d.e-]+), Robotiq KDE p = ([\d.e-]+), Allegro p = ([\d.e-]+)\.", text)
+    for (hand, base), printed in zip(((rob["gmm"], wsg["gmm"]), (rob["kde"], wsg["kde"]),
+                                      (allegro, wsg["kde"])), said.groups(), strict=True):
+        w = sum(hand[k] and not base[k] for k in hand)
+        lo = sum(base[k] and not hand[k] for k in hand)
+        assert agrees(_sign_p(w, lo), printed), printed
+    # the worst objects: the 8 lowest rates, ties by name
+    for label, trials in (("robotiq_2f85, gmm", rob["gmm"]), ("robotiq_2f85, kde", rob["kde"]),
+                          ("allegro, kde", allegro)):
+        per: dict[str, int] = {}
+        for (obj, _), v in trials.items():
+            per[obj] = per.get(obj, 0) + v
+        worst = sorted(per, key=lambda o: (per[o], o))[:8]
+        assert f"- {label}: " + ", ".join(f"{o} {per[o]}/10" for o in worst) in text, label
+
+
+def test_the_support_plane_variant_split_and_the_goals_recompute():
+    import yaml
+
+    manifest = RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml"
+    height = {o["id"]: o["extents"][2] for o in yaml.safe_load(manifest.read_text())["objects"]}
+    text = _norm_text()
+    var = store_rows(FOLDER / "allegro_support_plane_36d0b3d.sqlite")
+    base = _by_trial(store_rows(FOLDER / "fig5_9_allegro.sqlite"))
+    for label, low in (("low (24)", True), ("tall (36)", False)):
+        sub = [r for r in var if (height[r["object"]] <= 0.04) == low]
+        kb = sum(base[(r["object"], r["trial"])] for r in sub)
+        assert (f"| {label} | {sum(r['success'] for r in sub)} / {len(sub)} | {kb} / {len(sub)} | |"
+                in text), label
+    failed = [r for r in var if not r["success"]]
+    never = sum(r["metrics"].get("loss_phase") == "never_touched" for r in failed)
+    assert f"({never} of its {len(failed)} failures never touch it)" in text
+    allegro = store_rows(FOLDER / "fig5_9_allegro.sqlite")
+    low = [r["success"] for r in allegro if height[r["object"]] <= 0.04]
+    tall = [r["success"] for r in allegro if height[r["object"]] > 0.04]
+    assert (f"its tripod lifts {100 * sum(tall) / len(tall):.0f}% of the tall objects and "
+            f"{100 * sum(low) / len(low):.0f}% of the low ones") in text
+    lost = [r for r in allegro if not r["success"]]
+    ph = Counter(r["metrics"].get("loss_phase") for r in lost)
+    assert f"{ph['never_touched']} of its {len(lost)} failures never touch the object" in text
+    assert f"and {ph['never_rose']} touch it without lifting it" in text
+    rob = [r for r in store_rows(FOLDER / "fig5_9_robotiq_2f85.sqlite") if r["method"] == "kde"]
+    wsg = [r for r in _wsg_noise_opt() if r["method"] == "kde"]
+    assert (f"level with the WSG 50 on the same trials ({sum(r['success'] for r in rob)} against "
+            f"{sum(r['success'] for r in wsg)}") in text
