@@ -148,3 +148,20 @@ def test_the_lesion_table_is_lesion_md():
     header = "| E-MDN target | position sd in/out (lesioned) |"
     assert (markdown_table(raw, header)
             == markdown_table((FOLDER / "fig7_4" / "lesion.md").read_text(), header))
+
+
+def test_the_datasets_recompute():
+    """300 random pushes, and the lesioned set: those that start within 15 cm of (0.1, 0.1)
+    removed."""
+    import numpy as np
+
+    text = _text()
+    data = np.load(FOLDER / "models" / "data.npz")
+    lesioned = np.load(FOLDER / "fig7_4" / "data_lesioned.npz")
+    n = len(data["X"])
+    assert f"The script collects {n} random pushes" in text and f"Data: {n} random pushes" in text
+    keep = np.linalg.norm(data["X"][:, :2] - [0.1, 0.1], axis=1) > 0.15
+    for key in ("X", "U", "X_next"):
+        assert np.array_equal(lesioned[key], data[key][keep]), key
+    assert (f"the same {n}-push collection, with the transitions that start within 15 cm of "
+            f"(0.1, 0.1) removed; {int(keep.sum())} are left") in text
