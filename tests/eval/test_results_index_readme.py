@@ -1,6 +1,5 @@
 """The headline numbers of the index, results/README.md, recompute from the stores of the
-folders it describes, one test per folder entry (online_20x3's entry, its only README
-text, is in test_results_online_readme.py)."""
+folders it describes, one test per folder entry."""
 
 from __future__ import annotations
 
@@ -260,3 +259,28 @@ def test_offline(folder, label, store, earlier, commit):
     if label == "SoftHand":
         assert f"{won} won, {lost} lost, p = {_sign_p(won, lost):.2f})" in tail[:90]
         assert f"({_pct(old)} at {commit}:" in e
+
+
+def test_online_20x3():
+    e = _entry("online_20x3")
+    rows = _rows("online_20x3/online_20x3.sqlite")
+    assert {r["code"][:7] for r in rows} == {"d407899"} and not any(r["dirty"] for r in rows)
+    assert "Commit d407899, clean tree" in e
+    n = len(rows)
+    assert n == 60 and len({r["object"] for r in rows}) == 20 and "20 objects x 3 trials" in e
+    conv = sum(bool(r["metrics"]["converged"]) for r in rows)
+    updates = np.mean([r["metrics"]["n_updates"] for r in rows])
+    rebuilds = np.mean([r["metrics"]["n_refreshes"] for r in rows])
+    assert (f"{conv}/{n} episodes converged (mean {updates:.1f} updates, {rebuilds:.1f} "
+            "object-model rebuilds)") in e
+    k = sum(r["success"] for r in rows)
+    assert f"**{k}/{n} = {100 * k / n:.1f}%** lifted the object {_ci(rows)}" in e
+    reasons = [r["metrics"]["reason"] for r in rows if not r["success"]]
+    beside = sum(x.startswith("the hand never held the object") for x in reasons)
+    slipped = sum(x.startswith("the object slipped out of the hand during the lift")
+                  for x in reasons)
+    assert beside + slipped == n - k
+    assert (f"(failures: {beside} closed beside the object, {slipped} slipped out during the "
+            "lift)") in e
+    held = sum(1 for r in rows if r["success"] and r["metrics"]["slip"] <= 0.01)
+    assert f"; {held}/{n} = {100 * held / n:.1f}% with a 1 cm slip limit" in e
