@@ -50,7 +50,10 @@ def _interval_agrees(s: dict[str, float], printed: str) -> bool:
 def test_the_result_table_recomputes_from_the_store():
     rows = _rows()
     assert len(rows) == 18
-    table = markdown_table((FOLDER / "README.md").read_text(), "| Treatment | Starting pose |")
+    text = (FOLDER / "README.md").read_text()
+    # the cube run's table (the box re-run's, above it, is tested in test_results_push_box_readme)
+    cube = text[text.index("## Result (the 7 cm cube"):]
+    table = markdown_table(cube, "| Treatment | Starting pose |")
     assert len(table) == 6
     for method, pose, trials, initial, final, pushes, reached, thesis in table:
         sub = _cell(rows, method, pose)
