@@ -93,9 +93,11 @@ def installed_problems(lock_text: str) -> list[str]:
 
     pins, _ = parse_lock(lock_text)
     have: dict[str, Version] = {}
-    for dist in md.distributions():
+    dists = list(md.distributions())
+    inside = _metadata_shipped_inside_another(dists)
+    for dist in dists:
         name = dist.metadata["Name"]
-        if name:
+        if name and str(getattr(dist, "_path", "")) not in inside:
             have[canonicalize_name(name)] = Version(dist.version)
     problems = []
     for name, v in sorted(have.items()):
@@ -108,6 +110,24 @@ def installed_problems(lock_text: str) -> list[str]:
     for name in sorted(set(pins) - set(have)):
         problems.append(f"{name}=={pins[name]} is in the lock but not installed")
     return problems
+
+
+def _metadata_shipped_inside_another(dists) -> set[str]:
+    """Metadata folders (paths) that are files of another installed distribution: the
+    ROS 2 wheels (ros-rclpy, ros-sensor-msgs, ...) carry their package's own egg-info
+    (rclpy-9.1.2-py3.11.egg-info), which is part of that wheel, not an install of its own."""
+    folders = {str(p): Path(str(p)) for d in dists if (p := getattr(d, "_path", None))}
+    out: set[str] = set()
+    for d in dists:
+        own = str(getattr(d, "_path", ""))
+        if not own.endswith(".dist-info"):
+            continue
+        base = Path(own).parent
+        tops = {f.parts[0] for f in d.files or () if f.parts}
+        for key, folder in folders.items():
+            if key != own and folder.parent == base and folder.name in tops:
+                out.add(key)
+    return out
 
 
 def main(argv: list[str]) -> int:

@@ -56,3 +56,23 @@ def test_every_install_goes_through_the_lock():
     assert "-c requirements.lock" in boot and "--no-deps" not in boot
     assert "requirements.lock" in (ROOT / "README.md").read_text()
     assert not (ROOT / "constraints.txt").exists(), "one lock: constraints.txt is gone"
+
+
+def test_metadata_carried_inside_a_wheel_is_not_an_install_of_its_own(tmp_path):
+    """The ROS 2 wheels (ros-rclpy) carry their package's egg-info (rclpy-...egg-info): it
+    is a file of the wheel, while an egg-info no wheel lists is an install of its own."""
+    import importlib.metadata as md
+
+    di = tmp_path / "ros_foo-1.0.dist-info"
+    di.mkdir()
+    (di / "METADATA").write_text("Metadata-Version: 2.1\nName: ros-foo\nVersion: 1.0\n")
+    (di / "RECORD").write_text("foo-1.0-py3.11.egg-info/PKG-INFO,,\nros_foo-1.0.dist-info/"
+                               "RECORD,,\n")
+    for egg in ("foo-1.0-py3.11.egg-info", "bar-2.0-py3.11.egg-info"):
+        (tmp_path / egg).mkdir()
+        name, version = egg.split("-")[:2]
+        (tmp_path / egg / "PKG-INFO").write_text(
+            f"Metadata-Version: 2.1\nName: {name}\nVersion: {version}\n")
+    dists = list(md.distributions(path=[str(tmp_path)]))
+    inside = _check_lock()._metadata_shipped_inside_another(dists)
+    assert {md.PathDistribution(Path(p)).metadata["Name"] for p in inside} == {"foo"}
