@@ -12,7 +12,8 @@ it, at module level or inside a function, is mapped to the module it loads. The 
 (d) the graph of module-level imports (the ones run at import time, not those inside
     functions or under ``if TYPE_CHECKING``) has no cycle, except registry <-> plugin
     manager;
-(e) nothing below the top layer (``cli``, ``eval``, ``bench``) imports it.
+(e) nothing below the top layer (``cli``, ``eval``, ``bench``, ``ros``: the ROS 2 node and
+    the bag reader, which only the CLI imports) imports it.
 
 Failures name the module, the line and the import.
 """
@@ -33,7 +34,7 @@ ALLOWED = {
     "geometry": ("geometry", "errors", "component"),
     "kinematics": ("kinematics", "geometry", "errors", "component"),
 }
-TOP = ("cli", "eval", "bench")
+TOP = ("cli", "eval", "bench", "ros")
 #: the one cycle the design allows: the registry loads plugins through the plugin manager
 ALLOWED_CYCLES = {frozenset({"mantra.registry", "mantra.plugin_manager"})}
 
@@ -194,7 +195,7 @@ def violations(imports: list[Import] = ALL_IMPORTS) -> dict[tuple[str, str, str]
             add("c", imp, f"imports the plugin {imp.target}; get components through "
                           "mantra.registry.get(kind, name)")
         if _within(imp.target, TOP) and layer not in TOP:
-            add("e", imp, f"imports {imp.target} of the top layer (cli/eval/bench); "
+            add("e", imp, f"imports {imp.target} of the top layer (cli/eval/bench/ros); "
                           "nothing below it may")
     for comp in import_cycles(imports):
         if frozenset(comp) in ALLOWED_CYCLES:

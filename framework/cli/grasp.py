@@ -129,6 +129,25 @@ def register(app: typer.Typer) -> None:
         sense: str | None = typer.Option(
             None, help="instead of --cloud: sense this object (of --objects) with the "
                        "simulated cameras"),
+        bag: str | None = typer.Option(
+            None, parser=opt.in_bag(),
+            help="instead of --cloud: read a sensor_msgs/PointCloud2 from a ROS 1 (.bag) or "
+                 "ROS 2 bag (folder, .mcap, .db3); needs mantra[rosbag], no ROS install"),
+        topic: str | None = typer.Option(
+            None, help="with --bag: the PointCloud2 topic, e.g. /camera/depth/points "
+                       "(default: the bag's only one)"),
+        bag_index: int | None = typer.Option(
+            None, "--bag-index", parser=opt.count(0, 10**9, "bags hold fewer messages"),
+            help="with --bag: which message of the topic (0: the first, the default)"),
+        bag_time: float | None = typer.Option(
+            None, "--bag-time", parser=opt.real(0.0, 1e9, unit="s"),
+            help="with --bag, instead of --bag-index: the first message recorded at or "
+                 "after this many seconds into the bag"),
+        camera_pose: str | None = typer.Option(
+            None, "--camera-pose", parser=opt.pose(),
+            help="tx,ty,tz,qx,qy,qz,qw: pose of the cloud's frame (the camera's) in the "
+                 "world frame; the cloud is moved into the world frame and the grasps and "
+                 "--table-height are in it (default: the cloud's own frame)"),
         objects: str | None = typer.Option(None, "--objects", parser=opt.object_set(),
                                            help=opt.OBJECT_SET_HELP),
         config: str | None = typer.Option(None, parser=CONFIG, help="grasp pipeline YAML"),
@@ -149,27 +168,49 @@ def register(app: typer.Typer) -> None:
         from mantra.grasp import GraspModel, save_grasps
         from mantra.grasp.pipeline import GraspRunner
 
-        if (cloud is None) == (sense is None):
-            raise ValidationError("give exactly one of --cloud FILE or --sense OBJECT_ID")
+        if sum(x is not None for x in (cloud, sense, bag)) != 1:
+            raise ValidationError("give exactly one of --cloud FILE, --sense OBJECT_ID or "
+                                  "--bag FILE")
+        if bag is None and (topic, bag_index, bag_time) != (None, None, None):
+            raise ValidationError("--topic, --bag-index and --bag-time choose the message of "
+                                  "a --bag; give --bag FILE, or leave them out")
+        if bag_index is not None and bag_time is not None:
+            raise ValidationError("give --bag-index or --bag-time, not both")
+        if sense is not None and camera_pose is not None:
+            raise ValidationError("--camera-pose places a --cloud or --bag cloud in the world "
+                                  "frame; a --sense cloud is sensed in the world frame already")
         cfg = _config(config)
         gms = [GraspModel.load(m) for m in models]
         rng_seed = seed if seed is not None else (cfg.settings.seed if cfg else 0)
+        # a cloud that is not the file given (sensed, read from a bag, moved into the world)
+        # is kept beside the grasps: mantra view shows them on it
+        cloud_out = Path(out).with_name(Path(out).stem + "_cloud.npz")
+        if cloud is None or camera_pose is not None:
+            opt.check_output_file(str(cloud_out), (".npz",))
         cloud_file = None
+        frame = "world" if sense is not None else None
+        source: dict[str, Any] = {}
         if cloud is not None:
             from mantra.geometry.pointcloud import load_point_cloud
 
             P, N = load_point_cloud(cloud)
             cloud_file = str(Path(cloud).resolve())
-        else:
-            import numpy as np
+        elif bag is not None:
+            from mantra.ros.bag import read_bag_cloud
 
+            bc = read_bag_cloud(bag, topic, index=bag_index, time_s=bag_time)
+            P, N, frame = bc.points, None, bc.frame_id
+            source = {"bag": str(Path(bag).resolve()), "topic": bc.topic, "index": bc.index,
+                      "bag_time_s": bc.bag_time_s, "stamp_ns": bc.stamp_ns,
+                      "frame_id": bc.frame_id}
+            typer.echo(f"cloud: {len(P)} points, message {bc.index} of {bc.n_messages} on "
+                       f"{bc.topic} ({bc.bag_time_s:.3f} s into the bag), frame "
+                       f"{bc.frame_id!r}")
+        else:
             from mantra.objects import get_object
             from mantra.vision.sensing import sense_object
 
             spec = get_object(sense, objects)  # an unknown object before the engine starts
-            # the sensed cloud is kept beside the grasps (mantra view shows them on it)
-            cloud_out = Path(out).with_name(Path(out).stem + "_cloud.npz")
-            opt.check_output_file(str(cloud_out), (".npz",))
             backend = registry.create("backend", "pybullet", {})
             try:
                 backend.reset()
@@ -178,25 +219,36 @@ def register(app: typer.Typer) -> None:
                                     distance=0.5, height=0.35, n_views=4), None
             finally:
                 backend.close()
+        if camera_pose is not None:
+            from mantra.geometry.pointcloud import cloud_in_frame
+
+            P, N = cloud_in_frame(opt.pose_values(camera_pose), P, N)
+            frame = "world"
+        if cloud is None or camera_pose is not None:
+            import numpy as np
+
             np.savez(cloud_out, points=np.asarray(getattr(P, "points", P), dtype=np.float64))
             cloud_file = cloud_out.name
         table = table_height if table_height is not None else (0.0 if sense else None)
-        if cfg is not None:
-            runner = GraspRunner.from_config(cfg, table_height=table,
-                                             override_table=table_height is not None)
-        else:  # the models' own hand (synthesize's default), eq. 5.19's experts
-            runner = GraspRunner(None, table_height=table)
+        runner = GraspRunner.for_synthesis(cfg, table, override_table=table_height is not None)
         if table is None:
             typer.echo("note: no table plane in the collision expert; if the object stands "
                        "on a table, pass --table-height Z")
+        if bag is not None and camera_pose is None:
+            typer.echo(f"note: the grasps are in the cloud's frame {frame!r}; give "
+                       "--camera-pose to have them (and --table-height) in the world frame")
         hand = runner.hand
         om = runner.object_model(P, N)
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
         grasps = runner.synthesize(gms, om, rng_seed, timings=timings)
         took = time.perf_counter() - t0
-        save_grasps(out, grasps, {"models": models, "cloud": cloud or f"sensed:{sense}",
+        what = cloud or (f"sensed:{sense}" if sense else f"bag:{bag}")
+        save_grasps(out, grasps, {"models": models, "cloud": what,
                                   **({"objects": objects} if objects else {}),
+                                  **source, "frame": frame,
+                                  **({"camera_pose": opt.pose_values(camera_pose)}
+                                     if camera_pose else {}),
                                   "cloud_file": cloud_file, "seed": rng_seed,
                                   "timings": timings})
         typer.echo(f"{len(grasps)} grasps in {took:.2f} s -> {out}")

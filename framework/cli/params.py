@@ -303,6 +303,47 @@ def real(lo: float | None = None, hi: float | None = None, *, lo_open: bool = Fa
     return parse
 
 
+def pose() -> Callable[[str], str]:
+    """Parser of a pose ``tx,ty,tz,qx,qy,qz,qw`` (m; a quaternion, normalised later): seven
+    finite numbers, the quaternion not zero. The value stays the text given (read it with
+    :func:`pose_values`)."""
+    def parse(v: str) -> str:
+        pose_values(v)
+        return v
+    return parse
+
+
+def pose_values(v: str) -> list[float]:
+    """The seven numbers of a pose option's value (see :func:`pose`)."""
+    parts = [p for p in str(v).replace(",", " ").split() if p]
+    fix = "give tx,ty,tz,qx,qy,qz,qw, e.g. 0,0,0.5,0,0,0,1 (m; quaternion x, y, z, w)"
+    if len(parts) != 7:
+        raise _fail(v, f"has {len(parts)} numbers, not 7", fix)
+    try:
+        x = [float(p) for p in parts]
+    except ValueError:
+        raise _fail(v, "is not a list of numbers", fix) from None
+    if not all(math.isfinite(a) for a in x):
+        raise _fail(v, "has a value that is not finite", fix)
+    if math.hypot(*x[3:]) < 1e-9:
+        raise _fail(v, "has a zero quaternion", "give a rotation, e.g. qx,qy,qz,qw = 0,0,0,1 "
+                    "for none")
+    return x
+
+
+def in_bag() -> Callable[[str], str]:
+    """Parser of a recorded ROS bag: a ROS 1 ``.bag`` file, a ROS 2 bag folder (with
+    ``metadata.yaml``) or a ROS 2 ``.mcap``/``.db3`` file."""
+    def parse(v: str) -> str:
+        from mantra.ros.bag import BAG_FORMS, check_bag_path
+
+        problem = check_bag_path(v)
+        if problem:
+            raise _fail(v, problem, f"give {', '.join(BAG_FORMS[:-1])} or {BAG_FORMS[-1]}")
+        return v
+    return parse
+
+
 def choice(*options: str) -> Callable[[str], str]:
     """Parser of one of ``options``."""
     def parse(v: str) -> str:

@@ -21,6 +21,7 @@ from scipy.spatial import cKDTree
 from mantra.errors import CloudFileError, ValidationError
 from mantra.geometry.open3d_lib import open3d
 from mantra.geometry.ply import read_ply
+from mantra.geometry.se3 import transform_points, validate_poses
 
 
 def validate_cloud(points: Any, min_points: int = 1, what: str = "points") -> np.ndarray:
@@ -138,6 +139,31 @@ def _check_pcd_header(p: Path) -> None:
     if n < 0 or need > total:
         raise CloudFileError(f"{str(p)!r}: the PCD header announces {n} points but the file "
                              f"holds {total} bytes (truncated or corrupt); re-export the cloud")
+
+
+def cloud_in_frame(pose: Any, points: Any, normals: Any = None
+                   ) -> tuple[np.ndarray, np.ndarray | None]:
+    """A cloud given in a sensor's frame, expressed in the frame in which that sensor has
+    the pose ``pose`` (a camera's cloud brought into the world frame).
+
+    Parameters
+    ----------
+    pose : array of shape (7,)
+        ``[tx, ty, tz, qx, qy, qz, qw]`` of the cloud's frame in the target frame.
+    points : array of shape (N, 3)
+    normals : array of shape (N, 3), optional
+        Rotated with the points.
+
+    Returns
+    -------
+    points, normals : arrays of shape (N, 3) (normals None if none were given)
+    """
+    T = validate_poses(np.asarray(pose, dtype=np.float64), what="camera pose")
+    P = transform_points(T, validate_cloud(points))
+    if normals is None:
+        return P, None
+    rot = transform_points(np.r_[0.0, 0.0, 0.0, T[3:]], np.asarray(normals, dtype=np.float64))
+    return P, rot
 
 
 def save_point_cloud_npz(path: Any, points: np.ndarray, normals: np.ndarray | None = None) -> None:

@@ -187,6 +187,17 @@ class GraspRunner:
                                         override=override_table),
                    table_height=table_height)
 
+    @classmethod
+    def for_synthesis(cls, cfg: GraspPipeline | None, table_height: float | None, *,
+                      override_table: bool = False) -> GraspRunner:
+        """The runner that synthesises on a given cloud (``mantra grasp synthesize``, the
+        ROS 2 grasp node): the config's (:meth:`from_config`), or with no config the
+        models' own hand and eq. 5.19's experts with the table plane ``table_height``."""
+        if cfg is not None:
+            return cls.from_config(cfg, table_height=table_height,
+                                   override_table=override_table)
+        return cls(None, table_height=table_height)
+
     # -- the steps -------------------------------------------------------------------
     def expert_set(self) -> list[Any]:
         """The experts of the product (eq. 5.19), with the table plane."""
