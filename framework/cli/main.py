@@ -146,7 +146,7 @@ def _register_optional_commands() -> None:
     """Command groups of the capabilities (added by their modules)."""
     for mod in ("mantra.cli.demo", "mantra.cli.grasp", "mantra.cli.campaign", "mantra.cli.glove",
                 "mantra.cli.report", "mantra.cli.push", "mantra.cli.view", "mantra.cli.hand",
-                "mantra.cli.objects", "mantra.cli.vision"):
+                "mantra.cli.objects", "mantra.cli.vision", "mantra.cli.ros"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:
