@@ -216,7 +216,7 @@ def test_cases_cover_every_command():
                     "push table", "push experiment", "vision run", "glove calibrate",
                     "glove evaluate", "campaign run", "campaign report", "view", "demo",
                     "report toy-uncertainty", "objects list", "objects import",
-                    "config validate"}
+                    "config validate", "ros grasp-server"}
     assert len(CASES) > 250, len(CASES)
 
 

@@ -148,6 +148,11 @@ def register(app: typer.Typer) -> None:
             help="tx,ty,tz,qx,qy,qz,qw: pose of the cloud's frame (the camera's) in the "
                  "world frame; the cloud is moved into the world frame and the grasps and "
                  "--table-height are in it (default: the cloud's own frame)"),
+        crop: str | None = typer.Option(
+            None, "--crop-box", parser=opt.box(),
+            help="xmin,ymin,zmin,xmax,ymax,zmax (m): keep the points of a --cloud or --bag "
+                 "cloud in this box (of the world frame with --camera-pose): the object, not "
+                 "the rest of the camera's scene"),
         objects: str | None = typer.Option(None, "--objects", parser=opt.object_set(),
                                            help=opt.OBJECT_SET_HELP),
         config: str | None = typer.Option(None, parser=CONFIG, help="grasp pipeline YAML"),
@@ -176,16 +181,18 @@ def register(app: typer.Typer) -> None:
                                   "a --bag; give --bag FILE, or leave them out")
         if bag_index is not None and bag_time is not None:
             raise ValidationError("give --bag-index or --bag-time, not both")
-        if sense is not None and camera_pose is not None:
-            raise ValidationError("--camera-pose places a --cloud or --bag cloud in the world "
-                                  "frame; a --sense cloud is sensed in the world frame already")
+        if sense is not None and (camera_pose, crop) != (None, None):
+            raise ValidationError("--camera-pose and --crop-box prepare a camera's --cloud or "
+                                  "--bag cloud; a --sense cloud is sensed in the world frame, "
+                                  "of the object alone")
         cfg = _config(config)
         gms = [GraspModel.load(m) for m in models]
         rng_seed = seed if seed is not None else (cfg.settings.seed if cfg else 0)
-        # a cloud that is not the file given (sensed, read from a bag, moved into the world)
+        # a cloud that is not the file given (sensed, read from a bag, moved or cropped)
         # is kept beside the grasps: mantra view shows them on it
         cloud_out = Path(out).with_name(Path(out).stem + "_cloud.npz")
-        if cloud is None or camera_pose is not None:
+        moved = camera_pose is not None or crop is not None
+        if cloud is None or moved:
             opt.check_output_file(str(cloud_out), (".npz",))
         cloud_file = None
         frame = "world" if sense is not None else None
@@ -219,12 +226,13 @@ def register(app: typer.Typer) -> None:
                                     distance=0.5, height=0.35, n_views=4), None
             finally:
                 backend.close()
-        if camera_pose is not None:
-            from mantra.geometry.pointcloud import cloud_in_frame
+        if moved:  # the one path of a camera's cloud, as the ROS 2 grasp node's
+            from mantra.geometry.pointcloud import camera_cloud
 
-            P, N = cloud_in_frame(opt.pose_values(camera_pose), P, N)
-            frame = "world"
-        if cloud is None or camera_pose is not None:
+            P, N = camera_cloud(P, N, pose=opt.pose_values(camera_pose) if camera_pose else None,
+                                box=opt.box_values(crop) if crop else None)
+            frame = "world" if camera_pose is not None else frame
+        if cloud is None or moved:
             import numpy as np
 
             np.savez(cloud_out, points=np.asarray(getattr(P, "points", P), dtype=np.float64))
@@ -249,6 +257,7 @@ def register(app: typer.Typer) -> None:
                                   **source, "frame": frame,
                                   **({"camera_pose": opt.pose_values(camera_pose)}
                                      if camera_pose else {}),
+                                  **({"crop_box": opt.box_values(crop)} if crop else {}),
                                   "cloud_file": cloud_file, "seed": rng_seed,
                                   "timings": timings})
         typer.echo(f"{len(grasps)} grasps in {took:.2f} s -> {out}")

@@ -331,6 +331,32 @@ def pose_values(v: str) -> list[float]:
     return x
 
 
+def box() -> Callable[[str], str]:
+    """Parser of an axis-aligned box ``xmin,ymin,zmin,xmax,ymax,zmax`` (m): six finite
+    numbers, each minimum at most its maximum (read it with :func:`box_values`)."""
+    def parse(v: str) -> str:
+        box_values(v)
+        return v
+    return parse
+
+
+def box_values(v: str) -> list[float]:
+    """The six numbers of a box option's value (see :func:`box`)."""
+    parts = [p for p in str(v).replace(",", " ").split() if p]
+    fix = "give xmin,ymin,zmin,xmax,ymax,zmax in m, e.g. -0.2,-0.2,0.005,0.2,0.2,0.4"
+    if len(parts) != 6:
+        raise _fail(v, f"has {len(parts)} numbers, not 6", fix)
+    try:
+        x = [float(p) for p in parts]
+    except ValueError:
+        raise _fail(v, "is not a list of numbers", fix) from None
+    if not all(math.isfinite(a) for a in x):
+        raise _fail(v, "has a value that is not finite", fix)
+    if any(x[k] > x[k + 3] for k in range(3)):
+        raise _fail(v, "has a minimum above its maximum", fix)
+    return x
+
+
 def in_bag() -> Callable[[str], str]:
     """Parser of a recorded ROS bag: a ROS 1 ``.bag`` file, a ROS 2 bag folder (with
     ``metadata.yaml``) or a ROS 2 ``.mcap``/``.db3`` file."""

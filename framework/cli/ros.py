@@ -15,7 +15,7 @@ from mantra.cli import params as opt
 from mantra.errors import MantraError, ValidationError
 
 #: what pip installs the node with
-EXTRA = "pip install 'mantra[ros]'"
+EXTRA = "pip install -c requirements.lock 'mantra[ros]'"
 
 
 def load_grasp_server() -> Any:
@@ -55,6 +55,10 @@ def register(app: typer.Typer) -> None:
             None, "--camera-pose", parser=opt.pose(),
             help="tx,ty,tz,qx,qy,qz,qw: pose of the cloud's frame in --world-frame; the "
                  "grasps are then published in --world-frame (default: the cloud's frame)"),
+        crop: str | None = typer.Option(
+            None, "--crop-box", parser=opt.box(),
+            help="xmin,ymin,zmin,xmax,ymax,zmax (m, in the grasps' frame): synthesise on the "
+                 "points in this box, the object (default: the whole cloud)"),
         world_frame: str | None = typer.Option(
             None, "--world-frame", help="frame_id of the grasps with --camera-pose "
                                         "(default: world)"),
@@ -80,6 +84,7 @@ def register(app: typer.Typer) -> None:
             "cloud_topic": topic, "world_frame": world_frame, "table_height": table_height,
             "seed": seed, "synthesize_on_cloud": on_cloud or None,
             "camera_pose": opt.pose_values(camera_pose) if camera_pose else None,
+            "crop_box": opt.box_values(crop) if crop else None,
         }
         parameters = {k: v for k, v in given.items() if v is not None}
         load_grasp_server().serve(parameters, extra)

@@ -166,6 +166,45 @@ def cloud_in_frame(pose: Any, points: Any, normals: Any = None
     return P, rot
 
 
+def camera_cloud(points: Any, normals: Any = None, *, pose: Any = None, box: Any = None
+                 ) -> tuple[np.ndarray, np.ndarray | None]:
+    """A camera's cloud made ready for synthesis: brought into the frame in which the camera
+    has the pose ``pose`` (:func:`cloud_in_frame`; None: left in the camera's frame), then
+    cropped to ``box`` in that frame (the object, without the rest of the scene).
+
+    Parameters
+    ----------
+    points : array of shape (N, 3)
+    normals : array of shape (N, 3), optional
+    pose : array of shape (7,), optional
+    box : array of shape (6,), optional
+        ``[xmin, ymin, zmin, xmax, ymax, zmax]`` (m).
+
+    Raises
+    ------
+    ValidationError
+        A bad pose or box, or a box that holds no point.
+    """
+    P = validate_cloud(points)
+    N = None if normals is None else np.asarray(normals, dtype=np.float64)
+    if pose is not None:
+        P, N = cloud_in_frame(pose, P, N)
+    if box is not None:
+        b = np.asarray(box, dtype=np.float64).reshape(-1)
+        if b.shape != (6,):
+            raise ValidationError(f"a crop box is [xmin, ymin, zmin, xmax, ymax, zmax]; got "
+                                  f"{b.size} values")
+        keep = crop_box(P, b[:3], b[3:])
+        if keep.size == 0:
+            lo, hi = P.min(axis=0).round(3).tolist(), P.max(axis=0).round(3).tolist()
+            raise ValidationError(
+                f"the crop box {b.tolist()} holds none of the {len(P)} points (they span "
+                f"{lo} to {hi}{' after the camera pose' if pose is not None else ''}); give "
+                "a box around the object in the same frame")
+        P, N = P[keep], (None if N is None else N[keep])
+    return P, N
+
+
 def save_point_cloud_npz(path: Any, points: np.ndarray, normals: np.ndarray | None = None) -> None:
     """Write ``points`` (and ``normals``) to an ``.npz`` readable by :func:`load_point_cloud`."""
     P = validate_cloud(points)

@@ -76,7 +76,7 @@ def _rosbags() -> tuple[Any, Any, Any]:
     except ImportError as exc:
         raise ValidationError(
             f"reading bags needs the 'rosbags' package ({exc}); install it with "
-            "pip install 'mantra[rosbag]' (or mantra[ros], mantra[all])") from None
+            "pip install -c requirements.lock 'mantra[rosbag]' (or mantra[ros], mantra[all])") from None
     return AnyReader, AnyReaderError, get_typestore(Stores.ROS2_KILTED)
 
 

@@ -54,7 +54,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
 
 from mantra.errors import MantraError, ValidationError
-from mantra.geometry.pointcloud import cloud_in_frame
+from mantra.geometry.pointcloud import camera_cloud
 from mantra.grasp import GraspModel
 from mantra.grasp.pipeline import GraspRunner
 from mantra.ros.pointcloud2 import pointcloud2_xyz
@@ -72,6 +72,9 @@ PARAMETERS: dict[str, tuple[Any, str]] = {
     "camera_pose": (Parameter.Type.DOUBLE_ARRAY,
                     "[tx, ty, tz, qx, qy, qz, qw]: pose of the cloud's frame in world_frame, "
                     "as --camera-pose (unset: grasps in the cloud's frame)"),
+    "crop_box": (Parameter.Type.DOUBLE_ARRAY,
+                 "[xmin, ymin, zmin, xmax, ymax, zmax] (m, in the output frame): keep the "
+                 "points in this box, the object, as --crop-box (unset: the whole cloud)"),
     "world_frame": ("world", "frame_id of the published grasps when camera_pose is set"),
     "cloud_topic": ("/camera/depth/points", "the sensor_msgs/PointCloud2 topic, as --topic"),
     "synthesize_on_cloud": (False, "also synthesise on every cloud received (when the "
@@ -150,6 +153,14 @@ class GraspServer(Node):
                 raise ValidationError(f"camera_pose must be 7 finite numbers [tx, ty, tz, qx, "
                                       f"qy, qz, qw] with a non-zero quaternion; got {pose}")
             self.camera_pose = pose
+        self.crop_box: list[float] | None = None
+        if get["crop_box"] is not None:
+            box = [float(x) for x in get["crop_box"]]
+            if len(box) != 6 or not all(math.isfinite(x) for x in box) or any(
+                    box[k] > box[k + 3] for k in range(3)):
+                raise ValidationError(f"crop_box must be 6 finite numbers [xmin, ymin, zmin, "
+                                      f"xmax, ymax, zmax], each min <= max; got {box}")
+            self.crop_box = box
         self.world_frame = str(get["world_frame"])
         if self.camera_pose is not None and not self.world_frame:
             raise ValidationError("world_frame is empty; name the frame camera_pose is in")
@@ -214,8 +225,8 @@ class GraspServer(Node):
         try:
             frame = self.world_frame if self.camera_pose is not None else msg.header.frame_id
             P = pointcloud2_xyz(msg, what=f"the cloud on {self._cloud_topic()}")
-            if self.camera_pose is not None:
-                P, _ = cloud_in_frame(self.camera_pose, P)
+            # the one path of a camera's cloud, as mantra grasp synthesize's
+            P, _ = camera_cloud(P, pose=self.camera_pose, box=self.crop_box)
             grasps = self.runner.synthesize(self.models, self.runner.object_model(P),
                                             self.seed)
         except MantraError as exc:

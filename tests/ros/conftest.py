@@ -41,11 +41,15 @@ def config_file(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def box_on_table():
-    """A 5 x 6 x 9 cm box standing on the table z = 0 (world frame), and the same points in
-    the camera's frame (CAMERA_POSE), rounded to float32 as a PointCloud2 carries them."""
+    """A 5 x 6 x 9 cm box standing on the table z = 0 (world frame), and the scene a camera
+    at CAMERA_POSE sees, in the camera's frame: the box and a patch of the table around
+    it, rounded to float32 as a PointCloud2 carries them. CROP_BOX keeps the box alone."""
     P, _ = box_cloud((0.05, 0.06, 0.09), n=1500, rng=4)
     world = P + [0.0, 0.0, 0.045]
-    camera = se3.transform_points(se3.inverse(CAMERA_POSE), world)
+    g = np.random.default_rng(5)
+    table = np.c_[g.uniform(-0.3, 0.3, size=(800, 2)), np.zeros(800)]
+    scene = np.vstack([world, table])
+    camera = se3.transform_points(se3.inverse(CAMERA_POSE), scene)
     return world, camera.astype(np.float32).astype(np.float64)
 
 

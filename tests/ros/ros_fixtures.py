@@ -8,9 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-#: the camera: 0.6 m above the table and 0.3 m back, looking down at the box at 45 degrees
-#: (its optical frame: z forward, x right, y down)
-CAMERA_POSE = np.r_[0.0, -0.3, 0.6, Rotation.from_euler("x", -135, degrees=True).as_quat()]
+#: the camera: 0.6 m above the table and 0.3 m back, looking down at the box 30 degrees
+#: from the vertical (its optical frame: z forward, x right, y down)
+CAMERA_POSE = np.r_[0.0, -0.3, 0.6, Rotation.from_euler("x", -150, degrees=True).as_quat()]
+#: [xmin, ymin, zmin, xmax, ymax, zmax] around the box, above the table (world frame)
+CROP_BOX = [-0.2, -0.2, 0.005, 0.2, 0.2, 0.4]
 
 
 @dataclass

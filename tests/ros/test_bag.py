@@ -9,14 +9,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from ros_fixtures import CAMERA_POSE, FRAME, LAYOUTS, TOPIC, pack_cloud, write_bag
+from ros_fixtures import CAMERA_POSE, CROP_BOX, FRAME, LAYOUTS, TOPIC, pack_cloud, write_bag
 
 from mantra.cli.main import main
-from mantra.geometry.pointcloud import cloud_in_frame
+from mantra.geometry.pointcloud import camera_cloud
 
 pytest.importorskip("rosbags", reason="the bag reader needs rosbags (mantra[rosbag])")
 
 POSE = ",".join(f"{x:.17g}" for x in CAMERA_POSE)
+BOX = ",".join(f"{x:g}" for x in CROP_BOX)
 KINDS = {"ros1": "camera.bag", "sqlite3": "camera_ros2", "mcap": "camera_mcap",
          "mcap file": "camera_mcap/camera_mcap.mcap", "db3 file": "camera_ros2/camera_ros2.db3"}
 
@@ -33,8 +34,9 @@ def mantra(capsys, *argv: str) -> tuple[int, str, str]:
 
 @pytest.fixture(scope="module")
 def bags(tmp_path_factory, box_on_table):
-    """The bags: on TOPIC the box (a RealSense-style layout, with invalid pixels), a cloud
-    of invalid points only, the box again (organised, padded rows); and /chatter."""
+    """The bags: on TOPIC the camera's scene (a RealSense-style layout, with invalid
+    pixels), a cloud of invalid points only, the scene again (organised, padded rows); and
+    /chatter."""
     _, camera = box_on_table
     clouds = [pack_cloud(camera, LAYOUTS[1], n_nan=400, rng=1),
               pack_cloud(np.zeros((0, 3)), LAYOUTS[0], n_nan=50),
@@ -48,12 +50,12 @@ def bags(tmp_path_factory, box_on_table):
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory, box_on_table, model_file, config_file):
     """The grasps of ``--cloud`` (the camera's points, as float32 carries them) with the
-    same camera pose."""
+    same camera pose and crop box."""
     _, camera = box_on_table
     d = tmp_path_factory.mktemp("reference")
     np.savez(d / "camera.npz", points=camera)
     main_args = ["grasp", "synthesize", "-m", model_file, "--config", config_file,
-                 "--cloud", str(d / "camera.npz"), "--camera-pose", POSE,
+                 "--cloud", str(d / "camera.npz"), "--camera-pose", POSE, "--crop-box", BOX,
                  "--table-height", "0", "-o", str(d / "g.json")]
     try:
         main(main_args)
@@ -68,17 +70,22 @@ def test_a_bag_gives_the_grasps_of_the_same_cloud_given_as_a_file(
     out = tmp_path / "g.json"
     code, stdout, err = mantra(capsys, "grasp", "synthesize", "-m", model_file, "--config",
                                config_file, "--bag", str(bags / KINDS[kind]), "--topic", TOPIC,
-                               "--camera-pose", POSE, "--table-height", "0", "-o", str(out))
+                               "--camera-pose", POSE, "--crop-box", BOX, "--table-height", "0",
+                               "-o", str(out))
     assert code == 0, err
     assert f"message 0 of 3 on {TOPIC}" in stdout and repr(FRAME) in stdout
     doc = json.loads(out.read_text())
     assert (doc["topic"], doc["index"], doc["frame_id"], doc["frame"]) == (TOPIC, 0, FRAME,
                                                                            "world")
     assert doc["stamp_ns"] == 100 * 10**9 and doc["camera_pose"] == pytest.approx(CAMERA_POSE)
-    # the cloud kept beside the grasps is the camera's, moved into the world frame
-    _, camera = box_on_table
+    assert doc["crop_box"] == CROP_BOX
+    # the cloud kept beside the grasps is the camera's, moved into the world frame and
+    # cropped: the box without the table
+    world, camera = box_on_table
     kept = np.load(tmp_path / doc["cloud_file"])["points"]
-    np.testing.assert_allclose(kept, cloud_in_frame(CAMERA_POSE, camera)[0], atol=1e-12)
+    np.testing.assert_allclose(kept, camera_cloud(camera, pose=CAMERA_POSE, box=CROP_BOX)[0],
+                               atol=1e-12)
+    assert len(kept) == np.sum(world[:, 2] > 0.005) and kept[:, 2].min() > 0.005
     assert len(doc["grasps"]) == 5
     assert [g["wrist_pose"] for g in doc["grasps"]] == [
         g["wrist_pose"] for g in reference["grasps"]]
@@ -122,9 +129,14 @@ def test_the_message_by_index_or_time_and_the_only_topic_by_default(
     (["--bag", "{bags}/camera.bag", "--sense", "box_050_050_050"], "exactly one of"),
     (["--bag", "{bags}/camera.bag", "--camera-pose", "0,0,1,0,0,0"], "has 6 numbers, not 7"),
     (["--bag", "{bags}/camera.bag", "--camera-pose", "0,0,1,0,0,0,0"], "zero quaternion"),
+    (["--bag", "{bags}/camera.bag", "--crop-box", "0,0,0,1,1"], "has 5 numbers, not 6"),
+    (["--bag", "{bags}/camera.bag", "--crop-box", "0,0,0,1,-1,1"], "minimum above its maximum"),
+    (["--bag", "{bags}/camera.bag", "--camera-pose", POSE, "--crop-box", "2,2,2,3,3,3"],
+     "the crop box [2.0, 2.0, 2.0, 3.0, 3.0, 3.0] holds none of the 2300 points"),
 ], ids=["missing bag", "unknown topic", "not PointCloud2", "no valid point", "index too big",
         "time after the end", "folder not a bag", "file not a bag", "topic without a bag",
-        "index and time", "two sources", "short pose", "zero quaternion"])
+        "index and time", "two sources", "short pose", "zero quaternion", "short box",
+        "inverted box", "empty box"])
 def test_bad_bag_input_is_one_clean_error(args, expect, bags, model_file, tmp_path, capsys,
                                           monkeypatch):
     monkeypatch.chdir(tmp_path)

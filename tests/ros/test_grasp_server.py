@@ -13,9 +13,9 @@ import time
 
 import numpy as np
 import pytest
-from ros_fixtures import CAMERA_POSE, FRAME, LAYOUTS, pack_cloud
+from ros_fixtures import CAMERA_POSE, CROP_BOX, FRAME, LAYOUTS, pack_cloud
 
-from mantra.geometry.pointcloud import cloud_in_frame
+from mantra.geometry.pointcloud import camera_cloud
 
 #: how long a test waits for the middleware before it fails (a hang guard, not a timing)
 PATIENCE_S = 60.0
@@ -94,14 +94,15 @@ def test_the_node_serves_the_grasps_of_a_sensed_cloud(ros_context, model_file, c
     server = GraspServer(context=ctx, namespace=ns, parameter_overrides={
         "model_files": [model_file], "config": config_file, "seed": 3,
         "camera_pose": [float(x) for x in CAMERA_POSE], "world_frame": "world",
-        "table_height": 0.0, "cloud_topic": "camera/depth/points"})
+        "crop_box": CROP_BOX, "table_height": 0.0, "cloud_topic": "camera/depth/points"})
     robot = Robot(ctx, ns)
     robot.executor.add_node(server)
     try:
         answer = robot.call()  # before any cloud: a clear no
         assert not answer.success and "no cloud received yet" in answer.message
         _, camera = box_on_table
-        # a RealSense-style cloud with invalid pixels, in the camera's optical frame
+        # a RealSense-style cloud of the box and the table, with invalid pixels, in the
+        # camera's optical frame
         msg = robot.cloud_msg(pack_cloud(camera, LAYOUTS[1], n_nan=300))
 
         def received() -> bool:
@@ -110,7 +111,8 @@ def test_the_node_serves_the_grasps_of_a_sensed_cloud(ros_context, model_file, c
         robot.spin_until(received, "cloud at the node")
         answer = robot.call()
         assert answer.success, answer.message
-        assert "5 grasps on 1500 points in frame 'world'" in answer.message
+        n_box = int(np.sum(box_on_table[0][:, 2] > CROP_BOX[2]))  # the table is cropped away
+        assert f"5 grasps on {n_box} points in frame 'world'" in answer.message
         robot.spin_until(lambda: all(robot.got.values()), "ranking on every topic")
     finally:
         robot.close()
@@ -129,9 +131,10 @@ def test_the_node_serves_the_grasps_of_a_sensed_cloud(ros_context, model_file, c
     assert list(joints.name) == [f"grasp_{r}/{j}" for r in range(n) for j in names]
     assert len(joints.position) == len(prejoints.position) == n * len(names)
 
-    # the same grasps as synthesising on that cloud, moved into the world, directly
+    # the same grasps as synthesising on that cloud, moved into the world and cropped,
+    # directly
     runner = GraspRunner.for_synthesis(load_pipeline(config_file), 0.0)
-    P, _ = cloud_in_frame(CAMERA_POSE, camera)
+    P, _ = camera_cloud(camera, pose=CAMERA_POSE, box=CROP_BOX)
     expect = runner.synthesize([GraspModel.load(model_file)], runner.object_model(P), 3)
     plans = [runner.executed(g) for g in expect]
     got_wrist = np.array([[p.position.x, p.position.y, p.position.z, p.orientation.x,
@@ -186,6 +189,7 @@ def test_a_bad_cloud_is_answered_and_the_node_keeps_serving(ros_context, model_f
     ({"model_files": ["missing.npz"]}, "model file 'missing.npz' does not exist"),
     ({"camera_pose": [0.0, 0.0, 1.0]}, "camera_pose must be 7 finite numbers"),
     ({"camera_pose": [0.0] * 7}, "non-zero quaternion"),
+    ({"crop_box": [0.0, 0.0, 0.0, 1.0, -1.0, 1.0]}, "each min <= max"),
     ({"no_such": 1}, "unknown grasp-server parameters ['no_such']"),
 ])
 def test_bad_parameters_are_named(ros_context, model_file, overrides, expect):
@@ -193,7 +197,7 @@ def test_bad_parameters_are_named(ros_context, model_file, overrides, expect):
     from mantra.ros.grasp_server import GraspServer
 
     ctx, ns = ros_context
-    if "camera_pose" in overrides:
+    if "camera_pose" in overrides or "crop_box" in overrides:
         overrides = {"model_files": [model_file], **overrides}
     with pytest.raises(ValidationError, match=expect.replace("[", r"\[").replace("]", r"\]")):
         GraspServer(context=ctx, namespace=ns, parameter_overrides=overrides)
@@ -212,7 +216,7 @@ def test_the_command_serves_until_stopped(ros_context, model_file, config_file,
         [sys.executable, "-c", code, "ros", "grasp-server", "-m", model_file, "--config",
          config_file, "--topic", "camera/depth/points", "--seed", "1", "--",
          "--ros-args", "-r", f"__ns:={ns}"],
-        env=dict(os.environ), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        env=dict(os.environ, PYTHONFAULTHANDLER="1"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     robot = Robot(ctx, ns)
     try:
         msg = robot.cloud_msg(pack_cloud(box_on_table[1], LAYOUTS[1]), 9)
@@ -230,8 +234,8 @@ def test_the_command_serves_until_stopped(ros_context, model_file, config_file,
         proc.send_signal(signal.SIGTERM)
         try:
             out, err = proc.communicate(timeout=PATIENCE_S)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        except subprocess.TimeoutExpired:  # where it hangs (faulthandler), then gone
+            proc.send_signal(signal.SIGABRT)
             out, err = proc.communicate()
     assert proc.returncode == 0, err
     assert "Traceback" not in err and "ready: hand wsg50" in err
