@@ -229,8 +229,11 @@ def register(app: typer.Typer) -> None:
         if moved:  # the one path of a camera's cloud, as the ROS 2 grasp node's
             from mantra.geometry.pointcloud import camera_cloud
 
+            n_in = len(P)
             P, N = camera_cloud(P, N, pose=opt.pose_values(camera_pose) if camera_pose else None,
                                 box=opt.box_values(crop) if crop else None)
+            if crop:
+                typer.echo(f"crop box: {len(P)} of {n_in} points kept")
             frame = "world" if camera_pose is not None else frame
         if cloud is None or moved:
             import numpy as np

@@ -43,7 +43,7 @@ import rclpy
 from geometry_msgs.msg import Pose, PoseArray
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.context import Context
-from rclpy.exceptions import ParameterUninitializedException
+from rclpy.exceptions import InvalidParameterTypeException, ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -119,9 +119,23 @@ class GraspServer(Node):
                                   f"{', '.join(PARAMETERS)}")
         super().__init__(node_name, context=context, namespace=namespace,
                          parameter_overrides=overrides)
+        try:
+            self._setup()
+        except BaseException:
+            self.destroy_node()  # no half-built node left on the graph
+            raise
+
+    def _setup(self) -> None:
         for name, (default, text) in PARAMETERS.items():
-            self.declare_parameter(name, default, ParameterDescriptor(
-                description=text, read_only=True))
+            try:
+                self.declare_parameter(name, default, ParameterDescriptor(
+                    description=text, read_only=True))
+            except InvalidParameterTypeException as exc:
+                want = default.name.lower() if isinstance(default, Parameter.Type) else (
+                    type(default).__name__)
+                raise ValidationError(
+                    f"parameter {name!r} must be of type {want} ({text}); {exc} (give doubles "
+                    "with a decimal point: table_height:=0.0, not 0)") from None
         get = {n: self._value(n) for n in PARAMETERS}
         models = list(get["model_files"] or [])
         if not models:
@@ -142,6 +156,9 @@ class GraspServer(Node):
                                       "grasp server needs 'pipeline: grasp'")
         self.seed = int(get["seed"]) if get["seed"] is not None else (
             cfg.settings.seed if cfg else 0)
+        if not 0 <= self.seed < 2**32:
+            raise ValidationError(f"seed must be an integer from 0 to {2**32 - 1}; got "
+                                  f"{self.seed}")
         table = get["table_height"]
         if table is not None and not math.isfinite(table):
             raise ValidationError(f"table_height must be finite; got {table}")
@@ -175,7 +192,6 @@ class GraspServer(Node):
         self.joint_names: list[str] = list(self.hand.joint_names)
         self.synthesize_on_cloud = bool(get["synthesize_on_cloud"])
         self.latest: PointCloud2 | None = None
-        self.n_rankings = 0
         self._busy = False
 
         self.create_subscription(PointCloud2, str(get["cloud_topic"]), self._on_cloud,
@@ -234,7 +250,6 @@ class GraspServer(Node):
         finally:
             self._busy = False
         self.publish(grasps, frame, msg.header.stamp)
-        self.n_rankings += 1
         best = f", best log L = {grasps[0].log_value:.2f}" if grasps else ""
         return True, (f"{len(grasps)} grasps on {len(P)} points in frame {frame!r}{best}; "
                       f"published on {self.resolve_topic_name('~/grasps')}")

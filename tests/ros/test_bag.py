@@ -74,6 +74,9 @@ def test_a_bag_gives_the_grasps_of_the_same_cloud_given_as_a_file(
                                "-o", str(out))
     assert code == 0, err
     assert f"message 0 of 3 on {TOPIC}" in stdout and repr(FRAME) in stdout
+    world, camera = box_on_table
+    n_box = int(np.sum(world[:, 2] > 0.005))
+    assert f"crop box: {n_box} of {len(camera)} points kept" in stdout
     doc = json.loads(out.read_text())
     assert (doc["topic"], doc["index"], doc["frame_id"], doc["frame"]) == (TOPIC, 0, FRAME,
                                                                            "world")
@@ -81,11 +84,10 @@ def test_a_bag_gives_the_grasps_of_the_same_cloud_given_as_a_file(
     assert doc["crop_box"] == CROP_BOX
     # the cloud kept beside the grasps is the camera's, moved into the world frame and
     # cropped: the box without the table
-    world, camera = box_on_table
     kept = np.load(tmp_path / doc["cloud_file"])["points"]
     np.testing.assert_allclose(kept, camera_cloud(camera, pose=CAMERA_POSE, box=CROP_BOX)[0],
                                atol=1e-12)
-    assert len(kept) == np.sum(world[:, 2] > 0.005) and kept[:, 2].min() > 0.005
+    assert len(kept) == n_box and kept[:, 2].min() > 0.005
     assert len(doc["grasps"]) == 5
     assert [g["wrist_pose"] for g in doc["grasps"]] == [
         g["wrist_pose"] for g in reference["grasps"]]

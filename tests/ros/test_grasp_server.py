@@ -191,13 +191,15 @@ def test_a_bad_cloud_is_answered_and_the_node_keeps_serving(ros_context, model_f
     ({"camera_pose": [0.0] * 7}, "non-zero quaternion"),
     ({"crop_box": [0.0, 0.0, 0.0, 1.0, -1.0, 1.0]}, "each min <= max"),
     ({"no_such": 1}, "unknown grasp-server parameters ['no_such']"),
+    ({"table_height": 0}, "parameter 'table_height' must be of type double"),
+    ({"seed": -1}, "seed must be an integer from 0"),
 ])
 def test_bad_parameters_are_named(ros_context, model_file, overrides, expect):
     from mantra.errors import ValidationError
     from mantra.ros.grasp_server import GraspServer
 
     ctx, ns = ros_context
-    if "camera_pose" in overrides or "crop_box" in overrides:
+    if set(overrides) & {"camera_pose", "crop_box", "seed"}:
         overrides = {"model_files": [model_file], **overrides}
     with pytest.raises(ValidationError, match=expect.replace("[", r"\[").replace("]", r"\]")):
         GraspServer(context=ctx, namespace=ns, parameter_overrides=overrides)
