@@ -21,6 +21,7 @@ from scipy.spatial import cKDTree
 from mantra.errors import CloudFileError, ValidationError
 from mantra.geometry.open3d_lib import open3d
 from mantra.geometry.ply import read_ply
+from mantra.geometry.se3 import transform_points, validate_poses
 
 
 def validate_cloud(points: Any, min_points: int = 1, what: str = "points") -> np.ndarray:
@@ -138,6 +139,70 @@ def _check_pcd_header(p: Path) -> None:
     if n < 0 or need > total:
         raise CloudFileError(f"{str(p)!r}: the PCD header announces {n} points but the file "
                              f"holds {total} bytes (truncated or corrupt); re-export the cloud")
+
+
+def cloud_in_frame(pose: Any, points: Any, normals: Any = None
+                   ) -> tuple[np.ndarray, np.ndarray | None]:
+    """A cloud given in a sensor's frame, expressed in the frame in which that sensor has
+    the pose ``pose`` (a camera's cloud brought into the world frame).
+
+    Parameters
+    ----------
+    pose : array of shape (7,)
+        ``[tx, ty, tz, qx, qy, qz, qw]`` of the cloud's frame in the target frame.
+    points : array of shape (N, 3)
+    normals : array of shape (N, 3), optional
+        Rotated with the points.
+
+    Returns
+    -------
+    points, normals : arrays of shape (N, 3) (normals None if none were given)
+    """
+    T = validate_poses(np.asarray(pose, dtype=np.float64), what="camera pose")
+    P = transform_points(T, validate_cloud(points))
+    if normals is None:
+        return P, None
+    rot = transform_points(np.r_[0.0, 0.0, 0.0, T[3:]], np.asarray(normals, dtype=np.float64))
+    return P, rot
+
+
+def camera_cloud(points: Any, normals: Any = None, *, pose: Any = None, box: Any = None
+                 ) -> tuple[np.ndarray, np.ndarray | None]:
+    """A camera's cloud made ready for synthesis: brought into the frame in which the camera
+    has the pose ``pose`` (:func:`cloud_in_frame`; None: left in the camera's frame), then
+    cropped to ``box`` in that frame (the object, without the rest of the scene).
+
+    Parameters
+    ----------
+    points : array of shape (N, 3)
+    normals : array of shape (N, 3), optional
+    pose : array of shape (7,), optional
+    box : array of shape (6,), optional
+        ``[xmin, ymin, zmin, xmax, ymax, zmax]`` (m).
+
+    Raises
+    ------
+    ValidationError
+        A bad pose or box, or a box that holds no point.
+    """
+    P = validate_cloud(points)
+    N = None if normals is None else np.asarray(normals, dtype=np.float64)
+    if pose is not None:
+        P, N = cloud_in_frame(pose, P, N)
+    if box is not None:
+        b = np.asarray(box, dtype=np.float64).reshape(-1)
+        if b.shape != (6,):
+            raise ValidationError(f"a crop box is [xmin, ymin, zmin, xmax, ymax, zmax]; got "
+                                  f"{b.size} values")
+        keep = crop_box(P, b[:3], b[3:])
+        if keep.size == 0:
+            lo, hi = P.min(axis=0).round(3).tolist(), P.max(axis=0).round(3).tolist()
+            raise ValidationError(
+                f"the crop box {b.tolist()} holds none of the {len(P)} points (they span "
+                f"{lo} to {hi}{' after the camera pose' if pose is not None else ''}); give "
+                "a box around the object in the same frame")
+        P, N = P[keep], (None if N is None else N[keep])
+    return P, N
 
 
 def save_point_cloud_npz(path: Any, points: np.ndarray, normals: np.ndarray | None = None) -> None:
