@@ -71,3 +71,39 @@ def test_the_view_counts(rows, text):
     assert (f"nbv used {total['dlr_hit2']:.2f} views with the DLR/HIT II and "
             f"{total['wsg50']:.2f} with the WSG 50 (over the {len(ex['dlr_hit2'])} and "
             f"{len(ex['wsg50'])} episodes that executed a grasp)") in text
+
+
+def test_the_eq_6_15_table(text):
+    rows = store_rows(FOLDER / "eq6_15" / "eq6_15.sqlite")
+    assert len(rows) == 28 and {(r["code"][:7], r["dirty"]) for r in rows} == {("4d2d091", 0)}
+    for hand, name in HANDS.items():
+        for method, label in (("nbv", "ours (free = 0)"), ("nbv_eq6_15_as_printed",
+                                                           "as printed")):
+            cell = _cell(rows, method, hand)
+            ex = [r["metrics"] for r in cell if "swept_free" in r["metrics"]]
+            free = [m["swept_free"] for m in ex]
+            printed = [m["collision_probability_as_printed"] for m in ex]
+            assert printed == [1.0] * len(ex)
+            views = statistics.mean(r["metrics"]["views_total"] for r in cell)
+            cycles = statistics.mean(r["metrics"]["cycles"] for r in cell)
+            row = (f"| {name} | {label} | {sum(r['success'] for r in cell)}/7 | "
+                   f"{sum(r['metrics']['safe'] for r in cell)}/7 | {views:.2f} | {cycles:.2f} | "
+                   f"{min(free):,}-{max(free):,} | 1.0 in {len(ex)} of {len(ex)} |")
+            assert row in text, row
+    # the bound quoted: the fewest free voxels at the clamp already give p = 1 in doubles
+    fewest = min(r["metrics"]["swept_free"] for r in rows if "swept_free" in r["metrics"])
+    assert f"1 - 0.88^{fewest}" in text and 1 - 0.88 ** fewest == 1.0
+    assert 0.88 ** 5 > 0.5 > 0.88 ** 6  # "fewer than 6 swept voxels"
+
+
+def test_the_wsg50_half_repeats_trial_by_trial():
+    a = {(r["method"], r["object"]): r for r in store_rows(FOLDER / "eq6_15" / "eq6_15.sqlite")
+         if r["condition"] == "wsg50"}
+    b = {(r["method"], r["object"]): r
+         for r in store_rows(FOLDER / "eq6_15" / "eq6_15_wsg50.sqlite")}
+    assert set(a) == set(b) and len(b) == 14
+    assert {r["code"][:7] for r in b.values()} == {"09e380f"}
+    for k in a:
+        assert a[k]["success"] == b[k]["success"]
+        for m in ("views", "slip", "swept_free", "collision_probability", "wrist_pose"):
+            assert a[k]["metrics"].get(m) == b[k]["metrics"].get(m), (k, m)
