@@ -12,6 +12,14 @@ trial, ``mantra grasp execute`` and ``mantra demo`` all go through it): the hand
 the synthesised pre-grasp ``h^t`` along the synthesised approach, moves its joints to
 the synthesised ``h^f`` (eq. 5.14, annealed and closed onto the object), then squeezes
 along the hand's closing direction under the URDF effort limits.
+
+With an arm (``arm=``, a :class:`mantra.motion.arm_reach.ArmReach`; the active-vision arm
+condition) the hand is mounted on the arm's flange at the arm's home configuration
+(:meth:`SimulationBackend.mount_hand_on_arm`), the arm is driven along the planned joint
+trajectory to the pre-grasp and the grasp, and the lift is the arm's planned lift; closing,
+squeezing and the hold are as above. The arm's links are bodies of the scene: what they hit
+on the way (the object, the table) is pushed, and recorded (``arm_contacts_*``,
+``object_moved_reach``).
 """
 
 from __future__ import annotations
@@ -25,7 +33,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from mantra.errors import BackendError, ValidationError
-from mantra.geometry.se3 import compose, inverse, quat_angle, validate_poses
+from mantra.geometry.se3 import (
+    compose,
+    inverse,
+    matrices_to_poses,
+    quat_angle,
+    validate_poses,
+)
 from mantra.interfaces.backend import ObjectSpec, SimulationBackend
 
 Pose = np.ndarray  # (7,) [tx, ty, tz, qx, qy, qz, qw]
@@ -86,6 +100,12 @@ class GraspOutcome:
     max_rise: float = 0.0
     rise_after_lift: float = 0.0
     height_trace: list[float] = field(default_factory=list)
+    #: arm executions: the most arm-object and arm-table contact points seen at once
+    #: during the reach, and how far (m) the object's origin moved before the fingers
+    #: closed (pushed by the arm or the hand on the way)
+    arm_contacts_object: int = 0
+    arm_contacts_table: int = 0
+    object_moved_reach: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -158,17 +178,22 @@ def _track_penetration(backend: SimulationBackend, track: dict[str, float]) -> N
 
 def follow(backend: SimulationBackend, poses: list[Pose] | np.ndarray, q_from: np.ndarray,
            q_to: np.ndarray, duration: float, track: dict[str, float], every: int = 8,
-           watch: Any = None, watch_every: int = 1) -> None:
+           watch: Any = None, watch_every: int = 1, arm_from: Any = None,
+           arm_to: Any = None) -> None:
     """Move the hand targets along ``poses`` (one per step, for ``duration`` s) and the
     joint targets linearly from ``q_from`` to ``q_to``; the deepest hand penetration is
     kept in ``track["max_penetration"]`` (checked every ``every`` steps). ``watch()``, if
-    given, is called every ``watch_every`` steps and after the last."""
+    given, is called every ``watch_every`` steps and after the last. With an arm,
+    ``arm_from`` and ``arm_to`` (arm joints) move its targets linearly as well (the hand
+    targets are then ignored: the hand is on the arm)."""
     n = max(1, int(math.ceil(duration / backend.timestep)))
     P = np.asarray(poses, dtype=float)
     for k in range(n):
         s = (k + 1) / n
         pose = P[min(len(P) - 1, int(round(s * (len(P) - 1))))]
         backend.set_hand_target(pose, (1 - s) * q_from + s * q_to)
+        if arm_to is not None:
+            backend.set_arm_target((1 - s) * np.asarray(arm_from) + s * np.asarray(arm_to))
         backend.step(1)
         if k % every == every - 1 or k == n - 1:
             _track_penetration(backend, track)
@@ -335,7 +360,8 @@ def synthesised_plan(hand: Any, grasp: Any, squeeze: float = 1.0
 def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
                   lift_height: float = 0.2, hold_s: float = 2.0, object_id: int | None = None,
                   reach_speed: float = 0.2, close_s: float = 0.6,
-                  lift_speed: float = 0.2, q_squeeze: Any = None) -> GraspOutcome:
+                  lift_speed: float = 0.2, q_squeeze: Any = None, arm_q: Any = None,
+                  arm_lift_q: Any = None, joint_speed: float = 0.5) -> GraspOutcome:
     """Execute a grasp: reach, close, squeeze, lift and hold (thesis section 5.6).
 
     Parameters
@@ -359,6 +385,14 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
         The wrist rises this much (m) at ``lift_speed``, then holds ``hold_s`` s.
     object_id : int, optional
         Object to lift (default: the only loaded object).
+    arm_q : array of shape (W, n_arm_joints), optional
+        With a mounted arm (:meth:`SimulationBackend.mount_hand_on_arm`): the arm's
+        joints at each waypoint of ``trajectory`` (whose wrist poses are then what the arm
+        reaches, for the speed); each segment lasts the longer of the wrist's distance at
+        ``reach_speed`` and the largest joint change at ``joint_speed`` rad/s.
+    arm_lift_q : array of shape (L, n_arm_joints), optional
+        The arm's lift (after closing), waypoints after the grasp; required with
+        ``arm_q``.
 
     Returns
     -------
@@ -387,16 +421,44 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
         raise ValidationError(
             f"lift_height must be > 0 and hold_s >= 0; got {lift_height}, {hold_s}"
         )
+    A = AL = None
+    if arm_q is not None:
+        A = np.asarray(arm_q, dtype=float)
+        AL = np.asarray(arm_lift_q, dtype=float) if arm_lift_q is not None else None
+        if A.ndim != 2 or len(A) != len(P) or AL is None or AL.ndim != 2 or \
+                AL.shape[1] != A.shape[1] or backend.arm_body is None:
+            raise ValidationError(
+                f"an arm execution needs a mounted arm, arm_q (one row per waypoint, "
+                f"{len(P)}) and arm_lift_q with as many joints; got arm_q "
+                f"{np.shape(arm_q)}, arm_lift_q {np.shape(arm_lift_q)}")
     dt = backend.timestep
-    track = {"max_penetration": 0.0}
+    track = {"max_penetration": 0.0, "arm_object": 0, "arm_table": 0}
     steps0 = backend.n_steps
-    z0 = float(backend.get_object_pose(object_id)[2])
-    backend.set_hand_pose(P[0])
+    pose0 = np.asarray(backend.get_object_pose(object_id), dtype=float)
+    z0 = float(pose0[2])
+    if A is None:
+        backend.set_hand_pose(P[0])
     backend.set_hand_configuration(Q[0])
     _track_penetration(backend, track)
+
+    def arm_contacts() -> None:
+        b = backend.arm_body
+        track["arm_object"] = max(track["arm_object"], len(backend.contacts(b, object_id)))
+        track["arm_table"] = max(track["arm_table"], len(backend.contacts(b, backend.table_id)))
+
     for i in range(1, len(P)):  # reach
         poses, dur = segment(P[i - 1], P[i], reach_speed, 1.0, dt)
-        follow(backend, poses, Q[i - 1], Q[i], dur, track)
+        if A is None:
+            follow(backend, poses, Q[i - 1], Q[i], dur, track)
+        else:
+            dur = max(dur, float(np.max(np.abs(A[i] - A[i - 1]))) / joint_speed)
+            follow(backend, poses, Q[i - 1], Q[i], dur, track, watch=arm_contacts,
+                   watch_every=8, arm_from=A[i - 1], arm_to=A[i])
+    if A is not None:  # let the arm settle on the grasp before the fingers close
+        follow(backend, [P[-1]], Q[-1], Q[-1], 0.25, track, watch=arm_contacts,
+               watch_every=8, arm_from=A[-1], arm_to=A[-1])
+    moved = float(np.linalg.norm(np.asarray(backend.get_object_pose(object_id))[:3]
+                                 - pose0[:3]))
     _check_finite(backend, "the reach")
     wrist = P[-1]
     follow(backend, [wrist], Q[-1], qc, close_s * 0.5, track)  # h^t -> h^f
@@ -415,10 +477,20 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
         trace.append(float(backend.get_object_pose(object_id)[2]) - z0)
 
     every = max(1, int(round(TRACE_DT / dt)))
-    follow(backend, poses, qs, qs, dur, track, watch=watch, watch_every=every)  # lift
+    if A is None:
+        follow(backend, poses, qs, qs, dur, track, watch=watch, watch_every=every)  # lift
+    else:  # the arm's planned lift, at the same wrist speed
+        assert AL is not None
+        prev = A[-1]
+        for row in AL:
+            seg = max(dur / len(AL), float(np.max(np.abs(row - prev))) / joint_speed)
+            follow(backend, [up], qs, qs, seg, track, watch=watch, watch_every=every,
+                   arm_from=prev, arm_to=row)
+            prev = row
     rise_after_lift = trace[-1]
     follow(backend, [up], qs, qs, hold_s, track, every=16, watch=watch,
-           watch_every=every)  # hold
+           watch_every=every, arm_from=None if AL is None else AL[-1],
+           arm_to=None if AL is None else AL[-1])  # hold
     _check_finite(backend, "the lift")
     obj = backend.get_object_pose(object_id)
     c_end = backend.contacts(h.body, object_id)
@@ -437,12 +509,15 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
         contacts_end=[[float(x) for x in row] for row in c_end], loss_phase=phase,
         max_rise=float(max(trace)), rise_after_lift=float(rise_after_lift),
         height_trace=[round(x, 4) for x in trace],
+        arm_contacts_object=int(track["arm_object"]), arm_contacts_table=int(track["arm_table"]),
+        object_moved_reach=moved,
     )
 
 
 #: the numbers of an execution a campaign trial records
 EXECUTION_METRICS = ("lift_height_achieved", "slip", "max_penetration", "n_contacts_closed",
-                     "n_contacts_end", "max_rise", "rise_after_lift")
+                     "n_contacts_end", "max_rise", "rise_after_lift", "object_moved_reach",
+                     "arm_contacts_object", "arm_contacts_table")
 
 
 def execution_metrics(execution: dict[str, Any]) -> dict[str, Any]:
@@ -458,10 +533,15 @@ def execution_metrics(execution: dict[str, Any]) -> dict[str, Any]:
 
 
 def grasp_trial(backend: SimulationBackend, spec: ObjectSpec, hand: Any, trajectory: Any,
-                q_close: Any, **kwargs: Any) -> GraspOutcome:
+                q_close: Any, arm: Any = None, **kwargs: Any) -> GraspOutcome:
     """One campaign trial: empty the scene, place ``spec`` at its rest pose, load
     ``hand`` (URDF path or hand component) at the first waypoint and
     :func:`execute_grasp` (``kwargs`` go there).
+
+    With ``arm`` (a :class:`mantra.motion.arm_reach.ArmReach`) the hand is mounted on
+    the arm at its home configuration and the arm reaches along ``arm.q`` (``trajectory``
+    is then ignored: the wrist poses are the arm's, the hand at the first joint vector of
+    ``trajectory`` until the grasp).
 
     A :class:`BackendError` (missing or collision-less object file, exploding
     simulation) does not propagate: it becomes a failed outcome with
@@ -475,10 +555,19 @@ def grasp_trial(backend: SimulationBackend, spec: ObjectSpec, hand: Any, traject
         names = None
         if hasattr(hand, "joint_names"):
             names = list(hand.joint_names)
-        P, _ = as_waypoints(trajectory, len(names) if names is not None else
+        P, Q = as_waypoints(trajectory, len(names) if names is not None else
                             np.asarray(q_close).reshape(-1).shape[0])
-        backend.load_hand(hand, P[0], names)
-        return execute_grasp(backend, trajectory, q_close, **kwargs)
+        if arm is None:
+            backend.load_hand(hand, P[0], names)
+            return execute_grasp(backend, trajectory, q_close, **kwargs)
+        a = arm.arm
+        backend.load_hand(hand, arm.wrist[0], names)
+        backend.mount_hand_on_arm(a.urdf_path, matrices_to_poses(a.base[None])[0],
+                                  a.flange_link, matrices_to_poses(a.mount[None])[0],
+                                  list(a.joint_names), arm.q[0])
+        arm_traj = (arm.wrist, np.repeat(Q[:1], len(arm.q), axis=0))
+        return execute_grasp(backend, arm_traj, q_close, arm_q=arm.q,
+                             arm_lift_q=arm.q_lift, **kwargs)
     except BackendError as exc:
         return GraspOutcome(
             success=False, lift_height_achieved=0.0, n_contacts_closed=0,
@@ -488,14 +577,17 @@ def grasp_trial(backend: SimulationBackend, spec: ObjectSpec, hand: Any, traject
 
 
 def execute_synthesised_grasp(backend: SimulationBackend, spec: ObjectSpec, hand: Any,
-                              grasp: Any, squeeze: float = 1.0, **kwargs: Any) -> GraspOutcome:
+                              grasp: Any, squeeze: float = 1.0, arm: Any = None,
+                              **kwargs: Any) -> GraspOutcome:
     """Execute a synthesised grasp as the thesis does (section 5.6): a campaign trial
     (:func:`grasp_trial`) of the plan of :func:`synthesised_plan`.
 
     The hand is placed at the synthesised pre-grasp wrist pose with its joints at
     ``h^t``, reaches the grasp pose, moves the joints to ``h^f``, squeezes along its
     closing direction (``squeeze``, :func:`squeeze_target`), lifts and holds
-    (``kwargs``: :func:`execute_grasp`'s ``lift_height``, ``hold_s``, speeds).
+    (``kwargs``: :func:`execute_grasp`'s ``lift_height``, ``hold_s``, speeds). With
+    ``arm`` (an :class:`~mantra.motion.arm_reach.ArmReach` planned for this grasp) the
+    arm carries the hand from its home configuration instead (:func:`grasp_trial`).
     """
     traj, hf, hs = synthesised_plan(hand, grasp, squeeze)
-    return grasp_trial(backend, spec, hand, traj, hf, q_squeeze=hs, **kwargs)
+    return grasp_trial(backend, spec, hand, traj, hf, arm=arm, q_squeeze=hs, **kwargs)

@@ -214,18 +214,23 @@ class GraspRunner:
                           config=self.synthesis, rng=rng, timings=timings)
 
     def execute(self, backend: Any, spec: Any, grasp: Grasp, *, lift_height: float = 0.2,
-                hold_s: float = 2.0, timings: dict[str, float] | None = None
-                ) -> tuple[GraspOutcome, dict[str, list[float]]]:
+                hold_s: float = 2.0, timings: dict[str, float] | None = None,
+                arm: Any = None) -> tuple[GraspOutcome, dict[str, Any]]:
         """Execute ``grasp`` on object ``spec`` as section 5.6 does (reach the synthesised
         pre-grasp h^t, joints to h^f, squeeze, lift, hold); returns the outcome and what
-        was sent to the engine (pre-grasp and grasp wrist poses and joints).
-        ``timings["execution_s"]`` gets the time taken."""
+        was sent to the engine (pre-grasp and grasp wrist poses and joints, and with
+        ``arm``, an :class:`mantra.motion.arm_reach.ArmReach` that carries the hand from
+        the arm's home, its joint trajectory). ``timings["execution_s"]`` gets the time
+        taken."""
         t = time.perf_counter()
-        out = execute_synthesised_grasp(backend, spec, self.hand, grasp,
+        out = execute_synthesised_grasp(backend, spec, self.hand, grasp, arm=arm,
                                         lift_height=lift_height, hold_s=hold_s)
         if timings is not None:
             timings["execution_s"] = time.perf_counter() - t
-        return out, self.executed(grasp)
+        executed: dict[str, Any] = dict(self.executed(grasp))
+        if arm is not None:
+            executed.update(arm.to_dict())
+        return out, executed
 
     def executed(self, grasp: Grasp) -> dict[str, list[float]]:
         """What :meth:`execute` sends to the engine for ``grasp``."""

@@ -328,6 +328,32 @@ class SimulationBackend(BaseBackend):
             "instead (the depth camera's 'raycast' renderer)"
         )
 
+    # -- an arm carrying the hand (optional; the active-vision arm condition) ----------
+
+    def mount_hand_on_arm(self, urdf_path: str, base_pose: Any, flange_link: str,
+                          mount: Any, joint_names: list[str], q: Any) -> int:
+        """Load a fixed-base arm at ``base_pose`` with its ``joint_names`` at ``q`` and
+        fix the loaded hand's root to the arm's ``flange_link`` at ``mount`` (the wrist's
+        pose in the flange frame): from then on the hand goes where the arm takes it
+        (:meth:`set_arm_target`), its own kinematic target is ignored, and the arm's
+        links collide with the object and the table. Returns the arm's body id.
+        Engines that cannot raise :class:`BackendError`."""
+        raise BackendError(f"backend {self.name!r} cannot mount the hand on an arm; use "
+                           "the pybullet backend or the floating hand (arm: null)")
+
+    def set_arm_target(self, q: Any) -> None:
+        """Drive the arm's joints towards ``q`` (position control at the URDF efforts)."""
+        raise BackendError(f"backend {self.name!r} has no arm (mount_hand_on_arm)")
+
+    def get_arm_configuration(self) -> np.ndarray:
+        """The arm's joint positions ``(n_arm_joints,)``."""
+        raise BackendError(f"backend {self.name!r} has no arm (mount_hand_on_arm)")
+
+    @property
+    def arm_body(self) -> int | None:
+        """Body id of the arm carrying the hand, ``None`` for a floating hand."""
+        return None
+
     @property
     @abstractmethod
     def table_id(self) -> int:

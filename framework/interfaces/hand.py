@@ -183,6 +183,12 @@ class URDFHand(BaseHand):
     #: 2014; :mod:`mantra.interfaces.tendon`): a finger that touches stops and the others
     #: close on under the shared tension. ``None``: every joint its own position servo
     tendon_synergy: ClassVar[str | None] = None
+    #: where the hand sits on an arm's flange (the arm condition of active vision,
+    #: :func:`mantra.motion.arm_reach.plan_arm_reach`): the pose ``[t, qx, qy, qz, qw]`` of
+    #: the wrist frame in the flange frame (flange +z pointing out of the arm). ``None``:
+    #: the approach axis along the flange's +z and the hand's rearmost point on the flange
+    #: face (:meth:`flange_mount_pose`), right for a gripper
+    flange_mount: ClassVar[tuple[float, ...] | None] = None
     # -- a published URDF used as it is (:mod:`mantra.kinematics.hand_adapter`) --------
     #: the link that is the hand's base, whose frame is the wrist frame ("": the URDF's
     #: root); links outside its subtree (a floating ``world`` root and its helper joints)
@@ -209,6 +215,24 @@ class URDFHand(BaseHand):
     #: ``closed_actuation``) and ``object``: the defaults of ``mantra grasp record`` and
     #: of ``mantra hand check``'s lift test
     record_options: ClassVar[dict[str, Any]] = {}
+
+    def flange_mount_pose(self) -> np.ndarray:
+        """The wrist's pose ``(7,)`` in an arm's flange frame: :attr:`flange_mount`, or
+        the approach axis along the flange's +z with the hand's rearmost point (over its
+        link surfaces at the pre-grasp configuration) on the flange face."""
+        if self.flange_mount is not None:
+            m = np.asarray(self.flange_mount, dtype=float)
+            if m.shape != (7,) or not np.all(np.isfinite(m)):
+                raise KinematicsError(f"hand {self.name!r} declares flange_mount "
+                                      f"{self.flange_mount!r}; it must be 7 finite numbers "
+                                      "[t, qx, qy, qz, qw]")
+            return np.r_[m[:3], m[3:] / np.linalg.norm(m[3:])]
+        from mantra.geometry.hand_surface import link_surface, world_link_poses
+
+        surf = link_surface(self, None, n_per_link=256)
+        q = np.asarray(self.pregrasp_configuration(), dtype=float)[None]
+        P = surf.world_points(world_link_poses(self, np.array([[0, 0, 0, 0, 0, 0, 1.0]]), q))
+        return np.array([0.0, 0.0, max(0.0, -float(P[0, :, 2].min())), 0, 0, 0, 1.0])
 
     # -- model ---------------------------------------------------------------------
 

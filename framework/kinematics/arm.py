@@ -17,6 +17,7 @@ from mantra.errors import KinematicsError
 from mantra.geometry.se3 import matrices_to_poses
 from mantra.geometry.so3 import quat_to_matrix
 from mantra.kinematics.ik import IKResult, solve_ik
+from mantra.kinematics.link_surface import geometry_area, sample_union_surface
 from mantra.kinematics.tree import KinematicTree
 from mantra.kinematics.urdf import parse_urdf
 
@@ -24,6 +25,14 @@ from mantra.kinematics.urdf import parse_urdf
 PYBULLET_ARMS = {
     "kuka_iiwa": ("kuka_iiwa/model.urdf", "lbr_iiwa_link_7"),
     "panda": ("franka_panda/panda.urdf", "panda_link8"),
+}
+
+#: home configurations (rad) of the pybullet_data arms: elbow up, the flange 0.5-0.7 m
+#: above the base and about 0.2 m in front of it (0.35 m behind the object, outside the
+#: objects' workspace, when the arm stands at the table's edge, ActiveVisionConfig.arm_base)
+HOME_CONFIGURATIONS = {
+    "kuka_iiwa": (0.0, -0.7, 0.0, -2.1, 0.0, 0.6, 0.0),
+    "panda": (0.0, -1.2, 0.0, -2.8, 0.0, 1.6, 0.785),
 }
 
 
@@ -92,6 +101,12 @@ class Arm:
         self.flange_link = flange_link
         self.set_mount(mount)
         self.set_base(base)
+        self.name = os.path.basename(os.path.dirname(self.urdf_path)) or self.model.name
+        #: the arm's home configuration (``from_pybullet_data``: HOME_CONFIGURATIONS);
+        #: default the middle of the joint limits
+        lim = self.joint_limits
+        self.home = np.where(np.isfinite(lim).all(axis=1), lim.mean(axis=1), 0.0)
+        self._surface: dict[tuple[int, int, float], tuple[np.ndarray, np.ndarray]] = {}
 
     @classmethod
     def from_urdf(cls, urdf_path: str, flange_link: str, mount: Any = None,
@@ -110,7 +125,10 @@ class Arm:
             raise KinematicsError("Arm.from_pybullet_data needs pybullet_data: "
                                   "pip install 'mantra[sim]'") from None
         rel, flange = PYBULLET_ARMS[name]
-        return cls(os.path.join(pybullet_data.getDataPath(), rel), flange, mount, base)
+        arm = cls(os.path.join(pybullet_data.getDataPath(), rel), flange, mount, base)
+        arm.name = name
+        arm.home = np.asarray(HOME_CONFIGURATIONS[name], dtype=float)
+        return arm
 
     @staticmethod
     def _transform(value: Any, what: str) -> np.ndarray:
@@ -160,6 +178,59 @@ class Arm:
         arr, _ = self.tree.validate_q(q)
         T = self.base @ self.tree.link_matrices(arr)[:, self.tree.link_index(self.flange_link)] @ self.mount
         return matrices_to_poses(T)
+
+    def moving_links(self) -> list[str]:
+        """Links of the chain with collision geometry that some joint moves (the base links
+        fixed to the root never move, whatever the trajectory)."""
+        return [ln for k, ln in enumerate(self.tree.link_names)
+                if not self.tree._static[k] and self.model.link(ln).collisions]
+
+    def link_surface(self, links: list[str] | None = None, spacing: float = 0.01,
+                     seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """Points on the collision surfaces of ``links`` (default :meth:`moving_links`),
+        about one per ``spacing`` x ``spacing`` m of surface (at least 16 per link), in
+        their link frames (:func:`mantra.kinematics.link_surface.sample_union_surface`,
+        the sampler of the hands' link surfaces); deterministic for a ``seed``.
+
+        Returns
+        -------
+        points : array of shape (M, 3)
+        link_index : int array of shape (M,)
+            Index into ``tree.link_names`` of each point's link.
+        """
+        if not spacing > 0:
+            raise KinematicsError(f"The 'spacing' parameter of an arm's link surface must be "
+                                  f"> 0. Got {spacing!r} instead.")
+        names = self.moving_links() if links is None else list(links)
+        key = (hash(tuple(names)), int(seed), float(spacing))
+        if key not in self._surface:
+            g = np.random.default_rng(seed)
+            pts, idx = [], []
+            for ln in names:
+                geoms = self.model.link(ln).collisions
+                if not geoms:
+                    continue
+                area = float(sum(geometry_area(gm) for gm in geoms))
+                n = max(16, int(np.ceil(area / spacing ** 2)))
+                p, _ = sample_union_surface(geoms, n, g, f"arm link {ln!r}")
+                pts.append(p)
+                idx.append(np.full(len(p), self.tree.link_index(ln)))
+            if not pts:
+                raise KinematicsError(f"none of the links {names} of arm {self.name!r} has "
+                                      "collision geometry")
+            self._surface[key] = (np.concatenate(pts), np.concatenate(idx))
+        return self._surface[key]
+
+    def link_points(self, q: Any, links: list[str] | None = None, spacing: float = 0.01
+                    ) -> np.ndarray:
+        """World points ``(B, M, 3)`` of the link surfaces (:meth:`link_surface`) at the
+        configurations ``q (B, n_joints)``."""
+        arr, _ = self.tree.validate_q(q)
+        P, li = self.link_surface(links, spacing)
+        T = self.base @ self.tree.link_matrices(arr)  # (B, n_links, 4, 4) in the world
+        Tl = T[:, li]  # (B, M, 4, 4); T[:, li, :3, 3] would move the indexed axes first
+        R, t = Tl[..., :3, :3], Tl[..., :3, 3]
+        return np.einsum("bmij,mj->bmi", R, P) + t
 
     def inverse_kinematics(self, wrist_poses: Any, q0: Any | None = None, **kwargs: Any) -> IKResult:
         """Batched DLS IK (Alg. 4) of the wrist frame; keywords go to :func:`solve_ik`.

@@ -9,6 +9,14 @@ planned contacts Omega (eq. 6.2-6.6) and the voxels the hand sweeps along the re
 (Lambda_c, eq. 6.15) come from the hand's link surfaces at the grasp and along the reach
 trajectory (:mod:`mantra.vision.grasp_geometry`). The chosen trajectory is executed with
 :func:`mantra.grasp.execution.grasp_trial`.
+
+Two conditions (``ActiveVisionConfig.arm``): ``None``, the floating hand (teleported to
+the pre-grasp; Lambda_c from the pre-grasp to the grasp), and an arm from pybullet_data
+standing at the table's edge (``arm_base``) that carries the hand on its flange from its
+home configuration (:func:`mantra.motion.arm_reach.plan_arm_reach`): Lambda_c is then the
+arm's moving links and the hand at every step of the reach
+(:func:`mantra.vision.grasp_geometry.arm_swept_points`), and the executed grasp is the
+arm driven along that joint trajectory in the engine.
 """
 
 from __future__ import annotations
@@ -29,8 +37,11 @@ from mantra.geometry.pointcloud import remove_statistical_outliers, voxel_downsa
 from mantra.grasp.pipeline import GraspRunner
 from mantra.grasp.synthesis import SynthesisConfig
 from mantra.interfaces.view_utility import ROLES, CameraIntrinsics, ViewContext
+from mantra.kinematics.arm import Arm
+from mantra.motion.arm_reach import ArmReach, plan_arm_reach
 from mantra.objects import get_object
 from mantra.vision.grasp_geometry import (
+    arm_swept_points,
     contact_regions,
     grasp_contacts,
     oriented_normals,
@@ -87,6 +98,10 @@ class ActiveVisionConfig(StrictModel):
         default_factory=dict, description="parameters per view utility name, over its "
                                           "defaults (and the ig_stride)")
     workspace_radius: float = Field(0.25, gt=0)
+    workspace_height: float = Field(
+        0.3, gt=0, description="m above the table an object of the scene may reach "
+        "(2.5 times the tallest object of Table 6.1's set, 0.12 m); only the arm "
+        "condition's arm_clip: workspace uses it")
     table_height: float = 0.0
     contact_distance: float = Field(0.01, gt=0)
     free_voxels: Literal["cleared", "map_probability"] = Field(
@@ -99,6 +114,29 @@ class ActiveVisionConfig(StrictModel):
     lift_height: float = Field(0.2, gt=0)
     hold_s: float = Field(2.0, ge=0)
     synthesis: dict[str, Any] = Field(default_factory=dict)
+    arm: Literal["kuka_iiwa", "panda"] | None = Field(
+        None, description="None: the floating hand (teleported to the pre-grasp; Lambda_c "
+        "from the pre-grasp on); an arm of pybullet_data: the hand on its flange reaches "
+        "from the arm's home configuration, and Lambda_c is the arm and hand swept from "
+        "there")
+    arm_base: list[float] = Field(
+        default_factory=lambda: [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0], min_length=7,
+        max_length=7, description="world pose of the arm's root: at the table's edge "
+        "(the table spans x, y in [-0.5, 0.5]), facing the object at the origin")
+    arm_home: list[float] | None = Field(
+        None, description="the arm's home configuration (rad); default "
+        "mantra.kinematics.arm.HOME_CONFIGURATIONS")
+    arm_grasps: int = Field(5, ge=1, description="synthesised grasps tried, best first, "
+                            "for one the arm reaches (rejection by reachability, the hard "
+                            "kinematic-feasibility expert of section 5.2.4.3)")
+    arm_clip: Literal["workspace", "map", "none"] = Field(
+        "workspace", description="arm condition: which swept voxels eq. 6.15 leaves out "
+        "(counted as swept_outside, never as free): 'workspace', those outside the "
+        "objects' workspace (within workspace_radius of the centre, where the "
+        "segmentation looks for Gamma, and at most workspace_height above the table: "
+        "where an object can stand); 'map', "
+        "those outside the map's box (the view sphere's); 'none', none: the ones outside "
+        "the map count as unknown (p_s = 0.5)")
 
     @field_validator("utilities")
     @classmethod
@@ -151,6 +189,9 @@ class Episode:
     normals: Any = None
     model: Any = None
     hand: Any = None
+    #: the arm condition: phase-1 grasp plans none of whose first ``arm_grasps`` grasps
+    #: the arm reaches
+    n_unreachable: int = 0
 
     def metrics(self) -> dict[str, Any]:
         """Table 6.1's numbers of the episode and its timings: ``wall_<phase>_s`` per phase
@@ -178,13 +219,19 @@ class Episode:
     def _swept_volume(self) -> dict[str, Any]:
         """The executed trajectory's swept voxels Lambda_c by label, and eq. 6.15 both
         ways (ours and as printed), under the map it was last judged on."""
-        est = getattr(self.plan.chosen, "collision", None)
+        c = self.plan.chosen
+        est = getattr(c, "collision", None)
         if est is None:
             return {}
-        return {"swept_voxels": est.n_voxels, "swept_free": est.n_free,
-                "swept_occupied": est.n_occupied, "swept_unknown": est.n_unknown,
-                "collision_probability_cleared": est.probability,
-                "collision_probability_as_printed": est.probability_as_printed}
+        out = {"swept_voxels": est.n_voxels, "swept_free": est.n_free,
+               "swept_occupied": est.n_occupied, "swept_unknown": est.n_unknown,
+               "collision_probability_cleared": est.probability,
+               "collision_probability_as_printed": est.probability_as_printed}
+        if c.motion is not None:  # the arm condition: what the arm adds, what was clipped
+            out.update({"swept_arm": c.swept_arm, "swept_outside": c.swept_outside,
+                        "arm_waypoints": c.motion.n_waypoints,
+                        "arm_unreachable_plans": self.n_unreachable})
+        return out
 
 
 class SimulatedWorld:
@@ -234,6 +281,18 @@ class SimulatedWorld:
         self.n_without_contacts = 0
         self._phase = "phase1"
         self._utilities: dict[str, Any] = {}
+        #: the arm condition: the arm at its base with the hand on its flange
+        self.arm: Arm | None = None
+        if c.arm is not None:
+            self.arm = Arm.from_pybullet_data(c.arm, mount=hand.flange_mount_pose(),
+                                              base=np.asarray(c.arm_base, dtype=float))
+            if c.arm_home is not None:
+                if len(c.arm_home) != self.arm.n_joints:
+                    raise ValidationError(
+                        f"arm_home has {len(c.arm_home)} values; arm {c.arm!r} has "
+                        f"{self.arm.n_joints} joints ({', '.join(self.arm.joint_names)})")
+                self.arm.home = np.asarray(c.arm_home, dtype=float)
+        self.n_unreachable = 0
 
     def _tick(self, key: str, t0: float) -> None:
         k = f"time_{self._phase}_{key}_s"
@@ -312,18 +371,66 @@ class SimulatedWorld:
         if not grasps:
             return None
         t0 = time.perf_counter()  # Omega, the link-contact test and Lambda_c of the grasp
-        g = grasps[0]
+        g, motion = grasps[0], None
+        if self.arm is not None:
+            g, motion = self._reachable_grasp(grasps)
+            if g is None:
+                self._tick("contacts", t0)
+                return None  # no grasp the arm reaches
         on_all_links = self._has_link_contacts(g, om.points)
         self.n_without_contacts += int(not on_all_links)
         contacts = grasp_contacts(self.hand, g, om.points, self._normals,
                                   self.cfg.contact_distance)
-        reach = swept_points(self.hand, g, None, table_height=self.cfg.table_height,
-                             margin=self.cfg.contact_distance)
+        is_arm = None
+        if motion is None:
+            reach = swept_points(self.hand, g, None, table_height=self.cfg.table_height,
+                                 margin=self.cfg.contact_distance)
+        else:
+            reach, is_arm = arm_swept_points(self.hand, g, motion,
+                                             table_height=self.cfg.table_height,
+                                             margin=self.cfg.contact_distance,
+                                             voxel=self.cfg.voxel_size)
+            reach, is_arm = voxel_centres(reach, self.cfg.voxel_size, is_arm)
         swept = without_contact_region(reach, None if contacts is None else contacts.points,
                                        self.cfg.contact_distance)
+        if motion is not None:
+            swept = swept[self._kept(swept)]
         self._tick("contacts", t0)
         return Candidate(g, len(self._points), contacts, swept, reach=reach,
-                         contacts_on_all_links=on_all_links)
+                         contacts_on_all_links=on_all_links, motion=motion,
+                         reach_is_arm=is_arm)
+
+    def _reachable_grasp(self, grasps: list[Any]) -> tuple[Any, ArmReach | None]:
+        """The best of the first ``arm_grasps`` synthesised grasps whose arm reach
+        (:func:`mantra.motion.arm_reach.plan_arm_reach`, from the home configuration)
+        is feasible, and that reach; ``(None, None)`` if none is."""
+        assert self.arm is not None
+        for g in grasps[: self.cfg.arm_grasps]:
+            T = np.asarray(g.trajectory, dtype=float)
+            motion = plan_arm_reach(self.arm, T[0], T[1], lift_height=self.cfg.lift_height,
+                                    table_height=self.cfg.table_height)
+            if motion.reachable:
+                return g, motion
+        self.n_unreachable += 1
+        return None, None
+
+    def _map_box(self) -> np.ndarray:
+        """The map's workspace ``(2, 3)``: the box of the view sphere around the object."""
+        r = max(self.cfg.radii)
+        return np.stack([self.center - r, self.center + r])
+
+    def _inside_map(self, S: np.ndarray) -> np.ndarray:
+        lo, hi = self._map_box()
+        return ~np.any((S < lo) | (S > hi), axis=1)
+
+    def _kept(self, S: np.ndarray) -> np.ndarray:
+        """Which swept voxels ``(K, 3)`` of an arm reach eq. 6.15 counts (``arm_clip``)."""
+        inside = self._inside_map(S)
+        if self.cfg.arm_clip == "workspace":
+            inside &= ((np.linalg.norm(S[:, :2] - self.center[:2], axis=1)
+                        <= self.cfg.workspace_radius)
+                       & (S[:, 2] <= self.cfg.table_height + self.cfg.workspace_height))
+        return inside
 
     def _has_link_contacts(self, grasp: Any, points: np.ndarray) -> bool:
         """Whether ``grasp`` has planned contacts Omega on every link that touched the
@@ -369,6 +476,8 @@ class SimulatedWorld:
         their map probability if ``free_voxels`` is ``map_probability``); the estimate is
         kept in ``candidate.collision``."""
         t0 = time.perf_counter()
+        if candidate.motion is not None:
+            return self._arm_collision_probability(candidate, t0)
         if candidate.reach is not None:  # Lambda_c without the contact region as now seen
             candidate.swept = without_contact_region(
                 candidate.reach, self._contact_region(candidate), self.cfg.contact_distance)
@@ -393,6 +502,47 @@ class SimulatedWorld:
             return est.probability_as_printed
         return est.probability
 
+    def _arm_collision_probability(self, candidate: Candidate, t0: float) -> float:
+        """Eq. 6.15 over the arm + hand swept volume of an arm reach.
+
+        The swept voxels (``candidate.reach``, voxel centres) without the contact region
+        as now seen. With ``arm_clip: workspace`` (default) those farther than
+        ``workspace_radius`` from the centre or higher than ``workspace_height`` above
+        the table are left out and counted in ``candidate.swept_outside``: the object
+        stands within that radius (the episode's segmentation of Gamma assumes it) and
+        below that height, the table is known and no reach goes below it
+        (:func:`mantra.motion.arm_reach.plan_arm_reach`), so there the arm can hit
+        nothing, while the views, all aimed at the object, never observe most of that
+        space (the arm's shoulder and elbow are outside the view sphere's box, and the
+        wrist comes down from the cameras' own height, where no ray passes): counted as
+        unknown voxels it holds every arm reach at p = 1 whatever the safety views saw
+        (mug, WSG 50, seed 2019: 52,000 of 86,000 swept voxels still unknown after 7
+        safety views, all 0.3-0.6 m above the table). ``arm_clip: map`` leaves out only what is outside the map's box; ``none``
+        counts those voxels as unknown, each adding ln(1 - 0.5) to kappa (eq. 6.16)."""
+        from scipy.spatial import cKDTree
+
+        R = np.asarray(candidate.reach, dtype=float)
+        flags = (np.zeros(len(R), bool) if candidate.reach_is_arm is None
+                 else np.asarray(candidate.reach_is_arm, bool))
+        C = self._contact_region(candidate)
+        keep = (np.ones(len(R), bool) if len(C) == 0
+                else cKDTree(C).query(R)[0] > self.cfg.contact_distance)
+        R, flags = R[keep], flags[keep]
+        inside = self._kept(R)
+        candidate.swept_outside = int((~inside).sum())
+        candidate.swept = R[inside]
+        candidate.swept_arm = int(flags[inside].sum())
+        if not len(candidate.swept):
+            return 0.0
+        est = self.occupancy.collision_estimate(candidate.swept, workspace=self._map_box())
+        candidate.collision = est
+        self._tick("collision", t0)
+        extra = (np.log(0.5) * candidate.swept_outside if self.cfg.arm_clip == "none"
+                 else 0.0)  # eq. 6.16: each voxel outside the map at the unknown prior
+        kappa = (est.kappa_as_printed if self.cfg.free_voxels == "map_probability"
+                 else est.kappa) + extra
+        return max(0.0, float(-np.expm1(kappa)))
+
     def score(self, role: str, views: np.ndarray, candidate: Candidate | None,
               taken: list[int]) -> np.ndarray:
         """The utility of ``views`` by the view utility that fills ``role`` (ROLES)."""
@@ -414,6 +564,27 @@ class SimulatedWorld:
         out = util.score(self.views[views], ctx)
         self._tick("selection", t0)
         return out
+
+
+def voxel_centres(points: np.ndarray, voxel: float, flags: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """The centres ``(V, 3)`` of the voxels (of the map's grid, size ``voxel``) the
+    ``points`` ``(K, 3)`` fall in, each once, and whether any of a voxel's points has
+    ``flags`` ``(K,)`` set. Lambda_c is a set of voxels (eq. 6.15): an arm sweep of
+    several hundred thousand surface samples is a few tens of thousands of voxels."""
+    P = np.asarray(points, dtype=float)
+    if not len(P):
+        return P.reshape(0, 3), np.zeros(0, bool)
+    k = np.floor(P / voxel).astype(np.int64)
+    lo = k.min(axis=0)
+    k -= lo
+    span = k.max(axis=0) + 1
+    packed = (k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2]
+    u, inv = np.unique(packed, return_inverse=True)
+    out = np.zeros(len(u), bool)
+    np.logical_or.at(out, inv, np.asarray(flags, bool))
+    ijk = np.stack([u // (span[1] * span[2]), (u // span[2]) % span[1], u % span[2]], 1)
+    return (ijk + lo + 0.5) * voxel, out
 
 
 def view_utility_for(cfg: ActiveVisionConfig, role: str) -> Any:
@@ -501,7 +672,8 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
             # synthesised pre-grasp h^t, joints to the synthesised h^f, squeeze, lift, hold
             took: dict[str, float] = {}
             out, executed = runner.execute(backend, spec, g, lift_height=cfg.lift_height,
-                                           hold_s=cfg.hold_s, timings=took)
+                                           hold_s=cfg.hold_s, timings=took,
+                                           arm=plan.chosen.motion)
             timings["time_execution_s"] = timings["wall_execution_s"] = took["execution_s"]
             execution = out.to_dict()
             success = bool(out.success)
@@ -521,6 +693,6 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
         return Episode(object_id, cfg.strategy, plan, success, reason, timings, views.poses,
                        center, P, world.occupancy, execution, executed, rejected,
                        world.n_grasp_plans, world.n_without_contacts, om, world._normals,
-                       model, hand)
+                       model, hand, world.n_unreachable)
     finally:
         backend.close()

@@ -8,7 +8,10 @@
 - :func:`swept_points`: the points the hand's link surfaces pass through along the reach
   and closing (Lambda_c of eq. 6.15), without the planned contact region
   (:func:`without_contact_region`) and the table (the thesis estimates "the probability of
-  an unexpected collision", "disregarding the collision with the final contact points").
+  an unexpected collision", "disregarding the collision with the final contact points");
+- :func:`arm_swept_points`: the same with an arm carrying the hand
+  (:class:`mantra.motion.arm_reach.ArmReach`): the arm's moving links and the hand at every
+  step from the arm's home configuration to the grasp, then the closing.
 """
 
 from __future__ import annotations
@@ -158,3 +161,58 @@ def contact_regions(hand: Any, grasp: Any, points: np.ndarray, distance: float =
     owner = surf.owner[j]
     return {ln: np.nonzero((d < distance) & (owner == k))[0]
             for k, ln in enumerate(surf.links) if np.any((d < distance) & (owner == k))}
+
+
+def arm_swept_points(hand: Any, grasp: Any, reach: Any, *, table_height: float = 0.0,
+                     margin: float = 0.01, n_close: int = 4, n_per_link: int = 192,
+                     arm_spacing: float = 0.01, voxel: float = 0.0025
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Points ``(K, 3)`` an arm and the hand it carries sweep along an arm reach: Lambda_c
+    of eq. 6.15 for the arm condition, and whether each is an arm point ``(K,)``.
+
+    At every waypoint of ``reach`` (:class:`mantra.motion.arm_reach.ArmReach`: home,
+    the joint-space transit, the pre-grasp and the Cartesian approach) the surfaces of
+    the arm's moving links (:meth:`mantra.kinematics.arm.Arm.link_points`, about one
+    point per ``arm_spacing`` squared; the base links fixed to the root never move, so no
+    trajectory changes what they occupy) and of the hand at its wrist pose there (FK of
+    the arm, hand at the pre-grasp ``h^t``); then the hand's closing at the grasp pose,
+    as :func:`swept_points`. Hand points below ``table_height + margin`` are dropped as
+    there (the support plane keeps the hand above the table); the arm's points are all
+    kept (:func:`mantra.motion.arm_reach.plan_arm_reach` refuses a reach through the
+    table). The voxels (of size ``voxel``) the arm and hand fill at home are left out:
+    the robot is there when the reach starts. The contact region is removed by the
+    caller (:func:`without_contact_region`).
+    """
+    W = np.asarray(reach.wrist, dtype=float)
+    Qh = np.repeat(np.asarray(grasp.pregrasp_joints, dtype=float)[None], len(W), axis=0)
+    _, hp, _ = _world_surface(hand, None, W, Qh, n_per_link)
+    close = reach_trajectory(grasp.wrist_pose, grasp.pregrasp_joints, grasp.joints, 0.0, 0.0,
+                             n_approach=1, n_close=n_close, n_lift=1)[2:-1]
+    Wc, Qc = trajectory_arrays(close)
+    _, cp, _ = _world_surface(hand, None, Wc, Qc, n_per_link)
+    H = np.concatenate([hp.reshape(-1, 3), cp.reshape(-1, 3)])
+    H = H[H[:, 2] >= table_height + margin]
+    A = reach.arm.link_points(reach.q, spacing=arm_spacing).reshape(-1, 3)
+    P = np.concatenate([A, H])
+    flags = np.r_[np.ones(len(A), bool), np.zeros(len(H), bool)]
+    # the voxels the robot fills at home are its own: nothing else can be there when the
+    # reach starts (as the base links, which never move, they are not "unexpected")
+    home = np.concatenate([reach.arm.link_points(reach.q[:1], spacing=arm_spacing)[0],
+                           hp[0]])
+    k_home = np.unique(np.floor(home / voxel).astype(np.int64), axis=0)
+    from_home = _in_voxels(np.floor(P / voxel).astype(np.int64), k_home)
+    return P[~from_home], flags[~from_home]
+
+
+def _in_voxels(keys: np.ndarray, voxels: np.ndarray) -> np.ndarray:
+    """Whether each integer voxel key ``(K, 3)`` is one of ``voxels`` ``(V, 3)``."""
+    if not len(voxels) or not len(keys):
+        return np.zeros(len(keys), bool)
+    lo = np.minimum(keys.min(axis=0), voxels.min(axis=0))
+    span = np.maximum(keys.max(axis=0), voxels.max(axis=0)) - lo + 1
+
+    def pack(k: np.ndarray) -> np.ndarray:
+        k = k - lo
+        return (k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2]
+
+    return np.isin(pack(keys), pack(voxels))

@@ -50,7 +50,8 @@ class Candidate:
         contact region.
     reach : array of shape (K', 3), optional
         All points the hand sweeps (above the table), from which ``swept`` is cut again
-        when the contact region is re-estimated on a grown cloud.
+        when the contact region is re-estimated on a grown cloud; with an arm, the arm's
+        too, from its home configuration on.
     contacts_on_all_links : bool
         Whether the grasp has planned contacts on every link that touched the object in
         the demonstration; phase 1 (Alg. 9) counts only such a grasp as found.
@@ -65,6 +66,13 @@ class Candidate:
     collision: Any = None
     reach: np.ndarray | None = None
     contacts_on_all_links: bool = True
+    #: the arm condition: the planned arm reach (a mantra.motion.arm_reach.ArmReach),
+    #: which of ``reach`` are arm points (bool (K',)), and, under the last estimate, the
+    #: voxels of the swept volume outside the map and those of Lambda_c the arm sweeps
+    motion: Any = None
+    reach_is_arm: np.ndarray | None = None
+    swept_outside: int = 0
+    swept_arm: int = 0
 
 
 class World(Protocol):

@@ -4,6 +4,11 @@ The hand root is a free body held by a JOINT_FIXED constraint to a moving world 
 (its kinematic target); finger joints use POSITION_CONTROL with the URDF effort as the
 maximum force and the URDF velocity as the maximum speed. Poses returned are URDF link
 frames (pybullet reports a base's centre-of-mass frame; the inertial offset is undone).
+
+An arm carrying the hand (:meth:`PybulletBackend.mount_hand_on_arm`) is a fixed-base body
+whose joints use POSITION_CONTROL at their URDF effort limits; the hand root
+is then held by a JOINT_FIXED constraint to the arm's flange instead of the world target,
+and arm and hand do not collide with each other (they touch at the mount).
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ from pydantic import Field
 from scipy.spatial.transform import Rotation
 
 from mantra import hookimpl
-from mantra.errors import BackendError
+from mantra.errors import BackendError, ValidationError
 from mantra.geometry.se3 import compose, inverse
 from mantra.interfaces.backend import (
     HandHandle,
@@ -44,6 +49,17 @@ class _Body:
 
     meshes: dict[int, tuple[np.ndarray, np.ndarray]]  # link index (-1 base) -> mesh in link frame
     com_in_link: np.ndarray  # pose (7,) of the base inertial frame in the base link frame
+
+
+@dataclass
+class _Arm:
+    """The arm carrying the hand: body, joint indices, flange constraint."""
+
+    body: int
+    joints: list[int]
+    effort: np.ndarray
+    velocity: np.ndarray
+    constraint: int
 
 
 @dataclass
@@ -95,6 +111,7 @@ class PybulletBackend(SimulationBackend):
         self._pushers: dict[int, int] = {}
         self._n_steps = 0
         self._saved: list[int] = []
+        self._arm: _Arm | None = None
 
     # -- engine lifetime ------------------------------------------------------------
 
@@ -140,6 +157,7 @@ class PybulletBackend(SimulationBackend):
         self._pushers.clear()
         self._n_steps = 0
         self._saved = []
+        self._arm = None
         h = self.params.table_half_extent
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[h, h, 0.025], physicsClientId=c)
         vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[h, h, 0.025], physicsClientId=c)
@@ -241,13 +259,108 @@ class PybulletBackend(SimulationBackend):
 
     def set_hand_pose(self, pose: Any) -> None:
         h = self._need_hand()
+        if self._arm is not None:
+            raise BackendError("the hand is mounted on the arm: move the arm "
+                               "(set_arm_target), not the hand")
         p = finite_pose(pose, "hand pose")
         self._reset_base(h.body, p)
         self._move_constraint(self._hand_constraint, p, self.params.hand_max_force)
         self._hand_target = p
 
     def _drive_hand_to(self, pose: np.ndarray) -> None:
+        if self._arm is not None:
+            return  # the hand goes where the arm takes it
         self._move_constraint(self._hand_constraint, pose, self.params.hand_max_force)
+
+    # -- an arm carrying the hand ---------------------------------------------------
+
+    def mount_hand_on_arm(self, urdf_path: str, base_pose: Any, flange_link: str,
+                          mount: Any, joint_names: list[str], q: Any) -> int:
+        h = self._need_hand()
+        c = self.client
+        if self._arm is not None:
+            raise BackendError("an arm is already mounted; reset() the scene first")
+        base = finite_pose(base_pose, "arm base pose")
+        m = finite_pose(mount, "hand mount pose")
+        body = self._load_urdf(Path(urdf_path), base, 1.0, fixed=True)
+        info = [pb.getJointInfo(body, j, physicsClientId=c)
+                for j in range(pb.getNumJoints(body, physicsClientId=c))]
+        by_joint = {i[1].decode(): i for i in info}
+        by_link = {i[12].decode(): i[0] for i in info}
+        missing = [n for n in joint_names if n not in by_joint]
+        if missing or flange_link not in by_link:
+            raise BackendError(f"arm {urdf_path!r} has no joints {missing} or no link "
+                               f"{flange_link!r}; joints: {sorted(by_joint)}")
+        joints = [by_joint[n][0] for n in joint_names]
+        qa = np.asarray(q, dtype=float).reshape(-1)
+        if qa.shape != (len(joints),) or not np.all(np.isfinite(qa)):
+            raise BackendError(f"arm configuration must be {len(joints)} finite values; "
+                               f"got {np.asarray(q).tolist()}")
+        effort = np.array([by_joint[n][10] if by_joint[n][10] > 0 else 300.0
+                           for n in joint_names])
+        velocity = np.array([by_joint[n][11] if by_joint[n][11] > 0 else 1.5
+                             for n in joint_names])
+        for j, v in zip(joints, qa, strict=True):
+            pb.resetJointState(body, j, float(v), 0.0, physicsClientId=c)
+        for j in range(len(info)):
+            pb.changeDynamics(body, j, lateralFriction=1.0, physicsClientId=c)
+        # links past the flange (the panda's own gripper) are not part of the arm
+        flange = by_link[flange_link]
+        chain = {flange}
+        k = flange
+        while k >= 0:
+            k = info[k][16]  # parent index
+            chain.add(k)
+        for j in range(len(info)):
+            if j not in chain:
+                pb.setCollisionFilterGroupMask(body, j, 0, 0, physicsClientId=c)
+                pb.changeVisualShape(body, j, rgbaColor=[0, 0, 0, 0], physicsClientId=c)
+        for la in range(-1, len(info)):  # arm and hand meet at the mount
+            for lh in range(-1, pb.getNumJoints(h.body, physicsClientId=c)):
+                pb.setCollisionFilterPair(body, h.body, la, lh, 0, physicsClientId=c)
+        flange_pose = self._link_pose(body, flange)
+        wrist = compose(flange_pose, m)
+        self._reset_base(h.body, wrist)
+        if self._hand_constraint >= 0:
+            pb.removeConstraint(self._hand_constraint, physicsClientId=c)
+            self._hand_constraint = -1
+        st = pb.getDynamicsInfo(body, flange, physicsClientId=c)
+        # constraint frames are relative to the links' centre-of-mass frames
+        parent = compose(inverse(np.r_[st[3], st[4]]), m)
+        child = inverse(self._bodies[h.body].com_in_link)
+        cid = pb.createConstraint(body, flange, h.body, -1, pb.JOINT_FIXED, [0, 0, 0],
+                                  parent[:3].tolist(), child[:3].tolist(),
+                                  parent[3:].tolist(), child[3:].tolist(), physicsClientId=c)
+        pb.changeConstraint(cid, maxForce=10.0 * self.params.hand_max_force,
+                            physicsClientId=c)
+        self._bodies[body] = _Body({}, self._com_in_link(body))
+        self._arm = _Arm(body, joints, effort, velocity, cid)
+        self._hand_target = wrist
+        self.set_arm_target(qa)
+        return body
+
+    def set_arm_target(self, q: Any) -> None:
+        a = self._arm
+        if a is None:
+            raise BackendError("no arm mounted: call mount_hand_on_arm first")
+        qa = np.asarray(q, dtype=float).reshape(-1)
+        if qa.shape != (len(a.joints),) or not np.all(np.isfinite(qa)):
+            raise ValidationError(f"arm targets must be {len(a.joints)} finite values; got "
+                                  f"{np.asarray(q).tolist()}")
+        pb.setJointMotorControlArray(a.body, a.joints, pb.POSITION_CONTROL,
+                                     targetPositions=qa.tolist(), forces=a.effort.tolist(),
+                                     physicsClientId=self.client)
+
+    def get_arm_configuration(self) -> np.ndarray:
+        a = self._arm
+        if a is None:
+            raise BackendError("no arm mounted: call mount_hand_on_arm first")
+        st = pb.getJointStates(a.body, a.joints, physicsClientId=self.client)
+        return np.array([x[0] for x in st])
+
+    @property
+    def arm_body(self) -> int | None:
+        return None if self._arm is None else self._arm.body
 
     def _move_constraint(self, cid: int, p: np.ndarray, force: float) -> None:
         pb.changeConstraint(cid, p[:3].tolist(), p[3:].tolist(), maxForce=force,
@@ -398,7 +511,11 @@ class PybulletBackend(SimulationBackend):
         if body in self._pushers:
             pb.removeConstraint(self._pushers.pop(body), physicsClientId=c)
         if self._hand is not None and body == self._hand.body:
-            pb.removeConstraint(self._hand_constraint, physicsClientId=c)
+            if self._arm is not None:
+                pb.removeConstraint(self._arm.constraint, physicsClientId=c)
+                self._arm.constraint = -1
+            if self._hand_constraint >= 0:
+                pb.removeConstraint(self._hand_constraint, physicsClientId=c)
             self._hand = None
             self._hand_target = self._q_target = None
         pb.removeBody(body, physicsClientId=c)

@@ -47,6 +47,11 @@ class DLRHIT2Hand(URDFHand):
     #: Liu et al., "Multisensory five-finger dexterous hand: the DLR/HIT Hand II", IROS
     #: 2008: 10 N at the fingertip (1.1 N m at the proximal joint, 0.55 N m at the middle
     #: one). The URDF's former 10 N m per joint was ten times that (issue 23)
+    # on an arm the fingers point along the flange's axis, the palm (approach +z) to the
+    # flange's -y, and the wrist block's end (y = -0.04 m) sits on the flange face: the
+    # wrist frame is the flange frame turned +90 deg about x, 0.04 m out and 0.013 m down
+    flange_mount: ClassVar[tuple[float, ...] | None] = (
+        0.0, -0.013, 0.04, 0.7071067811865476, 0.0, 0.0, 0.7071067811865476)
     fingertip_force: ClassVar[float | None] = 10.0
     grip_force_source: ClassVar[str] = ("Liu et al., IROS 2008 (DLR/HIT Hand II): 10 N "
                                         "fingertip force")
