@@ -58,6 +58,10 @@ def register(app: typer.Typer) -> None:
             100, parser=opt.count(0, 100_000, "each iteration re-scores the refined grasps"),
             help="simulated-annealing iterations"),
         noise: bool = typer.Option(True, help="depth-camera noise model (eq. 5.26)"),
+        arm: str = typer.Option("none", parser=opt.choice("none", "kuka_iiwa", "panda"),
+                                help="none: the floating hand; kuka_iiwa or panda: the hand "
+                                     "on that arm's flange, reaching from its home pose "
+                                     "(Lambda_c: the swept arm and hand)"),
         as_json: bool = typer.Option(False, "--json", help="print the metrics as JSON"),
     ) -> None:
         """Run one episode of the active grasp loop and write its pictures."""
@@ -79,7 +83,7 @@ def register(app: typer.Typer) -> None:
         cfg = episode_config({"hand": hand, "strategy": strategy, "alpha": alpha,
                               "beta": beta, "min_link_contacts": min_link_contacts,
                               "width": width, "height": width * 3 // 4,
-                              "noise": noise,
+                              "noise": noise, "arm": None if arm == "none" else arm,
                               "synthesis": {"n_candidates": candidates,
                                             "n_iterations": iterations}})
         console = Console(stderr=as_json)
@@ -110,7 +114,7 @@ def register(app: typer.Typer) -> None:
         page = write_page(ep, d / "episode.html")
         (d / "episode.json").write_text(json.dumps(
             {"object": object_id, "objects": objects, "strategy": strategy, "hand": hand,
-             "seed": seed,
+             "arm": None if arm == "none" else arm, "seed": seed,
              "success": ep.success, "reason": ep.reason, "metrics": m,
              "utilities": ep.plan.utilities, "execution": ep.execution}, indent=1,
             default=float))

@@ -9,7 +9,12 @@ executing its grasp) unless ``views_per_phase`` is given, and cached per process
 Metrics (Table 6.1 plus timings): ``views_phase1``, ``views_phase2``, ``grasp_views``
 (views fused when the executed grasp was planned), ``collision_probability``, ``safe``,
 ``cycles``, ``wall_phase1_s``, ``wall_phase2_s``, ``wall_execution_s`` (wall time per phase)
-and the stage times ``time_<phase>_<stage>_s`` of the runtime breakdown.
+and the stage times ``time_<phase>_<stage>_s`` of the runtime breakdown. With an arm
+(setting ``arm``), also ``swept_arm`` (voxels of Lambda_c the arm sweeps),
+``swept_outside`` (swept voxels left out of eq. 6.15, ``arm_clip``), ``arm_waypoints``,
+``arm_unreachable_plans``, the executed joint trajectory (``arm_q``, ``arm_q_lift``) and
+what the arm hit on the way (``arm_contacts_object``, ``arm_contacts_table``,
+``object_moved_reach``).
 """
 
 from __future__ import annotations
@@ -81,7 +86,9 @@ def active_grasp_trial(task: Any) -> dict[str, Any]:
                                         "grasps_without_contacts", "swept_voxels",
                                         "swept_free", "swept_occupied", "swept_unknown",
                                         "collision_probability_cleared",
-                                        "collision_probability_as_printed")}
+                                        "collision_probability_as_printed", "swept_arm",
+                                        "swept_outside", "arm_waypoints",
+                                        "arm_unreachable_plans")}
     metrics.update({k: float(v) for k, v in m.items()
                     if k in TABLE_METRICS and isinstance(v, (int, float))})
     metrics.update(execution_metrics(ep.execution))

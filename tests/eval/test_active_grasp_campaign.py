@@ -24,6 +24,23 @@ def test_trial_is_registered_and_the_table6_1_config_loads():
     assert len(spec.objects) >= 14 and spec.trials >= 4
 
 
+def test_the_arm_config_is_table6_1_with_the_arm():
+    """The arm condition runs the floating hand's protocol, with only the arm added."""
+    from mantra.eval.active_grasp_trial import episode_config
+
+    floating = load_campaign(CONFIGS / "campaign_active_vision_table6_1.yaml")
+    arm = load_campaign(CONFIGS / "campaign_active_vision_table6_1_arm.yaml")
+    assert arm.methods == floating.methods and arm.conditions == floating.conditions
+    assert arm.objects == floating.objects and arm.trials == floating.trials
+    assert arm.seed == floating.seed
+    extra = {k: v for k, v in arm.settings.items() if k not in floating.settings}
+    assert {k: arm.settings[k] for k in floating.settings} == floating.settings
+    assert extra["arm"] == "kuka_iiwa" and set(extra) <= {
+        "arm", "arm_base", "arm_clip", "workspace_height"}
+    assert episode_config(arm.settings).arm == "kuka_iiwa"
+    assert episode_config(floating.settings).arm is None
+
+
 def test_bad_settings_are_one_clear_error():
     from mantra.eval.active_grasp_trial import active_grasp_trial
 
