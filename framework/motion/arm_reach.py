@@ -11,7 +11,7 @@ the wrist rises ``lift_height`` along the world +z (IK again).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -55,7 +55,6 @@ class ArmReach:
     q_lift: np.ndarray
     reachable: bool
     reason: str = ""
-    ik_error: dict[str, float] = field(default_factory=dict)
 
     @property
     def n_waypoints(self) -> int:
@@ -124,10 +123,9 @@ def plan_arm_reach(arm: Arm, pregrasp: Any, grasp: Any, *, lift_height: float = 
     pre = np.asarray(pregrasp, dtype=float)
     gr = np.asarray(grasp, dtype=float)
     s = np.linspace(0.0, 1.0, n_approach + 1)[:, None]
-    approach = np.repeat(gr[None], n_approach + 1, axis=0)
-    approach[:, :3] = (1 - s) * pre[:3] + s * gr[:3]
-    approach[:, 3:] = gr[3:] if np.allclose(pre[3:], gr[3:]) else approach[:, 3:]
-    if not np.allclose(pre[3:], gr[3:]):
+    approach = np.repeat(gr[None], n_approach + 1, axis=0)  # the grasp's orientation...
+    approach[:, :3] = (1 - s) * pre[:3] + s * gr[:3]  # ... on the straight approach
+    if not np.allclose(pre[3:], gr[3:]):  # a pre-grasp turned from the grasp: slerp
         from scipy.spatial.transform import Rotation, Slerp
 
         approach[:, 3:] = Slerp([0.0, 1.0], Rotation.from_quat([pre[3:], gr[3:]]))(

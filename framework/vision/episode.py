@@ -516,8 +516,10 @@ class SimulatedWorld:
         space (the arm's shoulder and elbow are outside the view sphere's box, and the
         wrist comes down from the cameras' own height, where no ray passes): counted as
         unknown voxels it holds every arm reach at p = 1 whatever the safety views saw
-        (mug, WSG 50, seed 2019: 52,000 of 86,000 swept voxels still unknown after 7
-        safety views, all 0.3-0.6 m above the table). ``arm_clip: map`` leaves out only what is outside the map's box; ``none``
+        (``arm_clip: map``, seed 2019, nbv: mug, box_025_060_120 and cylinder_030_090
+        with the WSG 50 and the mug with the DLR/HIT II all ended at p = 1 after 3 cycles
+        and 9-15 safety views, 100,000-221,000 swept voxels still unknown; on the mug with
+        the WSG 50, 82,000 of its 99,800 were 0.4-0.6 m above the table). ``arm_clip: map`` leaves out only what is outside the map's box; ``none``
         counts those voxels as unknown, each adding ln(1 - 0.5) to kappa (eq. 6.16)."""
         from scipy.spatial import cKDTree
 
