@@ -93,6 +93,7 @@ class _Body:
     names: list[str]  # MuJoCo body names; [0] is the root
     meshes: dict[str, tuple[np.ndarray, np.ndarray]]  # body name -> mesh in its frame
     index: list[int] = field(default_factory=list)  # MuJoCo body ids (after compile)
+    assets: list[str] = field(default_factory=list)  # its MuJoCo mesh assets
 
 
 @dataclass
@@ -222,6 +223,7 @@ class MujocoBackend(SimulationBackend):
         self._hand_info: dict[str, Any] = {}
         self._owner = np.zeros(0, dtype=int)
         self._stale = True
+        self._new_meshes: list[str] = []  # mesh assets of the body being built
 
     # -- engine lifetime ------------------------------------------------------------
 
@@ -254,9 +256,11 @@ class MujocoBackend(SimulationBackend):
         # a NaN state is reported (BackendError), not silently reset to the initial one
         s.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         s.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+        s.compiler.degree = False  # joint ranges in radians, as the URDF gives them
         s.compiler.boundmass = 1e-4
         s.compiler.boundinertia = 1e-9
         self._spec = s
+        self._new_meshes = []
         self._bodies.clear()
         self._next_id = 0
         self._objects = []
@@ -279,8 +283,29 @@ class MujocoBackend(SimulationBackend):
                   meshes: dict[str, tuple[np.ndarray, np.ndarray]]) -> int:
         bid = self._next_id
         self._next_id += 1
-        self._bodies[bid] = _Body(kind, names, meshes)
+        self._bodies[bid] = _Body(kind, names, meshes, assets=self._new_meshes)
+        self._new_meshes = []
         return bid
+
+    def _compile_new(self, bid: int) -> None:
+        """Compile with the new body ``bid``; if MuJoCo refuses it, take it out again so
+        the scene stays as it was."""
+        try:
+            self._compile()
+        except BackendError:
+            rec = self._bodies.pop(bid)
+            self._spec.delete(self._spec.body(rec.names[0]))
+            for a in list(self._spec.actuators):
+                if a.name.startswith(f"h{bid}/"):
+                    self._spec.delete(a)
+            for mesh in rec.assets:
+                self._spec.delete(self._spec.mesh(mesh))
+            if bid in self._objects:
+                self._objects.remove(bid)
+            if self._hand is not None and self._hand.body == bid:
+                self._hand = None
+                self._hand_info = {}
+            raise
 
     def _compile(self) -> None:
         """(Re)compile the spec, keeping the state of the bodies that were there."""
@@ -335,6 +360,7 @@ class MujocoBackend(SimulationBackend):
                     parts = [shape_mesh(s)[0]]
                 for i, V in enumerate(parts):
                     name = f"{prefix}_{k}_{i}"
+                    self._new_meshes.append(name)
                     self._spec.add_mesh(name=name, uservert=np.asarray(V, float).ravel().tolist())
                     body.add_geom(type=G.mjGEOM_MESH, meshname=name, **kw)
 
@@ -365,7 +391,7 @@ class MujocoBackend(SimulationBackend):
         body.explicitinertial = True
         self._new_body("object", [name], {name: link_meshes(geom)[geom.root]})
         self._objects.append(bid)
-        self._compile()
+        self._compile_new(bid)
         self.set_object_pose(bid, pose)
         return bid
 
@@ -465,7 +491,7 @@ class MujocoBackend(SimulationBackend):
         self._hand_info = {"prefix": prefix, "joints": all_joints, "n": len(order),
                            "vel": vmax, "band": band}
         self._hand = HandHandle(bid, tuple(order), lower, upper, eff)
-        self._compile()
+        self._compile_new(bid)
         q0 = np.clip(np.zeros(len(order)), lower, upper)
         held_q = np.array([np.clip(0.0, info[n].lower, info[n].upper) for n in held])
         self._hand_info["held_q"] = held_q
@@ -683,7 +709,7 @@ class MujocoBackend(SimulationBackend):
                       contype=_WORLD_BITS[0], conaffinity=_WORLD_BITS[1])
         self._new_body("pusher", [name], {name: cylinder_mesh(radius, height)})
         self._pushers[bid] = name
-        self._compile()
+        self._compile_new(bid)
         self._move_pusher(bid, pose)
         return bid
 
@@ -711,6 +737,8 @@ class MujocoBackend(SimulationBackend):
                 if a.name.startswith(prefix):
                     self._spec.delete(a)
         self._spec.delete(self._spec.body(rec.names[0]))
+        for mesh in rec.assets:
+            self._spec.delete(self._spec.mesh(mesh))
         if body in self._objects:
             self._objects.remove(body)
         self._compile()
