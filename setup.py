@@ -12,7 +12,7 @@ packages += ["mantra." + p for p in find_packages("framework")]
 packages += ["mantra.plugins." + p for p in find_packages("plugins")]
 
 DATA = ["*.urdf", "*.yaml", "*.yml", "*.json", "*.npz", "*.ply", "*.obj", "*.mtl", "*.stl",
-        "*.xacro", "py.typed", "LICENSE", "SHA256SUMS", "SOURCE.md"]
+        "*.xacro", "*.xml", "py.typed", "LICENSE", "SHA256SUMS", "SOURCE.md"]
 
 setup(
     packages=packages,

@@ -122,8 +122,9 @@ def resolve_declared_path(cls: type, attr: str) -> Path:
     value = str(getattr(cls, attr, "") or "")
     if not value:
         raise KinematicsError(
-            f"hand class {cls.__qualname__!r} sets no {attr}; set it to the URDF's path, "
-            f"absolute or relative to the module that defines the class")
+            f"hand class {cls.__qualname__!r} sets no {attr}; set it to the URDF's path "
+            f"(or mjcf_file to an MJCF's), absolute or relative to the module that defines "
+            f"the class")
     p = Path(value)
     if p.is_absolute():
         return p
@@ -163,6 +164,10 @@ class URDFHand(BaseHand):
     """
 
     urdf_file: ClassVar[str] = ""
+    #: an MJCF (MuJoCo XML) file instead of ``urdf_file``: converted once into the URDF
+    #: of the same tree in the cache (:func:`mantra.kinematics.mjcf.mjcf_to_urdf`), which
+    #: everything else then reads (declarations of :mod:`hand_adapter` included)
+    mjcf_file: ClassVar[str] = ""
     package_dirs: ClassVar[dict[str, str]] = {}
     palm_link: ClassVar[str] = ""
     contact_links: ClassVar[tuple[str, ...]] = ()
@@ -227,8 +232,25 @@ class URDFHand(BaseHand):
     def source_urdf_path(self) -> str:
         """Absolute path of the URDF as published (:attr:`urdf_path` is the file the
         kernel and the engines load: this one, or the cached file derived from it by
-        the class' declarations, :mod:`mantra.kinematics.hand_adapter`)."""
+        the class' declarations, :mod:`mantra.kinematics.hand_adapter`). For a hand
+        declared by ``mjcf_file``: the URDF converted from it (:attr:`source_mjcf_path`)."""
+        if self.source_mjcf_path is not None:
+            from mantra.kinematics.mjcf import mjcf_to_urdf
+
+            return str(mjcf_to_urdf(self.source_mjcf_path))
         return str(resolve_declared_path(type(self), "urdf_file"))
+
+    @property
+    def source_mjcf_path(self) -> str | None:
+        """Absolute path of the hand's MJCF file (``mjcf_file``), ``None`` for a URDF hand."""
+        cls = type(self)
+        if not cls.mjcf_file:
+            return None
+        if cls.urdf_file:
+            raise KinematicsError(
+                f"hand class {cls.__qualname__!r} sets both urdf_file {cls.urdf_file!r} and "
+                f"mjcf_file {cls.mjcf_file!r}; keep one of them")
+        return str(resolve_declared_path(cls, "mjcf_file"))
 
     def declaration(self) -> Any:
         """The :class:`~mantra.kinematics.hand_adapter.HandDeclaration` of this class."""

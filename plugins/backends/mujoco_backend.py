@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
-import mujoco  # noqa: E402  (after the kernel imports, as the other engines)
+import mujoco
 import numpy as np
 from pydantic import Field
 from scipy.spatial.transform import Rotation
@@ -64,6 +64,12 @@ from mantra.kinematics.urdf_geometry import (
     table_mesh,
     transform_mesh,
 )
+
+# MuJoCo's warnings (an unstable step among them) go to MUJOCO_LOG.TXT in the working
+# folder unless a handler takes them; the backend reads the warning counters instead and
+# raises BackendError, so the text is dropped
+if mujoco.get_mju_user_warning() is None:
+    mujoco.set_mju_user_warning(lambda message: None)
 
 # contype/conaffinity bits: the hand's geoms (2) collide with everything else (1) but
 # not with each other (PyBullet's default for a multibody, SAPIEN's collision groups)

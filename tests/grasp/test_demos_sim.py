@@ -27,7 +27,8 @@ OBJECTS = {
     "softhand_box": ('<box size="0.05 0.05 0.10"/>', 0.05),
 }
 # demonstrations recorded with `mantra grasp record` on a manifest object (issue 24)
-RECORDED = {"allegro_tripod": "box_050_050_050", "robotiq_2f85_pinch": "box_050_050_050"}
+RECORDED = {"allegro_tripod": "box_050_050_050", "robotiq_2f85_pinch": "box_050_050_050",
+            "jaco_hand_box": "box_050_050_050"}  # the MJCF hand (issue 26)
 
 
 def test_dlr_hit2_tripod_demo_uses_the_opposed_thumb():
