@@ -1,11 +1,18 @@
-"""Simulation benchmark: grasp execution on both engines, depth rendering two ways.
+"""Simulation benchmark: grasp execution on the three engines, depth rendering two ways.
 
 Metrics (seconds unless named otherwise):
 
-- ``pybullet_grasp_s``, ``sapien_grasp_s``: one :func:`mantra.grasp.execution.execute_grasp` (reach, close,
-  lift 20 cm, hold 2 s = 4.35 s simulated) of the fixture-free 5 cm box with a built-in
-  two-jaw gripper made on the fly, and their ratio ``sapien_vs_pybullet_grasp``;
-- ``restore_pybullet_s``, ``restore_sapien_s``: one ``set_state`` (per trial);
+- ``pybullet_grasp_s``, ``sapien_grasp_s``, ``mujoco_grasp_s``: one
+  :func:`mantra.grasp.execution.execute_grasp` (reach, close, lift 20 cm, hold 2 s = 4.35 s
+  simulated) of the fixture-free 5 cm box with a built-in two-jaw gripper made on the fly,
+  and the ratios ``sapien_vs_pybullet_grasp``, ``mujoco_vs_pybullet_grasp``;
+- ``restore_pybullet_s``, ``restore_sapien_s``, ``restore_mujoco_s``: one ``set_state``
+  (per trial);
+- the same grasp executions in every engine (:data:`GRASPS`: top grasps of three objects,
+  centred and off-centre; 2 with ``--quick``): ``{engine}_lifted`` (how many lift and hold
+  their object), ``{engine}_mean_lift_m`` (mean rise of the object) and
+  ``mujoco_pybullet_agreement``, ``sapien_pybullet_agreement`` (share of the executions
+  whose outcome, lifted or not, is PyBullet's);
 - ``depth_raycast_640x480_s`` (open3d) and ``depth_tiny_640x480_s`` (pybullet TINY
   renderer) of the same scene and their ratio ``tiny_vs_raycast``;
 - ``stitch_4_views_s``: 4 noisy 640x480 views back-projected and stitched.
@@ -42,6 +49,38 @@ _GRIPPER = """<robot name="bench_gripper">
 """
 
 
+ENGINES = ("pybullet", "sapien", "mujoco")
+#: (object, wrist x offset (m), wrist height (m)) of the outcome comparison: top grasps,
+#: the jaws closing across the object's x axis, centred and 2 cm off-centre
+GRASPS = [("box_050_050_050", 0.0, 0.1), ("box_050_050_050", 0.02, 0.1),
+          ("cylinder_030_090", 0.0, 0.14), ("cylinder_030_090", 0.02, 0.14),
+          ("sphere_030", 0.0, 0.07), ("sphere_030", 0.015, 0.07)]
+
+
+def _outcomes(urdf: str, quick: bool) -> dict[str, float]:
+    """The executions of :data:`GRASPS` in every engine: successes, mean lift, agreement."""
+    from mantra.grasp.execution import grasp_trial
+
+    down = [1.0, 0.0, 0.0, 0.0]
+    grasps = GRASPS[:2] if quick else GRASPS
+    lifted: dict[str, list[bool]] = {}
+    out: dict[str, float] = {}
+    for name in ENGINES:
+        b = registry.get("backend", name)()
+        rows = []
+        for obj, dx, z in grasps:
+            traj = [([dx, 0, z + 0.15, *down], [0.045, 0.045]), ([dx, 0, z, *down], [0.045, 0.045])]
+            rows.append(grasp_trial(b, get_object(obj), urdf, traj, [0.0, 0.0]))
+        b.close()
+        lifted[name] = [r.success for r in rows]
+        out[f"{name}_lifted"] = float(sum(lifted[name]))
+        out[f"{name}_mean_lift_m"] = sum(r.lift_height_achieved for r in rows) / len(rows)
+    for name in ("mujoco", "sapien"):
+        same = [a == b for a, b in zip(lifted[name], lifted["pybullet"], strict=True)]
+        out[f"{name}_pybullet_agreement"] = sum(same) / len(same)
+    return out
+
+
 def run(quick: bool = False) -> dict[str, float]:
     DepthCamera = registry.get("sensor", "depth_camera")
     down = [1.0, 0.0, 0.0, 0.0]
@@ -51,7 +90,7 @@ def run(quick: bool = False) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as d:
         urdf = Path(d) / "bench_gripper.urdf"
         urdf.write_text(_GRIPPER)
-        for name in ("pybullet", "sapien"):
+        for name in ENGINES:
             b = registry.get("backend", name)()
             b.reset()
             b.load_object(get_object("box_050_050_050"))
@@ -68,6 +107,8 @@ def run(quick: bool = False) -> dict[str, float]:
             if name == "pybullet":
                 pb_backend = b
         out["sapien_vs_pybullet_grasp"] = out["sapien_grasp_s"] / out["pybullet_grasp_s"]
+        out["mujoco_vs_pybullet_grasp"] = out["mujoco_grasp_s"] / out["pybullet_grasp_s"]
+        out.update(_outcomes(str(urdf), quick))
     pose = thesis_views([0, 0, 0.025])[0]
     ray = DepthCamera(noise=False)
     tiny = DepthCamera(noise=False, renderer="pybullet")
