@@ -9,7 +9,7 @@ conditions:
   - name: noise_opt
     params: {noise: true, optimise: true}
 objects: {manifest: default, limit: 60}
-trials: 3
+trials: 1
 seed: 2019
 executor: {name: local, params: {workers: 1}}
 settings:
