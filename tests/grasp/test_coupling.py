@@ -13,7 +13,7 @@ from mantra.interfaces.expert import ExpertContext, GraspBatch
 #: one bundled demonstration per built-in hand
 DEMOS = {"wsg50": "wsg50_box", "kg3": "kg3_cylinder", "dlr_hit2": "dlr_hit2_cylinder",
          "softhand": "softhand_box", "allegro": "allegro_tripod",
-         "robotiq_2f85": "robotiq_2f85_pinch"}
+         "robotiq_2f85": "robotiq_2f85_pinch", "jaco_hand": "jaco_hand_box"}
 
 
 def test_every_builtin_hand_has_a_demo():

@@ -14,7 +14,8 @@ CASES = {"wsg50": ("wsg50_box", "box_050_050_050"),
          "dlr_hit2": ("dlr_hit2_cylinder", "cylinder_030_090"),
          "softhand": ("softhand_box", "box_050_050_050"),
          "allegro": ("allegro_tripod", "box_050_050_050"),
-         "robotiq_2f85": ("robotiq_2f85_pinch", "box_050_050_050")}
+         "robotiq_2f85": ("robotiq_2f85_pinch", "box_050_050_050"),
+         "jaco_hand": ("jaco_hand_box", "box_050_050_050")}
 
 
 def test_every_builtin_hand_is_covered():

@@ -27,13 +27,17 @@ def test_levers_of_the_dlr_hit2_are_its_phalanx_lengths():
     np.testing.assert_allclose(h.fingertip_forces(), 10.0)
 
 
+def _published(name: str) -> bool:
+    h = mantra.registry.create("hand", name, {})
+    return "published" in Path(h.source_mjcf_path or h.source_urdf_path).parts
+
+
 @pytest.mark.parametrize("name", sorted(n for n in mantra.registry.names("hand")
-                                         if "published" not in Path(mantra.registry.create(
-                                             "hand", n, {}).source_urdf_path).parts))
+                                         if not _published(n)))
 def test_builtin_urdfs_carry_the_declared_efforts(name):
     """scripts/generate_hand_urdfs.py writes the plugin's declared efforts into its URDF
     (so other tools reading the file get the same grip). Published URDFs (Allegro,
-    Robotiq) are used as they are: the engines take the declared efforts from the
+    Robotiq, the Jaco MJCF) are used as they are: the engines take the declared efforts from the
     plugin, not from the file."""
     h = mantra.registry.create("hand", name, {})
     assert h.fingertip_force is not None and h.grip_force_source

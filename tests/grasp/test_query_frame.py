@@ -14,7 +14,8 @@ from mantra.grasp.sampling import sample_grasps
 
 HAND_DEMOS = {"wsg50": "wsg50_box", "dlr_hit2": "dlr_hit2_tripod",
               "softhand": "softhand_box", "kg3": "kg3_cylinder",
-              "allegro": "allegro_tripod", "robotiq_2f85": "robotiq_2f85_pinch"}
+              "allegro": "allegro_tripod", "robotiq_2f85": "robotiq_2f85_pinch",
+              "jaco_hand": "jaco_hand_box"}
 
 
 @pytest.fixture(scope="module")
