@@ -66,7 +66,7 @@ def test_all_objects_load_in_pybullet():
 
 
 @pytest.mark.sim
-@pytest.mark.parametrize("backend", ["pybullet", "sapien"])
+@pytest.mark.parametrize("backend", ["pybullet", "sapien", "mujoco"])
 @pytest.mark.parametrize("object_id", ["box_070_040_030", "cylinder_020_120", "sphere_025",
                                        "mug", "duck", "random_007"])
 def test_rest_poses_are_stable(backend, object_id):

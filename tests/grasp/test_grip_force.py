@@ -59,7 +59,7 @@ def test_a_hand_without_a_declaration_keeps_its_urdf_efforts():
 
 
 @pytest.mark.sim
-@pytest.mark.parametrize("backend", ["pybullet", "sapien"])
+@pytest.mark.parametrize("backend", ["pybullet", "sapien", "mujoco"])
 def test_engines_drive_the_joints_with_the_declared_efforts(backend):
     pytest.importorskip(backend)
     base = mantra.registry.get("hand", "dlr_hit2")

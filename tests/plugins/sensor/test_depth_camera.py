@@ -139,19 +139,21 @@ def test_backend_scene_and_pybullet_renderer_agree():
 
 
 @pytest.mark.sim
-def test_both_backends_render_the_same_scene():
+def test_every_backend_renders_the_same_scene():
     pytest.importorskip("pybullet")
     pytest.importorskip("sapien")
+    pytest.importorskip("mujoco")
     from mantra.objects import get_object
 
     pose = thesis_views([0, 0, 0.04])[1]
     cam = DepthCamera(width=160, height=120, fx=130, fy=130, noise=False)
     depths = []
-    for name in ("pybullet", "sapien"):
+    for name in ("pybullet", "sapien", "mujoco"):
         b = mantra.registry.get("backend", name)()
         b.reset()
         b.load_object(get_object("mug"))
         depths.append(cam.render_depth(b, pose))
-    a, c = depths
-    np.testing.assert_array_equal(np.isfinite(a), np.isfinite(c))
-    np.testing.assert_allclose(a[np.isfinite(a)], c[np.isfinite(c)], atol=1e-5)
+    a = depths[0]
+    for c in depths[1:]:
+        np.testing.assert_array_equal(np.isfinite(a), np.isfinite(c))
+        np.testing.assert_allclose(a[np.isfinite(a)], c[np.isfinite(c)], atol=1e-5)
