@@ -145,7 +145,7 @@ def test_learn_extra_alone_gives_every_forward_model(tmp_path):
     assert got["gp"] and got["emdn"] and got["mdn"] and got["physics"], got
     # the simulation backends import their engines at module level: their plugins fail to
     # load, and the failure names the extra
-    for name in ("pybullet", "sapien"):
+    for name in ("pybullet", "sapien", "mujoco"):
         assert name not in got["missing"]
         assert any(f"plugin {name!r}" in f and "pip install -c requirements.lock "
                    "'mantra[sim]'" in f for f in got["failures"]), got["failures"]

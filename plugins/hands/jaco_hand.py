@@ -26,6 +26,8 @@ class JacoHand(URDFHand):
     """Kinova Jaco hand (KG-3) from dm_control's MJCF: 3 fingers x 1 joint, 3 DoA."""
 
     name: ClassVar[str] = "jaco_hand"
+    #: MuJoCo's compiler reads the MJCF (mantra.kinematics.mjcf)
+    requires_packages: ClassVar[tuple[str, ...]] = ("mujoco",)
     #: recorded with ``mantra grasp record --hand jaco_hand --object box_050_050_050``
     default_demonstration: ClassVar[str] = "jaco_hand_box"
     mjcf_file: ClassVar[str] = "published/jaco_hand/jaco_hand.xml"
