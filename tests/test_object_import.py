@@ -331,7 +331,7 @@ def test_given_collision_meshes_are_used(imported):
 
 
 @pytest.mark.sim
-@pytest.mark.parametrize("backend", ["pybullet", "sapien"])
+@pytest.mark.parametrize("backend", ["pybullet", "sapien", "mujoco"])
 def test_imported_compounds_load_and_stay_in_their_rest_poses(imported, backend):
     pytest.importorskip(backend)
     import mantra
