@@ -27,7 +27,9 @@ renders mantra's own meshes (``scene_meshes``), as for the other engines.
 - Friction: MuJoCo mixes two geoms' coefficients by their maximum; the hand and the table
   (1.0) yield to an object's own friction by geom priority, so a finger on an object
   slides with the object's coefficient, as with PyBullet's product ``1.0 x mu``. Contacts
-  are soft (MuJoCo's default impedance) with elliptic friction cones.
+  are MuJoCo's soft constraints, made as stiff as the step allows (time constant two steps,
+  impedance 0.95-0.99), with elliptic friction cones, ``impratio`` 10 and torsional
+  friction (``condim`` 4); how that changes outcomes: ``results/mujoco_agreement/``.
 - Snapshots are ``mj_getState`` of the full integration state (positions, velocities,
   controls, mocap poses, the solver's warm start): a restored state repeats exactly.
 """
