@@ -107,3 +107,18 @@ def test_the_wsg50_half_repeats_trial_by_trial():
         assert a[k]["success"] == b[k]["success"]
         for m in ("views", "slip", "swept_free", "collision_probability", "wrist_pose"):
             assert a[k]["metrics"].get(m) == b[k]["metrics"].get(m), (k, m)
+
+
+@pytest.mark.parametrize("hand", HANDS)
+@pytest.mark.parametrize("method", ["nbv", "random", "full"])
+def test_the_issue23_slip_table(method, hand):
+    folder = FOLDER.parent / "active_vision_table6_1_issue23"
+    text = " ".join((folder / "README.md").read_text().split())
+    cell = _cell(store_rows(folder / "table6_1.sqlite"), method, hand)
+    ok = [r for r in cell if r["success"]]
+    held = sum(r["metrics"]["slip"] <= 0.01 for r in ok)
+    med = 100 * statistics.median(r["metrics"]["slip"] for r in ok)
+    n = len(cell)
+    assert (f"| {HANDS[hand]} | {method} | {len(ok)}/{n} | {held}/{n} = "
+            f"{100 * held / n:.1f}% | {med:.2f} cm |") in text
+    assert f"| {100 * held / n:.1f}% |" in (folder / "report.md").read_text()
