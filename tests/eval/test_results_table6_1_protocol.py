@@ -122,3 +122,28 @@ def test_the_issue23_slip_table(method, hand):
     assert (f"| {HANDS[hand]} | {method} | {len(ok)}/{n} | {held}/{n} = "
             f"{100 * held / n:.1f}% | {med:.2f} cm |") in text
     assert f"| {100 * held / n:.1f}% |" in (folder / "report.md").read_text()
+
+
+def test_the_wsg50_nbv_cell_on_todays_code():
+    from scipy.stats import binomtest
+
+    folder = FOLDER.parent / "active_vision_table6_1_issue23"
+    text = " ".join((folder / "README.md").read_text().split())
+    new = {(r["object"], r["trial"]): r
+           for r in store_rows(folder / "wsg50_nbv_today" / "wsg50_nbv.sqlite")}
+    old = {(r["object"], r["trial"]): r for r in store_rows(folder / "table6_1.sqlite")
+           if r["method"] == "nbv" and r["condition"] == "wsg50"}
+    assert set(new) == set(old) and len(new) == 56
+    assert {(r["code"][:7], r["dirty"]) for r in new.values()} == {("0fae5d0", 0)}
+    k_new = sum(r["success"] for r in new.values())
+    k_old = sum(r["success"] for r in old.values())
+    won = sum(new[k]["success"] and not old[k]["success"] for k in new)
+    lost = sorted(k for k in new if old[k]["success"] and not new[k]["success"])
+    p = binomtest(won, won + len(lost)).pvalue
+    assert (f"**{k_new}/56 = {100 * k_new / 56:.1f}%** against {k_old}/56 here, paired by "
+            f"seed {won} won and {len(lost)} lost") in text and f"p = {p:.2f}" in text
+    assert lost == [("duck", 0), ("jenga", 1), ("teddy", 0)]
+    same = sum(new[k]["metrics"]["views"] == old[k]["metrics"]["views"] for k in new)
+    assert f"{same} of the 56 episodes take exactly the same views" in text
+    held = sum(r["metrics"]["slip"] <= 0.01 for r in new.values() if r["success"])
+    assert f"Within 1 cm of slip: {held}/56" in text
