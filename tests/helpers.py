@@ -104,3 +104,37 @@ def markdown_table(text: str, header: str) -> list[list[str]]:
             break
         rows.append([c.strip().replace("**", "") for c in ln.strip().strip("|").split("|")])
     return rows
+
+
+def outcomes(rows: list[dict], method: str, condition: str) -> dict[tuple[str, int], bool]:
+    """``{(object, trial): success}`` of one (method, condition) cell of :func:`store_rows`
+    (an empty cell is an error: a misspelt name would pass silently)."""
+    out = {(r["object"], r["trial"]): bool(r["success"]) for r in rows
+           if r["method"] == method and r["condition"] == condition}
+    assert out, (method, condition)
+    return out
+
+
+def rate_cell(o: dict[tuple[str, int], bool]) -> str:
+    """"rate% [CI]" as the results READMEs print a cell (the rate over objects and its 95 %
+    interval, ``mantra.eval.stats.summarise_rates``)."""
+    from mantra.eval.stats import summarise_rates
+
+    per: dict[str, list[bool]] = {}
+    for (obj, _), v in o.items():
+        per.setdefault(obj, []).append(v)
+    s = summarise_rates(per)
+    return f"{100 * s.mean:.1f}% [{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]"
+
+
+def object_ci(rows: list[dict]) -> str:
+    """"[lo, hi]": the 95 % interval over objects of the success of ``rows``."""
+    cell = rate_cell({(r["object"], i): bool(r["success"]) for i, r in enumerate(rows)})
+    return cell[cell.index("["):]
+
+
+def sign_p(won: int, lost: int) -> float:
+    """Two-sided sign test of ``won`` against ``lost`` paired trials (1 with no pairs)."""
+    from scipy.stats import binomtest
+
+    return binomtest(won, won + lost).pvalue if won + lost else 1.0

@@ -303,28 +303,39 @@ def real(lo: float | None = None, hi: float | None = None, *, lo_open: bool = Fa
     return parse
 
 
-def pose() -> Callable[[str], str]:
-    """Parser of a pose ``tx,ty,tz,qx,qy,qz,qw`` (m; a quaternion, normalised later): seven
-    finite numbers, the quaternion not zero. The value stays the text given (read it with
-    :func:`pose_values`)."""
-    def parse(v: str) -> str:
-        pose_values(v)
-        return v
-    return parse
-
-
-def pose_values(v: str) -> list[float]:
-    """The seven numbers of a pose option's value (see :func:`pose`)."""
+def _finite_numbers(v: str, n: int, fix: str) -> list[float]:
+    """The ``n`` finite numbers of a comma- or space-separated option value."""
     parts = [p for p in str(v).replace(",", " ").split() if p]
-    fix = "give tx,ty,tz,qx,qy,qz,qw, e.g. 0,0,0.5,0,0,0,1 (m; quaternion x, y, z, w)"
-    if len(parts) != 7:
-        raise _fail(v, f"has {len(parts)} numbers, not 7", fix)
+    if len(parts) != n:
+        raise _fail(v, f"has {len(parts)} numbers, not {n}", fix)
     try:
         x = [float(p) for p in parts]
     except ValueError:
         raise _fail(v, "is not a list of numbers", fix) from None
     if not all(math.isfinite(a) for a in x):
         raise _fail(v, "has a value that is not finite", fix)
+    return x
+
+
+def _checked_text(values: Callable[[str], list[float]]) -> Callable[[str], str]:
+    """A parser that checks the value with ``values`` and keeps the text given."""
+    def parse(v: str) -> str:
+        values(v)
+        return v
+    return parse
+
+
+def pose() -> Callable[[str], str]:
+    """Parser of a pose ``tx,ty,tz,qx,qy,qz,qw`` (m; a quaternion, normalised later): seven
+    finite numbers, the quaternion not zero. The value stays the text given (read it with
+    :func:`pose_values`)."""
+    return _checked_text(pose_values)
+
+
+def pose_values(v: str) -> list[float]:
+    """The seven numbers of a pose option's value (see :func:`pose`)."""
+    x = _finite_numbers(v, 7, "give tx,ty,tz,qx,qy,qz,qw, e.g. 0,0,0.5,0,0,0,1 (m; "
+                              "quaternion x, y, z, w)")
     if math.hypot(*x[3:]) < 1e-9:
         raise _fail(v, "has a zero quaternion", "give a rotation, e.g. qx,qy,qz,qw = 0,0,0,1 "
                     "for none")
@@ -334,24 +345,13 @@ def pose_values(v: str) -> list[float]:
 def box() -> Callable[[str], str]:
     """Parser of an axis-aligned box ``xmin,ymin,zmin,xmax,ymax,zmax`` (m): six finite
     numbers, each minimum at most its maximum (read it with :func:`box_values`)."""
-    def parse(v: str) -> str:
-        box_values(v)
-        return v
-    return parse
+    return _checked_text(box_values)
 
 
 def box_values(v: str) -> list[float]:
     """The six numbers of a box option's value (see :func:`box`)."""
-    parts = [p for p in str(v).replace(",", " ").split() if p]
     fix = "give xmin,ymin,zmin,xmax,ymax,zmax in m, e.g. -0.2,-0.2,0.005,0.2,0.2,0.4"
-    if len(parts) != 6:
-        raise _fail(v, f"has {len(parts)} numbers, not 6", fix)
-    try:
-        x = [float(p) for p in parts]
-    except ValueError:
-        raise _fail(v, "is not a list of numbers", fix) from None
-    if not all(math.isfinite(a) for a in x):
-        raise _fail(v, "has a value that is not finite", fix)
+    x = _finite_numbers(v, 6, fix)
     if any(x[k] > x[k + 3] for k in range(3)):
         raise _fail(v, "has a minimum above its maximum", fix)
     return x

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import yaml
 
-from helpers import agrees, markdown_table, store_rows
-from mantra.eval.stats import paired_tests, summarise_rates
+from helpers import agrees, markdown_table, outcomes, rate_cell, store_rows
+from mantra.eval.stats import paired_tests
 
 ROOT = Path(__file__).resolve().parents[2]
 FOLDER = ROOT / "results" / "fig5_9_link_frame"
@@ -33,23 +33,12 @@ def stores() -> dict[str, list[dict]]:
             "off": store_rows(FOLDER / "offmanifest" / "offmanifest.sqlite")}
 
 
-def _outcomes(rows: list[dict], method: str, condition: str) -> dict[tuple[str, int], bool]:
-    out = {(r["object"], r["trial"]): bool(r["success"]) for r in rows
-           if r["method"] == method and r["condition"] == condition}
-    assert out, (method, condition)
-    return out
 
 
 def _pct(o: dict) -> float:
     return 100 * sum(o.values()) / len(o)
 
 
-def _rate_cell(o: dict[tuple[str, int], bool]) -> str:
-    per: dict[str, list[bool]] = {}
-    for (obj, _), v in o.items():
-        per.setdefault(obj, []).append(v)
-    s = summarise_rates(per)
-    return f"{100 * s.mean:.1f}% [{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]"
 
 
 def _per_object(o: dict[tuple[str, int], bool]) -> dict[str, int]:
@@ -77,11 +66,11 @@ def test_the_results_table_and_the_thesis_test_recompute(stores):
     assert [row[0].split()[0] for row in table] == list(METHODS)
     for name, *cells in table:
         for cond, cell in zip(CONDITIONS, cells, strict=True):
-            assert cell == _rate_cell(_outcomes(stores["main"], name.split()[0], cond)), (name, cond)
+            assert cell == rate_cell(outcomes(stores["main"], name.split()[0], cond)), (name, cond)
     text = _text()
     m = re.search(r"noise \+ opt: ([+-][\d.]+) points, t = ([\d.-]+), p = ([\d.]+)\)", text)
-    tests = {c: paired_tests(_outcomes(stores["main"], "gmm", c),
-                             _outcomes(stores["main"], "kde", c))["trials"] for c in CONDITIONS}
+    tests = {c: paired_tests(outcomes(stores["main"], "gmm", c),
+                             outcomes(stores["main"], "kde", c))["trials"] for c in CONDITIONS}
     t = tests["noise_opt"]
     assert agrees(100 * t.mean_difference, m[1]) and agrees(t.statistic, m[2]) and agrees(t.p_value, m[3])
     assert all(t.mean_difference < 0 for t in tests.values())  # "the KDE is ahead ... in every"
@@ -105,8 +94,8 @@ def test_what_optimisation_gains_recomputes(stores):
     assert [row[0] for row in table] == list(METHODS)
     for method, *cells in table:
         for noise, cell in zip(("noise", "clean"), cells, strict=True):
-            opt = _outcomes(stores["main"], method, f"{noise}_opt")
-            no = _outcomes(stores["main"], method, f"{noise}_no_opt")
+            opt = outcomes(stores["main"], method, f"{noise}_opt")
+            no = outcomes(stores["main"], method, f"{noise}_no_opt")
             po, pn = _per_object(opt), _per_object(no)
             gain, plus, minus = re.fullmatch(r"([+-][\d.]+) points, (\d+) / (\d+)", cell).groups()
             assert agrees(_pct(opt) - _pct(no), gain), (method, noise)
@@ -118,16 +107,16 @@ def test_what_optimisation_gains_recomputes(stores):
     for label, *cells in markdown_table(raw, "| shape (objects) |"):
         name, n = re.fullmatch(r"(\S+) \((\d+)\)", label).groups()
         for method, cell in zip(METHODS, cells, strict=True):
-            opt = {k: v for k, v in _outcomes(stores["main"], method, "noise_opt").items()
+            opt = {k: v for k, v in outcomes(stores["main"], method, "noise_opt").items()
                    if shape[k[0]] == name}
-            no = {k: v for k, v in _outcomes(stores["main"], method, "noise_no_opt").items()
+            no = {k: v for k, v in outcomes(stores["main"], method, "noise_no_opt").items()
                   if shape[k[0]] == name}
             assert len({o for o, _ in opt}) == int(n), name
             assert cell == f"{_pct(no):.0f} -> {_pct(opt):.0f}", (name, method)
     text = _text()
     for obj in ("box_070_070_070", "box_070_040_030"):
-        before = _per_object(_outcomes(stores["main"], "gmm", "noise_no_opt"))[obj]
-        after = _per_object(_outcomes(stores["main"], "gmm", "noise_opt"))[obj]
+        before = _per_object(outcomes(stores["main"], "gmm", "noise_no_opt"))[obj]
+        after = _per_object(outcomes(stores["main"], "gmm", "noise_opt"))[obj]
         assert f"{before}/10 -> {after}/10 on {obj}" in text, obj
 
 
@@ -148,20 +137,20 @@ def test_the_failures_by_reason_recompute(stores):
 def test_the_k_q_sweep_and_the_off_manifest_table_recompute(stores):
     text = _text()
     main, kq30, off = stores["main"], stores["kq30"], stores["off"]
-    on = {m: _outcomes(main, m, "noise_opt") for m in METHODS}
-    on["gmm_kq30"] = _outcomes(kq30, "gmm_kq30", "noise_opt")
+    on = {m: outcomes(main, m, "noise_opt") for m in METHODS}
+    on["gmm_kq30"] = outcomes(kq30, "gmm_kq30", "noise_opt")
     assert (f"{_pct(on['gmm']):.1f}% (K_Q = 5), {_pct(on['gmm_kq15']):.1f}% (15), "
-            f"{_rate_cell(on['gmm_kq30'])} (30;") in text
+            f"{rate_cell(on['gmm_kq30'])} (30;") in text
     assert f"K_Q = 30 gets {_pct(on['gmm_kq30']):.1f}%" in text
     assert f"K_Q = 30 is {_pct(on['gmm_kq15']) - _pct(on['gmm_kq30']):.0f} point below K_Q = 15" in text
-    offo = {m: _outcomes(off, m, "noise_opt") for m in (*METHODS, "gmm_kq30")}
+    offo = {m: outcomes(off, m, "noise_opt") for m in (*METHODS, "gmm_kq30")}
     assert (f"Off the manifest the two are equal too ({_pct(offo['gmm_kq15']):.1f}% and "
             f"{_pct(offo['gmm_kq30']):.1f}%)") in text
     table = markdown_table((FOLDER / "README.md").read_text(), "| method | off the manifest")
     assert [row[0].split()[0] for row in table] == [*METHODS, "gmm_kq30"]
     for name, rate, on_cell, change in table:
         method = name.split()[0]
-        assert rate == _rate_cell(offo[method]), method
+        assert rate == rate_cell(offo[method]), method
         if method != "gmm_kq30":
             assert agrees(_pct(on[method]), on_cell.removesuffix("%")), method
             assert agrees(_pct(offo[method]) - _pct(on[method]), change), (method, change)
@@ -186,7 +175,7 @@ def test_the_query_density_diagnostics_recompute(stores):
     assert len(per) == 60
     for method in METHODS:
         for cond in CONDITIONS:
-            rate = {o: k / 10 for o, k in _per_object(_outcomes(stores["main"], method, cond)).items()}
+            rate = {o: k / 10 for o, k in _per_object(outcomes(stores["main"], method, cond)).items()}
             assert all(float(r[f"{method}.{cond}"]) == pytest.approx(rate[r["object"]]) for r in per)
     col = {k: np.array([float(r[k]) for r in per]) for k in per[0] if k != "object"}
     text = _text()

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from scipy.stats import binomtest
 
-from helpers import agrees, markdown_table, store_rows
-from mantra.eval.stats import paired_tests, summarise_rates
+from helpers import agrees, markdown_table, outcomes, rate_cell, store_rows
+from mantra.eval.stats import paired_tests
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 README = RESULTS / "fig5_9" / "README.md"
@@ -68,21 +68,8 @@ def test_off_manifest_table_recomputes_from_its_store_and_the_link_frame_one():
 
 # -- the rest of the README's numbers (issue 25): intervals, pairings, tests, failures ----
 
-def _outcomes(rows: list[dict], method: str, condition: str) -> dict[tuple[str, int], bool]:
-    out = {(r["object"], r["trial"]): bool(r["success"]) for r in rows
-           if r["method"] == method and r["condition"] == condition}
-    assert out, (method, condition)
-    return out
 
 
-def _rate_cell(o: dict[tuple[str, int], bool]) -> str:
-    """"rate% [CI]" as the README's tables print them (the thesis' rate over objects)."""
-
-    per: dict[str, list[bool]] = {}
-    for (obj, _), v in o.items():
-        per.setdefault(obj, []).append(v)
-    s = summarise_rates(per)
-    return f"{100 * s.mean:.1f}% [{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]"
 
 
 def _won_lost(a: dict, b: dict) -> tuple[int, int, float]:
@@ -128,7 +115,7 @@ def stores() -> dict[str, list[dict]]:
 def test_results_table_intervals_recompute(stores):
     for name, *cells in markdown_rows(README.read_text(), "## Results (success rate"):
         for cond, cell in zip(CONDITIONS, cells, strict=True):
-            assert cell.replace("**", "") == _rate_cell(_outcomes(stores["new"], name, cond))
+            assert cell.replace("**", "") == rate_cell(outcomes(stores["new"], name, cond))
 
 
 def markdown_rows(text: str, section: str) -> list[list[str]]:
@@ -145,7 +132,7 @@ def test_the_pairing_with_the_link_frame_store_recomputes(stores):
     assert [r[0] for r in rows] == ["gmm", "kde", "gmm_kq15"]
     for method, *cells in rows:
         for cond, cell in zip(CONDITIONS, cells, strict=True):
-            new, old = _outcomes(stores["new"], method, cond), _outcomes(stores["old"], method, cond)
+            new, old = outcomes(stores["new"], method, cond), outcomes(stores["old"], method, cond)
             m = re.fullmatch(r"([\d.]+) -> ([\d.]+) \((\d+)(?: won,| /) (\d+)(?: lost)?, "
                              r"p = ([\d.e-]+)\)", cell)
             assert m, cell
@@ -160,7 +147,7 @@ def test_the_thesis_t_test_table_recomputes(stores):
     table = markdown_table(README.read_text(), "| condition | GMM - KDE |")
     assert len(table) == 4
     for cond, (_, diff, t, p, over_objects) in zip(CONDITIONS, table, strict=True):
-        tt = paired_tests(_outcomes(stores["new"], "gmm", cond), _outcomes(stores["new"], "kde", cond))
+        tt = paired_tests(outcomes(stores["new"], "gmm", cond), outcomes(stores["new"], "kde", cond))
         assert tt["trials"].n_pairs == 10 and tt["objects"].n_pairs == 60
         assert agrees(100 * tt["trials"].mean_difference, diff.removesuffix(" points")), cond
         assert agrees(tt["trials"].statistic, t) and agrees(tt["trials"].p_value, p), cond
@@ -173,8 +160,8 @@ def test_the_thesis_t_test_table_recomputes(stores):
 def test_the_off_manifest_pairings_recompute(stores):
     rows = markdown_rows(README.read_text(), "## Off the manifest")
     for method, rate, _, won_lost, _ in rows:
-        new, old = _outcomes(stores["off"], method, "noise_opt"), _outcomes(stores["off_old"], method, "noise_opt")
-        assert rate.replace("**", "") == _rate_cell(new), method
+        new, old = outcomes(stores["off"], method, "noise_opt"), outcomes(stores["off_old"], method, "noise_opt")
+        assert rate.replace("**", "") == rate_cell(new), method
         won, lost, p = _won_lost(new, old)
         m = re.fullmatch(r"(\d+) / (\d+) \(p = ([\d.]+)\)", won_lost)
         assert (int(m[1]), int(m[2])) == (won, lost) and agrees(p, m[3]), (method, p)
@@ -182,8 +169,8 @@ def test_the_off_manifest_pairings_recompute(stores):
     for method, said in (("gmm", r"the GMM is ([\d.]+) points below the KDE \(paired over objects "
                                  r"p = ([\d.]+)\)"),
                          ("gmm_kq15", r"K_Q = 15 is ([\d.]+) below \(p = ([\d.]+)\)")):
-        tt = paired_tests(_outcomes(stores["off"], method, "noise_opt"),
-                          _outcomes(stores["off"], "kde", "noise_opt"))["objects"]
+        tt = paired_tests(outcomes(stores["off"], method, "noise_opt"),
+                          outcomes(stores["off"], "kde", "noise_opt"))["objects"]
         m = re.search(said, text)
         assert agrees(-100 * tt.mean_difference, m[1]) and agrees(tt.p_value, m[2]), method
 
@@ -199,8 +186,8 @@ def test_the_failures_and_goals_recompute(stores):
     assert f"(fewer misses without optimisation: {miss['gmm']} at K_Q = 5, {miss['gmm_kq15']} at 15)" in text
     old = _reasons(stores["old"], "gmm", "noise_opt")[0]
     assert f"(the link-frame GMM missed {old} times in noise + opt)" in text
-    tt = paired_tests(_outcomes(stores["new"], "gmm_kq15", "noise_opt"),
-                      _outcomes(stores["new"], "kde", "noise_opt"))["trials"]
+    tt = paired_tests(outcomes(stores["new"], "gmm_kq15", "noise_opt"),
+                      outcomes(stores["new"], "kde", "noise_opt"))["trials"]
     m = re.search(r"\(([+-][\d.]+) points, p = ([\d.]+) over trials\)", text)
     assert agrees(100 * tt.mean_difference, m[1]) and agrees(tt.p_value, m[2])
     # the store's own synthesis times, optimised trials (a shared machine)

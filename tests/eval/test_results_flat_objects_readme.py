@@ -6,14 +6,12 @@ contact-centre gaps of the thesis' executed grasps."""
 from __future__ import annotations
 
 import csv
-from collections import defaultdict
 from pathlib import Path
 
 import pytest
 import yaml
 
-from helpers import store_rows
-from mantra.eval.stats import summarise_rates
+from helpers import object_ci, sign_p, store_rows
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 FOLDER = RESULTS / "flat_objects"
@@ -25,22 +23,12 @@ def _text() -> str:
     return " ".join((FOLDER / "README.md").read_text().split())
 
 
-def _sign_p(won: int, lost: int) -> str:
-    from scipy.stats import binomtest
-
-    return f"{binomtest(won, won + lost).pvalue:.2g}" if won + lost else "1"
 
 
 def _rate(k: int, n: int) -> str:
     return f"{k} / {n} = {100 * k / n:.1f}%"
 
 
-def _ci(rows: list[dict]) -> str:
-    per = defaultdict(list)
-    for r in rows:
-        per[r["object"]].append(bool(r["success"]))
-    s = summarise_rates(per)
-    return f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]"
 
 
 def _height() -> dict[str, float]:
@@ -65,7 +53,7 @@ def test_the_variant_pairs_with_the_thesis_methods_on_the_60_objects():
             won = sum(1 for r in sub if r["success"] and not base[(bm, r["object"], r["trial"])])
             lost = sum(1 for r in sub if not r["success"] and base[(bm, r["object"], r["trial"])])
             line = (f"| {label} | {bm} | {_rate(kb, len(sub))} | **{_rate(k, len(sub))}** "
-                    f"{_ci(sub)} | {won} / {lost} (p = {_sign_p(won, lost)}) |")
+                    f"{object_ci(sub)} | {won} / {lost} (p = {sign_p(won, lost):.2g}) |")
             assert line in text, line
 
 
@@ -78,12 +66,12 @@ def test_the_imported_flat_objects():
     for m in ("gmm", "kde", "gmm_plane_contact", "kde_plane_contact"):
         sub = [r for r in rows if r["method"] == m]
         assert len(sub) == 80
-        line = f"| {m} | **{_rate(sum(r['success'] for r in sub), 80)}** {_ci(sub)} |"
+        line = f"| {m} | **{_rate(sum(r['success'] for r in sub), 80)}** {object_ci(sub)} |"
         assert line in text, line
     for vm, bm in PAIRS:
         won = sum(1 for (m, o, t), s in by.items() if m == vm and s and not by[(bm, o, t)])
         lost = sum(1 for (m, o, t), s in by.items() if m == vm and not s and by[(bm, o, t)])
-        line = f"| {vm} against {bm} | {won} / {lost} (p = {_sign_p(won, lost)}) |"
+        line = f"| {vm} against {bm} | {won} / {lost} (p = {sign_p(won, lost):.2g}) |"
         assert line in text, line
     for o in sorted({r["object"] for r in rows}):
         cells = " | ".join(f"{sum(by[(m, o, t)] for t in range(10))} / 10" for m in
@@ -145,7 +133,7 @@ def test_the_stopped_allegro_run():
     lost = sum(1 for r in var if not r["success"] and base[(r["object"], r["trial"])])
     n = len(var)
     assert (f"{k} / {n} lifted against {kb} / {n}, {won} won / {lost} lost (sign test "
-            f"p = {_sign_p(won, lost)})") in text
+            f"p = {sign_p(won, lost):.2g})") in text
     assert f"after the first {n} trials in campaign order (the first " \
            f"{len({r['object'] for r in var})} objects)" in text
     rejected = sum(1 for r in var if not r["success"]

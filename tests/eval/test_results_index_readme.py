@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import yaml
 
-from helpers import store_rows
-from mantra.eval.stats import paired_tests, summarise_rates
+from helpers import object_ci, sign_p, store_rows
+from mantra.eval.stats import paired_tests
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 MANIFEST = RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml"
@@ -45,12 +45,6 @@ def _pct(rows: list[dict]) -> str:
     return f"{100 * sum(r['success'] for r in rows) / len(rows):.1f}%"
 
 
-def _ci(rows: list[dict]) -> str:
-    per = defaultdict(list)
-    for r in rows:
-        per[r["object"]].append(bool(r["success"]))
-    s = summarise_rates(per)
-    return f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]"
 
 
 def _key(r: dict) -> tuple:
@@ -64,10 +58,6 @@ def _won_lost(rows: list[dict], base: list[dict]) -> tuple[int, int]:
             sum(1 for r in rows if not r["success"] and b[_key(r)]))
 
 
-def _sign_p(won: int, lost: int) -> float:
-    from scipy.stats import binomtest
-
-    return binomtest(won, won + lost).pvalue
 
 
 def _low(rows: list[dict], low: bool) -> list[dict]:
@@ -108,7 +98,7 @@ def test_fig5_9_published_hands():
     base = [r for r in allegro if _key(r) in {_key(v) for v in var}]
     won, lost = _won_lost(var, allegro)
     assert (f"the Allegro lifts {_pct(var)} against {_pct(base)} on the same {len(var)} trials "
-            f"({won} won / {lost} lost, p = {_sign_p(won, lost):.2f})") in e
+            f"({won} won / {lost} lost, p = {sign_p(won, lost):.2f})") in e
 
 
 def test_flat_objects():
@@ -223,7 +213,7 @@ def test_online_softhand_20x3():
     assert {r["code"][:7] for r in now} == {"7a3d945"} and not any(r["dirty"] for r in now)
     conv = sum(bool(r["metrics"]["converged"]) for r in now)
     k, n, kb = sum(r["success"] for r in now), len(now), sum(r["success"] for r in before)
-    assert (f"{conv}/{n} converged; **{k}/{n} = {_pct(now)}** lifted {_ci(now)}, against "
+    assert (f"{conv}/{n} converged; **{k}/{n} = {_pct(now)}** lifted {object_ci(now)}, against "
             f"{kb}/{len(before)} in the previous run") in e
     won, lost = _won_lost(now, before)
     assert f"Paired by seed: {won} won, {lost} lost." in e
@@ -252,12 +242,12 @@ def test_offline(folder, label, store, earlier, commit):
     assert {r["code"][:7] for r in now} == {"2473f71"} and not any(r["dirty"] for r in now)
     assert len(now) == 180 and len({r["object"] for r in now}) == 60
     won, lost = _won_lost(now, old)
-    said = f"{label} **{_pct(now)}** {_ci(now)} ("
+    said = f"{label} **{_pct(now)}** {object_ci(now)} ("
     assert said in e, said
     tail = e.split(said, 1)[1]
     assert tail.startswith(f"{_pct(old)} ") and f"{commit}: {won} won, {lost} lost" in tail[:90], tail[:90]
     if label == "SoftHand":
-        assert f"{won} won, {lost} lost, p = {_sign_p(won, lost):.2f})" in tail[:90]
+        assert f"{won} won, {lost} lost, p = {sign_p(won, lost):.2f})" in tail[:90]
         assert f"({_pct(old)} at {commit}:" in e
 
 
@@ -274,7 +264,7 @@ def test_online_20x3():
     assert (f"{conv}/{n} episodes converged (mean {updates:.1f} updates, {rebuilds:.1f} "
             "object-model rebuilds)") in e
     k = sum(r["success"] for r in rows)
-    assert f"**{k}/{n} = {100 * k / n:.1f}%** lifted the object {_ci(rows)}" in e
+    assert f"**{k}/{n} = {100 * k / n:.1f}%** lifted the object {object_ci(rows)}" in e
     reasons = [r["metrics"]["reason"] for r in rows if not r["success"]]
     beside = sum(x.startswith("the hand never held the object") for x in reasons)
     slipped = sum(x.startswith("the object slipped out of the hand during the lift")

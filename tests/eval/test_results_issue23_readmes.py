@@ -12,6 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import sign_p
+
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 PHASES = ("never_touched", "never_rose", "dropped_in_lift", "dropped_in_hold")
 
@@ -132,10 +134,6 @@ def _ci(rows) -> str:
     return f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]"
 
 
-def _sign_p(won: int, lost: int) -> float:
-    from scipy.stats import binomtest
-
-    return binomtest(won, won + lost).pvalue
 
 
 def _paired(now, before):
@@ -166,7 +164,7 @@ def test_offline_readmes_rest(folder, earlier):
     ph = _phases(rows)
     assert all(r["metrics"]["n_grasps"] == 10 for r in rows)
     if folder == "offline_dlr_hit2":
-        assert f"(sign test of {won} against {lost}: p = {_sign_p(won, lost):.2f})" in text
+        assert f"(sign test of {won} against {lost}: p = {sign_p(won, lost):.2f})" in text
         assert f"Most of the {won + lost} changed trials" in text
         grasps = [r["metrics"]["n_grasps"] for r in old]
         assert (f"With rejection alone a trial had {np.mean(grasps):.1f} grasps on average: fewer "
@@ -187,7 +185,7 @@ def test_offline_readmes_rest(folder, earlier):
         vw, vl = _paired(var, rows)
         assert f"It lifts the same {sum(r['success'] for r in var)} ({vl} won, {vw} lost)" in text
     else:
-        assert f"({won} won, {lost} lost; sign test p = {_sign_p(won, lost):.2f})" in text
+        assert f"({won} won, {lost} lost; sign test p = {sign_p(won, lost):.2f})" in text
         assert f"**The projection gains {k - sum(r['success'] for r in old)} grasps**" in text
         nothing = [r["key"] for r in old if "lift_height_achieved" not in r["metrics"]]
         assert all("lift_height_achieved" in r["metrics"] for r in rows if r["key"] in nothing)
@@ -199,7 +197,7 @@ def test_offline_readmes_rest(folder, earlier):
         assert f"rare** ({ph[2] + ph[3]} of {len(failed)})" in text
         half = _rows(RESULTS / folder / "reach_end_to_half_bd4fe64.sqlite")
         hw, hl = _paired(rows, half)
-        assert f"{hw} / {hl} with at most halfway (p = {_sign_p(hw, hl):.2f})" in text
+        assert f"{hw} / {hl} with at most halfway (p = {sign_p(hw, hl):.2f})" in text
 
 
 def test_online_softhand_readme_rest():
@@ -235,7 +233,7 @@ def test_online_softhand_readme_rest():
     vw, vl = _paired(var, new)
     from helpers import agrees
 
-    assert agrees(_sign_p(vw, vl), re.search(r"against this run \(sign test p = ([\d.]+)\)", text)[1])
+    assert agrees(sign_p(vw, vl), re.search(r"against this run \(sign test p = ([\d.]+)\)", text)[1])
 
 
 def _metric_mean(rows, key):

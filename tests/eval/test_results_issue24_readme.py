@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from helpers import store_rows
+from helpers import sign_p, store_rows
 from mantra.eval.stats import summarise_rates
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
@@ -108,10 +108,6 @@ def _norm_text() -> str:
     return " ".join((FOLDER / "README.md").read_text().split())
 
 
-def _sign_p(won: int, lost: int) -> float:
-    from scipy.stats import binomtest
-
-    return binomtest(won, won + lost).pvalue
 
 
 def _by_trial(rows):
@@ -127,7 +123,7 @@ def test_the_sign_tests_and_the_worst_objects_recompute():
     won = sum(rob["kde"][k] and not rob["gmm"][k] for k in rob["kde"])
     lost = sum(rob["gmm"][k] and not rob["kde"][k] for k in rob["kde"])
     m = re.search(r"with the Robotiq, trial by trial: (\d+) won, (\d+) lost \(sign test p = ([\d.e-]+)\)", text)
-    assert (int(m[1]), int(m[2])) == (won, lost) and agrees(_sign_p(won, lost), m[3])
+    assert (int(m[1]), int(m[2])) == (won, lost) and agrees(sign_p(won, lost), m[3])
     wsg = {mth: _by_trial(r for r in _wsg_noise_opt() if r["method"] == mth) for mth in ("gmm", "kde")}
     allegro = _by_trial(store_rows(FOLDER / "fig5_9_allegro.sqlite"))
     said = re.search(r"Robotiq GMM p = ([\d.e-]+), Robotiq KDE p = ([\d.e-]+), Allegro p = ([\d.e-]+)\.", text)
@@ -135,7 +131,7 @@ def test_the_sign_tests_and_the_worst_objects_recompute():
                                       (allegro, wsg["kde"])), said.groups(), strict=True):
         w = sum(hand[k] and not base[k] for k in hand)
         lo = sum(base[k] and not hand[k] for k in hand)
-        assert agrees(_sign_p(w, lo), printed), printed
+        assert agrees(sign_p(w, lo), printed), printed
     # the worst objects: the 8 lowest rates, ties by name
     for label, trials in (("robotiq_2f85, gmm", rob["gmm"]), ("robotiq_2f85, kde", rob["kde"]),
                           ("allegro, kde", allegro)):

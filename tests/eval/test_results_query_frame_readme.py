@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from helpers import agrees, markdown_table, store_rows
+from helpers import agrees, markdown_table, outcomes, sign_p, store_rows
 from mantra.eval.stats import paired_tests
 
 FOLDER = Path(__file__).resolve().parents[2] / "results" / "fig5_9_query_frame"
@@ -35,21 +35,12 @@ def stores() -> dict[str, list[dict]]:
     return out
 
 
-def _outcomes(rows: list[dict], method: str, condition: str) -> dict[tuple[str, int], bool]:
-    out = {(r["object"], r["trial"]): bool(r["success"]) for r in rows
-           if r["method"] == method and r["condition"] == condition}
-    assert out, (method, condition)
-    return out
 
 
 def _pct(o: dict) -> float:
     return 100 * sum(o.values()) / len(o)
 
 
-def _sign_p(won: int, lost: int) -> float:
-    from scipy.stats import binomtest
-
-    return binomtest(won, won + lost).pvalue
 
 
 def test_the_results_table_recomputes(stores):
@@ -58,16 +49,16 @@ def test_the_results_table_recomputes(stores):
     for name, *cells in table:
         method = name.split()[0]
         for (store, cond), cell in zip(COLUMNS, cells, strict=True):
-            o = _outcomes(stores[store], method, cond)
+            o = outcomes(stores[store], method, cond)
             assert len(o) == (120 if store == "manifest" else 80)
             assert cell == f"{_pct(o):.1f}% ({sum(o.values())}/{len(o)})", (method, store, cond)
     text = _text()
-    base = [f"{_pct(_outcomes(stores['manifest'], m, 'noise_opt')):.1f}%" for m in ("gmm_link", "kde_link")]
+    base = [f"{_pct(outcomes(stores['manifest'], m, 'noise_opt')):.1f}%" for m in ("gmm_link", "kde_link")]
     assert f"on these seeds exactly ({base[0]} and {base[1]} in noise + opt)" in text
 
 
 def _pairing(stores, store, cond, a, b):
-    oa, ob = _outcomes(stores[store], a, cond), _outcomes(stores[store], b, cond)
+    oa, ob = outcomes(stores[store], a, cond), outcomes(stores[store], b, cond)
     assert oa.keys() == ob.keys()
     won = sum(oa[k] and not ob[k] for k in oa)
     lost = sum(ob[k] and not oa[k] for k in oa)
@@ -86,7 +77,7 @@ def test_the_frame_paired_by_seed(stores, label, density, store, cond):
     m = re.match(r"([+-][\d.]+) points, (\d+) (?:trials )?won and (\d+) lost \((?:sign test )?p = ([\d.e-]+)", said)
     assert m, said
     assert agrees(diff, m[1]) and (int(m[2]), int(m[3])) == (won, lost), said
-    assert agrees(_sign_p(won, lost), m[4]), said
+    assert agrees(sign_p(won, lost), m[4]), said
     t = re.search(r"over (?:the 60 )?objects t = ([\d.]+), p = ([\d.e-]+)\)", said)
     if t:
         assert agrees(obj.statistic, t[1]) and agrees(obj.p_value, t[2]), said
@@ -103,13 +94,13 @@ def test_gmm_against_kde_in_the_contact_frame(stores, label, store, cond):
     section = _text().split("**GMM against KDE, both in the contact frame:**", 1)[1]
     said = section.split(f"- {label} ", 1)[1].split(" - ", 1)[0]
     _, won, lost, _ = _pairing(stores, store, cond, "gmm", "kde")
-    g = _pct(_outcomes(stores[store], "gmm", cond))
-    k = _pct(_outcomes(stores[store], "kde", cond))
+    g = _pct(outcomes(stores[store], "gmm", cond))
+    k = _pct(outcomes(stores[store], "kde", cond))
     m = re.match(r"([\d.]+)% against ([\d.]+)%, (?:the GMM winning )?(\d+) (?:trials )?"
                  r"(?:won|and losing) (?:and )?(\d+)(?: lost)? \(p = ([\d.]+)\)", said)
     assert m, said
     assert agrees(g, m[1]) and agrees(k, m[2]) and (int(m[3]), int(m[4])) == (won, lost), said
-    assert agrees(_sign_p(won, lost), m[5]), said
+    assert agrees(sign_p(won, lost), m[5]), said
 
 
 def test_where_the_gmm_still_fails(stores):
@@ -127,8 +118,8 @@ def test_where_the_gmm_still_fails(stores):
     objs = set(re.findall(r"\b(?:cylinder|sphere|box)_\w+|duck|lego|teddy", said))
     objs |= {f"random_{i}" for i in re.search(r"random_([\d/]+)", said)[1].split("/")}
     assert objs == {r["object"] for r in failed}
-    link = _outcomes(stores["manifest"], "gmm_link", "noise_opt")
-    now = _outcomes(stores["manifest"], "gmm", "noise_opt")
+    link = outcomes(stores["manifest"], "gmm_link", "noise_opt")
+    now = outcomes(stores["manifest"], "gmm", "noise_opt")
     both = sorted({o for (o, _), v in now.items() if not v} & {o for (o, _), v in link.items() if not v})
     assert f"{len(both)} objects fail with both frames: {', '.join(both)}." in text
     lost = sorted(o for (o, t), v in now.items() if link[(o, t)] and not v)
@@ -172,11 +163,11 @@ def test_the_idle_bench_is_bench_grasp_json():
 
 def test_the_goals_recompute(stores):
     goals = _text().split("## Against the issue's goals", 1)[1].split("## ", 1)[0]
-    r = {(s, m): f"{_pct(_outcomes(stores[s], m, 'noise_opt')):.1f}%"
+    r = {(s, m): f"{_pct(outcomes(stores[s], m, 'noise_opt')):.1f}%"
          for s in ("manifest", "off") for m in ("gmm", "kde")}
-    n = len(_outcomes(stores["manifest"], "gmm", "noise_opt"))
+    n = len(outcomes(stores["manifest"], "gmm", "noise_opt"))
     assert f"({r['manifest', 'gmm']} on these {n} trials;" in goals
     assert f"The KDE makes it ({r['manifest', 'kde']})" in goals
     assert f"({r['off', 'gmm']}); the KDE makes it ({r['off', 'kde']})" in goals
     _, won, lost, _ = _pairing(stores, "off", "noise_opt", "gmm", "kde")
-    assert agrees(_sign_p(won, lost), re.search(r"\(p = ([\d.]+)\)", goals)[1])
+    assert agrees(sign_p(won, lost), re.search(r"\(p = ([\d.]+)\)", goals)[1])
