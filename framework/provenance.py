@@ -11,6 +11,7 @@ import hashlib
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -24,6 +25,11 @@ class CodeProvenance:
     commit: str | None
     dirty: bool | None
     id: str
+
+    def record(self) -> dict[str, Any]:
+        """As plain JSON data (what a trial's metrics or a report's JSON keep)."""
+        return {"mantra_version": self.version, "commit": self.commit, "dirty": self.dirty,
+                "code_id": self.id}
 
     def describe(self) -> str:
         if self.commit is None:

@@ -34,8 +34,8 @@ from mantra.control.push_pipeline import (
 from mantra.control.push_world import PushWorld, PushWorldParams
 from mantra.errors import ValidationError
 from mantra.eval.store import ResultStore
-from mantra.eval.toy_uncertainty import code_provenance
 from mantra.objects import get_object
+from mantra.provenance import code_provenance
 
 #: Table 7.1 of the thesis (Baxter for E-MDN/GP, Box2D as the physics model)
 THESIS_TABLE_7_1: dict[tuple[str, str], dict[str, float]] = {
@@ -93,7 +93,7 @@ def push_trial(task: Any) -> dict[str, Any]:
         r = run_task(model, world, mppi, ptask)
     finally:
         world.close()
-    prov = code_provenance()
+    prov = code_provenance().record()
     return {"success": r.reached,
             "metrics": {**result_json(r), "model": model.name, "backend": world_p.backend,
                         "commit": prov["commit"], "dirty": prov["dirty"]}}
@@ -162,7 +162,7 @@ def push_table(store_path: str | Path, out_dir: str | Path) -> dict[str, Any]:
     data = {"campaign": spec.get("campaign"), "spec": spec, "rows": rows, "failed": failed,
             "tol": tol, "tol_angle": tol_angle,
             "code": [{"commit": c, "dirty": d} for c, d in commits],
-            "report_code": code_provenance()}
+            "report_code": code_provenance().record()}
     (out / "table7_1.json").write_text(json.dumps(data, indent=1))
     (out / "table7_1.md").write_text(_markdown(rows, failed, data["code"], tol, tol_angle,
                                                task_s.get("tol_angle") is not None))

@@ -75,6 +75,7 @@ import mantra
 from mantra.errors import ValidationError
 from mantra.figures import save_figure
 from mantra.interfaces.forward_model import TransitionDataset
+from mantra.provenance import code_provenance
 
 MODELS = ("gp", "mdn", "emdn")
 _LABELS = {"gp": "GP", "mdn": "MDN", "emdn": "E-MDN"}
@@ -238,7 +239,7 @@ def run_toy_study(cfg: ToyConfig | None = None, out_dir: str | Path | None = Non
         "metrics": metrics,
         "n_train": {k: int(len(v[0])) for k, v in sets.items()},
         "seconds": time.perf_counter() - t0,
-        "provenance": code_provenance(),
+        "provenance": code_provenance().record(),
         "files": [],
     }
     if out_dir is not None:
@@ -290,14 +291,3 @@ def plot_set(path: Path, title: str, h: np.ndarray, y: np.ndarray, grid: np.ndar
     fig.tight_layout()
     save_figure(fig, path)
     return path
-
-
-def code_provenance() -> dict[str, Any]:
-    """mantra version, git commit, dirty flag and code id of the code that ran, by the
-    campaigns' rule (:func:`mantra.provenance.code_provenance`: dirty means uncommitted
-    edits to the code, not a results file the run writes)."""
-    from mantra.provenance import code_provenance as provenance
-
-    c = provenance()
-    return {"mantra_version": c.version, "commit": c.commit, "dirty": c.dirty,
-            "code_id": c.id}

@@ -113,23 +113,17 @@ def write_bag(path, kind: str, clouds: list[dict], *, start_ns: int = 10**18,
     if ros1:
         from rosbags.rosbag1 import Writer as Writer1
 
-        with Writer1(p) as w:
-            conn = w.add_connection(TOPIC, PC.__msgtype__, typestore=ts)
-            chat = w.add_connection("/chatter", String.__msgtype__, typestore=ts)
-            for i, c in enumerate(clouds):
-                w.write(conn, start_ns + i * period_ns,
-                        ts.serialize_ros1(cloud_msg(i, c), PC.__msgtype__))
-            w.write(chat, start_ns, ts.serialize_ros1(String(data="hello"), String.__msgtype__))
-        return str(p)
-    from rosbags.rosbag2 import StoragePlugin
-    from rosbags.rosbag2 import Writer as Writer2
+        writer, serialize = Writer1(p), ts.serialize_ros1
+    else:
+        from rosbags.rosbag2 import StoragePlugin
+        from rosbags.rosbag2 import Writer as Writer2
 
-    plugin = {"sqlite3": StoragePlugin.SQLITE3, "mcap": StoragePlugin.MCAP}[kind]
-    with Writer2(p, version=9, storage_plugin=plugin) as w:
+        plugin = {"sqlite3": StoragePlugin.SQLITE3, "mcap": StoragePlugin.MCAP}[kind]
+        writer, serialize = Writer2(p, version=9, storage_plugin=plugin), ts.serialize_cdr
+    with writer as w:
         conn = w.add_connection(TOPIC, PC.__msgtype__, typestore=ts)
         chat = w.add_connection("/chatter", String.__msgtype__, typestore=ts)
         for i, c in enumerate(clouds):
-            w.write(conn, start_ns + i * period_ns,
-                    ts.serialize_cdr(cloud_msg(i, c), PC.__msgtype__))
-        w.write(chat, start_ns, ts.serialize_cdr(String(data="hello"), String.__msgtype__))
+            w.write(conn, start_ns + i * period_ns, serialize(cloud_msg(i, c), PC.__msgtype__))
+        w.write(chat, start_ns, serialize(String(data="hello"), String.__msgtype__))
     return str(p)
