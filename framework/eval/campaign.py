@@ -262,9 +262,12 @@ def enumerate_tasks(spec: CampaignSpec) -> list[TrialTask]:
     if isinstance(spec.objects, ObjectSet):
         manifest = object_set_ref(spec.objects.manifest)
     tasks = []
-    for c in spec.conditions:
-        for o in objects:
-            for t in range(spec.trials):
+    # trial-major: every object, condition and method of trial t before any of trial t + 1,
+    # so that a campaign stopped part-way (or cut by --max-trials) holds whole trials of the
+    # whole object set, not all trials of the first objects in the list
+    for t in range(spec.trials):
+        for c in spec.conditions:
+            for o in objects:
                 for m in spec.methods:
                     key = TrialKey(m.name, c.name, o, t)
                     tasks.append(TrialTask(key, trial_seed(spec.seed, key), dict(m.params),

@@ -66,6 +66,21 @@ def test_paired_seeds_shared_across_methods():
     assert len({next(iter(v)) for v in by.values()}) == len(by)
 
 
+def test_a_campaign_cut_short_holds_whole_trials_of_every_object(tmp_path):
+    """Trial-major order: --max-trials (or a stop) keeps whole trials of the whole set,
+    not every trial of the first objects."""
+    d = spec_dict(executor={"name": "local", "params": {"workers": 1}})
+    spec = load_campaign(d)
+    tasks = enumerate_tasks(spec)
+    trials = [t.key.trial for t in tasks]
+    assert trials == sorted(trials)
+    run_campaign(spec, tmp_path / "r.sqlite", progress=False, max_trials=len(tasks) // 2)
+    rows = _rows(tmp_path / "r.sqlite").values()
+    assert {r.trial for r in rows} == {0}
+    assert {(r.method, r.condition, r.object) for r in rows} == {
+        (m, c, o) for m in ("a", "b") for c in ("clean", "crashy") for o in ("o1", "o2", "o3")}
+
+
 def test_resume_completes_without_repeats(tmp_path):
     spec = load_campaign(spec_dict())
     p = tmp_path / "r.sqlite"
