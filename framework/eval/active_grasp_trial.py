@@ -4,7 +4,10 @@ Methods are view-selection strategies (``strategy: nbv | random | full``); the c
 ``settings`` are :class:`mantra.vision.episode.ActiveVisionConfig` fields (hand,
 thresholds, camera...). ``random`` takes as many views per phase as the ``nbv`` episode
 of the same object and seed (section 6.2.1): that episode's plan is run first (without
-executing its grasp) unless ``views_per_phase`` is given, and cached per process.
+executing its grasp) unless ``views_per_phase`` is given, and cached per process;
+``nbv_plan`` sets what that plan runs with over the episode's settings (an ungated
+baseline, ``min_link_contacts: 0``, copying the views of the gated nbv:
+``nbv_plan: {min_link_contacts: 20}``).
 
 Metrics (Table 6.1 plus timings): ``views_phase1``, ``views_phase2``, ``grasp_views``
 (views fused when the executed grasp was planned), ``collision_probability``, ``safe``,
@@ -65,7 +68,8 @@ def run_active_episode(object_id: str, cfg: ActiveVisionConfig, *, seed: int = 0
                        manifest: str | None = None, on_event: Any = None) -> Episode:
     """One episode; ``random`` without view counts first plans the ``nbv`` episode."""
     if cfg.strategy == "random" and cfg.views_per_phase is None:
-        counts = nbv_view_counts(object_id, cfg, seed, manifest)
+        plan = episode_config(cfg.model_dump(), **cfg.nbv_plan) if cfg.nbv_plan else cfg
+        counts = nbv_view_counts(object_id, plan, seed, manifest)
         if not counts or all(a == 0 for a, _ in counts):
             raise ValidationError(f"the nbv plan of {object_id!r} took no views to copy")
         cfg = cfg.model_copy(update={"views_per_phase": counts})

@@ -28,6 +28,7 @@ from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field, field_validator
+from pydantic import ValidationError as PydanticValidationError
 
 from mantra import registry
 from mantra.component import format_pydantic_errors
@@ -81,6 +82,10 @@ class ActiveVisionConfig(StrictModel):
     max_safety_views: int = Field(5, ge=0)
     max_cycles: int = Field(3, ge=1)
     views_per_phase: list[tuple[int, int]] | None = None
+    nbv_plan: dict[str, Any] = Field(
+        default_factory=dict, description="random without views_per_phase: settings over "
+        "this episode's for the nbv plan whose views per phase it copies, e.g. "
+        "{min_link_contacts: 20} for an ungated baseline that takes the gated nbv's views")
     random_first_view: Literal["fixed", "random"] = Field(
         "fixed", description="the random baseline's first view: nbv's fixed first view "
         "(the thesis' baseline differs only in the later views) or a random one (how "
@@ -141,6 +146,20 @@ class ActiveVisionConfig(StrictModel):
         "where an object can stand); 'map', "
         "those outside the map's box (the view sphere's); 'none', none: the ones outside "
         "the map count as unknown (p_s = 0.5)")
+
+    @field_validator("nbv_plan")
+    @classmethod
+    def _plan_fields(cls, v: dict[str, Any]) -> dict[str, Any]:
+        bad = sorted(set(v) - set(cls.model_fields) | set(v) & {"strategy", "nbv_plan",
+                                                                 "views_per_phase"})
+        if bad:
+            raise ValueError(f"nbv_plan cannot set {bad}: it takes ActiveVisionConfig "
+                             "settings other than strategy, views_per_phase and nbv_plan")
+        try:
+            cls(**v)
+        except PydanticValidationError as exc:
+            raise ValueError("nbv_plan: " + "; ".join(format_pydantic_errors(exc))) from None
+        return v
 
     @field_validator("utilities")
     @classmethod

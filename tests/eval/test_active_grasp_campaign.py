@@ -65,3 +65,49 @@ def test_report_shows_the_trial_metrics(tmp_path):
     assert "## Trial metrics" in md
     row = next(ln for ln in md.splitlines() if ln.startswith("| nbv | wsg50 | 2 |"))
     assert "| 3 | 1 | 3 | 0.25 |" in row  # means of views_phase1, views_phase2, grasp_views, p
+
+
+def test_the_per_hand_arm_configs_split_the_arm_campaign():
+    """The two halves (and the DLR/HIT II's extra rows) are the arm campaign's trials:
+    same seed, objects, trials and settings, one hand each."""
+    whole = load_campaign(CONFIGS / "campaign_active_vision_table6_1_arm.yaml")
+    for name, hand in (("dlr_hit2", "dlr_hit2"), ("wsg50", "wsg50"), ("dlr_hit2_more", "dlr_hit2")):
+        half = load_campaign(CONFIGS / f"campaign_active_vision_table6_1_arm_{name}.yaml")
+        assert (half.seed, half.objects, half.trials, half.settings) == (
+            whole.seed, whole.objects, whole.trials, whole.settings), name
+        assert [c.params["hand"] for c in half.conditions] == [hand]
+        if name != "dlr_hit2_more":
+            assert half.methods == whole.methods
+
+
+def test_an_ungated_random_baseline_copies_the_gated_nbv_views(monkeypatch):
+    """nbv_plan: the random episode runs without the gate, its view counts come from the
+    nbv plan with it."""
+    from mantra.eval import active_grasp_trial as t
+
+    seen = {}
+
+    def counts(object_id, cfg, seed, manifest=None):
+        seen["plan"] = cfg
+        return [(3, 1)]
+
+    def episode(object_id, cfg, **kw):
+        seen["episode"] = cfg
+        return "ran"
+
+    monkeypatch.setattr(t, "nbv_view_counts", counts)
+    monkeypatch.setattr(t, "run_episode", episode)
+    cfg = t.episode_config({"hand": "dlr_hit2"}, strategy="random", min_link_contacts=0,
+                           nbv_plan={"min_link_contacts": 20})
+    assert t.run_active_episode("mug", cfg, seed=3) == "ran"
+    assert seen["plan"].min_link_contacts == 20 and seen["plan"].hand == "dlr_hit2"
+    assert seen["episode"].min_link_contacts == 0
+    assert seen["episode"].views_per_phase == [(3, 1)]
+    # without nbv_plan the plan runs with the episode's own settings
+    t.run_active_episode("mug", cfg.model_copy(update={"nbv_plan": {}}), seed=3)
+    assert seen["plan"].min_link_contacts == 0
+    for bad in ({"strategy": "nbv"}, {"min_link_contact": 1}):
+        with pytest.raises(ValidationError, match="nbv_plan"):
+            t.episode_config({}, strategy="random", nbv_plan=bad)
+    with pytest.raises(ValidationError, match="min_link_contacts"):
+        t.episode_config({}, strategy="random", nbv_plan={"min_link_contacts": -1})
