@@ -108,7 +108,9 @@ def active_grasp_trial(task: Any) -> dict[str, Any]:
 def write_figures(ep: Episode, out: str | Path) -> dict[str, Path]:
     """The view sphere with the chosen views in order (Fig. 6.3), an occupancy
     cross-section through the object (Fig. 6.5), the planned contact regions per link
-    (Fig. 6.4) and the per-link contact likelihood with the executed grasp."""
+    (Fig. 6.4), the executed grasp's swept volume Lambda_c by map label (eq. 6.15; with an
+    arm, the swept points it leaves out in grey) and the per-link contact likelihood with
+    the executed grasp."""
     from mantra.vision.grasp_geometry import contact_regions
     from mantra.vision.plots import (
         plot_contact_regions,
@@ -136,6 +138,25 @@ def write_figures(ep: Episode, out: str | Path) -> dict[str, Path]:
         paths["contact_regions"] = d / "contact_regions.png"
         plot_contact_regions(P, regions, path=paths["contact_regions"],
                              title=f"planned contact regions per link ({ep.hand.name})")
+        chosen = ep.plan.chosen
+        if chosen.swept is not None and len(chosen.swept):
+            from mantra.vision.plots import plot_swept_volume
+
+            est = getattr(chosen, "collision", None)
+            reach = chosen.reach
+            out = None
+            if chosen.motion is not None and reach is not None:  # the arm's clipped voxels
+                kept = {tuple(k) for k in ep.occupancy.voxel_key(chosen.swept)}
+                keys = ep.occupancy.voxel_key(reach)
+                out = reach[[tuple(k) not in kept for k in keys]]
+            paths["swept_volume"] = d / "swept_volume.png"
+            plot_swept_volume(ep.occupancy, chosen.swept, outside=out, points=P,
+                              probability=None if est is None else est.probability,
+                              path=paths["swept_volume"],
+                              title=None if chosen.motion is None else
+                              f"arm + hand swept volume Lambda_c (eq. 6.15): "
+                              f"{len(chosen.swept)} points"
+                              + ("" if est is None else f", p = {est.probability:.3g}"))
         if ep.object_model is not None and ep.model is not None:
             from mantra.grasp import plot_grasps
 

@@ -1,5 +1,6 @@
-"""Pictures of active vision: an occupancy cross-section (thesis Fig. 6.5) and the view
-set on its hemispheres with numbered views (Fig. 6.3). matplotlib is imported lazily."""
+"""Pictures of active vision: an occupancy cross-section (thesis Fig. 6.5), the view set on
+its hemispheres with numbered views (Fig. 6.3) and the swept volume Lambda_c of eq. 6.15 by
+what the map knows of it. matplotlib is imported lazily."""
 
 from __future__ import annotations
 
@@ -73,6 +74,55 @@ def plot_occupancy_slice(occupancy: Any, z: float, xy_min: Any, xy_max: Any, *,
     ax.legend(handles=[Patch(color=COLOURS[k], label=f"{k} ({n[k]})") for k in COLOURS],
               loc="upper right", fontsize=8, framealpha=0.9)
     ax.set_title(title or f"occupancy at z = {z * 100:.1f} cm ({s * 1000:g} mm voxels)")
+    _save(fig, path)
+    return fig
+
+
+def plot_swept_volume(occupancy: Any, swept: Any, *, outside: Any = None, points: Any = None,
+                      probability: float | None = None, ax: Any = None, path: Any = None,
+                      title: str | None = None, max_points: int = 6000) -> Any:
+    """The swept voxels Lambda_c of eq. 6.15 ``(K, 3)`` coloured by the map's label
+    (occupied / free / unknown, Fig. 6.5's colours), with ``outside`` (M, 3), the swept
+    points eq. 6.15 leaves out (the arm condition's clip), in light grey and ``points``
+    (n, 3), e.g. the object cloud, in black; at most ``max_points`` of each drawn (evenly
+    sub-sampled), the legend counts them all. ``probability`` goes in the title. Returns
+    the figure (saved to ``path`` and closed when given)."""
+    from matplotlib.lines import Line2D
+
+    S = np.asarray(swept, dtype=float).reshape(-1, 3)
+    if not np.all(np.isfinite(S)):
+        raise ValidationError("swept must be finite (K, 3) points")
+    lab = occupancy.labels(S) if len(S) else np.zeros(0, np.int8)
+    fig, ax = _figure(ax, projection="3d")
+
+    def thin(Q: np.ndarray) -> np.ndarray:
+        return Q[:: max(1, -(-len(Q) // max_points))]
+
+    handles = []
+    if outside is not None and len(outside):
+        out = np.asarray(outside, dtype=float).reshape(-1, 3)
+        T = thin(out)
+        ax.scatter(T[:, 0], T[:, 1], T[:, 2], s=1, color="0.8", alpha=0.4)
+        handles.append(Line2D([], [], ls="", marker="o", color="0.7",
+                              label=f"left out ({len(out)})"))
+    for name, v in (("free", 0), ("unknown", -1), ("occupied", 1)):
+        Q = S[lab == v]
+        if len(Q):
+            T = thin(Q)
+            ax.scatter(T[:, 0], T[:, 1], T[:, 2], s=2, color=COLOURS[name],
+                       alpha=0.9 if v else 0.25)
+        handles.append(Line2D([], [], ls="", marker="o", color=COLOURS[name],
+                              label=f"{name} ({len(Q)})"))
+    if points is not None and len(points):
+        T = thin(np.asarray(points, dtype=float).reshape(-1, 3))
+        ax.scatter(T[:, 0], T[:, 1], T[:, 2], s=1, color="k")
+        handles.append(Line2D([], [], ls="", marker="o", color="k", label="object cloud"))
+    ax.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.9)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    p = "" if probability is None else f", p = {probability:.3g}"
+    ax.set_title(title or f"swept volume Lambda_c (eq. 6.15): {len(S)} voxels{p}")
     _save(fig, path)
     return fig
 

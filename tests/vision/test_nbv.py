@@ -260,7 +260,7 @@ def test_short_sim_episode_on_a_box_with_wsg50(tmp_path):
     assert ep.occupancy.n_scans == m["views_total"] and len(ep.cloud) > 500
     assert m["wall_phase1_s"] > 0 and "time_execution_s" in m
     figs = write_figures(ep, tmp_path)
-    assert {"views", "occupancy", "contact_regions"} <= set(figs)
+    assert {"views", "occupancy", "contact_regions", "swept_volume"} <= set(figs)
     assert all(p.stat().st_size > 10_000 for p in figs.values())
     assert write_page(ep, tmp_path / "ep.html").stat().st_size > 100_000
     # the random baseline with the nbv episode's counts
