@@ -144,13 +144,13 @@ def write_figures(ep: Episode, out: str | Path) -> dict[str, Path]:
 
             est = getattr(chosen, "collision", None)
             reach = chosen.reach
-            out = None
+            left_out = None
             if chosen.motion is not None and reach is not None:  # the arm's clipped voxels
                 kept = {tuple(k) for k in ep.occupancy.voxel_key(chosen.swept)}
                 keys = ep.occupancy.voxel_key(reach)
-                out = reach[[tuple(k) not in kept for k in keys]]
+                left_out = reach[[tuple(k) not in kept for k in keys]]
             paths["swept_volume"] = d / "swept_volume.png"
-            plot_swept_volume(ep.occupancy, chosen.swept, outside=out, points=P,
+            plot_swept_volume(ep.occupancy, chosen.swept, outside=left_out, points=P,
                               probability=None if est is None else est.probability,
                               path=paths["swept_volume"],
                               title=None if chosen.motion is None else
