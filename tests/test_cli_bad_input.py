@@ -42,6 +42,9 @@ REQUIRED: dict[str, list[str]] = {
     "push heatmap": ["{npz}", "-o", "new.png"],
     "push table": ["{sqlite}", "-o", "newdir"],
     "push experiment": ["tracking"],
+    "push patch-collect": ["-o", "new.npz"],
+    "push lesion-check": ["{npz}"],
+    "push experiments-table": ["{sqlite}", "-o", "newdir"],
     "hand check": ["wsg50"],
     "objects import": ["{dir}", "-o", "new.yaml"],
 }

@@ -5,7 +5,11 @@
 * ``run``: closed-loop MPPI on the backend world with a trained model (Experiment 2),
   from a ``pipeline: push`` config -> trajectory JSON, picture, optional viewer page;
 * ``experiment``: Experiments 3-4 without a backend, on the analytic planar push world
-  (:mod:`mantra.control.experiments`).
+  (:mod:`mantra.control.experiments`), where a push does not depend on where the box is;
+* ``patch-collect``, ``lesion-check``, ``experiments-table``: Experiments 3-4 as the
+  thesis ran them, on the friction-patch world (:mod:`mantra.control.friction_patch`,
+  :mod:`mantra.control.patch_experiments`; the runs are a ``trial: push_experiment``
+  campaign, :mod:`mantra.eval.push_experiments`).
 """
 
 from __future__ import annotations
@@ -263,6 +267,106 @@ def register(app: typer.Typer) -> None:
                 typer.echo(f"{key}: " + ", ".join(f"{k} {v:.4g}" for k, v in value.items()))
             else:
                 typer.echo(f"{key}: {value}")
+
+
+    @push.command("patch-collect")
+    def patch_collect_cmd(
+        out: str = typer.Option(..., "-o", "--out", parser=opt.out_file(".npz"),
+                                help="dataset file to write (.npz)"),
+        n: int = typer.Option(261, "-n", "--n-pushes",
+                              parser=opt.count(2, MAX_PUSHES, "pushes are simulated one by one"),
+                              help="pushes to keep (after the lesion, with --lesion)"),
+        obj: str = typer.Option("box_070_040_030", "--object",
+                                help="object whose footprint is the box (its x, y extents)"),
+        world: str | None = typer.Option(None, help="friction-patch world fields as JSON"),
+        lesion: bool = typer.Option(False, "--lesion/--no-lesion",
+                                    help="drop the pushes that start with the box centre on "
+                                         "the patch (Fig. 7.4)"),
+        reset_every: int = typer.Option(10, parser=opt.count(1, MAX_PUSHES, "a reset every "
+                                        "push at most"), help="reset the box every N pushes"),
+        seed: int = typer.Option(0, parser=opt.seed(), help="seed of actions, resets, noise"),
+    ) -> None:
+        """Random pushes with periodic resets in the friction-patch world (Experiments 3-4)."""
+        import numpy as np
+
+        from mantra.control.friction_patch import FrictionPatchWorld, patch_random_pushes
+        from mantra.control.patch_experiments import DATA_WORKSPACE
+        from mantra.objects import get_object
+
+        ext = get_object(obj, None).extents
+        kw = {"half_extents": (ext[0] / 2, ext[1] / 2)} if ext else {}
+        w = FrictionPatchWorld(**{**kw, **_json_params(world), "seed": seed})
+        # with the lesion, collect more and keep the first n that start off the patch
+        total = n if not lesion else int(n * 1.5) + 50
+        ds = patch_random_pushes(total, w, workspace=DATA_WORKSPACE, reset_every=reset_every,
+                                 seed=seed)
+        if lesion:
+            keep = np.flatnonzero(~w.on_patch(ds.X))[:n]
+            if len(keep) < n:
+                raise ValidationError(f"only {len(keep)} of {total} pushes start off the "
+                                      f"patch; fewer than {n}")
+            dropped = int((w.on_patch(ds.X[: keep[-1] + 1])).sum())
+            ds = ds.subset(keep)
+            typer.echo(f"lesion: dropped {dropped} pushes that started on the patch")
+        path = ds.save(out)
+        typer.echo(f"wrote {path}: {ds.n} pushes in the friction-patch world")
+
+    @push.command("lesion-check")
+    def lesion_check_cmd(
+        model_file: str = typer.Argument(..., parser=MODEL, help="model on the lesioned data"),
+        full: str | None = typer.Option(None, parser=MODEL,
+                                        help="the same model on data without the lesion"),
+        obj: str = typer.Option("box_070_040_030", "--object", help="the campaign's box"),
+        world: str | None = typer.Option(None, help="friction-patch world fields as JSON"),
+        out: str | None = typer.Option(None, "-o", "--out", parser=opt.out_file(".json"),
+                                       help="also write the numbers here"),
+        seed: int = typer.Option(0, parser=opt.seed(), help="seed of the action samples"),
+    ) -> None:
+        """Fig. 7.4 in numbers: the heat map's mean predicted std over the lesioned disc
+        against farther than 5 cm from it (and the members' spread, for an ensemble)."""
+        from mantra.control import push_pipeline as pp
+        from mantra.control.friction_patch import FrictionPatchWorld
+        from mantra.control.patch_experiments import lesion_measures, member_spread_measures
+        from mantra.objects import get_object
+
+        ext = get_object(obj, None).extents
+        kw = {"half_extents": (ext[0] / 2, ext[1] / 2)} if ext else {}
+        w = FrictionPatchWorld(**{**kw, **_json_params(world)})
+        result: dict[str, Any] = {}
+        for name, path in (("lesioned", model_file), ("full", full)):
+            if path is None:
+                continue
+            m = pp.load_model(path)
+            result[name] = {"model_file": path, **lesion_measures(pp.push_dynamics(m), w,
+                                                                    seed=seed)}
+            if hasattr(m, "member_moments"):
+                result[name].update(member_spread_measures(m, w, seed=seed))
+        text = json.dumps(result, indent=1)
+        if out:
+            Path(out).write_text(text + "\n")
+        print(text)
+
+    @push.command("experiments-table")
+    def experiments_table_cmd(
+        store: str = typer.Argument(..., parser=opt.in_store(),
+                                    help="result store of a `trial: push_experiment` campaign"),
+        out: str = typer.Option(..., "-o", "--out", parser=opt.out_folder(),
+                                help="folder for experiments3_4.json/.md and the pictures"),
+        compare: list[str] = typer.Option([], help="A:B, method A against method B (paired "
+                                          "by trial; a Fig. 7.5 of the two); repeatable"),
+    ) -> None:
+        """Experiments 3 and 4 from a campaign store: per method the goal reached, pushes,
+        errors, pushes in the lesioned region, path length; paired sign tests."""
+        from mantra.eval.push_experiments import experiments_table
+
+        pairs = []
+        for c in compare:
+            a, sep, b = c.partition(":")
+            if not sep or not a or not b:
+                raise ValidationError(f"--compare takes A:B (two method names); got {c!r}")
+            pairs.append((a, b))
+        experiments_table(store, out, pairs)
+        typer.echo((Path(out) / "experiments3_4.md").read_text())
 
 
 def _json_params(text: str | None) -> dict[str, Any]:

@@ -43,7 +43,8 @@ def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.nda
                     half_extents: tuple[float, float] = (0.05, 0.05),
                     waypoints: np.ndarray | None = None, title: str = "",
                     box_every: int = 8, rollouts_every: int = 0,
-                    sigma_scale: float | None = None) -> Path:
+                    sigma_scale: float | None = None,
+                    regions: Sequence[tuple[float, float, float]] = ()) -> Path:
     """Write a PNG of push paths over an uncertainty heat map.
 
     Parameters
@@ -66,6 +67,8 @@ def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.nda
     sigma_scale : float, optional
         Circle radius per unit of predicted std (default: the largest circle is a box
         half-width).
+    regions : sequence of (cx, cy, r)
+        Discs to outline in every panel (e.g. a friction patch), cyan dotted.
 
     Returns
     -------
@@ -110,6 +113,8 @@ def plot_push_paths(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.nda
             ax.fill(o[:, 0], o[:, 1], color="0.6", alpha=0.8, ec="k")
         if waypoints is not None:
             ax.plot(waypoints[:, 0], waypoints[:, 1], "r.", ms=6)
+        for cx, cy, rad in regions:
+            ax.add_patch(plt.Circle((cx, cy), rad, fill=False, ls=":", lw=1.2, color="c"))
         status = "reached" if r.reached else "not reached"
         ax.set_title(f"{label}\n{r.n_pushes} pushes, {status}, mean sigma {r.mean_sigma:.3g}",
                      fontsize=9)

@@ -51,6 +51,7 @@ from mantra.registry import registry
 TRIALS: dict[str, str] = {
     "grasp": "mantra.eval.grasp_trial:grasp_trial",
     "push": "mantra.eval.push_campaign:push_trial",
+    "push_experiment": "mantra.eval.push_experiments:push_experiment_trial",
     "online_grasp": "mantra.eval.online_trial:online_grasp_trial",
     "active_grasp": "mantra.eval.active_grasp_trial:active_grasp_trial",
 }
