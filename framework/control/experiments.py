@@ -1,23 +1,30 @@
-"""Experiments 3 and 4 of chapter 7 without a backend.
+"""Experiments 3 and 4 of chapter 7 on the analytic push world, with our MPPI settings.
 
-The world is the analytic planar quasi-static push model with the box pushed through its
-centre (:class:`~mantra.control.planar_push.PlanarPushModel`, ``through_centre=True``:
-"in simulation the box is pushed at its CoR, thus it will not rotate", Fig. 7.5), not a
-physics backend. The controller's forward model is one of
+This is the project's demonstration of the two controllers, not the thesis' protocol.
+Experiments 3 and 4 as the thesis ran them (a world whose dynamics depend on where the
+box is, a learnt E-MDN on lesioned data, Experiment 3's MPPI settings, seeded trials,
+a results folder) are :mod:`mantra.control.patch_experiments` on the friction-patch world
+(:mod:`mantra.control.friction_patch`), run as the ``push_experiment`` campaign
+(``results/push_experiments3_4/``).
+
+The world here is the analytic planar quasi-static push model with the box pushed
+through its centre (:class:`~mantra.control.planar_push.PlanarPushModel`,
+``through_centre=True``), not a physics backend. A push's outcome does not depend on
+where the box is, so lesioning the data removes nothing a model could miss. The
+controller's forward model is one of
 
 * ``"synthetic"``: the world's own dynamics plus a known high-variance disc
   (:func:`~mantra.control.uncertainty_map.with_uncertainty_region`), or
 * any ``forward_model`` plugin (``"emdn"``, ``"gp"``, ``"mdn"``, ``"physics"``, one of
   yours) trained on pushes of that world from a *lesioned* data set (no data inside the
-  disc, Fig. 7.4), with :data:`LESIONED_TRAINING` where its ``Params`` have those fields
-  and its ``Params`` defaults otherwise. Measured finding for the E-MDN: in this world a push's outcome does
-  not depend on where the box is, so the ensemble members agree across the hole and its
-  predicted std there is no higher than elsewhere (the heat map varies by ~1 %); gamma > 0
-  then only follows that flat field. It is kept to be run on pose-dependent push data
-  (backend pushes), not as a demonstration of Experiment 3.
+  disc), with :data:`LESIONED_TRAINING` where its ``Params`` have those fields and its
+  ``Params`` defaults otherwise. Measured for the E-MDN on 1,500 pushes: the members
+  agree across the hole and its predicted std there is no higher than elsewhere (the
+  heat map varies by ~1 %), so gamma > 0 only follows that flat field. On the
+  friction-patch world the lesion does show (``results/push_experiments3_4/README.md``).
 
-Unlike the backend push world, which executes only the direction of ``(px, py)`` (its
-models train on and are queried with
+Unlike the backend push world and the friction-patch world, which execute only the
+direction of ``(px, py)`` (their models train on and are queried with
 :func:`~mantra.control.push_world.unit_direction`), this world pushes
 ``push_length * min(|(px, py)|, 1)``: the length of the direction vector is part of the
 action, so its models see the raw actions.
@@ -28,10 +35,11 @@ pushes, then 0, as the thesis did); the disc lies on the straight line between t
 Experiment 4 (:func:`tracking_experiment`): Alg. 15 optimises way-points over the heat
 map within box bounds and a forbidden disc, then MPPI with ``gamma = 0`` tracks them.
 
-The MPPI settings here are ours (N = 64, T = 4, L = 2, lambda = 0.01, rho = dt = 1, control
-bounds [-1, 1]^2 and a = 0.5), not Experiment 3's (N = 10, L = 0, h = 2, rho = 2): with
-those the box wanders before it heads for the goal. gamma is given relative to the heat
-map: ``gamma = gamma_rel / (max H - min H)``, so one setting serves both models.
+The default MPPI settings here are ours (N = 64, T = 4, L = 2, lambda = 0.01, rho = dt =
+1, control bounds [-1, 1]^2 and a = 0.5), not Experiment 3's (N = 10, L = 0, h = 2, rho =
+2; ``profile="thesis"``): with those, on this world, the box wanders before it heads for
+the goal. gamma is given relative to the heat map: ``gamma = gamma_rel / (max H - min
+H)``, so one setting serves both models.
 """
 
 from __future__ import annotations
