@@ -188,6 +188,6 @@ def plot_heat_map(path: str | Path, heat: tuple[np.ndarray, np.ndarray, np.ndarr
     import textwrap
 
     if title:  # wrapped to the figure's width: a one-line title was cut at both ends
-        ax.set_title("\n".join(textwrap.wrap(title, 60)), fontsize=9)
+        ax.set_title("\n".join(textwrap.wrap(title, 46)), fontsize=9)
     fig.colorbar(im, ax=ax, shrink=0.8, label="\n".join(textwrap.wrap(label, 40)))
     return _save(fig, path)
