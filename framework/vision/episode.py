@@ -230,6 +230,8 @@ class Episode:
                                       if p.collision_probability is not None else np.nan),
             "safe": bool(p.safe), "views": list(p.views),
             "grasps_without_contacts": self.n_without_contacts,
+            # the arm condition's unreachable plans, also when no grasp was executed
+            **({"arm_unreachable_plans": self.n_unreachable} if self.n_unreachable else {}),
             "views_per_phase": [list(x) for x in p.views_per_phase()],
             **self._swept_volume(),
             "cycle_collision_probabilities": [
@@ -710,6 +712,9 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
                 raise BackendError(out.reason)
         elif plan.chosen is None:
             reason = plan.reason or "no grasp found"
+            if world.n_unreachable:  # the arm condition: say what set the grasps aside
+                reason += (f" (the arm reached none of the first {cfg.arm_grasps} grasps of "
+                           f"{world.n_unreachable} plan(s))")
         timings["wall_total_s"] = time.perf_counter() - t_all
         P, _ = world.cloud()
         try:

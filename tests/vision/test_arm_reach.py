@@ -180,3 +180,18 @@ def test_voxels_outside_the_map_never_count_as_free(hand):
     p_strict = strict.collision_probability(cand)
     assert n_out > 0 and cand.swept_outside == n_out  # the shoulder leaves the map
     assert p_strict >= p_clip and p_strict == pytest.approx(1.0)
+
+
+def test_an_episode_without_a_grasp_records_the_unreachable_plans():
+    """A full (or nbv) episode whose every plan the arm could not reach says so: the
+    metric is recorded with no grasp executed."""
+    from mantra.vision.episode import Episode
+    from mantra.vision.nbv import Plan
+
+    ep = Episode("mug", "full", Plan(), False, "no grasp", {}, np.zeros((0, 7)), np.zeros(3),
+                 np.zeros((0, 3)), None, n_unreachable=2)
+    m = ep.metrics()
+    assert m["arm_unreachable_plans"] == 2 and np.isnan(m["grasp_views"])
+    assert "arm_unreachable_plans" not in Episode(
+        "mug", "full", Plan(), False, "no grasp", {}, np.zeros((0, 7)), np.zeros(3),
+        np.zeros((0, 3)), None).metrics()
