@@ -42,6 +42,13 @@ def register(grasp: typer.Typer) -> None:
         refine_top: int = typer.Option(
             0, parser=opt.count(0, 100, "each refined grasp is annealed between updates"),
             help="anneal this many top queued grasps between updates (0: off)"),
+        execution: str = typer.Option(
+            "static", parser=opt.choice("static", "moving"),
+            help="static: release the object, then grasp it at rest; moving: grasp it "
+                 "while it moves, the hand following it in the depth stream"),
+        path_end: str = typer.Option(
+            "stop", parser=opt.choice("stop", "continue"),
+            help="stop at the path's end, or carry on along the same line until released"),
     ) -> None:
         """Move an object across the table, synthesise grasps online from a 30 Hz depth
         camera (the queue of Alg. 8) and execute the grasp that stays on top for 10 updates."""
@@ -69,7 +76,8 @@ def register(grasp: typer.Typer) -> None:
                                      speed=speed, max_updates=max_updates, backend=backend,
                                      picture=picture, page=page, on_update=on_update,
                                      shift_refresh=shift_refresh, refine_top=refine_top,
-                                     manifest=objects)
+                                     manifest=objects, execution=execution,
+                                     path_end=path_end)
         per = res.n_updates / max(sum(v for k, v in res.timings.items()
                                       if k not in ("time_sensing_s", "time_execution_s")), 1e-9)
         typer.echo(f"{res.n_updates} updates, {res.n_refreshes} object-model refreshes, "
@@ -85,6 +93,11 @@ def register(grasp: typer.Typer) -> None:
             verdict = "SUCCESS" if res.success else f"FAILED ({res.reason})"
             typer.echo(f"{verdict}: lifted {ex.get('lift_height_achieved', 0.0):.3f} m, "
                        f"slip {ex.get('slip', 0.0):.4f} m")
+            if res.moving:
+                typer.echo(f"moving execution: tracking error at contact "
+                           f"{100 * res.moving['tracking_error']:.2f} cm, tracked speed "
+                           f"{100 * res.moving['tracked_speed']:.1f} cm/s, "
+                           f"{res.moving['frames_used']}/{res.moving['frames']} frames used")
         typer.echo(f"picture: {res.picture}")
         if res.page:
             typer.echo(f"page: {res.page}")

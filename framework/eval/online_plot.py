@@ -29,14 +29,31 @@ def plot_episode(path: str | Path, res: Any, title: str = "") -> Path:
         a.plot(P[0, 0] * 100, P[0, 1] * 100, "s", color="tab:green", label="start")
         a.plot(P[-1, 0] * 100, P[-1, 1] * 100, "*", ms=12, color="tab:red",
                label="grasp executed" if res.converged else "end")
+    tr = (getattr(res, "moving", None) or {}).get("trace")
+    if tr and tr.get("true_origins"):
+        # a moving execution: where the object was at each camera frame of the reach and
+        # close, and where the tracker predicted it (both the object's origin, as the path)
+        T = np.asarray(tr["true_origins"]) * 100
+        E = np.asarray(tr["predicted_origins"]) * 100
+        a.plot(T[:, 0], T[:, 1], ".-", color="tab:green", ms=4, lw=1,
+               label="object during execution (true)")
+        a.plot(E[:, 0], E[:, 1], "+", color="tab:blue", ms=7,
+               label=f"tracked ({int(sum(tr['frames_used']))}/{len(E)} frames used)")
+        err = 100 * float(res.moving["tracking_error"])
+        a.set_title(f"object on the table; tracking error at contact {err:.2f} cm")
     if res.grasp is not None:
         w = np.asarray(res.grasp.wrist_pose)
-        a.plot(w[0] * 100, w[1] * 100, "x", ms=10, color="k", label="wrist (executed)")
+        a.plot(w[0] * 100, w[1] * 100, "x", ms=10, color="k",
+               label="wrist (planned)" if tr else "wrist (executed)")
+    if tr and tr.get("wrist_at_contact"):
+        w = np.asarray(tr["wrist_at_contact"])
+        a.plot(w[0] * 100, w[1] * 100, "x", ms=10, color="tab:red", label="wrist at contact")
     a.set_xlabel("x (cm)")
     a.set_ylabel("y (cm)")
     a.set_aspect("equal", adjustable="datalim")
     a.legend(fontsize=8, loc="best")
-    a.set_title("object on the table")
+    if not a.get_title():
+        a.set_title("object on the table")
     u = np.arange(len(res.rank_history))
     rk = np.asarray(res.rank_history, dtype=float)
     rk[rk < 0] = np.nan

@@ -3,10 +3,25 @@
 The object moves across the table, carried (its pose set every frame) or pushed by the
 backend's pusher; one depth camera (640x480, the noise of eq. 5.26) watches it at
 ``camera_hz``. Every frame goes to :class:`mantra.grasp.online.OnlineGraspSynthesizer`;
-once a grasp stayed on top of its queue for 10 updates the object is released where it
-is, one more frame aligns the queue with its final pose, and that grasp is executed
-(reach h^t, joints to h^f, squeeze, lift, hold) with
-:func:`mantra.grasp.execution.execute_synthesised_grasp`.
+once a grasp stayed on top of its queue for 10 updates it is executed, in one of two
+named conditions (the ``execution`` setting):
+
+* ``static`` (the default, the stored runs): the object is released where it is, one more
+  frame aligns the queue with its final pose, and that grasp is executed on the object at
+  rest (reach h^t, joints to h^f, squeeze, lift, hold) with
+  :func:`mantra.grasp.execution.execute_synthesised_grasp`;
+* ``moving``: the mover carries on (same motion, same speed, same line) while the hand
+  reaches and closes; the hand follows the object as a
+  :class:`mantra.grasp.object_tracking.CloudTracker` sees it in the same depth stream
+  (no ground-truth pose), and the mover stops at the first hand-object contact, as a
+  person letting go (:func:`mantra.grasp.moving_execution.execute_on_moving_object`).
+  Section 5.8 grasps an object a person moves; it does not say whether it still moved
+  during the execution.
+
+With ``path_end: stop`` (the default) the mover stops at the path's end, and an episode
+that converges later has an object at rest even under ``moving``; ``continue`` carries
+the object on along the same line until it is released (``static``: at convergence;
+``moving``: at the first contact).
 
 The campaign calls :func:`online_grasp_trial`; ``mantra grasp online`` calls
 :func:`run_online_episode`; ``mantra bench grasp`` uses :func:`record_stream`.
@@ -14,7 +29,9 @@ The campaign calls :func:`online_grasp_trial`; ``mantra grasp online`` calls
 
 from __future__ import annotations
 
+import math
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,6 +47,7 @@ from mantra.eval.grasp_trial import (
     synthesis_config,
     write_trial_page,
 )
+from mantra.geometry import se3
 from mantra.grasp.demonstration import default_demonstration
 from mantra.grasp.execution import execution_metrics
 from mantra.grasp.online import OnlineGraspSynthesizer, process_cloud
@@ -60,7 +78,17 @@ DEFAULTS: dict[str, Any] = {
     "refresh_shift": 0.005,  # m, centroid trigger beyond the thesis (None: off)
     "shift_refresh": None,  # what that trigger does (rebuild | move); None: the hand's
     #                         online_shift_refresh
+    "execution": "static",  # static: release, then grasp at rest; moving: grasp it moving
+    "path_end": "stop",  # stop: the mover stops at the path's end; continue: it carries on
+    #                      along the same line at the same speed until it is released
 }
+
+#: ``execution`` settings: what happens once a grasp converged (see the module doc)
+EXECUTIONS = ("static", "moving")
+#: what a campaign method / condition of the online trial may set (a campaign pairs
+#: seeds across methods, so conditions to compare trial by trial are methods)
+METHOD_PARAMS = ("density", "hand", "execution")
+CONDITION_PARAMS = ("motion", "speed", "noise", "execution", "path_end", "shift_refresh")
 
 #: online-synthesis defaults of the episode (Alg. 8: S = 50; K_Q = 20; 10 rounds; 50 pts)
 ONLINE_SYNTHESIS = {"n_query_samples": 150, "samples_per_link": 10}
@@ -85,6 +113,10 @@ class OnlineOutcome:
     timings: dict[str, float] = field(default_factory=dict)
     picture: str | None = None
     page: str | None = None
+    #: whether the mover was still moving when the grasp converged
+    moving_at_convergence: bool = False
+    #: ``execution: moving``: the tracking (:func:`_execute_moving`), else empty
+    moving: dict[str, Any] = field(default_factory=dict)
 
 
 def camera(center: Any, s: dict[str, Any], remove_table: bool = True) -> Any:
@@ -110,8 +142,9 @@ def _path(start: np.ndarray, s: dict[str, Any], rng: np.random.Generator
 
 
 class MovingObject:
-    """Moves the object one camera frame at a time along a straight path, carried or
-    pushed; stops at the path's end or when :meth:`release` is called."""
+    """Moves the object one camera frame at a time (:meth:`advance`) or one physics step
+    at a time (:meth:`carry`) along a straight path, carried or pushed; stops at the
+    path's end (unless ``path_end`` is ``continue``) or when :meth:`release` is called."""
 
     def __init__(self, backend: Any, oid: int, spec: Any, s: dict[str, Any],
                  rng: np.random.Generator) -> None:
@@ -129,7 +162,13 @@ class MovingObject:
         self.step_len = speed / hz
         # a static object (speed or path length 0) is never moved
         self.n_moves = int(round(length / self.step_len)) if self.step_len > 0 else 0
+        if s["path_end"] not in ("stop", "continue"):
+            raise ValidationError(f"path_end must be 'stop' or 'continue'; got {s['path_end']!r}")
+        self.continues = s["path_end"] == "continue" and self.step_len > 0
+        self.speed = speed
         self.k = 0
+        self.dist = 0.0  # m travelled along the path
+        self.released = False
         self.pusher: int | None = None
         backend.set_object_pose(oid, np.concatenate([self.start, self.quat]))
         if s["motion"] == "push":
@@ -144,6 +183,8 @@ class MovingObject:
 
     @property
     def moving(self) -> bool:
+        if self.continues:
+            return not self.released
         return self.k < self.n_moves
 
     def advance(self) -> None:
@@ -151,6 +192,7 @@ class MovingObject:
         if not self.moving:
             return
         self.k += 1
+        self.dist = self.step_len * self.k
         if self.pusher is None:
             p = self.start + self.u * self.step_len * self.k
             self.backend.set_object_pose(self.oid, np.concatenate([p, self.quat]))
@@ -161,13 +203,33 @@ class MovingObject:
             p = self.p0 + self.u * self.step_len * (self.k - 1 + (i + 1) / n)
             self.backend.move_pusher(self.pusher, np.concatenate([p, [0, 0, 0, 1]]))
 
-    def release(self) -> None:
-        """Stop moving; the pusher backs off and leaves, the object settles."""
+    def carry(self, dt: float) -> None:
+        """``dt`` seconds more of motion, for one physics step the caller takes next (a
+        moving execution): the carried object is put ``speed * dt`` further along the
+        path, the pusher's target moved as far; nothing once stopped."""
+        if not self.moving:
+            return
+        end = math.inf if self.continues else self.step_len * self.n_moves
+        self.dist = min(self.dist + self.speed * float(dt), end)
+        if self.pusher is None:
+            p = self.start + self.u * self.dist
+            self.backend.set_object_pose(self.oid, np.concatenate([p, self.quat]))
+        else:
+            p = self.p0 + self.u * self.dist
+            self.backend.move_pusher(self.pusher, np.concatenate([p, [0, 0, 0, 1]]))
+        if not self.continues and self.dist >= end:
+            self.k = self.n_moves
+
+    def release(self, settle: bool = True) -> None:
+        """Stop moving; the pusher backs off and leaves, the object settles (120 steps,
+        unless ``settle`` is False: a moving execution lets go while the hand acts)."""
         self.k = self.n_moves
+        self.released = True
         if self.pusher is not None:
             self.backend.remove_pusher(self.pusher)
             self.pusher = None
-            self.backend.step(120)
+            if settle:
+                self.backend.step(120)
 
 
 def _settings(settings: dict[str, Any]) -> tuple[dict[str, Any], Any]:
@@ -181,6 +243,9 @@ def _settings(settings: dict[str, Any]) -> tuple[dict[str, Any], Any]:
     s["demonstration"] = s["demonstration"] or default_demonstration(s["hand"])
     if s["shift_refresh"] is None:
         s["shift_refresh"] = registry.get("hand", s["hand"]).online_shift_refresh
+    if s["execution"] not in EXECUTIONS:
+        raise ValidationError(f"execution must be one of {', '.join(EXECUTIONS)}; got "
+                              f"{s['execution']!r}")
     if s["shift_refresh"] not in ("move", "rebuild"):
         raise ValidationError(f"shift_refresh must be 'move' or 'rebuild'; got "
                               f"{s['shift_refresh']!r}")
@@ -221,6 +286,9 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
     experts = runner.expert_set()
     c = np.asarray(spec.pose, dtype=float)[:3]
     r = 0.5 * float(s["path_length"]) + 0.12
+    if s["path_end"] == "continue":  # the object may go on for the whole episode
+        far = float(s["speed"]) * (int(s["max_updates"]) / float(s["camera_hz"]) + 1.0)
+        r = max(r, far - 0.5 * float(s["path_length"]) + 0.12)
     processing = {"workspace_lower": [c[0] - r, c[1] - r, s["table_height"] - 0.05],
                   "workspace_upper": [c[0] + r, c[1] + r, s["table_height"] + 0.4],
                   "table_height": s["table_height"], "refresh_shift": s["refresh_shift"],
@@ -230,6 +298,9 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
     cam = camera(c, s, remove_table=False)
     backend = registry.create("backend", s["backend"], {})
     path: list[np.ndarray] = []
+    poses: list[np.ndarray] = []  # the object's true pose per frame (evaluation only)
+    recent: deque[tuple[float, np.ndarray]] = deque(maxlen=TRACK_WINDOW)
+    moving_info: dict[str, Any] = {}
     t_sense = 0.0
     grasp: Any = None
     out: Any = None
@@ -243,14 +314,21 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
             t = time.perf_counter()
             frame = cam.observe(backend, rng).points
             t_sense += time.perf_counter() - t
-            path.append(np.asarray(backend.get_object_pose(oid), dtype=float)[:3])
+            poses.append(np.asarray(backend.get_object_pose(oid), dtype=float))
+            path.append(poses[-1][:3])
+            recent.append((len(path) / float(s["camera_hz"]), frame))
             grasp = syn.update(frame)
             if on_update is not None:
                 on_update(syn, syn.history[-1])
             if grasp is not None:
                 break
         converged = grasp is not None
-        if grasp is not None:
+        moving_at_convergence = bool(mover.moving)
+        if grasp is not None and s["execution"] == "moving":
+            out, moving_info = _execute_moving(runner, backend, oid, syn, cam, mover, s, rng,
+                                               poses, recent)
+            t_exec = out.wall_time_s
+        elif grasp is not None:
             mover.release()
             # one more frame: the queue follows the object to its rest, and the grasp is
             # scored on where the object is. Always, not only if it was still moving: the
@@ -280,6 +358,8 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
         top_counts=np.array([h.top_count for h in syn.history]),
         refreshed=np.array([h.refreshed for h in syn.history]), grasp=grasp, grasp_id=top,
         execution=out.to_dict() if out is not None else {},
+        moving_at_convergence=moving_at_convergence if converged else False,
+        moving=moving_info,
         timings={**{f"time_{k}_s": v for k, v in syn.timings.items()},
                  "time_sensing_s": t_sense,
                  **({"time_execution_s": t_exec} if out is not None else {})})
@@ -297,6 +377,75 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
 def _processed(syn: OnlineGraspSynthesizer, frame: np.ndarray) -> np.ndarray:
 
     return process_cloud(frame, syn.processing)
+
+
+#: frames of the tracker's velocity fit (0.27 s at 30 Hz)
+TRACK_WINDOW = 8
+
+
+def _execute_moving(runner: GraspRunner, backend: Any, oid: int, syn: OnlineGraspSynthesizer,
+                    cam: Any, mover: MovingObject, s: dict[str, Any],
+                    rng: np.random.Generator, poses: list[np.ndarray],
+                    recent: deque[tuple[float, np.ndarray]]) -> tuple[Any, dict[str, Any]]:
+    """``execution: moving``: the converged grasp executed while the mover carries on.
+
+    The grasp was planned on the object model's cloud (moved by the model pose), built at
+    the last refresh: that cloud is the tracker's reference, at that frame's time. The
+    tracker is fed the last :data:`TRACK_WINDOW` frames of the stream, then
+    :meth:`GraspRunner.execute_moving` reads on from the camera. The object's true pose
+    is read only to measure the tracking error at contact (``tracking_error``: the
+    reference centroid where the tracker predicted it against where it was).
+    """
+    from mantra.grasp.object_tracking import CloudTracker
+
+    hz = float(s["camera_hz"])
+    i_ref = max(i for i, h in enumerate(syn.history) if h.refreshed)
+    ref = se3.transform_points(syn.model_pose, syn.object_model.points)
+    tracker = CloudTracker(ref, (i_ref + 1) / hz, window=TRACK_WINDOW)
+    for t, frame in recent:
+        try:
+            tracker.observe(_processed(syn, frame), t)
+        except ValidationError:
+            continue
+    t_now = len(poses) / hz
+    truth: list[np.ndarray] = []
+
+    def sense() -> np.ndarray | None:
+        truth.append(np.asarray(backend.get_object_pose(oid), dtype=float))
+        try:
+            return _processed(syn, cam.observe(backend, rng).points)
+        except ValidationError:  # the hand hides the object: nothing to track
+            return None
+
+    grasp = syn.grasp(syn.top_id)
+    out, trace = runner.execute_moving(
+        backend, grasp, tracker, t_start=t_now, move=mover.carry,
+        release=lambda: mover.release(settle=False), sense=sense,
+        ground_truth=lambda: np.asarray(backend.get_object_pose(oid), dtype=float),
+        lift_height=s["lift_height"], hold_s=s["hold_s"], camera_hz=hz)
+    # evaluation only: the reference centroid, truly and as predicted
+    c_ref = ref.mean(axis=0)
+    X_ref_inv = se3.inverse(poses[i_ref])
+
+    def true_centroid(X: Any) -> np.ndarray:
+        return se3.transform_points(se3.compose(np.asarray(X, dtype=float), X_ref_inv),
+                                    c_ref[None])[0]
+
+    pred_c = se3.transform_points(np.asarray(trace.predicted_motion), c_ref[None])[0]
+    err = float(np.linalg.norm(pred_c - true_centroid(trace.true_pose_at_contact)))
+    info = {"tracking_error": err, "touched": trace.touched,
+            "t_contact_after_start": trace.t_contact - trace.t_start,
+            "tracked_speed": float(np.linalg.norm(trace.velocity)),
+            "frames": len(trace.frames_t), "frames_used": int(sum(trace.frames_used)),
+            "trace": {**trace.to_dict(),
+                      "true_centroids": [true_centroid(X).tolist() for X in truth],
+                      "reference_centroid": c_ref.tolist(),
+                      # the object's origin as it truly went and as the tracker saw it
+                      "true_origins": [list(map(float, X[:3])) for X in truth],
+                      "predicted_origins": [
+                          se3.compose(np.asarray(M), poses[i_ref])[:3].tolist()
+                          for M in trace.predicted_motions]}}
+    return out, info
 
 
 def _write_page(path: str | Path, res: OnlineOutcome, syn: OnlineGraspSynthesizer,
@@ -350,17 +499,20 @@ def record_stream(object_id: str, n_frames: int, *, seed: int = 0,
 
 
 def online_grasp_trial(task: Any) -> dict[str, Any]:
-    """Campaign trial function: method params choose the density (``density``) and the
-    hand (``hand``); condition params ``motion`` and ``speed``; the campaign's settings
+    """Campaign trial function: method params choose the density (``density``), the
+    hand (``hand``) and the ``execution`` (static | moving; a method, so that both share
+    the seeds); condition params ``motion``, ``speed``, ``noise``, ``execution``,
+    ``path_end`` (stop | continue) and ``shift_refresh``; the campaign's settings
     override :data:`DEFAULTS`."""
     m, c = task.method, task.condition
-    unknown_m = sorted(set(m) - {"density", "hand"})
-    unknown_c = sorted(set(c) - {"motion", "speed", "noise"})
+    unknown_m = sorted(set(m) - set(METHOD_PARAMS))
+    unknown_c = sorted(set(c) - set(CONDITION_PARAMS))
     if unknown_m or unknown_c:
         raise ValidationError(
             f"online_grasp trial: unknown method params {unknown_m} / condition params "
-            f"{unknown_c}; methods take density, hand; conditions take motion, speed, noise")
-    settings = {**task.settings, **{k: v for k, v in m.items() if k == "hand"}, **c}
+            f"{unknown_c}; methods take {', '.join(METHOD_PARAMS)}; conditions take "
+            f"{', '.join(CONDITION_PARAMS)}")
+    settings = {**task.settings, **{k: v for k, v in m.items() if k != "density"}, **c}
     res = run_online_episode(task.key.object, seed=task.seed, density=m.get("density", "gmm"),
                              manifest=getattr(task, "manifest", None), **settings)
     metrics: dict[str, Any] = dict(res.timings)
@@ -370,4 +522,12 @@ def online_grasp_trial(task: Any) -> dict[str, Any]:
         metrics["best_log_value"] = float(res.grasp.log_value)
         metrics["wrist_pose"] = [float(x) for x in res.grasp.wrist_pose]
     metrics.update(execution_metrics(res.execution))
+    metrics["execution"] = settings.get("execution", DEFAULTS["execution"])
+    metrics["moving_at_convergence"] = res.moving_at_convergence
+    if res.moving:
+        m = res.moving
+        metrics.update({"tracking_error": m["tracking_error"], "touched": m["touched"],
+                        "t_contact_after_start": m["t_contact_after_start"],
+                        "tracked_speed": m["tracked_speed"], "track_frames": m["frames"],
+                        "track_frames_used": m["frames_used"]})
     return {"success": res.success, "metrics": metrics}

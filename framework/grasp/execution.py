@@ -465,6 +465,28 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
     if q_squeeze is not None:
         follow(backend, [wrist], qc, qs, close_s * 0.5, track)  # squeeze ...
     follow(backend, [wrist], qs, qs, close_s * 0.5, track)  # ... and settle the grip
+    return lift_and_hold(backend, object_id, wrist, qs, lift_height=lift_height,
+                         hold_s=hold_s, lift_speed=lift_speed, track=track, z0=z0,
+                         steps0=steps0, t0=t0, moved=moved, arm_from=None if A is None
+                         else A[-1], arm_lift_q=AL, joint_speed=joint_speed)
+
+
+def lift_and_hold(backend: SimulationBackend, object_id: int, wrist: Pose, qs: np.ndarray, *,
+                  lift_height: float, hold_s: float, lift_speed: float,
+                  track: dict[str, float], z0: float, steps0: int, t0: float,
+                  moved: float = 0.0, arm_from: Any = None, arm_lift_q: Any = None,
+                  joint_speed: float = 0.5) -> GraspOutcome:
+    """The end of :func:`execute_grasp` once the fingers have closed and settled at
+    ``qs`` with the wrist at ``wrist``: lift ``lift_height``, hold ``hold_s`` and judge
+    (section 5.6). ``track`` (penetration, arm contacts), ``z0`` (the object's height
+    before the reach), ``steps0`` (the backend's step count then), ``t0`` (wall clock)
+    and ``moved`` (the object's displacement before closing) come from the caller; with
+    an arm, ``arm_from`` (its joints at the grasp) and ``arm_lift_q`` its planned lift.
+    """
+    h = backend.hand
+    assert h is not None
+    dt = backend.timestep
+    A_last, AL = arm_from, (None if arm_lift_q is None else np.asarray(arm_lift_q, dtype=float))
     _check_finite(backend, "closing")
     n_closed = len(backend.contacts(h.body, object_id))
     rel_closed = compose(inverse(backend.get_hand_pose()), backend.get_object_pose(object_id))
@@ -477,11 +499,10 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
         trace.append(float(backend.get_object_pose(object_id)[2]) - z0)
 
     every = max(1, int(round(TRACE_DT / dt)))
-    if A is None:
+    if AL is None:
         follow(backend, poses, qs, qs, dur, track, watch=watch, watch_every=every)  # lift
     else:  # the arm's planned lift, at the same wrist speed
-        assert AL is not None
-        prev = A[-1]
+        prev = A_last
         for row in AL:
             seg = max(dur / len(AL), float(np.max(np.abs(row - prev))) / joint_speed)
             follow(backend, [up], qs, qs, seg, track, watch=watch, watch_every=every,

@@ -25,6 +25,7 @@ from mantra.config import DensitySpec, ExpertSpec, HandSpec, PipelineModel
 from mantra.grasp.contact_model import GraspModel, as_object_model, learn
 from mantra.grasp.demonstration import default_demonstration, demonstration_path
 from mantra.grasp.execution import GraspOutcome, execute_synthesised_grasp, synthesised_plan
+from mantra.grasp.moving_execution import execute_on_moving_object
 from mantra.grasp.synthesis import (
     DEFAULT_EXPERTS,
     Grasp,
@@ -242,6 +243,16 @@ class GraspRunner:
         if arm is not None:
             executed.update(arm.to_dict())
         return out, executed
+
+    def execute_moving(self, backend: Any, grasp: Grasp, tracker: Any, **kwargs: Any
+                       ) -> tuple[GraspOutcome, Any]:
+        """Execute ``grasp`` on an object that keeps moving, the hand following it as
+        ``tracker`` (a :class:`~mantra.grasp.object_tracking.CloudTracker`) sees it in the
+        depth stream (section 5.8's moving object); ``kwargs`` go to
+        :func:`mantra.grasp.moving_execution.execute_on_moving_object` (the mover's
+        ``move``/``release``, the camera's ``sense``, ``t_start``, lift and hold).
+        Returns the outcome and the :class:`~mantra.grasp.moving_execution.MovingTrace`."""
+        return execute_on_moving_object(backend, self.hand, grasp, tracker, **kwargs)
 
     def executed(self, grasp: Grasp) -> dict[str, list[float]]:
         """What :meth:`execute` sends to the engine for ``grasp``."""
