@@ -3,6 +3,9 @@
 # under one depth camera at 30 Hz; the grasp that stays on top of the queue for 10
 # updates is executed (lift 20 cm, hold 2 s). Sized for < 15 min on one core: the camera
 # renders 320x240 here (the bench uses 640x480) and the centroid trigger is 1 cm.
+# The grasp is executed on the object at rest (the trial's default `execution: static`);
+# campaign_online_moving_20x3.yaml runs it beside `execution: moving` (the object keeps
+# moving while the hand, following it in the depth stream, reaches and closes).
 campaign: online_20x3
 trial: online_grasp
 methods:

@@ -50,6 +50,7 @@ from mantra.eval.grasp_trial import (
 from mantra.geometry import se3
 from mantra.grasp.demonstration import default_demonstration
 from mantra.grasp.execution import execution_metrics
+from mantra.grasp.object_tracking import CloudTracker
 from mantra.grasp.online import OnlineGraspSynthesizer, process_cloud
 from mantra.grasp.pipeline import GraspRunner
 from mantra.objects import get_object
@@ -396,8 +397,6 @@ def _execute_moving(runner: GraspRunner, backend: Any, oid: int, syn: OnlineGras
     is read only to measure the tracking error at contact (``tracking_error``: the
     reference centroid where the tracker predicted it against where it was).
     """
-    from mantra.grasp.object_tracking import CloudTracker
-
     hz = float(s["camera_hz"])
     i_ref = max(i for i, h in enumerate(syn.history) if h.refreshed)
     ref = se3.transform_points(syn.model_pose, syn.object_model.points)

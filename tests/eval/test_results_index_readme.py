@@ -274,3 +274,26 @@ def test_online_20x3():
             "lift)") in e
     held = sum(1 for r in rows if r["success"] and r["metrics"]["slip"] <= 0.01)
     assert f"; {held}/{n} = {100 * held / n:.1f}% with a 1 cm slip limit" in e
+
+
+def test_online_moving_20x3():
+    e = _entry("online_moving_20x3")
+    path = "online_moving_20x3/online_moving_20x3.sqlite"
+    assert f"commit {_rows(path)[0]['code'][:7]}, clean tree" in e
+    med, pairs = [], set()
+    for cond in ("carry", "carry_on"):
+        st = _rows(path, method="wsg50_static", condition=cond)
+        mv = _rows(path, method="wsg50_moving", condition=cond)
+        k, n = sum(r["success"] for r in st), len(st)
+        assert k == sum(r["success"] for r in mv)
+        assert f"both lift **{k}/{n} = {_pct(st)}**" in e, cond
+        pairs.add(_won_lost(mv, st))
+        moving = sum(r["metrics"]["moving_at_convergence"] for r in st)
+        assert f"{moving}/{n}" in e
+        med.append(float(np.median([r["metrics"]["tracking_error"] for r in mv
+                                    if r["metrics"]["converged"]])))
+    (won, lost), = pairs  # the same in both conditions, as the entry says
+    assert f"({won} won, {lost} lost in both)" in e
+    if "Every pair agrees" in e:
+        assert won == lost == 0
+    assert f"{100 * med[0]:.2f} / {100 * med[1]:.2f} cm" in e

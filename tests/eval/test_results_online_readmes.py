@@ -55,4 +55,5 @@ def test_online_softhand_slip_paragraph():
 @pytest.mark.parametrize("folder", ["online_20x3", "online_softhand_20x3"])
 def test_online_readmes_state_the_static_execution(folder):
     text = _text(folder)
-    assert "executed on" in text and "at rest" in text and "not built" in text
+    # static here; the moving execution is its own folder, which both point to
+    assert "executed on" in text and "at rest" in text and "../online_moving_20x3/" in text
