@@ -43,9 +43,10 @@ def register(grasp: typer.Typer) -> None:
             0, parser=opt.count(0, 100, "each refined grasp is annealed between updates"),
             help="anneal this many top queued grasps between updates (0: off)"),
         execution: str = typer.Option(
-            "static", parser=opt.choice("static", "moving"),
+            "static", parser=opt.choice("static", "moving", "moving_untracked"),
             help="static: release the object, then grasp it at rest; moving: grasp it "
-                 "while it moves, the hand following it in the depth stream"),
+                 "while it moves, the hand following it in the depth stream; "
+                 "moving_untracked: grasp it while it moves, the hand not following it"),
         path_end: str = typer.Option(
             "stop", parser=opt.choice("stop", "continue"),
             help="stop at the path's end, or carry on along the same line until released"),

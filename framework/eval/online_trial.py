@@ -14,7 +14,10 @@ named conditions (the ``execution`` setting):
   reaches and closes; the hand follows the object as a
   :class:`mantra.grasp.object_tracking.CloudTracker` sees it in the same depth stream
   (no ground-truth pose), and the mover stops at the first hand-object contact, as a
-  person letting go (:func:`mantra.grasp.moving_execution.execute_on_moving_object`).
+  person letting go (:func:`mantra.grasp.moving_execution.execute_on_moving_object`);
+* ``moving_untracked``: the same, but the tracker is given no frame, so the hand goes to
+  the grasp where it was planned while the object moves on (what the moving execution
+  would be without the tracking: an ablation).
   Section 5.8 grasps an object a person moves; it does not say whether it still moved
   during the execution.
 
@@ -79,13 +82,14 @@ DEFAULTS: dict[str, Any] = {
     "refresh_shift": 0.005,  # m, centroid trigger beyond the thesis (None: off)
     "shift_refresh": None,  # what that trigger does (rebuild | move); None: the hand's
     #                         online_shift_refresh
-    "execution": "static",  # static: release, then grasp at rest; moving: grasp it moving
+    "execution": "static",  # static: release, then grasp at rest; moving: grasp it moving;
+    #                         moving_untracked: moving, the hand not following it
     "path_end": "stop",  # stop: the mover stops at the path's end; continue: it carries on
     #                      along the same line at the same speed until it is released
 }
 
 #: ``execution`` settings: what happens once a grasp converged (see the module doc)
-EXECUTIONS = ("static", "moving")
+EXECUTIONS = ("static", "moving", "moving_untracked")
 #: what a campaign method / condition of the online trial may set (a campaign pairs
 #: seeds across methods, so conditions to compare trial by trial are methods)
 METHOD_PARAMS = ("density", "hand", "execution")
@@ -325,7 +329,7 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
                 break
         converged = grasp is not None
         moving_at_convergence = bool(mover.moving)
-        if grasp is not None and s["execution"] == "moving":
+        if grasp is not None and s["execution"] != "static":
             out, moving_info = _execute_moving(runner, backend, oid, syn, cam, mover, s, rng,
                                                poses, recent)
             t_exec = out.wall_time_s
@@ -395,13 +399,16 @@ def _execute_moving(runner: GraspRunner, backend: Any, oid: int, syn: OnlineGras
     tracker is fed the last :data:`TRACK_WINDOW` frames of the stream, then
     :meth:`GraspRunner.execute_moving` reads on from the camera. The object's true pose
     is read only to measure the tracking error at contact (``tracking_error``: the
-    reference centroid where the tracker predicted it against where it was).
+    reference centroid where the tracker predicted it against where it was). With
+    ``execution: moving_untracked`` the tracker gets no frame: it predicts the object
+    where the reference was, and the hand executes the grasp as planned.
     """
     hz = float(s["camera_hz"])
     i_ref = max(i for i, h in enumerate(syn.history) if h.refreshed)
     ref = se3.transform_points(syn.model_pose, syn.object_model.points)
     tracker = CloudTracker(ref, (i_ref + 1) / hz, window=TRACK_WINDOW)
-    for t, frame in recent:
+    tracked = s["execution"] == "moving"
+    for t, frame in (recent if tracked else ()):
         try:
             tracker.observe(_processed(syn, frame), t)
         except ValidationError:
@@ -411,6 +418,8 @@ def _execute_moving(runner: GraspRunner, backend: Any, oid: int, syn: OnlineGras
 
     def sense() -> np.ndarray | None:
         truth.append(np.asarray(backend.get_object_pose(oid), dtype=float))
+        if not tracked:
+            return None
         try:
             return _processed(syn, cam.observe(backend, rng).points)
         except ValidationError:  # the hand hides the object: nothing to track

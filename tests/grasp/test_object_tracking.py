@@ -126,3 +126,10 @@ def test_a_moving_execution_on_a_cylinder_lifts_it():
     # the object went on past where the grasp converged: it moved during the reach
     tr = m["trace"]
     assert tr["true_centroids"][-1][0] - tr["true_centroids"][0][0] > 0.01
+    # without the tracking the hand goes where the grasp was planned: centimetres off
+    blind = run_online_episode("cylinder_030_090", seed=1, image_size=[320, 240],
+                               path_length=0.06, max_updates=60, refresh_shift=0.01,
+                               shift_refresh="move", direction_deg=0.0,
+                               execution="moving_untracked", path_end="continue")
+    assert blind.n_updates == res.n_updates and blind.moving["frames_used"] == 0
+    assert blind.moving["tracking_error"] > 0.01 > m["tracking_error"]

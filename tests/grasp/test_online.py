@@ -176,7 +176,8 @@ def test_episodes_on_a_box_lift_it(tmp_path):
 
 
 @pytest.mark.parametrize("name", ["campaign_online_20x3", "campaign_online_softhand_20x3",
-                                  "campaign_online_moving_20x3"])
+                                  "campaign_online_moving_20x3",
+                                  "campaign_online_moving_untracked_20x3"])
 def test_online_campaign_configs(name):
     from pathlib import Path
 
