@@ -297,3 +297,13 @@ def test_online_moving_20x3():
     if "Every pair agrees" in e:
         assert won == lost == 0
     assert f"{100 * med[0]:.2f} / {100 * med[1]:.2f} cm" in e
+    abl = _rows("online_moving_20x3/online_moving_untracked_20x3.sqlite",
+                condition="carry_on")
+    assert f"commit {abl[0]['code'][:7]}, the same seeds" in e
+    mv = _rows(path, method="wsg50_moving", condition="carry_on")
+    err = float(np.median([r["metrics"]["tracking_error"] for r in abl
+                           if r["metrics"]["converged"]]))
+    won, lost = _won_lost(abl, mv)
+    assert (f"misses a carried-on object by {100 * err:.2f} cm (median) and lifts "
+            f"**{sum(r['success'] for r in abl)}/{len(abl)}** ({won} won, {lost} lost, "
+            f"p = {sign_p(won, lost):.3f})") in e

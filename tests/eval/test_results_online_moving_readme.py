@@ -122,3 +122,38 @@ def test_the_tracking_error_recomputes(condition):
 def test_the_older_online_readmes_point_here(folder):
     text = " ".join((RESULTS / folder / "README.md").read_text().split())
     assert "../online_moving_20x3/" in text
+
+
+ABLATION = FOLDER / "online_moving_untracked_20x3.sqlite"
+
+
+@pytest.mark.parametrize("condition", CONDITIONS)
+def test_the_untracked_ablation_recomputes(condition):
+    """The moving execution without the tracker (its own store, a later commit, the same
+    seeds): its rates and its paired comparison with both executions of the main store."""
+    abl = store_rows(ABLATION)
+    assert len({r["code"] for r in abl}) == 1 and not any(r["dirty"] for r in abl)
+    text = _text()
+    assert f"commit {abl[0]['code'][:7]}, clean tree" in text
+    u = {(r["object"], r["trial"]): r for r in abl if r["condition"] == condition}
+    n = len(u)
+    main = _rows()
+    table = markdown_table((FOLDER / "README.md").read_text(), "| condition | untracked |")
+    row, = [r for r in table if r[0] == condition]
+    cell = rate_cell({k: bool(r["success"]) for k, r in u.items()})
+    assert row[1:] == [_frac(sum(r["success"] for r in u.values()), n), cell[cell.index("["):],
+                       _frac(sum(_slip_ok(r) for r in u.values()), n)]
+    parts = []
+    for ex in ("moving", "static"):
+        o = _cell(main, condition, ex)
+        assert o.keys() == u.keys()
+        # the same seeds, the same frames: the same convergence as the main store
+        assert all(o[k]["metrics"]["n_updates"] == u[k]["metrics"]["n_updates"] for k in u)
+        won = sum(bool(u[k]["success"]) and not o[k]["success"] for k in u)
+        lost = sum(bool(o[k]["success"]) and not u[k]["success"] for k in u)
+        parts.append(f"{won} won / {lost} lost against {ex} (sign test p = "
+                     f"{sign_p(won, lost):.3f})")
+    err = [100 * r["metrics"]["tracking_error"] for r in u.values() if r["metrics"]["converged"]]
+    got = (f"{condition}, untracked, paired by seed: {parts[0]}, {parts[1]}; error at "
+           f"contact median {statistics.median(err):.2f} cm, max {max(err):.2f} cm")
+    assert got in text, got
