@@ -1,0 +1,147 @@
+"""The headline numbers of results/active_vision_table6_1_arm/README.md recompute from its
+store: the table over the complete trials (success with and without the slip limit, views,
+collision probability, safe reaches, executions), the pairing with the floating hand's
+issue-23 store by seed, nbv against random, and the goals."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from helpers import markdown_table, rate_cell, sign_p, store_rows
+
+RESULTS = Path(__file__).resolve().parents[2] / "results"
+FOLDER = RESULTS / "active_vision_table6_1_arm"
+FLOATING = RESULTS / "active_vision_table6_1_issue23" / "table6_1.sqlite"
+STRATEGIES = ("nbv", "random", "full")
+SLIP = 0.01
+
+
+def _text() -> str:
+    return " ".join((FOLDER / "README.md").read_text().split())
+
+
+def _complete(rows: list[dict]) -> tuple[list[int], list[dict]]:
+    """The trials every object and strategy ran (the campaign runs trial-major), and their
+    rows."""
+    n = {t: sum(r["trial"] == t for r in rows) for t in {r["trial"] for r in rows}}
+    full = sorted(t for t, k in n.items() if k == 14 * len(STRATEGIES))
+    return full, [r for r in rows if r["trial"] in full]
+
+
+def _ok(r: dict, slip: bool) -> bool:
+    return bool(r["success"]) and (not slip or r["metrics"].get("slip", math.inf) <= SLIP)
+
+
+def _cell(rows: list[dict], strategy: str) -> list[dict]:
+    out = [r for r in rows if r["method"] == strategy]
+    assert out, strategy
+    return out
+
+
+def _mean(rows: list[dict], key: str) -> float:
+    v = [float(r["metrics"][key]) for r in rows
+         if isinstance(r["metrics"].get(key), (int, float)) and math.isfinite(r["metrics"][key])]
+    return float(np.mean(v))
+
+
+def _pct(k: int, n: int) -> str:
+    return f"{k}/{n} = {100 * k / n:.1f}%"
+
+
+def _ci(rows: list[dict], slip: bool) -> str:
+    c = rate_cell({(r["object"], r["trial"]): _ok(r, slip) for r in rows})
+    return c[c.index("["):]
+
+
+def _rows() -> tuple[list[int], list[dict]]:
+    rows = store_rows(FOLDER / "dlr_hit2.sqlite")
+    assert {r["code"][:7] for r in rows} == {"0545888"} and not any(r["dirty"] for r in rows)
+    assert {r["condition"] for r in rows} == {"dlr_hit2"}
+    return _complete(rows)
+
+
+def test_the_table_recomputes_over_the_complete_trials():
+    full, rows = _rows()
+    text = _text()
+    assert f"trials {', '.join(map(str, full))} of 4 complete ({len(rows)} episodes)" in text
+    table = markdown_table((FOLDER / "README.md").read_text(), "| strategy | success |")
+    assert [r[0] for r in table] == list(STRATEGIES)
+    for strategy, succ, ci, slip, ci_slip, planning, views, p, safe, executed in table:
+        c = _cell(rows, strategy)
+        assert succ == _pct(sum(_ok(r, False) for r in c), len(c)), strategy
+        assert slip == _pct(sum(_ok(r, True) for r in c), len(c)), strategy
+        assert ci == _ci(c, False) and ci_slip == _ci(c, True), strategy
+        assert planning == f"{_mean(c, 'grasp_views'):.2f}", strategy
+        assert views == f"{_mean(c, 'views_total'):.2f}", strategy
+        assert p == f"{_mean(c, 'collision_probability'):.3f}", strategy
+        assert safe == f"{sum(bool(r['metrics']['safe']) for r in c)}/{len(c)}", strategy
+        ex = sum("lift_height_achieved" in r["metrics"] for r in c)
+        assert executed == f"{ex}/{len(c)}", strategy
+
+
+def test_the_pairing_with_the_floating_hand_recomputes():
+    full, rows = _rows()
+    floating = [r for r in store_rows(FLOATING)
+                if r["condition"] == "dlr_hit2" and r["trial"] in full]
+    table = markdown_table((FOLDER / "README.md").read_text(), "| strategy | criterion |")
+    assert len(table) == 6
+    for strategy, criterion, arm, flo, won_lost, p in table:
+        slip = criterion == "slip <= 1 cm"
+        a = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(rows, strategy)}
+        f = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(floating, strategy)}
+        assert set(a) == set(f)
+        won = sum(a[k] and not f[k] for k in a)
+        lost = sum(f[k] and not a[k] for k in a)
+        assert arm == f"{sum(a.values())}/{len(a)}" and flo == f"{sum(f.values())}/{len(f)}"
+        assert won_lost == f"{won} / {lost}" and p == f"{sign_p(won, lost):.2g}", (strategy,
+                                                                                criterion)
+
+
+def test_nbv_against_random_and_the_goals_recompute():
+    _, rows = _rows()
+    text = _text()
+    for slip, label in ((False, "lifted and held"), (True, "within the slip limit")):
+        a = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(rows, "nbv")}
+        b = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(rows, "random")}
+        won = sum(a[k] and not b[k] for k in a)
+        lost = sum(b[k] and not a[k] for k in a)
+        diff = 100 * (sum(a.values()) - sum(b.values())) / len(a)
+        said = (f"nbv against random, {label}: {diff:+.1f} points, {won} won / {lost} lost "
+                f"(sign test p = {sign_p(won, lost):.2g})")
+        assert said in text, said
+    nbv = _cell(rows, "nbv")
+    rate = 100 * sum(_ok(r, True) for r in nbv) / len(nbv)
+    assert f"NBV within the slip limit: {rate:.1f}% against the goal of 80%" in text
+    # the no-execution episodes of full: set aside by the arm's reach before the contact
+    # gate ran (the arm_unreachable_plans metric came later)
+    no_exec = [r for r in _cell(rows, "full") if "lift_height_achieved" not in r["metrics"]]
+    assert f"Full executed nothing in {len(no_exec)} of {len(_cell(rows, 'full'))}**" in text
+    assert all(r["metrics"]["grasps_without_contacts"] == 0 for r in no_exec)
+    executed = [r for r in _cell(rows, "random") if "lift_height_achieved" in r["metrics"]]
+    unsafe = [r for r in executed if not r["metrics"]["safe"]]
+    assert f"{len(unsafe)} of the {len(executed)} random reaches executed were unsafe" in text
+    cleared = [r for r in _cell(rows, "nbv") if "lift_height_achieved" in r["metrics"]
+               and r["metrics"]["swept_unknown"] == 0]
+    n_exec = sum("lift_height_achieved" in r["metrics"] for r in _cell(rows, "nbv"))
+    assert f"no unknown swept voxel left in {len(cleared)} of its {n_exec}" in text
+
+
+def test_the_index_entry_recomputes():
+    _, rows = _rows()
+    index = " ".join((RESULTS / "README.md").read_text().split())
+    entry = index.split("- `active_vision_table6_1_arm/`", 1)[1].split(" - `", 1)[0]
+
+    def r(strategy, slip):
+        c = _cell(rows, strategy)
+        return f"{100 * sum(_ok(x, slip) for x in c) / len(c):.1f}%"
+
+    assert f"{len(rows)} episodes" in entry
+    assert f"nbv {r('nbv', False)} lifted, **{r('nbv', True)} within a 1 cm slip limit**" in entry
+    assert f"random {r('random', False)} / {r('random', True)}" in entry
+    assert f"full {r('full', False)} / {r('full', True)}" in entry
+    floating = " ".join((RESULTS / "active_vision_table6_1" / "README.md").read_text().split())
+    assert (f"all {len(rows)} episodes at 0545888: nbv {r('nbv', False)} lifted, "
+            f"{r('nbv', True)} within the 1 cm slip limit") in floating
