@@ -47,6 +47,9 @@ def check_box_grasp_lifts(cls):
     assert all(c[4] >= 0 for c in out.contacts_end)
     assert set(out.to_dict()) >= {"success", "slip", "max_penetration", "reason"}
     assert out.slip < 0.01
+    # the vertical part of that motion, signed (sinking > 0), bounded by it (the hand may
+    # turn a little, so the hand and world frames differ by a few mm at most)
+    assert "slip_down" in out.to_dict() and abs(out.slip_down) <= out.slip + 2e-3
     assert 0.0 <= out.max_penetration < 0.01
     assert out.sim_time_s > 2.0  # at least the 2 s hold
     return out

@@ -61,6 +61,9 @@ class GraspOutcome:
         (diagnostics: success does not depend on the contacts after closing).
     slip : float
         Translation (m) of the object in the hand frame from closing to the end.
+    slip_down : float
+        How far (m) the object sank relative to the hand along the world's vertical over
+        the same span (negative: it rose in the hand); ``slip`` counts either.
     max_penetration : float
         Deepest hand-object or hand-table interpenetration seen (m, >= 0).
     reason : str
@@ -90,6 +93,7 @@ class GraspOutcome:
     n_contacts_end: int
     slip: float
     max_penetration: float
+    slip_down: float = 0.0
     reason: str = ""
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0
@@ -489,7 +493,9 @@ def lift_and_hold(backend: SimulationBackend, object_id: int, wrist: Pose, qs: n
     A_last, AL = arm_from, (None if arm_lift_q is None else np.asarray(arm_lift_q, dtype=float))
     _check_finite(backend, "closing")
     n_closed = len(backend.contacts(h.body, object_id))
-    rel_closed = compose(inverse(backend.get_hand_pose()), backend.get_object_pose(object_id))
+    hand_closed = np.asarray(backend.get_hand_pose(), dtype=float)
+    obj_closed = np.asarray(backend.get_object_pose(object_id), dtype=float)
+    rel_closed = compose(inverse(hand_closed), obj_closed)
     up = wrist.copy()
     up[2] += lift_height
     poses, dur = segment(wrist, up, lift_speed, 1.0, dt)
@@ -519,13 +525,17 @@ def lift_and_hold(backend: SimulationBackend, object_id: int, wrist: Pose, qs: n
     rel_end = compose(inverse(backend.get_hand_pose()), obj)
     lifted = float(obj[2]) - z0
     slip = float(np.linalg.norm(rel_end[:3] - rel_closed[:3]))
+    # how far the object sank in the hand along the world's vertical from the closed grip
+    # to the end (negative: it rose in the hand, squeezed up, rather than slipping out)
+    hand_end = np.asarray(backend.get_hand_pose(), dtype=float)
+    slip_down = float((hand_end[2] - hand_closed[2]) - (float(obj[2]) - obj_closed[2]))
     phase = loss_phase(held(lifted, lift_height, n_end), n_closed, max(trace), rise_after_lift, lift_height)
     reason = failure_reason(lifted, lift_height, n_closed, n_end, phase)
     n_steps = backend.n_steps - steps0
     return GraspOutcome(
         success=reason == "", lift_height_achieved=lifted, n_contacts_closed=n_closed,
-        n_contacts_end=n_end, slip=slip, max_penetration=track["max_penetration"],
-        reason=reason, sim_time_s=n_steps * dt,
+        n_contacts_end=n_end, slip=slip, slip_down=slip_down,
+        max_penetration=track["max_penetration"], reason=reason, sim_time_s=n_steps * dt,
         wall_time_s=time.perf_counter() - t0, final_object_pose=[float(x) for x in obj],
         contacts_end=[[float(x) for x in row] for row in c_end], loss_phase=phase,
         max_rise=float(max(trace)), rise_after_lift=float(rise_after_lift),
@@ -536,8 +546,8 @@ def lift_and_hold(backend: SimulationBackend, object_id: int, wrist: Pose, qs: n
 
 
 #: the numbers of an execution a campaign trial records
-EXECUTION_METRICS = ("lift_height_achieved", "slip", "max_penetration", "n_contacts_closed",
-                     "n_contacts_end", "max_rise", "rise_after_lift", "object_moved_reach",
+EXECUTION_METRICS = ("lift_height_achieved", "slip", "slip_down", "max_penetration",
+                     "n_contacts_closed", "n_contacts_end", "max_rise", "rise_after_lift", "object_moved_reach",
                      "arm_contacts_object", "arm_contacts_table")
 
 
