@@ -145,3 +145,27 @@ def test_the_index_entry_recomputes():
     floating = " ".join((RESULTS / "active_vision_table6_1" / "README.md").read_text().split())
     assert (f"all {len(rows)} episodes at 0545888: nbv {r('nbv', False)} lifted, "
             f"{r('nbv', True)} within the 1 cm slip limit") in floating
+
+
+def test_the_wsg50_first_trial_recomputes():
+    """The WSG 50 half, stopped after trial 0 (--max-trials 42: the campaign runs
+    trial-major, so that is trial 0 of every object and strategy)."""
+    rows = store_rows(FOLDER / "wsg50.sqlite")
+    assert {r["code"][:7] for r in rows} == {"770fb9e"} and not any(r["dirty"] for r in rows)
+    assert {r["condition"] for r in rows} == {"wsg50"}
+    full, rows = _complete(rows)
+    assert full == [0] and len(rows) == 42
+    floating = [r for r in store_rows(FLOATING) if r["condition"] == "wsg50" and r["trial"] == 0]
+    table = markdown_table((FOLDER / "README.md").read_text(), "| WSG 50 strategy | success |")
+    assert [r[0] for r in table] == list(STRATEGIES)
+    for strategy, succ, slip, planning, safe, executed, flo, flo_slip in table:
+        c = _cell(rows, strategy)
+        f = _cell(floating, strategy)
+        assert succ == _pct(sum(_ok(r, False) for r in c), len(c)), strategy
+        assert slip == _pct(sum(_ok(r, True) for r in c), len(c)), strategy
+        assert planning == f"{_mean(c, 'grasp_views'):.2f}", strategy
+        assert safe == f"{sum(bool(r['metrics']['safe']) for r in c)}/{len(c)}", strategy
+        ex = sum("lift_height_achieved" in r["metrics"] for r in c)
+        assert executed == f"{ex}/{len(c)}", strategy
+        assert flo == f"{sum(_ok(r, False) for r in f)}/{len(f)}", strategy
+        assert flo_slip == f"{sum(_ok(r, True) for r in f)}/{len(f)}", strategy
