@@ -48,6 +48,7 @@ import numpy as np
 from pydantic import Field
 
 from mantra.component import Params
+from mantra.control.planar_push import integrate_limit_surface
 from mantra.errors import ValidationError
 from mantra.interfaces.forward_model import TransitionDataset
 
@@ -155,24 +156,8 @@ class FrictionPatchWorld:
         dw = np.stack([np.cos(th0) * d[:, 0] - np.sin(th0) * d[:, 1],
                        np.sin(th0) * d[:, 0] + np.cos(th0) * d[:, 1]], 1)
         ds = np.where(moving, p.push_length / p.n_substeps, 0.0)
-        out = x.copy()
-        for _ in range(p.n_substeps):
-            th = out[:, 2]
-            cs, sn = np.cos(th), np.sin(th)
-            vx = (cs * dw[:, 0] + sn * dw[:, 1]) * ds  # pusher step in the object frame
-            vy = (-sn * dw[:, 0] + cs * dw[:, 1]) * ds
-            # ellipsoidal limit surface, sticking contact (Lynch et al. 1992), about the CoF
-            den = c2 + rx**2 + ry**2
-            ox = ((c2 + rx**2) * vx + rx * ry * vy) / den
-            oy = (rx * ry * vx + (c2 + ry**2) * vy) / den
-            om = (rx * oy - ry * ox) / c2
-            # the box centre sits at -e from the CoF: v_centre = v_cof + omega x (-e)
-            cx, cy = ox + om * e[:, 1], oy - om * e[:, 0]
-            out[:, 0] += cs * cx - sn * cy
-            out[:, 1] += sn * cx + cs * cy
-            out[:, 2] += om
-        out[:, 2] = np.remainder(out[:, 2] + np.pi, 2 * np.pi) - np.pi
-        return out
+        # the limit surface about the CoF; the box centre sits at -e from it
+        return integrate_limit_surface(x.copy(), dw, ds, rx, ry, c2, p.n_substeps, offset=e)
 
     def _check(self, x: Any, u: Any) -> tuple[np.ndarray, np.ndarray]:
         x = np.atleast_2d(np.asarray(x, dtype=float))

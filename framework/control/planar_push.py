@@ -83,8 +83,20 @@ def push(x: np.ndarray, u: np.ndarray, params: PlanarPushParams,
     if params.through_centre:
         out[:, :2] += dw * travel[:, None]
         return out
-    for _ in range(params.n_substeps):
-        th = out[:, 2]
+    return integrate_limit_surface(out, dw, ds, rx, ry, c2, params.n_substeps)
+
+
+def integrate_limit_surface(x: np.ndarray, dw: np.ndarray, ds: Any, rx: np.ndarray,
+                            ry: np.ndarray, c2: Any, n_substeps: int,
+                            offset: np.ndarray | None = None) -> np.ndarray:
+    """Advance boxes ``x`` (B, 3) in place by ``n_substeps`` pusher steps of length ``ds``
+    along the world direction ``dw`` (B, 2): the ellipsoidal limit surface with a sticking
+    contact (Lynch et al. 1992) at ``(rx, ry)`` in the object frame about the centre of
+    friction, ``c2`` its squared characteristic length. ``offset`` (B, 2): where the
+    centre of friction sits from the box centre in the object frame (None: at it); the
+    centre then moves by ``v_cof + omega x (-offset)``. Returns ``x``, angles wrapped."""
+    for _ in range(n_substeps):
+        th = x[:, 2]
         cs, sn = np.cos(th), np.sin(th)
         vx = (cs * dw[:, 0] + sn * dw[:, 1]) * ds  # pusher step in the object frame
         vy = (-sn * dw[:, 0] + cs * dw[:, 1]) * ds
@@ -92,11 +104,13 @@ def push(x: np.ndarray, u: np.ndarray, params: PlanarPushParams,
         ox = ((c2 + rx**2) * vx + rx * ry * vy) / den
         oy = (rx * ry * vx + (c2 + ry**2) * vy) / den
         om = (rx * oy - ry * ox) / c2
-        out[:, 0] += cs * ox - sn * oy
-        out[:, 1] += sn * ox + cs * oy
-        out[:, 2] += om
-    out[:, 2] = np.remainder(out[:, 2] + np.pi, 2 * np.pi) - np.pi
-    return out
+        if offset is not None:
+            ox, oy = ox + om * offset[:, 1], oy - om * offset[:, 0]
+        x[:, 0] += cs * ox - sn * oy
+        x[:, 1] += sn * ox + cs * oy
+        x[:, 2] += om
+    x[:, 2] = np.remainder(x[:, 2] + np.pi, 2 * np.pi) - np.pi
+    return x
 
 
 class PlanarPushModel:
