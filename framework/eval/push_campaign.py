@@ -175,7 +175,7 @@ def push_table(store_path: str | Path, out_dir: str | Path) -> dict[str, Any]:
             first = sorted((r for r in recs if r.method == m and r.condition == c
                             and r.status == "ok"), key=lambda r: r.trial)
             if first:
-                runs[f"{m} ({c}, trial {first[0].trial})"] = _result(first[0].metrics)
+                runs[f"{m} ({c}, trial {first[0].trial})"] = run_result(first[0].metrics)
         if runs:
             goal = next(iter(runs.values())).goal
             plot_push_paths(out / f"fig7_2_{c}.png", None, runs, goal=goal,
@@ -185,7 +185,8 @@ def push_table(store_path: str | Path, out_dir: str | Path) -> dict[str, Any]:
     return data
 
 
-def _result(m: dict[str, Any]) -> ClosedLoopResult:
+def run_result(m: dict[str, Any]) -> ClosedLoopResult:
+    """A stored push trial's run (the inverse of ``push_pipeline.result_json``)."""
     return ClosedLoopResult(states=np.asarray(m["states"]),
                             controls=np.asarray(m["controls"]).reshape(-1, 3),
                             costs=np.asarray(m["costs"]),

@@ -42,7 +42,7 @@ from mantra.control.patch_experiments import (
 )
 from mantra.control.push_pipeline import load_model, result_json
 from mantra.errors import ValidationError
-from mantra.eval.push_campaign import _parse, mean_ci
+from mantra.eval.push_campaign import _parse, mean_ci, run_result
 from mantra.eval.store import ResultStore
 from mantra.objects import get_object
 from mantra.provenance import code_provenance
@@ -269,15 +269,6 @@ def _every(r: ClosedLoopResult, every: int) -> ClosedLoopResult:
                     else np.zeros((0, 1, 3)))
     r.rollouts = full
     return r
-
-
-def run_result(m: dict[str, Any]) -> ClosedLoopResult:
-    """A stored trial's run."""
-    return ClosedLoopResult(states=np.asarray(m["states"]),
-                            controls=np.asarray(m["controls"]).reshape(-1, 3),
-                            costs=np.asarray(m["costs"]),
-                            predicted_sigma=np.asarray(m["predicted_sigma"]),
-                            reached=bool(m["reached"]), goal=np.asarray(m["goal"]))
 
 
 def _fmt(s: dict[str, float], scale: float = 1.0, digits: int = 2) -> str:
