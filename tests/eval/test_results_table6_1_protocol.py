@@ -32,17 +32,22 @@ def _cell(rows, method, hand):
 @pytest.mark.parametrize("hand", HANDS)
 @pytest.mark.parametrize("method", ["nbv", "random", "full"])
 def test_the_slip_table(rows, text, method, hand):
-    cell = _cell(rows, method, hand)
+    ok, held, n = _slip_row(_cell(rows, method, hand), text, method, hand)
+    # the report's slip-limited column is the same count
+    report = (FOLDER / "report.md").read_text()
+    assert f"| {method} | {hand} | {100 * len(ok) / n:.1f}% |" in report
+    assert f"| {100 * held / n:.1f}% |" in report
+
+
+def _slip_row(cell, text, method, hand):
+    """Check a README's slip-table row of one cell; returns (successes, held, n)."""
     ok = [r for r in cell if r["success"]]
     held = sum(r["metrics"]["slip"] <= 0.01 for r in ok)
     med = 100 * statistics.median(r["metrics"]["slip"] for r in ok)
     n = len(cell)
     assert (f"| {HANDS[hand]} | {method} | {len(ok)}/{n} | {held}/{n} = "
             f"{100 * held / n:.1f}% | {med:.2f} cm |") in text
-    # the report's slip-limited column is the same count
-    report = (FOLDER / "report.md").read_text()
-    assert f"| {method} | {hand} | {100 * len(ok) / n:.1f}% |" in report
-    assert f"| {100 * held / n:.1f}% |" in report
+    return ok, held, n
 
 
 def test_random_episodes_that_executed_nothing(rows, text):
@@ -114,13 +119,8 @@ def test_the_wsg50_half_repeats_trial_by_trial():
 def test_the_issue23_slip_table(method, hand):
     folder = FOLDER.parent / "active_vision_table6_1_issue23"
     text = " ".join((folder / "README.md").read_text().split())
-    cell = _cell(store_rows(folder / "table6_1.sqlite"), method, hand)
-    ok = [r for r in cell if r["success"]]
-    held = sum(r["metrics"]["slip"] <= 0.01 for r in ok)
-    med = 100 * statistics.median(r["metrics"]["slip"] for r in ok)
-    n = len(cell)
-    assert (f"| {HANDS[hand]} | {method} | {len(ok)}/{n} | {held}/{n} = "
-            f"{100 * held / n:.1f}% | {med:.2f} cm |") in text
+    _, held, n = _slip_row(_cell(store_rows(folder / "table6_1.sqlite"), method, hand), text,
+                           method, hand)
     assert f"| {100 * held / n:.1f}% |" in (folder / "report.md").read_text()
 
 
