@@ -10,10 +10,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from mantra.control.push import push
 from mantra.errors import BackendError, ValidationError
-from mantra.grasp.execution import execute_grasp, grasp_trial
+from mantra.geometry import compose, inverse
+from mantra.grasp.execution import execute_grasp, follow, grasp_trial, segment
 from mantra.objects import get_object
 
 GRIPPER = str(Path(__file__).parent / "fixtures" / "two_finger_gripper.urdf")
@@ -161,6 +163,49 @@ def check_hand_follows_target(cls):
     np.testing.assert_allclose(b.get_hand_configuration(), [0.02, 0.02], atol=2e-3)
 
 
+def _tilted_wsg50_drift(cls, mimic_drive: str) -> tuple[float, np.ndarray]:
+    """The WSG 50 (its right jaw a URDF mimic of the left) grips the 5 cm box from above,
+    lifts it, and turns so that its closing axis is vertical: the object's shift along
+    that axis in the hand frame over 1 s, and the two jaws' values at the end."""
+    import mantra
+
+    hand = mantra.registry.get("hand", "wsg50")()
+    b = cls(mimic_drive=mimic_drive)
+    b.reset()
+    oid = b.load_object(get_object("box_050_050_050"))
+    wz, q_open, q_closed = 0.16, np.array([-0.003, -0.003]), np.array([0.052, 0.052])
+    b.load_hand(hand, [0, 0, wz + 0.15, *DOWN])
+    out = execute_grasp(b, [([0, 0, wz + 0.15, *DOWN], q_open), ([0, 0, wz, *DOWN], q_open)],
+                        q_closed, hold_s=0.2)
+    assert out.success, out
+    up = np.r_[0.0, 0.0, wz + 0.2, DOWN]
+    before = compose(inverse(b.get_hand_pose()), b.get_object_pose(oid))
+    turned = up.copy()  # a quarter turn about the wrist's y axis: its x axis (closing) vertical
+    turned[3:] = (Rotation.from_rotvec([0, np.pi / 2, 0]) * Rotation.from_quat(DOWN)).as_quat()
+    poses, dur = segment(up, turned, 0.1, 1.0, b.timestep)
+    track = {"max_penetration": 0.0}
+    follow(b, poses, q_closed, q_closed, dur, track)
+    follow(b, [turned], q_closed, q_closed, 1.0, track)
+    after = compose(inverse(b.get_hand_pose()), b.get_object_pose(oid))
+    q = b.get_hand_configuration()
+    b.close()
+    return float(after[0] - before[0]), q
+
+
+def check_mimic_joints_are_a_rigid_transmission(cls):
+    """A URDF mimic joint is a transmission (the WSG 50's jaws run on one belt): turned
+    with its closing axis vertical, the gripper holds the box where it gripped it. With
+    the followers only servoed to the coupled target (``mimic_drive: servo``) both jaws
+    press with their whole effort and nothing ties them together, so box and jaws slide
+    down the closing axis until a jaw meets its limit."""
+    shift, q = _tilted_wsg50_drift(cls, "rigid")
+    assert abs(shift) < 0.003, shift
+    assert abs(q[0] - q[1]) < 0.002, q
+    shift, q = _tilted_wsg50_drift(cls, "servo")
+    assert abs(shift) > 0.01, shift
+    assert abs(q[0] - q[1]) > 0.02, q
+
+
 def check_exploding_simulation_is_a_backend_error(cls, corrupt):
     """``corrupt(backend, object_id)`` puts a NaN into the engine state behind the
     backend's back, as a blow-up would; the next step must say so."""
@@ -173,7 +218,8 @@ def check_exploding_simulation_is_a_backend_error(cls, corrupt):
 #: the cases every physics backend runs: ``check(cls)`` each
 CASES = [check_box_grasp_lifts, check_empty_grasp_fails, check_push_moves_box,
          check_scene_meshes, check_hand_errors, check_hand_follows_target,
-         check_mesh_object_loads, check_load_hand_from_component, check_grasp_trial]
+         check_mesh_object_loads, check_load_hand_from_component, check_grasp_trial,
+         check_mimic_joints_are_a_rigid_transmission]
 
 
 def parametrize_cases(test):

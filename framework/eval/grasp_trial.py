@@ -35,6 +35,7 @@ from mantra.grasp.synthesis import (
     default_experts,
     is_support_plane,
 )
+from mantra.interfaces.backend import check_backend_params
 from mantra.objects import get_object
 from mantra.vision.sensing import sense_object
 
@@ -45,6 +46,8 @@ DEFAULTS: dict[str, Any] = {
     "hand": "wsg50",
     "demonstration": "wsg50_box",
     "backend": "pybullet",
+    # parameters of the backend plugin (its Params), e.g. {mimic_drive: servo}
+    "backend_params": {},
     "camera": "depth_camera",  # sensor plugin of the fixed views
     "lift_height": 0.2,
     "hold_s": 2.0,
@@ -69,7 +72,7 @@ SYNTHESIS_SETTINGS: tuple[str, ...] = tuple(
 #: trial settings a campaign method may set for itself (over ``settings:``): the product
 #: of experts is part of the method, so one campaign can hold the thesis' methods and a
 #: variant with other experts, paired by seed
-METHOD_SETTINGS: tuple[str, ...] = ("experts", "support_plane")
+METHOD_SETTINGS: tuple[str, ...] = ("experts", "support_plane", "backend_params")
 
 
 def method_settings(task: Any) -> dict[str, Any]:
@@ -194,7 +197,7 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
     hand = runner.hand
     spec = get_object(object_id, manifest)
 
-    backend = registry.create("backend", s["backend"], {})
+    backend = registry.create("backend", s["backend"], dict(s["backend_params"] or {}))
     try:
         t = time.perf_counter()
         backend.reset()
@@ -289,7 +292,8 @@ def validate_grasp_task(task: Any) -> None:
     if unknown_m or unknown_c:
         raise ValidationError(
             f"grasp trial: unknown method params {unknown_m} / condition params {unknown_c}; "
-            "methods take density, density_params, experts, support_plane and synthesis "
+            "methods take density, density_params, experts, support_plane, backend_params "
+            "and synthesis "
             f"settings ({', '.join(SYNTHESIS_SETTINGS)}); conditions take noise, optimise")
     settings = method_settings(task)
     unknown = sorted(set(settings) - set(DEFAULTS) - set(SYNTHESIS_SETTINGS))
@@ -325,6 +329,7 @@ def validate_grasp_task(task: Any) -> None:
         if name not in names:
             raise ValidationError(f"grasp trial: unknown {kind} {name!r}; allowed: "
                                   f"{', '.join(sorted(names))}")
+    check_backend_params(s["backend"], s["backend_params"], "grasp trial")
     demonstration_path(s["demonstration"])
 
 

@@ -56,6 +56,7 @@ from mantra.grasp.execution import execution_metrics
 from mantra.grasp.object_tracking import CloudTracker
 from mantra.grasp.online import OnlineGraspSynthesizer, process_cloud
 from mantra.grasp.pipeline import GraspRunner
+from mantra.interfaces.backend import check_backend_params
 from mantra.objects import get_object
 from mantra.vision.camera import look_at
 
@@ -64,6 +65,7 @@ DEFAULTS: dict[str, Any] = {
     "hand": "wsg50",
     "demonstration": None,  # default: the hand's default_demonstration
     "backend": "pybullet",
+    "backend_params": {},  # parameters of the backend plugin, e.g. {mimic_drive: servo}
     "camera": "depth_camera",  # sensor plugin that watches the moving object
     "motion": "carry",  # carry | push
     "speed": 0.05,  # m/s
@@ -254,6 +256,7 @@ def _settings(settings: dict[str, Any]) -> tuple[dict[str, Any], Any]:
     if s["shift_refresh"] not in ("move", "rebuild"):
         raise ValidationError(f"shift_refresh must be 'move' or 'rebuild'; got "
                               f"{s['shift_refresh']!r}")
+    check_backend_params(s["backend"], s["backend_params"], "online trial")
     cfg = synthesis_config({**ONLINE_SYNTHESIS, **settings})
     return s, cfg
 
@@ -301,7 +304,7 @@ def run_online_episode(object_id: str, *, seed: int = 0, density: str = "gmm",
     syn = OnlineGraspSynthesizer(model, hand, experts, cfg, processing, rng)
     # the camera delivers the whole frame (table included): the synthesiser crops it
     cam = camera(c, s, remove_table=False)
-    backend = registry.create("backend", s["backend"], {})
+    backend = registry.create("backend", s["backend"], dict(s["backend_params"] or {}))
     path: list[np.ndarray] = []
     poses: list[np.ndarray] = []  # the object's true pose per frame (evaluation only)
     recent: deque[tuple[float, np.ndarray]] = deque(maxlen=TRACK_WINDOW)
@@ -483,7 +486,7 @@ def record_depth_stream(object_id: str, n_frames: int, *, seed: int = 0,
     if not (hasattr(cam, "capture_depth") and hasattr(cam, "back_project")):
         raise ValidationError(f"camera sensor {s['camera']!r} delivers no depth images "
                               "(capture_depth / back_project); use depth_camera")
-    backend = registry.create("backend", s["backend"], {})
+    backend = registry.create("backend", s["backend"], dict(s["backend_params"] or {}))
     try:
         backend.reset()
         oid = backend.load_object(spec)

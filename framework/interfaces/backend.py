@@ -201,6 +201,44 @@ class SimulationParams(Params):
     hand_max_force: float = Field(300.0, gt=0)
     default_effort: float = Field(50.0, gt=0)
     table_half_extent: float = Field(0.5, gt=0)
+    #: how the engine drives the hand's URDF mimic joints: ``"hand"`` as the hand declares
+    #: (:attr:`~mantra.interfaces.hand.URDFHand.mimic_drive`; ``"rigid"`` for a URDF path),
+    #: ``"rigid"`` (a rigid transmission: each follower kept at ``multiplier * leader +
+    #: offset`` by the engine, as a belt, linkage or wire does, its own servo pressing on
+    #: top) or ``"servo"`` (only the followers' own position servos: a contact can hold
+    #: one back on its own)
+    mimic_drive: Literal["hand", "rigid", "servo"] = "hand"
+
+
+def check_backend_params(backend: str, params: Any, where: str) -> None:
+    """``params`` (a campaign's ``backend_params``) must be a mapping the backend plugin
+    ``backend``'s ``Params`` accepts; else :class:`ValidationError` naming ``where``."""
+    if params is None:
+        return
+    if not isinstance(params, dict):
+        raise ValidationError(f"{where}: backend_params must be a mapping of {backend!r}'s "
+                              f"parameters; got {params!r}")
+    from pydantic import ValidationError as PydanticValidationError
+
+    from mantra import registry
+    from mantra.component import format_pydantic_errors
+
+    try:
+        registry.get("backend", backend).Params(**params)
+    except PydanticValidationError as exc:
+        raise ValidationError(f"{where}: backend_params of backend {backend!r}: "
+                              + "; ".join(format_pydantic_errors(exc))) from None
+
+
+@dataclass(frozen=True)
+class MimicPair:
+    """One URDF mimic relation the engine enforces: ``q[follower] = multiplier *
+    q[leader] + offset`` (joint names)."""
+
+    leader: str
+    follower: str
+    multiplier: float
+    offset: float
 
 
 class SimulationBackend(BaseBackend):
@@ -226,6 +264,8 @@ class SimulationBackend(BaseBackend):
     _hand_source: Any = None
     _declared_efforts: dict[str, float] | None = None
     _tendon: Any = None
+    #: the mimic relations the engine enforces as rigid transmissions (``mimic_drive``)
+    _mimic: tuple[MimicPair, ...] = ()
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
@@ -259,9 +299,37 @@ class SimulationBackend(BaseBackend):
         if self._tendon is not None and joint_names != list(source.joint_names):
             raise BackendError(f"hand {source.name!r} drives a tendon: load it with its own "
                                "joint order (joint_names=None)")
+        self._mimic = self._mimic_pairs(source, geom)
         if self._hand is not None:
             self._remove_body(self._hand.body)
         return self._add_hand(urdf_path, joint_names, geom, pose)
+
+    def _mimic_pairs(self, source: Any, geom: Any) -> tuple[MimicPair, ...]:
+        """The URDF mimic relations between movable joints to enforce rigidly: all of
+        them when ``params.mimic_drive`` is ``"rigid"`` (or ``"hand"`` and the hand
+        declares ``mimic_drive = "rigid"``, or is a bare URDF path), none for ``"servo"``."""
+        mode = getattr(self.params, "mimic_drive", "hand")
+        if mode == "hand":
+            mode = str(getattr(source, "mimic_drive", "rigid"))
+        if mode not in ("rigid", "servo"):
+            raise BackendError(f"hand {getattr(source, 'name', source)!r} declares mimic_drive "
+                               f"{mode!r}; it must be 'rigid' or 'servo'")
+        if mode == "servo":
+            return ()
+        movable = {j.name for j in geom.movable_joints}
+        pairs = []
+        for j in geom.movable_joints:
+            if j.mimic_joint in movable and j.mimic_joint != j.name:
+                if not (math.isfinite(j.mimic_multiplier) and abs(j.mimic_multiplier) > 1e-9
+                        and math.isfinite(j.mimic_offset)):
+                    raise BackendError(
+                        f"joint {j.name!r} mimics {j.mimic_joint!r} with multiplier "
+                        f"{j.mimic_multiplier} and offset {j.mimic_offset}: the multiplier "
+                        "must be finite and non-zero, the offset finite (fix the URDF's "
+                        "<mimic>, or load the hand with mimic_drive: servo)")
+                pairs.append(MimicPair(j.mimic_joint, j.name, float(j.mimic_multiplier),
+                                       float(j.mimic_offset)))
+        return tuple(pairs)
 
     @abstractmethod
     def _add_hand(self, urdf_path: str, joint_names: list[str] | None, geom: Any,

@@ -188,6 +188,16 @@ class URDFHand(BaseHand):
     #: 2014; :mod:`mantra.interfaces.tendon`): a finger that touches stops and the others
     #: close on under the shared tension. ``None``: every joint its own position servo
     tendon_synergy: ClassVar[str | None] = None
+    #: how the engines drive the URDF's ``<mimic>`` joints: ``"rigid"``, a rigid
+    #: transmission (the follower stays at ``multiplier * leader + offset`` whatever
+    #: touches it, as the belt of a parallel gripper or a four-bar linkage makes it), or
+    #: ``"servo"``, each follower its own position servo to the coupled target (a contact
+    #: can hold one back alone). With servos the two jaws of a parallel gripper are two
+    #: independent force sources once they press: the object and both jaws then slide
+    #: together along the closing axis during the lift (2-2.5 cm for the WSG 50 in
+    #: Table 6.1) as no synchronised gripper lets them. A campaign can override it
+    #: (``backend_params: {mimic_drive: ...}``).
+    mimic_drive: ClassVar[str] = "rigid"
     #: where the hand sits on an arm's flange (the arm condition of active vision,
     #: :func:`mantra.motion.arm_reach.plan_arm_reach`): the pose ``[t, qx, qy, qz, qw]`` of
     #: the wrist frame in the flange frame (flange +z pointing out of the arm). ``None``:

@@ -27,13 +27,13 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 from pydantic import ValidationError as PydanticValidationError
 
 from mantra import registry
 from mantra.component import format_pydantic_errors
 from mantra.config import StrictModel
-from mantra.errors import BackendError, ValidationError
+from mantra.errors import BackendError, MantraError, ValidationError
 from mantra.geometry.pointcloud import remove_statistical_outliers, voxel_downsample
 from mantra.grasp.pipeline import GraspRunner
 from mantra.grasp.synthesis import SynthesisConfig
@@ -72,6 +72,8 @@ class ActiveVisionConfig(StrictModel):
                                       "default_demonstration")
     density: str = "gmm"
     backend: str = "pybullet"
+    backend_params: dict[str, Any] = Field(default_factory=dict, description="parameters "
+                                           "of the backend plugin, e.g. {mimic_drive: servo}")
     camera: str = Field("depth_camera", description="sensor plugin (mantra.registry kind "
                         "'sensor') that captures the views")
     voxel_size: float = Field(0.0025, gt=0, description="m (section 6.2.1)")
@@ -160,6 +162,17 @@ class ActiveVisionConfig(StrictModel):
         except PydanticValidationError as exc:
             raise ValueError("nbv_plan: " + "; ".join(format_pydantic_errors(exc))) from None
         return v
+
+    @model_validator(mode="after")
+    def _backend_params(self) -> ActiveVisionConfig:
+        if self.backend_params:
+            from mantra.interfaces.backend import check_backend_params
+
+            try:
+                check_backend_params(self.backend, self.backend_params, "active vision")
+            except (MantraError, KeyError) as exc:
+                raise ValueError(" ".join(str(exc).split())) from None
+        return self
 
     @field_validator("utilities")
     @classmethod
@@ -673,7 +686,7 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
     model = runner.learn(cfg.demonstration)
     hand = runner.hand
     spec = get_object(object_id, manifest)
-    backend = registry.create("backend", cfg.backend, {})
+    backend = registry.create("backend", cfg.backend, dict(cfg.backend_params))
     t_all = time.perf_counter()
     try:
         backend.reset()

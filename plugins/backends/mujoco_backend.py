@@ -198,6 +198,10 @@ class MujocoBackend(SimulationBackend):
         less slip in a held grasp).
     torsional_friction : float, default 0.001
         Torsional friction (m) of object contacts (PyBullet's spinning friction).
+    mimic_drive : {"hand", "rigid", "servo"}, default "hand"
+        The hand's URDF mimic joints (see :class:`SimulationParams`): ``"rigid"`` adds a
+        joint equality ``q_follower = m q_leader + offset`` per relation (solref twice the
+        timestep); the followers keep their own servos as well.
     """
 
     requires_packages: ClassVar[tuple[str, ...]] = ("mujoco",)
@@ -492,6 +496,15 @@ class MujocoBackend(SimulationBackend):
             a.set_to_velocity(kv=f / p.hand_band if k < 3 else f / 10.0 / (4 * p.hand_band))
             a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
             a.forcerange = [-f, f] if k < 3 else [-f / 10.0, f / 10.0]
+        for mp in self._mimic:  # rigid transmissions: q_follower = m q_leader + offset
+            eq = self._spec.add_equality()
+            eq.name = f"{prefix}/mimic/{mp.follower}"
+            eq.type = mujoco.mjtEq.mjEQ_JOINT
+            eq.name1, eq.name2 = f"{prefix}/{mp.follower}", f"{prefix}/{mp.leader}"
+            data = np.zeros(len(eq.data))
+            data[:2] = [mp.offset, mp.multiplier]
+            eq.data = data
+            eq.solref = [2.0 * p.timestep, 1.0]
         meshes = {names[k]: v for k, v in link_meshes(geom).items()}
         root_name = names[geom.root]
         body_names = [root_name] + [n for n in names.values() if n != root_name]
@@ -744,6 +757,9 @@ class MujocoBackend(SimulationBackend):
             for a in list(self._spec.actuators):
                 if a.name.startswith(prefix):
                     self._spec.delete(a)
+            for eq in list(self._spec.equalities):
+                if eq.name.startswith(prefix):
+                    self._spec.delete(eq)
         self._spec.delete(self._spec.body(rec.names[0]))
         for mesh in rec.assets:
             self._spec.delete(self._spec.mesh(mesh))

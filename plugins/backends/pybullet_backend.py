@@ -88,6 +88,12 @@ class PybulletBackend(SimulationBackend):
         Joint force/torque limit used when the URDF gives none.
     table_half_extent : float, default 0.5
         Half side (m) of the square table; its top is ``z = 0``.
+    mimic_drive : {"hand", "rigid", "servo"}, default "hand"
+        The hand's URDF mimic joints (see :class:`SimulationParams`): ``"rigid"`` adds one
+        gear constraint per mimic relation (``q_leader - q_follower / m = -offset / m``,
+        position error corrected at ERP 0.2), as strong as 10x the pair's larger effort;
+        the followers keep their own servos to the coupled targets as well, so a parallel
+        gripper's jaws each still press with their declared force.
     """
 
     requires_packages: ClassVar[tuple[str, ...]] = ("pybullet", "pybullet_data")
@@ -112,6 +118,7 @@ class PybulletBackend(SimulationBackend):
         self._n_steps = 0
         self._saved: list[int] = []
         self._arm: _Arm | None = None
+        self._gears: list[int] = []  # the hand's mimic transmissions
 
     # -- engine lifetime ------------------------------------------------------------
 
@@ -153,6 +160,7 @@ class PybulletBackend(SimulationBackend):
         self._objects = []
         self._hand = None
         self._hand_constraint = -1
+        self._gears = []
         self._hand_target = self._q_target = None
         self._pushers.clear()
         self._n_steps = 0
@@ -225,6 +233,19 @@ class PybulletBackend(SimulationBackend):
             pb.setJointMotorControl2(body, j, pb.VELOCITY_CONTROL, force=0, physicsClientId=c)
             pb.changeDynamics(body, j, lateralFriction=1.0, physicsClientId=c)
         self._hand = HandHandle(body, tuple(order), lower, upper, eff)
+        effort = dict(zip(order, eff, strict=True))
+        self._gears = []
+        for mp in self._mimic:  # rigid transmissions (a belt, a linkage, a wire)
+            gear = pb.createConstraint(body, names[mp.leader], body, names[mp.follower],
+                                       pb.JOINT_GEAR, [1, 0, 0], [0, 0, 0], [0, 0, 0],
+                                       physicsClientId=c)
+            # PyBullet's gear keeps q_A + ratio q_B = relativePositionTarget (A the leader)
+            strength = 10.0 * max(effort.get(mp.leader, self.params.default_effort),
+                                  effort.get(mp.follower, self.params.default_effort))
+            pb.changeConstraint(gear, gearRatio=-1.0 / mp.multiplier,
+                                relativePositionTarget=-mp.offset / mp.multiplier,
+                                maxForce=float(strength), erp=0.2, physicsClientId=c)
+            self._gears.append(gear)
         link_in_com = inverse(self._bodies[body].com_in_link)
         self._hand_constraint = pb.createConstraint(
             body, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], link_in_com[:3].tolist(),
@@ -516,6 +537,9 @@ class PybulletBackend(SimulationBackend):
                 self._arm.constraint = -1
             if self._hand_constraint >= 0:
                 pb.removeConstraint(self._hand_constraint, physicsClientId=c)
+            for gear in self._gears:
+                pb.removeConstraint(gear, physicsClientId=c)
+            self._gears = []
             self._hand = None
             self._hand_target = self._q_target = None
         pb.removeBody(body, physicsClientId=c)

@@ -98,6 +98,12 @@ class SapienBackend(SimulationBackend):
     default_effort : float, default 50.0
         Joint force/torque limit used when the URDF gives none.
     table_half_extent : float, default 0.5
+    mimic_drive : {"hand", "rigid", "servo"}, default "hand"
+        The hand's URDF mimic joints (see :class:`SimulationParams`). PhysX joints in
+        SAPIEN 3 have no gear for prismatic joints, so ``"rigid"`` ties each follower's
+        drive, every step, to ``m q_leader + offset`` of the leader's actual position
+        (plus any commanded difference), 10x as stiff and strong as its own drive: the
+        leader's drive presses, the follower holds the coupling.
     """
 
     requires_packages: ClassVar[tuple[str, ...]] = ("sapien",)
@@ -146,6 +152,7 @@ class SapienBackend(SimulationBackend):
         self._hand = None
         self._articulation = self._drive = None
         self._joints = []
+        self._mimic_drives: list[tuple[Any, ...]] = []
         self._hand_target = self._q_target = None
         self._pushers.clear()
         self._recipes = {}
@@ -238,16 +245,29 @@ class SapienBackend(SimulationBackend):
             j.set_drive_property(k, 0.1 * k ** 0.5 * 4, float(e), "force")
             if v > 0:
                 j.set_max_velocity(float(v))
+        active_index = {j.name: i for i, j in enumerate(art.get_active_joints())}
         if self._tendon is not None:  # the tendon's joints: the ligament as PhysX's
             td = self._tendon        # (implicit) drive spring, the tension in its target
             limit = float(np.abs(td.radius).max() * td.t_max + 10 * td.stiffness)
             for i in td.index:
                 self._joints[i].set_drive_property(td.stiffness, 2 * (td.stiffness * 2e-5) ** 0.5,
                                                    limit, "force")
-            active_index = {j.name: i for i, j in enumerate(art.get_active_joints())}
             self._tendon_dofs = np.array([active_index[order[i]] for i in td.index])
+        # rigid mimic transmissions: (leader dof, follower joint, its index in q or -1, m, off)
+        self._mimic_drives = []
+        followers = set()
+        for mp in self._mimic:
+            if mp.leader in active_index and mp.follower in active_index:
+                fj = active[mp.follower]
+                k_f = order.index(mp.follower) if mp.follower in order else -1
+                k_l = order.index(mp.leader) if mp.leader in order else -1
+                e = float(eff[k_f]) if k_f >= 0 else self.params.default_effort
+                fj.set_drive_property(10.0 * k, 0.4 * (10.0 * k) ** 0.5, 10.0 * e, "force")
+                self._mimic_drives.append((active_index[mp.leader], fj, k_f, k_l,
+                                           mp.multiplier, mp.offset))
+                followers.add(mp.follower)
         for j in art.get_active_joints():  # joints left out of q are held where they are
-            if j.name not in order:
+            if j.name not in order and j.name not in followers:
                 j.set_drive_property(k, 0.4 * k ** 0.5, self.params.default_effort, "force")
         links = art.get_links()
         for lk in links:  # no self-collision inside the hand
@@ -306,6 +326,17 @@ class SapienBackend(SimulationBackend):
         t = td.tension(q, self._q_target[td.index])
         for i, v in zip(td.index, td.q_open + td.radius * t / td.stiffness, strict=True):
             self._joints[i].set_drive_target(float(v))
+
+    def _drive_mimic(self) -> None:
+        """Each rigid mimic follower's drive target: ``m q_leader + offset`` of the
+        leader's actual position, plus the difference the command asks for."""
+        qpos = np.asarray(self._articulation.get_qpos(), dtype=float)
+        qt = self._q_target
+        for dof, fj, k_f, k_l, m, off in self._mimic_drives:
+            extra = 0.0
+            if qt is not None and k_f >= 0 and k_l >= 0:
+                extra = float(qt[k_f] - (m * qt[k_l] + off))
+            fj.set_drive_target(float(m * qpos[dof] + off + extra))
 
     def set_hand_pose(self, pose: Any) -> None:
         self._need_hand()
@@ -387,6 +418,8 @@ class SapienBackend(SimulationBackend):
                 self._bodies[bid].components[0].set_kinematic_target(_to_sapien(target))
             if self._tendon is not None and self._hand is not None:
                 self._drive_tendon()
+            if self._mimic_drives and self._hand is not None:
+                self._drive_mimic()
             scene.step()
         self._n_steps += int(n)
         for bid in self._dynamic_bodies():

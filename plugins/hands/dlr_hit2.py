@@ -55,6 +55,12 @@ class DLRHIT2Hand(URDFHand):
     fingertip_force: ClassVar[float | None] = 10.0
     grip_force_source: ClassVar[str] = ("Liu et al., IROS 2008 (DLR/HIT Hand II): 10 N "
                                         "fingertip force")
+    #: the real hand's distal joint follows the middle one on a 1:1 steel wire, a rigid
+    #: transmission; the engines drive it with its own servo instead (``"servo"``). Its
+    #: demonstrations were recorded and its grasps measured that way, and with the wire
+    #: rigid (``"rigid"``) a finger stops whole when either phalanx touches, so the
+    #: demonstrated wrap is not reached: see ``results/mimic_drive/`` for the paired runs.
+    mimic_drive: ClassVar[str] = "servo"
 
 
 @hookimpl

@@ -48,6 +48,11 @@ def test_bad_settings_are_one_clear_error():
                      {"voxel_size": 0}, "x")
     with pytest.raises(ValidationError, match="invalid active_grasp settings.*voxel_size"):
         active_grasp_trial(task)
+    task = TrialTask(TrialKey("nbv", "c", "mug", 0), 0, {"strategy": "nbv"}, {},
+                     {"backend_params": {"mimic_drive": "belt"}}, "x")
+    with pytest.raises(ValidationError, match="backend_params of backend 'pybullet'.*"
+                                              "mimic_drive"):
+        active_grasp_trial(task)
 
 
 def test_report_shows_the_trial_metrics(tmp_path):

@@ -37,6 +37,10 @@ def grasp_spec(method=None, condition=None, settings=None, objects=("box_050_050
     ({"settings": {"experts": ["contact_query", "support_plane"], "support_plane": False}},
      "support_plane is false"),
     ({"settings": {"experts": []}}, "non-empty list"),
+    ({"settings": {"backend_params": {"mimic_drive": "belt"}}}, "backend_params.*mimic_drive"),
+    ({"method": {"density": "gmm", "backend_params": {"no_such": 1}}},
+     "backend_params.*no_such: unknown parameter"),
+    ({"settings": {"backend_params": [1]}}, "backend_params must be a mapping"),
 ])
 def test_bad_grasp_campaigns_rejected_before_running(tmp_path, kw, match):
     spec = grasp_spec(**kw)
