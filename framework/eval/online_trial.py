@@ -94,7 +94,7 @@ DEFAULTS: dict[str, Any] = {
 EXECUTIONS = ("static", "moving", "moving_untracked")
 #: what a campaign method / condition of the online trial may set (a campaign pairs
 #: seeds across methods, so conditions to compare trial by trial are methods)
-METHOD_PARAMS = ("density", "hand", "execution")
+METHOD_PARAMS = ("density", "hand", "execution", "backend_params")
 CONDITION_PARAMS = ("motion", "speed", "noise", "execution", "path_end", "shift_refresh")
 
 #: online-synthesis defaults of the episode (Alg. 8: S = 50; K_Q = 20; 10 rounds; 50 pts)
@@ -511,10 +511,10 @@ def record_stream(object_id: str, n_frames: int, *, seed: int = 0,
 
 def online_grasp_trial(task: Any) -> dict[str, Any]:
     """Campaign trial function: method params choose the density (``density``), the
-    hand (``hand``) and the ``execution`` (static | moving; a method, so that both share
-    the seeds); condition params ``motion``, ``speed``, ``noise``, ``execution``,
-    ``path_end`` (stop | continue) and ``shift_refresh``; the campaign's settings
-    override :data:`DEFAULTS`."""
+    hand (``hand``), the ``execution`` (static | moving; a method, so that both share
+    the seeds) and the engine's ``backend_params`` (e.g. ``{mimic_drive: servo}``);
+    condition params ``motion``, ``speed``, ``noise``, ``execution``, ``path_end`` (stop |
+    continue) and ``shift_refresh``; the campaign's settings override :data:`DEFAULTS`."""
     m, c = task.method, task.condition
     unknown_m = sorted(set(m) - set(METHOD_PARAMS))
     unknown_c = sorted(set(c) - set(CONDITION_PARAMS))

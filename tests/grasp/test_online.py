@@ -195,6 +195,8 @@ def test_online_trial_rejects_unknown_settings():
 
     with pytest.raises(ValidationError, match="unknown online-trial settings"):
         run_online_episode("mug", speeed=0.1)
+    with pytest.raises(ValidationError, match="online trial: backend_params.*mimic_drive"):
+        run_online_episode("mug", backend_params={"mimic_drive": "belt"})
     from mantra import registry
 
     class NoDefault(registry.get("hand", "kg3")):
