@@ -458,10 +458,12 @@ def check_hand_grip_force(cls: type) -> str | None:
 
 
 @register_check("hand")
-def check_hand_coupling(cls: type) -> None:
+def check_hand_coupling(cls: type) -> str | None:
     """The synergy map respects the URDF mimic relations; ``project_to_coupling`` maps
     any joint vector to one the map reaches (idempotent, zero residual) and leaves
-    reachable ones unchanged; the default configurations are reachable."""
+    reachable ones unchanged; the default configurations are reachable; the hand's
+    ``mimic_drive`` is one the engines know. Returns how the engines drive its mimic
+    joints (``mantra hand check`` prints it), for a hand that has any."""
 
     hand = cls()
     q = _random_q(hand, 50)
@@ -482,3 +484,20 @@ def check_hand_coupling(cls: type) -> None:
         if hasattr(hand, name):
             assert float(hand.coupling_residual(getattr(hand, name)()).max()) < 1e-9, \
                 f"{name}() is not a configuration the hand can reach"
+    drive = getattr(cls, "mimic_drive", None)
+    if drive is None or not hasattr(hand, "urdf_path"):
+        return None
+    assert drive in ("rigid", "servo"), (
+        f"mimic_drive is {drive!r}: declare 'rigid' (the engines keep each mimic joint on "
+        "its leader, as a belt or linkage does) or 'servo' (each its own servo)")
+    from mantra.kinematics.urdf_geometry import read_urdf_geometry
+
+    movable = read_urdf_geometry(hand.urdf_path).movable_joints
+    names = {j.name for j in movable}
+    mimic = [j.name for j in movable if j.mimic_joint in names]
+    if not mimic:
+        return None
+    n = f"{len(mimic)} mimic joint" + ("s" if len(mimic) > 1 else "")
+    if drive == "rigid":
+        return f"{n} driven as rigid transmissions (kept on their leaders by the engine)"
+    return f"{n} driven by their own position servos (mimic_drive: servo)"

@@ -10,6 +10,7 @@ from mantra.testing.hand_checks import (
     check_hand_approach_axis,
     check_hand_closing_direction,
     check_hand_contact_links_reachable,
+    check_hand_coupling,
     check_hand_palm_frame,
 )
 
@@ -92,6 +93,30 @@ def test_doa_that_moves_nothing():
 
     with pytest.raises(AssertionError, match="DoA 'width' moves no contact link"):
         check_hand_contact_links_reachable(Idle)
+
+
+def test_the_mimic_drive_is_declared_and_reported():
+    assert check_hand_coupling(WSG) == ("1 mimic joint driven as rigid transmissions (kept on "
+                                        "their leaders by the engine)")
+
+    class Servoed(WSG):
+        """Each jaw its own servo."""
+
+        name = "wsg50_servoed"
+        mimic_drive = "servo"
+
+    assert "own position servos" in check_hand_coupling(Servoed)
+
+    class Belted(WSG):
+        """A drive the engines do not know."""
+
+        name = "wsg50_belted"
+        mimic_drive = "belt"
+
+    with pytest.raises(AssertionError, match="mimic_drive is 'belt'"):
+        check_hand_coupling(Belted)
+    # no mimic joints, nothing to say
+    assert check_hand_coupling(mantra.registry.get("hand", "allegro")) is None
 
 
 BROKEN_PLUGIN = '''
