@@ -206,6 +206,23 @@ def check_mimic_joints_are_a_rigid_transmission(cls):
     assert abs(q[0] - q[1]) > 0.02, q
 
 
+def check_mimic_followers_take_the_coupled_target(cls):
+    """With a rigid mimic drive a follower's servo aims at ``multiplier * leader target +
+    offset`` whatever target it is given (a squeeze target clipped joint by joint is off
+    the coupling), so no servo fights the transmission; with servos it aims at its own."""
+    import mantra
+
+    hand = mantra.registry.get("hand", "wsg50")()
+    for mode, expect in (("rigid", [0.01, 0.01]), ("servo", [0.01, 0.04])):
+        b = cls(mimic_drive=mode)
+        b.reset()
+        b.load_hand(hand, [0, 0, 0.4, 0, 0, 0, 1])
+        b.set_hand_target([0, 0, 0.4, 0, 0, 0, 1], [0.01, 0.04])
+        b.step(240)
+        np.testing.assert_allclose(b.get_hand_configuration(), expect, atol=2e-3, err_msg=mode)
+        b.close()
+
+
 def check_exploding_simulation_is_a_backend_error(cls, corrupt):
     """``corrupt(backend, object_id)`` puts a NaN into the engine state behind the
     backend's back, as a blow-up would; the next step must say so."""
@@ -219,7 +236,8 @@ def check_exploding_simulation_is_a_backend_error(cls, corrupt):
 CASES = [check_box_grasp_lifts, check_empty_grasp_fails, check_push_moves_box,
          check_scene_meshes, check_hand_errors, check_hand_follows_target,
          check_mesh_object_loads, check_load_hand_from_component, check_grasp_trial,
-         check_mimic_joints_are_a_rigid_transmission]
+         check_mimic_joints_are_a_rigid_transmission,
+         check_mimic_followers_take_the_coupled_target]
 
 
 def parametrize_cases(test):

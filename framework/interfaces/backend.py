@@ -304,6 +304,22 @@ class SimulationBackend(BaseBackend):
             self._remove_body(self._hand.body)
         return self._add_hand(urdf_path, joint_names, geom, pose)
 
+    def _coupled_targets(self, q: np.ndarray) -> np.ndarray:
+        """The servo targets of joint targets ``q`` (the hand's order): each rigid mimic
+        follower's replaced by ``multiplier * q[leader] + offset`` (within its limits),
+        so that no servo pushes against a transmission (a squeeze target clipped joint by
+        joint, :func:`~mantra.grasp.execution.squeeze_target`, is off the coupling)."""
+        h = self._hand
+        if not self._mimic or h is None:
+            return q
+        out = np.array(q, dtype=float, copy=True)
+        index = {n: k for k, n in enumerate(h.joint_names)}
+        for mp in self._mimic:
+            kl, kf = index.get(mp.leader), index.get(mp.follower)
+            if kl is not None and kf is not None:
+                out[kf] = np.clip(mp.multiplier * out[kl] + mp.offset, h.lower[kf], h.upper[kf])
+        return out
+
     def _mimic_pairs(self, source: Any, geom: Any) -> tuple[MimicPair, ...]:
         """The URDF mimic relations between movable joints to enforce rigidly: all of
         them when ``params.mimic_drive`` is ``"rigid"`` (or ``"hand"`` and the hand

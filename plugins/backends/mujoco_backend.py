@@ -593,7 +593,7 @@ class MujocoBackend(SimulationBackend):
         d.ctrl[hi["root_act"]] = np.r_[g * (T[:3] - q[:3]), R.inv().apply(g * w)]
         # joints
         qj = d.qpos[hi["qadr"]]
-        target = np.r_[self._q_target, hi["held_q"]]
+        target = np.r_[self._coupled_targets(self._q_target), hi["held_q"]]
         if self._tendon is not None:
             td = self._tendon
             t_q, force = td.servo(qj[td.index], self._q_target[td.index])

@@ -270,12 +270,14 @@ class PybulletBackend(SimulationBackend):
         h = self._need_hand()
         c = self.client
         tendon = set() if self._tendon is None else set(self._tendon.index.tolist())
+        servo = self._coupled_targets(q)
         for k, j in enumerate(self._hand_joint_idx):
             if k in tendon:  # torque-driven by the tendon in step()
                 continue
             kw = {"maxVelocity": float(self._vel_limits[k])} if self._vel_limits[k] > 0 else {}
-            pb.setJointMotorControl2(h.body, j, pb.POSITION_CONTROL, targetPosition=float(q[k]),
-                                     force=float(h.effort[k]), physicsClientId=c, **kw)
+            pb.setJointMotorControl2(h.body, j, pb.POSITION_CONTROL,
+                                     targetPosition=float(servo[k]), force=float(h.effort[k]),
+                                     physicsClientId=c, **kw)
         self._q_target = q.copy()
 
     def set_hand_pose(self, pose: Any) -> None:

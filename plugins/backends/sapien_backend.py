@@ -253,18 +253,18 @@ class SapienBackend(SimulationBackend):
                 self._joints[i].set_drive_property(td.stiffness, 2 * (td.stiffness * 2e-5) ** 0.5,
                                                    limit, "force")
             self._tendon_dofs = np.array([active_index[order[i]] for i in td.index])
-        # rigid mimic transmissions: (leader dof, follower joint, its index in q or -1, m, off)
+        # rigid mimic transmissions: (leader dof, follower joint, its limits, m, offset)
         self._mimic_drives = []
         followers = set()
         for mp in self._mimic:
             if mp.leader in active_index and mp.follower in active_index:
                 fj = active[mp.follower]
                 k_f = order.index(mp.follower) if mp.follower in order else -1
-                k_l = order.index(mp.leader) if mp.leader in order else -1
                 e = float(eff[k_f]) if k_f >= 0 else self.params.default_effort
                 fj.set_drive_property(10.0 * k, 0.4 * (10.0 * k) ** 0.5, 10.0 * e, "force")
-                self._mimic_drives.append((active_index[mp.leader], fj, k_f, k_l,
-                                           mp.multiplier, mp.offset))
+                lim = fj.get_limit()[0] if len(fj.get_limit()) else (-np.inf, np.inf)
+                self._mimic_drives.append((active_index[mp.leader], fj, float(lim[0]),
+                                           float(lim[1]), mp.multiplier, mp.offset))
                 followers.add(mp.follower)
         for j in art.get_active_joints():  # joints left out of q are held where they are
             if j.name not in order and j.name not in followers:
@@ -329,14 +329,10 @@ class SapienBackend(SimulationBackend):
 
     def _drive_mimic(self) -> None:
         """Each rigid mimic follower's drive target: ``m q_leader + offset`` of the
-        leader's actual position, plus the difference the command asks for."""
+        leader's actual position (within the follower's limits)."""
         qpos = np.asarray(self._articulation.get_qpos(), dtype=float)
-        qt = self._q_target
-        for dof, fj, k_f, k_l, m, off in self._mimic_drives:
-            extra = 0.0
-            if qt is not None and k_f >= 0 and k_l >= 0:
-                extra = float(qt[k_f] - (m * qt[k_l] + off))
-            fj.set_drive_target(float(m * qpos[dof] + off + extra))
+        for dof, fj, lo, hi, m, off in self._mimic_drives:
+            fj.set_drive_target(float(np.clip(m * qpos[dof] + off, lo, hi)))
 
     def set_hand_pose(self, pose: Any) -> None:
         self._need_hand()

@@ -50,6 +50,15 @@ class Robotiq2F85Hand(URDFHand):
     grip_force_source: ClassVar[str] = ("Robotiq 2F-85 data sheet: grip force 20-235 N; "
                                         "set to 20 N")
     record_options: ClassVar[dict[str, object]] = {"approach": "top", "depth": 0.02}
+    #: the 2F-85's linkage is one rigid transmission in the real gripper, but the engines
+    #: drive its five mimic joints with their own servos (``"servo"``), as every Robotiq
+    #: result was measured. In PyBullet, ``"rigid"`` (five gear constraints on
+    #: ``finger_joint``) does not hold the linkage when a closing finger meets the table:
+    #: the joints end up to 0.6 rad off the coupling and the other finger stops too. In
+    #: the Fig. 5.9 noise + opt protocol (no support plane, so some grasps close into the
+    #: table) that lifted 71/120 against 108/120 with servos (``results/mimic_drive/``).
+    #: MuJoCo's joint equalities hold the coupling in the same grasp.
+    mimic_drive: ClassVar[str] = "servo"
 
 
 @hookimpl
