@@ -307,3 +307,32 @@ def test_online_moving_20x3():
     assert (f"misses a carried-on object by {100 * err:.2f} cm (median) and lifts "
             f"**{sum(r['success'] for r in abl)}/{len(abl)}** ({won} won, {lost} lost, "
             f"p = {sign_p(won, lost):.3f})") in e
+
+
+def test_mimic_drive():
+    e = _entry("mimic_drive")
+    assert "(commit 1cf5da2)" in e
+
+    def ok(rows, slip=False):
+        return sum(1 for r in rows if r["success"] and (not slip or r["metrics"]["slip"] <= 0.01))
+
+    def cell(store, method):
+        return _rows(f"mimic_drive/{store}.sqlite", method=method)
+
+    rigid, servo = cell("wsg50", "gmm_rigid"), cell("wsg50", "gmm_servo")
+    n = len(rigid)
+    assert n == len(servo) == 120
+    assert (f"lifts {ok(rigid)}/{n} rigid against {ok(servo)}/{n} with servos, and "
+            f"**{ok(rigid, True)}/{n}** against {ok(servo, True)}/{n} within the slip "
+            "limit") in e
+    on_r, on_s = cell("online_wsg50", "wsg50_rigid"), cell("online_wsg50", "wsg50_servo")
+    assert f"online {ok(on_r, True)}/{len(on_r)} against {ok(on_s, True)}/{len(on_s)}" in e
+    dr, ds = cell("dlr_hit2", "gmm_rigid"), cell("dlr_hit2", "gmm_servo")
+    assert f"DLR/HIT II {ok(dr, True)} against {ok(ds, True)} of {len(dr)} within" in e
+    rr, rs = cell("robotiq_2f85", "kde_rigid"), cell("robotiq_2f85", "kde_servo")
+    assert f"Robotiq {ok(rr)} against {ok(rs)} of {len(rr)} lifted" in e
+    issue23 = _rows("active_vision_table6_1_issue23/table6_1.sqlite", method="nbv",
+                    condition="wsg50")
+    lifted = [r for r in issue23 if r["success"]]
+    within = sum(1 for r in lifted if r["metrics"]["slip"] <= 0.01)
+    assert f"({within} of {len(lifted)} NBV lifts in Table 6.1)" in e

@@ -1,0 +1,96 @@
+"""The numbers of results/mimic_drive/README.md recompute from its stores: per hand and
+drive the lifted and slip-limited counts, their intervals over objects, the median slip,
+the paired wins and losses with their sign tests, the stores' code and trials, and the
+claims about the WSG 50's remaining slips."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from helpers import agrees, markdown_table, rate_cell, sign_p, store_rows
+
+FOLDER = Path(__file__).resolve().parents[2] / "results" / "mimic_drive"
+SLIP = 0.01
+#: README row label -> (store, the first drive's method, the second's)
+ROWS = {
+    "WSG 50, Fig. 5.9 noise + opt, GMM": ("wsg50.sqlite", "gmm_rigid", "gmm_servo"),
+    "WSG 50, online (Alg. 8), carried": ("online_wsg50.sqlite", "wsg50_rigid", "wsg50_servo"),
+    "DLR/HIT II, offline, GMM": ("dlr_hit2.sqlite", "gmm_servo", "gmm_rigid"),
+    "Robotiq 2F-85, Fig. 5.9 noise + opt, KDE": ("robotiq_2f85.sqlite", "kde_servo",
+                                                  "kde_rigid"),
+}
+
+
+def _text() -> str:
+    return (FOLDER / "README.md").read_text()
+
+
+def _ok(r: dict, slip: bool) -> bool:
+    return bool(r["success"]) and (not slip or r["metrics"].get("slip", math.inf) <= SLIP)
+
+
+def _cells(store: str, a: str, b: str) -> tuple[dict, dict]:
+    rows = store_rows(FOLDER / store)
+    cell = {m: {(r["object"], r["trial"]): r for r in rows if r["method"] == m} for m in (a, b)}
+    assert cell[a] and set(cell[a]) == set(cell[b]), store  # every trial paired
+    return cell[a], cell[b]
+
+
+def _ci(c: dict, slip: bool) -> str:
+    s = rate_cell({k: _ok(r, slip) for k, r in c.items()})
+    return s[s.index("["):]
+
+
+def _won_lost(a: dict, b: dict, slip: bool) -> str:
+    w = sum(_ok(a[k], slip) and not _ok(b[k], slip) for k in a)
+    lost = sum(_ok(b[k], slip) and not _ok(a[k], slip) for k in a)
+    return f"{w} / {lost}", sign_p(w, lost)
+
+
+def test_the_paired_table_recomputes():
+    table = markdown_table(_text(), "| hand, protocol | drive |")
+    assert len(table) == 2 * len(ROWS)
+    for first, second in zip(table[0::2], table[1::2], strict=True):
+        label = first[0]
+        store, ma, mb = ROWS[label]
+        a, b = _cells(store, ma, mb)
+        assert second[0] == "" and first[1] == ma.split("_")[-1] and second[1] == mb.split("_")[-1]
+        for row, c in ((first, a), (second, b)):
+            n = len(c)
+            assert row[2] == f"{sum(_ok(r, False) for r in c.values())}/{n}", label
+            assert row[3] == _ci(c, False), label
+            assert row[4] == f"{sum(_ok(r, True) for r in c.values())}/{n}", label
+            assert row[5] == _ci(c, True), label
+            slips = [100 * r["metrics"]["slip"] for r in c.values() if r["success"]]
+            assert agrees(float(np.median(slips)), row[6]), label
+        for col, slip in ((7, False), (8, True)):
+            wl, p = _won_lost(a, b, slip)
+            printed_wl, printed_p = first[col].split(", ")
+            assert printed_wl == wl and agrees(p, printed_p), (label, slip)
+        assert second[7] == second[8] == ""
+
+
+def test_the_stores_table_gives_each_stores_code_and_trials():
+    table = markdown_table(_text(), "| store | config |")
+    assert {r[0].strip("`") for r in table} == {v[0] for v in ROWS.values()}
+    for store, config, commit, trials, _ran in table:
+        rows = store_rows(FOLDER / store.strip("`"))
+        assert {r["code"][:7] for r in rows} == {commit}, store
+        assert not any(r["dirty"] for r in rows), store
+        assert (Path(__file__).resolve().parents[2] / config.strip("`")).is_file(), config
+        n_obj, n_trials = (int(x) for x in trials.split(" objects x "))
+        assert len({r["object"] for r in rows}) == n_obj, store
+        assert {r["trial"] for r in rows} == set(range(n_trials)), store
+
+
+def test_the_wsg50s_remaining_slips_are_mostly_sinking():
+    a, _ = _cells("wsg50.sqlite", "gmm_rigid", "gmm_servo")
+    slipped = [r for r in a.values() if r["success"] and r["metrics"]["slip"] > SLIP]
+    sinking = [r for r in slipped if r["metrics"]["slip_down"] >= 0.5 * r["metrics"]["slip"]]
+    text = " ".join(_text().split())
+    assert f"{len(slipped)} of the {sum(r['success'] for r in a.values())} rigid lifts" in text
+    assert f"{len(sinking)} of the {len(slipped)} moved mostly downward" in text
+    assert sum(r["object"].startswith("random_") for r in slipped) >= len(slipped) - 1
