@@ -94,3 +94,15 @@ def test_the_wsg50s_remaining_slips_are_mostly_sinking():
     assert f"{len(slipped)} of the {sum(r['success'] for r in a.values())} rigid lifts" in text
     assert f"{len(sinking)} of the {len(slipped)} moved mostly downward" in text
     assert sum(r["object"].startswith("random_") for r in slipped) >= len(slipped) - 1
+
+
+def test_the_online_lifts_the_rigid_drive_lost_slid_under_servos():
+    rigid, servo = _cells("online_wsg50.sqlite", "wsg50_rigid", "wsg50_servo")
+    lost = [k for k in rigid if servo[k]["success"] and not rigid[k]["success"]]
+    slips = sorted(100 * servo[k]["metrics"]["slip"] for k in lost)
+    assert all(rigid[k]["metrics"]["wrist_pose"] == servo[k]["metrics"]["wrist_pose"]
+               for k in lost)  # the same grasp
+    assert slips[0] > 1.0
+    text = " ".join(_text().split())
+    assert (f"Online the rigid drive lost {len(lost)} lifts and won none" in text
+            and f"slid {slips[0]:.1f}-{slips[-1]:.1f} cm" in text)
