@@ -163,7 +163,7 @@ def check_hand_follows_target(cls):
     np.testing.assert_allclose(b.get_hand_configuration(), [0.02, 0.02], atol=2e-3)
 
 
-def _tilted_wsg50_drift(cls, mimic_drive: str) -> tuple[float, np.ndarray]:
+def _tilted_wsg50_drift(cls, mimic_drive: str, turn: float = 1.0) -> tuple[float, np.ndarray]:
     """The WSG 50 (its right jaw a URDF mimic of the left) grips the 5 cm box from above,
     lifts it, and turns so that its closing axis is vertical: the object's shift along
     that axis in the hand frame over 1 s, and the two jaws' values at the end."""
@@ -181,7 +181,8 @@ def _tilted_wsg50_drift(cls, mimic_drive: str) -> tuple[float, np.ndarray]:
     up = np.r_[0.0, 0.0, wz + 0.2, DOWN]
     before = compose(inverse(b.get_hand_pose()), b.get_object_pose(oid))
     turned = up.copy()  # a quarter turn about the wrist's y axis: its x axis (closing) vertical
-    turned[3:] = (Rotation.from_rotvec([0, np.pi / 2, 0]) * Rotation.from_quat(DOWN)).as_quat()
+    turned[3:] = (Rotation.from_rotvec([0, turn * np.pi / 2, 0])
+                  * Rotation.from_quat(DOWN)).as_quat()
     poses, dur = segment(up, turned, 0.1, 1.0, b.timestep)
     track = {"max_penetration": 0.0}
     follow(b, poses, q_closed, q_closed, dur, track)
@@ -198,9 +199,10 @@ def check_mimic_joints_are_a_rigid_transmission(cls):
     the followers only servoed to the coupled target (``mimic_drive: servo``) both jaws
     press with their whole effort and nothing ties them together, so box and jaws slide
     down the closing axis until a jaw meets its limit."""
-    shift, q = _tilted_wsg50_drift(cls, "rigid")
-    assert abs(shift) < 0.003, shift
-    assert abs(q[0] - q[1]) < 0.002, q
+    for turn in (1.0, -1.0):  # either jaw below: the transmission holds both ways
+        shift, q = _tilted_wsg50_drift(cls, "rigid", turn)
+        assert abs(shift) < 0.003, (turn, shift)
+        assert abs(q[0] - q[1]) < 0.002, (turn, q)
     shift, q = _tilted_wsg50_drift(cls, "servo")
     assert abs(shift) > 0.01, shift
     assert abs(q[0] - q[1]) > 0.02, q
