@@ -63,11 +63,10 @@ def _rows() -> tuple[list[int], list[dict]]:
     return _complete(rows)
 
 
-def test_the_table_recomputes_over_the_complete_trials():
-    full, rows = _rows()
-    text = _text()
-    assert f"trials {', '.join(map(str, full))} of 4 complete ({len(rows)} episodes)" in text
-    table = markdown_table((FOLDER / "README.md").read_text(), "| strategy | success |")
+def _check_table(rows: list[dict], header: str) -> None:
+    """The README table under ``header``: per strategy the two success rates and their
+    intervals, planning and all views, collision probability, safe reaches, executions."""
+    table = markdown_table((FOLDER / "README.md").read_text(), header)
     assert [r[0] for r in table] == list(STRATEGIES)
     for strategy, succ, ci, slip, ci_slip, planning, views, p, safe, executed in table:
         c = _cell(rows, strategy)
@@ -80,6 +79,13 @@ def test_the_table_recomputes_over_the_complete_trials():
         assert safe == f"{sum(bool(r['metrics']['safe']) for r in c)}/{len(c)}", strategy
         ex = sum("lift_height_achieved" in r["metrics"] for r in c)
         assert executed == f"{ex}/{len(c)}", strategy
+
+
+def test_the_table_recomputes_over_the_complete_trials():
+    full, rows = _rows()
+    text = _text()
+    assert f"trials {', '.join(map(str, full))} of 4 complete ({len(rows)} episodes)" in text
+    _check_table(rows, "| strategy | success |")
 
 
 def test_the_pairing_with_the_floating_hand_recomputes():
@@ -147,25 +153,50 @@ def test_the_index_entry_recomputes():
             f"{r('nbv', True)} within the 1 cm slip limit") in floating
 
 
-def test_the_wsg50_first_trial_recomputes():
-    """The WSG 50 half, stopped after trial 0 (--max-trials 42: the campaign runs
-    trial-major, so that is trial 0 of every object and strategy)."""
+def _paired(rows: list[dict], other: list[dict], strategy: str, slip: bool
+            ) -> tuple[str, str, str, str]:
+    """Over the (object, trial) pairs both stores ran: "k/n" of ``rows``, of ``other``,
+    "won / lost" and the sign test's p."""
+    a = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(rows, strategy)}
+    b = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(other, strategy)}
+    keys = sorted(set(a) & set(b))
+    won = sum(a[k] and not b[k] for k in keys)
+    lost = sum(b[k] and not a[k] for k in keys)
+    return (f"{sum(a[k] for k in keys)}/{len(keys)}", f"{sum(b[k] for k in keys)}/{len(keys)}",
+            f"{won} / {lost}", f"{sign_p(won, lost):.2g}")
+
+
+def _wsg50() -> tuple[list[dict], list[dict], list[dict]]:
+    """The WSG 50 half (jaws on one transmission), the earlier servo-jaw run and the
+    floating hand's WSG 50 episodes."""
     rows = store_rows(FOLDER / "wsg50.sqlite")
-    assert {r["code"][:7] for r in rows} == {"770fb9e"} and not any(r["dirty"] for r in rows)
+    assert {r["code"][:7] for r in rows} == {"50158c7"} and not any(r["dirty"] for r in rows)
     assert {r["condition"] for r in rows} == {"wsg50"}
     full, rows = _complete(rows)
-    assert full == [0] and len(rows) == 42
-    floating = [r for r in store_rows(FLOATING) if r["condition"] == "wsg50" and r["trial"] == 0]
-    table = markdown_table((FOLDER / "README.md").read_text(), "| WSG 50 strategy | success |")
-    assert [r[0] for r in table] == list(STRATEGIES)
-    for strategy, succ, slip, planning, safe, executed, flo, flo_slip in table:
-        c = _cell(rows, strategy)
-        f = _cell(floating, strategy)
-        assert succ == _pct(sum(_ok(r, False) for r in c), len(c)), strategy
-        assert slip == _pct(sum(_ok(r, True) for r in c), len(c)), strategy
-        assert planning == f"{_mean(c, 'grasp_views'):.2f}", strategy
-        assert safe == f"{sum(bool(r['metrics']['safe']) for r in c)}/{len(c)}", strategy
-        ex = sum("lift_height_achieved" in r["metrics"] for r in c)
-        assert executed == f"{ex}/{len(c)}", strategy
-        assert flo == f"{sum(_ok(r, False) for r in f)}/{len(f)}", strategy
-        assert flo_slip == f"{sum(_ok(r, True) for r in f)}/{len(f)}", strategy
+    assert full == [0, 1, 2, 3] and len(rows) == 168
+    servo = store_rows(FOLDER / "wsg50_servo_770fb9e.sqlite")
+    assert {r["code"][:7] for r in servo} == {"770fb9e"} and not any(r["dirty"] for r in servo)
+    floating = [r for r in store_rows(FLOATING) if r["condition"] == "wsg50"]
+    return rows, servo, floating
+
+
+def test_the_wsg50_half_recomputes():
+    rows, servo, floating = _wsg50()
+    _check_table(rows, "| WSG 50 strategy | success |")
+    table = markdown_table((FOLDER / "README.md").read_text(), "| WSG 50 strategy | criterion |")
+    assert len(table) == 6
+    for strategy, criterion, *cells in table:
+        slip = criterion == "slip <= 1 cm"
+        assert cells == [*_paired(rows, servo, strategy, slip),
+                         *_paired(rows, floating, strategy, slip)], (strategy, criterion)
+    text = _text()
+    assert f"servo episodes: {len(servo)} (trial 0 and {len(servo) - 42} of trial 1)" in text
+    for slip, label in ((False, "lifted and held"), (True, "within the slip limit")):
+        a = {(x["object"], x["trial"]): _ok(x, slip) for x in _cell(rows, "nbv")}
+        b = {(x["object"], x["trial"]): _ok(x, slip) for x in _cell(rows, "random")}
+        won = sum(a[k] and not b[k] for k in a)
+        lost = sum(b[k] and not a[k] for k in a)
+        diff = 100 * (sum(a.values()) - sum(b.values())) / len(a)
+        said = (f"WSG 50 nbv against random, {label}: {diff:+.1f} points, {won} won / {lost} "
+                f"lost (sign test p = {sign_p(won, lost):.2g})")
+        assert said in text, said
