@@ -148,6 +148,16 @@ def test_the_index_entry_recomputes():
     assert f"nbv {r('nbv', False)} lifted, **{r('nbv', True)} within a 1 cm slip limit**" in entry
     assert f"random {r('random', False)} / {r('random', True)}" in entry
     assert f"full {r('full', False)} / {r('full', True)}" in entry
+    wsg, _, _ = _wsg50()
+
+    def w(strategy, slip):
+        c = _cell(wsg, strategy)
+        return f"{100 * sum(_ok(x, slip) for x in c) / len(c):.1f}%"
+
+    assert (f"The WSG 50 half (commit 50158c7, all {len(wsg)} episodes, jaws on one "
+            f"transmission: `mimic_drive/`): nbv {w('nbv', False)} lifted, "
+            f"**{w('nbv', True)} within the slip limit**, random {w('random', False)} / "
+            f"{w('random', True)}, full {w('full', False)} / {w('full', True)}") in entry
     floating = " ".join((RESULTS / "active_vision_table6_1" / "README.md").read_text().split())
     assert (f"all {len(rows)} episodes at 0545888: nbv {r('nbv', False)} lifted, "
             f"{r('nbv', True)} within the 1 cm slip limit") in floating
@@ -200,3 +210,10 @@ def test_the_wsg50_half_recomputes():
         said = (f"WSG 50 nbv against random, {label}: {diff:+.1f} points, {won} won / {lost} "
                 f"lost (sign test p = {sign_p(won, lost):.2g})")
         assert said in text, said
+    lifted = [r for r in rows if r["success"]]
+    slipped = [r for r in lifted if r["metrics"]["slip"] > SLIP]
+    sinking = sum(r["metrics"]["slip_down"] >= 0.5 * r["metrics"]["slip"] for r in slipped)
+    assert (f"{len(slipped)} of the {len(lifted)} lifts slipped more than 1 cm, and "
+            f"{sinking} of those mostly downward") in text
+    med = [100 * np.median([r["metrics"]["slip"] for r in _cell(lifted, s)]) for s in STRATEGIES]
+    assert f"median slip of a lifted object is {min(med):.2f}-{max(med):.2f} cm" in text
