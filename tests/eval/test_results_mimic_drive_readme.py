@@ -18,6 +18,8 @@ SLIP = 0.01
 ROWS = {
     "WSG 50, Fig. 5.9 noise + opt, GMM": ("wsg50.sqlite", "gmm_rigid", "gmm_servo"),
     "WSG 50, online (Alg. 8), carried": ("online_wsg50.sqlite", "wsg50_rigid", "wsg50_servo"),
+    "WSG 50, Table 6.1 floating, NBV": ("active_vision_wsg50.sqlite", "nbv_rigid",
+                                        "nbv_servo"),
     "DLR/HIT II, offline, GMM": ("dlr_hit2.sqlite", "gmm_servo", "gmm_rigid"),
     "Robotiq 2F-85, Fig. 5.9 noise + opt, KDE": ("robotiq_2f85.sqlite", "kde_servo",
                                                   "kde_rigid"),
@@ -106,3 +108,16 @@ def test_the_online_lifts_the_rigid_drive_lost_slid_under_servos():
     text = " ".join(_text().split())
     assert (f"Online the rigid drive lost {len(lost)} lifts and won none" in text
             and f"slid {slips[0]:.1f}-{slips[-1]:.1f} cm" in text)
+
+
+def test_the_active_vision_drives_executed_the_same_grasps():
+    rigid, servo = _cells("active_vision_wsg50.sqlite", "nbv_rigid", "nbv_servo")
+    assert all(rigid[k]["metrics"]["wrist_pose"] == servo[k]["metrics"]["wrist_pose"]
+               for k in rigid)
+    lifted = sum(r["success"] for r in rigid.values())
+    assert lifted == sum(r["success"] for r in servo.values())
+    text = " ".join(_text().split())
+    assert (f"both drives planned and executed the same grasp in all {len(rigid)}: the same "
+            f"{lifted} lifts, {sum(_ok(r, True) for r in rigid.values())} of them within the "
+            f"limit with the rigid drive against {sum(_ok(r, True) for r in servo.values())} "
+            "with servos") in text
