@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, TypeAdapter, mod
 from pydantic import ValidationError as PydanticValidationError
 
 from mantra.component import format_pydantic_errors
-from mantra.errors import ConfigError
+from mantra.errors import ConfigError, ValidationError
 from mantra.plugin_manager import load_plugins
 from mantra.registry import Registry
 from mantra.registry import registry as global_registry
@@ -339,3 +339,18 @@ class _Holder(StrictModel):
 
 def dump_schema() -> str:
     return json.dumps(pipeline_schema(), indent=2)
+
+
+def check_backend_params(backend: str, params: Any, where: str) -> None:
+    """``params`` (a campaign's ``backend_params``) must be a mapping the backend plugin
+    ``backend``'s ``Params`` accepts; else :class:`ValidationError` naming ``where``."""
+    if params is None:
+        return
+    if not isinstance(params, dict):
+        raise ValidationError(f"{where}: backend_params must be a mapping of {backend!r}'s "
+                              f"parameters; got {params!r}")
+    try:
+        global_registry.get("backend", backend).Params(**params)
+    except PydanticValidationError as exc:
+        raise ValidationError(f"{where}: backend_params of backend {backend!r}: "
+                              + "; ".join(format_pydantic_errors(exc))) from None

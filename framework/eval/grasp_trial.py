@@ -24,6 +24,7 @@ from pydantic import ValidationError as PydanticValidationError
 
 from mantra import registry
 from mantra.component import format_pydantic_errors
+from mantra.config import check_backend_params
 from mantra.errors import BackendError, MantraError, ValidationError
 from mantra.grasp import plot_grasps
 from mantra.grasp.demonstration import demonstration_path
@@ -35,7 +36,6 @@ from mantra.grasp.synthesis import (
     default_experts,
     is_support_plane,
 )
-from mantra.interfaces.backend import check_backend_params
 from mantra.objects import get_object
 from mantra.vision.sensing import sense_object
 

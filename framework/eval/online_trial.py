@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from mantra import registry
+from mantra.config import check_backend_params
 from mantra.errors import BackendError, ValidationError
 from mantra.eval.grasp_trial import (
     SYNTHESIS_SETTINGS,
@@ -56,7 +57,6 @@ from mantra.grasp.execution import execution_metrics
 from mantra.grasp.object_tracking import CloudTracker
 from mantra.grasp.online import OnlineGraspSynthesizer, process_cloud
 from mantra.grasp.pipeline import GraspRunner
-from mantra.interfaces.backend import check_backend_params
 from mantra.objects import get_object
 from mantra.vision.camera import look_at
 

@@ -210,26 +210,6 @@ class SimulationParams(Params):
     mimic_drive: Literal["hand", "rigid", "servo"] = "hand"
 
 
-def check_backend_params(backend: str, params: Any, where: str) -> None:
-    """``params`` (a campaign's ``backend_params``) must be a mapping the backend plugin
-    ``backend``'s ``Params`` accepts; else :class:`ValidationError` naming ``where``."""
-    if params is None:
-        return
-    if not isinstance(params, dict):
-        raise ValidationError(f"{where}: backend_params must be a mapping of {backend!r}'s "
-                              f"parameters; got {params!r}")
-    from pydantic import ValidationError as PydanticValidationError
-
-    from mantra import registry
-    from mantra.component import format_pydantic_errors
-
-    try:
-        registry.get("backend", backend).Params(**params)
-    except PydanticValidationError as exc:
-        raise ValidationError(f"{where}: backend_params of backend {backend!r}: "
-                              + "; ".join(format_pydantic_errors(exc))) from None
-
-
 @dataclass(frozen=True)
 class MimicPair:
     """One URDF mimic relation the engine enforces: ``q[follower] = multiplier *

@@ -166,7 +166,7 @@ class ActiveVisionConfig(StrictModel):
     @model_validator(mode="after")
     def _backend_params(self) -> ActiveVisionConfig:
         if self.backend_params:
-            from mantra.interfaces.backend import check_backend_params
+            from mantra.config import check_backend_params
 
             try:
                 check_backend_params(self.backend, self.backend_params, "active vision")
