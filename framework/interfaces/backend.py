@@ -28,6 +28,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from mantra.component import Component, Params
 from mantra.errors import BackendError, ValidationError
+from mantra.interfaces.hand import MIMIC_DRIVES
 from mantra.kinematics.urdf_geometry import mesh_object_urdf, read_urdf_geometry
 
 Pose = np.ndarray  # (7,) [tx, ty, tz, qx, qy, qz, qw]
@@ -246,6 +247,9 @@ class SimulationBackend(BaseBackend):
     _tendon: Any = None
     #: the mimic relations the engine enforces as rigid transmissions (``mimic_drive``)
     _mimic: tuple[MimicPair, ...] = ()
+    #: (the hand handle they index, [(leader, follower, multiplier, offset)] as positions
+    #: in its joint order), made by :meth:`_coupled_targets`
+    _mimic_index: tuple[Any, list[tuple[int, int, float, float]]] = (None, [])
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
@@ -292,12 +296,14 @@ class SimulationBackend(BaseBackend):
         h = self._hand
         if not self._mimic or h is None:
             return q
+        if self._mimic_index[0] is not h:  # once per loaded hand: this runs every step
+            index = {n: k for k, n in enumerate(h.joint_names)}
+            self._mimic_index = (h, [(index[mp.leader], index[mp.follower], mp.multiplier,
+                                      mp.offset) for mp in self._mimic
+                                     if mp.leader in index and mp.follower in index])
         out = np.array(q, dtype=float, copy=True)
-        index = {n: k for k, n in enumerate(h.joint_names)}
-        for mp in self._mimic:
-            kl, kf = index.get(mp.leader), index.get(mp.follower)
-            if kl is not None and kf is not None:
-                out[kf] = np.clip(mp.multiplier * out[kl] + mp.offset, h.lower[kf], h.upper[kf])
+        for kl, kf, m, off in self._mimic_index[1]:
+            out[kf] = np.clip(m * out[kl] + off, h.lower[kf], h.upper[kf])
         return out
 
     def _mimic_pairs(self, source: Any, geom: Any) -> tuple[MimicPair, ...]:
@@ -307,7 +313,7 @@ class SimulationBackend(BaseBackend):
         mode = getattr(self.params, "mimic_drive", "hand")
         if mode == "hand":
             mode = str(getattr(source, "mimic_drive", "rigid"))
-        if mode not in ("rigid", "servo"):
+        if mode not in MIMIC_DRIVES:
             raise BackendError(f"hand {getattr(source, 'name', source)!r} declares mimic_drive "
                                f"{mode!r}; it must be 'rigid' or 'servo'")
         if mode == "servo":

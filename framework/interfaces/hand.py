@@ -40,6 +40,8 @@ from mantra.kinematics.link_surface import sample_union_surface
 from mantra.kinematics.tree import KinematicTree
 from mantra.kinematics.urdf import parse_urdf
 
+#: how the engines may drive a hand's URDF mimic joints (:attr:`URDFHand.mimic_drive`)
+MIMIC_DRIVES: tuple[str, ...] = ("rigid", "servo")
 
 class BaseHand(Component):
     """Base of ``hand`` components.
@@ -197,7 +199,7 @@ class URDFHand(BaseHand):
     #: together along the closing axis during the lift (2-2.5 cm for the WSG 50 in
     #: Table 6.1) as no synchronised gripper lets them. A campaign can override it
     #: (``backend_params: {mimic_drive: ...}``).
-    mimic_drive: ClassVar[str] = "rigid"
+    mimic_drive: ClassVar[str] = "rigid"  # one of MIMIC_DRIVES
     #: where the hand sits on an arm's flange (the arm condition of active vision,
     #: :func:`mantra.motion.arm_reach.plan_arm_reach`): the pose ``[t, qx, qy, qz, qw]`` of
     #: the wrist frame in the flange frame (flange +z pointing out of the arm). ``None``:

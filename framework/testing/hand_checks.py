@@ -484,10 +484,12 @@ def check_hand_coupling(cls: type) -> str | None:
         if hasattr(hand, name):
             assert float(hand.coupling_residual(getattr(hand, name)()).max()) < 1e-9, \
                 f"{name}() is not a configuration the hand can reach"
+    from mantra.interfaces.hand import MIMIC_DRIVES
+
     drive = getattr(cls, "mimic_drive", None)
     if drive is None or not hasattr(hand, "urdf_path"):
         return None
-    assert drive in ("rigid", "servo"), (
+    assert drive in MIMIC_DRIVES, (
         f"mimic_drive is {drive!r}: declare 'rigid' (the engines keep each mimic joint on "
         "its leader, as a belt or linkage does) or 'servo' (each its own servo)")
     from mantra.kinematics.urdf_geometry import read_urdf_geometry

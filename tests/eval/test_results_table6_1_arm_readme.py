@@ -106,18 +106,24 @@ def test_the_pairing_with_the_floating_hand_recomputes():
                                                                                 criterion)
 
 
-def test_nbv_against_random_and_the_goals_recompute():
-    _, rows = _rows()
-    text = _text()
+def _check_nbv_against_random(rows: list[dict], text: str, prefix: str) -> None:
+    """The README's "<prefix>nbv against random" sentences, lifted and within the slip
+    limit: the difference in points, wins / losses and the sign test."""
     for slip, label in ((False, "lifted and held"), (True, "within the slip limit")):
         a = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(rows, "nbv")}
         b = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(rows, "random")}
         won = sum(a[k] and not b[k] for k in a)
         lost = sum(b[k] and not a[k] for k in a)
         diff = 100 * (sum(a.values()) - sum(b.values())) / len(a)
-        said = (f"nbv against random, {label}: {diff:+.1f} points, {won} won / {lost} lost "
-                f"(sign test p = {sign_p(won, lost):.2g})")
+        said = (f"{prefix}nbv against random, {label}: {diff:+.1f} points, {won} won / "
+                f"{lost} lost (sign test p = {sign_p(won, lost):.2g})")
         assert said in text, said
+
+
+def test_nbv_against_random_and_the_goals_recompute():
+    _, rows = _rows()
+    text = _text()
+    _check_nbv_against_random(rows, text, "")
     nbv = _cell(rows, "nbv")
     rate = 100 * sum(_ok(r, True) for r in nbv) / len(nbv)
     assert f"NBV within the slip limit: {rate:.1f}% against the goal of 80%" in text
@@ -201,15 +207,7 @@ def test_the_wsg50_half_recomputes():
                          *_paired(rows, floating, strategy, slip)], (strategy, criterion)
     text = _text()
     assert f"servo episodes: {len(servo)} (trial 0 and {len(servo) - 42} of trial 1)" in text
-    for slip, label in ((False, "lifted and held"), (True, "within the slip limit")):
-        a = {(x["object"], x["trial"]): _ok(x, slip) for x in _cell(rows, "nbv")}
-        b = {(x["object"], x["trial"]): _ok(x, slip) for x in _cell(rows, "random")}
-        won = sum(a[k] and not b[k] for k in a)
-        lost = sum(b[k] and not a[k] for k in a)
-        diff = 100 * (sum(a.values()) - sum(b.values())) / len(a)
-        said = (f"WSG 50 nbv against random, {label}: {diff:+.1f} points, {won} won / {lost} "
-                f"lost (sign test p = {sign_p(won, lost):.2g})")
-        assert said in text, said
+    _check_nbv_against_random(rows, text, "WSG 50 ")
     lifted = [r for r in rows if r["success"]]
     slipped = [r for r in lifted if r["metrics"]["slip"] > SLIP]
     sinking = sum(r["metrics"]["slip_down"] >= 0.5 * r["metrics"]["slip"] for r in slipped)
