@@ -121,3 +121,20 @@ def test_the_active_vision_drives_executed_the_same_grasps():
             f"{lifted} lifts, {sum(_ok(r, True) for r in rigid.values())} of them within the "
             f"limit with the rigid drive against {sum(_ok(r, True) for r in servo.values())} "
             "with servos") in text
+
+
+def test_the_earlier_readmes_point_here_with_these_stores_numbers():
+    """The WSG 50 sentences of the issue-23 and online_20x3 READMEs that cite this folder."""
+    results = FOLDER.parent
+    rigid, servo = _cells("wsg50.sqlite", "gmm_rigid", "gmm_servo")
+    issue23 = " ".join((results / "active_vision_table6_1_issue23" / "README.md")
+                       .read_text().split())
+    assert (f"passes the slip limit in {sum(_ok(r, True) for r in rigid.values())} of "
+            f"{len(rigid)} paired Fig. 5.9 trials against "
+            f"{sum(_ok(r, True) for r in servo.values())}") in issue23
+    on_r, on_s = _cells("online_wsg50.sqlite", "wsg50_rigid", "wsg50_servo")
+    online = " ".join((results / "online_20x3" / "README.md").read_text().split())
+    assert {r["code"][:7] for r in store_rows(FOLDER / "online_wsg50.sqlite")} == {"50158c7"}
+    assert (f"at 50158c7, with the jaws on one rigid transmission, "
+            f"{sum(_ok(r, True) for r in on_r.values())}/{len(on_r)} pass the slip limit "
+            f"against {sum(_ok(r, True) for r in on_s.values())}/{len(on_s)}") in online
