@@ -42,19 +42,24 @@ class AllegroHand(URDFHand):
         f"link_{i + k}.0" for i in (0, 4) for k in (1, 2, 3)) + (
         "link_14.0", "link_15.0") + tuple(f"link_{i + 3}.0_tip" for i in (0, 4, 12))
     doa_names: ClassVar[tuple[str, ...]] = ("fingers", "thumb")
-    #: the open tripod: index and middle fingers half flexed (fingertips 9 cm in front of
-    #: the palm, 7 cm along the fingers), the thumb fully opposed (joint 12 at its upper
-    #: limit, its flexion plane through the fingertips) and straight; the ring finger
-    #: stays straight, out of the way
+    #: the open tripod, fitted by ``scripts/allegro_tripod_synergy.py``: index and middle
+    #: flexed at the knuckle and straight beyond it, the thumb fully opposed (joint 12 at its
+    #: upper limit) with its tip bent towards them; the three tips level along the fingers
+    #: (within 1.1 cm) and 10.3 cm apart, the thumb's between the index and the middle.
+    #: The ring finger stays straight, out of the way
     open_configuration: ClassVar[dict[str, float]] = {
-        "joint_12.0": 1.396, "joint_13.0": -0.1, "joint_14.0": 0.15, "joint_15.0": 0.12,
-        **{f"joint_{i + k}.0": g for i in (0, 4) for k, g in ((1, 0.7), (2, 0.7), (3, 0.56))}}
-    #: closing: the fingertips sweep towards the thumb, the thumb's towards them; they
-    #: meet about 10 cm in front of the palm (fully closed they overlap: the squeeze)
+        "joint_12.0": 1.396, "joint_13.0": 0.357, "joint_14.0": -0.1, "joint_15.0": 0.687,
+        **{f"joint_{i + k}.0": g for i in (0, 4) for k, g in ((1, 1.317), (2, 0.082),
+                                                               (3, -0.143))}}
+    #: closing (same script): the tips close across, their reach along the fingers
+    #: changing by at most 1.5 cm until they meet at actuation 0.8, midway; beyond it
+    #: they overlap (the squeeze). The first pre-shape (half-flexed fingers, a straight
+    #: thumb 3.2 cm longer) met the table with the thumb and swept the other tips up over
+    #: low objects (``results/fig5_9_published_hands``)
     synergies: ClassVar[dict[str, dict[str, float]]] = {
-        "fingers": {f"joint_{i + k}.0": g for i in (0, 4) for k, g in ((1, 0.4), (2, 0.4),
-                                                                         (3, 0.32))},
-        "thumb": {"joint_14.0": 0.65, "joint_15.0": 0.52},
+        "fingers": {f"joint_{i + k}.0": g for i in (0, 4) for k, g in ((1, 0.293), (2, 0.473),
+                                                                         (3, 0.442))},
+        "thumb": {"joint_14.0": 0.609, "joint_15.0": 0.0},
     }
     pregrasp_actuation: ClassVar[tuple[float, ...]] = (0.0, 0.0)
     grasp_actuation: ClassVar[tuple[float, ...]] = (1.0, 1.0)
