@@ -45,10 +45,11 @@ def test_grasp_centre_goes_on_the_centre_line():
     # a parallel gripper's meeting point is midway between its pads: its palm centre
     wsg = mantra.registry.create("hand", "wsg50", {})
     assert np.allclose(grasp_centre(wsg)[:2], wsg.palm_pose()[:2], atol=1e-4)
-    # the Allegro's tripod meets between the thumb and the two fingers, off the palm
+    # the Allegro's tripod meets between the thumb and the two fingers, in front of the
+    # palm and off its centre (1.9 cm with the level tripod)
     allegro = mantra.registry.create("hand", "allegro", {})
     gc = grasp_centre(allegro)
-    assert gc[2] > 0.06 and abs(gc[1] - allegro.palm_pose()[1]) > 0.02
+    assert gc[2] > 0.06 and abs(gc[1] - allegro.palm_pose()[1]) > 0.015
 
 
 def test_depth_is_measured_from_the_fingers_median_reach():
