@@ -99,6 +99,12 @@ def test_fig5_9_published_hands():
     won, lost = _won_lost(var, allegro)
     assert (f"the Allegro lifts {_pct(var)} against {_pct(base)} on the same {len(var)} trials "
             f"({won} won / {lost} lost, p = {sign_p(won, lost):.2f})") in e
+    level = {m: _rows(f"{d}/fig5_9_allegro_c9d338c.sqlite", method=m) for m in ("gmm", "kde")}
+    assert {r["code"][:7] for r in level["kde"] + level["gmm"]} == {"c9d338c"}
+    won, lost = _won_lost(level["kde"], allegro)
+    assert (f"the Allegro lifts GMM **{_pct(level['gmm'])}**, KDE **{_pct(level['kde'])}** "
+            f"({won} won / {lost} lost against the first pre-shape, p = {sign_p(won, lost):.2f})"
+            ) in e
 
 
 def test_flat_objects():

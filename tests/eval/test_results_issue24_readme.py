@@ -171,3 +171,76 @@ def test_the_support_plane_variant_split_and_the_goals_recompute():
     wsg = [r for r in _wsg_noise_opt() if r["method"] == "kde"]
     assert (f"level with the WSG 50 on the same trials ({sum(r['success'] for r in rob)} against "
             f"{sum(r['success'] for r in wsg)}") in text
+
+
+# -- the Allegro with the level tripod pre-shape (fig5_9_allegro_c9d338c.sqlite) ------------
+
+LEVEL = "fig5_9_allegro_c9d338c.sqlite"
+
+
+def test_level_tripod_numbers_recompute_from_its_store():
+    import yaml
+
+    text = _norm_text()
+    rows = store_rows(FOLDER / LEVEL)
+    assert {r["code"][:7] for r in rows} == {"c9d338c"} and not any(r["dirty"] for r in rows)
+    assert {r["method"] for r in rows} == {"gmm", "kde"} and len(rows) == 1200
+    height = {o["id"]: o["extents"][2] for o in yaml.safe_load(
+        (RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml").read_text())["objects"]}
+    new = {m: _by_trial(r for r in rows if r["method"] == m) for m in ("gmm", "kde")}
+    label = "allegro (level tripod)"
+    for m in ("gmm", "kde"):
+        sub = [r for r in rows if r["method"] == m]
+        assert len(sub) == 600 and len({r["object"] for r in sub}) == 60
+        per = defaultdict(list)
+        for r in sub:
+            per[r["object"]].append(bool(r["success"]))
+        s = summarise_rates(per)
+        k = sum(r["success"] for r in sub)
+        assert (f"| {label} | {m} | **{k} / 600 = {100 * k / 600:.1f}%** | "
+                f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}] |") in text, m
+        ph = Counter(r["metrics"].get("loss_phase") for r in sub if not r["success"])
+        assert f"| {label} | {m} | " + " | ".join(str(ph[p]) for p in PHASES) + " |" in text, m
+        low = [r["success"] for r in sub if height[r["object"]] <= 0.04]
+        tall = [r["success"] for r in sub if height[r["object"]] > 0.04]
+        assert (f"| Allegro, level tripod | {m} | {sum(low)} / {len(low)} = "
+                f"{100 * sum(low) / len(low):.1f}% | {sum(tall)} / {len(tall)} = "
+                f"{100 * sum(tall) / len(tall):.1f}% |") in text, m
+        tally: dict[str, int] = {}
+        for (obj, _), v in new[m].items():
+            tally[obj] = tally.get(obj, 0) + v
+        worst = sorted(tally, key=lambda o: (tally[o], o))[:8]
+        assert (f"- allegro level tripod, {m}: "
+                + ", ".join(f"{o} {tally[o]}/10" for o in worst)) in text, m
+    # the paired comparisons: against the first pre-shape, GMM against KDE, against the WSG 50
+    from helpers import agrees
+
+    first = _by_trial(store_rows(FOLDER / "fig5_9_allegro.sqlite"))
+    wsg = {m: _by_trial(r for r in _wsg_noise_opt() if r["method"] == m) for m in ("gmm", "kde")}
+    pairs = (("KDE, level tripod (A) against the first pre-shape (B)", new["kde"], first, True),
+             ("GMM (A) against the KDE (B), both level tripod", new["gmm"], new["kde"], True),
+             ("GMM, level tripod (A) against the WSG 50's GMM (B)", new["gmm"], wsg["gmm"], False),
+             ("KDE, level tripod (A) against the WSG 50's KDE (B)", new["kde"], wsg["kde"], False))
+    for said, a, b, with_p in pairs:
+        assert set(a) <= set(b)
+        won = sum(a[k] and not b[k] for k in a)
+        lost = sum(b[k] and not a[k] for k in a)
+        cell = (f"| {said} | {sum(a.values())} / 600 | {sum(b[k] for k in a)} / 600 | "
+                f"{won} / {lost}")
+        assert cell in text, said
+        if with_p:
+            m = re.search(re.escape(cell) + r" \(p = ([\d.e-]+)\) \|", text)
+            assert m and agrees(sign_p(won, lost), m[1]), said
+    # the prose: the failures that moved, and the goal
+    kde = [r for r in rows if r["method"] == "kde" and not r["success"]]
+    ph = Counter(r["metrics"].get("loss_phase") for r in kde)
+    ph0 = Counter(r["metrics"].get("loss_phase")
+                  for r in store_rows(FOLDER / "fig5_9_allegro.sqlite") if not r["success"])
+    assert (f'"never touched" fell from {ph0["never_touched"]} to {ph["never_touched"]} '
+            f"(KDE)") in text
+    assert (f"{ph['never_rose']} KDE trials touch it without lifting it and "
+            f"{ph['dropped_in_lift']} drop it during the lift") in text
+    assert f"({ph['never_touched']} of the KDE's {len(kde)} failures never touch the object)" in text
+    g, k = (100 * sum(new[m].values()) / 600 for m in ("gmm", "kde"))
+    assert f"it lifts {g:.1f}% with the GMM and {k:.1f}% with the KDE, far from 85%" in text
+    assert (f"level tripod: GMM {g:.1f}% [") in text and f"KDE {k:.1f}% [" in text
