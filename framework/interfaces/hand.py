@@ -183,7 +183,15 @@ class URDFHand(BaseHand):
     #: decides how hard every finger joint is driven in both engines (see
     #: :meth:`joint_efforts`); ``None`` keeps the URDF's ``<limit effort>``.
     fingertip_force: ClassVar[float | None] = None
-    #: where :attr:`fingertip_force` comes from (data sheet, paper), shown by
+    #: drive limit (N m) of every revolute joint, for a hand whose data sheet gives a joint
+    #: torque (one motor model at every joint, as the Allegro's 0.7 N m). Declared, it
+    #: decides the revolute joints' efforts in both engines over :attr:`fingertip_force`,
+    #: whose lever arms are those of the stretched finger: a joint whose axis runs along
+    #: the stretched finger (the Allegro's abduction and thumb-rotation joints) has a
+    #: lever of a few millimetres there, and ``fingertip_force * lever`` drove it at
+    #: 0.045 N m, a fifteenth of its motor, so it gave way sideways under the squeeze
+    joint_torque: ClassVar[float | None] = None
+    #: where :attr:`fingertip_force` or :attr:`joint_torque` comes from (data sheet, paper), shown by
     #: ``mantra hand check``
     grip_force_source: ClassVar[str] = ""
     #: the DoA the engines drive as one tendon (an adaptive synergy, Catalano et al.
@@ -392,14 +400,24 @@ class URDFHand(BaseHand):
         engines drive it with: ``fingertip_force * lever`` (:meth:`joint_levers`) when the
         hand declares :attr:`fingertip_force`, else the URDF's ``<limit effort>`` (0 where
         it gives none: the engine's default then applies). A joint whose lever is under
-        5 mm gets the effort of a 5 mm lever."""
+        5 mm gets the effort of a 5 mm lever. With :attr:`joint_torque` declared, every
+        revolute joint gets that torque instead (prismatic joints keep the above)."""
+        by_name = {j.name: j for j in self.model.joints}
         if self.fingertip_force is None:
-            by_name = {j.name: j for j in self.model.joints}
-            return np.array([float(by_name[n].effort) for n in self.joint_names])
-        if not (np.isfinite(self.fingertip_force) and self.fingertip_force > 0):
-            raise KinematicsError(f"hand {self.name!r}: fingertip_force must be a positive "
-                                  f"number of newtons; got {self.fingertip_force!r}")
-        return float(self.fingertip_force) * np.maximum(self.joint_levers(), 0.005)
+            eff = np.array([float(by_name[n].effort) for n in self.joint_names])
+        else:
+            if not (np.isfinite(self.fingertip_force) and self.fingertip_force > 0):
+                raise KinematicsError(f"hand {self.name!r}: fingertip_force must be a positive "
+                                      f"number of newtons; got {self.fingertip_force!r}")
+            eff = float(self.fingertip_force) * np.maximum(self.joint_levers(), 0.005)
+        if self.joint_torque is not None:
+            if not (np.isfinite(self.joint_torque) and self.joint_torque > 0):
+                raise KinematicsError(f"hand {self.name!r}: joint_torque must be a positive "
+                                      f"number of newton metres; got {self.joint_torque!r}")
+            rev = np.array([by_name[n].type in ("revolute", "continuous")
+                            for n in self.joint_names])
+            eff = np.where(rev, float(self.joint_torque), eff)
+        return eff
 
     def tendon(self) -> TendonDrive | None:
         """The tendon of :attr:`tendon_synergy` (``None`` when the hand declares none)."""

@@ -430,15 +430,25 @@ def check_hand_grip_force(cls: type) -> str | None:
     f = np.asarray(hand.fingertip_forces(), dtype=float)
     src = getattr(cls, "grip_force_source", "") or ""
     declared = getattr(cls, "fingertip_force", None)
+    torque = getattr(cls, "joint_torque", None)
     # published URDFs often carry placeholder efforts (1000 N m) that no finger has
     strong = [n for n, fi in zip(hand.joint_names, f, strict=True) if fi > MAX_FINGERTIP_FORCE]
-    assert declared is not None or not strong, (
+    assert declared is not None or torque is not None or not strong, (
         f"the URDF's <limit effort> gives joints {strong} a fingertip force up to "
         f"{f.max():.3g} N, beyond any hand's ({MAX_FINGERTIP_FORCE:g} N): the efforts are "
         f"placeholders. Declare the hand's fingertip_force (N, from its data sheet) and "
         f"grip_force_source on the plugin class")
     how = (f"declared {declared:g} N" + (f" ({src})" if src else "")
            if declared is not None else "URDF efforts")
+    if torque is not None:
+        # a joint whose axis runs along the stretched finger has no lever there: its tip
+        # force at that posture means nothing, so the range is over the other joints
+        lever = np.asarray(hand.joint_levers(), dtype=float)
+        ok = lever >= 0.01
+        return (f"joint torque {torque:g} N m at every revolute joint (declared"
+                + (f", {src}" if src else "") + f"): fingertip force "
+                f"{f[ok].min():.3g}-{f[ok].max():.3g} N over the levers of the stretched "
+                f"finger ({int((~ok).sum())} joints with levers under 1 cm left out)")
     td = hand.tendon() if hasattr(hand, "tendon") else None
     if td is not None:
         # what the engines apply: one tension over the synergy, not a servo per joint

@@ -64,10 +64,15 @@ class AllegroHand(URDFHand):
     pregrasp_actuation: ClassVar[tuple[float, ...]] = (0.0, 0.0)
     grasp_actuation: ClassVar[tuple[float, ...]] = (1.0, 1.0)
     #: Wonik Robotics' Allegro Hand data sheet: 0.7 N m at each joint at the rated
-    #: current, about 9 N at a 7.7 cm stretched finger's tip
-    fingertip_force: ClassVar[float | None] = 9.0
+    #: current (one motor model at all 16 joints). Declared as the joint torque, not as
+    #: a fingertip force: 9 N at each joint's stretched-finger lever (the first
+    #: declaration) drove the abduction and thumb-rotation joints, whose axes run along
+    #: the stretched finger, at 0.045 N m, and the distal joints at 0.24 N m; under the
+    #: squeeze the fingers gave way sideways and the tips pressed 1-2 N
+    #: (``results/fig5_9_published_hands``)
+    joint_torque: ClassVar[float | None] = 0.7
     grip_force_source: ClassVar[str] = ("Allegro Hand data sheet (Wonik Robotics): 0.7 N m "
-                                        "joint torque, about 9 N at the fingertip")
+                                        "joint torque")
     record_options: ClassVar[dict[str, object]] = {"approach": "top", "depth": 0.03}
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import mantra
+from mantra.errors import KinematicsError
 from mantra.grasp.execution import NEVER_ROSE, failure_reason, loss_phase
 from mantra.kinematics.urdf import parse_urdf
 
@@ -58,6 +59,29 @@ def test_a_hand_without_a_declaration_keeps_its_urdf_efforts():
     np.testing.assert_allclose(strong.joint_efforts(), 2 * base().joint_efforts())
 
 
+def test_a_declared_joint_torque_drives_every_revolute_joint():
+    """The Allegro's data sheet gives a joint torque (0.7 N m, every joint): declared as
+    such, every joint gets it, including the abduction and thumb-rotation joints whose
+    axes run along the stretched finger (lever 0 there), which a fingertip force at the
+    stretched finger's lever left at 0.045 N m."""
+    allegro = mantra.registry.get("hand", "allegro")
+    h = allegro()
+    lever = dict(zip(h.joint_names, h.joint_levers(), strict=True))
+    assert lever["joint_0.0"] < 0.005 and lever["joint_13.0"] < 0.005
+    np.testing.assert_allclose(h.joint_efforts(), 0.7)
+    as_force = type("AllegroTipForce", (allegro,), {"joint_torque": None, "fingertip_force": 9.0,
+                                                    "__module__": allegro.__module__})()
+    eff = dict(zip(h.joint_names, as_force.joint_efforts(), strict=True))
+    assert eff["joint_0.0"] == pytest.approx(0.045) and eff["joint_1.0"] > 1.0
+    # a prismatic joint keeps its fingertip force: the WSG 50's jaws with a joint torque
+    wsg = mantra.registry.get("hand", "wsg50")
+    both = type("WSGTorque", (wsg,), {"joint_torque": 0.7, "__module__": wsg.__module__})()
+    np.testing.assert_allclose(both.joint_efforts(), wsg().joint_efforts())
+    bad = type("AllegroBad", (allegro,), {"joint_torque": -1.0, "__module__": allegro.__module__})()
+    with pytest.raises(KinematicsError, match="joint_torque must be a positive"):
+        bad.joint_efforts()
+
+
 @pytest.mark.sim
 @pytest.mark.parametrize("backend", ["pybullet", "sapien", "mujoco"])
 def test_engines_drive_the_joints_with_the_declared_efforts(backend):
@@ -104,6 +128,9 @@ def test_hand_check_reports_the_force_the_engines_apply():
 
     dlr = check_hand_grip_force(mantra.registry.get("hand", "dlr_hit2"))
     assert dlr.startswith("fingertip force 10-10 N over the joints' levers")
+    allegro = check_hand_grip_force(mantra.registry.get("hand", "allegro"))
+    assert allegro.startswith("joint torque 0.7 N m at every revolute joint (declared")
+    assert "(4 joints with levers under 1 cm left out)" in allegro
     sh = check_hand_grip_force(mantra.registry.get("hand", "softhand"))
     assert sh.startswith("tendon over 18 joints, tension limit ")
     prox = sh.split("fingertip force ")[1].split(" N at the proximal")[0]
