@@ -437,7 +437,8 @@ def check_hand_grip_force(cls: type) -> str | None:
         f"the URDF's <limit effort> gives joints {strong} a fingertip force up to "
         f"{f.max():.3g} N, beyond any hand's ({MAX_FINGERTIP_FORCE:g} N): the efforts are "
         f"placeholders. Declare the hand's fingertip_force (N, from its data sheet) and "
-        f"grip_force_source on the plugin class")
+        f"grip_force_source on the plugin class, or joint_torque (N m) when the data "
+        f"sheet gives a torque at every joint")
     how = (f"declared {declared:g} N" + (f" ({src})" if src else "")
            if declared is not None else "URDF efforts")
     if torque is not None:
@@ -463,8 +464,20 @@ def check_hand_grip_force(cls: type) -> str | None:
                 f"({how}): fingertip force {fp.min():.3g}-{fp.max():.3g} N at the "
                 f"proximal joints' levers, up to {ft.max():.3g} N at a distal phalanx "
                 "blocked alone, at the grasp posture")
+    note = ""
+    if declared is not None:
+        # a joint whose axis runs along the stretched finger has no lever there: the
+        # 5 mm floor drives it at a fraction of its motor (the Allegro's abduction joints)
+        by_type = {j.name: j.type for j in hand.model.joints}
+        lever = np.asarray(hand.joint_levers(), dtype=float)
+        floor = [n for n, lv in zip(hand.joint_names, lever, strict=True)
+                 if lv < 0.005 and by_type[n] in ("revolute", "continuous")]
+        if floor:
+            note = (f"; joints {floor} have no lever at the stretched finger and get the "
+                    f"5 mm floor ({declared * 0.005:.3g} N m): if the data sheet gives a "
+                    f"joint torque, declare joint_torque")
     return (f"fingertip force {f.min():.3g}-{f.max():.3g} N over the joints' levers "
-            f"({how}); efforts {eff.min():.3g}-{eff.max():.3g}")
+            f"({how}); efforts {eff.min():.3g}-{eff.max():.3g}" + note)
 
 
 @register_check("hand")

@@ -178,17 +178,18 @@ def test_the_support_plane_variant_split_and_the_goals_recompute():
 LEVEL = "fig5_9_allegro_c9d338c.sqlite"
 
 
-def test_level_tripod_numbers_recompute_from_its_store():
+def _allegro_store_tables(store: str, code: str, label: str, split: str, worst_label: str,
+                          text: str) -> dict[str, dict]:
+    """The rate, failure-phase, low/tall and worst-object lines of one Allegro store with
+    both methods; returns its outcomes by method."""
     import yaml
 
-    text = _norm_text()
-    rows = store_rows(FOLDER / LEVEL)
-    assert {r["code"][:7] for r in rows} == {"c9d338c"} and not any(r["dirty"] for r in rows)
+    rows = store_rows(FOLDER / store)
+    assert {r["code"][:7] for r in rows} == {code} and not any(r["dirty"] for r in rows)
     assert {r["method"] for r in rows} == {"gmm", "kde"} and len(rows) == 1200
     height = {o["id"]: o["extents"][2] for o in yaml.safe_load(
         (RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml").read_text())["objects"]}
     new = {m: _by_trial(r for r in rows if r["method"] == m) for m in ("gmm", "kde")}
-    label = "allegro (level tripod)"
     for m in ("gmm", "kde"):
         sub = [r for r in rows if r["method"] == m]
         assert len(sub) == 600 and len({r["object"] for r in sub}) == 60
@@ -203,24 +204,22 @@ def test_level_tripod_numbers_recompute_from_its_store():
         assert f"| {label} | {m} | " + " | ".join(str(ph[p]) for p in PHASES) + " |" in text, m
         low = [r["success"] for r in sub if height[r["object"]] <= 0.04]
         tall = [r["success"] for r in sub if height[r["object"]] > 0.04]
-        assert (f"| Allegro, level tripod | {m} | {sum(low)} / {len(low)} = "
+        assert (f"| {split} | {m} | {sum(low)} / {len(low)} = "
                 f"{100 * sum(low) / len(low):.1f}% | {sum(tall)} / {len(tall)} = "
                 f"{100 * sum(tall) / len(tall):.1f}% |") in text, m
         tally: dict[str, int] = {}
         for (obj, _), v in new[m].items():
             tally[obj] = tally.get(obj, 0) + v
         worst = sorted(tally, key=lambda o: (tally[o], o))[:8]
-        assert (f"- allegro level tripod, {m}: "
+        assert (f"- {worst_label}, {m}: "
                 + ", ".join(f"{o} {tally[o]}/10" for o in worst)) in text, m
-    # the paired comparisons: against the first pre-shape, GMM against KDE, against the WSG 50
+    return new
+
+
+def _pairs_recompute(pairs, text: str) -> None:
+    """Rows ``| said | A k / 600 | B k / 600 | won / lost [(p = ...)] |`` of a pairing table."""
     from helpers import agrees
 
-    first = _by_trial(store_rows(FOLDER / "fig5_9_allegro.sqlite"))
-    wsg = {m: _by_trial(r for r in _wsg_noise_opt() if r["method"] == m) for m in ("gmm", "kde")}
-    pairs = (("KDE, level tripod (A) against the first pre-shape (B)", new["kde"], first, True),
-             ("GMM (A) against the KDE (B), both level tripod", new["gmm"], new["kde"], True),
-             ("GMM, level tripod (A) against the WSG 50's GMM (B)", new["gmm"], wsg["gmm"], False),
-             ("KDE, level tripod (A) against the WSG 50's KDE (B)", new["kde"], wsg["kde"], False))
     for said, a, b, with_p in pairs:
         assert set(a) <= set(b)
         won = sum(a[k] and not b[k] for k in a)
@@ -231,6 +230,22 @@ def test_level_tripod_numbers_recompute_from_its_store():
         if with_p:
             m = re.search(re.escape(cell) + r" \(p = ([\d.e-]+)\) \|", text)
             assert m and agrees(sign_p(won, lost), m[1]), said
+
+
+def test_level_tripod_numbers_recompute_from_its_store():
+    text = _norm_text()
+    rows = store_rows(FOLDER / LEVEL)
+    new = _allegro_store_tables(LEVEL, "c9d338c", "allegro (level tripod)",
+                                "Allegro, level tripod", "allegro level tripod", text)
+    # the paired comparisons: against the first pre-shape, GMM against KDE, against the WSG 50
+    first = _by_trial(store_rows(FOLDER / "fig5_9_allegro.sqlite"))
+    wsg = {m: _by_trial(r for r in _wsg_noise_opt() if r["method"] == m) for m in ("gmm", "kde")}
+    _pairs_recompute((
+        ("KDE, level tripod (A) against the first pre-shape (B)", new["kde"], first, True),
+        ("GMM (A) against the KDE (B), both level tripod", new["gmm"], new["kde"], True),
+        ("GMM, level tripod (A) against the WSG 50's GMM (B)", new["gmm"], wsg["gmm"], False),
+        ("KDE, level tripod (A) against the WSG 50's KDE (B)", new["kde"], wsg["kde"], False)),
+        text)
     # the prose: the failures that moved, and the goal
     kde = [r for r in rows if r["method"] == "kde" and not r["success"]]
     ph = Counter(r["metrics"].get("loss_phase") for r in kde)

@@ -131,6 +131,14 @@ def test_hand_check_reports_the_force_the_engines_apply():
     allegro = check_hand_grip_force(mantra.registry.get("hand", "allegro"))
     assert allegro.startswith("joint torque 0.7 N m at every revolute joint (declared")
     assert "(4 joints with levers under 1 cm left out)" in allegro
+    # a fingertip force with joints that have no lever at the stretched finger: said
+    base = mantra.registry.get("hand", "allegro")
+    as_force = type("AllegroTipForce", (base,), {"joint_torque": None, "fingertip_force": 9.0,
+                                                 "__module__": base.__module__})
+    note = check_hand_grip_force(as_force)
+    assert ("joints ['joint_0.0', 'joint_4.0', 'joint_8.0', 'joint_13.0'] have no lever at the "
+            "stretched finger and get the 5 mm floor (0.045 N m)") in note
+    assert "have no lever" not in dlr
     sh = check_hand_grip_force(mantra.registry.get("hand", "softhand"))
     assert sh.startswith("tendon over 18 joints, tension limit ")
     prox = sh.split("fingertip force ")[1].split(" N at the proximal")[0]
