@@ -105,6 +105,13 @@ def test_fig5_9_published_hands():
     assert (f"the Allegro lifts GMM **{_pct(level['gmm'])}**, KDE **{_pct(level['kde'])}** "
             f"({won} won / {lost} lost against the first pre-shape, p = {sign_p(won, lost):.2f})"
             ) in e
+    torque = {m: _rows(f"{d}/fig5_9_allegro_c3ac02a.sqlite", method=m) for m in ("gmm", "kde")}
+    assert {r["code"][:7] for r in torque["kde"] + torque["gmm"]} == {"c3ac02a"}
+    won, lost = _won_lost(torque["kde"], wsg)
+    met = min(sum(r["success"] for r in torque[m]) / 600 for m in ("gmm", "kde")) >= 0.85
+    assert met and (f"the Allegro lifts GMM **{_pct(torque['gmm'])}**, KDE "
+                    f"**{_pct(torque['kde'])}** (its goal of 85% met; KDE {won} won / {lost} "
+                    f"lost against the WSG 50 on the same trials)") in e
 
 
 def test_flat_objects():

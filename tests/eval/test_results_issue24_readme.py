@@ -259,3 +259,96 @@ def test_level_tripod_numbers_recompute_from_its_store():
     g, k = (100 * sum(new[m].values()) / 600 for m in ("gmm", "kde"))
     assert f"it lifts {g:.1f}% with the GMM and {k:.1f}% with the KDE, far from 85%" in text
     assert (f"level tripod: GMM {g:.1f}% [") in text and f"KDE {k:.1f}% [" in text
+
+
+# -- the Allegro with its data sheet's joint torque (fig5_9_allegro_c3ac02a.sqlite) ----------
+
+TORQUE = "fig5_9_allegro_c3ac02a.sqlite"
+
+
+def test_joint_torque_numbers_recompute_from_its_store():
+    text = _norm_text()
+    new = _allegro_store_tables(TORQUE, "c3ac02a", "allegro (joint torque)",
+                                "Allegro, joint torque", "allegro joint torque", text)
+    level = {m: _by_trial(r for r in store_rows(FOLDER / LEVEL) if r["method"] == m)
+             for m in ("gmm", "kde")}
+    wsg = {m: _by_trial(r for r in _wsg_noise_opt() if r["method"] == m) for m in ("gmm", "kde")}
+    _pairs_recompute((
+        ("GMM, joint torque (A) against the level tripod's GMM (B)", new["gmm"], level["gmm"], True),
+        ("KDE, joint torque (A) against the level tripod's KDE (B)", new["kde"], level["kde"], True),
+        ("GMM, joint torque (A) against the WSG 50's GMM (B)", new["gmm"], wsg["gmm"], True),
+        ("KDE, joint torque (A) against the WSG 50's KDE (B)", new["kde"], wsg["kde"], True),
+        ("GMM (A) against the KDE (B), both joint torque", new["gmm"], new["kde"], True)), text)
+    # lifted and held within 1 cm of slip, every hand on the same trials
+    stores = (("WSG 50", _wsg_noise_opt()),
+              ("Robotiq 2F-85", store_rows(FOLDER / "fig5_9_robotiq_2f85.sqlite")),
+              ("Allegro, joint torque", store_rows(FOLDER / TORQUE)))
+    for label, rows in stores:
+        for m in ("gmm", "kde"):
+            sub = [r for r in rows if r["method"] == m]
+            k = sum(r["success"] for r in sub)
+            held = sum(1 for r in sub if r["success"] and r["metrics"].get("slip", 1.0) <= 0.01)
+            assert f"| {label} | {m} | {k} / 600 | {held} / 600 |" in text, (label, m)
+    # the goal row: both rates with their CIs, and "met" only if both CIs clear 85%
+    cells = []
+    lows = []
+    for m, name in (("gmm", "GMM"), ("kde", "KDE")):
+        rows = [r for r in store_rows(FOLDER / TORQUE) if r["method"] == m]
+        per = defaultdict(list)
+        for r in rows:
+            per[r["object"]].append(bool(r["success"]))
+        s = summarise_rates(per)
+        k = sum(r["success"] for r in rows)
+        cells.append(f"{name} {100 * k / 600:.1f}% [{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]")
+        lows.append(s.ci[0])
+    assert f"joint torque: {cells[0]}, {cells[1]} | yes, with the joint torque" in text
+    assert min(lows) > 0.85
+
+
+def test_joint_torque_prose_recomputes():
+    import yaml
+
+    text = _norm_text()
+    rows = store_rows(FOLDER / TORQUE)
+    new = {m: _by_trial(r for r in rows if r["method"] == m) for m in ("gmm", "kde")}
+    level = {m: _by_trial(r for r in store_rows(FOLDER / LEVEL) if r["method"] == m)
+             for m in ("gmm", "kde")}
+    wsg = {m: _by_trial(r for r in _wsg_noise_opt() if r["method"] == m) for m in ("gmm", "kde")}
+
+    def wl(a, b):
+        return sum(a[k] and not b[k] for k in a), sum(b[k] and not a[k] for k in a)
+
+    (gw, gl), (kw, kl) = wl(new["gmm"], level["gmm"]), wl(new["kde"], level["kde"])
+    assert (f"it won {gw} trials and lost {gl} with the GMM, {kw} and {kl} with the KDE"
+            in text)
+    kw, kl = wl(new["kde"], wsg["kde"])
+    gw, gl = wl(new["gmm"], wsg["gmm"])
+    assert (f"the KDE is level with the WSG 50 on the same trials ({kw} won / {kl} lost) "
+            f"and the GMM above it ({gw} / {gl})") in text and gw > gl
+    # held within 1 cm: the Allegro's share against the two grippers' range
+    def held(rs, m):
+        return sum(1 for r in rs if r["method"] == m and r["success"]
+                   and r["metrics"].get("slip", 1.0) <= 0.01) / 600
+
+    allegro = [held(rows, m) for m in ("gmm", "kde")]
+    grippers = [held(rs, m) for rs in (_wsg_noise_opt(),
+                                       store_rows(FOLDER / "fig5_9_robotiq_2f85.sqlite"))
+                for m in ("gmm", "kde")]
+    assert (f"the Allegro keeps {100 * min(allegro):.0f}% of its trials, against "
+            f"{100 * min(grippers):.0f}-{100 * max(grippers):.0f}% for the two grippers") in text
+    assert round(100 * max(allegro)) == round(100 * min(allegro))
+    # the mug, and the low objects in the goals paragraph
+    mug = {m: [r for r in rows if r["object"] == "mug" and r["method"] == m] for m in ("gmm", "kde")}
+    fails = [r for m in mug for r in mug[m] if not r["success"]]
+    never = sum(r["metrics"].get("loss_phase") == "never_rose" for r in fails)
+    assert (f"the mug ({sum(r['success'] for r in mug['gmm'])}/10 and "
+            f"{sum(r['success'] for r in mug['kde'])}/10; {never} of its {len(fails)} failures "
+            f"never rise") in text
+    height = {o["id"]: o["extents"][2] for o in yaml.safe_load(
+        (RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml").read_text())["objects"]}
+    low = [100 * sum(v for (o, _), v in new[m].items() if height[o] <= 0.04) / 240
+           for m in ("gmm", "kde")]
+    assert f"(KDE), {low[0]:.1f}% and {low[1]:.1f}% of the low objects" in text
+    first = _by_trial(store_rows(FOLDER / "fig5_9_allegro.sqlite"))
+    moved = sum(level["kde"].values()) - sum(first.values())
+    assert f"the level tripod alone moved the KDE by {moved} trials (p = 0.24)" in text
