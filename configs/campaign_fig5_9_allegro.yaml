@@ -7,7 +7,7 @@
 # Differences from the thesis' run: the hand and its demonstration (allegro_tripod, recorded with
 # 'mantra grasp record' on box_050_050_050); only the noise + opt condition
 # (60 objects x 10 trials). Both of the thesis' methods: gmm (its own, K_q = 5) and kde (Kopicki's).
-# 1200 executions of this 16-joint hand take about an hour on two workers (--workers 2).
+# 1200 executions of this 16-joint hand take 24-30 minutes on two workers (--workers 2).
 campaign: fig5_9_allegro
 trial: grasp
 methods:
