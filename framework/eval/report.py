@@ -167,7 +167,8 @@ def build_report(store_path: str | Path, out_dir: str | Path, *,
     ax.set_ylim(0, 105)
     # two lines: a long campaign name must not push the title off a narrow figure
     ax.set_title(f"{name}\ngrasp success (95% CI over objects)", fontsize=10)
-    ax.legend()
+    # beside the axes: inside, it covers the tops of bars near 100%
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     fig.tight_layout()
     f_success = save_figure(fig, out / "success_rate.png", 120)
 
