@@ -301,7 +301,10 @@ def test_joint_torque_numbers_recompute_from_its_store():
         k = sum(r["success"] for r in rows)
         cells.append(f"{name} {100 * k / 600:.1f}% [{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]")
         lows.append(s.ci[0])
-    assert f"joint torque: {cells[0]}, {cells[1]} | yes, with the joint torque" in text
+    row = next(ln for ln in (FOLDER / "README.md").read_text().splitlines()
+               if ln.startswith("| Allegro >= 85%"))
+    assert f"joint torque: {cells[0]}, {cells[1]};" in row
+    assert row.endswith("| yes, with the joint torque (both methods, both 95% CIs above 85%) |")
     assert min(lows) > 0.85
 
 
@@ -352,3 +355,32 @@ def test_joint_torque_prose_recomputes():
     first = _by_trial(store_rows(FOLDER / "fig5_9_allegro.sqlite"))
     moved = sum(level["kde"].values()) - sum(first.values())
     assert f"the level tripod alone moved the KDE by {moved} trials (p = 0.24)" in text
+
+
+def test_the_allegro_off_the_manifest_recomputes():
+    text = _norm_text()
+    off = store_rows(FOLDER / "fig5_9_allegro_offmanifest_7109398.sqlite")
+    assert {r["code"][:7] for r in off} == {"7109398"} and not any(r["dirty"] for r in off)
+    assert len(off) == 240 and len({r["object"] for r in off}) == 40
+    wsg = store_rows(RESULTS / "fig5_9" / "offmanifest" / "offmanifest.sqlite")
+    on = store_rows(FOLDER / TORQUE)
+    for m in ("gmm", "kde"):
+        sub = [r for r in off if r["method"] == m]
+        per = defaultdict(list)
+        for r in sub:
+            per[r["object"]].append(bool(r["success"]))
+        s = summarise_rates(per)
+        k = sum(r["success"] for r in sub)
+        a = _by_trial(sub)
+        b = _by_trial(r for r in wsg if r["method"] == m)
+        won = sum(a[x] and not b[x] for x in a)
+        lost = sum(b[x] and not a[x] for x in a)
+        kon = sum(r["success"] for r in on if r["method"] == m)
+        row = (f"| {m} | **{k} / 120 = {100 * k / 120:.1f}%** [{100 * s.ci[0]:.1f}, "
+               f"{100 * s.ci[1]:.1f}] | {sum(b[x] for x in a)} / 120 | {won} / {lost} (p = ")
+        assert row in text, m
+        p = re.search(re.escape(row) + r"([\d.e-]+)\) \| ([\d.]+)% \|", text)
+        from helpers import agrees
+
+        assert p and agrees(sign_p(won, lost), p[1]) and p[2] == f"{100 * kon / 600:.1f}", m
+        assert f"{m.upper()} {100 * k / 120:.1f}%" in text
