@@ -28,9 +28,14 @@ if [ ! -x /usr/bin/chromium ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium >/dev/null
 fi
 
-if [ ! -x "$VENV/bin/python" ]; then
+if [ ! -x "$VENV/bin/python" ] || [ ! -x "$VENV/bin/pip" ]; then
   echo "[bootstrap] creating virtual environment $VENV"
-  "$PY" -m venv "$VENV"
+  # ensurepip once failed here on a fresh clone and passed when re-run: try twice
+  if ! "$PY" -m venv "$VENV"; then
+    echo "[bootstrap] creating $VENV failed; removing it and trying once more"
+    rm -rf "$VENV"
+    "$PY" -m venv "$VENV"
+  fi
 fi
 
 stamp="$VENV/.mantra-installed"
