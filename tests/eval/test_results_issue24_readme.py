@@ -352,6 +352,7 @@ def test_joint_torque_prose_recomputes():
     low = [100 * sum(v for (o, _), v in new[m].items() if height[o] <= 0.04) / 240
            for m in ("gmm", "kde")]
     assert f"(KDE), {low[0]:.1f}% and {low[1]:.1f}% of the low objects" in text
+    assert f"the same tripod lifts {low[0]:.1f}% (GMM) and {low[1]:.1f}% (KDE) of the low objects" in text
     first = _by_trial(store_rows(FOLDER / "fig5_9_allegro.sqlite"))
     moved = sum(level["kde"].values()) - sum(first.values())
     assert f"the level tripod alone moved the KDE by {moved} trials (p = 0.24)" in text
