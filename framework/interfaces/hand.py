@@ -42,6 +42,10 @@ from mantra.kinematics.urdf import parse_urdf
 
 #: how the engines may drive a hand's URDF mimic joints (:attr:`URDFHand.mimic_drive`)
 MIMIC_DRIVES: tuple[str, ...] = ("rigid", "servo")
+#: shortest lever arm (m) :meth:`URDFHand.joint_efforts` turns a fingertip force into a
+#: joint effort at (a joint whose axis runs through the fingertip has none)
+LEVER_FLOOR = 0.005
+
 
 class BaseHand(Component):
     """Base of ``hand`` components.
@@ -409,7 +413,7 @@ class URDFHand(BaseHand):
             if not (np.isfinite(self.fingertip_force) and self.fingertip_force > 0):
                 raise KinematicsError(f"hand {self.name!r}: fingertip_force must be a positive "
                                       f"number of newtons; got {self.fingertip_force!r}")
-            eff = float(self.fingertip_force) * np.maximum(self.joint_levers(), 0.005)
+            eff = float(self.fingertip_force) * np.maximum(self.joint_levers(), LEVER_FLOOR)
         if self.joint_torque is not None:
             if not (np.isfinite(self.joint_torque) and self.joint_torque > 0):
                 raise KinematicsError(f"hand {self.name!r}: joint_torque must be a positive "
@@ -428,7 +432,7 @@ class URDFHand(BaseHand):
     def fingertip_forces(self) -> np.ndarray:
         """Force (N) each joint's effort limit gives at the tip it moves, ``(n_joints,)``:
         ``joint_efforts / joint_levers`` (what ``mantra hand check`` reports)."""
-        return self.joint_efforts() / np.maximum(self.joint_levers(), 0.005)
+        return self.joint_efforts() / np.maximum(self.joint_levers(), LEVER_FLOOR)
 
     def joint_index(self, joint: str) -> int:
         return int(self.tree.joint_index(joint))

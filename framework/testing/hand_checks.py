@@ -441,15 +441,6 @@ def check_hand_grip_force(cls: type) -> str | None:
         f"sheet gives a torque at every joint")
     how = (f"declared {declared:g} N" + (f" ({src})" if src else "")
            if declared is not None else "URDF efforts")
-    if torque is not None:
-        # a joint whose axis runs along the stretched finger has no lever there: its tip
-        # force at that posture means nothing, so the range is over the other joints
-        lever = np.asarray(hand.joint_levers(), dtype=float)
-        ok = lever >= 0.01
-        return (f"joint torque {torque:g} N m at every revolute joint (declared"
-                + (f", {src}" if src else "") + f"): fingertip force "
-                f"{f[ok].min():.3g}-{f[ok].max():.3g} N over the levers of the stretched "
-                f"finger ({int((~ok).sum())} joints with levers under 1 cm left out)")
     td = hand.tendon() if hasattr(hand, "tendon") else None
     if td is not None:
         # what the engines apply: one tension over the synergy, not a servo per joint
@@ -464,18 +455,28 @@ def check_hand_grip_force(cls: type) -> str | None:
                 f"({how}): fingertip force {fp.min():.3g}-{fp.max():.3g} N at the "
                 f"proximal joints' levers, up to {ft.max():.3g} N at a distal phalanx "
                 "blocked alone, at the grasp posture")
+    if torque is not None:
+        # a joint whose axis runs along the stretched finger has no lever there: its tip
+        # force at that posture means nothing, so the range is over the other joints
+        lever = np.asarray(hand.joint_levers(), dtype=float)
+        ok = lever >= 0.01
+        return (f"joint torque {torque:g} N m at every revolute joint (declared"
+                + (f", {src}" if src else "") + f"): fingertip force "
+                f"{f[ok].min():.3g}-{f[ok].max():.3g} N over the levers of the stretched "
+                f"finger ({int((~ok).sum())} joints with levers under 1 cm left out)")
     note = ""
     if declared is not None:
         # a joint whose axis runs along the stretched finger has no lever there: the
-        # 5 mm floor drives it at a fraction of its motor (the Allegro's abduction joints)
-        by_type = {j.name: j.type for j in hand.model.joints}
-        lever = np.asarray(hand.joint_levers(), dtype=float)
-        floor = [n for n, lv in zip(hand.joint_names, lever, strict=True)
-                 if lv < 0.005 and by_type[n] in ("revolute", "continuous")]
+        # floor drives it at a fraction of its motor (the Allegro's abduction joints);
+        # a prismatic joint's lever is 1, so only revolute joints are named
+        from mantra.interfaces.hand import LEVER_FLOOR
+
+        floor = [n for n, lv in zip(hand.joint_names, hand.joint_levers(), strict=True)
+                 if lv < LEVER_FLOOR]
         if floor:
             note = (f"; joints {floor} have no lever at the stretched finger and get the "
-                    f"5 mm floor ({declared * 0.005:.3g} N m): if the data sheet gives a "
-                    f"joint torque, declare joint_torque")
+                    f"{1000 * LEVER_FLOOR:g} mm floor ({declared * LEVER_FLOOR:.3g} N m): if "
+                    f"the data sheet gives a joint torque, declare joint_torque")
     return (f"fingertip force {f.min():.3g}-{f.max():.3g} N over the joints' levers "
             f"({how}); efforts {eff.min():.3g}-{eff.max():.3g}" + note)
 

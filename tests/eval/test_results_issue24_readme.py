@@ -5,14 +5,13 @@ pairing by seed with the WSG 50's store, and the worst objects."""
 from __future__ import annotations
 
 import re
-from collections import Counter, defaultdict
+from collections import Counter
 from functools import cache
 from pathlib import Path
 
 import pytest
 
-from helpers import sign_p, store_rows
-from mantra.eval.stats import summarise_rates
+from helpers import object_ci, sign_p, store_rows
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 FOLDER = RESULTS / "fig5_9_published_hands"
@@ -28,7 +27,9 @@ def test_readme_numbers_recompute_from_the_stores(hand, methods):
     # methods, the grip forces
     diffs = raw.split("## Differences from the thesis", 1)[1]
     for said in ("WSG 50 only", "noise + opt condition", "only with the KDE", "20 N per pad",
-                 "9 N per fingertip", "no hard support plane"):
+                 "9 N per fingertip", "no hard support plane", "0.7 N m at every joint",
+                 "pre-shape and closing synergies are mantra's", "not the thesis' object set",
+                 "without a slip limit"):
         assert said in " ".join(diffs.split()), said
     rows = store_rows(FOLDER / f"fig5_9_{hand}.sqlite")
     assert {r["method"] for r in rows} == set(methods)
@@ -40,13 +41,9 @@ def test_readme_numbers_recompute_from_the_stores(hand, methods):
     for m in methods:
         sub = [r for r in rows if r["method"] == m]
         assert len(sub) == 600 and len({r["object"] for r in sub}) == 60
-        per = defaultdict(list)
-        for r in sub:
-            per[r["object"]].append(bool(r["success"]))
-        s = summarise_rates(per)
         k = sum(r["success"] for r in sub)
         assert (f"| {hand} | {m} | **{k} / 600 = {100 * k / 600:.1f}%** | "
-                f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}] |") in text, (hand, m)
+                f"{object_ci(sub)} |") in text, (hand, m)
         ph = Counter(r["metrics"].get("loss_phase") for r in sub if not r["success"])
         assert f"| {hand} | {m} | " + " | ".join(str(ph[p]) for p in PHASES) + " |" in text
         kw = sum(wsg[(m, r["object"], r["trial"])] for r in sub)
@@ -86,12 +83,8 @@ def test_support_plane_variant_pairs_with_the_thesis_protocol():
     kb = sum(base[(r["object"], r["trial"])] for r in var)
     won = sum(1 for r in var if r["success"] and not base[(r["object"], r["trial"])])
     lost = sum(1 for r in var if not r["success"] and base[(r["object"], r["trial"])])
-    per = defaultdict(list)
-    for r in var:
-        per[r["object"]].append(bool(r["success"]))
-    s = summarise_rates(per)
     assert (f"| all 60 objects | **{k} / 300 = {100 * k / 300:.1f}%** "
-            f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}] | {kb} / 300 = {100 * kb / 300:.1f}% "
+            f"{object_ci(var)} | {kb} / 300 = {100 * kb / 300:.1f}% "
             f"| {won} / {lost} ") in text
 
 
@@ -193,13 +186,9 @@ def _allegro_store_tables(store: str, code: str, label: str, split: str, worst_l
     for m in ("gmm", "kde"):
         sub = [r for r in rows if r["method"] == m]
         assert len(sub) == 600 and len({r["object"] for r in sub}) == 60
-        per = defaultdict(list)
-        for r in sub:
-            per[r["object"]].append(bool(r["success"]))
-        s = summarise_rates(per)
         k = sum(r["success"] for r in sub)
         assert (f"| {label} | {m} | **{k} / 600 = {100 * k / 600:.1f}%** | "
-                f"[{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}] |") in text, m
+                f"{object_ci(sub)} |") in text, m
         ph = Counter(r["metrics"].get("loss_phase") for r in sub if not r["success"])
         assert f"| {label} | {m} | " + " | ".join(str(ph[p]) for p in PHASES) + " |" in text, m
         low = [r["success"] for r in sub if height[r["object"]] <= 0.04]
@@ -294,13 +283,9 @@ def test_joint_torque_numbers_recompute_from_its_store():
     lows = []
     for m, name in (("gmm", "GMM"), ("kde", "KDE")):
         rows = [r for r in store_rows(FOLDER / TORQUE) if r["method"] == m]
-        per = defaultdict(list)
-        for r in rows:
-            per[r["object"]].append(bool(r["success"]))
-        s = summarise_rates(per)
-        k = sum(r["success"] for r in rows)
-        cells.append(f"{name} {100 * k / 600:.1f}% [{100 * s.ci[0]:.1f}, {100 * s.ci[1]:.1f}]")
-        lows.append(s.ci[0])
+        ci = object_ci(rows)
+        cells.append(f"{name} {100 * sum(r['success'] for r in rows) / 600:.1f}% {ci}")
+        lows.append(float(ci[1:].split(",")[0]) / 100)
     row = next(ln for ln in (FOLDER / "README.md").read_text().splitlines()
                if ln.startswith("| Allegro >= 85%"))
     assert f"joint torque: {cells[0]}, {cells[1]};" in row
@@ -367,18 +352,14 @@ def test_the_allegro_off_the_manifest_recomputes():
     on = store_rows(FOLDER / TORQUE)
     for m in ("gmm", "kde"):
         sub = [r for r in off if r["method"] == m]
-        per = defaultdict(list)
-        for r in sub:
-            per[r["object"]].append(bool(r["success"]))
-        s = summarise_rates(per)
         k = sum(r["success"] for r in sub)
         a = _by_trial(sub)
         b = _by_trial(r for r in wsg if r["method"] == m)
         won = sum(a[x] and not b[x] for x in a)
         lost = sum(b[x] and not a[x] for x in a)
         kon = sum(r["success"] for r in on if r["method"] == m)
-        row = (f"| {m} | **{k} / 120 = {100 * k / 120:.1f}%** [{100 * s.ci[0]:.1f}, "
-               f"{100 * s.ci[1]:.1f}] | {sum(b[x] for x in a)} / 120 | {won} / {lost} (p = ")
+        row = (f"| {m} | **{k} / 120 = {100 * k / 120:.1f}%** {object_ci(sub)} | "
+               f"{sum(b[x] for x in a)} / 120 | {won} / {lost} (p = ")
         assert row in text, m
         p = re.search(re.escape(row) + r"([\d.e-]+)\) \| ([\d.]+)% \|", text)
         from helpers import agrees
