@@ -109,6 +109,12 @@ class ContactModel:
         the pad by 1-4 cm and position and rotation couple non-linearly, which a Gaussian
         cannot hold; at the contact they barely couple. The identity is the link frame
         itself (``SynthesisConfig.query_frame = "link"``, and models of schema version 1).
+    contact_normal : array of shape (3,) or None
+        The demonstrated contact's surface normal in the link frame: the distance-weighted
+        mean of the touched points' outward normals (the ``z`` axes of their feature frames
+        ``v``, eq. 5.11's weights), normalised; it points from the object towards the link.
+        ``None`` in model files written before it was recorded (``contact_presence``'s
+        ``max_angle`` then asks for the model to be learnt again).
     """
 
     link: str
@@ -116,6 +122,7 @@ class ContactModel:
     n_points: int
     total_weight: float
     query_frame: np.ndarray = field(default_factory=lambda: IDENTITY.copy())
+    contact_normal: np.ndarray | None = None
     _marginal: Any = field(default=None, repr=False, compare=False)
 
     def conditional(self, r: np.ndarray) -> Any:
@@ -266,9 +273,12 @@ class GraspModel:
                 cm.density.save(f)
                 written = f if f.exists() else Path(str(f) + ".npz")
                 arrays[f"density/{i}"] = np.frombuffer(written.read_bytes(), dtype=np.uint8)
-                links_meta.append({"link": ln, "n_points": cm.n_points,
-                                   "total_weight": cm.total_weight,
-                                   "query_frame": [float(x) for x in cm.query_frame]})
+                entry: dict[str, Any] = {"link": ln, "n_points": cm.n_points,
+                                         "total_weight": cm.total_weight,
+                                         "query_frame": [float(x) for x in cm.query_frame]}
+                if cm.contact_normal is not None:
+                    entry["contact_normal"] = [float(x) for x in cm.contact_normal]
+                links_meta.append(entry)
         meta = {"schema_version": SCHEMA_VERSION, "kind": "grasp_model", "hand": self.hand,
                 "density": self.density, "density_params": self.density_params,
                 "joint_names": self.joint_names, "contact_models": links_meta,
@@ -298,8 +308,16 @@ class GraspModel:
                 if frame.shape != (7,) or not np.isfinite(frame).all():
                     raise ModelFileError(f"grasp model file {str(p)!r}: the query frame of "
                                          f"link {lm['link']!r} is not a finite pose (7,)")
+                normal = lm.get("contact_normal")
+                if normal is not None:
+                    normal = np.asarray(normal, dtype=float)
+                    if (normal.shape != (3,) or not np.isfinite(normal).all()
+                            or abs(float(np.linalg.norm(normal)) - 1.0) > 1e-6):
+                        raise ModelFileError(
+                            f"grasp model file {str(p)!r}: the contact normal of link "
+                            f"{lm['link']!r} is not a finite unit vector (3,)")
                 cms[lm["link"]] = ContactModel(lm["link"], dcls.load(f), int(lm["n_points"]),
-                                               float(lm["total_weight"]), frame)
+                                               float(lm["total_weight"]), frame, normal)
         hc = HandConfigurationModel(arrays["hand_configuration/pregrasp"],
                                     arrays["hand_configuration/grasp"],
                                     arrays["hand_configuration/joint_limits"],
@@ -367,6 +385,22 @@ def contact_frame(X: np.ndarray, weights: np.ndarray) -> np.ndarray:
     return np.concatenate([c, IDENTITY[3:]])
 
 
+def contact_normal(X: np.ndarray, weights: np.ndarray) -> np.ndarray | None:
+    """The demonstrated contact normal of a link (:attr:`ContactModel.contact_normal`)
+    from its contact data ``X = [u, r]`` ``(n, 7 + n_features)`` and weights ``(n,)``: the
+    weighted mean of the feature frames' ``z`` axes (the outward surface normals) in the
+    link frame, normalised; ``None`` when they cancel out (a link wrapped around the object).
+
+    ``u = v^-1 o s`` (eq. 5.11), so the frame ``v`` in the link frame is ``u^-1`` and its
+    ``z`` axis is ``R(u)^T e_z``, the third row of ``R(u)``.
+    """
+    R = se3.to_matrix(np.asarray(X, dtype=float)[:, :7])[:, :3, :3]  # (n, 3, 3)
+    w = np.asarray(weights, dtype=float)
+    m = (w[:, None] * R[:, 2, :]).sum(axis=0) / max(float(w.sum()), 1e-300)
+    norm = float(np.linalg.norm(m))
+    return m / norm if norm > 0.1 else None
+
+
 def learn_grasp_model(demo: Any, hand: Any, density: str = "gmm",
                       density_params: dict[str, Any] | None = None, *,
                       object_model: Any = None, contact_distance: float = 0.01,
@@ -400,7 +434,8 @@ def learn_grasp_model(demo: Any, hand: Any, density: str = "gmm",
         dens = make_density(density, params).fit(X, sample_weight=w)
         if feature_noise > 0:
             dens = dens.convolve_features(feature_noise)
-        cms[ln] = ContactModel(ln, dens, int(len(X)), float(w.sum()), contact_frame(X, w))
+        cms[ln] = ContactModel(ln, dens, int(len(X)), float(w.sum()), contact_frame(X, w),
+                               contact_normal(X, w))
     if not cms:
         counts = {ln: len(v[0]) for ln, v in data.items()}
         raise ValidationError(

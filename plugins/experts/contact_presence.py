@@ -68,6 +68,15 @@ class ContactPresenceExpert(BaseExpert):
         surface samples.
     n_per_link : int, default 128
         Surface samples per link (``at: surface``).
+    max_angle : float or None, default None
+        Also require each contact to face the object as it did in the demonstration: the
+        angle (degrees) between the link's demonstrated contact normal
+        (:attr:`~mantra.grasp.contact_model.ContactModel.contact_normal`, carried by the
+        link to the grasp) and the sensed outward normal at the nearest object point to its
+        contact centre is at most ``max_angle``. A pad whose centre is within
+        ``max_distance`` of an object's top face while the demonstration touched a side
+        face (a pad closing over a low object's top edge) is rejected. ``None``: not
+        checked (``at: centre`` only).
     """
 
     name: ClassVar[str] = "contact_presence"
@@ -77,12 +86,17 @@ class ContactPresenceExpert(BaseExpert):
         max_distance: float = Field(0.01, gt=0)
         at: Literal["centre", "surface"] = "centre"
         n_per_link: int = Field(128, ge=1)
+        max_angle: float | None = Field(None, gt=0, le=180)
 
     #: most cells of the distance grid (float32: 80 MB); a coarser grid beyond
     MAX_CELLS: ClassVar[int] = 20_000_000
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
+        if self.params.max_angle is not None and self.params.at != "centre":
+            raise ValidationError(f"expert {self.name!r}: max_angle is measured at the "
+                                  "demonstrated contact centres; use at: centre with it, or "
+                                  "drop max_angle")
         self._key: Any = None
         self._tree: Any = None
         self._grid: Any = None
@@ -116,6 +130,16 @@ class ContactPresenceExpert(BaseExpert):
         return self._grid
 
     def gaps(self, grasps: GraspBatch, context: ExpertContext) -> tuple[list[str], np.ndarray]:
+        links, gap, _ = self.contacts(grasps, context)
+        return links, gap
+
+    def contacts(self, grasps: GraspBatch, context: ExpertContext
+                 ) -> tuple[list[str], np.ndarray, np.ndarray | None]:
+        """``(links, gap, angle)``: :meth:`gaps`, and with ``max_angle`` (``at: centre``)
+        per grasp each link's angle (degrees, ``(B, len(links))``) between its demonstrated
+        contact normal carried to the grasp and the sensed normal at the object point
+        nearest its contact centre (0 for a link without a demonstrated normal); ``None``
+        without ``max_angle``."""
         """``(links, gap)``: the demonstrated contact links (those of the grasp model that
         are links of the hand; with ``at: surface`` those with geometry) and, per grasp,
         each one's distance (m) to the sensed object, ``(B, len(links))``: from its
@@ -128,8 +152,10 @@ class ContactPresenceExpert(BaseExpert):
         validate_grasps(grasps, len(hand.joint_names))
         wanted = [ln for ln in query.grasp_model.contact_models if ln in hand.link_names]
         B = len(grasps)
+        check_angle = self.params.max_angle is not None and self.params.at == "centre"
         if not wanted or B == 0 or len(obj.points) == 0:
-            return wanted, np.zeros((B, len(wanted)))
+            z = np.zeros((B, len(wanted)))
+            return wanted, z, (z.copy() if check_angle else None)
         if self.params.at == "centre":
             frames = [np.asarray(query.grasp_model.contact_models[ln].query_frame, dtype=float)
                       for ln in wanted]
@@ -142,7 +168,12 @@ class ContactPresenceExpert(BaseExpert):
             names = list(hand.link_names)
             C = np.stack([se3.transform_points(lp[:, names.index(ln)], np.tile(f[:3], (B, 1)))
                           for ln, f in zip(wanted, frames, strict=True)], axis=1)  # (B, L, 3)
-            return wanted, self._cloud_tree(obj).query(C.reshape(-1, 3))[0].reshape(C.shape[:2])
+            d, idx = self._cloud_tree(obj).query(C.reshape(-1, 3))
+            gap = d.reshape(C.shape[:2])
+            if not check_angle:
+                return wanted, gap, None
+            return wanted, gap, self._angles(query, obj, wanted, lp, names,
+                                             idx.reshape(C.shape[:2]))
         surf = link_surface(hand, wanted, n_per_link=self.params.n_per_link)
         W = surf.world_points(grasps.world_link_poses(hand))  # (B, M, 3)
         lo, res, grid = self._distance_grid(obj)
@@ -160,13 +191,41 @@ class ContactPresenceExpert(BaseExpert):
         near = np.argwhere(np.abs(gap - self.params.max_distance) <= err)
         for b, k in near:
             gap[b, k] = tree.query(W[b, surf.owner == k])[0].min()
-        return links, gap
+        return links, gap, None
+
+    def _angles(self, query: Any, obj: Any, links: list[str], link_poses: np.ndarray,
+                names: list[str], nearest: np.ndarray) -> np.ndarray:
+        """Angles (degrees, ``(B, L)``) between each link's demonstrated contact normal
+        in the world (rotated by the link's pose at the grasp) and the sensed normal of
+        its nearest object point ``nearest`` ``(B, L)``."""
+        models = query.grasp_model.contact_models
+        if all(models[ln].contact_normal is None for ln in links):
+            raise ValidationError(
+                f"expert {self.name!r}: max_angle needs the demonstrated contact normals, "
+                "which this grasp model does not record (a model file written before "
+                "they were); learn it again from its demonstration, or drop max_angle")
+        normals = np.asarray(obj.normals, dtype=float)
+        out = np.zeros(nearest.shape)
+        for k, ln in enumerate(links):
+            n_link = models[ln].contact_normal
+            if n_link is None:  # the demonstrated normals cancel: no direction to keep
+                continue
+            R = se3.to_matrix(link_poses[:, names.index(ln)])[:, :3, :3]  # (B, 3, 3)
+            n_world = R @ np.asarray(n_link, dtype=float)
+            n_obj = normals[nearest[:, k]]
+            n_obj = n_obj / np.maximum(np.linalg.norm(n_obj, axis=1, keepdims=True), 1e-12)
+            cos = np.clip(np.sum(n_world * n_obj, axis=1), -1.0, 1.0)
+            out[:, k] = np.degrees(np.arccos(cos))
+        return out
 
     def log_value(self, grasps: GraspBatch, context: ExpertContext) -> np.ndarray:
-        _, gap = self.gaps(grasps, context)
+        _, gap, angle = self.contacts(grasps, context)
         if gap.shape[1] == 0:
             return np.zeros(len(grasps))
-        return np.where((gap <= self.params.max_distance).all(axis=1), 0.0, -np.inf)
+        ok = (gap <= self.params.max_distance).all(axis=1)
+        if angle is not None:
+            ok &= (angle <= float(self.params.max_angle)).all(axis=1)
+        return np.where(ok, 0.0, -np.inf)
 
 
 @hookimpl

@@ -11,6 +11,7 @@ from mantra.grasp import GraspModel, as_object_model, fit_query_densities, learn
 from mantra.grasp.demonstration import demonstration_path as demo_path
 from mantra.grasp.demonstration import load_demonstration
 from mantra.grasp.sampling import sample_grasps
+from mantra.interfaces.expert import GraspBatch
 
 HAND_DEMOS = {"wsg50": "wsg50_box", "dlr_hit2": "dlr_hit2_tripod",
               "softhand": "softhand_box", "kg3": "kg3_cylinder",
@@ -103,3 +104,43 @@ def test_sampled_grasps_put_the_anchor_link_where_q_samples_it(models):
     f = q.to_query_frame("left_finger", s)
     d = np.linalg.norm(f[:, None, :3] - q.samples["left_finger"][None, :, :3], axis=2)
     assert np.median(d.min(axis=1)) < 0.02
+
+
+def test_the_contact_normal_faces_the_demonstrated_face_and_is_saved(models, tmp_path):
+    """WSG 50: each pad touched a side face of the box, whose outward normal points along
+    the closing axis at the pad (the wrist's x axis), towards the pad; the normal is
+    saved, and a file without it loads with None."""
+    from mantra.errors import ModelFileError
+    from mantra.npz_file import read_npz, write_npz
+
+    m = models[("wsg50", "kde")]
+    demo = load_demonstration(demo_path("wsg50_box"))
+    hand = registry.create("hand", "wsg50", {})
+    lp = GraspBatch(demo.grasp_wrist_pose[None], demo.grasp_joints[None]).world_link_poses(hand)[0]
+    names = list(hand.link_names)
+    sides = {}
+    for ln in ("left_finger", "right_finger"):
+        n = m.contact_models[ln].contact_normal
+        assert n is not None and abs(np.linalg.norm(n) - 1.0) < 1e-9
+        R = se3.to_matrix(lp[names.index(ln)])[:3, :3]
+        c = se3.transform_points(lp[names.index(ln)][None],
+                                 m.contact_models[ln].query_frame[None, :3])[0]
+        n_world = R @ n
+        # the pad sits on the side of the box the normal points to
+        assert abs(n_world[0]) > 0.95 and np.sign(n_world[0]) == np.sign(c[0]), (n_world, c)
+        sides[ln] = np.sign(c[0])
+    assert sides["left_finger"] != sides["right_finger"]
+    p = m.save(tmp_path / "m.npz")
+    back = GraspModel.load(p)
+    for ln, cm in m.contact_models.items():
+        np.testing.assert_allclose(back.contact_models[ln].contact_normal, cm.contact_normal)
+    arrays, meta = read_npz(p, "grasp model")
+    for lm in meta["contact_models"]:
+        del lm["contact_normal"]
+    write_npz(tmp_path / "old.npz", arrays, meta)
+    assert all(cm.contact_normal is None
+               for cm in GraspModel.load(tmp_path / "old.npz").contact_models.values())
+    meta["contact_models"][0]["contact_normal"] = [0.0, 0.0, 2.0]
+    write_npz(tmp_path / "bad.npz", arrays, meta)
+    with pytest.raises(ModelFileError, match="contact normal"):
+        GraspModel.load(tmp_path / "bad.npz")

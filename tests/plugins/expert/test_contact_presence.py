@@ -128,3 +128,48 @@ def test_a_model_without_contact_centres_is_refused_at_the_centre():
     with pytest.raises(ValidationError, match="no demonstrated contact centres"):
         ContactPresenceExpert().log_value(batch, c2)
     assert ContactPresenceExpert(at="surface").log_value(batch, c2)[0] == 0.0
+
+
+def test_max_angle_rejects_a_pad_over_the_top_face_that_the_gap_alone_accepts():
+    """The demonstration's pads touch the box's side faces near its top (z = 0.12 m).
+    Raised 2 cm and closed 1 cm per jaw, both contact centres sit 5 mm above the top face:
+    within max_distance, so the gap accepts the grasp, but the nearest sensed surface faces
+    up while the demonstrated contacts faced sideways (about 80 degrees apart), so
+    max_angle rejects it. The demonstration itself faces its contacts within 15 degrees."""
+    g, ctx = expert_fixture()
+    demo = GraspBatch(g.wrist_poses[:1], g.joints[:1])
+    e = ContactPresenceExpert(max_angle=45.0)
+    _, gap, angle = e.contacts(demo, ctx)
+    assert np.all(gap <= 0.003) and np.all(angle < 15.0), (gap, angle)
+    assert e.log_value(demo, ctx)[0] == 0.0
+    W = g.wrist_poses[:1].copy()
+    W[0, 2] += 0.0205
+    over = GraspBatch(W, g.joints[:1] + 0.01)
+    _, gap, angle = e.contacts(over, ctx)
+    assert np.all(gap < 0.008), gap
+    assert np.all(angle > 60.0), angle
+    assert ContactPresenceExpert().log_value(over, ctx)[0] == 0.0
+    assert e.log_value(over, ctx)[0] == -np.inf
+    assert ContactPresenceExpert(max_angle=89.0).contacts(over, ctx)[2] is not None
+    # without max_angle nothing is measured
+    assert ContactPresenceExpert().contacts(over, ctx)[2] is None
+
+
+def test_max_angle_needs_centres_and_recorded_normals():
+    from dataclasses import replace
+    from types import SimpleNamespace
+
+    from mantra.errors import ValidationError
+
+    with pytest.raises(ValidationError, match="at: centre"):
+        ContactPresenceExpert(at="surface", max_angle=45.0)
+    g, ctx = expert_fixture()
+    gm = ctx.query.grasp_model
+    old = replace(gm, contact_models={ln: replace(cm, contact_normal=None)
+                                      for ln, cm in gm.contact_models.items()})
+    ctx_old = ExpertContext(hand=ctx.hand, object_model=ctx.object_model,
+                            query=SimpleNamespace(grasp_model=old))
+    batch = GraspBatch(g.wrist_poses[:1], g.joints[:1])
+    with pytest.raises(ValidationError, match="learn it again"):
+        ContactPresenceExpert(max_angle=45.0).log_value(batch, ctx_old)
+    assert ContactPresenceExpert().log_value(batch, ctx_old)[0] == 0.0
