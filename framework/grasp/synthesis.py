@@ -135,6 +135,9 @@ class SynthesisConfig(Params):
     close_to_contact : bool, default True
         Close the final grasps until contact (beyond the thesis, which neither closes nor
         re-ranks: the thesis protocol sets it to False; timed as ``contact_closure_s``).
+    sampling_rounds : int, default 1
+        Beyond the thesis: while a hard expert rejects every grasp, Alg. 7 runs again on
+        fresh samples, up to this many times in all (:func:`offline_synthesis`; 1: once).
     contact_tolerance : float, default 5e-4
         Penetration (m) counted as contact.
     queue_size, samples_per_link, stable_rounds, refresh_points, max_rounds : int
@@ -169,6 +172,9 @@ class SynthesisConfig(Params):
     pregrasp_distance: float = Field(0.1, ge=0)
     lift_height: float = Field(0.1, ge=0)
     close_to_contact: bool = Field(True, description="close the final grasps until contact")
+    sampling_rounds: int = Field(
+        1, ge=1, description="Alg. 7 runs on fresh samples while every grasp is rejected "
+        "(1: once, the thesis)")
     project_samples: bool = Field(
         True, description="move the samples a hard expert rejects to grasps it accepts "
         "before ranking (ProjectsGrasps; offline Alg. 7)")
@@ -516,7 +522,29 @@ def _merge(a: ScoredGrasps, b: ScoredGrasps, mask: np.ndarray) -> ScoredGrasps:
 def offline_synthesis(query: QueryModel, poe: ProductOfExperts, context: ExpertContext,
                       config: SynthesisConfig, rng: np.random.Generator,
                       timings: dict[str, float] | None = None) -> ScoredGrasps:
-    """Alg. 7: sample ``N`` candidates, select the top ``p%`` and anneal; ranked output."""
+    """Alg. 7: sample ``N`` candidates, select the top ``p%`` and anneal; ranked output.
+
+    Beyond the thesis, with ``config.sampling_rounds > 1``: while a hard expert rejects
+    every grasp of a round, Alg. 7 runs again on fresh samples of the same query
+    densities, up to ``sampling_rounds`` times in all (rejection sampling carried on until
+    something is accepted; a round that accepts a grasp ends it, so the rounds change
+    nothing where one round finds a grasp). ``timings["sampling_rounds"]`` counts them
+    (when more than one is allowed).
+    """
+    out = _offline_round(query, poe, context, config, rng, timings)
+    rounds = 1
+    while rounds < config.sampling_rounds and not np.any(np.isfinite(out.values)):
+        out = _offline_round(query, poe, context, config, rng, timings)
+        rounds += 1
+    if timings is not None and config.sampling_rounds > 1:
+        timings["sampling_rounds"] = timings.get("sampling_rounds", 0.0) + rounds
+    return out
+
+
+def _offline_round(query: QueryModel, poe: ProductOfExperts, context: ExpertContext,
+                   config: SynthesisConfig, rng: np.random.Generator,
+                   timings: dict[str, float] | None = None) -> ScoredGrasps:
+    """One run of Alg. 7 (see :func:`offline_synthesis`)."""
     t0 = time.perf_counter()
     H = sample_grasps(query, context.hand, config.n_candidates, rng)  # lines 8-14
     # beyond the thesis: samples a hard expert rejects but can repair (a finger in the

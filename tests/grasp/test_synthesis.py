@@ -76,6 +76,46 @@ def test_hard_expert_rejects_everything_out_of_reach(objects, wsg50, wsg_model_g
     assert got and all(g.expert_log_values["kinematic_feasibility"] == 0.0 for g in got)
 
 
+def test_sampling_rounds_run_alg7_again_only_while_everything_is_rejected(
+        objects, wsg50, wsg_model_gmm, monkeypatch):
+    """Beyond the thesis: with sampling_rounds > 1, Alg. 7 runs again on fresh samples while
+    a hard expert rejects every grasp, and stops at the first round that accepts one."""
+    pytest.importorskip("pybullet_data")
+    import mantra.grasp.synthesis as syn
+
+    cfg = {"n_candidates": 40, "n_iterations": 3, "keep_fraction": 0.1, "sampling_rounds": 3}
+    far = {"name": "kinematic_feasibility", "params": {"base_pose": [20.0, 0, 0, 0, 0, 0, 1]}}
+    t: dict = {}
+    assert synthesize(wsg_model_gmm, objects["box"], wsg50,
+                      ["contact_query", "hand_configuration", "collision", far], cfg, rng=0,
+                      timings=t) == []
+    assert t["sampling_rounds"] == 3.0
+    t1: dict = {}
+    got = synthesize(wsg_model_gmm, objects["box"], wsg50, config=cfg, rng=0, timings=t1)
+    assert got and t1["sampling_rounds"] == 1.0
+    # one round that finds a grasp: the same grasps as without rounds
+    once = synthesize(wsg_model_gmm, objects["box"], wsg50,
+                      config=dict(cfg, sampling_rounds=1), rng=0, timings=(t2 := {}))
+    assert [g.to_dict() for g in got] == [g.to_dict() for g in once]
+    assert "sampling_rounds" not in t2
+    # the first two rounds reject everything, the third does not
+    real = syn._offline_round
+    calls = []
+
+    def fake(query, poe, context, config, rng, timings=None):
+        out = real(query, poe, context, config, rng, timings)
+        calls.append(1)
+        if len(calls) < 3:
+            out = syn.ScoredGrasps(out.grasps, np.full(len(out.values), -np.inf), out.per_expert)
+        return out
+
+    monkeypatch.setattr(syn, "_offline_round", fake)
+    t3: dict = {}
+    got = synthesize(wsg_model_gmm, objects["box"], wsg50, config=dict(cfg, sampling_rounds=5),
+                     rng=0, timings=t3)
+    assert got and len(calls) == 3 and t3["sampling_rounds"] == 3.0
+
+
 def test_product_of_experts_runs_hard_experts_last_on_survivors(objects, wsg50, wsg_model_gmm):
     from mantra.grasp import fit_query_densities, sample_grasps
 
