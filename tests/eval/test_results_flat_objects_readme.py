@@ -233,3 +233,126 @@ def test_every_difference_from_the_thesis_is_stated():
                  "only the WSG 50", "generated meshes, not the thesis' objects",
                  "at most 4 cm tall", "slip not limited"):
         assert said in diffs, said
+
+
+FACING_METHODS = ("gmm", "kde", "gmm_plane_contact", "kde_plane_contact", "gmm_plane_facing",
+                  "kde_plane_facing", "gmm_plane_facing_rounds", "kde_plane_facing_rounds")
+
+
+def _facing_rows() -> list[dict]:
+    a = store_rows(FOLDER / "flat_objects_facing_4077c7f.sqlite")
+    b = store_rows(FOLDER / "flat_objects_facing_rounds_7531305.sqlite")
+    assert {r["code"][:7] for r in a} == {"4077c7f"} and {r["code"][:7] for r in b} == {"7531305"}
+    assert not any(r["dirty"] for r in a + b)
+    return a + b
+
+
+def _rejected(r: dict) -> bool:
+    return str(r["metrics"].get("reason", "")).startswith("every candidate grasp was rejected")
+
+
+def test_the_facing_variants_on_the_imported_flat_objects():
+    """The facing check and the sampling rounds: every figure of the section's three tables
+    recomputes from its two stores (the same seeds, so the pairs are trial by trial)."""
+    text = _text()
+    rows = _facing_rows()
+    by = {(r["method"], r["object"], r["trial"]): r for r in rows}
+    assert len(by) == len(rows) == 8 * 80
+    for m in FACING_METHODS:
+        sub = [r for r in rows if r["method"] == m]
+        assert len(sub) == 80 and len({r["object"] for r in sub}) == 8
+        k = sum(r["success"] for r in sub)
+        rej = sum(_rejected(r) for r in sub)
+        # a rejected trial executes nothing, so it is never a success
+        assert not any(r["success"] and _rejected(r) for r in sub)
+        line = (f"| {m} | **{_rate(k, 80)}** {object_ci(sub)} | {rej} | {k} / {80 - rej} |")
+        assert line in text, line
+    for a, b in (("gmm_plane_facing", "gmm_plane_contact"), ("kde_plane_facing", "kde_plane_contact"),
+                 ("gmm_plane_facing_rounds", "gmm_plane_contact"),
+                 ("kde_plane_facing_rounds", "kde_plane_contact"),
+                 ("gmm_plane_facing_rounds", "gmm"), ("kde_plane_facing_rounds", "kde")):
+        won = sum(1 for (m, o, t), r in by.items()
+                  if m == a and r["success"] and not by[(b, o, t)]["success"])
+        lost = sum(1 for (m, o, t), r in by.items()
+                   if m == a and not r["success"] and by[(b, o, t)]["success"])
+        line = f"| {a} against {b} | {won} / {lost} (p = {sign_p(won, lost):.2g}) |"
+        assert line in text, line
+    for o in sorted({r["object"] for r in rows}):
+        cells = " | ".join(f"{sum(by[(m, o, t)]['success'] for t in range(10))} / 10"
+                           for m in FACING_METHODS)
+        assert f"| {o} | {cells} |" in text, o
+    # the rounds: a trial of the rounds store ran at most 5, and more than one only when
+    # the first rejected everything; the tea box's GMM found nothing in 8 of 10
+    rounds = [r for r in rows if r["method"].endswith("_rounds")]
+    assert all(1 <= r["metrics"]["sampling_rounds"] <= 5 for r in rounds)
+    assert all(r["metrics"]["sampling_rounds"] == 5 for r in rounds if _rejected(r))
+    tea = [r for r in rounds if r["object"] == "tea_box" and r["method"].startswith("gmm")]
+    assert sum(_rejected(r) for r in tea) == 8
+    assert "The GMM variant found no grasp in 8 of its 10 trials even after 5 rounds" in text
+
+
+def test_the_facing_trials_that_need_one_round_are_those_of_the_facing_store():
+    """sampling_rounds changes nothing where one round finds a grasp: a rounds trial that
+    ran one round executed the same grasp as the facing store's same trial."""
+    rows = _facing_rows()
+    by = {(r["method"], r["object"], r["trial"]): r for r in rows}
+    n = 0
+    for (m, o, t), r in by.items():
+        if m.endswith("_rounds") and r["metrics"]["sampling_rounds"] == 1:
+            base = by[(m.removesuffix("_rounds"), o, t)]["metrics"]
+            assert r["metrics"]["wrist_pose"] == pytest.approx(base["wrist_pose"], abs=1e-9)
+            n += 1
+    assert n > 60, n
+
+
+def test_the_facing_variants_on_the_60_objects():
+    text = _text()
+    var = store_rows(FOLDER / "fig5_9_plane_facing_795ef69.sqlite")
+    assert {r["code"][:7] for r in var} == {"795ef69"} and not any(r["dirty"] for r in var)
+    thesis = [r for r in store_rows(RESULTS / "fig5_9" / "fig5_9.sqlite")
+              if r["condition"] == "noise_opt" and r["trial"] < 3]
+    by = {(r["method"], r["object"], r["trial"]): r for r in var + thesis}
+    keys = sorted({(r["object"], r["trial"]) for r in var})
+    assert len(keys) == 180 and len(var) == 4 * 180
+    h = _height()
+    for m in ("gmm", "kde", "gmm_plane_contact", "kde_plane_contact", "gmm_plane_facing_rounds",
+              "kde_plane_facing_rounds"):
+        sub = [by[(m, o, t)] for o, t in keys]
+        low = [r for r in sub if h[r["object"]] <= 0.04]
+        tall = [r for r in sub if h[r["object"]] > 0.04]
+        assert len(low) == 72 and len(tall) == 108
+        line = (f"| {m} | **{_rate(sum(r['success'] for r in sub), 180)}** {object_ci(sub)} | "
+                f"{sum(r['success'] for r in low)} / 72 | {sum(r['success'] for r in tall)} / 108 | "
+                f"{sum(_rejected(r) for r in sub)} |")
+        assert line in text, line
+    for a, b in (("gmm_plane_facing_rounds", "gmm_plane_contact"),
+                 ("kde_plane_facing_rounds", "kde_plane_contact"),
+                 ("gmm_plane_facing_rounds", "gmm"), ("kde_plane_facing_rounds", "kde")):
+        won = sum(1 for o, t in keys if by[(a, o, t)]["success"] and not by[(b, o, t)]["success"])
+        lost = sum(1 for o, t in keys if not by[(a, o, t)]["success"] and by[(b, o, t)]["success"])
+        line = f"| {a} against {b} | {won} / {lost} (p = {sign_p(won, lost):.2g}) |"
+        assert line in text, line
+    more = sum(1 for r in var if r["method"].endswith("_rounds")
+               and r["metrics"]["sampling_rounds"] > 1)
+    assert f"It needed more than one round in {more} of its 360 trials" in text
+    for m, label in (("gmm_plane_facing_rounds", "GMM"), ("kde_plane_facing_rounds", "KDE")):
+        low = [by[(m, o, t)] for o, t in keys if h[o] <= 0.04]
+        assert f"{100 * sum(r['success'] for r in low) / 72:.1f}% ({label})" in text
+
+
+def test_the_project_readme_and_the_expert_guide_quote_the_facing_stores():
+    rows = _facing_rows()
+
+    def pct(m: str) -> str:
+        sub = [r for r in rows if r["method"] == m]
+        return f"{100 * sum(r['success'] for r in sub) / len(sub):.1f}%"
+
+    readme = " ".join((RESULTS.parent / "README.md").read_text().split())
+    guide = " ".join((RESULTS.parent / "docs" / "writing-an-expert.md").read_text().split())
+    g, k = pct("gmm_plane_facing_rounds"), pct("kde_plane_facing_rounds")
+    gc, kc = pct("gmm_plane_contact"), pct("kde_plane_contact")
+    gt, kt = pct("gmm"), pct("kde")
+    assert (f"lifts {g} (GMM) and {k} (KDE), against {gc} and {kc} without it and {gt} and "
+            f"{kt} with the thesis' experts") in readme
+    assert (f"this lifts {g} (GMM) and {k} (KDE) with the WSG 50, against {gc} and {kc} "
+            f"without the facing check, and {gt} and {kt} with the thesis' experts alone") in guide

@@ -128,6 +128,12 @@ def test_flat_objects():
             f"{_pct(_low(kb, True))} -> {_pct(_low(kv, True))}, tall {_pct(_low(kv, False))})") in e
     stopped = _rows("flat_objects/allegro_plane_contact_stopped.sqlite")
     assert f"(stopped after {len(stopped)} trials)" in e
+    rounds = {m: _pct(_rows("flat_objects/flat_objects_facing_rounds_7531305.sqlite", method=m))
+              for m in ("gmm_plane_facing_rounds", "kde_plane_facing_rounds")}
+    thesis = {m: _pct(_rows("flat_objects/flat_objects_facing_4077c7f.sqlite", method=m))
+              for m in ("gmm", "kde")}
+    assert (f"GMM **{rounds['gmm_plane_facing_rounds']}**, KDE **{rounds['kde_plane_facing_rounds']}** "
+            f"(thesis experts {thesis['gmm']}, {thesis['kde']})") in e
 
 
 def test_fig5_9_link_frame():
