@@ -42,6 +42,31 @@ def test_synthesize_from_a_cloud_file(model, tmp_path):
     assert np.isfinite(g[0]["wrist_pose"]).all()
 
 
+def test_synthesize_says_which_hard_experts_rejected_everything(model, tmp_path):
+    """A hard expert that accepts nothing (contact presence demanding each contact within a
+    degree of its demonstrated normal, on a noisy cloud) leaves no grasp; the command says
+    which hard experts were in the set, in how many rounds, and what to loosen."""
+    P, N = box_cloud((0.05, 0.06, 0.09), n=2500, rng=4)
+    N = N + np.random.default_rng(0).normal(0.0, 0.3, N.shape)  # normals off by ~15 degrees
+    cloud = tmp_path / "box.npz"
+    save_point_cloud_npz(cloud, P, N / np.linalg.norm(N, axis=1, keepdims=True))
+    cfg = tmp_path / "strict.yaml"
+    cfg.write_text(
+        "pipeline: grasp\nhand: {name: wsg50}\ndensity: {name: gmm}\n"
+        "experts: [contact_query, hand_configuration, collision,\n"
+        "          {name: contact_presence, params: {max_angle: 0.5}}]\n"
+        "synthesis: {n_candidates: 30, n_iterations: 2, sampling_rounds: 2}\n"
+        "demonstrations: [wsg50_box]\n")
+    out = tmp_path / "g.json"
+    r = run_cli("grasp", "synthesize", "-m", str(model), "--cloud", str(cloud), "-o", str(out),
+                "--config", str(cfg))
+    assert r.returncode == 0, r.stderr
+    assert json.loads(out.read_text())["grasps"] == []
+    assert ("every candidate grasp was rejected by a hard expert (contact_presence) in 2 "
+            "sampling rounds") in r.stdout, r.stdout
+    assert "max_angle" in r.stdout
+
+
 def test_bad_inputs_are_one_line_errors(model, tmp_path):
     r = run_cli("grasp", "synthesize", "-m", str(model))
     assert r.returncode == 2 and "exactly one of --cloud" in r.stderr

@@ -264,6 +264,8 @@ def register(app: typer.Typer) -> None:
                                   "cloud_file": cloud_file, "seed": rng_seed,
                                   "timings": timings})
         typer.echo(f"{len(grasps)} grasps in {took:.2f} s -> {out}")
+        if not grasps:
+            typer.echo(_all_rejected_note(runner))
         for i, g in enumerate(grasps[:5]):
             typer.echo(f"  #{i} log L = {g.log_value:8.2f}  wrist "
                        f"[{', '.join(f'{x:.3f}' for x in g.wrist_pose[:3])}]  "
@@ -312,3 +314,20 @@ def register(app: typer.Typer) -> None:
         verdict = "SUCCESS" if out.success else f"FAILED ({out.reason})"
         typer.echo(f"{verdict}: lifted {out.lift_height_achieved:.3f} m, slip {out.slip:.4f} m,"
                    f" {out.n_contacts_end} contacts at the end")
+
+
+def _all_rejected_note(runner: Any) -> str:
+    """What to tell a user whose every candidate grasp a hard expert rejected."""
+    hard = []
+    for spec in runner.expert_set():
+        name = spec if isinstance(spec, str) else (
+            spec.get("name") if isinstance(spec, dict) else getattr(spec, "name", None))
+        # the synthesis built every expert already, so each name is a registered one
+        if name is not None and getattr(registry.get("expert", str(name)), "hard", False):
+            hard.append(str(name))
+    rounds = runner.synthesis.sampling_rounds
+    return (f"note: every candidate grasp was rejected by a hard expert "
+            f"({', '.join(hard) or 'none named'}) in {rounds} sampling round"
+            f"{'s' if rounds != 1 else ''}; loosen that expert's params in the config's "
+            "experts (e.g. contact_presence's max_angle or max_distance), or raise "
+            "synthesis.sampling_rounds")
