@@ -112,6 +112,12 @@ def test_fig5_9_published_hands():
     assert met and (f"the Allegro lifts GMM **{_pct(torque['gmm'])}**, KDE "
                     f"**{_pct(torque['kde'])}** (its goal of 85% met; KDE {won} won / {lost} "
                     f"lost against the WSG 50 on the same trials)") in e
+    var = _rows(f"{d}/fig5_9_robotiq_2f85_plane_contact_4077c7f.sqlite", method="gmm_plane_contact")
+    base = _rows(f"{d}/fig5_9_robotiq_2f85_169ed2d.sqlite", method="gmm")
+    won, lost = _won_lost(var, base)
+    met = sum(r["success"] for r in var) / len(var) >= 0.9
+    assert not met and (f"lifts **{_pct(var)}** against {_pct(base)} at 169ed2d ({won} won / "
+                        f"{lost} lost): its goal of 90% is not met") in e
 
 
 def test_flat_objects():

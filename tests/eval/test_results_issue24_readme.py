@@ -366,3 +366,62 @@ def test_the_allegro_off_the_manifest_recomputes():
 
         assert p and agrees(sign_p(won, lost), p[1]) and p[2] == f"{100 * kon / 600:.1f}", m
         assert f"{m.upper()} {100 * k / 120:.1f}%" in text
+
+
+def test_the_robotiq_gmm_variants_recompute():
+    """The Robotiq's table-aware GMM variants, paired by seed with the thesis methods re-run
+    at 169ed2d; that re-run executed the b94f144 store's grasps."""
+    import yaml
+
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    base = store_rows(FOLDER / "fig5_9_robotiq_2f85_169ed2d.sqlite")
+    var = store_rows(FOLDER / "fig5_9_robotiq_2f85_plane_contact_4077c7f.sqlite")
+    old = store_rows(FOLDER / "fig5_9_robotiq_2f85.sqlite")
+    assert {r["code"][:7] for r in base} == {"169ed2d"} and {r["code"][:7] for r in var} == {"4077c7f"}
+    assert not any(r["dirty"] for r in base + var)
+    by = {(r["method"], r["object"], r["trial"]): r for r in base + var}
+    prev = {(r["method"], r["object"], r["trial"]): r for r in old}
+    assert prev.keys() == {k for k in by if k[0] in ("gmm", "kde")}
+    same = sum(prev[k]["success"] == by[k]["success"] for k in prev)
+    only_old = sum(prev[k]["success"] and not by[k]["success"] for k in prev)
+    only_new = sum(by[k]["success"] and not prev[k]["success"] for k in prev)
+    assert all(prev[k]["metrics"]["wrist_pose"] == pytest.approx(by[k]["metrics"]["wrist_pose"],
+                                                                  abs=1e-9) for k in prev)
+    assert (f"the same outcome in {100 * same / len(prev):.1f}% of them ({only_old} lifted only "
+            f"at b94f144, {only_new} only at 169ed2d)") in text
+    manifest = RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml"
+    h = {o["id"]: o["extents"][2] for o in yaml.safe_load(manifest.read_text())["objects"]}
+    keys = sorted({(r["object"], r["trial"]) for r in var})
+    assert len(keys) == 600
+    rate = {}
+    for m in ("gmm", "kde", "gmm_plane_contact", "gmm_plane_facing"):
+        sub = [by[(m, o, t)] for o, t in keys]
+        k = sum(r["success"] for r in sub)
+        rate[m] = f"{100 * k / 600:.1f}%"
+        low = [r for r in sub if h[r["object"]] <= 0.04]
+        tall = [r for r in sub if h[r["object"]] > 0.04]
+        slip = sum(1 for r in sub if r["success"] and r["metrics"]["slip"] <= 0.01)
+        rej = sum(1 for r in sub if str(r["metrics"].get("reason", "")).startswith("every"))
+        line = (f"| {m} | **{k} / 600 = {rate[m]}** {object_ci(sub)} | "
+                f"{sum(r['success'] for r in low)} / 240 | {sum(r['success'] for r in tall)} / 360 | "
+                f"{slip} / 600 | {rej} |")
+        assert line in text, line
+    for a, b in (("gmm_plane_contact", "gmm"), ("gmm_plane_facing", "gmm"),
+                 ("gmm_plane_facing", "gmm_plane_contact"), ("gmm_plane_contact", "kde")):
+        won = sum(1 for o, t in keys if by[(a, o, t)]["success"] and not by[(b, o, t)]["success"])
+        lost = sum(1 for o, t in keys if not by[(a, o, t)]["success"] and by[(b, o, t)]["success"])
+        assert f"| {a} against {b} | {won} / {lost} (p = {sign_p(won, lost):.2g}) |" in text
+    for m in ("gmm_plane_contact", "gmm_plane_facing"):
+        wins: Counter = Counter()
+        n: Counter = Counter()
+        for o, t in keys:
+            wins[o] += by[(m, o, t)]["success"]
+            n[o] += 1
+        worst = sorted(wins, key=lambda o: (wins[o], o))[:8]
+        assert f"- {m}: " + ", ".join(f"{o} {wins[o]}/{n[o]}" for o in worst) in text, m
+    never_rose = sum(1 for o, t in keys if by[("gmm_plane_contact", o, t)]["metrics"].get(
+        "loss_phase") == "never_rose")
+    failed = sum(1 for o, t in keys if not by[("gmm_plane_contact", o, t)]["success"])
+    assert f"({never_rose} of the plane-contact variant's {failed})" in text
+    assert (f"the GMM with the table-aware variant {rate['gmm_plane_contact']} "
+            f"[") in text and f"with the facing check {rate['gmm_plane_facing']}" in text
