@@ -6,6 +6,7 @@ contact-centre gaps of the thesis' executed grasps."""
 from __future__ import annotations
 
 import csv
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -231,6 +232,7 @@ def test_every_difference_from_the_thesis_is_stated():
                      .split("## Differences from the thesis", 1)[1].split())
     for said in ("two experts are mantra's, not the thesis'", "Only the noise + opt condition",
                  "only the WSG 50", "generated meshes, not the thesis' objects",
+                 "published hands ran only on the eight flat objects",
                  "at most 4 cm tall", "slip not limited"):
         assert said in diffs, said
 
@@ -356,3 +358,40 @@ def test_the_project_readme_and_the_expert_guide_quote_the_facing_stores():
             f"{kt} with the thesis' experts") in readme
     assert (f"this lifts {g} (GMM) and {k} (KDE) with the WSG 50, against {gc} and {kc} "
             f"without the facing check, and {gt} and {kt} with the thesis' experts alone") in guide
+
+
+@pytest.mark.parametrize("store, hand, n_trials", [
+    ("flat_objects_robotiq_2f85_317285b.sqlite", "Robotiq 2F-85", 10),
+    ("flat_objects_allegro_317285b_stopped.sqlite", "Allegro", 2)])
+def test_the_published_hands_on_the_flat_objects(store, hand, n_trials):
+    """Each hand's rows (the stopped Allegro store over its whole trials 0-1 only)."""
+    text = _text()
+    rows = [r for r in store_rows(FOLDER / store) if r["trial"] < n_trials]
+    assert {r["code"][:7] for r in rows} == {"317285b"} and not any(r["dirty"] for r in rows)
+    by = {(r["method"], r["object"], r["trial"]): r for r in rows}
+    n = 8 * n_trials
+    for m in ("gmm", "kde", "gmm_plane_facing_rounds", "kde_plane_facing_rounds"):
+        sub = [r for r in rows if r["method"] == m]
+        assert len(sub) == n
+        ph = Counter(r["metrics"].get("loss_phase") for r in sub if not r["success"])
+        line = (f"| {hand} | {m} | **{_rate(sum(r['success'] for r in sub), n)}** "
+                f"{object_ci(sub)} | {sum(_rejected(r) for r in sub)} | {ph['never_touched']} | "
+                f"{ph['never_rose']} | {ph['dropped_in_lift'] + ph['dropped_in_hold']} |")
+        assert line in text, line
+    for a, b in (("gmm_plane_facing_rounds", "gmm"), ("kde_plane_facing_rounds", "kde")):
+        won = sum(1 for (m, o, t), r in by.items()
+                  if m == a and r["success"] and not by[(b, o, t)]["success"])
+        lost = sum(1 for (m, o, t), r in by.items()
+                   if m == a and not r["success"] and by[(b, o, t)]["success"])
+        assert f"| {hand} | {a} against {b} | {won} / {lost} (p = {sign_p(won, lost):.2g}) |" in text
+    if hand == "Allegro":
+        rej = sum(_rejected(r) for r in rows if r["method"].endswith("_rounds"))
+        assert f"rejects every candidate of 5 rounds in {rej} of its {2 * n} trials" in text
+        extra = [r for r in store_rows(FOLDER / store) if r["trial"] >= n_trials]
+        assert f"The store also holds {len(extra)} trials of trial 2" in text
+    else:
+        for m, said in (("kde", "of the KDE's"), ("kde_plane_facing_rounds", "of its variant's")):
+            fail = [r for r in rows if r["method"] == m and not r["success"]]
+            drop = sum(r["metrics"].get("loss_phase") in ("dropped_in_lift", "dropped_in_hold")
+                       for r in fail)
+            assert f"{drop} {said} {len(fail)}" in text, m
