@@ -280,6 +280,10 @@ class GraspServer(Node):
         return self.resolve_topic_name(str(self.get_parameter("cloud_topic").value))
 
 
+#: longest wait (s) of one executor turn: how late the node may notice a signal
+SPIN_TURN_S = 0.25
+
+
 def serve(parameters: dict[str, Any], ros_args: Sequence[str] = ()) -> None:
     """Run the grasp node until Ctrl-C or SIGTERM (or a shutdown of its context).
 
@@ -292,11 +296,19 @@ def serve(parameters: dict[str, Any], ros_args: Sequence[str] = ()) -> None:
     """
     # rclpy's handlers shut the context down on SIGINT and SIGTERM (which ends the spin),
     # then call the handlers found before them: the default ones would kill the process
-    # (SIGTERM) or raise KeyboardInterrupt anywhere (SIGINT) before the node is destroyed
+    # (SIGTERM) or raise KeyboardInterrupt anywhere (SIGINT) before the node is destroyed.
+    # Ours only note the signal: the executor spins in short turns and stops on it too,
+    # since rclpy's wake-up of a waiting executor can be lost (a SIGTERM left the node
+    # waiting for a minute in one CI run of tests/ros/test_grasp_server.py)
+    stop = {"signalled": False}
+
+    def note(signum: int, frame: Any) -> None:
+        stop["signalled"] = True
+
     previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     for s, h in previous.items():
         if h is not signal.SIG_IGN:
-            signal.signal(s, lambda signum, frame: None)
+            signal.signal(s, note)
     context = Context()
     rclpy.init(args=["mantra", *ros_args], context=context,
                signal_handler_options=SignalHandlerOptions.ALL)
@@ -305,7 +317,8 @@ def serve(parameters: dict[str, Any], ros_args: Sequence[str] = ()) -> None:
     try:
         node = GraspServer(context=context, parameter_overrides=parameters)
         executor.add_node(node)
-        executor.spin()
+        while context.ok() and not stop["signalled"]:
+            executor.spin_once(timeout_sec=SPIN_TURN_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
