@@ -318,13 +318,11 @@ def register(app: typer.Typer) -> None:
 
 def _all_rejected_note(runner: Any) -> str:
     """What to tell a user whose every candidate grasp a hard expert rejected."""
-    hard = []
-    for spec in runner.expert_set():
-        name = spec if isinstance(spec, str) else (
-            spec.get("name") if isinstance(spec, dict) else getattr(spec, "name", None))
-        # the synthesis built every expert already, so each name is a registered one
-        if name is not None and getattr(registry.get("expert", str(name)), "hard", False):
-            hard.append(str(name))
+    from mantra.grasp.pipeline import expert_specs
+
+    # the synthesis built every expert already, so each name is a registered one
+    hard = [s["name"] for s in expert_specs(runner.expert_set(), None)
+            if getattr(registry.get("expert", s["name"]), "hard", False)]
     rounds = runner.synthesis.sampling_rounds
     return (f"note: every candidate grasp was rejected by a hard expert "
             f"({', '.join(hard) or 'none named'}) in {rounds} sampling round"

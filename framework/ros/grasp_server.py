@@ -300,10 +300,11 @@ def serve(parameters: dict[str, Any], ros_args: Sequence[str] = ()) -> None:
     # Ours only note the signal: the executor spins in short turns and stops on it too,
     # since rclpy's wake-up of a waiting executor can be lost (a SIGTERM left the node
     # waiting for a minute in one CI run of tests/ros/test_grasp_server.py)
-    stop = {"signalled": False}
+    signalled = False
 
     def note(signum: int, frame: Any) -> None:
-        stop["signalled"] = True
+        nonlocal signalled
+        signalled = True
 
     previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     for s, h in previous.items():
@@ -317,7 +318,7 @@ def serve(parameters: dict[str, Any], ros_args: Sequence[str] = ()) -> None:
     try:
         node = GraspServer(context=context, parameter_overrides=parameters)
         executor.add_node(node)
-        while context.ok() and not stop["signalled"]:
+        while context.ok() and not signalled:
             executor.spin_once(timeout_sec=SPIN_TURN_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -130,29 +130,29 @@ class ContactPresenceExpert(BaseExpert):
         return self._grid
 
     def gaps(self, grasps: GraspBatch, context: ExpertContext) -> tuple[list[str], np.ndarray]:
-        links, gap, _ = self.contacts(grasps, context)
-        return links, gap
-
-    def contacts(self, grasps: GraspBatch, context: ExpertContext
-                 ) -> tuple[list[str], np.ndarray, np.ndarray | None]:
-        """``(links, gap, angle)``: :meth:`gaps`, and with ``max_angle`` (``at: centre``)
-        per grasp each link's angle (degrees, ``(B, len(links))``) between its demonstrated
-        contact normal carried to the grasp and the sensed normal at the object point
-        nearest its contact centre (0 for a link without a demonstrated normal); ``None``
-        without ``max_angle``."""
         """``(links, gap)``: the demonstrated contact links (those of the grasp model that
         are links of the hand; with ``at: surface`` those with geometry) and, per grasp,
         each one's distance (m) to the sensed object, ``(B, len(links))``: from its
         contact centre (exact), or from the nearest of its surface samples (exact within
         ``resolution * sqrt(3)`` of ``max_distance``, the distance grid's elsewhere: the
         decision is exact, the far values are not)."""
+        links, gap, _ = self.contacts(grasps, context)
+        return links, gap
+
+    def contacts(self, grasps: GraspBatch, context: ExpertContext
+                 ) -> tuple[list[str], np.ndarray, np.ndarray | None]:
+        """``(links, gap, angle)``: :meth:`gaps`, and with ``max_angle`` per grasp each
+        link's angle (degrees, ``(B, len(links))``) between its demonstrated contact
+        normal carried to the grasp and the sensed normal at the object point nearest its
+        contact centre (0 for a link without a demonstrated normal); ``None`` without
+        ``max_angle``."""
         hand = context.require("hand", self.name)
         obj = context.require("object_model", self.name)
         query = context.require("query", self.name)
         validate_grasps(grasps, len(hand.joint_names))
         wanted = [ln for ln in query.grasp_model.contact_models if ln in hand.link_names]
         B = len(grasps)
-        check_angle = self.params.max_angle is not None and self.params.at == "centre"
+        check_angle = self.params.max_angle is not None  # at: centre (checked at init)
         if not wanted or B == 0 or len(obj.points) == 0:
             z = np.zeros((B, len(wanted)))
             return wanted, z, (z.copy() if check_angle else None)

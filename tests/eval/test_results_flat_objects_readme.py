@@ -233,6 +233,9 @@ def test_every_difference_from_the_thesis_is_stated():
     for said in ("two experts are mantra's, not the thesis'", "Only the noise + opt condition",
                  "only the WSG 50", "generated meshes, not the thesis' objects",
                  "published hands ran only on the eight flat objects",
+                 "`max_angle` and `sampling_rounds` are mantra's too",
+                 "the thesis runs Alg. 7 once", "jaws are a rigid transmission",
+                 "trials 0-2 of the 60 objects, not all 10",
                  "at most 4 cm tall", "slip not limited"):
         assert said in diffs, said
 

@@ -29,7 +29,8 @@ def test_readme_numbers_recompute_from_the_stores(hand, methods):
     for said in ("WSG 50 only", "noise + opt condition", "only with the KDE", "20 N per pad",
                  "9 N per fingertip", "no hard support plane", "0.7 N m at every joint",
                  "pre-shape and closing synergies are mantra's", "not the thesis' object set",
-                 "without a slip limit"):
+                 "without a slip limit",
+                 "`gmm_plane_facing` rows use mantra's experts"):
         assert said in " ".join(diffs.split()), said
     rows = store_rows(FOLDER / f"fig5_9_{hand}.sqlite")
     assert {r["method"] for r in rows} == set(methods)
