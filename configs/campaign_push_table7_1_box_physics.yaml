@@ -1,7 +1,7 @@
 # The physics-model rows of configs/campaign_push_table7_1_box.yaml (the same protocol,
 # seeds and settings; its trials pair with that campaign's): MPPI on the pymunk model
 # (standing in for the thesis' Box2D), with the thesis' reading of h and with eq. 7.8.
-# Not yet run (5-10 minutes per trial on the shared 2-core machine).
+# Run at ba341d8: results/push_table7_1/box/physics/ (36-88 s per trial on 2 idle cores).
 campaign: push_table7_1_box_physics
 trial: push
 methods:

@@ -229,6 +229,16 @@ def test_push_table7_1():
     assert (f"Pushes pose 1 / pose 2: physics {pushes('MPPI-physics')}, E-MDN {pushes('MPPI-E-MDN')}, "
             f"GP {pushes('MPPI-GP')}; all {len(rows)} trials reached the goal") in e
     assert all(r["metrics"]["reached"] == 1.0 for r in rows)
+    # the rectangular box: the learnt models' store and the physics rows' (the same seeds)
+    box = _rows("push_table7_1/box/store.sqlite") + _rows("push_table7_1/box/physics/store.sqlite")
+
+    def reached(method):
+        return f"{sum(r['success'] for r in box if r['method'] == method)}/20"
+
+    h = [reached(f"MPPI-{m}") for m in ("E-MDN", "GP", "physics")]
+    eq = [reached(f"MPPI-{m}-eq7.8") for m in ("E-MDN", "GP", "physics")]
+    assert (f"the pose was reached in {h[0]} (E-MDN), {h[1]} (GP) and {h[2]} (physics) runs, "
+            f"with eq. 7.8 (lambda = 0.01) in {eq[0]}, {eq[1]} and {eq[2]}") in e
 
 
 def test_online_softhand_20x3():

@@ -88,3 +88,78 @@ def test_the_lambda_choice(text):
     assert ("pose reached in 4/4 trials at lambda = 0.001, 0.01 and 0.03, 3/4 at 0.003, 1/4 "
             "at 0.1, and 2/4 with h = 1") in text
     assert {r["code"][:7] for r in rows} == {"d2bba0a"}
+
+
+PHYSICS = BOX / "physics"
+
+
+@pytest.mark.slow
+def test_the_physics_table_recomputes(tmp_path, text):
+    from mantra.eval.push_campaign import push_table
+
+    shutil.copy(PHYSICS / "store.sqlite", tmp_path / "store.sqlite")
+    push_table(tmp_path / "store.sqlite", tmp_path / "out")
+    rows = [ln for ln in (tmp_path / "out" / "table7_1.md").read_text().splitlines()
+            if ln.startswith("| MPPI")]
+    assert len(rows) == 4 and all(ln.startswith("| MPPI-physics") for ln in rows)
+    committed = (PHYSICS / "table7_1.md").read_text()
+    for ln in rows:
+        assert ln in committed and " ".join(ln.split()) in text
+    data = json.loads((PHYSICS / "table7_1.json").read_text())
+    assert {c["commit"][:7] for c in data["code"]} == {"ba341d8"}
+    assert not any(c["dirty"] for c in data["code"])
+
+
+def test_the_physics_rows_pair_with_the_learnt_models(text):
+    """The physics campaign shares the box campaign's seeds; its claims recompute."""
+    import numpy as np
+    from scipy.stats import binomtest
+
+    from mantra.eval.push_campaign import pose_errors
+
+    phys, box = store_rows(PHYSICS / "store.sqlite"), store_rows(BOX / "store.sqlite")
+    assert len(phys) == 40 and {r["code"][:7] for r in phys} == {"ba341d8"}
+    assert not any(r["dirty"] for r in phys)
+    by = {(r["method"], r["condition"], r["trial"]): r for r in phys + box}
+    keys = [(c, t) for c in ("pose1", "pose2") for t in range(10)]
+    reached = {m: [_reached(by[(m, *k)]["metrics"]) for k in keys]
+               for m in ("MPPI-physics", "MPPI-physics-eq7.8", "MPPI-E-MDN-eq7.8",
+                         "MPPI-GP-eq7.8")}
+
+    def won_lost(a, b):  # runs b reached and a did not, and the other way
+        won = sum(y and not x for x, y in zip(reached[a], reached[b], strict=True))
+        lost = sum(x and not y for x, y in zip(reached[a], reached[b], strict=True))
+        return won, lost, binomtest(won, won + lost).pvalue
+
+    h, eq = sum(reached["MPPI-physics"]), sum(reached["MPPI-physics-eq7.8"])
+    won, lost, p = won_lost("MPPI-physics", "MPPI-physics-eq7.8")
+    assert (f"With h = 1 the pose was reached in {h} of 20 physics runs, with eq. 7.8 in "
+            f"{eq} of 20 ({won} won, {lost} lost, sign test p = {p:.2g})") in text
+    e = won_lost("MPPI-E-MDN-eq7.8", "MPPI-physics-eq7.8")
+    g = won_lost("MPPI-GP-eq7.8", "MPPI-physics-eq7.8")
+    assert (f"{eq} of 20 against {sum(reached['MPPI-E-MDN-eq7.8'])} (E-MDN; {e[0]} won, "
+            f"{e[1]} lost, p = {e[2]:.2f}) and {sum(reached['MPPI-GP-eq7.8'])} (GP; {g[0]} "
+            f"won, {g[1]} lost, p = {g[2]:.2f})") in text
+
+    def position(m, k):
+        r = by[(m, *k)]["metrics"]
+        return pose_errors(r["states"], r["goal"], 0.03, math.radians(10))["reached_position"]
+
+    missed = [k for k in keys if position("MPPI-physics", k) < 1]
+    assert {c for c, _ in missed} == {"pose2"} and all(
+        by[("MPPI-physics", *k)]["metrics"]["n_pushes"] == 25 for k in missed)
+    assert all(position("MPPI-physics-eq7.8", k) == 1 for k in keys)
+    assert (f"With h = 1, {len(missed)} runs from pose 2 never came within 3 cm of the goal "
+            "in their 25 pushes; every eq. 7.8 run did") in text
+    wall = [r["metrics"]["trial_wall_s"] for r in phys]
+    per = [r["metrics"]["trial_wall_s"] / r["metrics"]["n_pushes"] for r in phys]
+    assert (f"A run took {min(wall):.0f}-{max(wall):.0f} s (median {np.median(wall):.0f} s): "
+            f"{min(per):.1f}-{max(per):.1f} s per push (median {np.median(per):.1f} s)") in text
+    for model, said in (("E-MDN", "0.7"), ("GP", "2.5")):
+        v = [r["metrics"]["trial_wall_s"] / r["metrics"]["n_pushes"] for r in box
+             if r["method"].startswith(f"MPPI-{model}")]
+        assert f"{np.median(v):.1f}" == said
+    assert "a median of 0.7 s for the E-MDN and 2.5 s for the GP" in text
+    pushes = [np.mean([by[("MPPI-physics-eq7.8", c, t)]["metrics"]["n_pushes"]
+                       for t in range(10)]) for c in ("pose1", "pose2")]
+    assert f"this one needed {pushes[0]:.1f} and {pushes[1]:.1f} pushes on average" in text
