@@ -215,3 +215,137 @@ def test_the_wsg50_half_recomputes():
             f"{sinking} of those mostly downward") in text
     med = [100 * np.median([r["metrics"]["slip"] for r in _cell(lifted, s)]) for s in STRATEGIES]
     assert f"median slip of a lifted object is {min(med):.2f}-{max(med):.2f} cm" in text
+
+
+MORE = ("nbv_kde", "random_nogate")
+
+
+def _more() -> tuple[list[int], list[dict], list[dict]]:
+    """The KDE and ungated-baseline rows (their own store, the same seeds), its complete
+    trials and the main store's rows of those trials."""
+    rows = store_rows(FOLDER / "dlr_hit2_more.sqlite")
+    assert {r["code"][:7] for r in rows} == {"ba341d8"} and not any(r["dirty"] for r in rows)
+    assert {r["method"] for r in rows} == set(MORE)
+    n = {t: sum(r["trial"] == t for r in rows) for t in {r["trial"] for r in rows}}
+    full = sorted(t for t, k in n.items() if k == 14 * len(MORE))
+    _, main = _rows()
+    return full, [r for r in rows if r["trial"] in full], [r for r in main if r["trial"] in full]
+
+
+def test_the_kde_and_ungated_rows_recompute():
+    full, rows, main = _more()
+    text = _text()
+    assert f"trials {', '.join(map(str, full))} of 4 complete ({len(rows)} episodes)" in text
+    table = markdown_table((FOLDER / "README.md").read_text(), "| row | success |")
+    assert [r[0] for r in table] == list(MORE)
+    for strategy, succ, ci, slip, ci_slip, planning, views, p, safe, executed in table:
+        c = _cell(rows, strategy)
+        assert succ == _pct(sum(_ok(r, False) for r in c), len(c)), strategy
+        assert slip == _pct(sum(_ok(r, True) for r in c), len(c)), strategy
+        assert ci == _ci(c, False) and ci_slip == _ci(c, True), strategy
+        assert planning == f"{_mean(c, 'grasp_views'):.2f}", strategy
+        assert views == f"{_mean(c, 'views_total'):.2f}", strategy
+        assert p == f"{_mean(c, 'collision_probability'):.3f}", strategy
+        assert safe == f"{sum(bool(r['metrics']['safe']) for r in c)}/{len(c)}", strategy
+        ex = sum("lift_height_achieved" in r["metrics"] for r in c)
+        assert executed == f"{ex}/{len(c)}", strategy
+    # the pairs by seed: the row, the other row (either store), both criteria
+    both = rows + main
+    pairs = markdown_table((FOLDER / "README.md").read_text(), "| row | paired with |")
+    assert len(pairs) == 8
+    for row, other, criterion, this, that, won_lost, p in pairs:
+        slip = criterion == "slip <= 1 cm"
+        a = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(both, row)}
+        b = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(both, other)}
+        assert set(a) == set(b), (row, other)
+        won = sum(a[k] and not b[k] for k in a)
+        lost = sum(b[k] and not a[k] for k in a)
+        assert this == f"{sum(a.values())}/{len(a)}" and that == f"{sum(b.values())}/{len(b)}"
+        assert won_lost == f"{won} / {lost}" and p == f"{sign_p(won, lost):.2g}", (row, other)
+    kde = _cell(rows, "nbv_kde")
+    rate = 100 * sum(_ok(r, True) for r in kde) / len(kde)
+    assert f"NBV with the KDE within the slip limit: {rate:.1f}% against the goal of 80%" in text
+
+
+def test_the_claims_about_the_kde_and_ungated_rows_recompute():
+    _, rows, main = _more()
+    text = _text()
+    both = rows + main
+
+    def pair(a, b, slip):
+        x = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(both, a)}
+        y = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(both, b)}
+        won = sum(x[k] and not y[k] for k in x)
+        lost = sum(y[k] and not x[k] for k in x)
+        return sum(x.values()), sum(y.values()), won, lost, sign_p(won, lost)
+
+    k = pair("nbv_kde", "nbv", True)
+    assert (f"({k[0]} and {k[1]} of 56 within the limit, {k[2]} won / {k[3]} lost)") in text
+    kde = _cell(rows, "nbv_kde")
+    lifted = [r for r in kde if r["success"]]
+    slipped = [r["metrics"]["slip"] for r in lifted if r["metrics"]["slip"] > SLIP]
+    assert (f"{len(slipped)} of the KDE's {len(lifted)} lifted grasps slipped more than 1 cm "
+            f"(up to {100 * max(slipped):.1f} cm)") in text
+    lego = [r for r in kde if r["object"] == "lego"]
+    assert len(lego) == 4 and not any("lift_height_achieved" in r["metrics"] for r in lego)
+    gated = [r["metrics"]["grasps_without_contacts"] for r in lego]
+    left = [r["metrics"]["arm_unreachable_plans"] for r in lego]
+    assert all(g + u == 9 for g, u in zip(gated, left, strict=True))
+    assert (f"the gate set aside {min(gated)}-{max(gated)} of the 9 views' plans, and the arm "
+            f"reached none of the 5 best grasps of the remaining {min(left)}-{max(left)} "
+            "plans") in text
+    g = pair("random_nogate", "random", False)
+    assert (f"the random baseline lifts {g[0]} of 56 against {g[1]} ({g[2]} won / {g[3]} lost, "
+            f"p = {g[4]:.2g})") in text
+    s = pair("random_nogate", "random", True)
+    assert f"within the slip limit it is level ({s[0]} against {s[1]})" in text
+    ex = [r for r in _cell(rows, "random_nogate") if "lift_height_achieved" in r["metrics"]]
+    ex_gated = [r for r in _cell(main, "random") if "lift_height_achieved" in r["metrics"]]
+    unsafe = sum(not r["metrics"]["safe"] for r in ex)
+    unsafe_gated = sum(not r["metrics"]["safe"] for r in ex_gated)
+    assert (f"{unsafe} of the {len(ex)} it executed were unsafe (after 3 cycles the least "
+            f"risky grasp is executed), against {unsafe_gated} of {len(ex_gated)} with the "
+            "gate") in text
+    for strategy, label in (("nbv", "with the GMM"), ("nbv_kde", "with the KDE")):
+        a, b, won, lost, p = pair(strategy, "random_nogate", True)
+        assert (f"{label} by {100 * (a - b) / 56:.1f} points{' within the slip limit' if strategy == 'nbv' else ''} "
+                f"({won} won / {lost} lost, p = {p:.2g})") in text
+
+
+def test_the_pairing_check_recomputes():
+    """The main table's first nbv episodes re-run at ba341d8: the same views and wrist
+    poses, one outcome changed (the teddy)."""
+    check = store_rows(FOLDER / "nbv_check_ba341d8.sqlite")
+    assert {r["code"][:7] for r in check} == {"ba341d8"} and not any(r["dirty"] for r in check)
+    _, main = _rows()
+    by = {(r["method"], r["object"], r["trial"]): r for r in main}
+    assert sorted((r["object"], r["trial"]) for r in check) == [
+        ("duck", 0), ("lego", 0), ("mug", 0), ("teddy", 0)]
+    changed = []
+    for r in check:
+        a = by[("nbv", r["object"], r["trial"])]
+        assert r["metrics"]["views"] == a["metrics"]["views"]
+        w, v = r["metrics"].get("wrist_pose"), a["metrics"].get("wrist_pose")
+        assert (w is None) == (v is None)
+        if w is not None:
+            assert np.allclose(w, v, atol=1e-12, rtol=0)
+        if r["success"] != a["success"]:
+            changed.append((r["object"], a["success"], r["metrics"]["loss_phase"]))
+    assert changed == [("teddy", 1, "dropped_in_lift")]
+    slip = by[("nbv", "teddy", 0)]["metrics"]["slip"]
+    assert (f"the teddy, lifted at 0545888 ({100 * slip:.1f} cm slip), dropped in the lift at "
+            "ba341d8") in _text()
+
+
+def test_the_index_entry_of_the_kde_and_ungated_rows_recomputes():
+    _, rows, _ = _more()
+    index = " ".join((RESULTS / "README.md").read_text().split())
+    entry = index.split("- `active_vision_table6_1_arm/`", 1)[1].split(" - `", 1)[0]
+
+    def r(strategy, slip):
+        c = _cell(rows, strategy)
+        return f"{100 * sum(_ok(x, slip) for x in c) / len(c):.1f}%"
+
+    assert (f"nbv lifts {r('nbv_kde', False)}, {r('nbv_kde', True)} within the limit; the "
+            f"random baseline without the `min_link_contacts` gate {r('random_nogate', False)} "
+            f"/ {r('random_nogate', True)}") in entry
