@@ -167,6 +167,12 @@ def test_the_index_entry_recomputes():
     floating = " ".join((RESULTS / "active_vision_table6_1" / "README.md").read_text().split())
     assert (f"all {len(rows)} episodes at 0545888: nbv {r('nbv', False)} lifted, "
             f"{r('nbv', True)} within the 1 cm slip limit") in floating
+    assert (f"for the WSG 50 (all {len(wsg)} episodes at 50158c7: nbv {w('nbv', False)} lifted, "
+            f"{w('nbv', True)} within the slip limit)") in floating
+    _, more, _ = _more()
+    kde = _cell(more, "nbv_kde")
+    assert (f"with the thesis' KDE {100 * sum(_ok(x, False) for x in kde) / len(kde):.1f}% / "
+            f"{100 * sum(_ok(x, True) for x in kde) / len(kde):.1f}%") in floating
 
 
 def _paired(rows: list[dict], other: list[dict], strategy: str, slip: bool
