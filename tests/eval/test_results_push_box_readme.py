@@ -151,6 +151,16 @@ def test_the_physics_rows_pair_with_the_learnt_models(text):
     assert all(position("MPPI-physics-eq7.8", k) == 1 for k in keys)
     assert (f"With h = 1, {len(missed)} runs from pose 2 never came within 3 cm of the goal "
             "in their 25 pushes; every eq. 7.8 run did") in text
+    # the figure's example (trial 0 of pose 2) is one of the missed runs
+    assert ("pose2", 0) in missed and (PHYSICS / "fig7_2_pose2.png").is_file()
+    n = int(by[("MPPI-physics-eq7.8", "pose2", 0)]["metrics"]["n_pushes"])
+    assert by[("MPPI-physics-eq7.8", "pose2", 0)]["success"]
+    assert f"with eq. 7.8 it reaches the goal pose in {n} pushes" in text
+    last = by[("MPPI-physics", "pose2", 0)]["metrics"]
+    d = np.linalg.norm(np.asarray(last["states"])[-10:, :2] - np.asarray(last["goal"])[:2],
+                       axis=1)
+    assert (f"the box wanders {100 * d.min():.0f}-{100 * d.max():.0f} cm from the goal over "
+            "its last 10 pushes") in text
     wall = [r["metrics"]["trial_wall_s"] for r in phys]
     per = [r["metrics"]["trial_wall_s"] / r["metrics"]["n_pushes"] for r in phys]
     assert (f"A run took {min(wall):.0f}-{max(wall):.0f} s (median {np.median(wall):.0f} s): "
