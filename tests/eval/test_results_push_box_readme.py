@@ -28,21 +28,27 @@ def _reached(m, tol=0.03, tol_angle=math.radians(10)):
     return pose_errors(m["states"], m["goal"], tol, tol_angle)["reached_pose"] == 1.0
 
 
-@pytest.mark.slow
-def test_the_table_recomputes(tmp_path, text):
+def _table_recomputes(folder: Path, tmp_path: Path, text: str, commit: str) -> list[str]:
+    """``push_table`` of ``folder``'s store, into a temporary folder: its rows, each in the
+    committed table7_1.md and in the README, which ran at ``commit`` on a clean tree."""
     from mantra.eval.push_campaign import push_table
 
-    shutil.copy(BOX / "store.sqlite", tmp_path / "store.sqlite")  # push_table opens it
+    shutil.copy(folder / "store.sqlite", tmp_path / "store.sqlite")  # push_table opens it
     push_table(tmp_path / "store.sqlite", tmp_path / "out")
     md = (tmp_path / "out" / "table7_1.md").read_text()
     rows = [ln for ln in md.splitlines() if ln.startswith("| MPPI")]
-    assert len(rows) == 8
-    committed = (BOX / "table7_1.md").read_text()
+    committed = (folder / "table7_1.md").read_text()
     for ln in rows:
         assert ln in committed and " ".join(ln.split()) in text
-    data = json.loads((BOX / "table7_1.json").read_text())
-    assert {c["commit"][:7] for c in data["code"]} == {"91fa1b0"}
+    data = json.loads((folder / "table7_1.json").read_text())
+    assert {c["commit"][:7] for c in data["code"]} == {commit}
     assert not any(c["dirty"] for c in data["code"])
+    return rows
+
+
+@pytest.mark.slow
+def test_the_table_recomputes(tmp_path, text):
+    assert len(_table_recomputes(BOX, tmp_path, text, "91fa1b0")) == 8
 
 
 def test_pose_reached_and_the_pairing(text):
@@ -95,19 +101,8 @@ PHYSICS = BOX / "physics"
 
 @pytest.mark.slow
 def test_the_physics_table_recomputes(tmp_path, text):
-    from mantra.eval.push_campaign import push_table
-
-    shutil.copy(PHYSICS / "store.sqlite", tmp_path / "store.sqlite")
-    push_table(tmp_path / "store.sqlite", tmp_path / "out")
-    rows = [ln for ln in (tmp_path / "out" / "table7_1.md").read_text().splitlines()
-            if ln.startswith("| MPPI")]
+    rows = _table_recomputes(PHYSICS, tmp_path, text, "ba341d8")
     assert len(rows) == 4 and all(ln.startswith("| MPPI-physics") for ln in rows)
-    committed = (PHYSICS / "table7_1.md").read_text()
-    for ln in rows:
-        assert ln in committed and " ".join(ln.split()) in text
-    data = json.loads((PHYSICS / "table7_1.json").read_text())
-    assert {c["commit"][:7] for c in data["code"]} == {"ba341d8"}
-    assert not any(c["dirty"] for c in data["code"])
 
 
 def test_the_physics_rows_pair_with_the_learnt_models(text):

@@ -23,11 +23,12 @@ def _text() -> str:
     return " ".join((FOLDER / "README.md").read_text().split())
 
 
-def _complete(rows: list[dict]) -> tuple[list[int], list[dict]]:
-    """The trials every object and strategy ran (the campaign runs trial-major), and their
+def _complete(rows: list[dict], methods: tuple[str, ...] = STRATEGIES
+              ) -> tuple[list[int], list[dict]]:
+    """The trials every object and method ran (the campaign runs trial-major), and their
     rows."""
     n = {t: sum(r["trial"] == t for r in rows) for t in {r["trial"] for r in rows}}
-    full = sorted(t for t, k in n.items() if k == 14 * len(STRATEGIES))
+    full = sorted(t for t, k in n.items() if k == 14 * len(methods))
     return full, [r for r in rows if r["trial"] in full]
 
 
@@ -63,11 +64,12 @@ def _rows() -> tuple[list[int], list[dict]]:
     return _complete(rows)
 
 
-def _check_table(rows: list[dict], header: str) -> None:
-    """The README table under ``header``: per strategy the two success rates and their
+def _check_table(rows: list[dict], header: str,
+                 methods: tuple[str, ...] = STRATEGIES) -> None:
+    """The README table under ``header``: per method the two success rates and their
     intervals, planning and all views, collision probability, safe reaches, executions."""
     table = markdown_table((FOLDER / "README.md").read_text(), header)
-    assert [r[0] for r in table] == list(STRATEGIES)
+    assert [r[0] for r in table] == list(methods)
     for strategy, succ, ci, slip, ci_slip, planning, views, p, safe, executed in table:
         c = _cell(rows, strategy)
         assert succ == _pct(sum(_ok(r, False) for r in c), len(c)), strategy
@@ -232,42 +234,37 @@ def _more() -> tuple[list[int], list[dict], list[dict]]:
     rows = store_rows(FOLDER / "dlr_hit2_more.sqlite")
     assert {r["code"][:7] for r in rows} == {"ba341d8"} and not any(r["dirty"] for r in rows)
     assert {r["method"] for r in rows} == set(MORE)
-    n = {t: sum(r["trial"] == t for r in rows) for t in {r["trial"] for r in rows}}
-    full = sorted(t for t, k in n.items() if k == 14 * len(MORE))
+    full, rows = _complete(rows, MORE)
     _, main = _rows()
-    return full, [r for r in rows if r["trial"] in full], [r for r in main if r["trial"] in full]
+    return full, rows, [r for r in main if r["trial"] in full]
+
+
+def _won_lost(rows: list[dict], a: str, b: str, slip: bool
+              ) -> tuple[int, int, int, int, float]:
+    """Method ``a`` against ``b`` over the same (object, trial) keys of ``rows``: their
+    successes, ``a``'s wins and losses and the sign test's p."""
+    x = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(rows, a)}
+    y = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(rows, b)}
+    assert set(x) == set(y), (a, b)
+    won = sum(x[k] and not y[k] for k in x)
+    lost = sum(y[k] and not x[k] for k in x)
+    return sum(x.values()), sum(y.values()), won, lost, sign_p(won, lost)
 
 
 def test_the_kde_and_ungated_rows_recompute():
     full, rows, main = _more()
     text = _text()
     assert f"trials {', '.join(map(str, full))} of 4 complete ({len(rows)} episodes)" in text
-    table = markdown_table((FOLDER / "README.md").read_text(), "| row | success |")
-    assert [r[0] for r in table] == list(MORE)
-    for strategy, succ, ci, slip, ci_slip, planning, views, p, safe, executed in table:
-        c = _cell(rows, strategy)
-        assert succ == _pct(sum(_ok(r, False) for r in c), len(c)), strategy
-        assert slip == _pct(sum(_ok(r, True) for r in c), len(c)), strategy
-        assert ci == _ci(c, False) and ci_slip == _ci(c, True), strategy
-        assert planning == f"{_mean(c, 'grasp_views'):.2f}", strategy
-        assert views == f"{_mean(c, 'views_total'):.2f}", strategy
-        assert p == f"{_mean(c, 'collision_probability'):.3f}", strategy
-        assert safe == f"{sum(bool(r['metrics']['safe']) for r in c)}/{len(c)}", strategy
-        ex = sum("lift_height_achieved" in r["metrics"] for r in c)
-        assert executed == f"{ex}/{len(c)}", strategy
+    _check_table(rows, "| row | success |", MORE)
     # the pairs by seed: the row, the other row (either store), both criteria
     both = rows + main
     pairs = markdown_table((FOLDER / "README.md").read_text(), "| row | paired with |")
     assert len(pairs) == 8
     for row, other, criterion, this, that, won_lost, p in pairs:
-        slip = criterion == "slip <= 1 cm"
-        a = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(both, row)}
-        b = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(both, other)}
-        assert set(a) == set(b), (row, other)
-        won = sum(a[k] and not b[k] for k in a)
-        lost = sum(b[k] and not a[k] for k in a)
-        assert this == f"{sum(a.values())}/{len(a)}" and that == f"{sum(b.values())}/{len(b)}"
-        assert won_lost == f"{won} / {lost}" and p == f"{sign_p(won, lost):.2g}", (row, other)
+        ka, kb, won, lost, pv = _won_lost(both, row, other, criterion == "slip <= 1 cm")
+        n = len(_cell(rows, row)) if row in MORE else len(_cell(main, row))
+        assert this == f"{ka}/{n}" and that == f"{kb}/{n}", (row, other)
+        assert won_lost == f"{won} / {lost}" and p == f"{pv:.2g}", (row, other)
     kde = _cell(rows, "nbv_kde")
     rate = 100 * sum(_ok(r, True) for r in kde) / len(kde)
     assert f"NBV with the KDE within the slip limit: {rate:.1f}% against the goal of 80%" in text
@@ -278,14 +275,7 @@ def test_the_claims_about_the_kde_and_ungated_rows_recompute():
     text = _text()
     both = rows + main
 
-    def pair(a, b, slip):
-        x = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(both, a)}
-        y = {(r["object"], r["trial"]): _ok(r, slip) for r in _cell(both, b)}
-        won = sum(x[k] and not y[k] for k in x)
-        lost = sum(y[k] and not x[k] for k in x)
-        return sum(x.values()), sum(y.values()), won, lost, sign_p(won, lost)
-
-    k = pair("nbv_kde", "nbv", True)
+    k = _won_lost(both, "nbv_kde", "nbv", True)
     assert (f"({k[0]} and {k[1]} of 56 within the limit, {k[2]} won / {k[3]} lost)") in text
     kde = _cell(rows, "nbv_kde")
     lifted = [r for r in kde if r["success"]]
@@ -300,10 +290,10 @@ def test_the_claims_about_the_kde_and_ungated_rows_recompute():
     assert (f"the gate set aside {min(gated)}-{max(gated)} of the 9 views' plans, and the arm "
             f"reached none of the 5 best grasps of the remaining {min(left)}-{max(left)} "
             "plans") in text
-    g = pair("random_nogate", "random", False)
+    g = _won_lost(both, "random_nogate", "random", False)
     assert (f"the random baseline lifts {g[0]} of 56 against {g[1]} ({g[2]} won / {g[3]} lost, "
             f"p = {g[4]:.2g})") in text
-    s = pair("random_nogate", "random", True)
+    s = _won_lost(both, "random_nogate", "random", True)
     assert f"within the slip limit it is level ({s[0]} against {s[1]})" in text
     ex = [r for r in _cell(rows, "random_nogate") if "lift_height_achieved" in r["metrics"]]
     ex_gated = [r for r in _cell(main, "random") if "lift_height_achieved" in r["metrics"]]
@@ -313,7 +303,7 @@ def test_the_claims_about_the_kde_and_ungated_rows_recompute():
             f"risky grasp is executed), against {unsafe_gated} of {len(ex_gated)} with the "
             "gate") in text
     for strategy, label in (("nbv", "with the GMM"), ("nbv_kde", "with the KDE")):
-        a, b, won, lost, p = pair(strategy, "random_nogate", True)
+        a, b, won, lost, p = _won_lost(both, strategy, "random_nogate", True)
         assert (f"{label} by {100 * (a - b) / 56:.1f} points{' within the slip limit' if strategy == 'nbv' else ''} "
                 f"({won} won / {lost} lost, p = {p:.2g})") in text
 
