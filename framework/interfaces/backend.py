@@ -250,6 +250,10 @@ class SimulationBackend(BaseBackend):
     #: (the hand handle they index, [(leader, follower, multiplier, offset)] as positions
     #: in its joint order), made by :meth:`_coupled_targets`
     _mimic_index: tuple[Any, list[tuple[int, int, float, float]]] = (None, [])
+    #: the hand's closed loops (:meth:`URDFHand.loop_pins`) and the joints no motor drives
+    #: (:attr:`URDFHand.passive_joints`): engines that close loops read them at _add_hand
+    _loops: tuple[Any, ...] = ()
+    _passive: frozenset[str] = frozenset()
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
@@ -284,6 +288,11 @@ class SimulationBackend(BaseBackend):
             raise BackendError(f"hand {source.name!r} drives a tendon: load it with its own "
                                "joint order (joint_names=None)")
         self._mimic = self._mimic_pairs(source, geom)
+        self._loops = tuple(source.loop_pins()) if hasattr(source, "loop_pins") else ()
+        self._passive = frozenset(getattr(source, "passive_joints", ()))
+        if self._passive and not self._loops:
+            raise BackendError(f"hand {source.name!r} declares passive_joints but no "
+                               "loop_closures: nothing would move them")
         if self._hand is not None:
             self._remove_body(self._hand.body)
         return self._add_hand(urdf_path, joint_names, geom, pose)

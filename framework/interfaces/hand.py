@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import sys
 from abc import abstractmethod
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 from typing import Any, ClassVar
@@ -45,6 +46,22 @@ MIMIC_DRIVES: tuple[str, ...] = ("rigid", "servo")
 #: shortest lever arm (m) :meth:`URDFHand.joint_efforts` turns a fingertip force into a
 #: joint effort at (a joint whose axis runs through the fingertip has none)
 LEVER_FLOOR = 0.005
+#: largest mismatch (m) of a declared loop closure's pin over the coupled stroke
+LOOP_TOLERANCE = 5e-4
+
+
+@dataclass(frozen=True)
+class LoopPin:
+    """A closed kinematic loop of a hand (:attr:`URDFHand.loop_closures`): the point
+    ``point_a`` of ``link_a`` and ``point_b`` of ``link_b`` (each in its own link frame, m)
+    stay one point, a pin, over the hand's coupled motion; ``residual`` (m) is the largest
+    distance between them over the stroke it was solved on."""
+
+    link_a: str
+    point_a: tuple[float, float, float]
+    link_b: str
+    point_b: tuple[float, float, float]
+    residual: float
 
 
 class BaseHand(Component):
@@ -244,6 +261,62 @@ class URDFHand(BaseHand):
     #: ``closed_actuation``) and ``object``: the defaults of ``mantra grasp record`` and
     #: of ``mantra hand check``'s lift test
     record_options: ClassVar[dict[str, Any]] = {}
+    #: closed kinematic loops of the real mechanism that a URDF's tree cannot express (a
+    #: four-bar linkage, whose last joint the tree leaves out): pairs ``(link_a, link_b)``
+    #: the mechanism pins together. mantra finds each pin from the hand's own coupled
+    #: kinematics (:meth:`loop_pins`) and PyBullet closes the loop with a point
+    #: constraint, so a contact cannot fold the linkage, as the independent servos of
+    #: ``mimic_drive: "servo"`` alone let it
+    loop_closures: ClassVar[tuple[tuple[str, str], ...]] = ()
+    #: joints no motor drives, moved by the closed loops only (the passive joints of a
+    #: linkage); every other joint keeps its servo
+    passive_joints: ClassVar[tuple[str, ...]] = ()
+
+    def loop_pins(self) -> tuple[LoopPin, ...]:
+        """The pin of each :attr:`loop_closures` pair.
+
+        Over the synergy map's stroke (every DoA from 0 to 1 together, and 64 random
+        actuations) the pin is the point pair ``p_a`` (``link_a`` frame), ``p_b``
+        (``link_b`` frame) with ``T_a(q) p_a = T_b(q) p_b``: linear least squares in
+        ``(p_a, p_b)``, minimum norm (a pin's axis leaves a line of solutions). A pair the
+        coupled motion does not keep pinned within :data:`LOOP_TOLERANCE` is not a loop of
+        this hand: :class:`KinematicsError` names it.
+        """
+        return self._loop_pins
+
+    @cached_property
+    def _loop_pins(self) -> tuple[LoopPin, ...]:
+        if not self.loop_closures:
+            return ()
+        if not self.n_actuated:
+            raise KinematicsError(f"hand {self.name!r} declares loop_closures but no DoA: "
+                                  "the pins are solved over the synergy map's stroke")
+        for j in self.passive_joints:
+            self.joint_index(j)
+        t = np.linspace(0.0, 1.0, 21)[:, None]
+        a = np.concatenate([np.repeat(t, self.n_actuated, axis=1), np.random.default_rng(0)
+                            .uniform(0.0, 1.0, (64, self.n_actuated))])
+        q = self.actuation_to_joints(a)
+        out = []
+        for pair in self.loop_closures:
+            if len(pair) != 2 or pair[0] == pair[1]:
+                raise KinematicsError(f"hand {self.name!r}: loop_closures entry {pair!r} "
+                                      "must be two different link names")
+            la, lb = pair
+            T = se3.to_matrix(self.link_poses(q, [la, lb]).reshape(-1, 7)).reshape(len(q), 2, 4, 4)
+            A = np.concatenate([T[:, 0, :3, :3], -T[:, 1, :3, :3]], axis=2).reshape(-1, 6)
+            b = (T[:, 1, :3, 3] - T[:, 0, :3, 3]).reshape(-1)
+            x = np.linalg.lstsq(A, b, rcond=None)[0]
+            r = float(np.max(np.linalg.norm((A @ x - b).reshape(-1, 3), axis=1)))
+            if r > LOOP_TOLERANCE:
+                raise KinematicsError(
+                    f"hand {self.name!r}: links {la!r} and {lb!r} do not keep a common point "
+                    f"over the coupled stroke (off by up to {r * 1000:.1f} mm, tolerance "
+                    f"{LOOP_TOLERANCE * 1000:.1f} mm): they are not a closed loop of this "
+                    "kinematics; fix the pair in loop_closures or the synergies")
+            out.append(LoopPin(la, (float(x[0]), float(x[1]), float(x[2])), lb,
+                               (float(x[3]), float(x[4]), float(x[5])), r))
+        return tuple(out)
 
     def flange_mount_pose(self) -> np.ndarray:
         """The wrist's pose ``(7,)`` in an arm's flange frame: :attr:`flange_mount`, or

@@ -42,6 +42,10 @@ from mantra.plugins.backends.quiet_import import import_pybullet
 
 pb = import_pybullet()
 
+#: force (N) a loop pin may apply (:attr:`mantra.interfaces.hand.URDFHand.loop_closures`):
+#: a pin of the mechanism, it must not give before its links do
+LOOP_MAX_FORCE = 1e5
+
 
 @dataclass
 class _Body:
@@ -118,7 +122,7 @@ class PybulletBackend(SimulationBackend):
         self._n_steps = 0
         self._saved: list[int] = []
         self._arm: _Arm | None = None
-        self._gears: list[int] = []  # the hand's mimic transmissions
+        self._gears: list[int] = []  # the hand's mimic transmissions and loop pins
 
     # -- engine lifetime ------------------------------------------------------------
 
@@ -246,6 +250,17 @@ class PybulletBackend(SimulationBackend):
                                 relativePositionTarget=-mp.offset / mp.multiplier,
                                 maxForce=float(strength), erp=0.2, physicsClientId=c)
             self._gears.append(gear)
+        for pin in self._loops:  # closed loops the URDF's tree leaves open
+            ends = []
+            for link, point in ((pin.link_a, pin.point_a), (pin.link_b, pin.point_b)):
+                j = link_index[link]
+                d = pb.getDynamicsInfo(body, j, physicsClientId=c)  # frames are COM-relative
+                ends.append((j, compose(inverse(np.r_[d[3], d[4]]), np.r_[point, 0, 0, 0, 1])))
+            (ja, pa), (jb, pbb) = ends
+            cid = pb.createConstraint(body, ja, body, jb, pb.JOINT_POINT2POINT, [0, 0, 0],
+                                      pa[:3].tolist(), pbb[:3].tolist(), physicsClientId=c)
+            pb.changeConstraint(cid, maxForce=LOOP_MAX_FORCE, physicsClientId=c)
+            self._gears.append(cid)
         link_in_com = inverse(self._bodies[body].com_in_link)
         self._hand_constraint = pb.createConstraint(
             body, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], link_in_com[:3].tolist(),
@@ -273,6 +288,8 @@ class PybulletBackend(SimulationBackend):
         servo = self._coupled_targets(q)
         for k, j in enumerate(self._hand_joint_idx):
             if k in tendon:  # torque-driven by the tendon in step()
+                continue
+            if h.joint_names[k] in self._passive:  # moved by a closed loop only
                 continue
             kw = {"maxVelocity": float(self._vel_limits[k])} if self._vel_limits[k] > 0 else {}
             pb.setJointMotorControl2(h.body, j, pb.POSITION_CONTROL,

@@ -50,6 +50,21 @@ class Robotiq2F85Hand(URDFHand):
     grip_force_source: ClassVar[str] = ("Robotiq 2F-85 data sheet: grip force 20-235 N; "
                                         "set to 20 N")
     record_options: ClassVar[dict[str, object]] = {"approach": "top", "depth": 0.02}
+    #: each side is a four-bar linkage (base, outer knuckle + outer finger, inner finger,
+    #: inner knuckle) whose fourth joint, inner knuckle to inner finger, the URDF's tree
+    #: leaves out. The pins close both loops (solved from the mimic kinematics: 37.6 mm,
+    #: 43.0 mm along the inner knuckle's y, z), the inner joints move with the loop, and
+    #: the outer knuckles are driven. Without them the inner knuckles are hinged to nothing
+    #: and a pad pressing the table or the object folds the linkage: replaying the 600
+    #: executed grasps of ``results/fig5_9_published_hands/`` (gmm_plane_contact), the
+    #: inner fingers ended more than 0.1 rad off the coupling after closing in 520 (median
+    #: 0.33 rad), against 45 (median 0.04 rad) with the pins
+    loop_closures: ClassVar[tuple[tuple[str, str], ...]] = (
+        ("left_inner_knuckle", "left_inner_finger"),
+        ("right_inner_knuckle", "right_inner_finger"))
+    passive_joints: ClassVar[tuple[str, ...]] = (
+        "left_inner_knuckle_joint", "left_inner_finger_joint",
+        "right_inner_knuckle_joint", "right_inner_finger_joint")
     #: the 2F-85's linkage is one rigid transmission in the real gripper, but the engines
     #: drive its five mimic joints with their own servos (``"servo"``), as every Robotiq
     #: result was measured. In PyBullet, ``"rigid"`` (five gear constraints on
