@@ -264,9 +264,10 @@ class URDFHand(BaseHand):
     #: closed kinematic loops of the real mechanism that a URDF's tree cannot express (a
     #: four-bar linkage, whose last joint the tree leaves out): pairs ``(link_a, link_b)``
     #: the mechanism pins together. mantra finds each pin from the hand's own coupled
-    #: kinematics (:meth:`loop_pins`) and PyBullet closes the loop with a point
-    #: constraint, so a contact cannot fold the linkage, as the independent servos of
-    #: ``mimic_drive: "servo"`` alone let it
+    #: kinematics (:meth:`loop_pins`) and the engines close the loop (PyBullet with a
+    #: point constraint, MuJoCo with a ``connect`` equality; SAPIEN not yet), so a contact
+    #: cannot fold the linkage, as the independent servos of ``mimic_drive: "servo"``
+    #: alone let it
     loop_closures: ClassVar[tuple[tuple[str, str], ...]] = ()
     #: joints no motor drives, moved by the closed loops only (the passive joints of a
     #: linkage); every other joint keeps its servo

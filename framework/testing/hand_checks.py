@@ -471,8 +471,9 @@ def check_hand_grip_force(cls: type) -> str | None:
         # a prismatic joint's lever is 1, so only revolute joints are named
         from mantra.interfaces.hand import LEVER_FLOOR
 
+        passive = set(getattr(hand, "passive_joints", ()))  # no motor: no effort
         floor = [n for n, lv in zip(hand.joint_names, hand.joint_levers(), strict=True)
-                 if lv < LEVER_FLOOR]
+                 if lv < LEVER_FLOOR and n not in passive]
         if floor:
             note = (f"; joints {floor} have no lever at the stretched finger and get the "
                     f"{1000 * LEVER_FLOOR:g} mm floor ({declared * LEVER_FLOOR:.3g} N m): if "

@@ -468,6 +468,8 @@ class MujocoBackend(SimulationBackend):
         info = {j.name: j for j in geom.movable_joints}
         all_joints = order + held
         effort = np.r_[eff, np.full(len(held), p.default_effort)]
+        # joints a closed loop moves (URDFHand.passive_joints): their servos exert nothing
+        effort[[k for k, n in enumerate(all_joints) if n in self._passive]] = 0.0
         vmax = np.r_[vel, np.zeros(len(held))]
         # a servo's velocity error at full effort: at most its velocity limit, so a blocked
         # joint commanded at that limit presses with its whole effort
@@ -483,8 +485,9 @@ class MujocoBackend(SimulationBackend):
                                         trntype=mujoco.mjtTrn.mjTRN_JOINT,
                                         target=f"{prefix}/{jn}")
             a.set_to_velocity(kv=float(e / bd))
-            a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            a.forcerange = [-float(e), float(e)]
+            if e > 0:  # a passive joint's (effort 0) stays at kv = 0: it exerts nothing
+                a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+                a.forcerange = [-float(e), float(e)]
         f = p.hand_max_force
         for k in range(6):  # the root's six DoF: world translation, body-frame rotation
             a = self._spec.add_actuator(name=f"{prefix}/root/{k}",
@@ -503,6 +506,16 @@ class MujocoBackend(SimulationBackend):
             eq.name1, eq.name2 = f"{prefix}/{mp.follower}", f"{prefix}/{mp.leader}"
             data = np.zeros(len(eq.data))
             data[:2] = [mp.offset, mp.multiplier]
+            eq.data = data
+            eq.solref = [2.0 * p.timestep, 1.0]
+        for pin in self._loops:  # closed loops the URDF's tree leaves open
+            eq = self._spec.add_equality()
+            eq.name = f"{prefix}/loop/{pin.link_a}/{pin.link_b}"
+            eq.type = mujoco.mjtEq.mjEQ_CONNECT
+            eq.objtype = mujoco.mjtObj.mjOBJ_BODY
+            eq.name1, eq.name2 = names[pin.link_a], names[pin.link_b]
+            data = np.zeros(len(eq.data))
+            data[:6] = [*pin.point_a, *pin.point_b]  # body frames are the link frames
             eq.data = data
             eq.solref = [2.0 * p.timestep, 1.0]
         meshes = {names[k]: v for k, v in link_meshes(geom).items()}

@@ -77,15 +77,13 @@ def test_passive_joints_without_a_loop_are_refused():
         be.close()
 
 
-def _close_on_the_table(hand) -> tuple[float, float]:
+def _close_on_the_table(hand, backend: str) -> tuple[float, float]:
     """Close the 2F-85 pointing down with its pads reaching the table top at mid stroke,
     squeeze and settle as a grasp does; returns the largest departure (rad) of a joint
     from the coupling of its side's outer knuckle and the largest gap (m) between a
-    pin's two ends in the engine."""
-    import pybullet as pb
-
+    pin's two ends, placed by the hand's kinematics at the engine's joint angles."""
     pins = ROBOTIQ().loop_pins()
-    be = mantra.registry.create("backend", "pybullet", {})
+    be = mantra.registry.create("backend", backend, {})
     try:
         be.reset()
         wrist = np.array([0.0, 0.0, 0.155, 1.0, 0.0, 0.0, 0.0])  # approach +z down
@@ -97,30 +95,26 @@ def _close_on_the_table(hand) -> tuple[float, float]:
         follow(be, [wrist], q0, qg, 0.5, track)
         follow(be, [wrist], qg, qs, 0.5, track)
         follow(be, [wrist], qs, qs, 0.5, track)
-        q = be.get_hand_configuration()
-        lead = q[[0, 0, 2, 2, 0, 2]]  # finger_joint leads the left side, the right
-        dev = float(np.max(np.abs(q - SIGNS * lead)))  # outer knuckle the right one
-        c, b = be.client, be.hand.body
-        idx = {pb.getJointInfo(b, j, physicsClientId=c)[12].decode(): j
-               for j in range(pb.getNumJoints(b, physicsClientId=c))}
-        gap = 0.0
-        for pin in pins:
-            ends = []
-            for link, point in ((pin.link_a, pin.point_a), (pin.link_b, pin.point_b)):
-                st = pb.getLinkState(b, idx[link], computeForwardKinematics=True,
-                                     physicsClientId=c)
-                ends.append(compose(np.r_[st[4], st[5]], np.r_[point, 0, 0, 0, 1])[:3])
-            gap = max(gap, float(np.linalg.norm(ends[0] - ends[1])))
-        return dev, gap
+        q = np.asarray(be.get_hand_configuration(), dtype=float)
     finally:
         be.close()
+    lead = q[[0, 0, 2, 2, 0, 2]]  # finger_joint leads the left side, the right outer
+    dev = float(np.max(np.abs(q - SIGNS * lead)))  # knuckle the right one
+    gap = 0.0
+    for pin in pins:
+        ta, tb = hand.link_poses(q, [pin.link_a, pin.link_b])[0]
+        a = compose(ta, np.r_[pin.point_a, 0, 0, 0, 1])[:3]
+        b = compose(tb, np.r_[pin.point_b, 0, 0, 0, 1])[:3]
+        gap = max(gap, float(np.linalg.norm(a - b)))
+    return dev, gap
 
 
 @pytest.mark.sim
-def test_the_pins_hold_the_linkage_when_the_pads_press_the_table():
-    dev, gap = _close_on_the_table(ROBOTIQ())
+@pytest.mark.parametrize("backend", ["pybullet", "mujoco"])
+def test_the_pins_hold_the_linkage_when_the_pads_press_the_table(backend):
+    dev, gap = _close_on_the_table(ROBOTIQ(), backend)
     assert gap < 1.5e-3 and dev < 0.06, (dev, gap)
     # without them the inner knuckles swing to their own targets, hinged to nothing,
     # and the inner fingers fold under the pads: the same closing breaks the linkage
-    dev0, gap0 = _close_on_the_table(Unpinned())
+    dev0, gap0 = _close_on_the_table(Unpinned(), backend)
     assert dev0 > 0.3 and gap0 > 0.02, (dev0, gap0)
