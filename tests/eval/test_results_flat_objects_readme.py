@@ -398,3 +398,63 @@ def test_the_published_hands_on_the_flat_objects(store, hand, n_trials):
             drop = sum(r["metrics"].get("loss_phase") in ("dropped_in_lift", "dropped_in_hold")
                        for r in fail)
             assert f"{drop} {said} {len(fail)}" in text, m
+
+
+def test_the_robotiq_with_its_linkage_closed():
+    """The Robotiq's flat-object rows at 6c5e48e, paired with 317285b (the same grasps
+    executed) and with the WSG 50's stores, and the section's prose."""
+    import yaml
+
+    text = _text()
+    sec = text.split("## The Robotiq with its linkage closed", 1)[1].split("## ", 1)[0]
+    new = store_rows(FOLDER / "flat_objects_robotiq_2f85_6c5e48e.sqlite")
+    assert {r["code"][:7] for r in new} == {"6c5e48e"} and not any(r["dirty"] for r in new)
+    by = {(r["method"], r["object"], r["trial"]): r for r in new}
+    was = {(r["method"], r["object"], r["trial"]): r
+           for r in store_rows(FOLDER / "flat_objects_robotiq_2f85_317285b.sqlite")}
+    assert by.keys() == was.keys() and len(by) == 320
+    assert all(by[k]["metrics"]["wrist_pose"] == pytest.approx(was[k]["metrics"]["wrist_pose"],
+                                                               abs=1e-9) for k in by)
+    wsg = {(r["method"], r["object"], r["trial"]): r
+           for s in ("flat_objects_facing_4077c7f.sqlite", "flat_objects_facing_rounds_7531305.sqlite")
+           for r in store_rows(FOLDER / s)}
+    rate, gain, fails = {}, {}, {}
+    for m in ("gmm", "kde", "gmm_plane_facing_rounds", "kde_plane_facing_rounds"):
+        ks = sorted(k for k in by if k[0] == m)
+        sub = [by[k] for k in ks]
+        k = sum(r["success"] for r in sub)
+        rate[m] = f"{100 * k / 80:.1f}%"
+        ph = Counter(r["metrics"].get("loss_phase") for r in sub if not r["success"])
+        fails[m] = (ph["never_rose"], 80 - k)
+        slip = sum(1 for r in sub if r["success"] and r["metrics"]["slip"] <= 0.01)
+        before = sum(was[x]["success"] for x in ks)
+        gain[m] = k - before
+        won = sum(by[x]["success"] and not was[x]["success"] for x in ks)
+        lost = sum(was[x]["success"] and not by[x]["success"] for x in ks)
+        ww = sum(by[x]["success"] and not wsg[x]["success"] for x in ks)
+        wl = sum(wsg[x]["success"] and not by[x]["success"] for x in ks)
+        line = (f"| {m} | **{_rate(k, 80)}** {object_ci(sub)} | {sum(_rejected(r) for r in sub)} | "
+                f"{ph['never_touched']} | {ph['never_rose']} | "
+                f"{ph['dropped_in_lift'] + ph['dropped_in_hold']} | {slip} / 80 | {before} / 80 | "
+                f"{won} / {lost} (p = {sign_p(won, lost):.2g}) | "
+                f"{sum(wsg[x]['success'] for x in ks)} / 80 | {ww} / {wl} |")
+        assert line in sec, line
+    kv = "kde_plane_facing_rounds"
+    w = sum(by[x]["success"] and not was[x]["success"] for x in by if x[0] == kv)
+    lo = sum(was[x]["success"] and not by[x]["success"] for x in by if x[0] == kv)
+    assert (f"the KDE {rate['kde']} and its facing variant {rate[kv]} ({w} won / {lo} lost "
+            "against the same variant before)") in sec
+    assert (f"The GMM gains as much in trials ({gain['gmm']} and "
+            f"{gain['gmm_plane_facing_rounds']}) but stays at {rate['gmm']} and "
+            f"{rate['gmm_plane_facing_rounds']}") in sec
+    g, gf = fails["gmm"], fails["gmm_plane_facing_rounds"]
+    assert f"never rise ({g[0]} of {g[1]} and {gf[0]} of {gf[1]})" in sec
+    # the Robotiq's tall objects in Fig. 5.9 with the linkage closed
+    manifest = RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml"
+    h = {o["id"]: o["extents"][2] for o in yaml.safe_load(manifest.read_text())["objects"]}
+    fig = [r for r in store_rows(RESULTS / "fig5_9_published_hands" / "fig5_9_robotiq_2f85_6c5e48e.sqlite")
+           if r["method"] == "kde" and h[r["object"]] > 0.04]
+    tall = 100 * sum(r["success"] for r in fig) / len(fig)
+    k = sum(by[x]["success"] for x in by if x[0] == kv)
+    assert (f"(KDE {tall:.1f}% with the linkage closed), the flat ones are still lower by "
+            f"{tall - 100 * k / 80:.1f} points with the variant") in sec

@@ -117,7 +117,19 @@ def test_fig5_9_published_hands():
     won, lost = _won_lost(var, base)
     met = sum(r["success"] for r in var) / len(var) >= 0.9
     assert not met and (f"lifts **{_pct(var)}** against {_pct(base)} at 169ed2d ({won} won / "
-                        f"{lost} lost): its goal of 90% is not met") in e
+                        f"{lost} lost).") in e
+    pin = {m: _rows(f"{d}/fig5_9_robotiq_2f85_6c5e48e.sqlite", method=m) for m in ("gmm", "kde")}
+    pin.update({m: _rows(f"{d}/fig5_9_robotiq_2f85_plane_contact_6c5e48e.sqlite", method=m)
+                for m in ("gmm_plane_contact", "gmm_plane_facing")})
+    assert {r["code"][:7] for v in pin.values() for r in v} == {"6c5e48e"}
+    won, lost = _won_lost(pin["gmm"], base)
+    ok = [m for m in pin if sum(r["success"] for r in pin[m]) / 600 >= 0.9 and m != "kde"]
+    assert ok == ["gmm_plane_facing"] and (
+        f"the Robotiq lifts KDE **{_pct(pin['kde'])}**, the thesis' GMM **{_pct(pin['gmm'])}** "
+        f"({won} won / {lost} lost against 169ed2d), the table-aware GMM "
+        f"**{_pct(pin['gmm_plane_contact'])}** and with the facing check "
+        f"**{_pct(pin['gmm_plane_facing'])}**: the goal of 90% is met at the bound by that "
+        "variant only") in e
 
 
 def test_flat_objects():
@@ -140,6 +152,13 @@ def test_flat_objects():
               for m in ("gmm", "kde")}
     assert (f"GMM **{rounds['gmm_plane_facing_rounds']}**, KDE **{rounds['kde_plane_facing_rounds']}** "
             f"(thesis experts {thesis['gmm']}, {thesis['kde']})") in e
+    pin = {m: _pct(_rows("flat_objects/flat_objects_robotiq_2f85_6c5e48e.sqlite", method=m))
+           for m in ("gmm", "kde", "kde_plane_facing_rounds")}
+    was = {m: _pct(_rows("flat_objects/flat_objects_robotiq_2f85_317285b.sqlite", method=m))
+           for m in ("kde", "kde_plane_facing_rounds")}
+    assert (f"lifts them KDE **{pin['kde']}**, KDE with the facing variant "
+            f"**{pin['kde_plane_facing_rounds']}** ({was['kde']} and "
+            f"{was['kde_plane_facing_rounds']} before), GMM {pin['gmm']}.") in e
 
 
 def test_fig5_9_link_frame():

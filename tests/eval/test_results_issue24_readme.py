@@ -424,5 +424,82 @@ def test_the_robotiq_gmm_variants_recompute():
         "loss_phase") == "never_rose")
     failed = sum(1 for o, t in keys if not by[("gmm_plane_contact", o, t)]["success"])
     assert f"({never_rose} of the plane-contact variant's {failed})" in text
-    assert (f"the GMM with the table-aware variant {rate['gmm_plane_contact']} "
-            f"[") in text and f"with the facing check {rate['gmm_plane_facing']}" in text
+    assert (f"Before (servos alone): KDE {rate['kde']}, GMM 77.2%, the variants "
+            f"{rate['gmm_plane_contact']} and {rate['gmm_plane_facing']}") in text
+
+
+def test_the_closed_linkage_rows_recompute():
+    """The 2F-85 with its four-bar linkages pinned (6c5e48e): both Robotiq configs re-run,
+    paired by seed with the stores before it, which executed the same wrist poses."""
+    import yaml
+
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    sec = text.split("## The 2F-85's closed linkage", 1)[1].split("## ", 1)[0]
+    new = (store_rows(FOLDER / "fig5_9_robotiq_2f85_6c5e48e.sqlite")
+           + store_rows(FOLDER / "fig5_9_robotiq_2f85_plane_contact_6c5e48e.sqlite"))
+    old = (store_rows(FOLDER / "fig5_9_robotiq_2f85_169ed2d.sqlite")
+           + store_rows(FOLDER / "fig5_9_robotiq_2f85_plane_contact_4077c7f.sqlite"))
+    assert {r["code"][:7] for r in new} == {"6c5e48e"} and not any(r["dirty"] for r in new)
+    by = {(r["method"], r["object"], r["trial"]): r for r in new}
+    was = {(r["method"], r["object"], r["trial"]): r for r in old}
+    assert by.keys() == was.keys() and len(by) == 2400
+    ran = [k for k in by if "wrist_pose" in by[k]["metrics"]]
+    none = [k for k in by if "wrist_pose" not in by[k]["metrics"]]
+    assert all("wrist_pose" not in was[k]["metrics"] for k in none)
+    for key in ("wrist_pose", "grasp_joints"):
+        assert all(by[k]["metrics"][key] == pytest.approx(was[k]["metrics"][key], abs=1e-9)
+                   for k in ran), key
+    assert (f"the same wrist pose and joints in all {len(ran):,} trials that executed a grasp "
+            f"(in the other {len(none)} both rejected every candidate)") in sec
+    manifest = RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml"
+    h = {o["id"]: o["extents"][2] for o in yaml.safe_load(manifest.read_text())["objects"]}
+    rate = {}
+    for m in ("gmm", "kde", "gmm_plane_contact", "gmm_plane_facing"):
+        ks = sorted(k for k in by if k[0] == m)
+        sub = [by[k] for k in ks]
+        k = sum(r["success"] for r in sub)
+        rate[m] = f"{100 * k / 600:.1f}%"
+        low = sum(r["success"] for r in sub if h[r["object"]] <= 0.04)
+        tall = sum(r["success"] for r in sub if h[r["object"]] > 0.04)
+        slip = sum(1 for r in sub if r["success"] and r["metrics"]["slip"] <= 0.01)
+        before = sum(was[x]["success"] for x in ks)
+        won = sum(by[x]["success"] and not was[x]["success"] for x in ks)
+        lost = sum(was[x]["success"] and not by[x]["success"] for x in ks)
+        ph = Counter(r["metrics"].get("loss_phase") for r in sub if not r["success"])
+        line = (f"| {m} | **{k} / 600 = {rate[m]}** {object_ci(sub)} | {low} / 240 | "
+                f"{tall} / 360 | {slip} / 600 | " + " | ".join(str(ph[p]) for p in PHASES)
+                + f" | {before} / 600 | {won} / {lost} (p = {sign_p(won, lost):.2g}) |")
+        assert line in sec, line
+        per: Counter = Counter()
+        for r in sub:
+            per[r["object"]] += r["success"]
+        worst = sorted(per, key=lambda o: (per[o], o))[:8]
+        assert f"- {m}: " + ", ".join(f"{o} {per[o]}/10" for o in worst) in sec, m
+    for a, b in (("gmm_plane_contact", "kde"), ("gmm", "kde"), ("gmm_plane_contact", "gmm")):
+        ks = sorted((o, t) for mm, o, t in by if mm == a)
+        won = sum(by[(a, o, t)]["success"] and not by[(b, o, t)]["success"] for o, t in ks)
+        lost = sum(by[(b, o, t)]["success"] and not by[(a, o, t)]["success"] for o, t in ks)
+        assert f"| {a} against {b} | {won} / {lost} (p = {sign_p(won, lost):.2g}) |" in sec
+    # the prose: how many more each lifted, the slip range, the failures left
+    gain = {m: sum(by[k]["success"] for k in by if k[0] == m)
+            - sum(was[k]["success"] for k in was if k[0] == m) for m in rate}
+    assert (f"(the KDE {gain['kde']} more trials, the thesis' GMM {gain['gmm']}, the two "
+            f"variants {gain['gmm_plane_contact']} and {gain['gmm_plane_facing']})") in sec
+
+    def slips(rows):
+        return sorted(sum(1 for r in rows if r["method"] == m and r["success"]
+                          and r["metrics"]["slip"] <= 0.01) for m in rate)
+
+    a, b = slips(old), slips(new)
+    assert f"rose from {a[0]}-{a[-1]} to {b[0]}-{b[-1]} of 600" in sec
+    pc = [by[k] for k in by if k[0] == "gmm_plane_contact"]
+    rose = sum(1 for r in pc if r["metrics"].get("loss_phase") == "never_rose")
+    assert f"({rose} of the plane-contact variant's {sum(not r['success'] for r in pc)})" in sec
+    diffs = text.split("## Differences from the thesis", 1)[1]
+    assert "the stores of 6c5e48e pin its two four-bar loops" in diffs
+    goals = text.split("## Against the issue's goals", 1)[1]
+    cells = {m: f"{rate[m]} {object_ci([by[k] for k in by if k[0] == m])}" for m in rate}
+    assert (f"with its linkage closed (6c5e48e): KDE {cells['kde']}, the thesis' GMM "
+            f"{cells['gmm']}, the table-aware GMM {cells['gmm_plane_contact']}, with the "
+            f"facing check {cells['gmm_plane_facing']}.") in goals
+    assert f"the GMM with mantra's facing variant at the bound ({rate['gmm_plane_facing']})" in goals
