@@ -68,8 +68,9 @@ def plot_grasps(path: str | Path, object_model: Any, grasp_model: Any, grasps: l
             ax.scatter(pts[i, :, 0], pts[i, :, 1], pts[i, :, 2], s=2, color=colours[i],
                        label=f"#{i} log L = {g.log_value:.1f}")
             ax.scatter(*g.wrist_pose[:3], s=30, marker="^", color=colours[i])
-        ax.legend(fontsize=7, loc="upper left")
-        _equal_axes(ax, np.concatenate([P, pts.reshape(-1, 3)]))
+        # below the axes' box, clear of the title; the wrists inside the box
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, 0.0))
+        _equal_axes(ax, np.concatenate([P, pts.reshape(-1, 3), W[:, :3]]))
     ax.set_title(f"top {len(top)} grasps ({hand.name})", fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path, dpi)
