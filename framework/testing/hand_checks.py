@@ -534,17 +534,15 @@ def check_hand_coupling(cls: type) -> str | None:
 def check_hand_loop_closures(cls: type) -> str | None:
     """Each declared closed loop (``loop_closures``) is one over the hand's coupled
     stroke (:meth:`~mantra.interfaces.hand.URDFHand.loop_pins` solves its pin, and fails
-    naming the pair when the links drift apart), and every ``passive_joints`` entry is a
-    joint of the hand. Returns the pins (``mantra hand check`` prints them)."""
+    naming the pair when the links drift apart, or a ``passive_joints`` entry that is not a
+    joint of the hand). Returns the pins (``mantra hand check`` prints them)."""
 
     hand = cls()
     if not getattr(hand, "loop_closures", ()):
         assert not getattr(hand, "passive_joints", ()), (
             "passive_joints without loop_closures: no motor and no loop would move them")
         return None
-    pins = hand.loop_pins()
-    for j in hand.passive_joints:
-        assert j in hand.joint_names, f"passive joint {j!r} is not a joint of the hand"
+    pins = hand.loop_pins()  # also refuses a passive joint the hand does not have
     worst = max(p.residual for p in pins)
     return (f"{len(pins)} closed loop(s) pinned ({', '.join(f'{p.link_a}-{p.link_b}' for p in pins)}; "
             f"largest drift over the stroke {worst * 1000:.3f} mm), "

@@ -122,7 +122,7 @@ class PybulletBackend(SimulationBackend):
         self._n_steps = 0
         self._saved: list[int] = []
         self._arm: _Arm | None = None
-        self._gears: list[int] = []  # the hand's mimic transmissions and loop pins
+        self._linkage: list[int] = []  # the hand's mimic gears and loop pins
 
     # -- engine lifetime ------------------------------------------------------------
 
@@ -164,7 +164,7 @@ class PybulletBackend(SimulationBackend):
         self._objects = []
         self._hand = None
         self._hand_constraint = -1
-        self._gears = []
+        self._linkage = []
         self._hand_target = self._q_target = None
         self._pushers.clear()
         self._n_steps = 0
@@ -238,7 +238,7 @@ class PybulletBackend(SimulationBackend):
             pb.changeDynamics(body, j, lateralFriction=1.0, physicsClientId=c)
         self._hand = HandHandle(body, tuple(order), lower, upper, eff)
         effort = dict(zip(order, eff, strict=True))
-        self._gears = []
+        self._linkage = []
         for mp in self._mimic:  # rigid transmissions (a belt, a linkage, a wire)
             gear = pb.createConstraint(body, names[mp.leader], body, names[mp.follower],
                                        pb.JOINT_GEAR, [1, 0, 0], [0, 0, 0], [0, 0, 0],
@@ -249,7 +249,7 @@ class PybulletBackend(SimulationBackend):
             pb.changeConstraint(gear, gearRatio=-1.0 / mp.multiplier,
                                 relativePositionTarget=-mp.offset / mp.multiplier,
                                 maxForce=float(strength), erp=0.2, physicsClientId=c)
-            self._gears.append(gear)
+            self._linkage.append(gear)
         for pin in self._loops:  # closed loops the URDF's tree leaves open
             ends = []
             for link, point in ((pin.link_a, pin.point_a), (pin.link_b, pin.point_b)):
@@ -260,7 +260,7 @@ class PybulletBackend(SimulationBackend):
             cid = pb.createConstraint(body, ja, body, jb, pb.JOINT_POINT2POINT, [0, 0, 0],
                                       pa[:3].tolist(), pbb[:3].tolist(), physicsClientId=c)
             pb.changeConstraint(cid, maxForce=LOOP_MAX_FORCE, physicsClientId=c)
-            self._gears.append(cid)
+            self._linkage.append(cid)
         link_in_com = inverse(self._bodies[body].com_in_link)
         self._hand_constraint = pb.createConstraint(
             body, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], link_in_com[:3].tolist(),
@@ -556,9 +556,9 @@ class PybulletBackend(SimulationBackend):
                 self._arm.constraint = -1
             if self._hand_constraint >= 0:
                 pb.removeConstraint(self._hand_constraint, physicsClientId=c)
-            for gear in self._gears:
+            for gear in self._linkage:
                 pb.removeConstraint(gear, physicsClientId=c)
-            self._gears = []
+            self._linkage = []
             self._hand = None
             self._hand_target = self._q_target = None
         pb.removeBody(body, physicsClientId=c)

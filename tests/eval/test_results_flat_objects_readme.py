@@ -406,6 +406,8 @@ def test_the_robotiq_with_its_linkage_closed():
     import yaml
 
     text = _text()
+    diffs = text.split("## Differences from the thesis", 1)[1]
+    assert "The Robotiq's four-bar linkages are pinned in `flat_objects_robotiq_2f85_6c5e48e" in diffs
     sec = text.split("## The Robotiq with its linkage closed", 1)[1].split("## ", 1)[0]
     new = store_rows(FOLDER / "flat_objects_robotiq_2f85_6c5e48e.sqlite")
     assert {r["code"][:7] for r in new} == {"6c5e48e"} and not any(r["dirty"] for r in new)
