@@ -227,6 +227,23 @@ def add_object_mesh(scene: Scene, vertices: Any, faces: Any, pose: Any = None, *
     return lay
 
 
+def outcome_lines(outcome: dict[str, Any]) -> list[str]:
+    """The label of an executed grasp (:func:`add_trial`): success or the reason, the
+    lift, the slip and the contacts at the end. The slip (the object's motion in the hand
+    frame from the closed grip to the end) is shown for a held object only: an object
+    left on the table "slips" by the whole lift."""
+    ok = bool(outcome.get("success"))
+    lines = ["SUCCESS" if ok else f"FAILED: {outcome.get('reason') or 'no reason recorded'}"]
+    if outcome.get("lift_height_achieved") is not None:
+        lines.append(f"lift {float(outcome['lift_height_achieved']) * 1000:.1f} mm")
+    if outcome.get("slip") is not None:
+        lines.append(f"slip {float(outcome['slip']) * 1000:.1f} mm in the hand" if ok
+                     else "slip not measured: the object was not held")
+    if outcome.get("n_contacts_end") is not None:
+        lines.append(f"{int(outcome['n_contacts_end'])} contacts at the end")
+    return lines
+
+
 def add_trial(scene: Scene, hand: Any, outcome: dict[str, Any], *, wrist_pose: Any,
               grasp_joints: Any, pregrasp_pose: Any = None, pregrasp_joints: Any = None,
               note: str = "") -> Layer:
@@ -247,12 +264,7 @@ def add_trial(scene: Scene, hand: Any, outcome: dict[str, Any], *, wrist_pose: A
         lay.hand("pregrasp", hand, pregrasp_pose, pregrasp_joints, color=col, opacity=0.3)
         lay.polyline("approach", np.stack([np.asarray(pregrasp_pose)[:3],
                                            np.asarray(wrist_pose)[:3]]), col)
-    lines = ["SUCCESS" if ok else f"FAILED: {outcome.get('reason') or 'no reason recorded'}"]
-    for key, what in (("lift_height_achieved", "lift"), ("slip", "slip")):
-        if outcome.get(key) is not None:
-            lines.append(f"{what} {float(outcome[key]) * 1000:.1f} mm")
-    if outcome.get("n_contacts_end") is not None:
-        lines.append(f"{int(outcome['n_contacts_end'])} contacts at the end")
+    lines = outcome_lines(outcome)
     if note:
         lines.append(note)
     lay.label("outcome", "\n".join(lines), np.asarray(wrist_pose, float)[:3] + [0, 0, 0.03])

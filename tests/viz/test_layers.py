@@ -214,3 +214,18 @@ def test_an_exported_ranking_plays_one_grasp_after_another(scene):
     static = _recording(serialized_scene(scene.server))
     static_length = static["durationSeconds"]  # a page without a timeline does not play
     assert static_length == 0.0
+
+
+def test_the_outcome_label_gives_slip_for_held_objects_only():
+    from mantra.viz.scenes import outcome_lines
+
+    held = outcome_lines({"success": True, "lift_height_achieved": 0.198, "slip": 0.004,
+                          "n_contacts_end": 5})
+    assert held == ["SUCCESS", "lift 198.0 mm", "slip 4.0 mm in the hand",
+                    "5 contacts at the end"]
+    # a grasp that left the object on the table: the hand rose 200 mm away from it
+    left = outcome_lines({"success": False, "reason": "never held", "lift_height_achieved": 0.0,
+                          "slip": 0.2, "n_contacts_end": 0})
+    assert left[0] == "FAILED: never held"
+    assert "slip not measured: the object was not held" in left
+    assert not any("200.0 mm" in x for x in left)
