@@ -3,8 +3,8 @@
 Both engines (``pybullet``, ``sapien``) run exactly this protocol, built on the
 primitives of :class:`mantra.interfaces.backend.SimulationBackend` (place and drive the
 hand, step, read poses and contacts): reach along the waypoints, move the fingers to the
-grasp configuration, squeeze, lift ``lift_height`` (20 cm) and hold ``hold_s`` (2 s);
-success means the object rose with the hand (at least half the lift) and still touches
+grasp configuration, squeeze, let the grip settle until it is still (:func:`settle_grip`),
+lift ``lift_height`` (20 cm) and hold ``hold_s`` (2 s); success means the object rose with the hand (at least half the lift) and still touches
 it at the end of the hold.
 
 A synthesised grasp is executed by :func:`execute_synthesised_grasp` (the campaign's
@@ -110,6 +110,9 @@ class GraspOutcome:
     arm_contacts_object: int = 0
     arm_contacts_table: int = 0
     object_moved_reach: float = 0.0
+    #: how long (s) the grip settled past its fixed time before the lift
+    #: (:func:`settle_grip`; 0 when it was still then)
+    settle_s: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -222,6 +225,14 @@ FELL_OFF_TABLE = 0.1
 TRACE_DT = 0.1
 #: rise (m) of the object's origin below which a grasp "never rose" (issue 23's table)
 NEVER_ROSE = 0.02
+
+#: the grip is still when over one window (s) of the settle the object moved less than
+#: STILL_OBJECT_M (m) in the hand frame and no hand joint more than STILL_JOINT_RAD (rad)
+STILL_WINDOW_S = 0.1
+STILL_OBJECT_M = 0.001
+STILL_JOINT_RAD = 0.01
+#: how long (s) the grip may settle past its fixed time before the lift starts anyway
+SETTLE_MAX_S = 2.0
 
 
 def loss_phase(success: bool, n_closed: int, max_rise: float, rise_after_lift: float,
@@ -365,8 +376,9 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
                   lift_height: float = 0.2, hold_s: float = 2.0, object_id: int | None = None,
                   reach_speed: float = 0.2, close_s: float = 0.6,
                   lift_speed: float = 0.2, q_squeeze: Any = None, arm_q: Any = None,
-                  arm_lift_q: Any = None, joint_speed: float = 0.5) -> GraspOutcome:
-    """Execute a grasp: reach, close, squeeze, lift and hold (thesis section 5.6).
+                  arm_lift_q: Any = None, joint_speed: float = 0.5,
+                  settle_max_s: float = SETTLE_MAX_S) -> GraspOutcome:
+    """Execute a grasp: reach, close, squeeze, settle, lift and hold (thesis section 5.6).
 
     Parameters
     ----------
@@ -397,6 +409,10 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
     arm_lift_q : array of shape (L, n_arm_joints), optional
         The arm's lift (after closing), waypoints after the grasp; required with
         ``arm_q``.
+    settle_max_s : float, default :data:`SETTLE_MAX_S`
+        After the squeeze the grip settles ``close_s / 2`` s and then, while the object
+        or the fingers still move, up to this much longer (:func:`settle_grip`); 0 lifts
+        after the fixed time whatever the grip does.
 
     Returns
     -------
@@ -468,24 +484,68 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
     follow(backend, [wrist], Q[-1], qc, close_s * 0.5, track)  # h^t -> h^f
     if q_squeeze is not None:
         follow(backend, [wrist], qc, qs, close_s * 0.5, track)  # squeeze ...
-    follow(backend, [wrist], qs, qs, close_s * 0.5, track)  # ... and settle the grip
+    extra = settle_grip(backend, object_id, wrist, qs, close_s * 0.5, settle_max_s,
+                        track)  # ... and settle the grip until it is still
     return lift_and_hold(backend, object_id, wrist, qs, lift_height=lift_height,
                          hold_s=hold_s, lift_speed=lift_speed, track=track, z0=z0,
                          steps0=steps0, t0=t0, moved=moved, arm_from=None if A is None
-                         else A[-1], arm_lift_q=AL, joint_speed=joint_speed)
+                         else A[-1], arm_lift_q=AL, joint_speed=joint_speed,
+                         settle_s=extra)
+
+
+
+
+def _grip_state(backend: SimulationBackend, object_id: int) -> tuple[np.ndarray, np.ndarray]:
+    rel = compose(inverse(np.asarray(backend.get_hand_pose(), dtype=float)),
+                  np.asarray(backend.get_object_pose(object_id), dtype=float))
+    return rel[:3], np.asarray(backend.get_hand_configuration(), dtype=float)
+
+
+def settle_grip(backend: SimulationBackend, object_id: int, wrist: Pose, qs: np.ndarray,
+                settle_s: float, settle_max_s: float, track: dict[str, float]) -> float:
+    """Hold the squeeze targets ``qs`` with the wrist at ``wrist`` for ``settle_s``
+    seconds, then on, :data:`STILL_WINDOW_S` at a time, until the grip is still (the
+    object moved less than :data:`STILL_OBJECT_M` in the hand frame and no joint more
+    than :data:`STILL_JOINT_RAD` over the last window) or ``settle_max_s`` more seconds
+    have passed. Returns the time (s) settled past ``settle_s``.
+
+    Why (section 5.6 closes the hand on the object, then lifts; it does not say for how
+    long): fingers driven at their effort limits push a light object about the hand
+    until their forces balance, and on the DLR/HIT II that takes up to 2 s. Lifting
+    after a fixed 0.3 s counted that settling as slip (``slip`` is measured from the
+    closed grip). A controller lifts once the fingers have stopped; a grip that is
+    still at ``settle_s`` is lifted then, exactly as before (``settle_max_s = 0`` always
+    does). The last window of ``settle_s`` is the first one checked.
+    """
+    dt = backend.timestep
+    n_total = max(1, int(math.ceil(settle_s / dt)))
+    n_win = min(n_total, max(1, int(round(STILL_WINDOW_S / dt))))
+    if n_total > n_win:  # durations of n - 1/2 steps make follow take exactly n
+        follow(backend, [wrist], qs, qs, (n_total - n_win - 0.5) * dt, track)
+    extra_steps, limit = 0, int(round(max(0.0, settle_max_s) / dt))
+    while True:
+        pos0, q0 = _grip_state(backend, object_id)
+        follow(backend, [wrist], qs, qs, (n_win - 0.5) * dt, track)
+        pos1, q1 = _grip_state(backend, object_id)
+        still = (float(np.linalg.norm(pos1 - pos0)) < STILL_OBJECT_M
+                 and float(np.max(np.abs(q1 - q0), initial=0.0)) < STILL_JOINT_RAD)
+        if still or extra_steps + n_win > limit:
+            return extra_steps * dt
+        extra_steps += n_win
 
 
 def lift_and_hold(backend: SimulationBackend, object_id: int, wrist: Pose, qs: np.ndarray, *,
                   lift_height: float, hold_s: float, lift_speed: float,
                   track: dict[str, float], z0: float, steps0: int, t0: float,
                   moved: float = 0.0, arm_from: Any = None, arm_lift_q: Any = None,
-                  joint_speed: float = 0.5) -> GraspOutcome:
+                  joint_speed: float = 0.5, settle_s: float = 0.0) -> GraspOutcome:
     """The end of :func:`execute_grasp` once the fingers have closed and settled at
     ``qs`` with the wrist at ``wrist``: lift ``lift_height``, hold ``hold_s`` and judge
     (section 5.6). ``track`` (penetration, arm contacts), ``z0`` (the object's height
     before the reach), ``steps0`` (the backend's step count then), ``t0`` (wall clock)
     and ``moved`` (the object's displacement before closing) come from the caller; with
-    an arm, ``arm_from`` (its joints at the grasp) and ``arm_lift_q`` its planned lift.
+    an arm, ``arm_from`` (its joints at the grasp) and ``arm_lift_q`` its planned lift;
+    ``settle_s`` (recorded only) is how long :func:`settle_grip` settled past its time.
     """
     h = backend.hand
     assert h is not None
@@ -541,14 +601,14 @@ def lift_and_hold(backend: SimulationBackend, object_id: int, wrist: Pose, qs: n
         max_rise=float(max(trace)), rise_after_lift=float(rise_after_lift),
         height_trace=[round(x, 4) for x in trace],
         arm_contacts_object=int(track["arm_object"]), arm_contacts_table=int(track["arm_table"]),
-        object_moved_reach=moved,
+        object_moved_reach=moved, settle_s=float(settle_s),
     )
 
 
 #: the numbers of an execution a campaign trial records
 EXECUTION_METRICS = ("lift_height_achieved", "slip", "slip_down", "max_penetration",
                      "n_contacts_closed", "n_contacts_end", "max_rise", "rise_after_lift", "object_moved_reach",
-                     "arm_contacts_object", "arm_contacts_table")
+                     "arm_contacts_object", "arm_contacts_table", "settle_s")
 
 
 def execution_metrics(execution: dict[str, Any]) -> dict[str, Any]:

@@ -40,6 +40,7 @@ import numpy as np
 from mantra.errors import BackendError, ValidationError
 from mantra.geometry import se3
 from mantra.grasp.execution import (
+    SETTLE_MAX_S,
     GraspOutcome,
     _check_finite,
     _track_penetration,
@@ -47,6 +48,7 @@ from mantra.grasp.execution import (
     interpolate_pose,
     lift_and_hold,
     segment,
+    settle_grip,
     synthesised_plan,
 )
 from mantra.grasp.object_tracking import CloudTracker, remove_hand_points
@@ -110,6 +112,7 @@ def execute_on_moving_object(backend: Any, hand: Any, grasp: Any, tracker: Cloud
                              reach_speed: float = 0.2, close_s: float = 0.6,
                              lift_speed: float = 0.2, camera_hz: float = 30.0,
                              self_filter_radius: float = 0.01,
+                             settle_max_s: float = SETTLE_MAX_S,
                              ground_truth: Callable[[], Any] | None = None
                              ) -> tuple[GraspOutcome, MovingTrace]:
     """Execute ``grasp`` on an object that keeps moving (see the module doc).
@@ -135,7 +138,7 @@ def execute_on_moving_object(backend: Any, hand: Any, grasp: Any, tracker: Cloud
         table removed, voxelised; hand points still in), or ``None`` if nothing is left.
     object_id : int, optional
         Default: the only loaded object.
-    squeeze, lift_height, hold_s, reach_speed, close_s, lift_speed
+    squeeze, lift_height, hold_s, reach_speed, close_s, lift_speed, settle_max_s
         As :func:`mantra.grasp.execution.execute_grasp`.
     camera_hz : float, default 30.0
     self_filter_radius : float, default 0.01
@@ -219,10 +222,12 @@ def execute_on_moving_object(backend: Any, hand: Any, grasp: Any, tracker: Cloud
     moved = float(np.linalg.norm(np.asarray(backend.get_object_pose(object_id))[:3]
                                  - pose0[:3]))
     follow(backend, [wrist], hf, hs, close_s * 0.5, track)  # squeeze ...
-    follow(backend, [wrist], hs, hs, close_s * 0.5, track)  # ... and settle the grip
+    extra = settle_grip(backend, object_id, wrist, hs, close_s * 0.5, settle_max_s,
+                        track)  # ... and settle the grip until it is still
     out = lift_and_hold(backend, object_id, wrist, hs, lift_height=lift_height,
                         hold_s=hold_s, lift_speed=lift_speed, track=track,
-                        z0=float(pose0[2]), steps0=steps0, t0=t_wall, moved=moved)
+                        z0=float(pose0[2]), steps0=steps0, t0=t_wall, moved=moved,
+                        settle_s=extra)
     return out, trace
 
 
