@@ -265,7 +265,8 @@ class URDFHand(BaseHand):
     #: four-bar linkage, whose last joint the tree leaves out): pairs ``(link_a, link_b)``
     #: the mechanism pins together. mantra finds each pin from the hand's own coupled
     #: kinematics (:meth:`loop_pins`) and the engines close the loop (PyBullet with a
-    #: point constraint, MuJoCo with a ``connect`` equality; SAPIEN not yet), so a contact
+    #: point constraint, MuJoCo with a ``connect`` equality, SAPIEN with a drive whose
+    #: translations are locked), so a contact
     #: cannot fold the linkage, as the independent servos of ``mimic_drive: "servo"``
     #: alone let it
     loop_closures: ClassVar[tuple[tuple[str, str], ...]] = ()

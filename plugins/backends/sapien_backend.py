@@ -242,6 +242,9 @@ class SapienBackend(SimulationBackend):
         k = self.params.joint_stiffness
         self._joints = [active[n] for n in order]
         for j, e, v in zip(self._joints, eff, vel, strict=True):
+            if j.name in self._passive:  # moved by a closed loop only: no motor
+                j.set_drive_property(0.0, 0.0, 0.0, "force")
+                continue
             j.set_drive_property(k, 0.1 * k ** 0.5 * 4, float(e), "force")
             if v > 0:
                 j.set_max_velocity(float(v))
@@ -257,6 +260,8 @@ class SapienBackend(SimulationBackend):
         self._mimic_drives = []
         followers = set()
         for mp in self._mimic:
+            if mp.follower in self._passive:  # the loop carries it, not a transmission
+                continue
             if mp.leader in active_index and mp.follower in active_index:
                 fj = active[mp.follower]
                 k_f = order.index(mp.follower) if mp.follower in order else -1
@@ -268,8 +273,19 @@ class SapienBackend(SimulationBackend):
                 followers.add(mp.follower)
         for j in art.get_active_joints():  # joints left out of q are held where they are
             if j.name not in order and j.name not in followers:
-                j.set_drive_property(k, 0.4 * k ** 0.5, self.params.default_effort, "force")
+                passive = j.name in self._passive
+                j.set_drive_property(0.0 if passive else k, 0.0 if passive else 0.4 * k ** 0.5,
+                                     0.0 if passive else self.params.default_effort, "force")
         links = art.get_links()
+        by_name = {lk.name: lk for lk in links}
+        for pin in self._loops:  # closed loops the URDF's tree leaves open: a drive
+            # between the two links whose three translations are locked (a spherical pin;
+            # link poses are the URDF link frames, the mass frames are separate; the drive
+            # is a component of link_b's entity and goes with the articulation)
+            d = scene.create_drive(by_name[pin.link_a], sapien.Pose(list(pin.point_a)),
+                                   by_name[pin.link_b], sapien.Pose(list(pin.point_b)))
+            for ax in ("x", "y", "z"):
+                getattr(d, f"set_limit_{ax}")(0.0, 0.0)
         for lk in links:  # no self-collision inside the hand
             for s in lk.get_collision_shapes():
                 g = s.get_collision_groups()

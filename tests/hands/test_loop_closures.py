@@ -1,7 +1,7 @@
 """Closed kinematic loops a URDF's tree cannot express (issue 24, the Robotiq's linkage):
 the hand declares the link pairs its mechanism pins together, mantra solves the pins from
-the coupled kinematics, and PyBullet closes the loops, so a pad pressing the table no
-longer folds the 2F-85's four-bar linkages."""
+the coupled kinematics, and PyBullet, MuJoCo and SAPIEN close the loops, so a pad
+pressing the table no longer folds the 2F-85's four-bar linkages."""
 
 from __future__ import annotations
 
@@ -110,7 +110,7 @@ def _close_on_the_table(hand, backend: str) -> tuple[float, float]:
 
 
 @pytest.mark.sim
-@pytest.mark.parametrize("backend", ["pybullet", "mujoco"])
+@pytest.mark.parametrize("backend", ["pybullet", "mujoco", "sapien"])
 def test_the_pins_hold_the_linkage_when_the_pads_press_the_table(backend):
     dev, gap = _close_on_the_table(ROBOTIQ(), backend)
     assert gap < 1.5e-3 and dev < 0.06, (dev, gap)
