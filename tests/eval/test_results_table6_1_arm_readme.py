@@ -345,3 +345,130 @@ def test_the_index_entry_of_the_kde_and_ungated_rows_recomputes():
     assert (f"nbv lifts {r('nbv_kde', False)}, {r('nbv_kde', True)} within the limit; the "
             f"random baseline without the `min_link_contacts` gate {r('random_nogate', False)} "
             f"/ {r('random_nogate', True)}") in entry
+
+
+SETTLED = ("nbv", "nbv_kde", "random")
+
+
+def _settled() -> tuple[list[dict], list[dict], list[dict]]:
+    """The rows run after the grip settles before the lift (commit 61d2985, all four
+    trials), and the stores they pair with: the main one (nbv, random) and ``_more``
+    (nbv_kde)."""
+    rows = store_rows(FOLDER / "dlr_hit2_settle_61d2985.sqlite")
+    assert {r["code"][:7] for r in rows} == {"61d2985"} and not any(r["dirty"] for r in rows)
+    assert {r["method"] for r in rows} == set(SETTLED)
+    full, rows = _complete(rows, SETTLED)
+    assert full == [0, 1, 2, 3] and len(rows) == 168
+    return rows, store_rows(FOLDER / "dlr_hit2.sqlite"), store_rows(FOLDER / "dlr_hit2_more.sqlite")
+
+
+def test_the_settled_rows_recompute():
+    rows, main, more = _settled()
+    text = _text()
+    _check_table(rows, "| settled row | success |", SETTLED)
+    pairs = markdown_table((FOLDER / "README.md").read_text(), "| settled row | paired with |")
+    assert len(pairs) == 6
+    for row, other, criterion, this, that, won_lost, p in pairs:
+        source = more if "dlr_hit2_more.sqlite" in other else main
+        assert other.split()[0] == row
+        assert [this, that, won_lost, p] == list(
+            _paired(rows, source, row, criterion == "slip <= 1 cm")), (row, criterion)
+    for strategy in ("nbv", "nbv_kde"):
+        for slip, label in ((False, "lifted and held"), (True, "within the slip limit")):
+            a, b, won, lost, pv = _won_lost(rows, strategy, "random", slip)
+            said = (f"settled {strategy} against random, {label}: {100 * (a - b) / 56:+.1f} "
+                    f"points, {won} won / {lost} lost (sign test p = {pv:.2g})")
+            assert said in text, said
+        c = _cell(rows, strategy)
+        rate = 100 * sum(_ok(r, True) for r in c) / len(c)
+        assert f"settled {strategy} within the slip limit: {rate:.1f}% against the goal of 80%" \
+            in text
+    executed = [r for s in SETTLED for r in _cell(rows, s) if "lift_height_achieved" in r["metrics"]]
+    longer = [r["metrics"]["settle_s"] for r in executed if r["metrics"]["settle_s"] > 0]
+    capped = sum(s >= 2.0 - 1e-6 for s in longer)
+    assert (f"{len(longer)} of the {len(executed)} executed grasps settled longer than the "
+            f"fixed 0.3 s (median {np.median(longer):.1f} s more; {capped} reached the 2 s "
+            "cap)") in text
+    lifted = [r for r in executed if r["success"] and r["method"] != "random"]
+    slipped = [r["metrics"]["slip"] for r in lifted if r["metrics"]["slip"] > SLIP]
+    assert (f"{len(slipped)} of nbv's {len(lifted)} lifted grasps (both densities) still "
+            f"slipped more than 1 cm (up to {100 * max(slipped):.1f} cm)") in text
+
+
+REPLAYS = {  # README row -> (replay files' stem, the store and method replayed)
+    "DLR/HIT II on the arm, nbv (GMM)": ("dlr_hit2_nbv", "dlr_hit2.sqlite", "nbv"),
+    "DLR/HIT II on the arm, nbv (KDE)": ("dlr_hit2_more_nbv_kde", "dlr_hit2_more.sqlite",
+                                         "nbv_kde"),
+    "Robotiq 2F-85, Fig. 5.9 noise + opt, KDE, trials 0-1": (
+        "robotiq_kde", "fig5_9_robotiq_2f85_6c5e48e.sqlite", "kde"),
+}
+
+
+def _replay(stem: str, settle: int) -> list[dict]:
+    import json
+
+    d = json.loads((FOLDER / "settle_replays" / f"{stem}_settle{settle}.json").read_text())
+    assert d["code_commit"][:7] == "0be23e1" and d["code_dirty"] is False
+    assert d["settle_max_s"] == float(settle)
+    return d["trials"]
+
+
+def test_the_settle_replays_recompute():
+    table = markdown_table((FOLDER / "README.md").read_text(), "| replay | store, method |")
+    assert [r[0] for r in table] == list(REPLAYS)
+    for row, store_method, n, fixed, settled, won_lost, p, same in table:
+        stem, store, method = REPLAYS[row]
+        assert store_method == f"`{store}`, {method}"
+        a, b = _replay(stem, 0), _replay(stem, 2)
+        key = [(r["object"], r["trial"]) for r in a]
+        assert key == [(r["object"], r["trial"]) for r in b] and n == str(len(a))
+        lift = [r["success"] for r in a], [r["success"] for r in b]
+        held = ([r["success"] and r["slip"] <= SLIP for r in a],
+                [r["success"] and r["slip"] <= SLIP for r in b])
+        assert fixed == f"{sum(lift[0])} / {sum(held[0])}" and settled == \
+            f"{sum(lift[1])} / {sum(held[1])}", row
+        won = sum(y and not x for x, y in zip(*held, strict=True))
+        lost = sum(x and not y for x, y in zip(*held, strict=True))
+        assert won_lost == f"{won} / {lost}" and p == f"{sign_p(won, lost):.2g}", row
+        agree = sum(r["success"] == r["stored_success"] for r in a)
+        assert same == f"{agree} / {len(a)}", row
+
+
+def test_the_claims_about_the_settle_recompute():
+    rows, _, _ = _settled()
+    text = _text()
+    nbv = [r for r in rows if r["method"] != "random" and "lift_height_achieved" in r["metrics"]]
+    lifted = sum(bool(r["success"]) for r in nbv)
+    assert f"{len(nbv) - lifted} of its {len(nbv)} executed grasps were not lifted and held" \
+        in text
+    dlr = [(_replay(s, 0), _replay(s, 2)) for s in ("dlr_hit2_nbv", "dlr_hit2_more_nbv_kde")]
+    held = lambda r: r["success"] and r["slip"] <= SLIP  # noqa: E731
+    won = sum(held(y) and not held(x) for a, b in dlr for x, y in zip(a, b, strict=True))
+    lost = sum(held(x) and not held(y) for a, b in dlr for x, y in zip(a, b, strict=True))
+    lifts = [sum(r["success"] for a, b in dlr for r in (b if k else a)) for k in (1, 0)]
+    n = sum(len(a) for a, _ in dlr)
+    assert (f"the settle wins {won} and loses {lost} within the slip limit, and lifts "
+            f"{lifts[0]} of the {n} grasps against {lifts[1]}") in text
+    a, b = _replay("robotiq_kde", 0), _replay("robotiq_kde", 2)
+    w = sum(held(y) and not held(x) for x, y in zip(a, b, strict=True))
+    lo = sum(held(x) and not held(y) for x, y in zip(a, b, strict=True))
+    assert (f"it loses within the slip limit ({w} won / {lo} lost, p = {sign_p(w, lo):.2g}) "
+            f"and lifts as before ({sum(r['success'] for r in b)} against "
+            f"{sum(r['success'] for r in a)})") in text
+    assert "commit 61d2985, clean tree" in text and "at commit 0be23e1, clean tree" in text
+
+
+def test_the_index_entry_of_the_settled_rows_recomputes():
+    rows, main, _ = _settled()
+    index = " ".join((RESULTS / "README.md").read_text().split())
+
+    def r(strategy, slip):
+        c = _cell(rows, strategy)
+        return f"{100 * sum(_ok(x, slip) for x in c) / len(c):.1f}%"
+
+    assert r("nbv", False) == r("nbv_kde", False) and r("nbv", True) == r("nbv_kde", True)
+    _, _, won_lost, _ = _paired(rows, main, "nbv", True)
+    a, b, *_ = _won_lost(rows, "nbv", "random", True)
+    assert (f"nbv lifts {r('nbv', False)} with either density, **{r('nbv', True)} within the "
+            f"slip limit** (GMM {won_lost.replace(' / ', ' won / ')} lost against the main "
+            f"table), {100 * (a - b) / 56:.1f} points above random ({r('random', True)})") in index
