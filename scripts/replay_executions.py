@@ -8,7 +8,8 @@ one execution setting changed, and write every outcome to a JSON file.
 Only the execution runs: the stored plan (pre-grasp and grasp wrist poses and joints, and
 for an arm episode of Table 6.1 the arm's joint trajectory and lift) is sent to the engine
 as the trial sent it, so two replays that differ in one setting pair that setting's
-effect alone, trial by trial. A replay with the store's own setting first checks that the
+effect alone, trial by trial. ``--backend-params`` changes an engine setting the same way (``mimic_drive``). A replay
+with the store's own setting first checks that the
 replay reproduces the stored outcomes (``mantra.grasp.execution.settle_grip``: with
 ``--settle-max-s 0`` the execution is the one before the settle existed).
 
@@ -35,6 +36,9 @@ def main() -> int:
     ap.add_argument("--trials", type=int, nargs="+", help="default: every trial")
     ap.add_argument("--settle-max-s", type=float, required=True,
                     help="execute_grasp's settle_max_s (0: lift after the fixed settle)")
+    ap.add_argument("--backend-params", default="{}",
+                    help="JSON merged over the store's backend params, e.g. "
+                         "'{\"mimic_drive\": \"rigid\"}'")
     a = ap.parse_args()
 
     from mantra import registry
@@ -42,6 +46,13 @@ def main() -> int:
     from mantra.objects import get_object
     from mantra.provenance import current_code_provenance
 
+    try:
+        override = json.loads(a.backend_params)
+        assert isinstance(override, dict)
+    except (ValueError, AssertionError):
+        print(f"error: --backend-params {a.backend_params!r} is not a JSON object",
+              file=sys.stderr)
+        return 2
     con = sqlite3.connect(f"file:{a.store}?mode=ro&immutable=1", uri=True)
     spec = json.loads(con.execute("select value from meta where key='spec'").fetchone()[0])
     rows = con.execute("select object, trial, condition, success, metrics from trials where "
@@ -88,7 +99,7 @@ def main() -> int:
             backend_params = dict(params.get("backend_params", {}))
             lift, hold = float(params.get("lift_height", 0.2)), float(params.get("hold_s", 2.0))
         pre, hf = np.asarray(m["pregrasp_joints"]), np.asarray(m["grasp_joints"])
-        backend = registry.create("backend", backend_name, backend_params)
+        backend = registry.create("backend", backend_name, {**backend_params, **override})
         try:
             res = ex.grasp_trial(backend, get_object(obj), hand, (poses, np.stack([pre, pre])),
                                  hf, arm=reach, q_squeeze=ex.squeeze_target(hand, hf),
@@ -104,6 +115,7 @@ def main() -> int:
     prov = current_code_provenance()
     with open(a.out, "w") as fh:
         json.dump({"store": a.store, "method": a.method, "settle_max_s": a.settle_max_s,
+                   "backend_params": override,
                    "code_commit": prov.commit, "code_dirty": prov.dirty, "trials": out},
                   fh, indent=1)
     return 0
