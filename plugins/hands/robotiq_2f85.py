@@ -65,15 +65,18 @@ class Robotiq2F85Hand(URDFHand):
     passive_joints: ClassVar[tuple[str, ...]] = (
         "left_inner_knuckle_joint", "left_inner_finger_joint",
         "right_inner_knuckle_joint", "right_inner_finger_joint")
-    #: the 2F-85's linkage is one rigid transmission in the real gripper, but the engines
-    #: drive its five mimic joints with their own servos (``"servo"``), as every Robotiq
-    #: result was measured. In PyBullet, ``"rigid"`` (five gear constraints on
-    #: ``finger_joint``) does not hold the linkage when a closing finger meets the table:
-    #: the joints end up to 0.6 rad off the coupling and the other finger stops too. In
-    #: the Fig. 5.9 noise + opt protocol (no support plane, so some grasps close into the
-    #: table) that lifted 71/120 against 108/120 with servos (``results/mimic_drive/``).
-    #: MuJoCo's joint equalities hold the coupling in the same grasp.
-    mimic_drive: ClassVar[str] = "servo"
+    #: the 2F-85's linkage is one rigid transmission, as in the real gripper (one motor):
+    #: with the loops pinned the engines tie the mimic joints to ``finger_joint``
+    #: (PyBullet gears, MuJoCo joint equalities; SAPIEN ties the outer knuckle and leaves
+    #: the passive joints to the loops). Before the pins, PyBullet's five gears did
+    #: not hold the linkage when a finger met the table (71/120 lifted against 108/120
+    #: with servos, ``results/mimic_drive/``), so every Robotiq store made before this
+    #: drove the outer knuckles with their own servos. Those jaws drift with the object
+    #: while the grip settles: replaying the 240 Fig. 5.9 noise + opt grasps of trials
+    #: 0-1 (``results/mimic_drive/``, "The Robotiq with its loops pinned"), the rigid
+    #: drive holds 169 within 1 cm of slip against 124 with servos, and lifts 208 against
+    #: 210.
+    mimic_drive: ClassVar[str] = "rigid"
 
 
 @hookimpl

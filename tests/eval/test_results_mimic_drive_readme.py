@@ -138,3 +138,62 @@ def test_the_earlier_readmes_point_here_with_these_stores_numbers():
     assert (f"at 50158c7, with the jaws on one rigid transmission, "
             f"{sum(_ok(r, True) for r in on_r.values())}/{len(on_r)} pass the slip limit "
             f"against {sum(_ok(r, True) for r in on_s.values())}/{len(on_s)}") in online
+
+
+#: the Robotiq replays' rows -> (the servo replay, the rigid replay), under results/
+REPLAYS = {
+    "GMM, servos, fixed settle (the store)": (
+        "mimic_drive/robotiq_replays/robotiq_gmm_settle0.json",
+        "mimic_drive/robotiq_replays/robotiq_gmm_rigid_settle2.json"),
+    "KDE, servos, fixed settle (the store)": (
+        "active_vision_table6_1_arm/settle_replays/robotiq_kde_settle0.json",
+        "mimic_drive/robotiq_replays/robotiq_kde_rigid_settle2.json"),
+    "KDE, servos, settled": (
+        "active_vision_table6_1_arm/settle_replays/robotiq_kde_settle2.json",
+        "mimic_drive/robotiq_replays/robotiq_kde_rigid_settle2.json"),
+}
+
+
+def _replay(path: str) -> dict:
+    import json
+
+    return json.loads((FOLDER.parent / path).read_text())
+
+
+def test_the_robotiq_replays_recompute():
+    table = markdown_table(_text(), "| rigid and settled, against |")
+    assert [r[0] for r in table] == list(REPLAYS)
+    held = lambda r: r["success"] and r["slip"] <= SLIP  # noqa: E731
+    lifted = lambda r: r["success"]  # noqa: E731
+    for label, n, lift, lift_wl, slip, slip_wl in table:
+        a, b = (_replay(p) for p in REPLAYS[label])
+        assert a["code_commit"][:7] in ("0be23e1", "d4b5e54") and not a["code_dirty"]
+        assert b["code_commit"][:7] == "d4b5e54" and not b["code_dirty"]
+        assert b["backend_params"] == {"mimic_drive": "rigid"} and b["settle_max_s"] == 2.0
+        assert a.get("backend_params", {}) == {}
+        x, y = a["trials"], b["trials"]
+        assert [(r["object"], r["trial"]) for r in x] == [(r["object"], r["trial"]) for r in y]
+        assert n == str(len(x))
+        for f, count, wl in ((lifted, lift, lift_wl), (held, slip, slip_wl)):
+            won = sum(f(q) and not f(p) for p, q in zip(x, y, strict=True))
+            lost = sum(f(p) and not f(q) for p, q in zip(x, y, strict=True))
+            assert count == f"{sum(map(f, y))} against {sum(map(f, x))}", label
+            assert wl == f"{won} / {lost}, {sign_p(won, lost):.2g}", label
+    fixed = [_replay(p)["trials"] for p in (REPLAYS["GMM, servos, fixed settle (the store)"][0],
+                                            REPLAYS["KDE, servos, fixed settle (the store)"][0])]
+    same = sum(r["success"] == r["stored_success"] for t in fixed for r in t)
+    assert same == 240 and "those replays reproduce all 240 stored outcomes" in " ".join(
+        _text().split())
+
+
+def test_the_index_states_the_robotiq_replays():
+    held = lambda r: r["success"] and r["slip"] <= SLIP  # noqa: E731
+    pairs = [REPLAYS["GMM, servos, fixed settle (the store)"],
+             REPLAYS["KDE, servos, fixed settle (the store)"]]
+    servo = [r for p in pairs for r in _replay(p[0])["trials"]]
+    rigid = [r for p in pairs for r in _replay(p[1])["trials"]]
+    index = " ".join((FOLDER.parent / "README.md").read_text().split())
+    assert (f"rigid and settled holds {sum(map(held, rigid))} of {len(rigid)} within the limit "
+            f"against {sum(map(held, servo))} with servos, and lifts "
+            f"{sum(r['success'] for r in rigid)} against {sum(r['success'] for r in servo)}") \
+        in index

@@ -24,6 +24,7 @@ class Unpinned(ROBOTIQ):
     name = "robotiq_2f85_unpinned"
     loop_closures = ()
     passive_joints = ()
+    mimic_drive = "servo"
 
 
 def test_the_2f85_pins_are_solved_from_its_mimic_kinematics():
