@@ -503,3 +503,48 @@ def test_the_closed_linkage_rows_recompute():
             f"{cells['gmm']}, the table-aware GMM {cells['gmm_plane_contact']}, with the "
             f"facing check {cells['gmm_plane_facing']}.") in goals
     assert f"the GMM with mantra's facing variant at the bound ({rate['gmm_plane_facing']})" in goals
+
+
+def test_the_rigid_settled_rows_recompute():
+    """The Robotiq on one transmission with the grip settled (4be7db1, trials 0-4), paired
+    with the closed-linkage store (6c5e48e) on the same trials and the same plans."""
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    sec = text.split("## The 2F-85 on one transmission, the grip settled", 1)[1].split("## ", 1)[0]
+    new = store_rows(FOLDER / "fig5_9_robotiq_2f85_4be7db1_trials0-4.sqlite")
+    old = store_rows(FOLDER / "fig5_9_robotiq_2f85_6c5e48e.sqlite")
+    assert {r["code"][:7] for r in new} == {"4be7db1"} and not any(r["dirty"] for r in new)
+    assert sorted({r["trial"] for r in new}) == [0, 1, 2, 3, 4] and len(new) == 600
+    by = {(r["method"], r["object"], r["trial"]): r for r in new}
+    was = {(r["method"], r["object"], r["trial"]): r for r in old}
+    for k in by:  # the same plan executed
+        for key in ("wrist_pose", "grasp_joints"):
+            assert by[k]["metrics"][key] == pytest.approx(was[k]["metrics"][key], abs=1e-9)
+    assert "the same wrist pose and joints as `fig5_9_robotiq_2f85_6c5e48e.sqlite` in all " \
+           f"{len(by)} trials" in sec
+
+    def ok(r, slip):
+        return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
+
+    for m in ("gmm", "kde"):
+        ks = sorted(k for k in by if k[0] == m)
+        n = len(ks)
+        sub = [by[k] for k in ks]
+        wl = []
+        for s in (False, True):
+            w = sum(ok(by[k], s) and not ok(was[k], s) for k in ks)
+            lo = sum(ok(was[k], s) and not ok(by[k], s) for k in ks)
+            wl.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+        k1, k2 = sum(ok(r, False) for r in sub), sum(ok(r, True) for r in sub)
+        line = (f"| {m} | **{k1} / {n} = {100 * k1 / n:.1f}%** {object_ci(sub)} | {k2} / {n} | "
+                f"{sum(ok(was[k], False) for k in ks)} / {n} | "
+                f"{sum(ok(was[k], True) for k in ks)} / {n} | {wl[0]} | {wl[1]} |")
+        assert line in sec, line
+    kde = sorted(k for k in by if k[0] == "kde")
+    fewer = sum(was[k]["success"] for k in kde) - sum(by[k]["success"] for k in kde)
+    lost = sum(was[k]["success"] and not by[k]["success"] for k in kde)
+    won = sum(by[k]["success"] and not was[k]["success"] for k in kde)
+    assert f"(the KDE {fewer} fewer of {len(kde)}, p = {sign_p(won, lost):.2g})" in sec
+    goals = text.split("## Against the issue's goals", 1)[1]
+    rate = {m: 100 * sum(by[k]["success"] for k in by if k[0] == m) / 300 for m in ("gmm", "kde")}
+    assert (f"(4be7db1, trials 0-4 only): KDE {rate['kde']:.1f}%, the thesis' GMM "
+            f"{rate['gmm']:.1f}%") in goals
