@@ -73,20 +73,14 @@ def main() -> int:
         params = {**spec["settings"], **conditions.get(cond, {})}
         if active:
             from mantra.eval.active_grasp_trial import episode_config
-            from mantra.kinematics.arm import Arm
             from mantra.motion.arm_reach import ArmReach
 
             if "arm_q" not in m or not m.get("wrist_pose"):
                 continue  # the episode executed nothing
             cfg = episode_config(spec["settings"], **conditions.get(cond, {}))
             hand = registry.create("hand", params["hand"], {})
-            arm = Arm.from_pybullet_data(m["arm"], mount=hand.flange_mount_pose(),
-                                         base=np.asarray(m["arm_base"]))
-            q = np.asarray(m["arm_q"])
-            wrists = arm.wrist_pose(q)
-            reach = ArmReach(arm, q, wrists, ["transit"] * len(q),
-                             int(m["arm_pregrasp_index"]), np.asarray(m["arm_q_lift"]), True)
-            poses = wrists[[0, -1]]
+            reach = ArmReach.from_dict(m, hand.flange_mount_pose())
+            poses = reach.wrist[[0, -1]]
             backend_name, backend_params = cfg.backend, dict(cfg.backend_params)
             lift, hold = cfg.lift_height, cfg.hold_s
         else:

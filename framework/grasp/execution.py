@@ -4,8 +4,8 @@ Both engines (``pybullet``, ``sapien``) run exactly this protocol, built on the
 primitives of :class:`mantra.interfaces.backend.SimulationBackend` (place and drive the
 hand, step, read poses and contacts): reach along the waypoints, move the fingers to the
 grasp configuration, squeeze, let the grip settle until it is still (:func:`settle_grip`),
-lift ``lift_height`` (20 cm) and hold ``hold_s`` (2 s); success means the object rose with the hand (at least half the lift) and still touches
-it at the end of the hold.
+lift ``lift_height`` (20 cm) and hold ``hold_s`` (2 s); success means the object rose
+with the hand (at least half the lift) and still touches it at the end of the hold.
 
 A synthesised grasp is executed by :func:`execute_synthesised_grasp` (the campaign's
 trial, ``mantra grasp execute`` and ``mantra demo`` all go through it): the hand reaches
@@ -491,8 +491,6 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
                          steps0=steps0, t0=t0, moved=moved, arm_from=None if A is None
                          else A[-1], arm_lift_q=AL, joint_speed=joint_speed,
                          settle_s=extra)
-
-
 
 
 def _grip_state(backend: SimulationBackend, object_id: int) -> tuple[np.ndarray, np.ndarray]:

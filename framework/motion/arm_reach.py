@@ -68,6 +68,19 @@ class ArmReach:
                 "arm_reachable": self.reachable, "arm_reason": self.reason,
                 "arm_pregrasp_index": int(self.i_pregrasp)}
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], mount: Any) -> ArmReach:
+        """The reach a trial recorded (:meth:`to_dict`), to execute it again: the arm
+        from pybullet_data at its recorded base with the hand at ``mount`` (the hand's
+        :meth:`~mantra.interfaces.hand.URDFHand.flange_mount_pose`), the wrist poses by
+        FK of the recorded joints. The stages are not recorded; every waypoint gets
+        ``transit`` (execution does not read them)."""
+        arm = Arm.from_pybullet_data(d["arm"], mount=mount, base=np.asarray(d["arm_base"]))
+        q = np.asarray(d["arm_q"], dtype=float)
+        return cls(arm, q, arm.wrist_pose(q), ["transit"] * len(q),
+                   int(d["arm_pregrasp_index"]), np.asarray(d["arm_q_lift"], dtype=float),
+                   bool(d.get("arm_reachable", True)), str(d.get("arm_reason", "")))
+
 
 def _pose(T: np.ndarray) -> np.ndarray:
     from mantra.geometry.se3 import matrices_to_poses

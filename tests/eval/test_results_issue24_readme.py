@@ -548,3 +548,8 @@ def test_the_rigid_settled_rows_recompute():
     rate = {m: 100 * sum(by[k]["success"] for k in by if k[0] == m) / 300 for m in ("gmm", "kde")}
     assert (f"(4be7db1, trials 0-4 only): KDE {rate['kde']:.1f}%, the thesis' GMM "
             f"{rate['gmm']:.1f}%") in goals
+    diffs = text.split("## Differences from the thesis", 1)[1]
+    assert "`fig5_9_robotiq_2f85_4be7db1_trials0-4.sqlite` drives them as one rigid " \
+           "transmission" in diffs
+    assert "The grip settles until it is still (at most 2 s past the fixed 0.3 s) before the " \
+           "lift in `fig5_9_robotiq_2f85_4be7db1_trials0-4.sqlite` only" in diffs

@@ -197,3 +197,9 @@ def test_the_index_states_the_robotiq_replays():
             f"against {sum(map(held, servo))} with servos, and lifts "
             f"{sum(r['success'] for r in rigid)} against {sum(r['success'] for r in servo)}") \
         in index
+
+
+def test_the_differences_state_the_robotiq_replays():
+    diffs = " ".join(_text().split("## Differences from the thesis", 1)[1].split())
+    assert "are executions of stored Fig. 5.9 plans, not a campaign" in diffs
+    assert "let the grip settle until it is still before the lift" in diffs

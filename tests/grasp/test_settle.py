@@ -113,7 +113,6 @@ def test_the_dlr_hit2_duck_no_longer_counts_its_settling_as_slip():
     from mantra import registry
     from mantra.eval.active_grasp_trial import episode_config
     from mantra.grasp import execution as ex
-    from mantra.kinematics.arm import Arm
     from mantra.motion.arm_reach import ArmReach
     from mantra.objects import get_object
 
@@ -128,12 +127,8 @@ def test_the_dlr_hit2_duck_no_longer_counts_its_settling_as_slip():
     cond = spec["conditions"][0]["params"]
     cfg = episode_config(spec["settings"], **cond)
     hand = registry.create("hand", cond["hand"], {})
-    arm = Arm.from_pybullet_data(m["arm"], mount=hand.flange_mount_pose(),
-                                 base=np.asarray(m["arm_base"]))
-    q = np.asarray(m["arm_q"])
-    W = arm.wrist_pose(q)
-    reach = ArmReach(arm, q, W, ["transit"] * len(q), int(m["arm_pregrasp_index"]),
-                     np.asarray(m["arm_q_lift"]), True)
+    reach = ArmReach.from_dict(m, hand.flange_mount_pose())
+    W = reach.wrist
     pre, hf = np.asarray(m["pregrasp_joints"]), np.asarray(m["grasp_joints"])
     out = {}
     for settle_max_s in (0.0, ex.SETTLE_MAX_S):
