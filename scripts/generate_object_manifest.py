@@ -57,13 +57,18 @@ PRIMITIVES: list[tuple[str, str, tuple[float, ...]]] = [
 
 #: files from pybullet_data: (id, relative path, shape tag)
 PYBULLET_OBJECTS: list[tuple[str, str, str]] = [
-    ("mug", "objects/mug.urdf", "nonconvex"),
     ("duck", "duck_vhacd.urdf", "nonconvex"),
     ("teddy", "teddy_vhacd.urdf", "nonconvex"),
     ("lego", "lego/lego.urdf", "box"),
     ("jenga", "jenga/jenga.urdf", "box"),
     ("cube_small", "cube_small.urdf", "box"),
     ("sphere_small", "sphere_small.urdf", "sphere"),
+]
+
+#: pybullet_data files kept as visual meshes, with mantra's collision geometry (id, file
+#: of the visual mesh, shape tag): see :func:`write_open_mug`
+VISUAL_OBJECTS: list[tuple[str, str, str]] = [
+    ("mug", "objects/mug.obj", "nonconvex"),
 ]
 
 #: how many of pybullet_data's random_urdfs to consider (in order 000, 001, ...)
@@ -85,6 +90,72 @@ def _primitive_urdf(name: str, shape: str, dims: tuple[float, ...]) -> str:
         f"    <visual><geometry>{g}</geometry></visual>\n"
         f"    <collision><geometry>{g}</geometry></collision>\n  </link>\n</robot>\n"
     )
+
+
+def write_open_mug(odir: Path, concavity: float = 0.04, max_parts: int = 32) -> Path:
+    """``odir/mug/``: pybullet_data's ``objects/mug.obj`` (unchanged) as the visual mesh and
+    a CoACD decomposition of it as the collision geometry, and the URDF joining them.
+
+    pybullet_data's ``objects/mug_col.obj`` is a solid cylinder with a handle: 38% of the
+    visual mesh's surface (the inside of the cup) lies more than 2 mm inside it, so every
+    simulated camera sees an open cup that the physics fills, and a grasp planned on the rim
+    closes on a lid that is not in the cloud. The decomposition keeps the cup open (5.5% of
+    the visual surface more than 2 mm inside it, none more than 5 mm). An existing
+    ``mug_coacd.obj`` is kept (CoACD takes about two minutes)."""
+    import shutil
+
+    from mantra.object_import import geometry as geo
+    from mantra.object_import.descriptions import read_urdf
+
+    d = odir / "mug"
+    d.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(resolve_path("pybullet_data:objects/mug.obj"), d / "mug.obj")
+    col = d / "mug_coacd.obj"
+    if not col.is_file():
+        visual, _ = read_urdf(resolve_path("pybullet_data:objects/mug.urdf"))
+        parts = geo.decompose(geo.merge(visual), "coacd", concavity, max_parts, seed=0)
+        lines, off = [], 1
+        for i, part in enumerate(parts):  # one "o" group per convex part, as V-HACD's
+            lines.append(f"o part_{i:02d}")
+            lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in part.vertices]
+            lines += [f"f {a + off} {b + off} {c + off}" for a, b, c in part.faces]
+            off += len(part.vertices)
+        col.write_text("\n".join(lines) + "\n")
+    (d / "mug.urdf").write_text(MUG_URDF)
+    return d / "mug.urdf"
+
+
+MUG_URDF = """<?xml version="1.0"?>
+<!-- The built-in mug: pybullet_data's objects/mug.obj (bullet3, zlib licence) as its
+     visual mesh, unchanged, and as its collision geometry a CoACD decomposition of that
+     mesh (mug_coacd.obj, 32 convex parts; scripts/generate_object_manifest.py writes it).
+     pybullet_data's own mug_col.obj is a solid cylinder with a handle: it fills the cup
+     that the visual mesh, and so every simulated camera, shows open. See README.md. -->
+<robot name="mug">
+  <link name="base_link">
+    <contact>
+      <lateral_friction value="1.0"/>
+    </contact>
+    <inertial>
+      <origin xyz="0 0 0.05"/>
+      <mass value="0.2333"/>
+      <inertia ixx="0.0004" ixy="0" ixz="0" iyy="0.0004" iyz="0" izz="0.0003"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0"/>
+      <geometry>
+        <mesh filename="mug.obj"/>
+      </geometry>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0"/>
+      <geometry>
+        <mesh filename="mug_coacd.obj"/>
+      </geometry>
+    </collision>
+  </link>
+</robot>
+"""
 
 
 def _fit_scale(extents: Any, lo: float = 0.02, hi: float = 0.08, longest: float = 0.14) -> float:
@@ -119,8 +190,11 @@ def _settle(spec: ObjectSpec, seconds: float) -> tuple[list[float], float]:
 
 def generate_manifest(out: str | Path | None = None, drift_tol: float = 0.002,
                       random_range: tuple[int, int] = (0, N_RANDOM_CANDIDATES),
-                      builtin: bool = True) -> Path:
+                      builtin: bool = True, only: list[str] | None = None) -> Path:
     """Write the primitive URDFs and ``manifest.yaml`` (see the module docstring).
+
+    ``only``: regenerate just these objects' entries of the existing manifest at ``out``,
+    leaving every other entry as it is (e.g. after changing one object's files).
 
     ``random_range`` is the half-open range of ``random_urdfs`` indices to consider;
     ``builtin=False`` leaves out the primitives and the named pybullet_data objects (an
@@ -136,16 +210,30 @@ def generate_manifest(out: str | Path | None = None, drift_tol: float = 0.002,
     for name, shape, dims in PRIMITIVES if builtin else []:
         (odir / "primitives" / f"{name}.urdf").write_text(_primitive_urdf(name, shape, dims))
         candidates.append((name, f"objects:primitives/{name}.urdf", shape, "primitive"))
+    if builtin:
+        write_open_mug(odir)
+    for name, _rel, shape in VISUAL_OBJECTS if builtin else []:
+        candidates.append((name, f"objects:{name}/{name}.urdf", shape, "pybullet_data"))
     for name, rel, shape in PYBULLET_OBJECTS if builtin else []:
         candidates.append((name, f"pybullet_data:{rel}", shape, "pybullet_data"))
     for i in range(*random_range):
         rel = f"random_urdfs/{i:03d}/{i:03d}.urdf"
         candidates.append((f"random_{i:03d}", f"pybullet_data:{rel}", "random", "pybullet_data"))
+    out_path = Path(out) if out is not None else odir / "manifest.yaml"
+    if only is not None:
+        unknown = sorted(set(only) - {c[0] for c in candidates})
+        if unknown:
+            raise SystemExit(f"--only: no candidate object {', '.join(unknown)}")
+        candidates = [c for c in candidates if c[0] in only]
     entries = []
     for oid, mpath, shape, source in candidates:
         path = resolve_path(mpath, odir)
         geom = read_urdf_geometry(path)
-        V = np.concatenate([m[0] for m in link_meshes(geom, collision=True).values()])
+        # size, mass and placement from the collision geometry, or from the visual mesh
+        # where mantra made the collision geometry (VISUAL_OBJECTS: it approximates that
+        # mesh, its hulls bulging by under a millimetre)
+        visual = mpath.startswith("objects:") and oid in {v[0] for v in VISUAL_OBJECTS}
+        V = np.concatenate([m[0] for m in link_meshes(geom, collision=not visual).values()])
         ext = V.max(0) - V.min(0)
         scale = 1.0 if source == "primitive" else round(_fit_scale(ext), 4)
         if shape == "random":  # blobs of several convex parts are non-convex
@@ -169,7 +257,13 @@ def generate_manifest(out: str | Path | None = None, drift_tol: float = 0.002,
         entries.append({"id": oid, "path": mpath, "source": source, "shape": shape,
                         "scale": scale, "mass": mass, "friction": 0.8, "pose": rest,
                         "extents": [round(float(x), 4) for x in ext * scale]})
-    out_path = Path(out) if out is not None else odir / "manifest.yaml"
+    if only is not None:  # in place: the other entries and the order are kept
+        new = {e["id"]: e for e in entries}
+        old = yaml.safe_load(out_path.read_text())["objects"]
+        missing = sorted(set(new) - {e["id"] for e in old})
+        entries = [new.get(e["id"], e) for e in old] + [new[i] for i in missing]
+        dropped = sorted(set(only) - set(new))
+        entries = [e for e in entries if e["id"] not in dropped]
     header = (
         "# mantra test-object set (thesis 5.6.1): generated by "
         "scripts/generate_object_manifest.py;\n# pose = settled rest pose on the table "
@@ -192,12 +286,14 @@ def main(argv: list[str] | None = None) -> None:
                     help="random_urdfs indices [START, STOP) to consider (default 0 40)")
     ap.add_argument("--random-only", action="store_true",
                     help="leave out the primitives and named pybullet_data objects")
+    ap.add_argument("--only", nargs="+", metavar="ID",
+                    help="regenerate only these objects' entries of the manifest, in place")
     args = ap.parse_args(argv)
     if args.out is None and (args.random_only or args.random != [0, N_RANDOM_CANDIDATES]):
         ap.error("--random/--random-only write another object set: give --out FILE "
                  "(the built-in manifest is left as it is)")
     print(generate_manifest(args.out, args.drift_tol, tuple(args.random),
-                            not args.random_only))
+                            not args.random_only, args.only))
 
 
 if __name__ == "__main__":

@@ -34,6 +34,7 @@ def main() -> int:
     ap.add_argument("method")
     ap.add_argument("out")
     ap.add_argument("--trials", type=int, nargs="+", help="default: every trial")
+    ap.add_argument("--objects", nargs="+", help="default: every object")
     ap.add_argument("--settle-max-s", type=float, required=True,
                     help="execute_grasp's settle_max_s (0: lift after the fixed settle)")
     ap.add_argument("--backend-params", default="{}",
@@ -68,6 +69,8 @@ def main() -> int:
     out = []
     for obj, trial, cond, success, metrics in rows:
         if a.trials is not None and trial not in a.trials:
+            continue
+        if a.objects is not None and obj not in a.objects:
             continue
         m = json.loads(metrics)
         params = {**spec["settings"], **conditions.get(cond, {})}
@@ -109,6 +112,7 @@ def main() -> int:
     prov = current_code_provenance()
     with open(a.out, "w") as fh:
         json.dump({"store": a.store, "method": a.method, "settle_max_s": a.settle_max_s,
+                   "objects": a.objects,
                    "backend_params": override,
                    "code_commit": prov.commit, "code_dirty": prov.dirty, "trials": out},
                   fh, indent=1)

@@ -55,6 +55,27 @@ def open_scan(radius: float, height: float) -> trimesh.Trimesh:
     return m
 
 
+def cup(width: float = 0.06, height: float = 0.08, wall: float = 0.005) -> trimesh.Trimesh:
+    """A square cup standing on z = 0: a ``width`` box, open at the top, with ``wall``
+    thick sides and bottom (closed: a watertight non-convex mesh)."""
+    outer = trimesh.creation.box(extents=[width, width, height])
+    outer.apply_translation([0, 0, height / 2])
+    inner = trimesh.creation.box(extents=[width - 2 * wall, width - 2 * wall, height])
+    inner.apply_translation([0, 0, height / 2 + wall])
+    return trimesh.boolean.difference([outer, inner])
+
+
+def make_cup_folder(d: Path) -> Path:
+    """A cup and, as its given collision mesh, the solid box it fits in (a collision
+    geometry filled to the rim, as pybullet_data's mug_col.obj is)."""
+    d.mkdir(parents=True, exist_ok=True)
+    cup().export(d / "cup.obj")
+    solid = trimesh.creation.box(extents=[0.06, 0.06, 0.08])
+    solid.apply_translation([0, 0, 0.04])
+    solid.export(d / "cup_collision.obj")
+    return d
+
+
 def make_mesh_folder(d: Path) -> Path:
     """A folder of eight objects, one for each case the importer handles (see the tests)."""
     d.mkdir(parents=True, exist_ok=True)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,8 +16,10 @@ from mesh_folders import (  # noqa: E402
     CYLINDER_MM,
     OFFSET_BOX,
     SCAN,
+    cup,
     ell,
     make_box_folder,
+    make_cup_folder,
     make_mesh_folder,
 )
 
@@ -80,6 +83,24 @@ def test_surface_gap_measures_an_offset_collision_mesh():
     p95, top = geo.surface_gap(vis, [col])
     assert top == pytest.approx(0.002, abs=1e-6)
     assert geo.surface_gap(vis, [vis])[1] < 1e-9
+
+
+def test_filled_fraction_finds_a_cup_filled_to_its_rim():
+    c = cup()
+    solid = trimesh.creation.box(extents=[0.06, 0.06, 0.08])
+    solid.apply_translation([0, 0, 0.04])
+    # the inside walls and bottom: 4 x 5 x 7.5 + 5 x 5 of 5 x 6 x 8 + 36 + 36 - 25 + ... cm^2
+    assert 0.35 < geo.filled_fraction(c, [solid], 0.003) < 0.5
+    assert geo.filled_fraction(c, [solid], 0.03) == 0.0  # no point is 3 cm inside
+    walls = [trimesh.creation.box(extents=e) for e in
+             ([0.06, 0.06, 0.005], [0.005, 0.06, 0.08], [0.06, 0.005, 0.08])]
+    walls[0].apply_translation([0, 0, 0.0025])
+    walls[1].apply_translation([0.0275, 0, 0.04])
+    walls[2].apply_translation([0, 0.0275, 0.04])
+    other = [w.copy() for w in walls[1:]]
+    other[0].apply_translation([-0.055, 0, 0])
+    other[1].apply_translation([0, -0.055, 0])
+    assert geo.filled_fraction(c, walls + other, 0.003) == 0.0  # the cup's own slabs
 
 
 def test_decompositions_split_an_l_into_convex_parts():
@@ -328,6 +349,31 @@ def test_given_collision_meshes_are_used(imported):
     assert tee.collision == "urdf" and tee.n_parts == 2
     can = objs["can"]
     assert can.collision == "mjcf" and can.n_parts == 1 and can.units.unit == "m"
+
+
+@pytest.mark.sim
+def test_a_collision_mesh_that_fills_a_cup_is_reported_and_can_be_replaced(tmp_path):
+    pytest.importorskip("pybullet")
+    pytest.importorskip("coacd")
+    from mantra.object_import import ImportOptions, import_folder
+    from mantra.object_import.descriptions import read_urdf
+    from mantra.objects import load_manifest
+
+    d = make_cup_folder(tmp_path / "in")
+    res = import_folder(d, tmp_path / "given.yaml", ImportOptions(max_drops=4))
+    given = res.objects[0]
+    assert given.collision == "provided" and given.n_parts == 1
+    (w,) = [w for w in given.warnings if "inside the given collision geometry" in w]
+    assert "--replace-collision" in w and "cavity" in w
+    res = import_folder(d, tmp_path / "made.yaml",
+                        ImportOptions(max_drops=4, replace_collision=True))
+    made = res.objects[0]
+    assert made.collision == "coacd" and made.n_parts >= 5
+    assert not [w for w in made.warnings if "inside the given collision" in w]
+    assert any("replaced by one made from the visual mesh" in n for n in made.notes)
+    spec = load_manifest(tmp_path / "made.yaml")[0]
+    vis, col = read_urdf(Path(spec.path))
+    assert geo.filled_fraction(geo.merge(vis), col, 0.003) < 0.05  # the cup stays open
 
 
 @pytest.mark.sim

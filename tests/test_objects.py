@@ -84,6 +84,43 @@ def test_rest_poses_are_stable(backend, object_id):
 
 
 @pytest.mark.sim
+def test_the_mug_is_as_open_in_the_physics_as_the_cameras_see_it():
+    """The built-in mug's collision geometry is a decomposition of its visual mesh:
+    pybullet_data's own mug_col.obj fills the cup, so the cameras (which render the visual
+    mesh) saw an open cup the physics had closed (scripts/generate_object_manifest.py)."""
+    pb = pytest.importorskip("pybullet")
+    from pathlib import Path
+
+    from mantra.object_import import geometry as geo
+    from mantra.object_import.descriptions import read_urdf
+    from mantra.objects import resolve_path
+    from mantra.plugins.backends.pybullet_backend import PybulletBackend
+
+    s = get_object("mug")
+    vis, col = read_urdf(Path(s.path))
+    _, solid = read_urdf(resolve_path("pybullet_data:objects/mug.urdf"))
+    visual = geo.merge(vis)
+    assert geo.filled_fraction(visual, solid, 0.003) > 0.3  # the inside of the cup
+    assert geo.filled_fraction(visual, col, 0.003) < 0.1
+    assert geo.surface_gap(visual, col)[1] < 0.005
+    b = PybulletBackend()
+    try:
+        for spec, bottom in ((s, True), (s.model_copy(update={
+                "path": str(resolve_path("pybullet_data:objects/mug.urdf"))}), False)):
+            b.reset()
+            b.load_object(spec)
+            x, y = spec.pose[0], spec.pose[1]  # the cup's axis (the mesh's z axis)
+            hit = pb.rayTest([x, y, 0.3], [x, y, -0.01], physicsClientId=b.client)[0]
+            inside = 0.0086 * spec.scale + spec.pose[2]  # the visual mesh's inside bottom
+            if bottom:
+                assert hit[3][2] == pytest.approx(inside, abs=0.003)
+            else:  # pybullet_data's: a lid at the rim
+                assert hit[3][2] > 0.09
+    finally:
+        b.close()
+
+
+@pytest.mark.sim
 @pytest.mark.slow
 def test_generated_manifest_reproduces_the_shipped_one(tmp_path):
     pytest.importorskip("pybullet")

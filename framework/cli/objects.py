@@ -99,6 +99,11 @@ def register(app: typer.Typer) -> None:
             "auto", parser=opt.choice("auto", "hull", "coacd", "vhacd"),
             help="collision geometry when none is given: auto (convex hull of a convex "
                  "mesh, else a CoACD decomposition), hull, coacd or vhacd"),
+        replace_collision: bool = typer.Option(
+            False, "--replace-collision",
+            help="make the collision geometry from the visual mesh (as --collision says) "
+                 "even where one is given: for a given collision that fills a cavity the "
+                 "visual mesh shows open, which the import warns of"),
         concavity: float = typer.Option(0.05, parser=opt.real(0.0, 1.0, lo_open=True),
                                         help="deepest concavity a convex part may bridge, as "
                                              "a fraction of the object's diagonal"),
@@ -127,7 +132,8 @@ def register(app: typer.Typer) -> None:
         from mantra.object_import.importer import check_output
 
         opts = ImportOptions(units=units, density=density, friction=friction,
-                             collision=collision, concavity=concavity, max_parts=max_parts,
+                             collision=collision, replace_collision=replace_collision,
+                             concavity=concavity, max_parts=max_parts,
                              licence=licence, backend=backend, max_drops=drops,
                              skip_bad=skip_bad)
         check_output(Path(folder), Path(out), force)  # before anything is read

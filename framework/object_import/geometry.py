@@ -316,6 +316,18 @@ def surface_gap(visual: Any, parts: list[Any], n: int = 3000, seed: int = 0
     return float(np.percentile(d, 95)), float(d.max())
 
 
+def filled_fraction(visual: Any, parts: list[Any], depth: float, n: int = 3000,
+                    seed: int = 0) -> float:
+    """The fraction of the visual surface (``n`` samples by area) lying more than ``depth``
+    (metres, file units) inside a collision part: a collision geometry that fills a cavity
+    the visual mesh shows open (a cup filled to its rim, a hollow base closed) puts its
+    inner surface there, where a simulated camera sees a surface the physics has not."""
+    P = surface_samples([visual], n, seed)
+    signed = np.stack([(P @ eq[:, :3].T + eq[:, 3]).max(axis=1)
+                       for eq in (hull_equations(p.vertices) for p in parts)], axis=1)
+    return float((signed.min(axis=1) < -depth).mean())
+
+
 def inertia_diagonal(parts: list[Any], mass: float) -> np.ndarray:
     """Inertia diagonal (kg m^2) about the centre of mass of the parts' hull with ``mass``
     (what the backends give the object, :func:`mantra.kinematics.urdf_geometry.hull_inertia`)."""

@@ -63,6 +63,10 @@ class ImportOptions(BaseModel):
         its convex hull if it is convex within ``concavity``, else a CoACD decomposition
         (V-HACD if coacd is not installed). ``hull``: always the hull (unless given);
         ``coacd``/``vhacd``: always that decomposition (unless given).
+    replace_collision : bool, default False
+        Make the collision geometry from the visual mesh (as ``collision`` says) even where
+        a collision mesh or a URDF/MJCF collision is given: for given geometry that fills a
+        cavity the visual mesh shows open, which the import warns of.
     concavity : float, default 0.05
         How deep a concavity (fraction of the bounding-box diagonal) a convex part may
         bridge: the convexity test of ``auto`` and CoACD's threshold.
@@ -88,6 +92,7 @@ class ImportOptions(BaseModel):
     density: float = Field(500.0, gt=0)
     friction: float = Field(0.8, ge=0)
     collision: Literal["auto", "hull", "coacd", "vhacd"] = "auto"
+    replace_collision: bool = False
     concavity: float = Field(0.05, gt=0, le=1)
     max_parts: int = Field(16, ge=1, le=256)
     licence: str | None = None
@@ -174,9 +179,16 @@ def _urdf(oid: str, visual: str, parts: list[str], com: np.ndarray, mass: float,
     )
 
 
-def _read_geometry(src: ObjectSource) -> tuple[Any, list[Any] | None, str]:
-    """``(visual mesh, given collision parts or None, where they came from)`` in file
-    units."""
+#: the fraction of an object's visual surface inside its given collision geometry above
+#: which the import warns (:func:`mantra.object_import.geometry.filled_fraction`); pybullet_data's
+#: mug_col.obj fills 36% of its mug (the inside of the cup), the duck's V-HACD hulls 0.1%
+FILLED_WARN = 0.1
+
+
+def _read_geometry(src: ObjectSource) -> tuple[Any, list[Any] | None, str, bool]:
+    """``(visual mesh, given collision parts or None, where they came from, whether the
+    visual mesh is one of its own)`` in file units (without one, the collision parts stand
+    for it)."""
     given: list[Any] | None = None
     how = ""
     visual = None
@@ -195,8 +207,8 @@ def _read_geometry(src: ObjectSource) -> tuple[Any, list[Any] | None, str]:
     if visual is None:
         if given is None:
             raise ValidationError(f"{src.main_file}: no visual or collision geometry")
-        visual = geo.merge(given)
-    return visual, given, how
+        return geo.merge(given), given, how, False
+    return visual, given, how, True
 
 
 def _choose_units(src: ObjectSource, visual: Any, opts: ImportOptions) -> geo.UnitChoice:
@@ -316,7 +328,7 @@ def build_object(src: ObjectSource, opts: ImportOptions, out_folder: Path, rel: 
     the manifest-relative name of ``out_folder``, ``root`` the input folder; ``progress``
     hears of the slow steps as they start."""
     warnings: list[str] = []
-    visual, given, how = _read_geometry(src)
+    visual, given, how, own_visual = _read_geometry(src)
     units = _choose_units(src, visual, opts)
     s = units.scale
     if given is not None:
@@ -336,9 +348,25 @@ def build_object(src: ObjectSource, opts: ImportOptions, out_folder: Path, rel: 
                         "check --units")
     diag = float(np.linalg.norm(visual.extents))
     tol = max(opts.concavity * diag, 0.001)
+    replaced = ""
+    if given is not None and opts.replace_collision and own_visual:
+        replaced = (f"the given collision geometry ({how}) replaced by one made from the "
+                    "visual mesh (--replace-collision)")
+        given, how = None, ""
+    elif given is not None and own_visual:
+        depth = max(0.003, 0.03 * longest)
+        filled = geo.filled_fraction(visual, [geo.convex_hull(g) for g in given], depth,
+                                     seed=opts.seed)
+        if filled > FILLED_WARN:
+            warnings.append(
+                f"{100 * filled:.0f}% of the visual surface lies more than "
+                f"{1000 * depth:.0f} mm inside the given collision geometry: it fills a "
+                "cavity the visual mesh shows open (the inside of a cup?), so a simulated "
+                "camera sees surface the physics has not; --replace-collision makes the "
+                "collision geometry from the visual mesh instead")
     col = _collision(visual, given, how, opts, tol, warnings, progress)
     parts = col.parts
-    notes = list(col.notes)
+    notes = list(col.notes) + ([replaced] if replaced else [])
     # volume and centre of mass: of the closed mesh when there is one, else of the parts
     if visual.is_watertight and visual.body_count == 1 and abs(visual.volume) > 1e-12:
         mesh = visual.copy()

@@ -228,13 +228,13 @@ objects:
   pose: [0.0, 0.0, 0.03799, 0.0, 0.0, 0.0, 1.0]
   extents: [0.076, 0.076, 0.076]
 - id: mug
-  path: pybullet_data:objects/mug.urdf
+  path: objects:mug/mug.urdf
   source: pybullet_data
   shape: nonconvex
   scale: 0.9756
   mass: 0.2333
   friction: 0.8
-  pose: [0.0, -0.019333, 0.00099, -3.0e-06, -1.0e-06, 2.0e-06, 1.0]
+  pose: [-1.0e-06, -0.019333, 0.001642, 4.0e-06, -5.1e-05, -7.0e-06, 1.0]
   extents: [0.08, 0.1187, 0.0976]
 - id: duck
   path: pybullet_data:duck_vhacd.urdf
