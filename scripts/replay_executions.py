@@ -35,6 +35,7 @@ def main() -> int:
     ap.add_argument("out")
     ap.add_argument("--trials", type=int, nargs="+", help="default: every trial")
     ap.add_argument("--objects", nargs="+", help="default: every object")
+    ap.add_argument("--conditions", nargs="+", help="default: every condition")
     ap.add_argument("--settle-max-s", type=float, required=True,
                     help="execute_grasp's settle_max_s (0: lift after the fixed settle)")
     ap.add_argument("--backend-params", default="{}",
@@ -71,6 +72,8 @@ def main() -> int:
         if a.trials is not None and trial not in a.trials:
             continue
         if a.objects is not None and obj not in a.objects:
+            continue
+        if a.conditions is not None and cond not in a.conditions:
             continue
         m = json.loads(metrics)
         params = {**spec["settings"], **conditions.get(cond, {})}
@@ -112,7 +115,7 @@ def main() -> int:
     prov = current_code_provenance()
     with open(a.out, "w") as fh:
         json.dump({"store": a.store, "method": a.method, "settle_max_s": a.settle_max_s,
-                   "objects": a.objects,
+                   "objects": a.objects, "conditions": a.conditions,
                    "backend_params": override,
                    "code_commit": prov.commit, "code_dirty": prov.dirty, "trials": out},
                   fh, indent=1)
