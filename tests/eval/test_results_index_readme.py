@@ -390,3 +390,22 @@ def test_mimic_drive():
     lifted = [r for r in issue23 if r["success"]]
     within = sum(1 for r in lifted if r["metrics"]["slip"] <= 0.01)
     assert f"({within} of {len(lifted)} NBV lifts in Table 6.1)" in e
+
+
+def test_open_mug():
+    import json
+
+    e = _entry("open_mug")
+    assert "commit 4a2384d" in e
+
+    def lifted(prefix, method, mug):
+        f = RESULTS / "open_mug" / "replays" / f"{prefix}_{method}_{mug}.json"
+        return sum(t["success"] for t in json.loads(f.read_text())["trials"])
+
+    cells = [f"{lifted(p, m, 'solid')} -> {lifted(p, m, 'open')}"
+             for p in ("robotiq_2f85", "allegro") for m in ("gmm", "kde")]
+    assert (f"the Robotiq lifts {cells[0]} (GMM) and {cells[1]} (KDE) of 10, the Allegro "
+            f"{cells[2]} and {cells[3]}") in e
+    wsg = [sum(lifted("wsg50", m, k) for m in ("gmm", "kde", "gmm_kq15"))
+           for k in ("solid", "open")]
+    assert f"{wsg[0]} -> {wsg[1]} of 30" in e
