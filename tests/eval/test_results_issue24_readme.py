@@ -549,7 +549,102 @@ def test_the_rigid_settled_rows_recompute():
     assert (f"(4be7db1, trials 0-4 only): KDE {rate['kde']:.1f}%, the thesis' GMM "
             f"{rate['gmm']:.1f}%") in goals
     diffs = text.split("## Differences from the thesis", 1)[1]
-    assert "`fig5_9_robotiq_2f85_4be7db1_trials0-4.sqlite` drives them as one rigid " \
-           "transmission" in diffs
+    assert "`fig5_9_robotiq_2f85_4be7db1_trials0-4.sqlite` and " \
+           "`fig5_9_robotiq_2f85_c5f26d4.sqlite` drive them as one rigid transmission" in diffs
     assert "The grip settles until it is still (at most 2 s past the fixed 0.3 s) before the " \
-           "lift in `fig5_9_robotiq_2f85_4be7db1_trials0-4.sqlite` only" in diffs
+           "lift in `fig5_9_robotiq_2f85_4be7db1_trials0-4.sqlite` and " \
+           "`fig5_9_robotiq_2f85_c5f26d4.sqlite` only" in diffs
+
+
+def test_the_ten_trials_on_one_transmission_recompute():
+    """The Robotiq on one transmission with the grip settled, all ten trials (c5f26d4):
+    trials 0-4 as at 4be7db1, the same plans as at 6c5e48e, the table, the worst objects,
+    the open mug's replays folded in, and the failure phases."""
+    import json
+
+    import yaml
+
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    sec = text.split("## The 2F-85 on one transmission, all ten trials", 1)[1]
+    sec = sec.split(" ## ", 1)[0]
+    new = store_rows(FOLDER / "fig5_9_robotiq_2f85_c5f26d4.sqlite")
+    assert {r["code"][:7] for r in new} == {"c5f26d4"} and not any(r["dirty"] for r in new)
+    assert len(new) == 1200 and {r["trial"] for r in new} == set(range(10))
+
+    def key(r):
+        return (r["method"], r["object"], r["trial"])
+
+    by = {key(r): r for r in new}
+    was = {key(r): r for r in store_rows(FOLDER / "fig5_9_robotiq_2f85_6c5e48e.sqlite")}
+    first = store_rows(FOLDER / "fig5_9_robotiq_2f85_4be7db1_trials0-4.sqlite")
+    assert all((by[key(r)]["success"], by[key(r)]["metrics"]["slip"])
+               == (r["success"], r["metrics"]["slip"]) for r in first)
+    assert f"slip in all {len(first)}." in sec
+    for k in by:
+        for m in ("wrist_pose", "grasp_joints"):
+            assert by[k]["metrics"][m] == pytest.approx(was[k]["metrics"][m], abs=1e-9)
+    assert f"in all {len(by):,} trials" in sec
+    height = {o["id"]: o["extents"][2] for o in yaml.safe_load(
+        (RESULTS.parent / "framework/data/objects/manifest.yaml").read_text())["objects"]}
+
+    def ok(r, slip):
+        return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
+
+    lifted = {}
+    for m in ("gmm", "kde"):
+        ks = sorted(k for k in by if k[0] == m)
+        sub = [by[k] for k in ks]
+        n = len(ks)
+        lifted[m] = sum(ok(r, False) for r in sub)
+        wl = []
+        for s in (False, True):
+            w = sum(ok(by[k], s) and not ok(was[k], s) for k in ks)
+            lo = sum(ok(was[k], s) and not ok(by[k], s) for k in ks)
+            wl.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+        low = [by[k] for k in ks if height[k[1]] <= 0.04]
+        tall = [by[k] for k in ks if height[k[1]] > 0.04]
+        line = (f"| {m} | **{lifted[m]} / {n} = {100 * lifted[m] / n:.1f}%** {object_ci(sub)} | "
+                f"{sum(ok(r, False) for r in low)} / {len(low)} | "
+                f"{sum(ok(r, False) for r in tall)} / {len(tall)} | "
+                f"{sum(ok(r, True) for r in sub)} / {n} | {sum(ok(was[k], False) for k in ks)} / "
+                f"{n} | {sum(ok(was[k], True) for k in ks)} / {n} | {wl[0]} | {wl[1]} |")
+        assert line in sec, line
+        per = Counter()
+        for k in ks:
+            per[k[1]] += ok(by[k], False)
+        worst = sorted(per.items(), key=lambda x: (x[1], x[0]))[:8]
+        assert f"- {m}: " + ", ".join(f"{o} {c}/10" for o, c in worst) in sec
+    held = {m: (sum(ok(by[k], True) for k in by if k[0] == m),
+                sum(ok(was[k], True) for k in was if k[0] == m)) for m in ("gmm", "kde")}
+    assert (f"({held['gmm'][0]} against {held['gmm'][1]} of 600, {held['kde'][0]} against "
+            f"{held['kde'][1]})") in sec
+    wl_lift = []
+    for m in ("gmm", "kde"):
+        ks = [k for k in by if k[0] == m]
+        wl_lift.append((sum(ok(by[k], False) and not ok(was[k], False) for k in ks),
+                        sum(ok(was[k], False) and not ok(by[k], False) for k in ks)))
+    assert "({} won / {} lost, {} / {})".format(*wl_lift[0], *wl_lift[1]) in sec
+    opened = {}
+    for m in ("gmm", "kde"):
+        rep = json.loads((RESULTS / "open_mug" / "replays" /
+                          f"robotiq_2f85_{m}_open.json").read_text())["trials"]
+        assert len(rep) == 10
+        opened[m] = sum(t["success"] for t in rep)
+        mug = sum(ok(by[k], False) for k in by if k[0] == m and k[1] == "mug")
+        opened[m + "_total"] = lifted[m] - mug + opened[m]
+    assert (f"its 10 grasps lift {opened['gmm']} (GMM) and {opened['kde']} (KDE) instead of "
+            f"{sum(ok(by[k], False) for k in by if k[:2] == ('gmm', 'mug'))} and "
+            f"{sum(ok(by[k], False) for k in by if k[:2] == ('kde', 'mug'))}") in sec
+    assert (f"GMM at {opened['gmm_total']} / 600 = {100 * opened['gmm_total'] / 600:.1f}% and the "
+            f"KDE at {opened['kde_total']} / 600 = {100 * opened['kde_total'] / 600:.1f}%") in sec
+    fails = [by[k] for k in by if k[0] == "gmm" and not by[k]["success"]]
+    rose = Counter(r["object"] for r in fails if r["metrics"]["loss_phase"] == "never_rose")
+    assert f"of its {len(fails)} failures {sum(rose.values())} touch the object" in sec
+    assert (f"(the mug {rose['mug']} of them, the cylinder_040_030, 8 cm across against the "
+            f"85 mm stroke, {rose['cylinder_040_030']}, and random_002 {rose['random_002']})"
+            ) in sec
+    goals = text.split("## Against the issue's goals", 1)[1]
+    cell = {m: f"{100 * lifted[m] / 600:.1f}% {object_ci([by[k] for k in by if k[0] == m])}"
+            for m in lifted}
+    assert (f"all ten trials (c5f26d4): KDE {cell['kde']}, the thesis' GMM {cell['gmm']}"
+            ) in goals

@@ -144,3 +144,9 @@ def test_the_filled_fractions_recompute():
     assert f"the lego ({100 * filled['lego']:.0f}%" in text
     assert f"the duck ({100 * filled['duck']:.0f}%)" in text
     assert f"Of the other {len(filled) - 1} built-in objects only the lego" in text
+
+
+def test_the_published_hands_readme_quotes_the_allegros_replays():
+    text = " ".join((RESULTS / "fig5_9_published_hands" / "README.md").read_text().split())
+    n = [sum(t["success"] for t in _replay("allegro", m, "open")["trials"]) for m in ("gmm", "kde")]
+    assert f"on the open mug of 4a2384d the same grasps lift {n[0]} and {n[1]} of 10" in text
