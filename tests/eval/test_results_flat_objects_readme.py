@@ -460,3 +460,59 @@ def test_the_robotiq_with_its_linkage_closed():
     k = sum(by[x]["success"] for x in by if x[0] == kv)
     assert (f"(KDE {tall:.1f}% with the linkage closed), the flat ones are still lower by "
             f"{tall - 100 * k / 80:.1f} points with the variant") in sec
+
+
+def test_the_robotiq_on_one_transmission():
+    """The Robotiq's flat-object rows at c5f26d4 (rigid drive, grip settled), paired with
+    6c5e48e on the same grasps, the slip medians quoted against Fig. 5.9's low objects and
+    the standing objects' rate."""
+    import numpy as np
+
+    text = " ".join(_text().split())
+    sec = text.split("## The Robotiq on one transmission, the grip settled", 1)[1]
+    sec = sec.split(" ## ", 1)[0]
+    new = store_rows(FOLDER / "flat_objects_robotiq_2f85_c5f26d4.sqlite")
+    assert {r["code"][:7] for r in new} == {"c5f26d4"} and not any(r["dirty"] for r in new)
+    key = lambda r: (r["method"], r["object"], r["trial"])  # noqa: E731
+    by = {key(r): r for r in new}
+    was = {key(r): r for r in store_rows(FOLDER / "flat_objects_robotiq_2f85_6c5e48e.sqlite")}
+    assert by.keys() == was.keys() and len(by) == 320
+    for k in by:
+        for m in ("wrist_pose", "grasp_joints"):
+            assert by[k]["metrics"][m] == pytest.approx(was[k]["metrics"][m], abs=1e-9)
+
+    def ok(r, slip):
+        return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
+
+    medians, cnt = [], {}
+    for m in ("gmm", "kde", "gmm_plane_facing_rounds", "kde_plane_facing_rounds"):
+        ks = sorted(k for k in by if k[0] == m)
+        sub = [by[k] for k in ks]
+        wl = []
+        for s in (False, True):
+            w = sum(ok(by[k], s) and not ok(was[k], s) for k in ks)
+            lo = sum(ok(was[k], s) and not ok(by[k], s) for k in ks)
+            wl.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+        med = float(np.median([100 * r["metrics"]["slip"] for r in sub if r["success"]]))
+        medians.append(med)
+        k1 = sum(ok(r, False) for r in sub)
+        cnt[m] = (k1, sum(ok(was[k], False) for k in ks), sum(ok(r, True) for r in sub),
+                  sum(ok(was[k], True) for k in ks), wl[0])
+        line = (f"| {m} | **{_rate(k1, 80)}** {object_ci(sub)} | {cnt[m][2]} / 80 | {med:.1f} | "
+                f"{cnt[m][1]} / 80 | {cnt[m][3]} / 80 | {wl[0]} | {wl[1]} |")
+        assert line in sec, line
+    kd, kv = cnt["kde"], cnt["kde_plane_facing_rounds"]
+    assert (f"(the KDE {kd[0]} against {kd[1]}, p = {kd[4].split('p = ')[1][:-1]}; its variant "
+            f"{kv[0]} against {kv[1]}, p = {kv[4].split('p = ')[1][:-1]}) and hold more within "
+            f"1 cm ({kd[2]} against {kd[3]}, {kv[2]} against {kv[3]})") in sec
+    assert f"slip {min(medians):.1f}-{max(medians):.1f} cm (median)" in sec
+    manifest = RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml"
+    h = {o["id"]: o["extents"][2] for o in yaml.safe_load(manifest.read_text())["objects"]}
+    fig = store_rows(RESULTS / "fig5_9_published_hands" / "fig5_9_robotiq_2f85_c5f26d4.sqlite")
+    low = {m: float(np.median([100 * r["metrics"]["slip"] for r in fig if r["method"] == m
+                               and r["success"] and h[r["object"]] <= 0.04]))
+           for m in ("gmm", "kde")}
+    assert f"slip {low['gmm']:.2f} cm (GMM) and {low['kde']:.2f} cm (KDE)" in sec
+    tall = [r for r in fig if r["method"] == "kde" and h[r["object"]] > 0.04]
+    assert (f"the KDE lifts {_rate(kd[0], 80).split('= ')[1]} of them against "
+            f"{100 * sum(r['success'] for r in tall) / len(tall):.1f}% of the tall objects") in sec
