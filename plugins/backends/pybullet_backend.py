@@ -98,6 +98,12 @@ class PybulletBackend(SimulationBackend):
         position error corrected at ERP 0.2), as strong as 10x the pair's larger effort;
         the followers keep their own servos to the coupled targets as well, so a parallel
         gripper's jaws each still press with their declared force.
+    friction_anchor : bool, default False
+        Bullet's friction anchors on the objects and the hand's links. Bullet solves
+        friction on velocities, so without them a held object creeps through a grip far
+        inside its friction cone: the Robotiq 2F-85's pads (20 N each, friction 0.8) let
+        a 100-250 g flat object sink 12-16 mm during a 2 s hold, and with anchors 2-13 mm
+        in the same 16 replays (``results/friction_anchor/``).
     """
 
     requires_packages: ClassVar[tuple[str, ...]] = ("pybullet", "pybullet_data")
@@ -106,6 +112,10 @@ class PybulletBackend(SimulationBackend):
 
     class Params(SimulationParams):
         solver_iterations: int = Field(100, ge=1)
+        friction_anchor: bool = Field(
+            False, description="Bullet's friction anchors (positional friction drift "
+            "correction) on every object and hand link: without them a grip far inside its "
+            "friction cone still creeps (see the class docstring)")
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
@@ -213,6 +223,8 @@ class PybulletBackend(SimulationBackend):
         pb.changeDynamics(body, -1, mass=spec.mass, lateralFriction=spec.friction,
                           localInertiaDiagonal=inertia.tolist(), spinningFriction=0.001,
                           rollingFriction=0.0, physicsClientId=self.client)
+        if self.params.friction_anchor:
+            pb.changeDynamics(body, -1, frictionAnchor=1, physicsClientId=self.client)
         self._bodies[body] = _Body({-1: meshes[geom.root]}, self._com_in_link(body))
         self._objects.append(body)
         self.set_object_pose(body, pose)
@@ -236,6 +248,9 @@ class PybulletBackend(SimulationBackend):
         for j in range(pb.getNumJoints(body, physicsClientId=c)):  # no default velocity motors
             pb.setJointMotorControl2(body, j, pb.VELOCITY_CONTROL, force=0, physicsClientId=c)
             pb.changeDynamics(body, j, lateralFriction=1.0, physicsClientId=c)
+        if self.params.friction_anchor:
+            for j in range(-1, pb.getNumJoints(body, physicsClientId=c)):
+                pb.changeDynamics(body, j, frictionAnchor=1, physicsClientId=c)
         self._hand = HandHandle(body, tuple(order), lower, upper, eff)
         effort = dict(zip(order, eff, strict=True))
         self._linkage = []
