@@ -66,6 +66,9 @@ def main() -> int:
               file=sys.stderr)
         return 2
     conditions = {c["name"]: c["params"] for c in spec["conditions"]}
+    objects = spec.get("objects", {})  # the campaign's object set (as mantra.eval.trial_scene)
+    manifest = objects.get("manifest") if isinstance(objects, dict) else None
+    manifest = None if manifest in (None, "default") else manifest
     active = spec.get("trial") == "active_grasp"
     out = []
     for obj, trial, cond, success, metrics in rows:
@@ -101,7 +104,7 @@ def main() -> int:
         pre, hf = np.asarray(m["pregrasp_joints"]), np.asarray(m["grasp_joints"])
         backend = registry.create("backend", backend_name, {**backend_params, **override})
         try:
-            res = ex.grasp_trial(backend, get_object(obj), hand, (poses, np.stack([pre, pre])),
+            res = ex.grasp_trial(backend, get_object(obj, manifest), hand, (poses, np.stack([pre, pre])),
                                  hf, arm=reach, q_squeeze=ex.squeeze_target(hand, hf),
                                  lift_height=lift, hold_s=hold, settle_max_s=a.settle_max_s)
         finally:
