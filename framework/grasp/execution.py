@@ -528,6 +528,9 @@ def settle_grip(backend: SimulationBackend, object_id: int, wrist: Pose, qs: np.
         still = (float(np.linalg.norm(pos1 - pos0)) < STILL_OBJECT_M
                  and float(np.max(np.abs(q1 - q0), initial=0.0)) < STILL_JOINT_RAD)
         if still or extra_steps + n_win > limit:
+            settled = getattr(backend, "grip_settled", None)  # duck-typed engines lack it
+            if settled is not None:
+                settled(object_id)  # the lift starts: the engine holds the grip
             return extra_steps * dt
         extra_steps += n_win
 

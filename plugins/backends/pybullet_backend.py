@@ -15,10 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 from scipy.spatial.transform import Rotation
 
 from mantra import hookimpl
@@ -98,12 +98,17 @@ class PybulletBackend(SimulationBackend):
         position error corrected at ERP 0.2), as strong as 10x the pair's larger effort;
         the followers keep their own servos to the coupled targets as well, so a parallel
         gripper's jaws each still press with their declared force.
-    friction_anchor : bool, default False
-        Bullet's friction anchors on the objects and the hand's links. Bullet solves
-        friction on velocities, so without them a held object creeps through a grip far
-        inside its friction cone: the Robotiq 2F-85's pads (20 N each, friction 0.8) let
-        a 100-250 g flat object sink 12-16 mm during a 2 s hold, and with anchors 2-13 mm
-        in the same 16 replays (``results/friction_anchor/``).
+    friction_anchor : {"hold", "always", "off"}, default "hold"
+        Bullet's friction anchors (its positional friction drift correction) on the
+        object and the hand's links. Bullet solves friction on velocities, so without them
+        a held object creeps through a grip far inside its friction cone: the Robotiq
+        2F-85's pads (20 N each, friction 0.8) let a 100-250 g flat object sink 12-16 mm
+        during the lift and the 2 s hold, at about 4 mm/s. Anchors also resist the sliding
+        a closing hand and a pushed box need (from loading, ``"always"``, the DLR/HIT II's
+        recorded box grasp never rises and the push world's box turns 3.6 degrees on a
+        centred push), so ``"hold"`` anchors from :meth:`grip_settled` on, when the lift
+        starts. ``results/friction_anchor/`` replays committed grasps with each; every
+        store made before this default ran with ``"off"``.
     """
 
     requires_packages: ClassVar[tuple[str, ...]] = ("pybullet", "pybullet_data")
@@ -112,10 +117,16 @@ class PybulletBackend(SimulationBackend):
 
     class Params(SimulationParams):
         solver_iterations: int = Field(100, ge=1)
-        friction_anchor: bool = Field(
-            False, description="Bullet's friction anchors (positional friction drift "
-            "correction) on every object and hand link: without them a grip far inside its "
-            "friction cone still creeps (see the class docstring)")
+        friction_anchor: Literal["off", "hold", "always"] = Field(
+            "hold", description="Bullet's friction anchors (positional friction drift "
+            "correction) on the objects and the hand's links: 'hold' from the moment the "
+            "grip has settled (before the lift), 'always' from loading, 'off' never (see the "
+            "class docstring)")
+
+        @field_validator("friction_anchor", mode="before")
+        @classmethod
+        def _anchor_bool(cls, v: Any) -> Any:  # 4b41f99 took a bool: true meant 'always'
+            return {True: "always", False: "off"}.get(v, v) if isinstance(v, bool) else v
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
@@ -135,6 +146,17 @@ class PybulletBackend(SimulationBackend):
         self._linkage: list[int] = []  # the hand's mimic gears and loop pins
 
     # -- engine lifetime ------------------------------------------------------------
+
+    def _anchor_friction(self, bodies: list[int]) -> None:
+        c = self.client
+        for body in bodies:
+            for j in range(-1, pb.getNumJoints(body, physicsClientId=c)):
+                pb.changeDynamics(body, j, frictionAnchor=1, physicsClientId=c)
+
+    def grip_settled(self, object_id: int) -> None:
+        if self.params.friction_anchor == "hold":
+            hand = [self._hand.body] if self._hand is not None else []
+            self._anchor_friction([object_id, *hand])
 
     @property
     def client(self) -> int:
@@ -223,7 +245,7 @@ class PybulletBackend(SimulationBackend):
         pb.changeDynamics(body, -1, mass=spec.mass, lateralFriction=spec.friction,
                           localInertiaDiagonal=inertia.tolist(), spinningFriction=0.001,
                           rollingFriction=0.0, physicsClientId=self.client)
-        if self.params.friction_anchor:
+        if self.params.friction_anchor == "always":
             pb.changeDynamics(body, -1, frictionAnchor=1, physicsClientId=self.client)
         self._bodies[body] = _Body({-1: meshes[geom.root]}, self._com_in_link(body))
         self._objects.append(body)
@@ -248,10 +270,9 @@ class PybulletBackend(SimulationBackend):
         for j in range(pb.getNumJoints(body, physicsClientId=c)):  # no default velocity motors
             pb.setJointMotorControl2(body, j, pb.VELOCITY_CONTROL, force=0, physicsClientId=c)
             pb.changeDynamics(body, j, lateralFriction=1.0, physicsClientId=c)
-        if self.params.friction_anchor:
-            for j in range(-1, pb.getNumJoints(body, physicsClientId=c)):
-                pb.changeDynamics(body, j, frictionAnchor=1, physicsClientId=c)
         self._hand = HandHandle(body, tuple(order), lower, upper, eff)
+        if self.params.friction_anchor == "always":
+            self._anchor_friction([body])
         effort = dict(zip(order, eff, strict=True))
         self._linkage = []
         for mp in self._mimic:  # rigid transmissions (a belt, a linkage, a wire)

@@ -33,6 +33,7 @@ class DriftingGrip:
         self.joint_speed, self.joint_stop_s = joint_speed, joint_stop_s
         self.hand = SimpleNamespace(body=1)
         self.targets = []
+        self.settled_at = []  # (step, object id) of each grip_settled call
 
     @property
     def t(self):
@@ -57,6 +58,9 @@ class DriftingGrip:
     def get_hand_configuration(self):
         return np.array([self.joint_speed * min(self.t, self.joint_stop_s), 0.0])
 
+    def grip_settled(self, object_id):
+        self.settled_at.append((self.n_steps, object_id))
+
 
 def _settle(backend, settle_s=0.3, settle_max_s=2.0):
     track = {"max_penetration": 0.0}
@@ -70,6 +74,19 @@ def test_a_still_grip_is_lifted_at_the_fixed_time():
     assert _settle(b) == 0.0
     assert b.n_steps == math.ceil(0.3 / b.timestep)  # exactly the fixed settle's steps
     assert all(np.array_equal(q, [0.5, 0.5]) for q in b.targets)  # held at the squeeze
+    assert b.settled_at == [(b.n_steps, 0)]  # the engine hears of it once, at the end
+
+
+def test_the_engine_hears_when_a_moving_grip_has_settled_and_duck_typed_ones_need_not():
+    b = DriftingGrip(speed=0.02, stop_s=1.0)
+    _settle(b)
+    assert b.settled_at == [(b.n_steps, 0)]  # after the waiting, not before
+    assert b.n_steps > math.ceil(0.3 / b.timestep)
+
+    class Bare(DriftingGrip):
+        grip_settled = None  # an engine without the hook settles just the same
+
+    assert _settle(Bare()) == 0.0
 
 
 def test_a_moving_object_is_waited_for():
