@@ -130,6 +130,18 @@ def test_fig5_9_published_hands():
         f"**{_pct(pin['gmm_plane_contact'])}** and with the facing check "
         f"**{_pct(pin['gmm_plane_facing'])}**: the goal of 90% is met at the bound by that "
         "variant only") in e
+    one = {m: _rows(f"{d}/fig5_9_robotiq_2f85_c5f26d4.sqlite", method=m) for m in ("gmm", "kde")}
+    one.update({m: _rows(f"{d}/fig5_9_robotiq_2f85_plane_contact_c5f26d4.sqlite", method=m)
+                for m in ("gmm_plane_contact", "gmm_plane_facing")})
+    assert {r["code"][:7] for v in one.values() for r in v} == {"c5f26d4"}
+
+    def held(rows):
+        return sum(1 for r in rows if r["success"] and r["metrics"]["slip"] <= 0.01)
+
+    assert (f"Robotiq lifts KDE **{_pct(one['kde'])}**, the thesis' GMM **{_pct(one['gmm'])}**, "
+            f"the table-aware GMM **{_pct(one['gmm_plane_contact'])}** and with the facing "
+            f"check **{_pct(one['gmm_plane_facing'])}**, and holds far more within 1 cm of slip "
+            f"(the KDE {held(one['kde'])} of 600 against {held(pin['kde'])})") in e
 
 
 def test_flat_objects():

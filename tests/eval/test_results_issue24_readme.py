@@ -648,3 +648,74 @@ def test_the_ten_trials_on_one_transmission_recompute():
             for m in lifted}
     assert (f"all ten trials (c5f26d4): KDE {cell['kde']}, the thesis' GMM {cell['gmm']}"
             ) in goals
+
+
+def test_the_table_aware_gmm_on_one_transmission_recomputes():
+    """The plane-contact variants at c5f26d4, paired with 6c5e48e on the same grasps and
+    with the thesis' methods of the c5f26d4 store, and the goals row."""
+    import yaml
+
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    sec = text.split("## The table-aware GMM on one transmission, the grip settled", 1)[1]
+    sec = sec.split(" ## ", 1)[0]
+    new = store_rows(FOLDER / "fig5_9_robotiq_2f85_plane_contact_c5f26d4.sqlite")
+    assert {r["code"][:7] for r in new} == {"c5f26d4"} and not any(r["dirty"] for r in new)
+
+    def key(r):
+        return (r["method"], r["object"], r["trial"])
+
+    by = {key(r): r for r in new}
+    was = {key(r): r for r in store_rows(FOLDER / "fig5_9_robotiq_2f85_plane_contact_6c5e48e.sqlite")}
+    thesis = {key(r): r for r in store_rows(FOLDER / "fig5_9_robotiq_2f85_c5f26d4.sqlite")}
+    assert by.keys() == was.keys() and len(by) == 1200
+    executed = [k for k in by if by[k]["metrics"].get("wrist_pose")]
+    assert {k for k in was if was[k]["metrics"].get("wrist_pose")} == set(executed)
+    for k in executed:
+        assert by[k]["metrics"]["wrist_pose"] == pytest.approx(was[k]["metrics"]["wrist_pose"],
+                                                               abs=1e-9)
+    assert (f"Its {len(executed):,} trials that executed a grasp executed the same wrist pose "
+            f"as `fig5_9_robotiq_2f85_plane_contact_6c5e48e.sqlite`; in the other "
+            f"{len(by) - len(executed)}") in sec
+    height = {o["id"]: o["extents"][2] for o in yaml.safe_load(
+        (RESULTS.parent / "framework/data/objects/manifest.yaml").read_text())["objects"]}
+
+    def ok(r, slip):
+        return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
+
+    def wl(a, b, ks, slip=False):
+        w = sum(ok(a[k], slip) and not ok(b[k], slip) for k in ks)
+        lo = sum(ok(b[k], slip) and not ok(a[k], slip) for k in ks)
+        return w, lo
+
+    rate = {}
+    for m in ("gmm_plane_contact", "gmm_plane_facing"):
+        ks = sorted(k for k in by if k[0] == m)
+        sub = [by[k] for k in ks]
+        k1 = sum(ok(r, False) for r in sub)
+        rate[m] = f"{100 * k1 / len(ks):.1f}% {object_ci(sub)}"
+        low = [by[k] for k in ks if height[k[1]] <= 0.04]
+        tall = [by[k] for k in ks if height[k[1]] > 0.04]
+        rej = sum(1 for r in sub if str(r["metrics"].get("reason", "")).startswith("every candidate"))
+        cells = []
+        for s in (False, True):
+            w, lo = wl(by, was, ks, s)
+            cells.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+        line = (f"| {m} | **{k1} / 600 = {100 * k1 / 600:.1f}%** {object_ci(sub)} | "
+                f"{sum(ok(r, False) for r in low)} / {len(low)} | "
+                f"{sum(ok(r, False) for r in tall)} / {len(tall)} | "
+                f"{sum(ok(r, True) for r in sub)} / 600 | {rej} | "
+                f"{sum(ok(was[k], False) for k in ks)} / 600 | "
+                f"{sum(ok(was[k], True) for k in ks)} / 600 | {cells[0]} | {cells[1]} |")
+        assert line in sec, line
+        th = {b: {k: thesis[(b,) + k[1:]] for k in ks} for b in ("gmm", "kde")}
+        mine = {k: by[k] for k in ks}
+        rate[m + "_vs"] = ["{} / {}".format(*wl(mine, th[b], ks)) for b in ("gmm", "kde")]
+    pc, pf = rate["gmm_plane_contact_vs"], rate["gmm_plane_facing_vs"]
+    assert (f"plane-contact variant wins {pc[0]} against the GMM and loses {pc[1]} against the "
+            f"KDE; the facing variant {pf[0]} and {pf[1]}") in sec
+    facing = sum(ok(by[k], False) for k in by if k[0] == "gmm_plane_facing") / 6
+    assert f"is {facing:.1f}% here" in sec
+    goals = text.split("## Against the issue's goals", 1)[1]
+    assert (f"the table-aware GMM {rate['gmm_plane_contact']}, with the facing check "
+            f"{rate['gmm_plane_facing']} |") in goals
+    assert f"below it on one transmission ({facing:.1f}%)" in goals
