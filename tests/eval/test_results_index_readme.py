@@ -421,3 +421,31 @@ def test_open_mug():
     wsg = [sum(lifted("wsg50", m, k) for m in ("gmm", "kde", "gmm_kq15"))
            for k in ("solid", "open")]
     assert f"{wsg[0]} -> {wsg[1]} of 30" in e
+
+
+def test_friction_anchor():
+    import json
+
+    e = _entry("friction_anchor")
+    assert "commit 3bf5697" in e
+    d = RESULTS / "friction_anchor" / "replays"
+
+    def trials(name):
+        return {(t["object"], t["trial"], t["condition"]): t
+                for t in json.loads((d / f"{name}.json").read_text())["trials"]}
+
+    def held(t):
+        return t["success"] and t["slip"] <= 0.01
+
+    won = lost = lost_lift = 0
+    for f in sorted(d.glob("*_hold.json")):
+        hold, off = trials(f.stem), trials(f.stem[:-5] + "_off")
+        won += sum(held(hold[k]) and not held(off[k]) for k in hold)
+        lost += sum(held(off[k]) and not held(hold[k]) for k in hold)
+        lost_lift += sum(off[k]["success"] and not hold[k]["success"] for k in hold)
+    assert lost_lift == 0 and f"holds {won} more grasps within 1 cm against {lost} fewer" in e
+    flat = [sum(held(t) for t in trials(f"robotiq_2f85_flat_kde_{s}").values())
+            for s in ("off", "hold")]
+    assert f"flat objects {flat[0]} -> {flat[1]} of 80" in e
+    nbv = sum(held(t) for t in trials("dlr_hit2_arm_nbv_hold").values())
+    assert f"holds {nbv} of 56 ({100 * nbv / 56:.1f}%), short of the 80% goal" in e
