@@ -122,3 +122,11 @@ def test_the_table6_1_arm_readme_quotes_the_replays():
             f"{100 * (held['nbv', 'hold'] - r) / 56:.1f} and "
             f"{100 * (held['nbv_kde', 'hold'] - r) / 56:.1f} points above random "
             f"({100 * r / 56:.1f}%)") in sec
+
+
+def test_the_stores_readmes_say_they_ran_without_anchors():
+    for folder in ("fig5_9_published_hands", "flat_objects", "active_vision_table6_1_arm"):
+        text = " ".join((FOLDER.parent / folder / "README.md").read_text().split())
+        diffs = text.split("## Differences from the thesis", 1)[1]
+        assert ("Friction: every store here ran before 3bf5697, with PyBullet's friction anchors "
+                "off") in diffs, folder
