@@ -129,4 +129,6 @@ def test_the_stores_readmes_say_they_ran_without_anchors():
         text = " ".join((FOLDER.parent / folder / "README.md").read_text().split())
         diffs = text.split("## Differences from the thesis", 1)[1]
         assert ("Friction: every store here ran before 3bf5697, with PyBullet's friction anchors "
-                "off") in diffs, folder
+                "off") in diffs or (folder == "fig5_9_published_hands" and (
+                    "Friction: every store here but `fig5_9_robotiq_2f85_1d3b5ea.sqlite` ran "
+                    "before 3bf5697, with PyBullet's friction anchors off") in diffs), folder

@@ -142,6 +142,11 @@ def test_fig5_9_published_hands():
             f"the table-aware GMM **{_pct(one['gmm_plane_contact'])}** and with the facing "
             f"check **{_pct(one['gmm_plane_facing'])}**, and holds far more within 1 cm of slip "
             f"(the KDE {held(one['kde'])} of 600 against {held(pin['kde'])})") in e
+    hold = {m: _rows(f"{d}/fig5_9_robotiq_2f85_1d3b5ea.sqlite", method=m) for m in ("gmm", "kde")}
+    assert {r["code"][:7] for v in hold.values() for r in v} == {"1d3b5ea"}
+    assert (f"(commit 1d3b5ea, clean tree) KDE **{_pct(hold['kde'])}**, the thesis' GMM "
+            f"**{_pct(hold['gmm'])}** (still below 90%)") in e
+    assert sum(r["success"] for r in hold["gmm"]) / 600 < 0.9
 
 
 def test_flat_objects():

@@ -717,5 +717,53 @@ def test_the_table_aware_gmm_on_one_transmission_recomputes():
     assert f"is {facing:.1f}% here" in sec
     goals = text.split("## Against the issue's goals", 1)[1]
     assert (f"the table-aware GMM {rate['gmm_plane_contact']}, with the facing check "
-            f"{rate['gmm_plane_facing']} |") in goals
+            f"{rate['gmm_plane_facing']};") in goals
     assert f"below it on one transmission ({facing:.1f}%)" in goals
+
+
+def test_the_held_grip_and_the_open_mug_recompute():
+    """The Robotiq at 1d3b5ea (friction anchors hold the settled grip, the mug open),
+    paired with the c5f26d4 store on the same grasps (the mug's aside), and the goals row."""
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    sec = text.split("## The 2F-85 with its settled grip held, the mug open", 1)[1]
+    sec = sec.split(" ## ", 1)[0]
+    new = store_rows(FOLDER / "fig5_9_robotiq_2f85_1d3b5ea.sqlite")
+    assert {r["code"][:7] for r in new} == {"1d3b5ea"} and not any(r["dirty"] for r in new)
+    assert len(new) == 1200
+
+    def key(r):
+        return (r["method"], r["object"], r["trial"])
+
+    by = {key(r): r for r in new}
+    was = {key(r): r for r in store_rows(FOLDER / "fig5_9_robotiq_2f85_c5f26d4.sqlite")}
+    same = {k for k in by if by[k]["metrics"]["wrist_pose"]
+            == pytest.approx(was[k]["metrics"]["wrist_pose"], abs=1e-9)}
+    other = sorted({k[1] for k in by if k not in same})
+    assert f"All {len(same):,} trials but" in sec and other == ["mug"]
+
+    def ok(r, slip):
+        return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
+
+    rate = {}
+    for m in ("gmm", "kde"):
+        ks = sorted(k for k in by if k[0] == m)
+        sub = [by[k] for k in ks]
+        k1 = sum(ok(r, False) for r in sub)
+        rate[m] = f"{100 * k1 / 600:.1f}% {object_ci(sub)}"
+        cells = []
+        for s in (False, True):
+            w = sum(ok(by[k], s) and not ok(was[k], s) for k in ks)
+            lo = sum(ok(was[k], s) and not ok(by[k], s) for k in ks)
+            cells.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+        line = (f"| {m} | **{k1} / 600 = {100 * k1 / 600:.1f}%** {object_ci(sub)} | "
+                f"{sum(ok(r, True) for r in sub)} / 600 | {sum(ok(was[k], False) for k in ks)} / "
+                f"600 | {sum(ok(was[k], True) for k in ks)} / 600 | {cells[0]} | {cells[1]} |")
+        assert line in sec, line
+        per = Counter()
+        for k in ks:
+            per[k[1]] += ok(by[k], False)
+        worst = sorted(per.items(), key=lambda x: (x[1], x[0]))[:8]
+        assert f"- {m}: " + ", ".join(f"{o} {c}/10" for o, c in worst) in sec
+    goals = text.split("## Against the issue's goals", 1)[1]
+    assert (f"with the settled grip held and the mug open (1d3b5ea): KDE {rate['kde']}, the "
+            f"thesis' GMM {rate['gmm']}") in goals
