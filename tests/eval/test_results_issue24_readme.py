@@ -18,6 +18,26 @@ FOLDER = RESULTS / "fig5_9_published_hands"
 PHASES = ("never_touched", "never_rose", "dropped_in_lift", "dropped_in_hold")
 
 
+def _held(r: dict, slip: bool) -> bool:
+    """Lifted and held, and with ``slip`` at most 1 cm of slip."""
+    return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
+
+
+def _paired(new: dict, old: dict, keys, slip: bool) -> str:
+    """"won / lost (p = ...)" of ``new`` against ``old`` over ``keys``, as the tables print."""
+    w = sum(_held(new[k], slip) and not _held(old[k], slip) for k in keys)
+    lo = sum(_held(old[k], slip) and not _held(new[k], slip) for k in keys)
+    return f"{w} / {lo} (p = {sign_p(w, lo):.2g})"
+
+
+def _worst(by: dict, keys, n: int = 8) -> str:
+    """The README's "objects with the lowest rates" line of one method's ``keys``."""
+    per = Counter()
+    for k in keys:
+        per[k[1]] += _held(by[k], False)
+    return ", ".join(f"{o} {c}/10" for o, c in sorted(per.items(), key=lambda x: (x[1], x[0]))[:n])
+
+
 @pytest.mark.parametrize("hand, methods", [("robotiq_2f85", ("gmm", "kde")),
                                            ("allegro", ("kde",))])
 def test_readme_numbers_recompute_from_the_stores(hand, methods):
@@ -596,11 +616,7 @@ def test_the_ten_trials_on_one_transmission_recompute():
         sub = [by[k] for k in ks]
         n = len(ks)
         lifted[m] = sum(ok(r, False) for r in sub)
-        wl = []
-        for s in (False, True):
-            w = sum(ok(by[k], s) and not ok(was[k], s) for k in ks)
-            lo = sum(ok(was[k], s) and not ok(by[k], s) for k in ks)
-            wl.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+        wl = [_paired(by, was, ks, s) for s in (False, True)]
         low = [by[k] for k in ks if height[k[1]] <= 0.04]
         tall = [by[k] for k in ks if height[k[1]] > 0.04]
         line = (f"| {m} | **{lifted[m]} / {n} = {100 * lifted[m] / n:.1f}%** {object_ci(sub)} | "
@@ -609,11 +625,7 @@ def test_the_ten_trials_on_one_transmission_recompute():
                 f"{sum(ok(r, True) for r in sub)} / {n} | {sum(ok(was[k], False) for k in ks)} / "
                 f"{n} | {sum(ok(was[k], True) for k in ks)} / {n} | {wl[0]} | {wl[1]} |")
         assert line in sec, line
-        per = Counter()
-        for k in ks:
-            per[k[1]] += ok(by[k], False)
-        worst = sorted(per.items(), key=lambda x: (x[1], x[0]))[:8]
-        assert f"- {m}: " + ", ".join(f"{o} {c}/10" for o, c in worst) in sec
+        assert f"- {m}: {_worst(by, ks)}" in sec
     held = {m: (sum(ok(by[k], True) for k in by if k[0] == m),
                 sum(ok(was[k], True) for k in was if k[0] == m)) for m in ("gmm", "kde")}
     assert (f"({held['gmm'][0]} against {held['gmm'][1]} of 600, {held['kde'][0]} against "
@@ -696,10 +708,7 @@ def test_the_table_aware_gmm_on_one_transmission_recomputes():
         low = [by[k] for k in ks if height[k[1]] <= 0.04]
         tall = [by[k] for k in ks if height[k[1]] > 0.04]
         rej = sum(1 for r in sub if str(r["metrics"].get("reason", "")).startswith("every candidate"))
-        cells = []
-        for s in (False, True):
-            w, lo = wl(by, was, ks, s)
-            cells.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+        cells = [_paired(by, was, ks, s) for s in (False, True)]
         line = (f"| {m} | **{k1} / 600 = {100 * k1 / 600:.1f}%** {object_ci(sub)} | "
                 f"{sum(ok(r, False) for r in low)} / {len(low)} | "
                 f"{sum(ok(r, False) for r in tall)} / {len(tall)} | "
@@ -750,20 +759,12 @@ def test_the_held_grip_and_the_open_mug_recompute():
         sub = [by[k] for k in ks]
         k1 = sum(ok(r, False) for r in sub)
         rate[m] = f"{100 * k1 / 600:.1f}% {object_ci(sub)}"
-        cells = []
-        for s in (False, True):
-            w = sum(ok(by[k], s) and not ok(was[k], s) for k in ks)
-            lo = sum(ok(was[k], s) and not ok(by[k], s) for k in ks)
-            cells.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+        cells = [_paired(by, was, ks, s) for s in (False, True)]
         line = (f"| {m} | **{k1} / 600 = {100 * k1 / 600:.1f}%** {object_ci(sub)} | "
                 f"{sum(ok(r, True) for r in sub)} / 600 | {sum(ok(was[k], False) for k in ks)} / "
                 f"600 | {sum(ok(was[k], True) for k in ks)} / 600 | {cells[0]} | {cells[1]} |")
         assert line in sec, line
-        per = Counter()
-        for k in ks:
-            per[k[1]] += ok(by[k], False)
-        worst = sorted(per.items(), key=lambda x: (x[1], x[0]))[:8]
-        assert f"- {m}: " + ", ".join(f"{o} {c}/10" for o, c in worst) in sec
+        assert f"- {m}: {_worst(by, ks)}" in sec
     goals = text.split("## Against the issue's goals", 1)[1]
     assert (f"with the settled grip held and the mug open (1d3b5ea): KDE {rate['kde']}, the "
             f"thesis' GMM {rate['gmm']}") in goals
