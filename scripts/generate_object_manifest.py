@@ -65,11 +65,9 @@ PYBULLET_OBJECTS: list[tuple[str, str, str]] = [
     ("sphere_small", "sphere_small.urdf", "sphere"),
 ]
 
-#: pybullet_data files kept as visual meshes, with mantra's collision geometry (id, file
-#: of the visual mesh, shape tag): see :func:`write_open_mug`
-VISUAL_OBJECTS: list[tuple[str, str, str]] = [
-    ("mug", "objects/mug.obj", "nonconvex"),
-]
+#: pybullet_data visual meshes with mantra's collision geometry, written into
+#: ``objects/<id>/`` (id, shape tag): see :func:`write_open_mug`
+VISUAL_OBJECTS: list[tuple[str, str]] = [("mug", "nonconvex")]
 
 #: how many of pybullet_data's random_urdfs to consider (in order 000, 001, ...)
 N_RANDOM_CANDIDATES = 40
@@ -212,7 +210,7 @@ def generate_manifest(out: str | Path | None = None, drift_tol: float = 0.002,
         candidates.append((name, f"objects:primitives/{name}.urdf", shape, "primitive"))
     if builtin:
         write_open_mug(odir)
-    for name, _rel, shape in VISUAL_OBJECTS if builtin else []:
+    for name, shape in VISUAL_OBJECTS if builtin else []:
         candidates.append((name, f"objects:{name}/{name}.urdf", shape, "pybullet_data"))
     for name, rel, shape in PYBULLET_OBJECTS if builtin else []:
         candidates.append((name, f"pybullet_data:{rel}", shape, "pybullet_data"))
@@ -232,7 +230,7 @@ def generate_manifest(out: str | Path | None = None, drift_tol: float = 0.002,
         # size, mass and placement from the collision geometry, or from the visual mesh
         # where mantra made the collision geometry (VISUAL_OBJECTS: it approximates that
         # mesh, its hulls bulging by under a millimetre)
-        visual = mpath.startswith("objects:") and oid in {v[0] for v in VISUAL_OBJECTS}
+        visual = oid in dict(VISUAL_OBJECTS)
         V = np.concatenate([m[0] for m in link_meshes(geom, collision=not visual).values()])
         ext = V.max(0) - V.min(0)
         scale = 1.0 if source == "primitive" else round(_fit_scale(ext), 4)

@@ -138,3 +138,16 @@ def sign_p(won: int, lost: int) -> float:
     from scipy.stats import binomtest
 
     return binomtest(won, won + lost).pvalue if won + lost else 1.0
+
+
+def held(r: dict, slip: bool) -> bool:
+    """A store row lifted and held, and with ``slip`` at most 1 cm of slip (issue 25)."""
+    return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
+
+
+def paired_cell(new: dict, old: dict, keys, slip: bool) -> str:
+    """"won / lost (p = ...)" of the rows ``new`` against ``old`` (both keyed alike) over
+    ``keys``, counting :func:`held`, as the results tables print a paired comparison."""
+    w = sum(held(new[k], slip) and not held(old[k], slip) for k in keys)
+    lo = sum(held(old[k], slip) and not held(new[k], slip) for k in keys)
+    return f"{w} / {lo} (p = {sign_p(w, lo):.2g})"

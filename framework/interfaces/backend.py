@@ -348,13 +348,13 @@ class SimulationBackend(BaseBackend):
         """Load the checked hand (its URDF ``geom``etry read) at ``pose``, keep it as
         ``self._hand`` and return its handle (see :meth:`load_hand`)."""
 
-    @abstractmethod
     def grip_settled(self, object_id: int) -> None:
         """The hand has closed on ``object_id`` and the grip is still; the lift starts next
         (:func:`mantra.grasp.execution.settle_grip` calls it). An engine whose friction
         needs telling that contacts now hold, not slide, switches here (PyBullet's friction
         anchors, its ``friction_anchor: hold``). The default does nothing."""
 
+    @abstractmethod
     def set_hand_configuration(self, q: Any) -> None:
         """Teleport the hand joints to ``q`` and hold them there."""
 

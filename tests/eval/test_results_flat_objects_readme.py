@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from helpers import object_ci, sign_p, store_rows
+from helpers import object_ci, paired_cell, sign_p, store_rows
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 FOLDER = RESULTS / "flat_objects"
@@ -488,11 +488,7 @@ def test_the_robotiq_on_one_transmission():
     for m in ("gmm", "kde", "gmm_plane_facing_rounds", "kde_plane_facing_rounds"):
         ks = sorted(k for k in by if k[0] == m)
         sub = [by[k] for k in ks]
-        wl = []
-        for s in (False, True):
-            w = sum(ok(by[k], s) and not ok(was[k], s) for k in ks)
-            lo = sum(ok(was[k], s) and not ok(by[k], s) for k in ks)
-            wl.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+        wl = [paired_cell(by, was, ks, s) for s in (False, True)]
         med = float(np.median([100 * r["metrics"]["slip"] for r in sub if r["success"]]))
         medians.append(med)
         k1 = sum(ok(r, False) for r in sub)

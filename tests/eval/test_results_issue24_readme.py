@@ -11,23 +11,13 @@ from pathlib import Path
 
 import pytest
 
+from helpers import held as _held
 from helpers import object_ci, sign_p, store_rows
+from helpers import paired_cell as _paired
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 FOLDER = RESULTS / "fig5_9_published_hands"
 PHASES = ("never_touched", "never_rose", "dropped_in_lift", "dropped_in_hold")
-
-
-def _held(r: dict, slip: bool) -> bool:
-    """Lifted and held, and with ``slip`` at most 1 cm of slip."""
-    return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
-
-
-def _paired(new: dict, old: dict, keys, slip: bool) -> str:
-    """"won / lost (p = ...)" of ``new`` against ``old`` over ``keys``, as the tables print."""
-    w = sum(_held(new[k], slip) and not _held(old[k], slip) for k in keys)
-    lo = sum(_held(old[k], slip) and not _held(new[k], slip) for k in keys)
-    return f"{w} / {lo} (p = {sign_p(w, lo):.2g})"
 
 
 def _worst(by: dict, keys, n: int = 8) -> str:
