@@ -32,7 +32,7 @@ from pydantic import ValidationError as PydanticValidationError
 
 from mantra import registry
 from mantra.component import format_pydantic_errors
-from mantra.config import StrictModel
+from mantra.config import ExpertSpec, StrictModel
 from mantra.errors import BackendError, MantraError, ValidationError
 from mantra.geometry.pointcloud import remove_statistical_outliers, voxel_downsample
 from mantra.grasp.pipeline import GraspRunner
@@ -125,6 +125,11 @@ class ActiveVisionConfig(StrictModel):
     lift_height: float = Field(0.2, gt=0)
     hold_s: float = Field(2.0, ge=0)
     synthesis: dict[str, Any] = Field(default_factory=dict)
+    experts: list[ExpertSpec] | None = Field(
+        None, description="the product of experts of eq. 5.19 (names or {name, params}); "
+        "None: mantra.grasp.synthesis.default_experts. Every expert that takes a table "
+        "plane keeps the hand above table_height, and a list without a hard support "
+        "plane gets the default one (a known table is a hard constraint)")
     arm: Literal["kuka_iiwa", "panda"] | None = Field(
         None, description="None: the floating hand (teleported to the pre-grasp; Lambda_c "
         "from the pre-grasp on); an arm of pybullet_data: the hand on its flange reaches "
@@ -173,6 +178,31 @@ class ActiveVisionConfig(StrictModel):
             except (MantraError, KeyError) as exc:
                 raise ValueError(" ".join(str(exc).split())) from None
         return self
+
+    @field_validator("experts")
+    @classmethod
+    def _experts(cls, v: list[ExpertSpec] | None) -> list[ExpertSpec] | None:
+        if v is None:
+            return v
+        if not v:
+            raise ValueError("experts must list at least one expert; leave it out for "
+                             "eq. 5.19's")
+        from mantra.grasp.synthesis import build_experts
+
+        try:  # unknown names and bad params, before any episode runs
+            build_experts([{"name": e.name, "params": dict(e.params)} for e in v])
+        except MantraError as exc:
+            raise ValueError(" ".join(str(exc).split())) from None
+        return v
+
+    def expert_specs(self) -> list[dict[str, Any]] | None:
+        """The experts the episode's synthesis runs with (:attr:`experts` with the table
+        plane, :func:`mantra.grasp.pipeline.expert_specs`); None: eq. 5.19's defaults."""
+        if self.experts is None:
+            return None
+        from mantra.grasp.pipeline import expert_specs
+
+        return expert_specs(list(self.experts), self.table_height)
 
     @field_validator("utilities")
     @classmethod
@@ -682,7 +712,8 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
                               f"({cfg.max_views})")
     rng = np.random.default_rng(seed)
     runner = GraspRunner(registry.create("hand", cfg.hand, {}), density=cfg.density,
-                         synthesis=cfg.synthesis_config(), table_height=cfg.table_height)
+                         synthesis=cfg.synthesis_config(), experts=cfg.expert_specs(),
+                         table_height=cfg.table_height)
     model = runner.learn(cfg.demonstration)
     hand = runner.hand
     spec = get_object(object_id, manifest)

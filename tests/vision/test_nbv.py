@@ -242,6 +242,33 @@ def test_episode_config_rejects_bad_values():
         ActiveVisionConfig(strategy="greedy")
 
 
+def test_episode_experts_are_checked_and_keep_the_table():
+    from mantra.vision.episode import ActiveVisionConfig
+
+    assert ActiveVisionConfig().expert_specs() is None  # eq. 5.19's defaults
+    with pytest.raises(Exception, match="no_such_expert"):
+        ActiveVisionConfig(experts=["contact_query", "no_such_expert"])
+    with pytest.raises(Exception, match="reach_end"):
+        ActiveVisionConfig(experts=[{"name": "support_plane", "params": {"reach_end": 3}}])
+    with pytest.raises(Exception, match="at least one expert"):
+        ActiveVisionConfig(experts=[])
+    cfg = ActiveVisionConfig(table_height=0.01, experts=[
+        "contact_query", "hand_configuration", "collision",
+        {"name": "support_plane", "params": {"reach_end": True}}])
+    specs = {sp["name"]: sp["params"] for sp in cfg.expert_specs()}
+    assert specs["support_plane"] == {"reach_end": True, "table_height": 0.01}
+    assert specs["collision"] == {"table_height": 0.01}
+    # a list without a hard support plane gets the default one (the table is known)
+    names = [sp["name"] for sp in ActiveVisionConfig(
+        experts=["contact_query", "collision"]).expert_specs()]
+    assert names == ["contact_query", "collision", "support_plane"]
+    # the episode's synthesis runs with them
+    from mantra.eval.active_grasp_trial import episode_config
+
+    again = episode_config(cfg.model_dump())
+    assert again.expert_specs() == cfg.expert_specs()
+
+
 @pytest.mark.sim
 @pytest.mark.slow
 def test_short_sim_episode_on_a_box_with_wsg50(tmp_path):
