@@ -103,6 +103,16 @@ def active_grasp_trial(task: Any) -> dict[str, Any]:
     return {"success": ep.success, "metrics": metrics}
 
 
+def validate_active_task(task: Any) -> None:
+    """The campaign's check before anything runs (:func:`mantra.eval.campaign.validate_tasks`):
+    the episode settings of ``task``'s method and condition over the campaign's
+    (:func:`episode_config`: unknown settings, bad values, unknown experts)."""
+    episode_config(task.settings, **task.method, **task.condition)
+
+
+active_grasp_trial.validate = validate_active_task  # type: ignore[attr-defined]
+
+
 # -- pictures and the viewer page -------------------------------------------------------
 
 def write_figures(ep: Episode, out: str | Path) -> dict[str, Path]:

@@ -198,6 +198,11 @@ class MujocoBackend(SimulationBackend):
         less slip in a held grasp).
     torsional_friction : float, default 0.001
         Torsional friction (m) of object contacts (PyBullet's spinning friction).
+    noslip_iterations : int, default 0
+        Iterations of MuJoCo's noslip solver (``option.noslip_iterations``), run after the
+        main solver on the friction dimensions only: MuJoCo's documented remedy for the
+        creep of soft contacts in a held grasp ("preventing slip"). 0 (off) is what every
+        MuJoCo store was made with; ``results/friction_anchor/`` measures both.
     mimic_drive : {"hand", "rigid", "servo"}, default "hand"
         The hand's URDF mimic joints (see :class:`SimulationParams`): ``"rigid"`` adds a
         joint equality ``q_follower = m q_leader + offset`` per relation (solref twice the
@@ -216,6 +221,7 @@ class MujocoBackend(SimulationBackend):
         cone: Literal["elliptic", "pyramidal"] = "elliptic"
         impratio: float = Field(10.0, ge=1)
         torsional_friction: float = Field(0.001, ge=0)
+        noslip_iterations: int = Field(0, ge=0)
         contact_timeconst: float | None = Field(None, gt=0)
 
     def __init__(self, **params: Any) -> None:
@@ -265,6 +271,7 @@ class MujocoBackend(SimulationBackend):
         s.option.cone = (mujoco.mjtCone.mjCONE_ELLIPTIC if p.cone == "elliptic"
                          else mujoco.mjtCone.mjCONE_PYRAMIDAL)
         s.option.impratio = p.impratio
+        s.option.noslip_iterations = p.noslip_iterations
         # a NaN state is reported (BackendError), not silently reset to the initial one
         s.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         s.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE

@@ -55,6 +55,24 @@ def test_bad_settings_are_one_clear_error():
         active_grasp_trial(task)
 
 
+def test_a_bad_expert_stops_the_campaign_before_any_episode(tmp_path):
+    """An unknown expert in a method is one clear error naming the method, before any
+    trial runs, and nothing is written."""
+    from mantra.errors import ConfigError
+    from mantra.eval.campaign import run_campaign
+
+    spec = load_campaign({
+        "campaign": "c", "trial": "active_grasp", "objects": ["mug"], "trials": 1,
+        "methods": [{"name": "nbv", "params": {"strategy": "nbv"}},
+                    {"name": "nbv_typo", "params": {"strategy": "nbv",
+                                                    "experts": ["contact_qurey"]}}],
+        "conditions": [{"name": "dlr_hit2", "params": {"hand": "dlr_hit2"}}]})
+    store = tmp_path / "s.sqlite"
+    with pytest.raises(ConfigError, match="nbv_typo.*unknown expert 'contact_qurey'"):
+        run_campaign(spec, store)
+    assert not store.exists()
+
+
 def test_report_shows_the_trial_metrics(tmp_path):
     store = tmp_path / "s.sqlite"
     with ResultStore(store) as st:

@@ -1,6 +1,7 @@
 """PyBullet's friction anchors hold a settled grip (``friction_anchor: hold``): a committed
 Robotiq 2F-85 grasp of the flat soap bar, replayed without them, slides through the pads
-during the lift and the hold; with them it stays (results/friction_anchor/)."""
+during the lift and the hold; with them it stays (results/friction_anchor/). MuJoCo's soft
+contacts creep the same way, and its noslip solver (``noslip_iterations``) holds it."""
 
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[3]
 STORE = ROOT / "results" / "flat_objects" / "flat_objects_robotiq_2f85_c5f26d4.sqlite"
 
 
-def _replay(anchor: str) -> float:
+def _replay(anchor: str, backend_name: str = "pybullet", params: dict | None = None) -> float:
     from mantra import registry
     from mantra.grasp import execution as ex
     from mantra.objects import get_object
@@ -25,7 +26,8 @@ def _replay(anchor: str) -> float:
                                "object='soap_bar' and trial=0").fetchone()[0])
     con.close()
     hand = registry.create("hand", "robotiq_2f85", {})
-    backend = registry.create("backend", "pybullet", {"friction_anchor": anchor})
+    backend = registry.create("backend", backend_name,
+                              params if params is not None else {"friction_anchor": anchor})
     pre, hf = np.asarray(m["pregrasp_joints"]), np.asarray(m["grasp_joints"])
     try:
         out = ex.grasp_trial(backend, get_object("soap_bar", ROOT / "results" / "flat_objects"
@@ -59,3 +61,12 @@ def test_the_setting_reads_the_old_bool():
     assert (setting(True), setting(False), setting("always")) == ("always", "off", "always")
     with pytest.raises(ConfigError, match="friction_anchor"):
         setting("sometimes")
+
+
+@pytest.mark.sim
+def test_mujoco_creeps_without_its_noslip_solver_and_holds_with_it():
+    pytest.importorskip("mujoco")
+    off = _replay("", "mujoco", {})
+    noslip = _replay("", "mujoco", {"noslip_iterations": 5})
+    assert off > 0.012  # 19.4 mm: more than PyBullet's 13.4 mm without anchors
+    assert noslip < 0.005  # 2.5 mm
