@@ -28,7 +28,7 @@ from pydantic import Field, field_validator
 
 from mantra import registry
 from mantra.component import Params
-from mantra.errors import ValidationError
+from mantra.errors import MantraError, ValidationError
 from mantra.geometry import se3
 from mantra.grasp.contact_closure import close_to_contact
 from mantra.grasp.contact_model import GraspModel, as_object_model
@@ -140,6 +140,14 @@ class SynthesisConfig(Params):
         fresh samples, up to this many times in all (:func:`offline_synthesis`; 1: once).
     contact_tolerance : float, default 5e-4
         Penetration (m) counted as contact.
+    final_experts : list, default []
+        Beyond the thesis: experts (names or ``{name, params}``) evaluated on the final
+        results of offline synthesis only (after the annealing and the contact closure):
+        each result's ``log L`` gains their log-values (the product of eq. 5.21 with
+        them as extra factors, on the shortlist) and the results are ranked again. An
+        expert too costly for every annealing step belongs here: ``force_closure`` runs a
+        6-D convex hull per grasp, ~10 grasps a trial here against ~1,200 in the product.
+        A hard one that rejects a result drops it. Empty: the thesis' ranking.
     queue_size, samples_per_link, stable_rounds, refresh_points, max_rounds : int
         Online synthesis (Alg. 8, :mod:`mantra.grasp.online_queue`): queue size S (50),
         K_Q samples per link per round (20), rounds on top before returning (10), cloud
@@ -179,6 +187,10 @@ class SynthesisConfig(Params):
         True, description="move the samples a hard expert rejects to grasps it accepts "
         "before ranking (ProjectsGrasps; offline Alg. 7)")
     contact_tolerance: float = Field(5e-4, gt=0, description="penetration counted as contact")
+    final_experts: list[Any] = Field(
+        default_factory=list, description="experts evaluated on the final results only, "
+        "their log-values added to log L before the results are ranked again (offline "
+        "synthesis; beyond the thesis)")
     # online synthesis (Alg. 8)
     queue_size: int = Field(50, ge=1, description="S: priority-queue size")
     samples_per_link: int = Field(20, ge=1, description="K_Q: samples per link per round")
@@ -190,6 +202,24 @@ class SynthesisConfig(Params):
     online_project_samples: bool = Field(
         False, description="project each round's samples too (off: on the SoftHand online "
         "20x3 campaign it lifted 24/60 against 36/60 without, 4 won / 16 lost)")
+
+    @field_validator("final_experts")
+    @classmethod
+    def _final_experts(cls, v: list[Any]) -> list[dict[str, Any]]:
+        specs = []
+        for e in v:
+            if isinstance(e, str):
+                e = {"name": e}
+            if not (isinstance(e, dict) and isinstance(e.get("name"), str)
+                    and set(e) <= {"name", "params"}):
+                raise ValueError(f"final_experts: every entry is an expert name or "
+                                 f"{{name: ..., params: {{...}}}}; got {e!r}")
+            specs.append({"name": e["name"], "params": dict(e.get("params") or {})})
+        try:  # unknown names and bad params now, not at the first synthesis
+            build_experts(specs)
+        except MantraError as exc:
+            raise ValueError("final_experts: " + " ".join(str(exc).split())) from None
+        return specs
 
     @field_validator("approach_axis")
     @classmethod
@@ -673,6 +703,7 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
     ms, hand = _prepare(models, hand)
     om = as_object_model(cloud_or_object_model, radius=cfg.feature_radius)
     poe = ProductOfExperts(experts)
+    final = build_experts(cfg.final_experts) if cfg.final_experts else None
     out: list[Grasp] = []
     for mi, m in enumerate(ms):
         t0 = time.perf_counter()
@@ -684,14 +715,39 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
                 time.perf_counter() - t0)
         ctx = ExpertContext(hand=hand, object_model=om, query=query)
         scored = offline_synthesis(query, poe, ctx, cfg, g, timings)
-        out.extend(to_grasps(scored, query, hand, cfg, mi,
-                             pregrasps(poe, scored.grasps, ctx)))
+        grasps = to_grasps(scored, query, hand, cfg, mi, pregrasps(poe, scored.grasps, ctx))
+        if final is not None:
+            t1 = time.perf_counter()
+            _final_scores(grasps, scored, final, ctx)
+            if timings is not None:
+                timings["final_experts_s"] = timings.get("final_experts_s", 0.0) + (
+                    time.perf_counter() - t1)
+        out.extend(grasps)
     if timings is not None:
         timings["n_evaluated"] = float(poe.n_evaluated)
     # grasps a hard expert rejected (log L = -inf) are not grasps: drop them
     out = [gr for gr in out if np.isfinite(gr.log_value)]
     out.sort(key=lambda gr: -gr.log_value)
     return out[: cfg.n_results]
+
+
+def _final_scores(grasps: list[Grasp], scored: ScoredGrasps, experts: list[BaseExpert],
+                  context: ExpertContext) -> None:
+    """Add the log-values of ``experts`` (``final_experts``) to each finite grasp's
+    ``log_value`` and ``expert_log_values`` in place; the caller ranks them again."""
+    ok = np.flatnonzero([np.isfinite(gr.log_value) for gr in grasps])
+    if not len(ok):
+        return
+    batch = scored.grasps.subset(ok)
+    for e in experts:
+        v = np.asarray(e.log_value(batch, context), dtype=float).reshape(-1)
+        if v.shape != (len(ok),):
+            raise ValidationError(f"final expert {e.name!r}: log_value() must return "
+                                  f"{len(ok)} values; got shape {v.shape}")
+        for i, x in zip(ok, v, strict=True):
+            grasps[i].log_value += float(x)
+            grasps[i].expert_log_values[e.name] = (
+                grasps[i].expert_log_values.get(e.name, 0.0) + float(x))
 
 
 def _concat(batches: list[ScoredGrasps]) -> ScoredGrasps:

@@ -64,6 +64,34 @@ def test_same_seed_same_grasps(objects, wsg50, wsg_model_gmm):
     assert not np.allclose(a[0].wrist_pose, c[0].wrist_pose)
 
 
+def test_final_experts_score_the_results_only_and_rank_them_again(objects, wsg50,
+                                                                  wsg_model_gmm):
+    """``final_experts`` leave Alg. 7 as it was (the same samples, chains and grasps, with
+    the same seed) and add their log-values to the results, which are ranked again."""
+    cfg = {"n_candidates": 60, "n_iterations": 15, "keep_fraction": 0.2}
+    fc = {"name": "force_closure", "params": {"kappa": 100.0, "target": 0.01}}
+    timings: dict[str, float] = {}
+    a = synthesize(wsg_model_gmm, objects["box"], wsg50, config=cfg, rng=7)
+    b = synthesize(wsg_model_gmm, objects["box"], wsg50, config={**cfg, "final_experts": [fc]},
+                   rng=7, timings=timings)
+    key = lambda g: (tuple(np.round(g.wrist_pose, 9)), tuple(np.round(g.joints, 9)))  # noqa: E731
+    before = {key(g): g for g in a}
+    assert {key(g) for g in b} == set(before)  # the same grasps ...
+    ctx = ExpertContext(hand=wsg50, object_model=objects["box"])
+    expert = mantra.registry.create("expert", "force_closure", fc["params"])
+    for g in b:  # ... each with the final expert's log-value added
+        v = float(expert.log_value(GraspBatch(g.wrist_pose[None], g.joints[None]), ctx)[0])
+        assert g.expert_log_values["force_closure"] == pytest.approx(v)
+        assert g.log_value == pytest.approx(before[key(g)].log_value + v)
+        assert "force_closure" not in before[key(g)].expert_log_values
+    vals = [g.log_value for g in b]
+    assert vals == sorted(vals, reverse=True) and timings["final_experts_s"] > 0
+    with pytest.raises(Exception, match="final_experts.*no_such"):
+        SynthesisConfig(final_experts=["no_such"])
+    with pytest.raises(Exception, match="final_experts.*kappa"):
+        SynthesisConfig(final_experts=[{"name": "force_closure", "params": {"kappa": -1}}])
+
+
 def test_hard_expert_rejects_everything_out_of_reach(objects, wsg50, wsg_model_gmm):
     pytest.importorskip("pybullet_data")
     cfg = {"n_candidates": 40, "n_iterations": 3, "keep_fraction": 0.1}
