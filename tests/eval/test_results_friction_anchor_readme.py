@@ -132,3 +132,25 @@ def test_the_stores_readmes_say_they_ran_without_anchors():
                 "off") in diffs or (folder == "fig5_9_published_hands" and (
                     "Friction: every store here but `fig5_9_robotiq_2f85_1d3b5ea.sqlite` ran "
                     "before 3bf5697, with PyBullet's friction anchors off") in diffs), folder
+
+
+def test_the_mujoco_noslip_replays_recompute():
+    """The MuJoCo table: the WSG 50's MuJoCo grasps replayed with noslip 0 and 5."""
+    runs = {}
+    for n in (0, 5):
+        d = json.loads((FOLDER / "replays" / f"wsg50_mujoco_noslip{n}.json").read_text())
+        assert d["code_commit"][:7] == "414b3e9" and d["code_dirty"] is False
+        assert d["settle_max_s"] == 2.0 and d["method"] == "gmm"
+        assert d["backend_params"] == ({"noslip_iterations": 5} if n else {})
+        runs[n] = {(t["object"], t["trial"]): t for t in d["trials"]}
+    a, b = runs[0], runs[5]
+    assert a.keys() == b.keys() and len(a) == 60
+    table = markdown_table((FOLDER / "README.md").read_text(), "| MuJoCo, WSG 50 |")
+    assert [r[0] for r in table] == ["lifted and held", "slip <= 1 cm"]
+    for (label, off, on, wl), slip in zip(table, (False, True), strict=True):
+        w, lo = _wl(b, a, slip)
+        assert off == f"{sum(_ok(t, slip) for t in a.values())}/60", label
+        assert on == f"{sum(_ok(t, slip) for t in b.values())}/60", label
+        assert wl == f"{w} / {lo} (p = {sign_p(w, lo):.2g})", label
+    same = sum(t["success"] == t["stored_success"] for t in a.values())
+    assert f"gave the stored outcome in {same} of 60 trials" in _text()
