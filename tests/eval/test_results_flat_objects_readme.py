@@ -512,3 +512,76 @@ def test_the_robotiq_on_one_transmission():
     tall = [r for r in fig if r["method"] == "kde" and h[r["object"]] > 0.04]
     assert (f"the KDE lifts {_rate(kd[0], 80).split('= ')[1]} of them against "
             f"{100 * sum(r['success'] for r in tall) / len(tall):.1f}% of the tall objects") in sec
+
+
+def test_the_robotiq_with_anchors_and_the_force_closure_shortlist():
+    """The flat-object rows at f7a4133: the thesis methods on the same grasps as c5f26d4
+    (anchors alone), the shortlist rows paired with them, and the prose's counts."""
+    from collections import Counter
+
+    from helpers import held
+
+    sec = _text().split("## The Robotiq with its grip held, and a force-closure shortlist", 1)[1]
+    sec = sec.split(" ## ", 1)[0]
+    new = store_rows(FOLDER / "flat_objects_robotiq_2f85_force_closure_f7a4133.sqlite")
+    assert {r["code"][:7] for r in new} == {"f7a4133"} and not any(r["dirty"] for r in new)
+    key = lambda r: (r["method"], r["object"], r["trial"])  # noqa: E731
+    by = {key(r): r for r in new}
+    was = {key(r): r for r in store_rows(FOLDER / "flat_objects_robotiq_2f85_c5f26d4.sqlite")}
+    changed = {}
+    for m in ("gmm", "kde", "gmm_force_closure", "kde_force_closure"):
+        base = m.split("_")[0]
+        ks = sorted(k for k in by if k[0] == m)
+        assert len(ks) == 80
+        old = {k: was[(base, *k[1:])] for k in ks}
+        here = {k: by[(base, *k[1:])] for k in ks}
+        same = sum(by[k]["metrics"]["wrist_pose"] == old[k]["metrics"]["wrist_pose"] for k in ks)
+        if m == base:
+            assert same == 80, m  # the thesis methods executed the c5f26d4 grasps
+        else:
+            changed[m] = 80 - same
+        sub = [by[k] for k in ks]
+        k0, k1 = (sum(held(r, s) for r in sub) for s in (False, True))
+        o0, o1 = (sum(held(old[k], s) for k in ks) for s in (False, True))
+        cells = [paired_cell(by, old, ks, s) for s in (False, True)]
+        pairs = (["-", "-"] if m == base else
+                 [paired_cell(by, here, ks, s) for s in (False, True)])
+        line = (f"| {m} | **{_rate(k0, 80)}** {object_ci(sub)} | {k1} / 80 | {o0} / 80 | "
+                f"{o1} / 80 | {cells[0]} | {cells[1]} | {pairs[0]} | {pairs[1]} |")
+        assert line in sec, line
+    assert (f"It changed the executed grasp in {changed['gmm_force_closure']} of the GMM's 80 "
+            f"trials and {changed['kde_force_closure']} of the KDE's") in sec
+    fails = {m: Counter(r["object"] for r in new if r["method"] == m and not r["success"])
+             for m in ("kde", "kde_force_closure")}
+    assert (f"{fails['kde']['tuna_can']} of the KDE's {sum(fails['kde'].values())} failures, "
+            f"{fails['kde_force_closure']['tuna_can']} of its shortlist's "
+            f"{sum(fails['kde_force_closure'].values())}") in sec
+    fig = [r for r in store_rows(RESULTS / "fig5_9_published_hands"
+                                 / "fig5_9_robotiq_2f85_1d3b5ea.sqlite") if r["method"] == "kde"]
+    kde = sum(r["success"] for r in new if r["method"] == "kde")
+    assert (f"the Robotiq's KDE lifts {100 * kde / 80:.1f}% of them here against "
+            f"{100 * sum(r['success'] for r in fig) / len(fig):.1f}% of Fig. 5.9's objects") in sec
+
+
+def test_the_anchored_flat_rows_agree_with_the_replays_and_the_gains_by_object():
+    import json
+    from collections import Counter
+
+    from helpers import held
+
+    sec = _text().split("## The Robotiq with its grip held, and a force-closure shortlist", 1)[1]
+    sec = sec.split(" ## ", 1)[0]
+    new = store_rows(FOLDER / "flat_objects_robotiq_2f85_force_closure_f7a4133.sqlite")
+    rep = []
+    for m in ("gmm", "kde"):
+        d = json.loads((RESULTS / "friction_anchor" / "replays"
+                        / f"robotiq_2f85_flat_{m}_hold.json").read_text())
+        rep.append(sum(t["success"] and t["slip"] <= 0.01 for t in d["trials"]))
+    assert f"as the replays of `../friction_anchor/` had measured ({rep[0]} and {rep[1]})" in sec
+    got = [sum(held(r, True) for r in new if r["method"] == m) for m in ("gmm", "kde")]
+    assert f"hold {got[0]} and {got[1]} within 1 cm" in sec
+    lifted = {m: Counter(r["object"] for r in new if r["method"] == m and r["success"])
+              for m in ("gmm", "gmm_force_closure")}
+    gain = {o: lifted["gmm_force_closure"][o] - lifted["gmm"][o] for o in lifted["gmm_force_closure"]}
+    assert gain["butter_250g"] == gain["soap_bar"] == gain["tea_box"] == 2
+    assert "the butter, the soap bar and the tea box gain 2 each" in sec
