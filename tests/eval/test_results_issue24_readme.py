@@ -758,3 +758,76 @@ def test_the_held_grip_and_the_open_mug_recompute():
     goals = text.split("## Against the issue's goals", 1)[1]
     assert (f"with the settled grip held and the mug open (1d3b5ea): KDE {rate['kde']}, the "
             f"thesis' GMM {rate['gmm']}") in goals
+
+
+def test_the_kq15_and_force_closure_rows_recompute():
+    """mantra's K_Q = 15 GMM and the thesis' GMM with the force-closure shortlist, each
+    paired by seed with the thesis' GMM and the KDE of the 1d3b5ea store; the epsilon
+    diagnostic; the shortlist's unchanged trials; the goals row."""
+    import json
+
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    sec = text.split("## mantra's GMM (K_Q = 15) and a force-closure shortlist", 1)[1]
+    sec = sec.split(" ## ", 1)[0]
+    ref = store_rows(FOLDER / "fig5_9_robotiq_2f85_1d3b5ea.sqlite")
+    base = {m: {(r["object"], r["trial"]): r for r in ref if r["method"] == m}
+            for m in ("gmm", "kde")}
+    rates = {}
+    for stem, code, m in (("kq15_b83ab33", "b83ab33", "gmm_kq15"),
+                          ("force_closure_58095e3", "58095e3", "gmm_force_closure")):
+        rows = store_rows(FOLDER / f"fig5_9_robotiq_2f85_{stem}.sqlite")
+        assert {r["code"][:7] for r in rows} == {code} and not any(r["dirty"] for r in rows)
+        assert {r["method"] for r in rows} == {m} and len(rows) == 600
+        by = {(r["object"], r["trial"]): r for r in rows}
+        assert by.keys() == base["gmm"].keys()
+        ks = sorted(by)
+        k0, k1 = (sum(_held(by[k], s) for k in ks) for s in (False, True))
+        ci = object_ci([by[k] for k in ks])
+        rates[m] = f"{100 * k0 / 600:.1f}% {ci}"
+        cells = [_paired(by, base[b], ks, s) for b in ("gmm", "kde") for s in (False, True)]
+        line = (f"| {m} | **{k0} / 600 = {100 * k0 / 600:.1f}%** {ci} | {k1} / 600 | "
+                + " | ".join(cells) + " |")
+        assert line in sec, line
+        wk = {("x", o, t): r for (o, t), r in by.items()}
+        assert f"- {m}: {_worst(wk, sorted(wk))}" in sec
+        if m == "gmm_force_closure":
+            g = base["gmm"]
+            same = [k for k in ks if by[k]["metrics"]["wrist_pose"] == g[k]["metrics"]["wrist_pose"]]
+            agree = sum(by[k]["success"] == g[k]["success"] for k in same)
+            ch = [k for k in ks if k not in same]
+            assert (f"changed the executed grasp in {len(ch)} of the 600 trials (they lift "
+                    f"{sum(by[k]['success'] for k in ch)} against "
+                    f"{sum(g[k]['success'] for k in ch)}); in the other {len(same)} it "
+                    f"executed the thesis GMM's grasp and got its outcome in all {agree}") in sec
+            assert agree == len(same)
+    d = json.loads((FOLDER / "robotiq_2f85_force_closure"
+                    / "epsilon_of_executed_1d3b5ea_trials0-2.json").read_text())
+    assert d["code_commit"][:7] == "04ecfe6" and d["code_dirty"] is False
+    assert d["trials"] == [0, 1, 2] and len(d["grasps"]) == 360
+    for m in ("gmm", "kde"):
+        g = [x for x in d["grasps"] if x["method"] == m]
+        stored = {(x["object"], x["trial"]): x["success"] for x in g}
+        assert all(stored[k] == bool(base[m][k]["success"]) for k in stored)
+        z = [x for x in g if x["epsilon"]["0.5"] == 0]
+        p = [x for x in g if x["epsilon"]["0.5"] > 0]
+        assert (f"| {m} | {sum(x['success'] for x in z)} / {len(z)} | "
+                f"{sum(x['success'] for x in p)} / {len(p)} |") in sec
+    goals = text.split("## Against the issue's goals", 1)[1]
+    assert (f"the same with K_Q = 15 (b83ab33): {rates['gmm_kq15']}; the thesis' GMM with "
+            f"mantra's force-closure shortlist (58095e3): {rates['gmm_force_closure']}") in goals
+
+
+def test_the_index_quotes_the_kq15_and_force_closure_rows():
+    index = " ".join((RESULTS / "README.md").read_text().split())
+    pct = {}
+    for stem in ("kq15_b83ab33", "force_closure_58095e3"):
+        rows = store_rows(FOLDER / f"fig5_9_robotiq_2f85_{stem}.sqlite")
+        pct[stem] = f"{100 * sum(_held(r, False) for r in rows) / len(rows):.1f}%"
+    assert f"mantra's K_Q = 15 GMM lifts {pct['kq15_b83ab33']} (commit b83ab33" in index
+    assert (f"a force-closure shortlist of its 10 results **{pct['force_closure_58095e3']}** "
+            "(commit 58095e3") in index
+    flat = store_rows(RESULTS / "flat_objects" / "flat_objects_robotiq_2f85_force_closure_f7a4133.sqlite")
+    r = {m: f"{100 * sum(_held(x, False) for x in flat if x['method'] == m) / 80:.1f}%"
+         for m in ("gmm", "kde", "gmm_force_closure", "kde_force_closure")}
+    assert (f"lifts them GMM {r['gmm_force_closure']} ({r['gmm']} without the shortlist), KDE "
+            f"{r['kde_force_closure']} ({r['kde']})") in index
