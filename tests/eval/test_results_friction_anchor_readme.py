@@ -124,14 +124,33 @@ def test_the_table6_1_arm_readme_quotes_the_replays():
             f"({100 * r / 56:.1f}%)") in sec
 
 
-def test_the_stores_readmes_say_they_ran_without_anchors():
-    for folder in ("fig5_9_published_hands", "flat_objects", "active_vision_table6_1_arm"):
+#: the stores of each folder made with friction anchors (at or after 3bf5697)
+ANCHORED = {
+    "fig5_9_published_hands": ["fig5_9_robotiq_2f85_1d3b5ea.sqlite",
+                               "fig5_9_robotiq_2f85_kq15_b83ab33.sqlite",
+                               "fig5_9_robotiq_2f85_force_closure_58095e3.sqlite"],
+    "flat_objects": ["flat_objects_robotiq_2f85_force_closure_f7a4133.sqlite"],
+    "active_vision_table6_1_arm": ["dlr_hit2_anchor_3c20890.sqlite"],
+}
+
+
+def test_the_stores_readmes_say_which_stores_ran_without_anchors():
+    """Each folder's differences name the stores made with anchors (their code is at or
+    after 3bf5697) and say the others ran without them."""
+    import sqlite3
+
+    for folder, anchored in ANCHORED.items():
         text = " ".join((FOLDER.parent / folder / "README.md").read_text().split())
-        diffs = text.split("## Differences from the thesis", 1)[1]
-        assert ("Friction: every store here ran before 3bf5697, with PyBullet's friction anchors "
-                "off") in diffs or (folder == "fig5_9_published_hands" and (
-                    "Friction: every store here but `fig5_9_robotiq_2f85_1d3b5ea.sqlite` ran "
-                    "before 3bf5697, with PyBullet's friction anchors off") in diffs), folder
+        line = text.split("## Differences from the thesis", 1)[1].split("- Friction: ", 1)[1]
+        line = line.split(" - ", 1)[0]
+        assert "ran before 3bf5697, with PyBullet's friction anchors off" in line, folder
+        for store in sorted((FOLDER.parent / folder).glob("*.sqlite")):
+            con = sqlite3.connect(f"file:{store}?mode=ro&immutable=1", uri=True)
+            codes = {r[0][:7] for r in con.execute("select distinct code_commit from trials")
+                     if r[0]}
+            con.close()
+            named = f"`{store.name}`" in line
+            assert named == (store.name in anchored), (folder, store.name, codes)
 
 
 def test_the_mujoco_noslip_replays_recompute():

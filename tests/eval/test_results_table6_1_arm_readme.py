@@ -472,3 +472,56 @@ def test_the_index_entry_of_the_settled_rows_recomputes():
     assert (f"nbv lifts {r('nbv', False)} with either density, **{r('nbv', True)} within the "
             f"slip limit** (GMM {won_lost.replace(' / ', ' won / ')} lost against the main "
             f"table), {100 * (a - b) / 56:.1f} points above random ({r('random', True)})") in index
+
+
+def _anchored() -> tuple[list[dict], list[dict]]:
+    """Trials 0-1 of the anchored campaign (commit 3c20890, stopped during trial 2) and the
+    settled store's rows of those trials."""
+    rows = store_rows(FOLDER / "dlr_hit2_anchor_3c20890.sqlite")
+    assert {r["code"][:7] for r in rows} == {"3c20890"} and not any(r["dirty"] for r in rows)
+    full, rows = _complete(rows, SETTLED)
+    assert full == [0, 1] and len(rows) == 84
+    settled, _, _ = _settled()
+    return rows, [r for r in settled if r["trial"] in full]
+
+
+def test_the_anchored_campaign_recomputes():
+    import json
+
+    rows, settled = _anchored()
+    text = _text()
+    _check_table(rows, "| anchored row | success |", SETTLED)
+    table = markdown_table((FOLDER / "README.md").read_text(), "| anchored row | criterion |")
+    assert len(table) == 6
+    replays = {}
+    for row, criterion, this, that, won_lost, p, replayed in table:
+        slip = criterion == "slip <= 1 cm"
+        assert [this, that, won_lost, p] == list(_paired(rows, settled, row, slip)), row
+        d = json.loads((RESULTS / "friction_anchor" / "replays"
+                        / f"dlr_hit2_arm_{row}_hold.json").read_text())
+        rep = {(t["object"], t["trial"]): t for t in d["trials"]}
+        keys = [(r["object"], r["trial"]) for r in _cell(rows, row)]
+        k = sum(bool(rep[x]["success"]) and (not slip or rep[x]["slip"] <= SLIP)
+                for x in keys if x in rep)
+        assert replayed == f"{k}/{len(keys)}", row
+        replays[row, slip] = k
+    # the executed plans are the settled store's
+    a = {(r["method"], r["object"], r["trial"]): r for r in rows}
+    b = {(r["method"], r["object"], r["trial"]): r for r in settled}
+    ran = [x for x in a if "wrist_pose" in a[x]["metrics"]]
+    same = [x for x in ran if a[x]["metrics"]["wrist_pose"] == b[x]["metrics"].get("wrist_pose")]
+    assert {x[1] for x in ran if x not in same} == {"mug"}
+    assert f"in {len(same)} of the {len(ran)} executed episodes; the other {len(ran) - len(same)}" \
+        in text
+    _, _, won, lost, pv = _won_lost(rows, "nbv", "random", True)
+    x, y, *_ = _won_lost(rows, "nbv", "random", True)
+    assert (f"anchored nbv against random, within the slip limit: {100 * (x - y) / 28:+.1f} "
+            f"points, {won} won / {lost} lost (sign test p = {pv:.2g})") in text
+    nbv = sum(_ok(r, True) for r in _cell(rows, "nbv"))
+    assert (f"({nbv} of 28 within the limit for nbv; "
+            f"{sum(_ok(r, True) for r in _cell(rows, 'nbv_kde'))} against "
+            f"{replays['nbv_kde', True]} for the KDE, "
+            f"{sum(_ok(r, True) for r in _cell(rows, 'random'))} against "
+            f"{replays['random', True]} for random)") in text
+    assert replays["nbv", True] == nbv
+    assert f"on trials 0-1 NBV holds {100 * nbv / 28:.1f}% within 1 cm" in text
