@@ -128,7 +128,8 @@ def test_the_table6_1_arm_readme_quotes_the_replays():
 ANCHORED = {
     "fig5_9_published_hands": ["fig5_9_robotiq_2f85_1d3b5ea.sqlite",
                                "fig5_9_robotiq_2f85_kq15_b83ab33.sqlite",
-                               "fig5_9_robotiq_2f85_force_closure_58095e3.sqlite"],
+                               "fig5_9_robotiq_2f85_force_closure_58095e3.sqlite",
+                               "fig5_9_robotiq_2f85_force_closure_offmanifest_b5961b3.sqlite"],
     "flat_objects": ["flat_objects_robotiq_2f85_force_closure_f7a4133.sqlite"],
     "active_vision_table6_1_arm": ["dlr_hit2_anchor_3c20890.sqlite"],
 }

@@ -831,3 +831,35 @@ def test_the_index_quotes_the_kq15_and_force_closure_rows():
          for m in ("gmm", "kde", "gmm_force_closure", "kde_force_closure")}
     assert (f"lifts them GMM {r['gmm_force_closure']} ({r['gmm']} without the shortlist), KDE "
             f"{r['kde_force_closure']} ({r['kde']})") in index
+
+
+def test_the_force_closure_shortlist_off_the_manifest_recomputes():
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    sec = text.split("## mantra's GMM (K_Q = 15) and a force-closure shortlist", 1)[1]
+    sec = sec.split(" ## ", 1)[0]
+    rows = store_rows(FOLDER / "fig5_9_robotiq_2f85_force_closure_offmanifest_b5961b3.sqlite")
+    assert {r["code"][:7] for r in rows} == {"b5961b3"} and not any(r["dirty"] for r in rows)
+    assert len({r["object"] for r in rows}) == 40 and len(rows) == 480
+    by = {(r["method"], r["object"], r["trial"]): r for r in rows}
+    kept = {}
+    for m in ("gmm", "kde", "gmm_force_closure", "kde_force_closure"):
+        base = m.split("_")[0]
+        ks = sorted(k for k in by if k[0] == m)
+        ref = {k: by[(base, *k[1:])] for k in ks}
+        sub = [by[k] for k in ks]
+        k0, k1 = (sum(_held(r, s) for r in sub) for s in (False, True))
+        pairs = (["-", "-"] if m == base else [_paired(by, ref, ks, s) for s in (False, True)])
+        line = (f"| {m} | **{k0} / 120 = {100 * k0 / 120:.1f}%** {object_ci(sub)} | {k1} / 120 | "
+                f"{pairs[0]} | {pairs[1]} |")
+        assert line in sec, line
+        if m != base:
+            same = [k for k in ks if by[k]["metrics"]["wrist_pose"] == ref[k]["metrics"]["wrist_pose"]]
+            assert all(by[k]["success"] == ref[k]["success"] for k in same)
+            kept[m] = len(same)
+    assert (f"({kept['gmm_force_closure']} and {kept['kde_force_closure']} of 120 "
+            "trials)") in sec
+    index = " ".join((RESULTS / "README.md").read_text().split())
+    r = {m: f"{100 * sum(_held(x, False) for x in rows if x['method'] == m) / 120:.1f}%"
+         for m in ("gmm", "kde", "gmm_force_closure", "kde_force_closure")}
+    assert (f"(GMM {r['gmm_force_closure']} against {r['gmm']}, KDE {r['kde_force_closure']} "
+            f"against {r['kde']})") in index
