@@ -525,3 +525,59 @@ def test_the_anchored_campaign_recomputes():
             f"{replays['random', True]} for random)") in text
     assert replays["nbv", True] == nbv
     assert f"on trials 0-1 NBV holds {100 * nbv / 28:.1f}% within 1 cm" in text
+
+
+def test_the_force_closure_shortlist_recomputes():
+    """nbv with the force-closure shortlist (commit b537463, all 56 episodes), paired with
+    the hold replays of the settled plans and the anchored campaign's trials 0-1."""
+    import json
+
+    rows = store_rows(FOLDER / "dlr_hit2_force_closure_b537463.sqlite")
+    assert {r["code"][:7] for r in rows} == {"b537463"} and not any(r["dirty"] for r in rows)
+    assert {r["method"] for r in rows} == {"nbv_force_closure"} and len(rows) == 56
+    text = _text()
+    _check_table(rows, "| shortlist row | success |", ("nbv_force_closure",))
+    anchored, _ = _anchored()
+    d = json.loads((RESULTS / "friction_anchor" / "replays" / "dlr_hit2_arm_nbv_hold.json")
+                   .read_text())
+    rep = {(t["object"], t["trial"]): t for t in d["trials"]}
+    fc = {(r["object"], r["trial"]): r for r in rows}
+    an = {(r["object"], r["trial"]): r for r in _cell(anchored, "nbv")}
+    table = markdown_table((FOLDER / "README.md").read_text(), "| nbv_force_closure against |")
+    assert len(table) == 4
+    for label, criterion, this, that, won_lost, p in table:
+        slip = criterion == "slip <= 1 cm"
+        if "hold replays" in label:
+            keys = sorted(fc)
+            other = {k: k in rep and bool(rep[k]["success"])
+                     and (not slip or rep[k]["slip"] <= SLIP) for k in keys}
+        else:
+            keys = sorted(an)
+            other = {k: _ok(an[k], slip) for k in keys}
+        mine = {k: _ok(fc[k], slip) for k in keys}
+        won = sum(mine[k] and not other[k] for k in keys)
+        lost = sum(other[k] and not mine[k] for k in keys)
+        assert [this, that, won_lost, p] == [
+            f"{sum(mine.values())}/{len(keys)}", f"{sum(other.values())}/{len(keys)}",
+            f"{won} / {lost}", f"{sign_p(won, lost):.2g}"], (label, criterion)
+    settled, _, _ = _settled()
+    st = {(r["object"], r["trial"]): r for r in _cell(settled, "nbv")}
+    ran = [k for k in fc if "wrist_pose" in fc[k]["metrics"]]
+    changed = sum(fc[k]["metrics"]["wrist_pose"] != st[k]["metrics"].get("wrist_pose")
+                  for k in ran)
+    assert f"changed the executed grasp in {changed} of the {len(ran)} executed episodes" in text
+    rate = 100 * sum(_ok(r, True) for r in rows) / 56
+    assert (f"nbv_force_closure within the slip limit: {rate:.1f}% against the goal of 80%: "
+            "**not met**") in text and rate < 80
+    assert all("no grasp found" in (fc["lego", t]["metrics"].get("reason") or "")
+               for t in range(4))
+
+
+def test_the_index_quotes_the_anchored_and_shortlist_rows():
+    index = " ".join((RESULTS / "README.md").read_text().split())
+    anchored, _ = _anchored()
+    a = 100 * sum(_ok(r, True) for r in _cell(anchored, "nbv")) / 28
+    fc = store_rows(FOLDER / "dlr_hit2_force_closure_b537463.sqlite")
+    b = 100 * sum(_ok(r, True) for r in fc) / 56
+    assert f"nbv holds **{a:.1f}%** within the limit" in index
+    assert f"(commit b537463, all 56 episodes) **{b:.1f}%**" in index
