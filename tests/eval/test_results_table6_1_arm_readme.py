@@ -581,3 +581,23 @@ def test_the_index_quotes_the_anchored_and_shortlist_rows():
     b = 100 * sum(_ok(r, True) for r in fc) / 56
     assert f"nbv holds **{a:.1f}%** within the limit" in index
     assert f"(commit b537463, all 56 episodes) **{b:.1f}%**" in index
+
+
+def test_the_epsilon_diagnostic_recomputes():
+    import json
+
+    d = json.loads((FOLDER / "force_closure" / "epsilon_of_executed_settle_61d2985.json")
+                   .read_text())
+    assert d["code_commit"][:7] == "d19911f" and d["code_dirty"] is False
+    assert d["cloud"] == "true surface, 8 noiseless views"
+    settled, _, _ = _settled()
+    st = {(r["method"], r["object"], r["trial"]): r for r in settled}
+    g = [x for x in d["grasps"] if x["method"] == "nbv"]
+    assert len(g) == sum("grasp_joints" in r["metrics"] for r in _cell(settled, "nbv"))
+    for x in g:  # the outcomes are the store's
+        assert x["success"] == bool(st["nbv", x["object"], x["trial"]]["success"])
+    held = [x["success"] and x["slip"] <= SLIP for x in g]
+    z = [h for x, h in zip(g, held, strict=True) if x["epsilon"]["0.5"] == 0]
+    p = [h for x, h in zip(g, held, strict=True) if x["epsilon"]["0.5"] > 0]
+    assert (f"those without closure held {sum(z)} of {len(z)} within 1 cm, those with it "
+            f"{sum(p)} of {len(p)}") in _text()
