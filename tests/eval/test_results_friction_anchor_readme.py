@@ -175,3 +175,15 @@ def test_the_mujoco_noslip_replays_recompute():
         assert wl == f"{w} / {lo} (p = {sign_p(w, lo):.2g})", label
     same = sum(t["success"] == t["stored_success"] for t in a.values())
     assert f"gave the stored outcome in {same} of 60 trials" in _text()
+
+
+def test_the_campaigns_with_anchors_are_quoted_as_measured():
+    from helpers import held, store_rows
+
+    rows = [r for r in store_rows(FOLDER.parent / "active_vision_table6_1_arm"
+                                  / "dlr_hit2_anchor_3c20890.sqlite")
+            if r["method"] == "nbv" and r["trial"] in (0, 1)]
+    rep = _load("dlr_hit2_arm", "nbv", "hold")
+    k = sum(held(r, True) for r in rows)
+    assert k == sum(_ok(rep[(r["object"], r["trial"], r["condition"])], True) for r in rows)
+    assert f"nbv {k} of {len(rows)} within 1 cm, as replayed here" in _text()

@@ -812,6 +812,24 @@ def test_the_kq15_and_force_closure_rows_recompute():
         p = [x for x in g if x["epsilon"]["0.5"] > 0]
         assert (f"| {m} | {sum(x['success'] for x in z)} / {len(z)} | "
                 f"{sum(x['success'] for x in p)} / {len(p)} |") in sec
+    fails = {m: [x for x in d["grasps"] if x["method"] == m and x["epsilon"]["0.5"] == 0]
+             for m in ("gmm", "kde")}
+    assert (f"({sum(not x['success'] for x in fails['gmm'])} of {len(fails['gmm'])} against "
+            f"{sum(not x['success'] for x in fails['kde'])} of {len(fails['kde'])})") in sec
+    import yaml
+
+    manifest = RESULTS.parent / "framework" / "data" / "objects" / "manifest.yaml"
+    h = {o["id"]: o["extents"][2] for o in yaml.safe_load(manifest.read_text())["objects"]}
+    fc = store_rows(FOLDER / "fig5_9_robotiq_2f85_force_closure_58095e3.sqlite")
+
+    def split(rows):
+        low = [r for r in rows if h[r["object"]] <= 0.04]
+        tall = [r for r in rows if h[r["object"]] > 0.04]
+        return (sum(r["success"] for r in low), len(low), sum(r["success"] for r in tall),
+                len(tall))
+
+    a, b = split(fc), split(list(base["gmm"].values()))
+    assert (f"Low objects {a[0]} / {a[1]} ({b[0]}), tall {a[2]} / {a[3]} ({b[2]})") in sec
     goals = text.split("## Against the issue's goals", 1)[1]
     assert (f"the same with K_Q = 15 (b83ab33): {rates['gmm_kq15']}; the thesis' GMM with "
             f"mantra's force-closure shortlist (58095e3): {rates['gmm_force_closure']}") in goals
