@@ -28,6 +28,7 @@ from pydantic import Field, field_validator
 
 from mantra import registry
 from mantra.component import Params
+from mantra.config import ExpertSpec
 from mantra.errors import MantraError, ValidationError
 from mantra.geometry import se3
 from mantra.grasp.contact_closure import close_to_contact
@@ -187,7 +188,7 @@ class SynthesisConfig(Params):
         True, description="move the samples a hard expert rejects to grasps it accepts "
         "before ranking (ProjectsGrasps; offline Alg. 7)")
     contact_tolerance: float = Field(5e-4, gt=0, description="penetration counted as contact")
-    final_experts: list[Any] = Field(
+    final_experts: list[ExpertSpec] = Field(
         default_factory=list, description="experts evaluated on the final results only, "
         "their log-values added to log L before the results are ranked again (offline "
         "synthesis; beyond the thesis)")
@@ -205,21 +206,9 @@ class SynthesisConfig(Params):
 
     @field_validator("final_experts")
     @classmethod
-    def _final_experts(cls, v: list[Any]) -> list[dict[str, Any]]:
-        specs = []
-        for e in v:
-            if isinstance(e, str):
-                e = {"name": e}
-            if not (isinstance(e, dict) and isinstance(e.get("name"), str)
-                    and set(e) <= {"name", "params"}):
-                raise ValueError(f"final_experts: every entry is an expert name or "
-                                 f"{{name: ..., params: {{...}}}}; got {e!r}")
-            specs.append({"name": e["name"], "params": dict(e.get("params") or {})})
-        try:  # unknown names and bad params now, not at the first synthesis
-            build_experts(specs)
-        except MantraError as exc:
-            raise ValueError("final_experts: " + " ".join(str(exc).split())) from None
-        return specs
+    def _final_experts(cls, v: list[ExpertSpec]) -> list[ExpertSpec]:
+        check_experts(v, "final_experts: ")  # now, not at the first synthesis
+        return v
 
     @field_validator("approach_axis")
     @classmethod
@@ -391,6 +380,15 @@ def build_experts(spec: Any = None) -> list[BaseExpert]:
             raise ValidationError(f"cannot build an expert from {it!r}; give a name, an "
                                   "expert instance or {'name': ..., 'params': {...}}")
     return out
+
+
+def check_experts(specs: list[Any], what: str = "") -> None:
+    """Build ``specs`` once (:func:`build_experts`) so that a config validator reports an
+    unknown expert or bad params as a ``ValueError`` (prefixed by ``what``), one line."""
+    try:
+        build_experts(specs)
+    except MantraError as exc:
+        raise ValueError(what + " ".join(str(exc).split())) from None
 
 
 class ProductOfExperts:
@@ -703,7 +701,7 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
     ms, hand = _prepare(models, hand)
     om = as_object_model(cloud_or_object_model, radius=cfg.feature_radius)
     poe = ProductOfExperts(experts)
-    final = build_experts(cfg.final_experts) if cfg.final_experts else None
+    final = ProductOfExperts(cfg.final_experts) if cfg.final_experts else None
     out: list[Grasp] = []
     for mi, m in enumerate(ms):
         t0 = time.perf_counter()
@@ -731,23 +729,19 @@ def synthesize(models: Any, cloud_or_object_model: Any, hand: Any = None, expert
     return out[: cfg.n_results]
 
 
-def _final_scores(grasps: list[Grasp], scored: ScoredGrasps, experts: list[BaseExpert],
+def _final_scores(grasps: list[Grasp], scored: ScoredGrasps, final: ProductOfExperts,
                   context: ExpertContext) -> None:
-    """Add the log-values of ``experts`` (``final_experts``) to each finite grasp's
+    """Add the log-values of the ``final_experts`` product to each finite grasp's
     ``log_value`` and ``expert_log_values`` in place; the caller ranks them again."""
     ok = np.flatnonzero([np.isfinite(gr.log_value) for gr in grasps])
     if not len(ok):
         return
-    batch = scored.grasps.subset(ok)
-    for e in experts:
-        v = np.asarray(e.log_value(batch, context), dtype=float).reshape(-1)
-        if v.shape != (len(ok),):
-            raise ValidationError(f"final expert {e.name!r}: log_value() must return "
-                                  f"{len(ok)} values; got shape {v.shape}")
-        for i, x in zip(ok, v, strict=True):
-            grasps[i].log_value += float(x)
-            grasps[i].expert_log_values[e.name] = (
-                grasps[i].expert_log_values.get(e.name, 0.0) + float(x))
+    total, per = final.evaluate(scored.grasps.subset(ok), context)
+    for j, i in enumerate(ok):
+        grasps[i].log_value += float(total[j])
+        for name, v in per.items():
+            grasps[i].expert_log_values[name] = (
+                grasps[i].expert_log_values.get(name, 0.0) + float(v[j]))
 
 
 def _concat(batches: list[ScoredGrasps]) -> ScoredGrasps:

@@ -35,8 +35,8 @@ from mantra.component import format_pydantic_errors
 from mantra.config import ExpertSpec, StrictModel
 from mantra.errors import BackendError, MantraError, ValidationError
 from mantra.geometry.pointcloud import remove_statistical_outliers, voxel_downsample
-from mantra.grasp.pipeline import GraspRunner
-from mantra.grasp.synthesis import SynthesisConfig
+from mantra.grasp.pipeline import GraspRunner, expert_specs
+from mantra.grasp.synthesis import SynthesisConfig, check_experts
 from mantra.interfaces.view_utility import ROLES, CameraIntrinsics, ViewContext
 from mantra.kinematics.arm import Arm
 from mantra.motion.arm_reach import ArmReach, plan_arm_reach
@@ -187,12 +187,7 @@ class ActiveVisionConfig(StrictModel):
         if not v:
             raise ValueError("experts must list at least one expert; leave it out for "
                              "eq. 5.19's")
-        from mantra.grasp.synthesis import build_experts
-
-        try:  # unknown names and bad params, before any episode runs
-            build_experts([{"name": e.name, "params": dict(e.params)} for e in v])
-        except MantraError as exc:
-            raise ValueError(" ".join(str(exc).split())) from None
+        check_experts(v)  # unknown names and bad params, before any episode runs
         return v
 
     def expert_specs(self) -> list[dict[str, Any]] | None:
@@ -200,8 +195,6 @@ class ActiveVisionConfig(StrictModel):
         plane, :func:`mantra.grasp.pipeline.expert_specs`); None: eq. 5.19's defaults."""
         if self.experts is None:
             return None
-        from mantra.grasp.pipeline import expert_specs
-
         return expert_specs(list(self.experts), self.table_height)
 
     @field_validator("utilities")

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from helpers import object_ci, paired_cell, sign_p, store_rows
+from helpers import held, object_ci, paired_cell, sign_p, store_rows
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 FOLDER = RESULTS / "flat_objects"
@@ -143,7 +143,6 @@ def test_the_stopped_allegro_run():
 
 
 def test_the_variant_failures_named_in_the_readme():
-    from collections import Counter
 
     text = _text()
     var = store_rows(FOLDER / "fig5_9_plane_contact.sqlite")
@@ -481,9 +480,6 @@ def test_the_robotiq_on_one_transmission():
         for m in ("wrist_pose", "grasp_joints"):
             assert by[k]["metrics"][m] == pytest.approx(was[k]["metrics"][m], abs=1e-9)
 
-    def ok(r, slip):
-        return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
-
     medians, cnt = [], {}
     for m in ("gmm", "kde", "gmm_plane_facing_rounds", "kde_plane_facing_rounds"):
         ks = sorted(k for k in by if k[0] == m)
@@ -491,9 +487,9 @@ def test_the_robotiq_on_one_transmission():
         wl = [paired_cell(by, was, ks, s) for s in (False, True)]
         med = float(np.median([100 * r["metrics"]["slip"] for r in sub if r["success"]]))
         medians.append(med)
-        k1 = sum(ok(r, False) for r in sub)
-        cnt[m] = (k1, sum(ok(was[k], False) for k in ks), sum(ok(r, True) for r in sub),
-                  sum(ok(was[k], True) for k in ks), wl[0])
+        k1 = sum(held(r, False) for r in sub)
+        cnt[m] = (k1, sum(held(was[k], False) for k in ks), sum(held(r, True) for r in sub),
+                  sum(held(was[k], True) for k in ks), wl[0])
         line = (f"| {m} | **{_rate(k1, 80)}** {object_ci(sub)} | {cnt[m][2]} / 80 | {med:.1f} | "
                 f"{cnt[m][1]} / 80 | {cnt[m][3]} / 80 | {wl[0]} | {wl[1]} |")
         assert line in sec, line
@@ -517,9 +513,7 @@ def test_the_robotiq_on_one_transmission():
 def test_the_robotiq_with_anchors_and_the_force_closure_shortlist():
     """The flat-object rows at f7a4133: the thesis methods on the same grasps as c5f26d4
     (anchors alone), the shortlist rows paired with them, and the prose's counts."""
-    from collections import Counter
 
-    from helpers import held
 
     sec = _text().split("## The Robotiq with its grip held, and a force-closure shortlist", 1)[1]
     sec = sec.split(" ## ", 1)[0]
@@ -565,9 +559,7 @@ def test_the_robotiq_with_anchors_and_the_force_closure_shortlist():
 
 def test_the_anchored_flat_rows_agree_with_the_replays_and_the_gains_by_object():
     import json
-    from collections import Counter
 
-    from helpers import held
 
     sec = _text().split("## The Robotiq with its grip held, and a force-closure shortlist", 1)[1]
     sec = sec.split(" ## ", 1)[0]

@@ -532,22 +532,19 @@ def test_the_rigid_settled_rows_recompute():
     assert "the same wrist pose and joints as `fig5_9_robotiq_2f85_6c5e48e.sqlite` in all " \
            f"{len(by)} trials" in sec
 
-    def ok(r, slip):
-        return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
-
     for m in ("gmm", "kde"):
         ks = sorted(k for k in by if k[0] == m)
         n = len(ks)
         sub = [by[k] for k in ks]
         wl = []
         for s in (False, True):
-            w = sum(ok(by[k], s) and not ok(was[k], s) for k in ks)
-            lo = sum(ok(was[k], s) and not ok(by[k], s) for k in ks)
+            w = sum(_held(by[k], s) and not _held(was[k], s) for k in ks)
+            lo = sum(_held(was[k], s) and not _held(by[k], s) for k in ks)
             wl.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
-        k1, k2 = sum(ok(r, False) for r in sub), sum(ok(r, True) for r in sub)
+        k1, k2 = sum(_held(r, False) for r in sub), sum(_held(r, True) for r in sub)
         line = (f"| {m} | **{k1} / {n} = {100 * k1 / n:.1f}%** {object_ci(sub)} | {k2} / {n} | "
-                f"{sum(ok(was[k], False) for k in ks)} / {n} | "
-                f"{sum(ok(was[k], True) for k in ks)} / {n} | {wl[0]} | {wl[1]} |")
+                f"{sum(_held(was[k], False) for k in ks)} / {n} | "
+                f"{sum(_held(was[k], True) for k in ks)} / {n} | {wl[0]} | {wl[1]} |")
         assert line in sec, line
     kde = sorted(k for k in by if k[0] == "kde")
     fewer = sum(was[k]["success"] for k in kde) - sum(by[k]["success"] for k in kde)
@@ -597,34 +594,31 @@ def test_the_ten_trials_on_one_transmission_recompute():
     height = {o["id"]: o["extents"][2] for o in yaml.safe_load(
         (RESULTS.parent / "framework/data/objects/manifest.yaml").read_text())["objects"]}
 
-    def ok(r, slip):
-        return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
-
     lifted = {}
     for m in ("gmm", "kde"):
         ks = sorted(k for k in by if k[0] == m)
         sub = [by[k] for k in ks]
         n = len(ks)
-        lifted[m] = sum(ok(r, False) for r in sub)
+        lifted[m] = sum(_held(r, False) for r in sub)
         wl = [_paired(by, was, ks, s) for s in (False, True)]
         low = [by[k] for k in ks if height[k[1]] <= 0.04]
         tall = [by[k] for k in ks if height[k[1]] > 0.04]
         line = (f"| {m} | **{lifted[m]} / {n} = {100 * lifted[m] / n:.1f}%** {object_ci(sub)} | "
-                f"{sum(ok(r, False) for r in low)} / {len(low)} | "
-                f"{sum(ok(r, False) for r in tall)} / {len(tall)} | "
-                f"{sum(ok(r, True) for r in sub)} / {n} | {sum(ok(was[k], False) for k in ks)} / "
-                f"{n} | {sum(ok(was[k], True) for k in ks)} / {n} | {wl[0]} | {wl[1]} |")
+                f"{sum(_held(r, False) for r in low)} / {len(low)} | "
+                f"{sum(_held(r, False) for r in tall)} / {len(tall)} | "
+                f"{sum(_held(r, True) for r in sub)} / {n} | {sum(_held(was[k], False) for k in ks)} / "
+                f"{n} | {sum(_held(was[k], True) for k in ks)} / {n} | {wl[0]} | {wl[1]} |")
         assert line in sec, line
         assert f"- {m}: {_worst(by, ks)}" in sec
-    held = {m: (sum(ok(by[k], True) for k in by if k[0] == m),
-                sum(ok(was[k], True) for k in was if k[0] == m)) for m in ("gmm", "kde")}
+    held = {m: (sum(_held(by[k], True) for k in by if k[0] == m),
+                sum(_held(was[k], True) for k in was if k[0] == m)) for m in ("gmm", "kde")}
     assert (f"({held['gmm'][0]} against {held['gmm'][1]} of 600, {held['kde'][0]} against "
             f"{held['kde'][1]})") in sec
     wl_lift = []
     for m in ("gmm", "kde"):
         ks = [k for k in by if k[0] == m]
-        wl_lift.append((sum(ok(by[k], False) and not ok(was[k], False) for k in ks),
-                        sum(ok(was[k], False) and not ok(by[k], False) for k in ks)))
+        wl_lift.append((sum(_held(by[k], False) and not _held(was[k], False) for k in ks),
+                        sum(_held(was[k], False) and not _held(by[k], False) for k in ks)))
     assert "({} won / {} lost, {} / {})".format(*wl_lift[0], *wl_lift[1]) in sec
     opened = {}
     for m in ("gmm", "kde"):
@@ -632,11 +626,11 @@ def test_the_ten_trials_on_one_transmission_recompute():
                           f"robotiq_2f85_{m}_open.json").read_text())["trials"]
         assert len(rep) == 10
         opened[m] = sum(t["success"] for t in rep)
-        mug = sum(ok(by[k], False) for k in by if k[0] == m and k[1] == "mug")
+        mug = sum(_held(by[k], False) for k in by if k[0] == m and k[1] == "mug")
         opened[m + "_total"] = lifted[m] - mug + opened[m]
     assert (f"its 10 grasps lift {opened['gmm']} (GMM) and {opened['kde']} (KDE) instead of "
-            f"{sum(ok(by[k], False) for k in by if k[:2] == ('gmm', 'mug'))} and "
-            f"{sum(ok(by[k], False) for k in by if k[:2] == ('kde', 'mug'))}") in sec
+            f"{sum(_held(by[k], False) for k in by if k[:2] == ('gmm', 'mug'))} and "
+            f"{sum(_held(by[k], False) for k in by if k[:2] == ('kde', 'mug'))}") in sec
     assert (f"GMM at {opened['gmm_total']} / 600 = {100 * opened['gmm_total'] / 600:.1f}% and the "
             f"KDE at {opened['kde_total']} / 600 = {100 * opened['kde_total'] / 600:.1f}%") in sec
     fails = [by[k] for k in by if k[0] == "gmm" and not by[k]["success"]]
@@ -681,30 +675,27 @@ def test_the_table_aware_gmm_on_one_transmission_recomputes():
     height = {o["id"]: o["extents"][2] for o in yaml.safe_load(
         (RESULTS.parent / "framework/data/objects/manifest.yaml").read_text())["objects"]}
 
-    def ok(r, slip):
-        return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
-
     def wl(a, b, ks, slip=False):
-        w = sum(ok(a[k], slip) and not ok(b[k], slip) for k in ks)
-        lo = sum(ok(b[k], slip) and not ok(a[k], slip) for k in ks)
+        w = sum(_held(a[k], slip) and not _held(b[k], slip) for k in ks)
+        lo = sum(_held(b[k], slip) and not _held(a[k], slip) for k in ks)
         return w, lo
 
     rate = {}
     for m in ("gmm_plane_contact", "gmm_plane_facing"):
         ks = sorted(k for k in by if k[0] == m)
         sub = [by[k] for k in ks]
-        k1 = sum(ok(r, False) for r in sub)
+        k1 = sum(_held(r, False) for r in sub)
         rate[m] = f"{100 * k1 / len(ks):.1f}% {object_ci(sub)}"
         low = [by[k] for k in ks if height[k[1]] <= 0.04]
         tall = [by[k] for k in ks if height[k[1]] > 0.04]
         rej = sum(1 for r in sub if str(r["metrics"].get("reason", "")).startswith("every candidate"))
         cells = [_paired(by, was, ks, s) for s in (False, True)]
         line = (f"| {m} | **{k1} / 600 = {100 * k1 / 600:.1f}%** {object_ci(sub)} | "
-                f"{sum(ok(r, False) for r in low)} / {len(low)} | "
-                f"{sum(ok(r, False) for r in tall)} / {len(tall)} | "
-                f"{sum(ok(r, True) for r in sub)} / 600 | {rej} | "
-                f"{sum(ok(was[k], False) for k in ks)} / 600 | "
-                f"{sum(ok(was[k], True) for k in ks)} / 600 | {cells[0]} | {cells[1]} |")
+                f"{sum(_held(r, False) for r in low)} / {len(low)} | "
+                f"{sum(_held(r, False) for r in tall)} / {len(tall)} | "
+                f"{sum(_held(r, True) for r in sub)} / 600 | {rej} | "
+                f"{sum(_held(was[k], False) for k in ks)} / 600 | "
+                f"{sum(_held(was[k], True) for k in ks)} / 600 | {cells[0]} | {cells[1]} |")
         assert line in sec, line
         th = {b: {k: thesis[(b,) + k[1:]] for k in ks} for b in ("gmm", "kde")}
         mine = {k: by[k] for k in ks}
@@ -712,7 +703,7 @@ def test_the_table_aware_gmm_on_one_transmission_recomputes():
     pc, pf = rate["gmm_plane_contact_vs"], rate["gmm_plane_facing_vs"]
     assert (f"plane-contact variant wins {pc[0]} against the GMM and loses {pc[1]} against the "
             f"KDE; the facing variant {pf[0]} and {pf[1]}") in sec
-    facing = sum(ok(by[k], False) for k in by if k[0] == "gmm_plane_facing") / 6
+    facing = sum(_held(by[k], False) for k in by if k[0] == "gmm_plane_facing") / 6
     assert f"is {facing:.1f}% here" in sec
     goals = text.split("## Against the issue's goals", 1)[1]
     assert (f"the table-aware GMM {rate['gmm_plane_contact']}, with the facing check "
@@ -740,19 +731,16 @@ def test_the_held_grip_and_the_open_mug_recompute():
     other = sorted({k[1] for k in by if k not in same})
     assert f"All {len(same):,} trials but" in sec and other == ["mug"]
 
-    def ok(r, slip):
-        return bool(r["success"]) and (not slip or r["metrics"]["slip"] <= 0.01)
-
     rate = {}
     for m in ("gmm", "kde"):
         ks = sorted(k for k in by if k[0] == m)
         sub = [by[k] for k in ks]
-        k1 = sum(ok(r, False) for r in sub)
+        k1 = sum(_held(r, False) for r in sub)
         rate[m] = f"{100 * k1 / 600:.1f}% {object_ci(sub)}"
         cells = [_paired(by, was, ks, s) for s in (False, True)]
         line = (f"| {m} | **{k1} / 600 = {100 * k1 / 600:.1f}%** {object_ci(sub)} | "
-                f"{sum(ok(r, True) for r in sub)} / 600 | {sum(ok(was[k], False) for k in ks)} / "
-                f"600 | {sum(ok(was[k], True) for k in ks)} / 600 | {cells[0]} | {cells[1]} |")
+                f"{sum(_held(r, True) for r in sub)} / 600 | {sum(_held(was[k], False) for k in ks)} / "
+                f"600 | {sum(_held(was[k], True) for k in ks)} / 600 | {cells[0]} | {cells[1]} |")
         assert line in sec, line
         assert f"- {m}: {_worst(by, ks)}" in sec
     goals = text.split("## Against the issue's goals", 1)[1]
