@@ -102,6 +102,8 @@ def test_demo_json(tmp_path):
     assert isinstance(doc["success"], bool)
     assert 0 < doc["synthesis_s"] < doc["total_s"]
     assert doc["picture"] and (tmp_path / doc["picture"].split("/")[-1]).is_file()
+    # named by hand, object and density, so another hand's demo does not overwrite it
+    assert Path(doc["picture"]).name == "demo_wsg50_cylinder_030_090_gmm.png"
     # the 3-D page of the same grasp, beside the picture, small enough to share
     page = Path(doc["page"])
     assert page.parent == Path(doc["picture"]).parent and page.suffix == ".html"

@@ -92,7 +92,9 @@ def register(app: typer.Typer) -> None:
         console = Console(stderr=as_json)
         t0 = time.perf_counter()
         Path(out).mkdir(parents=True, exist_ok=True)
-        picture = Path(out) / f"demo_{object_id}_{density}.png"
+        # one file per hand, object and density: `mantra demo --hand allegro` after
+        # `mantra demo` keeps the WSG 50's picture
+        picture = Path(out) / f"demo_{hand}_{object_id}_{density}.png"
         has_viz = importlib.util.find_spec("viser") is not None
         page = None if no_page or not has_viz else picture.with_suffix(".html")
         with console.status(f"learning {hand!r} from demonstration {demo_ref!r}, grasping "
