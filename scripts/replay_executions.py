@@ -14,7 +14,7 @@ replay reproduces the stored outcomes (``mantra.grasp.execution.settle_grip``: w
 ``--settle-max-s 0`` the execution is the one before the settle existed).
 
 The output records the code (commit, dirty) that ran it, the store, the method and the
-setting, and per trial: object, trial, stored success and slip, replayed success, slip
+setting (``--closing``, ``--backend-params``), and per trial: object, trial, stored success and slip, replayed success, slip
 and ``settle_s``.
 """
 
@@ -38,6 +38,10 @@ def main() -> int:
     ap.add_argument("--conditions", nargs="+", help="default: every condition")
     ap.add_argument("--settle-max-s", type=float, required=True,
                     help="execute_grasp's settle_max_s (0: lift after the fixed settle)")
+    ap.add_argument("--closing", choices=["linear", "guarded"], default="linear",
+                    help="close the hand linearly (as every store so far) or with guards "
+                         "(mantra.grasp.guarded_close; the fingers of the demonstration's "
+                         "contact links)")
     ap.add_argument("--backend-params", default="{}",
                     help="JSON merged over the store's backend params, e.g. "
                          "'{\"mimic_drive\": \"rigid\"}'")
@@ -102,11 +106,24 @@ def main() -> int:
             backend_params = dict(params.get("backend_params", {}))
             lift, hold = float(params.get("lift_height", 0.2)), float(params.get("hold_s", 2.0))
         pre, hf = np.asarray(m["pregrasp_joints"]), np.asarray(m["grasp_joints"])
+        guard = None
+        if a.closing == "guarded":
+            from mantra.grasp.demonstration import default_demonstration
+            from mantra.grasp.guarded_close import guarded_close_for
+            from mantra.grasp.pipeline import learnt_model
+
+            method = {x["name"]: x.get("params", {}) for x in spec["methods"]}[a.method]
+            density = method.get("density", spec["settings"].get("density", "gmm"))
+            demo = (cfg.demonstration if active else params.get("demonstration", "wsg50_box")) \
+                or default_demonstration(hand.name)
+            links = learnt_model(demo, density, None).links
+            guard = guarded_close_for(hand, links)
         backend = registry.create("backend", backend_name, {**backend_params, **override})
         try:
             res = ex.grasp_trial(backend, get_object(obj, manifest), hand, (poses, np.stack([pre, pre])),
                                  hf, arm=reach, q_squeeze=ex.squeeze_target(hand, hf),
-                                 lift_height=lift, hold_s=hold, settle_max_s=a.settle_max_s)
+                                 lift_height=lift, hold_s=hold, settle_max_s=a.settle_max_s,
+                                 guard=guard)
         finally:
             backend.close()
         out.append({"object": obj, "trial": trial, "condition": cond,
@@ -119,7 +136,7 @@ def main() -> int:
     with open(a.out, "w") as fh:
         json.dump({"store": a.store, "method": a.method, "settle_max_s": a.settle_max_s,
                    "objects": a.objects, "conditions": a.conditions,
-                   "backend_params": override,
+                   "backend_params": override, "closing": a.closing,
                    "code_commit": prov.commit, "code_dirty": prov.dirty, "trials": out},
                   fh, indent=1)
     return 0

@@ -61,6 +61,9 @@ DEFAULTS: dict[str, Any] = {
     # the product of experts (eq. 5.21) as expert specs (names or {name, params}); None:
     # eq. 5.19's (DEFAULT_EXPERTS). See trial_experts.
     "experts": None,
+    # how the hand closes: "linear" (the thesis', every joint linearly in time) or
+    # "guarded" (mantra's, mantra.grasp.guarded_close: each finger waits for the others)
+    "closing": "linear",
 }
 
 #: synthesis parameters a campaign's ``settings:`` may also set: the fields of
@@ -72,7 +75,7 @@ SYNTHESIS_SETTINGS: tuple[str, ...] = tuple(
 #: trial settings a campaign method may set for itself (over ``settings:``): the product
 #: of experts is part of the method, so one campaign can hold the thesis' methods and a
 #: variant with other experts, paired by seed
-METHOD_SETTINGS: tuple[str, ...] = ("experts", "support_plane", "backend_params")
+METHOD_SETTINGS: tuple[str, ...] = ("experts", "support_plane", "backend_params", "closing")
 
 
 def method_settings(task: Any) -> dict[str, Any]:
@@ -190,7 +193,7 @@ def run_grasp_trial(object_id: str, *, density: str = "gmm",
                          density_params=density_params,
                          synthesis=synthesis_config(settings, optimise),
                          table_height=s["table_height"],
-                         experts=trial_experts(s))
+                         experts=trial_experts(s), closing=s["closing"])
     t0 = time.perf_counter()
     model = runner.learn(s["demonstration"])
     timings["learning_s"] = time.perf_counter() - t0
@@ -292,8 +295,8 @@ def validate_grasp_task(task: Any) -> None:
     if unknown_m or unknown_c:
         raise ValidationError(
             f"grasp trial: unknown method params {unknown_m} / condition params {unknown_c}; "
-            "methods take density, density_params, experts, support_plane, backend_params "
-            "and synthesis "
+            "methods take density, density_params, experts, support_plane, backend_params, "
+            "closing and synthesis "
             f"settings ({', '.join(SYNTHESIS_SETTINGS)}); conditions take noise, optimise")
     settings = method_settings(task)
     unknown = sorted(set(settings) - set(DEFAULTS) - set(SYNTHESIS_SETTINGS))
@@ -331,6 +334,23 @@ def validate_grasp_task(task: Any) -> None:
                                   f"{', '.join(sorted(names))}")
     check_backend_params(s["backend"], s["backend_params"], "grasp trial")
     demonstration_path(s["demonstration"])
+    check_closing(s["closing"], s["hand"], "grasp trial")
+
+
+def check_closing(closing: Any, hand: str, what: str) -> None:
+    """Raise :class:`ValidationError` unless ``closing`` is one of
+    :data:`~mantra.grasp.guarded_close.CLOSINGS` and, for ``guarded``, ``hand``'s
+    fingers move independently (:func:`~mantra.grasp.guarded_close.check_independent_fingers`)."""
+    from mantra.grasp.guarded_close import CLOSINGS, check_independent_fingers
+
+    if closing not in CLOSINGS:
+        raise ValidationError(f"{what}: closing must be one of {list(CLOSINGS)}; got "
+                              f"{closing!r}")
+    if closing == "guarded":
+        try:
+            check_independent_fingers(registry.create("hand", hand, {}))
+        except ValidationError as exc:
+            raise ValidationError(f"{what}: {exc}") from None
 
 
 def grasp_trial(task: Any) -> dict[str, Any]:

@@ -377,7 +377,7 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
                   reach_speed: float = 0.2, close_s: float = 0.6,
                   lift_speed: float = 0.2, q_squeeze: Any = None, arm_q: Any = None,
                   arm_lift_q: Any = None, joint_speed: float = 0.5,
-                  settle_max_s: float = SETTLE_MAX_S) -> GraspOutcome:
+                  settle_max_s: float = SETTLE_MAX_S, guard: Any = None) -> GraspOutcome:
     """Execute a grasp: reach, close, squeeze, settle, lift and hold (thesis section 5.6).
 
     Parameters
@@ -413,6 +413,10 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
         After the squeeze the grip settles ``close_s / 2`` s and then, while the object
         or the fingers still move, up to this much longer (:func:`settle_grip`); 0 lifts
         after the fixed time whatever the grip does.
+    guard : GuardedClose, optional
+        Close with guards (:mod:`mantra.grasp.guarded_close`, mantra's): each finger
+        that touches the object waits for the grasp's other fingers, in both the close
+        to ``q_close`` and the squeeze. Default: every joint moves linearly in time.
 
     Returns
     -------
@@ -481,9 +485,18 @@ def execute_grasp(backend: SimulationBackend, trajectory: Any, q_close: Any,
                                  - pose0[:3]))
     _check_finite(backend, "the reach")
     wrist = P[-1]
-    follow(backend, [wrist], Q[-1], qc, close_s * 0.5, track)  # h^t -> h^f
-    if q_squeeze is not None:
-        follow(backend, [wrist], qc, qs, close_s * 0.5, track)  # squeeze ...
+    if guard is None:
+        follow(backend, [wrist], Q[-1], qc, close_s * 0.5, track)  # h^t -> h^f
+        if q_squeeze is not None:
+            follow(backend, [wrist], qc, qs, close_s * 0.5, track)  # squeeze ...
+    else:
+        from mantra.grasp.guarded_close import guarded_phase
+
+        guarded_phase(backend, follow, wrist, Q[-1], qc, close_s * 0.5, track, object_id,
+                      guard)
+        if q_squeeze is not None:
+            guarded_phase(backend, follow, wrist, qc, qs, close_s * 0.5, track, object_id,
+                          guard)
     extra = settle_grip(backend, object_id, wrist, qs, close_s * 0.5, settle_max_s,
                         track)  # ... and settle the grip until it is still
     return lift_and_hold(backend, object_id, wrist, qs, lift_height=lift_height,

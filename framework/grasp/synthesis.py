@@ -648,10 +648,14 @@ def to_grasps(scored: ScoredGrasps, query: QueryModel, hand: Any, config: Synthe
     pre = (np.repeat(hand.project_to_coupling(
         query.grasp_model.hand_configuration.pregrasp)[0][None], B, axis=0)
         if pregrasp is None else np.asarray(pregrasp, dtype=float))
+    # the links the demonstration touched with (one contact model each): which fingers
+    # take part in the grasp, for a guarded close (mantra.grasp.guarded_close)
+    links = [str(x) for x in query.grasp_model.links]
     return [Grasp(scored.grasps.wrist_poses[i].copy(), scored.grasps.joints[i].copy(),
                   float(scored.values[i]),
                   {k: float(v[i]) for k, v in scored.per_expert.items()},
-                  traj[i], pre[i].copy(), str(hand.name), model_index)
+                  traj[i], pre[i].copy(), str(hand.name), model_index,
+                  {"contact_links": list(links)})
             for i in range(B)]
 
 

@@ -383,6 +383,15 @@ class SimulationBackend(BaseBackend):
         """Contact points of ``body_a`` (with ``body_b``, or anything): array (k, 5) of
         ``[x, y, z, penetration (m, >= 0), normal force (N)]``."""
 
+    def link_contacts(self, body_a: int, body_b: int) -> dict[str, float]:
+        """Normal force (N) summed per link of ``body_a`` over its contacts with
+        ``body_b``: ``{link name: force}``, links that touch only (the guarded close of
+        :mod:`mantra.grasp.guarded_close` reads it). Engines that cannot tell the links of
+        a contact apart raise :class:`BackendError`."""
+        raise BackendError(
+            f"the {type(self).__name__} engine reports no contacts per link, which "
+            f"closing: guarded needs; use closing: linear or the pybullet or mujoco backend")
+
     @abstractmethod
     def scene_meshes(self) -> list[tuple[np.ndarray, np.ndarray]]:
         """Every body's visual meshes in the world frame: ``[(V (n, 3), F (m, 3)), ...]``

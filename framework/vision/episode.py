@@ -130,6 +130,11 @@ class ActiveVisionConfig(StrictModel):
         "None: mantra.grasp.synthesis.default_experts. Every expert that takes a table "
         "plane keeps the hand above table_height, and a list without a hard support "
         "plane gets the default one (a known table is a hard constraint)")
+    closing: Literal["linear", "guarded"] = Field(
+        "linear", description="how the hand closes on the executed grasp: 'linear', every "
+        "joint linearly in time (the thesis'); 'guarded' (mantra's, "
+        "mantra.grasp.guarded_close), each finger of the grasp that touches the object "
+        "waits for the others, for hands whose fingers move independently")
     arm: Literal["kuka_iiwa", "panda"] | None = Field(
         None, description="None: the floating hand (teleported to the pre-grasp; Lambda_c "
         "from the pre-grasp on); an arm of pybullet_data: the hand on its flange reaches "
@@ -176,6 +181,17 @@ class ActiveVisionConfig(StrictModel):
             try:
                 check_backend_params(self.backend, self.backend_params, "active vision")
             except (MantraError, KeyError) as exc:
+                raise ValueError(" ".join(str(exc).split())) from None
+        return self
+
+    @model_validator(mode="after")
+    def _closing(self) -> ActiveVisionConfig:
+        if self.closing == "guarded":
+            from mantra.grasp.guarded_close import check_independent_fingers
+
+            try:
+                check_independent_fingers(registry.create("hand", self.hand, {}))
+            except MantraError as exc:
                 raise ValueError(" ".join(str(exc).split())) from None
         return self
 
@@ -321,7 +337,8 @@ class SimulatedWorld:
         #: the grasp pipeline's steps (object model, synthesis with the table plane)
         self.runner = runner or GraspRunner(hand, density=c.density,
                                             synthesis=c.synthesis_config(),
-                                            table_height=c.table_height)
+                                            table_height=c.table_height,
+                                            closing=c.closing)
         self.on_event = on_event
         self.n_views = len(views)
         self.intrinsics = c.intrinsics()
@@ -706,7 +723,7 @@ def run_episode(object_id: str, config: ActiveVisionConfig | dict[str, Any] | No
     rng = np.random.default_rng(seed)
     runner = GraspRunner(registry.create("hand", cfg.hand, {}), density=cfg.density,
                          synthesis=cfg.synthesis_config(), experts=cfg.expert_specs(),
-                         table_height=cfg.table_height)
+                         table_height=cfg.table_height, closing=cfg.closing)
     model = runner.learn(cfg.demonstration)
     hand = runner.hand
     spec = get_object(object_id, manifest)

@@ -683,6 +683,27 @@ class MujocoBackend(SimulationBackend):
             rows.append([*con.pos[i], max(0.0, -float(con.dist[i])), max(0.0, float(f6[0]))])
         return np.array(rows, dtype=float).reshape(-1, 5)
 
+    def link_contacts(self, body_a: int, body_b: int) -> dict[str, float]:
+        m, d = self.model, self.data
+        n = d.ncon
+        out: dict[str, float] = {}
+        if n == 0:
+            return out
+        con = d.contact
+        bodies = m.geom_bodyid[np.asarray(con.geom[:n])]  # (n, 2) MuJoCo body ids
+        owners = self._owner[bodies]
+        f6 = np.zeros(6)
+        for i in range(n):
+            if int(con.efc_address[i]) < 0:
+                continue
+            for side in (0, 1):
+                if owners[i, side] == body_a and owners[i, 1 - side] == body_b:
+                    name = m.body(int(bodies[i, side])).name
+                    link = name.split("/", 1)[1] if "/" in name else name  # h{id}/link
+                    mujoco.mj_contactForce(m, d, i, f6)
+                    out[link] = out.get(link, 0.0) + max(0.0, float(f6[0]))
+        return out
+
     def scene_meshes(self) -> list[tuple[np.ndarray, np.ndarray]]:
         self._sync()
         d = self._data

@@ -484,6 +484,16 @@ class PybulletBackend(SimulationBackend):
             return np.zeros((0, 5))
         return np.array([[*p[5], max(0.0, -p[8]), p[9]] for p in pts])
 
+    def link_contacts(self, body_a: int, body_b: int) -> dict[str, float]:
+        c = self.client
+        out: dict[str, float] = {}
+        for p in pb.getContactPoints(bodyA=body_a, bodyB=body_b, physicsClientId=c):
+            link = p[3]
+            name = (pb.getBodyInfo(body_a, physicsClientId=c)[0] if link < 0 else
+                    pb.getJointInfo(body_a, link, physicsClientId=c)[12]).decode()
+            out[name] = out.get(name, 0.0) + float(p[9])
+        return out
+
     def scene_meshes(self) -> list[tuple[np.ndarray, np.ndarray]]:
         _ = self.client
         out = []

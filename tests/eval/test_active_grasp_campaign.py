@@ -134,3 +134,26 @@ def test_an_ungated_random_baseline_copies_the_gated_nbv_views(monkeypatch):
             t.episode_config({}, strategy="random", nbv_plan=bad)
     with pytest.raises(ValidationError, match="min_link_contacts"):
         t.episode_config({}, strategy="random", nbv_plan={"min_link_contacts": -1})
+
+
+def test_a_guarded_close_on_geared_jaws_stops_the_campaign(tmp_path):
+    """closing: guarded on the WSG 50 (one belt drives both jaws) is one error naming the
+    method, before any episode; the guarded DLR/HIT II config pairs with the anchored nbv."""
+    from mantra.errors import ConfigError
+    from mantra.eval.campaign import run_campaign
+
+    spec = load_campaign({
+        "campaign": "c", "trial": "active_grasp", "objects": ["mug"], "trials": 1,
+        "methods": [{"name": "nbv_guarded", "params": {"strategy": "nbv",
+                                                       "closing": "guarded"}}],
+        "conditions": [{"name": "wsg50", "params": {"hand": "wsg50"}}]})
+    store = tmp_path / "s.sqlite"
+    with pytest.raises(ConfigError, match="nbv_guarded.*move independently"):
+        run_campaign(spec, store)
+    assert not store.exists()
+    guarded = load_campaign(CONFIGS / "campaign_active_vision_table6_1_arm_dlr_hit2_guarded.yaml")
+    anchor = load_campaign(CONFIGS / "campaign_active_vision_table6_1_arm_dlr_hit2_anchor.yaml")
+    assert (guarded.seed, guarded.objects, guarded.trials, guarded.settings,
+            guarded.conditions) == (anchor.seed, anchor.objects, anchor.trials,
+                                    anchor.settings, anchor.conditions)
+    assert [m.params for m in guarded.methods] == [{"strategy": "nbv", "closing": "guarded"}]

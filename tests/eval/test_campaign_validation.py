@@ -41,6 +41,9 @@ def grasp_spec(method=None, condition=None, settings=None, objects=("box_050_050
     ({"method": {"density": "gmm", "backend_params": {"no_such": 1}}},
      "backend_params.*no_such: unknown parameter"),
     ({"settings": {"backend_params": [1]}}, "backend_params must be a mapping"),
+    ({"method": {"density": "gmm", "closing": "gentle"}}, "closing must be one of"),
+    ({"method": {"density": "gmm", "closing": "guarded"}},  # the WSG 50's jaws are geared
+     "closing: guarded needs fingers that move independently"),
 ])
 def test_bad_grasp_campaigns_rejected_before_running(tmp_path, kw, match):
     spec = grasp_spec(**kw)
