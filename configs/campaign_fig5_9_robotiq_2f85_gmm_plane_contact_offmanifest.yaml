@@ -1,4 +1,7 @@
-# gmm_plane_contact (configs/campaign_fig5_9_robotiq_2f85_gmm_plane_contact.yaml) on the 40
+# The Robotiq 2F-85's GMM with mantra's table-aware experts (gmm_plane_contact of
+# configs/campaign_fig5_9_robotiq_2f85_plane_contact.yaml: the support plane over the whole
+# reach and contact presence) on the code with the settled grip held, the open mug and
+# friction anchors, on the 40
 # objects nobody tuned on: pybullet_data random_urdfs 100-139 (configs/objects_random_100_139.yaml),
 # 3 trials each, the objects, trials, seeds and settings of
 # configs/campaign_fig5_9_robotiq_2f85_force_closure_offmanifest.yaml, so each trial pairs

@@ -869,3 +869,44 @@ def test_the_force_closure_shortlist_off_the_manifest_recomputes():
          for m in ("gmm", "kde", "gmm_force_closure", "kde_force_closure")}
     assert (f"(GMM {r['gmm_force_closure']} against {r['gmm']}, KDE {r['kde_force_closure']} "
             f"against {r['kde']})") in index
+
+
+def test_the_table_aware_gmm_off_the_manifest_recomputes():
+    """gmm_plane_contact on the 40 off-manifest objects (23e1e65), paired by seed with the
+    thesis' methods of the b5961b3 store."""
+    text = " ".join((FOLDER / "README.md").read_text().split())
+    rows = store_rows(FOLDER / "fig5_9_robotiq_2f85_gmm_plane_contact_offmanifest_23e1e65.sqlite")
+    assert {r["code"][:7] for r in rows} == {"23e1e65"} and not any(r["dirty"] for r in rows)
+    assert {r["method"] for r in rows} == {"gmm_plane_contact"} and len(rows) == 120
+    ref = store_rows(FOLDER / "fig5_9_robotiq_2f85_force_closure_offmanifest_b5961b3.sqlite")
+    by = {(r["object"], r["trial"]): r for r in rows}
+    import sqlite3
+
+    seeds = []
+    for name, m in (("fig5_9_robotiq_2f85_gmm_plane_contact_offmanifest_23e1e65.sqlite",
+                     "gmm_plane_contact"),
+                    ("fig5_9_robotiq_2f85_force_closure_offmanifest_b5961b3.sqlite", "gmm")):
+        con = sqlite3.connect(f"file:{FOLDER / name}?mode=ro&immutable=1", uri=True)
+        seeds.append(set(con.execute("select object, trial, seed from trials where method = ?",
+                                     (m,))))
+        con.close()
+    assert seeds[0] == seeds[1] and len(seeds[0]) == 120  # paired by seed
+    keys = sorted(by)
+    k0, k1 = (sum(_held(r, s) for r in rows) for s in (False, True))
+    cells = []
+    for m in ("gmm", "kde"):
+        other = {(r["object"], r["trial"]): r for r in ref if r["method"] == m}
+        cells += [_paired(by, other, keys, s) for s in (False, True)]
+    line = (f"| gmm_plane_contact | **{k0} / 120 = {100 * k0 / 120:.1f}%** {object_ci(rows)} "
+            f"| {k1} / 120 | " + " | ".join(cells) + " |")
+    assert line in text, line
+    gmm = {(r["object"], r["trial"]): r for r in ref if r["method"] == "gmm"}
+    g0, g1 = (sum(_held(r, s) for r in gmm.values()) for s in (False, True))
+    assert f"they lift {g0 - k0} fewer than the thesis' GMM and hold {g1 - k1} fewer" in text
+    lost = Counter(r["metrics"].get("loss_phase") for r in rows if not r["success"])
+    assert (f"{lost['never_rose']} of their {120 - k0} failures touched the object and never "
+            "lifted it") in text
+    index = " ".join((RESULTS / "README.md").read_text().split())
+    assert (f"table-aware GMM off the manifest (commit 23e1e65): {100 * k0 / 120:.1f}% against "
+            f"the thesis' GMM's {100 * g0 / 120:.1f}%, {cells[1].split(' (')[0].replace(' / ', ' won / ')} "
+            "lost within 1 cm") in index
