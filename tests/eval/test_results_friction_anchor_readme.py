@@ -183,7 +183,8 @@ def test_the_campaigns_with_anchors_are_quoted_as_measured():
 
     rows = [r for r in store_rows(FOLDER.parent / "active_vision_table6_1_arm"
                                   / "dlr_hit2_anchor_3c20890.sqlite")
-            if r["method"] == "nbv" and r["trial"] in (0, 1)]
+            if r["method"] == "nbv"]
+    assert len(rows) == 56  # all four trials (the campaign was resumed)
     rep = _load("dlr_hit2_arm", "nbv", "hold")
     k = sum(held(r, True) for r in rows)
     keys = [(r["object"], r["trial"], r["condition"]) for r in rows]

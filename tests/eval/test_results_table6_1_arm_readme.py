@@ -475,12 +475,12 @@ def test_the_index_entry_of_the_settled_rows_recomputes():
 
 
 def _anchored() -> tuple[list[dict], list[dict]]:
-    """Trials 0-1 of the anchored campaign (commit 3c20890, stopped during trial 2) and the
-    settled store's rows of those trials."""
+    """The anchored campaign (commit 3c20890, stopped during trial 2 and resumed: all four
+    trials) and the settled store's rows of the same trials."""
     rows = store_rows(FOLDER / "dlr_hit2_anchor_3c20890.sqlite")
     assert {r["code"][:7] for r in rows} == {"3c20890"} and not any(r["dirty"] for r in rows)
     full, rows = _complete(rows, SETTLED)
-    assert full == [0, 1] and len(rows) == 84
+    assert full == [0, 1, 2, 3] and len(rows) == 168
     settled, _, _ = _settled()
     return rows, [r for r in settled if r["trial"] in full]
 
@@ -515,21 +515,36 @@ def test_the_anchored_campaign_recomputes():
         in text
     _, _, won, lost, pv = _won_lost(rows, "nbv", "random", True)
     x, y, *_ = _won_lost(rows, "nbv", "random", True)
-    assert (f"anchored nbv against random, within the slip limit: {100 * (x - y) / 28:+.1f} "
+    assert (f"anchored nbv against random, within the slip limit: {100 * (x - y) / 56:+.1f} "
             f"points, {won} won / {lost} lost (sign test p = {pv:.2g})") in text
+    assert f"It is {100 * (x - y) / 56:.1f} points above random" in text
     nbv = sum(_ok(r, True) for r in _cell(rows, "nbv"))
-    assert (f"({nbv} of 28 within the limit for nbv; "
+    assert (f"({nbv} of 56 within the limit for nbv; "
             f"{sum(_ok(r, True) for r in _cell(rows, 'nbv_kde'))} against "
             f"{replays['nbv_kde', True]} for the KDE, "
             f"{sum(_ok(r, True) for r in _cell(rows, 'random'))} against "
             f"{replays['random', True]} for random)") in text
     assert replays["nbv", True] == nbv
-    assert f"on trials 0-1 NBV holds {100 * nbv / 28:.1f}% within 1 cm" in text
+    assert f"over all four trials NBV holds {100 * nbv / 56:.1f}% within 1 cm" in text
+    # why nbv's episodes failed the limit
+    bad = [r for r in _cell(rows, "nbv") if not _ok(r, True)]
+    phase = [r["metrics"].get("loss_phase") or "" for r in bad]
+    lego = sum("no grasp found" in (r["metrics"].get("reason") or "") for r in bad)
+    never = sum(p in ("never_touched", "never_rose") for p in phase)
+    slipped = sum(bool(r["success"]) for r in bad)
+    assert lego == 4 and all(r["object"] == "lego" for r in bad
+                             if "no grasp found" in (r["metrics"].get("reason") or ""))
+    assert (f"nbv's {len(bad)} episodes outside the limit: the lego {lego} (no grasp the arm "
+            f"reaches passes the `min_link_contacts` gate), closings that never held the "
+            f"object {never}") in text
+    assert (f"{phase.count('dropped_in_lift')} dropped in the lift (teddy) and {slipped} "
+            "lifted that slipped more than 1 cm") in text
+    assert lego + never + phase.count("dropped_in_lift") + slipped == len(bad)
 
 
 def test_the_force_closure_shortlist_recomputes():
     """nbv with the force-closure shortlist (commit b537463, all 56 episodes), paired with
-    the hold replays of the settled plans and the anchored campaign's trials 0-1."""
+    the hold replays of the settled plans and the anchored campaign."""
     import json
 
     rows = store_rows(FOLDER / "dlr_hit2_force_closure_b537463.sqlite")
@@ -576,7 +591,7 @@ def test_the_force_closure_shortlist_recomputes():
 def test_the_index_quotes_the_anchored_and_shortlist_rows():
     index = " ".join((RESULTS / "README.md").read_text().split())
     anchored, _ = _anchored()
-    a = 100 * sum(_ok(r, True) for r in _cell(anchored, "nbv")) / 28
+    a = 100 * sum(_ok(r, True) for r in _cell(anchored, "nbv")) / 56
     fc = store_rows(FOLDER / "dlr_hit2_force_closure_b537463.sqlite")
     b = 100 * sum(_ok(r, True) for r in fc) / 56
     assert f"nbv holds **{a:.1f}%** within the limit" in index
