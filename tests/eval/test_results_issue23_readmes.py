@@ -282,3 +282,40 @@ def test_table6_1_issue23_readme_rest(hand, title):
         assert all(r["metrics"]["grasps_without_contacts"] == 9 and
                    r["metrics"]["reason"] == "no grasp found in 9 views" for r in nothing["nbv"])
         assert "`grasps_without_contacts` is 9 in all five episodes" in text
+
+
+def test_the_offline_guarded_close_replays_recompute():
+    """results/offline_dlr_hit2/guarded_close/: the 180 plans replayed with each close on
+    the same clean code; the table and the claim about the linear replay."""
+    from helpers import markdown_table
+
+    folder = RESULTS / "offline_dlr_hit2"
+    runs = {}
+    for close in ("linear", "guarded"):
+        d = json.loads((folder / "guarded_close" / f"{close}_23e1e65.json").read_text())
+        assert d["code_commit"][:7] == "23e1e65" and d["code_dirty"] is False
+        assert d["closing"] == close and d["settle_max_s"] == 2.0 and d["method"] == "gmm"
+        runs[close] = {(t["object"], t["trial"]): t for t in d["trials"]}
+    lin, gua = runs["linear"], runs["guarded"]
+    assert lin.keys() == gua.keys() and len(lin) == 180
+
+    def ok(t, slip):
+        return t["success"] and (not slip or t["slip"] <= 0.01)
+
+    table = markdown_table((folder / "README.md").read_text(), "| close | lifted and held |")
+    assert [r[0] for r in table] == ["linear (the thesis')", "guarded (mantra's)",
+                                     "guarded against linear: won / lost"]
+    cells = []
+    for slip in (False, True):
+        w = sum(ok(gua[k], slip) and not ok(lin[k], slip) for k in lin)
+        lo = sum(ok(lin[k], slip) and not ok(gua[k], slip) for k in lin)
+        cells.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+    assert table[0][1:] == [f"{sum(ok(t, s) for t in lin.values())} / 180" for s in (False, True)]
+    assert table[1][1:] == [f"{sum(ok(t, s) for t in gua.values())} / 180" for s in (False, True)]
+    assert table[2][1:] == cells
+    text = " ".join((folder / "README.md").read_text().split())
+    stored = sum(bool(t["stored_success"]) for t in lin.values())
+    same = sum(bool(t["stored_success"]) == t["success"] for t in lin.values())
+    assert (f"The linear replay lifts {sum(ok(t, False) for t in lin.values())} (the stored "
+            f"{stored}:") in text
+    assert f"gives the stored outcome in {same} of the 180" in text
