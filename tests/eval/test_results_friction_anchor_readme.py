@@ -133,7 +133,8 @@ ANCHORED = {
                                "fig5_9_robotiq_2f85_gmm_plane_contact_offmanifest_23e1e65.sqlite"],
     "flat_objects": ["flat_objects_robotiq_2f85_force_closure_f7a4133.sqlite"],
     "active_vision_table6_1_arm": ["dlr_hit2_anchor_3c20890.sqlite",
-                                   "dlr_hit2_force_closure_b537463.sqlite"],
+                                   "dlr_hit2_force_closure_b537463.sqlite",
+                                   "dlr_hit2_guarded_376e38f.sqlite"],
 }
 
 

@@ -319,3 +319,6 @@ def test_the_offline_guarded_close_replays_recompute():
     assert (f"The linear replay lifts {sum(ok(t, False) for t in lin.values())} (the stored "
             f"{stored}:") in text
     assert f"gives the stored outcome in {same} of the 180" in text
+    top = " ".join((RESULTS.parent / "README.md").read_text().split())
+    assert (f"the guarded close lifts {sum(ok(t, False) for t in gua.values())} against "
+            f"{sum(ok(t, False) for t in lin.values())} (`results/offline_dlr_hit2/`)") in top

@@ -616,3 +616,47 @@ def test_the_epsilon_diagnostic_recomputes():
     p = [h for x, h in zip(g, held, strict=True) if x["epsilon"]["0.5"] > 0]
     assert (f"those without closure held {sum(z)} of {len(z)} within 1 cm, those with it "
             f"{sum(p)} of {len(p)}") in _text()
+
+
+def test_the_guarded_close_recomputes():
+    """nbv with the guarded close (commit 376e38f, all 56 episodes), paired with the
+    anchored campaign's nbv: the same plans, so the close alone."""
+    rows = store_rows(FOLDER / "dlr_hit2_guarded_376e38f.sqlite")
+    assert {r["code"][:7] for r in rows} == {"376e38f"} and not any(r["dirty"] for r in rows)
+    assert {r["method"] for r in rows} == {"nbv_guarded"} and len(rows) == 56
+    _check_table(rows, "| guarded row | success |", ("nbv_guarded",))
+    anchored, _ = _anchored()
+    an = {(r["object"], r["trial"]): r for r in _cell(anchored, "nbv")}
+    g = {(r["object"], r["trial"]): r for r in rows}
+    ran = [k for k in g if "wrist_pose" in g[k]["metrics"]]
+    assert all(g[k]["metrics"]["wrist_pose"] == an[k]["metrics"]["wrist_pose"] for k in ran)
+    text = _text()
+    assert f"its executed plans are the anchored campaign's in all {len(ran)} executed" in text
+    table = markdown_table((FOLDER / "README.md").read_text(), "| nbv_guarded against |")
+    assert [r[1] for r in table] == ["lifted and held", "slip <= 1 cm"]
+    for (_, criterion, this, that, won_lost, p), slip in zip(table, (False, True), strict=True):
+        keys = sorted(g)
+        w = sum(_ok(g[k], slip) and not _ok(an[k], slip) for k in keys)
+        lo = sum(_ok(an[k], slip) and not _ok(g[k], slip) for k in keys)
+        assert [this, that, won_lost, p] == [
+            f"{sum(_ok(g[k], slip) for k in keys)}/56", f"{sum(_ok(an[k], slip) for k in keys)}/56",
+            f"{w} / {lo}", f"{sign_p(w, lo):.2g}"], criterion
+    rate = 100 * sum(_ok(r, True) for r in rows) / 56
+    assert (f"nbv_guarded within the slip limit: {rate:.1f}% against the goal of 80%: "
+            "**not met**") in text and rate < 80
+    bad = [r for r in rows if "lift_height_achieved" in r["metrics"] and not _ok(r, True)]
+    never = sum(r["metrics"].get("loss_phase") in ("never_touched", "never_rose") for r in bad)
+    slipped = sum(bool(r["success"]) for r in bad)
+    assert (f"Of its {len(bad)} executed episodes outside the limit, {never} are closings that "
+            f"never held the object") in text
+    assert f"and {slipped} lifted and slipped more than 1 cm" in text
+    assert never + slipped == len(bad)
+    index = " ".join((RESULTS / "README.md").read_text().split())
+    w = sum(_ok(g[k], True) and not _ok(an[k], True) for k in g)
+    lo = sum(_ok(an[k], True) and not _ok(g[k], True) for k in g)
+    assert (f"with mantra's guarded close (commit 376e38f, the same plans) **{rate:.1f}%** "
+            f"({w} won / {lo} lost)") in index
+    top = " ".join((RESULTS.parent / "README.md").read_text().split())
+    k = sum(_ok(r, True) for r in rows)
+    assert k == sum(_ok(r, True) for r in an.values())
+    assert f"nbv holds {k} of 56 within 1 cm with either close" in top
