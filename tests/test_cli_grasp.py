@@ -91,6 +91,13 @@ def test_sense_synthesize_execute(model, tmp_path):
     r = run_cli("grasp", "execute", str(out), "--object", "box_040_060_100")
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith(("SUCCESS", "FAILED"))
+    # the WSG 50's jaws are one belt: a guarded close is refused, naming the fix
+    r = run_cli("grasp", "execute", str(out), "--object", "box_040_060_100", "--closing",
+                "guarded")
+    assert r.returncode == 2 and "closing: linear" in r.stderr and "Traceback" not in r.stderr
+    r = run_cli("grasp", "execute", str(out), "--object", "box_040_060_100", "--closing",
+                "gentle")
+    assert r.returncode == 2 and "linear, guarded" in r.stderr
 
 
 @pytest.mark.sim

@@ -289,6 +289,11 @@ def register(app: typer.Typer) -> None:
                                     help=opt.plugin_help("backend", "physics backend")),
         lift_height: float = typer.Option(0.2, parser=opt.real(0.0, 1.0, lo_open=True, unit="m"),
                                           help="lift (m) after closing"),
+        closing: str = typer.Option("linear", parser=opt.choice("linear", "guarded"),
+                                    help="how the hand closes: linear (every joint linearly "
+                                         "in time, the thesis') or guarded (each finger that "
+                                         "touches waits for the grasp's other fingers; hands "
+                                         "whose fingers move independently)"),
     ) -> None:
         """Execute a synthesised grasp in simulation: reach its pre-grasp, move the joints
         to its grasp configuration, squeeze, lift, hold 2 s."""
@@ -305,10 +310,17 @@ def register(app: typer.Typer) -> None:
         hand_name = g.hand
         hand = registry.create("hand", hand_name, {})
         synthesised_plan(hand, g)  # validate the grasp before starting the engine
+        guard = None
+        if closing == "guarded":  # the fingers of the grasp's demonstrated contact links
+            from mantra.grasp.guarded_close import guarded_close_for
+
+            guard = guarded_close_for(hand, g.meta.get("contact_links"), g.pregrasp_joints,
+                                      g.joints)
         spec = get_object(object_id, objects)
         sim = registry.create("backend", backend, {})
         try:
-            out = execute_synthesised_grasp(sim, spec, hand, g, lift_height=lift_height)
+            out = execute_synthesised_grasp(sim, spec, hand, g, lift_height=lift_height,
+                                            guard=guard)
         finally:
             sim.close()
         verdict = "SUCCESS" if out.success else f"FAILED ({out.reason})"
