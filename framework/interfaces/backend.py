@@ -390,7 +390,7 @@ class SimulationBackend(BaseBackend):
         a contact apart raise :class:`BackendError`."""
         raise BackendError(
             f"the {type(self).__name__} engine reports no contacts per link, which "
-            f"closing: guarded needs; use closing: linear or the pybullet or mujoco backend")
+            f"closing: guarded needs; use closing: linear or the pybullet, mujoco or sapien backend")
 
     @abstractmethod
     def scene_meshes(self) -> list[tuple[np.ndarray, np.ndarray]]:

@@ -413,6 +413,22 @@ class SapienBackend(SimulationBackend):
                              float(np.linalg.norm(pt.impulse)) / self.timestep])
         return np.array(rows, dtype=float).reshape(-1, 5)
 
+    def link_contacts(self, body_a: int, body_b: int) -> dict[str, float]:
+        rec = self._body(body_a)
+        name = {id(c): e.name for e, c in zip(rec.entities, rec.components, strict=True)}
+        owner = self._owner()
+        out: dict[str, float] = {}
+        for con in self.scene.get_contacts():
+            for side in (0, 1):
+                mine, other = con.bodies[side], con.bodies[1 - side]
+                if owner.get(id(mine)) != body_a or owner.get(id(other)) != body_b:
+                    continue
+                f = sum(float(np.linalg.norm(pt.impulse)) / self.timestep for pt in con.points
+                        if pt.separation <= 1e-4)  # as contacts(): touching points only
+                if f > 0:
+                    out[name[id(mine)]] = out.get(name[id(mine)], 0.0) + f
+        return out
+
     def scene_meshes(self) -> list[tuple[np.ndarray, np.ndarray]]:
         _ = self.scene
         out = []

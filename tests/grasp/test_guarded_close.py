@@ -137,7 +137,7 @@ def test_active_vision_config_checks_the_closing():
 
 
 @pytest.mark.sim
-@pytest.mark.parametrize("backend", ["pybullet", "mujoco"])
+@pytest.mark.parametrize("backend", ["pybullet", "mujoco", "sapien"])
 def test_the_tripod_lifts_with_a_guarded_close_and_contacts_name_links(backend, dlr):
     pytest.importorskip(backend)
     from mantra.grasp import bundled_demo, load_demonstration
