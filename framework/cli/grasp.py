@@ -300,6 +300,7 @@ def register(app: typer.Typer) -> None:
         from mantra import registry
         from mantra.grasp import load_grasps
         from mantra.grasp.execution import execute_synthesised_grasp, synthesised_plan
+        from mantra.grasp.guarded_close import check_closing
         from mantra.objects import get_object
 
         grasps, _meta = load_grasps(grasps_file)
@@ -310,17 +311,12 @@ def register(app: typer.Typer) -> None:
         hand_name = g.hand
         hand = registry.create("hand", hand_name, {})
         synthesised_plan(hand, g)  # validate the grasp before starting the engine
-        guard = None
-        if closing == "guarded":  # the fingers of the grasp's demonstrated contact links
-            from mantra.grasp.guarded_close import guarded_close_for
-
-            guard = guarded_close_for(hand, g.meta.get("contact_links"), g.pregrasp_joints,
-                                      g.joints)
+        check_closing(closing, hand)
         spec = get_object(object_id, objects)
         sim = registry.create("backend", backend, {})
         try:
             out = execute_synthesised_grasp(sim, spec, hand, g, lift_height=lift_height,
-                                            guard=guard)
+                                            closing=closing)
         finally:
             sim.close()
         verdict = "SUCCESS" if out.success else f"FAILED ({out.reason})"

@@ -338,19 +338,14 @@ def validate_grasp_task(task: Any) -> None:
 
 
 def check_closing(closing: Any, hand: str, what: str) -> None:
-    """Raise :class:`ValidationError` unless ``closing`` is one of
-    :data:`~mantra.grasp.guarded_close.CLOSINGS` and, for ``guarded``, ``hand``'s
-    fingers move independently (:func:`~mantra.grasp.guarded_close.check_independent_fingers`)."""
-    from mantra.grasp.guarded_close import CLOSINGS, check_independent_fingers
+    """:func:`mantra.grasp.guarded_close.check_closing` of the hand plugin ``hand``, its
+    error prefixed by ``what``."""
+    from mantra.grasp.guarded_close import check_closing as check
 
-    if closing not in CLOSINGS:
-        raise ValidationError(f"{what}: closing must be one of {list(CLOSINGS)}; got "
-                              f"{closing!r}")
-    if closing == "guarded":
-        try:
-            check_independent_fingers(registry.create("hand", hand, {}))
-        except ValidationError as exc:
-            raise ValidationError(f"{what}: {exc}") from None
+    try:
+        check(closing, registry.create("hand", hand, {}) if closing == "guarded" else None)
+    except ValidationError as exc:
+        raise ValidationError(f"{what}: {exc}") from None
 
 
 def grasp_trial(task: Any) -> dict[str, Any]:

@@ -683,7 +683,7 @@ def grasp_trial(backend: SimulationBackend, spec: ObjectSpec, hand: Any, traject
 
 def execute_synthesised_grasp(backend: SimulationBackend, spec: ObjectSpec, hand: Any,
                               grasp: Any, squeeze: float = 1.0, arm: Any = None,
-                              **kwargs: Any) -> GraspOutcome:
+                              closing: str = "linear", **kwargs: Any) -> GraspOutcome:
     """Execute a synthesised grasp as the thesis does (section 5.6): a campaign trial
     (:func:`grasp_trial`) of the plan of :func:`synthesised_plan`.
 
@@ -693,6 +693,14 @@ def execute_synthesised_grasp(backend: SimulationBackend, spec: ObjectSpec, hand
     (``kwargs``: :func:`execute_grasp`'s ``lift_height``, ``hold_s``, speeds). With
     ``arm`` (an :class:`~mantra.motion.arm_reach.ArmReach` planned for this grasp) the
     arm carries the hand from its home configuration instead (:func:`grasp_trial`).
+    ``closing="guarded"`` closes with guards on the fingers of the grasp's demonstrated
+    contact links (its ``meta["contact_links"]``; :mod:`mantra.grasp.guarded_close`).
     """
     traj, hf, hs = synthesised_plan(hand, grasp, squeeze)
+    if closing != "linear":
+        from mantra.grasp.guarded_close import check_closing, guarded_close_for
+
+        check_closing(closing, hand)
+        meta = (grasp.get("meta") if isinstance(grasp, dict) else grasp.meta) or {}
+        kwargs["guard"] = guarded_close_for(hand, meta.get("contact_links"), traj[1][0], hf)
     return grasp_trial(backend, spec, hand, traj, hf, arm=arm, q_squeeze=hs, **kwargs)

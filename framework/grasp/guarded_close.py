@@ -23,7 +23,7 @@ that follow are unchanged.
 
 It needs fingers that move independently: a hand whose coupling (a synergy or a URDF
 mimic joint) ties joints of two fingers cannot hold one finger while the other closes
-(:func:`guarded_close_for` says which). Parallel grippers are such hands: their jaws are
+(:func:`check_independent_fingers` says which). Parallel grippers are such hands: their jaws are
 one transmission.
 """
 
@@ -54,11 +54,15 @@ def finger_of_joints(hand: Any) -> list[str | None]:
     """Per joint of ``hand``, the finger it belongs to: the name of the first movable
     joint on the path from the root to the joint's child link (``None``: none, a joint
     of the palm itself)."""
+    return _fingers(hand)[0]
+
+
+def _fingers(hand: Any) -> tuple[list[str | None], dict[str, str]]:
+    """:func:`finger_of_joints` and :func:`_finger_of_links` of ``hand``, one tree walk."""
     tree = hand.tree
-    names = list(tree.joint_names)
     link_finger = _finger_of_links(tree)
     by_name = {j.name: j for j in tree.joints}
-    return [link_finger.get(by_name[n].child) for n in names]
+    return [link_finger.get(by_name[n].child) for n in tree.joint_names], link_finger
 
 
 def _finger_of_links(tree: Any) -> dict[str, str]:
@@ -101,10 +105,21 @@ class GuardedClose:
     check_every: int = CHECK_EVERY
 
 
-def check_independent_fingers(hand: Any) -> None:
+def check_closing(closing: Any, hand: Any) -> None:
+    """Raise :class:`ValidationError` unless ``closing`` is one of :data:`CLOSINGS` and,
+    for ``guarded``, ``hand`` (a hand component; None: not checked) has fingers that move
+    independently (:func:`check_independent_fingers`)."""
+    if closing not in CLOSINGS:
+        raise ValidationError(f"closing must be one of {list(CLOSINGS)}; got {closing!r}")
+    if closing == "guarded" and hand is not None:
+        check_independent_fingers(hand)
+
+
+def check_independent_fingers(hand: Any, fingers: list[str | None] | None = None) -> None:
     """Raise :class:`ValidationError` unless every coupling of ``hand`` (its synergies
-    and URDF mimic joints) stays within one finger."""
-    fingers = finger_of_joints(hand)
+    and URDF mimic joints) stays within one finger (``fingers``: its
+    :func:`finger_of_joints`, when known)."""
+    fingers = finger_of_joints(hand) if fingers is None else fingers
     names = list(hand.joint_names)
     ties: list[tuple[str, str, str]] = []
     S = np.asarray(getattr(hand, "synergy_matrix", np.zeros((len(names), 0))))
@@ -136,9 +151,9 @@ def guarded_close_for(hand: Any, contact_links: Any = None, pregrasp: Any = None
     ``grasp``. Raises :class:`ValidationError` for a hand whose fingers are coupled
     (:func:`check_independent_fingers`) or a grasp that names no finger.
     """
-    check_independent_fingers(hand)
-    joint_finger = tuple(finger_of_joints(hand))
-    link_finger = _finger_of_links(hand.tree)
+    fingers, link_finger = _fingers(hand)
+    check_independent_fingers(hand, fingers)
+    joint_finger = tuple(fingers)
     if contact_links is not None:
         unknown = [lk for lk in contact_links if lk not in hand.link_names]
         if unknown:

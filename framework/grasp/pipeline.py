@@ -22,11 +22,10 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from mantra.config import DensitySpec, ExpertSpec, HandSpec, PipelineModel
-from mantra.errors import ValidationError
 from mantra.grasp.contact_model import GraspModel, as_object_model, learn
 from mantra.grasp.demonstration import default_demonstration, demonstration_path
 from mantra.grasp.execution import GraspOutcome, execute_synthesised_grasp, synthesised_plan
-from mantra.grasp.guarded_close import CLOSINGS, check_independent_fingers, guarded_close_for
+from mantra.grasp.guarded_close import check_closing
 from mantra.grasp.moving_execution import execute_on_moving_object
 from mantra.grasp.synthesis import (
     DEFAULT_EXPERTS,
@@ -178,11 +177,7 @@ class GraspRunner:
     closing: str = "linear"
 
     def __post_init__(self) -> None:
-        if self.closing not in CLOSINGS:
-            raise ValidationError(f"closing must be one of {list(CLOSINGS)}; got "
-                                  f"{self.closing!r}")
-        if self.closing == "guarded" and self.hand is not None:
-            check_independent_fingers(self.hand)
+        check_closing(self.closing, self.hand)
 
     @classmethod
     def from_config(cls, cfg: GraspPipeline, *, table_height: float | None = None,
@@ -249,13 +244,9 @@ class GraspRunner:
         the arm's home, its joint trajectory). ``timings["execution_s"]`` gets the time
         taken."""
         t = time.perf_counter()
-        guard = None
-        if self.closing == "guarded":  # the fingers of the grasp's demonstrated contacts
-            guard = guarded_close_for(self.hand, grasp.meta.get("contact_links"),
-                                      grasp.pregrasp_joints, grasp.joints)
         out = execute_synthesised_grasp(backend, spec, self.hand, grasp, arm=arm,
                                         lift_height=lift_height, hold_s=hold_s,
-                                        guard=guard)
+                                        closing=self.closing)
         if timings is not None:
             timings["execution_s"] = time.perf_counter() - t
         executed: dict[str, Any] = dict(self.executed(grasp))

@@ -187,10 +187,10 @@ class ActiveVisionConfig(StrictModel):
     @model_validator(mode="after")
     def _closing(self) -> ActiveVisionConfig:
         if self.closing == "guarded":
-            from mantra.grasp.guarded_close import check_independent_fingers
+            from mantra.grasp.guarded_close import check_closing
 
             try:
-                check_independent_fingers(registry.create("hand", self.hand, {}))
+                check_closing(self.closing, registry.create("hand", self.hand, {}))
             except MantraError as exc:
                 raise ValueError(" ".join(str(exc).split())) from None
         return self

@@ -30,6 +30,16 @@ def _rate(k: int, n: int) -> str:
     return f"{k} / {n} = {100 * k / n:.1f}%"
 
 
+def _section(title: str) -> str:
+    """The README's section ``## title``, whitespace-normalised, up to the next heading."""
+    return _text().split(f"## {title}", 1)[1].split(" ## ", 1)[0]
+
+
+def _keyed(name: str) -> dict[tuple, dict]:
+    """A store's rows by (method, object, trial)."""
+    return {(r["method"], r["object"], r["trial"]): r for r in store_rows(FOLDER / name)}
+
+
 
 
 def _height() -> dict[str, float]:
@@ -467,14 +477,11 @@ def test_the_robotiq_on_one_transmission():
     the standing objects' rate."""
     import numpy as np
 
-    text = " ".join(_text().split())
-    sec = text.split("## The Robotiq on one transmission, the grip settled", 1)[1]
-    sec = sec.split(" ## ", 1)[0]
-    new = store_rows(FOLDER / "flat_objects_robotiq_2f85_c5f26d4.sqlite")
+    sec = _section("The Robotiq on one transmission, the grip settled")
+    by = _keyed("flat_objects_robotiq_2f85_c5f26d4.sqlite")
+    new = list(by.values())
     assert {r["code"][:7] for r in new} == {"c5f26d4"} and not any(r["dirty"] for r in new)
-    key = lambda r: (r["method"], r["object"], r["trial"])  # noqa: E731
-    by = {key(r): r for r in new}
-    was = {key(r): r for r in store_rows(FOLDER / "flat_objects_robotiq_2f85_6c5e48e.sqlite")}
+    was = _keyed("flat_objects_robotiq_2f85_6c5e48e.sqlite")
     assert by.keys() == was.keys() and len(by) == 320
     for k in by:
         for m in ("wrist_pose", "grasp_joints"):
@@ -513,15 +520,11 @@ def test_the_robotiq_on_one_transmission():
 def test_the_robotiq_with_anchors_and_the_force_closure_shortlist():
     """The flat-object rows at f7a4133: the thesis methods on the same grasps as c5f26d4
     (anchors alone), the shortlist rows paired with them, and the prose's counts."""
-
-
-    sec = _text().split("## The Robotiq with its grip held, and a force-closure shortlist", 1)[1]
-    sec = sec.split(" ## ", 1)[0]
-    new = store_rows(FOLDER / "flat_objects_robotiq_2f85_force_closure_f7a4133.sqlite")
+    sec = _section("The Robotiq with its grip held, and a force-closure shortlist")
+    by = _keyed("flat_objects_robotiq_2f85_force_closure_f7a4133.sqlite")
+    new = list(by.values())
     assert {r["code"][:7] for r in new} == {"f7a4133"} and not any(r["dirty"] for r in new)
-    key = lambda r: (r["method"], r["object"], r["trial"])  # noqa: E731
-    by = {key(r): r for r in new}
-    was = {key(r): r for r in store_rows(FOLDER / "flat_objects_robotiq_2f85_c5f26d4.sqlite")}
+    was = _keyed("flat_objects_robotiq_2f85_c5f26d4.sqlite")
     changed = {}
     for m in ("gmm", "kde", "gmm_force_closure", "kde_force_closure"):
         base = m.split("_")[0]
@@ -560,9 +563,7 @@ def test_the_robotiq_with_anchors_and_the_force_closure_shortlist():
 def test_the_anchored_flat_rows_agree_with_the_replays_and_the_gains_by_object():
     import json
 
-
-    sec = _text().split("## The Robotiq with its grip held, and a force-closure shortlist", 1)[1]
-    sec = sec.split(" ## ", 1)[0]
+    sec = _section("The Robotiq with its grip held, and a force-closure shortlist")
     new = store_rows(FOLDER / "flat_objects_robotiq_2f85_force_closure_f7a4133.sqlite")
     rep = []
     for m in ("gmm", "kde"):
