@@ -40,13 +40,15 @@ def approach_rotation(approach: str, yaw: float = 0.0) -> np.ndarray:
     return (Rotation.from_matrix(R) * Rotation.from_euler("z", yaw)).as_quat()
 
 
-def _moving_contact_links(hand: Any) -> list[str]:
-    """The contact links that closing moves (from the pre-grasp to the grasp actuation,
-    by more than 1 mm): the fingers that grasp, not the palm nor a finger the synergies
+def _moving_contact_links(hand: Any, closed: Any = None) -> list[str]:
+    """The contact links that closing moves (from the pre-grasp actuation to ``closed``,
+    default the hand's grasp actuation, by more than 1 mm): the fingers that grasp, not
+    the palm nor a finger the synergies (or a ``closed`` that leaves it at its pre-shape)
     leave still; all contact links if none moves."""
     n = hand.n_actuated
     a0 = np.asarray(hand.pregrasp_actuation or (0.0,) * n, float)
-    a1 = np.asarray(hand.grasp_actuation or (1.0,) * n, float)
+    a1 = np.asarray(hand.grasp_actuation or (1.0,) * n, float) if closed is None else (
+        np.asarray(closed, float))
     fk0 = hand.forward_kinematics(hand.actuation_to_joints(a0))[0]
     fk1 = hand.forward_kinematics(hand.actuation_to_joints(a1))[0]
     moving = [lk for lk in hand.contact_links
@@ -72,16 +74,19 @@ def hand_reach(hand: Any, actuation: Any, n_per_link: int = 256) -> float:
     return float(max(p[:, 2].max() for p in pts.values()))
 
 
-def finger_reach(hand: Any, actuation: Any, n_per_link: int = 256) -> float:
+def finger_reach(hand: Any, actuation: Any, n_per_link: int = 256, closed: Any = None
+                 ) -> float:
     """How far (m) the fingers reach along the approach axis (+z of the wrist) with the
     hand at ``actuation``: the median over the moving contact links of the largest
     wrist-frame z of their collision surfaces (FK).
 
     The median, not the farthest link: a hand whose opposed thumb sticks out in front
     of the others (Allegro, DLR/HIT II) would otherwise measure ``depth`` from the thumb
-    alone, and a parallel gripper's fingers all reach alike.
+    alone, and a parallel gripper's fingers all reach alike. The moving links are those
+    that closing towards ``closed`` (default: the hand's grasp actuation) moves: a pinch
+    measures the depth from its own two fingers, not from the ones it leaves open.
     """
-    pts = _link_surfaces(hand, actuation, _moving_contact_links(hand), n_per_link)
+    pts = _link_surfaces(hand, actuation, _moving_contact_links(hand, closed), n_per_link)
     return float(np.median([p[:, 2].max() for p in pts.values()]))
 
 
@@ -91,7 +96,8 @@ def grasp_centre(hand: Any, actuation: Any = None, n_per_link: int = 128) -> np.
     ``grasp_actuation``). A parallel gripper's is midway between its pads; a hand with
     an opposed thumb has it between the thumb and the fingers, not at the palm centre."""
     a = (hand.grasp_actuation or (1.0,) * hand.n_actuated) if actuation is None else actuation
-    pts = _link_surfaces(hand, a, _moving_contact_links(hand), n_per_link)
+    # the links this closing moves: a pinch's two fingers, not the three it leaves open
+    pts = _link_surfaces(hand, a, _moving_contact_links(hand, a), n_per_link)
     return np.concatenate(list(pts.values())).mean(axis=0)
 
 
@@ -177,7 +183,7 @@ def record_demonstration(hand: Any, points: Any, normals: Any, *, approach: str 
     gc = grasp_centre(hand, closed_actuation)
     centre -= Rotation.from_quat(rot).apply(np.r_[gc[:2], 0.0])
     a_open = np.asarray(hand.pregrasp_actuation or (0.0,) * hand.n_actuated, float)
-    reach = finger_reach(hand, a_open)
+    reach = finger_reach(hand, a_open, closed=closed_actuation)
     entry = float((P @ d).min())  # first object point met along d
     s_target = entry - reach + depth  # wrist advance: fingertips `depth` past the entry
     if table_height is not None and d[2] < 0:  # every link above the table

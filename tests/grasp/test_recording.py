@@ -102,3 +102,34 @@ def test_a_recorded_demonstration_stays_above_the_table(hand_name):
     low = plane.lowest_point(GraspBatch(np.asarray(d.wrist_poses), np.asarray(d.joints)),
                              ExpertContext(hand=hand))
     assert np.all(low >= -0.002), low
+
+
+def test_a_pinch_is_centred_on_its_own_fingers():
+    """``closed_actuation`` that closes the thumb and the index only (a pinch of the
+    DLR/HIT II) puts their meeting point over the object and measures the depth from
+    them, not from the three fingers it leaves at their pre-shape."""
+    from mantra.grasp.recording import _moving_contact_links, grasp_centre
+
+    dlr = mantra.registry.create("hand", "dlr_hit2", {})
+    pinch = [0.5, 0.5, 0.5] + [0.5, 0.0, 0.0] * 3 + [0.5, 0.5, 0.5]
+    moving = _moving_contact_links(dlr, pinch)
+    assert moving and {ln.split("_")[0] for ln in moving} == {"index", "thumb"}
+    assert {ln.split("_")[0] for ln in _moving_contact_links(dlr)} == {
+        "index", "middle", "ring", "little", "thumb"}
+    # the centroid of the pinching links, not of all five fingers
+    gc = grasp_centre(dlr, pinch)
+    q = dlr.actuation_to_joints(np.asarray(pinch, float))
+    rng = np.random.default_rng(0)
+    own = np.concatenate([dlr.link_points_in_wrist(
+        q, ln, dlr.sample_link_surface(ln, 128, rng)[0])[0][0] for ln in moving])
+    assert np.linalg.norm(gc - own.mean(axis=0)) < 0.01
+    assert np.linalg.norm(gc - grasp_centre(dlr, dlr.grasp_actuation)) > 0.01
+    # the depth is measured from the pinching fingers' reach
+    a = dlr.pregrasp_actuation
+    assert finger_reach(dlr, a, closed=pinch) != pytest.approx(finger_reach(dlr, a))
+    P, N = box_cloud((0.03, 0.03, 0.03), n=1500, rng=2)
+    P[:, 2] += 0.015
+    d = record_demonstration(dlr, P, N, closed_actuation=pinch, depth=0.02)
+    w = d.wrist_poses[-1]
+    gc_world = w[:3] + Rotation.from_quat(w[3:]).apply(gc)
+    assert np.allclose(gc_world[:2], 0.5 * (P.min(0) + P.max(0))[:2], atol=1e-6)
