@@ -122,6 +122,12 @@ class PybulletBackend(SimulationBackend):
             "correction) on the objects and the hand's links: 'hold' from the moment the "
             "grip has settled (before the lift), 'always' from loading, 'off' never (see the "
             "class docstring)")
+        torsional_friction: float = Field(
+            0.001, ge=0, description="Bullet's spinning friction (m) of the objects: the "
+            "torsional friction of their contacts with the hand and the table, combined "
+            "with the other body's friction (1.0 for the hand's links and the table). "
+            "0.001 m, mantra's first choice, is a hard point contact; a soft fingertip's "
+            "patch resists more (MuJoCo's default torsional friction is 0.005 m)")
 
         @field_validator("friction_anchor", mode="before")
         @classmethod
@@ -243,7 +249,8 @@ class PybulletBackend(SimulationBackend):
         Vc = np.concatenate([m[0] for m in link_meshes(geom, collision=True).values()])
         com, inertia = hull_inertia(Vc, spec.mass)
         pb.changeDynamics(body, -1, mass=spec.mass, lateralFriction=spec.friction,
-                          localInertiaDiagonal=inertia.tolist(), spinningFriction=0.001,
+                          localInertiaDiagonal=inertia.tolist(),
+                          spinningFriction=self.params.torsional_friction,
                           rollingFriction=0.0, physicsClientId=self.client)
         if self.params.friction_anchor == "always":
             pb.changeDynamics(body, -1, frictionAnchor=1, physicsClientId=self.client)

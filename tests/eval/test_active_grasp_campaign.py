@@ -157,3 +157,20 @@ def test_a_guarded_close_on_geared_jaws_stops_the_campaign(tmp_path):
             guarded.conditions) == (anchor.seed, anchor.objects, anchor.trials,
                                     anchor.settings, anchor.conditions)
     assert [m.params for m in guarded.methods] == [{"strategy": "nbv", "closing": "guarded"}]
+
+
+def test_the_torsion_config_pairs_with_the_anchored_campaign():
+    """campaign_..._torsion.yaml differs from the anchored campaign by the objects'
+    torsional friction alone (and runs nbv and random only), so its episodes pair by seed."""
+    from mantra.eval.campaign import enumerate_tasks
+
+    torsion = load_campaign(CONFIGS / "campaign_active_vision_table6_1_arm_dlr_hit2_torsion.yaml")
+    anchor = load_campaign(CONFIGS / "campaign_active_vision_table6_1_arm_dlr_hit2_anchor.yaml")
+    settings = dict(torsion.settings)
+    assert settings.pop("backend_params") == {"torsional_friction": 0.005}
+    assert (torsion.seed, torsion.objects, torsion.trials, settings, torsion.conditions) == (
+        anchor.seed, anchor.objects, anchor.trials, anchor.settings, anchor.conditions)
+    seeds = {(t.key.method, t.key.object, t.key.trial): t.seed for t in enumerate_tasks(anchor)}
+    tasks = list(enumerate_tasks(torsion))
+    assert {t.key.method for t in tasks} == {"nbv", "random"}
+    assert all(seeds[(t.key.method, t.key.object, t.key.trial)] == t.seed for t in tasks)
