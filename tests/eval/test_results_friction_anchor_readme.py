@@ -134,7 +134,8 @@ ANCHORED = {
     "flat_objects": ["flat_objects_robotiq_2f85_force_closure_f7a4133.sqlite"],
     "active_vision_table6_1_arm": ["dlr_hit2_anchor_3c20890.sqlite",
                                    "dlr_hit2_force_closure_b537463.sqlite",
-                                   "dlr_hit2_guarded_376e38f.sqlite"],
+                                   "dlr_hit2_guarded_376e38f.sqlite",
+                                   "dlr_hit2_torsion_bf494bf.sqlite"],
 }
 
 

@@ -660,3 +660,68 @@ def test_the_guarded_close_recomputes():
     k = sum(_ok(r, True) for r in rows)
     assert k == sum(_ok(r, True) for r in an.values())
     assert f"nbv holds {k} of 56 within 1 cm with either close" in top
+
+
+def test_the_softer_contacts_recompute():
+    """nbv and random with the objects' torsional friction at 0.005 m (commit bf494bf, all
+    112 episodes), paired with the anchored campaign: the same plans, so the friction
+    alone."""
+    rows = store_rows(FOLDER / "dlr_hit2_torsion_bf494bf.sqlite")
+    assert {r["code"][:7] for r in rows} == {"bf494bf"} and not any(r["dirty"] for r in rows)
+    assert {r["method"] for r in rows} == {"nbv", "random"} and len(rows) == 112
+    _check_table(rows, "| torsion row | success |", ("nbv", "random"))
+    anchored, _ = _anchored()
+    text = _text()
+    table = markdown_table((FOLDER / "README.md").read_text(),
+                           "| torsion row against the anchored campaign |")
+    assert [(r[0], r[1]) for r in table] == [
+        (m, c) for m in ("nbv", "random") for c in ("lifted and held", "slip <= 1 cm")]
+    n_ran = {}
+    for method, criterion, this, that, won_lost, p in table:
+        g = {(r["object"], r["trial"]): r for r in _cell(rows, method)}
+        an = {(r["object"], r["trial"]): r for r in _cell(anchored, method)}
+        ran = [k for k in g if "wrist_pose" in g[k]["metrics"]]
+        assert all(g[k]["metrics"]["wrist_pose"] == an[k]["metrics"]["wrist_pose"] for k in ran)
+        n_ran[method] = len(ran)
+        slip = criterion == "slip <= 1 cm"
+        keys = sorted(g)
+        w = sum(_ok(g[k], slip) and not _ok(an[k], slip) for k in keys)
+        lo = sum(_ok(an[k], slip) and not _ok(g[k], slip) for k in keys)
+        assert [this, that, won_lost, p] == [
+            f"{sum(_ok(g[k], slip) for k in keys)}/56", f"{sum(_ok(an[k], slip) for k in keys)}/56",
+            f"{w} / {lo}", f"{sign_p(w, lo):.2g}"], (method, criterion)
+    assert (f"executed plans are the anchored campaign's in all {n_ran['nbv']} executed nbv "
+            f"episodes and all {n_ran['random']} executed random ones") in text
+    nbv, rnd = _cell(rows, "nbv"), _cell(rows, "random")
+    rate = 100 * sum(_ok(r, True) for r in nbv) / 56
+    nb = {(r["object"], r["trial"]): _ok(r, True) for r in nbv}
+    ra = {(r["object"], r["trial"]): _ok(r, True) for r in rnd}
+    w = sum(nb[k] and not ra[k] for k in nb)
+    lo = sum(ra[k] and not nb[k] for k in nb)
+    gap = rate - 100 * sum(ra.values()) / 56
+    assert (f"nbv with the softer contacts within the slip limit: {rate:.1f}% against the goal "
+            f"of 80%: **not met**; {gap:.1f} points above random ({w} won / {lo} lost, sign "
+            f"test p = {sign_p(w, lo):.2g})") in text and rate < 80
+    bad = [r for r in nbv if not _ok(r, True)]
+    lego = sum(r["object"] == "lego" and "lift_height_achieved" not in r["metrics"] for r in bad)
+    never = [r for r in bad if r["metrics"].get("loss_phase") in ("never_touched", "never_rose",
+                                                                  "dropped_in_lift")]
+    slipped = [r for r in bad if r["success"]]
+    assert lego + len(never) + len(slipped) == len(bad)
+    assert (f"nbv's {len(bad)} episodes outside the limit: the lego {lego} (nothing executed, "
+            f"as before), {len(never)} grasps that did not hold the object") in text
+    assert f"and {len(slipped)} lifted that slipped more than 1 cm" in text
+
+
+def test_the_index_names_the_softer_contacts():
+    rows = store_rows(FOLDER / "dlr_hit2_torsion_bf494bf.sqlite")
+    anchored, _ = _anchored()
+    g = {(r["object"], r["trial"]): r for r in _cell(rows, "nbv")}
+    an = {(r["object"], r["trial"]): r for r in _cell(anchored, "nbv")}
+    w = sum(_ok(g[k], True) and not _ok(an[k], True) for k in g)
+    lo = sum(_ok(an[k], True) and not _ok(g[k], True) for k in g)
+    rate = 100 * sum(_ok(r, True) for r in g.values()) / 56
+    rnd = 100 * sum(_ok(r, True) for r in _cell(rows, "random")) / 56
+    index = " ".join((RESULTS / "README.md").read_text().split())
+    assert (f"commit bf494bf, the same plans) **{rate:.1f}%** ({w} won / {lo} lost; random "
+            f"{rnd:.1f}%): the 80% goal is not met") in index
