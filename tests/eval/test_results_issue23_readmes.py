@@ -322,3 +322,78 @@ def test_the_offline_guarded_close_replays_recompute():
     top = " ".join((RESULTS.parent / "README.md").read_text().split())
     assert (f"the guarded close lifts {sum(ok(t, False) for t in gua.values())} against "
             f"{sum(ok(t, False) for t in lin.values())} (`results/offline_dlr_hit2/`)") in top
+
+
+def _torsion_runs(folder, stem: str, commit: str, method: str) -> dict[float, dict]:
+    runs = {}
+    for v in (0.001, 0.005):
+        d = json.loads((folder / "torsional_friction" / f"{stem}{v}_{commit}.json").read_text())
+        assert d["code_commit"][:7] == commit and d["code_dirty"] is False
+        assert d["backend_params"] == {"torsional_friction": v}
+        assert d["settle_max_s"] == 2.0 and d["method"] == method and d["closing"] == "linear"
+        runs[v] = {(t["object"], t["trial"]): t for t in d["trials"]}
+    assert runs[0.001].keys() == runs[0.005].keys()
+    return runs
+
+
+def _torsion_cells(runs: dict[float, dict]) -> list[list[str]]:
+    def ok(t, slip):
+        return t["success"] and (not slip or t["slip"] <= 0.01)
+
+    hard, soft = runs[0.001], runs[0.005]
+    n = len(hard)
+    rows = [[f"{sum(ok(t, s) for t in r.values())} / {n}" for s in (False, True)]
+            for r in (hard, soft)]
+    cells = []
+    for slip in (False, True):
+        w = sum(ok(soft[k], slip) and not ok(hard[k], slip) for k in hard)
+        lo = sum(ok(hard[k], slip) and not ok(soft[k], slip) for k in hard)
+        cells.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
+    return [*rows, cells]
+
+
+def test_the_offline_torsional_friction_replays_recompute():
+    """results/offline_dlr_hit2/torsional_friction/: the 180 plans replayed with the
+    objects' torsional friction at 0.001 m and 0.005 m on the same clean code."""
+    from helpers import markdown_table
+
+    folder = RESULTS / "offline_dlr_hit2"
+    runs = _torsion_runs(folder, "torsion_", "bf494bf", "gmm")
+    assert len(runs[0.001]) == 180
+    table = markdown_table((folder / "README.md").read_text(),
+                           "| torsional friction | lifted and held |")
+    assert [r[0] for r in table] == ["0.001 m (the default)", "0.005 m",
+                                     "0.005 against 0.001: won / lost"]
+    assert [r[1:] for r in table] == _torsion_cells(runs)
+    lin = json.loads((folder / "guarded_close" / "linear_23e1e65.json").read_text())["trials"]
+    assert all((runs[0.001][t["object"], t["trial"]]["success"], runs[0.001][t["object"], t["trial"]]["slip"])
+               == (t["success"], t["slip"]) for t in lin)
+    assert "(the same outcome and slip in all 180)" in " ".join((folder / "README.md").read_text().split())
+
+
+def test_the_robotiq_torsional_friction_replays_recompute():
+    """results/fig5_9_published_hands/torsional_friction/: the Robotiq's off-manifest plans
+    replayed with each torsional friction; the 0.001 m replays are the store's outcomes."""
+    from helpers import markdown_table
+
+    folder = RESULTS / "fig5_9_published_hands"
+    table = markdown_table((folder / "README.md").read_text(),
+                           "| Robotiq method | torsional friction |")
+    assert [r[:2] for r in table] == [
+        [m, c] for m in ("gmm", "kde") for c in ("0.001 m (the default)", "0.005 m",
+                                                  "0.005 against 0.001: won / lost")]
+    n_same, lost, won = 0, 0, 0
+    for i, m in enumerate(("gmm", "kde")):
+        runs = _torsion_runs(folder, f"offmanifest_{m}_torsion_", "bf494bf", m)
+        assert len(runs[0.001]) == 120
+        assert [r[2:] for r in table[3 * i: 3 * i + 3]] == _torsion_cells(runs)
+        n_same += sum(t["stored_success"] == t["success"] for t in runs[0.001].values())
+        hard, soft = runs[0.001], runs[0.005]
+        won += sum(soft[k]["success"] and soft[k]["slip"] <= 0.01
+                   and not (hard[k]["success"] and hard[k]["slip"] <= 0.01) for k in hard)
+        lost += sum(hard[k]["success"] and hard[k]["slip"] <= 0.01
+                    and not (soft[k]["success"] and soft[k]["slip"] <= 0.01) for k in hard)
+    text = " ".join((folder / "README.md").read_text().split())
+    assert f"the 0.001 m replays give the stored outcome in all {n_same})" in text and n_same == 240
+    assert (f"within 1 cm, {won} won / {lost} lost over both methods, p = "
+            f"{sign_p(won, lost):.2g})") in text
