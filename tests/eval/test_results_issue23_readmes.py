@@ -371,29 +371,38 @@ def test_the_offline_torsional_friction_replays_recompute():
     assert "(the same outcome and slip in all 180)" in " ".join((folder / "README.md").read_text().split())
 
 
-def test_the_robotiq_torsional_friction_replays_recompute():
-    """results/fig5_9_published_hands/torsional_friction/: the Robotiq's off-manifest plans
-    replayed with each torsional friction; the 0.001 m replays are the store's outcomes."""
+def test_the_hands_torsional_friction_replays_recompute():
+    """results/fig5_9_published_hands/torsional_friction/: the Robotiq's, the Allegro's and
+    the WSG 50's stored plans replayed with each torsional friction."""
     from helpers import markdown_table
 
     folder = RESULTS / "fig5_9_published_hands"
-    table = markdown_table((folder / "README.md").read_text(),
-                           "| Robotiq method | torsional friction |")
+    table = markdown_table((folder / "README.md").read_text(), "| plans | torsional friction |")
+    runs = {"Robotiq, gmm": ("offmanifest_gmm_torsion_", "bf494bf", "gmm"),
+            "Robotiq, kde": ("offmanifest_kde_torsion_", "bf494bf", "kde"),
+            "Allegro, gmm": ("allegro_offmanifest_gmm_torsion_", "91e6bc0", "gmm"),
+            "WSG 50, gmm": ("wsg50_fig5_9_gmm_trials0-1_torsion_", "91e6bc0", "gmm")}
     assert [r[:2] for r in table] == [
-        [m, c] for m in ("gmm", "kde") for c in ("0.001 m (the default)", "0.005 m",
-                                                  "0.005 against 0.001: won / lost")]
+        [m, c] for m in runs for c in ("0.001 m (the default)", "0.005 m",
+                                        "0.005 against 0.001: won / lost")]
     n_same, lost, won = 0, 0, 0
-    for i, m in enumerate(("gmm", "kde")):
-        runs = _torsion_runs(folder, f"offmanifest_{m}_torsion_", "bf494bf", m)
-        assert len(runs[0.001]) == 120
-        assert [r[2:] for r in table[3 * i: 3 * i + 3]] == _torsion_cells(runs)
-        n_same += sum(t["stored_success"] == t["success"] for t in runs[0.001].values())
-        hard, soft = runs[0.001], runs[0.005]
-        won += sum(soft[k]["success"] and soft[k]["slip"] <= 0.01
-                   and not (hard[k]["success"] and hard[k]["slip"] <= 0.01) for k in hard)
-        lost += sum(hard[k]["success"] and hard[k]["slip"] <= 0.01
-                    and not (soft[k]["success"] and soft[k]["slip"] <= 0.01) for k in hard)
+    for i, (name, (stem, commit, method)) in enumerate(runs.items()):
+        r = _torsion_runs(folder, stem, commit, method)
+        assert len(r[0.001]) == 120
+        assert [row[2:] for row in table[3 * i: 3 * i + 3]] == _torsion_cells(r), name
+        if name.startswith("Robotiq"):
+            n_same += sum(t["stored_success"] == t["success"] for t in r[0.001].values())
+            hard, soft = r[0.001], r[0.005]
+            won += sum(soft[k]["success"] and soft[k]["slip"] <= 0.01
+                       and not (hard[k]["success"] and hard[k]["slip"] <= 0.01) for k in hard)
+            lost += sum(hard[k]["success"] and hard[k]["slip"] <= 0.01
+                        and not (soft[k]["success"] and soft[k]["slip"] <= 0.01) for k in hard)
     text = " ".join((folder / "README.md").read_text().split())
-    assert f"the 0.001 m replays give the stored outcome in all {n_same})" in text and n_same == 240
+    assert f"the 0.001 m replays give the stored outcome in all {n_same};" in text
+    assert n_same == 240
     assert (f"within 1 cm, {won} won / {lost} lost over both methods, p = "
             f"{sign_p(won, lost):.2g})") in text
+    wsg = json.loads((folder / "torsional_friction" /
+                      "wsg50_fig5_9_gmm_trials0-1_torsion_0.001_91e6bc0.json").read_text())
+    assert wsg["conditions"] == ["noise_opt"] and wsg["store"].endswith("fig5_9/fig5_9.sqlite")
+    assert sorted({t["trial"] for t in wsg["trials"]}) == [0, 1]
