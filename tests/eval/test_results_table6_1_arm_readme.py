@@ -725,3 +725,14 @@ def test_the_index_names_the_softer_contacts():
     index = " ".join((RESULTS / "README.md").read_text().split())
     assert (f"commit bf494bf, the same plans) **{rate:.1f}%** ({w} won / {lo} lost; random "
             f"{rnd:.1f}%): the 80% goal is not met") in index
+
+
+def test_the_top_readme_names_the_torsional_friction():
+    rows = store_rows(FOLDER / "dlr_hit2_torsion_bf494bf.sqlite")
+    rate = 100 * sum(_ok(r, True) for r in _cell(rows, "nbv")) / 56
+    top = " ".join((RESULTS.parent / "README.md").read_text().split())
+    assert f"Table 6.1 on the arm with it: nbv {rate:.1f}% within 1 cm" in top
+    assert "`backend_params: {torsional_friction: 0.001}`, the default" in top
+    from mantra import registry
+
+    assert registry.get("backend", "pybullet").Params().torsional_friction == 0.001
