@@ -21,10 +21,11 @@ Both phases are guarded, ``h^t -> h^f`` and the squeeze beyond ``h^f``
 as its pace; the targets at the end are the linear close's, so the settle, lift and hold
 that follow are unchanged.
 
-It needs fingers that move independently: a hand whose coupling (a synergy or a URDF
-mimic joint) ties joints of two fingers cannot hold one finger while the other closes
-(:func:`check_independent_fingers` says which). Parallel grippers are such hands: their jaws are
-one transmission.
+It needs fingers that move independently: a hand whose physical coupling (a URDF mimic
+joint or a tendon synergy) ties joints of two fingers cannot hold one finger while the
+other closes (:func:`check_independent_fingers` says which). Parallel grippers are such
+hands: their jaws are one transmission. A synergy over joints that each have a motor (the
+Allegro's) is not a coupling: the guard holds the joints of one finger.
 """
 
 from __future__ import annotations
@@ -116,18 +117,26 @@ def check_closing(closing: Any, hand: Any) -> None:
 
 
 def check_independent_fingers(hand: Any, fingers: list[str | None] | None = None) -> None:
-    """Raise :class:`ValidationError` unless every coupling of ``hand`` (its synergies
-    and URDF mimic joints) stays within one finger (``fingers``: its
-    :func:`finger_of_joints`, when known)."""
+    """Raise :class:`ValidationError` unless every physical coupling of ``hand`` stays
+    within one finger (``fingers``: its :func:`finger_of_joints`, when known).
+
+    The physical couplings are its URDF mimic joints (a belt, a linkage, a wire) and its
+    tendon synergy (:attr:`~mantra.interfaces.hand.URDFHand.tendon_synergy`, one motor
+    pulling every finger). Any other synergy is how mantra commands joints that each have
+    a motor (the Allegro's, fitted by mantra over its 16 motors): the engines drive those
+    joints one servo each, and the real hand can hold one finger while another closes."""
     fingers = finger_of_joints(hand) if fingers is None else fingers
     names = list(hand.joint_names)
     ties: list[tuple[str, str, str]] = []
     S = np.asarray(getattr(hand, "synergy_matrix", np.zeros((len(names), 0))))
+    tendon = getattr(hand, "tendon_synergy", None)
     for k, doa in enumerate(getattr(hand, "doa_names", ())):
+        if doa != tendon:
+            continue  # a command over separately driven joints, not a transmission
         rows = np.flatnonzero(np.abs(S[:, k]) > 0)
         fs = {fingers[r] for r in rows}
         if len(fs) > 1:
-            ties.append((f"synergy {doa!r}", names[rows[0]], names[rows[-1]]))
+            ties.append((f"tendon synergy {doa!r}", names[rows[0]], names[rows[-1]]))
     for j in hand.model.joints:
         m = getattr(j, "mimic_joint", None)
         if m is not None and j.name in names and m in names and \

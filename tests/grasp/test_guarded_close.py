@@ -40,6 +40,19 @@ def test_hands_whose_coupling_ties_two_fingers_are_refused(name):
         check_independent_fingers(hand)
 
 
+def test_a_synergy_over_separate_motors_is_not_a_coupling():
+    """The Allegro's synergies (mantra's, over its 16 motors) tie no transmission: its
+    fingers can be guarded; the WSG 50's jaws (a mimic joint) and the SoftHand's tendon
+    cannot, whatever their synergies say."""
+    allegro = mantra.registry.create("hand", "allegro", {})
+    assert len(allegro.doa_names) == 2  # fingers, thumb: across four fingers
+    check_independent_fingers(allegro)
+    with pytest.raises(ValidationError, match="mimic joint"):
+        check_independent_fingers(mantra.registry.create("hand", "wsg50", {}))
+    with pytest.raises(ValidationError, match="tendon synergy 'synergy'"):
+        check_independent_fingers(mantra.registry.create("hand", "softhand", {}))
+
+
 def test_grasp_fingers_from_the_demonstrated_links_or_the_motion(dlr):
     g = guarded_close_for(dlr, TRIPOD_LINKS)
     assert g.grasp_fingers == {"index_abduction_joint", "middle_abduction_joint",
