@@ -406,3 +406,28 @@ def test_the_hands_torsional_friction_replays_recompute():
                       "wsg50_fig5_9_gmm_trials0-1_torsion_0.001_91e6bc0.json").read_text())
     assert wsg["conditions"] == ["noise_opt"] and wsg["store"].endswith("fig5_9/fig5_9.sqlite")
     assert sorted({t["trial"] for t in wsg["trials"]}) == [0, 1]
+
+
+def test_the_allegro_guarded_close_replays_recompute():
+    """results/fig5_9_published_hands/guarded_close/: the Allegro's off-manifest plans
+    replayed with each close on the same clean code."""
+    from helpers import markdown_table
+
+    folder = RESULTS / "fig5_9_published_hands"
+    runs = {}
+    for close in ("linear", "guarded"):
+        d = json.loads((folder / "guarded_close" /
+                        f"allegro_offmanifest_gmm_{close}_dbcd773.json").read_text())
+        assert d["code_commit"][:7] == "dbcd773" and d["code_dirty"] is False
+        assert d["closing"] == close and d["settle_max_s"] == 2.0 and d["method"] == "gmm"
+        assert d["store"].endswith("fig5_9_allegro_offmanifest_7109398.sqlite")
+        runs[close] = {(t["object"], t["trial"]): t for t in d["trials"]}
+    lin, gua = runs["linear"], runs["guarded"]
+    assert lin.keys() == gua.keys() and len(lin) == 120
+    table = markdown_table((folder / "README.md").read_text(), "| Allegro close |")
+    assert [r[0] for r in table] == ["linear (the thesis')", "guarded (mantra's)",
+                                     "guarded against linear: won / lost"]
+    assert [r[1:] for r in table] == _torsion_cells({0.001: lin, 0.005: gua})
+    same = sum(t["stored_success"] == t["success"] for t in lin.values())
+    text = " ".join((folder / "README.md").read_text().split())
+    assert f"The linear replay gives the stored outcome in {same} of the 120." in text
