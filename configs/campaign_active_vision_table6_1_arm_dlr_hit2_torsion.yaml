@@ -1,5 +1,5 @@
-# The DLR/HIT II on the arm (Table 6.1, issue 25) with softer fingertip contacts: the
-# objects' torsional (spinning) friction in PyBullet at 0.005 m, MuJoCo's default, instead
+# The DLR/HIT II on the arm (Table 6.1, issue 25) with the objects' torsional (spinning)
+# friction in PyBullet at 0.005 m, MuJoCo's default, instead
 # of mantra's first 0.001 m (a hard point contact: a grip of two or three fingertips
 # then resists almost no torque about the line between them, and a light object turns
 # out of it). nbv (the GMM) and the random baseline, with the objects, trials, seeds and

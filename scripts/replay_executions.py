@@ -108,13 +108,14 @@ def main() -> int:
         pre, hf = np.asarray(m["pregrasp_joints"]), np.asarray(m["grasp_joints"])
         guard = None
         if a.closing == "guarded":
+            from mantra.eval.grasp_trial import DEFAULTS
             from mantra.grasp.demonstration import default_demonstration
             from mantra.grasp.guarded_close import guarded_close_for
             from mantra.grasp.pipeline import learnt_model
 
             method = {x["name"]: x.get("params", {}) for x in spec["methods"]}[a.method]
             density = method.get("density", spec["settings"].get("density", "gmm"))
-            demo = (cfg.demonstration if active else params.get("demonstration", "wsg50_box")) \
+            demo = (cfg.demonstration if active else params.get("demonstration", DEFAULTS["demonstration"])) \
                 or default_demonstration(hand.name)
             links = learnt_model(demo, density, None).links
             guard = guarded_close_for(hand, links)

@@ -128,15 +128,12 @@ def check_independent_fingers(hand: Any, fingers: list[str | None] | None = None
     fingers = finger_of_joints(hand) if fingers is None else fingers
     names = list(hand.joint_names)
     ties: list[tuple[str, str, str]] = []
-    S = np.asarray(getattr(hand, "synergy_matrix", np.zeros((len(names), 0))))
     tendon = getattr(hand, "tendon_synergy", None)
-    for k, doa in enumerate(getattr(hand, "doa_names", ())):
-        if doa != tendon:
-            continue  # a command over separately driven joints, not a transmission
-        rows = np.flatnonzero(np.abs(S[:, k]) > 0)
-        fs = {fingers[r] for r in rows}
-        if len(fs) > 1:
-            ties.append((f"tendon synergy {doa!r}", names[rows[0]], names[rows[-1]]))
+    doas = list(getattr(hand, "doa_names", ()))
+    if tendon in doas:  # the other synergies command separately driven joints
+        rows = np.flatnonzero(np.abs(np.asarray(hand.synergy_matrix)[:, doas.index(tendon)]) > 0)
+        if len({fingers[r] for r in rows}) > 1:
+            ties.append((f"tendon synergy {tendon!r}", names[rows[0]], names[rows[-1]]))
     for j in hand.model.joints:
         m = getattr(j, "mimic_joint", None)
         if m is not None and j.name in names and m in names and \

@@ -493,13 +493,13 @@ class PybulletBackend(SimulationBackend):
 
     def link_contacts(self, body_a: int, body_b: int) -> dict[str, float]:
         c = self.client
-        out: dict[str, float] = {}
+        force: dict[int, float] = {}
         for p in pb.getContactPoints(bodyA=body_a, bodyB=body_b, physicsClientId=c):
-            link = p[3]
-            name = (pb.getBodyInfo(body_a, physicsClientId=c)[0] if link < 0 else
-                    pb.getJointInfo(body_a, link, physicsClientId=c)[12]).decode()
-            out[name] = out.get(name, 0.0) + float(p[9])
-        return out
+            force[p[3]] = force.get(p[3], 0.0) + float(p[9])
+        # one name lookup per touching link, not per contact point
+        return {(pb.getBodyInfo(body_a, physicsClientId=c)[0] if link < 0 else
+                 pb.getJointInfo(body_a, link, physicsClientId=c)[12]).decode(): f
+                for link, f in force.items()}
 
     def scene_meshes(self) -> list[tuple[np.ndarray, np.ndarray]]:
         _ = self.client

@@ -324,7 +324,7 @@ def test_the_offline_guarded_close_replays_recompute():
             f"{sum(ok(t, False) for t in lin.values())} (`results/offline_dlr_hit2/`)") in top
 
 
-def _torsion_runs(folder, stem: str, commit: str, method: str) -> dict[float, dict]:
+def _replay_runs(folder, stem: str, commit: str, method: str) -> dict[float, dict]:
     runs = {}
     for v in (0.001, 0.005):
         d = json.loads((folder / "torsional_friction" / f"{stem}{v}_{commit}.json").read_text())
@@ -336,18 +336,19 @@ def _torsion_runs(folder, stem: str, commit: str, method: str) -> dict[float, di
     return runs
 
 
-def _torsion_cells(runs: dict[float, dict]) -> list[list[str]]:
+def _paired_cells(base: dict, variant: dict) -> list[list[str]]:
+    """The README rows of two replays of the same plans (trial key -> outcome): each
+    one's lifted and within-1 cm counts, then the variant's won / lost against the base."""
     def ok(t, slip):
         return t["success"] and (not slip or t["slip"] <= 0.01)
 
-    hard, soft = runs[0.001], runs[0.005]
-    n = len(hard)
+    n = len(base)
     rows = [[f"{sum(ok(t, s) for t in r.values())} / {n}" for s in (False, True)]
-            for r in (hard, soft)]
+            for r in (base, variant)]
     cells = []
     for slip in (False, True):
-        w = sum(ok(soft[k], slip) and not ok(hard[k], slip) for k in hard)
-        lo = sum(ok(hard[k], slip) and not ok(soft[k], slip) for k in hard)
+        w = sum(ok(variant[k], slip) and not ok(base[k], slip) for k in base)
+        lo = sum(ok(base[k], slip) and not ok(variant[k], slip) for k in base)
         cells.append(f"{w} / {lo} (p = {sign_p(w, lo):.2g})")
     return [*rows, cells]
 
@@ -358,13 +359,13 @@ def test_the_offline_torsional_friction_replays_recompute():
     from helpers import markdown_table
 
     folder = RESULTS / "offline_dlr_hit2"
-    runs = _torsion_runs(folder, "torsion_", "bf494bf", "gmm")
+    runs = _replay_runs(folder, "torsion_", "bf494bf", "gmm")
     assert len(runs[0.001]) == 180
     table = markdown_table((folder / "README.md").read_text(),
                            "| torsional friction | lifted and held |")
     assert [r[0] for r in table] == ["0.001 m (the default)", "0.005 m",
                                      "0.005 against 0.001: won / lost"]
-    assert [r[1:] for r in table] == _torsion_cells(runs)
+    assert [r[1:] for r in table] == _paired_cells(runs[0.001], runs[0.005])
     lin = json.loads((folder / "guarded_close" / "linear_23e1e65.json").read_text())["trials"]
     assert all((runs[0.001][t["object"], t["trial"]]["success"], runs[0.001][t["object"], t["trial"]]["slip"])
                == (t["success"], t["slip"]) for t in lin)
@@ -387,9 +388,9 @@ def test_the_hands_torsional_friction_replays_recompute():
                                         "0.005 against 0.001: won / lost")]
     n_same, lost, won = 0, 0, 0
     for i, (name, (stem, commit, method)) in enumerate(runs.items()):
-        r = _torsion_runs(folder, stem, commit, method)
+        r = _replay_runs(folder, stem, commit, method)
         assert len(r[0.001]) == 120
-        assert [row[2:] for row in table[3 * i: 3 * i + 3]] == _torsion_cells(r), name
+        assert [row[2:] for row in table[3 * i: 3 * i + 3]] == _paired_cells(r[0.001], r[0.005]), name
         if name.startswith("Robotiq"):
             n_same += sum(t["stored_success"] == t["success"] for t in r[0.001].values())
             hard, soft = r[0.001], r[0.005]
@@ -427,7 +428,7 @@ def test_the_allegro_guarded_close_replays_recompute():
     table = markdown_table((folder / "README.md").read_text(), "| Allegro close |")
     assert [r[0] for r in table] == ["linear (the thesis')", "guarded (mantra's)",
                                      "guarded against linear: won / lost"]
-    assert [r[1:] for r in table] == _torsion_cells({0.001: lin, 0.005: gua})
+    assert [r[1:] for r in table] == _paired_cells(lin, gua)
     same = sum(t["stored_success"] == t["success"] for t in lin.values())
     text = " ".join((folder / "README.md").read_text().split())
     assert f"The linear replay gives the stored outcome in {same} of the 120." in text

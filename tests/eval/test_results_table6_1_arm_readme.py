@@ -662,7 +662,7 @@ def test_the_guarded_close_recomputes():
     assert f"nbv holds {k} of 56 within 1 cm with either close" in top
 
 
-def test_the_softer_contacts_recompute():
+def test_the_torsional_friction_campaign_recomputes():
     """nbv and random with the objects' torsional friction at 0.005 m (commit bf494bf, all
     112 episodes), paired with the anchored campaign: the same plans, so the friction
     alone."""
@@ -699,7 +699,7 @@ def test_the_softer_contacts_recompute():
     w = sum(nb[k] and not ra[k] for k in nb)
     lo = sum(ra[k] and not nb[k] for k in nb)
     gap = rate - 100 * sum(ra.values()) / 56
-    assert (f"nbv with the softer contacts within the slip limit: {rate:.1f}% against the goal "
+    assert (f"nbv with the torsional friction of 0.005 m within the slip limit: {rate:.1f}% against the goal "
             f"of 80%: **not met**; {gap:.1f} points above random ({w} won / {lo} lost, sign "
             f"test p = {sign_p(w, lo):.2g})") in text and rate < 80
     bad = [r for r in nbv if not _ok(r, True)]
@@ -713,7 +713,7 @@ def test_the_softer_contacts_recompute():
     assert f"and {len(slipped)} lifted that slipped more than 1 cm" in text
 
 
-def test_the_index_names_the_softer_contacts():
+def test_the_index_names_the_torsional_friction():
     rows = store_rows(FOLDER / "dlr_hit2_torsion_bf494bf.sqlite")
     anchored, _ = _anchored()
     g = {(r["object"], r["trial"]): r for r in _cell(rows, "nbv")}
